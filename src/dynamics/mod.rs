@@ -1,0 +1,83 @@
+//! The [`Dynamics`] interface and its implementations: independent models of
+//! the same [`crate::ArmModel`].
+
+use nalgebra::{DMatrix, DVector};
+use thiserror::Error;
+
+/// Why a dynamics query failed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DynamicsError {
+    /// The model cannot give this quantity.
+    #[error("model '{model}' does not provide {what}")]
+    Unavailable {
+        model: &'static str,
+        what: &'static str,
+    },
+    /// The mass matrix could not be factorised at this configuration.
+    #[error("model '{model}': the mass matrix is not positive definite at q = {q:?}")]
+    NotPositiveDefinite { model: &'static str, q: Vec<f64> },
+    /// The model does not fit the arm.
+    #[error("model '{model}' does not fit this arm: {reason}")]
+    DoesNotFit { model: &'static str, reason: String },
+    /// The physics engine refused the query.
+    #[error("model '{model}': {reason}")]
+    Engine { model: &'static str, reason: String },
+}
+
+/// Rigid-body dynamics τ = M(q) q̈ + C(q, q̇) q̇ + G(q) of one arm.
+///
+/// All vectors are in chain order, one entry per moving joint. Outputs are
+/// written into caller-owned buffers of the right size so that the hot paths
+/// need not allocate; implementations keep their scratch space inside.
+pub trait Dynamics {
+    /// The model's name, as `--model` spells it.
+    fn name(&self) -> &'static str;
+
+    /// Number of moving joints.
+    fn dof(&self) -> usize;
+
+    /// The joint-space mass matrix M(q).
+    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError>;
+
+    /// The bias b = C(q, q̇) q̇ (Coriolis and centrifugal; no gravity).
+    fn bias(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError>;
+
+    /// The gravity torques G(q) = ∂V/∂q.
+    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError>;
+
+    /// Inverse dynamics τ = M q̈ + b + G.
+    fn inverse_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError>;
+
+    /// Forward dynamics q̈ = M⁻¹ (τ − b − G).
+    fn forward_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError>;
+
+    /// A Coriolis matrix C(q, q̇) with C q̇ = b, where the model can give one.
+    fn coriolis_matrix(
+        &mut self,
+        _q: &DVector<f64>,
+        _qd: &DVector<f64>,
+        _c: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        Err(DynamicsError::Unavailable {
+            model: self.name(),
+            what: "a Coriolis matrix",
+        })
+    }
+}

@@ -1,0 +1,125 @@
+//! Error types. Every message names the file and the joint, link or value at fault.
+
+use thiserror::Error;
+
+/// Why a URDF could not become an [`crate::model::ArmModel`].
+#[derive(Debug, Error)]
+pub enum ModelError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the file: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not well-formed XML.
+    #[error("{file}:{line}:{column}: malformed XML: {message}")]
+    Xml {
+        file: String,
+        line: u32,
+        column: u32,
+        message: String,
+    },
+    /// The XML is not a URDF that urdf-rs understands.
+    #[error("{file}: not a valid URDF: {message}")]
+    Urdf { file: String, message: String },
+    /// Two links share a name.
+    #[error("{file}: link '{link}' is defined twice")]
+    DuplicateLink { file: String, link: String },
+    /// A joint names a link that does not exist.
+    #[error("{file}: joint '{joint}' names {role} link '{link}', which is not defined")]
+    MissingLink {
+        file: String,
+        joint: String,
+        role: &'static str,
+        link: String,
+    },
+    /// A link is the child of two joints.
+    #[error("{file}: link '{link}' is the child of several joints: {joints:?}")]
+    SeveralParents {
+        file: String,
+        link: String,
+        joints: Vec<String>,
+    },
+    /// The joints form a loop.
+    #[error("{file}: the joints form a cycle through link '{link}'")]
+    Cycle { file: String, link: String },
+    /// More than one link has no parent.
+    #[error("{file}: several root links (links that are no joint's child): {roots:?}")]
+    SeveralRoots { file: String, roots: Vec<String> },
+    /// `--tip` names no link.
+    #[error("{file}: no link named '{tip}' (--tip)")]
+    UnknownTip { file: String, tip: String },
+    /// A `--lock` names no joint.
+    #[error("{file}: no joint named '{joint}' (--lock)")]
+    UnknownJoint { file: String, joint: String },
+    /// The default tip rule found several leaves.
+    #[error(
+        "{file}: several leaf links end a chain of moving joints, choose one with --tip: {candidates:?}"
+    )]
+    AmbiguousTip {
+        file: String,
+        candidates: Vec<String>,
+    },
+    /// No moving joint between the root and the tip.
+    #[error("{file}: no moving joint between the root and link '{tip}'")]
+    NoMovingJoint { file: String, tip: String },
+    /// A joint axis of zero length.
+    #[error("{file}: joint '{joint}' has a zero-length axis {axis:?}")]
+    ZeroAxis {
+        file: String,
+        joint: String,
+        axis: [f64; 3],
+    },
+    /// A moving link without positive mass.
+    #[error("{file}: link '{link}' has mass {mass} kg; a moving link needs a positive mass")]
+    BadMass {
+        file: String,
+        link: String,
+        mass: f64,
+    },
+    /// An inertia tensor that no rigid body has.
+    #[error("{file}: link '{link}': inertia {reason}")]
+    BadInertia {
+        file: String,
+        link: String,
+        reason: String,
+    },
+    /// A floating, planar or spherical joint where a 1-DoF joint is needed.
+    #[error(
+        "{file}: joint '{joint}' is {kind}; only revolute, continuous, prismatic and fixed joints are supported"
+    )]
+    UnsupportedJoint {
+        file: String,
+        joint: String,
+        kind: String,
+    },
+    /// A moving link with no `<inertial>`.
+    #[error(
+        "{file}: link '{link}' moves but has no <inertial> (allow a small default with --allow-missing-inertial)"
+    )]
+    MissingInertial { file: String, link: String },
+    /// Position limits in the wrong order.
+    #[error("{file}: joint '{joint}' has lower limit {lower} above upper limit {upper}")]
+    BadLimits {
+        file: String,
+        joint: String,
+        lower: f64,
+        upper: f64,
+    },
+    /// Negative or non-finite damping or friction.
+    #[error("{file}: joint '{joint}' has {what} {value}; it must be finite and non-negative")]
+    BadDynamics {
+        file: String,
+        joint: String,
+        what: &'static str,
+        value: f64,
+    },
+    /// A joint vector of the wrong length.
+    #[error("{what} has {got} values; the chain has {expected} moving joints")]
+    WrongLength {
+        what: String,
+        expected: usize,
+        got: usize,
+    },
+}

@@ -1,0 +1,847 @@
+//! URDF → [`ArmModel`]: the one validated, immutable description of a serial
+//! arm that every dynamics model, the engine and the kinematics are built from.
+//!
+//! The chain runs from the root link to the tip link. Links hung off the chain
+//! by fixed joints, or by moving joints on other branches (locked at a value),
+//! are merged into the chain body they ride on, with their inertia transported.
+
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::error::ModelError;
+
+/// Standard gravity, pointing down the world z axis (m/s²).
+pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// Mass given to a moving link without `<inertial>` when
+/// [`LoadOptions::allow_missing_inertial`] is set (kg).
+pub const DEFAULT_MISSING_MASS: f64 = 1e-3;
+/// Principal moment given to such a link, about its frame origin (kg·m²).
+pub const DEFAULT_MISSING_INERTIA: f64 = 1e-6;
+
+/// The kind of a moving joint on the chain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointKind {
+    /// Rotation about the axis, within position limits.
+    Revolute,
+    /// Rotation about the axis, unlimited (one angle).
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+impl JointKind {
+    /// True for revolute and continuous joints.
+    pub fn is_rotational(self) -> bool {
+        !matches!(self, JointKind::Prismatic)
+    }
+}
+
+/// Position, velocity and effort limits of a joint (SI; ±∞ where unlimited).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Limits {
+    /// Lowest position (rad or m).
+    pub lower: f64,
+    /// Highest position (rad or m).
+    pub upper: f64,
+    /// Largest speed (rad/s or m/s).
+    pub velocity: f64,
+    /// Largest torque or force (N·m or N).
+    pub effort: f64,
+}
+
+/// Mass, centre of mass and rotational inertia of a rigid body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertial {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in the body frame (m).
+    pub com: Vector3<f64>,
+    /// Inertia about the centre of mass, in body-frame axes (kg·m²).
+    pub inertia: Matrix3<f64>,
+}
+
+impl Inertial {
+    /// A body with no mass.
+    pub fn zero() -> Self {
+        Inertial {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        }
+    }
+
+    /// The same body seen from a frame in which the body frame sits at `pose`.
+    pub fn transformed(&self, pose: &Isometry3<f64>) -> Self {
+        let r = pose.rotation.to_rotation_matrix();
+        Inertial {
+            mass: self.mass,
+            com: pose * nalgebra::Point3::from(self.com).coords,
+            inertia: r.matrix() * self.inertia * r.matrix().transpose(),
+        }
+    }
+
+    /// The rigid union of two bodies given in the same frame.
+    pub fn combined(&self, other: &Inertial) -> Self {
+        let mass = self.mass + other.mass;
+        if mass <= 0.0 {
+            return Inertial::zero();
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shift = |b: &Inertial| {
+            let d = b.com - com;
+            b.inertia + b.mass * (Matrix3::identity() * d.dot(&d) - d * d.transpose())
+        };
+        Inertial {
+            mass,
+            com,
+            inertia: shift(self) + shift(other),
+        }
+    }
+
+    /// Inertia about the body-frame origin (parallel-axis theorem), body axes.
+    pub fn inertia_about_origin(&self) -> Matrix3<f64> {
+        let c = self.com;
+        self.inertia + self.mass * (Matrix3::identity() * c.dot(&c) - c * c.transpose())
+    }
+}
+
+/// A moving joint of the chain and the body it carries.
+#[derive(Debug, Clone)]
+pub struct Joint {
+    /// The URDF joint name.
+    pub name: String,
+    /// Revolute, continuous or prismatic.
+    pub kind: JointKind,
+    /// Pose of the joint frame in the previous chain body's frame at q = 0
+    /// (fixed joints between the two are folded in).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Limits (continuous joints: ±∞ position).
+    pub limits: Limits,
+    /// Viscous damping (N·m·s/rad or N·s/m), 0 when absent.
+    pub damping: f64,
+    /// Coulomb friction (N·m or N), 0 when absent; reported, not simulated.
+    pub friction: f64,
+}
+
+impl Joint {
+    /// Pose of the child body frame in the joint's parent frame at position `q`.
+    pub fn transform(&self, q: f64) -> Isometry3<f64> {
+        self.origin * self.motion(q)
+    }
+
+    /// The joint's own motion at position `q` (rotation about or slide along the axis).
+    pub fn motion(&self, q: f64) -> Isometry3<f64> {
+        match self.kind {
+            JointKind::Prismatic => Isometry3::from_parts(
+                Translation3::from(self.axis.into_inner() * q),
+                UnitQuaternion::identity(),
+            ),
+            _ => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&self.axis, q),
+            ),
+        }
+    }
+}
+
+/// A rigid body of the chain: one URDF link plus everything merged into it.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// The URDF link that defines the body frame.
+    pub name: String,
+    /// Merged mass properties in the body frame.
+    pub inertial: Inertial,
+    /// Other URDF links rigidly merged into this body.
+    pub merged: Vec<String>,
+}
+
+/// Options for [`ArmModel::from_urdf_file`].
+#[derive(Debug, Clone)]
+pub struct LoadOptions {
+    /// The tip link; `None` picks the default tip (see [`ArmModel`]).
+    pub tip: Option<String>,
+    /// Gravity in the root frame (m/s²).
+    pub gravity: Vector3<f64>,
+    /// Give moving links without `<inertial>` a small default
+    /// ([`DEFAULT_MISSING_MASS`], [`DEFAULT_MISSING_INERTIA`]) instead of failing.
+    pub allow_missing_inertial: bool,
+    /// Positions of moving joints off the chain (default 0), by joint name.
+    pub locks: Vec<(String, f64)>,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            tip: None,
+            gravity: Vector3::from(DEFAULT_GRAVITY),
+            allow_missing_inertial: false,
+            locks: Vec::new(),
+        }
+    }
+}
+
+/// A validated serial arm in SI units.
+///
+/// `bodies[0]` is the fixed base (the root link and what is fixed to it);
+/// `bodies[i + 1]` is carried by `joints[i]`. The default tip is the leaf link
+/// that ends the longest chain of moving joints; when several leaves tie, the
+/// load fails and lists them.
+#[derive(Debug, Clone)]
+pub struct ArmModel {
+    /// The robot name in the URDF.
+    pub name: String,
+    /// Where the description came from (a file path or `<string>`).
+    pub source: String,
+    /// Moving joints in chain order, root first.
+    pub joints: Vec<Joint>,
+    /// The base and one body per joint.
+    pub bodies: Vec<Body>,
+    /// The tip link's name.
+    pub tip: String,
+    /// Pose of the tip link frame in the last body's frame.
+    pub tool: Isometry3<f64>,
+    /// Gravity in the root frame (m/s²).
+    pub gravity: Vector3<f64>,
+    /// What was ignored or assumed while loading.
+    pub warnings: Vec<String>,
+}
+
+impl ArmModel {
+    /// Loads and validates a URDF file.
+    pub fn from_urdf_file(
+        path: impl AsRef<Path>,
+        options: &LoadOptions,
+    ) -> Result<Self, ModelError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_urdf_str(&text, &file, options)
+    }
+
+    /// Loads and validates URDF text; `source` names it in errors.
+    pub fn from_urdf_str(
+        text: &str,
+        source: &str,
+        options: &LoadOptions,
+    ) -> Result<Self, ModelError> {
+        let xml = scan_xml(text, source)?;
+        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Urdf {
+            file: source.to_string(),
+            message: e.to_string(),
+        })?;
+        Builder::new(&robot, &xml, source, options)?.build()
+    }
+
+    /// Number of moving joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The same arm under another gravity vector.
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Self {
+        self.gravity = gravity;
+        self
+    }
+
+    /// Total moving mass (kg), base excluded.
+    pub fn moving_mass(&self) -> f64 {
+        self.bodies[1..].iter().map(|b| b.inertial.mass).sum()
+    }
+
+    /// Checks that a joint vector has one value per moving joint.
+    pub fn check_len(&self, what: &str, len: usize) -> Result<(), ModelError> {
+        if len == self.dof() {
+            Ok(())
+        } else {
+            Err(ModelError::WrongLength {
+                what: what.to_string(),
+                expected: self.dof(),
+                got: len,
+            })
+        }
+    }
+}
+
+/// What the XML says that urdf-rs does not keep.
+struct XmlFacts {
+    links_with_inertial: HashSet<String>,
+    ignored: Vec<String>,
+}
+
+fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| {
+        let pos = e.pos();
+        ModelError::Xml {
+            file: source.to_string(),
+            line: pos.row,
+            column: pos.col,
+            message: e.to_string(),
+        }
+    })?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "robot" {
+        return Err(ModelError::Urdf {
+            file: source.to_string(),
+            message: format!(
+                "the top element is <{}>, not <robot>",
+                root.tag_name().name()
+            ),
+        });
+    }
+    let mut facts = XmlFacts {
+        links_with_inertial: HashSet::new(),
+        ignored: Vec::new(),
+    };
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    for child in root.children().filter(|n| n.is_element()) {
+        let tag = child.tag_name().name();
+        match tag {
+            "link" => {
+                if child.children().any(|n| n.has_tag_name("inertial")) {
+                    if let Some(name) = child.attribute("name") {
+                        facts.links_with_inertial.insert(name.to_string());
+                    }
+                }
+                for geom in child.descendants().filter(|n| n.has_tag_name("mesh")) {
+                    let file = geom.attribute("filename").unwrap_or("?");
+                    facts.ignored.push(format!(
+                        "link '{}': mesh '{}' ignored (dynamics uses the inertials only)",
+                        child.attribute("name").unwrap_or("?"),
+                        file
+                    ));
+                }
+            }
+            "joint" => {
+                let name = child.attribute("name").unwrap_or("?");
+                for sub in ["mimic", "safety_controller", "calibration"] {
+                    if child.children().any(|n| n.has_tag_name(sub)) {
+                        facts
+                            .ignored
+                            .push(format!("joint '{name}': <{sub}> ignored"));
+                    }
+                }
+            }
+            "material" => {}
+            other => match counts.iter_mut().find(|(t, _)| *t == other) {
+                Some((_, n)) => *n += 1,
+                None => counts.push((other, 1)),
+            },
+        }
+    }
+    for (tag, n) in counts {
+        facts
+            .ignored
+            .push(format!("{n} <{tag}> element(s) ignored"));
+    }
+    Ok(facts)
+}
+
+/// One URDF joint as the tree walk needs it.
+struct Edge<'a> {
+    joint: &'a urdf_rs::Joint,
+    child: &'a str,
+}
+
+struct Builder<'a> {
+    robot: &'a urdf_rs::Robot,
+    xml: &'a XmlFacts,
+    file: String,
+    options: &'a LoadOptions,
+    links: HashMap<&'a str, &'a urdf_rs::Link>,
+    children: HashMap<&'a str, Vec<Edge<'a>>>,
+    parent: HashMap<&'a str, &'a urdf_rs::Joint>,
+    root: &'a str,
+    warnings: Vec<String>,
+}
+
+impl<'a> Builder<'a> {
+    fn new(
+        robot: &'a urdf_rs::Robot,
+        xml: &'a XmlFacts,
+        file: &str,
+        options: &'a LoadOptions,
+    ) -> Result<Self, ModelError> {
+        let file = file.to_string();
+        let mut links = HashMap::new();
+        for link in &robot.links {
+            if links.insert(link.name.as_str(), link).is_some() {
+                return Err(ModelError::DuplicateLink {
+                    file,
+                    link: link.name.clone(),
+                });
+            }
+        }
+        let mut children: HashMap<&str, Vec<Edge>> = HashMap::new();
+        let mut parent: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+        for joint in &robot.joints {
+            for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+                if !links.contains_key(link.as_str()) {
+                    return Err(ModelError::MissingLink {
+                        file,
+                        joint: joint.name.clone(),
+                        role,
+                        link: link.clone(),
+                    });
+                }
+            }
+            if let Some(first) = parent.insert(joint.child.link.as_str(), joint) {
+                return Err(ModelError::SeveralParents {
+                    file,
+                    link: joint.child.link.clone(),
+                    joints: vec![first.name.clone(), joint.name.clone()],
+                });
+            }
+            children
+                .entry(joint.parent.link.as_str())
+                .or_default()
+                .push(Edge {
+                    joint,
+                    child: joint.child.link.as_str(),
+                });
+        }
+        let roots: Vec<&str> = robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|l| !parent.contains_key(l))
+            .collect();
+        let root = match roots.as_slice() {
+            [one] => *one,
+            [] => {
+                return Err(ModelError::Cycle {
+                    file,
+                    link: robot
+                        .links
+                        .first()
+                        .map(|l| l.name.clone())
+                        .unwrap_or_default(),
+                });
+            }
+            many => {
+                return Err(ModelError::SeveralRoots {
+                    file,
+                    roots: many.iter().map(|s| s.to_string()).collect(),
+                });
+            }
+        };
+        let builder = Builder {
+            robot,
+            xml,
+            file,
+            options,
+            links,
+            children,
+            parent,
+            root,
+            warnings: xml.ignored.clone(),
+        };
+        builder.check_cycles()?;
+        Ok(builder)
+    }
+
+    /// With one parent per link and one root, a link not reached from the root lies on a cycle.
+    fn check_cycles(&self) -> Result<(), ModelError> {
+        let mut seen = HashSet::from([self.root]);
+        let mut stack = vec![self.root];
+        while let Some(link) = stack.pop() {
+            for edge in self.children.get(link).into_iter().flatten() {
+                if seen.insert(edge.child) {
+                    stack.push(edge.child);
+                }
+            }
+        }
+        match self
+            .robot
+            .links
+            .iter()
+            .find(|l| !seen.contains(l.name.as_str()))
+        {
+            Some(link) => Err(ModelError::Cycle {
+                file: self.file.clone(),
+                link: link.name.clone(),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    fn is_moving(joint: &urdf_rs::Joint) -> bool {
+        !matches!(joint.joint_type, urdf_rs::JointType::Fixed)
+    }
+
+    /// Number of moving joints from the root to `link`.
+    fn moving_depth(&self, mut link: &'a str) -> usize {
+        let mut n = 0;
+        while let Some(j) = self.parent.get(link) {
+            n += usize::from(Self::is_moving(j));
+            link = j.parent.link.as_str();
+        }
+        n
+    }
+
+    fn choose_tip(&self) -> Result<&'a str, ModelError> {
+        if let Some(tip) = &self.options.tip {
+            return self
+                .links
+                .get_key_value(tip.as_str())
+                .map(|(k, _)| *k)
+                .ok_or_else(|| ModelError::UnknownTip {
+                    file: self.file.clone(),
+                    tip: tip.clone(),
+                });
+        }
+        let leaves: Vec<(&str, usize)> = self
+            .robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|l| !self.children.contains_key(l))
+            .map(|l| (l, self.moving_depth(l)))
+            .filter(|(_, d)| *d > 0)
+            .collect();
+        let deepest = leaves.iter().map(|(_, d)| *d).max().unwrap_or(0);
+        let candidates: Vec<&str> = leaves
+            .iter()
+            .filter(|(_, d)| *d == deepest)
+            .map(|(l, _)| *l)
+            .collect();
+        match candidates.as_slice() {
+            [one] => Ok(*one),
+            [] => Err(ModelError::NoMovingJoint {
+                file: self.file.clone(),
+                tip: self.root.to_string(),
+            }),
+            many => Err(ModelError::AmbiguousTip {
+                file: self.file.clone(),
+                candidates: many.iter().map(|s| s.to_string()).collect(),
+            }),
+        }
+    }
+
+    /// The joints from the root to `tip`, root first.
+    fn path_to(&self, tip: &'a str) -> Vec<&'a urdf_rs::Joint> {
+        let mut path = Vec::new();
+        let mut link = tip;
+        while let Some(j) = self.parent.get(link) {
+            path.push(*j);
+            link = j.parent.link.as_str();
+        }
+        path.reverse();
+        path
+    }
+
+    fn link_inertial(&self, name: &str, moving_primary: bool) -> Result<Inertial, ModelError> {
+        let link = self.links[name];
+        if !self.xml.links_with_inertial.contains(name) {
+            if !moving_primary {
+                return Ok(Inertial::zero());
+            }
+            if !self.options.allow_missing_inertial {
+                return Err(ModelError::MissingInertial {
+                    file: self.file.clone(),
+                    link: name.to_string(),
+                });
+            }
+            return Ok(Inertial {
+                mass: DEFAULT_MISSING_MASS,
+                com: Vector3::zeros(),
+                inertia: Matrix3::identity() * DEFAULT_MISSING_INERTIA,
+            });
+        }
+        let i = &link.inertial;
+        let m = i.mass.value;
+        if !m.is_finite() || m < 0.0 || (moving_primary && m <= 0.0) {
+            return Err(ModelError::BadMass {
+                file: self.file.clone(),
+                link: name.to_string(),
+                mass: m,
+            });
+        }
+        let t = &i.inertia;
+        let local = Matrix3::new(
+            t.ixx, t.ixy, t.ixz, //
+            t.ixy, t.iyy, t.iyz, //
+            t.ixz, t.iyz, t.izz,
+        );
+        check_inertia(&self.file, name, &local, moving_primary)?;
+        let pose = pose_to_isometry(&i.origin);
+        Ok(Inertial {
+            mass: m,
+            com: Vector3::zeros(),
+            inertia: local,
+        }
+        .transformed(&pose))
+    }
+
+    fn axis(&self, joint: &urdf_rs::Joint) -> Result<Unit<Vector3<f64>>, ModelError> {
+        let [x, y, z] = joint.axis.xyz.0;
+        let v = Vector3::new(x, y, z);
+        let n = v.norm();
+        if !(n > 1e-12 && n.is_finite()) {
+            return Err(ModelError::ZeroAxis {
+                file: self.file.clone(),
+                joint: joint.name.clone(),
+                axis: [x, y, z],
+            });
+        }
+        Ok(Unit::new_normalize(v))
+    }
+
+    fn kind(&self, joint: &urdf_rs::Joint) -> Result<JointKind, ModelError> {
+        use urdf_rs::JointType as T;
+        match joint.joint_type {
+            T::Revolute => Ok(JointKind::Revolute),
+            T::Continuous => Ok(JointKind::Continuous),
+            T::Prismatic => Ok(JointKind::Prismatic),
+            ref other => Err(ModelError::UnsupportedJoint {
+                file: self.file.clone(),
+                joint: joint.name.clone(),
+                kind: format!("{other:?}").to_lowercase(),
+            }),
+        }
+    }
+
+    fn lock_value(&self, joint: &urdf_rs::Joint) -> f64 {
+        self.options
+            .locks
+            .iter()
+            .find(|(n, _)| *n == joint.name)
+            .map_or(0.0, |(_, v)| *v)
+    }
+
+    /// Pose of a joint's child frame in its parent frame, moving joints off the chain at their lock value.
+    fn off_chain_transform(&self, joint: &urdf_rs::Joint) -> Result<Isometry3<f64>, ModelError> {
+        let origin = pose_to_isometry(&joint.origin);
+        if !Self::is_moving(joint) {
+            return Ok(origin);
+        }
+        let q = self.lock_value(joint);
+        let axis = self.axis(joint)?;
+        let j = Joint {
+            name: joint.name.clone(),
+            kind: self.kind(joint)?,
+            origin,
+            axis,
+            limits: Limits {
+                lower: f64::NEG_INFINITY,
+                upper: f64::INFINITY,
+                velocity: f64::INFINITY,
+                effort: f64::INFINITY,
+            },
+            damping: 0.0,
+            friction: 0.0,
+        };
+        Ok(j.transform(q))
+    }
+
+    /// Merges into `body` every link hanging off `link` except along `skip`.
+    fn absorb_subtree(
+        &mut self,
+        body: &mut Body,
+        link: &'a str,
+        pose: Isometry3<f64>,
+        skip: Option<&str>,
+    ) -> Result<(), ModelError> {
+        let edges: Vec<(&'a urdf_rs::Joint, &'a str)> = self
+            .children
+            .get(link)
+            .into_iter()
+            .flatten()
+            .filter(|e| Some(e.joint.name.as_str()) != skip)
+            .map(|e| (e.joint, e.child))
+            .collect();
+        for (joint, child) in edges {
+            if Self::is_moving(joint) {
+                self.warnings.push(format!(
+                    "joint '{}' is off the chain: locked at {} and link '{}' counted as rigidly attached mass",
+                    joint.name,
+                    self.lock_value(joint),
+                    child
+                ));
+            }
+            let child_pose = pose * self.off_chain_transform(joint)?;
+            let inertial = self.link_inertial(child, false)?;
+            body.inertial = body.inertial.combined(&inertial.transformed(&child_pose));
+            body.merged.push(child.to_string());
+            self.absorb_subtree(body, child, child_pose, None)?;
+        }
+        Ok(())
+    }
+
+    fn build(mut self) -> Result<ArmModel, ModelError> {
+        for (name, _) in &self.options.locks {
+            if !self.robot.joints.iter().any(|j| &j.name == name) {
+                return Err(ModelError::UnknownJoint {
+                    file: self.file.clone(),
+                    joint: name.clone(),
+                });
+            }
+        }
+        let tip = self.choose_tip()?;
+        let path = self.path_to(tip);
+        if !path.iter().any(|j| Self::is_moving(j)) {
+            return Err(ModelError::NoMovingJoint {
+                file: self.file.clone(),
+                tip: tip.to_string(),
+            });
+        }
+        let mut joints = Vec::new();
+        let mut bodies = Vec::new();
+        // The base: the root link and every fixed link up to the first moving joint.
+        let mut body = Body {
+            name: self.root.to_string(),
+            inertial: self.link_inertial(self.root, false)?,
+            merged: Vec::new(),
+        };
+        let mut pose = Isometry3::identity();
+        let mut link = self.root;
+        for joint in &path {
+            if Self::is_moving(joint) {
+                // Close the current body: everything off the chain at `link`.
+                self.absorb_subtree(&mut body, link, pose, Some(joint.name.as_str()))?;
+                bodies.push(body);
+                let origin = pose * pose_to_isometry(&joint.origin);
+                joints.push(self.chain_joint(joint, origin)?);
+                let child = joint.child.link.as_str();
+                body = Body {
+                    name: child.to_string(),
+                    inertial: self.link_inertial(child, true)?,
+                    merged: Vec::new(),
+                };
+                pose = Isometry3::identity();
+                link = child;
+            } else {
+                // A fixed joint on the chain: the child joins the current body.
+                self.absorb_subtree(&mut body, link, pose, Some(joint.name.as_str()))?;
+                pose *= pose_to_isometry(&joint.origin);
+                link = joint.child.link.as_str();
+                let inertial = self.link_inertial(link, false)?;
+                body.inertial = body.inertial.combined(&inertial.transformed(&pose));
+                body.merged.push(link.to_string());
+            }
+        }
+        self.absorb_subtree(&mut body, link, pose, None)?;
+        bodies.push(body);
+        Ok(ArmModel {
+            name: self.robot.name.clone(),
+            source: self.file.clone(),
+            joints,
+            bodies,
+            tip: tip.to_string(),
+            tool: pose,
+            gravity: self.options.gravity,
+            warnings: self.warnings,
+        })
+    }
+
+    fn chain_joint(
+        &self,
+        joint: &urdf_rs::Joint,
+        origin: Isometry3<f64>,
+    ) -> Result<Joint, ModelError> {
+        let kind = self.kind(joint)?;
+        let axis = self.axis(joint)?;
+        let l = &joint.limit;
+        let (lower, upper) = match kind {
+            JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+            _ => (l.lower, l.upper),
+        };
+        if lower > upper {
+            return Err(ModelError::BadLimits {
+                file: self.file.clone(),
+                joint: joint.name.clone(),
+                lower,
+                upper,
+            });
+        }
+        let positive_or_inf = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
+        let (damping, friction) = joint
+            .dynamics
+            .as_ref()
+            .map_or((0.0, 0.0), |d| (d.damping, d.friction));
+        for (what, value) in [("damping", damping), ("friction", friction)] {
+            if !(value >= 0.0 && value.is_finite()) {
+                return Err(ModelError::BadDynamics {
+                    file: self.file.clone(),
+                    joint: joint.name.clone(),
+                    what,
+                    value,
+                });
+            }
+        }
+        Ok(Joint {
+            name: joint.name.clone(),
+            kind,
+            origin,
+            axis,
+            limits: Limits {
+                lower,
+                upper,
+                velocity: positive_or_inf(l.velocity),
+                effort: positive_or_inf(l.effort),
+            },
+            damping,
+            friction,
+        })
+    }
+}
+
+/// URDF `<origin xyz rpy>` as an isometry (rpy: fixed-axis roll, pitch, yaw).
+pub fn pose_to_isometry(pose: &urdf_rs::Pose) -> Isometry3<f64> {
+    let [x, y, z] = pose.xyz.0;
+    let [r, p, yaw] = pose.rpy.0;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, p, yaw),
+    )
+}
+
+/// Rejects an inertia that is not symmetric positive (semi-)definite or whose
+/// principal moments break the triangle inequality.
+fn check_inertia(
+    file: &str,
+    link: &str,
+    inertia: &Matrix3<f64>,
+    strict: bool,
+) -> Result<(), ModelError> {
+    let eig = inertia.symmetric_eigen().eigenvalues;
+    let mut m = [eig[0], eig[1], eig[2]];
+    m.sort_by(f64::total_cmp);
+    let scale = m[2].abs().max(f64::MIN_POSITIVE);
+    let finite = inertia.iter().all(|v| v.is_finite());
+    let definite = if strict {
+        m[0] > 0.0
+    } else {
+        m[0] >= -1e-12 * scale
+    };
+    if !finite || !definite {
+        return Err(ModelError::BadInertia {
+            file: file.to_string(),
+            link: link.to_string(),
+            reason: format!(
+                "not positive definite: principal moments {:.6e}, {:.6e}, {:.6e}",
+                m[0], m[1], m[2]
+            ),
+        });
+    }
+    // Rounding of a printed value can make a thin rod or disc miss by a hair.
+    if m[0] + m[1] < m[2] * (1.0 - 1e-9) {
+        return Err(ModelError::BadInertia {
+            file: file.to_string(),
+            link: link.to_string(),
+            reason: format!(
+                "principal moments {:.6e} + {:.6e} < {:.6e} break the triangle inequality",
+                m[0], m[1], m[2]
+            ),
+        });
+    }
+    Ok(())
+}

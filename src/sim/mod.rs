@@ -6,6 +6,9 @@ use thiserror::Error;
 
 use crate::dynamics::DynamicsError;
 
+mod trajectory;
+pub use trajectory::Trajectory;
+
 /// Joint positions and velocities, chain order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {

@@ -1,0 +1,29 @@
+//! A recorded run: time, joint positions, velocities and applied torques.
+
+use nalgebra::DVector;
+
+/// Samples of one run, all vectors in chain order; `tau[k]` is the torque
+/// applied from `t[k]` to `t[k + 1]`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// Joint positions at each sample.
+    pub q: Vec<DVector<f64>>,
+    /// Joint velocities at each sample.
+    pub qd: Vec<DVector<f64>>,
+    /// Joint torques at each sample.
+    pub tau: Vec<DVector<f64>>,
+}
+
+impl Trajectory {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True when nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}

@@ -306,10 +306,10 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
         let tag = child.tag_name().name();
         match tag {
             "link" => {
-                if child.children().any(|n| n.has_tag_name("inertial")) {
-                    if let Some(name) = child.attribute("name") {
-                        facts.links_with_inertial.insert(name.to_string());
-                    }
+                if child.children().any(|n| n.has_tag_name("inertial"))
+                    && let Some(name) = child.attribute("name")
+                {
+                    facts.links_with_inertial.insert(name.to_string());
                 }
                 for geom in child.descendants().filter(|n| n.has_tag_name("mesh")) {
                     let file = geom.attribute("filename").unwrap_or("?");

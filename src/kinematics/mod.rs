@@ -1,4 +1,14 @@
-//! Forward kinematics of the chain.
+//! Kinematics of the chain: forward kinematics, the geometric Jacobian, the
+//! paper's closed-form inverse kinematics (eqs 3–12) and a damped
+//! least-squares inverse kinematics for any chain.
+
+mod closed_form;
+mod jacobian;
+mod numerical;
+
+pub use closed_form::{Branch, UnknownBranch, Unreachable, spherical_ik};
+pub use jacobian::{point_jacobian, tool_jacobian};
+pub use numerical::{IkError, IkOptions, IkSolution, IkTarget, pose_error, solve_ik};
 
 use nalgebra::{DVector, Isometry3};
 

@@ -1,0 +1,131 @@
+//! The paper's closed-form inverse kinematics of the spherical arm, eqs (3)–(12).
+//!
+//! The arm faces the target (θ1 = atan2(y, x)); in the vertical plane through
+//! the target, joint 2 at height a1 and the target form a triangle with the
+//! two links. The two solutions are mirror images about the line from joint 2
+//! to the target:
+//!
+//! * [`Branch::ElbowDown`]: θ2 = φ2 − φ1, θ3 = π − φ3 > 0. Link 2 is turned
+//!   below the line to the target by φ1 and link 3 turns back up, so the
+//!   elbow lies below that line. This is the solution of eqs (9) and (12) as
+//!   printed and the one of Table IV, hence the default.
+//! * [`Branch::ElbowUp`]: θ2 = φ2 + φ1, θ3 = −(π − φ3) < 0.
+//!
+//! Joint limits are not applied (the paper has none): check the returned
+//! angles against [`crate::model::Limits`] where that matters.
+
+use std::f64::consts::PI;
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::Vector3;
+use thiserror::Error;
+
+use crate::spherical::SphericalArm;
+
+/// Which of the two forward-facing solutions to take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Branch {
+    /// Elbow below the line from joint 2 to the target, θ3 ≥ 0 (Table IV).
+    #[default]
+    ElbowDown,
+    /// Elbow above that line, θ3 ≤ 0.
+    ElbowUp,
+}
+
+impl fmt::Display for Branch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Branch::ElbowDown => "elbow-down",
+            Branch::ElbowUp => "elbow-up",
+        })
+    }
+}
+
+/// A branch name other than `elbow-down` or `elbow-up`.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("unknown branch '{0}': expected elbow-down or elbow-up")]
+pub struct UnknownBranch(pub String);
+
+impl FromStr for Branch {
+    type Err = UnknownBranch;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "elbow-down" => Ok(Branch::ElbowDown),
+            "elbow-up" => Ok(Branch::ElbowUp),
+            other => Err(UnknownBranch(other.to_string())),
+        }
+    }
+}
+
+/// A target outside the arm's reachable shell around joint 2.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error(
+    "target ({:.6}, {:.6}, {:.6}) m is unreachable: it is {distance:.6} m from joint 2, \
+     {outside_by:.3e} m outside the reachable shell {inner:.6} m ≤ r ≤ {outer:.6} m",
+    target[0], target[1], target[2]
+)]
+pub struct Unreachable {
+    /// The target (m).
+    pub target: [f64; 3],
+    /// Its distance r3 from joint 2 (m).
+    pub distance: f64,
+    /// How far it lies outside the shell (m, > 0).
+    pub outside_by: f64,
+    /// Inner radius |a2 − a3| of the shell (m).
+    pub inner: f64,
+    /// Outer radius a2 + a3 of the shell (m).
+    pub outer: f64,
+}
+
+/// Joint angles that put the tool of `arm` at `target` (m), eqs (3)–(12) on
+/// the chosen `branch`.
+///
+/// On the shoulder axis (x = y = 0) every θ1 works; `shoulder_hint` is used
+/// there (pass 0 when there is no preference), and the result has no NaN.
+/// With a2 = a3 and the target at joint 2 itself, θ2 = φ2 ∓ π/2 (eq. 8's limit).
+pub fn spherical_ik(
+    arm: &SphericalArm,
+    target: &Vector3<f64>,
+    branch: Branch,
+    shoulder_hint: f64,
+) -> Result<[f64; 3], Unreachable> {
+    let SphericalArm { a1, a2, a3 } = *arm;
+    let (x, y, z) = (target.x, target.y, target.z);
+    let theta1 = if x == 0.0 && y == 0.0 {
+        shoulder_hint
+    } else {
+        y.atan2(x) // (3)
+    };
+    let r1 = x.hypot(y); // (4)
+    let r2 = z - a1; // (5)
+    let phi2 = r2.atan2(r1); // (6)
+    let r3 = r1.hypot(r2); // (7)
+    let (inner, outer) = ((a2 - a3).abs(), a2 + a3);
+    let outside_by = (r3 - outer).max(inner - r3);
+    if outside_by > 0.0 {
+        return Err(Unreachable {
+            target: [x, y, z],
+            distance: r3,
+            outside_by,
+            inner,
+            outer,
+        });
+    }
+    // Law of cosines; the arguments are clamped against rounding at the shell's edges.
+    let cos_phi1 = if r3 > 0.0 {
+        (a2 * a2 + r3 * r3 - a3 * a3) / (2.0 * a2 * r3)
+    } else {
+        0.0
+    };
+    let phi1 = cos_phi1.clamp(-1.0, 1.0).acos(); // (8)
+    let phi3 = ((a2 * a2 + a3 * a3 - r3 * r3) / (2.0 * a2 * a3))
+        .clamp(-1.0, 1.0)
+        .acos(); // (10), (11)
+    Ok(match branch {
+        Branch::ElbowDown => [theta1, phi2 - phi1, PI - phi3], // (9), (12)
+        Branch::ElbowUp => [theta1, phi2 + phi1, -(PI - phi3)],
+    })
+}

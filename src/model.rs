@@ -79,7 +79,7 @@ impl Inertial {
         let r = pose.rotation.to_rotation_matrix();
         Inertial {
             mass: self.mass,
-            com: pose * nalgebra::Point3::from(self.com).coords,
+            com: (pose * nalgebra::Point3::from(self.com)).coords,
             inertia: r.matrix() * self.inertia * r.matrix().transpose(),
         }
     }

@@ -2,6 +2,9 @@
 //! the same [`crate::ArmModel`].
 
 use nalgebra::{DMatrix, DVector};
+
+pub mod closed_form;
+pub mod paper_printed;
 use thiserror::Error;
 
 /// Why a dynamics query failed.

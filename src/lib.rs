@@ -9,6 +9,7 @@ pub mod model;
 pub mod rng;
 pub mod sim;
 pub mod spherical;
+pub mod summary;
 
 pub use error::ModelError;
 pub use model::{ArmModel, LoadOptions};

@@ -84,3 +84,62 @@ pub trait Dynamics {
         })
     }
 }
+
+/// Every model name `--model` accepts, in report order.
+pub const MODEL_NAMES: [&str; 5] = [
+    "closed-form",
+    "paper-printed",
+    "lagrange-euler",
+    "recursive",
+    "rapier",
+];
+
+/// Builds the model called `name` for an arm.
+pub fn build(name: &str, model: &crate::ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    match name {
+        "closed-form" => Ok(Box::new(closed_form::ClosedForm::from_model(model)?)),
+        "paper-printed" => Ok(Box::new(paper_printed::PaperPrinted::from_model(model)?)),
+        _ => Err(DynamicsError::Unavailable {
+            model: MODEL_NAMES
+                .iter()
+                .find(|n| **n == name)
+                .copied()
+                .unwrap_or("unknown"),
+            what: "an implementation yet",
+        }),
+    }
+}
+
+/// M, b and G of one model at one state, as `armcheck dynamics` reports them.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Terms {
+    /// Mass matrix, rows.
+    #[serde(rename = "M")]
+    pub m: Vec<Vec<f64>>,
+    /// b = C(q, q̇) q̇.
+    pub bias: Vec<f64>,
+    /// G(q).
+    pub gravity: Vec<f64>,
+}
+
+impl Terms {
+    /// Evaluates a model at (q, q̇).
+    pub fn evaluate(
+        dynamics: &mut dyn Dynamics,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+    ) -> Result<Self, DynamicsError> {
+        let n = dynamics.dof();
+        let mut m = DMatrix::zeros(n, n);
+        let mut b = DVector::zeros(n);
+        let mut g = DVector::zeros(n);
+        dynamics.mass_matrix(q, &mut m)?;
+        dynamics.bias(q, qd, &mut b)?;
+        dynamics.gravity(q, &mut g)?;
+        Ok(Terms {
+            m: m.row_iter().map(|r| r.iter().copied().collect()).collect(),
+            bias: b.iter().copied().collect(),
+            gravity: g.iter().copied().collect(),
+        })
+    }
+}

@@ -157,7 +157,7 @@ pub fn solve_ik(
         iterations += 1;
         point_jacobian(model, &poses, n, &tool_point, &mut jac);
         let j = jac.rows(0, m);
-        let jjt = &j * j.transpose() + DMatrix::identity(m, m) * (lambda * lambda);
+        let jjt = j * j.transpose() + DMatrix::identity(m, m) * (lambda * lambda);
         let step = jjt
             .cholesky()
             .map(|c| j.transpose() * c.solve(&e.rows(0, m).into_owned()));

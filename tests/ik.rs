@@ -6,7 +6,8 @@ mod common;
 use std::f64::consts::PI;
 
 use armcheck::kinematics::{
-    Branch, IkError, IkOptions, IkTarget, body_poses, solve_ik, spherical_ik, tool_pose,
+    Branch, IkError, IkOptions, IkTarget, Reach, body_poses, solve_ik, spherical_ik,
+    spherical_ik_all, tool_pose,
 };
 use armcheck::rng::SplitMix64;
 use armcheck::spherical::SphericalArm;
@@ -74,30 +75,51 @@ fn random_reachable_point(arm: &SphericalArm, rng: &mut SplitMix64) -> Vector3<f
 }
 
 #[test]
-fn forward_of_inverse_is_the_identity_on_both_branches() {
+fn forward_of_inverse_is_the_identity_on_all_four_solutions() {
     let model = spherical_model();
     let arm = arm();
     let mut rng = SplitMix64::new(31);
     let mut poses = [Isometry3::identity(); 4];
     for _ in 0..1000 {
         let p = random_reachable_point(&arm, &mut rng);
+        let all = spherical_ik_all(&arm, &p, 0.0).unwrap();
         for branch in [Branch::ElbowDown, Branch::ElbowUp] {
             let q = spherical_ik(&arm, &p, branch, 0.0).unwrap();
+            assert!(all.contains(&(Reach::Forward, branch, q)));
+        }
+        for (reach, branch, q) in all {
             let qv = DVector::from_row_slice(&q);
             // Rounding of atan2/acos (1e-16 rad) on 0.3 m lever arms, far below 1e-9 m.
             let err = (tool_pose(&model, &qv).translation.vector - p).norm();
-            assert!(err <= 1e-9, "{branch} at {p}: q = {q:?}, {err:e} m");
+            assert!(
+                err <= 1e-9,
+                "{reach:?} {branch} at {p}: q = {q:?}, {err:e} m"
+            );
+            assert!(q[0].abs() <= PI, "{q:?}");
             // The branch is what its name says: the elbow (joint 3) lies below
             // (elbow-down) or above the line from joint 2 to the target.
             body_poses(&model, &qv, &mut poses);
             let shoulder = poses[2].translation.vector;
             let elbow = poses[3].translation.vector - shoulder;
-            let line = p - shoulder;
-            let facing = Vector3::new(q[0].cos(), q[0].sin(), 0.0);
-            let side = (facing.dot(&line) * elbow.z - line.z * facing.dot(&elbow)) / line.norm();
+            let line = (p - shoulder).normalize();
+            let height_off_line = (elbow - line * elbow.dot(&line)).z;
+            // Facing the target, θ2 is the elevation of link 2 and θ3 ≥ 0 bends it back up.
+            let forward = reach == Reach::Forward;
             match branch {
-                Branch::ElbowDown => assert!(q[2] >= 0.0 && side <= 1e-12, "{p}: {side}"),
-                Branch::ElbowUp => assert!(q[2] <= 0.0 && side >= -1e-12, "{p}: {side}"),
+                Branch::ElbowDown => {
+                    assert!(
+                        height_off_line <= 1e-12,
+                        "{reach:?} {branch} {p}: {height_off_line}"
+                    );
+                    assert_eq!(q[2] >= 0.0, forward, "{reach:?} {branch} {q:?}");
+                }
+                Branch::ElbowUp => {
+                    assert!(
+                        height_off_line >= -1e-12,
+                        "{reach:?} {branch} {p}: {height_off_line}"
+                    );
+                    assert_eq!(q[2] <= 0.0, forward, "{reach:?} {branch} {q:?}");
+                }
             }
         }
     }

@@ -11,6 +11,11 @@
 //!   printed and the one of Table IV, hence the default.
 //! * [`Branch::ElbowUp`]: θ2 = φ2 + φ1, θ3 = −(π − φ3) < 0.
 //!
+//! Turned away from the target by π ([`Reach::Backward`]), link 2 leans back
+//! over the shoulder (|θ2| > π/2 off the vertical) and the same two elbow
+//! positions are reached with the signs of the formulas swapped;
+//! [`spherical_ik_all`] gives all four solutions.
+//!
 //! Joint limits are not applied (the paper has none): check the returned
 //! angles against [`crate::model::Limits`] where that matters.
 
@@ -80,8 +85,19 @@ pub struct Unreachable {
     pub outer: f64,
 }
 
+/// Which way joint 1 turns the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reach {
+    /// Facing the target: θ1 = atan2(y, x), eq. (3).
+    #[default]
+    Forward,
+    /// Facing away: θ1 = atan2(y, x) ± π (kept in (−π, π]), reaching back over the shoulder.
+    Backward,
+}
+
 /// Joint angles that put the tool of `arm` at `target` (m), eqs (3)–(12) on
-/// the chosen `branch`.
+/// the chosen `branch`, facing the target.
 ///
 /// On the shoulder axis (x = y = 0) every θ1 works; `shoulder_hint` is used
 /// there (pass 0 when there is no preference), and the result has no NaN.
@@ -92,14 +108,53 @@ pub fn spherical_ik(
     branch: Branch,
     shoulder_hint: f64,
 ) -> Result<[f64; 3], Unreachable> {
+    solve(arm, target, Reach::Forward, branch, shoulder_hint)
+}
+
+/// All four solutions for `target`: forward elbow-down, forward elbow-up,
+/// backward elbow-down, backward elbow-up (see [`spherical_ik`] for `shoulder_hint`).
+pub fn spherical_ik_all(
+    arm: &SphericalArm,
+    target: &Vector3<f64>,
+    shoulder_hint: f64,
+) -> Result<[(Reach, Branch, [f64; 3]); 4], Unreachable> {
+    let one = |reach, branch| {
+        solve(arm, target, reach, branch, shoulder_hint).map(|q| (reach, branch, q))
+    };
+    Ok([
+        one(Reach::Forward, Branch::ElbowDown)?,
+        one(Reach::Forward, Branch::ElbowUp)?,
+        one(Reach::Backward, Branch::ElbowDown)?,
+        one(Reach::Backward, Branch::ElbowUp)?,
+    ])
+}
+
+fn solve(
+    arm: &SphericalArm,
+    target: &Vector3<f64>,
+    reach: Reach,
+    branch: Branch,
+    shoulder_hint: f64,
+) -> Result<[f64; 3], Unreachable> {
     let SphericalArm { a1, a2, a3 } = *arm;
     let (x, y, z) = (target.x, target.y, target.z);
-    let theta1 = if x == 0.0 && y == 0.0 {
+    let facing = if x == 0.0 && y == 0.0 {
         shoulder_hint
     } else {
         y.atan2(x) // (3)
     };
-    let r1 = x.hypot(y); // (4)
+    // Facing away, the target lies at −r1 along the arm's horizontal direction.
+    let (theta1, r1) = match reach {
+        Reach::Forward => (facing, x.hypot(y)), // (4)
+        Reach::Backward => (
+            if facing > 0.0 {
+                facing - PI
+            } else {
+                facing + PI
+            },
+            -x.hypot(y),
+        ),
+    };
     let r2 = z - a1; // (5)
     let phi2 = r2.atan2(r1); // (6)
     let r3 = r1.hypot(r2); // (7)
@@ -124,8 +179,11 @@ pub fn spherical_ik(
     let phi3 = ((a2 * a2 + a3 * a3 - r3 * r3) / (2.0 * a2 * a3))
         .clamp(-1.0, 1.0)
         .acos(); // (10), (11)
-    Ok(match branch {
-        Branch::ElbowDown => [theta1, phi2 - phi1, PI - phi3], // (9), (12)
-        Branch::ElbowUp => [theta1, phi2 + phi1, -(PI - phi3)],
+    // Facing away mirrors the vertical plane, so the elbow-down formula becomes elbow-up.
+    let elbow_below_formula = (branch == Branch::ElbowDown) == (reach == Reach::Forward);
+    Ok(if elbow_below_formula {
+        [theta1, phi2 - phi1, PI - phi3] // (9), (12)
+    } else {
+        [theta1, phi2 + phi1, -(PI - phi3)]
     })
 }

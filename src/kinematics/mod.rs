@@ -6,7 +6,7 @@ mod closed_form;
 mod jacobian;
 mod numerical;
 
-pub use closed_form::{Branch, UnknownBranch, Unreachable, spherical_ik};
+pub use closed_form::{Branch, Reach, UnknownBranch, Unreachable, spherical_ik, spherical_ik_all};
 pub use jacobian::{point_jacobian, tool_jacobian};
 pub use numerical::{IkError, IkOptions, IkSolution, IkTarget, pose_error, solve_ik};
 

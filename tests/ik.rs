@@ -1,7 +1,7 @@
 //! Inverse kinematics: the paper's closed form (eqs 3–12, Table IV) and the
 //! damped least-squares solver, against forward kinematics and each other.
 
-mod common;
+mod fixtures;
 
 use std::f64::consts::PI;
 
@@ -11,7 +11,7 @@ use armcheck::kinematics::{
 };
 use armcheck::rng::SplitMix64;
 use armcheck::spherical::SphericalArm;
-use common::{mixed_model, random_q, spherical_model};
+use fixtures::{mixed_model, random_q, spherical_model};
 use nalgebra::{DVector, Isometry3, Vector3};
 
 fn arm() -> SphericalArm {

@@ -1,13 +1,13 @@
 //! Forward kinematics of the URDF chain against the paper's DH frames, and the
 //! geometric Jacobian against finite differences of the forward kinematics.
 
-mod common;
+mod fixtures;
 
 use armcheck::ArmModel;
 use armcheck::kinematics::{body_poses, point_jacobian, tool_jacobian, tool_pose};
 use armcheck::rng::SplitMix64;
 use armcheck::spherical::SphericalArm;
-use common::{mixed_model, random_q, spherical_model};
+use fixtures::{mixed_model, random_q, spherical_model};
 use nalgebra::{DVector, Isometry3, Matrix6xX, Point3, UnitQuaternion, Vector3};
 
 /// Both chains compose the same three elementary transforms in floating point:

@@ -1,6 +1,7 @@
 //! armcheck: one URDF arm, several independent dynamics models, the same
 //! controller torques on each, and numbers that say where they agree.
 
+pub mod audit;
 pub mod dh;
 pub mod dynamics;
 pub mod error;

@@ -1,0 +1,584 @@
+//! `audit`: are a set of derived equations right for this arm?
+//!
+//! Each item of an [`Equations`] file is evaluated at many random states and
+//! compared with a reference: a dynamics model built from the URDF
+//! (`recursive` by default) for M, b and G, the chain's forward kinematics
+//! for fk items, and the sampled configuration itself for ik items (the
+//! target is the forward kinematics of a sampled q on the file's branch).
+//!
+//! Verdicts: `holds` when the largest error over the states stays within the
+//! tolerance times the term's scale, both at the URDF's parameters and on
+//! random arms of the same shape ([`family`]); `holds-if` when it holds at the
+//! URDF's parameters only, with the equality of two same-kind parameters
+//! under which it holds when one is found; `wrong` otherwise.
+//!
+//! The term's scale is the largest |reference value| over the states,
+//! floored at 1e-6 of the largest entry of the matrix or vector the term
+//! belongs to, so that a structurally zero term (M12) is judged against the
+//! size of its neighbours rather than against rounding noise.
+
+pub mod equations;
+pub mod expr;
+pub mod family;
+
+use nalgebra::{DMatrix, DVector, Isometry3};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::dynamics::{self, Dynamics, DynamicsError};
+use crate::kinematics::body_poses;
+use crate::model::{ArmModel, JointKind};
+use crate::rng::SplitMix64;
+use equations::{Binding, Equations, EquationsError, Item, Term};
+use family::{Family, body_length, body_of};
+
+/// Why an audit could not run.
+#[derive(Debug, Error)]
+pub enum AuditError {
+    /// The equations file is wrong.
+    #[error(transparent)]
+    Equations(#[from] EquationsError),
+    /// A parameter names a link the chain does not have.
+    #[error(
+        "{file}: parameter '{parameter}' names link '{link}', which is not a body of the chain in {urdf}"
+    )]
+    UnknownLink {
+        file: String,
+        urdf: String,
+        parameter: String,
+        link: String,
+    },
+    /// An fk item or the [ik] section names a frame the chain does not have.
+    #[error("{file}: {place} names frame '{frame}'; frames are the chain's bodies and the tip")]
+    UnknownFrame {
+        file: String,
+        place: String,
+        frame: String,
+    },
+    /// The reference model failed.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The [ik] section's requirement rejects every sample.
+    #[error("{file}: [ik] require is never positive in the sampled box")]
+    NoSample { file: String },
+}
+
+/// How the audit samples and judges.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AuditOptions {
+    /// Relative tolerance of `holds` (of the term's scale).
+    pub tolerance: f64,
+    /// States per item at the URDF's parameters.
+    pub states: usize,
+    /// Random arms of the same shape, for `holds` versus `holds-if`.
+    pub families: usize,
+    /// States per item on each random arm.
+    pub family_states: usize,
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// The reference dynamics model (a name of [`dynamics::MODEL_NAMES`]).
+    pub reference: String,
+}
+
+impl Default for AuditOptions {
+    fn default() -> Self {
+        AuditOptions {
+            tolerance: 1e-6,
+            states: 1000,
+            families: 12,
+            family_states: 100,
+            seed: 2024,
+            reference: "recursive".to_string(),
+        }
+    }
+}
+
+/// The verdict on one item.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Within tolerance everywhere sampled, for any parameters.
+    Holds,
+    /// Within tolerance at this URDF's parameters only.
+    HoldsIf,
+    /// Beyond tolerance at this URDF's parameters.
+    Wrong,
+}
+
+impl Verdict {
+    /// The contract's word for it.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::HoldsIf => "holds-if",
+            Verdict::Wrong => "wrong",
+        }
+    }
+}
+
+/// Where an item is furthest from the truth.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Worst {
+    /// Joint positions there.
+    pub q: Vec<f64>,
+    /// Joint velocities there (dynamics items).
+    pub qd: Option<Vec<f64>>,
+    /// The target position there (ik items).
+    pub target: Option<[f64; 3]>,
+    /// The correct value there.
+    pub expected: f64,
+    /// The item's value there (null when not a number).
+    pub claimed: f64,
+}
+
+/// The audit of one item.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ItemReport {
+    /// The item id.
+    pub id: String,
+    /// The term it claims, as written.
+    pub term: String,
+    /// The expression, as written.
+    pub expr: String,
+    /// holds, holds-if or wrong.
+    pub verdict: Verdict,
+    /// Largest |claimed − expected| at the URDF's parameters.
+    pub max_abs_error: f64,
+    /// `max_abs_error` over the term's scale.
+    pub max_rel_error: f64,
+    /// The term's scale.
+    pub scale: f64,
+    /// For holds-if: the condition found, or a sentence saying none was.
+    pub condition: Option<String>,
+    /// Largest relative error seen on random arms of the same shape.
+    pub family_rel_error: Option<f64>,
+    /// The worst state at the URDF's parameters.
+    pub worst: Option<Worst>,
+    /// The file's note.
+    pub note: Option<String>,
+}
+
+/// The whole audit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AuditReport {
+    /// The equations file.
+    pub equations: String,
+    /// Its title.
+    pub title: Option<String>,
+    /// The URDF.
+    pub urdf: String,
+    /// The reference dynamics model.
+    pub reference: String,
+    /// The tolerance used.
+    pub tolerance: f64,
+    /// States per item at the URDF's parameters.
+    pub states: usize,
+    /// Random arms per item.
+    pub families: usize,
+    /// Parameter values at the URDF.
+    pub parameters: Vec<(String, f64)>,
+    /// One entry per item, in file order.
+    pub items: Vec<ItemReport>,
+}
+
+impl AuditReport {
+    /// Number of items with a given verdict.
+    pub fn count(&self, verdict: Verdict) -> usize {
+        self.items.iter().filter(|i| i.verdict == verdict).count()
+    }
+}
+
+/// The parameter values of an arm.
+pub fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditError> {
+    eq.bindings
+        .iter()
+        .map(|(name, binding)| {
+            let body = |link: &str| {
+                body_of(model, link).ok_or_else(|| AuditError::UnknownLink {
+                    file: eq.file.clone(),
+                    urdf: model.source.clone(),
+                    parameter: name.clone(),
+                    link: link.to_string(),
+                })
+            };
+            Ok(match binding {
+                Binding::Value(v) => *v,
+                Binding::Gravity => model.gravity.norm(),
+                Binding::Mass(l) => model.bodies[body(l)?].inertial.mass,
+                Binding::Length(l) => body_length(model, body(l)?),
+                Binding::Com(l, i) => model.bodies[body(l)?].inertial.com[*i],
+                Binding::Inertia(l, r, c) => model.bodies[body(l)?].inertial.inertia[(*r, *c)],
+                Binding::InertiaOrigin(l, r, c) => {
+                    model.bodies[body(l)?].inertial.inertia_about_origin()[(*r, *c)]
+                }
+            })
+        })
+        .collect()
+}
+
+/// Error and scale of one item over a set of states.
+#[derive(Debug, Clone, Default)]
+struct Measure {
+    max_abs: f64,
+    term_scale: f64,
+    group_scale: f64,
+    worst: Option<Worst>,
+}
+
+impl Measure {
+    fn scale(&self) -> f64 {
+        self.term_scale
+            .max(1e-6 * self.group_scale)
+            .max(f64::MIN_POSITIVE)
+    }
+
+    fn relative(&self) -> f64 {
+        self.max_abs / self.scale()
+    }
+
+    fn record(
+        &mut self,
+        expected: f64,
+        claimed: f64,
+        group: f64,
+        error: f64,
+        at: impl FnOnce() -> Worst,
+    ) {
+        let error = if error.is_nan() { f64::INFINITY } else { error };
+        self.term_scale = self.term_scale.max(expected.abs());
+        self.group_scale = self.group_scale.max(group);
+        if error > self.max_abs || self.worst.is_none() {
+            self.max_abs = self.max_abs.max(error);
+            let mut w = at();
+            w.expected = expected;
+            w.claimed = claimed;
+            self.worst = Some(w);
+        }
+    }
+}
+
+/// Evaluates items on one arm: its parameters, its reference model, buffers.
+struct Evaluator<'a> {
+    model: ArmModel,
+    eq: &'a Equations,
+    reference: Box<dyn Dynamics>,
+    table: Vec<f64>,
+    m: DMatrix<f64>,
+    v: DVector<f64>,
+    poses: Vec<Isometry3<f64>>,
+}
+
+fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
+    if frame == model.tip {
+        return Some(model.dof() + 1);
+    }
+    model.bodies.iter().position(|b| b.name == frame)
+}
+
+impl<'a> Evaluator<'a> {
+    fn new(model: ArmModel, eq: &'a Equations, reference: &str) -> Result<Self, AuditError> {
+        let params = bind(&model, eq)?;
+        let mut table = vec![0.0; eq.layout.len()];
+        table[..params.len()].copy_from_slice(&params);
+        let n = model.dof();
+        Ok(Evaluator {
+            reference: dynamics::build(reference, &model)?,
+            model,
+            eq,
+            table,
+            m: DMatrix::zeros(n, n),
+            v: DVector::zeros(n),
+            poses: vec![Isometry3::identity(); n + 1],
+        })
+    }
+
+    fn frame(&self, index: usize) -> Isometry3<f64> {
+        match self.poses.get(index) {
+            Some(p) => *p,
+            None => self.poses[self.model.dof()] * self.model.tool,
+        }
+    }
+
+    fn random_q(
+        &self,
+        rng: &mut SplitMix64,
+        lower: Option<&[f64]>,
+        upper: Option<&[f64]>,
+    ) -> DVector<f64> {
+        DVector::from_iterator(
+            self.model.dof(),
+            self.model.joints.iter().enumerate().map(|(i, j)| {
+                let (lo, hi) = match (lower, upper) {
+                    (Some(l), Some(u)) => (l[i], u[i]),
+                    _ if j.kind == JointKind::Prismatic => {
+                        (j.limits.lower.max(-0.5), j.limits.upper.min(0.5))
+                    }
+                    _ => (
+                        j.limits.lower.max(-std::f64::consts::PI),
+                        j.limits.upper.min(std::f64::consts::PI),
+                    ),
+                };
+                rng.uniform(lo, hi)
+            }),
+        )
+    }
+
+    fn set_joints(&mut self, q: &DVector<f64>, qd: &DVector<f64>) {
+        let (qs, qds) = (self.eq.layout.q_slot(), self.eq.layout.qd_slot());
+        let n = q.len();
+        self.table[qs..qs + n].copy_from_slice(q.as_slice());
+        self.table[qds..qds + n].copy_from_slice(qd.as_slice());
+    }
+
+    /// A configuration on the [ik] branch, its target, and the definitions.
+    fn ik_sample(&mut self, rng: &mut SplitMix64) -> Result<(DVector<f64>, [f64; 3]), AuditError> {
+        let ik = self.eq.ik.as_ref().ok_or_else(|| AuditError::NoSample {
+            file: self.eq.file.clone(),
+        })?;
+        let frame =
+            frame_index(&self.model, &ik.frame).ok_or_else(|| AuditError::UnknownFrame {
+                file: self.eq.file.clone(),
+                place: "[ik] frame".into(),
+                frame: ik.frame.clone(),
+            })?;
+        let zero = DVector::zeros(self.model.dof());
+        for _ in 0..10_000 {
+            let q = self.random_q(rng, Some(&ik.q_lower), Some(&ik.q_upper));
+            self.set_joints(&q, &zero);
+            if ik
+                .require
+                .as_ref()
+                .is_some_and(|r| r.eval(&self.table) <= 0.0)
+            {
+                continue;
+            }
+            body_poses(&self.model, &q, &mut self.poses);
+            let p = self.frame(frame).translation.vector;
+            let ts = self.eq.layout.target_slot();
+            self.table[ts..ts + 3].copy_from_slice(p.as_slice());
+            let ds = self.eq.layout.definition_slot();
+            for (k, d) in ik.definitions.iter().enumerate() {
+                self.table[ds + k] = d.eval(&self.table);
+            }
+            return Ok((q, [p.x, p.y, p.z]));
+        }
+        Err(AuditError::NoSample {
+            file: self.eq.file.clone(),
+        })
+    }
+
+    fn measure(&mut self, item: &Item, states: usize, seed: u64) -> Result<Measure, AuditError> {
+        let mut rng = SplitMix64::new(seed);
+        let mut out = Measure::default();
+        let frame = match &item.term {
+            Term::Position(f, _) | Term::Rotation(f, ..) => Some(
+                frame_index(&self.model, f).ok_or_else(|| AuditError::UnknownFrame {
+                    file: self.eq.file.clone(),
+                    place: format!("item '{}'", item.id),
+                    frame: f.clone(),
+                })?,
+            ),
+            _ => None,
+        };
+        for _ in 0..states {
+            if item.term.is_inverse_kinematics() {
+                let (q, target) = self.ik_sample(&mut rng)?;
+                let claimed = item.expr.eval(&self.table);
+                let (expected, value, error, group) = match item.term {
+                    Term::Ik(j) => {
+                        let mut d = claimed - q[j];
+                        if self.model.joints[j].kind.is_rotational() {
+                            d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                                - std::f64::consts::PI;
+                        }
+                        (q[j], claimed, d.abs(), std::f64::consts::PI)
+                    }
+                    _ => {
+                        let rhs = item.rhs.as_ref().map_or(0.0, |r| r.eval(&self.table));
+                        (
+                            claimed,
+                            rhs,
+                            (claimed - rhs).abs(),
+                            claimed.abs().max(rhs.abs()),
+                        )
+                    }
+                };
+                out.record(expected, value, group, error, || Worst {
+                    q: q.iter().copied().collect(),
+                    qd: None,
+                    target: Some(target),
+                    expected,
+                    claimed: value,
+                });
+                continue;
+            }
+            let q = self.random_q(&mut rng, None, None);
+            let qd = if item.term.is_dynamics() {
+                DVector::from_fn(q.len(), |_, _| rng.uniform(-2.0, 2.0))
+            } else {
+                DVector::zeros(q.len())
+            };
+            self.set_joints(&q, &qd);
+            let claimed = item.expr.eval(&self.table);
+            let (expected, group) = match &item.term {
+                Term::Mass(i, j) => {
+                    self.reference.mass_matrix(&q, &mut self.m)?;
+                    (self.m[(*i, *j)], self.m.amax())
+                }
+                Term::Bias(i) => {
+                    self.reference.bias(&q, &qd, &mut self.v)?;
+                    (self.v[*i], self.v.amax())
+                }
+                Term::Gravity(i) => {
+                    self.reference.gravity(&q, &mut self.v)?;
+                    (self.v[*i], self.v.amax())
+                }
+                Term::Position(_, c) => {
+                    body_poses(&self.model, &q, &mut self.poses);
+                    let p = self.frame(frame.unwrap_or(0)).translation.vector;
+                    (p[*c], p.amax())
+                }
+                Term::Rotation(_, r, c) => {
+                    body_poses(&self.model, &q, &mut self.poses);
+                    let rot = self.frame(frame.unwrap_or(0)).rotation.to_rotation_matrix();
+                    (rot.matrix()[(*r, *c)], 1.0)
+                }
+                Term::Ik(_) | Term::Relation => unreachable!("handled above"),
+            };
+            let dynamic = item.term.is_dynamics();
+            out.record(expected, claimed, group, (claimed - expected).abs(), || {
+                Worst {
+                    q: q.iter().copied().collect(),
+                    qd: dynamic.then(|| qd.iter().copied().collect()),
+                    target: None,
+                    expected,
+                    claimed,
+                }
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// Runs the audit of every item of `eq` on `model`.
+pub fn audit(
+    model: &ArmModel,
+    eq: &Equations,
+    options: &AuditOptions,
+) -> Result<AuditReport, AuditError> {
+    let params = bind(model, eq)?;
+    let mut at_urdf = Evaluator::new(model.clone(), eq, &options.reference)?;
+    let mut rng = SplitMix64::new(options.seed);
+    let families: Vec<Family> = (0..options.families)
+        .map(|_| Family::random(model, &mut rng))
+        .collect();
+    let mut items = Vec::with_capacity(eq.items.len());
+    for (k, item) in eq.items.iter().enumerate() {
+        let seed = options.seed.wrapping_add(k as u64);
+        let measure = at_urdf.measure(item, options.states, seed)?;
+        let holds_here = measure.relative() <= options.tolerance;
+        let (verdict, condition, family_rel_error) = if !holds_here {
+            (Verdict::Wrong, None, None)
+        } else {
+            let worst = worst_on_families(model, eq, item, &families, options, seed)?;
+            if worst <= options.tolerance {
+                (Verdict::Holds, None, Some(worst))
+            } else {
+                let condition = find_condition(model, eq, item, &families, options, seed)?;
+                (Verdict::HoldsIf, Some(condition), Some(worst))
+            }
+        };
+        items.push(ItemReport {
+            id: item.id.clone(),
+            term: term_text(&item.term),
+            expr: item.text.clone(),
+            verdict,
+            max_abs_error: measure.max_abs,
+            max_rel_error: measure.relative(),
+            scale: measure.scale(),
+            condition,
+            family_rel_error,
+            worst: measure.worst,
+            note: item.note.clone(),
+        });
+    }
+    Ok(AuditReport {
+        equations: eq.file.clone(),
+        title: eq.title.clone(),
+        urdf: model.source.clone(),
+        reference: options.reference.clone(),
+        tolerance: options.tolerance,
+        states: options.states,
+        families: options.families,
+        parameters: eq.layout.parameters.iter().cloned().zip(params).collect(),
+        items,
+    })
+}
+
+/// The largest relative error of an item over the random arms.
+fn worst_on_families(
+    model: &ArmModel,
+    eq: &Equations,
+    item: &Item,
+    families: &[Family],
+    options: &AuditOptions,
+    seed: u64,
+) -> Result<f64, AuditError> {
+    let mut worst: f64 = 0.0;
+    for family in families {
+        let mut e = Evaluator::new(family.apply(model), eq, &options.reference)?;
+        worst = worst.max(e.measure(item, options.family_states, seed)?.relative());
+    }
+    Ok(worst)
+}
+
+/// Equalities "p = p'" between same-kind parameters under which the item holds on every random arm.
+fn find_condition(
+    model: &ArmModel,
+    eq: &Equations,
+    item: &Item,
+    families: &[Family],
+    options: &AuditOptions,
+    seed: u64,
+) -> Result<String, AuditError> {
+    let mut found = Vec::new();
+    for (i, (name_a, a)) in eq.bindings.iter().enumerate() {
+        for (name_b, b) in &eq.bindings[i + 1..] {
+            if a.kind() != b.kind() {
+                continue;
+            }
+            let mut constrained = Vec::with_capacity(families.len());
+            for f in families {
+                let mut f = f.clone();
+                if !f.impose_equal(model, a, b) {
+                    break;
+                }
+                constrained.push(f);
+            }
+            if constrained.len() == families.len()
+                && worst_on_families(model, eq, item, &constrained, options, seed)?
+                    <= options.tolerance
+            {
+                found.push(format!("{name_a} = {name_b}"));
+            }
+        }
+    }
+    Ok(if found.is_empty() {
+        "holds at this URDF's parameter values; no equality of two same-kind parameters makes it hold in general"
+            .to_string()
+    } else {
+        found.join(" or ")
+    })
+}
+
+fn term_text(term: &Term) -> String {
+    match term {
+        Term::Mass(i, j) => format!("M[{},{}]", i + 1, j + 1),
+        Term::Bias(i) => format!("b[{}]", i + 1),
+        Term::Gravity(i) => format!("G[{}]", i + 1),
+        Term::Position(f, c) => format!("fk[{f}].{}", ["x", "y", "z"][*c]),
+        Term::Rotation(f, r, c) => format!("fk[{f}].R[{},{}]", r + 1, c + 1),
+        Term::Ik(j) => format!("ik[{}]", j + 1),
+        Term::Relation => "relation".to_string(),
+    }
+}

@@ -9,6 +9,8 @@ use nalgebra::{DVector, Vector3};
 use serde::Serialize;
 use serde_json::{Value, json};
 
+use armcheck::audit::equations::Equations;
+use armcheck::audit::{self, AuditOptions, Verdict};
 use armcheck::dynamics::{self, MODEL_NAMES, Terms};
 use armcheck::summary::ArmSummary;
 use armcheck::{ArmModel, LoadOptions, kinematics};
@@ -113,7 +115,36 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+    /// Per-item verdicts (holds, holds-if, wrong) for a file of derived equations.
+    Audit {
+        /// The URDF (default: the paper's arm).
+        urdf: Option<PathBuf>,
+        /// The equations file (default: the paper's printed equations).
+        #[arg(long, value_name = "FILE")]
+        equations: Option<PathBuf>,
+        /// Relative tolerance of "holds", of each term's scale.
+        #[arg(long = "tol", default_value_t = 1e-6)]
+        tolerance: f64,
+        /// Random states per item.
+        #[arg(long, default_value_t = 1000)]
+        states: usize,
+        /// Seed of the random states.
+        #[arg(long, default_value_t = 2024)]
+        seed: u64,
+        /// Reference dynamics model.
+        #[arg(long, default_value = "recursive")]
+        reference: String,
+        /// Exit with status 3 when an item is wrong.
+        #[arg(long)]
+        strict: bool,
+        #[command(flatten)]
+        out: Output,
+    },
 }
+
+/// The paper's arm and its printed equations, shipped with the crate.
+const PAPER_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/spherical_arm.urdf");
+const PAPER_EQUATIONS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/equations/paper.toml");
 
 fn parse_list(s: &str) -> Result<Vec<f64>, String> {
     s.split(',')
@@ -321,32 +352,102 @@ fn dynamics_command(
     })
 }
 
-fn run(cli: &Cli) -> Result<(), Failure> {
+fn audit_command(
+    urdf: Option<&PathBuf>,
+    equations: Option<&PathBuf>,
+    options: AuditOptions,
+    strict: bool,
+    out: &Output,
+) -> Result<ExitCode, Failure> {
+    let urdf = urdf.cloned().unwrap_or_else(|| PathBuf::from(PAPER_URDF));
+    let model = ArmModel::from_urdf_file(&urdf, &LoadOptions::default())?;
+    let file = equations
+        .cloned()
+        .unwrap_or_else(|| PathBuf::from(PAPER_EQUATIONS));
+    let eq = Equations::from_file(&file, model.dof())?;
+    let report = audit::audit(&model, &eq, &options)?;
+    emit(out, &report, |r| {
+        let mut t = format!(
+            "{} on {}\nreference model '{}', {} states per item, {} random arms of the same shape, tolerance {:e} of each term's scale\n\n",
+            r.equations, r.urdf, r.reference, r.states, r.families, r.tolerance
+        );
+        t += &format!(
+            "{:<16} {:<10} {:>11} {:>11}  condition / note\n",
+            "item", "verdict", "max abs", "max rel"
+        );
+        for i in &r.items {
+            let extra = i.condition.as_deref().or(i.note.as_deref()).unwrap_or("");
+            t += &format!(
+                "{:<16} {:<10} {:>11.3e} {:>11.3e}  {}\n",
+                i.id,
+                i.verdict.word(),
+                i.max_abs_error,
+                i.max_rel_error,
+                extra
+            );
+        }
+        t += &format!(
+            "\n{} hold, {} hold only under a condition, {} wrong\n",
+            r.count(Verdict::Holds),
+            r.count(Verdict::HoldsIf),
+            r.count(Verdict::Wrong)
+        );
+        t
+    })?;
+    Ok(if strict && report.count(Verdict::Wrong) > 0 {
+        ExitCode::from(3)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn run(cli: &Cli) -> Result<ExitCode, Failure> {
+    let done = |r: Result<(), Failure>| r.map(|_| ExitCode::SUCCESS);
     match &cli.command {
-        Command::Info { arm, out } => info(arm, out),
-        Command::Fk { arm, q, out } => fk(arm, q, out),
+        Command::Info { arm, out } => done(info(arm, out)),
+        Command::Fk { arm, q, out } => done(fk(arm, q, out)),
         Command::Dynamics {
             arm,
             q,
             qd,
             model,
             out,
-        } => dynamics_command(arm, q, qd.as_ref(), model, out),
+        } => done(dynamics_command(arm, q, qd.as_ref(), model, out)),
+        Command::Audit {
+            urdf,
+            equations,
+            tolerance,
+            states,
+            seed,
+            reference,
+            strict,
+            out,
+        } => {
+            let options = AuditOptions {
+                tolerance: *tolerance,
+                states: *states,
+                seed: *seed,
+                reference: reference.clone(),
+                ..AuditOptions::default()
+            };
+            audit_command(urdf.as_ref(), equations.as_ref(), options, *strict, out)
+        }
     }
 }
 
 fn wants_json(cli: &Cli) -> bool {
     match &cli.command {
-        Command::Info { out, .. } | Command::Fk { out, .. } | Command::Dynamics { out, .. } => {
-            out.json
-        }
+        Command::Info { out, .. }
+        | Command::Fk { out, .. }
+        | Command::Dynamics { out, .. }
+        | Command::Audit { out, .. } => out.json,
     }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(&cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             if wants_json(&cli) {
                 println!("{}", json!({"error": e.to_string()}));

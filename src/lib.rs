@@ -2,6 +2,7 @@
 //! controller torques on each, and numbers that say where they agree.
 
 pub mod audit;
+pub mod crosscheck;
 pub mod dh;
 pub mod dynamics;
 pub mod error;

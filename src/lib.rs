@@ -6,6 +6,7 @@ pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod model;
+pub mod plot;
 pub mod rng;
 pub mod sim;
 pub mod spherical;

@@ -12,6 +12,8 @@ use serde_json::{Value, json};
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{self, AuditOptions, Verdict};
 use armcheck::dynamics::{self, MODEL_NAMES, Terms};
+use armcheck::kinematics::{Branch, IkOptions, IkTarget, solve_ik, spherical_ik};
+use armcheck::spherical::SphericalArm;
 use armcheck::summary::ArmSummary;
 use armcheck::{ArmModel, LoadOptions, kinematics};
 
@@ -96,6 +98,22 @@ enum Command {
         /// Joint positions, root first (rad or m).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         q: Joints,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// Joint positions that put the tool at a target position.
+    Ik {
+        #[command(flatten)]
+        arm: Arm,
+        /// Target tool position in the root frame (m).
+        #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+        target: Vector3<f64>,
+        /// Elbow branch of the closed form (the paper's arm): elbow-down (Table IV) or elbow-up.
+        #[arg(long, default_value = "elbow-down")]
+        branch: Branch,
+        /// Start of the numerical solver (arms without a closed form; default zeros).
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+        q0: Option<Joints>,
         #[command(flatten)]
         out: Output,
     },
@@ -276,6 +294,66 @@ fn fk(arm: &Arm, q: &Joints, out: &Output) -> Result<(), Failure> {
     })
 }
 
+#[derive(Serialize)]
+struct IkReport {
+    target: [f64; 3],
+    method: &'static str,
+    branch: Option<Branch>,
+    q: Vec<f64>,
+    position_error: f64,
+}
+
+fn ik(
+    arm: &Arm,
+    target: &Vector3<f64>,
+    branch: Branch,
+    q0: Option<&Joints>,
+    out: &Output,
+) -> Result<(), Failure> {
+    let model = arm.load()?;
+    let (q, method, branch) = match SphericalArm::from_model(&model) {
+        Ok(spherical) => {
+            let q = spherical_ik(&spherical, target, branch, 0.0)?;
+            (
+                DVector::from_row_slice(&q),
+                "closed form, eqs (3)-(12)",
+                Some(branch),
+            )
+        }
+        Err(_) => {
+            let start = match q0 {
+                Some(v) => v.vector(&model, "--q0")?,
+                None => DVector::zeros(model.dof()),
+            };
+            let solution = solve_ik(
+                &model,
+                &IkTarget::Position(*target),
+                &start,
+                &IkOptions::default(),
+            )?;
+            (solution.q, "damped least squares", None)
+        }
+    };
+    let reached = kinematics::tool_pose(&model, &q).translation.vector;
+    let report = IkReport {
+        target: [target.x, target.y, target.z],
+        method,
+        branch,
+        q: q.iter().copied().collect(),
+        position_error: (reached - target).norm(),
+    };
+    emit(out, &report, |r| {
+        format!(
+            "target (m): {}\nq ({}{}): {}\nposition error (m): {:.3e}\n",
+            fmt_vec(&r.target),
+            r.method,
+            r.branch.map_or(String::new(), |b| format!(", {b}")),
+            fmt_vec(&r.q),
+            r.position_error
+        )
+    })
+}
+
 fn dynamics_command(
     arm: &Arm,
     q: &Joints,
@@ -406,6 +484,13 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
     match &cli.command {
         Command::Info { arm, out } => done(info(arm, out)),
         Command::Fk { arm, q, out } => done(fk(arm, q, out)),
+        Command::Ik {
+            arm,
+            target,
+            branch,
+            q0,
+            out,
+        } => done(ik(arm, target, *branch, q0.as_ref(), out)),
         Command::Dynamics {
             arm,
             q,
@@ -439,6 +524,7 @@ fn wants_json(cli: &Cli) -> bool {
     match &cli.command {
         Command::Info { out, .. }
         | Command::Fk { out, .. }
+        | Command::Ik { out, .. }
         | Command::Dynamics { out, .. }
         | Command::Audit { out, .. } => out.json,
     }

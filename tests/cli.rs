@@ -114,3 +114,28 @@ fn errors_exit_non_zero_and_name_the_culprit() {
     let v: Value = serde_json::from_slice(&out.stdout).expect("an error is one JSON document too");
     assert!(v["error"].as_str().unwrap().contains("no/such.urdf"));
 }
+
+#[test]
+fn ik_reproduces_table_iv() {
+    let v = json(&[
+        "ik",
+        ARM,
+        "--target",
+        "0.15,0.25,0.2",
+        "--branch",
+        "elbow-down",
+    ]);
+    let q: Vec<f64> = v["q"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // Table IV prints 4 decimals: 1.0304, -0.3373, 0.3349.
+    for (a, b) in q.iter().zip([1.0304, -0.3373, 0.3349]) {
+        assert!((a - b).abs() <= 0.5e-4, "{q:?}");
+    }
+    let out = armcheck(&["ik", ARM, "--target", "1,0,0"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("outside the reachable shell"));
+}

@@ -10,6 +10,7 @@ pub mod kinematics;
 pub mod model;
 pub mod rng;
 pub mod sim;
+pub mod spatial;
 pub mod spherical;
 pub mod summary;
 

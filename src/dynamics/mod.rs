@@ -4,7 +4,9 @@
 use nalgebra::{DMatrix, DVector};
 
 pub mod closed_form;
+pub mod lagrange_euler;
 pub mod paper_printed;
+pub mod recursive;
 use thiserror::Error;
 
 /// Why a dynamics query failed.

@@ -1,0 +1,463 @@
+//! Recursive rigid-body algorithms over spatial algebra, Pinocchio-style: a
+//! constant [`Chain`] built once from the [`ArmModel`], a mutable
+//! [`Workspace`] preallocated for it, and free functions over
+//! (chain, workspace, q, q̇, q̈) with a forward and a backward pass that read
+//! like Featherstone's *Rigid Body Dynamics Algorithms* (RNEA §5.3, CRBA §6.2,
+//! ABA §7.3) and spatial_v2 (`ID.m`, `HandC.m`, `FDab.m`).
+//!
+//! Body `i` (0-based) is carried by joint `i`; its parent is body `i − 1`, or
+//! the fixed base for `i = 0`. Quantities live in each body's own frame.
+//! Gravity enters as a fictitious base acceleration `a₀ = −g`.
+//!
+//! The terms are rigid-body only: joint damping and friction from the URDF are
+//! not part of M, C or G here; plants apply them.
+//!
+//! The free functions `debug_assert` the vector sizes; [`Recursive`] checks
+//! them and returns an error.
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use crate::dynamics::{Dynamics, DynamicsError};
+use crate::model::ArmModel;
+use crate::spatial::{ArticulatedInertia, Force, JointMotion, Motion, RigidInertia, Transform};
+
+/// The arm in spatial form: what the algorithms read and never change.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    /// Joint `i`: its origin in body `i − 1` and its motion subspace.
+    pub joints: Vec<JointMotion>,
+    /// Body `i`'s spatial inertia in its own frame.
+    pub inertias: Vec<RigidInertia>,
+    /// Gravity in the base frame (m/s²).
+    pub gravity: Vector3<f64>,
+}
+
+impl Chain {
+    /// The chain of `model` (the fixed base's own mass plays no part).
+    pub fn new(model: &ArmModel) -> Self {
+        Chain {
+            joints: model.joints.iter().map(JointMotion::from_joint).collect(),
+            inertias: model.bodies[1..]
+                .iter()
+                .map(|b| RigidInertia::from_inertial(&b.inertial))
+                .collect(),
+            gravity: model.gravity,
+        }
+    }
+
+    /// Number of moving joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The base acceleration that stands for gravity: `a₀ = [0; −g]`.
+    fn gravity_acceleration(&self) -> Motion {
+        Motion::new(Vector3::zeros(), -self.gravity)
+    }
+}
+
+/// Scratch space for the algorithms, one entry per body.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// `ⁱX_{i−1}`: parent-to-body transforms.
+    pub x: Vec<Transform>,
+    /// Body velocities vᵢ.
+    pub v: Vec<Motion>,
+    /// Body accelerations aᵢ (including the fictitious −g).
+    pub a: Vec<Motion>,
+    /// Velocity-product accelerations cᵢ = vᵢ × Sᵢ q̇ᵢ (ABA).
+    pub c: Vec<Motion>,
+    /// Body forces fᵢ (RNEA) and articulated bias forces pᴬᵢ (ABA).
+    pub f: Vec<Force>,
+    /// Composite rigid-body inertias (CRBA).
+    pub composite: Vec<RigidInertia>,
+    /// Articulated-body inertias (ABA).
+    pub articulated: Vec<ArticulatedInertia>,
+    /// Uᵢ = Iᴬᵢ Sᵢ (ABA).
+    pub u: Vec<Force>,
+    /// Dᵢ = Sᵢᵀ Uᵢ (ABA).
+    pub d: Vec<f64>,
+    /// uᵢ = τᵢ − Sᵢᵀ pᴬᵢ (ABA).
+    pub joint_force: Vec<f64>,
+    /// `ⁱX_0`: base-to-body transforms (Coriolis matrix).
+    pub world: Vec<Transform>,
+    /// Joint subspaces Sᵢ in base coordinates (Coriolis matrix).
+    pub s_world: Vec<Motion>,
+    /// Body velocities in base coordinates (Coriolis matrix).
+    pub v_world: Vec<Motion>,
+    /// Body inertias in base coordinates (Coriolis matrix).
+    pub inertia_world: Vec<RigidInertia>,
+}
+
+impl Workspace {
+    /// Scratch space sized for `chain`.
+    pub fn new(chain: &Chain) -> Self {
+        let n = chain.dof();
+        let zero_inertia = RigidInertia {
+            mass: 0.0,
+            first_moment: Vector3::zeros(),
+            rotational: nalgebra::Matrix3::zeros(),
+        };
+        Workspace {
+            x: vec![Transform::identity(); n],
+            v: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
+            c: vec![Motion::zero(); n],
+            f: vec![Force::zero(); n],
+            composite: vec![zero_inertia; n],
+            articulated: vec![ArticulatedInertia::from_rigid(&zero_inertia); n],
+            u: vec![Force::zero(); n],
+            d: vec![0.0; n],
+            joint_force: vec![0.0; n],
+            world: vec![Transform::identity(); n],
+            s_world: vec![Motion::zero(); n],
+            v_world: vec![Motion::zero(); n],
+            inertia_world: vec![zero_inertia; n],
+        }
+    }
+}
+
+/// Inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + G(q) (RNEA, gravity from the chain).
+pub fn rnea(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    qdd: &DVector<f64>,
+    tau: &mut DVector<f64>,
+) {
+    newton_euler(
+        chain,
+        ws,
+        q,
+        qd,
+        Some(qdd),
+        chain.gravity_acceleration(),
+        tau,
+    );
+}
+
+/// The bias b = C(q, q̇) q̇ = RNEA(q, q̇, 0) − G(q): RNEA without gravity.
+pub fn bias(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    b: &mut DVector<f64>,
+) {
+    newton_euler(chain, ws, q, qd, None, Motion::zero(), b);
+}
+
+/// RNEA from a base acceleration `a0`; `qdd = None` means q̈ = 0.
+fn newton_euler(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    qdd: Option<&DVector<f64>>,
+    a0: Motion,
+    tau: &mut DVector<f64>,
+) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && qd.len() == n && tau.len() == n);
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let x = joint.transform(q[i]);
+        let vj = joint.velocity(qd[i]);
+        let (v_parent, a_parent) = if i == 0 {
+            (Motion::zero(), a0)
+        } else {
+            (ws.v[i - 1], ws.a[i - 1])
+        };
+        let v = x.apply_motion(&v_parent) + vj;
+        let mut a = x.apply_motion(&a_parent) + v.cross_motion(&vj);
+        if let Some(qdd) = qdd {
+            a += joint.velocity(qdd[i]);
+        }
+        let inertia = &chain.inertias[i];
+        ws.f[i] = inertia.apply(&a) + v.cross_force(&inertia.apply(&v));
+        ws.x[i] = x;
+        ws.v[i] = v;
+        ws.a[i] = a;
+    }
+    backward_forces(chain, ws, tau);
+}
+
+/// τᵢ = Sᵢᵀ fᵢ, then fᵢ₋₁ += ⁱXᵢ₋₁ᵀ fᵢ, from the tip down.
+fn backward_forces(chain: &Chain, ws: &mut Workspace, tau: &mut DVector<f64>) {
+    for i in (0..chain.dof()).rev() {
+        tau[i] = chain.joints[i].project(&ws.f[i]);
+        if i > 0 {
+            let f_parent = ws.x[i].transpose_force(&ws.f[i]);
+            ws.f[i - 1] += f_parent;
+        }
+    }
+}
+
+/// The gravity torques G(q) = RNEA(q, 0, 0).
+pub fn gravity(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, g: &mut DVector<f64>) {
+    debug_assert!(q.len() == chain.dof() && g.len() == chain.dof());
+    let mut a = chain.gravity_acceleration();
+    for (i, joint) in chain.joints.iter().enumerate() {
+        ws.x[i] = joint.transform(q[i]);
+        a = ws.x[i].apply_motion(&a);
+        ws.f[i] = chain.inertias[i].apply(&a);
+    }
+    backward_forces(chain, ws, g);
+}
+
+/// The joint-space mass matrix M(q) by the composite-rigid-body algorithm;
+/// both triangles are filled.
+pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
+    for (i, joint) in chain.joints.iter().enumerate() {
+        ws.x[i] = joint.transform(q[i]);
+        ws.composite[i] = chain.inertias[i];
+    }
+    for i in (0..n).rev() {
+        let mut f = ws.composite[i].apply(&chain.joints[i].subspace());
+        m[(i, i)] = chain.joints[i].project(&f);
+        for j in (0..i).rev() {
+            f = ws.x[j + 1].transpose_force(&f);
+            let mji = chain.joints[j].project(&f);
+            m[(j, i)] = mji;
+            m[(i, j)] = mji;
+        }
+        if i > 0 {
+            let to_parent = ws.composite[i].transpose_transform(&ws.x[i]);
+            ws.composite[i - 1] += to_parent;
+        }
+    }
+}
+
+/// Forward dynamics q̈ = M⁻¹ (τ − C q̇ − G) by the articulated-body algorithm.
+pub fn aba(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    tau: &DVector<f64>,
+    qdd: &mut DVector<f64>,
+) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && qd.len() == n && tau.len() == n && qdd.len() == n);
+    // Velocities, velocity products and isolated-body terms, base to tip.
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let x = joint.transform(q[i]);
+        let vj = joint.velocity(qd[i]);
+        let v_parent = if i == 0 { Motion::zero() } else { ws.v[i - 1] };
+        let v = x.apply_motion(&v_parent) + vj;
+        let inertia = &chain.inertias[i];
+        ws.c[i] = v.cross_motion(&vj);
+        ws.articulated[i] = ArticulatedInertia::from_rigid(inertia);
+        ws.f[i] = v.cross_force(&inertia.apply(&v));
+        ws.x[i] = x;
+        ws.v[i] = v;
+    }
+    // Articulated inertias and bias forces, tip to base.
+    for i in (0..n).rev() {
+        let joint = &chain.joints[i];
+        let u = ws.articulated[i].apply(&joint.subspace());
+        let d = joint.project(&u);
+        let joint_force = tau[i] - joint.project(&ws.f[i]);
+        if i > 0 {
+            let ia = ws.articulated[i].minus_outer(&u, d);
+            let pa = ws.f[i] + ia.apply(&ws.c[i]) + u * (joint_force / d);
+            let ia_parent = ia.transpose_transform(&ws.x[i]);
+            ws.articulated[i - 1] += ia_parent;
+            let pa_parent = ws.x[i].transpose_force(&pa);
+            ws.f[i - 1] += pa_parent;
+        }
+        ws.u[i] = u;
+        ws.d[i] = d;
+        ws.joint_force[i] = joint_force;
+    }
+    // Accelerations, base to tip.
+    let mut a = chain.gravity_acceleration();
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let a_pre = ws.x[i].apply_motion(&a) + ws.c[i];
+        qdd[i] = (ws.joint_force[i] - a_pre.dot(&ws.u[i])) / ws.d[i];
+        a = a_pre + joint.velocity(qdd[i]);
+    }
+}
+
+/// A Coriolis matrix with C(q, q̇) q̇ = b and Ṁ − 2C skew-symmetric.
+///
+/// Built per body in base coordinates (Echeandia & Wensing 2021): with Jᵢ the
+/// body's spatial Jacobian, whose column k is S_k, and J̇ᵢ's column k
+/// v_k × S_k,
+/// `C = Σᵢ Jᵢᵀ (Iᵢ J̇ᵢ + B(Iᵢ, vᵢ) Jᵢ)`,
+/// `B(I, v) s = ½ (v ×* I s − I (v × s) + s ×* I v)`.
+/// Then C q̇ = Σ Jᵢᵀ (Iᵢ J̇ᵢ q̇ + vᵢ ×* Iᵢ vᵢ) is the RNEA bias, and
+/// Ṁ − 2C = Σ (J̇ᵢᵀ Iᵢ Jᵢ − Jᵢᵀ Iᵢ J̇ᵢ − Jᵢᵀ [(Iᵢvᵢ) ×̄*] Jᵢ) is skew.
+pub fn coriolis_matrix(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    c: &mut DMatrix<f64>,
+) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && qd.len() == n && c.nrows() == n && c.ncols() == n);
+    // Body poses, joint axes, velocities and inertias in base coordinates;
+    // ws.c holds J̇ columns v_k × S_k.
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let x = joint.transform(q[i]);
+        let (world, v_parent) = if i == 0 {
+            (x, Motion::zero())
+        } else {
+            (x.compose(&ws.world[i - 1]), ws.v_world[i - 1])
+        };
+        let s = world.inverse_motion(&joint.subspace());
+        let v = v_parent + s * qd[i];
+        ws.s_world[i] = s;
+        ws.v_world[i] = v;
+        ws.c[i] = v.cross_motion(&s);
+        ws.inertia_world[i] = chain.inertias[i].transpose_transform(&world);
+        ws.world[i] = world;
+    }
+    c.fill(0.0);
+    for i in 0..n {
+        let inertia = &ws.inertia_world[i];
+        let v = &ws.v_world[i];
+        let momentum = inertia.apply(v);
+        for k in 0..=i {
+            let s = &ws.s_world[k];
+            let b_s = (v.cross_force(&inertia.apply(s)) - inertia.apply(&v.cross_motion(s))
+                + s.cross_force(&momentum))
+                * 0.5;
+            let column = inertia.apply(&ws.c[k]) + b_s;
+            for j in 0..=i {
+                c[(j, k)] += ws.s_world[j].dot(&column);
+            }
+        }
+    }
+}
+
+/// The recursive model behind the [`Dynamics`] trait ("recursive").
+#[derive(Debug, Clone)]
+pub struct Recursive {
+    chain: Arc<Chain>,
+    ws: Workspace,
+}
+
+impl Recursive {
+    /// The name `--model` uses.
+    pub const NAME: &'static str = "recursive";
+
+    /// Builds the chain of `model` and a workspace for it.
+    pub fn new(model: &ArmModel) -> Self {
+        let chain = Chain::new(model);
+        let ws = Workspace::new(&chain);
+        Recursive {
+            chain: Arc::new(chain),
+            ws,
+        }
+    }
+
+    /// The chain the algorithms run on.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    fn check(&self, what: &str, len: usize) -> Result<(), DynamicsError> {
+        if len == self.chain.dof() {
+            Ok(())
+        } else {
+            Err(DynamicsError::DoesNotFit {
+                model: Self::NAME,
+                reason: format!(
+                    "{what} has {len} entries; the chain has {} moving joints",
+                    self.chain.dof()
+                ),
+            })
+        }
+    }
+
+    fn check_matrix(&self, m: &DMatrix<f64>) -> Result<(), DynamicsError> {
+        self.check("the output matrix rows", m.nrows())?;
+        self.check("the output matrix columns", m.ncols())
+    }
+}
+
+impl Dynamics for Recursive {
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
+
+    fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+        self.check("q", q.len())?;
+        self.check_matrix(m)?;
+        crba(&self.chain, &mut self.ws, q, m);
+        Ok(())
+    }
+
+    fn bias(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check("q", q.len())?;
+        self.check("q̇", qd.len())?;
+        self.check("the bias output", b.len())?;
+        bias(&self.chain, &mut self.ws, q, qd, b);
+        Ok(())
+    }
+
+    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+        self.check("q", q.len())?;
+        self.check("the gravity output", g.len())?;
+        gravity(&self.chain, &mut self.ws, q, g);
+        Ok(())
+    }
+
+    fn inverse_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check("q", q.len())?;
+        self.check("q̇", qd.len())?;
+        self.check("q̈", qdd.len())?;
+        self.check("the torque output", tau.len())?;
+        rnea(&self.chain, &mut self.ws, q, qd, qdd, tau);
+        Ok(())
+    }
+
+    fn forward_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check("q", q.len())?;
+        self.check("q̇", qd.len())?;
+        self.check("τ", tau.len())?;
+        self.check("the acceleration output", qdd.len())?;
+        aba(&self.chain, &mut self.ws, q, qd, tau, qdd);
+        Ok(())
+    }
+
+    fn coriolis_matrix(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        c: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check("q", q.len())?;
+        self.check("q̇", qd.len())?;
+        self.check_matrix(c)?;
+        coriolis_matrix(&self.chain, &mut self.ws, q, qd, c);
+        Ok(())
+    }
+}

@@ -1,0 +1,398 @@
+//! Spatial (6D) algebra in Featherstone's convention (spatial_v2, *Rigid Body
+//! Dynamics Algorithms*, ch. 2), in structured form: every 6D quantity is a
+//! pair of 3-vectors or 3x3 blocks, so no 6x6 product is ever formed.
+//!
+//! * A [`Motion`] is `[ω; v]` (angular first), a [`Force`] is `[n; f]`.
+//! * A [`Transform`] `X = ᴮX_A` maps motion coordinates from frame A to frame
+//!   B: `X = [E 0; −E r× E]`, with `E` rotating A coordinates into B and `r`
+//!   the position of B's origin in A coordinates.
+//! * A [`RigidInertia`] is `(m, h = m c, Ī)` with `Ī` the rotational inertia
+//!   about the frame origin; an [`ArticulatedInertia`] is a general symmetric
+//!   6x6 operator `[A B; Bᵀ D]`.
+
+use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
+
+use nalgebra::{Isometry3, Matrix3, Vector3};
+
+use crate::model::{Inertial, Joint, JointKind};
+
+/// The skew matrix `[x]×` with `[x]× y = x × y`.
+#[inline]
+pub fn skew(x: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
+}
+
+/// A spatial motion vector `[ω; v]`: angular velocity and the linear velocity
+/// of the body-fixed point at the frame origin.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Motion {
+    /// Angular part ω.
+    pub ang: Vector3<f64>,
+    /// Linear part v.
+    pub lin: Vector3<f64>,
+}
+
+/// A spatial force vector `[n; f]`: moment about the frame origin and force.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Force {
+    /// Moment n about the frame origin.
+    pub ang: Vector3<f64>,
+    /// Force f.
+    pub lin: Vector3<f64>,
+}
+
+macro_rules! vector_ops {
+    ($t:ident) => {
+        impl $t {
+            /// The zero vector.
+            #[inline]
+            pub fn zero() -> Self {
+                $t {
+                    ang: Vector3::zeros(),
+                    lin: Vector3::zeros(),
+                }
+            }
+
+            /// From angular and linear parts.
+            #[inline]
+            pub fn new(ang: Vector3<f64>, lin: Vector3<f64>) -> Self {
+                $t { ang, lin }
+            }
+        }
+
+        impl Add for $t {
+            type Output = $t;
+            #[inline]
+            fn add(self, o: $t) -> $t {
+                $t::new(self.ang + o.ang, self.lin + o.lin)
+            }
+        }
+
+        impl Sub for $t {
+            type Output = $t;
+            #[inline]
+            fn sub(self, o: $t) -> $t {
+                $t::new(self.ang - o.ang, self.lin - o.lin)
+            }
+        }
+
+        impl Neg for $t {
+            type Output = $t;
+            #[inline]
+            fn neg(self) -> $t {
+                $t::new(-self.ang, -self.lin)
+            }
+        }
+
+        impl Mul<f64> for $t {
+            type Output = $t;
+            #[inline]
+            fn mul(self, s: f64) -> $t {
+                $t::new(self.ang * s, self.lin * s)
+            }
+        }
+
+        impl AddAssign for $t {
+            #[inline]
+            fn add_assign(&mut self, o: $t) {
+                self.ang += o.ang;
+                self.lin += o.lin;
+            }
+        }
+
+        impl SubAssign for $t {
+            #[inline]
+            fn sub_assign(&mut self, o: $t) {
+                self.ang -= o.ang;
+                self.lin -= o.lin;
+            }
+        }
+    };
+}
+
+vector_ops!(Motion);
+vector_ops!(Force);
+
+impl Motion {
+    /// The power pairing `mᵀ f`.
+    #[inline]
+    pub fn dot(&self, f: &Force) -> f64 {
+        self.ang.dot(&f.ang) + self.lin.dot(&f.lin)
+    }
+
+    /// Motion cross product `self × m` (spatial_v2 `crm(self) * m`).
+    #[inline]
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion::new(
+            self.ang.cross(&m.ang),
+            self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+        )
+    }
+
+    /// Force cross product `self ×* f` (spatial_v2 `crf(self) * f`).
+    #[inline]
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force::new(
+            self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
+            self.ang.cross(&f.lin),
+        )
+    }
+}
+
+/// A Plücker transform `ᴮX_A` in structured form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// `E`: rotates A coordinates into B coordinates.
+    pub rot: Matrix3<f64>,
+    /// `r`: B's origin in A coordinates.
+    pub trans: Vector3<f64>,
+}
+
+impl Transform {
+    /// The identity transform.
+    #[inline]
+    pub fn identity() -> Self {
+        Transform {
+            rot: Matrix3::identity(),
+            trans: Vector3::zeros(),
+        }
+    }
+
+    /// `ᴮX_A` from the pose of frame B in frame A (e.g. a child in its parent).
+    pub fn from_pose(pose: &Isometry3<f64>) -> Self {
+        Transform {
+            rot: pose.rotation.to_rotation_matrix().matrix().transpose(),
+            trans: pose.translation.vector,
+        }
+    }
+
+    /// `X m`: motion from A to B coordinates.
+    #[inline]
+    pub fn apply_motion(&self, m: &Motion) -> Motion {
+        Motion::new(
+            self.rot * m.ang,
+            self.rot * (m.lin - self.trans.cross(&m.ang)),
+        )
+    }
+
+    /// `X⁻¹ m`: motion from B back to A coordinates.
+    #[inline]
+    pub fn inverse_motion(&self, m: &Motion) -> Motion {
+        let ang = self.rot.tr_mul(&m.ang);
+        Motion::new(ang, self.rot.tr_mul(&m.lin) + self.trans.cross(&ang))
+    }
+
+    /// `Xᵀ f`: force from B back to A coordinates (`ᴬX*_B f`).
+    #[inline]
+    pub fn transpose_force(&self, f: &Force) -> Force {
+        let lin = self.rot.tr_mul(&f.lin);
+        Force::new(self.rot.tr_mul(&f.ang) + self.trans.cross(&lin), lin)
+    }
+
+    /// The composition `self * inner` (`ᶜX_B ᴮX_A = ᶜX_A`).
+    #[inline]
+    pub fn compose(&self, inner: &Transform) -> Transform {
+        Transform {
+            rot: self.rot * inner.rot,
+            trans: inner.trans + inner.rot.tr_mul(&self.trans),
+        }
+    }
+}
+
+/// The mass properties of a rigid body in one frame: mass `m`, first moment
+/// `h = m c` and rotational inertia `Ī` about the frame origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidInertia {
+    /// Mass m (kg).
+    pub mass: f64,
+    /// First moment h = m c (kg·m).
+    pub first_moment: Vector3<f64>,
+    /// Rotational inertia about the frame origin (kg·m²).
+    pub rotational: Matrix3<f64>,
+}
+
+impl RigidInertia {
+    /// The spatial inertia of a body whose mass properties are `inertial`
+    /// (mass, centre of mass and inertia about it, all in this frame).
+    pub fn from_inertial(inertial: &Inertial) -> Self {
+        RigidInertia {
+            mass: inertial.mass,
+            first_moment: inertial.com * inertial.mass,
+            rotational: inertial.inertia_about_origin(),
+        }
+    }
+
+    /// `I v`: the momentum of the body moving with `v`.
+    #[inline]
+    pub fn apply(&self, v: &Motion) -> Force {
+        let h = &self.first_moment;
+        Force::new(
+            self.rotational * v.ang + h.cross(&v.lin),
+            v.lin * self.mass - h.cross(&v.ang),
+        )
+    }
+
+    /// `Xᵀ I X`: the same body seen from frame A, where `X = ᴮX_A` and self is in B.
+    #[inline]
+    pub fn transpose_transform(&self, x: &Transform) -> RigidInertia {
+        let h = x.rot.tr_mul(&self.first_moment);
+        let rotated = x.rot.tr_mul(&self.rotational) * x.rot;
+        let r = skew(&x.trans);
+        let hx = skew(&h);
+        RigidInertia {
+            mass: self.mass,
+            first_moment: h + x.trans * self.mass,
+            rotational: rotated - r * hx - hx * r - r * r * self.mass,
+        }
+    }
+}
+
+impl AddAssign for RigidInertia {
+    #[inline]
+    fn add_assign(&mut self, o: RigidInertia) {
+        self.mass += o.mass;
+        self.first_moment += o.first_moment;
+        self.rotational += o.rotational;
+    }
+}
+
+/// A symmetric spatial operator `[A B; Bᵀ D]` from motion to force, such as
+/// the articulated-body inertia of the ABA.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArticulatedInertia {
+    /// Angular–angular block A (symmetric).
+    pub ang: Matrix3<f64>,
+    /// Angular–linear block B.
+    pub cross: Matrix3<f64>,
+    /// Linear–linear block D (symmetric).
+    pub lin: Matrix3<f64>,
+}
+
+impl ArticulatedInertia {
+    /// The rigid body `inertia` as a general operator.
+    #[inline]
+    pub fn from_rigid(inertia: &RigidInertia) -> Self {
+        ArticulatedInertia {
+            ang: inertia.rotational,
+            cross: skew(&inertia.first_moment),
+            lin: Matrix3::identity() * inertia.mass,
+        }
+    }
+
+    /// `I v`.
+    #[inline]
+    pub fn apply(&self, v: &Motion) -> Force {
+        Force::new(
+            self.ang * v.ang + self.cross * v.lin,
+            self.cross.tr_mul(&v.ang) + self.lin * v.lin,
+        )
+    }
+
+    /// `I − u uᵀ / d` for a force `u` (the ABA's projection across a joint).
+    #[inline]
+    pub fn minus_outer(&self, u: &Force, d: f64) -> Self {
+        let a = u.ang / d;
+        let l = u.lin / d;
+        ArticulatedInertia {
+            ang: self.ang - a * u.ang.transpose(),
+            cross: self.cross - a * u.lin.transpose(),
+            lin: self.lin - l * u.lin.transpose(),
+        }
+    }
+
+    /// `Xᵀ I X`: the operator seen from frame A, where `X = ᴮX_A` and self is in B.
+    #[inline]
+    pub fn transpose_transform(&self, x: &Transform) -> Self {
+        let e = &x.rot;
+        let a = e.tr_mul(&self.ang) * e;
+        let b = e.tr_mul(&self.cross) * e;
+        let d = e.tr_mul(&self.lin) * e;
+        let r = skew(&x.trans);
+        let rd = r * d;
+        ArticulatedInertia {
+            ang: a + r * b.transpose() - b * r - rd * r,
+            cross: b + rd,
+            lin: d,
+        }
+    }
+}
+
+impl AddAssign for ArticulatedInertia {
+    #[inline]
+    fn add_assign(&mut self, o: ArticulatedInertia) {
+        self.ang += o.ang;
+        self.cross += o.cross;
+        self.lin += o.lin;
+    }
+}
+
+/// The motion subspace `S` of a 1-DoF joint in the child body's frame, and its
+/// transform as a function of the joint position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointMotion {
+    /// Rotation (revolute, continuous) or translation (prismatic).
+    pub rotational: bool,
+    /// Unit axis, the same in the joint frame and the child frame.
+    pub axis: Vector3<f64>,
+    /// `ᴶX_P`: the joint frame (origin) seen from the parent body.
+    pub origin: Transform,
+}
+
+impl JointMotion {
+    /// From a chain joint of the model.
+    pub fn from_joint(joint: &Joint) -> Self {
+        JointMotion {
+            rotational: joint.kind != JointKind::Prismatic,
+            axis: joint.axis.into_inner(),
+            origin: Transform::from_pose(&joint.origin),
+        }
+    }
+
+    /// The motion subspace `S` (a unit twist) in the child frame.
+    #[inline]
+    pub fn subspace(&self) -> Motion {
+        if self.rotational {
+            Motion::new(self.axis, Vector3::zeros())
+        } else {
+            Motion::new(Vector3::zeros(), self.axis)
+        }
+    }
+
+    /// `S q̇`.
+    #[inline]
+    pub fn velocity(&self, qd: f64) -> Motion {
+        self.subspace() * qd
+    }
+
+    /// `Sᵀ f`: the joint component of a force.
+    #[inline]
+    pub fn project(&self, f: &Force) -> f64 {
+        if self.rotational {
+            self.axis.dot(&f.ang)
+        } else {
+            self.axis.dot(&f.lin)
+        }
+    }
+
+    /// `ᶜX_P(q)`: parent-to-child transform at joint position `q`
+    /// (child pose = origin · motion(q), as in [`Joint::transform`]).
+    #[inline]
+    pub fn transform(&self, q: f64) -> Transform {
+        let o = &self.origin;
+        if self.rotational {
+            // E = Rot(axis, q)ᵀ E_origin (Rodrigues), r = r_origin.
+            let (s, c) = q.sin_cos();
+            let k = &self.axis;
+            let motion_t = Matrix3::identity() * c - skew(k) * s + k * k.transpose() * (1.0 - c);
+            Transform {
+                rot: motion_t * o.rot,
+                trans: o.trans,
+            }
+        } else {
+            Transform {
+                rot: o.rot,
+                trans: o.trans + o.rot.tr_mul(&(self.axis * q)),
+            }
+        }
+    }
+}

@@ -179,7 +179,8 @@ fn check_mdot_minus_2c_skew(model: &mut dyn Dynamics, _arm: &ArmModel, s: &Rando
 
 /// C(q, 0) = 0 (exactly: every term carries a factor of q̇).
 fn check_coriolis_vanishes_at_rest(model: &mut dyn Dynamics, _arm: &ArmModel, s: &RandomState) {
-    let c = coriolis(model, &s.q, &DVector::zeros(model.dof()));
+    let zero = DVector::zeros(model.dof());
+    let c = coriolis(model, &s.q, &zero);
     assert!(c.norm() <= 1e-15, "{}: C(q, 0) = {c}", model.name());
 }
 

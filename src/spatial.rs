@@ -235,14 +235,17 @@ impl RigidInertia {
     /// `Xᵀ I X`: the same body seen from frame A, where `X = ᴮX_A` and self is in B.
     #[inline]
     pub fn transpose_transform(&self, x: &Transform) -> RigidInertia {
+        // Ī_A = Eᵀ Ī E − [r]×[h']× − [h']×[r]× − m [r]×[r]×, h' = Eᵀ h, which
+        // with w = h' + m r / 2 is Eᵀ Ī E − r wᵀ − w rᵀ + 2 (r·w) 1.
+        let r = &x.trans;
         let h = x.rot.tr_mul(&self.first_moment);
-        let rotated = x.rot.tr_mul(&self.rotational) * x.rot;
-        let r = skew(&x.trans);
-        let hx = skew(&h);
+        let w = h + r * (0.5 * self.mass);
+        let rwt = r * w.transpose();
         RigidInertia {
             mass: self.mass,
-            first_moment: h + x.trans * self.mass,
-            rotational: rotated - r * hx - hx * r - r * r * self.mass,
+            first_moment: h + r * self.mass,
+            rotational: x.rot.tr_mul(&self.rotational) * x.rot - rwt - rwt.transpose()
+                + Matrix3::identity() * (2.0 * r.dot(&w)),
         }
     }
 }
@@ -336,15 +339,30 @@ pub struct JointMotion {
     pub axis: Vector3<f64>,
     /// `ᴶX_P`: the joint frame (origin) seen from the parent body.
     pub origin: Transform,
+    /// The rotation of `ᶜX_P(q)` is `fixed + cos q · cosine + sin q · sine`
+    /// (Rodrigues' formula with the origin folded in; rotational joints).
+    fixed: Matrix3<f64>,
+    cosine: Matrix3<f64>,
+    sine: Matrix3<f64>,
+    /// The axis in parent coordinates (prismatic joints).
+    axis_in_parent: Vector3<f64>,
 }
 
 impl JointMotion {
     /// From a chain joint of the model.
     pub fn from_joint(joint: &Joint) -> Self {
+        let axis = joint.axis.into_inner();
+        let origin = Transform::from_pose(&joint.origin);
+        // Rot(k, q)ᵀ = k kᵀ + cos q (1 − k kᵀ) − sin q [k]×.
+        let along = axis * axis.transpose() * origin.rot;
         JointMotion {
             rotational: joint.kind != JointKind::Prismatic,
-            axis: joint.axis.into_inner(),
-            origin: Transform::from_pose(&joint.origin),
+            axis,
+            origin,
+            fixed: along,
+            cosine: origin.rot - along,
+            sine: -skew(&axis) * origin.rot,
+            axis_in_parent: origin.rot.tr_mul(&axis),
         }
     }
 
@@ -378,20 +396,16 @@ impl JointMotion {
     /// (child pose = origin · motion(q), as in [`Joint::transform`]).
     #[inline]
     pub fn transform(&self, q: f64) -> Transform {
-        let o = &self.origin;
         if self.rotational {
-            // E = Rot(axis, q)ᵀ E_origin (Rodrigues), r = r_origin.
             let (s, c) = q.sin_cos();
-            let k = &self.axis;
-            let motion_t = Matrix3::identity() * c - skew(k) * s + k * k.transpose() * (1.0 - c);
             Transform {
-                rot: motion_t * o.rot,
-                trans: o.trans,
+                rot: self.fixed + self.cosine * c + self.sine * s,
+                trans: self.origin.trans,
             }
         } else {
             Transform {
-                rot: o.rot,
-                trans: o.trans + o.rot.tr_mul(&(self.axis * q)),
+                rot: self.origin.rot,
+                trans: self.origin.trans + self.axis_in_parent * q,
             }
         }
     }

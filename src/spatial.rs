@@ -22,6 +22,16 @@ pub fn skew(x: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
 }
 
+/// `[r]× M`, column by column.
+#[inline]
+fn cross_columns(r: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
+    Matrix3::from_columns(&[
+        r.cross(&m.column(0)),
+        r.cross(&m.column(1)),
+        r.cross(&m.column(2)),
+    ])
+}
+
 /// A spatial motion vector `[ω; v]`: angular velocity and the linear velocity
 /// of the body-fixed point at the frame origin.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -310,10 +320,12 @@ impl ArticulatedInertia {
         let a = e.tr_mul(&self.ang) * e;
         let b = e.tr_mul(&self.cross) * e;
         let d = e.tr_mul(&self.lin) * e;
-        let r = skew(&x.trans);
-        let rd = r * d;
+        // [r]× M by columns; M [r]× = −([r]× Mᵀ)ᵀ.
+        let r = &x.trans;
+        let p = cross_columns(r, &b.transpose());
+        let rd = cross_columns(r, &d);
         ArticulatedInertia {
-            ang: a + r * b.transpose() - b * r - rd * r,
+            ang: a + p + p.transpose() + cross_columns(r, &rd.transpose()).transpose(),
             cross: b + rd,
             lin: d,
         }

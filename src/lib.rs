@@ -11,6 +11,7 @@ pub mod model;
 pub mod plot;
 pub mod rng;
 pub mod sim;
+pub mod spatial;
 pub mod spherical;
 pub mod summary;
 

@@ -1,9 +1,11 @@
 //! armcheck: one URDF arm, several independent dynamics models, the same
 //! controller torques on each, and numbers that say where they agree.
 
+pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
+pub mod metrics;
 pub mod model;
 pub mod rng;
 pub mod sim;

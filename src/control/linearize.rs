@@ -1,0 +1,242 @@
+//! Linearisation of an arm about an equilibrium at rest.
+//!
+//! The plant is M(q) q̈ + b(q, q̇) + G(q) = τ − D q̇, with D the diagonal of the
+//! URDF joint damping (`<dynamics damping>`, 0 when absent), state x = [q; q̇]
+//! and input u = τ. About x* = [q*; 0], u* = G(q*):
+//!
+//! ```text
+//! ẋ ≈ A (x − x*) + B (u − u*),   A = [[0, I], [∂q̈/∂q, ∂q̈/∂q̇]],   B = [[0], [M⁻¹]].
+//! ```
+
+use nalgebra::{DMatrix, DVector, Isometry3, Point3, Vector3};
+
+use super::{ControlError, check_len};
+use crate::dynamics::Dynamics;
+use crate::kinematics::body_poses;
+use crate::model::ArmModel;
+
+/// A linear model ẋ = A (x − x*) + B (u − u*) about x* = [q_eq; 0], u* = u_eq.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearization {
+    /// Joint positions of the equilibrium.
+    pub q_eq: DVector<f64>,
+    /// Equilibrium torques u* = G(q*).
+    pub u_eq: DVector<f64>,
+    /// State matrix (2n × 2n).
+    pub a: DMatrix<f64>,
+    /// Input matrix (2n × n).
+    pub b: DMatrix<f64>,
+}
+
+impl Linearization {
+    /// Number of joints n (the state has 2n entries).
+    pub fn dof(&self) -> usize {
+        self.q_eq.len()
+    }
+
+    /// Assembles A and B from the lower blocks ∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ.
+    fn from_blocks(
+        q_eq: DVector<f64>,
+        u_eq: DVector<f64>,
+        dqdd_dq: &DMatrix<f64>,
+        dqdd_dqd: &DMatrix<f64>,
+        dqdd_du: &DMatrix<f64>,
+    ) -> Self {
+        let n = q_eq.len();
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n)).fill_with_identity();
+        a.view_mut((n, 0), (n, n)).copy_from(dqdd_dq);
+        a.view_mut((n, n), (n, n)).copy_from(dqdd_dqd);
+        let mut b = DMatrix::zeros(2 * n, n);
+        b.view_mut((n, 0), (n, n)).copy_from(dqdd_du);
+        Linearization { q_eq, u_eq, a, b }
+    }
+}
+
+/// The joint damping D (diagonal) of the model.
+fn damping(model: &ArmModel) -> DVector<f64> {
+    DVector::from_iterator(model.dof(), model.joints.iter().map(|j| j.damping))
+}
+
+/// Checks sizes and returns u* = G(q*).
+fn equilibrium_torque(
+    model: &ArmModel,
+    dynamics: &mut dyn Dynamics,
+    q_eq: &DVector<f64>,
+) -> Result<DVector<f64>, ControlError> {
+    check_len("the equilibrium q", q_eq, model.dof())?;
+    if dynamics.dof() != model.dof() {
+        return Err(ControlError::WrongSize {
+            what: "the dynamics model's joint count",
+            expected: model.dof().to_string(),
+            got: dynamics.dof().to_string(),
+        });
+    }
+    let mut u_eq = DVector::zeros(model.dof());
+    dynamics.gravity(q_eq, &mut u_eq)?;
+    Ok(u_eq)
+}
+
+/// Linearises by central differences of `forward_dynamics` (damping applied as
+/// the torque −D q̇).
+///
+/// Step: coordinate j (a position, velocity or torque with value v) moves by
+/// h = ∛ε · max(1, |v|) ≈ 6.1e-6 · max(1, |v|). A central difference has
+/// truncation error h² f‴/6 and rounding error about ε |f| / h; with f‴ and f
+/// of the same scale the sum is smallest at h ∝ ∛ε, where both are about
+/// ε^(2/3) ≈ 4e-11 relative to the scale of q̈. The max(1, ·) keeps the step
+/// absolute near zero and relative for large values. In τ and q̇ (at q̇ = 0)
+/// the map is linear resp. quadratic, so those columns carry only rounding
+/// error (the quadratic bias cancels exactly in a central difference).
+pub fn linearize_numeric(
+    model: &ArmModel,
+    dynamics: &mut dyn Dynamics,
+    q_eq: &DVector<f64>,
+) -> Result<Linearization, ControlError> {
+    let n = model.dof();
+    let u_eq = equilibrium_torque(model, dynamics, q_eq)?;
+    let d = damping(model);
+    // q̈ at (q, q̇, u) with the damping torque included.
+    let mut accel = |q: &DVector<f64>, qd: &DVector<f64>, u: &DVector<f64>| {
+        let mut qdd = DVector::zeros(n);
+        dynamics
+            .forward_dynamics(q, qd, &(u - d.component_mul(qd)), &mut qdd)
+            .map(|_| qdd)
+    };
+    let step = |v: f64| f64::EPSILON.cbrt() * v.abs().max(1.0);
+    let zero = DVector::zeros(n);
+    let mut blocks = [
+        DMatrix::zeros(n, n),
+        DMatrix::zeros(n, n),
+        DMatrix::zeros(n, n),
+    ];
+    for j in 0..n {
+        // Perturbations of q_j, q̇_j and τ_j in turn.
+        for (which, centre) in [q_eq, &zero, &u_eq].into_iter().enumerate() {
+            let h = step(centre[j]);
+            let mut plus = [q_eq.clone(), zero.clone(), u_eq.clone()];
+            let mut minus = plus.clone();
+            plus[which][j] += h;
+            minus[which][j] -= h;
+            let f_plus = accel(&plus[0], &plus[1], &plus[2])?;
+            let f_minus = accel(&minus[0], &minus[1], &minus[2])?;
+            blocks[which].set_column(j, &((f_plus - f_minus) / (2.0 * h)));
+        }
+    }
+    let [dq, dqd, du] = blocks;
+    Ok(Linearization::from_blocks(
+        q_eq.clone(),
+        u_eq,
+        &dq,
+        &dqd,
+        &du,
+    ))
+}
+
+/// Linearises analytically at the equilibrium: with q̇ = 0 and τ = G(q*),
+/// ∂q̈/∂q = −M⁻¹ ∂G/∂q ([`gravity_jacobian`]), ∂q̈/∂q̇ = −M⁻¹ D (the bias is
+/// quadratic in q̇, so its derivative vanishes at rest) and ∂q̈/∂τ = M⁻¹, with
+/// M = M(q*) from `dynamics`.
+pub fn linearize_analytic(
+    model: &ArmModel,
+    dynamics: &mut dyn Dynamics,
+    q_eq: &DVector<f64>,
+) -> Result<Linearization, ControlError> {
+    let n = model.dof();
+    let u_eq = equilibrium_torque(model, dynamics, q_eq)?;
+    let mut m = DMatrix::zeros(n, n);
+    dynamics.mass_matrix(q_eq, &mut m)?;
+    let m_inv = m
+        .cholesky()
+        .ok_or_else(|| ControlError::MassNotPositiveDefinite {
+            q: q_eq.iter().copied().collect(),
+        })?
+        .inverse();
+    let dq = -&m_inv * gravity_jacobian(model, q_eq);
+    let dqd = -&m_inv * DMatrix::from_diagonal(&damping(model));
+    Ok(Linearization::from_blocks(
+        q_eq.clone(),
+        u_eq,
+        &dq,
+        &dqd,
+        &m_inv,
+    ))
+}
+
+/// Joint axes and the subtree mass moments of the chain at one configuration.
+struct GravityLevers {
+    /// World unit axis z_i of each joint.
+    axis: Vec<Vector3<f64>>,
+    /// w_i = Σ_{k ≥ i} m_k ∂p_k/∂q_i: z_i × (Σ m_k p_k − μ_i o_i) for a
+    /// rotation about the line (o_i, z_i), μ_i z_i for a slide (μ_i the mass
+    /// carried by joint i).
+    lever: Vec<Vector3<f64>>,
+}
+
+impl GravityLevers {
+    fn new(model: &ArmModel, q: &DVector<f64>) -> Self {
+        let n = model.dof();
+        let mut poses = vec![Isometry3::identity(); n + 1];
+        body_poses(model, q, &mut poses);
+        let mut axis = Vec::with_capacity(n);
+        let mut lever = vec![Vector3::zeros(); n];
+        for (i, joint) in model.joints.iter().enumerate() {
+            axis.push(poses[i + 1].rotation * joint.axis.into_inner());
+        }
+        // Backward pass: mass μ and first moment s = Σ m_k p_k of bodies i+1..n.
+        let (mut mass, mut moment) = (0.0, Vector3::zeros());
+        for i in (0..n).rev() {
+            let body = &model.bodies[i + 1].inertial;
+            mass += body.mass;
+            moment += body.mass * (poses[i + 1] * Point3::from(body.com)).coords;
+            let origin = (poses[i] * model.joints[i].origin).translation.vector;
+            lever[i] = if model.joints[i].kind.is_rotational() {
+                axis[i].cross(&(moment - mass * origin))
+            } else {
+                mass * axis[i]
+            };
+        }
+        GravityLevers { axis, lever }
+    }
+}
+
+/// The gravity torques G_i = −gᵀ Σ_k m_k ∂p_k/∂q_i from the kinematics alone
+/// (p_k the world centre of mass of body k, g the model's gravity).
+pub fn gravity_from_kinematics(model: &ArmModel, q: &DVector<f64>) -> DVector<f64> {
+    let levers = GravityLevers::new(model, q);
+    DVector::from_iterator(
+        model.dof(),
+        levers.lever.iter().map(|w| -model.gravity.dot(w)),
+    )
+}
+
+/// The analytic gravity stiffness ∂G/∂q of any chain (symmetric n × n).
+///
+/// For a body k carried by joints i ≤ j (i.e. i ≤ j ≤ k), the axis z_i and its
+/// point o_i depend only on joints before i, and joint j moves neither; so
+/// ∂²p_k/∂q_i∂q_j = z_i × ∂p_k/∂q_j when joint i rotates (∂p_k/∂q_j being
+/// z_j × (p_k − o_j) for a rotation, z_j for a slide) and 0 when joint i
+/// slides (z_i is then constant in q_j). Summing over the bodies beyond j:
+///
+/// ```text
+/// ∂G_i/∂q_j = ∂G_j/∂q_i = −gᵀ (z_i × w_j)   (joint i rotational), 0 (joint i prismatic),
+/// ```
+///
+/// with w_j = Σ_{k ≥ j} m_k ∂p_k/∂q_j, i ≤ j.
+pub fn gravity_jacobian(model: &ArmModel, q: &DVector<f64>) -> DMatrix<f64> {
+    let n = model.dof();
+    let levers = GravityLevers::new(model, q);
+    let g = model.gravity;
+    let mut dg = DMatrix::zeros(n, n);
+    for i in 0..n {
+        if !model.joints[i].kind.is_rotational() {
+            continue;
+        }
+        for j in i..n {
+            let value = -g.dot(&levers.axis[i].cross(&levers.lever[j]));
+            dg[(i, j)] = value;
+            dg[(j, i)] = value;
+        }
+    }
+    dg
+}

@@ -1,0 +1,129 @@
+//! The linear-quadratic regulator about an equilibrium:
+//! u = u* − K (x − x*), K = R⁻¹ Bᵀ S from the CARE.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::riccati::{CareSolution, solve_care};
+use super::{ControlError, Linearization, TorqueLimits};
+use crate::sim::{Controller, State};
+
+/// The weights of J = ∫ (x − x*)ᵀ Q (x − x*) + (u − u*)ᵀ R (u − u*) dt.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LqrWeights {
+    /// State weight (2n × 2n), x = [q; q̇].
+    pub q: DMatrix<f64>,
+    /// Input weight (n × n).
+    pub r: DMatrix<f64>,
+}
+
+/// The paper's state weights for its 3-DoF arm (eq. 42): positions, then velocities.
+pub const PAPER_Q_DIAGONAL: [f64; 6] = [1e4, 1e4, 1e4, 800.0, 500.0, 500.0];
+/// Position weight of the generalisation to n joints.
+pub const DEFAULT_POSITION_WEIGHT: f64 = 1e4;
+/// Velocity weight of the generalisation to n joints.
+pub const DEFAULT_VELOCITY_WEIGHT: f64 = 500.0;
+
+impl LqrWeights {
+    /// Diagonal weights from the entries of diag(Q) and diag(R).
+    pub fn diagonal(q: &[f64], r: &[f64]) -> Self {
+        LqrWeights {
+            q: DMatrix::from_diagonal(&DVector::from_column_slice(q)),
+            r: DMatrix::from_diagonal(&DVector::from_column_slice(r)),
+        }
+    }
+
+    /// The defaults for an arm of `dof` joints, R = I throughout: for 3 joints
+    /// the paper's Q = diag(1e4, 1e4, 1e4, 800, 500, 500); otherwise 1e4 on
+    /// every position and 500 on every velocity (the paper's pattern with its
+    /// one distinct velocity weight, 800 on the base joint, dropped).
+    pub fn default_for(dof: usize) -> Self {
+        let q: Vec<f64> = if dof == 3 {
+            PAPER_Q_DIAGONAL.to_vec()
+        } else {
+            let positions = std::iter::repeat_n(DEFAULT_POSITION_WEIGHT, dof);
+            positions
+                .chain(std::iter::repeat_n(DEFAULT_VELOCITY_WEIGHT, dof))
+                .collect()
+        };
+        Self::diagonal(&q, &vec![1.0; dof])
+    }
+}
+
+/// An LQR state-feedback controller u = u* − K (x − x*), optionally clamped.
+#[derive(Debug, Clone)]
+pub struct Lqr {
+    q_eq: DVector<f64>,
+    u_eq: DVector<f64>,
+    care: CareSolution,
+    limits: Option<TorqueLimits>,
+    /// Scratch for x − x*.
+    error: DVector<f64>,
+}
+
+impl Lqr {
+    /// Designs the regulator for `linearization` with `weights` (no saturation).
+    pub fn design(
+        linearization: &Linearization,
+        weights: &LqrWeights,
+    ) -> Result<Self, ControlError> {
+        let care = solve_care(&linearization.a, &linearization.b, &weights.q, &weights.r)?;
+        Ok(Lqr {
+            q_eq: linearization.q_eq.clone(),
+            u_eq: linearization.u_eq.clone(),
+            care,
+            limits: None,
+            error: DVector::zeros(2 * linearization.dof()),
+        })
+    }
+
+    /// The same regulator with its torques clamped to `limits`.
+    pub fn with_saturation(mut self, limits: TorqueLimits) -> Result<Self, ControlError> {
+        if limits.len() != self.u_eq.len() {
+            return Err(ControlError::WrongSize {
+                what: "the torque limits",
+                expected: self.u_eq.len().to_string(),
+                got: limits.len().to_string(),
+            });
+        }
+        self.limits = Some(limits);
+        Ok(self)
+    }
+
+    /// The gain K (n × 2n).
+    pub fn gain(&self) -> &DMatrix<f64> {
+        &self.care.k
+    }
+
+    /// The Riccati solution behind the gain (S, poles, residual).
+    pub fn care(&self) -> &CareSolution {
+        &self.care
+    }
+
+    /// The equilibrium torques u*.
+    pub fn u_eq(&self) -> &DVector<f64> {
+        &self.u_eq
+    }
+
+    /// The torque limits, when saturation is on.
+    pub fn saturation(&self) -> Option<&TorqueLimits> {
+        self.limits.as_ref()
+    }
+}
+
+impl Controller for Lqr {
+    fn name(&self) -> &str {
+        "lqr"
+    }
+
+    fn torque(&mut self, _t: f64, x: &State, tau: &mut DVector<f64>) {
+        let n = self.q_eq.len();
+        self.error.rows_mut(0, n).copy_from(&x.q);
+        self.error.rows_mut(0, n).axpy(-1.0, &self.q_eq, 1.0);
+        self.error.rows_mut(n, n).copy_from(&x.qd);
+        tau.copy_from(&self.u_eq);
+        tau.gemv(-1.0, &self.care.k, &self.error, 1.0);
+        if let Some(limits) = &self.limits {
+            limits.clamp(tau);
+        }
+    }
+}

@@ -1,0 +1,121 @@
+//! Controllers designed from an [`crate::ArmModel`]: linearisation about an
+//! equilibrium, the continuous algebraic Riccati equation, LQR and PID.
+
+use nalgebra::DVector;
+use thiserror::Error;
+
+use crate::dynamics::DynamicsError;
+use crate::model::ArmModel;
+
+pub mod linearize;
+pub mod lqr;
+pub mod pid;
+pub mod riccati;
+
+pub use linearize::{
+    Linearization, gravity_from_kinematics, gravity_jacobian, linearize_analytic, linearize_numeric,
+};
+pub use lqr::{Lqr, LqrWeights};
+pub use pid::{Pid, PidGains, PidTuning};
+pub use riccati::{CareError, CareSolution, solve_care};
+
+/// Why a controller could not be designed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ControlError {
+    /// A dynamics query failed.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The Riccati equation has no usable solution.
+    #[error(transparent)]
+    Care(#[from] CareError),
+    /// A vector or matrix has the wrong size.
+    #[error("{what} has size {got}, expected {expected}")]
+    WrongSize {
+        what: &'static str,
+        expected: String,
+        got: String,
+    },
+    /// A value that must be finite and non-negative (or positive) is not.
+    #[error("{what} of joint {joint} is {value}, which is not allowed")]
+    BadValue {
+        what: &'static str,
+        joint: usize,
+        value: f64,
+    },
+    /// The mass matrix at the equilibrium is not positive definite.
+    #[error("the mass matrix at q = {q:?} is not positive definite")]
+    MassNotPositiveDefinite { q: Vec<f64> },
+}
+
+/// Checks that a vector has `expected` entries.
+pub(crate) fn check_len(
+    what: &'static str,
+    v: &DVector<f64>,
+    expected: usize,
+) -> Result<(), ControlError> {
+    if v.len() == expected {
+        Ok(())
+    } else {
+        Err(ControlError::WrongSize {
+            what,
+            expected: expected.to_string(),
+            got: v.len().to_string(),
+        })
+    }
+}
+
+/// Per-joint torque limits |τ_i| ≤ limit_i (N·m or N), applied by clamping.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TorqueLimits {
+    limits: DVector<f64>,
+}
+
+impl TorqueLimits {
+    /// Limits given per joint; each must be positive (∞ means unlimited).
+    pub fn new(limits: DVector<f64>) -> Result<Self, ControlError> {
+        if let Some((joint, &value)) = limits
+            .iter()
+            .enumerate()
+            .find(|(_, l)| l.is_nan() || **l <= 0.0)
+        {
+            return Err(ControlError::BadValue {
+                what: "the torque limit",
+                joint,
+                value,
+            });
+        }
+        Ok(TorqueLimits { limits })
+    }
+
+    /// The URDF `<limit effort>` of every joint (∞ where the URDF gives none).
+    pub fn from_model(model: &ArmModel) -> Self {
+        TorqueLimits {
+            limits: DVector::from_iterator(
+                model.dof(),
+                model.joints.iter().map(|j| j.limits.effort),
+            ),
+        }
+    }
+
+    /// The limit of each joint.
+    pub fn limits(&self) -> &DVector<f64> {
+        &self.limits
+    }
+
+    /// Number of joints.
+    pub fn len(&self) -> usize {
+        self.limits.len()
+    }
+
+    /// True when no joint is limited (an empty arm).
+    pub fn is_empty(&self) -> bool {
+        self.limits.is_empty()
+    }
+
+    /// Clamps `tau` into the limits in place.
+    pub fn clamp(&self, tau: &mut DVector<f64>) {
+        for (t, &l) in tau.iter_mut().zip(self.limits.iter()) {
+            *t = t.clamp(-l, l);
+        }
+    }
+}

@@ -2,6 +2,7 @@
 //! controller torques on each, and numbers that say where they agree.
 
 pub mod control;
+pub mod dh;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
@@ -9,6 +10,8 @@ pub mod metrics;
 pub mod model;
 pub mod rng;
 pub mod sim;
+pub mod spherical;
+pub mod summary;
 
 pub use error::ModelError;
 pub use model::{ArmModel, LoadOptions};

@@ -1,0 +1,521 @@
+//! Linearisation (finite differences against the analytic form), the gravity
+//! stiffness of arbitrary chains, and the LQR and PID controllers in closed
+//! loop on a textbook two-link arm and on the paper's arm.
+
+use armcheck::control::{
+    Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits,
+    gravity_from_kinematics, gravity_jacobian, linearize_analytic, linearize_numeric,
+};
+use armcheck::dynamics::closed_form::ClosedForm;
+use armcheck::dynamics::{Dynamics, DynamicsError};
+use armcheck::rng::SplitMix64;
+use armcheck::sim::{Controller, State};
+use armcheck::{ArmModel, LoadOptions};
+use nalgebra::{DMatrix, DVector, Matrix2, Vector2, dvector};
+
+const G: f64 = 9.81;
+
+/// The textbook planar two-link arm (Spong, Hutchinson & Vidyasagar §7.3),
+/// angles from the horizontal, both joints turning in the vertical plane.
+#[derive(Clone)]
+struct TwoLink {
+    m: [f64; 2],
+    l1: f64,
+    lc: [f64; 2],
+    inertia: [f64; 2],
+}
+
+const ARM: TwoLink = TwoLink {
+    m: [1.5, 0.8],
+    l1: 0.4,
+    lc: [0.2, 0.15],
+    inertia: [0.02, 0.006],
+};
+
+/// The same arm in URDF, with joint damping 0.3 and 0.1 N·m·s/rad. Joint axes
+/// are −y so that a positive angle lifts the link (x → (cos q, 0, sin q)).
+fn two_link_urdf() -> String {
+    let TwoLink { m, l1, lc, inertia } = ARM;
+    let link = |name: &str, m: f64, lc: f64, i: f64| {
+        format!(
+            r#"<link name="{name}"><inertial><origin xyz="{lc} 0 0"/><mass value="{m}"/>
+               <inertia ixx="1e-4" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/></inertial></link>"#
+        )
+    };
+    format!(
+        r#"<robot name="two_link"><link name="base"/>{}{}
+        <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
+          <axis xyz="0 -1 0"/><dynamics damping="0.3"/></joint>
+        <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
+          <origin xyz="{l1} 0 0"/><axis xyz="0 -1 0"/><dynamics damping="0.1"/></joint></robot>"#,
+        link("l1", m[0], lc[0], inertia[0]),
+        link("l2", m[1], lc[1], inertia[1]),
+    )
+}
+
+fn two_link_model() -> ArmModel {
+    ArmModel::from_urdf_str(&two_link_urdf(), "two_link", &LoadOptions::default()).unwrap()
+}
+
+impl TwoLink {
+    fn mass(&self, q: &DVector<f64>) -> Matrix2<f64> {
+        let TwoLink { m, l1, lc, inertia } = self;
+        let c2 = q[1].cos();
+        let m22 = m[1] * lc[1] * lc[1] + inertia[1];
+        let m12 = m22 + m[1] * l1 * lc[1] * c2;
+        let m11 =
+            m[0] * lc[0] * lc[0] + inertia[0] + m[1] * (l1 * l1 + 2.0 * l1 * lc[1] * c2) + m22;
+        Matrix2::new(m11, m12, m12, m22)
+    }
+
+    fn bias(&self, q: &DVector<f64>, qd: &DVector<f64>) -> Vector2<f64> {
+        let h = -self.m[1] * self.l1 * self.lc[1] * q[1].sin();
+        Vector2::new(
+            h * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]),
+            -h * qd[0] * qd[0],
+        )
+    }
+
+    fn gravity(&self, q: &DVector<f64>) -> Vector2<f64> {
+        let TwoLink { m, l1, lc, .. } = self;
+        let (c1, c12) = (q[0].cos(), (q[0] + q[1]).cos());
+        let g2 = m[1] * lc[1] * G * c12;
+        Vector2::new((m[0] * lc[0] + m[1] * l1) * G * c1 + g2, g2)
+    }
+
+    /// ∂G/∂q by hand.
+    fn gravity_stiffness(&self, q: &DVector<f64>) -> DMatrix<f64> {
+        let TwoLink { m, l1, lc, .. } = self;
+        let (s1, s12) = (q[0].sin(), (q[0] + q[1]).sin());
+        let d22 = -m[1] * lc[1] * G * s12;
+        DMatrix::from_row_slice(
+            2,
+            2,
+            &[-(m[0] * lc[0] + m[1] * l1) * G * s1 + d22, d22, d22, d22],
+        )
+    }
+}
+
+impl Dynamics for TwoLink {
+    fn name(&self) -> &'static str {
+        "two-link-textbook"
+    }
+    fn dof(&self) -> usize {
+        2
+    }
+    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+        m.copy_from(&self.mass(q));
+        Ok(())
+    }
+    fn bias(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        b.copy_from(&TwoLink::bias(self, q, qd));
+        Ok(())
+    }
+    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+        g.copy_from(&TwoLink::gravity(self, q));
+        Ok(())
+    }
+    fn inverse_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        let qdd = Vector2::new(qdd[0], qdd[1]);
+        tau.copy_from(
+            &(self.mass(q) * qdd + TwoLink::bias(self, q, qd) + TwoLink::gravity(self, q)),
+        );
+        Ok(())
+    }
+    fn forward_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        let rhs =
+            Vector2::new(tau[0], tau[1]) - TwoLink::bias(self, q, qd) - TwoLink::gravity(self, q);
+        qdd.copy_from(&self.mass(q).lu().solve(&rhs).unwrap());
+        Ok(())
+    }
+}
+
+fn paper_arm() -> ArmModel {
+    ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default()).unwrap()
+}
+
+/// The goal of Table IV of the paper (rad).
+fn paper_goal() -> DVector<f64> {
+    dvector![1.0304, -0.3373, 0.3349]
+}
+
+fn relative_difference(x: &DMatrix<f64>, y: &DMatrix<f64>) -> f64 {
+    (x - y).norm() / y.norm()
+}
+
+/// Frobenius distance of the two linearisations, relative to the analytic one.
+fn disagreement(numeric: &Linearization, analytic: &Linearization) -> (f64, f64) {
+    assert_eq!(numeric.u_eq, analytic.u_eq);
+    (
+        relative_difference(&numeric.a, &analytic.a),
+        relative_difference(&numeric.b, &analytic.b),
+    )
+}
+
+/// Central differences with h ≈ 6e-6 leave ε^(2/3) ≈ 4e-11 relative error per
+/// entry when q̈ and its third derivative have the same scale; the two-link and
+/// paper arms have gravity stiffness and inertia ratios within 1e2 of that, so
+/// 1e-8 relative is a safe bound (measured: ~1e-10).
+const LINEARIZATION_TOL: f64 = 1e-8;
+
+#[test]
+fn two_link_linearisations_agree_with_damping() {
+    let model = two_link_model();
+    let mut arm = ARM;
+    let mut rng = SplitMix64::new(7);
+    let mut worst = (0.0_f64, 0.0_f64);
+    for _ in 0..50 {
+        let q = dvector![rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)];
+        let numeric = linearize_numeric(&model, &mut arm, &q).unwrap();
+        let analytic = linearize_analytic(&model, &mut arm, &q).unwrap();
+        let (da, db) = disagreement(&numeric, &analytic);
+        worst = (worst.0.max(da), worst.1.max(db));
+        assert!(
+            da < LINEARIZATION_TOL && db < LINEARIZATION_TOL,
+            "q = {q}: {da:e}, {db:e}"
+        );
+        // The damping block is −M⁻¹ D exactly.
+        let m_inv = arm.mass(&q).try_inverse().unwrap();
+        let expected = -m_inv * Matrix2::new(0.3, 0.0, 0.0, 0.1);
+        assert!((analytic.a.view((2, 2), (2, 2)) - expected).norm() < 1e-12 * expected.norm());
+    }
+    eprintln!(
+        "two-link: worst relative disagreement A {:e}, B {:e}",
+        worst.0, worst.1
+    );
+}
+
+#[test]
+fn gravity_stiffness_matches_the_textbook_arm() {
+    let model = two_link_model();
+    let mut rng = SplitMix64::new(11);
+    for _ in 0..50 {
+        let q = dvector![rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)];
+        // Same formulas in another arrangement: agreement to rounding (1e-12 relative).
+        let g = gravity_from_kinematics(&model, &q);
+        let g_ref = ARM.gravity(&q);
+        assert!((g[0] - g_ref[0]).abs() + (g[1] - g_ref[1]).abs() < 1e-12 * g_ref.norm().max(1.0));
+        let dg = gravity_jacobian(&model, &q);
+        let dg_ref = ARM.gravity_stiffness(&q);
+        assert!(
+            (&dg - &dg_ref).norm() < 1e-12 * dg_ref.norm().max(1.0),
+            "{dg} vs {dg_ref}"
+        );
+    }
+}
+
+/// A spatial chain with tilted axes, offsets and two prismatic joints.
+const SPATIAL_URDF: &str = r#"<robot name="spatial"><link name="base"/>
+  <link name="a"><inertial><origin xyz="0.1 0.05 0.2"/><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.02 -0.1 0.05"/><mass value="1.2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="c"><inertial><origin xyz="0.2 0.03 -0.04"/><mass value="0.9"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="d"><inertial><origin xyz="-0.05 0.1 0.1"/><mass value="0.6"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="e"><inertial><origin xyz="0.1 0 0.05"/><mass value="0.4"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.3" rpy="0.2 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="prismatic"><parent link="a"/><child link="b"/><origin xyz="0.1 0 0.1" rpy="0 0.4 0.3"/><axis xyz="0.3 0.5 0.8"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0 0.2 0" rpy="0.5 -0.2 0"/><axis xyz="1 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j4" type="prismatic"><parent link="c"/><child link="d"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+  <joint name="j5" type="revolute"><parent link="d"/><child link="e"/><origin xyz="0 0 0.15" rpy="0 0 1.0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>"#;
+
+#[test]
+fn gravity_stiffness_of_a_spatial_chain_with_prismatic_joints_matches_differences() {
+    let model = ArmModel::from_urdf_str(SPATIAL_URDF, "spatial", &LoadOptions::default()).unwrap();
+    let mut rng = SplitMix64::new(3);
+    for _ in 0..30 {
+        let q = DVector::from_fn(5, |_, _| rng.uniform(-1.5, 1.5));
+        let dg = gravity_jacobian(&model, &q);
+        assert!((&dg - dg.transpose()).norm() == 0.0);
+        // Central differences with h = 1e-5: truncation h² |G'''| / 6 ≈ 2e-10 of
+        // the scale of G (~10 N·m), rounding ε |G| / h ≈ 2e-10; 1e-7 relative
+        // to ‖∂G/∂q‖ (~10 N·m/rad) is a safe bound.
+        let h = 1e-5;
+        let fd = DMatrix::from_fn(5, 5, |i, j| {
+            let mut plus = q.clone();
+            let mut minus = q.clone();
+            plus[j] += h;
+            minus[j] -= h;
+            (gravity_from_kinematics(&model, &plus)[i] - gravity_from_kinematics(&model, &minus)[i])
+                / (2.0 * h)
+        });
+        assert!(
+            relative_difference(&dg, &fd) < 1e-7,
+            "q = {q}: {dg} vs {fd}"
+        );
+        // A prismatic joint's row is zero against itself and later joints.
+        assert_eq!(dg[(1, 1)], 0.0);
+        assert_eq!(dg[(3, 4)], 0.0);
+    }
+}
+
+#[test]
+fn paper_arm_linearisations_agree_and_gravity_matches_closed_form() {
+    let model = paper_arm();
+    let mut closed = ClosedForm::from_model(&model).unwrap();
+    let mut rng = SplitMix64::new(5);
+    let mut worst = 0.0_f64;
+    for k in 0..20 {
+        let q = if k == 0 {
+            paper_goal()
+        } else {
+            DVector::from_fn(3, |_, _| rng.uniform(-2.5, 2.5))
+        };
+        let numeric = linearize_numeric(&model, &mut closed, &q).unwrap();
+        let analytic = linearize_analytic(&model, &mut closed, &q).unwrap();
+        let (da, db) = disagreement(&numeric, &analytic);
+        worst = worst.max(da).max(db);
+        assert!(
+            da < LINEARIZATION_TOL && db < LINEARIZATION_TOL,
+            "q = {q}: {da:e}, {db:e}"
+        );
+        // u* from the closed form against G from the kinematics: rounding only.
+        let g = gravity_from_kinematics(&model, &q);
+        assert!((&g - &analytic.u_eq).norm() < 1e-12 * g.norm().max(1.0));
+    }
+    eprintln!("paper arm: worst relative disagreement {worst:e}");
+}
+
+/// Runs `controller` on `arm` (damping `d`) from rest at `q0` with RK4 steps of
+/// `dt` under zero-order-held torques (dt·|fastest pole| must stay below ~2 for
+/// the sampled loop to be stable); returns the final state and peak
+/// position excursion past the goal per joint (in the step's direction).
+fn closed_loop(
+    arm: &mut TwoLink,
+    controller: &mut dyn Controller,
+    q0: &DVector<f64>,
+    goal: &DVector<f64>,
+    duration: f64,
+    dt: f64,
+) -> (State, DVector<f64>) {
+    let d = dvector![0.3, 0.1];
+    let mut x = State::at_rest(q0.clone());
+    let mut tau = DVector::zeros(2);
+    let mut overshoot = DVector::zeros(2);
+    let mut f = |q: &DVector<f64>, qd: &DVector<f64>, tau: &DVector<f64>| {
+        let mut qdd = DVector::zeros(2);
+        arm.forward_dynamics(q, qd, &(tau - d.component_mul(qd)), &mut qdd)
+            .unwrap();
+        (qd.clone(), qdd)
+    };
+    for k in 0..(duration / dt) as usize {
+        controller.torque(k as f64 * dt, &x, &mut tau);
+        let (k1q, k1v) = f(&x.q, &x.qd, &tau);
+        let (k2q, k2v) = f(
+            &(&x.q + &k1q * (dt / 2.0)),
+            &(&x.qd + &k1v * (dt / 2.0)),
+            &tau,
+        );
+        let (k3q, k3v) = f(
+            &(&x.q + &k2q * (dt / 2.0)),
+            &(&x.qd + &k2v * (dt / 2.0)),
+            &tau,
+        );
+        let (k4q, k4v) = f(&(&x.q + &k3q * dt), &(&x.qd + &k3v * dt), &tau);
+        x.q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
+        x.qd += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
+        for i in 0..2 {
+            let past = (x.q[i] - goal[i]) * (goal[i] - q0[i]).signum();
+            overshoot[i] = f64::max(overshoot[i], past);
+        }
+    }
+    (x, overshoot)
+}
+
+#[test]
+fn lqr_brings_the_two_link_arm_to_its_goal() {
+    let model = two_link_model();
+    let mut arm = ARM;
+    let goal = dvector![0.6, -0.4];
+    let lin = linearize_analytic(&model, &mut arm, &goal).unwrap();
+    let mut lqr = Lqr::design(&lin, &LqrWeights::default_for(2)).unwrap();
+    assert_eq!(lqr.gain().shape(), (2, 4));
+    assert!(lqr.care().poles.iter().all(|p| p.re < 0.0));
+    assert!(lqr.care().relative_residual < 1e-12);
+    // At the equilibrium the output is exactly u* = G(q*).
+    let mut tau = DVector::zeros(2);
+    lqr.torque(0.0, &State::at_rest(goal.clone()), &mut tau);
+    assert_eq!(tau, lin.u_eq);
+    // The fastest pole is at a few thousand /s (velocity weight 500 over a small
+    // inertia): dt = 1e-4 keeps dt·|λ| below 1.
+    let fastest = lqr.care().poles[0].norm();
+    assert!(fastest * 1e-4 < 1.0, "fastest pole {fastest}");
+    let (x, overshoot) = closed_loop(&mut arm, &mut lqr, &dvector![0.2, 0.3], &goal, 4.0, 1e-4);
+    // The slowest pole (|Re| ≥ 1 /s here) leaves e^{-4} or less of the 0.7 rad step;
+    // the measured final error is far below that.
+    assert!((&x.q - &goal).norm() < 1e-6, "final q {}", x.q);
+    assert!(x.qd.norm() < 1e-5);
+    eprintln!(
+        "two-link LQR: overshoot past the goal {overshoot} rad, poles {:?}",
+        lqr.care().poles
+    );
+}
+
+#[test]
+fn lqr_saturation_clamps_to_the_limits() {
+    let model = two_link_model();
+    let mut arm = ARM;
+    let goal = dvector![0.6, -0.4];
+    let lin = linearize_analytic(&model, &mut arm, &goal).unwrap();
+    let limits = TorqueLimits::new(dvector![2.0, 1.0]).unwrap();
+    let mut lqr = Lqr::design(&lin, &LqrWeights::default_for(2))
+        .unwrap()
+        .with_saturation(limits)
+        .unwrap();
+    assert!(lqr.saturation().is_some());
+    let mut tau = DVector::zeros(2);
+    lqr.torque(0.0, &State::at_rest(dvector![-1.0, 1.0]), &mut tau);
+    assert_eq!(tau, dvector![2.0, -1.0]);
+    assert!(TorqueLimits::new(dvector![1.0, 0.0]).is_err());
+    let wrong = TorqueLimits::new(dvector![1.0]).unwrap();
+    assert!(
+        Lqr::design(&lin, &LqrWeights::default_for(2))
+            .unwrap()
+            .with_saturation(wrong)
+            .is_err()
+    );
+}
+
+#[test]
+fn paper_arm_lqr_uses_the_papers_weights() {
+    let model = paper_arm();
+    let mut closed = ClosedForm::from_model(&model).unwrap();
+    let lin = linearize_analytic(&model, &mut closed, &paper_goal()).unwrap();
+    let weights = LqrWeights::default_for(3);
+    assert_eq!(
+        weights.q.diagonal(),
+        dvector![1e4, 1e4, 1e4, 800.0, 500.0, 500.0]
+    );
+    assert_eq!(weights.r, DMatrix::identity(3, 3));
+    let lqr = Lqr::design(&lin, &weights).unwrap();
+    assert!(lqr.care().relative_residual < 1e-12);
+    eprintln!(
+        "paper arm K = {:.6}poles = {:?}",
+        lqr.gain(),
+        lqr.care().poles
+    );
+    // Joint 1 feels no gravity and is decoupled at rest (M12 = M13 = 0): its
+    // loop is the double integrator q̈ = u / M11, whose closed form is
+    // K = [sqrt(q1/r), sqrt(q4/r + 2 M11 sqrt(q1/r))]; CARE accuracy (1e-12) bounds the error.
+    let mut m = DMatrix::zeros(3, 3);
+    closed.mass_matrix(&paper_goal(), &mut m).unwrap();
+    let k2 = (800.0 + 2.0 * m[(0, 0)] * 100.0).sqrt();
+    assert!((lqr.gain()[(0, 0)] - 100.0).abs() < 1e-9);
+    assert!(
+        (lqr.gain()[(0, 3)] - k2).abs() < 1e-9,
+        "{} vs {k2}",
+        lqr.gain()[(0, 3)]
+    );
+}
+
+#[test]
+fn pid_default_gains_follow_the_tuning_rule() {
+    let mut arm = ARM;
+    let goal = dvector![0.6, -0.4];
+    let tuning = PidTuning::default();
+    let gains = PidGains::tuned(&mut arm, &goal, &tuning).unwrap();
+    let m = arm.mass(&goal);
+    let w = tuning.omega;
+    for i in 0..2 {
+        assert!((gains.kp[i] - m[(i, i)] * w * w).abs() < 1e-12);
+        assert!((gains.kd[i] - 2.0 * tuning.zeta * m[(i, i)] * w).abs() < 1e-12);
+        assert!((gains.ki[i] - gains.kp[i] * w / tuning.integral_ratio).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn pid_integrates_errors_freezes_when_saturated_and_resets() {
+    let goal = dvector![1.0];
+    let gains = PidGains {
+        kp: dvector![2.0],
+        ki: dvector![3.0],
+        kd: dvector![0.5],
+    };
+    let mut pid = Pid::new(goal.clone(), gains.clone()).unwrap();
+    let mut tau = DVector::zeros(1);
+    let x = State {
+        q: dvector![0.5],
+        qd: dvector![0.2],
+    };
+    // First call: no elapsed time, no integral. τ = 2·0.5 − 0.5·0.2 = 0.9.
+    pid.torque(0.0, &x, &mut tau);
+    assert!((tau[0] - 0.9).abs() < 1e-15);
+    // After 0.1 s the integral holds 0.5·0.1: τ = 0.9 + 3·0.05.
+    pid.torque(0.1, &x, &mut tau);
+    assert!((tau[0] - 1.05).abs() < 1e-15);
+    pid.reset();
+    pid.torque(5.0, &x, &mut tau);
+    assert!((tau[0] - 0.9).abs() < 1e-15);
+    // Saturated at 0.5 (the unclamped output is 0.9 and more): the error keeps pushing outward, so the integral stays 0.
+    let mut sat = Pid::new(goal, gains)
+        .unwrap()
+        .with_saturation(TorqueLimits::new(dvector![0.5]).unwrap())
+        .unwrap();
+    let mut t = 0.0;
+    for _ in 0..100 {
+        sat.torque(t, &x, &mut tau);
+        assert_eq!(tau[0], 0.5);
+        t += 0.1;
+    }
+    // Back inside the band (q close to the goal) the output shows no wound-up integral.
+    sat.torque(
+        t,
+        &State {
+            q: dvector![0.9],
+            qd: dvector![0.0],
+        },
+        &mut tau,
+    );
+    assert!(
+        (tau[0] - (2.0 * 0.1 + 3.0 * 0.1 * 0.1)).abs() < 1e-12,
+        "{}",
+        tau[0]
+    );
+    assert!(
+        Pid::new(
+            dvector![0.0],
+            PidGains {
+                kp: dvector![-1.0],
+                ki: dvector![0.0],
+                kd: dvector![0.0]
+            }
+        )
+        .is_err()
+    );
+}
+
+#[test]
+fn default_pid_with_gravity_compensation_reaches_the_goal_after_overshooting() {
+    let goal = dvector![0.6, -0.4];
+    let start = dvector![0.2, 0.3];
+    let mut arm = ARM;
+    let gains = PidGains::tuned(&mut arm, &goal, &PidTuning::default()).unwrap();
+    let mut compensated = Pid::new(goal.clone(), gains.clone())
+        .unwrap()
+        .with_gravity_compensation(Box::new(ARM))
+        .unwrap();
+    assert!(compensated.compensates_gravity());
+    let (x, overshoot) = closed_loop(&mut arm, &mut compensated, &start, &goal, 15.0, 1e-3);
+    // The slowest closed-loop root of M s³ + Kd s² + Kp s + Ki for ω = 4, ratio 4
+    // is about ω/5 ≈ 0.8 /s: after 15 s, e^{-12} of the step is left (< 1e-5 rad).
+    assert!((&x.q - &goal).norm() < 1e-4, "final q {}", x.q);
+    // The default rule is underdamped with an integral zero: it overshoots.
+    assert!(overshoot.max() > 0.0, "overshoot {overshoot}");
+    eprintln!("two-link default PID: overshoot past the goal {overshoot} rad");
+}

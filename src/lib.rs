@@ -1,7 +1,9 @@
 //! armcheck: one URDF arm, several independent dynamics models, the same
 //! controller torques on each, and numbers that say where they agree.
 
+pub mod audit;
 pub mod control;
+pub mod crosscheck;
 pub mod dh;
 pub mod dynamics;
 pub mod error;

@@ -8,8 +8,9 @@ use armcheck::control::{
 };
 use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::dynamics::{Dynamics, DynamicsError};
+use armcheck::metrics::{RunMetrics, evaluate};
 use armcheck::rng::SplitMix64;
-use armcheck::sim::{Controller, State};
+use armcheck::sim::{Controller, State, Trajectory};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2, dvector};
 
@@ -292,30 +293,37 @@ fn paper_arm_linearisations_agree_and_gravity_matches_closed_form() {
     eprintln!("paper arm: worst relative disagreement {worst:e}");
 }
 
-/// Runs `controller` on `arm` (damping `d`) from rest at `q0` with RK4 steps of
-/// `dt` under zero-order-held torques (dt·|fastest pole| must stay below ~2 for
-/// the sampled loop to be stable); returns the final state and peak
-/// position excursion past the goal per joint (in the step's direction).
+/// Runs `controller` on `dynamics` (with the model's joint damping) from rest
+/// at `q0` for `duration` with RK4 steps of `dt` under zero-order-held torques
+/// (dt·|fastest pole| must stay below ~2 for the sampled loop to be stable).
 fn closed_loop(
-    arm: &mut TwoLink,
+    model: &ArmModel,
+    dynamics: &mut dyn Dynamics,
     controller: &mut dyn Controller,
     q0: &DVector<f64>,
-    goal: &DVector<f64>,
     duration: f64,
     dt: f64,
-) -> (State, DVector<f64>) {
-    let d = dvector![0.3, 0.1];
+) -> Trajectory {
+    let n = model.dof();
+    let d = DVector::from_iterator(n, model.joints.iter().map(|j| j.damping));
     let mut x = State::at_rest(q0.clone());
-    let mut tau = DVector::zeros(2);
-    let mut overshoot = DVector::zeros(2);
+    let mut tau = DVector::zeros(n);
+    let mut run = Trajectory::default();
     let mut f = |q: &DVector<f64>, qd: &DVector<f64>, tau: &DVector<f64>| {
-        let mut qdd = DVector::zeros(2);
-        arm.forward_dynamics(q, qd, &(tau - d.component_mul(qd)), &mut qdd)
+        let mut qdd = DVector::zeros(n);
+        dynamics
+            .forward_dynamics(q, qd, &(tau - d.component_mul(qd)), &mut qdd)
             .unwrap();
         (qd.clone(), qdd)
     };
-    for k in 0..(duration / dt) as usize {
-        controller.torque(k as f64 * dt, &x, &mut tau);
+    let steps = (duration / dt).round() as usize;
+    for k in 0..=steps {
+        let t = k as f64 * dt;
+        controller.torque(t, &x, &mut tau);
+        run.t.push(t);
+        run.q.push(x.q.clone());
+        run.qd.push(x.qd.clone());
+        run.tau.push(tau.clone());
         let (k1q, k1v) = f(&x.q, &x.qd, &tau);
         let (k2q, k2v) = f(
             &(&x.q + &k1q * (dt / 2.0)),
@@ -330,12 +338,25 @@ fn closed_loop(
         let (k4q, k4v) = f(&(&x.q + &k3q * dt), &(&x.qd + &k3v * dt), &tau);
         x.q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
         x.qd += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
-        for i in 0..2 {
-            let past = (x.q[i] - goal[i]) * (goal[i] - q0[i]).signum();
-            overshoot[i] = f64::max(overshoot[i], past);
-        }
     }
-    (x, overshoot)
+    run
+}
+
+/// Metrics of a run from `start` to `goal` under the default weights.
+fn metrics_of(
+    run: &Trajectory,
+    start: &DVector<f64>,
+    goal: &DVector<f64>,
+    u_eq: &DVector<f64>,
+) -> RunMetrics {
+    evaluate(run, start, goal, &LqrWeights::default_for(goal.len()), u_eq).unwrap()
+}
+
+fn final_state(run: &Trajectory) -> State {
+    State {
+        q: run.q.last().unwrap().clone(),
+        qd: run.qd.last().unwrap().clone(),
+    }
 }
 
 #[test]
@@ -356,15 +377,19 @@ fn lqr_brings_the_two_link_arm_to_its_goal() {
     // inertia): dt = 1e-4 keeps dt·|λ| below 1.
     let fastest = lqr.care().poles[0].norm();
     assert!(fastest * 1e-4 < 1.0, "fastest pole {fastest}");
-    let (x, overshoot) = closed_loop(&mut arm, &mut lqr, &dvector![0.2, 0.3], &goal, 4.0, 1e-4);
+    let start = dvector![0.2, 0.3];
+    let run = closed_loop(&model, &mut arm, &mut lqr, &start, 4.0, 1e-4);
+    let x = final_state(&run);
     // The slowest pole (|Re| ≥ 1 /s here) leaves e^{-4} or less of the 0.7 rad step;
     // the measured final error is far below that.
     assert!((&x.q - &goal).norm() < 1e-6, "final q {}", x.q);
     assert!(x.qd.norm() < 1e-5);
-    eprintln!(
-        "two-link LQR: overshoot past the goal {overshoot} rad, poles {:?}",
-        lqr.care().poles
+    let m = metrics_of(&run, &start, &goal, &lin.u_eq);
+    assert!(
+        m.joints.iter().all(|j| j.overshoot_pct.unwrap() < 1.0),
+        "{m:?}"
     );
+    eprintln!("two-link LQR: {}", serde_json::to_string(&m).unwrap());
 }
 
 #[test]
@@ -511,11 +536,58 @@ fn default_pid_with_gravity_compensation_reaches_the_goal_after_overshooting() {
         .with_gravity_compensation(Box::new(ARM))
         .unwrap();
     assert!(compensated.compensates_gravity());
-    let (x, overshoot) = closed_loop(&mut arm, &mut compensated, &start, &goal, 15.0, 1e-3);
-    // The slowest closed-loop root of M s³ + Kd s² + Kp s + Ki for ω = 4, ratio 4
-    // is about ω/5 ≈ 0.8 /s: after 15 s, e^{-12} of the step is left (< 1e-5 rad).
+    let model = two_link_model();
+    let run = closed_loop(&model, &mut arm, &mut compensated, &start, 15.0, 1e-3);
+    let x = final_state(&run);
+    let m = metrics_of(
+        &run,
+        &start,
+        &goal,
+        &ARM.gravity(&goal).as_slice().to_vec().into(),
+    );
+    // The slowest root of the decoupled loop s³ + 16 s² + 100 s + 100 is −1.2 /s:
+    // after 15 s, e^{-18} of the step is left; the coupling between the joints
+    // slows that somewhat, hence a 1e-4 rad bound.
     assert!((&x.q - &goal).norm() < 1e-4, "final q {}", x.q);
     // The default rule is underdamped with an integral zero: it overshoots.
-    assert!(overshoot.max() > 0.0, "overshoot {overshoot}");
-    eprintln!("two-link default PID: overshoot past the goal {overshoot} rad");
+    assert!(
+        m.joints.iter().all(|j| j.overshoot_pct.unwrap() > 1.0),
+        "{m:?}"
+    );
+    eprintln!(
+        "two-link default PID: {}",
+        serde_json::to_string(&m).unwrap()
+    );
+}
+
+#[test]
+fn on_the_papers_move_the_default_pid_overshoots_and_the_lqr_does_not() {
+    let model = paper_arm();
+    let mut closed = ClosedForm::from_model(&model).unwrap();
+    let (start, goal) = (dvector![0.7854, -1.6280, 1.6264], paper_goal());
+    let lin = linearize_analytic(&model, &mut closed, &goal).unwrap();
+    let mut lqr = Lqr::design(&lin, &LqrWeights::default_for(3)).unwrap();
+    // The fastest LQR pole is near −5e3 /s: dt = 1e-4 s keeps dt·|λ| ≈ 0.5.
+    let run = closed_loop(&model, &mut closed, &mut lqr, &start, 4.0, 1e-4);
+    let lqr_metrics = metrics_of(&run, &start, &goal, &lin.u_eq);
+    eprintln!(
+        "paper move, LQR: {}",
+        serde_json::to_string(&lqr_metrics).unwrap()
+    );
+    let gains = PidGains::tuned(&mut closed, &goal, &PidTuning::default()).unwrap();
+    let mut pid = Pid::new(goal.clone(), gains)
+        .unwrap()
+        .with_gravity_compensation(Box::new(closed.clone()))
+        .unwrap();
+    let run = closed_loop(&model, &mut closed, &mut pid, &start, 6.0, 1e-4);
+    let pid_metrics = metrics_of(&run, &start, &goal, &lin.u_eq);
+    eprintln!(
+        "paper move, PID: {}",
+        serde_json::to_string(&pid_metrics).unwrap()
+    );
+    for (l, p) in lqr_metrics.joints.iter().zip(&pid_metrics.joints) {
+        assert!(l.overshoot_pct.unwrap() < 1.0, "LQR {l:?}");
+        assert!(p.overshoot_pct.unwrap() > 1.0, "PID {p:?}");
+        assert!(l.settling_time_s.is_some() && p.settling_time_s.is_some());
+    }
 }

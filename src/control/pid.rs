@@ -44,14 +44,16 @@ pub struct PidTuning {
 }
 
 impl Default for PidTuning {
-    /// ω = 4 rad/s, ζ = 0.7, ratio 4: a 2 % settling time near 4/(ζω) ≈ 1.4 s
-    /// for the pair (the paper's PID settles in 1.8–2.1 s), and an underdamped
-    /// pair plus an integral zero, so the step overshoots by a few percent.
+    /// ω = 10 rad/s, ζ = 0.8, ratio 10. For one joint alone (the loop
+    /// s³ + 16 s² + 100 s + 100, roots −1.2 and −7.4 ± 5.2i /s) the step
+    /// response overshoots by about 16 % (the integral zero at −1 /s lifts it
+    /// above the 1.5 % of the bare ζ = 0.8 pair) and enters the 2 % band after
+    /// about 2.2 s, close to the 1.8–2.1 s of the paper's PID.
     fn default() -> Self {
         PidTuning {
-            omega: 4.0,
-            zeta: 0.7,
-            integral_ratio: 4.0,
+            omega: 10.0,
+            zeta: 0.8,
+            integral_ratio: 10.0,
         }
     }
 }

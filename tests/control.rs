@@ -564,7 +564,9 @@ fn default_pid_with_gravity_compensation_reaches_the_goal_after_overshooting() {
 fn on_the_papers_move_the_default_pid_overshoots_and_the_lqr_does_not() {
     let model = paper_arm();
     let mut closed = ClosedForm::from_model(&model).unwrap();
-    let (start, goal) = (dvector![0.7854, -1.6280, 1.6264], paper_goal());
+    // The start of Table IV (0.7854 as printed is π/4 to four places).
+    let start = dvector![std::f64::consts::FRAC_PI_4, -1.6280, 1.6264];
+    let goal = paper_goal();
     let lin = linearize_analytic(&model, &mut closed, &goal).unwrap();
     let mut lqr = Lqr::design(&lin, &LqrWeights::default_for(3)).unwrap();
     // The fastest LQR pole is near −5e3 /s: dt = 1e-4 s keeps dt·|λ| ≈ 0.5.

@@ -10,6 +10,7 @@ pub mod error;
 pub mod kinematics;
 pub mod metrics;
 pub mod model;
+pub mod plot;
 pub mod rng;
 pub mod sim;
 pub mod spherical;

@@ -134,9 +134,10 @@ pub fn linearize_numeric(
 }
 
 /// Linearises analytically at the equilibrium: with q̇ = 0 and τ = G(q*),
-/// ∂q̈/∂q = −M⁻¹ ∂G/∂q ([`gravity_jacobian`]), ∂q̈/∂q̇ = −M⁻¹ D (the bias is
-/// quadratic in q̇, so its derivative vanishes at rest) and ∂q̈/∂τ = M⁻¹, with
-/// M = M(q*) from `dynamics`.
+/// ∂q̈/∂q = −M⁻¹ ∂G/∂q ([`gravity_jacobian`]; the ∂M⁻¹/∂q term multiplies
+/// τ − G = 0), ∂q̈/∂q̇ = −M⁻¹ D (the bias is quadratic in q̇, so its
+/// derivative vanishes at rest) and ∂q̈/∂τ = M⁻¹, with M = M(q*) from
+/// `dynamics`.
 pub fn linearize_analytic(
     model: &ArmModel,
     dynamics: &mut dyn Dynamics,

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::riccati::{CareSolution, solve_care};
-use super::{ControlError, Linearization, TorqueLimits};
+use super::{ControlError, Linearization, TorqueLimits, check_len};
 use crate::sim::{Controller, State};
 
 /// The weights of J = ∫ (x − x*)ᵀ Q (x − x*) + (u − u*)ᵀ R (u − u*) dt.
@@ -66,6 +66,16 @@ impl Lqr {
         linearization: &Linearization,
         weights: &LqrWeights,
     ) -> Result<Self, ControlError> {
+        let n = linearization.dof();
+        check_len("u*", &linearization.u_eq, n)?;
+        let (a, b) = (&linearization.a, &linearization.b);
+        if a.shape() != (2 * n, 2 * n) || b.shape() != (2 * n, n) {
+            return Err(ControlError::WrongSize {
+                what: "the linearisation (A, B)",
+                expected: format!("{0}×{0}, {0}×{n}", 2 * n),
+                got: format!("{:?}, {:?}", a.shape(), b.shape()),
+            });
+        }
         let care = solve_care(&linearization.a, &linearization.b, &weights.q, &weights.r)?;
         Ok(Lqr {
             q_eq: linearization.q_eq.clone(),

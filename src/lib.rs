@@ -2,11 +2,13 @@
 //! controller torques on each, and numbers that say where they agree.
 
 pub mod audit;
+pub mod control;
 pub mod crosscheck;
 pub mod dh;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
+pub mod metrics;
 pub mod model;
 pub mod plot;
 pub mod rng;

@@ -2,6 +2,7 @@
 //! controller torques on each, and numbers that say where they agree.
 
 pub mod dynamics;
+pub mod engine;
 pub mod error;
 pub mod kinematics;
 pub mod model;

@@ -6,7 +6,16 @@ use thiserror::Error;
 
 use crate::dynamics::DynamicsError;
 
+pub mod analytic;
+pub mod csv;
+pub mod integrator;
+pub mod runner;
 mod trajectory;
+
+pub use analytic::AnalyticPlant;
+pub use csv::CsvError;
+pub use integrator::Integrator;
+pub use runner::{ensure_finite, run};
 pub use trajectory::Trajectory;
 
 /// Joint positions and velocities, chain order.

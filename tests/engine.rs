@@ -1,0 +1,437 @@
+//! The Rapier multibody against independent references: its M(q) and q̈
+//! state by state, and its trajectories as a convergence study.
+
+use armcheck::dynamics::{Dynamics, DynamicsError};
+use armcheck::engine::{EngineError, EngineOptions, RapierArm, RapierDynamics, RapierPlant};
+use armcheck::kinematics::body_poses;
+use armcheck::model::{ArmModel, JointKind, LoadOptions};
+use armcheck::rng::SplitMix64;
+use armcheck::sim::{AnalyticPlant, Controller, Integrator, Plant, SimError, State, run};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
+
+const SPHERICAL: &str = "urdf/spherical_arm.urdf";
+const ROTATED: &str = "urdf/test_rotated_inertials.urdf";
+
+fn load(path: &str) -> ArmModel {
+    ArmModel::from_urdf_file(path, &LoadOptions::default()).unwrap()
+}
+
+/// An independent reference for small chains: Newton–Euler in world
+/// coordinates, written here from the textbook (Craig ch. 6) and sharing with
+/// the library only the chain forward kinematics.
+mod newton_euler {
+    use super::*;
+
+    pub struct NewtonEuler {
+        model: ArmModel,
+    }
+
+    impl NewtonEuler {
+        pub fn new(model: &ArmModel) -> Self {
+            NewtonEuler {
+                model: model.clone(),
+            }
+        }
+
+        /// τ = M q̈ + b + (G if `gravity`).
+        pub fn rnea(
+            &self,
+            q: &DVector<f64>,
+            qd: &DVector<f64>,
+            qdd: &DVector<f64>,
+            gravity: bool,
+        ) -> DVector<f64> {
+            let m = &self.model;
+            let n = m.dof();
+            let mut poses = vec![Isometry3::identity(); n + 1];
+            body_poses(m, q, &mut poses);
+            let g = if gravity { m.gravity } else { Vector3::zeros() };
+            // Forward: angular velocity/acceleration, acceleration of each body origin.
+            let (mut w, mut dw, mut a) = (Vector3::zeros(), Vector3::zeros(), -g);
+            let mut p_prev = Vector3::zeros();
+            let mut forces = Vec::with_capacity(n);
+            for (i, joint) in m.joints.iter().enumerate() {
+                let pose = &poses[i + 1];
+                let s = pose.rotation * joint.axis.into_inner();
+                let p = pose.translation.vector;
+                let r = p - p_prev;
+                a += dw.cross(&r) + w.cross(&w.cross(&r));
+                match joint.kind {
+                    JointKind::Prismatic => a += s * qdd[i] + 2.0 * w.cross(&(s * qd[i])),
+                    _ => {
+                        dw += s * qdd[i] + w.cross(&(s * qd[i]));
+                        w += s * qd[i];
+                    }
+                }
+                let body = &m.bodies[i + 1].inertial;
+                let c = pose.rotation * body.com;
+                let ac = a + dw.cross(&c) + w.cross(&w.cross(&c));
+                let rot = pose.rotation.to_rotation_matrix();
+                let inertia = rot.matrix() * body.inertia * rot.matrix().transpose();
+                let f = ac * body.mass;
+                let torque = inertia * dw + w.cross(&(inertia * w));
+                forces.push((p, s, c, f, torque));
+                p_prev = p;
+            }
+            // Backward: force f_i and moment n_i (about body origin i) through joint i.
+            let mut tau = DVector::zeros(n);
+            let (mut f_next, mut n_next, mut p_next) = (Vector3::zeros(), Vector3::zeros(), None);
+            for i in (0..n).rev() {
+                let (p, s, c, f, torque) = forces[i];
+                let lever = p_next.map_or(Vector3::zeros(), |pn: Vector3<f64>| pn - p);
+                let n_i = torque + c.cross(&f) + n_next + lever.cross(&f_next);
+                let f_i = f + f_next;
+                tau[i] = match m.joints[i].kind {
+                    JointKind::Prismatic => s.dot(&f_i),
+                    _ => s.dot(&n_i),
+                };
+                (f_next, n_next, p_next) = (f_i, n_i, Some(p));
+            }
+            tau
+        }
+    }
+
+    impl Dynamics for NewtonEuler {
+        fn name(&self) -> &'static str {
+            "test-newton-euler"
+        }
+        fn dof(&self) -> usize {
+            self.model.dof()
+        }
+        fn mass_matrix(
+            &mut self,
+            q: &DVector<f64>,
+            mm: &mut DMatrix<f64>,
+        ) -> Result<(), DynamicsError> {
+            let n = self.dof();
+            let zero = DVector::zeros(n);
+            for j in 0..n {
+                let mut e = DVector::zeros(n);
+                e[j] = 1.0;
+                mm.set_column(j, &self.rnea(q, &zero, &e, false));
+            }
+            Ok(())
+        }
+        fn bias(
+            &mut self,
+            q: &DVector<f64>,
+            qd: &DVector<f64>,
+            b: &mut DVector<f64>,
+        ) -> Result<(), DynamicsError> {
+            b.copy_from(&self.rnea(q, qd, &DVector::zeros(self.dof()), false));
+            Ok(())
+        }
+        fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+            let zero = DVector::zeros(self.dof());
+            g.copy_from(&self.rnea(q, &zero, &zero, true));
+            Ok(())
+        }
+        fn inverse_dynamics(
+            &mut self,
+            q: &DVector<f64>,
+            qd: &DVector<f64>,
+            qdd: &DVector<f64>,
+            tau: &mut DVector<f64>,
+        ) -> Result<(), DynamicsError> {
+            tau.copy_from(&self.rnea(q, qd, qdd, true));
+            Ok(())
+        }
+        fn forward_dynamics(
+            &mut self,
+            q: &DVector<f64>,
+            qd: &DVector<f64>,
+            tau: &DVector<f64>,
+            qdd: &mut DVector<f64>,
+        ) -> Result<(), DynamicsError> {
+            let n = self.dof();
+            let mut mm = DMatrix::zeros(n, n);
+            self.mass_matrix(q, &mut mm)?;
+            let rhs = tau - self.rnea(q, qd, &DVector::zeros(n), true);
+            let chol = mm.cholesky().ok_or(DynamicsError::NotPositiveDefinite {
+                model: "test-newton-euler",
+                q: q.iter().copied().collect(),
+            })?;
+            qdd.copy_from(&chol.solve(&rhs));
+            Ok(())
+        }
+    }
+}
+
+use newton_euler::NewtonEuler;
+
+/// The paper's M(q) of the spherical arm (m = 2.5 kg, a2 = a3 = 0.15 m), with
+/// the rods' 1e-9 kg·m² polar moment added where it enters (M11 only: the
+/// rods' own axes have vertical components sin θ2 and sin(θ2 + θ3)).
+fn paper_mass_matrix(q: &DVector<f64>) -> DMatrix<f64> {
+    let (m, a2, a3, polar) = (2.5, 0.15, 0.15, 1e-9);
+    let (t2, t3) = (q[1], q[2]);
+    let (c2, c23, c3) = (t2.cos(), (t2 + t3).cos(), t3.cos());
+    let m11 = 0.10625
+        + m * a2 * a2 * c2 * c2 / 3.0
+        + m * (a2 * a2 * c2 * c2 + a2 * a3 * c2 * c23 + a3 * a3 * c23 * c23 / 3.0)
+        + polar * (t2.sin().powi(2) + (t2 + t3).sin().powi(2));
+    let m22 = m * a2 * a2 / 3.0 + m * (a2 * a2 + a3 * a3 / 3.0 + a2 * a3 * c3);
+    let m23 = m * (a3 * a3 / 3.0 + a2 * a3 * c3 / 2.0);
+    let m33 = m * a3 * a3 / 3.0;
+    DMatrix::from_row_slice(3, 3, &[m11, 0.0, 0.0, 0.0, m22, m23, 0.0, m23, m33])
+}
+
+fn random_vector(rng: &mut SplitMix64, n: usize, half_width: f64) -> DVector<f64> {
+    DVector::from_fn(n, |_, _| rng.uniform(-half_width, half_width))
+}
+
+/// max |a − b| / max |b|.
+fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
+    diff / scale
+}
+
+// Rapier assembles M from the same rigid-body data in a different order
+// (world-frame Jacobians, inertias inverted twice through their principal
+// frame); with the rods' principal moments 1e-9 and 4.7e-3 kg·m² that double
+// inversion has a condition number of ~5e6, so its rounding reaches ~5e6 · 1e-16
+// of the rod inertia, ~1e-12 relative to M. The probe step adds a relative
+// h·|q̇| ≈ 1e-12·5 to q̈. 1e-9 leaves three orders of magnitude for the rest.
+const STATE_TOL: f64 = 1e-9;
+
+#[test]
+fn rapier_mass_matrix_matches_the_paper_closed_form() {
+    let model = load(SPHERICAL);
+    let mut rapier = RapierDynamics::new(&model).unwrap();
+    let mut rng = SplitMix64::new(11);
+    let mut m = DMatrix::zeros(3, 3);
+    let mut worst = 0.0f64;
+    for _ in 0..200 {
+        let q = random_vector(&mut rng, 3, std::f64::consts::PI);
+        rapier.mass_matrix(&q, &mut m).unwrap();
+        let reference = paper_mass_matrix(&q);
+        worst = worst.max(rel_err(m.as_slice(), reference.as_slice()));
+    }
+    println!("spherical arm: max relative M error vs the paper = {worst:.3e}");
+    assert!(worst < STATE_TOL, "max relative M error {worst:e}");
+}
+
+/// Rapier's M, q̈ (and the terms derived from them) against `reference` at
+/// 200 random states; returns the worst relative errors (M, q̈, G, b, τ).
+fn compare_states(model: &ArmModel, reference: &mut dyn Dynamics, seed: u64) -> [f64; 5] {
+    let n = model.dof();
+    let mut rapier = RapierDynamics::new(model).unwrap();
+    let mut rng = SplitMix64::new(seed);
+    let (mut m1, mut m2) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+    let mut v1 = DVector::zeros(n);
+    let mut v2 = DVector::zeros(n);
+    let mut worst = [0.0f64; 5];
+    let mut track = |k: usize, a: &DVector<f64>, b: &DVector<f64>| {
+        worst[k] = worst[k].max(rel_err(a.as_slice(), b.as_slice()));
+    };
+    for _ in 0..200 {
+        let q = random_vector(&mut rng, n, std::f64::consts::PI);
+        let qd = random_vector(&mut rng, n, 3.0);
+        let tau = random_vector(&mut rng, n, 5.0);
+        rapier.mass_matrix(&q, &mut m1).unwrap();
+        reference.mass_matrix(&q, &mut m2).unwrap();
+        let (a, b) = (
+            DVector::from_column_slice(m1.as_slice()),
+            DVector::from_column_slice(m2.as_slice()),
+        );
+        track(0, &a, &b);
+        rapier.forward_dynamics(&q, &qd, &tau, &mut v1).unwrap();
+        reference.forward_dynamics(&q, &qd, &tau, &mut v2).unwrap();
+        track(1, &v1, &v2);
+        rapier.gravity(&q, &mut v1).unwrap();
+        reference.gravity(&q, &mut v2).unwrap();
+        track(2, &v1, &v2);
+        rapier.bias(&q, &qd, &mut v1).unwrap();
+        reference.bias(&q, &qd, &mut v2).unwrap();
+        track(3, &v1, &v2);
+        let qdd = random_vector(&mut rng, n, 10.0);
+        rapier.inverse_dynamics(&q, &qd, &qdd, &mut v1).unwrap();
+        reference.inverse_dynamics(&q, &qd, &qdd, &mut v2).unwrap();
+        track(4, &v1, &v2);
+    }
+    println!(
+        "{}: max relative error M {:.2e}, qdd {:.2e}, G {:.2e}, b {:.2e}, ID {:.2e}",
+        model.name, worst[0], worst[1], worst[2], worst[3], worst[4]
+    );
+    worst
+}
+
+#[test]
+fn rapier_matches_newton_euler_on_the_spherical_arm() {
+    let model = load(SPHERICAL);
+    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 1);
+    assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
+}
+
+#[test]
+fn rapier_matches_newton_euler_on_rotated_inertials() {
+    let model = load(ROTATED);
+    assert_eq!(model.dof(), 3);
+    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 2);
+    assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
+}
+
+/// τ_i = A_i sin(ω_i t + φ_i).
+struct Sinusoid {
+    amplitude: Vec<f64>,
+    omega: Vec<f64>,
+    phase: Vec<f64>,
+}
+
+impl Controller for Sinusoid {
+    fn name(&self) -> &str {
+        "sinusoid"
+    }
+    fn torque(&mut self, t: f64, _x: &State, tau: &mut DVector<f64>) {
+        for i in 0..tau.len() {
+            tau[i] = self.amplitude[i] * (self.omega[i] * t + self.phase[i]).sin();
+        }
+    }
+}
+
+fn zero_torque() -> Sinusoid {
+    Sinusoid {
+        amplitude: vec![0.0; 3],
+        omega: vec![0.0; 3],
+        phase: vec![0.0; 3],
+    }
+}
+
+fn sinusoid() -> Sinusoid {
+    Sinusoid {
+        amplitude: vec![0.5, 2.0, 1.0],
+        omega: vec![3.0, 5.0, 7.0],
+        phase: vec![0.0, 0.4, 1.1],
+    }
+}
+
+/// Total energy ½ q̇ᵀ M q̇ − Σ m_i g·c_i along a trajectory, from the reference model.
+fn energy(
+    model: &ArmModel,
+    reference: &mut dyn Dynamics,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+) -> f64 {
+    let n = model.dof();
+    let mut m = DMatrix::zeros(n, n);
+    reference.mass_matrix(q, &mut m).unwrap();
+    let mut poses = vec![Isometry3::identity(); n + 1];
+    body_poses(model, q, &mut poses);
+    let potential: f64 = model
+        .bodies
+        .iter()
+        .zip(&poses)
+        .map(|(b, p)| {
+            -b.inertial.mass
+                * model
+                    .gravity
+                    .dot(&(p * nalgebra::Point3::from(b.inertial.com)).coords)
+        })
+        .sum();
+    0.5 * qd.dot(&(&m * qd)) + potential
+}
+
+const STEPS: [f64; 4] = [2e-3, 1e-3, 5e-4, 2.5e-4];
+const DURATION: f64 = 2.0;
+
+/// Max joint error of the Rapier plant against RK4 on the reference at each
+/// dt of [`STEPS`], and the fitted log-log slope.
+fn convergence(path: &str, controller: &mut Sinusoid, initial: &State) -> ([f64; 4], f64) {
+    let model = load(path);
+    let mut errors = [0.0; 4];
+    for (k, &dt) in STEPS.iter().enumerate() {
+        let mut rapier = RapierPlant::new(&model, EngineOptions::default()).unwrap();
+        let mut analytic = AnalyticPlant::new(&model, NewtonEuler::new(&model), Integrator::Rk4);
+        let a = run(&mut rapier, controller, initial, dt, DURATION).unwrap();
+        let b = run(&mut analytic, controller, initial, dt, DURATION).unwrap();
+        errors[k] =
+            a.q.iter()
+                .zip(&b.q)
+                .map(|(x, y)| (x - y).amax())
+                .fold(0.0, f64::max);
+        let mut reference = NewtonEuler::new(&model);
+        let drift = |t: &armcheck::sim::Trajectory, r: &mut NewtonEuler| {
+            let last = t.len() - 1;
+            energy(&model, r, &t.q[last], &t.qd[last]) - energy(&model, r, &t.q[0], &t.qd[0])
+        };
+        println!(
+            "{path} {} dt {dt:.1e}: max |q_rapier − q_rk4| = {:.3e} rad, energy change rapier {:.3e} J, rk4 {:.3e} J",
+            controller.name(),
+            errors[k],
+            drift(&a, &mut reference),
+            drift(&b, &mut reference),
+        );
+    }
+    (errors, slope(&STEPS, &errors))
+}
+
+/// Least-squares slope of log e against log dt.
+fn slope(dt: &[f64], e: &[f64]) -> f64 {
+    let x: Vec<f64> = dt.iter().map(|v| v.ln()).collect();
+    let y: Vec<f64> = e.iter().map(|v| v.ln()).collect();
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+fn swinging_start() -> State {
+    State {
+        q: DVector::from_vec(vec![0.3, 0.5, -0.8]),
+        qd: DVector::from_vec(vec![0.5, 0.0, 0.3]),
+    }
+}
+
+#[test]
+fn rapier_trajectory_converges_at_first_order_under_gravity() {
+    let (errors, order) = convergence(SPHERICAL, &mut zero_torque(), &swinging_start());
+    println!(
+        "zero torque: observed order {order:.3}, C = e/dt = {:?}",
+        errors.map(|e| e)
+    );
+    assert!((0.8..=1.2).contains(&order), "observed order {order}");
+}
+
+#[test]
+fn rapier_trajectory_converges_at_first_order_under_a_sinusoidal_torque() {
+    let (errors, order) = convergence(SPHERICAL, &mut sinusoid(), &swinging_start());
+    println!("sinusoid: observed order {order:.3}, errors {errors:?}");
+    assert!((0.8..=1.2).contains(&order), "observed order {order}");
+}
+
+#[test]
+fn engine_rejects_bad_input() {
+    let model = load(SPHERICAL);
+    let no_iterations = EngineOptions {
+        solver_iterations: 0,
+        ..EngineOptions::default()
+    };
+    assert!(matches!(
+        RapierArm::new(&model, no_iterations),
+        Err(EngineError::NoSolverIterations)
+    ));
+    let mut arm = RapierArm::new(&model, EngineOptions::default()).unwrap();
+    assert!(matches!(
+        arm.write_state(&DVector::zeros(2), &DVector::zeros(3)),
+        Err(EngineError::WrongLength { what: "q", .. })
+    ));
+    let mut plant = RapierPlant::new(&model, EngineOptions::default()).unwrap();
+    let nan = DVector::from_vec(vec![0.0, f64::NAN, 0.0]);
+    assert!(matches!(
+        plant.step(&nan, 1e-3),
+        Err(SimError::Diverged {
+            joint: 1,
+            what: "tau",
+            ..
+        })
+    ));
+    assert!(matches!(
+        plant.step(&DVector::zeros(3), 0.0),
+        Err(SimError::BadStep { .. })
+    ));
+}

@@ -160,10 +160,10 @@ mod newton_euler {
 use newton_euler::NewtonEuler;
 
 /// The paper's M(q) of the spherical arm (m = 2.5 kg, a2 = a3 = 0.15 m), with
-/// the rods' 1e-9 kg·m² polar moment added where it enters (M11 only: the
+/// the rods' polar moment (1e-9 kg·m² in the URDF) added where it enters (M11 only: the
 /// rods' own axes have vertical components sin θ2 and sin(θ2 + θ3)).
-fn paper_mass_matrix(q: &DVector<f64>) -> DMatrix<f64> {
-    let (m, a2, a3, polar) = (2.5, 0.15, 0.15, 1e-9);
+fn paper_mass_matrix(q: &DVector<f64>, polar: f64) -> DMatrix<f64> {
+    let (m, a2, a3) = (2.5, 0.15, 0.15);
     let (t2, t3) = (q[1], q[2]);
     let (c2, c23, c3) = (t2.cos(), (t2 + t3).cos(), t3.cos());
     let m11 = 0.10625
@@ -190,28 +190,56 @@ fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     diff / scale
 }
 
-// Rapier assembles M from the same rigid-body data in a different order
-// (world-frame Jacobians, inertias inverted twice through their principal
-// frame); with the rods' principal moments 1e-9 and 4.7e-3 kg·m² that double
-// inversion has a condition number of ~5e6, so its rounding reaches ~5e6 · 1e-16
-// of the rod inertia, ~1e-12 relative to M. The probe step adds a relative
-// h·|q̇| ≈ 1e-12·5 to q̈. 1e-9 leaves three orders of magnitude for the rest.
+/// The spherical arm with the rods' polar moment set to `polar` (kg·m²).
+fn spherical_with_polar(polar: f64) -> ArmModel {
+    let text = std::fs::read_to_string(SPHERICAL).unwrap();
+    let text = text.replace(r#"ixx="1e-9""#, &format!(r#"ixx="{polar:e}""#));
+    ArmModel::from_urdf_str(
+        &text,
+        "spherical arm (polar moment changed)",
+        &LoadOptions::default(),
+    )
+    .unwrap()
+}
+
+// Well-conditioned inertias: Rapier assembles M from the same rigid-body data
+// in another order (world-frame Jacobians, world inertias rebuilt from the
+// inverse principal moments), so only rounding separates the two: measured
+// 6e-15 on M and 1e-11 on q̈ (the probe step's h·|q̇| ≈ 1e-12 · 5 shift). 1e-9
+// leaves two orders of magnitude.
 const STATE_TOL: f64 = 1e-9;
 
-#[test]
-fn rapier_mass_matrix_matches_the_paper_closed_form() {
-    let model = load(SPHERICAL);
-    let mut rapier = RapierDynamics::new(&model).unwrap();
+// The paper arm's rods have principal moments 1e-9 and 4.6875e-3 kg·m².
+// Rapier stores the inverse moments (1e9, 213), rotates them into the world
+// and inverts that tensor with the cofactor formula every step, which loses
+// accuracy as κ²·ε with κ = 4.7e6: a bound of κ²·ε·4.7e-3 = 2.3e-5 kg·m² on M,
+// 1.35e-4 relative to |M|max = 0.17. Measured: 1.2e-6, 1.1e-8, 1.0e-10 and
+// 1.2e-12 kg·m² for polar moments 1e-9, 1e-8, 1e-7, 1e-6 (the κ² law), i.e.
+// 9e-6 relative on M and up to 8e-5 on q̈, b and τ (M⁻¹ amplifies it). 3e-4
+// is the bound on M with room for that amplification; the same arm with
+// polar moment 1e-5 is held to STATE_TOL.
+const PAPER_ARM_TOL: f64 = 3e-4;
+
+fn worst_paper_m_error(model: &ArmModel, polar: f64) -> f64 {
+    let mut rapier = RapierDynamics::new(model).unwrap();
     let mut rng = SplitMix64::new(11);
     let mut m = DMatrix::zeros(3, 3);
     let mut worst = 0.0f64;
     for _ in 0..200 {
         let q = random_vector(&mut rng, 3, std::f64::consts::PI);
         rapier.mass_matrix(&q, &mut m).unwrap();
-        let reference = paper_mass_matrix(&q);
+        let reference = paper_mass_matrix(&q, polar);
         worst = worst.max(rel_err(m.as_slice(), reference.as_slice()));
     }
-    println!("spherical arm: max relative M error vs the paper = {worst:.3e}");
+    println!("polar moment {polar:e}: max relative M error vs the paper = {worst:.3e}");
+    worst
+}
+
+#[test]
+fn rapier_mass_matrix_matches_the_paper_closed_form() {
+    let worst = worst_paper_m_error(&load(SPHERICAL), 1e-9);
+    assert!(worst < PAPER_ARM_TOL, "max relative M error {worst:e}");
+    let worst = worst_paper_m_error(&spherical_with_polar(1e-5), 1e-5);
     assert!(worst < STATE_TOL, "max relative M error {worst:e}");
 }
 
@@ -264,6 +292,9 @@ fn compare_states(model: &ArmModel, reference: &mut dyn Dynamics, seed: u64) -> 
 fn rapier_matches_newton_euler_on_the_spherical_arm() {
     let model = load(SPHERICAL);
     let worst = compare_states(&model, &mut NewtonEuler::new(&model), 1);
+    assert!(worst.iter().all(|e| *e < PAPER_ARM_TOL), "{worst:?}");
+    let model = spherical_with_polar(1e-5);
+    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 1);
     assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
 }
 
@@ -277,6 +308,7 @@ fn rapier_matches_newton_euler_on_rotated_inertials() {
 
 /// τ_i = A_i sin(ω_i t + φ_i).
 struct Sinusoid {
+    name: &'static str,
     amplitude: Vec<f64>,
     omega: Vec<f64>,
     phase: Vec<f64>,
@@ -284,7 +316,7 @@ struct Sinusoid {
 
 impl Controller for Sinusoid {
     fn name(&self) -> &str {
-        "sinusoid"
+        self.name
     }
     fn torque(&mut self, t: f64, _x: &State, tau: &mut DVector<f64>) {
         for i in 0..tau.len() {
@@ -295,6 +327,7 @@ impl Controller for Sinusoid {
 
 fn zero_torque() -> Sinusoid {
     Sinusoid {
+        name: "zero torque",
         amplitude: vec![0.0; 3],
         omega: vec![0.0; 3],
         phase: vec![0.0; 3],
@@ -303,7 +336,8 @@ fn zero_torque() -> Sinusoid {
 
 fn sinusoid() -> Sinusoid {
     Sinusoid {
-        amplitude: vec![0.5, 2.0, 1.0],
+        name: "sinusoidal torque",
+        amplitude: vec![0.2, 0.5, 0.2],
         omega: vec![3.0, 5.0, 7.0],
         phase: vec![0.0, 0.4, 1.1],
     }
@@ -380,28 +414,46 @@ fn slope(dt: &[f64], e: &[f64]) -> f64 {
     sxy / sxx
 }
 
+/// A swing about the hanging equilibrium (θ2 = −π/2): regular, not chaotic,
+/// so that the error measures the integrators and not the divergence of
+/// neighbouring trajectories.
 fn swinging_start() -> State {
     State {
-        q: DVector::from_vec(vec![0.3, 0.5, -0.8]),
-        qd: DVector::from_vec(vec![0.5, 0.0, 0.3]),
+        q: DVector::from_vec(vec![0.0, -std::f64::consts::FRAC_PI_2 + 0.3, 0.2]),
+        qd: DVector::from_vec(vec![0.5, 0.0, 0.0]),
+    }
+}
+
+/// Asserts the observed order and e ≤ margin · C · dt at every dt.
+fn assert_first_order(errors: &[f64; 4], order: f64, c_measured: f64) {
+    let c: Vec<f64> = errors.iter().zip(&STEPS).map(|(e, dt)| e / dt).collect();
+    println!("observed order {order:.4}, e/dt = {c:?}");
+    // Rapier's steps are first order; the fit over a factor 8 in dt has no
+    // visible second-order term (e/dt varies by < 1 %), so ±0.2 is wide.
+    assert!((0.8..=1.2).contains(&order), "observed order {order}");
+    // e/dt is constant to 1 % over the four steps; 20 % allows for rounding
+    // and solver changes without hiding a loss of order.
+    for (k, &e) in errors.iter().enumerate() {
+        assert!(
+            e <= 1.2 * c_measured * STEPS[k],
+            "dt {}: error {e}",
+            STEPS[k]
+        );
     }
 }
 
 #[test]
 fn rapier_trajectory_converges_at_first_order_under_gravity() {
     let (errors, order) = convergence(SPHERICAL, &mut zero_torque(), &swinging_start());
-    println!(
-        "zero torque: observed order {order:.3}, C = e/dt = {:?}",
-        errors.map(|e| e)
-    );
-    assert!((0.8..=1.2).contains(&order), "observed order {order}");
+    // Measured C = e/dt = 4.16, 4.15, 4.15, 4.14 rad/s.
+    assert_first_order(&errors, order, 4.16);
 }
 
 #[test]
 fn rapier_trajectory_converges_at_first_order_under_a_sinusoidal_torque() {
     let (errors, order) = convergence(SPHERICAL, &mut sinusoid(), &swinging_start());
-    println!("sinusoid: observed order {order:.3}, errors {errors:?}");
-    assert!((0.8..=1.2).contains(&order), "observed order {order}");
+    // Measured C = e/dt = 4.39, 4.39, 4.39, 4.38 rad/s.
+    assert_first_order(&errors, order, 4.39);
 }
 
 #[test]

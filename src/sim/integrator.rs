@@ -24,9 +24,10 @@ pub trait SecondOrderSystem {
 }
 
 /// A time-stepping scheme.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Integrator {
     /// Classical Runge–Kutta, fixed step, order 4.
+    #[default]
     Rk4,
     /// Semi-implicit (symplectic) Euler, fixed step, order 1.
     SemiImplicitEuler,
@@ -38,12 +39,6 @@ pub enum Integrator {
         /// Absolute tolerance.
         atol: f64,
     },
-}
-
-impl Default for Integrator {
-    fn default() -> Self {
-        Integrator::Rk4
-    }
 }
 
 /// Explicit Runge–Kutta coefficients: stage matrix `a` (lower triangle),

@@ -1,0 +1,52 @@
+//! One step of the paper's arm: raw Rapier pipeline vs the `RapierPlant`
+//! wrapper (1 and 4 solver iterations), and one analytic step (RK4,
+//! semi-implicit Euler).
+
+use armcheck::engine::{EngineOptions, RapierPlant};
+use armcheck::model::{ArmModel, LoadOptions};
+use armcheck::sim::{Plant, State};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::DVector;
+use std::hint::black_box;
+
+const DT: f64 = 1e-3;
+
+fn model() -> ArmModel {
+    ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default()).unwrap()
+}
+
+/// A swing about the hanging pose, so that long benchmark runs stay regular.
+fn start() -> State {
+    State {
+        q: DVector::from_vec(vec![0.0, -1.2, 0.2]),
+        qd: DVector::from_vec(vec![0.5, 0.0, 0.0]),
+    }
+}
+
+fn rapier_steps(c: &mut Criterion) {
+    let model = model();
+    let tau = DVector::from_vec(vec![0.1, 0.2, 0.05]);
+    for iterations in [1, 4] {
+        let options = EngineOptions {
+            solver_iterations: iterations,
+            ..EngineOptions::default()
+        };
+        let mut plant = RapierPlant::new(&model, options).unwrap();
+        plant.set_state(&start()).unwrap();
+        // Raw: the torques applied once (Rapier keeps them), then only
+        // `PhysicsPipeline::step` through `PhysicsWorld::step`.
+        plant.arm_mut().apply_joint_torques(&tau).unwrap();
+        plant.arm_mut().world_mut().integration_parameters.dt = DT;
+        c.bench_function(&format!("rapier raw step, {iterations} iteration(s)"), |b| {
+            b.iter(|| plant.arm_mut().world_mut().step())
+        });
+        let mut plant = RapierPlant::new(&model, options).unwrap();
+        plant.set_state(&start()).unwrap();
+        c.bench_function(&format!("rapier plant step, {iterations} iteration(s)"), |b| {
+            b.iter(|| plant.step(black_box(&tau), DT).unwrap())
+        });
+    }
+}
+
+criterion_group!(benches, rapier_steps);
+criterion_main!(benches);

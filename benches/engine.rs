@@ -37,14 +37,16 @@ fn rapier_steps(c: &mut Criterion) {
         // `PhysicsPipeline::step` through `PhysicsWorld::step`.
         plant.arm_mut().apply_joint_torques(&tau).unwrap();
         plant.arm_mut().world_mut().integration_parameters.dt = DT;
-        c.bench_function(&format!("rapier raw step, {iterations} iteration(s)"), |b| {
-            b.iter(|| plant.arm_mut().world_mut().step())
-        });
+        c.bench_function(
+            &format!("rapier raw step, {iterations} iteration(s)"),
+            |b| b.iter(|| plant.arm_mut().world_mut().step()),
+        );
         let mut plant = RapierPlant::new(&model, options).unwrap();
         plant.set_state(&start()).unwrap();
-        c.bench_function(&format!("rapier plant step, {iterations} iteration(s)"), |b| {
-            b.iter(|| plant.step(black_box(&tau), DT).unwrap())
-        });
+        c.bench_function(
+            &format!("rapier plant step, {iterations} iteration(s)"),
+            |b| b.iter(|| plant.step(black_box(&tau), DT).unwrap()),
+        );
     }
 }
 

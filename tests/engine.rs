@@ -374,8 +374,8 @@ const DURATION: f64 = 2.0;
 
 /// Max joint error of the Rapier plant against RK4 on the reference at each
 /// dt of [`STEPS`], and the fitted log-log slope.
-fn convergence(path: &str, controller: &mut Sinusoid, initial: &State) -> ([f64; 4], f64) {
-    let model = load(path);
+fn convergence(model: &ArmModel, controller: &mut Sinusoid, initial: &State) -> ([f64; 4], f64) {
+    let model = model.clone();
     let mut errors = [0.0; 4];
     for (k, &dt) in STEPS.iter().enumerate() {
         let mut rapier = RapierPlant::new(&model, EngineOptions::default()).unwrap();
@@ -393,7 +393,8 @@ fn convergence(path: &str, controller: &mut Sinusoid, initial: &State) -> ([f64;
             energy(&model, r, &t.q[last], &t.qd[last]) - energy(&model, r, &t.q[0], &t.qd[0])
         };
         println!(
-            "{path} {} dt {dt:.1e}: max |q_rapier − q_rk4| = {:.3e} rad, energy change rapier {:.3e} J, rk4 {:.3e} J",
+            "{} {} dt {dt:.1e}: max |q_rapier − q_rk4| = {:.3e} rad, energy change rapier {:.3e} J, rk4 {:.3e} J",
+            model.name,
             controller.name(),
             errors[k],
             drift(&a, &mut reference),
@@ -444,16 +445,31 @@ fn assert_first_order(errors: &[f64; 4], order: f64, c_measured: f64) {
 
 #[test]
 fn rapier_trajectory_converges_at_first_order_under_gravity() {
-    let (errors, order) = convergence(SPHERICAL, &mut zero_torque(), &swinging_start());
+    let (errors, order) = convergence(&load(SPHERICAL), &mut zero_torque(), &swinging_start());
     // Measured C = e/dt = 4.16, 4.15, 4.15, 4.14 rad/s.
     assert_first_order(&errors, order, 4.16);
 }
 
 #[test]
 fn rapier_trajectory_converges_at_first_order_under_a_sinusoidal_torque() {
-    let (errors, order) = convergence(SPHERICAL, &mut sinusoid(), &swinging_start());
+    let (errors, order) = convergence(&load(SPHERICAL), &mut sinusoid(), &swinging_start());
     // Measured C = e/dt = 4.39, 4.39, 4.39, 4.38 rad/s.
     assert_first_order(&errors, order, 4.39);
+}
+
+#[test]
+fn rapier_trajectory_converges_with_damping_rotated_inertials_and_fixed_joints() {
+    // joint_b carries 0.05 N·m·s/rad of damping: Rapier's implicit joint
+    // damping against −damping·q̇ in the analytic plant.
+    let start = State {
+        q: DVector::from_vec(vec![0.2, -0.3, 0.4]),
+        qd: DVector::from_vec(vec![0.3, 0.0, -0.2]),
+    };
+    // Without gravity, so that the light arm does not tumble chaotically.
+    let model = load(ROTATED).with_gravity(Vector3::zeros());
+    let (errors, order) = convergence(&model, &mut sinusoid(), &start);
+    // Measured C = e/dt = 4.95, 4.96, 4.96, 4.96 rad/s.
+    assert_first_order(&errors, order, 4.96);
 }
 
 #[test]
@@ -486,4 +502,112 @@ fn engine_rejects_bad_input() {
         plant.step(&DVector::zeros(3), 0.0),
         Err(SimError::BadStep { .. })
     ));
+}
+
+#[test]
+fn runner_records_each_held_torque_and_writes_csv_atomically() {
+    let model = load(SPHERICAL);
+    let mut plant = AnalyticPlant::new(&model, NewtonEuler::new(&model), Integrator::Rk4);
+    let mut controller = sinusoid();
+    let (dt, duration) = (0.01, 0.1);
+    let traj = run(&mut plant, &mut controller, &swinging_start(), dt, duration).unwrap();
+    // round(0.1 / 0.01) = 10 steps, 11 samples, t exactly k·dt.
+    assert_eq!(traj.len(), 11);
+    assert_eq!(traj.q[0], swinging_start().q);
+    for (k, t) in traj.t.iter().enumerate() {
+        assert_eq!(*t, k as f64 * dt);
+        let mut expected = DVector::zeros(3);
+        controller.torque(*t, &swinging_start(), &mut expected);
+        assert_eq!(traj.tau[k], expected, "sample {k}: the torque of t_k, held");
+    }
+    assert_eq!(traj.q.last(), Some(&plant.state().q));
+
+    let dir = std::env::temp_dir().join(format!("armcheck-engine-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.csv");
+    traj.write_csv(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,q1,q2,q3,qd1,qd2,qd3,tau1,tau2,tau3"));
+    let row: Vec<f64> = lines
+        .nth(3)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // Rust prints f64 so that it parses back to the same value.
+    assert_eq!(row[0], traj.t[3]);
+    assert_eq!(row[2], traj.q[3][1]);
+    assert_eq!(row[9], traj.tau[3][2]);
+    assert_eq!(text.lines().count(), 12);
+    assert!(!dir.join("run.csv.tmp").exists());
+
+    let missing = dir.join("no such dir").join("run.csv");
+    assert!(traj.write_csv(&missing).is_err());
+    assert!(!missing.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A model whose accelerations are not finite.
+struct Exploding;
+
+impl Dynamics for Exploding {
+    fn name(&self) -> &'static str {
+        "exploding"
+    }
+    fn dof(&self) -> usize {
+        3
+    }
+    fn mass_matrix(&mut self, _: &DVector<f64>, _: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+        Ok(())
+    }
+    fn bias(
+        &mut self,
+        _: &DVector<f64>,
+        _: &DVector<f64>,
+        _: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        Ok(())
+    }
+    fn gravity(&mut self, _: &DVector<f64>, _: &mut DVector<f64>) -> Result<(), DynamicsError> {
+        Ok(())
+    }
+    fn inverse_dynamics(
+        &mut self,
+        _: &DVector<f64>,
+        _: &DVector<f64>,
+        _: &DVector<f64>,
+        _: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        Ok(())
+    }
+    fn forward_dynamics(
+        &mut self,
+        _: &DVector<f64>,
+        _: &DVector<f64>,
+        _: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        qdd.fill(0.0);
+        qdd[2] = f64::INFINITY;
+        Ok(())
+    }
+}
+
+#[test]
+fn analytic_plant_reports_divergence() {
+    let model = load(SPHERICAL);
+    let mut plant = AnalyticPlant::new(&model, Exploding, Integrator::SemiImplicitEuler);
+    let err = plant.step(&DVector::zeros(3), 1e-3).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            SimError::Diverged {
+                joint: 2,
+                what: "q",
+                ..
+            }
+        ),
+        "{err}"
+    );
 }

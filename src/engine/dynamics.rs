@@ -53,6 +53,13 @@ impl RapierDynamics {
         })
     }
 
+    /// M(q) into the scratch matrix (before a probe step moves the state by h·q̇).
+    fn mass_matrix_at(&mut self, q: &DVector<f64>) -> Result<(), DynamicsError> {
+        self.arm.write_state(q, &self.zeros).map_err(engine)?;
+        self.arm.mass_matrix(&mut self.m);
+        Ok(())
+    }
+
     fn check_out(&self, what: &'static str, len: usize) -> Result<(), DynamicsError> {
         if len == self.arm.dof() {
             Ok(())
@@ -114,16 +121,10 @@ impl Dynamics for RapierDynamics {
         b: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
         self.check_out("bias", b.len())?;
+        self.mass_matrix_at(q)?;
         let no_gravity = Vector3::zeros();
-        probe(
-            &mut self.arm,
-            &no_gravity,
-            q,
-            qd,
-            &self.zeros,
-            &mut self.qdd0,
-        )?;
-        self.arm.mass_matrix(&mut self.m);
+        let z = &self.zeros;
+        probe(&mut self.arm, &no_gravity, q, qd, z, &mut self.qdd0)?;
         self.m.mul_to(&self.qdd0, b);
         b.neg_mut();
         Ok(())
@@ -131,9 +132,9 @@ impl Dynamics for RapierDynamics {
 
     fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
         self.check_out("gravity", g.len())?;
+        self.mass_matrix_at(q)?;
         let z = &self.zeros;
         probe(&mut self.arm, &self.gravity, q, z, z, &mut self.qdd0)?;
-        self.arm.mass_matrix(&mut self.m);
         self.m.mul_to(&self.qdd0, g);
         g.neg_mut();
         Ok(())
@@ -147,15 +148,9 @@ impl Dynamics for RapierDynamics {
         tau: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
         self.check_out("tau", tau.len())?;
-        probe(
-            &mut self.arm,
-            &self.gravity,
-            q,
-            qd,
-            &self.zeros,
-            &mut self.qdd0,
-        )?;
-        self.arm.mass_matrix(&mut self.m);
+        self.mass_matrix_at(q)?;
+        let z = &self.zeros;
+        probe(&mut self.arm, &self.gravity, q, qd, z, &mut self.qdd0)?;
         // q̈ − q̈(τ = 0) = M⁻¹ τ.
         self.qdd0.axpy(1.0, qdd, -1.0);
         self.m.mul_to(&self.qdd0, tau);

@@ -56,6 +56,9 @@ pub enum EngineError {
         expected: usize,
         got: usize,
     },
+    /// The model has no moving joint to build a multibody from.
+    #[error("model '{model}' has no moving joint")]
+    NoMovingJoint { model: String },
     /// The solver iteration count must be at least one.
     #[error("solver_iterations must be at least 1")]
     NoSolverIterations,
@@ -158,8 +161,8 @@ impl RapierArm {
             let link = world
                 .multibody_joints
                 .rigid_body_link(bodies[i + 1])
-                .map(|l| l.id)
-                .unwrap_or(i + 1);
+                .expect("a body just attached by a joint is a multibody link")
+                .id;
             joints.push(JointInfo {
                 kind: joint.kind,
                 axis,
@@ -167,10 +170,8 @@ impl RapierArm {
             });
             handle = Some(inserted);
         }
-        let handle = handle.ok_or(EngineError::WrongLength {
-            what: "the chain",
-            expected: 1,
-            got: 0,
+        let handle = handle.ok_or_else(|| EngineError::NoMovingJoint {
+            model: model.name.clone(),
         })?;
 
         let mut arm = RapierArm {

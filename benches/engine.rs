@@ -2,9 +2,11 @@
 //! wrapper (1 and 4 solver iterations), and one analytic step (RK4,
 //! semi-implicit Euler).
 
+use armcheck::dynamics::Dynamics;
+use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::engine::{EngineOptions, RapierPlant};
 use armcheck::model::{ArmModel, LoadOptions};
-use armcheck::sim::{Plant, State};
+use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use std::hint::black_box;
@@ -15,7 +17,8 @@ fn model() -> ArmModel {
     ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default()).unwrap()
 }
 
-/// A swing about the hanging pose, so that long benchmark runs stay regular.
+/// A swing about the hanging pose; with zero torque (the cost does not depend
+/// on it) long benchmark runs stay bounded.
 fn start() -> State {
     State {
         q: DVector::from_vec(vec![0.0, -1.2, 0.2]),
@@ -25,7 +28,7 @@ fn start() -> State {
 
 fn rapier_steps(c: &mut Criterion) {
     let model = model();
-    let tau = DVector::from_vec(vec![0.1, 0.2, 0.05]);
+    let tau = DVector::zeros(3);
     for iterations in [1, 4] {
         let options = EngineOptions {
             solver_iterations: iterations,
@@ -50,5 +53,26 @@ fn rapier_steps(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, rapier_steps);
+/// One RK4 and one semi-implicit Euler step of `dynamics`.
+fn analytic_steps<D: Dynamics + Clone>(c: &mut Criterion, model: &ArmModel, dynamics: D) {
+    let tau = DVector::zeros(3);
+    for (label, integrator) in [
+        ("rk4", Integrator::Rk4),
+        ("semi-implicit euler", Integrator::SemiImplicitEuler),
+    ] {
+        let mut plant = AnalyticPlant::new(model, dynamics.clone(), integrator);
+        plant.set_state(&start()).unwrap();
+        c.bench_function(
+            &format!("analytic {label} step, {}", dynamics.name()),
+            |b| b.iter(|| plant.step(black_box(&tau), DT).unwrap()),
+        );
+    }
+}
+
+fn analytic(c: &mut Criterion) {
+    let model = model();
+    analytic_steps(c, &model, ClosedForm::from_model(&model).unwrap());
+}
+
+criterion_group!(benches, rapier_steps, analytic);
 criterion_main!(benches);

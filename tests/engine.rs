@@ -473,6 +473,48 @@ fn rapier_trajectory_converges_with_damping_rotated_inertials_and_fixed_joints()
 }
 
 #[test]
+fn solver_iterations_are_substeps() {
+    // Each Rapier solver iteration is a substep of dt/n, so with a first-order
+    // scheme 4 iterations should leave a quarter of the error of 1.
+    let model = load(SPHERICAL);
+    let dt = 1e-3;
+    let mut reference = AnalyticPlant::new(&model, NewtonEuler::new(&model), Integrator::Rk4);
+    let b = run(
+        &mut reference,
+        &mut zero_torque(),
+        &swinging_start(),
+        dt,
+        DURATION,
+    )
+    .unwrap();
+    let error = |iterations: usize| {
+        let options = EngineOptions {
+            solver_iterations: iterations,
+            ..EngineOptions::default()
+        };
+        let mut rapier = RapierPlant::new(&model, options).unwrap();
+        let a = run(
+            &mut rapier,
+            &mut zero_torque(),
+            &swinging_start(),
+            dt,
+            DURATION,
+        )
+        .unwrap();
+        a.q.iter()
+            .zip(&b.q)
+            .map(|(x, y)| (x - y).amax())
+            .fold(0.0, f64::max)
+    };
+    let ratio = error(4) / error(1);
+    println!("error with 4 iterations / error with 1 = {ratio:.4}");
+    // First order in the substep: 0.25 up to the O(dt²) terms (< 1 % here, see
+    // the convergence tests); ±0.05 also allows for the substeps sharing one
+    // torque sample.
+    assert!((ratio - 0.25).abs() < 0.05, "ratio {ratio}");
+}
+
+#[test]
 fn engine_rejects_bad_input() {
     let model = load(SPHERICAL);
     let no_iterations = EngineOptions {

@@ -9,6 +9,7 @@ use armcheck::model::{ArmModel, LoadOptions};
 use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
+use rapier3d_f64::math::Vector;
 use std::hint::black_box;
 
 const DT: f64 = 1e-3;
@@ -28,7 +29,8 @@ fn start() -> State {
 
 fn rapier_steps(c: &mut Criterion) {
     let model = model();
-    let tau = DVector::zeros(3);
+    // Small torques on the gravity-loaded joints: they only shift the swing.
+    let tau = DVector::from_vec(vec![0.0, 0.01, 0.01]);
     for iterations in [1, 4] {
         let options = EngineOptions {
             solver_iterations: iterations,
@@ -36,13 +38,34 @@ fn rapier_steps(c: &mut Criterion) {
         };
         let mut plant = RapierPlant::new(&model, options).unwrap();
         plant.set_state(&start()).unwrap();
-        // Raw: the torques applied once (Rapier keeps them), then only
-        // `PhysicsPipeline::step` through `PhysicsWorld::step`.
-        plant.arm_mut().apply_joint_torques(&tau).unwrap();
-        plant.arm_mut().world_mut().integration_parameters.dt = DT;
+        // Raw: what a direct Rapier user does each step: reset the body
+        // forces, add ±τ about the joint axes, run `PhysicsPipeline::step`
+        // through `PhysicsWorld::step`.
+        let handles = plant.arm().body_handles().to_vec();
+        let axes: Vec<Vector> = model
+            .joints
+            .iter()
+            .map(|j| Vector::new(j.axis.x, j.axis.y, j.axis.z))
+            .collect();
+        let world = plant.arm_mut().world_mut();
+        world.integration_parameters.dt = DT;
         c.bench_function(
             &format!("rapier raw step, {iterations} iteration(s)"),
-            |b| b.iter(|| plant.arm_mut().world_mut().step()),
+            |b| {
+                b.iter(|| {
+                    for &h in &handles {
+                        world.bodies[h].reset_forces(false);
+                        world.bodies[h].reset_torques(false);
+                    }
+                    for (i, axis) in axes.iter().enumerate() {
+                        let turn = world.bodies[handles[i + 1]].position().rotation;
+                        let torque = turn * *axis * tau[i];
+                        world.bodies[handles[i + 1]].add_torque(torque, false);
+                        world.bodies[handles[i]].add_torque(-torque, false);
+                    }
+                    world.step()
+                })
+            },
         );
         let mut plant = RapierPlant::new(&model, options).unwrap();
         plant.set_state(&start()).unwrap();

@@ -224,6 +224,11 @@ impl RapierArm {
         &mut self.world
     }
 
+    /// The rigid bodies: `[i]` carries `ArmModel::bodies[i]`.
+    pub fn body_handles(&self) -> &[RigidBodyHandle] {
+        &self.bodies
+    }
+
     /// Sets the gravity vector (m/s²) in the root frame.
     pub fn set_gravity(&mut self, gravity: &Vector3<f64>) {
         self.world.gravity = to_vector(gravity);

@@ -306,6 +306,39 @@ fn rapier_matches_newton_euler_on_rotated_inertials() {
     assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
 }
 
+/// A revolute–prismatic–revolute arm: the prismatic joint's force must act
+/// along one line on both bodies, or it would also torque the first joint.
+const SLIDER: &str = r#"<robot name="slider">
+  <link name="base"/>
+  <link name="turret">
+    <inertial><origin xyz="0.01 0.02 0.05" rpy="0.1 0.2 0.3"/><mass value="2.0"/>
+      <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0" izz="0.025"/></inertial>
+  </link>
+  <link name="ram">
+    <inertial><origin xyz="0.1 -0.02 0.01" rpy="-0.3 0.1 0.6"/><mass value="1.0"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.008" iyz="0" izz="0.008"/></inertial>
+  </link>
+  <link name="wrist">
+    <inertial><origin xyz="0.03 0 0.02" rpy="0 0.4 0"/><mass value="0.5"/>
+      <inertia ixx="0.0005" ixy="0" ixz="0" iyy="0.0006" iyz="0" izz="0.0007"/></inertial>
+  </link>
+  <joint name="yaw" type="continuous"><parent link="base"/><child link="turret"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="turret"/><child link="ram"/>
+    <origin xyz="0.05 0 0.1" rpy="0 -0.5 0.2"/><axis xyz="1 0.2 0"/>
+    <limit lower="-0.2" upper="0.4" velocity="1" effort="100"/></joint>
+  <joint name="roll" type="continuous"><parent link="ram"/><child link="wrist"/>
+    <origin xyz="0.2 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/></joint>
+</robot>"#;
+
+#[test]
+fn rapier_matches_newton_euler_with_a_prismatic_joint() {
+    let model = ArmModel::from_urdf_str(SLIDER, "slider", &LoadOptions::default()).unwrap();
+    assert_eq!(model.joints[1].kind, JointKind::Prismatic);
+    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 3);
+    assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
+}
+
 /// τ_i = A_i sin(ω_i t + φ_i).
 struct Sinusoid {
     name: &'static str,

@@ -548,6 +548,31 @@ fn solver_iterations_are_substeps() {
 }
 
 #[test]
+fn joint_limits_are_optional_constraints() {
+    // joint3 of the paper arm is limited to ±2.6 rad; start it at 2.5 rad
+    // moving at +2 rad/s in zero gravity: free, it reaches 3.5 rad in 0.5 s.
+    let model = load(SPHERICAL).with_gravity(Vector3::zeros());
+    let start = State {
+        q: DVector::from_vec(vec![0.0, 0.0, 2.5]),
+        qd: DVector::from_vec(vec![0.0, 0.0, 2.0]),
+    };
+    let top = |joint_limits: bool| {
+        let options = EngineOptions {
+            joint_limits,
+            ..EngineOptions::default()
+        };
+        let mut plant = RapierPlant::new(&model, options).unwrap();
+        let t = run(&mut plant, &mut zero_torque(), &start, 1e-3, 0.5).unwrap();
+        t.q.iter().map(|q| q[2]).fold(f64::MIN, f64::max)
+    };
+    let (free, limited) = (top(false), top(true));
+    println!("joint3 peak: free {free:.4} rad, limited {limited:.4} rad");
+    assert!(free > 3.4, "free joint peaked at {free}");
+    // Rapier's limits are soft constraints; 0.05 rad is 2 % of the limit.
+    assert!(limited < 2.6 + 0.05, "limited joint peaked at {limited}");
+}
+
+#[test]
 fn engine_rejects_bad_input() {
     let model = load(SPHERICAL);
     let no_iterations = EngineOptions {

@@ -6,6 +6,7 @@ pub mod control;
 pub mod crosscheck;
 pub mod dh;
 pub mod dynamics;
+pub mod engine;
 pub mod error;
 pub mod kinematics;
 pub mod metrics;

@@ -1,0 +1,101 @@
+//! One step of the paper's arm: raw Rapier pipeline vs the `RapierPlant`
+//! wrapper (1 and 4 solver iterations), and one analytic step (RK4,
+//! semi-implicit Euler).
+
+use armcheck::dynamics::Dynamics;
+use armcheck::dynamics::closed_form::ClosedForm;
+use armcheck::engine::{EngineOptions, RapierPlant};
+use armcheck::model::{ArmModel, LoadOptions};
+use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::DVector;
+use rapier3d_f64::math::Vector;
+use std::hint::black_box;
+
+const DT: f64 = 1e-3;
+
+fn model() -> ArmModel {
+    ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default()).unwrap()
+}
+
+/// A swing about the hanging pose; with zero torque (the cost does not depend
+/// on it) long benchmark runs stay bounded.
+fn start() -> State {
+    State {
+        q: DVector::from_vec(vec![0.0, -1.2, 0.2]),
+        qd: DVector::from_vec(vec![0.5, 0.0, 0.0]),
+    }
+}
+
+fn rapier_steps(c: &mut Criterion) {
+    let model = model();
+    // Small torques on the gravity-loaded joints: they only shift the swing.
+    let tau = DVector::from_vec(vec![0.0, 0.01, 0.01]);
+    for iterations in [1, 4] {
+        let options = EngineOptions {
+            solver_iterations: iterations,
+            ..EngineOptions::default()
+        };
+        let mut plant = RapierPlant::new(&model, options).unwrap();
+        plant.set_state(&start()).unwrap();
+        // Raw: what a direct Rapier user does each step: reset the body
+        // forces, add ±τ about the joint axes, run `PhysicsPipeline::step`
+        // through `PhysicsWorld::step`.
+        let handles = plant.arm().body_handles().to_vec();
+        let axes: Vec<Vector> = model
+            .joints
+            .iter()
+            .map(|j| Vector::new(j.axis.x, j.axis.y, j.axis.z))
+            .collect();
+        let world = plant.arm_mut().world_mut();
+        world.integration_parameters.dt = DT;
+        c.bench_function(
+            &format!("rapier raw step, {iterations} iteration(s)"),
+            |b| {
+                b.iter(|| {
+                    for &h in &handles {
+                        world.bodies[h].reset_forces(false);
+                        world.bodies[h].reset_torques(false);
+                    }
+                    for (i, axis) in axes.iter().enumerate() {
+                        let turn = world.bodies[handles[i + 1]].position().rotation;
+                        let torque = turn * *axis * tau[i];
+                        world.bodies[handles[i + 1]].add_torque(torque, false);
+                        world.bodies[handles[i]].add_torque(-torque, false);
+                    }
+                    world.step()
+                })
+            },
+        );
+        let mut plant = RapierPlant::new(&model, options).unwrap();
+        plant.set_state(&start()).unwrap();
+        c.bench_function(
+            &format!("rapier plant step, {iterations} iteration(s)"),
+            |b| b.iter(|| plant.step(black_box(&tau), DT).unwrap()),
+        );
+    }
+}
+
+/// One RK4 and one semi-implicit Euler step of `dynamics`.
+fn analytic_steps<D: Dynamics + Clone>(c: &mut Criterion, model: &ArmModel, dynamics: D) {
+    let tau = DVector::zeros(3);
+    for (label, integrator) in [
+        ("rk4", Integrator::Rk4),
+        ("semi-implicit euler", Integrator::SemiImplicitEuler),
+    ] {
+        let mut plant = AnalyticPlant::new(model, dynamics.clone(), integrator);
+        plant.set_state(&start()).unwrap();
+        c.bench_function(
+            &format!("analytic {label} step, {}", dynamics.name()),
+            |b| b.iter(|| plant.step(black_box(&tau), DT).unwrap()),
+        );
+    }
+}
+
+fn analytic(c: &mut Criterion) {
+    let model = model();
+    analytic_steps(c, &model, ClosedForm::from_model(&model).unwrap());
+}
+
+criterion_group!(benches, rapier_steps, analytic);
+criterion_main!(benches);

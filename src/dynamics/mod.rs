@@ -24,6 +24,9 @@ pub enum DynamicsError {
     /// The model does not fit the arm.
     #[error("model '{model}' does not fit this arm: {reason}")]
     DoesNotFit { model: &'static str, reason: String },
+    /// No model has this name.
+    #[error("no dynamics model is called '{name}'; the models are {MODEL_NAMES:?}")]
+    Unknown { name: String },
     /// The physics engine refused the query.
     #[error("model '{model}': {reason}")]
     Engine { model: &'static str, reason: String },
@@ -101,14 +104,74 @@ pub fn build(name: &str, model: &crate::ArmModel) -> Result<Box<dyn Dynamics>, D
     match name {
         "closed-form" => Ok(Box::new(closed_form::ClosedForm::from_model(model)?)),
         "paper-printed" => Ok(Box::new(paper_printed::PaperPrinted::from_model(model)?)),
-        _ => Err(DynamicsError::Unavailable {
-            model: MODEL_NAMES
-                .iter()
-                .find(|n| **n == name)
-                .copied()
-                .unwrap_or("unknown"),
-            what: "an implementation yet",
+        "lagrange-euler" => Ok(Box::new(lagrange_euler::LagrangeEuler::new(model))),
+        "recursive" => Ok(Box::new(recursive::Recursive::new(model))),
+        "rapier" => crate::engine::RapierDynamics::new(model)
+            .map(|d| Box::new(d) as Box<dyn Dynamics>)
+            .map_err(|e| DynamicsError::Engine {
+                model: "rapier",
+                reason: e.to_string(),
+            }),
+        other => Err(DynamicsError::Unknown {
+            name: other.to_string(),
         }),
+    }
+}
+
+/// A boxed model is a model, so plants and controllers can hold any of them.
+impl<D: Dynamics + ?Sized> Dynamics for Box<D> {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+
+    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+        (**self).mass_matrix(q, m)
+    }
+
+    fn bias(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).bias(q, qd, b)
+    }
+
+    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+        (**self).gravity(q, g)
+    }
+
+    fn inverse_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).inverse_dynamics(q, qd, qdd, tau)
+    }
+
+    fn forward_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).forward_dynamics(q, qd, tau, qdd)
+    }
+
+    fn coriolis_matrix(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        c: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).coriolis_matrix(q, qd, c)
     }
 }
 

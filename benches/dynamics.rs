@@ -7,6 +7,7 @@
 use std::hint::black_box;
 
 use armcheck::dynamics::Dynamics;
+use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::dynamics::lagrange_euler::LagrangeEuler;
 use armcheck::dynamics::recursive::Recursive;
 use armcheck::rng::SplitMix64;
@@ -22,10 +23,14 @@ const ARMS: [&str; 2] = ["spherical_arm", "ur5"];
 
 /// The models benchmarked on `arm`. Add a model here with one line.
 fn models(arm: &ArmModel) -> Vec<Box<dyn Dynamics>> {
-    vec![
+    let mut models: Vec<Box<dyn Dynamics>> = vec![
         Box::new(Recursive::new(arm)),
         Box::new(LagrangeEuler::new(arm)),
-    ]
+    ];
+    if let Ok(closed) = ClosedForm::from_model(arm) {
+        models.push(Box::new(closed));
+    }
+    models
 }
 
 /// One random (q, q̇, q̈ or τ) triple: q in ±π, q̇ in ±2, the rest in ±5.

@@ -4,6 +4,7 @@
 mod common;
 
 use armcheck::dynamics::Dynamics;
+use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::dynamics::lagrange_euler::LagrangeEuler;
 use armcheck::dynamics::recursive::Recursive;
 use nalgebra::{DMatrix, DVector};
@@ -100,6 +101,21 @@ fn recursive_agrees_with_lagrange_euler_on_every_term() {
             arm.name, worst[0], worst[1], worst[2], worst[3], worst[4]
         );
     }
+}
+
+#[test]
+fn closed_form_agrees_with_recursive_on_every_term() {
+    let arm = &arms()[0];
+    let mut rec = Recursive::new(arm);
+    let mut closed = ClosedForm::from_model(arm).expect("the paper's arm has the closed form");
+    let mut worst = [0.0; 5];
+    for s in random_states(300, arm.dof(), STATES) {
+        compare(&mut closed, &mut rec, &s, &mut worst, &arm.name);
+    }
+    eprintln!(
+        "closed-form vs recursive: worst relative differences M {:.1e}, bias {:.1e}, G {:.1e}, tau {:.1e}, qdd {:.1e}",
+        worst[0], worst[1], worst[2], worst[3], worst[4]
+    );
 }
 
 #[test]

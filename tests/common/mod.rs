@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use armcheck::dynamics::Dynamics;
+use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::dynamics::lagrange_euler::LagrangeEuler;
 use armcheck::dynamics::recursive::Recursive;
 use armcheck::rng::SplitMix64;
@@ -105,13 +106,17 @@ pub fn arms() -> Vec<ArmModel> {
     ]
 }
 
-/// Every general dynamics model of `arm`. Add a model here and every
-/// invariant test runs on it.
+/// Every dynamics model that applies to `arm` (the closed form only to the
+/// paper's arm). Add a model here and every invariant test runs on it.
 pub fn models(arm: &ArmModel) -> Vec<Box<dyn Dynamics>> {
-    vec![
+    let mut models: Vec<Box<dyn Dynamics>> = vec![
         Box::new(Recursive::new(arm)),
         Box::new(LagrangeEuler::new(arm)),
-    ]
+    ];
+    if let Ok(closed) = ClosedForm::from_model(arm) {
+        models.push(Box::new(closed));
+    }
+    models
 }
 
 /// `n` values uniform in [lo, hi).

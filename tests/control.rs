@@ -7,10 +7,11 @@ use armcheck::control::{
     gravity_from_kinematics, gravity_jacobian, linearize_analytic, linearize_numeric,
 };
 use armcheck::dynamics::closed_form::ClosedForm;
+use armcheck::dynamics::recursive::Recursive;
 use armcheck::dynamics::{Dynamics, DynamicsError};
 use armcheck::metrics::{RunMetrics, evaluate};
 use armcheck::rng::SplitMix64;
-use armcheck::sim::{Controller, State, Trajectory};
+use armcheck::sim::{AnalyticPlant, Controller, Integrator, State, Trajectory, run};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2, dvector};
 
@@ -293,69 +294,50 @@ fn paper_arm_linearisations_agree_and_gravity_matches_closed_form() {
     eprintln!("paper arm: worst relative disagreement {worst:e}");
 }
 
-/// Runs `controller` on `dynamics` (with the model's joint damping) from rest
-/// at `q0` for `duration` with RK4 steps of `dt` under zero-order-held torques
-/// (dt·|fastest pole| must stay below ~2 for the sampled loop to be stable).
-fn closed_loop(
+/// Runs `controller` on the analytic plant of `dynamics` (RK4, with the model's
+/// joint damping) from rest at `q0` for `duration` in steps of `dt` under
+/// zero-order-held torques (dt·|fastest pole| must stay below ~2 for the
+/// sampled loop to be stable).
+fn closed_loop<D: Dynamics>(
     model: &ArmModel,
-    dynamics: &mut dyn Dynamics,
+    dynamics: D,
     controller: &mut dyn Controller,
     q0: &DVector<f64>,
     duration: f64,
     dt: f64,
 ) -> Trajectory {
-    let n = model.dof();
-    let d = DVector::from_iterator(n, model.joints.iter().map(|j| j.damping));
-    let mut x = State::at_rest(q0.clone());
-    let mut tau = DVector::zeros(n);
-    let mut run = Trajectory::default();
-    let mut f = |q: &DVector<f64>, qd: &DVector<f64>, tau: &DVector<f64>| {
-        let mut qdd = DVector::zeros(n);
-        dynamics
-            .forward_dynamics(q, qd, &(tau - d.component_mul(qd)), &mut qdd)
-            .unwrap();
-        (qd.clone(), qdd)
-    };
-    let steps = (duration / dt).round() as usize;
-    for k in 0..=steps {
-        let t = k as f64 * dt;
-        controller.torque(t, &x, &mut tau);
-        run.t.push(t);
-        run.q.push(x.q.clone());
-        run.qd.push(x.qd.clone());
-        run.tau.push(tau.clone());
-        let (k1q, k1v) = f(&x.q, &x.qd, &tau);
-        let (k2q, k2v) = f(
-            &(&x.q + &k1q * (dt / 2.0)),
-            &(&x.qd + &k1v * (dt / 2.0)),
-            &tau,
-        );
-        let (k3q, k3v) = f(
-            &(&x.q + &k2q * (dt / 2.0)),
-            &(&x.qd + &k2v * (dt / 2.0)),
-            &tau,
-        );
-        let (k4q, k4v) = f(&(&x.q + &k3q * dt), &(&x.qd + &k3v * dt), &tau);
-        x.q += (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
-        x.qd += (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
-    }
-    run
+    let mut plant = AnalyticPlant::new(model, dynamics, Integrator::Rk4);
+    run(
+        &mut plant,
+        controller,
+        &State::at_rest(q0.clone()),
+        dt,
+        duration,
+    )
+    .unwrap()
 }
 
 /// Metrics of a run from `start` to `goal` under the default weights.
 fn metrics_of(
-    run: &Trajectory,
+    response: &Trajectory,
     start: &DVector<f64>,
     goal: &DVector<f64>,
     u_eq: &DVector<f64>,
 ) -> RunMetrics {
-    evaluate(run, start, goal, &LqrWeights::default_for(goal.len()), u_eq).unwrap()
+    evaluate(
+        response,
+        start,
+        goal,
+        &LqrWeights::default_for(goal.len()),
+        u_eq,
+    )
+    .unwrap()
 }
 
-fn final_state(run: &Trajectory) -> State {
+fn final_state(response: &Trajectory) -> State {
     State {
-        q: run.q.last().unwrap().clone(),
-        qd: run.qd.last().unwrap().clone(),
+        q: response.q.last().unwrap().clone(),
+        qd: response.qd.last().unwrap().clone(),
     }
 }
 
@@ -378,13 +360,13 @@ fn lqr_brings_the_two_link_arm_to_its_goal() {
     let fastest = lqr.care().poles[0].norm();
     assert!(fastest * 1e-4 < 1.0, "fastest pole {fastest}");
     let start = dvector![0.2, 0.3];
-    let run = closed_loop(&model, &mut arm, &mut lqr, &start, 4.0, 1e-4);
-    let x = final_state(&run);
+    let response = closed_loop(&model, ARM, &mut lqr, &start, 4.0, 1e-4);
+    let x = final_state(&response);
     // The slowest pole (|Re| ≥ 1 /s here) leaves e^{-4} or less of the 0.7 rad step;
     // the measured final error is far below that.
     assert!((&x.q - &goal).norm() < 1e-6, "final q {}", x.q);
     assert!(x.qd.norm() < 1e-5);
-    let m = metrics_of(&run, &start, &goal, &lin.u_eq);
+    let m = metrics_of(&response, &start, &goal, &lin.u_eq);
     assert!(
         m.joints.iter().all(|j| j.overshoot_pct.unwrap() < 1.0),
         "{m:?}"
@@ -537,10 +519,10 @@ fn default_pid_with_gravity_compensation_reaches_the_goal_after_overshooting() {
         .unwrap();
     assert!(compensated.compensates_gravity());
     let model = two_link_model();
-    let run = closed_loop(&model, &mut arm, &mut compensated, &start, 15.0, 1e-3);
-    let x = final_state(&run);
+    let response = closed_loop(&model, ARM, &mut compensated, &start, 15.0, 1e-3);
+    let x = final_state(&response);
     let m = metrics_of(
-        &run,
+        &response,
         &start,
         &goal,
         &ARM.gravity(&goal).as_slice().to_vec().into(),
@@ -570,8 +552,8 @@ fn on_the_papers_move_the_default_pid_overshoots_and_the_lqr_does_not() {
     let lin = linearize_analytic(&model, &mut closed, &goal).unwrap();
     let mut lqr = Lqr::design(&lin, &LqrWeights::default_for(3)).unwrap();
     // The fastest LQR pole is near −5e3 /s: dt = 1e-4 s keeps dt·|λ| ≈ 0.5.
-    let run = closed_loop(&model, &mut closed, &mut lqr, &start, 4.0, 1e-4);
-    let lqr_metrics = metrics_of(&run, &start, &goal, &lin.u_eq);
+    let response = closed_loop(&model, closed.clone(), &mut lqr, &start, 4.0, 1e-4);
+    let lqr_metrics = metrics_of(&response, &start, &goal, &lin.u_eq);
     eprintln!(
         "paper move, LQR: {}",
         serde_json::to_string(&lqr_metrics).unwrap()
@@ -581,8 +563,8 @@ fn on_the_papers_move_the_default_pid_overshoots_and_the_lqr_does_not() {
         .unwrap()
         .with_gravity_compensation(Box::new(closed.clone()))
         .unwrap();
-    let run = closed_loop(&model, &mut closed, &mut pid, &start, 6.0, 1e-4);
-    let pid_metrics = metrics_of(&run, &start, &goal, &lin.u_eq);
+    let response = closed_loop(&model, closed.clone(), &mut pid, &start, 6.0, 1e-4);
+    let pid_metrics = metrics_of(&response, &start, &goal, &lin.u_eq);
     eprintln!(
         "paper move, PID: {}",
         serde_json::to_string(&pid_metrics).unwrap()
@@ -592,4 +574,56 @@ fn on_the_papers_move_the_default_pid_overshoots_and_the_lqr_does_not() {
         assert!(p.overshoot_pct.unwrap() > 1.0, "PID {p:?}");
         assert!(l.settling_time_s.is_some() && p.settling_time_s.is_some());
     }
+}
+
+#[test]
+fn spatial_chain_linearisations_agree_on_the_recursive_model() {
+    // Tilted axes and prismatic joints: the general ∂G/∂q against central
+    // differences of the recursive model's forward dynamics (ABA).
+    let model = ArmModel::from_urdf_str(SPATIAL_URDF, "spatial", &LoadOptions::default()).unwrap();
+    let mut recursive = Recursive::new(&model);
+    let mut rng = SplitMix64::new(13);
+    let mut worst = 0.0_f64;
+    for _ in 0..20 {
+        let q = DVector::from_fn(5, |_, _| rng.uniform(-1.5, 1.5));
+        let numeric = linearize_numeric(&model, &mut recursive, &q).unwrap();
+        let analytic = linearize_analytic(&model, &mut recursive, &q).unwrap();
+        let (da, db) = disagreement(&numeric, &analytic);
+        worst = worst.max(da).max(db);
+        assert!(
+            da < LINEARIZATION_TOL && db < LINEARIZATION_TOL,
+            "q = {q}: {da:e}, {db:e}"
+        );
+    }
+    eprintln!("spatial chain (recursive): worst relative disagreement {worst:e}");
+}
+
+#[test]
+fn ur5_lqr_with_the_generalised_weights_is_stabilising() {
+    let model = ArmModel::from_urdf_file("urdf/ur5.urdf", &LoadOptions::default()).unwrap();
+    let mut recursive = Recursive::new(&model);
+    let q = dvector![0.3, -1.2, 1.0, -0.5, 0.8, 0.1];
+    let numeric = linearize_numeric(&model, &mut recursive, &q).unwrap();
+    let analytic = linearize_analytic(&model, &mut recursive, &q).unwrap();
+    let (da, db) = disagreement(&numeric, &analytic);
+    eprintln!("UR5 (recursive): relative disagreement A {da:e}, B {db:e}");
+    assert!(da < LINEARIZATION_TOL && db < LINEARIZATION_TOL);
+    let weights = LqrWeights::default_for(6);
+    assert_eq!(
+        weights.q.diagonal().rows(0, 6),
+        DVector::from_element(6, 1e4)
+    );
+    assert_eq!(
+        weights.q.diagonal().rows(6, 6),
+        DVector::from_element(6, 500.0)
+    );
+    let lqr = Lqr::design(&analytic, &weights).unwrap();
+    assert!(lqr.care().poles.iter().all(|p| p.re < 0.0));
+    assert!(lqr.care().relative_residual < 1e-9);
+    eprintln!(
+        "UR5 LQR: relative residual {:e}, poles from {:.3} to {:.3}",
+        lqr.care().relative_residual,
+        lqr.care().poles[0],
+        lqr.care().poles[11]
+    );
 }

@@ -251,11 +251,15 @@ impl RigidInertia {
         let h = x.rot.tr_mul(&self.first_moment);
         let w = h + r * (0.5 * self.mass);
         let rwt = r * w.transpose();
+        let mut rotational = x.rot.tr_mul(&self.rotational) * x.rot - rwt - rwt.transpose();
+        let diagonal = 2.0 * r.dot(&w);
+        for k in 0..3 {
+            rotational[(k, k)] += diagonal;
+        }
         RigidInertia {
             mass: self.mass,
             first_moment: h + r * self.mass,
-            rotational: x.rot.tr_mul(&self.rotational) * x.rot - rwt - rwt.transpose()
-                + Matrix3::identity() * (2.0 * r.dot(&w)),
+            rotational,
         }
     }
 }

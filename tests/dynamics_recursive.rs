@@ -111,3 +111,33 @@ fn wrong_lengths_are_errors_not_panics() {
         assert!(model.gravity(&short, &mut out).is_err(), "{}", model.name());
     }
 }
+
+/// The UR5 stretched out along −x (all DH angles zero): joints 2 and 3 hold
+/// the links beyond them, |G₂| = g Σ m_k |x_k| about the shoulder and |G₃| the
+/// same about the elbow, with the centres of mass at UR's published
+/// distances (link 2 at 0.2125 m from the shoulder, link 3 at 0.15 m from the
+/// wrist, wrist links on the wrist axis x = −0.81725 m).
+#[test]
+fn ur5_gravity_at_the_stretched_pose_matches_a_hand_computation() {
+    let arm = common::load_urdf("ur5.urdf");
+    let mut g = DVector::zeros(6);
+    Recursive::new(&arm)
+        .gravity(&DVector::zeros(6), &mut g)
+        .unwrap();
+    let wrist = 1.219 + 1.219 + 0.1879;
+    let shoulder = 9.81 * (8.393 * 0.2125 + 2.275 * (0.81725 - 0.15) + wrist * 0.81725);
+    let elbow = 9.81 * (2.275 * (0.39225 - 0.15) + wrist * 0.39225);
+    // Exact arithmetic on both sides; 1e-12 relative covers rounding.
+    assert!(
+        (g[1].abs() - shoulder).abs() <= 1e-12 * shoulder,
+        "G2 = {}, expected ±{shoulder}",
+        g[1]
+    );
+    assert!(
+        (g[2].abs() - elbow).abs() <= 1e-12 * elbow,
+        "G3 = {}, expected ±{elbow}",
+        g[2]
+    );
+    // Joint 1 turns about the vertical: no gravity torque.
+    assert!(g[0].abs() <= 1e-12, "G1 = {}", g[0]);
+}

@@ -8,6 +8,7 @@ pub mod dh;
 pub mod dynamics;
 pub mod engine;
 pub mod error;
+pub mod experiment;
 pub mod kinematics;
 pub mod metrics;
 pub mod model;

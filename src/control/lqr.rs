@@ -49,15 +49,95 @@ impl LqrWeights {
     }
 }
 
-/// An LQR state-feedback controller u = u* − K (x − x*), optionally clamped.
+/// A state-feedback law u = u* − K (x − x*) about x* = [q*; 0], optionally
+/// clamped: the LQR's, or any printed gain to be tried on an arm.
 #[derive(Debug, Clone)]
-pub struct Lqr {
+pub struct StateFeedback {
     q_eq: DVector<f64>,
     u_eq: DVector<f64>,
-    care: CareSolution,
+    k: DMatrix<f64>,
     limits: Option<TorqueLimits>,
     /// Scratch for x − x*.
     error: DVector<f64>,
+}
+
+impl StateFeedback {
+    /// The law with gain `k` (n × 2n) about `q_eq`, `u_eq`.
+    pub fn new(
+        q_eq: DVector<f64>,
+        u_eq: DVector<f64>,
+        k: DMatrix<f64>,
+    ) -> Result<Self, ControlError> {
+        let n = q_eq.len();
+        check_len("u*", &u_eq, n)?;
+        if k.shape() != (n, 2 * n) {
+            return Err(ControlError::WrongSize {
+                what: "the gain K",
+                expected: format!("{n}×{}", 2 * n),
+                got: format!("{:?}", k.shape()),
+            });
+        }
+        Ok(StateFeedback {
+            q_eq,
+            u_eq,
+            k,
+            limits: None,
+            error: DVector::zeros(2 * n),
+        })
+    }
+
+    /// The same law with its torques clamped to `limits`.
+    pub fn with_saturation(mut self, limits: TorqueLimits) -> Result<Self, ControlError> {
+        if limits.len() != self.u_eq.len() {
+            return Err(ControlError::WrongSize {
+                what: "the torque limits",
+                expected: self.u_eq.len().to_string(),
+                got: limits.len().to_string(),
+            });
+        }
+        self.limits = Some(limits);
+        Ok(self)
+    }
+
+    /// The gain K (n × 2n).
+    pub fn gain(&self) -> &DMatrix<f64> {
+        &self.k
+    }
+
+    /// The equilibrium torques u*.
+    pub fn u_eq(&self) -> &DVector<f64> {
+        &self.u_eq
+    }
+
+    /// The torque limits, when saturation is on.
+    pub fn saturation(&self) -> Option<&TorqueLimits> {
+        self.limits.as_ref()
+    }
+}
+
+impl Controller for StateFeedback {
+    fn name(&self) -> &str {
+        "state-feedback"
+    }
+
+    fn torque(&mut self, _t: f64, x: &State, tau: &mut DVector<f64>) {
+        let n = self.q_eq.len();
+        self.error.rows_mut(0, n).copy_from(&x.q);
+        self.error.rows_mut(0, n).axpy(-1.0, &self.q_eq, 1.0);
+        self.error.rows_mut(n, n).copy_from(&x.qd);
+        tau.copy_from(&self.u_eq);
+        tau.gemv(-1.0, &self.k, &self.error, 1.0);
+        if let Some(limits) = &self.limits {
+            limits.clamp(tau);
+        }
+    }
+}
+
+/// The LQR: the [`StateFeedback`] whose K = R⁻¹ Bᵀ S solves the CARE.
+#[derive(Debug, Clone)]
+pub struct Lqr {
+    feedback: StateFeedback,
+    care: CareSolution,
 }
 
 impl Lqr {
@@ -76,32 +156,24 @@ impl Lqr {
                 got: format!("{:?}, {:?}", a.shape(), b.shape()),
             });
         }
-        let care = solve_care(&linearization.a, &linearization.b, &weights.q, &weights.r)?;
-        Ok(Lqr {
-            q_eq: linearization.q_eq.clone(),
-            u_eq: linearization.u_eq.clone(),
-            care,
-            limits: None,
-            error: DVector::zeros(2 * linearization.dof()),
-        })
+        let care = solve_care(a, b, &weights.q, &weights.r)?;
+        let feedback = StateFeedback::new(
+            linearization.q_eq.clone(),
+            linearization.u_eq.clone(),
+            care.k.clone(),
+        )?;
+        Ok(Lqr { feedback, care })
     }
 
     /// The same regulator with its torques clamped to `limits`.
     pub fn with_saturation(mut self, limits: TorqueLimits) -> Result<Self, ControlError> {
-        if limits.len() != self.u_eq.len() {
-            return Err(ControlError::WrongSize {
-                what: "the torque limits",
-                expected: self.u_eq.len().to_string(),
-                got: limits.len().to_string(),
-            });
-        }
-        self.limits = Some(limits);
+        self.feedback = self.feedback.with_saturation(limits)?;
         Ok(self)
     }
 
     /// The gain K (n × 2n).
     pub fn gain(&self) -> &DMatrix<f64> {
-        &self.care.k
+        self.feedback.gain()
     }
 
     /// The Riccati solution behind the gain (S, poles, residual).
@@ -111,12 +183,12 @@ impl Lqr {
 
     /// The equilibrium torques u*.
     pub fn u_eq(&self) -> &DVector<f64> {
-        &self.u_eq
+        self.feedback.u_eq()
     }
 
     /// The torque limits, when saturation is on.
     pub fn saturation(&self) -> Option<&TorqueLimits> {
-        self.limits.as_ref()
+        self.feedback.saturation()
     }
 }
 
@@ -125,15 +197,7 @@ impl Controller for Lqr {
         "lqr"
     }
 
-    fn torque(&mut self, _t: f64, x: &State, tau: &mut DVector<f64>) {
-        let n = self.q_eq.len();
-        self.error.rows_mut(0, n).copy_from(&x.q);
-        self.error.rows_mut(0, n).axpy(-1.0, &self.q_eq, 1.0);
-        self.error.rows_mut(n, n).copy_from(&x.qd);
-        tau.copy_from(&self.u_eq);
-        tau.gemv(-1.0, &self.care.k, &self.error, 1.0);
-        if let Some(limits) = &self.limits {
-            limits.clamp(tau);
-        }
+    fn torque(&mut self, t: f64, x: &State, tau: &mut DVector<f64>) {
+        self.feedback.torque(t, x, tau);
     }
 }

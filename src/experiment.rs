@@ -1,0 +1,543 @@
+//! Point-to-point moves in closed loop on any plant, and the paper's whole
+//! experiment: Table IV's move under its LQR (eqs 38–44) and a PID, on the
+//! analytic plant and on the Rapier plant, set against what the paper claims.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::control::{
+    ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits,
+    linearize_analytic, lqr::StateFeedback,
+};
+use crate::dynamics::{self, Dynamics, DynamicsError};
+use crate::engine::{EngineError, EngineOptions, RapierPlant};
+use crate::kinematics::{Branch, Unreachable, spherical_ik};
+use crate::metrics::{self, MetricsError, RunMetrics};
+use crate::model::ArmModel;
+use crate::sim::{AnalyticPlant, Controller, Integrator, Plant, SimError, State, Trajectory, run};
+use crate::spherical::{NotSpherical, SphericalArm};
+
+/// Why a closed-loop experiment could not run.
+#[derive(Debug, Error)]
+pub enum ExperimentError {
+    /// A dynamics model failed or does not fit.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The controller design failed.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+    /// The engine could not be built.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// The run failed (e.g. diverged).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The metrics could not be computed.
+    #[error(transparent)]
+    Metrics(#[from] MetricsError),
+    /// A Table IV point is out of reach.
+    #[error(transparent)]
+    Unreachable(#[from] Unreachable),
+    /// The arm is not the paper's.
+    #[error(transparent)]
+    NotSpherical(#[from] NotSpherical),
+}
+
+/// Which plant a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantKind {
+    /// A dynamics model integrated by RK4.
+    Analytic,
+    /// The Rapier multibody.
+    Rapier,
+}
+
+/// Which controller a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// The LQR about the goal.
+    Lqr,
+    /// The per-joint PID.
+    Pid,
+}
+
+impl PlantKind {
+    /// The name used in reports and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Analytic => "analytic",
+            PlantKind::Rapier => "rapier",
+        }
+    }
+}
+
+impl ControllerKind {
+    /// The name used in reports and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Lqr => "lqr",
+            ControllerKind::Pid => "pid",
+        }
+    }
+}
+
+/// Everything a point-to-point move needs.
+#[derive(Debug, Clone)]
+pub struct MoveSetup {
+    /// Start, at rest.
+    pub start: DVector<f64>,
+    /// Goal, at rest.
+    pub goal: DVector<f64>,
+    /// The dynamics model for the design and the analytic plant.
+    pub model_name: String,
+    /// LQR weights.
+    pub weights: LqrWeights,
+    /// Clamp torques at the URDF's effort limits.
+    pub saturation: bool,
+    /// PID gains; `None` takes the default tuning rule.
+    pub pid_gains: Option<PidGains>,
+    /// The tuning rule when no gains are given.
+    pub pid_tuning: PidTuning,
+    /// The PID cancels gravity with the model's G(q).
+    pub gravity_compensation: bool,
+    /// Time step of both plants (s).
+    pub dt: f64,
+    /// Length of each run (s).
+    pub duration: f64,
+}
+
+impl MoveSetup {
+    /// The defaults for a move: `recursive`, the default weights, no saturation
+    /// (as in the paper), the default PID with gravity compensation, dt = 1e-4 s
+    /// (the paper's LQR has poles near −5e3 /s: dt·|λ| ≈ 0.5 keeps both RK4 and
+    /// Rapier's first-order step stable), 3 s.
+    pub fn new(start: DVector<f64>, goal: DVector<f64>) -> Self {
+        let n = goal.len();
+        MoveSetup {
+            start,
+            goal,
+            model_name: "recursive".to_string(),
+            weights: LqrWeights::default_for(n),
+            saturation: false,
+            pid_gains: None,
+            pid_tuning: PidTuning::default(),
+            gravity_compensation: true,
+            dt: 1e-4,
+            duration: 3.0,
+        }
+    }
+}
+
+/// The LQR about the goal and the linearisation it came from.
+pub struct LqrDesign {
+    /// The linearisation about (goal, 0, G(goal)).
+    pub linearization: Linearization,
+    /// The regulator.
+    pub lqr: Lqr,
+}
+
+/// Linearises `setup.model_name` about the goal and solves the CARE.
+pub fn design_lqr(model: &ArmModel, setup: &MoveSetup) -> Result<LqrDesign, ExperimentError> {
+    let mut dynamics = dynamics::build(&setup.model_name, model)?;
+    let linearization = linearize_analytic(model, dynamics.as_mut(), &setup.goal)?;
+    let mut lqr = Lqr::design(&linearization, &setup.weights)?;
+    if setup.saturation {
+        lqr = lqr.with_saturation(TorqueLimits::from_model(model))?;
+    }
+    Ok(LqrDesign { linearization, lqr })
+}
+
+/// The PID of the setup: its gains, or the tuning rule on M(goal).
+pub fn pid(model: &ArmModel, setup: &MoveSetup) -> Result<Pid, ExperimentError> {
+    let mut dynamics = dynamics::build(&setup.model_name, model)?;
+    let gains = match &setup.pid_gains {
+        Some(g) => g.clone(),
+        None => PidGains::tuned(dynamics.as_mut(), &setup.goal, &setup.pid_tuning)?,
+    };
+    let mut pid = Pid::new(setup.goal.clone(), gains)?;
+    if setup.gravity_compensation {
+        pid = pid.with_gravity_compensation(dynamics)?;
+    }
+    if setup.saturation {
+        pid = pid.with_saturation(TorqueLimits::from_model(model))?;
+    }
+    Ok(pid)
+}
+
+/// A plant of the given kind for the arm.
+pub fn plant(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    kind: PlantKind,
+) -> Result<Box<dyn Plant>, ExperimentError> {
+    Ok(match kind {
+        PlantKind::Analytic => Box::new(AnalyticPlant::new(
+            model,
+            dynamics::build(&setup.model_name, model)?,
+            Integrator::Rk4,
+        )),
+        PlantKind::Rapier => Box::new(RapierPlant::new(model, EngineOptions::default())?),
+    })
+}
+
+/// One closed-loop run and its metrics.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The plant.
+    pub plant: PlantKind,
+    /// The controller (or a label such as "printed-k").
+    pub controller: String,
+    /// The recorded run.
+    pub trajectory: Trajectory,
+    /// Its metrics, with J about the goal under the setup's weights.
+    pub metrics: RunMetrics,
+}
+
+/// Runs `controller` on a fresh plant of `kind` from rest at the start.
+pub fn run_move(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    kind: PlantKind,
+    label: &str,
+    controller: &mut dyn Controller,
+    u_eq: &DVector<f64>,
+) -> Result<Run, ExperimentError> {
+    let mut plant = plant(model, setup, kind)?;
+    let start = State::at_rest(setup.start.clone());
+    let trajectory = run(plant.as_mut(), controller, &start, setup.dt, setup.duration)?;
+    let metrics = metrics::evaluate(&trajectory, &setup.start, &setup.goal, &setup.weights, u_eq)?;
+    Ok(Run {
+        plant: kind,
+        controller: label.to_string(),
+        trajectory,
+        metrics,
+    })
+}
+
+/// Table IV's Cartesian start and goal (cm as printed, here in m).
+pub const TABLE_IV_START: [f64; 3] = [0.10, 0.10, 0.10];
+/// See [`TABLE_IV_START`].
+pub const TABLE_IV_GOAL: [f64; 3] = [0.15, 0.25, 0.20];
+/// Table IV's joint angles, as printed (rad).
+pub const TABLE_IV_START_Q: [f64; 3] = [0.7854, -1.6280, 1.6264];
+/// See [`TABLE_IV_START_Q`].
+pub const TABLE_IV_GOAL_Q: [f64; 3] = [1.0304, -0.3373, 0.3349];
+/// The gain K of eq. (44), as printed.
+pub const PRINTED_K: [[f64; 6]; 3] = [
+    [100.0, 0.0, 0.0, 325.32, 0.0, 0.0],
+    [0.0, 100.0, 0.0, 0.0, 316.35, 102.11],
+    [0.0, 0.0, 100.0, 0.0, 102.11, 112.14],
+];
+/// Settling times the paper reads off Figs 7 and 8 (s), per joint.
+pub const CLAIMED_LQR_SETTLING: [f64; 3] = [1.2, 1.2, 1.5];
+/// See [`CLAIMED_LQR_SETTLING`].
+pub const CLAIMED_PID_SETTLING: [f64; 3] = [1.8, 1.8, 2.1];
+/// How far a settling time may sit from a claim read off a figure (s): the
+/// paper gives one decimal.
+pub const CLAIM_READING: f64 = 0.1;
+
+/// How much longer than the others the printed gain's run lasts.
+pub const PRINTED_K_RUN_FACTOR: f64 = 5.0;
+
+/// One end of Table IV: the target, our IK, and the printed angles.
+#[derive(Debug, Clone, Serialize)]
+pub struct TableIvPoint {
+    /// The Cartesian point (m).
+    pub target: [f64; 3],
+    /// Our closed-form IK, elbow-down.
+    pub q: Vec<f64>,
+    /// The printed angles.
+    pub printed_q: [f64; 3],
+    /// Largest |ours − printed| (rad).
+    pub max_difference: f64,
+}
+
+fn table_iv_point(
+    arm: &SphericalArm,
+    target: [f64; 3],
+    printed: [f64; 3],
+) -> Result<TableIvPoint, ExperimentError> {
+    let q = spherical_ik(arm, &Vector3::from(target), Branch::ElbowDown, 0.0)?;
+    let max_difference = q
+        .iter()
+        .zip(printed)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    Ok(TableIvPoint {
+        target,
+        q: q.to_vec(),
+        printed_q: printed,
+        max_difference,
+    })
+}
+
+/// The printed gain against ours and what it implies.
+#[derive(Debug, Clone, Serialize)]
+pub struct GainComparison {
+    /// diag Q and diag R used.
+    pub q_diagonal: Vec<f64>,
+    /// See `q_diagonal`.
+    pub r_diagonal: Vec<f64>,
+    /// Whether torques were clamped.
+    pub saturation: bool,
+    /// Our K (rows), from `recursive`.
+    pub k: Vec<Vec<f64>>,
+    /// Largest |K_recursive − K_closed-form|.
+    pub k_closed_form_difference: f64,
+    /// The printed K (44).
+    pub printed_k: [[f64; 6]; 3],
+    /// ‖K_ours − K_printed‖_F / ‖K_printed‖_F.
+    pub relative_difference: f64,
+    /// Closed-loop poles (re, im).
+    pub poles: Vec<[f64; 2]>,
+    /// CARE residual (absolute and relative).
+    pub care_residual: f64,
+    /// See `care_residual`.
+    pub care_relative_residual: f64,
+    /// The inertia M the printed K implies if it were the LQR gain of the
+    /// gravity-free double integrator q̈ = M⁻¹u (solving Kpᵀ R M + M R Kp =
+    /// Kdᵀ R Kd − Qv), rows.
+    pub implied_inertia: Vec<Vec<f64>>,
+    /// Our M at the goal, rows.
+    pub inertia_at_goal: Vec<Vec<f64>>,
+    /// ‖Kpᵀ R Kp − Qp‖ / ‖Qp‖ of the printed position block (0 when it is
+    /// the LQR position gain of some double integrator).
+    pub printed_position_block_residual: f64,
+    /// The equilibrium (θ2, θ3) whose LQR gain is closest to the printed K, on
+    /// a grid over [−π, π]², and the relative distance there.
+    pub nearest_equilibrium: [f64; 2],
+    /// See `nearest_equilibrium`.
+    pub nearest_relative_difference: f64,
+}
+
+/// A claim of the paper against what the closed loop does here.
+#[derive(Debug, Clone, Serialize)]
+pub struct Claim {
+    /// What is claimed.
+    pub what: String,
+    /// The claimed value.
+    pub claimed: f64,
+    /// Ours (None: never settles).
+    pub ours: Option<f64>,
+    /// holds, holds-if or wrong.
+    pub verdict: crate::audit::Verdict,
+    /// Why, for holds-if.
+    pub condition: Option<String>,
+}
+
+/// The paper's whole closed-loop experiment.
+pub struct PaperExperiment {
+    /// Table IV start.
+    pub start: TableIvPoint,
+    /// Table IV goal.
+    pub goal: TableIvPoint,
+    /// Our K against the printed one.
+    pub gain: GainComparison,
+    /// LQR and PID on both plants, and the printed K on the analytic plant.
+    pub runs: Vec<Run>,
+    /// The paper's claims, judged.
+    pub claims: Vec<Claim>,
+    /// The setup used.
+    pub setup: MoveSetup,
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+/// Solves Kpᵀ R M + M R Kp = X for M (Kronecker form; n ≤ a few dozen).
+fn implied_inertia(kp: &DMatrix<f64>, r: &DMatrix<f64>, x: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = kp.nrows();
+    let left = kp.transpose() * r;
+    let right = r * kp;
+    let eye = DMatrix::<f64>::identity(n, n);
+    let op = eye.kronecker(&left) + right.transpose().kronecker(&eye);
+    let vec_x = DVector::from_column_slice(x.as_slice());
+    let vec_m = op.lu().solve(&vec_x)?;
+    Some(DMatrix::from_column_slice(n, n, vec_m.as_slice()))
+}
+
+fn compare_gain(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    design: &LqrDesign,
+) -> Result<GainComparison, ExperimentError> {
+    let n = model.dof();
+    let printed = DMatrix::from_fn(n, 2 * n, |i, j| PRINTED_K[i][j]);
+    let ours = design.lqr.gain();
+    let mut closed = dynamics::build("closed-form", model)?;
+    let closed_design = Lqr::design(
+        &linearize_analytic(model, closed.as_mut(), &setup.goal)?,
+        &setup.weights,
+    )?;
+    let (w, r) = (&setup.weights.q, &setup.weights.r);
+    let kp = printed.columns(0, n).into_owned();
+    let kd = printed.columns(n, n).into_owned();
+    let qp = w.view((0, 0), (n, n)).into_owned();
+    let qv = w.view((n, n), (n, n)).into_owned();
+    let implied = implied_inertia(&kp, r, &(kd.transpose() * r * &kd - qv))
+        .unwrap_or_else(|| DMatrix::zeros(n, n));
+    let mut m = DMatrix::zeros(n, n);
+    dynamics::build(&setup.model_name, model)?.mass_matrix(&setup.goal, &mut m)?;
+    // The nearest equilibrium: K depends on θ2, θ3 only (M and ∂G/∂q do).
+    let mut reference = dynamics::build(&setup.model_name, model)?;
+    let grid = 24;
+    let mut nearest = ([0.0, 0.0], f64::INFINITY);
+    for i in 0..grid {
+        for j in 0..grid {
+            let t2 = -std::f64::consts::PI + std::f64::consts::TAU * (i as f64 + 0.5) / grid as f64;
+            let t3 = -std::f64::consts::PI + std::f64::consts::TAU * (j as f64 + 0.5) / grid as f64;
+            let q = DVector::from_row_slice(&[setup.goal[0], t2, t3]);
+            let Ok(lin) = linearize_analytic(model, reference.as_mut(), &q) else {
+                continue;
+            };
+            let Ok(lqr) = Lqr::design(&lin, &setup.weights) else {
+                continue;
+            };
+            let d = (lqr.gain() - &printed).norm() / printed.norm();
+            if d < nearest.1 {
+                nearest = ([t2, t3], d);
+            }
+        }
+    }
+    let care = design.lqr.care();
+    Ok(GainComparison {
+        q_diagonal: w.diagonal().iter().copied().collect(),
+        r_diagonal: r.diagonal().iter().copied().collect(),
+        saturation: setup.saturation,
+        k: rows(ours),
+        k_closed_form_difference: (ours - closed_design.gain()).amax(),
+        printed_k: PRINTED_K,
+        relative_difference: (ours - &printed).norm() / printed.norm(),
+        poles: care.poles.iter().map(|p| [p.re, p.im]).collect(),
+        care_residual: care.residual,
+        care_relative_residual: care.relative_residual,
+        implied_inertia: rows(&implied),
+        inertia_at_goal: rows(&m),
+        printed_position_block_residual: (kp.transpose() * r * &kp - &qp).norm() / qp.norm(),
+        nearest_equilibrium: nearest.0,
+        nearest_relative_difference: nearest.1,
+    })
+}
+
+fn settling(run: &Run, joint: usize) -> Option<f64> {
+    run.metrics.joints[joint].settling_time_s
+}
+
+fn judge_claims(runs: &[Run]) -> Vec<Claim> {
+    let find = |c: &str| {
+        runs.iter()
+            .find(|r| r.plant == PlantKind::Analytic && r.controller == c)
+    };
+    let mut claims = Vec::new();
+    if let Some(lqr) = find("lqr") {
+        for (j, &claimed) in CLAIMED_LQR_SETTLING.iter().enumerate() {
+            let ours = settling(lqr, j);
+            let close = ours.is_some_and(|t| (t - claimed).abs() <= CLAIM_READING);
+            claims.push(Claim {
+                what: format!("LQR settling time of θ{} (s)", j + 1),
+                claimed,
+                ours,
+                verdict: if close {
+                    crate::audit::Verdict::Holds
+                } else {
+                    crate::audit::Verdict::Wrong
+                },
+                condition: None,
+            });
+        }
+        let overshoot = lqr
+            .metrics
+            .joints
+            .iter()
+            .filter_map(|m| m.overshoot_pct)
+            .fold(0.0, f64::max);
+        claims.push(Claim {
+            what: "LQR: no overshoot on any joint (largest overshoot, %)".into(),
+            claimed: 0.0,
+            ours: Some(overshoot),
+            verdict: if overshoot < 0.5 {
+                crate::audit::Verdict::Holds
+            } else {
+                crate::audit::Verdict::Wrong
+            },
+            condition: None,
+        });
+    }
+    if let Some(pid) = find("pid") {
+        for (j, &claimed) in CLAIMED_PID_SETTLING.iter().enumerate() {
+            let ours = settling(pid, j);
+            claims.push(Claim {
+                what: format!("PID settling time of θ{} (s)", j + 1),
+                claimed,
+                ours,
+                verdict: crate::audit::Verdict::HoldsIf,
+                condition: Some(format!(
+                    "depends on PID gains the paper does not print; our default tuning gives {}",
+                    ours.map_or("no settling".to_string(), |t| format!("{t:.3} s"))
+                )),
+            });
+        }
+    }
+    claims
+}
+
+/// Runs the paper's experiment on its arm with `setup`'s dt, duration and
+/// options (start and goal are replaced by Table IV's).
+pub fn paper_experiment(
+    model: &ArmModel,
+    base: &MoveSetup,
+) -> Result<PaperExperiment, ExperimentError> {
+    let arm = SphericalArm::from_model(model)?;
+    let start = table_iv_point(&arm, TABLE_IV_START, TABLE_IV_START_Q)?;
+    let goal = table_iv_point(&arm, TABLE_IV_GOAL, TABLE_IV_GOAL_Q)?;
+    let setup = MoveSetup {
+        start: DVector::from_vec(start.q.clone()),
+        goal: DVector::from_vec(goal.q.clone()),
+        ..base.clone()
+    };
+    let mut design = design_lqr(model, &setup)?;
+    let gain = compare_gain(model, &setup, &design)?;
+    let u_eq = design.linearization.u_eq.clone();
+    let mut runs = Vec::new();
+    for kind in [PlantKind::Analytic, PlantKind::Rapier] {
+        runs.push(run_move(
+            model,
+            &setup,
+            kind,
+            "lqr",
+            &mut design.lqr,
+            &u_eq,
+        )?);
+        let mut pid = pid(model, &setup)?;
+        runs.push(run_move(model, &setup, kind, "pid", &mut pid, &u_eq)?);
+    }
+    let printed = DMatrix::from_fn(3, 6, |i, j| PRINTED_K[i][j]);
+    let mut printed_k = StateFeedback::new(setup.goal.clone(), u_eq.clone(), printed)?;
+    // The printed gain's velocity block is heavy for this arm's inertia, so
+    // its slow poles get five times as long to show their settling time.
+    let long = MoveSetup {
+        duration: PRINTED_K_RUN_FACTOR * setup.duration,
+        ..setup.clone()
+    };
+    runs.push(run_move(
+        model,
+        &long,
+        PlantKind::Analytic,
+        "printed-k",
+        &mut printed_k,
+        &u_eq,
+    )?);
+    let claims = judge_claims(&runs);
+    Ok(PaperExperiment {
+        start,
+        goal,
+        gain,
+        runs,
+        claims,
+        setup,
+    })
+}

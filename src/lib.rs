@@ -13,6 +13,7 @@ pub mod kinematics;
 pub mod metrics;
 pub mod model;
 pub mod plot;
+pub mod report;
 pub mod rng;
 pub mod sim;
 pub mod spatial;

@@ -1,0 +1,301 @@
+//! The reproduction report: the paper's experiment and the audit of its
+//! printed equations as JSON, Markdown, CSV runs and SVG figures.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde_json::{Value, json};
+use thiserror::Error;
+
+use crate::audit::{AuditReport, Verdict};
+use crate::experiment::{
+    CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, PlantKind, Run, TABLE_IV_GOAL_Q,
+};
+use crate::plot::{PlotError, Series, plot_response, plot_torques};
+use crate::sim::CsvError;
+
+/// Why the report could not be written.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A figure failed.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// A CSV failed.
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    /// JSON encoding failed.
+    #[error("report.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename, so that
+/// no half-written file is left behind.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let io = |source| ReportError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    let result = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(bytes).and_then(|_| f.sync_all()))
+        .and_then(|_| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io)
+}
+
+/// `metrics.PLANT.CONTROLLER` of the runs.
+pub fn metrics_table(runs: &[Run]) -> Value {
+    let mut table = serde_json::Map::new();
+    for run in runs {
+        let plant = table
+            .entry(run.plant.name())
+            .or_insert_with(|| Value::Object(Default::default()));
+        if let Value::Object(p) = plant {
+            p.insert(run.controller.clone(), json!(run.metrics));
+        }
+    }
+    Value::Object(table)
+}
+
+fn find<'a>(e: &'a PaperExperiment, plant: PlantKind, controller: &str) -> Option<&'a Run> {
+    e.runs.iter().find(|r| r.plant == plant && r.controller == controller)
+}
+
+fn seconds(v: Option<f64>) -> String {
+    v.map_or("—".into(), |t| format!("{t:.2}"))
+}
+
+fn percent(v: Option<f64>) -> String {
+    v.map_or("—".into(), |p| format!("{p:.1}"))
+}
+
+fn matrix_md(rows: &[Vec<f64>], digits: usize) -> String {
+    let lines: Vec<String> = rows
+        .iter()
+        .map(|r| {
+            let cells: Vec<String> = r.iter().map(|x| format!("{x:.digits$}")).collect();
+            format!("    [{}]", cells.join(", "))
+        })
+        .collect();
+    lines.join("\n")
+}
+
+/// The side-by-side table of settling times and overshoot: the paper's claims and ours.
+pub fn metrics_markdown(e: &PaperExperiment) -> String {
+    let mut t = String::from(
+        "| joint | LQR claimed | LQR analytic | LQR Rapier | PID claimed | PID analytic | PID Rapier | printed K (44), analytic |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    let cell = |plant, controller: &str, j: usize| {
+        find(e, plant, controller).map_or("—".to_string(), |r| {
+            let m = &r.metrics.joints[j];
+            format!("{} s, {} %", seconds(m.settling_time_s), percent(m.overshoot_pct))
+        })
+    };
+    for j in 0..3 {
+        t += &format!(
+            "| θ{} | {:.1} s, none | {} | {} | {:.1} s, overshoots | {} | {} | {} |\n",
+            j + 1,
+            CLAIMED_LQR_SETTLING[j],
+            cell(PlantKind::Analytic, "lqr", j),
+            cell(PlantKind::Rapier, "lqr", j),
+            CLAIMED_PID_SETTLING[j],
+            cell(PlantKind::Analytic, "pid", j),
+            cell(PlantKind::Rapier, "pid", j),
+            cell(PlantKind::Analytic, "printed-k", j),
+        );
+    }
+    t + "\nEach cell: 2 % settling time, overshoot.\n"
+}
+
+/// The whole Markdown report.
+pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, String)]) -> String {
+    let g = &e.gain;
+    let mut t = String::from("# Reproduction of Saraf & Ponnalagu's spherical-arm experiment\n\n");
+    t += &format!(
+        "Arm: `{}`. Dynamics for design and analytic plant: `{}`; analytic plant RK4, Rapier plant rapier3d-f64, both at dt = {} s for {} s. Q = diag{:?}, R = diag{:?}, torque saturation {}.\n\n",
+        audit.urdf,
+        e.setup.model_name,
+        e.setup.dt,
+        e.setup.duration,
+        g.q_diagonal,
+        g.r_diagonal,
+        if g.saturation { "on (URDF effort limits)" } else { "off, as in the paper" }
+    );
+    t += "## Table IV by inverse kinematics\n\n| point | target (m) | ours (rad) | printed (rad) | largest difference |\n|---|---|---|---|---|\n";
+    for (name, p) in [("start", &e.start), ("goal", &e.goal)] {
+        t += &format!(
+            "| {name} | {:?} | [{:.4}, {:.4}, {:.4}] | {:?} | {:.1e} rad |\n",
+            p.target, p.q[0], p.q[1], p.q[2], p.printed_q, p.max_difference
+        );
+    }
+    t += "\n## Settling time and overshoot\n\n";
+    t += &metrics_markdown(e);
+    t += "\n## The gain K\n\nOurs, about the goal (from `recursive`; `closed-form` gives the same to ";
+    t += &format!(
+        "{:.1e}):\n\n{}\n\nPrinted (44):\n\n{}\n\nRelative difference ‖K − K₄₄‖/‖K₄₄‖ = {:.3}. Closed-loop poles: {}. CARE residual {:.1e} (relative {:.1e}).\n\n",
+        g.k_closed_form_difference,
+        matrix_md(&g.k, 3),
+        matrix_md(&g.printed_k.iter().map(|r| r.to_vec()).collect::<Vec<_>>(), 2),
+        g.relative_difference,
+        g.poles.iter().map(|p| format!("{:.1}", p[0])).collect::<Vec<_>>().join(", "),
+        g.care_residual,
+        g.care_relative_residual
+    );
+    let implied_ratio: Vec<String> = (0..3)
+        .map(|i| format!("{:.0}", g.implied_inertia[i][i] / g.inertia_at_goal[i][i]))
+        .collect();
+    t += &format!(
+        "What (44) implies: its position block satisfies Kpᵀ R Kp = Qp (residual {:.1e}), as the LQR gain of a double integrator does for any inertia; its velocity block then corresponds to the inertia\n\n{}\n\nwhich is {} times this arm's M(q*) on the diagonal:\n\n{}\n\nThe LQR gain closest to (44) over all equilibria (θ2, θ3) on a 24 × 24 grid is at ({:.2}, {:.2}) rad and still {:.3} away (relative), so (44) is not the LQR gain of any linearisation of this arm with the paper's Q and R. ",
+        g.printed_position_block_residual,
+        matrix_md(&g.implied_inertia, 2),
+        implied_ratio.join(", "),
+        matrix_md(&g.inertia_at_goal, 4),
+        g.nearest_equilibrium[0],
+        g.nearest_equilibrium[1],
+        g.nearest_relative_difference
+    );
+    if let Some(r) = find(e, PlantKind::Analytic, "printed-k") {
+        let times: Vec<String> = r.metrics.joints.iter().map(|m| seconds(m.settling_time_s)).collect();
+        t += &format!(
+            "Driving this arm with the printed K gives settling times of {} s for θ1..θ3 (claimed for it: {:?} s).\n\n",
+            times.join(", "),
+            CLAIMED_LQR_SETTLING
+        );
+    }
+    t += "## The paper's claims\n\n| claim | claimed | ours | verdict | why |\n|---|---|---|---|---|\n";
+    for c in &e.claims {
+        t += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            c.what,
+            c.claimed,
+            c.ours.map_or("—".into(), |v| format!("{v:.3}")),
+            c.verdict.word(),
+            c.condition.as_deref().unwrap_or("")
+        );
+    }
+    t += &format!(
+        "\nSettling times are judged within ±{} s, the resolution at which the paper reads them off its figures.\n\n",
+        crate::experiment::CLAIM_READING
+    );
+    t += &format!(
+        "## Audit of the printed equations\n\n{} items against `{}` at {} states each and {} random arms of the same shape, tolerance {:e} of each term's scale: {} hold, {} hold only under a condition, {} are wrong.\n\n| item | verdict | max rel. error | condition / note |\n|---|---|---|---|\n",
+        audit.items.len(),
+        audit.reference,
+        audit.states,
+        audit.families,
+        audit.tolerance,
+        audit.count(Verdict::Holds),
+        audit.count(Verdict::HoldsIf),
+        audit.count(Verdict::Wrong)
+    );
+    for i in &audit.items {
+        t += &format!(
+            "| {} | {} | {:.2e} | {} |\n",
+            i.id,
+            i.verdict.word(),
+            i.max_rel_error,
+            i.condition.as_deref().or(i.note.as_deref()).unwrap_or("")
+        );
+    }
+    t += "\n## Figures\n\n";
+    for (caption, file) in figures {
+        t += &format!("![{caption}]({file})\n\n");
+    }
+    t
+}
+
+/// Writes the figures, the runs, report.md and report.json into `dir`;
+/// returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
+/// `audit`, `files`).
+pub fn write_reproduction(dir: &Path, e: &PaperExperiment, audit: &AuditReport) -> Result<Value, ReportError> {
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
+        path: dir.display().to_string(),
+        source,
+    })?;
+    let mut files: Vec<PathBuf> = Vec::new();
+    let goal = TABLE_IV_GOAL_Q;
+    let series = |controller: &str| -> Vec<Series> {
+        [PlantKind::Analytic, PlantKind::Rapier]
+            .into_iter()
+            .filter_map(|p| find(e, p, controller))
+            .map(|r| Series {
+                label: r.plant.name(),
+                trajectory: &r.trajectory,
+            })
+            .collect()
+    };
+    let figures = [
+        ("LQR, Table IV move (cf. Fig. 7)", "lqr_response.svg", "lqr"),
+        ("PID, Table IV move (cf. Fig. 8)", "pid_response.svg", "pid"),
+        ("The printed K (44) on this arm", "printed_k_response.svg", "printed-k"),
+    ];
+    let mut embedded = Vec::new();
+    for (title, file, controller) in figures {
+        let path = dir.join(file);
+        plot_response(&path, title, &series(controller), Some(&goal))?;
+        files.push(path);
+        embedded.push((title, file.to_string()));
+    }
+    let torques = dir.join("lqr_torques.svg");
+    plot_torques(&torques, "LQR torques, Table IV move", &series("lqr"))?;
+    files.push(torques);
+    embedded.push(("LQR torques", "lqr_torques.svg".to_string()));
+    for r in &e.runs {
+        let path = dir.join(format!("run_{}_{}.csv", r.plant.name(), r.controller));
+        r.trajectory.write_csv(&path)?;
+        files.push(path);
+    }
+    let md = dir.join("report.md");
+    let refs: Vec<(&str, String)> = embedded.iter().map(|(c, f)| (*c, f.clone())).collect();
+    write_atomic(&md, markdown(e, audit, &refs).as_bytes())?;
+    files.push(md);
+    let json_path = dir.join("report.json");
+    files.push(json_path.clone());
+    let metrics = metrics_table(&e.runs);
+    let document = json!({
+        "ik": {"start": e.start, "goal": e.goal},
+        "lqr": {
+            "gain": e.gain,
+            "metrics": {
+                "analytic": metrics["analytic"]["lqr"],
+                "rapier": metrics["rapier"]["lqr"],
+                "printed_k_analytic": metrics["analytic"]["printed-k"],
+            },
+            "claimed_settling_time_s": CLAIMED_LQR_SETTLING,
+        },
+        "pid": {
+            "tuning": {
+                "omega": e.setup.pid_tuning.omega,
+                "zeta": e.setup.pid_tuning.zeta,
+                "integral_ratio": e.setup.pid_tuning.integral_ratio,
+                "gravity_compensation": e.setup.gravity_compensation,
+            },
+            "metrics": {
+                "analytic": metrics["analytic"]["pid"],
+                "rapier": metrics["rapier"]["pid"],
+            },
+            "claimed_settling_time_s": CLAIMED_PID_SETTLING,
+        },
+        "metrics": metrics,
+        "claims": e.claims,
+        "setup": {
+            "dt": e.setup.dt,
+            "duration": e.setup.duration,
+            "model": e.setup.model_name,
+            "saturation": e.setup.saturation,
+        },
+        "audit": audit,
+        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+    });
+    write_atomic(&json_path, serde_json::to_string_pretty(&document)?.as_bytes())?;
+    Ok(document)
+}

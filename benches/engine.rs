@@ -1,9 +1,10 @@
 //! One step of the paper's arm: raw Rapier pipeline vs the `RapierPlant`
 //! wrapper (1 and 4 solver iterations), and one analytic step (RK4,
-//! semi-implicit Euler).
+//! semi-implicit Euler) on the `recursive` and `closed-form` models.
 
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::closed_form::ClosedForm;
+use armcheck::dynamics::recursive::Recursive;
 use armcheck::engine::{EngineOptions, RapierPlant};
 use armcheck::model::{ArmModel, LoadOptions};
 use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
@@ -94,6 +95,7 @@ fn analytic_steps<D: Dynamics + Clone>(c: &mut Criterion, model: &ArmModel, dyna
 
 fn analytic(c: &mut Criterion) {
     let model = model();
+    analytic_steps(c, &model, Recursive::new(&model));
     analytic_steps(c, &model, ClosedForm::from_model(&model).unwrap());
 }
 

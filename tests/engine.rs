@@ -1,6 +1,7 @@
 //! The Rapier multibody against independent references: its M(q) and q̈
 //! state by state, and its trajectories as a convergence study.
 
+use armcheck::dynamics::recursive::Recursive;
 use armcheck::dynamics::{Dynamics, DynamicsError};
 use armcheck::engine::{EngineError, EngineOptions, RapierArm, RapierDynamics, RapierPlant};
 use armcheck::kinematics::body_poses;
@@ -288,22 +289,35 @@ fn compare_states(model: &ArmModel, reference: &mut dyn Dynamics, seed: u64) -> 
     worst
 }
 
-#[test]
-fn rapier_matches_newton_euler_on_the_spherical_arm() {
-    let model = load(SPHERICAL);
-    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 1);
-    assert!(worst.iter().all(|e| *e < PAPER_ARM_TOL), "{worst:?}");
-    let model = spherical_with_polar(1e-5);
-    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 1);
-    assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
+/// Rapier against the library's `recursive` model (the reference) and the
+/// test's own Newton–Euler (independent of the library's spatial algebra).
+fn assert_states_match(model: &ArmModel, seed: u64, tol: f64) {
+    let references: [Box<dyn Dynamics>; 2] = [
+        Box::new(Recursive::new(model)),
+        Box::new(NewtonEuler::new(model)),
+    ];
+    for mut reference in references {
+        print!("against {}: ", reference.name());
+        let worst = compare_states(model, reference.as_mut(), seed);
+        assert!(
+            worst.iter().all(|e| *e < tol),
+            "{}: {worst:?}",
+            reference.name()
+        );
+    }
 }
 
 #[test]
-fn rapier_matches_newton_euler_on_rotated_inertials() {
+fn rapier_matches_the_references_on_the_spherical_arm() {
+    assert_states_match(&load(SPHERICAL), 1, PAPER_ARM_TOL);
+    assert_states_match(&spherical_with_polar(1e-5), 1, STATE_TOL);
+}
+
+#[test]
+fn rapier_matches_the_references_on_rotated_inertials() {
     let model = load(ROTATED);
     assert_eq!(model.dof(), 3);
-    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 2);
-    assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
+    assert_states_match(&model, 2, STATE_TOL);
 }
 
 /// A revolute–prismatic–revolute arm: the prismatic joint's force must act
@@ -332,11 +346,10 @@ const SLIDER: &str = r#"<robot name="slider">
 </robot>"#;
 
 #[test]
-fn rapier_matches_newton_euler_with_a_prismatic_joint() {
+fn rapier_matches_the_references_with_a_prismatic_joint() {
     let model = ArmModel::from_urdf_str(SLIDER, "slider", &LoadOptions::default()).unwrap();
     assert_eq!(model.joints[1].kind, JointKind::Prismatic);
-    let worst = compare_states(&model, &mut NewtonEuler::new(&model), 3);
-    assert!(worst.iter().all(|e| *e < STATE_TOL), "{worst:?}");
+    assert_states_match(&model, 3, STATE_TOL);
 }
 
 /// τ_i = A_i sin(ω_i t + φ_i).
@@ -405,14 +418,14 @@ fn energy(
 const STEPS: [f64; 4] = [2e-3, 1e-3, 5e-4, 2.5e-4];
 const DURATION: f64 = 2.0;
 
-/// Max joint error of the Rapier plant against RK4 on the reference at each
+/// Max joint error of the Rapier plant against RK4 on `recursive` at each
 /// dt of [`STEPS`], and the fitted log-log slope.
 fn convergence(model: &ArmModel, controller: &mut Sinusoid, initial: &State) -> ([f64; 4], f64) {
     let model = model.clone();
     let mut errors = [0.0; 4];
     for (k, &dt) in STEPS.iter().enumerate() {
         let mut rapier = RapierPlant::new(&model, EngineOptions::default()).unwrap();
-        let mut analytic = AnalyticPlant::new(&model, NewtonEuler::new(&model), Integrator::Rk4);
+        let mut analytic = AnalyticPlant::new(&model, Recursive::new(&model), Integrator::Rk4);
         let a = run(&mut rapier, controller, initial, dt, DURATION).unwrap();
         let b = run(&mut analytic, controller, initial, dt, DURATION).unwrap();
         errors[k] =
@@ -420,8 +433,8 @@ fn convergence(model: &ArmModel, controller: &mut Sinusoid, initial: &State) -> 
                 .zip(&b.q)
                 .map(|(x, y)| (x - y).amax())
                 .fold(0.0, f64::max);
-        let mut reference = NewtonEuler::new(&model);
-        let drift = |t: &armcheck::sim::Trajectory, r: &mut NewtonEuler| {
+        let mut reference = Recursive::new(&model);
+        let drift = |t: &armcheck::sim::Trajectory, r: &mut Recursive| {
             let last = t.len() - 1;
             energy(&model, r, &t.q[last], &t.qd[last]) - energy(&model, r, &t.q[0], &t.qd[0])
         };
@@ -511,7 +524,7 @@ fn solver_iterations_are_substeps() {
     // scheme 4 iterations should leave a quarter of the error of 1.
     let model = load(SPHERICAL);
     let dt = 1e-3;
-    let mut reference = AnalyticPlant::new(&model, NewtonEuler::new(&model), Integrator::Rk4);
+    let mut reference = AnalyticPlant::new(&model, Recursive::new(&model), Integrator::Rk4);
     let b = run(
         &mut reference,
         &mut zero_torque(),

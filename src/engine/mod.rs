@@ -19,6 +19,13 @@
 //!
 //! Rapier's time stepping is first order: a step of length `dt` is
 //! `solver_iterations` substeps of semi-implicit Euler.
+//!
+//! Accuracy of the dynamics terms: Rapier keeps each body's inverse principal
+//! moments, rotates them into the world and inverts that tensor by cofactors,
+//! which loses accuracy as κ²·ε in the inertia's condition number κ. On
+//! well-conditioned arms M(q) and q̈ agree with the analytic models to
+//! ~1e-14 and ~1e-11; the paper's rods (polar moment 1e-9 kg·m², κ ≈ 5e6)
+//! leave ~1e-5 relative on M and ~1e-4 on q̈ (see `tests/engine.rs`).
 
 mod dynamics;
 mod plant;

@@ -48,6 +48,8 @@ pub struct ModelAgreement {
     pub reason: Option<String>,
     /// Relative errors of M, b, G, τ (inverse dynamics) and q̈ (forward dynamics).
     pub errors: Option<TermErrors>,
+    /// The tolerance this model is held to.
+    pub tolerance: f64,
     /// Whether every error is within tolerance; `None` for a model that is
     /// not expected to agree (`paper-printed`, which the audit judges).
     pub agrees: Option<bool>,
@@ -196,6 +198,23 @@ fn compare(
     })
 }
 
+/// The accuracy floor of Rapier's terms: κ²·ε, with κ the largest ratio of
+/// principal moments of a moving link. Rapier stores inverse principal
+/// inertias, turns them into world axes and inverts that tensor by cofactors
+/// every step, which loses κ²·ε (measured: M off by 9e-6 relative on the
+/// paper's arm, whose rods have κ ≈ 5e6; 7.5e-14 once their polar moment is
+/// 1e-5). On well-conditioned links the floor is far below 1e-9.
+pub fn rapier_floor(model: &ArmModel) -> f64 {
+    let kappa = model.bodies[1..]
+        .iter()
+        .map(|b| {
+            let e = b.inertial.inertia.symmetric_eigen().eigenvalues;
+            e.max() / e.min().max(f64::MIN_POSITIVE)
+        })
+        .fold(1.0, f64::max);
+    kappa * kappa * f64::EPSILON
+}
+
 /// Every model of [`MODEL_NAMES`] other than the reference, against it.
 pub fn compare_terms(
     model: &ArmModel,
@@ -210,18 +229,25 @@ pub fn compare_terms(
                 available: false,
                 reason: Some(e.to_string()),
                 errors: None,
+                tolerance: options.tolerance,
                 agrees: None,
             },
             Ok(mut candidate) => {
                 let errors = compare(model, candidate.as_mut(), reference.as_mut(), options)?;
                 let judged = *name != "paper-printed";
+                let tolerance = if *name == "rapier" {
+                    options.tolerance.max(rapier_floor(model))
+                } else {
+                    options.tolerance
+                };
                 ModelAgreement {
                     model: name.to_string(),
                     available: true,
                     reason: (!judged).then(|| {
                         "the equations as printed: judged item by item by `audit`".to_string()
                     }),
-                    agrees: judged.then(|| errors.max() <= options.tolerance),
+                    agrees: judged.then(|| errors.max() <= tolerance),
+                    tolerance,
                     errors: Some(errors),
                 }
             }
@@ -229,4 +255,129 @@ pub fn compare_terms(
         rows.push(row);
     }
     Ok(rows)
+}
+
+/// Closed-loop agreement of the analytic and Rapier plants.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrajectoryAgreement {
+    /// Start and goal of the LQR move.
+    pub start: Vec<f64>,
+    /// See `start`.
+    pub goal: Vec<f64>,
+    /// The LQR's target natural frequency (rad/s) and fastest pole (1/s).
+    pub omega: f64,
+    /// See `omega`.
+    pub fastest_pole: f64,
+    /// Run length (s).
+    pub duration: f64,
+    /// The time steps, largest first.
+    pub dt: Vec<f64>,
+    /// Largest |q_rapier − q_analytic| over the run, per dt.
+    pub max_joint_error: Vec<f64>,
+    /// Least-squares slope of log(error) against log(dt).
+    pub observed_order: f64,
+    /// The error constant C = error/dt at the smallest dt.
+    pub error_constant: f64,
+    /// Whether the order lies in [0.8, 1.2] (Rapier's first-order step).
+    pub converges: bool,
+}
+
+/// Time steps of the convergence study.
+pub const CONVERGENCE_DT: [f64; 4] = [2e-3, 1e-3, 5e-4, 2.5e-4];
+
+/// The LQR move of the cross-check: from 0.2 rad (0.02 m) below a goal in the
+/// middle of the joint ranges (0 where unlimited) to the goal, with weights
+/// scaled by the inertia at the goal for ω = 10 rad/s, run on both plants
+/// at each of [`CONVERGENCE_DT`] for 1 s; the analytic plant (RK4, error
+/// O(dt⁴)) stands for the exact solution.
+pub fn compare_trajectories(
+    model: &ArmModel,
+) -> Result<TrajectoryAgreement, crate::experiment::ExperimentError> {
+    use crate::experiment::{ControllerKind, MoveSetup, PlantKind, design_lqr, run_move};
+    let goal = DVector::from_iterator(
+        model.dof(),
+        model.joints.iter().map(|j| {
+            let mid = 0.5 * (j.limits.lower + j.limits.upper);
+            if mid.is_finite() { mid } else { 0.0 }
+        }),
+    );
+    let offset = DVector::from_iterator(
+        model.dof(),
+        model.joints.iter().map(|j| {
+            if j.kind == JointKind::Prismatic {
+                0.02
+            } else {
+                0.2
+            }
+        }),
+    );
+    let start = &goal - offset;
+    let mut m = DMatrix::zeros(model.dof(), model.dof());
+    dynamics::build("recursive", model)?.mass_matrix(&goal, &mut m)?;
+    let omega = 10.0;
+    let mut setup = MoveSetup::new(start.clone(), goal.clone());
+    setup.weights = crate::control::LqrWeights::inertia_scaled(m.diagonal().as_slice(), omega);
+    setup.duration = 1.0;
+    let mut design = design_lqr(model, &setup)?;
+    let fastest_pole = design
+        .lqr
+        .care()
+        .poles
+        .iter()
+        .map(|p| p.norm())
+        .fold(0.0, f64::max);
+    let u_eq = design.linearization.u_eq.clone();
+    let mut errors = Vec::new();
+    for dt in CONVERGENCE_DT {
+        setup.dt = dt;
+        let label = ControllerKind::Lqr.name();
+        let a = run_move(
+            model,
+            &setup,
+            PlantKind::Analytic,
+            label,
+            &mut design.lqr,
+            &u_eq,
+        )?;
+        let r = run_move(
+            model,
+            &setup,
+            PlantKind::Rapier,
+            label,
+            &mut design.lqr,
+            &u_eq,
+        )?;
+        let e = a
+            .trajectory
+            .q
+            .iter()
+            .zip(&r.trajectory.q)
+            .map(|(x, y)| (x - y).amax())
+            .fold(0.0, f64::max);
+        errors.push(e);
+    }
+    let observed_order = log_log_slope(&CONVERGENCE_DT, &errors);
+    let last = errors.len() - 1;
+    Ok(TrajectoryAgreement {
+        start: start.iter().copied().collect(),
+        goal: goal.iter().copied().collect(),
+        omega,
+        fastest_pole,
+        duration: setup.duration,
+        dt: CONVERGENCE_DT.to_vec(),
+        error_constant: errors[last] / CONVERGENCE_DT[last],
+        max_joint_error: errors,
+        converges: (0.8..=1.2).contains(&observed_order),
+        observed_order,
+    })
+}
+
+/// Least-squares slope of log y against log x.
+pub fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = x.iter().zip(y).map(|(a, b)| (a.ln(), b.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = lx.iter().map(|a| (a - mx).powi(2)).sum();
+    sxy / sxx
 }

@@ -67,7 +67,9 @@ pub fn metrics_table(runs: &[Run]) -> Value {
 }
 
 fn find<'a>(e: &'a PaperExperiment, plant: PlantKind, controller: &str) -> Option<&'a Run> {
-    e.runs.iter().find(|r| r.plant == plant && r.controller == controller)
+    e.runs
+        .iter()
+        .find(|r| r.plant == plant && r.controller == controller)
 }
 
 fn seconds(v: Option<f64>) -> String {
@@ -97,7 +99,11 @@ pub fn metrics_markdown(e: &PaperExperiment) -> String {
     let cell = |plant, controller: &str, j: usize| {
         find(e, plant, controller).map_or("—".to_string(), |r| {
             let m = &r.metrics.joints[j];
-            format!("{} s, {} %", seconds(m.settling_time_s), percent(m.overshoot_pct))
+            format!(
+                "{} s, {} %",
+                seconds(m.settling_time_s),
+                percent(m.overshoot_pct)
+            )
         })
     };
     for j in 0..3 {
@@ -128,7 +134,11 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         e.setup.duration,
         g.q_diagonal,
         g.r_diagonal,
-        if g.saturation { "on (URDF effort limits)" } else { "off, as in the paper" }
+        if g.saturation {
+            "on (URDF effort limits)"
+        } else {
+            "off, as in the paper"
+        }
     );
     t += "## Table IV by inverse kinematics\n\n| point | target (m) | ours (rad) | printed (rad) | largest difference |\n|---|---|---|---|---|\n";
     for (name, p) in [("start", &e.start), ("goal", &e.goal)] {
@@ -144,9 +154,16 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         "{:.1e}):\n\n{}\n\nPrinted (44):\n\n{}\n\nRelative difference ‖K − K₄₄‖/‖K₄₄‖ = {:.3}. Closed-loop poles: {}. CARE residual {:.1e} (relative {:.1e}).\n\n",
         g.k_closed_form_difference,
         matrix_md(&g.k, 3),
-        matrix_md(&g.printed_k.iter().map(|r| r.to_vec()).collect::<Vec<_>>(), 2),
+        matrix_md(
+            &g.printed_k.iter().map(|r| r.to_vec()).collect::<Vec<_>>(),
+            2
+        ),
         g.relative_difference,
-        g.poles.iter().map(|p| format!("{:.1}", p[0])).collect::<Vec<_>>().join(", "),
+        g.poles
+            .iter()
+            .map(|p| format!("{:.1}", p[0]))
+            .collect::<Vec<_>>()
+            .join(", "),
         g.care_residual,
         g.care_relative_residual
     );
@@ -164,7 +181,12 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         g.nearest_relative_difference
     );
     if let Some(r) = find(e, PlantKind::Analytic, "printed-k") {
-        let times: Vec<String> = r.metrics.joints.iter().map(|m| seconds(m.settling_time_s)).collect();
+        let times: Vec<String> = r
+            .metrics
+            .joints
+            .iter()
+            .map(|m| seconds(m.settling_time_s))
+            .collect();
         t += &format!(
             "Driving this arm with the printed K gives settling times of {} s for θ1..θ3 (claimed for it: {:?} s).\n\n",
             times.join(", "),
@@ -216,7 +238,11 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
 /// Writes the figures, the runs, report.md and report.json into `dir`;
 /// returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
 /// `audit`, `files`).
-pub fn write_reproduction(dir: &Path, e: &PaperExperiment, audit: &AuditReport) -> Result<Value, ReportError> {
+pub fn write_reproduction(
+    dir: &Path,
+    e: &PaperExperiment,
+    audit: &AuditReport,
+) -> Result<Value, ReportError> {
     std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
         path: dir.display().to_string(),
         source,
@@ -236,7 +262,11 @@ pub fn write_reproduction(dir: &Path, e: &PaperExperiment, audit: &AuditReport) 
     let figures = [
         ("LQR, Table IV move (cf. Fig. 7)", "lqr_response.svg", "lqr"),
         ("PID, Table IV move (cf. Fig. 8)", "pid_response.svg", "pid"),
-        ("The printed K (44) on this arm", "printed_k_response.svg", "printed-k"),
+        (
+            "The printed K (44) on this arm",
+            "printed_k_response.svg",
+            "printed-k",
+        ),
     ];
     let mut embedded = Vec::new();
     for (title, file, controller) in figures {
@@ -296,6 +326,9 @@ pub fn write_reproduction(dir: &Path, e: &PaperExperiment, audit: &AuditReport) 
         "audit": audit,
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     });
-    write_atomic(&json_path, serde_json::to_string_pretty(&document)?.as_bytes())?;
+    write_atomic(
+        &json_path,
+        serde_json::to_string_pretty(&document)?.as_bytes(),
+    )?;
     Ok(document)
 }

@@ -201,3 +201,17 @@ impl Controller for Lqr {
         self.feedback.torque(t, x, tau);
     }
 }
+
+impl LqrWeights {
+    /// Weights that give every joint, taken alone with its inertia mᵢ, the
+    /// critically damped closed loop s² + 2ω s + ω²: with R = I the LQR of a
+    /// double integrator has Kp = √qp and Kd = √(qv + 2 m Kp), so
+    /// qp = (m ω²)² and qv = 2 m² ω². Poles then sit near −ω whatever the
+    /// arm's scale, unlike fixed weights on a light wrist.
+    pub fn inertia_scaled(inertia_diagonal: &[f64], omega: f64) -> Self {
+        let positions = inertia_diagonal.iter().map(|m| (m * omega * omega).powi(2));
+        let velocities = inertia_diagonal.iter().map(|m| 2.0 * m * m * omega * omega);
+        let q: Vec<f64> = positions.chain(velocities).collect();
+        Self::diagonal(&q, &vec![1.0; inertia_diagonal.len()])
+    }
+}

@@ -221,7 +221,8 @@ pub fn run_move(
 pub const TABLE_IV_START: [f64; 3] = [0.10, 0.10, 0.10];
 /// See [`TABLE_IV_START`].
 pub const TABLE_IV_GOAL: [f64; 3] = [0.15, 0.25, 0.20];
-/// Table IV's joint angles, as printed (rad).
+/// Table IV's joint angles, as printed (rad); 0.7854 is the print's π/4.
+#[allow(clippy::approx_constant)]
 pub const TABLE_IV_START_Q: [f64; 3] = [0.7854, -1.6280, 1.6264];
 /// See [`TABLE_IV_START_Q`].
 pub const TABLE_IV_GOAL_Q: [f64; 3] = [1.0304, -0.3373, 0.3349];

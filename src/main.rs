@@ -1,18 +1,24 @@
 //! The `armcheck` command line: parses arguments, calls the library, prints.
 //! With `--json` every command prints exactly one JSON document on stdout.
 
-use std::path::PathBuf;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 use serde_json::{Value, json};
 
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{self, AuditOptions, Verdict};
+use armcheck::control::{LqrWeights, PidGains};
+use armcheck::crosscheck::{self, TermOptions};
 use armcheck::dynamics::{self, MODEL_NAMES, Terms};
+use armcheck::experiment::{self, ControllerKind, MoveSetup, PlantKind};
 use armcheck::kinematics::{Branch, IkOptions, IkTarget, solve_ik, spherical_ik};
+use armcheck::plot::{Series, plot_response};
+use armcheck::report;
 use armcheck::spherical::SphericalArm;
 use armcheck::summary::ArmSummary;
 use armcheck::{ArmModel, LoadOptions, kinematics};
@@ -61,6 +67,67 @@ impl Arm {
             options.gravity = g;
         }
         Ok(ArmModel::from_urdf_file(&self.urdf, &options)?)
+    }
+}
+
+/// The goal of a design: a tool position or joint positions.
+#[derive(Args)]
+#[group(required = true, multiple = false)]
+struct Goal {
+    /// Goal tool position (m), solved by IK.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+    goal: Option<Vector3<f64>>,
+    /// Goal joint positions.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    goal_q: Option<Joints>,
+}
+
+/// How the LQR is designed.
+#[derive(Args)]
+struct Design {
+    /// diag Q, 2n values: positions then velocities (default: the paper's for 3 joints).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    q_diag: Option<Joints>,
+    /// diag R, n values (default: ones).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    r_diag: Option<Joints>,
+    /// Dynamics model for the linearisation and the analytic plant.
+    #[arg(long, default_value = "recursive")]
+    model: String,
+    /// Clamp torques at the URDF's effort limits.
+    #[arg(long)]
+    saturation: bool,
+}
+
+impl Design {
+    fn weights(&self, n: usize) -> Result<LqrWeights, Failure> {
+        let mut w = match &self.q_diag {
+            None => LqrWeights::default_for(n),
+            Some(v) if v.0.len() == 2 * n => LqrWeights::diagonal(&v.0, &vec![1.0; n]),
+            Some(v) => {
+                return Err(format!("--q-diag has {} values; 2 × {n} are needed", v.0.len()).into());
+            }
+        };
+        if let Some(r) = &self.r_diag {
+            if r.0.len() != n {
+                return Err(format!("--r-diag has {} values; {n} are needed", r.0.len()).into());
+            }
+            w.r = DMatrix::from_diagonal(&DVector::from_vec(r.0.clone()));
+        }
+        Ok(w)
+    }
+
+    fn setup(
+        &self,
+        model: &ArmModel,
+        start: DVector<f64>,
+        goal: DVector<f64>,
+    ) -> Result<MoveSetup, Failure> {
+        let mut setup = MoveSetup::new(start, goal);
+        setup.weights = self.weights(model.dof())?;
+        setup.model_name = self.model.clone();
+        setup.saturation = self.saturation;
+        Ok(setup)
     }
 }
 
@@ -132,6 +199,90 @@ enum Command {
         model: String,
         #[command(flatten)]
         out: Output,
+    },
+    /// Linearise about a goal and design the LQR: A, B, K, poles.
+    Lqr {
+        #[command(flatten)]
+        arm: Arm,
+        #[command(flatten)]
+        goal: Goal,
+        #[command(flatten)]
+        design: Design,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// Closed-loop point-to-point move on the analytic and/or Rapier plant.
+    Simulate {
+        #[command(flatten)]
+        arm: Arm,
+        /// Start joint positions (at rest).
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+        from: Joints,
+        /// Goal joint positions.
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+        to: Joints,
+        /// lqr, pid or both.
+        #[arg(long, default_value = "both")]
+        controller: String,
+        /// analytic, rapier or both.
+        #[arg(long, default_value = "both")]
+        plant: String,
+        /// Time step of both plants (s).
+        #[arg(long, default_value_t = 1e-4)]
+        dt: f64,
+        /// Length of the run (s).
+        #[arg(long, default_value_t = 3.0)]
+        duration: f64,
+        /// PID gains per joint (default: the tuning rule on M(goal)); all three or none.
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+        kp: Option<Joints>,
+        /// See --kp.
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+        ki: Option<Joints>,
+        /// See --kp.
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+        kd: Option<Joints>,
+        /// Write CSV runs and SVG figures here.
+        #[arg(long, value_name = "DIR")]
+        out_dir: Option<PathBuf>,
+        #[command(flatten)]
+        design: Design,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// Every model against the others, and analytic against Rapier in closed loop.
+    Crosscheck {
+        #[command(flatten)]
+        arm: Arm,
+        /// Random states for the terms.
+        #[arg(long, default_value_t = 200)]
+        states: usize,
+        /// Seed of the states.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// Relative tolerance of the terms.
+        #[arg(long = "tol", default_value_t = 1e-9)]
+        tolerance: f64,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// The paper's whole experiment: IK, audit, LQR vs printed K, LQR and PID on both plants, report.
+    Reproduce {
+        /// Where the report, figures and runs go.
+        #[arg(long = "out", value_name = "DIR", default_value = "out/reproduce")]
+        out_dir: PathBuf,
+        /// Time step of both plants (s).
+        #[arg(long, default_value_t = 1e-4)]
+        dt: f64,
+        /// Length of each run (s).
+        #[arg(long, default_value_t = 3.0)]
+        duration: f64,
+        /// Clamp torques at the URDF's effort limits (the paper does not).
+        #[arg(long)]
+        saturation: bool,
+        /// Print one JSON document on stdout instead of the summary.
+        #[arg(long)]
+        json: bool,
     },
     /// Per-item verdicts (holds, holds-if, wrong) for a file of derived equations.
     Audit {
@@ -479,6 +630,341 @@ fn audit_command(
     })
 }
 
+fn goal_q(model: &ArmModel, goal: &Goal) -> Result<DVector<f64>, Failure> {
+    match (&goal.goal, &goal.goal_q) {
+        (_, Some(q)) => q.vector(model, "--goal-q"),
+        (Some(p), None) => Ok(match SphericalArm::from_model(model) {
+            Ok(arm) => DVector::from_row_slice(&spherical_ik(&arm, p, Branch::ElbowDown, 0.0)?),
+            Err(_) => {
+                let start = DVector::zeros(model.dof());
+                solve_ik(
+                    model,
+                    &IkTarget::Position(*p),
+                    &start,
+                    &IkOptions::default(),
+                )?
+                .q
+            }
+        }),
+        (None, None) => Err("give --goal X,Y,Z or --goal-q".into()),
+    }
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+fn lqr_command(arm: &Arm, goal: &Goal, design: &Design, out: &Output) -> Result<(), Failure> {
+    let model = arm.load()?;
+    let q = goal_q(&model, goal)?;
+    let setup = design.setup(&model, q.clone(), q)?;
+    let d = experiment::design_lqr(&model, &setup)?;
+    let care = d.lqr.care();
+    let report = json!({
+        "goal_q": setup.goal.as_slice(),
+        "u_eq": d.linearization.u_eq.as_slice(),
+        "model": setup.model_name,
+        "Q_diag": setup.weights.q.diagonal().as_slice(),
+        "R_diag": setup.weights.r.diagonal().as_slice(),
+        "A": rows(&d.linearization.a),
+        "B": rows(&d.linearization.b),
+        "K": rows(d.lqr.gain()),
+        "poles": care.poles.iter().map(|p| [p.re, p.im]).collect::<Vec<_>>(),
+        "care_residual": care.residual,
+        "care_relative_residual": care.relative_residual,
+        "saturation": setup.saturation,
+    });
+    emit(out, &report, |_| {
+        let mut t = format!(
+            "LQR about q* = [{}] ({} model)\nK =\n",
+            fmt_vec(setup.goal.as_slice()),
+            setup.model_name
+        );
+        for r in d.lqr.gain().row_iter() {
+            t += &format!("  {}\n", fmt_vec(&r.iter().copied().collect::<Vec<_>>()));
+        }
+        let poles: Vec<String> = care
+            .poles
+            .iter()
+            .map(|p| format!("{:.3}{:+.3}i", p.re, p.im))
+            .collect();
+        t + &format!(
+            "poles: {}\nCARE residual {:.2e} (relative {:.2e})\n",
+            poles.join(", "),
+            care.residual,
+            care.relative_residual
+        )
+    })
+}
+
+fn kinds<T: Copy>(word: &str, what: &str, all: [(&str, T); 2]) -> Result<Vec<T>, Failure> {
+    match word {
+        "both" => Ok(all.iter().map(|(_, k)| *k).collect()),
+        w => all
+            .iter()
+            .find(|(n, _)| *n == w)
+            .map(|(_, k)| vec![*k])
+            .ok_or_else(|| {
+                format!("--{what} is {}, {} or both, not '{w}'", all[0].0, all[1].0).into()
+            }),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn simulate_command(cli: &Command) -> Result<(), Failure> {
+    let Command::Simulate {
+        arm,
+        from,
+        to,
+        controller,
+        plant,
+        dt,
+        duration,
+        kp,
+        ki,
+        kd,
+        out_dir,
+        design,
+        out,
+    } = cli
+    else {
+        unreachable!("called for simulate only")
+    };
+    let model = arm.load()?;
+    let mut setup = design.setup(
+        &model,
+        from.vector(&model, "--from")?,
+        to.vector(&model, "--to")?,
+    )?;
+    setup.dt = *dt;
+    setup.duration = *duration;
+    setup.pid_gains = match (kp, ki, kd) {
+        (Some(p), Some(i), Some(d)) => Some(PidGains {
+            kp: p.vector(&model, "--kp")?,
+            ki: i.vector(&model, "--ki")?,
+            kd: d.vector(&model, "--kd")?,
+        }),
+        (None, None, None) => None,
+        _ => return Err("give all of --kp, --ki and --kd, or none".into()),
+    };
+    let plants = kinds(
+        plant,
+        "plant",
+        [
+            ("analytic", PlantKind::Analytic),
+            ("rapier", PlantKind::Rapier),
+        ],
+    )?;
+    let controllers = kinds(
+        controller,
+        "controller",
+        [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
+    )?;
+    let mut design = experiment::design_lqr(&model, &setup)?;
+    let u_eq = design.linearization.u_eq.clone();
+    let mut runs = Vec::new();
+    for &p in &plants {
+        for &c in &controllers {
+            let run = match c {
+                ControllerKind::Lqr => {
+                    experiment::run_move(&model, &setup, p, c.name(), &mut design.lqr, &u_eq)?
+                }
+                ControllerKind::Pid => {
+                    let mut pid = experiment::pid(&model, &setup)?;
+                    experiment::run_move(&model, &setup, p, c.name(), &mut pid, &u_eq)?
+                }
+            };
+            runs.push(run);
+        }
+    }
+    let mut files = Vec::new();
+    if let Some(dir) = out_dir {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        for r in &runs {
+            let csv = dir.join(format!("run_{}_{}.csv", r.plant.name(), r.controller));
+            r.trajectory.write_csv(&csv)?;
+            files.push(csv);
+        }
+        for &c in &controllers {
+            let series: Vec<Series> = runs
+                .iter()
+                .filter(|r| r.controller == c.name())
+                .map(|r| Series {
+                    label: r.plant.name(),
+                    trajectory: &r.trajectory,
+                })
+                .collect();
+            let svg = dir.join(format!("{}_response.svg", c.name()));
+            plot_response(
+                &svg,
+                &format!("{} move", c.name().to_uppercase()),
+                &series,
+                Some(setup.goal.as_slice()),
+            )?;
+            files.push(svg);
+        }
+    }
+    let report = json!({
+        "from": setup.start.as_slice(),
+        "to": setup.goal.as_slice(),
+        "dt": setup.dt,
+        "duration": setup.duration,
+        "saturation": setup.saturation,
+        "metrics": report::metrics_table(&runs),
+        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+    });
+    emit(out, &report, |_| {
+        let mut t = format!(
+            "move [{}] → [{}], dt {} s, {} s\n",
+            fmt_vec(setup.start.as_slice()),
+            fmt_vec(setup.goal.as_slice()),
+            setup.dt,
+            setup.duration
+        );
+        t += &format!(
+            "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14}\n",
+            "plant", "ctrl", "joint", "settling s", "overshoot %", "peak τ N·m"
+        );
+        for r in &runs {
+            for (j, m) in r.metrics.joints.iter().enumerate() {
+                t += &format!(
+                    "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14.3}\n",
+                    r.plant.name(),
+                    r.controller,
+                    j + 1,
+                    m.settling_time_s
+                        .map_or("never".into(), |v| format!("{v:.3}")),
+                    m.overshoot_pct.map_or("—".into(), |v| format!("{v:.2}")),
+                    m.peak_torque_nm
+                );
+            }
+        }
+        for f in &files {
+            t += &format!("wrote {}\n", f.display());
+        }
+        t
+    })
+}
+
+fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<ExitCode, Failure> {
+    let model = arm.load()?;
+    let terms = crosscheck::compare_terms(&model, &options)?;
+    let trajectory = crosscheck::compare_trajectories(&model)?;
+    let agree = terms.iter().all(|t| t.agrees != Some(false)) && trajectory.converges;
+    let report = json!({
+        "urdf": model.source,
+        "reference": options.reference,
+        "states": options.states,
+        "tolerance": options.tolerance,
+        "terms": terms,
+        "trajectory": trajectory,
+        "agree": agree,
+    });
+    emit(out, &report, |_| {
+        let mut t = format!(
+            "{} against '{}' at {} random states\n",
+            model.source, options.reference, options.states
+        );
+        t += &format!(
+            "{:<15} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  verdict\n",
+            "model", "M", "bias", "G", "τ (ID)", "q̈ (FD)", "tolerance"
+        );
+        for row in &terms {
+            match &row.errors {
+                None => {
+                    t += &format!(
+                        "{:<15} not available: {}\n",
+                        row.model,
+                        row.reason.as_deref().unwrap_or("")
+                    )
+                }
+                Some(e) => {
+                    let verdict = match row.agrees {
+                        Some(true) => "agrees",
+                        Some(false) => "DISAGREES",
+                        None => "not judged (see audit)",
+                    };
+                    t += &format!(
+                        "{:<15} {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e}  {verdict}\n",
+                        row.model,
+                        e.mass,
+                        e.bias,
+                        e.gravity,
+                        e.inverse_dynamics,
+                        e.forward_dynamics,
+                        row.tolerance
+                    );
+                }
+            }
+        }
+        t += &format!(
+            "\nclosed loop (LQR, ω = {} rad/s), analytic vs Rapier over {} s:\n",
+            trajectory.omega, trajectory.duration
+        );
+        for (dt, e) in trajectory.dt.iter().zip(&trajectory.max_joint_error) {
+            t += &format!("  dt {dt:>8.1e} s   max joint error {e:.3e}\n");
+        }
+        t + &format!(
+            "  observed order {:.3} (expected 1: Rapier steps at first order), C = {:.3} rad/s → {}\n",
+            trajectory.observed_order,
+            trajectory.error_constant,
+            if trajectory.converges {
+                "converges"
+            } else {
+                "DOES NOT CONVERGE AT ORDER 1"
+            }
+        )
+    })?;
+    Ok(if agree {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn reproduce_command(
+    out_dir: &Path,
+    dt: f64,
+    duration: f64,
+    saturation: bool,
+    json_out: bool,
+) -> Result<(), Failure> {
+    let started = std::time::Instant::now();
+    let progress = |stage: &str| {
+        if !json_out && std::io::stderr().is_terminal() {
+            eprintln!("[{:>5.2} s] {stage}", started.elapsed().as_secs_f64());
+        }
+    };
+    progress("loading the paper's arm and auditing its printed equations");
+    let model = ArmModel::from_urdf_file(PAPER_URDF, &LoadOptions::default())?;
+    let eq = Equations::from_file(Path::new(PAPER_EQUATIONS), model.dof())?;
+    let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
+    progress("LQR and PID on the analytic and Rapier plants");
+    let mut base = MoveSetup::new(DVector::zeros(3), DVector::zeros(3));
+    base.dt = dt;
+    base.duration = duration;
+    base.saturation = saturation;
+    let e = experiment::paper_experiment(&model, &base)?;
+    progress("writing the report");
+    let document = report::write_reproduction(out_dir, &e, &audit_report)?;
+    if json_out {
+        println!("{}", serde_json::to_string_pretty(&document)?);
+    } else {
+        println!("{}", report::metrics_markdown(&e));
+        println!(
+            "K: ours vs (44) differ by {:.3} (relative); (44) implies an inertia {:.0}× this arm's. Audit: {} hold, {} hold-if, {} wrong.",
+            e.gain.relative_difference,
+            e.gain.implied_inertia[1][1] / e.gain.inertia_at_goal[1][1],
+            audit_report.count(Verdict::Holds),
+            audit_report.count(Verdict::HoldsIf),
+            audit_report.count(Verdict::Wrong)
+        );
+        println!("report: {}", out_dir.join("report.md").display());
+    }
+    progress("done");
+    Ok(())
+}
+
 fn run(cli: &Cli) -> Result<ExitCode, Failure> {
     let done = |r: Result<(), Failure>| r.map(|_| ExitCode::SUCCESS);
     match &cli.command {
@@ -498,6 +984,41 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
             model,
             out,
         } => done(dynamics_command(arm, q, qd.as_ref(), model, out)),
+        Command::Lqr {
+            arm,
+            goal,
+            design,
+            out,
+        } => done(lqr_command(arm, goal, design, out)),
+        command @ Command::Simulate { .. } => done(simulate_command(command)),
+        Command::Crosscheck {
+            arm,
+            states,
+            seed,
+            tolerance,
+            out,
+        } => {
+            let options = TermOptions {
+                states: *states,
+                seed: *seed,
+                tolerance: *tolerance,
+                ..TermOptions::default()
+            };
+            crosscheck_command(arm, options, out)
+        }
+        Command::Reproduce {
+            out_dir,
+            dt,
+            duration,
+            saturation,
+            json,
+        } => done(reproduce_command(
+            out_dir,
+            *dt,
+            *duration,
+            *saturation,
+            *json,
+        )),
         Command::Audit {
             urdf,
             equations,
@@ -526,7 +1047,11 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Fk { out, .. }
         | Command::Ik { out, .. }
         | Command::Dynamics { out, .. }
+        | Command::Lqr { out, .. }
+        | Command::Simulate { out, .. }
+        | Command::Crosscheck { out, .. }
         | Command::Audit { out, .. } => out.json,
+        Command::Reproduce { json, .. } => *json,
     }
 }
 

@@ -196,6 +196,10 @@ pub fn plot_torques(path: &Path, title: &str, series: &[Series]) -> Result<(), P
     plot_panels(path, title, series, &panels)
 }
 
+/// Most points drawn per curve; longer runs are thinned evenly, which keeps
+/// the SVG small without a visible change at the figure's resolution.
+const MAX_POINTS: usize = 2000;
+
 /// A field of a trajectory that can be drawn against time.
 #[derive(Debug, Clone, Copy)]
 enum Signal {
@@ -435,13 +439,18 @@ fn draw_panel(
     }
     for (k, s) in series.iter().enumerate() {
         let samples = signal.samples(s.trajectory);
+        // Every stride-th sample (and the last): a figure is about 800 px wide.
+        let stride = samples.len().div_ceil(MAX_POINTS).max(1);
+        let last = samples.len() - 1;
         for joint in 0..joints {
             let points = s
                 .trajectory
                 .t
                 .iter()
                 .zip(samples)
-                .map(|(&t, v)| (t, v[joint]));
+                .enumerate()
+                .filter(|(i, _)| i % stride == 0 || *i == last)
+                .map(|(_, (&t, v))| (t, v[joint]));
             chart.draw_series([line(points, series_look(k), joint_colour(joint))])?;
         }
     }

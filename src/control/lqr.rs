@@ -204,14 +204,17 @@ impl Controller for Lqr {
 
 impl LqrWeights {
     /// Weights that give every joint, taken alone with its inertia mᵢ, the
-    /// critically damped closed loop s² + 2ω s + ω²: with R = I the LQR of a
-    /// double integrator has Kp = √qp and Kd = √(qv + 2 m Kp), so
-    /// qp = (m ω²)² and qv = 2 m² ω². Poles then sit near −ω whatever the
-    /// arm's scale, unlike fixed weights on a light wrist.
+    /// critically damped closed loop s² + 2ω s + ω²: in terms of the joint's
+    /// acceleration a = u/m the cost ω⁴ x² + 2ω² ẋ² + a² is the unit double
+    /// integrator's, whose LQR gain is (ω², 2ω); so Q = diag(ω⁴ I, 2ω² I)
+    /// and R = diag(1/mᵢ²). Poles then sit near −ω whatever the arm's scale,
+    /// unlike fixed weights on a light wrist, and Q stays well conditioned.
     pub fn inertia_scaled(inertia_diagonal: &[f64], omega: f64) -> Self {
-        let positions = inertia_diagonal.iter().map(|m| (m * omega * omega).powi(2));
-        let velocities = inertia_diagonal.iter().map(|m| 2.0 * m * m * omega * omega);
-        let q: Vec<f64> = positions.chain(velocities).collect();
-        Self::diagonal(&q, &vec![1.0; inertia_diagonal.len()])
+        let n = inertia_diagonal.len();
+        let q: Vec<f64> = std::iter::repeat_n(omega.powi(4), n)
+            .chain(std::iter::repeat_n(2.0 * omega * omega, n))
+            .collect();
+        let r: Vec<f64> = inertia_diagonal.iter().map(|m| 1.0 / (m * m)).collect();
+        Self::diagonal(&q, &r)
     }
 }

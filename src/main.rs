@@ -105,7 +105,9 @@ impl Design {
             None => LqrWeights::default_for(n),
             Some(v) if v.0.len() == 2 * n => LqrWeights::diagonal(&v.0, &vec![1.0; n]),
             Some(v) => {
-                return Err(format!("--q-diag has {} values; 2 × {n} are needed", v.0.len()).into());
+                return Err(
+                    format!("--q-diag has {} values; 2 × {n} are needed", v.0.len()).into(),
+                );
             }
         };
         if let Some(r) = &self.r_diag {

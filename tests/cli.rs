@@ -89,14 +89,17 @@ fn dynamics_reports_every_model() {
         "rapier",
     ] {
         let m = &models[name];
-        assert!(
-            m.get("M").is_some() || m["available"] == false && m["reason"].is_string(),
-            "{name}: {m}"
-        );
+        // Every model applies to the paper's arm.
+        assert_eq!(m["M"].as_array().unwrap().len(), 3, "{name}: {m}");
     }
-    let cf = &models["closed-form"];
-    assert_eq!(cf["M"].as_array().unwrap().len(), 3);
-    assert_eq!(cf["gravity"][0], 0.0, "G11 = 0 (eq. 28)");
+    assert_eq!(models["closed-form"]["gravity"][0], 0.0, "G11 = 0 (eq. 28)");
+    let ur5 = json(&["dynamics", "urdf/ur5.urdf", "--q", "0,0,0,0,0,0"]);
+    let cf = &ur5["models"]["closed-form"];
+    assert_eq!(
+        cf["available"], false,
+        "the closed form fits only the paper's arm"
+    );
+    assert!(cf["reason"].as_str().unwrap().contains("6 moving joints"));
 }
 
 #[test]
@@ -138,4 +141,80 @@ fn ik_reproduces_table_iv() {
     let out = armcheck(&["ik", ARM, "--target", "1,0,0"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("outside the reachable shell"));
+}
+
+#[test]
+fn lqr_reports_the_design() {
+    let v = json(&["lqr", ARM, "--goal", "0.15,0.25,0.2"]);
+    assert_eq!(v["K"].as_array().unwrap().len(), 3);
+    assert_eq!(v["A"].as_array().unwrap().len(), 6);
+    assert_eq!(v["B"][0].as_array().unwrap().len(), 3);
+    assert!(v["care_residual"].as_f64().unwrap() < 1e-9);
+    // Every pole in the left half-plane.
+    assert!(
+        v["poles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p[0].as_f64().unwrap() < 0.0)
+    );
+}
+
+#[test]
+fn simulate_reports_metrics_per_plant_and_controller() {
+    let v = json(&[
+        "simulate",
+        ARM,
+        "--from",
+        "0.7854,-1.628,1.6264",
+        "--to",
+        "1.0304,-0.3373,0.3349",
+        "--duration",
+        "0.5",
+    ]);
+    for plant in ["analytic", "rapier"] {
+        for controller in ["lqr", "pid"] {
+            let m = &v["metrics"][plant][controller];
+            assert!(
+                m["joints"][0]["peak_torque_nm"].as_f64().unwrap() > 0.0,
+                "{plant}/{controller}: {m}"
+            );
+            assert!(m["joints"][0].get("settling_time_s").is_some());
+            assert!(m["joints"][0].get("overshoot_pct").is_some());
+        }
+    }
+}
+
+#[test]
+fn crosscheck_agrees_on_the_paper_arm() {
+    let v = json(&["crosscheck", ARM, "--states", "50"]);
+    assert_eq!(v["agree"], true);
+    assert!(v["terms"].as_array().unwrap().len() >= 4);
+    let order = v["trajectory"]["observed_order"].as_f64().unwrap();
+    assert!((0.8..=1.2).contains(&order), "{order}");
+}
+
+#[test]
+fn reproduce_writes_every_file_it_lists() {
+    let dir = std::env::temp_dir().join(format!("armcheck-reproduce-{}", std::process::id()));
+    let v = json(&["reproduce", "--out", dir.to_str().unwrap()]);
+    for key in ["lqr", "pid", "audit", "files"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    let files = v["files"].as_array().unwrap();
+    assert!(files.len() >= 10);
+    for f in files {
+        let path = f.as_str().unwrap();
+        let meta = std::fs::metadata(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert!(meta.len() > 0, "{path} is empty");
+    }
+    let written: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("report.json")).unwrap()).unwrap();
+    assert_eq!(written["files"], v["files"]);
+    assert!(
+        std::fs::read_to_string(dir.join("report.md"))
+            .unwrap()
+            .contains("![LQR")
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

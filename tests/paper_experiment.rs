@@ -1,0 +1,189 @@
+//! The paper's experiment: Table IV's move under its LQR (Q, R of eqs 42–43)
+//! and the default PID, on the analytic and the Rapier plant.
+
+use armcheck::audit::Verdict;
+use armcheck::crosscheck::log_log_slope;
+use armcheck::experiment::{
+    MoveSetup, PaperExperiment, PlantKind, design_lqr, paper_experiment, run_move,
+};
+use armcheck::{ArmModel, LoadOptions};
+use nalgebra::{DMatrix, DVector};
+
+fn paper_arm() -> ArmModel {
+    ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default()).unwrap()
+}
+
+fn experiment() -> PaperExperiment {
+    let base = MoveSetup::new(DVector::zeros(3), DVector::zeros(3));
+    paper_experiment(&paper_arm(), &base).unwrap()
+}
+
+#[test]
+fn gain_has_the_derived_structure() {
+    let e = experiment();
+    let k = DMatrix::from_fn(3, 6, |i, j| e.gain.k[i][j]);
+    // Joint 1 decouples: M12 = M13 = 0 and gravity does not depend on θ1, so
+    // its row is the LQR of the double integrator M11 θ̈1 = τ1 with
+    // Q = diag(1e4, 800), R = 1: K = [√1e4, √(800 + 2·100·M11)].
+    let m11 = e.gain.inertia_at_goal[0][0];
+    assert!((k[(0, 0)] - 100.0).abs() <= 1e-9, "{}", k[(0, 0)]);
+    assert!(
+        (k[(0, 3)] - (800.0 + 200.0 * m11).sqrt()).abs() <= 1e-9,
+        "{}",
+        k[(0, 3)]
+    );
+    for (i, j) in [
+        (0, 1),
+        (0, 2),
+        (0, 4),
+        (0, 5),
+        (1, 0),
+        (2, 0),
+        (1, 3),
+        (2, 3),
+    ] {
+        // Cross terms between joint 1 and joints 2–3 vanish to rounding of a 6×6 CARE.
+        assert!(k[(i, j)].abs() <= 1e-9, "K[{i}][{j}] = {}", k[(i, j)]);
+    }
+    // Joints 2–3 feel the gravity stiffness ∂G/∂q, so their position gains
+    // are not exactly √Qp = 100, but close (the stiffness is small against 1e4).
+    assert!((k[(1, 1)] - 100.0).abs() < 5.0 && (k[(2, 2)] - 100.0).abs() < 5.0);
+    // recursive and closed-form give the same K (both linearisations are exact).
+    assert!(
+        e.gain.k_closed_form_difference <= 1e-9,
+        "{}",
+        e.gain.k_closed_form_difference
+    );
+    assert!(e.gain.care_relative_residual <= 1e-12);
+}
+
+#[test]
+fn printed_gain_is_no_lqr_gain_of_this_arm() {
+    let e = experiment();
+    // (44)'s position block is exactly √Qp, as for any double integrator ...
+    assert!(e.gain.printed_position_block_residual <= 1e-15);
+    // ... but its velocity block needs an inertia thousands of times this
+    // arm's (M22 ≈ 0.147 kg·m² at the goal against ≈ 550 implied) ...
+    let ratio = e.gain.implied_inertia[1][1] / e.gain.inertia_at_goal[1][1];
+    assert!(ratio > 1000.0, "{ratio}");
+    // ... and no equilibrium of this arm comes close to it.
+    assert!(
+        e.gain.nearest_relative_difference > 0.5,
+        "{}",
+        e.gain.nearest_relative_difference
+    );
+}
+
+#[test]
+fn lqr_settles_without_overshoot_and_the_default_pid_overshoots() {
+    let e = experiment();
+    for run in &e.runs {
+        for (j, m) in run.metrics.joints.iter().enumerate() {
+            let overshoot = m.overshoot_pct.unwrap();
+            match run.controller.as_str() {
+                "lqr" => {
+                    assert!(
+                        m.settling_time_s.is_some(),
+                        "{:?} lqr θ{}",
+                        run.plant,
+                        j + 1
+                    );
+                    // Real poles only (all six are on the negative real axis): no overshoot at all.
+                    assert!(
+                        overshoot < 1e-6,
+                        "{:?} lqr θ{}: {overshoot} %",
+                        run.plant,
+                        j + 1
+                    );
+                }
+                "pid" => assert!(
+                    overshoot > 5.0,
+                    "{:?} pid θ{}: {overshoot} %",
+                    run.plant,
+                    j + 1
+                ),
+                _ => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn the_claims_come_out_as_measured() {
+    let e = experiment();
+    let verdicts: Vec<(String, Verdict)> = e
+        .claims
+        .iter()
+        .map(|c| (c.what.clone(), c.verdict))
+        .collect();
+    // Ours: θ1 1.12 s (claimed 1.2), θ2 0.87 s (1.2), θ3 0.87 s (1.5).
+    let expected = [
+        Verdict::Holds,
+        Verdict::Wrong,
+        Verdict::Wrong,
+        Verdict::Holds,
+        Verdict::HoldsIf,
+        Verdict::HoldsIf,
+        Verdict::HoldsIf,
+    ];
+    assert_eq!(verdicts.len(), expected.len(), "{verdicts:?}");
+    for ((what, got), want) in verdicts.iter().zip(expected) {
+        assert_eq!(*got, want, "{what}");
+    }
+}
+
+/// The analytic and Rapier closed loops under the paper's LQR converge to
+/// each other at Rapier's first order. dt must stay below about 2/|λmax| =
+/// 4e-4 s (fastest pole −5.1e3 /s) for both schemes to be stable.
+#[test]
+fn analytic_and_rapier_lqr_runs_agree_within_the_convergence_bound() {
+    let model = paper_arm();
+    let e = experiment();
+    let mut setup = MoveSetup::new(
+        DVector::from_vec(e.start.q.clone()),
+        DVector::from_vec(e.goal.q.clone()),
+    );
+    setup.duration = 1.0;
+    let mut design = design_lqr(&model, &setup).unwrap();
+    let u_eq = design.linearization.u_eq.clone();
+    let dts = [2e-4, 1e-4, 5e-5];
+    let mut errors = Vec::new();
+    for dt in dts {
+        setup.dt = dt;
+        let a = run_move(
+            &model,
+            &setup,
+            PlantKind::Analytic,
+            "lqr",
+            &mut design.lqr,
+            &u_eq,
+        )
+        .unwrap();
+        let r = run_move(
+            &model,
+            &setup,
+            PlantKind::Rapier,
+            "lqr",
+            &mut design.lqr,
+            &u_eq,
+        )
+        .unwrap();
+        let err = a
+            .trajectory
+            .q
+            .iter()
+            .zip(&r.trajectory.q)
+            .map(|(x, y)| (x - y).amax())
+            .fold(0.0, f64::max);
+        errors.push(err);
+    }
+    let order = log_log_slope(&dts, &errors);
+    eprintln!("paper LQR, analytic vs Rapier: errors {errors:?}, order {order:.3}");
+    assert!((0.8..=1.2).contains(&order), "order {order}");
+    // Measured C = error/dt = 3.09, 3.07, 3.06 rad/s (errors 6.2e-4, 3.1e-4,
+    // 1.5e-4): constant to 1 %, as a first-order error is. The bound 1.5 C
+    // leaves room for another platform's rounding, not for another order.
+    for (dt, err) in dts.iter().zip(&errors) {
+        assert!(*err <= 1.5 * 3.1 * dt, "dt {dt}: {err}");
+    }
+}

@@ -245,7 +245,7 @@ enum Command {
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         kd: Option<Joints>,
         /// Write CSV runs and SVG figures here.
-        #[arg(long, value_name = "DIR")]
+        #[arg(long = "out", value_name = "DIR")]
         out_dir: Option<PathBuf>,
         #[command(flatten)]
         design: Design,
@@ -712,7 +712,6 @@ fn kinds<T: Copy>(word: &str, what: &str, all: [(&str, T); 2]) -> Result<Vec<T>,
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn simulate_command(cli: &Command) -> Result<(), Failure> {
     let Command::Simulate {
         arm,

@@ -35,6 +35,10 @@ pub enum ReportError {
     Json(#[from] serde_json::Error),
 }
 
+/// Relative distance below which a printed gain counts as the LQR gain of a
+/// linearisation (the grid's spacing moves K by about this much).
+pub const NEAREST_GAIN_TOLERANCE: f64 = 0.05;
+
 /// Writes `bytes` to `path` through a temporary file and a rename, so that
 /// no half-written file is left behind.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
@@ -171,14 +175,19 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         .map(|i| format!("{:.0}", g.implied_inertia[i][i] / g.inertia_at_goal[i][i]))
         .collect();
     t += &format!(
-        "What (44) implies: its position block satisfies Kpᵀ R Kp = Qp (residual {:.1e}), as the LQR gain of a double integrator does for any inertia; its velocity block then corresponds to the inertia\n\n{}\n\nwhich is {} times this arm's M(q*) on the diagonal:\n\n{}\n\nThe LQR gain closest to (44) over all equilibria (θ2, θ3) on a 24 × 24 grid is at ({:.2}, {:.2}) rad and still {:.3} away (relative), so (44) is not the LQR gain of any linearisation of this arm with the paper's Q and R. ",
+        "What (44) implies: its position block satisfies Kpᵀ R Kp = Qp (residual {:.1e}), as the LQR gain of a double integrator does for any inertia; its velocity block then corresponds to the inertia\n\n{}\n\nwhich is {} times this arm's M(q*) on the diagonal:\n\n{}\n\nThe LQR gain closest to (44) over all equilibria (θ2, θ3) on a 24 × 24 grid is at ({:.2}, {:.2}) rad, {:.3} away (relative): {}. ",
         g.printed_position_block_residual,
         matrix_md(&g.implied_inertia, 2),
         implied_ratio.join(", "),
         matrix_md(&g.inertia_at_goal, 4),
         g.nearest_equilibrium[0],
         g.nearest_equilibrium[1],
-        g.nearest_relative_difference
+        g.nearest_relative_difference,
+        if g.nearest_relative_difference > NEAREST_GAIN_TOLERANCE {
+            "(44) is not the LQR gain of any linearisation of this arm with the paper's Q and R"
+        } else {
+            "(44) is, to that tolerance, the LQR gain of a linearisation of this arm"
+        }
     );
     if let Some(r) = find(e, PlantKind::Analytic, "printed-k") {
         let times: Vec<String> = r

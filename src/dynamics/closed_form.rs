@@ -44,7 +44,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 
-use crate::dynamics::{Dynamics, DynamicsError};
+use crate::dynamics::{Dynamics, DynamicsError, check_len};
 use crate::model::ArmModel;
 use crate::spherical::SphericalArm;
 
@@ -223,14 +223,8 @@ impl ClosedForm {
 
 /// Copies a 3-vector argument, checking its length.
 pub(crate) fn vec3(v: &DVector<f64>) -> Result<Vector3<f64>, DynamicsError> {
-    if v.len() == 3 {
-        Ok(Vector3::new(v[0], v[1], v[2]))
-    } else {
-        Err(DynamicsError::DoesNotFit {
-            model: NAME,
-            reason: format!("a joint vector has {} values, not 3", v.len()),
-        })
-    }
+    check_len(NAME, "a joint vector", v.len(), 3)?;
+    Ok(Vector3::new(v[0], v[1], v[2]))
 }
 
 impl Dynamics for ClosedForm {

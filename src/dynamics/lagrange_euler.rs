@@ -24,7 +24,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix4, Vector3, Vector4};
 
-use crate::dynamics::{Dynamics, DynamicsError};
+use crate::dynamics::{Dynamics, DynamicsError, check_len, check_square};
 use crate::model::{ArmModel, Inertial};
 use crate::spatial::skew;
 
@@ -242,23 +242,12 @@ impl LagrangeEuler {
         })
     }
 
-    fn check(&self, what: &str, len: usize) -> Result<(), DynamicsError> {
-        if len == self.links.len() {
-            Ok(())
-        } else {
-            Err(DynamicsError::DoesNotFit {
-                model: Self::NAME,
-                reason: format!(
-                    "{what} has {len} entries; the chain has {} moving joints",
-                    self.links.len()
-                ),
-            })
-        }
+    fn check(&self, what: &'static str, len: usize) -> Result<(), DynamicsError> {
+        check_len(Self::NAME, what, len, self.links.len())
     }
 
     fn check_matrix(&self, m: &DMatrix<f64>) -> Result<(), DynamicsError> {
-        self.check("the output matrix rows", m.nrows())?;
-        self.check("the output matrix columns", m.ncols())
+        check_square(Self::NAME, m, self.links.len())
     }
 }
 

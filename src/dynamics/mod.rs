@@ -24,6 +24,14 @@ pub enum DynamicsError {
     /// The model does not fit the arm.
     #[error("model '{model}' does not fit this arm: {reason}")]
     DoesNotFit { model: &'static str, reason: String },
+    /// A vector or matrix of the wrong size.
+    #[error("model '{model}': {what} has {got} entries; the chain has {expected} moving joints")]
+    WrongLength {
+        model: &'static str,
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
     /// No model has this name.
     #[error("no dynamics model is called '{name}'; the models are {MODEL_NAMES:?}")]
     Unknown { name: String },
@@ -88,6 +96,35 @@ pub trait Dynamics {
             what: "a Coriolis matrix",
         })
     }
+}
+
+/// Checks that a vector (or a matrix dimension) has one entry per joint.
+pub(crate) fn check_len(
+    model: &'static str,
+    what: &'static str,
+    got: usize,
+    expected: usize,
+) -> Result<(), DynamicsError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(DynamicsError::WrongLength {
+            model,
+            what,
+            expected,
+            got,
+        })
+    }
+}
+
+/// Checks that an output matrix is dof × dof.
+pub(crate) fn check_square(
+    model: &'static str,
+    m: &DMatrix<f64>,
+    dof: usize,
+) -> Result<(), DynamicsError> {
+    check_len(model, "the output matrix rows", m.nrows(), dof)?;
+    check_len(model, "the output matrix columns", m.ncols(), dof)
 }
 
 /// Every model name `--model` accepts, in report order.

@@ -19,7 +19,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use crate::dynamics::{Dynamics, DynamicsError};
+use crate::dynamics::{Dynamics, DynamicsError, check_len, check_square};
 use crate::model::ArmModel;
 use crate::spatial::{ArticulatedInertia, Force, JointMotion, Motion, RigidInertia, Transform};
 
@@ -362,23 +362,12 @@ impl Recursive {
         &self.chain
     }
 
-    fn check(&self, what: &str, len: usize) -> Result<(), DynamicsError> {
-        if len == self.chain.dof() {
-            Ok(())
-        } else {
-            Err(DynamicsError::DoesNotFit {
-                model: Self::NAME,
-                reason: format!(
-                    "{what} has {len} entries; the chain has {} moving joints",
-                    self.chain.dof()
-                ),
-            })
-        }
+    fn check(&self, what: &'static str, len: usize) -> Result<(), DynamicsError> {
+        check_len(Self::NAME, what, len, self.chain.dof())
     }
 
     fn check_matrix(&self, m: &DMatrix<f64>) -> Result<(), DynamicsError> {
-        self.check("the output matrix rows", m.nrows())?;
-        self.check("the output matrix columns", m.ncols())
+        check_square(Self::NAME, m, self.chain.dof())
     }
 }
 

@@ -18,7 +18,7 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::{EngineError, EngineOptions, RapierArm};
-use crate::dynamics::{Dynamics, DynamicsError};
+use crate::dynamics::{Dynamics, DynamicsError, check_len};
 use crate::model::ArmModel;
 
 /// Length of the probe step whose accelerations are read (s).
@@ -61,15 +61,7 @@ impl RapierDynamics {
     }
 
     fn check_out(&self, what: &'static str, len: usize) -> Result<(), DynamicsError> {
-        if len == self.arm.dof() {
-            Ok(())
-        } else {
-            Err(engine(EngineError::WrongLength {
-                what,
-                expected: self.arm.dof(),
-                got: len,
-            }))
-        }
+        check_len(NAME, what, len, self.arm.dof())
     }
 }
 

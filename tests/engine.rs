@@ -9,6 +9,9 @@ use armcheck::rng::SplitMix64;
 use armcheck::sim::{AnalyticPlant, Controller, Integrator, Plant, SimError, State, run};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 
+mod common;
+use common::{CONVERGENCE_STEPS as STEPS, max_joint_error, observed_order};
+
 const SPHERICAL: &str = "urdf/spherical_arm.urdf";
 const ROTATED: &str = "urdf/test_rotated_inertials.urdf";
 
@@ -402,7 +405,6 @@ fn energy(
     0.5 * qd.dot(&(&m * qd)) + potential
 }
 
-const STEPS: [f64; 4] = [2e-3, 1e-3, 5e-4, 2.5e-4];
 const DURATION: f64 = 2.0;
 
 /// Max joint error of the Rapier plant against RK4 on the reference at each
@@ -415,11 +417,7 @@ fn convergence(model: &ArmModel, controller: &mut Sinusoid, initial: &State) -> 
         let mut analytic = AnalyticPlant::new(&model, NewtonEuler::new(&model), Integrator::Rk4);
         let a = run(&mut rapier, controller, initial, dt, DURATION).unwrap();
         let b = run(&mut analytic, controller, initial, dt, DURATION).unwrap();
-        errors[k] =
-            a.q.iter()
-                .zip(&b.q)
-                .map(|(x, y)| (x - y).amax())
-                .fold(0.0, f64::max);
+        errors[k] = max_joint_error(&a, &b);
         let mut reference = NewtonEuler::new(&model);
         let drift = |t: &armcheck::sim::Trajectory, r: &mut NewtonEuler| {
             let last = t.len() - 1;
@@ -434,18 +432,7 @@ fn convergence(model: &ArmModel, controller: &mut Sinusoid, initial: &State) -> 
             drift(&b, &mut reference),
         );
     }
-    (errors, slope(&STEPS, &errors))
-}
-
-/// Least-squares slope of log e against log dt.
-fn slope(dt: &[f64], e: &[f64]) -> f64 {
-    let x: Vec<f64> = dt.iter().map(|v| v.ln()).collect();
-    let y: Vec<f64> = e.iter().map(|v| v.ln()).collect();
-    let n = x.len() as f64;
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
-    sxy / sxx
+    (errors, observed_order(&STEPS, &errors))
 }
 
 /// A swing about the hanging equilibrium (θ2 = −π/2): regular, not chaotic,

@@ -91,8 +91,9 @@ fn the_panda_tree_needs_a_tip_and_locks_its_fingers() {
 // rounding separates them: 1e-9 relative, the library's agreement tolerance.
 // The paper's arm (rods with polar moment 1e-9 kg m²) is the documented
 // exception for Rapier, whose inverse-inertia storage loses κ²ε with κ = 4.7e6
-// (tests/engine.rs: measured 9e-6 on M, up to 8e-5 on q̈): it is held to that
-// bound, 3e-4.
+// (tests/engine.rs: measured 9e-6 on M, up to 8e-5 on q̈; here 3.4e-6 on M,
+// 3.0e-5 on q̈): it is held to that bound, 3e-4. Measured elsewhere: at most
+// 1.1e-15 (Lagrange–Euler) and 8.2e-12 (Rapier, b on the Panda).
 const RAPIER_ON_THE_PAPER_ARM_TOL: f64 = 3e-4;
 
 #[test]
@@ -243,9 +244,11 @@ impl Controller for Limp {
     }
 }
 
-/// Long enough for every arm to fall by a visible angle, short enough that
-/// neighbouring trajectories do not diverge chaotically.
-const FALL_DURATION: f64 = 0.5;
+/// Long enough for every arm to fall by a visible angle (0.41 rad on the
+/// UR5 to 1.63 rad on the paper's arm), short enough that the error stays in
+/// its asymptotic regime: over 0.5 s the Panda's light wrist spins 3.9 rad
+/// and e/dt drifts from 374 to 269 rad/s across the four steps.
+const FALL_DURATION: f64 = 0.25;
 
 #[test]
 fn rapier_trajectories_converge_at_first_order_on_every_shipped_arm() {
@@ -330,7 +333,12 @@ fn lqr_holds_every_shipped_arm_at_a_goal_on_both_plants() {
     for (model, goal) in shipped_arms() {
         let n = model.dof();
         let lin = linearize_analytic(&model, &mut Recursive::new(&model), &goal).unwrap();
-        // The default weights: a valid design, but poles too fast to simulate for 1 s cheaply.
+        // The default weights: a valid design, but poles too fast to simulate
+        // for 1 s cheaply (measured fastest: spherical 5.29e3, UR5 1.70e5,
+        // PUMA 5.71e5, Panda 3.47e3, planar 8.06e2, rotated 5.02e3 /s; the
+        // Rapier plant would need dt ≪ 1/|pole|). The runs use
+        // inertia-scaled weights instead (fastest 24.1 … 28.1 /s, slowest
+        // real part 3.56 … 4.49 /s).
         let default = Lqr::design(&lin, &LqrWeights::default_for(n)).unwrap();
         assert!(default.care().poles.iter().all(|p| p.re < 0.0));
         let scaled = Lqr::design(&lin, &inertia_scaled_weights(&model, &goal)).unwrap();
@@ -362,9 +370,10 @@ fn lqr_holds_every_shipped_arm_at_a_goal_on_both_plants() {
                 "{} {name}: |q(1 s) − q*|max = {e:.3e} rad (start 5e-2)",
                 model.name
             );
-            // The slowest pole's real part is above 3 /s on every arm, so
-            // 1 s leaves at most e^-3 ≈ 5 % of the start error; 1e-2 rad
-            // (a fifth of it) also covers the Rapier plant's O(dt) error.
+            // The slowest pole's real part is above 3.5 /s on every arm, so
+            // 1 s leaves at most e^-3.5 ≈ 3 % of the start error (measured
+            // 4.6e-4 … 1.6e-3 rad of 5e-2, Rapier within 1e-5 rad of the
+            // analytic plant); 1e-2 rad is a fifth of the start error.
             assert!(e < 1e-2, "{} on {name}: {e}", model.name);
         }
     }

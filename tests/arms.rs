@@ -409,3 +409,26 @@ fn pose_ik_reaches_random_poses_of_the_6_and_7_dof_arms() {
         assert!(worst.0 < 1e-9 && worst.1 < 1e-9, "{worst:?}");
     }
 }
+
+#[test]
+fn puma_gravity_at_the_zero_pose_is_the_toolboxs() {
+    // At qz = 0 link 2 is horizontal and the forearm (links 4-6) vertical;
+    // gravity is −y of link 2's frame, so G_2 and G_3 are weights times the
+    // horizontal levers (link 2: 0.4318 − 0.3638, link 3: 0.4318, links 4-6:
+    // 0.4318 + 0.0203; about joint 3: links 4-6 at 0.0203). These are the
+    // values of Corke's p560.gravload(qz): 37.4837 and 0.2489 N m.
+    let model = load_urdf("puma560.urdf");
+    let g: f64 = 9.81;
+    let forearm: f64 = 0.82 + 0.34 + 0.09;
+    let g2 = g * (17.4 * 0.068 + 4.8 * 0.4318 + forearm * (0.4318 + 0.0203));
+    let g3 = g * forearm * 0.0203;
+    let mut got = DVector::zeros(6);
+    Recursive::new(&model)
+        .gravity(&DVector::zeros(6), &mut got)
+        .unwrap();
+    println!("PUMA G(qz) = {:?} (by hand: {g2}, {g3})", got.as_slice());
+    assert!((g2 - 37.4837).abs() < 5e-5 && (g3 - 0.2489).abs() < 5e-5);
+    let expected = DVector::from_vec(vec![0.0, g2, g3, 0.0, 0.0, 0.0]);
+    // Rounding only on values of order 40 N m.
+    assert!((got - expected).amax() < 1e-12);
+}

@@ -282,13 +282,18 @@ pub struct TrajectoryAgreement {
     pub converges: bool,
 }
 
-/// Time steps of the convergence study.
-pub const CONVERGENCE_DT: [f64; 4] = [2e-3, 1e-3, 5e-4, 2.5e-4];
+/// Largest time step of the convergence study; the others halve it.
+pub const CONVERGENCE_DT_MAX: f64 = 2e-3;
+
+/// dt·|λ| at most this on the largest step: RK4 and Rapier's first-order
+/// step then both resolve the fastest closed-loop pole λ.
+pub const CONVERGENCE_STABILITY: f64 = 0.25;
 
 /// The LQR move of the cross-check: from 0.2 rad (0.02 m) below a goal in the
 /// middle of the joint ranges (0 where unlimited) to the goal, with weights
 /// scaled by the inertia at the goal for ω = 10 rad/s, run on both plants
-/// at each of [`CONVERGENCE_DT`] for 1 s; the analytic plant (RK4, error
+/// at four halving steps from min([`CONVERGENCE_DT_MAX`],
+/// [`CONVERGENCE_STABILITY`]/|λmax|) for 1 s; the analytic plant (RK4, error
 /// O(dt⁴)) stands for the exact solution.
 pub fn compare_trajectories(
     model: &ArmModel,
@@ -327,8 +332,10 @@ pub fn compare_trajectories(
         .map(|p| p.norm())
         .fold(0.0, f64::max);
     let u_eq = design.linearization.u_eq.clone();
+    let largest = CONVERGENCE_DT_MAX.min(CONVERGENCE_STABILITY / fastest_pole);
+    let steps: Vec<f64> = (0..4).map(|k| largest / f64::from(1 << k)).collect();
     let mut errors = Vec::new();
-    for dt in CONVERGENCE_DT {
+    for &dt in &steps {
         setup.dt = dt;
         let label = ControllerKind::Lqr.name();
         let a = run_move(
@@ -356,7 +363,7 @@ pub fn compare_trajectories(
             .fold(0.0, f64::max);
         errors.push(e);
     }
-    let observed_order = log_log_slope(&CONVERGENCE_DT, &errors);
+    let observed_order = log_log_slope(&steps, &errors);
     let last = errors.len() - 1;
     Ok(TrajectoryAgreement {
         start: start.iter().copied().collect(),
@@ -364,8 +371,8 @@ pub fn compare_trajectories(
         omega,
         fastest_pole,
         duration: setup.duration,
-        dt: CONVERGENCE_DT.to_vec(),
-        error_constant: errors[last] / CONVERGENCE_DT[last],
+        error_constant: errors[last] / steps[last],
+        dt: steps,
         max_joint_error: errors,
         converges: (0.8..=1.2).contains(&observed_order),
         observed_order,

@@ -53,6 +53,15 @@ pub enum ModelError {
     /// A `--lock` names no joint.
     #[error("{file}: no joint named '{joint}' (--lock)")]
     UnknownJoint { file: String, joint: String },
+    /// A `--lock` names a moving joint of the chain itself.
+    #[error(
+        "{file}: --lock names joint '{joint}', which moves on the chain to '{tip}'; only joints off the chain can be locked"
+    )]
+    LockOnChain {
+        file: String,
+        joint: String,
+        tip: String,
+    },
     /// The default tip rule found several leaves.
     #[error(
         "{file}: several leaf links end a chain of moving joints, choose one with --tip: {candidates:?}"

@@ -687,6 +687,16 @@ impl<'a> Builder<'a> {
         }
         let tip = self.choose_tip()?;
         let path = self.path_to(tip);
+        if let Some(j) = path
+            .iter()
+            .find(|j| Self::is_moving(j) && self.options.locks.iter().any(|(n, _)| *n == j.name))
+        {
+            return Err(ModelError::LockOnChain {
+                file: self.file.clone(),
+                joint: j.name.clone(),
+                tip: tip.to_string(),
+            });
+        }
         if !path.iter().any(|j| Self::is_moving(j)) {
             return Err(ModelError::NoMovingJoint {
                 file: self.file.clone(),

@@ -491,3 +491,18 @@ fn inertial_origin_rpy_rotates_the_principal_inertia() {
         got.com
     );
 }
+
+#[test]
+fn a_lock_on_the_chain_is_refused() {
+    let options = LoadOptions {
+        locks: vec![("joint2".to_string(), 0.3)],
+        ..LoadOptions::default()
+    };
+    let err = ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &options).unwrap_err();
+    assert!(matches!(err, ModelError::LockOnChain { .. }), "{err:?}");
+    let message = err.to_string();
+    assert!(
+        message.contains("joint2") && message.contains("spherical_arm.urdf"),
+        "{message}"
+    );
+}

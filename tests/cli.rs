@@ -218,3 +218,26 @@ fn reproduce_writes_every_file_it_lists() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn crosscheck_passes_on_every_shipped_arm() {
+    let arms: [(&str, Option<&str>); 6] = [
+        ("urdf/spherical_arm.urdf", None),
+        ("urdf/ur5.urdf", None),
+        ("urdf/puma560.urdf", None),
+        ("urdf/panda.urdf", Some("panda_hand_tcp")),
+        ("urdf/planar_2link.urdf", None),
+        ("urdf/test_rotated_inertials.urdf", None),
+    ];
+    for (urdf, tip) in arms {
+        let mut args = vec!["crosscheck", urdf, "--states", "30"];
+        if let Some(t) = tip {
+            args.extend(["--tip", t]);
+        }
+        let v = json(&args);
+        assert_eq!(v["agree"], true, "{urdf}: {}", v["terms"]);
+        let order = v["trajectory"]["observed_order"].as_f64().unwrap();
+        // Rapier's step is first order; 0.8–1.2 as in the engine tests.
+        assert!((0.8..=1.2).contains(&order), "{urdf}: order {order}");
+    }
+}

@@ -354,13 +354,7 @@ pub fn compare_trajectories(
             &mut design.lqr,
             &u_eq,
         )?;
-        let e = a
-            .trajectory
-            .q
-            .iter()
-            .zip(&r.trajectory.q)
-            .map(|(x, y)| (x - y).amax())
-            .fold(0.0, f64::max);
+        let e = a.trajectory.max_position_gap(&r.trajectory);
         errors.push(e);
     }
     let observed_order = log_log_slope(&steps, &errors);

@@ -5,6 +5,7 @@
 mod common;
 
 use armcheck::control::{Lqr, LqrWeights, linearize_analytic};
+use armcheck::crosscheck::log_log_slope as observed_order;
 use armcheck::crosscheck::{RandomState, TermOptions, compare_terms};
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
@@ -14,7 +15,7 @@ use armcheck::kinematics::{IkOptions, IkTarget, solve_ik};
 use armcheck::rng::SplitMix64;
 use armcheck::sim::{AnalyticPlant, Controller, Integrator, Plant, State, Trajectory, run};
 use armcheck::{ArmModel, LoadOptions};
-use common::{CONVERGENCE_STEPS, load_urdf, max_joint_error, observed_order};
+use common::{CONVERGENCE_STEPS, load_urdf, max_joint_error};
 use nalgebra::{DMatrix, DVector, dvector};
 
 /// The Panda's tool link: the file is a tree (two fingers and the TCP), so

@@ -11,7 +11,8 @@ use armcheck::sim::{AnalyticPlant, Controller, Integrator, Plant, SimError, Stat
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 
 mod common;
-use common::{CONVERGENCE_STEPS as STEPS, max_joint_error, observed_order};
+use armcheck::crosscheck::log_log_slope as observed_order;
+use common::{CONVERGENCE_STEPS as STEPS, max_joint_error};
 
 const SPHERICAL: &str = "urdf/spherical_arm.urdf";
 const ROTATED: &str = "urdf/test_rotated_inertials.urdf";

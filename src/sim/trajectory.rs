@@ -22,6 +22,15 @@ impl Trajectory {
         self.t.len()
     }
 
+    /// Largest |q − q_other| over the samples both runs have (rad or m).
+    pub fn max_position_gap(&self, other: &Trajectory) -> f64 {
+        self.q
+            .iter()
+            .zip(&other.q)
+            .map(|(a, b)| (a - b).amax())
+            .fold(0.0, f64::max)
+    }
+
     /// True when nothing was recorded.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()

@@ -156,21 +156,7 @@ pub fn random_states(seed: u64, n: usize, count: usize) -> Vec<RandomState> {
 /// The step sizes of the trajectory convergence studies (a factor 8 in dt).
 pub const CONVERGENCE_STEPS: [f64; 4] = [2e-3, 1e-3, 5e-4, 2.5e-4];
 
-/// Least-squares slope of log e against log dt: the observed order.
-pub fn observed_order(dt: &[f64], e: &[f64]) -> f64 {
-    let x: Vec<f64> = dt.iter().map(|v| v.ln()).collect();
-    let y: Vec<f64> = e.iter().map(|v| v.ln()).collect();
-    let n = x.len() as f64;
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
-    sxy / sxx
-}
-
 /// Largest |q_a − q_b| over the common samples of two runs (rad or m).
 pub fn max_joint_error(a: &Trajectory, b: &Trajectory) -> f64 {
-    a.q.iter()
-        .zip(&b.q)
-        .map(|(x, y)| (x - y).amax())
-        .fold(0.0, f64::max)
+    a.max_position_gap(b)
 }

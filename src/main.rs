@@ -314,8 +314,19 @@ enum Command {
 }
 
 /// The paper's arm and its printed equations, shipped with the crate.
-const PAPER_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/spherical_arm.urdf");
-const PAPER_EQUATIONS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/equations/paper.toml");
+const PAPER_URDF: &str = "urdf/spherical_arm.urdf";
+const PAPER_EQUATIONS: &str = "equations/paper.toml";
+
+/// A shipped file: relative to the working directory when run from the
+/// repository (so reports name it briefly), else inside the crate.
+fn shipped(relative: &str) -> PathBuf {
+    let here = PathBuf::from(relative);
+    if here.exists() {
+        here
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+    }
+}
 
 fn parse_list(s: &str) -> Result<Vec<f64>, String> {
     s.split(',')
@@ -590,11 +601,11 @@ fn audit_command(
     strict: bool,
     out: &Output,
 ) -> Result<ExitCode, Failure> {
-    let urdf = urdf.cloned().unwrap_or_else(|| PathBuf::from(PAPER_URDF));
+    let urdf = urdf.cloned().unwrap_or_else(|| shipped(PAPER_URDF));
     let model = ArmModel::from_urdf_file(&urdf, &LoadOptions::default())?;
     let file = equations
         .cloned()
-        .unwrap_or_else(|| PathBuf::from(PAPER_EQUATIONS));
+        .unwrap_or_else(|| shipped(PAPER_EQUATIONS));
     let eq = Equations::from_file(&file, model.dof())?;
     let report = audit::audit(&model, &eq, &options)?;
     emit(out, &report, |r| {
@@ -937,8 +948,8 @@ fn reproduce_command(
         }
     };
     progress("loading the paper's arm and auditing its printed equations");
-    let model = ArmModel::from_urdf_file(PAPER_URDF, &LoadOptions::default())?;
-    let eq = Equations::from_file(Path::new(PAPER_EQUATIONS), model.dof())?;
+    let model = ArmModel::from_urdf_file(shipped(PAPER_URDF), &LoadOptions::default())?;
+    let eq = Equations::from_file(&shipped(PAPER_EQUATIONS), model.dof())?;
     let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
     progress("LQR and PID on the analytic and Rapier plants");
     let mut base = MoveSetup::new(DVector::zeros(3), DVector::zeros(3));

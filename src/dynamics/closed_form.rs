@@ -42,9 +42,10 @@
 //! * (24) V11: the print's `−(4/3) m2 a2² sin 2θ2` is `−(⅓ m2 + m3) a2² sin 2θ2`,
 //!   equal only when m2 = m3.
 
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
-use crate::dynamics::{Dynamics, DynamicsError, check_len};
+use crate::dynamics::DynamicsError;
+use crate::dynamics::three_dof::ThreeDof;
 use crate::model::ArmModel;
 use crate::spherical::SphericalArm;
 
@@ -221,82 +222,28 @@ impl ClosedForm {
     }
 }
 
-/// Copies a 3-vector argument, checking its length.
-pub(crate) fn vec3(v: &DVector<f64>) -> Result<Vector3<f64>, DynamicsError> {
-    check_len(NAME, "a joint vector", v.len(), 3)?;
-    Ok(Vector3::new(v[0], v[1], v[2]))
-}
+impl ThreeDof for ClosedForm {
+    const NAME: &'static str = NAME;
 
-impl Dynamics for ClosedForm {
-    fn name(&self) -> &'static str {
-        NAME
+    fn mass3(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        self.mass(q)
     }
 
-    fn dof(&self) -> usize {
-        3
+    fn bias3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+        self.bias(q, qd)
     }
 
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
-        m.copy_from(&ClosedForm::mass(self, &vec3(q)?));
-        Ok(())
+    fn gravity3(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity(q)
     }
 
-    fn bias(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        b: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        b.copy_from(&ClosedForm::bias(self, &vec3(q)?, &vec3(qd)?));
-        Ok(())
+    fn solve3(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
+        self.solve_mass(q, r)
     }
 
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
-        g.copy_from(&ClosedForm::gravity(self, &vec3(q)?));
-        Ok(())
-    }
-
-    fn inverse_dynamics(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        qdd: &DVector<f64>,
-        tau: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        let (q, qd) = (vec3(q)?, vec3(qd)?);
-        let t = self.mass(&q) * vec3(qdd)?
-            + ClosedForm::bias(self, &q, &qd)
-            + ClosedForm::gravity(self, &q);
-        tau.copy_from(&t);
-        Ok(())
-    }
-
-    fn forward_dynamics(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        tau: &DVector<f64>,
-        qdd: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        let (q3, qd3) = (vec3(q)?, vec3(qd)?);
-        let r = vec3(tau)? - ClosedForm::bias(self, &q3, &qd3) - ClosedForm::gravity(self, &q3);
-        let a = self
-            .solve_mass(&q3, &r)
-            .ok_or_else(|| DynamicsError::NotPositiveDefinite {
-                model: NAME,
-                q: q.iter().copied().collect(),
-            })?;
-        qdd.copy_from(&a);
-        Ok(())
-    }
-
-    fn coriolis_matrix(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        c: &mut DMatrix<f64>,
-    ) -> Result<(), DynamicsError> {
-        c.copy_from(&self.coriolis(&vec3(q)?, &vec3(qd)?));
-        Ok(())
+    fn coriolis3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Option<Matrix3<f64>> {
+        Some(self.coriolis(q, qd))
     }
 }
+
+crate::three_dof_dynamics!(ClosedForm);

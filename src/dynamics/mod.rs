@@ -7,6 +7,7 @@ pub mod closed_form;
 pub mod lagrange_euler;
 pub mod paper_printed;
 pub mod recursive;
+pub mod three_dof;
 use thiserror::Error;
 
 /// Why a dynamics query failed.

@@ -8,10 +8,10 @@
 //! a1, a2, a3 the chain's lengths. This model never drives a simulation
 //! unless the user asks for it by name.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
-use crate::dynamics::closed_form::vec3;
-use crate::dynamics::{Dynamics, DynamicsError};
+use crate::dynamics::DynamicsError;
+use crate::dynamics::three_dof::ThreeDof;
 use crate::model::ArmModel;
 use crate::spherical::SphericalArm;
 
@@ -95,70 +95,26 @@ impl PaperPrinted {
     }
 }
 
-impl Dynamics for PaperPrinted {
-    fn name(&self) -> &'static str {
-        NAME
+impl ThreeDof for PaperPrinted {
+    const NAME: &'static str = NAME;
+
+    fn mass3(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        self.mass(q)
     }
 
-    fn dof(&self) -> usize {
-        3
+    fn bias3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
+        self.coriolis_vector(q, qd)
     }
 
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
-        m.copy_from(&self.mass(&vec3(q)?));
-        Ok(())
+    fn gravity3(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity(q)
     }
 
-    fn bias(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        b: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        b.copy_from(&self.coriolis_vector(&vec3(q)?, &vec3(qd)?));
-        Ok(())
-    }
-
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
-        g.copy_from(&PaperPrinted::gravity(self, &vec3(q)?));
-        Ok(())
-    }
-
-    fn inverse_dynamics(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        qdd: &DVector<f64>,
-        tau: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        let (q, qd) = (vec3(q)?, vec3(qd)?);
-        tau.copy_from(
-            &(self.mass(&q) * vec3(qdd)?
-                + self.coriolis_vector(&q, &qd)
-                + PaperPrinted::gravity(self, &q)),
-        );
-        Ok(())
-    }
-
-    fn forward_dynamics(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        tau: &DVector<f64>,
-        qdd: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        let (q3, qd3) = (vec3(q)?, vec3(qd)?);
-        let r = vec3(tau)? - self.coriolis_vector(&q3, &qd3) - PaperPrinted::gravity(self, &q3);
-        // The printed M is indefinite (its M23 is too large: det of the 2-3 block < 0), so LU, not Cholesky.
-        let a =
-            self.mass(&q3)
-                .lu()
-                .solve(&r)
-                .ok_or_else(|| DynamicsError::NotPositiveDefinite {
-                    model: NAME,
-                    q: q.iter().copied().collect(),
-                })?;
-        qdd.copy_from(&a);
-        Ok(())
+    /// The printed M is indefinite (its M23 is too large: the 2–3 block has a
+    /// negative determinant), so LU, not Cholesky.
+    fn solve3(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
+        self.mass(q).lu().solve(r)
     }
 }
+
+crate::three_dof_dynamics!(PaperPrinted);

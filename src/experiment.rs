@@ -217,6 +217,29 @@ pub fn run_move(
     })
 }
 
+/// Every plant × controller combination of a move, the LQR designed once.
+pub fn run_moves(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    plants: &[PlantKind],
+    controllers: &[ControllerKind],
+) -> Result<Vec<Run>, ExperimentError> {
+    let mut design = design_lqr(model, setup)?;
+    let u_eq = design.linearization.u_eq.clone();
+    let mut runs = Vec::new();
+    for &p in plants {
+        for &c in controllers {
+            runs.push(match c {
+                ControllerKind::Lqr => run_move(model, setup, p, c.name(), &mut design.lqr, &u_eq)?,
+                ControllerKind::Pid => {
+                    run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq)?
+                }
+            });
+        }
+    }
+    Ok(runs)
+}
+
 /// Table IV's Cartesian start and goal (cm as printed, here in m).
 pub const TABLE_IV_START: [f64; 3] = [0.10, 0.10, 0.10];
 /// See [`TABLE_IV_START`].
@@ -500,22 +523,16 @@ pub fn paper_experiment(
         goal: DVector::from_vec(goal.q.clone()),
         ..base.clone()
     };
-    let mut design = design_lqr(model, &setup)?;
+    let design = design_lqr(model, &setup)?;
     let gain = compare_gain(model, &setup, &design)?;
     let u_eq = design.linearization.u_eq.clone();
-    let mut runs = Vec::new();
-    for kind in [PlantKind::Analytic, PlantKind::Rapier] {
-        runs.push(run_move(
-            model,
-            &setup,
-            kind,
-            "lqr",
-            &mut design.lqr,
-            &u_eq,
-        )?);
-        let mut pid = pid(model, &setup)?;
-        runs.push(run_move(model, &setup, kind, "pid", &mut pid, &u_eq)?);
-    }
+    let both = [PlantKind::Analytic, PlantKind::Rapier];
+    let mut runs = run_moves(
+        model,
+        &setup,
+        &both,
+        &[ControllerKind::Lqr, ControllerKind::Pid],
+    )?;
     let printed = DMatrix::from_fn(3, 6, |i, j| PRINTED_K[i][j]);
     let mut printed_k = StateFeedback::new(setup.goal.clone(), u_eq.clone(), printed)?;
     // The printed gain's velocity block is heavy for this arm's inertia, so

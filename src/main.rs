@@ -772,23 +772,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         "controller",
         [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
     )?;
-    let mut design = experiment::design_lqr(&model, &setup)?;
-    let u_eq = design.linearization.u_eq.clone();
-    let mut runs = Vec::new();
-    for &p in &plants {
-        for &c in &controllers {
-            let run = match c {
-                ControllerKind::Lqr => {
-                    experiment::run_move(&model, &setup, p, c.name(), &mut design.lqr, &u_eq)?
-                }
-                ControllerKind::Pid => {
-                    let mut pid = experiment::pid(&model, &setup)?;
-                    experiment::run_move(&model, &setup, p, c.name(), &mut pid, &u_eq)?
-                }
-            };
-            runs.push(run);
-        }
-    }
+    let runs = experiment::run_moves(&model, &setup, &plants, &controllers)?;
     let mut files = Vec::new();
     if let Some(dir) = out_dir {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;

@@ -3,7 +3,7 @@
 use armcheck::control::{
     Lqr, LqrWeights, Pid, PidGains, PidTuning, linearize_analytic, linearize_numeric, solve_care,
 };
-use armcheck::dynamics::closed_form::ClosedForm;
+use armcheck::paper::ClosedForm;
 use armcheck::sim::{Controller, State};
 use armcheck::{ArmModel, LoadOptions};
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -7,9 +7,9 @@
 use std::hint::black_box;
 
 use armcheck::dynamics::Dynamics;
-use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::dynamics::lagrange_euler::LagrangeEuler;
 use armcheck::dynamics::recursive::Recursive;
+use armcheck::paper::ClosedForm;
 use armcheck::rng::SplitMix64;
 use armcheck::{ArmModel, LoadOptions};
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -3,10 +3,10 @@
 //! semi-implicit Euler) on the `recursive` and `closed-form` models.
 
 use armcheck::dynamics::Dynamics;
-use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::dynamics::recursive::Recursive;
 use armcheck::engine::{EngineOptions, RapierPlant};
 use armcheck::model::{ArmModel, LoadOptions};
+use armcheck::paper::ClosedForm;
 use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;

@@ -1,9 +1,7 @@
 //! Cost of the Jacobian and of both inverse kinematics on the paper's arm.
 
-use armcheck::kinematics::{
-    Branch, IkOptions, IkTarget, body_poses, point_jacobian, solve_ik, spherical_ik,
-};
-use armcheck::spherical::SphericalArm;
+use armcheck::kinematics::{IkOptions, IkTarget, body_poses, point_jacobian, solve_ik};
+use armcheck::paper::{Branch, SphericalArm, spherical_ik};
 use armcheck::{ArmModel, LoadOptions};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DVector, Isometry3, Matrix6xX, Point3, Vector3};

@@ -1,24 +1,91 @@
-//! armcheck: one URDF arm, several independent dynamics models, the same
-//! controller torques on each, and numbers that say where they agree.
+//! # armcheck
+//!
+//! Are the dynamics of your arm right? armcheck reads a robot arm from URDF
+//! into one validated [`ArmModel`], builds independent dynamics models of that
+//! one description — the recursive algorithms (RNEA, CRBA, ABA), the textbook
+//! Lagrange–Euler formulation, the Rapier physics engine, and for the paper's
+//! arm its closed form and its equations as printed — drives them with the
+//! same controller torques, and says with numbers where they agree and where a
+//! derivation is wrong.
+//!
+//! Start with [`ArmModel`] (load a URDF) and the [`dynamics::Dynamics`] trait
+//! (what every model answers):
+//!
+//! ```
+//! use armcheck::dynamics::{Dynamics, recursive::Recursive};
+//! use armcheck::{ArmModel, LoadOptions};
+//! use nalgebra::{DMatrix, DVector};
+//!
+//! // `ArmModel::from_urdf_file("my_arm.urdf", …)` reads a file; here, the paper's arm.
+//! let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+//! let mut model = Recursive::new(&arm);
+//! let (q, qd, qdd) = (
+//!     DVector::from_vec(vec![0.1, -0.4, 0.9]),
+//!     DVector::zeros(arm.dof()),
+//!     DVector::zeros(arm.dof()),
+//! );
+//! let mut tau = DVector::zeros(arm.dof());
+//! model.inverse_dynamics(&q, &qd, &qdd, &mut tau)?; // RNEA: at rest, τ = G(q)
+//! let mut m = DMatrix::zeros(arm.dof(), arm.dof());
+//! model.mass_matrix(&q, &mut m)?; // CRBA
+//! let mut qdd_back = DVector::zeros(arm.dof());
+//! model.forward_dynamics(&q, &qd, &tau, &mut qdd_back)?; // ABA
+//! assert!(qdd_back.norm() < 1e-9);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! `examples/rnea.rs` is the same as a program; `examples/` has more.
+//!
+//! ## Layers
+//!
+//! Bottom up; a module imports only from the layers below it (a test,
+//! `tests/layers.rs`, enforces it):
+//!
+//! | layer | module | holds |
+//! |---|---|---|
+//! | model | [`model`] | URDF → [`ArmModel`]: validated, SI, immutable |
+//! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
+//! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
+//! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
+//! | engine | [`engine`] | the Rapier multibody: a model and a plant |
+//! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
+//! | control | [`control`] | linearisation, CARE, LQR, PID |
+//! | metrics | [`metrics`] | settling, overshoot, peak torque, effort, cost |
+//! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics |
+//! | checks | [`crosscheck`], [`audit`] | the judgements |
+//! | paper | [`paper`] | the paper's arm form, IK, closed forms, experiment, report |
+//! | registry | [`models`] | model names → builders |
+//!
+//! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
+//! arguments and prints library values.
+
+#![warn(missing_docs)]
+
+pub mod rng;
+
+pub mod model;
+
+pub mod spatial;
+
+pub mod kinematics;
+
+pub mod dynamics;
+
+pub mod engine;
+
+pub mod sim;
+
+pub mod control;
+
+pub mod metrics;
+
+pub mod scenario;
 
 pub mod audit;
-pub mod control;
 pub mod crosscheck;
-pub mod dh;
-pub mod dynamics;
-pub mod engine;
-pub mod error;
-pub mod experiment;
-pub mod kinematics;
-pub mod metrics;
-pub mod model;
-pub mod plot;
-pub mod report;
-pub mod rng;
-pub mod sim;
-pub mod spatial;
-pub mod spherical;
-pub mod summary;
 
-pub use error::ModelError;
-pub use model::{ArmModel, LoadOptions};
+pub mod paper;
+
+pub mod models;
+
+pub use model::{ArmModel, LoadOptions, ModelError};

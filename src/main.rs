@@ -8,20 +8,22 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
-use serde_json::{Value, json};
+use serde_json::json;
 
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{self, AuditOptions, Verdict};
 use armcheck::control::{LqrWeights, PidGains};
 use armcheck::crosscheck::{self, TermOptions};
-use armcheck::dynamics::{self, MODEL_NAMES, Terms};
-use armcheck::experiment::{self, ControllerKind, MoveSetup, PlantKind};
-use armcheck::kinematics::{Branch, IkOptions, IkTarget, solve_ik, spherical_ik};
-use armcheck::plot::{Series, plot_response};
-use armcheck::report;
-use armcheck::spherical::SphericalArm;
-use armcheck::summary::ArmSummary;
-use armcheck::{ArmModel, LoadOptions, kinematics};
+use armcheck::kinematics::ToolFrame;
+use armcheck::model::ArmSummary;
+use armcheck::models::{self, ModelTerms};
+use armcheck::paper::{self, Branch, experiment, position_ik, report};
+use armcheck::scenario::{
+    ControllerKind, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr, run_moves,
+    write_runs,
+};
+use armcheck::sim::output::OutputDir;
+use armcheck::{ArmModel, LoadOptions};
 
 type Failure = Box<dyn std::error::Error>;
 
@@ -127,7 +129,7 @@ impl Design {
     ) -> Result<MoveSetup, Failure> {
         let mut setup = MoveSetup::new(start, goal);
         setup.weights = self.weights(model.dof())?;
-        setup.model_name = self.model.clone();
+        setup.model = models::by_name(&self.model)?;
         setup.saturation = self.saturation;
         Ok(setup)
     }
@@ -313,21 +315,6 @@ enum Command {
     },
 }
 
-/// The paper's arm and its printed equations, shipped with the crate.
-const PAPER_URDF: &str = "urdf/spherical_arm.urdf";
-const PAPER_EQUATIONS: &str = "equations/paper.toml";
-
-/// A shipped file: relative to the working directory when run from the
-/// repository (so reports name it briefly), else inside the crate.
-fn shipped(relative: &str) -> PathBuf {
-    let here = PathBuf::from(relative);
-    if here.exists() {
-        here
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
-    }
-}
-
 fn parse_list(s: &str) -> Result<Vec<f64>, String> {
     s.split(',')
         .map(|v| {
@@ -426,25 +413,9 @@ fn info(arm: &Arm, out: &Output) -> Result<(), Failure> {
     })
 }
 
-#[derive(Serialize)]
-struct FkReport {
-    tip: String,
-    q: Vec<f64>,
-    position: [f64; 3],
-    rotation: [[f64; 3]; 3],
-}
-
 fn fk(arm: &Arm, q: &Joints, out: &Output) -> Result<(), Failure> {
     let model = arm.load()?;
-    let q = q.vector(&model, "--q")?;
-    let pose = kinematics::tool_pose(&model, &q);
-    let p = pose.translation.vector;
-    let report = FkReport {
-        tip: model.tip.clone(),
-        q: q.iter().copied().collect(),
-        position: [p.x, p.y, p.z],
-        rotation: armcheck::summary::rows3(pose.rotation.to_rotation_matrix().matrix()),
-    };
+    let report = ToolFrame::at(&model, &q.vector(&model, "--q")?)?;
     emit(out, &report, |r| {
         format!(
             "tip '{}' at q = [{}]\nposition (m): {}\nrotation:\n  {}\n  {}\n  {}\n",
@@ -458,15 +429,6 @@ fn fk(arm: &Arm, q: &Joints, out: &Output) -> Result<(), Failure> {
     })
 }
 
-#[derive(Serialize)]
-struct IkReport {
-    target: [f64; 3],
-    method: &'static str,
-    branch: Option<Branch>,
-    q: Vec<f64>,
-    position_error: f64,
-}
-
 fn ik(
     arm: &Arm,
     target: &Vector3<f64>,
@@ -475,37 +437,8 @@ fn ik(
     out: &Output,
 ) -> Result<(), Failure> {
     let model = arm.load()?;
-    let (q, method, branch) = match SphericalArm::from_model(&model) {
-        Ok(spherical) => {
-            let q = spherical_ik(&spherical, target, branch, 0.0)?;
-            (
-                DVector::from_row_slice(&q),
-                "closed form, eqs (3)-(12)",
-                Some(branch),
-            )
-        }
-        Err(_) => {
-            let start = match q0 {
-                Some(v) => v.vector(&model, "--q0")?,
-                None => DVector::zeros(model.dof()),
-            };
-            let solution = solve_ik(
-                &model,
-                &IkTarget::Position(*target),
-                &start,
-                &IkOptions::default(),
-            )?;
-            (solution.q, "damped least squares", None)
-        }
-    };
-    let reached = kinematics::tool_pose(&model, &q).translation.vector;
-    let report = IkReport {
-        target: [target.x, target.y, target.z],
-        method,
-        branch,
-        q: q.iter().copied().collect(),
-        position_error: (reached - target).norm(),
-    };
+    let q0 = q0.map(|v| v.vector(&model, "--q0")).transpose()?;
+    let report = position_ik(&model, target, branch, q0.as_ref())?;
     emit(out, &report, |r| {
         format!(
             "target (m): {}\nq ({}{}): {}\nposition error (m): {:.3e}\n",
@@ -531,64 +464,31 @@ fn dynamics_command(
         Some(v) => v.vector(&model, "--qd")?,
         None => DVector::zeros(model.dof()),
     };
-    let names: Vec<&str> = match name {
-        "all" => MODEL_NAMES.to_vec(),
-        one if MODEL_NAMES.contains(&one) => vec![one],
-        other => {
-            return Err(
-                format!("unknown model '{other}'; expected one of {MODEL_NAMES:?} or all").into(),
-            );
-        }
+    let (builders, skip) = match name {
+        "all" => (models::ALL.to_vec(), true),
+        one => (vec![models::by_name(one)?], false),
     };
-    let mut models = serde_json::Map::new();
-    for n in names {
-        let entry = match dynamics::build(n, &model)
-            .and_then(|mut d| Terms::evaluate(d.as_mut(), &q, &qd))
-        {
-            Ok(terms) => serde_json::to_value(terms)?,
-            Err(e) if name == "all" => json!({"available": false, "reason": e.to_string()}),
-            Err(e) => return Err(e.into()),
-        };
-        models.insert(n.to_string(), entry);
-    }
-    let report = json!({
-        "q": q.as_slice(),
-        "qd": qd.as_slice(),
-        "models": models,
-    });
+    let report = models::evaluate_terms(&model, &builders, &q, &qd, skip)?;
     emit(out, &report, |r| {
-        let mut t = format!(
-            "q = [{}]  q̇ = [{}]\n",
-            fmt_vec(q.as_slice()),
-            fmt_vec(qd.as_slice())
-        );
-        for (n, v) in r["models"].as_object().into_iter().flatten() {
+        let mut t = format!("q = [{}]  q̇ = [{}]\n", fmt_vec(&r.q), fmt_vec(&r.qd));
+        for (n, entry) in &r.models {
             t += &format!("\n{n}:\n");
-            if v.get("available") == Some(&Value::Bool(false)) {
-                t += &format!("  not available: {}\n", v["reason"].as_str().unwrap_or(""));
-                continue;
+            match entry {
+                ModelTerms::Unavailable { reason, .. } => {
+                    t += &format!("  not available: {reason}\n");
+                }
+                ModelTerms::Terms(terms) => {
+                    for (k, line) in terms.m.iter().enumerate() {
+                        let head = if k == 0 { "M      " } else { "       " };
+                        t += &format!("  {head} {}\n", fmt_vec(line));
+                    }
+                    t += &format!(
+                        "  bias    {}\n  gravity {}\n",
+                        fmt_vec(&terms.bias),
+                        fmt_vec(&terms.gravity)
+                    );
+                }
             }
-            let row = |x: &Value| -> String {
-                let nums: Vec<f64> = x
-                    .as_array()
-                    .into_iter()
-                    .flatten()
-                    .filter_map(Value::as_f64)
-                    .collect();
-                fmt_vec(&nums)
-            };
-            for (k, line) in v["M"].as_array().into_iter().flatten().enumerate() {
-                t += &format!(
-                    "  {} {}\n",
-                    if k == 0 { "M      " } else { "       " },
-                    row(line)
-                );
-            }
-            t += &format!(
-                "  bias    {}\n  gravity {}\n",
-                row(&v["bias"]),
-                row(&v["gravity"])
-            );
         }
         t
     })
@@ -601,12 +501,14 @@ fn audit_command(
     strict: bool,
     out: &Output,
 ) -> Result<ExitCode, Failure> {
-    let urdf = urdf.cloned().unwrap_or_else(|| shipped(PAPER_URDF));
-    let model = ArmModel::from_urdf_file(&urdf, &LoadOptions::default())?;
-    let file = equations
-        .cloned()
-        .unwrap_or_else(|| shipped(PAPER_EQUATIONS));
-    let eq = Equations::from_file(&file, model.dof())?;
+    let model = match urdf {
+        Some(path) => ArmModel::from_urdf_file(path, &LoadOptions::default())?,
+        None => paper_arm()?,
+    };
+    let eq = match equations {
+        Some(path) => Equations::from_file(path, model.dof())?,
+        None => Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?,
+    };
     let report = audit::audit(&model, &eq, &options)?;
     emit(out, &report, |r| {
         let mut t = format!(
@@ -643,69 +545,50 @@ fn audit_command(
     })
 }
 
+/// The paper's arm, compiled into the binary.
+fn paper_arm() -> Result<ArmModel, Failure> {
+    Ok(ArmModel::from_urdf_str(
+        paper::ARM_URDF,
+        paper::ARM_URDF_NAME,
+        &LoadOptions::default(),
+    )?)
+}
+
 fn goal_q(model: &ArmModel, goal: &Goal) -> Result<DVector<f64>, Failure> {
     match (&goal.goal, &goal.goal_q) {
         (_, Some(q)) => q.vector(model, "--goal-q"),
-        (Some(p), None) => Ok(match SphericalArm::from_model(model) {
-            Ok(arm) => DVector::from_row_slice(&spherical_ik(&arm, p, Branch::ElbowDown, 0.0)?),
-            Err(_) => {
-                let start = DVector::zeros(model.dof());
-                solve_ik(
-                    model,
-                    &IkTarget::Position(*p),
-                    &start,
-                    &IkOptions::default(),
-                )?
-                .q
-            }
-        }),
+        (Some(p), None) => Ok(DVector::from_vec(
+            position_ik(model, p, Branch::ElbowDown, None)?.q,
+        )),
         (None, None) => Err("give --goal X,Y,Z or --goal-q".into()),
     }
-}
-
-fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
 fn lqr_command(arm: &Arm, goal: &Goal, design: &Design, out: &Output) -> Result<(), Failure> {
     let model = arm.load()?;
     let q = goal_q(&model, goal)?;
     let setup = design.setup(&model, q.clone(), q)?;
-    let d = experiment::design_lqr(&model, &setup)?;
-    let care = d.lqr.care();
-    let report = json!({
-        "goal_q": setup.goal.as_slice(),
-        "u_eq": d.linearization.u_eq.as_slice(),
-        "model": setup.model_name,
-        "Q_diag": setup.weights.q.diagonal().as_slice(),
-        "R_diag": setup.weights.r.diagonal().as_slice(),
-        "A": rows(&d.linearization.a),
-        "B": rows(&d.linearization.b),
-        "K": rows(d.lqr.gain()),
-        "poles": care.poles.iter().map(|p| [p.re, p.im]).collect::<Vec<_>>(),
-        "care_residual": care.residual,
-        "care_relative_residual": care.relative_residual,
-        "saturation": setup.saturation,
-    });
-    emit(out, &report, |_| {
+    let d = design_lqr(&model, &setup)?;
+    let report = LqrReport::new(&setup, &d);
+    emit(out, &report, |r| {
         let mut t = format!(
             "LQR about q* = [{}] ({} model)\nK =\n",
-            fmt_vec(setup.goal.as_slice()),
-            setup.model_name
+            fmt_vec(&r.goal_q),
+            r.model
         );
-        for r in d.lqr.gain().row_iter() {
-            t += &format!("  {}\n", fmt_vec(&r.iter().copied().collect::<Vec<_>>()));
+        for row in &r.k {
+            t += &format!("  {}\n", fmt_vec(row));
         }
-        let poles: Vec<String> = care
+        let poles: Vec<String> = r
             .poles
             .iter()
-            .map(|p| format!("{:.3}{:+.3}i", p.re, p.im))
+            .map(|p| format!("{:.3}{:+.3}i", p[0], p[1]))
             .collect();
         t + &format!(
             "poles: {}\nCARE residual {:.2e} (relative {:.2e})\n",
             poles.join(", "),
-            care.residual,
-            care.relative_residual
+            r.care_residual,
+            r.care_relative_residual
         )
     })
 }
@@ -772,43 +655,13 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         "controller",
         [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
     )?;
-    let runs = experiment::run_moves(&model, &setup, &plants, &controllers)?;
-    let mut files = Vec::new();
-    if let Some(dir) = out_dir {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        for r in &runs {
-            let csv = dir.join(format!("run_{}_{}.csv", r.plant.name(), r.controller));
-            r.trajectory.write_csv(&csv)?;
-            files.push(csv);
-        }
-        for &c in &controllers {
-            let series: Vec<Series> = runs
-                .iter()
-                .filter(|r| r.controller == c.name())
-                .map(|r| Series {
-                    label: r.plant.name(),
-                    trajectory: &r.trajectory,
-                })
-                .collect();
-            let svg = dir.join(format!("{}_response.svg", c.name()));
-            plot_response(
-                &svg,
-                &format!("{} move", c.name().to_uppercase()),
-                &series,
-                Some(setup.goal.as_slice()),
-            )?;
-            files.push(svg);
-        }
-    }
-    let report = json!({
-        "from": setup.start.as_slice(),
-        "to": setup.goal.as_slice(),
-        "dt": setup.dt,
-        "duration": setup.duration,
-        "saturation": setup.saturation,
-        "metrics": report::metrics_table(&runs),
-        "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
-    });
+    let staged = out_dir.as_deref().map(OutputDir::new).transpose()?;
+    let runs = run_moves(&model, &setup, &plants, &controllers)?;
+    let files = match staged {
+        Some(dir) => write_runs(dir, &setup, &runs)?,
+        None => Vec::new(),
+    };
+    let report = SimulateReport::new(&setup, &runs, &files);
     emit(out, &report, |_| {
         let mut t = format!(
             "move [{}] → [{}], dt {} s, {} s\n",
@@ -844,28 +697,18 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
 
 fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<ExitCode, Failure> {
     let model = arm.load()?;
-    let terms = crosscheck::compare_terms(&model, &options)?;
-    let trajectory = crosscheck::compare_trajectories(&model)?;
-    let agree = terms.iter().all(|t| t.agrees != Some(false)) && trajectory.converges;
-    let report = json!({
-        "urdf": model.source,
-        "reference": options.reference,
-        "states": options.states,
-        "tolerance": options.tolerance,
-        "terms": terms,
-        "trajectory": trajectory,
-        "agree": agree,
-    });
-    emit(out, &report, |_| {
+    let report = crosscheck::crosscheck(&model, &models::ALL, &options)?;
+    emit(out, &report, |r| {
+        let (terms, trajectory) = (&r.terms, &r.trajectory);
         let mut t = format!(
             "{} against '{}' at {} random states\n",
-            model.source, options.reference, options.states
+            r.urdf, r.reference, r.states
         );
         t += &format!(
             "{:<15} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  verdict\n",
             "model", "M", "bias", "G", "τ (ID)", "q̈ (FD)", "tolerance"
         );
-        for row in &terms {
+        for row in terms {
             match &row.errors {
                 None => {
                     t += &format!(
@@ -911,7 +754,7 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
             }
         )
     })?;
-    Ok(if agree {
+    Ok(if report.agree {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(3)
@@ -932,8 +775,9 @@ fn reproduce_command(
         }
     };
     progress("loading the paper's arm and auditing its printed equations");
-    let model = ArmModel::from_urdf_file(shipped(PAPER_URDF), &LoadOptions::default())?;
-    let eq = Equations::from_file(&shipped(PAPER_EQUATIONS), model.dof())?;
+    let staged = OutputDir::new(out_dir)?;
+    let model = paper_arm()?;
+    let eq = Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?;
     let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
     progress("LQR and PID on the analytic and Rapier plants");
     let mut base = MoveSetup::new(DVector::zeros(3), DVector::zeros(3));
@@ -942,7 +786,7 @@ fn reproduce_command(
     base.saturation = saturation;
     let e = experiment::paper_experiment(&model, &base)?;
     progress("writing the report");
-    let document = report::write_reproduction(out_dir, &e, &audit_report)?;
+    let document = report::write_reproduction(staged, &e, &audit_report)?;
     if json_out {
         println!("{}", serde_json::to_string_pretty(&document)?);
     } else {
@@ -1029,7 +873,7 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
                 tolerance: *tolerance,
                 states: *states,
                 seed: *seed,
-                reference: reference.clone(),
+                reference: models::by_name(reference)?,
                 ..AuditOptions::default()
             };
             audit_command(urdf.as_ref(), equations.as_ref(), options, *strict, out)

@@ -6,12 +6,14 @@ mod common;
 
 use armcheck::control::{Lqr, LqrWeights, linearize_analytic};
 use armcheck::crosscheck::log_log_slope as observed_order;
-use armcheck::crosscheck::{RandomState, TermOptions, compare_terms};
+use armcheck::crosscheck::{TermOptions, compare_terms};
 use armcheck::dynamics::Dynamics;
+use armcheck::dynamics::RandomState;
 use armcheck::dynamics::recursive::Recursive;
 use armcheck::engine::{EngineOptions, RapierPlant};
 use armcheck::kinematics::tool_pose;
 use armcheck::kinematics::{IkOptions, IkTarget, solve_ik};
+use armcheck::models;
 use armcheck::rng::SplitMix64;
 use armcheck::sim::{AnalyticPlant, Controller, Integrator, Plant, State, Trajectory, run};
 use armcheck::{ArmModel, LoadOptions};
@@ -100,7 +102,7 @@ const RAPIER_ON_THE_PAPER_ARM_TOL: f64 = 3e-4;
 #[test]
 fn every_model_agrees_with_recursive_on_every_shipped_arm() {
     for (model, _) in shipped_arms() {
-        let rows = compare_terms(&model, &TermOptions::default()).unwrap();
+        let rows = compare_terms(&model, &models::ALL, &TermOptions::default()).unwrap();
         for row in rows.iter().filter(|r| r.available) {
             let e = row.errors.unwrap();
             println!(
@@ -211,7 +213,7 @@ fn planar_two_link_matches_the_textbook_closed_form() {
     let mut recursive = Recursive::new(&model);
     let (mut m, mut b, mut g) = (DMatrix::zeros(2, 2), DVector::zeros(2), DVector::zeros(2));
     let mut worst = [0.0f64; 3];
-    for s in common::random_states(23, 2, 50) {
+    for s in common::random_states(23, &model, 50) {
         recursive.mass_matrix(&s.q, &mut m).unwrap();
         recursive.bias(&s.q, &s.qd, &mut b).unwrap();
         recursive.gravity(&s.q, &mut g).unwrap();

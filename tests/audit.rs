@@ -20,7 +20,7 @@ fn run(text: Option<&str>, reference: &str) -> AuditReport {
         None => Equations::from_file(Path::new("equations/paper.toml"), 3).unwrap(),
     };
     let options = AuditOptions {
-        reference: reference.to_string(),
+        reference: armcheck::models::by_name(reference).unwrap(),
         states: 300,
         ..AuditOptions::default()
     };

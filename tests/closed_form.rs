@@ -2,9 +2,9 @@
 //! computation of the Lagrangian from the URDF chain (finite differences of
 //! the link poses), and its refusal of arms of another form.
 
-use armcheck::dynamics::closed_form::ClosedForm;
 use armcheck::dynamics::{Dynamics, DynamicsError};
 use armcheck::kinematics::body_poses;
+use armcheck::paper::ClosedForm;
 use armcheck::rng::SplitMix64;
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3};

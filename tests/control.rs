@@ -3,13 +3,14 @@
 //! loop on a textbook two-link arm and on the paper's arm.
 
 use armcheck::control::{
-    Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits,
-    gravity_from_kinematics, gravity_jacobian, linearize_analytic, linearize_numeric,
+    Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits, linearize_analytic,
+    linearize_numeric,
 };
-use armcheck::dynamics::closed_form::ClosedForm;
+use armcheck::dynamics::gravity::{gravity_from_kinematics, gravity_jacobian};
 use armcheck::dynamics::recursive::Recursive;
 use armcheck::dynamics::{Dynamics, DynamicsError};
 use armcheck::metrics::{RunMetrics, evaluate};
+use armcheck::paper::ClosedForm;
 use armcheck::rng::SplitMix64;
 use armcheck::sim::{AnalyticPlant, Controller, Integrator, State, Trajectory, run};
 use armcheck::{ArmModel, LoadOptions};
@@ -105,11 +106,15 @@ impl Dynamics for TwoLink {
     fn dof(&self) -> usize {
         2
     }
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
         m.copy_from(&self.mass(q));
         Ok(())
     }
-    fn bias(
+    fn bias_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
@@ -118,11 +123,23 @@ impl Dynamics for TwoLink {
         b.copy_from(&TwoLink::bias(self, q, qd));
         Ok(())
     }
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
         g.copy_from(&TwoLink::gravity(self, q));
         Ok(())
     }
-    fn inverse_dynamics(
+    fn gravity_jacobian_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        dg: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        dg.copy_from(&self.gravity_stiffness(q));
+        Ok(())
+    }
+    fn inverse_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
@@ -135,7 +152,7 @@ impl Dynamics for TwoLink {
         );
         Ok(())
     }
-    fn forward_dynamics(
+    fn forward_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
@@ -626,4 +643,102 @@ fn ur5_lqr_with_the_generalised_weights_is_stabilising() {
         lqr.care().poles[0],
         lqr.care().poles[11]
     );
+}
+
+/// A model whose gravity is deliberately wrong: G + δ with δ_i = 2 sin(q_i)
+/// N·m, every other term the wrapped model's. Its ∂G/∂q is the trait's default
+/// (central differences of its own, perturbed G).
+struct PerturbedGravity<D>(D);
+
+impl<D: Dynamics> Dynamics for PerturbedGravity<D> {
+    fn name(&self) -> &'static str {
+        "perturbed-gravity"
+    }
+    fn dof(&self) -> usize {
+        self.0.dof()
+    }
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.mass_matrix_unchecked(q, m)
+    }
+    fn bias_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.bias_unchecked(q, qd, b)
+    }
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.gravity_unchecked(q, g)?;
+        *g += q.map(|x| 2.0 * x.sin());
+        Ok(())
+    }
+}
+
+#[test]
+fn the_linearisation_takes_the_chosen_models_gravity() {
+    // Only G differs between the two models, so the gains differ only if the
+    // linearisation reads ∂G/∂q from the model it is given. At the Table IV
+    // goal, δ adds diag(2 cos q_i) ≈ (1.03, 1.89, 1.89) N·m/rad to ∂G/∂q,
+    // against ‖∂G/∂q‖ ≈ 14 N·m/rad: the gains move by more than 1e-3.
+    let model = paper_arm();
+    let goal = paper_goal();
+    let weights = LqrWeights::default_for(3);
+    let mut exact = ClosedForm::from_model(&model).unwrap();
+    let mut wrong = PerturbedGravity(ClosedForm::from_model(&model).unwrap());
+    let lin_exact = linearize_analytic(&model, &mut exact, &goal).unwrap();
+    let lin_wrong = linearize_analytic(&model, &mut wrong, &goal).unwrap();
+    let k_exact = Lqr::design(&lin_exact, &weights).unwrap().gain().clone();
+    let k_wrong = Lqr::design(&lin_wrong, &weights).unwrap().gain().clone();
+    let moved = relative_difference(&k_wrong, &k_exact);
+    assert!(moved > 1e-3, "K moved by only {moved:e}");
+    // u* is the perturbed model's G too.
+    let delta = &lin_wrong.u_eq - &lin_exact.u_eq;
+    let expected = goal.map(|x| 2.0 * x.sin());
+    assert!((delta - expected).norm() < 1e-12);
+    // And its linearisation is still right for the model it was given: the
+    // analytic form (default ∂G/∂q by differences) against differences of its
+    // forward dynamics.
+    let numeric = linearize_numeric(&model, &mut wrong, &goal).unwrap();
+    let (da, db) = disagreement(&numeric, &lin_wrong);
+    assert!(
+        da < LINEARIZATION_TOL && db < LINEARIZATION_TOL,
+        "{da:e} {db:e}"
+    );
+}
+
+#[test]
+fn closed_form_gravity_stiffness_is_the_derivative_of_its_gravity() {
+    // The closed form's hand-derived ∂G/∂θ against central differences of its
+    // own G (h = 1e-6: truncation h²|G‴|/6 ≈ 1e-12 · 10 N·m, rounding
+    // ε·|G|/h ≈ 2e-9 N·m; 1e-7 N·m/rad absolute bounds both).
+    let model = paper_arm();
+    let mut closed = ClosedForm::from_model(&model).unwrap();
+    let mut rng = SplitMix64::new(17);
+    let h = 1e-6;
+    for _ in 0..50 {
+        let q = DVector::from_fn(3, |_, _| rng.uniform(-3.0, 3.0));
+        let mut dg = DMatrix::zeros(3, 3);
+        Dynamics::gravity_jacobian(&mut closed, &q, &mut dg).unwrap();
+        let (mut gp, mut gm) = (DVector::zeros(3), DVector::zeros(3));
+        for j in 0..3 {
+            let (mut p, mut m) = (q.clone(), q.clone());
+            p[j] += h;
+            m[j] -= h;
+            Dynamics::gravity(&mut closed, &p, &mut gp).unwrap();
+            Dynamics::gravity(&mut closed, &m, &mut gm).unwrap();
+            let column = (&gp - &gm) / (2.0 * h);
+            for i in 0..3 {
+                assert!((dg[(i, j)] - column[i]).abs() < 1e-7, "q = {q}: {dg}");
+            }
+        }
+    }
 }

@@ -1,11 +1,19 @@
 //! Properties every rigid-body model must have, checked on every model of
-//! every test arm (`common::models` is the one list: a model added there is
-//! checked here too). Each check is a function of (model, arm).
+//! every test arm (`common::models` takes the library's registry: a model
+//! added there is checked here too). Each check is a function of (model, arm).
+//!
+//! A check that relates two of a model's own terms is only a check where the
+//! model computes them independently. Models whose inverse and forward
+//! dynamics are the trait's defaults (M q̈ + b + G, and M⁻¹(τ − b − G)) would
+//! pass "M columns = ID differences" and "FD ∘ ID = identity" whatever their
+//! M, so those checks take the inverse dynamics (and C q̇ = b its bias) from
+//! the recursive model's RNEA, an independent algorithm, for every model.
 
 mod common;
 
 use armcheck::ArmModel;
 use armcheck::dynamics::Dynamics;
+use armcheck::dynamics::recursive::Recursive;
 use armcheck::kinematics::body_poses;
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3};
 
@@ -25,7 +33,7 @@ const FLOOR: f64 = 1e-3;
 fn for_every_model(seed: u64, check: fn(&mut dyn Dynamics, &ArmModel, &RandomState)) {
     for arm in arms() {
         for mut model in models(&arm) {
-            for s in random_states(seed, arm.dof(), STATES) {
+            for s in random_states(seed, &arm, STATES) {
                 check(model.as_mut(), &arm, &s);
             }
         }
@@ -85,19 +93,20 @@ fn check_mass_matrix_spd(model: &mut dyn Dynamics, _arm: &ArmModel, s: &RandomSt
     assert!(m.symmetric_eigen().eigenvalues.min() > 0.0);
 }
 
-/// Column i of M is ID(q, 0, eᵢ) − ID(q, 0, 0).
+/// Column i of the model's M is RNEA(q, 0, eᵢ) − RNEA(q, 0, 0).
 fn check_mass_columns_are_rnea_differences(
     model: &mut dyn Dynamics,
-    _arm: &ArmModel,
+    arm: &ArmModel,
     s: &RandomState,
 ) {
     let n = model.dof();
     let m = mass_matrix(model, &s.q);
+    let mut rnea = Recursive::new(arm);
     let zero = DVector::zeros(n);
-    let g = inverse_dynamics(model, &s.q, &zero, &zero);
+    let g = inverse_dynamics(&mut rnea, &s.q, &zero, &zero);
     for i in 0..n {
         let column = inverse_dynamics(
-            model,
+            &mut rnea,
             &s.q,
             &zero,
             &DVector::from_fn(n, |k, _| f64::from(k == i)),
@@ -112,9 +121,9 @@ fn check_mass_columns_are_rnea_differences(
     }
 }
 
-/// FD(q, q̇, ID(q, q̇, q̈)) = q̈, to κ(M) times rounding.
-fn check_forward_inverts_inverse(model: &mut dyn Dynamics, _arm: &ArmModel, s: &RandomState) {
-    let tau = inverse_dynamics(model, &s.q, &s.qd, &s.qdd);
+/// The model's FD(q, q̇, RNEA(q, q̇, q̈)) = q̈, to κ(M) times rounding.
+fn check_forward_inverts_inverse(model: &mut dyn Dynamics, arm: &ArmModel, s: &RandomState) {
+    let tau = inverse_dynamics(&mut Recursive::new(arm), &s.q, &s.qd, &s.qdd);
     let mut qdd = DVector::zeros(model.dof());
     model.forward_dynamics(&s.q, &s.qd, &tau, &mut qdd).unwrap();
     let eig = mass_matrix(model, &s.q).symmetric_eigen().eigenvalues;
@@ -184,15 +193,15 @@ fn check_coriolis_vanishes_at_rest(model: &mut dyn Dynamics, _arm: &ArmModel, s:
     assert!(c.norm() <= 1e-15, "{}: C(q, 0) = {c}", model.name());
 }
 
-/// C(q, q̇) q̇ = b(q, q̇).
+/// The model's C(q, q̇) q̇ = RNEA(q, q̇, 0) without gravity.
 fn check_coriolis_times_velocity_is_bias(
     model: &mut dyn Dynamics,
-    _arm: &ArmModel,
+    arm: &ArmModel,
     s: &RandomState,
 ) {
     let c = coriolis(model, &s.q, &s.qd);
     let mut b = DVector::zeros(model.dof());
-    model.bias(&s.q, &s.qd, &mut b).unwrap();
+    Recursive::new(arm).bias(&s.q, &s.qd, &mut b).unwrap();
     assert_close(
         "C qd vs bias",
         model,

@@ -103,7 +103,7 @@ mod newton_euler {
         fn dof(&self) -> usize {
             self.model.dof()
         }
-        fn mass_matrix(
+        fn mass_matrix_unchecked(
             &mut self,
             q: &DVector<f64>,
             mm: &mut DMatrix<f64>,
@@ -117,7 +117,7 @@ mod newton_euler {
             }
             Ok(())
         }
-        fn bias(
+        fn bias_unchecked(
             &mut self,
             q: &DVector<f64>,
             qd: &DVector<f64>,
@@ -126,12 +126,16 @@ mod newton_euler {
             b.copy_from(&self.rnea(q, qd, &DVector::zeros(self.dof()), false));
             Ok(())
         }
-        fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+        fn gravity_unchecked(
+            &mut self,
+            q: &DVector<f64>,
+            g: &mut DVector<f64>,
+        ) -> Result<(), DynamicsError> {
             let zero = DVector::zeros(self.dof());
             g.copy_from(&self.rnea(q, &zero, &zero, true));
             Ok(())
         }
-        fn inverse_dynamics(
+        fn inverse_dynamics_unchecked(
             &mut self,
             q: &DVector<f64>,
             qd: &DVector<f64>,
@@ -141,7 +145,7 @@ mod newton_euler {
             tau.copy_from(&self.rnea(q, qd, qdd, true));
             Ok(())
         }
-        fn forward_dynamics(
+        fn forward_dynamics_unchecked(
             &mut self,
             q: &DVector<f64>,
             qd: &DVector<f64>,
@@ -659,10 +663,14 @@ impl Dynamics for Exploding {
     fn dof(&self) -> usize {
         3
     }
-    fn mass_matrix(&mut self, _: &DVector<f64>, _: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+    fn mass_matrix_unchecked(
+        &mut self,
+        _: &DVector<f64>,
+        _: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
         Ok(())
     }
-    fn bias(
+    fn bias_unchecked(
         &mut self,
         _: &DVector<f64>,
         _: &DVector<f64>,
@@ -670,10 +678,14 @@ impl Dynamics for Exploding {
     ) -> Result<(), DynamicsError> {
         Ok(())
     }
-    fn gravity(&mut self, _: &DVector<f64>, _: &mut DVector<f64>) -> Result<(), DynamicsError> {
+    fn gravity_unchecked(
+        &mut self,
+        _: &DVector<f64>,
+        _: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
         Ok(())
     }
-    fn inverse_dynamics(
+    fn inverse_dynamics_unchecked(
         &mut self,
         _: &DVector<f64>,
         _: &DVector<f64>,
@@ -682,7 +694,7 @@ impl Dynamics for Exploding {
     ) -> Result<(), DynamicsError> {
         Ok(())
     }
-    fn forward_dynamics(
+    fn forward_dynamics_unchecked(
         &mut self,
         _: &DVector<f64>,
         _: &DVector<f64>,

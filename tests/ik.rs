@@ -5,12 +5,9 @@ mod fixtures;
 
 use std::f64::consts::PI;
 
-use armcheck::kinematics::{
-    Branch, IkError, IkOptions, IkTarget, Reach, body_poses, solve_ik, spherical_ik,
-    spherical_ik_all, tool_pose,
-};
+use armcheck::kinematics::{IkError, IkOptions, IkTarget, body_poses, solve_ik, tool_pose};
+use armcheck::paper::{Branch, Reach, SphericalArm, spherical_ik, spherical_ik_all};
 use armcheck::rng::SplitMix64;
-use armcheck::spherical::SphericalArm;
 use fixtures::{mixed_model, random_q, spherical_model};
 use nalgebra::{DVector, Isometry3, Vector3};
 

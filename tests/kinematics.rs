@@ -5,8 +5,8 @@ mod fixtures;
 
 use armcheck::ArmModel;
 use armcheck::kinematics::{body_poses, point_jacobian, tool_jacobian, tool_pose};
+use armcheck::paper::SphericalArm;
 use armcheck::rng::SplitMix64;
-use armcheck::spherical::SphericalArm;
 use fixtures::{mixed_model, random_q, spherical_model};
 use nalgebra::{DVector, Isometry3, Matrix6xX, Point3, UnitQuaternion, Vector3};
 

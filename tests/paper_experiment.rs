@@ -3,9 +3,8 @@
 
 use armcheck::audit::Verdict;
 use armcheck::crosscheck::log_log_slope;
-use armcheck::experiment::{
-    MoveSetup, PaperExperiment, PlantKind, design_lqr, paper_experiment, run_move,
-};
+use armcheck::paper::experiment::{PaperExperiment, paper_experiment};
+use armcheck::scenario::{MoveSetup, PlantKind, design_lqr, run_move};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector};
 

@@ -1,8 +1,8 @@
 //! Each printed term of eqs (16)–(30) against the correct derivation
 //! (`closed-form`) at random states: the outcome found is asserted term by term.
 
-use armcheck::dynamics::closed_form::ClosedForm;
-use armcheck::dynamics::paper_printed::PaperPrinted;
+use armcheck::paper::ClosedForm;
+use armcheck::paper::PaperPrinted;
 use armcheck::rng::SplitMix64;
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::Vector3;

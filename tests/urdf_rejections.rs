@@ -360,7 +360,7 @@ fn wrong_joint_vector_length() {
     let err = model.check_len("--q", 3).unwrap_err();
     assert!(matches!(
         err,
-        ModelError::WrongLength {
+        armcheck::model::WrongLength {
             expected: 2,
             got: 3,
             ..

@@ -25,7 +25,7 @@ use nalgebra::{DMatrix, DVector, Isometry3};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::dynamics::{self, Dynamics, DynamicsError};
+use crate::dynamics::{Dynamics, DynamicsError, ModelBuilder, RECURSIVE};
 use crate::kinematics::body_poses;
 use crate::model::{ArmModel, JointKind};
 use crate::rng::SplitMix64;
@@ -76,8 +76,8 @@ pub struct AuditOptions {
     pub family_states: usize,
     /// Seed of every random draw.
     pub seed: u64,
-    /// The reference dynamics model (a name of [`dynamics::MODEL_NAMES`]).
-    pub reference: String,
+    /// The reference dynamics model.
+    pub reference: ModelBuilder,
 }
 
 impl Default for AuditOptions {
@@ -88,7 +88,7 @@ impl Default for AuditOptions {
             families: 12,
             family_states: 100,
             seed: 2024,
-            reference: "recursive".to_string(),
+            reference: RECURSIVE,
         }
     }
 }
@@ -276,13 +276,17 @@ fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
 }
 
 impl<'a> Evaluator<'a> {
-    fn new(model: ArmModel, eq: &'a Equations, reference: &str) -> Result<Self, AuditError> {
+    fn new(
+        model: ArmModel,
+        eq: &'a Equations,
+        reference: ModelBuilder,
+    ) -> Result<Self, AuditError> {
         let params = bind(&model, eq)?;
         let mut table = vec![0.0; eq.layout.len()];
         table[..params.len()].copy_from_slice(&params);
         let n = model.dof();
         Ok(Evaluator {
-            reference: dynamics::build(reference, &model)?,
+            reference: reference.build(&model)?,
             model,
             eq,
             table,
@@ -461,13 +465,45 @@ impl<'a> Evaluator<'a> {
 }
 
 /// Runs the audit of every item of `eq` on `model`.
+///
+/// # Example
+///
+/// ```
+/// use armcheck::audit::{AuditOptions, Verdict, audit, equations::Equations};
+/// use armcheck::{ArmModel, LoadOptions};
+///
+/// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+/// // G3 of the paper, eq (30): right; and M33 of eq (22) with ¼ for ⅓: wrong.
+/// let mine = r#"
+/// [parameters]
+/// m3 = "mass(link3)"
+/// a3 = "length(link3)"
+/// g = "gravity"
+///
+/// [[item]]
+/// id = "G3"
+/// term = "G[3]"
+/// expr = "1/2*m3*g*a3*cos(q2 + q3)"
+///
+/// [[item]]
+/// id = "M33"
+/// term = "M[3,3]"
+/// expr = "1/4*m3*a3^2"
+/// "#;
+/// let eq = Equations::from_str(mine, "mine.toml", arm.dof())?;
+/// let options = AuditOptions { states: 50, families: 2, ..AuditOptions::default() };
+/// let report = audit(&arm, &eq, &options)?;
+/// assert_eq!(report.items[0].verdict, Verdict::Holds);
+/// assert_eq!(report.items[1].verdict, Verdict::Wrong);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn audit(
     model: &ArmModel,
     eq: &Equations,
     options: &AuditOptions,
 ) -> Result<AuditReport, AuditError> {
     let params = bind(model, eq)?;
-    let mut at_urdf = Evaluator::new(model.clone(), eq, &options.reference)?;
+    let mut at_urdf = Evaluator::new(model.clone(), eq, options.reference)?;
     let mut rng = SplitMix64::new(options.seed);
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
@@ -506,7 +542,7 @@ pub fn audit(
         equations: eq.file.clone(),
         title: eq.title.clone(),
         urdf: model.source.clone(),
-        reference: options.reference.clone(),
+        reference: options.reference.name().to_string(),
         tolerance: options.tolerance,
         states: options.states,
         families: options.families,
@@ -526,7 +562,7 @@ fn worst_on_families(
 ) -> Result<f64, AuditError> {
     let mut worst: f64 = 0.0;
     for family in families {
-        let mut e = Evaluator::new(family.apply(model), eq, &options.reference)?;
+        let mut e = Evaluator::new(family.apply(model), eq, options.reference)?;
         worst = worst.max(e.measure(item, options.family_states, seed)?.relative());
     }
     Ok(worst)

@@ -12,9 +12,7 @@ pub mod lqr;
 pub mod pid;
 pub mod riccati;
 
-pub use linearize::{
-    Linearization, gravity_from_kinematics, gravity_jacobian, linearize_analytic, linearize_numeric,
-};
+pub use linearize::{Linearization, linearize_analytic, linearize_numeric};
 pub use lqr::{Lqr, LqrWeights};
 pub use pid::{Pid, PidGains, PidTuning};
 pub use riccati::{CareError, CareSolution, solve_care};

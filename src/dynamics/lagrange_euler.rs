@@ -24,7 +24,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix4, Vector3, Vector4};
 
-use crate::dynamics::{Dynamics, DynamicsError, check_len, check_square};
+use crate::dynamics::{Dynamics, DynamicsError};
 use crate::model::{ArmModel, Inertial};
 use crate::spatial::skew;
 
@@ -241,14 +241,6 @@ impl LagrangeEuler {
                 .sum::<f64>()
         })
     }
-
-    fn check(&self, what: &'static str, len: usize) -> Result<(), DynamicsError> {
-        check_len(Self::NAME, what, len, self.links.len())
-    }
-
-    fn check_matrix(&self, m: &DMatrix<f64>) -> Result<(), DynamicsError> {
-        check_square(Self::NAME, m, self.links.len())
-    }
 }
 
 impl Dynamics for LagrangeEuler {
@@ -260,81 +252,40 @@ impl Dynamics for LagrangeEuler {
         self.links.len()
     }
 
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check_matrix(m)?;
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
         m.copy_from(&self.mass_matrix_at(q));
         Ok(())
     }
 
-    fn bias(
+    fn bias_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         b: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check("the bias output", b.len())?;
         b.copy_from(&(self.coriolis_at(q, qd) * qd));
         Ok(())
     }
 
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("the gravity output", g.len())?;
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
         g.copy_from(&self.gravity_at(q));
         Ok(())
     }
 
-    fn inverse_dynamics(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        qdd: &DVector<f64>,
-        tau: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check("q̈", qdd.len())?;
-        self.check("the torque output", tau.len())?;
-        let m = self.mass_matrix_at(q);
-        let c = self.coriolis_at(q, qd);
-        tau.copy_from(&(m * qdd + c * qd + self.gravity_at(q)));
-        Ok(())
-    }
-
-    fn forward_dynamics(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        tau: &DVector<f64>,
-        qdd: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check("τ", tau.len())?;
-        self.check("the acceleration output", qdd.len())?;
-        let rhs = tau - self.coriolis_at(q, qd) * qd - self.gravity_at(q);
-        let cholesky = self.mass_matrix_at(q).cholesky().ok_or_else(|| {
-            DynamicsError::NotPositiveDefinite {
-                model: Self::NAME,
-                q: q.iter().copied().collect(),
-            }
-        })?;
-        qdd.copy_from(&cholesky.solve(&rhs));
-        Ok(())
-    }
-
-    fn coriolis_matrix(
+    fn coriolis_matrix_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         c: &mut DMatrix<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check_matrix(c)?;
         c.copy_from(&self.coriolis_at(q, qd));
         Ok(())
     }

@@ -1,14 +1,38 @@
-//! The [`Dynamics`] interface and its implementations: independent models of
-//! the same [`crate::ArmModel`].
+//! The [`Dynamics`] interface and the general models of any serial chain:
+//! [`recursive`] (RNEA, CRBA, ABA in spatial algebra) and [`lagrange_euler`]
+//! (the textbook formulation). Other models implement the same trait in the
+//! layers above: the paper's closed forms in [`crate::paper`], Rapier in
+//! [`crate::engine`]; [`crate::models`] names them all.
+//!
+//! # Example
+//!
+//! ```
+//! use armcheck::dynamics::{Dynamics, recursive::Recursive};
+//! use armcheck::{ArmModel, LoadOptions};
+//! use nalgebra::{DMatrix, DVector};
+//!
+//! let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+//! let mut model = Recursive::new(&arm);
+//! let q = DVector::from_vec(vec![0.3, -0.5, 1.2]);
+//! let mut m = DMatrix::zeros(3, 3);
+//! model.mass_matrix(&q, &mut m)?;
+//! assert!((m[(1, 2)] - m[(2, 1)]).abs() < 1e-15);
+//! // A vector of the wrong length is refused, by every model alike.
+//! assert!(model.mass_matrix(&DVector::zeros(2), &mut m).is_err());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use nalgebra::{DMatrix, DVector};
-
-pub mod closed_form;
-pub mod lagrange_euler;
-pub mod paper_printed;
-pub mod recursive;
-pub mod three_dof;
 use thiserror::Error;
+
+pub mod gravity;
+pub mod lagrange_euler;
+mod random_state;
+pub mod recursive;
+
+pub use random_state::RandomState;
+
+use crate::model::{ArmModel, WrongLength};
 
 /// Why a dynamics query failed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -16,36 +40,66 @@ pub enum DynamicsError {
     /// The model cannot give this quantity.
     #[error("model '{model}' does not provide {what}")]
     Unavailable {
+        /// The model.
         model: &'static str,
+        /// The quantity.
         what: &'static str,
     },
     /// The mass matrix could not be factorised at this configuration.
     #[error("model '{model}': the mass matrix is not positive definite at q = {q:?}")]
-    NotPositiveDefinite { model: &'static str, q: Vec<f64> },
+    NotPositiveDefinite {
+        /// The model.
+        model: &'static str,
+        /// The configuration.
+        q: Vec<f64>,
+    },
     /// The model does not fit the arm.
     #[error("model '{model}' does not fit this arm: {reason}")]
-    DoesNotFit { model: &'static str, reason: String },
-    /// A vector or matrix of the wrong size.
-    #[error("model '{model}': {what} has {got} entries; the chain has {expected} moving joints")]
-    WrongLength {
+    DoesNotFit {
+        /// The model.
         model: &'static str,
-        what: &'static str,
-        expected: usize,
-        got: usize,
+        /// What does not fit.
+        reason: String,
+    },
+    /// A vector or matrix of the wrong size.
+    #[error("model '{model}': {source}")]
+    WrongLength {
+        /// The model.
+        model: &'static str,
+        /// Which argument, and its size.
+        #[source]
+        source: WrongLength,
     },
     /// No model has this name.
-    #[error("no dynamics model is called '{name}'; the models are {MODEL_NAMES:?}")]
-    Unknown { name: String },
+    #[error("no dynamics model is called '{name}'; the models are {known}")]
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// The names there are.
+        known: String,
+    },
     /// The physics engine refused the query.
     #[error("model '{model}': {reason}")]
-    Engine { model: &'static str, reason: String },
+    Engine {
+        /// The model.
+        model: &'static str,
+        /// The engine's words.
+        reason: String,
+    },
 }
 
 /// Rigid-body dynamics τ = M(q) q̈ + C(q, q̇) q̇ + G(q) of one arm.
 ///
 /// All vectors are in chain order, one entry per moving joint. Outputs are
-/// written into caller-owned buffers of the right size so that the hot paths
-/// need not allocate; implementations keep their scratch space inside.
+/// written into caller-owned buffers so that the hot paths need not allocate.
+///
+/// A model implements the `*_unchecked` kernels, which may assume that every
+/// argument has the right size; callers use the provided methods
+/// ([`mass_matrix`](Dynamics::mass_matrix), …), which check the sizes once, for
+/// every model alike, and return [`DynamicsError::WrongLength`]. Inverse and
+/// forward dynamics, the gravity stiffness and the Coriolis matrix have
+/// defaults (from M, b and G, by central differences of G, and unavailable);
+/// a model overrides them where it has an algorithm of its own.
 pub trait Dynamics {
     /// The model's name, as `--model` spells it.
     fn name(&self) -> &'static str;
@@ -53,40 +107,83 @@ pub trait Dynamics {
     /// Number of moving joints.
     fn dof(&self) -> usize;
 
-    /// The joint-space mass matrix M(q).
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError>;
+    /// M(q) into `m` (sizes already checked).
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError>;
 
-    /// The bias b = C(q, q̇) q̇ (Coriolis and centrifugal; no gravity).
-    fn bias(
+    /// b = C(q, q̇) q̇ into `b` (sizes already checked).
+    fn bias_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         b: &mut DVector<f64>,
     ) -> Result<(), DynamicsError>;
 
-    /// The gravity torques G(q) = ∂V/∂q.
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError>;
+    /// G(q) into `g` (sizes already checked).
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError>;
 
-    /// Inverse dynamics τ = M q̈ + b + G.
-    fn inverse_dynamics(
+    /// ∂G/∂q into `dg` (sizes already checked). The default differences the
+    /// model's own G centrally with step h = ∛ε·max(1, |q_j|) ≈ 6e-6, whose
+    /// truncation and rounding errors are both about ε^(2/3) ≈ 4e-11 of G's
+    /// scale; models with an analytic form override it.
+    fn gravity_jacobian_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        dg: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        central_jacobian(|x, g| self.gravity_unchecked(x, g), q, dg)
+    }
+
+    /// τ = M q̈ + b + G into `tau` (sizes already checked).
+    fn inverse_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         qdd: &DVector<f64>,
         tau: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError>;
+    ) -> Result<(), DynamicsError> {
+        let n = q.len();
+        let (mut m, mut b, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n));
+        self.mass_matrix_unchecked(q, &mut m)?;
+        self.bias_unchecked(q, qd, &mut b)?;
+        self.gravity_unchecked(q, &mut g)?;
+        tau.copy_from(&(m * qdd + b + g));
+        Ok(())
+    }
 
-    /// Forward dynamics q̈ = M⁻¹ (τ − b − G).
-    fn forward_dynamics(
+    /// q̈ = M⁻¹ (τ − b − G) into `qdd` (sizes already checked), by Cholesky.
+    fn forward_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         tau: &DVector<f64>,
         qdd: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError>;
+    ) -> Result<(), DynamicsError> {
+        let n = q.len();
+        let (mut m, mut b, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n));
+        self.mass_matrix_unchecked(q, &mut m)?;
+        self.bias_unchecked(q, qd, &mut b)?;
+        self.gravity_unchecked(q, &mut g)?;
+        let cholesky = m
+            .cholesky()
+            .ok_or_else(|| DynamicsError::NotPositiveDefinite {
+                model: self.name(),
+                q: q.iter().copied().collect(),
+            })?;
+        qdd.copy_from(&cholesky.solve(&(tau - b - g)));
+        Ok(())
+    }
 
-    /// A Coriolis matrix C(q, q̇) with C q̇ = b, where the model can give one.
-    fn coriolis_matrix(
+    /// A Coriolis matrix C(q, q̇) with C q̇ = b into `c` (sizes already
+    /// checked), where the model can give one.
+    fn coriolis_matrix_unchecked(
         &mut self,
         _q: &DVector<f64>,
         _qd: &DVector<f64>,
@@ -97,67 +194,143 @@ pub trait Dynamics {
             what: "a Coriolis matrix",
         })
     }
-}
 
-/// Checks that a vector (or a matrix dimension) has one entry per joint.
-pub(crate) fn check_len(
-    model: &'static str,
-    what: &'static str,
-    got: usize,
-    expected: usize,
-) -> Result<(), DynamicsError> {
-    if got == expected {
+    /// The joint-space mass matrix M(q).
+    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+        self.check(&[("q", q.len())])?;
+        self.check_square("the mass matrix output", m)?;
+        self.mass_matrix_unchecked(q, m)
+    }
+
+    /// The bias b = C(q, q̇) q̇ (Coriolis and centrifugal; no gravity).
+    fn bias(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check(&[
+            ("q", q.len()),
+            ("q̇", qd.len()),
+            ("the bias output", b.len()),
+        ])?;
+        self.bias_unchecked(q, qd, b)
+    }
+
+    /// The gravity torques G(q) = ∂V/∂q.
+    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+        self.check(&[("q", q.len()), ("the gravity output", g.len())])?;
+        self.gravity_unchecked(q, g)
+    }
+
+    /// The gravity stiffness ∂G/∂q (symmetric), which the linearisation uses.
+    fn gravity_jacobian(
+        &mut self,
+        q: &DVector<f64>,
+        dg: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check(&[("q", q.len())])?;
+        self.check_square("the gravity Jacobian output", dg)?;
+        self.gravity_jacobian_unchecked(q, dg)
+    }
+
+    /// Inverse dynamics τ = M q̈ + b + G.
+    fn inverse_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check(&[
+            ("q", q.len()),
+            ("q̇", qd.len()),
+            ("q̈", qdd.len()),
+            ("the torque output", tau.len()),
+        ])?;
+        self.inverse_dynamics_unchecked(q, qd, qdd, tau)
+    }
+
+    /// Forward dynamics q̈ = M⁻¹ (τ − b − G).
+    fn forward_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check(&[
+            ("q", q.len()),
+            ("q̇", qd.len()),
+            ("τ", tau.len()),
+            ("the acceleration output", qdd.len()),
+        ])?;
+        self.forward_dynamics_unchecked(q, qd, tau, qdd)
+    }
+
+    /// A Coriolis matrix C(q, q̇) with C q̇ = b, where the model can give one.
+    fn coriolis_matrix(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        c: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check(&[("q", q.len()), ("q̇", qd.len())])?;
+        self.check_square("the Coriolis matrix output", c)?;
+        self.coriolis_matrix_unchecked(q, qd, c)
+    }
+
+    /// Checks that each named argument has one entry per moving joint.
+    fn check(&self, sizes: &[(&str, usize)]) -> Result<(), DynamicsError> {
+        for &(what, got) in sizes {
+            crate::model::check_len(what, got, self.dof()).map_err(|source| {
+                DynamicsError::WrongLength {
+                    model: self.name(),
+                    source,
+                }
+            })?;
+        }
         Ok(())
-    } else {
-        Err(DynamicsError::WrongLength {
-            model,
-            what,
-            expected,
-            got,
-        })
+    }
+
+    /// Checks that an output matrix is dof × dof.
+    fn check_square(&self, what: &str, m: &DMatrix<f64>) -> Result<(), DynamicsError> {
+        let n = self.dof();
+        if m.nrows() == n && m.ncols() == n {
+            return Ok(());
+        }
+        let (rows, cols) = m.shape();
+        self.check(&[(
+            &format!("{what} ({rows}×{cols})"),
+            if rows == n { cols } else { rows },
+        )])
     }
 }
 
-/// Checks that an output matrix is dof × dof.
-pub(crate) fn check_square(
-    model: &'static str,
-    m: &DMatrix<f64>,
-    dof: usize,
+/// The Jacobian of `f: ℝⁿ → ℝⁿ` at `q` into `jac` by central differences,
+/// with step h = ∛ε·max(1, |q_j|) per coordinate.
+pub fn central_jacobian(
+    mut f: impl FnMut(&DVector<f64>, &mut DVector<f64>) -> Result<(), DynamicsError>,
+    q: &DVector<f64>,
+    jac: &mut DMatrix<f64>,
 ) -> Result<(), DynamicsError> {
-    check_len(model, "the output matrix rows", m.nrows(), dof)?;
-    check_len(model, "the output matrix columns", m.ncols(), dof)
-}
-
-/// Every model name `--model` accepts, in report order.
-pub const MODEL_NAMES: [&str; 5] = [
-    "closed-form",
-    "paper-printed",
-    "lagrange-euler",
-    "recursive",
-    "rapier",
-];
-
-/// Builds the model called `name` for an arm.
-pub fn build(name: &str, model: &crate::ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> {
-    match name {
-        "closed-form" => Ok(Box::new(closed_form::ClosedForm::from_model(model)?)),
-        "paper-printed" => Ok(Box::new(paper_printed::PaperPrinted::from_model(model)?)),
-        "lagrange-euler" => Ok(Box::new(lagrange_euler::LagrangeEuler::new(model))),
-        "recursive" => Ok(Box::new(recursive::Recursive::new(model))),
-        "rapier" => crate::engine::RapierDynamics::new(model)
-            .map(|d| Box::new(d) as Box<dyn Dynamics>)
-            .map_err(|e| DynamicsError::Engine {
-                model: "rapier",
-                reason: e.to_string(),
-            }),
-        other => Err(DynamicsError::Unknown {
-            name: other.to_string(),
-        }),
+    let n = q.len();
+    let (mut plus, mut minus) = (DVector::zeros(n), DVector::zeros(n));
+    let mut x = q.clone();
+    for j in 0..n {
+        let h = f64::EPSILON.cbrt() * q[j].abs().max(1.0);
+        x[j] = q[j] + h;
+        f(&x, &mut plus)?;
+        x[j] = q[j] - h;
+        f(&x, &mut minus)?;
+        x[j] = q[j];
+        jac.set_column(j, &((&plus - &minus) / (2.0 * h)));
     }
+    Ok(())
 }
 
 /// A boxed model is a model, so plants and controllers can hold any of them.
-impl<D: Dynamics + ?Sized> Dynamics for Box<D> {
+impl Dynamics for Box<dyn Dynamics> {
     fn name(&self) -> &'static str {
         (**self).name()
     }
@@ -166,52 +339,142 @@ impl<D: Dynamics + ?Sized> Dynamics for Box<D> {
         (**self).dof()
     }
 
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
-        (**self).mass_matrix(q, m)
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).mass_matrix_unchecked(q, m)
     }
 
-    fn bias(
+    fn bias_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         b: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        (**self).bias(q, qd, b)
+        (**self).bias_unchecked(q, qd, b)
     }
 
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
-        (**self).gravity(q, g)
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).gravity_unchecked(q, g)
     }
 
-    fn inverse_dynamics(
+    fn gravity_jacobian_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        dg: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).gravity_jacobian_unchecked(q, dg)
+    }
+
+    fn inverse_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         qdd: &DVector<f64>,
         tau: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        (**self).inverse_dynamics(q, qd, qdd, tau)
+        (**self).inverse_dynamics_unchecked(q, qd, qdd, tau)
     }
 
-    fn forward_dynamics(
+    fn forward_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         tau: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        (**self).forward_dynamics(q, qd, tau, qdd)
+        (**self).forward_dynamics_unchecked(q, qd, tau, qdd)
     }
 
-    fn coriolis_matrix(
+    fn coriolis_matrix_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         c: &mut DMatrix<f64>,
     ) -> Result<(), DynamicsError> {
-        (**self).coriolis_matrix(q, qd, c)
+        (**self).coriolis_matrix_unchecked(q, qd, c)
     }
 }
+
+/// A named way to build a dynamics model of an arm. The registry
+/// ([`crate::models`]) hands these out, so that the layers below it (the
+/// scenarios, the checks) can be told which model to build without knowing
+/// the models above them.
+#[derive(Clone, Copy)]
+pub struct ModelBuilder {
+    name: &'static str,
+    build: fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError>,
+    judged: bool,
+}
+
+impl ModelBuilder {
+    /// A builder called `name` (as `--model` spells it).
+    pub const fn new(
+        name: &'static str,
+        build: fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError>,
+    ) -> Self {
+        ModelBuilder {
+            name,
+            build,
+            judged: true,
+        }
+    }
+
+    /// The same builder, for a model that the cross-check compares but does
+    /// not judge (equations as printed, which the audit judges item by item).
+    #[must_use]
+    pub const fn unjudged(self) -> Self {
+        ModelBuilder {
+            judged: false,
+            ..self
+        }
+    }
+
+    /// Whether the cross-check holds this model to its tolerance.
+    pub fn judged(&self) -> bool {
+        self.judged
+    }
+
+    /// The model's name.
+    pub fn name(&self) -> &'static str {
+        self.name
+    }
+
+    /// Builds the model for `arm`; an error says why it does not apply.
+    pub fn build(&self, arm: &ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> {
+        (self.build)(arm)
+    }
+}
+
+/// Two builders are the same model when they have the same name.
+impl PartialEq for ModelBuilder {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
+impl std::fmt::Debug for ModelBuilder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ModelBuilder({})", self.name)
+    }
+}
+
+/// The `recursive` model: the reference of the checks.
+pub const RECURSIVE: ModelBuilder = ModelBuilder::new(recursive::Recursive::NAME, |arm| {
+    Ok(Box::new(recursive::Recursive::new(arm)))
+});
+
+/// The `lagrange-euler` model.
+pub const LAGRANGE_EULER: ModelBuilder =
+    ModelBuilder::new(lagrange_euler::LagrangeEuler::NAME, |arm| {
+        Ok(Box::new(lagrange_euler::LagrangeEuler::new(arm)))
+    });
 
 /// M, b and G of one model at one state, as `armcheck dynamics` reports them.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

@@ -19,7 +19,8 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use crate::dynamics::{Dynamics, DynamicsError, check_len, check_square};
+use crate::dynamics::gravity::gravity_jacobian;
+use crate::dynamics::{Dynamics, DynamicsError};
 use crate::model::ArmModel;
 use crate::spatial::{ArticulatedInertia, Force, JointMotion, Motion, RigidInertia, Transform};
 
@@ -340,6 +341,7 @@ pub fn coriolis_matrix(
 #[derive(Debug, Clone)]
 pub struct Recursive {
     chain: Arc<Chain>,
+    model: Arc<ArmModel>,
     ws: Workspace,
 }
 
@@ -353,6 +355,7 @@ impl Recursive {
         let ws = Workspace::new(&chain);
         Recursive {
             chain: Arc::new(chain),
+            model: Arc::new(model.clone()),
             ws,
         }
     }
@@ -360,14 +363,6 @@ impl Recursive {
     /// The chain the algorithms run on.
     pub fn chain(&self) -> &Chain {
         &self.chain
-    }
-
-    fn check(&self, what: &'static str, len: usize) -> Result<(), DynamicsError> {
-        check_len(Self::NAME, what, len, self.chain.dof())
-    }
-
-    fn check_matrix(&self, m: &DMatrix<f64>) -> Result<(), DynamicsError> {
-        check_square(Self::NAME, m, self.chain.dof())
     }
 }
 
@@ -380,72 +375,73 @@ impl Dynamics for Recursive {
         self.chain.dof()
     }
 
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check_matrix(m)?;
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
         crba(&self.chain, &mut self.ws, q, m);
         Ok(())
     }
 
-    fn bias(
+    fn bias_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         b: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check("the bias output", b.len())?;
         bias(&self.chain, &mut self.ws, q, qd, b);
         Ok(())
     }
 
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("the gravity output", g.len())?;
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
         gravity(&self.chain, &mut self.ws, q, g);
         Ok(())
     }
 
-    fn inverse_dynamics(
+    /// Analytic, from the joint axes and subtree mass moments
+    /// ([`crate::dynamics::gravity::gravity_jacobian`]).
+    fn gravity_jacobian_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        dg: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        dg.copy_from(&gravity_jacobian(&self.model, q));
+        Ok(())
+    }
+
+    fn inverse_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         qdd: &DVector<f64>,
         tau: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check("q̈", qdd.len())?;
-        self.check("the torque output", tau.len())?;
         rnea(&self.chain, &mut self.ws, q, qd, qdd, tau);
         Ok(())
     }
 
-    fn forward_dynamics(
+    fn forward_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         tau: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check("τ", tau.len())?;
-        self.check("the acceleration output", qdd.len())?;
         aba(&self.chain, &mut self.ws, q, qd, tau, qdd);
         Ok(())
     }
 
-    fn coriolis_matrix(
+    fn coriolis_matrix_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         c: &mut DMatrix<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check("q", q.len())?;
-        self.check("q̇", qd.len())?;
-        self.check_matrix(c)?;
         coriolis_matrix(&self.chain, &mut self.ws, q, qd, c);
         Ok(())
     }

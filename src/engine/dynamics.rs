@@ -18,13 +18,11 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::{EngineError, EngineOptions, RapierArm};
-use crate::dynamics::{Dynamics, DynamicsError, check_len};
+use crate::dynamics::{Dynamics, DynamicsError};
 use crate::model::ArmModel;
 
 /// Length of the probe step whose accelerations are read (s).
 pub const PROBE_STEP: f64 = 1e-12;
-
-const NAME: &str = "rapier";
 
 /// Rapier's dynamics terms of the arm.
 pub struct RapierDynamics {
@@ -36,6 +34,9 @@ pub struct RapierDynamics {
 }
 
 impl RapierDynamics {
+    /// The name `--model` uses.
+    pub const NAME: &'static str = "rapier";
+
     /// Builds an undamped, limit-free multibody of `model` for the queries.
     pub fn new(model: &ArmModel) -> Result<Self, EngineError> {
         let options = EngineOptions {
@@ -59,10 +60,6 @@ impl RapierDynamics {
         self.arm.mass_matrix(&mut self.m);
         Ok(())
     }
-
-    fn check_out(&self, what: &'static str, len: usize) -> Result<(), DynamicsError> {
-        check_len(NAME, what, len, self.arm.dof())
-    }
 }
 
 /// q̈ from one probe step of `arm` at (q, q̇) under `tau` and `gravity`.
@@ -84,35 +81,36 @@ fn probe(
 
 fn engine(e: EngineError) -> DynamicsError {
     DynamicsError::Engine {
-        model: NAME,
+        model: RapierDynamics::NAME,
         reason: e.to_string(),
     }
 }
 
 impl Dynamics for RapierDynamics {
     fn name(&self) -> &'static str {
-        NAME
+        Self::NAME
     }
 
     fn dof(&self) -> usize {
         self.arm.dof()
     }
 
-    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
-        self.check_out("M", m.nrows())?;
-        self.check_out("M", m.ncols())?;
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
         self.arm.write_state(q, &self.zeros).map_err(engine)?;
         self.arm.mass_matrix(m);
         Ok(())
     }
 
-    fn bias(
+    fn bias_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         b: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check_out("bias", b.len())?;
         self.mass_matrix_at(q)?;
         let no_gravity = Vector3::zeros();
         let z = &self.zeros;
@@ -122,8 +120,11 @@ impl Dynamics for RapierDynamics {
         Ok(())
     }
 
-    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
-        self.check_out("gravity", g.len())?;
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
         self.mass_matrix_at(q)?;
         let z = &self.zeros;
         probe(&mut self.arm, &self.gravity, q, z, z, &mut self.qdd0)?;
@@ -132,14 +133,13 @@ impl Dynamics for RapierDynamics {
         Ok(())
     }
 
-    fn inverse_dynamics(
+    fn inverse_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         qdd: &DVector<f64>,
         tau: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check_out("tau", tau.len())?;
         self.mass_matrix_at(q)?;
         let z = &self.zeros;
         probe(&mut self.arm, &self.gravity, q, qd, z, &mut self.qdd0)?;
@@ -149,14 +149,13 @@ impl Dynamics for RapierDynamics {
         Ok(())
     }
 
-    fn forward_dynamics(
+    fn forward_dynamics_unchecked(
         &mut self,
         q: &DVector<f64>,
         qd: &DVector<f64>,
         tau: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.check_out("qdd", qdd.len())?;
         probe(&mut self.arm, &self.gravity, q, qd, tau, qdd)
     }
 }

@@ -13,8 +13,8 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, Point3, Vector3, Vector6}
 use thiserror::Error;
 
 use super::{body_poses, point_jacobian};
-use crate::error::ModelError;
 use crate::model::ArmModel;
+use crate::model::WrongLength;
 
 /// What the tool frame should reach (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,7 +117,7 @@ pub enum IkError {
     },
     /// The starting joint vector has the wrong length.
     #[error(transparent)]
-    Model(#[from] ModelError),
+    WrongLength(#[from] WrongLength),
 }
 
 /// Joint positions that bring the tool frame of `model` to `target`, starting from `q0`.

@@ -9,6 +9,8 @@ use crate::dynamics::DynamicsError;
 pub mod analytic;
 pub mod csv;
 pub mod integrator;
+pub mod output;
+pub mod plot;
 pub mod runner;
 mod trajectory;
 

@@ -5,9 +5,8 @@
 use std::path::PathBuf;
 
 use armcheck::dynamics::Dynamics;
-use armcheck::dynamics::closed_form::ClosedForm;
-use armcheck::dynamics::lagrange_euler::LagrangeEuler;
-use armcheck::dynamics::recursive::Recursive;
+pub use armcheck::dynamics::RandomState;
+use armcheck::models;
 use armcheck::rng::SplitMix64;
 use armcheck::sim::Trajectory;
 use armcheck::{ArmModel, LoadOptions};
@@ -107,17 +106,16 @@ pub fn arms() -> Vec<ArmModel> {
     ]
 }
 
-/// Every dynamics model that applies to `arm` (the closed form only to the
-/// paper's arm). Add a model here and every invariant test runs on it.
+/// Every dynamics model of the library's registry that applies to `arm` and
+/// is exact (Rapier, whose terms carry κ²ε, and the equations as printed are
+/// judged elsewhere). Add a model to the registry and every invariant test
+/// runs on it.
 pub fn models(arm: &ArmModel) -> Vec<Box<dyn Dynamics>> {
-    let mut models: Vec<Box<dyn Dynamics>> = vec![
-        Box::new(Recursive::new(arm)),
-        Box::new(LagrangeEuler::new(arm)),
-    ];
-    if let Ok(closed) = ClosedForm::from_model(arm) {
-        models.push(Box::new(closed));
-    }
-    models
+    models::ALL
+        .iter()
+        .filter(|b| b.judged() && **b != models::RAPIER)
+        .filter_map(|b| b.build(arm).ok())
+        .collect()
 }
 
 /// `n` values uniform in [lo, hi).
@@ -125,32 +123,9 @@ pub fn random_vector(rng: &mut SplitMix64, n: usize, lo: f64, hi: f64) -> DVecto
     DVector::from_fn(n, |_, _| rng.uniform(lo, hi))
 }
 
-/// A random joint state: q in ±π, q̇ in ±2, and q̈, τ in ±`effort_scale`.
-#[derive(Debug, Clone)]
-pub struct RandomState {
-    pub q: DVector<f64>,
-    pub qd: DVector<f64>,
-    pub qdd: DVector<f64>,
-    pub tau: DVector<f64>,
-}
-
-impl RandomState {
-    /// One state of an `n`-joint arm from `rng`.
-    pub fn draw(rng: &mut SplitMix64, n: usize) -> Self {
-        use std::f64::consts::PI;
-        RandomState {
-            q: random_vector(rng, n, -PI, PI),
-            qd: random_vector(rng, n, -2.0, 2.0),
-            qdd: random_vector(rng, n, -5.0, 5.0),
-            tau: random_vector(rng, n, -10.0, 10.0),
-        }
-    }
-}
-
-/// `count` states of an `n`-joint arm from seed `seed`.
-pub fn random_states(seed: u64, n: usize, count: usize) -> Vec<RandomState> {
-    let mut rng = SplitMix64::new(seed);
-    (0..count).map(|_| RandomState::draw(&mut rng, n)).collect()
+/// `count` states of `arm` from seed `seed` (the library's [`RandomState`]).
+pub fn random_states(seed: u64, arm: &ArmModel, count: usize) -> Vec<RandomState> {
+    RandomState::many(arm, seed, count)
 }
 
 /// The step sizes of the trajectory convergence studies (a factor 8 in dt).

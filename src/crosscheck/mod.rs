@@ -9,9 +9,11 @@
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::dynamics::{self, Dynamics, DynamicsError, MODEL_NAMES};
+use crate::dynamics::{Dynamics, DynamicsError, ModelBuilder, RECURSIVE, RandomState};
+use crate::engine::RapierDynamics;
 use crate::model::{ArmModel, JointKind};
 use crate::rng::SplitMix64;
+use crate::scenario::{ControllerKind, MoveSetup, PlantKind, ScenarioError, design_lqr, run_move};
 
 /// How the term comparison samples and judges.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,7 +25,7 @@ pub struct TermOptions {
     /// Largest relative error that still counts as agreement.
     pub tolerance: f64,
     /// The model the others are compared with.
-    pub reference: String,
+    pub reference: ModelBuilder,
 }
 
 impl Default for TermOptions {
@@ -32,7 +34,7 @@ impl Default for TermOptions {
             states: 200,
             seed: 7,
             tolerance: 1e-9,
-            reference: "recursive".to_string(),
+            reference: RECURSIVE,
         }
     }
 }
@@ -78,40 +80,6 @@ impl TermErrors {
             .max(self.gravity)
             .max(self.inverse_dynamics)
             .max(self.forward_dynamics)
-    }
-}
-
-/// A random state: q within the joint limits (±π or ±0.5 m where unlimited),
-/// q̇ in ±2, q̈ in ±5, τ in ±5 per joint.
-pub struct RandomState {
-    /// Joint positions.
-    pub q: DVector<f64>,
-    /// Joint velocities.
-    pub qd: DVector<f64>,
-    /// Joint accelerations.
-    pub qdd: DVector<f64>,
-    /// Joint torques.
-    pub tau: DVector<f64>,
-}
-
-impl RandomState {
-    /// Draws one state for `model`.
-    pub fn draw(model: &ArmModel, rng: &mut SplitMix64) -> Self {
-        let n = model.dof();
-        let q = DVector::from_iterator(
-            n,
-            model.joints.iter().map(|j| {
-                let reach = if j.kind == JointKind::Prismatic {
-                    0.5
-                } else {
-                    std::f64::consts::PI
-                };
-                rng.uniform(j.limits.lower.max(-reach), j.limits.upper.min(reach))
-            }),
-        );
-        let mut draw = |scale: f64| DVector::from_fn(n, |_, _| rng.uniform(-scale, scale));
-        let (qd, qdd, tau) = (draw(2.0), draw(5.0), draw(5.0));
-        RandomState { q, qd, qdd, tau }
     }
 }
 
@@ -215,15 +183,22 @@ pub fn rapier_floor(model: &ArmModel) -> f64 {
     kappa * kappa * f64::EPSILON
 }
 
-/// Every model of [`MODEL_NAMES`] other than the reference, against it.
+/// Every model of `models` other than the reference, against it. A model
+/// that does not apply to the arm gets a row saying why; one marked
+/// [`ModelBuilder::unjudged`] is compared but not judged.
 pub fn compare_terms(
     model: &ArmModel,
+    models: &[ModelBuilder],
     options: &TermOptions,
 ) -> Result<Vec<ModelAgreement>, DynamicsError> {
-    let mut reference = dynamics::build(&options.reference, model)?;
+    let mut reference = options.reference.build(model)?;
     let mut rows = Vec::new();
-    for name in MODEL_NAMES.iter().filter(|n| **n != options.reference) {
-        let row = match dynamics::build(name, model) {
+    for builder in models
+        .iter()
+        .filter(|b| b.name() != options.reference.name())
+    {
+        let name = builder.name();
+        let row = match builder.build(model) {
             Err(e) => ModelAgreement {
                 model: name.to_string(),
                 available: false,
@@ -234,8 +209,8 @@ pub fn compare_terms(
             },
             Ok(mut candidate) => {
                 let errors = compare(model, candidate.as_mut(), reference.as_mut(), options)?;
-                let judged = *name != "paper-printed";
-                let tolerance = if *name == "rapier" {
+                let judged = builder.judged();
+                let tolerance = if name == RapierDynamics::NAME {
                     options.tolerance.max(rapier_floor(model))
                 } else {
                     options.tolerance
@@ -295,10 +270,7 @@ pub const CONVERGENCE_STABILITY: f64 = 0.25;
 /// at four halving steps from min([`CONVERGENCE_DT_MAX`],
 /// [`CONVERGENCE_STABILITY`]/|λmax|) for 1 s; the analytic plant (RK4, error
 /// O(dt⁴)) stands for the exact solution.
-pub fn compare_trajectories(
-    model: &ArmModel,
-) -> Result<TrajectoryAgreement, crate::experiment::ExperimentError> {
-    use crate::experiment::{ControllerKind, MoveSetup, PlantKind, design_lqr, run_move};
+pub fn compare_trajectories(model: &ArmModel) -> Result<TrajectoryAgreement, ScenarioError> {
     let goal = DVector::from_iterator(
         model.dof(),
         model.joints.iter().map(|j| {
@@ -318,7 +290,7 @@ pub fn compare_trajectories(
     );
     let start = &goal - offset;
     let mut m = DMatrix::zeros(model.dof(), model.dof());
-    dynamics::build("recursive", model)?.mass_matrix(&goal, &mut m)?;
+    RECURSIVE.build(model)?.mass_matrix(&goal, &mut m)?;
     let omega = 10.0;
     let mut setup = MoveSetup::new(start.clone(), goal.clone());
     setup.weights = crate::control::LqrWeights::inertia_scaled(m.diagonal().as_slice(), omega);
@@ -381,4 +353,56 @@ pub fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
     let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
     let sxx: f64 = lx.iter().map(|a| (a - mx).powi(2)).sum();
     sxy / sxx
+}
+
+/// Every model against the reference and the analytic plant against Rapier,
+/// as `armcheck crosscheck` reports it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CrosscheckReport {
+    /// The URDF.
+    pub urdf: String,
+    /// The reference model.
+    pub reference: &'static str,
+    /// Random states of the term comparison.
+    pub states: usize,
+    /// Relative tolerance of the terms.
+    pub tolerance: f64,
+    /// One row per model other than the reference.
+    pub terms: Vec<ModelAgreement>,
+    /// The closed-loop convergence study.
+    pub trajectory: TrajectoryAgreement,
+    /// Every judged model agrees and the trajectories converge at order 1.
+    pub agree: bool,
+}
+
+/// Runs both halves of the cross-check on `model` with the candidate `models`.
+///
+/// # Example
+///
+/// ```
+/// use armcheck::{ArmModel, LoadOptions, crosscheck, models};
+///
+/// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+/// let options = crosscheck::TermOptions { states: 20, ..Default::default() };
+/// let report = crosscheck::crosscheck(&arm, &models::ALL, &options)?;
+/// assert!(report.agree);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn crosscheck(
+    model: &ArmModel,
+    models: &[ModelBuilder],
+    options: &TermOptions,
+) -> Result<CrosscheckReport, ScenarioError> {
+    let terms = compare_terms(model, models, options)?;
+    let trajectory = compare_trajectories(model)?;
+    let agree = terms.iter().all(|t| t.agrees != Some(false)) && trajectory.converges;
+    Ok(CrosscheckReport {
+        urdf: model.source.clone(),
+        reference: options.reference.name(),
+        states: options.states,
+        tolerance: options.tolerance,
+        terms,
+        trajectory,
+        agree,
+    })
 }

@@ -1,29 +1,26 @@
 //! The reproduction report: the paper's experiment and the audit of its
 //! printed equations as JSON, Markdown, CSV runs and SVG figures.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde_json::{Value, json};
 use thiserror::Error;
 
 use crate::audit::{AuditReport, Verdict};
-use crate::experiment::{
-    CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, PlantKind, Run, TABLE_IV_GOAL_Q,
+use crate::paper::experiment::{
+    CLAIM_READING, CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, TABLE_IV_GOAL_Q,
 };
-use crate::plot::{PlotError, Series, plot_response, plot_torques};
+use crate::scenario::{MetricsTable, PlantKind, Run};
 use crate::sim::CsvError;
+use crate::sim::output::{OutputDir, OutputError, write_atomic};
+use crate::sim::plot::{PlotError, Series, plot_response, plot_torques};
 
 /// Why the report could not be written.
 #[derive(Debug, Error)]
 pub enum ReportError {
-    /// A file could not be written.
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// A file or the folder could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
     /// A figure failed.
     #[error(transparent)]
     Plot(#[from] PlotError),
@@ -38,37 +35,6 @@ pub enum ReportError {
 /// Relative distance below which a printed gain counts as the LQR gain of a
 /// linearisation (the grid's spacing moves K by about this much).
 pub const NEAREST_GAIN_TOLERANCE: f64 = 0.05;
-
-/// Writes `bytes` to `path` through a temporary file and a rename, so that
-/// no half-written file is left behind.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    let io = |source| ReportError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(bytes).and_then(|_| f.sync_all()))
-        .and_then(|_| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
-}
-
-/// `metrics.PLANT.CONTROLLER` of the runs.
-pub fn metrics_table(runs: &[Run]) -> Value {
-    let mut table = serde_json::Map::new();
-    for run in runs {
-        let plant = table
-            .entry(run.plant.name())
-            .or_insert_with(|| Value::Object(Default::default()));
-        if let Value::Object(p) = plant {
-            p.insert(run.controller.clone(), json!(run.metrics));
-        }
-    }
-    Value::Object(table)
-}
 
 fn find<'a>(e: &'a PaperExperiment, plant: PlantKind, controller: &str) -> Option<&'a Run> {
     e.runs
@@ -133,7 +99,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
     t += &format!(
         "Arm: `{}`. Dynamics for design and analytic plant: `{}`; analytic plant RK4, Rapier plant rapier3d-f64, both at dt = {} s for {} s. Q = diag{:?}, R = diag{:?}, torque saturation {}.\n\n",
         audit.urdf,
-        e.setup.model_name,
+        e.setup.model.name(),
         e.setup.dt,
         e.setup.duration,
         g.q_diagonal,
@@ -215,7 +181,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
     }
     t += &format!(
         "\nSettling times are judged within ±{} s, the resolution at which the paper reads them off its figures.\n\n",
-        crate::experiment::CLAIM_READING
+        CLAIM_READING
     );
     t += &format!(
         "## Audit of the printed equations\n\n{} items against `{}` at {} states each and {} random arms of the same shape, tolerance {:e} of each term's scale: {} hold, {} hold only under a condition, {} are wrong.\n\n| item | verdict | max rel. error | condition / note |\n|---|---|---|---|\n",
@@ -244,18 +210,15 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
     t
 }
 
-/// Writes the figures, the runs, report.md and report.json into `dir`;
-/// returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
+/// Writes the figures, the runs, report.md and report.json into `dir`, a
+/// staged folder: nothing reaches its target until every file is written.
+/// Returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
 /// `audit`, `files`).
 pub fn write_reproduction(
-    dir: &Path,
+    dir: OutputDir,
     e: &PaperExperiment,
     audit: &AuditReport,
 ) -> Result<Value, ReportError> {
-    std::fs::create_dir_all(dir).map_err(|source| ReportError::Io {
-        path: dir.display().to_string(),
-        source,
-    })?;
     let mut files: Vec<PathBuf> = Vec::new();
     let goal = TABLE_IV_GOAL_Q;
     let series = |controller: &str| -> Vec<Series> {
@@ -279,27 +242,29 @@ pub fn write_reproduction(
     ];
     let mut embedded = Vec::new();
     for (title, file, controller) in figures {
-        let path = dir.join(file);
-        plot_response(&path, title, &series(controller), Some(&goal))?;
-        files.push(path);
+        plot_response(&dir.file(file), title, &series(controller), Some(&goal))?;
+        files.push(dir.final_path(file));
         embedded.push((title, file.to_string()));
     }
-    let torques = dir.join("lqr_torques.svg");
-    plot_torques(&torques, "LQR torques, Table IV move", &series("lqr"))?;
-    files.push(torques);
+    plot_torques(
+        &dir.file("lqr_torques.svg"),
+        "LQR torques, Table IV move",
+        &series("lqr"),
+    )?;
+    files.push(dir.final_path("lqr_torques.svg"));
     embedded.push(("LQR torques", "lqr_torques.svg".to_string()));
     for r in &e.runs {
-        let path = dir.join(format!("run_{}_{}.csv", r.plant.name(), r.controller));
-        r.trajectory.write_csv(&path)?;
-        files.push(path);
+        let name = format!("run_{}_{}.csv", r.plant.name(), r.controller);
+        r.trajectory.write_csv(dir.file(&name))?;
+        files.push(dir.final_path(&name));
     }
-    let md = dir.join("report.md");
+    let md = dir.file("report.md");
     let refs: Vec<(&str, String)> = embedded.iter().map(|(c, f)| (*c, f.clone())).collect();
     write_atomic(&md, markdown(e, audit, &refs).as_bytes())?;
-    files.push(md);
-    let json_path = dir.join("report.json");
-    files.push(json_path.clone());
-    let metrics = metrics_table(&e.runs);
+    files.push(dir.final_path("report.md"));
+    let json_path = dir.file("report.json");
+    files.push(dir.final_path("report.json"));
+    let metrics = serde_json::to_value(MetricsTable(&e.runs))?;
     let document = json!({
         "ik": {"start": e.start, "goal": e.goal},
         "lqr": {
@@ -329,7 +294,7 @@ pub fn write_reproduction(
         "setup": {
             "dt": e.setup.dt,
             "duration": e.setup.duration,
-            "model": e.setup.model_name,
+            "model": e.setup.model.name(),
             "saturation": e.setup.saturation,
         },
         "audit": audit,
@@ -339,5 +304,6 @@ pub fn write_reproduction(
         &json_path,
         serde_json::to_string_pretty(&document)?.as_bytes(),
     )?;
+    dir.finish()?;
     Ok(document)
 }

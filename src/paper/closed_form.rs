@@ -3,7 +3,7 @@
 //!
 //! # Derivation
 //!
-//! With the frames of Table II (see [`crate::spherical`]), link 1 turns about
+//! With the frames of Table II (see [`crate::paper::spherical`]), link 1 turns about
 //! the vertical; links 2 and 3 have their centres of mass at `c2`, `c3` along
 //! their own x axes and diagonal inertias `(Ix, Iy, Iz)` about those centres
 //! in their own frames. The angular velocities in the link frames are
@@ -45,9 +45,9 @@
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::dynamics::DynamicsError;
-use crate::dynamics::three_dof::ThreeDof;
 use crate::model::ArmModel;
-use crate::spherical::SphericalArm;
+use crate::paper::spherical::SphericalArm;
+use crate::paper::three_dof::ThreeDof;
 
 const NAME: &str = "closed-form";
 
@@ -213,6 +213,17 @@ impl ClosedForm {
         )
     }
 
+    /// ∂G/∂θ of (27)–(30), by hand: G depends on θ2 and θ3 only, and
+    /// ∂(C2, C23)/∂θ2 = −(S2, S23), ∂C23/∂θ3 = −S23.
+    pub fn gravity_jacobian(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        let (l2, l3, a2) = (&self.link2, &self.link3, self.arm.a2);
+        let s2 = q[1].sin();
+        let s23 = (q[1] + q[2]).sin();
+        let d3 = -l3.m * self.g * l3.c * s23;
+        let d22 = -(l2.m * l2.c + l3.m * a2) * self.g * s2 + d3;
+        Matrix3::new(0.0, 0.0, 0.0, 0.0, d22, d3, 0.0, d3, d3)
+    }
+
     /// q̈ = M⁻¹ r: joint 1 decouples (M12 = M13 = 0), joints 2–3 are a 2×2 solve.
     pub fn solve_mass(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
         let m = self.mass(q);
@@ -237,6 +248,10 @@ impl ThreeDof for ClosedForm {
         self.gravity(q)
     }
 
+    fn gravity_jacobian3(&self, q: &Vector3<f64>) -> Option<Matrix3<f64>> {
+        Some(self.gravity_jacobian(q))
+    }
+
     fn solve3(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
         self.solve_mass(q, r)
     }
@@ -245,5 +260,3 @@ impl ThreeDof for ClosedForm {
         Some(self.coriolis(q, qd))
     }
 }
-
-crate::three_dof_dynamics!(ClosedForm);

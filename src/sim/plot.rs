@@ -18,6 +18,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::sim::Trajectory;
+use crate::sim::output::write_atomic;
 
 /// Width and height of every figure (px).
 const FIGURE_SIZE: (u32, u32) = (1000, 700);
@@ -554,28 +555,10 @@ fn tick_labels(range: &Range<f64>) -> impl Fn(&f64) -> String + use<> {
     }
 }
 
-/// Writes `contents` to a temporary file beside `path`, then renames it onto `path`.
+/// Writes `contents` to `path` atomically.
 fn write_replacing(path: &Path, contents: &str) -> Result<(), PlotError> {
-    let error = |source| PlotError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let name = path.file_name().ok_or_else(|| {
-        error(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a file name",
-        ))
-    })?;
-    let mut temporary_name = std::ffi::OsString::from(".");
-    temporary_name.push(name);
-    temporary_name.push(format!(".{}.tmp", std::process::id()));
-    let temporary = path.with_file_name(temporary_name);
-    let written =
-        std::fs::write(&temporary, contents).and_then(|()| std::fs::rename(&temporary, path));
-    if let Err(source) = written {
-        // The temporary file may not exist; the write error is the one to report.
-        let _ = std::fs::remove_file(&temporary);
-        return Err(error(source));
-    }
-    Ok(())
+    write_atomic(path, contents.as_bytes()).map_err(|e| PlotError::Write {
+        path: e.path,
+        source: e.source,
+    })
 }

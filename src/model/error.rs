@@ -1,4 +1,5 @@
-//! Error types. Every message names the file and the joint, link or value at fault.
+//! Why a URDF could not be read, and the crate's one length error. Every
+//! message names the file and the joint, link or value at fault.
 
 use thiserror::Error;
 
@@ -125,10 +126,32 @@ pub enum ModelError {
         value: f64,
     },
     /// A joint vector of the wrong length.
-    #[error("{what} has {got} values; the chain has {expected} moving joints")]
-    WrongLength {
-        what: String,
-        expected: usize,
-        got: usize,
-    },
+    #[error(transparent)]
+    WrongLength(#[from] WrongLength),
+}
+
+/// A joint vector (or a matrix side) with the wrong number of entries: the one
+/// length error of the crate, carried by every layer's error type.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("{what} has {got} values; the chain has {expected} moving joints")]
+pub struct WrongLength {
+    /// What was given (`q`, `--goal-q`, `the bias output`, …).
+    pub what: String,
+    /// The number of moving joints.
+    pub expected: usize,
+    /// The number given.
+    pub got: usize,
+}
+
+/// Checks that `what` has one entry per moving joint.
+pub fn check_len(what: &str, got: usize, expected: usize) -> Result<(), WrongLength> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(WrongLength {
+            what: what.to_string(),
+            expected,
+            got,
+        })
+    }
 }

@@ -7,8 +7,8 @@
 use nalgebra::{DVector, Isometry3, UnitQuaternion, Vector3};
 use thiserror::Error;
 
-use crate::dh::{DhRow, dh_frames};
 use crate::kinematics::body_poses;
+use crate::kinematics::dh::{DhRow, dh_frames};
 use crate::model::ArmModel;
 
 /// How far (m or rad) a URDF frame may sit from the DH frame it should be.

@@ -10,7 +10,11 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::error::ModelError;
+mod error;
+mod summary;
+
+pub use error::{ModelError, WrongLength, check_len};
+pub use summary::{ArmSummary, rows3};
 
 /// Standard gravity, pointing down the world z axis (m/s²).
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -247,6 +251,7 @@ impl ArmModel {
     }
 
     /// The same arm under another gravity vector.
+    #[must_use]
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Self {
         self.gravity = gravity;
         self
@@ -258,16 +263,8 @@ impl ArmModel {
     }
 
     /// Checks that a joint vector has one value per moving joint.
-    pub fn check_len(&self, what: &str, len: usize) -> Result<(), ModelError> {
-        if len == self.dof() {
-            Ok(())
-        } else {
-            Err(ModelError::WrongLength {
-                what: what.to_string(),
-                expected: self.dof(),
-                got: len,
-            })
-        }
+    pub fn check_len(&self, what: &str, len: usize) -> Result<(), WrongLength> {
+        check_len(what, len, self.dof())
     }
 }
 

@@ -1,243 +1,32 @@
-//! Point-to-point moves in closed loop on any plant, and the paper's whole
-//! experiment: Table IV's move under its LQR (eqs 38–44) and a PID, on the
-//! analytic plant and on the Rapier plant, set against what the paper claims.
+//! The paper's whole closed-loop experiment: Table IV's move under its LQR
+//! (eqs 38–44) and a PID, on the analytic plant and on the Rapier plant, set
+//! against what the paper claims.
 
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::control::{
-    ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits,
-    linearize_analytic, lqr::StateFeedback,
-};
-use crate::dynamics::{self, Dynamics, DynamicsError};
-use crate::engine::{EngineError, EngineOptions, RapierPlant};
-use crate::kinematics::{Branch, Unreachable, spherical_ik};
-use crate::metrics::{self, MetricsError, RunMetrics};
+use crate::audit::Verdict;
+use crate::control::{Lqr, linearize_analytic, lqr::StateFeedback};
 use crate::model::ArmModel;
-use crate::sim::{AnalyticPlant, Controller, Integrator, Plant, SimError, State, Trajectory, run};
-use crate::spherical::{NotSpherical, SphericalArm};
+use crate::paper::{Branch, ClosedForm, NotSpherical, SphericalArm, Unreachable, spherical_ik};
+use crate::scenario::{
+    ControllerKind, LqrDesign, MoveSetup, PlantKind, Run, ScenarioError, design_lqr, run_move,
+    run_moves,
+};
 
-/// Why a closed-loop experiment could not run.
+/// Why the paper's experiment could not run.
 #[derive(Debug, Error)]
 pub enum ExperimentError {
-    /// A dynamics model failed or does not fit.
+    /// A move failed.
     #[error(transparent)]
-    Dynamics(#[from] DynamicsError),
-    /// The controller design failed.
-    #[error(transparent)]
-    Control(#[from] ControlError),
-    /// The engine could not be built.
-    #[error(transparent)]
-    Engine(#[from] EngineError),
-    /// The run failed (e.g. diverged).
-    #[error(transparent)]
-    Sim(#[from] SimError),
-    /// The metrics could not be computed.
-    #[error(transparent)]
-    Metrics(#[from] MetricsError),
+    Scenario(#[from] ScenarioError),
     /// A Table IV point is out of reach.
     #[error(transparent)]
     Unreachable(#[from] Unreachable),
     /// The arm is not the paper's.
     #[error(transparent)]
     NotSpherical(#[from] NotSpherical),
-}
-
-/// Which plant a run uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PlantKind {
-    /// A dynamics model integrated by RK4.
-    Analytic,
-    /// The Rapier multibody.
-    Rapier,
-}
-
-/// Which controller a run uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ControllerKind {
-    /// The LQR about the goal.
-    Lqr,
-    /// The per-joint PID.
-    Pid,
-}
-
-impl PlantKind {
-    /// The name used in reports and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            PlantKind::Analytic => "analytic",
-            PlantKind::Rapier => "rapier",
-        }
-    }
-}
-
-impl ControllerKind {
-    /// The name used in reports and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Lqr => "lqr",
-            ControllerKind::Pid => "pid",
-        }
-    }
-}
-
-/// Everything a point-to-point move needs.
-#[derive(Debug, Clone)]
-pub struct MoveSetup {
-    /// Start, at rest.
-    pub start: DVector<f64>,
-    /// Goal, at rest.
-    pub goal: DVector<f64>,
-    /// The dynamics model for the design and the analytic plant.
-    pub model_name: String,
-    /// LQR weights.
-    pub weights: LqrWeights,
-    /// Clamp torques at the URDF's effort limits.
-    pub saturation: bool,
-    /// PID gains; `None` takes the default tuning rule.
-    pub pid_gains: Option<PidGains>,
-    /// The tuning rule when no gains are given.
-    pub pid_tuning: PidTuning,
-    /// The PID cancels gravity with the model's G(q).
-    pub gravity_compensation: bool,
-    /// Time step of both plants (s).
-    pub dt: f64,
-    /// Length of each run (s).
-    pub duration: f64,
-}
-
-impl MoveSetup {
-    /// The defaults for a move: `recursive`, the default weights, no saturation
-    /// (as in the paper), the default PID with gravity compensation, dt = 1e-4 s
-    /// (the paper's LQR has poles near −5e3 /s: dt·|λ| ≈ 0.5 keeps both RK4 and
-    /// Rapier's first-order step stable), 3 s.
-    pub fn new(start: DVector<f64>, goal: DVector<f64>) -> Self {
-        let n = goal.len();
-        MoveSetup {
-            start,
-            goal,
-            model_name: "recursive".to_string(),
-            weights: LqrWeights::default_for(n),
-            saturation: false,
-            pid_gains: None,
-            pid_tuning: PidTuning::default(),
-            gravity_compensation: true,
-            dt: 1e-4,
-            duration: 3.0,
-        }
-    }
-}
-
-/// The LQR about the goal and the linearisation it came from.
-pub struct LqrDesign {
-    /// The linearisation about (goal, 0, G(goal)).
-    pub linearization: Linearization,
-    /// The regulator.
-    pub lqr: Lqr,
-}
-
-/// Linearises `setup.model_name` about the goal and solves the CARE.
-pub fn design_lqr(model: &ArmModel, setup: &MoveSetup) -> Result<LqrDesign, ExperimentError> {
-    let mut dynamics = dynamics::build(&setup.model_name, model)?;
-    let linearization = linearize_analytic(model, dynamics.as_mut(), &setup.goal)?;
-    let mut lqr = Lqr::design(&linearization, &setup.weights)?;
-    if setup.saturation {
-        lqr = lqr.with_saturation(TorqueLimits::from_model(model))?;
-    }
-    Ok(LqrDesign { linearization, lqr })
-}
-
-/// The PID of the setup: its gains, or the tuning rule on M(goal).
-pub fn pid(model: &ArmModel, setup: &MoveSetup) -> Result<Pid, ExperimentError> {
-    let mut dynamics = dynamics::build(&setup.model_name, model)?;
-    let gains = match &setup.pid_gains {
-        Some(g) => g.clone(),
-        None => PidGains::tuned(dynamics.as_mut(), &setup.goal, &setup.pid_tuning)?,
-    };
-    let mut pid = Pid::new(setup.goal.clone(), gains)?;
-    if setup.gravity_compensation {
-        pid = pid.with_gravity_compensation(dynamics)?;
-    }
-    if setup.saturation {
-        pid = pid.with_saturation(TorqueLimits::from_model(model))?;
-    }
-    Ok(pid)
-}
-
-/// A plant of the given kind for the arm.
-pub fn plant(
-    model: &ArmModel,
-    setup: &MoveSetup,
-    kind: PlantKind,
-) -> Result<Box<dyn Plant>, ExperimentError> {
-    Ok(match kind {
-        PlantKind::Analytic => Box::new(AnalyticPlant::new(
-            model,
-            dynamics::build(&setup.model_name, model)?,
-            Integrator::Rk4,
-        )),
-        PlantKind::Rapier => Box::new(RapierPlant::new(model, EngineOptions::default())?),
-    })
-}
-
-/// One closed-loop run and its metrics.
-#[derive(Debug, Clone)]
-pub struct Run {
-    /// The plant.
-    pub plant: PlantKind,
-    /// The controller (or a label such as "printed-k").
-    pub controller: String,
-    /// The recorded run.
-    pub trajectory: Trajectory,
-    /// Its metrics, with J about the goal under the setup's weights.
-    pub metrics: RunMetrics,
-}
-
-/// Runs `controller` on a fresh plant of `kind` from rest at the start.
-pub fn run_move(
-    model: &ArmModel,
-    setup: &MoveSetup,
-    kind: PlantKind,
-    label: &str,
-    controller: &mut dyn Controller,
-    u_eq: &DVector<f64>,
-) -> Result<Run, ExperimentError> {
-    let mut plant = plant(model, setup, kind)?;
-    let start = State::at_rest(setup.start.clone());
-    let trajectory = run(plant.as_mut(), controller, &start, setup.dt, setup.duration)?;
-    let metrics = metrics::evaluate(&trajectory, &setup.start, &setup.goal, &setup.weights, u_eq)?;
-    Ok(Run {
-        plant: kind,
-        controller: label.to_string(),
-        trajectory,
-        metrics,
-    })
-}
-
-/// Every plant × controller combination of a move, the LQR designed once.
-pub fn run_moves(
-    model: &ArmModel,
-    setup: &MoveSetup,
-    plants: &[PlantKind],
-    controllers: &[ControllerKind],
-) -> Result<Vec<Run>, ExperimentError> {
-    let mut design = design_lqr(model, setup)?;
-    let u_eq = design.linearization.u_eq.clone();
-    let mut runs = Vec::new();
-    for &p in plants {
-        for &c in controllers {
-            runs.push(match c {
-                ControllerKind::Lqr => run_move(model, setup, p, c.name(), &mut design.lqr, &u_eq)?,
-                ControllerKind::Pid => {
-                    run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq)?
-                }
-            });
-        }
-    }
-    Ok(runs)
 }
 
 /// Table IV's Cartesian start and goal (cm as printed, here in m).
@@ -347,7 +136,7 @@ pub struct Claim {
     /// Ours (None: never settles).
     pub ours: Option<f64>,
     /// holds, holds-if or wrong.
-    pub verdict: crate::audit::Verdict,
+    pub verdict: Verdict,
     /// Why, for holds-if.
     pub condition: Option<String>,
 }
@@ -388,13 +177,13 @@ fn compare_gain(
     model: &ArmModel,
     setup: &MoveSetup,
     design: &LqrDesign,
-) -> Result<GainComparison, ExperimentError> {
+) -> Result<GainComparison, ScenarioError> {
     let n = model.dof();
     let printed = DMatrix::from_fn(n, 2 * n, |i, j| PRINTED_K[i][j]);
     let ours = design.lqr.gain();
-    let mut closed = dynamics::build("closed-form", model)?;
+    let mut closed = ClosedForm::from_model(model)?;
     let closed_design = Lqr::design(
-        &linearize_analytic(model, closed.as_mut(), &setup.goal)?,
+        &linearize_analytic(model, &mut closed, &setup.goal)?,
         &setup.weights,
     )?;
     let (w, r) = (&setup.weights.q, &setup.weights.r);
@@ -405,9 +194,9 @@ fn compare_gain(
     let implied = implied_inertia(&kp, r, &(kd.transpose() * r * &kd - qv))
         .unwrap_or_else(|| DMatrix::zeros(n, n));
     let mut m = DMatrix::zeros(n, n);
-    dynamics::build(&setup.model_name, model)?.mass_matrix(&setup.goal, &mut m)?;
+    setup.model.build(model)?.mass_matrix(&setup.goal, &mut m)?;
     // The nearest equilibrium: K depends on θ2, θ3 only (M and ∂G/∂q do).
-    let mut reference = dynamics::build(&setup.model_name, model)?;
+    let mut reference = setup.model.build(model)?;
     let grid = 24;
     let mut nearest = ([0.0, 0.0], f64::INFINITY);
     for i in 0..grid {
@@ -466,9 +255,9 @@ fn judge_claims(runs: &[Run]) -> Vec<Claim> {
                 claimed,
                 ours,
                 verdict: if close {
-                    crate::audit::Verdict::Holds
+                    Verdict::Holds
                 } else {
-                    crate::audit::Verdict::Wrong
+                    Verdict::Wrong
                 },
                 condition: None,
             });
@@ -484,9 +273,9 @@ fn judge_claims(runs: &[Run]) -> Vec<Claim> {
             claimed: 0.0,
             ours: Some(overshoot),
             verdict: if overshoot < 0.5 {
-                crate::audit::Verdict::Holds
+                Verdict::Holds
             } else {
-                crate::audit::Verdict::Wrong
+                Verdict::Wrong
             },
             condition: None,
         });
@@ -498,7 +287,7 @@ fn judge_claims(runs: &[Run]) -> Vec<Claim> {
                 what: format!("PID settling time of θ{} (s)", j + 1),
                 claimed,
                 ours,
-                verdict: crate::audit::Verdict::HoldsIf,
+                verdict: Verdict::HoldsIf,
                 condition: Some(format!(
                     "depends on PID gains the paper does not print; our default tuning gives {}",
                     ours.map_or("no settling".to_string(), |t| format!("{t:.3} s"))
@@ -534,7 +323,8 @@ pub fn paper_experiment(
         &[ControllerKind::Lqr, ControllerKind::Pid],
     )?;
     let printed = DMatrix::from_fn(3, 6, |i, j| PRINTED_K[i][j]);
-    let mut printed_k = StateFeedback::new(setup.goal.clone(), u_eq.clone(), printed)?;
+    let mut printed_k = StateFeedback::new(setup.goal.clone(), u_eq.clone(), printed)
+        .map_err(ScenarioError::from)?;
     // The printed gain's velocity block is heavy for this arm's inertia, so
     // its slow poles get five times as long to show their settling time.
     let long = MoveSetup {

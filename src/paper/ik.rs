@@ -26,7 +26,7 @@ use std::str::FromStr;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use crate::spherical::SphericalArm;
+use crate::paper::spherical::SphericalArm;
 
 /// Which of the two forward-facing solutions to take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -185,5 +185,65 @@ fn solve(
         [theta1, phi2 - phi1, PI - phi3] // (9), (12)
     } else {
         [theta1, phi2 + phi1, -(PI - phi3)]
+    })
+}
+
+/// Why [`position_ik`] found no solution.
+#[derive(Debug, Error)]
+pub enum PositionIkError {
+    /// The paper's arm cannot reach the point.
+    #[error(transparent)]
+    Unreachable(#[from] Unreachable),
+    /// The numerical solver did not converge.
+    #[error(transparent)]
+    Numerical(#[from] crate::kinematics::IkError),
+}
+
+/// Joint positions that put the tool at `target`, as `armcheck ik` reports them.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PositionIk {
+    /// The target (m).
+    pub target: [f64; 3],
+    /// How it was solved.
+    pub method: &'static str,
+    /// The elbow branch, for the closed form.
+    pub branch: Option<Branch>,
+    /// Joint positions.
+    pub q: Vec<f64>,
+    /// |tool position − target| (m).
+    pub position_error: f64,
+}
+
+/// The one choice of inverse kinematics for a position target: the closed form
+/// (3)–(12) with `branch` on the paper's arm form, else damped least squares
+/// from `q0` (zeros when `None`).
+pub fn position_ik(
+    model: &crate::ArmModel,
+    target: &Vector3<f64>,
+    branch: Branch,
+    q0: Option<&nalgebra::DVector<f64>>,
+) -> Result<PositionIk, PositionIkError> {
+    use crate::kinematics::{IkOptions, IkTarget, solve_ik, tool_pose};
+    let (q, method, branch) = match SphericalArm::from_model(model) {
+        Ok(arm) => (
+            nalgebra::DVector::from_row_slice(&spherical_ik(&arm, target, branch, 0.0)?),
+            "closed form, eqs (3)-(12)",
+            Some(branch),
+        ),
+        Err(_) => {
+            let zeros = nalgebra::DVector::zeros(model.dof());
+            let start = q0.unwrap_or(&zeros);
+            let options = IkOptions::default();
+            let solution = solve_ik(model, &IkTarget::Position(*target), start, &options)?;
+            (solution.q, "damped least squares", None)
+        }
+    };
+    let reached = tool_pose(model, &q).translation.vector;
+    Ok(PositionIk {
+        target: [target.x, target.y, target.z],
+        method,
+        branch,
+        q: q.iter().copied().collect(),
+        position_error: (reached - target).norm(),
     })
 }

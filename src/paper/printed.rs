@@ -11,9 +11,9 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::dynamics::DynamicsError;
-use crate::dynamics::three_dof::ThreeDof;
 use crate::model::ArmModel;
-use crate::spherical::SphericalArm;
+use crate::paper::spherical::SphericalArm;
+use crate::paper::three_dof::ThreeDof;
 
 const NAME: &str = "paper-printed";
 
@@ -116,5 +116,3 @@ impl ThreeDof for PaperPrinted {
         self.mass(q).lu().solve(r)
     }
 }
-
-crate::three_dof_dynamics!(PaperPrinted);

@@ -1,0 +1,57 @@
+//! An LQR point-to-point move on both plants (the analytic model under RK4,
+//! and the Rapier multibody), with the metrics of each run.
+//!
+//! `cargo run --release --example lqr_move [-- ARM.urdf]`: from the middle of
+//! the joint ranges (0 where unlimited) to 0.3 rad (3 cm) away on every joint.
+
+use armcheck::scenario::{ControllerKind, MoveSetup, PlantKind, run_moves};
+use armcheck::{ArmModel, LoadOptions};
+use nalgebra::DVector;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let options = LoadOptions::default();
+    let arm = match std::env::args().nth(1) {
+        Some(path) => ArmModel::from_urdf_file(&path, &options)?,
+        None => ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "paper arm", &options)?,
+    };
+    let mid = |lo: f64, hi: f64| {
+        if (lo + hi).is_finite() {
+            0.5 * (lo + hi)
+        } else {
+            0.0
+        }
+    };
+    let start = DVector::from_iterator(
+        arm.dof(),
+        arm.joints
+            .iter()
+            .map(|j| mid(j.limits.lower, j.limits.upper)),
+    );
+    let step = DVector::from_iterator(
+        arm.dof(),
+        arm.joints
+            .iter()
+            .map(|j| if j.kind.is_rotational() { 0.3 } else { 0.03 }),
+    );
+    let mut setup = MoveSetup::new(start.clone(), start + step);
+    setup.duration = 2.0;
+    let runs = run_moves(
+        &arm,
+        &setup,
+        &[PlantKind::Analytic, PlantKind::Rapier],
+        &[ControllerKind::Lqr],
+    )?;
+    for run in &runs {
+        for (j, m) in run.metrics.joints.iter().enumerate() {
+            println!(
+                "{:<8} joint {}: settles in {:?} s, overshoot {:?} %, peak torque {:.2}",
+                run.plant.name(),
+                j + 1,
+                m.settling_time_s,
+                m.overshoot_pct,
+                m.peak_torque_nm
+            );
+        }
+    }
+    Ok(())
+}

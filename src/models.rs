@@ -1,0 +1,129 @@
+//! The model registry: every dynamics model by the name `--model` gives it.
+//!
+//! It sits above the layers whose models it names (the general models in
+//! [`crate::dynamics`], the engine, the paper's closed forms), so that those
+//! layers, and the checks that take a list of models, need not know each
+//! other.
+
+use nalgebra::DVector;
+
+use crate::ArmModel;
+use crate::dynamics::{DynamicsError, LAGRANGE_EULER, ModelBuilder, RECURSIVE, Terms};
+use crate::engine::RapierDynamics;
+use crate::paper::{ClosedForm, PaperPrinted, ThreeDof};
+
+/// The paper's closed form, derived again (the paper's arm form only).
+pub const CLOSED_FORM: ModelBuilder = ModelBuilder::new(ClosedForm::NAME, |arm| {
+    Ok(Box::new(ClosedForm::from_model(arm)?))
+});
+
+/// The paper's equations exactly as printed (the paper's arm form only);
+/// compared but not judged by the cross-check: the audit judges them.
+pub const PAPER_PRINTED: ModelBuilder = ModelBuilder::new(PaperPrinted::NAME, |arm| {
+    Ok(Box::new(PaperPrinted::from_model(arm)?))
+})
+.unjudged();
+
+/// Rapier's multibody: its M(q) and its accelerations.
+pub const RAPIER: ModelBuilder = ModelBuilder::new(RapierDynamics::NAME, |arm| {
+    RapierDynamics::new(arm)
+        .map(|d| Box::new(d) as Box<dyn crate::dynamics::Dynamics>)
+        .map_err(|e| DynamicsError::Engine {
+            model: RapierDynamics::NAME,
+            reason: e.to_string(),
+        })
+});
+
+/// Every model, in report order.
+pub const ALL: [ModelBuilder; 5] = [
+    CLOSED_FORM,
+    PAPER_PRINTED,
+    LAGRANGE_EULER,
+    RECURSIVE,
+    RAPIER,
+];
+
+/// The names of [`ALL`], as `--model` accepts them.
+pub fn names() -> Vec<&'static str> {
+    ALL.iter().map(ModelBuilder::name).collect()
+}
+
+/// The model called `name`.
+pub fn by_name(name: &str) -> Result<ModelBuilder, DynamicsError> {
+    ALL.iter()
+        .find(|b| b.name() == name)
+        .copied()
+        .ok_or_else(|| DynamicsError::Unknown {
+            name: name.to_string(),
+            known: names().join(", "),
+        })
+}
+
+/// One model's terms at a state, or why the model does not apply.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum ModelTerms {
+    /// M, b and G.
+    Terms(Terms),
+    /// The model does not apply to this arm.
+    Unavailable {
+        /// Always `false`.
+        available: bool,
+        /// Why not.
+        reason: String,
+    },
+}
+
+/// M, b and G of several models at one state, as `armcheck dynamics` reports them.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DynamicsReport {
+    /// Joint positions.
+    pub q: Vec<f64>,
+    /// Joint velocities.
+    pub qd: Vec<f64>,
+    /// Each model by name, in report order (a JSON object).
+    #[serde(serialize_with = "as_map")]
+    pub models: Vec<(String, ModelTerms)>,
+}
+
+/// Serialises name–value pairs as a JSON object, in their order.
+fn as_map<S: serde::Serializer>(entries: &[(String, ModelTerms)], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = s.serialize_map(Some(entries.len()))?;
+    for (name, terms) in entries {
+        map.serialize_entry(name, terms)?;
+    }
+    map.end()
+}
+
+/// Evaluates `models` at (q, q̇). With `skip_unavailable`, a model that does
+/// not apply gets a [`ModelTerms::Unavailable`] entry; otherwise its error is
+/// returned.
+pub fn evaluate_terms(
+    arm: &ArmModel,
+    models: &[ModelBuilder],
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    skip_unavailable: bool,
+) -> Result<DynamicsReport, DynamicsError> {
+    let mut out = Vec::new();
+    for builder in models {
+        let entry = match builder
+            .build(arm)
+            .and_then(|mut d| Terms::evaluate(d.as_mut(), q, qd))
+        {
+            Ok(terms) => ModelTerms::Terms(terms),
+            Err(e) if skip_unavailable => ModelTerms::Unavailable {
+                available: false,
+                reason: e.to_string(),
+            },
+            Err(e) => return Err(e),
+        };
+        out.push((builder.name().to_string(), entry));
+    }
+    Ok(DynamicsReport {
+        q: q.iter().copied().collect(),
+        qd: qd.iter().copied().collect(),
+        models: out,
+    })
+}

@@ -1,0 +1,32 @@
+//! Everything specific to the paper (Saraf & Ponnalagu's 3-DoF spherical
+//! articulated manipulator): the arm form and its DH table, the closed-form
+//! inverse kinematics (3)–(12), the closed-form and as-printed dynamics models,
+//! Table IV's experiment and the reproduction report.
+//!
+//! The layers below know nothing of the paper; this module builds on them.
+
+pub mod closed_form;
+pub mod experiment;
+pub mod ik;
+pub mod printed;
+pub mod report;
+pub mod spherical;
+mod three_dof;
+
+pub use closed_form::ClosedForm;
+pub use ik::{
+    Branch, PositionIk, PositionIkError, Reach, UnknownBranch, Unreachable, position_ik,
+    spherical_ik, spherical_ik_all,
+};
+pub use printed::PaperPrinted;
+pub use spherical::{NotSpherical, SphericalArm};
+pub use three_dof::ThreeDof;
+
+/// The paper's arm as shipped (`urdf/spherical_arm.urdf`), compiled in.
+pub const ARM_URDF: &str = include_str!("../../urdf/spherical_arm.urdf");
+/// The name reports give [`ARM_URDF`].
+pub const ARM_URDF_NAME: &str = "urdf/spherical_arm.urdf";
+/// The paper's printed equations (`equations/paper.toml`), compiled in.
+pub const EQUATIONS: &str = include_str!("../../equations/paper.toml");
+/// The name reports give [`EQUATIONS`].
+pub const EQUATIONS_NAME: &str = "equations/paper.toml";

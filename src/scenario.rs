@@ -1,0 +1,404 @@
+//! Point-to-point moves in closed loop: a setup (start, goal, model, weights,
+//! time step), the plants and controllers it builds, and runs with their
+//! metrics. `simulate`, the cross-check's closed loop and the paper's
+//! experiment are all made of these.
+
+use nalgebra::DVector;
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::control::{
+    ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits,
+    linearize_analytic,
+};
+use crate::dynamics::{DynamicsError, ModelBuilder, RECURSIVE};
+use crate::engine::{EngineError, EngineOptions, RapierPlant};
+use crate::metrics::{self, MetricsError, RunMetrics};
+use crate::model::ArmModel;
+use crate::sim::output::{OutputDir, OutputError};
+use crate::sim::plot::{PlotError, Series, plot_response};
+use crate::sim::{
+    AnalyticPlant, Controller, CsvError, Integrator, Plant, SimError, State, Trajectory, run,
+};
+
+/// Why a closed-loop move could not run.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// A dynamics model failed or does not fit.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The controller design failed.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+    /// The engine could not be built.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// The run failed (e.g. diverged).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The metrics could not be computed.
+    #[error(transparent)]
+    Metrics(#[from] MetricsError),
+}
+
+/// Which plant a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantKind {
+    /// A dynamics model integrated by RK4.
+    Analytic,
+    /// The Rapier multibody.
+    Rapier,
+}
+
+/// Which controller a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// The LQR about the goal.
+    Lqr,
+    /// The per-joint PID.
+    Pid,
+}
+
+impl PlantKind {
+    /// The name used in reports and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Analytic => "analytic",
+            PlantKind::Rapier => "rapier",
+        }
+    }
+}
+
+impl ControllerKind {
+    /// The name used in reports and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Lqr => "lqr",
+            ControllerKind::Pid => "pid",
+        }
+    }
+}
+
+/// Everything a point-to-point move needs.
+#[derive(Debug, Clone)]
+pub struct MoveSetup {
+    /// Start, at rest.
+    pub start: DVector<f64>,
+    /// Goal, at rest.
+    pub goal: DVector<f64>,
+    /// The dynamics model for the design and the analytic plant.
+    pub model: ModelBuilder,
+    /// LQR weights.
+    pub weights: LqrWeights,
+    /// Clamp torques at the URDF's effort limits.
+    pub saturation: bool,
+    /// PID gains; `None` takes the default tuning rule.
+    pub pid_gains: Option<PidGains>,
+    /// The tuning rule when no gains are given.
+    pub pid_tuning: PidTuning,
+    /// The PID cancels gravity with the model's G(q).
+    pub gravity_compensation: bool,
+    /// Time step of both plants (s).
+    pub dt: f64,
+    /// Length of each run (s).
+    pub duration: f64,
+}
+
+impl MoveSetup {
+    /// The defaults for a move: `recursive`, the default weights, no saturation
+    /// (as in the paper), the default PID with gravity compensation, dt = 1e-4 s
+    /// (the paper's LQR has poles near −5e3 /s: dt·|λ| ≈ 0.5 keeps both RK4 and
+    /// Rapier's first-order step stable), 3 s.
+    pub fn new(start: DVector<f64>, goal: DVector<f64>) -> Self {
+        let n = goal.len();
+        MoveSetup {
+            start,
+            goal,
+            model: RECURSIVE,
+            weights: LqrWeights::default_for(n),
+            saturation: false,
+            pid_gains: None,
+            pid_tuning: PidTuning::default(),
+            gravity_compensation: true,
+            dt: 1e-4,
+            duration: 3.0,
+        }
+    }
+}
+
+/// The LQR about the goal and the linearisation it came from.
+pub struct LqrDesign {
+    /// The linearisation about (goal, 0, G(goal)).
+    pub linearization: Linearization,
+    /// The regulator.
+    pub lqr: Lqr,
+}
+
+/// Linearises `setup.model_name` about the goal and solves the CARE.
+pub fn design_lqr(model: &ArmModel, setup: &MoveSetup) -> Result<LqrDesign, ScenarioError> {
+    let mut dynamics = setup.model.build(model)?;
+    let linearization = linearize_analytic(model, dynamics.as_mut(), &setup.goal)?;
+    let mut lqr = Lqr::design(&linearization, &setup.weights)?;
+    if setup.saturation {
+        lqr = lqr.with_saturation(TorqueLimits::from_model(model))?;
+    }
+    Ok(LqrDesign { linearization, lqr })
+}
+
+/// The PID of the setup: its gains, or the tuning rule on M(goal).
+pub fn pid(model: &ArmModel, setup: &MoveSetup) -> Result<Pid, ScenarioError> {
+    let mut dynamics = setup.model.build(model)?;
+    let gains = match &setup.pid_gains {
+        Some(g) => g.clone(),
+        None => PidGains::tuned(dynamics.as_mut(), &setup.goal, &setup.pid_tuning)?,
+    };
+    let mut pid = Pid::new(setup.goal.clone(), gains)?;
+    if setup.gravity_compensation {
+        pid = pid.with_gravity_compensation(dynamics)?;
+    }
+    if setup.saturation {
+        pid = pid.with_saturation(TorqueLimits::from_model(model))?;
+    }
+    Ok(pid)
+}
+
+/// A plant of the given kind for the arm.
+pub fn plant(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    kind: PlantKind,
+) -> Result<Box<dyn Plant>, ScenarioError> {
+    Ok(match kind {
+        PlantKind::Analytic => Box::new(AnalyticPlant::new(
+            model,
+            setup.model.build(model)?,
+            Integrator::Rk4,
+        )),
+        PlantKind::Rapier => Box::new(RapierPlant::new(model, EngineOptions::default())?),
+    })
+}
+
+/// One closed-loop run and its metrics.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The plant.
+    pub plant: PlantKind,
+    /// The controller (or a label such as "printed-k").
+    pub controller: String,
+    /// The recorded run.
+    pub trajectory: Trajectory,
+    /// Its metrics, with J about the goal under the setup's weights.
+    pub metrics: RunMetrics,
+}
+
+/// Runs `controller` on a fresh plant of `kind` from rest at the start.
+pub fn run_move(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    kind: PlantKind,
+    label: &str,
+    controller: &mut dyn Controller,
+    u_eq: &DVector<f64>,
+) -> Result<Run, ScenarioError> {
+    let mut plant = plant(model, setup, kind)?;
+    let start = State::at_rest(setup.start.clone());
+    let trajectory = run(plant.as_mut(), controller, &start, setup.dt, setup.duration)?;
+    let metrics = metrics::evaluate(&trajectory, &setup.start, &setup.goal, &setup.weights, u_eq)?;
+    Ok(Run {
+        plant: kind,
+        controller: label.to_string(),
+        trajectory,
+        metrics,
+    })
+}
+
+/// Every plant × controller combination of a move, the LQR designed once.
+pub fn run_moves(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    plants: &[PlantKind],
+    controllers: &[ControllerKind],
+) -> Result<Vec<Run>, ScenarioError> {
+    let mut design = design_lqr(model, setup)?;
+    let u_eq = design.linearization.u_eq.clone();
+    let mut runs = Vec::new();
+    for &p in plants {
+        for &c in controllers {
+            runs.push(match c {
+                ControllerKind::Lqr => run_move(model, setup, p, c.name(), &mut design.lqr, &u_eq)?,
+                ControllerKind::Pid => {
+                    run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq)?
+                }
+            });
+        }
+    }
+    Ok(runs)
+}
+
+/// The metrics of runs as `metrics.PLANT.CONTROLLER` (a JSON object of objects).
+#[derive(Debug, Clone)]
+pub struct MetricsTable<'a>(pub &'a [Run]);
+
+impl Serialize for MetricsTable<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut table: serde_json::Map<String, serde_json::Value> = serde_json::Map::new();
+        for run in self.0 {
+            let plant = table
+                .entry(run.plant.name())
+                .or_insert_with(|| serde_json::Value::Object(Default::default()));
+            if let serde_json::Value::Object(p) = plant {
+                let metrics =
+                    serde_json::to_value(&run.metrics).map_err(serde::ser::Error::custom)?;
+                p.insert(run.controller.clone(), metrics);
+            }
+        }
+        table.serialize(s)
+    }
+}
+
+fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+/// An LQR design as `armcheck lqr` reports it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LqrReport {
+    /// The goal (equilibrium) joint positions.
+    pub goal_q: Vec<f64>,
+    /// u* = G(q*).
+    pub u_eq: Vec<f64>,
+    /// The dynamics model linearised.
+    pub model: &'static str,
+    /// diag Q.
+    #[serde(rename = "Q_diag")]
+    pub q_diag: Vec<f64>,
+    /// diag R.
+    #[serde(rename = "R_diag")]
+    pub r_diag: Vec<f64>,
+    /// State matrix, rows.
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    /// Input matrix, rows.
+    #[serde(rename = "B")]
+    pub b: Vec<Vec<f64>>,
+    /// The gain, rows.
+    #[serde(rename = "K")]
+    pub k: Vec<Vec<f64>>,
+    /// Closed-loop poles (re, im).
+    pub poles: Vec<[f64; 2]>,
+    /// CARE residual.
+    pub care_residual: f64,
+    /// CARE residual relative to the terms' scale.
+    pub care_relative_residual: f64,
+    /// Whether torques are clamped at the effort limits.
+    pub saturation: bool,
+}
+
+impl LqrReport {
+    /// The report of `design`, made for `setup`.
+    pub fn new(setup: &MoveSetup, design: &LqrDesign) -> Self {
+        let care = design.lqr.care();
+        LqrReport {
+            goal_q: setup.goal.iter().copied().collect(),
+            u_eq: design.linearization.u_eq.iter().copied().collect(),
+            model: setup.model.name(),
+            q_diag: setup.weights.q.diagonal().iter().copied().collect(),
+            r_diag: setup.weights.r.diagonal().iter().copied().collect(),
+            a: rows(&design.linearization.a),
+            b: rows(&design.linearization.b),
+            k: rows(design.lqr.gain()),
+            poles: care.poles.iter().map(|p| [p.re, p.im]).collect(),
+            care_residual: care.residual,
+            care_relative_residual: care.relative_residual,
+            saturation: setup.saturation,
+        }
+    }
+}
+
+/// A move's runs and the files written of them, as `armcheck simulate` reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulateReport<'a> {
+    /// Start joint positions.
+    pub from: Vec<f64>,
+    /// Goal joint positions.
+    pub to: Vec<f64>,
+    /// Time step (s).
+    pub dt: f64,
+    /// Run length (s).
+    pub duration: f64,
+    /// Whether torques were clamped.
+    pub saturation: bool,
+    /// `metrics.PLANT.CONTROLLER`.
+    pub metrics: MetricsTable<'a>,
+    /// The files written.
+    pub files: Vec<String>,
+}
+
+impl<'a> SimulateReport<'a> {
+    /// The report of `runs` of `setup`.
+    pub fn new(setup: &MoveSetup, runs: &'a [Run], files: &[std::path::PathBuf]) -> Self {
+        SimulateReport {
+            from: setup.start.iter().copied().collect(),
+            to: setup.goal.iter().copied().collect(),
+            dt: setup.dt,
+            duration: setup.duration,
+            saturation: setup.saturation,
+            metrics: MetricsTable(runs),
+            files: files.iter().map(|f| f.display().to_string()).collect(),
+        }
+    }
+}
+
+/// Why the files of a move could not be written.
+#[derive(Debug, Error)]
+pub enum WriteError {
+    /// A file or the folder.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A CSV run.
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    /// A figure.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// Writes each run as `run_PLANT_CONTROLLER.csv` and one response figure per
+/// controller (`CONTROLLER_response.svg`, every plant on it) into `out`, a
+/// staged folder; returns the files' final paths after moving them into place.
+pub fn write_runs(
+    out: OutputDir,
+    setup: &MoveSetup,
+    runs: &[Run],
+) -> Result<Vec<std::path::PathBuf>, WriteError> {
+    let mut controllers: Vec<&str> = Vec::new();
+    for r in runs {
+        r.trajectory.write_csv(out.file(&format!(
+            "run_{}_{}.csv",
+            r.plant.name(),
+            r.controller
+        )))?;
+        if !controllers.contains(&r.controller.as_str()) {
+            controllers.push(&r.controller);
+        }
+    }
+    for c in controllers {
+        let series: Vec<Series> = runs
+            .iter()
+            .filter(|r| r.controller == c)
+            .map(|r| Series {
+                label: r.plant.name(),
+                trajectory: &r.trajectory,
+            })
+            .collect();
+        plot_response(
+            &out.file(&format!("{c}_response.svg")),
+            &format!("{} move", c.to_uppercase()),
+            &series,
+            Some(setup.goal.as_slice()),
+        )?;
+    }
+    Ok(out.finish()?)
+}

@@ -4,9 +4,10 @@
 
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
-use armcheck::engine::{EngineOptions, RapierPlant};
+use armcheck::engine::EngineOptions;
 use armcheck::model::{ArmModel, LoadOptions};
 use armcheck::paper::ClosedForm;
+use armcheck::sim::RapierPlant;
 use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;

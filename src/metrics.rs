@@ -25,8 +25,11 @@ pub enum MetricsError {
     /// A vector or matrix does not match the arm or the run.
     #[error("{what} has size {got}, expected {expected}")]
     WrongSize {
+        /// What was checked.
         what: String,
+        /// What was expected.
         expected: usize,
+        /// What was given.
         got: usize,
     },
 }

@@ -12,13 +12,14 @@ use crate::control::{
     linearize_analytic,
 };
 use crate::dynamics::{DynamicsError, ModelBuilder, RECURSIVE};
-use crate::engine::{EngineError, EngineOptions, RapierPlant};
+use crate::engine::{EngineError, EngineOptions};
 use crate::metrics::{self, MetricsError, RunMetrics};
 use crate::model::ArmModel;
 use crate::sim::output::{OutputDir, OutputError};
 use crate::sim::plot::{PlotError, Series, plot_response};
 use crate::sim::{
-    AnalyticPlant, Controller, CsvError, Integrator, Plant, SimError, State, Trajectory, run,
+    AnalyticPlant, Controller, CsvError, Integrator, Plant, RapierPlant, SimError, State,
+    Trajectory, run,
 };
 
 /// Why a closed-loop move could not run.

@@ -3,10 +3,11 @@
 
 use armcheck::dynamics::recursive::Recursive;
 use armcheck::dynamics::{Dynamics, DynamicsError};
-use armcheck::engine::{EngineError, EngineOptions, RapierArm, RapierDynamics, RapierPlant};
+use armcheck::engine::{EngineError, EngineOptions, RapierArm, RapierDynamics};
 use armcheck::kinematics::body_poses;
 use armcheck::model::{ArmModel, JointKind, LoadOptions};
 use armcheck::rng::SplitMix64;
+use armcheck::sim::RapierPlant;
 use armcheck::sim::{AnalyticPlant, Controller, Integrator, Plant, SimError, State, run};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 

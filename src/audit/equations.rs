@@ -49,26 +49,39 @@ pub enum EquationsError {
     /// The file could not be read.
     #[error("{file}: cannot read: {source}")]
     Io {
+        /// The file.
         file: String,
         #[source]
+        /// The underlying error.
         source: std::io::Error,
     },
     /// Not valid TOML of the documented shape.
     #[error("{file}: {message}")]
-    Format { file: String, message: String },
+    Format {
+        /// The file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
     /// An expression of an item, definition or requirement is wrong.
     #[error("{file}: {place}: {source}")]
     Expression {
+        /// The file.
         file: String,
+        /// Where in the file (item and key).
         place: String,
         #[source]
+        /// The underlying error.
         source: ExprError,
     },
     /// A term or binding that does not parse.
     #[error("{file}: {place}: {message}")]
     Term {
+        /// The file.
         file: String,
+        /// Where in the file (item and key).
         place: String,
+        /// What is wrong.
         message: String,
     },
 }

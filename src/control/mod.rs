@@ -29,20 +29,29 @@ pub enum ControlError {
     /// A vector or matrix has the wrong size.
     #[error("{what} has size {got}, expected {expected}")]
     WrongSize {
+        /// What was checked.
         what: &'static str,
+        /// What was expected.
         expected: String,
+        /// What was given.
         got: String,
     },
     /// A value that must be finite and non-negative (or positive) is not.
     #[error("{what} of joint {joint} is {value}, which is not allowed")]
     BadValue {
+        /// What was checked.
         what: &'static str,
+        /// The joint.
         joint: usize,
+        /// The offending value.
         value: f64,
     },
     /// The mass matrix at the equilibrium is not positive definite.
     #[error("the mass matrix at q = {q:?} is not positive definite")]
-    MassNotPositiveDefinite { q: Vec<f64> },
+    MassNotPositiveDefinite {
+        /// The configuration (rad or m).
+        q: Vec<f64>,
+    },
 }
 
 /// Checks that a vector has `expected` entries.

@@ -28,10 +28,8 @@
 //! leave ~1e-5 relative on M and ~1e-4 on q̈ (see `tests/engine.rs`).
 
 mod dynamics;
-mod plant;
 
 pub use dynamics::RapierDynamics;
-pub use plant::RapierPlant;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
@@ -49,23 +47,37 @@ pub enum EngineError {
     /// Rapier refused to attach a joint.
     #[error("Rapier refused joint '{joint}' between links '{parent}' and '{child}'")]
     JointRejected {
+        /// The joint.
         joint: String,
+        /// The parent link.
         parent: String,
+        /// The child link.
         child: String,
     },
     /// A link's mass properties are not finite or not positive.
     #[error("link '{link}': {reason}")]
-    BadMassProperties { link: String, reason: String },
+    BadMassProperties {
+        /// The link.
+        link: String,
+        /// Why.
+        reason: String,
+    },
     /// A state or torque vector of the wrong length.
     #[error("{what} has {got} values; the arm has {expected} moving joints")]
     WrongLength {
+        /// What was checked.
         what: &'static str,
+        /// What was expected.
         expected: usize,
+        /// What was given.
         got: usize,
     },
     /// The model has no moving joint to build a multibody from.
     #[error("model '{model}' has no moving joint")]
-    NoMovingJoint { model: String },
+    NoMovingJoint {
+        /// The model.
+        model: String,
+    },
     /// The solver iteration count must be at least one.
     #[error("solver_iterations must be at least 1")]
     NoSolverIterations,

@@ -11,12 +11,14 @@ pub mod csv;
 pub mod integrator;
 pub mod output;
 pub mod plot;
+mod rapier;
 pub mod runner;
 mod trajectory;
 
 pub use analytic::AnalyticPlant;
 pub use csv::CsvError;
 pub use integrator::Integrator;
+pub use rapier::RapierPlant;
 pub use runner::{ensure_finite, run};
 pub use trajectory::Trajectory;
 
@@ -49,14 +51,21 @@ pub enum SimError {
     /// The state stopped being finite.
     #[error("the simulation diverged at t = {t} s: joint {joint} has {what} = {value}")]
     Diverged {
+        /// The time (s).
         t: f64,
+        /// The joint.
         joint: usize,
+        /// What was checked.
         what: &'static str,
+        /// The offending value.
         value: f64,
     },
     /// A step length that is not a positive finite number.
     #[error("time step {dt} s is not a positive finite number")]
-    BadStep { dt: f64 },
+    BadStep {
+        /// The time step (s).
+        dt: f64,
+    },
 }
 
 /// Anything that can be stepped forward under joint torques.

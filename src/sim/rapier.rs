@@ -2,8 +2,8 @@
 
 use nalgebra::DVector;
 
-use super::{EngineError, EngineOptions, RapierArm};
 use crate::dynamics::DynamicsError;
+use crate::engine::{EngineError, EngineOptions, RapierArm};
 use crate::model::ArmModel;
 use crate::sim::{Plant, SimError, State, ensure_finite};
 

@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, Parser, Subcommand};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 use serde_json::json;
@@ -232,10 +232,10 @@ enum Command {
         #[arg(long, default_value = "both")]
         plant: String,
         /// Time step of both plants (s).
-        #[arg(long, default_value_t = 1e-4)]
+        #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
         dt: f64,
         /// Length of the run (s).
-        #[arg(long, default_value_t = 3.0)]
+        #[arg(long, default_value = "3", allow_hyphen_values = true, value_parser = positive)]
         duration: f64,
         /// PID gains per joint (default: the tuning rule on M(goal)); all three or none.
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
@@ -258,14 +258,14 @@ enum Command {
     Crosscheck {
         #[command(flatten)]
         arm: Arm,
-        /// Random states for the terms.
-        #[arg(long, default_value_t = 200)]
+        /// Random states for the terms (1 to 1,000,000).
+        #[arg(long, default_value = "200", allow_hyphen_values = true, value_parser = state_count)]
         states: usize,
         /// Seed of the states.
         #[arg(long, default_value_t = 7)]
         seed: u64,
         /// Relative tolerance of the terms.
-        #[arg(long = "tol", default_value_t = 1e-9)]
+        #[arg(long = "tol", default_value = "1e-9", allow_hyphen_values = true, value_parser = positive)]
         tolerance: f64,
         #[command(flatten)]
         out: Output,
@@ -276,10 +276,10 @@ enum Command {
         #[arg(long = "out", value_name = "DIR", default_value = "out/reproduce")]
         out_dir: PathBuf,
         /// Time step of both plants (s).
-        #[arg(long, default_value_t = 1e-4)]
+        #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
         dt: f64,
         /// Length of each run (s).
-        #[arg(long, default_value_t = 3.0)]
+        #[arg(long, default_value = "3", allow_hyphen_values = true, value_parser = positive)]
         duration: f64,
         /// Clamp torques at the URDF's effort limits (the paper does not).
         #[arg(long)]
@@ -287,6 +287,11 @@ enum Command {
         /// Print one JSON document on stdout instead of the summary.
         #[arg(long)]
         json: bool,
+    },
+    /// Shell completions for bash, zsh, fish, elvish or powershell, on stdout.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
     },
     /// Per-item verdicts (holds, holds-if, wrong) for a file of derived equations.
     Audit {
@@ -296,10 +301,10 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         equations: Option<PathBuf>,
         /// Relative tolerance of "holds", of each term's scale.
-        #[arg(long = "tol", default_value_t = 1e-6)]
+        #[arg(long = "tol", default_value = "1e-6", allow_hyphen_values = true, value_parser = positive)]
         tolerance: f64,
-        /// Random states per item.
-        #[arg(long, default_value_t = 1000)]
+        /// Random states per item (1 to 1,000,000).
+        #[arg(long, default_value = "1000", allow_hyphen_values = true, value_parser = state_count)]
         states: usize,
         /// Seed of the random states.
         #[arg(long, default_value_t = 2024)]
@@ -313,6 +318,29 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+}
+
+/// A finite number greater than zero (an option such as `--dt`).
+fn positive(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("{v} must be positive and finite")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// The most random states a check may draw.
+const MAX_STATES: usize = 1_000_000;
+
+/// A number of random states, 1 to [`MAX_STATES`].
+fn state_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.fract() == 0.0 && (1.0..=MAX_STATES as f64).contains(&v) => Ok(v as usize),
+        Ok(v) => Err(format!(
+            "{v} states: give a whole number from 1 to {MAX_STATES}"
+        )),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
 }
 
 fn parse_list(s: &str) -> Result<Vec<f64>, String> {
@@ -348,7 +376,9 @@ fn parse_lock(s: &str) -> Result<(String, f64), String> {
     let value: f64 = value
         .trim()
         .parse()
-        .map_err(|_| format!("'{value}' is not a number (in --lock {s})"))?;
+        .ok()
+        .filter(|v: &f64| v.is_finite())
+        .ok_or_else(|| format!("'{value}' is not a finite number (in --lock {s})"))?;
     Ok((joint.trim().to_string(), value))
 }
 
@@ -359,12 +389,38 @@ fn emit<T: Serialize>(
     table: impl FnOnce(&T) -> String,
 ) -> Result<(), Failure> {
     if out.json {
-        println!("{}", serde_json::to_string_pretty(value)?);
+        say(&(serde_json::to_string_pretty(value)? + "\n"))
     } else {
-        print!("{}", table(value));
+        say(&table(value))
     }
-    Ok(())
 }
+
+/// Writes `text` to standard output; a failed write is an error (a closed
+/// pipe is [`ClosedPipe`], which ends the program quietly).
+fn say(text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Box::new(ClosedPipe)),
+        Err(e) => Err(format!("{OUTPUT_FAILED}: {e}").into()),
+    }
+}
+
+/// How a failed write to standard output begins.
+const OUTPUT_FAILED: &str = "cannot write the output";
+
+/// Standard output was closed by its reader (`armcheck … | head`).
+#[derive(Debug)]
+struct ClosedPipe;
+
+impl std::fmt::Display for ClosedPipe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("standard output was closed")
+    }
+}
+
+impl std::error::Error for ClosedPipe {}
 
 fn fmt_vec(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:>12.6}")).collect();
@@ -505,9 +561,16 @@ fn audit_command(
         Some(path) => ArmModel::from_urdf_file(path, &LoadOptions::default())?,
         None => paper_arm()?,
     };
-    let eq = match equations {
-        Some(path) => Equations::from_file(path, model.dof())?,
-        None => Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?,
+    let eq = match (equations, urdf) {
+        (Some(path), _) => Equations::from_file(path, model.dof())?,
+        (None, None) => Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?,
+        (None, Some(path)) => {
+            return Err(format!(
+                "{}: give --equations FILE (the equations to audit); without a URDF, audit judges the paper's printed equations on the paper's arm",
+                path.display()
+            )
+            .into());
+        }
     };
     let report = audit::audit(&model, &eq, &options)?;
     emit(out, &report, |r| {
@@ -788,24 +851,54 @@ fn reproduce_command(
     progress("writing the report");
     let document = report::write_reproduction(staged, &e, &audit_report)?;
     if json_out {
-        println!("{}", serde_json::to_string_pretty(&document)?);
+        say(&(serde_json::to_string_pretty(&document)? + "\n"))?;
     } else {
-        println!("{}", report::metrics_markdown(&e));
-        println!(
-            "K: ours vs (44) differ by {:.3} (relative); (44) implies an inertia {:.0}× this arm's. Audit: {} hold, {} hold-if, {} wrong.",
+        say(&format!("{}\n", report::metrics_markdown(&e)))?;
+        say(&format!(
+            "K: ours vs (44) differ by {:.3} (relative); (44) implies an inertia {:.0}× this arm's. Audit: {} hold, {} hold-if, {} wrong.\n",
             e.gain.relative_difference,
             e.gain.implied_inertia[1][1] / e.gain.inertia_at_goal[1][1],
             audit_report.count(Verdict::Holds),
             audit_report.count(Verdict::HoldsIf),
             audit_report.count(Verdict::Wrong)
-        );
-        println!("report: {}", out_dir.join("report.md").display());
+        ))?;
+        say(&format!(
+            "report: {}\n",
+            out_dir.join("report.md").display()
+        ))?;
     }
     progress("done");
     Ok(())
 }
 
+/// The URDF a command reads, if any, so that its errors can name it.
+fn urdf_of(command: &Command) -> Option<&Path> {
+    match command {
+        Command::Info { arm, .. }
+        | Command::Fk { arm, .. }
+        | Command::Ik { arm, .. }
+        | Command::Dynamics { arm, .. }
+        | Command::Lqr { arm, .. }
+        | Command::Simulate { arm, .. }
+        | Command::Crosscheck { arm, .. } => Some(&arm.urdf),
+        Command::Audit { urdf, .. } => urdf.as_deref(),
+        Command::Reproduce { .. } | Command::Completions { .. } => None,
+    }
+}
+
+/// Runs the command; an error that does not name the URDF is prefixed with it.
 fn run(cli: &Cli) -> Result<ExitCode, Failure> {
+    run_command(cli).map_err(|e| match urdf_of(&cli.command) {
+        Some(path)
+            if !e.is::<ClosedPipe>() && !e.to_string().contains(&*path.to_string_lossy()) =>
+        {
+            format!("{}: {e}", path.display()).into()
+        }
+        _ => e,
+    })
+}
+
+fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
     let done = |r: Result<(), Failure>| r.map(|_| ExitCode::SUCCESS);
     match &cli.command {
         Command::Info { arm, out } => done(info(arm, out)),
@@ -878,6 +971,11 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
             };
             audit_command(urdf.as_ref(), equations.as_ref(), options, *strict, out)
         }
+        Command::Completions { shell } => {
+            let mut text = Vec::new();
+            clap_complete::generate(*shell, &mut Cli::command(), "armcheck", &mut text);
+            say(&String::from_utf8_lossy(&text)).map(|()| ExitCode::SUCCESS)
+        }
     }
 }
 
@@ -892,18 +990,45 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Crosscheck { out, .. }
         | Command::Audit { out, .. } => out.json,
         Command::Reproduce { json, .. } => *json,
+        Command::Completions { .. } => false,
     }
 }
 
+/// Reports an error on stderr, and as one JSON document on stdout under
+/// `--json`. Writes that fail are ignored: there is nowhere left to report.
+fn report_error(json: bool, message: &str) {
+    use std::io::Write;
+    if json {
+        let _ = writeln!(std::io::stdout(), "{}", json!({ "error": message }));
+    }
+    let _ = writeln!(std::io::stderr(), "armcheck: error: {message}");
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let json = std::env::args().any(|a| a == "--json");
+            let text = e.to_string();
+            if json {
+                let first = text.split("\n\n").next().unwrap_or(&text);
+                report_error(true, first.trim_start_matches("error: ").trim_end());
+            } else {
+                let _ = e.print();
+            }
+            return ExitCode::from(2);
+        }
+    };
     match run(&cli) {
         Ok(code) => code,
+        Err(e) if e.is::<ClosedPipe>() => ExitCode::SUCCESS,
         Err(e) => {
-            if wants_json(&cli) {
-                println!("{}", json!({"error": e.to_string()}));
-            }
-            eprintln!("armcheck: error: {e}");
+            report_error(wants_json(&cli), &e.to_string());
             ExitCode::FAILURE
         }
     }

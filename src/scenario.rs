@@ -17,6 +17,7 @@ use crate::metrics::{self, MetricsError, RunMetrics};
 use crate::model::ArmModel;
 use crate::sim::output::{OutputDir, OutputError};
 use crate::sim::plot::{PlotError, Series, plot_response};
+use crate::sim::runaway_bound;
 use crate::sim::{
     AnalyticPlant, Controller, CsvError, Integrator, Plant, RapierPlant, SimError, State,
     Trajectory, run,
@@ -40,6 +41,26 @@ pub enum ScenarioError {
     /// The metrics could not be computed.
     #[error(transparent)]
     Metrics(#[from] MetricsError),
+    /// A closed-loop run diverged or ran away, on any plant.
+    #[error(
+        "the {plant} plant under {controller}: {source}. The LQR's fastest closed-loop pole is {fastest_pole:.3e} /s; dt = {dt} s gives dt·|λ| = {:.2}: a dt below {suggested_dt:.1e} s resolves it, or soften the weights (--q-diag)",
+        dt * fastest_pole
+    )]
+    Diverged {
+        /// The plant.
+        plant: &'static str,
+        /// The controller.
+        controller: String,
+        /// Where and how.
+        #[source]
+        source: SimError,
+        /// |λ| of the fastest pole of the LQR about the goal (1/s).
+        fastest_pole: f64,
+        /// The time step used (s).
+        dt: f64,
+        /// A time step with dt·|λ| = 0.25.
+        suggested_dt: f64,
+    },
 }
 
 /// Which plant a run uses.
@@ -206,6 +227,7 @@ pub fn run_move(
     let mut plant = plant(model, setup, kind)?;
     let start = State::at_rest(setup.start.clone());
     let trajectory = run(plant.as_mut(), controller, &start, setup.dt, setup.duration)?;
+    ran_away(&trajectory, &setup.start, &setup.goal)?;
     let metrics = metrics::evaluate(&trajectory, &setup.start, &setup.goal, &setup.weights, u_eq)?;
     Ok(Run {
         plant: kind,
@@ -215,7 +237,35 @@ pub fn run_move(
     })
 }
 
+/// Fails with [`SimError::RanAway`] at the first sample farther from the goal
+/// than [`runaway_bound`]: finite, but no longer a move.
+fn ran_away(
+    trajectory: &Trajectory,
+    start: &DVector<f64>,
+    goal: &DVector<f64>,
+) -> Result<(), SimError> {
+    let bound = runaway_bound(start, goal);
+    for (t, q) in trajectory.t.iter().zip(&trajectory.q) {
+        if let Some((j, value)) = (q - goal)
+            .iter()
+            .map(|d| d.abs())
+            .enumerate()
+            .find(|(_, d)| *d > bound)
+        {
+            return Err(SimError::RanAway {
+                t: *t,
+                joint: j + 1,
+                value,
+                bound,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Every plant × controller combination of a move, the LQR designed once.
+/// A run that diverges is reported with the LQR's fastest pole and a time
+/// step that would resolve it.
 pub fn run_moves(
     model: &ArmModel,
     setup: &MoveSetup,
@@ -224,15 +274,35 @@ pub fn run_moves(
 ) -> Result<Vec<Run>, ScenarioError> {
     let mut design = design_lqr(model, setup)?;
     let u_eq = design.linearization.u_eq.clone();
+    let fastest_pole = design
+        .lqr
+        .care()
+        .poles
+        .iter()
+        .map(|p| p.norm())
+        .fold(0.0, f64::max);
     let mut runs = Vec::new();
     for &p in plants {
         for &c in controllers {
-            runs.push(match c {
-                ControllerKind::Lqr => run_move(model, setup, p, c.name(), &mut design.lqr, &u_eq)?,
+            let result = match c {
+                ControllerKind::Lqr => run_move(model, setup, p, c.name(), &mut design.lqr, &u_eq),
                 ControllerKind::Pid => {
-                    run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq)?
+                    run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq)
                 }
-            });
+            };
+            runs.push(result.map_err(|e| match e {
+                ScenarioError::Sim(
+                    source @ (SimError::Diverged { .. } | SimError::RanAway { .. }),
+                ) => ScenarioError::Diverged {
+                    plant: p.name(),
+                    controller: c.name().to_string(),
+                    source,
+                    fastest_pole,
+                    dt: setup.dt,
+                    suggested_dt: 0.25 / fastest_pole,
+                },
+                other => other,
+            })?);
         }
     }
     Ok(runs)

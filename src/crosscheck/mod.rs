@@ -98,11 +98,13 @@ impl Gap {
         }
     }
 
-    fn relative(&self) -> f64 {
+    /// The largest difference relative to the scale, the scale floored at
+    /// `floor` (for a reference that is identically zero).
+    fn relative(&self, floor: f64) -> f64 {
         if self.diff == 0.0 {
             0.0
         } else {
-            self.diff / self.scale.max(f64::MIN_POSITIVE)
+            self.diff / self.scale.max(floor).max(f64::MIN_POSITIVE)
         }
     }
 }
@@ -157,16 +159,29 @@ fn compare(
         gaps[3].add(a.tau.as_slice(), r.tau.as_slice());
         gaps[4].add(a.qdd.as_slice(), r.qdd.as_slice());
     }
+    // b, G and τ are all joint torques: a term whose reference is zero (b of
+    // a one-joint arm, G without gravity) is judged against its neighbours'
+    // scale, floored as the audit floors a zero entry.
+    let torques = gaps[1].scale.max(gaps[2].scale).max(gaps[3].scale);
+    let neighbours = NEIGHBOUR_FLOOR * torques;
     Ok(TermErrors {
-        mass: gaps[0].relative(),
-        bias: gaps[1].relative(),
-        gravity: gaps[2].relative(),
-        inverse_dynamics: gaps[3].relative(),
-        forward_dynamics: gaps[4].relative(),
+        mass: gaps[0].relative(0.0),
+        bias: gaps[1].relative(neighbours),
+        gravity: gaps[2].relative(neighbours),
+        inverse_dynamics: gaps[3].relative(neighbours),
+        forward_dynamics: gaps[4].relative(0.0),
     })
 }
 
-/// The accuracy floor of Rapier's terms: κ²·ε, with κ the largest ratio of
+/// The fraction of the largest torque scale (of b, G and τ) below which a
+/// torque term's own scale is floored, as the audit floors a zero entry.
+pub const NEIGHBOUR_FLOOR: f64 = 1e-6;
+
+/// The largest tolerance the Rapier floor may set: past it, an error is
+/// never called agreement, however badly a link is conditioned.
+pub const MAX_RAPIER_FLOOR: f64 = 1e-3;
+
+/// The accuracy floor of Rapier's terms: κ²·ε, at most [`MAX_RAPIER_FLOOR`], with κ the largest ratio of
 /// principal moments of a moving link. Rapier stores inverse principal
 /// inertias, turns them into world axes and inverts that tensor by cofactors
 /// every step, which loses κ²·ε (measured: M off by 9e-6 relative on the
@@ -180,7 +195,7 @@ pub fn rapier_floor(model: &ArmModel) -> f64 {
             e.max() / e.min().max(f64::MIN_POSITIVE)
         })
         .fold(1.0, f64::max);
-    kappa * kappa * f64::EPSILON
+    (kappa * kappa * f64::EPSILON).min(MAX_RAPIER_FLOOR)
 }
 
 /// Every model of `models` other than the reference, against it. A model

@@ -53,12 +53,27 @@ pub enum SimError {
     Diverged {
         /// The time (s).
         t: f64,
-        /// The joint.
+        /// The joint, numbered from 1.
         joint: usize,
         /// What was checked.
         what: &'static str,
         /// The offending value.
         value: f64,
+    },
+    /// The state left the region the move can reach: |q − goal| grew past a
+    /// bound derived from the move (see [`runaway_bound`]).
+    #[error(
+        "the simulation ran away at t = {t} s: joint {joint} is {value} from the goal, past the bound {bound}"
+    )]
+    RanAway {
+        /// The time (s).
+        t: f64,
+        /// The joint, numbered from 1.
+        joint: usize,
+        /// |q − goal| there (rad or m).
+        value: f64,
+        /// The bound (rad or m).
+        bound: f64,
     },
     /// A step length that is not a positive finite number.
     #[error("time step {dt} s is not a positive finite number")]
@@ -66,6 +81,37 @@ pub enum SimError {
         /// The time step (s).
         dt: f64,
     },
+    /// A run length that is not a finite non-negative number.
+    #[error("run length {duration} s is not a finite non-negative number")]
+    BadDuration {
+        /// The run length (s).
+        duration: f64,
+    },
+    /// A run with more steps than a trajectory may hold.
+    #[error(
+        "a run of {duration} s at dt = {dt} s takes {steps:.3e} steps; at most {max} are allowed (every sample is kept): lengthen dt or shorten the run"
+    )]
+    TooManySteps {
+        /// The run length (s).
+        duration: f64,
+        /// The time step (s).
+        dt: f64,
+        /// The steps it would take.
+        steps: f64,
+        /// The cap, [`MAX_STEPS`].
+        max: usize,
+    },
+}
+
+/// The most steps one run may take: a trajectory keeps every sample (about
+/// 300 bytes a sample for six joints), so this caps a run at about 300 MB.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// How far from the goal a state may go before a run counts as diverged:
+/// ten times the largest joint distance of the move, plus 1 (rad or m).
+/// A stable closed loop stays within its initial distance plus overshoot.
+pub fn runaway_bound(start: &DVector<f64>, goal: &DVector<f64>) -> f64 {
+    10.0 * ((start - goal).amax() + 1.0)
 }
 
 /// Anything that can be stepped forward under joint torques.

@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use super::{Controller, Plant, SimError, State, Trajectory};
+use super::{Controller, MAX_STEPS, Plant, SimError, State, Trajectory};
 
 /// Runs `controller` on `plant` from `initial` for `duration` seconds in steps
 /// of `dt`, holding each torque over its step (zero-order hold).
@@ -21,9 +21,18 @@ pub fn run<P: Plant + ?Sized, C: Controller + ?Sized>(
         return Err(SimError::BadStep { dt });
     }
     if !(duration >= 0.0 && duration.is_finite()) {
-        return Err(SimError::BadStep { dt: duration });
+        return Err(SimError::BadDuration { duration });
     }
-    let steps = (duration / dt).round() as usize;
+    let steps = (duration / dt).round();
+    if steps > MAX_STEPS as f64 {
+        return Err(SimError::TooManySteps {
+            duration,
+            dt,
+            steps,
+            max: MAX_STEPS,
+        });
+    }
+    let steps = steps as usize;
     plant.set_state(initial)?;
     controller.reset();
     let n = plant.dof();
@@ -55,7 +64,7 @@ pub fn ensure_finite(t: f64, state: &State) -> Result<(), SimError> {
         if let Some((joint, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(SimError::Diverged {
                 t,
-                joint,
+                joint: joint + 1,
                 what,
                 value,
             });

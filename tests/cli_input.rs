@@ -1,0 +1,155 @@
+//! Bad input on the command line: each case runs the binary and asserts the
+//! exit status and the culprit named in the message (issue 11's regressions).
+
+use std::io::Read;
+use std::process::{Command, Output, Stdio};
+
+fn armcheck(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn text(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
+}
+
+fn assert_fails(args: &[&str], status: i32, culprit: &str) {
+    let out = armcheck(args);
+    let all = text(&out);
+    assert_eq!(out.status.code(), Some(status), "{args:?}: {all}");
+    assert!(all.contains(culprit), "{args:?}: '{culprit}' not in: {all}");
+    assert!(!all.contains("panicked"), "{args:?}: {all}");
+}
+
+const MOVE: [&str; 6] = [
+    "simulate",
+    "urdf/planar_2link.urdf",
+    "--from",
+    "0,0",
+    "--to",
+    "0.1,0.1",
+];
+
+fn with(extra: &[&'static str]) -> Vec<&'static str> {
+    MOVE.iter().copied().chain(extra.iter().copied()).collect()
+}
+
+#[test]
+fn negative_and_non_finite_options_are_refused_by_name() {
+    assert_fails(&with(&["--dt", "-1e-4"]), 2, "must be positive");
+    assert_fails(&with(&["--duration", "nan"]), 2, "'--duration <DURATION>'");
+    assert_fails(&["crosscheck", "urdf/ur5.urdf", "--tol", "inf"], 2, "--tol");
+    assert_fails(
+        &["crosscheck", "urdf/ur5.urdf", "--states", "0"],
+        2,
+        "0 states",
+    );
+    assert_fails(&["audit", "--states", "1e12"], 2, "from 1 to 1000000");
+    assert_fails(
+        &["info", "urdf/ur5.urdf", "--lock", "finger=NaN"],
+        2,
+        "'NaN' is not a finite number",
+    );
+}
+
+#[test]
+fn an_over_long_run_is_refused_before_it_starts() {
+    // 1e9 s at 1e-4 s is 1e13 steps (80 TB of samples): refused with the number.
+    assert_fails(&with(&["--duration", "1e9"]), 1, "takes 1.000e13 steps");
+    assert_fails(&with(&["--dt", "1e-300"]), 1, "at most 1000000");
+}
+
+#[test]
+fn argument_errors_under_json_are_one_json_document() {
+    let out = armcheck(&with(&["--dt", "-1", "--json"]));
+    assert_eq!(out.status.code(), Some(2));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let message = doc["error"].as_str().unwrap();
+    assert!(
+        message.contains("--dt") && message.contains("must be positive"),
+        "{message}"
+    );
+}
+
+#[test]
+fn errors_after_loading_name_the_file() {
+    assert_fails(
+        &["audit", "urdf/ur5.urdf"],
+        1,
+        "urdf/ur5.urdf: give --equations FILE",
+    );
+    // The LQR of a goal the paper's IK cannot reach: the message names the URDF.
+    assert_fails(
+        &["lqr", "urdf/spherical_arm.urdf", "--goal", "5,0,0"],
+        1,
+        "urdf/spherical_arm.urdf",
+    );
+}
+
+#[test]
+fn a_run_that_runs_away_is_an_error_with_the_pole_and_a_dt() {
+    // Stiff weights on the planar arm put a pole at 216 /s; dt = 1e-2 s cannot
+    // resolve it and Rapier's step runs away within 0.1 s.
+    assert_fails(
+        &with(&[
+            "--q-diag",
+            "1e6,1e6,1,1",
+            "--dt",
+            "1e-2",
+            "--duration",
+            "1",
+            "--plant",
+            "rapier",
+            "--controller",
+            "lqr",
+        ]),
+        1,
+        "a dt below 1.2e-3 s resolves it",
+    );
+}
+
+#[test]
+fn output_failures_are_reported_not_panics() {
+    let full = std::fs::File::create("/dev/full");
+    if let Ok(full) = full {
+        let out = Command::new(env!("CARGO_BIN_EXE_armcheck"))
+            .args(["info", "urdf/ur5.urdf"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(full)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("cannot write the output"));
+    }
+    // A reader that closes the pipe at once: a quiet exit, no panic.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args(["audit", "--json", "--states", "200"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn help_shows_numbers_as_written_and_completions_exist() {
+    let help = text(&armcheck(&["crosscheck", "--help"]));
+    assert!(help.contains("[default: 1e-9]"), "{help}");
+    let bash = armcheck(&["completions", "bash"]);
+    assert_eq!(bash.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&bash.stdout).contains("_armcheck()"));
+}

@@ -1,0 +1,59 @@
+//! The cross-check's tolerance floors: bounded, and a torque term whose
+//! reference is identically zero judged against its neighbours.
+
+use armcheck::crosscheck::{MAX_RAPIER_FLOOR, TermOptions, compare_terms, rapier_floor};
+use armcheck::{ArmModel, LoadOptions, models};
+
+fn pendulum(ixx: f64) -> ArmModel {
+    let urdf = format!(
+        r#"<robot name="pendulum"><link name="base"/>
+  <link name="bob"><inertial><origin xyz="0 0 -0.5"/><mass value="1"/>
+    <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+  <joint name="swing" type="revolute"><parent link="base"/><child link="bob"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+</robot>"#
+    );
+    ArmModel::from_urdf_str(&urdf, "pendulum.urdf", &LoadOptions::default()).unwrap()
+}
+
+fn rapier_row(model: &ArmModel) -> armcheck::crosscheck::ModelAgreement {
+    let options = TermOptions {
+        states: 20,
+        ..TermOptions::default()
+    };
+    compare_terms(model, &[models::RAPIER], &options)
+        .unwrap()
+        .into_iter()
+        .find(|r| r.model == "rapier")
+        .unwrap()
+}
+
+#[test]
+fn a_bias_that_is_identically_zero_is_judged_against_its_neighbours() {
+    // One joint: C(q, q̇) q̇ ≡ 0, so the reference has no scale of its own.
+    // Rapier's bias is rounding noise (~1e-16 N·m); against G's scale (~5 N·m,
+    // floored at 1e-6 of it) that is ~1e-10, not the 1e291 a bare ratio gives.
+    let model = pendulum(0.02);
+    let row = rapier_row(&model);
+    let errors = row.errors.unwrap();
+    assert!(errors.bias < 1e-9, "bias error {:e}", errors.bias);
+    assert_eq!(row.agrees, Some(true));
+}
+
+#[test]
+fn no_floor_makes_an_error_of_order_one_agree() {
+    // ixx = 1e-15 about the swing axis against 0.02: κ = 2e13, κ²ε ≈ 9e10, which
+    // unbounded would excuse any error; the floor stops at 1e-3.
+    let model = pendulum(1e-15);
+    assert_eq!(rapier_floor(&model), MAX_RAPIER_FLOOR);
+    let row = rapier_row(&model);
+    assert_eq!(row.tolerance, MAX_RAPIER_FLOOR);
+    let worst = row.errors.unwrap();
+    let largest = worst
+        .mass
+        .max(worst.bias)
+        .max(worst.gravity)
+        .max(worst.inverse_dynamics)
+        .max(worst.forward_dynamics);
+    assert_eq!(row.agrees, Some(largest <= MAX_RAPIER_FLOOR), "error {largest:e}");
+}

@@ -19,8 +19,8 @@ use armcheck::model::ArmSummary;
 use armcheck::models::{self, ModelTerms};
 use armcheck::paper::{self, Branch, experiment, position_ik, report};
 use armcheck::scenario::{
-    ControllerKind, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr, run_moves,
-    write_runs,
+    ControllerKind, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr, limit_violations,
+    run_moves, write_runs,
 };
 use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
@@ -220,11 +220,20 @@ enum Command {
         #[command(flatten)]
         arm: Arm,
         /// Start joint positions (at rest).
-        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
-        from: Joints,
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "from_xyz", conflicts_with = "from_xyz")]
+        from: Option<Joints>,
         /// Goal joint positions.
-        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
-        to: Joints,
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "to_xyz", conflicts_with = "to_xyz")]
+        to: Option<Joints>,
+        /// Start tool position in the root frame, in metres, solved by IK.
+        #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+        from_xyz: Option<Vector3<f64>>,
+        /// Goal tool position in the root frame, in metres, solved by IK.
+        #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+        to_xyz: Option<Vector3<f64>>,
+        /// Elbow branch of the IK of --from-xyz and --to-xyz (the paper's arm).
+        #[arg(long, default_value = "elbow-down")]
+        branch: Branch,
         /// lqr, pid or both.
         #[arg(long, default_value = "both")]
         controller: String,
@@ -618,12 +627,44 @@ fn paper_arm() -> Result<ArmModel, Failure> {
 }
 
 fn goal_q(model: &ArmModel, goal: &Goal) -> Result<DVector<f64>, Failure> {
-    match (&goal.goal, &goal.goal_q) {
-        (_, Some(q)) => q.vector(model, "--goal-q"),
-        (Some(p), None) => Ok(DVector::from_vec(
-            position_ik(model, p, Branch::ElbowDown, None)?.q,
-        )),
-        (None, None) => Err("give --goal X,Y,Z or --goal-q".into()),
+    joints_or_ik(
+        model,
+        goal.goal_q.as_ref(),
+        goal.goal.as_ref(),
+        Branch::ElbowDown,
+        "--goal",
+    )
+}
+
+/// Joint positions given as such, or solved by IK from a tool position (m);
+/// a target far outside the arm's reach gets a hint about units.
+fn joints_or_ik(
+    model: &ArmModel,
+    q: Option<&Joints>,
+    xyz: Option<&Vector3<f64>>,
+    branch: Branch,
+    what: &str,
+) -> Result<DVector<f64>, Failure> {
+    match (q, xyz) {
+        (Some(q), _) => q.vector(model, what),
+        (None, Some(p)) => {
+            let reach: f64 = model
+                .joints
+                .iter()
+                .map(|j| j.origin.translation.vector.norm())
+                .sum::<f64>()
+                + model.tool.translation.vector.norm();
+            match position_ik(model, p, branch, None) {
+                Ok(ik) => Ok(DVector::from_vec(ik.q)),
+                Err(e) if p.norm() > 100.0 * reach => Err(format!(
+                    "{what}: {e} (the target is {:.0}× the arm's reach of {reach:.3} m: positions are in metres)",
+                    p.norm() / reach
+                )
+                .into()),
+                Err(e) => Err(format!("{what}: {e}").into()),
+            }
+        }
+        (None, None) => Err(format!("give {what} or {what}-xyz").into()),
     }
 }
 
@@ -674,6 +715,9 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         arm,
         from,
         to,
+        from_xyz,
+        to_xyz,
+        branch,
         controller,
         plant,
         dt,
@@ -691,8 +735,8 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
     let model = arm.load()?;
     let mut setup = design.setup(
         &model,
-        from.vector(&model, "--from")?,
-        to.vector(&model, "--to")?,
+        joints_or_ik(&model, from.as_ref(), from_xyz.as_ref(), *branch, "--from")?,
+        joints_or_ik(&model, to.as_ref(), to_xyz.as_ref(), *branch, "--to")?,
     )?;
     setup.dt = *dt;
     setup.duration = *duration;
@@ -724,7 +768,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         Some(dir) => write_runs(dir, &setup, &runs)?,
         None => Vec::new(),
     };
-    let report = SimulateReport::new(&setup, &runs, &files);
+    let report = SimulateReport::new(&model, &setup, &runs, &files);
     emit(out, &report, |_| {
         let mut t = format!(
             "move [{}] → [{}], dt {} s, {} s\n",
@@ -735,12 +779,17 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         );
         t += &format!(
             "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14}\n",
-            "plant", "ctrl", "joint", "settling s", "overshoot %", "peak τ N·m"
+            "plant", "ctrl", "joint", "settling s", "overshoot %", "peak τ or f"
         );
         for r in &runs {
             for (j, m) in r.metrics.joints.iter().enumerate() {
+                let unit = if model.joints[j].kind.is_rotational() {
+                    "N·m"
+                } else {
+                    "N"
+                };
                 t += &format!(
-                    "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14.3}\n",
+                    "{:<9} {:<5} {:>6} {:>12} {:>12} {:>10.3} {unit}\n",
                     r.plant.name(),
                     r.controller,
                     j + 1,
@@ -750,6 +799,12 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
                     m.peak_torque_nm
                 );
             }
+        }
+        for v in &report.limit_violations {
+            t += &format!(
+                "LIMIT: {} {} joint '{}' {} reaches {:.4} past its limit {:.4}, first at t = {:.4} s\n",
+                v.plant, v.controller, v.joint, v.what, v.value, v.limit, v.t
+            );
         }
         for f in &files {
             t += &format!("wrote {}\n", f.display());
@@ -862,6 +917,12 @@ fn reproduce_command(
             audit_report.count(Verdict::HoldsIf),
             audit_report.count(Verdict::Wrong)
         ))?;
+        for v in limit_violations(&model, &e.runs) {
+            say(&format!(
+                "LIMIT: {} {} joint '{}' {} reaches {:.4} past its limit {:.4}, first at t = {:.4} s\n",
+                v.plant, v.controller, v.joint, v.what, v.value, v.limit, v.t
+            ))?;
+        }
         say(&format!(
             "report: {}\n",
             out_dir.join("report.md").display()

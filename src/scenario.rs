@@ -405,12 +405,20 @@ pub struct SimulateReport<'a> {
     pub metrics: MetricsTable<'a>,
     /// The files written.
     pub files: Vec<String>,
+    /// Every joint limit a run exceeds.
+    pub limit_violations: Vec<LimitViolation>,
 }
 
 impl<'a> SimulateReport<'a> {
-    /// The report of `runs` of `setup`.
-    pub fn new(setup: &MoveSetup, runs: &'a [Run], files: &[std::path::PathBuf]) -> Self {
+    /// The report of `runs` of `setup` on `model`.
+    pub fn new(
+        model: &ArmModel,
+        setup: &MoveSetup,
+        runs: &'a [Run],
+        files: &[std::path::PathBuf],
+    ) -> Self {
         SimulateReport {
+            limit_violations: limit_violations(model, runs),
             from: setup.start.iter().copied().collect(),
             to: setup.goal.iter().copied().collect(),
             dt: setup.dt,
@@ -472,4 +480,72 @@ pub fn write_runs(
         )?;
     }
     Ok(out.finish()?)
+}
+
+/// A run that leaves a joint's limits: the first time it does, and the worst
+/// value over the run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LimitViolation {
+    /// The plant.
+    pub plant: &'static str,
+    /// The controller.
+    pub controller: String,
+    /// The joint, by name.
+    pub joint: String,
+    /// `position`, `velocity` or `effort`.
+    pub what: &'static str,
+    /// The first time the limit is exceeded (s).
+    pub t: f64,
+    /// The worst value over the run (rad, m, rad/s, m/s, N·m or N).
+    pub value: f64,
+    /// The limit it passes (for `position`, the bound it passes).
+    pub limit: f64,
+}
+
+/// Every joint limit (position, velocity, effort) of `model` that a run
+/// exceeds. Unlimited joints (±∞) exceed nothing.
+pub fn limit_violations(model: &ArmModel, runs: &[Run]) -> Vec<LimitViolation> {
+    let mut out = Vec::new();
+    for run in runs {
+        let tr = &run.trajectory;
+        for (j, joint) in model.joints.iter().enumerate() {
+            let l = &joint.limits;
+            let series: [(&'static str, &[DVector<f64>], f64, f64); 3] = [
+                ("position", &tr.q, l.lower, l.upper),
+                ("velocity", &tr.qd, -l.velocity, l.velocity),
+                ("effort", &tr.tau, -l.effort, l.effort),
+            ];
+            for (what, samples, lo, hi) in series {
+                let mut first = None;
+                // (how far past, the value, the bound it passes)
+                let mut worst: Option<(f64, f64, f64)> = None;
+                for (t, x) in tr.t.iter().zip(samples) {
+                    let v = x[j];
+                    let (excess, bound) = if v > hi {
+                        (v - hi, hi)
+                    } else if v < lo {
+                        (lo - v, lo)
+                    } else {
+                        continue;
+                    };
+                    first.get_or_insert(*t);
+                    if worst.is_none_or(|(e, _, _)| excess > e) {
+                        worst = Some((excess, v, bound));
+                    }
+                }
+                if let (Some(t), Some((_, value, limit))) = (first, worst) {
+                    out.push(LimitViolation {
+                        plant: run.plant.name(),
+                        controller: run.controller.clone(),
+                        joint: joint.name.clone(),
+                        what,
+                        t,
+                        value,
+                        limit,
+                    });
+                }
+            }
+        }
+    }
+    out
 }

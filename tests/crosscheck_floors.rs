@@ -55,5 +55,9 @@ fn no_floor_makes_an_error_of_order_one_agree() {
         .max(worst.gravity)
         .max(worst.inverse_dynamics)
         .max(worst.forward_dynamics);
-    assert_eq!(row.agrees, Some(largest <= MAX_RAPIER_FLOOR), "error {largest:e}");
+    assert_eq!(
+        row.agrees,
+        Some(largest <= MAX_RAPIER_FLOOR),
+        "error {largest:e}"
+    );
 }

@@ -10,6 +10,7 @@ pub mod engine;
 pub mod error;
 pub mod experiment;
 pub mod kinematics;
+pub mod lint;
 pub mod metrics;
 pub mod model;
 pub mod plot;

@@ -5,6 +5,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod cli_lint;
+
 use clap::{Args, Parser, Subcommand};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
@@ -311,6 +313,8 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+    /// Is this URDF physically right? Inertials against geometry, units, joint conventions.
+    Lint(cli_lint::LintArgs),
 }
 
 /// The paper's arm and its printed equations, shipped with the crate.
@@ -1034,6 +1038,7 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
             };
             audit_command(urdf.as_ref(), equations.as_ref(), options, *strict, out)
         }
+        Command::Lint(args) => cli_lint::run(args),
     }
 }
 
@@ -1048,6 +1053,7 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Crosscheck { out, .. }
         | Command::Audit { out, .. } => out.json,
         Command::Reproduce { json, .. } => *json,
+        Command::Lint(args) => args.json,
     }
 }
 

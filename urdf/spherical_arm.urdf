@@ -50,6 +50,9 @@
   </link>
 
   <link name="link2">
+    <!-- lint: inertia.ill-conditioned link2 (warning, kept): the paper's slender rod has
+         no polar moment; ixx = 1e-9 gives kappa = 4.7e6 and a kappa^2 eps bound of 5e-3 on
+         Rapier's M (measured: 9e-6). The analytic models are unaffected; see above. -->
     <inertial>
       <origin xyz="0.075 0 0" rpy="0 0 0"/>
       <mass value="2.5"/>
@@ -58,6 +61,9 @@
   </link>
 
   <link name="link3">
+    <!-- lint: inertia.ill-conditioned link3 (warning, kept): the paper's slender rod has
+         no polar moment; ixx = 1e-9 gives kappa = 4.7e6 and a kappa^2 eps bound of 5e-3 on
+         Rapier's M (measured: 9e-6). The analytic models are unaffected; see above. -->
     <inertial>
       <origin xyz="0.075 0 0" rpy="0 0 0"/>
       <mass value="2.5"/>

@@ -6,79 +6,13 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+#[path = "fixtures/stl.rs"]
+mod stl;
+use stl::{box_triangles, write_ascii_stl, write_binary_stl, write_obj};
+
 use armcheck::lint::{self, Finding, LintOptions, LintReport, Severity};
 
 const DENSITY: f64 = 2700.0;
-
-/// Triangles of an axis-aligned box of half sizes `h` centred at `c`, outward normals.
-fn box_triangles(c: [f64; 3], h: [f64; 3]) -> Vec<[[f64; 3]; 3]> {
-    let mut out = Vec::new();
-    for d in 0..3 {
-        for s in [1.0, -1.0] {
-            let (u, v) = ((d + 1) % 3, (d + 2) % 3);
-            let corner = |a: f64, b: f64| {
-                let mut p = c;
-                p[d] += s * h[d];
-                p[u] += a * h[u];
-                p[v] += b * h[v];
-                p
-            };
-            let mut quad = [
-                corner(-1.0, -1.0),
-                corner(1.0, -1.0),
-                corner(1.0, 1.0),
-                corner(-1.0, 1.0),
-            ];
-            if s < 0.0 {
-                quad.reverse();
-            }
-            out.push([quad[0], quad[1], quad[2]]);
-            out.push([quad[0], quad[2], quad[3]]);
-        }
-    }
-    out
-}
-
-fn write_binary_stl(path: &Path, triangles: &[[[f64; 3]; 3]]) {
-    let mut bytes = vec![0u8; 80];
-    bytes.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
-    for t in triangles {
-        bytes.extend_from_slice(&[0u8; 12]); // normal: readers recompute it
-        for p in t {
-            for c in p {
-                bytes.extend_from_slice(&(*c as f32).to_le_bytes());
-            }
-        }
-        bytes.extend_from_slice(&[0u8; 2]);
-    }
-    std::fs::write(path, bytes).unwrap();
-}
-
-fn write_ascii_stl(path: &Path, triangles: &[[[f64; 3]; 3]]) {
-    let mut s = String::from("solid part\n");
-    for t in triangles {
-        s.push_str("  facet normal 0 0 0\n    outer loop\n");
-        for p in t {
-            writeln!(s, "      vertex {} {} {}", p[0], p[1], p[2]).unwrap();
-        }
-        s.push_str("    endloop\n  endfacet\n");
-    }
-    s.push_str("endsolid part\n");
-    std::fs::write(path, s).unwrap();
-}
-
-fn write_obj(path: &Path, triangles: &[[[f64; 3]; 3]]) {
-    let mut s = String::new();
-    for t in triangles {
-        for p in t {
-            writeln!(s, "v {} {} {}", p[0], p[1], p[2]).unwrap();
-        }
-    }
-    for k in 0..triangles.len() {
-        writeln!(s, "f {} {} {}", 3 * k + 1, 3 * k + 2, 3 * k + 3).unwrap();
-    }
-    std::fs::write(path, s).unwrap();
-}
 
 /// Inertia of a solid box of mass m and full sizes (a, b, c), about its centre.
 fn box_inertia(m: f64, [a, b, c]: [f64; 3]) -> [f64; 3] {
@@ -192,7 +126,7 @@ fn parts(dir: &Path) -> Vec<Part> {
     // A 100 mm cube in a binary STL written in millimetres, scaled to metres.
     write_binary_stl(
         &dir.join("cube_mm.stl"),
-        &box_triangles([0.0; 3], [50.0, 50.0, 50.0]),
+        &box_triangles([0.0; 3], [50.0, 50.0, 50.0], 1),
     );
     let size = [0.1; 3];
     let m = DENSITY * 1e-3;
@@ -212,7 +146,7 @@ fn parts(dir: &Path) -> Vec<Part> {
     // A 50 × 50 × 200 mm block in an ASCII STL (metres), off centre.
     write_ascii_stl(
         &dir.join("block.stl"),
-        &box_triangles([0.0, 0.0, 0.1], [0.025, 0.025, 0.1]),
+        &box_triangles([0.0, 0.0, 0.1], [0.025, 0.025, 0.1], 4),
     );
     let size = [0.05, 0.05, 0.2];
     let m = DENSITY * size[0] * size[1] * size[2];
@@ -663,13 +597,13 @@ fn meshes_open_missing_unscaled_obj_and_packages() {
     let dir = tempfile::tempdir().unwrap();
     let pkg = dir.path().join("share").join("my_robot").join("meshes");
     std::fs::create_dir_all(&pkg).unwrap();
-    let cube = box_triangles([0.0; 3], [0.05; 3]);
+    let cube = box_triangles([0.0; 3], [0.05; 3], 1);
     // Open: one face (two triangles) missing; its convex hull is the whole cube.
     write_binary_stl(&pkg.join("open.stl"), &cube[2..]);
     write_obj(&pkg.join("cube.obj"), &cube);
     write_binary_stl(
         &pkg.join("cube_mm.stl"),
-        &box_triangles([0.0; 3], [50.0; 3]),
+        &box_triangles([0.0; 3], [50.0; 3], 1),
     );
     let options = |paths: Vec<PathBuf>| LintOptions {
         package_paths: paths,

@@ -560,7 +560,12 @@ fn short(v: f64) -> String {
 /// The `<inertial>` block of a geometry at `mass`, indented like the element it replaces.
 fn inertial_block(geometry: &GeometryProps, mass: f64, indent: &str) -> String {
     let c = geometry.unit.com;
-    let i = geometry.inertia_at(mass);
+    let mut i = geometry.inertia_at(mass);
+    // Products of inertia that are rounding noise (of f32 mesh vertices, of turns) print as 0.
+    let scale = i.diagonal().amax();
+    i.iter_mut()
+        .filter(|v| v.abs() <= 1e-12 * scale)
+        .for_each(|v| *v = 0.0);
     format!(
         "<inertial>\n{indent}  <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>\n{indent}  <mass value=\"{}\"/>\n{indent}  <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>\n{indent}</inertial>",
         short(c.x),

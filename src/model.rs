@@ -762,6 +762,8 @@ impl<'a> Builder<'a> {
         let l = &joint.limit;
         let (lower, upper) = match kind {
             JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+            // urdf-rs's default when <limit> or its bounds are absent: probably unset (lint warns).
+            _ if l.lower == 0.0 && l.upper == 0.0 => (f64::NEG_INFINITY, f64::INFINITY),
             _ => (l.lower, l.upper),
         };
         if lower > upper {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 #[path = "fixtures/stl.rs"]
 mod stl;
-use stl::{box_triangles, write_ascii_stl, write_binary_stl, write_obj};
+use stl::{box_triangles, write_ascii_stl, write_binary_stl, write_collada, write_obj};
 
 use armcheck::lint::{self, Finding, LintOptions, LintReport, Severity};
 
@@ -593,7 +593,7 @@ fn mesh_arm(dir: &Path, shape: &str, volume: f64, size: [f64; 3]) -> PathBuf {
 }
 
 #[test]
-fn meshes_open_missing_unscaled_obj_and_packages() {
+fn meshes_open_missing_unscaled_obj_collada_and_packages() {
     let dir = tempfile::tempdir().unwrap();
     let pkg = dir.path().join("share").join("my_robot").join("meshes");
     std::fs::create_dir_all(&pkg).unwrap();
@@ -601,6 +601,7 @@ fn meshes_open_missing_unscaled_obj_and_packages() {
     // Open: one face (two triangles) missing; its convex hull is the whole cube.
     write_binary_stl(&pkg.join("open.stl"), &cube[2..]);
     write_obj(&pkg.join("cube.obj"), &cube);
+    write_collada(&pkg.join("cube.dae"), &cube);
     write_binary_stl(
         &pkg.join("cube_mm.stl"),
         &box_triangles([0.0; 3], [50.0; 3], 1),
@@ -629,8 +630,16 @@ fn meshes_open_missing_unscaled_obj_and_packages() {
     assert!((v - 1e-3).abs() < 1e-9, "hull volume {v}");
     assert_eq!(r.links[1].geometry, lint::GeometrySource::Visual);
     // A package folder itself on the path; an OBJ file.
-    let r = run("package://my_robot/meshes/cube.obj", vec![package.clone()]);
-    assert!(r.findings.is_empty(), "{:#?}", r.findings);
+    for cube in ["cube.obj", "cube.dae"] {
+        let r = run(
+            &format!("package://my_robot/meshes/{cube}"),
+            vec![package.clone()],
+        );
+        assert!(r.findings.is_empty(), "{cube}: {:#?}", r.findings);
+        // The 0.1 m cube: f32 vertices, exact to 1e-6 relative.
+        let v = r.links[1].volume.unwrap();
+        assert!((v - 1e-3).abs() < 1e-9, "{cube}: volume {v}");
+    }
     // file:// and a mesh in millimetres without scale: density ×1e-9.
     let r = run(
         &format!("file://{}", pkg.join("cube_mm.stl").display()),

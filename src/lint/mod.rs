@@ -41,6 +41,8 @@ use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::error::ModelError;
+
 use document::{RawInertial, RawLink, RawRobot};
 use geometry::{GeometryProblem, GeometryProps, MeshPaths, MeshRemark};
 use inertia::{Agreement, Case, ERROR_FACTOR, PASS_FACTOR, Slip};
@@ -255,27 +257,9 @@ impl Default for LintOptions {
 /// Why a file could not be linted at all (exit status 1).
 #[derive(Debug, Error)]
 pub enum LintError {
-    /// The file could not be read.
-    #[error("{file}: cannot read the file: {source}")]
-    Io {
-        /// The file.
-        file: String,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
-    /// Not well-formed XML.
-    #[error("{file}:{line}:{column}: malformed XML: {message}")]
-    Xml {
-        /// The file.
-        file: String,
-        /// Line.
-        line: u32,
-        /// Column.
-        column: u32,
-        /// The parser's message.
-        message: String,
-    },
+    /// The file could not be read, or is not well-formed XML.
+    #[error(transparent)]
+    Read(#[from] ModelError),
     /// The top element is not `<robot>`.
     #[error("{file}: the top element is <{tag}>, not <robot>")]
     NotUrdf {
@@ -320,7 +304,7 @@ pub enum LintError {
 /// Lints a URDF file; meshes are looked up relative to its folder.
 pub fn lint_file(path: &Path, options: &LintOptions) -> Result<(LintReport, String), LintError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| LintError::Io {
+    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
         file: file.clone(),
         source,
     })?;
@@ -378,7 +362,7 @@ fn lint_text(
     }
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         let pos = e.pos();
-        LintError::Xml {
+        ModelError::Xml {
             file: source.to_string(),
             line: pos.row,
             column: pos.col,

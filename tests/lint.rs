@@ -745,3 +745,38 @@ fn command_exit_status_and_json() {
         0
     );
 }
+
+#[test]
+fn tip_and_density_options() {
+    // A slip beyond the tip is not looked at; links up to the tip are.
+    let c = corpus("ball", |p| p.inertia.iter_mut().for_each(|i| *i *= 1e4));
+    let tip = |t: &str| LintOptions {
+        tip: Some(t.to_string()),
+        ..LintOptions::default()
+    };
+    let r = lint::lint_file(&c.path, &tip("cylinder")).unwrap().0;
+    assert!(r.findings.is_empty(), "{:#?}", r.findings);
+    let names: Vec<&str> = r.links.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["base", "box", "cylinder"]);
+    let r = lint::lint_file(&c.path, &tip("ball")).unwrap().0;
+    assert_eq!(only(&r).code, "inertia.units");
+    let err = lint::lint_file(&c.path, &tip("nowhere")).unwrap_err();
+    assert!(matches!(err, lint::LintError::UnknownTip { .. }), "{err}");
+    // 2700 kg/m³ outside 3000–4000: every aluminium link is implausible; the steel ball (7800) too.
+    let clean = corpus("", |_| {});
+    let narrow = LintOptions {
+        density: (3000.0, 4000.0),
+        ..LintOptions::default()
+    };
+    let r = lint::lint_file(&clean.path, &narrow).unwrap().0;
+    assert_eq!(r.findings.len(), 8);
+    assert!(r.findings.iter().all(|f| f.code == "density.implausible"));
+    let bad = LintOptions {
+        density: (10.0, 1.0),
+        ..LintOptions::default()
+    };
+    assert!(matches!(
+        lint::lint_file(&clean.path, &bad),
+        Err(lint::LintError::BadDensity { .. })
+    ));
+}

@@ -780,3 +780,39 @@ fn tip_and_density_options() {
         Err(lint::LintError::BadDensity { .. })
     ));
 }
+
+#[test]
+fn several_shapes_on_one_link_share_one_density() {
+    // Two 0.1 m cubes side by side along x are one 0.2 × 0.1 × 0.1 box centred at x = 0.1.
+    let size = [0.2, 0.1, 0.1];
+    let m = DENSITY * 2e-3;
+    let [ixx, iyy, izz] = box_inertia(m, size);
+    let cube = |x: f64| collision(&format!("xyz=\"{x} 0 0\""), "<box size=\"0.1 0.1 0.1\"/>");
+    let text = one_link(
+        &format!(
+            "<inertial><origin xyz=\"0.1 0 0\"/><mass value=\"{m}\"/><inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{izz}\"/></inertial>{}{}",
+            cube(0.05),
+            cube(0.15)
+        ),
+        GOOD_JOINT,
+    );
+    let r = lint::lint_str(&text, "two.urdf", &LintOptions::default()).unwrap();
+    assert!(r.findings.is_empty(), "{:#?}", r.findings);
+    // Sums of exact box terms: equal to rounding.
+    assert!((r.links[1].volume.unwrap() - 2e-3).abs() < 1e-15);
+    assert!((r.links[1].density.unwrap() - DENSITY).abs() < 1e-9);
+    // The centre of mass moved out of the boxes: the suggestion puts it back at the centroid.
+    let far = text.replace(
+        "<origin xyz=\"0.1 0 0\"/><mass",
+        "<origin xyz=\"0.6 0 0\"/><mass",
+    );
+    let r = lint::lint_str(&far, "two.urdf", &LintOptions::default()).unwrap();
+    assert_eq!(only(&r).code, "com.outside-geometry");
+    assert!(
+        only(&r)
+            .suggestion
+            .as_deref()
+            .unwrap()
+            .contains("<origin xyz=\"0.1 0 0\"")
+    );
+}

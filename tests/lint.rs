@@ -816,3 +816,22 @@ fn several_shapes_on_one_link_share_one_density() {
             .contains("<origin xyz=\"0.1 0 0\"")
     );
 }
+
+#[test]
+fn an_unreadable_shape_skips_the_geometric_checks() {
+    let text = one_link(
+        &format!(
+            "{}<collision><geometry><box size=\"0.1 0.1\"/></geometry></collision><collision><geometry><sphere radius=\"0.01\"/></geometry></collision>",
+            inertial(1.0, [0.1, 0.1, 0.1])
+        ),
+        GOOD_JOINT,
+    );
+    // Without the box, the sphere alone would give a density of 2.4e5 and a "mass in grams?".
+    assert_eq!(
+        codes(&text),
+        [
+            ("urdf.number", Severity::Error),
+            ("geometry.invalid", Severity::Warning)
+        ]
+    );
+}

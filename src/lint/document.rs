@@ -250,7 +250,14 @@ impl<'t, 'i> Reader<'t, 'i> {
         let mut geometries = |tag: &str| -> Vec<Geometry> {
             node.children()
                 .filter(|n| n.has_tag_name(tag))
-                .filter_map(|g| self.geometry(&name, g))
+                .map(|g| {
+                    // An unreadable element (already a finding) still counts, so
+                    // that the link's other shapes are not measured as the whole.
+                    self.geometry(&name, g).unwrap_or(Geometry {
+                        origin: Isometry3::identity(),
+                        shape: Shape::Other("geometry with unreadable numbers".to_string()),
+                    })
+                })
                 .collect()
         };
         let collisions = geometries("collision");

@@ -52,7 +52,7 @@
 //! | control | [`control`] | linearisation, CARE, LQR, PID |
 //! | metrics | [`metrics`] | settling, overshoot, peak torque, effort, cost |
 //! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics |
-//! | checks | [`crosscheck`], [`audit`] | the judgements |
+//! | checks | [`crosscheck`], [`audit`], [`lint`] | the judgements |
 //! | paper | [`paper`] | the paper's arm form, IK, closed forms, experiment, report |
 //! | registry | [`models`] | model names → builders |
 //!
@@ -83,6 +83,7 @@ pub mod scenario;
 
 pub mod audit;
 pub mod crosscheck;
+pub mod lint;
 
 pub mod paper;
 

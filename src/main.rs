@@ -5,6 +5,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod cli_lint;
+
 use clap::{Args, CommandFactory, Parser, Subcommand};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
@@ -327,6 +329,8 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+    /// Is this URDF physically right? Inertials against geometry, units, joint conventions.
+    Lint(cli_lint::LintArgs),
 }
 
 /// A finite number greater than zero (an option such as `--dt`).
@@ -943,7 +947,7 @@ fn urdf_of(command: &Command) -> Option<&Path> {
         | Command::Simulate { arm, .. }
         | Command::Crosscheck { arm, .. } => Some(&arm.urdf),
         Command::Audit { urdf, .. } => urdf.as_deref(),
-        Command::Reproduce { .. } | Command::Completions { .. } => None,
+        Command::Reproduce { .. } | Command::Completions { .. } | Command::Lint(_) => None,
     }
 }
 
@@ -1037,6 +1041,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
             clap_complete::generate(*shell, &mut Cli::command(), "armcheck", &mut text);
             say(&String::from_utf8_lossy(&text)).map(|()| ExitCode::SUCCESS)
         }
+        Command::Lint(args) => cli_lint::run(args),
     }
 }
 
@@ -1052,6 +1057,7 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Audit { out, .. } => out.json,
         Command::Reproduce { json, .. } => *json,
         Command::Completions { .. } => false,
+        Command::Lint(args) => args.json,
     }
 }
 

@@ -599,7 +599,7 @@ fn engine_rejects_bad_input() {
     assert!(matches!(
         plant.step(&nan, 1e-3),
         Err(SimError::Diverged {
-            joint: 1,
+            joint: 2,
             what: "tau",
             ..
         })
@@ -717,7 +717,7 @@ fn analytic_plant_reports_divergence() {
         matches!(
             err,
             SimError::Diverged {
-                joint: 2,
+                joint: 3,
                 what: "q",
                 ..
             }

@@ -74,7 +74,7 @@ impl Plant for RapierPlant {
         if let Some((joint, &value)) = tau.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(SimError::Diverged {
                 t: self.t,
-                joint,
+                joint: joint + 1,
                 what: "tau",
                 value,
             });

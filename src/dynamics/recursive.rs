@@ -150,6 +150,18 @@ pub fn bias(
     newton_euler(chain, ws, q, qd, None, Motion::zero(), b);
 }
 
+/// The nonlinear effects C(q, q̇) q̇ + G(q) = RNEA(q, q̇, 0) (Pinocchio's
+/// `nonLinearEffects`).
+pub fn nonlinear_effects(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    newton_euler(chain, ws, q, qd, None, chain.gravity_acceleration(), out);
+}
+
 /// RNEA from a base acceleration `a0`; `qdd = None` means q̈ = 0.
 fn newton_euler(
     chain: &Chain,
@@ -205,6 +217,22 @@ pub fn gravity(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, g: &mut DVec
         ws.f[i] = chain.inertias[i].apply(&a);
     }
     backward_forces(chain, ws, g);
+}
+
+/// Forward kinematics: `ws.world[i] = ⁱX_0`, the base-to-body transform of
+/// every body (its rotation and the body origin in base coordinates), and
+/// `ws.x[i] = ⁱX_{i−1}`.
+pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
+    debug_assert!(q.len() == chain.dof());
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let x = joint.transform(q[i]);
+        ws.world[i] = if i == 0 {
+            x
+        } else {
+            x.compose(&ws.world[i - 1])
+        };
+        ws.x[i] = x;
+    }
 }
 
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm;

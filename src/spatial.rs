@@ -22,6 +22,72 @@ pub fn skew(x: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
 }
 
+/// Below this |x|, [`sin_cos`] reduces by its own three-part π/2 (exact
+/// products for |k| < 2²⁰, where k = round(2x/π)); above, or for NaN, it calls
+/// the C library.
+const SIN_COS_REDUCTION_LIMIT: f64 = 1.0e5;
+
+/// `(sin x, cos x)` within about one ulp, without a library call for
+/// |x| ≤ 10⁵.
+///
+/// The std `f64::sin_cos` is two libm calls (about 17 ns a joint, a quarter
+/// of RNEA's time); this is Cody–Waite reduction to r = x − k π/2,
+/// |r| ≤ π/4, with π/2 split into 33 + 33 + 53 bits (fdlibm's `pio2_1`,
+/// `pio2_2`, `pio2_2t`), and fdlibm's minimax kernels `__kernel_sin`,
+/// `__kernel_cos` (FreeBSD `k_sin.c`, `k_cos.c`, error < 1 ulp on
+/// [−π/4, π/4]); the quadrant k mod 4 swaps and negates them. About 35 flops
+/// and no branch that depends on x for |x| ≤ 10⁵.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
+    // Adding 1.5·2⁵² rounds to an integer (ties to even) in the low mantissa bits.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
+    const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
+    const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+    const S1: f64 = -1.666_666_666_666_663_243_48e-1;
+    const S2: f64 = 8.333_333_333_322_489_461_24e-3;
+    const S3: f64 = -1.984_126_982_985_794_931_34e-4;
+    const S4: f64 = 2.755_731_370_707_006_767_89e-6;
+    const S5: f64 = -2.505_076_025_340_686_341_95e-8;
+    const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+    const C1: f64 = 4.166_666_666_666_660_190_37e-2;
+    const C2: f64 = -1.388_888_888_887_410_957_49e-3;
+    const C3: f64 = 2.480_158_728_947_672_941_78e-5;
+    const C4: f64 = -2.755_731_435_139_066_330_35e-7;
+    const C5: f64 = 2.087_572_321_298_174_827_90e-9;
+    const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+    if !(x.abs() <= SIN_COS_REDUCTION_LIMIT) {
+        return x.sin_cos();
+    }
+    let shifted = x * FRAC_2_PI + ROUND;
+    let quadrant = shifted.to_bits();
+    let k = shifted - ROUND;
+    // x − k·PIO2_1 is exact (k·PIO2_1 has at most 53 bits, Sterbenz), so
+    // is k·PIO2_2; the last term carries π/2's remaining bits.
+    let r = (x - k * PIO2_1) - k * PIO2_2 - k * PIO2_2T;
+    let z = r * r;
+    let w = z * z;
+    let sp = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let sin = r + z * r * (S1 + z * sp);
+    let cp = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let half = 0.5 * z;
+    let one_minus = 1.0 - half;
+    let cos = one_minus + (((1.0 - one_minus) - half) + z * cp);
+    // Quadrant q: (sin, cos) of x is (s, c), (c, −s), (−s, −c), (−c, s).
+    let (s, c) = if quadrant & 1 == 0 {
+        (sin, cos)
+    } else {
+        (cos, sin)
+    };
+    let sin_sign = (quadrant & 2) << 62;
+    let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
+    (
+        f64::from_bits(s.to_bits() ^ sin_sign),
+        f64::from_bits(c.to_bits() ^ cos_sign),
+    )
+}
+
 /// `[r]× M`, column by column.
 #[inline]
 fn cross_columns(r: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
@@ -413,7 +479,7 @@ impl JointMotion {
     #[inline]
     pub fn transform(&self, q: f64) -> Transform {
         if self.rotational {
-            let (s, c) = q.sin_cos();
+            let (s, c) = sin_cos(q);
             Transform {
                 rot: self.fixed + self.cosine * c + self.sine * s,
                 trans: self.origin.trans,

@@ -69,10 +69,9 @@ pub struct Workspace {
     pub a: Vec<Motion>,
     /// Velocity-product accelerations cᵢ = vᵢ × Sᵢ q̇ᵢ (ABA).
     pub c: Vec<Motion>,
-    /// Body forces fᵢ (RNEA) and articulated bias forces pᴬᵢ (ABA).
+    /// Body forces fᵢ (RNEA), articulated bias forces pᴬᵢ (ABA) and the
+    /// force columns Iᶜⱼ Sⱼ of a subtree (CRBA in body coordinates).
     pub f: Vec<Force>,
-    /// Composite rigid-body inertias (CRBA).
-    pub composite: Vec<RigidInertia>,
     /// Articulated-body inertias (ABA).
     pub articulated: Vec<ArticulatedInertia>,
     /// Uᵢ = Iᴬᵢ Sᵢ (ABA).
@@ -81,13 +80,14 @@ pub struct Workspace {
     pub d: Vec<f64>,
     /// uᵢ = τᵢ − Sᵢᵀ pᴬᵢ (ABA).
     pub joint_force: Vec<f64>,
-    /// `ⁱX_0`: base-to-body transforms (Coriolis matrix).
+    /// `ⁱX_0`: base-to-body transforms (forward kinematics, CRBA, Coriolis matrix).
     pub world: Vec<Transform>,
-    /// Joint subspaces Sᵢ in base coordinates (Coriolis matrix).
+    /// Joint subspaces Sᵢ in base coordinates (CRBA, Coriolis matrix).
     pub s_world: Vec<Motion>,
     /// Body velocities in base coordinates (Coriolis matrix).
     pub v_world: Vec<Motion>,
-    /// Body inertias in base coordinates (Coriolis matrix).
+    /// Body inertias in base coordinates (Coriolis matrix), or composite
+    /// inertias (CRBA, in body or base coordinates).
     pub inertia_world: Vec<RigidInertia>,
 }
 
@@ -106,7 +106,6 @@ impl Workspace {
             a: vec![Motion::zero(); n],
             c: vec![Motion::zero(); n],
             f: vec![Force::zero(); n],
-            composite: vec![zero_inertia; n],
             articulated: vec![ArticulatedInertia::from_rigid(&zero_inertia); n],
             u: vec![Force::zero(); n],
             d: vec![0.0; n],
@@ -235,29 +234,99 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
     }
 }
 
+/// Chains up to this many joints take [`crba_local`], longer ones
+/// [`crba_base`]: with a body's force columns carried to its parent
+/// (≈ 45 flops per pair of joints) against a dot product per pair
+/// (11 flops) but a pose, an axis and an inertia in base coordinates per body
+/// (≈ 130 flops more), the two cost the same near 6 joints (measured with
+/// `examples/testspeed`: arm 143 against 174 ns, UR5 571 against 570 ns,
+/// 12 joints 2010 against 1011 ns).
+pub const CRBA_LOCAL_MAX_DOF: usize = 6;
+
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm;
-/// both triangles are filled.
+/// both triangles are filled. Short chains take [`crba_local`], long ones
+/// [`crba_base`] (see [`CRBA_LOCAL_MAX_DOF`]).
 pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+    if chain.dof() <= CRBA_LOCAL_MAX_DOF {
+        crba_local(chain, ws, q, m);
+    } else {
+        crba_base(chain, ws, q, m);
+    }
+}
+
+/// CRBA in body coordinates (Featherstone's `HandC.m`, Pinocchio's `crba`):
+/// from the tip, `Fᵢ = Iᶜᵢ Sᵢ` joins the block of force columns of body i's
+/// subtree, row i of M is `Sᵢᵀ F`, then the whole block moves to the parent,
+/// `F ← ⁱXᵢ₋₁ᵀ F`, and `Iᶜᵢ₋₁ += ⁱXᵢ₋₁ᵀ Iᶜᵢ ⁱXᵢ₋₁`. Both triangles are
+/// filled. The columns of the block are independent, so their transforms
+/// overlap instead of waiting for one another.
+pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let n = chain.dof();
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
     for (i, joint) in chain.joints.iter().enumerate() {
         ws.x[i] = joint.transform(q[i]);
-        ws.composite[i] = chain.inertias[i];
+        ws.inertia_world[i] = chain.inertias[i];
     }
     for i in (0..n).rev() {
-        let mut f = ws.composite[i].apply(&chain.joints[i].subspace());
-        m[(i, i)] = chain.joints[i].project(&f);
-        for j in (0..i).rev() {
-            f = ws.x[j + 1].transpose_force(&f);
-            let mji = chain.joints[j].project(&f);
-            m[(j, i)] = mji;
-            m[(i, j)] = mji;
+        let joint = &chain.joints[i];
+        ws.f[i] = ws.inertia_world[i].apply(&joint.subspace());
+        let mut row = m.row_mut(i);
+        for (k, f) in ws.f[i..].iter().enumerate() {
+            row[i + k] = joint.project(f);
         }
         if i > 0 {
-            let to_parent = ws.composite[i].transpose_transform(&ws.x[i]);
-            ws.composite[i - 1] += to_parent;
+            let x = ws.x[i];
+            for f in &mut ws.f[i..] {
+                *f = x.transpose_force(f);
+            }
+            let to_parent = ws.inertia_world[i].transpose_transform(&x);
+            ws.inertia_world[i - 1] += to_parent;
         }
     }
+    m.fill_lower_triangle_with_upper_triangle();
+}
+
+/// CRBA in base coordinates (Pinocchio's `crbaWorldConvention`); both
+/// triangles are filled.
+///
+/// With every inertia and joint axis in one frame, a composite inertia is a
+/// plain sum, `Iᶜᵢ = Iᵢ + Iᶜᵢ₊₁`, and an entry of M is one dot product,
+/// `Mⱼᵢ = Sⱼᵀ Iᶜᵢ Sᵢ` for `j ≤ i`: no force is carried from body to body, and
+/// the n²/2 dot products are independent of each other.
+pub fn crba_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
+    for i in 0..n {
+        to_base(chain, ws, q, i);
+    }
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            let child = ws.inertia_world[i + 1];
+            ws.inertia_world[i] += child;
+        }
+        let f = ws.inertia_world[i].apply(&ws.s_world[i]);
+        let mut column = m.column_mut(i);
+        for (j, s) in ws.s_world[..=i].iter().enumerate() {
+            column[j] = s.dot(&f);
+        }
+    }
+    m.fill_lower_triangle_with_upper_triangle();
+}
+
+/// Body `i` in base coordinates: its pose `ws.world[i] = ⁱX_0` (from
+/// `ws.world[i − 1]`), its joint axis `ws.s_world[i]` and its inertia
+/// `ws.inertia_world[i]`.
+fn to_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, i: usize) {
+    let joint = &chain.joints[i];
+    let x = joint.transform(q[i]);
+    let world = if i == 0 {
+        x
+    } else {
+        x.compose(&ws.world[i - 1])
+    };
+    ws.s_world[i] = world.inverse_motion(&joint.subspace());
+    ws.inertia_world[i] = chain.inertias[i].transpose_transform(&world);
+    ws.world[i] = world;
 }
 
 /// Forward dynamics q̈ = M⁻¹ (τ − C q̇ − G) by the articulated-body algorithm.
@@ -331,20 +400,17 @@ pub fn coriolis_matrix(
     debug_assert!(q.len() == n && qd.len() == n && c.nrows() == n && c.ncols() == n);
     // Body poses, joint axes, velocities and inertias in base coordinates;
     // ws.c holds J̇ columns v_k × S_k.
-    for (i, joint) in chain.joints.iter().enumerate() {
-        let x = joint.transform(q[i]);
-        let (world, v_parent) = if i == 0 {
-            (x, Motion::zero())
+    for i in 0..n {
+        to_base(chain, ws, q, i);
+        let s = ws.s_world[i];
+        let v_parent = if i == 0 {
+            Motion::zero()
         } else {
-            (x.compose(&ws.world[i - 1]), ws.v_world[i - 1])
+            ws.v_world[i - 1]
         };
-        let s = world.inverse_motion(&joint.subspace());
         let v = v_parent + s * qd[i];
-        ws.s_world[i] = s;
         ws.v_world[i] = v;
         ws.c[i] = v.cross_motion(&s);
-        ws.inertia_world[i] = chain.inertias[i].transpose_transform(&world);
-        ws.world[i] = world;
     }
     c.fill(0.0);
     for i in 0..n {

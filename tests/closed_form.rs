@@ -235,3 +235,18 @@ fn reduces_to_the_rod_formulas_of_the_paper() {
         assert!((mm[(2, 2)] - m * a * a / 3.0).abs() <= 1e-15);
     }
 }
+
+#[test]
+fn terms_together_equal_mass_bias_and_gravity_one_by_one() {
+    // One evaluation of the sines and cosines feeds all three: the results
+    // are the same floating-point operations, so they are equal bit for bit.
+    let closed = ClosedForm::from_model(&paper_arm()).unwrap();
+    let mut rng = SplitMix64::new(1616);
+    for _ in 0..STATES {
+        let (q, qd) = (random_vec(&mut rng, 3.0), random_vec(&mut rng, 2.0));
+        let (m, b, g) = closed.terms(&q, &qd);
+        assert_eq!(m, closed.mass(&q), "M at q = {q:?}");
+        assert_eq!(b, closed.bias(&q, &qd), "b at q = {q:?}, q̇ = {qd:?}");
+        assert_eq!(g, closed.gravity(&q), "G at q = {q:?}");
+    }
+}

@@ -47,6 +47,7 @@ use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use crate::dynamics::DynamicsError;
 use crate::dynamics::three_dof::ThreeDof;
 use crate::model::ArmModel;
+use crate::spatial::sin_cos;
 use crate::spherical::SphericalArm;
 
 const NAME: &str = "closed-form";
@@ -83,6 +84,32 @@ pub struct ClosedForm {
     pub link3: RodLink,
     /// Gravitational acceleration, pointing down (m/s²).
     pub g: f64,
+}
+
+/// The sines and cosines the closed form reads: θ2, θ2 + θ3 from two
+/// `sin_cos`, θ3 from them by the difference formulas (6 flops).
+struct Trig {
+    s2: f64,
+    c2: f64,
+    s23: f64,
+    c23: f64,
+    s3: f64,
+    c3: f64,
+}
+
+impl Trig {
+    fn new(q: &Vector3<f64>) -> Self {
+        let (s2, c2) = sin_cos(q[1]);
+        let (s23, c23) = sin_cos(q[1] + q[2]);
+        Trig {
+            s2,
+            c2,
+            s23,
+            c23,
+            s3: s23 * c2 - c23 * s2,
+            c3: c23 * c2 + s23 * s2,
+        }
+    }
 }
 
 impl ClosedForm {
@@ -140,41 +167,56 @@ impl ClosedForm {
 
     /// M(θ), eqs (16)–(22) derived correctly.
     pub fn mass(&self, q: &Vector3<f64>) -> Matrix3<f64> {
+        self.mass_at(&Trig::new(q))
+    }
+
+    /// M(θ), b = C(θ, θ̇) θ̇ and G(θ) together, from one evaluation of the
+    /// sines and cosines (the cheapest way to all three terms; the flop
+    /// count is in `benches/dynamics.rs`).
+    pub fn terms(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        let t = Trig::new(q);
+        (self.mass_at(&t), self.bias_at(&t, qd), self.gravity_at(&t))
+    }
+
+    fn mass_at(&self, t: &Trig) -> Matrix3<f64> {
         let (l2, l3, a2) = (&self.link2, &self.link3, self.arm.a2);
-        let (s2, c2) = q[1].sin_cos();
-        let (s23, c23) = (q[1] + q[2]).sin_cos();
-        let c3 = q[2].cos();
-        let rho = a2 * c2 + l3.c * c23;
+        let rho = a2 * t.c2 + l3.c * t.c23;
         let m11 = self.i1
-            + l2.ix * s2 * s2
-            + (l2.iy + l2.m * l2.c * l2.c) * c2 * c2
-            + l3.ix * s23 * s23
-            + l3.iy * c23 * c23
+            + l2.ix * t.s2 * t.s2
+            + (l2.iy + l2.m * l2.c * l2.c) * t.c2 * t.c2
+            + l3.ix * t.s23 * t.s23
+            + l3.iy * t.c23 * t.c23
             + l3.m * rho * rho;
         let m33 = l3.iz + l3.m * l3.c * l3.c;
-        let m23 = m33 + l3.m * a2 * l3.c * c3;
-        let m22 = l2.iz + l2.m * l2.c * l2.c + m33 + l3.m * (a2 * a2 + 2.0 * a2 * l3.c * c3);
+        let m23 = m33 + l3.m * a2 * l3.c * t.c3;
+        let m22 = l2.iz + l2.m * l2.c * l2.c + m33 + l3.m * (a2 * a2 + 2.0 * a2 * l3.c * t.c3);
         Matrix3::new(m11, 0.0, 0.0, 0.0, m22, m23, 0.0, m23, m33)
     }
 
     /// (D2, D3, E): ∂M11/∂θ2, ∂M11/∂θ3 and m3 a2 c3 S3, from which b and C follow.
-    fn mass_derivatives(&self, q: &Vector3<f64>) -> (f64, f64, f64) {
+    fn mass_derivatives(&self, t: &Trig) -> (f64, f64, f64) {
         let (l2, l3, a2) = (&self.link2, &self.link3, self.arm.a2);
-        let (s2, c2) = q[1].sin_cos();
-        let (s23, c23) = (q[1] + q[2]).sin_cos();
-        let sin_2q2 = 2.0 * s2 * c2;
-        let sin_2q23 = 2.0 * s23 * c23;
-        let rho = a2 * c2 + l3.c * c23;
+        let sin_2q2 = 2.0 * t.s2 * t.c2;
+        let sin_2q23 = 2.0 * t.s23 * t.c23;
+        let rho = a2 * t.c2 + l3.c * t.c23;
         let d2 = (l2.ix - l2.iy - l2.m * l2.c * l2.c) * sin_2q2 + (l3.ix - l3.iy) * sin_2q23
-            - 2.0 * l3.m * rho * (a2 * s2 + l3.c * s23);
-        let d3 = (l3.ix - l3.iy) * sin_2q23 - 2.0 * l3.m * rho * l3.c * s23;
-        let e = l3.m * a2 * l3.c * q[2].sin();
+            - 2.0 * l3.m * rho * (a2 * t.s2 + l3.c * t.s23);
+        let d3 = (l3.ix - l3.iy) * sin_2q23 - 2.0 * l3.m * rho * l3.c * t.s23;
+        let e = l3.m * a2 * l3.c * t.s3;
         (d2, d3, e)
     }
 
     /// b = C(θ, θ̇) θ̇, eqs (23)–(26) derived correctly.
     pub fn bias(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64> {
-        let (d2, d3, e) = self.mass_derivatives(q);
+        self.bias_at(&Trig::new(q), qd)
+    }
+
+    fn bias_at(&self, t: &Trig, qd: &Vector3<f64>) -> Vector3<f64> {
+        let (d2, d3, e) = self.mass_derivatives(t);
         let [w1, w2, w3] = [qd[0], qd[1], qd[2]];
         Vector3::new(
             d2 * w1 * w2 + d3 * w1 * w3,
@@ -185,7 +227,7 @@ impl ClosedForm {
 
     /// The Christoffel-symbol Coriolis matrix: C θ̇ = b and Ṁ − 2C skew.
     pub fn coriolis(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Matrix3<f64> {
-        let (d2, d3, e) = self.mass_derivatives(q);
+        let (d2, d3, e) = self.mass_derivatives(&Trig::new(q));
         let [w1, w2, w3] = [qd[0], qd[1], qd[2]];
         Matrix3::new(
             0.5 * (d2 * w2 + d3 * w3),
@@ -202,24 +244,26 @@ impl ClosedForm {
 
     /// G(θ), eqs (27)–(30).
     pub fn gravity(&self, q: &Vector3<f64>) -> Vector3<f64> {
+        self.gravity_at(&Trig::new(q))
+    }
+
+    fn gravity_at(&self, t: &Trig) -> Vector3<f64> {
         let (l2, l3, a2) = (&self.link2, &self.link3, self.arm.a2);
-        let c2 = q[1].cos();
-        let c23 = (q[1] + q[2]).cos();
-        let g3 = l3.m * self.g * l3.c * c23;
+        let g3 = l3.m * self.g * l3.c * t.c23;
         Vector3::new(
             0.0,
-            l2.m * self.g * l2.c * c2 + l3.m * self.g * a2 * c2 + g3,
+            l2.m * self.g * l2.c * t.c2 + l3.m * self.g * a2 * t.c2 + g3,
             g3,
         )
     }
+}
 
-    /// q̈ = M⁻¹ r: joint 1 decouples (M12 = M13 = 0), joints 2–3 are a 2×2 solve.
-    pub fn solve_mass(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
-        let m = self.mass(q);
-        let block = Matrix2::new(m[(1, 1)], m[(1, 2)], m[(2, 1)], m[(2, 2)]);
-        let x23 = block.cholesky()?.solve(&Vector2::new(r[1], r[2]));
-        (m[(0, 0)] > 0.0).then(|| Vector3::new(r[0] / m[(0, 0)], x23[0], x23[1]))
-    }
+/// q̈ = M⁻¹ r for a mass matrix with M12 = M13 = 0: joint 1 alone, joints
+/// 2–3 a 2×2 Cholesky solve; `None` unless M is positive definite.
+fn solve_decoupled(m: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let block = Matrix2::new(m[(1, 1)], m[(1, 2)], m[(2, 1)], m[(2, 2)]);
+    let x23 = block.cholesky()?.solve(&Vector2::new(r[1], r[2]));
+    (m[(0, 0)] > 0.0).then(|| Vector3::new(r[0] / m[(0, 0)], x23[0], x23[1]))
 }
 
 impl ThreeDof for ClosedForm {
@@ -237,8 +281,16 @@ impl ThreeDof for ClosedForm {
         self.gravity(q)
     }
 
-    fn solve3(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
-        self.solve_mass(q, r)
+    fn terms3(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        self.terms(q, qd)
+    }
+
+    fn solve3(&self, m: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
+        solve_decoupled(m, r)
     }
 
     fn coriolis3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Option<Matrix3<f64>> {

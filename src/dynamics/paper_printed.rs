@@ -112,8 +112,8 @@ impl ThreeDof for PaperPrinted {
 
     /// The printed M is indefinite (its M23 is too large: the 2–3 block has a
     /// negative determinant), so LU, not Cholesky.
-    fn solve3(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
-        self.mass(q).lu().solve(r)
+    fn solve3(&self, m: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>> {
+        m.lu().solve(r)
     }
 }
 

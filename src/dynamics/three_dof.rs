@@ -19,8 +19,16 @@ pub trait ThreeDof {
     fn bias3(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Vector3<f64>;
     /// G(q).
     fn gravity3(&self, q: &Vector3<f64>) -> Vector3<f64>;
-    /// M(q)⁻¹ r, `None` when M is singular.
-    fn solve3(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>>;
+    /// M, b and G at once (a model that shares work between them overrides it).
+    fn terms3(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        (self.mass3(q), self.bias3(q, qd), self.gravity3(q))
+    }
+    /// M⁻¹ r for `m` = M(q), `None` when M is singular.
+    fn solve3(&self, m: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>>;
     /// C(q, q̇), where the model has one.
     fn coriolis3(&self, _q: &Vector3<f64>, _qd: &Vector3<f64>) -> Option<Matrix3<f64>> {
         None
@@ -72,8 +80,8 @@ pub fn inverse_dynamics<T: ThreeDof>(
     qdd: &DVector<f64>,
     tau: &mut DVector<f64>,
 ) -> Result<(), DynamicsError> {
-    let (q, qd) = (vec3::<T>(q)?, vec3::<T>(qd)?);
-    tau.copy_from(&(t.mass3(&q) * vec3::<T>(qdd)? + t.bias3(&q, &qd) + t.gravity3(&q)));
+    let (m, b, g) = t.terms3(&vec3::<T>(q)?, &vec3::<T>(qd)?);
+    tau.copy_from(&(m * vec3::<T>(qdd)? + b + g));
     Ok(())
 }
 
@@ -85,14 +93,13 @@ pub fn forward_dynamics<T: ThreeDof>(
     tau: &DVector<f64>,
     qdd: &mut DVector<f64>,
 ) -> Result<(), DynamicsError> {
-    let (q3, qd3) = (vec3::<T>(q)?, vec3::<T>(qd)?);
-    let r = vec3::<T>(tau)? - t.bias3(&q3, &qd3) - t.gravity3(&q3);
-    let a = t
-        .solve3(&q3, &r)
-        .ok_or_else(|| DynamicsError::NotPositiveDefinite {
+    let (m, b, g) = t.terms3(&vec3::<T>(q)?, &vec3::<T>(qd)?);
+    let a = t.solve3(&m, &(vec3::<T>(tau)? - b - g)).ok_or_else(|| {
+        DynamicsError::NotPositiveDefinite {
             model: T::NAME,
             q: q.iter().copied().collect(),
-        })?;
+        }
+    })?;
     qdd.copy_from(&a);
     Ok(())
 }

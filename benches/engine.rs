@@ -1,6 +1,8 @@
-//! One step of the paper's arm: raw Rapier pipeline vs the `RapierPlant`
-//! wrapper (1 and 4 solver iterations), and one analytic step (RK4,
-//! semi-implicit Euler) on the `recursive` and `closed-form` models.
+//! One step of the paper's arm, all in one benchmark: the `RapierPlant`
+//! wrapper (1 and 4 solver iterations) interleaved step by step with the raw
+//! Rapier pipeline, which prints the wrapper's overhead, and one analytic
+//! step (RK4, semi-implicit Euler) on the `recursive` and `closed-form`
+//! models.
 
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::closed_form::ClosedForm;
@@ -11,7 +13,9 @@ use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use rapier3d_f64::math::Vector;
+use rapier3d_f64::prelude::{PhysicsWorld, RigidBodyHandle};
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 const DT: f64 = 1e-3;
 
@@ -28,51 +32,77 @@ fn start() -> State {
     }
 }
 
+/// What a direct Rapier user does each step: reset the body forces, add ±τ
+/// about the joint axes, run `PhysicsPipeline::step` through
+/// `PhysicsWorld::step`.
+fn raw_step(
+    world: &mut PhysicsWorld,
+    handles: &[RigidBodyHandle],
+    axes: &[Vector],
+    tau: &DVector<f64>,
+) {
+    for &h in handles {
+        world.bodies[h].reset_forces(false);
+        world.bodies[h].reset_torques(false);
+    }
+    for (i, axis) in axes.iter().enumerate() {
+        let turn = world.bodies[handles[i + 1]].position().rotation;
+        let torque = turn * *axis * tau[i];
+        world.bodies[handles[i + 1]].add_torque(torque, false);
+        world.bodies[handles[i]].add_torque(-torque, false);
+    }
+    world.step()
+}
+
 fn rapier_steps(c: &mut Criterion) {
     let model = model();
     // Small torques on the gravity-loaded joints: they only shift the swing.
     let tau = DVector::from_vec(vec![0.0, 0.01, 0.01]);
+    let axes: Vec<Vector> = model
+        .joints
+        .iter()
+        .map(|j| Vector::new(j.axis.x, j.axis.y, j.axis.z))
+        .collect();
     for iterations in [1, 4] {
         let options = EngineOptions {
             solver_iterations: iterations,
             ..EngineOptions::default()
         };
+        let mut raw = RapierPlant::new(&model, options).unwrap();
+        raw.set_state(&start()).unwrap();
+        let handles = raw.arm().body_handles().to_vec();
+        let world = raw.arm_mut().world_mut();
+        world.integration_parameters.dt = DT;
         let mut plant = RapierPlant::new(&model, options).unwrap();
         plant.set_state(&start()).unwrap();
-        // Raw: what a direct Rapier user does each step: reset the body
-        // forces, add ±τ about the joint axes, run `PhysicsPipeline::step`
-        // through `PhysicsWorld::step`.
-        let handles = plant.arm().body_handles().to_vec();
-        let axes: Vec<Vector> = model
-            .joints
-            .iter()
-            .map(|j| Vector::new(j.axis.x, j.axis.y, j.axis.z))
-            .collect();
-        let world = plant.arm_mut().world_mut();
-        world.integration_parameters.dt = DT;
+        // The two worlds follow the same trajectory, one step of each in
+        // turn, so a slow spell of the shared machine hits both alike; the
+        // measured time is the wrapper's, the raw step's is summed beside it.
+        let (mut raw_time, mut plant_time) = (Duration::ZERO, Duration::ZERO);
         c.bench_function(
-            &format!("rapier raw step, {iterations} iteration(s)"),
+            &format!("rapier plant step, {iterations} iteration(s)"),
             |b| {
-                b.iter(|| {
-                    for &h in &handles {
-                        world.bodies[h].reset_forces(false);
-                        world.bodies[h].reset_torques(false);
+                b.iter_custom(|steps| {
+                    let mut wrapped = Duration::ZERO;
+                    for _ in 0..steps {
+                        let t = Instant::now();
+                        raw_step(world, &handles, &axes, &tau);
+                        let between = Instant::now();
+                        plant.step(black_box(&tau), DT).unwrap();
+                        let done = Instant::now();
+                        raw_time += between - t;
+                        wrapped += done - between;
                     }
-                    for (i, axis) in axes.iter().enumerate() {
-                        let turn = world.bodies[handles[i + 1]].position().rotation;
-                        let torque = turn * *axis * tau[i];
-                        world.bodies[handles[i + 1]].add_torque(torque, false);
-                        world.bodies[handles[i]].add_torque(-torque, false);
-                    }
-                    world.step()
+                    plant_time += wrapped;
+                    wrapped
                 })
             },
         );
-        let mut plant = RapierPlant::new(&model, options).unwrap();
-        plant.set_state(&start()).unwrap();
-        c.bench_function(
-            &format!("rapier plant step, {iterations} iteration(s)"),
-            |b| b.iter(|| plant.step(black_box(&tau), DT).unwrap()),
+        println!(
+            "rapier, {iterations} iteration(s), interleaved: raw step {:.3} of the wrapper's time \
+             (wrapper overhead {:+.1} %)",
+            raw_time.as_secs_f64() / plant_time.as_secs_f64(),
+            100.0 * (plant_time.as_secs_f64() / raw_time.as_secs_f64() - 1.0)
         );
     }
 }

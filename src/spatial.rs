@@ -312,16 +312,28 @@ impl RigidInertia {
     #[inline]
     pub fn transpose_transform(&self, x: &Transform) -> RigidInertia {
         // Ī_A = Eᵀ Ī E − [r]×[h']× − [h']×[r]× − m [r]×[r]×, h' = Eᵀ h, which
-        // with w = h' + m r / 2 is Eᵀ Ī E − r wᵀ − w rᵀ + 2 (r·w) 1.
+        // with w = h' + m r / 2 is Eᵀ Ī E − r wᵀ − w rᵀ + 2 (r·w) 1. All of it
+        // is symmetric: entry (j, k) is e_jᵀ (Ī e_k) − r_j w_k − w_j r_k with
+        // e_k the columns of E, so only the upper triangle is computed.
         let r = &x.trans;
-        let h = x.rot.tr_mul(&self.first_moment);
+        let e = &x.rot;
+        let h = e.tr_mul(&self.first_moment);
         let w = h + r * (0.5 * self.mass);
-        let rwt = r * w.transpose();
-        let mut rotational = x.rot.tr_mul(&self.rotational) * x.rot - rwt - rwt.transpose();
+        let ie = self.rotational * e;
         let diagonal = 2.0 * r.dot(&w);
-        for k in 0..3 {
-            rotational[(k, k)] += diagonal;
-        }
+        let entry = |j: usize, k: usize| e.column(j).dot(&ie.column(k)) - r[j] * w[k] - w[j] * r[k];
+        let (a01, a02, a12) = (entry(0, 1), entry(0, 2), entry(1, 2));
+        let rotational = Matrix3::new(
+            entry(0, 0) + diagonal,
+            a01,
+            a02,
+            a01,
+            entry(1, 1) + diagonal,
+            a12,
+            a02,
+            a12,
+            entry(2, 2) + diagonal,
+        );
         RigidInertia {
             mass: self.mass,
             first_moment: h + r * self.mass,

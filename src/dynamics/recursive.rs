@@ -69,8 +69,7 @@ pub struct Workspace {
     pub a: Vec<Motion>,
     /// Velocity-product accelerations cᵢ = vᵢ × Sᵢ q̇ᵢ (ABA).
     pub c: Vec<Motion>,
-    /// Body forces fᵢ (RNEA), articulated bias forces pᴬᵢ (ABA) and the
-    /// force columns Iᶜⱼ Sⱼ of a subtree (CRBA in body coordinates).
+    /// Body forces fᵢ (RNEA) and articulated bias forces pᴬᵢ (ABA).
     pub f: Vec<Force>,
     /// Articulated-body inertias (ABA).
     pub articulated: Vec<ArticulatedInertia>,
@@ -235,12 +234,12 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
 }
 
 /// Chains up to this many joints take [`crba_local`], longer ones
-/// [`crba_base`]: with a body's force columns carried to its parent
-/// (≈ 45 flops per pair of joints) against a dot product per pair
-/// (11 flops) but a pose, an axis and an inertia in base coordinates per body
-/// (≈ 130 flops more), the two cost the same near 6 joints (measured with
-/// `examples/testspeed`: arm 143 against 174 ns, UR5 571 against 570 ns,
-/// 12 joints 2010 against 1011 ns).
+/// [`crba_base`]: a force column carried to the parent (≈ 45 flops per pair
+/// of joints) against a dot product per pair (11 flops) but a pose, an axis
+/// and an inertia in base coordinates per body (≈ 130 flops more). Counted
+/// with callgrind (instructions per call, deterministic where timings on the
+/// shared machine are not): arm 2,011 against 2,689, UR5 5,149 against
+/// 5,662, a 12-joint chain 14,314 against 12,180.
 pub const CRBA_LOCAL_MAX_DOF: usize = 6;
 
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm;
@@ -254,12 +253,12 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix
     }
 }
 
-/// CRBA in body coordinates (Featherstone's `HandC.m`, Pinocchio's `crba`):
-/// from the tip, `Fᵢ = Iᶜᵢ Sᵢ` joins the block of force columns of body i's
-/// subtree, row i of M is `Sᵢᵀ F`, then the whole block moves to the parent,
-/// `F ← ⁱXᵢ₋₁ᵀ F`, and `Iᶜᵢ₋₁ += ⁱXᵢ₋₁ᵀ Iᶜᵢ ⁱXᵢ₋₁`. Both triangles are
-/// filled. The columns of the block are independent, so their transforms
-/// overlap instead of waiting for one another.
+/// CRBA in body coordinates (Featherstone's `HandC.m`): from the tip, the
+/// column `Fᵢ = Iᶜᵢ Sᵢ` walks down to the base, `F ← ʲXⱼ₋₁ᵀ F`, giving
+/// `Mⱼᵢ = Sⱼᵀ F` on the way, and `Iᶜᵢ₋₁ += ⁱXᵢ₋₁ᵀ Iᶜᵢ ⁱXᵢ₋₁`. Both triangles
+/// are filled. (Moving the block of a subtree's columns to the parent at
+/// once instead, as Pinocchio does, executes about 20 % more instructions
+/// on 3 to 6 joints; its gain on long chains is [`crba_base`]'s to take.)
 pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let n = chain.dof();
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
@@ -268,22 +267,19 @@ pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut D
         ws.inertia_world[i] = chain.inertias[i];
     }
     for i in (0..n).rev() {
-        let joint = &chain.joints[i];
-        ws.f[i] = ws.inertia_world[i].apply(&joint.subspace());
-        let mut row = m.row_mut(i);
-        for (k, f) in ws.f[i..].iter().enumerate() {
-            row[i + k] = joint.project(f);
+        let mut f = ws.inertia_world[i].apply(&chain.joints[i].subspace());
+        m[(i, i)] = chain.joints[i].project(&f);
+        for j in (0..i).rev() {
+            f = ws.x[j + 1].transpose_force(&f);
+            let mji = chain.joints[j].project(&f);
+            m[(j, i)] = mji;
+            m[(i, j)] = mji;
         }
         if i > 0 {
-            let x = ws.x[i];
-            for f in &mut ws.f[i..] {
-                *f = x.transpose_force(f);
-            }
-            let to_parent = ws.inertia_world[i].transpose_transform(&x);
+            let to_parent = ws.inertia_world[i].transpose_transform(&ws.x[i]);
             ws.inertia_world[i - 1] += to_parent;
         }
     }
-    m.fill_lower_triangle_with_upper_triangle();
 }
 
 /// CRBA in base coordinates (Pinocchio's `crbaWorldConvention`); both

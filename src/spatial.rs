@@ -22,6 +22,72 @@ pub fn skew(x: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
 }
 
+/// Below this |x|, [`sin_cos`] reduces by its own three-part π/2 (exact
+/// products for |k| < 2²⁰, where k = round(2x/π)); above, or for NaN, it calls
+/// the C library.
+const SIN_COS_REDUCTION_LIMIT: f64 = 1.0e5;
+
+/// `(sin x, cos x)` within about one ulp, without a library call for
+/// |x| ≤ 10⁵.
+///
+/// The std `f64::sin_cos` is two libm calls (about 17 ns a joint, a quarter
+/// of RNEA's time); this is Cody–Waite reduction to r = x − k π/2,
+/// |r| ≤ π/4, with π/2 split into 33 + 33 + 53 bits (fdlibm's `pio2_1`,
+/// `pio2_2`, `pio2_2t`), and fdlibm's minimax kernels `__kernel_sin`,
+/// `__kernel_cos` (FreeBSD `k_sin.c`, `k_cos.c`, error < 1 ulp on
+/// [−π/4, π/4]); the quadrant k mod 4 swaps and negates them. About 35 flops
+/// and no branch that depends on x for |x| ≤ 10⁵.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
+    // Adding 1.5·2⁵² rounds to an integer (ties to even) in the low mantissa bits.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    const PIO2_1: f64 = 1.5707963267341256;
+    const PIO2_2: f64 = 6.077100506303966e-11;
+    const PIO2_2T: f64 = 2.0222662487959506e-21;
+    const S1: f64 = -0.16666666666666632;
+    const S2: f64 = 0.00833333333332249;
+    const S3: f64 = -0.0001984126982985795;
+    const S4: f64 = 2.7557313707070068e-06;
+    const S5: f64 = -2.5050760253406863e-08;
+    const S6: f64 = 1.58969099521155e-10;
+    const C1: f64 = 0.0416666666666666;
+    const C2: f64 = -0.001388888888887411;
+    const C3: f64 = 2.480158728947673e-05;
+    const C4: f64 = -2.7557314351390663e-07;
+    const C5: f64 = 2.087572321298175e-09;
+    const C6: f64 = -1.1359647557788195e-11;
+    if x.is_nan() || x.abs() > SIN_COS_REDUCTION_LIMIT {
+        return x.sin_cos();
+    }
+    let shifted = x * FRAC_2_PI + ROUND;
+    let quadrant = shifted.to_bits();
+    let k = shifted - ROUND;
+    // x − k·PIO2_1 is exact (k·PIO2_1 has at most 53 bits, Sterbenz), so
+    // is k·PIO2_2; the last term carries π/2's remaining bits.
+    let r = (x - k * PIO2_1) - k * PIO2_2 - k * PIO2_2T;
+    let z = r * r;
+    let w = z * z;
+    let sp = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let sin = r + z * r * (S1 + z * sp);
+    let cp = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let half = 0.5 * z;
+    let one_minus = 1.0 - half;
+    let cos = one_minus + (((1.0 - one_minus) - half) + z * cp);
+    // Quadrant q: (sin, cos) of x is (s, c), (c, −s), (−s, −c), (−c, s).
+    let (s, c) = if quadrant & 1 == 0 {
+        (sin, cos)
+    } else {
+        (cos, sin)
+    };
+    let sin_sign = (quadrant & 2) << 62;
+    let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
+    (
+        f64::from_bits(s.to_bits() ^ sin_sign),
+        f64::from_bits(c.to_bits() ^ cos_sign),
+    )
+}
+
 /// `[r]× M`, column by column.
 #[inline]
 fn cross_columns(r: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
@@ -246,16 +312,28 @@ impl RigidInertia {
     #[inline]
     pub fn transpose_transform(&self, x: &Transform) -> RigidInertia {
         // Ī_A = Eᵀ Ī E − [r]×[h']× − [h']×[r]× − m [r]×[r]×, h' = Eᵀ h, which
-        // with w = h' + m r / 2 is Eᵀ Ī E − r wᵀ − w rᵀ + 2 (r·w) 1.
+        // with w = h' + m r / 2 is Eᵀ Ī E − r wᵀ − w rᵀ + 2 (r·w) 1. All of it
+        // is symmetric: entry (j, k) is e_jᵀ (Ī e_k) − r_j w_k − w_j r_k with
+        // e_k the columns of E, so only the upper triangle is computed.
         let r = &x.trans;
-        let h = x.rot.tr_mul(&self.first_moment);
+        let e = &x.rot;
+        let h = e.tr_mul(&self.first_moment);
         let w = h + r * (0.5 * self.mass);
-        let rwt = r * w.transpose();
-        let mut rotational = x.rot.tr_mul(&self.rotational) * x.rot - rwt - rwt.transpose();
+        let ie = self.rotational * e;
         let diagonal = 2.0 * r.dot(&w);
-        for k in 0..3 {
-            rotational[(k, k)] += diagonal;
-        }
+        let entry = |j: usize, k: usize| e.column(j).dot(&ie.column(k)) - r[j] * w[k] - w[j] * r[k];
+        let (a01, a02, a12) = (entry(0, 1), entry(0, 2), entry(1, 2));
+        let rotational = Matrix3::new(
+            entry(0, 0) + diagonal,
+            a01,
+            a02,
+            a01,
+            entry(1, 1) + diagonal,
+            a12,
+            a02,
+            a12,
+            entry(2, 2) + diagonal,
+        );
         RigidInertia {
             mass: self.mass,
             first_moment: h + r * self.mass,
@@ -413,7 +491,7 @@ impl JointMotion {
     #[inline]
     pub fn transform(&self, q: f64) -> Transform {
         if self.rotational {
-            let (s, c) = q.sin_cos();
+            let (s, c) = sin_cos(q);
             Transform {
                 rot: self.fixed + self.cosine * c + self.sine * s,
                 trans: self.origin.trans,

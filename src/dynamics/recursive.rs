@@ -72,8 +72,6 @@ pub struct Workspace {
     pub c: Vec<Motion>,
     /// Body forces fᵢ (RNEA) and articulated bias forces pᴬᵢ (ABA).
     pub f: Vec<Force>,
-    /// Composite rigid-body inertias (CRBA).
-    pub composite: Vec<RigidInertia>,
     /// Articulated-body inertias (ABA).
     pub articulated: Vec<ArticulatedInertia>,
     /// Uᵢ = Iᴬᵢ Sᵢ (ABA).
@@ -82,13 +80,14 @@ pub struct Workspace {
     pub d: Vec<f64>,
     /// uᵢ = τᵢ − Sᵢᵀ pᴬᵢ (ABA).
     pub joint_force: Vec<f64>,
-    /// `ⁱX_0`: base-to-body transforms (Coriolis matrix).
+    /// `ⁱX_0`: base-to-body transforms (forward kinematics, CRBA, Coriolis matrix).
     pub world: Vec<Transform>,
-    /// Joint subspaces Sᵢ in base coordinates (Coriolis matrix).
+    /// Joint subspaces Sᵢ in base coordinates (CRBA, Coriolis matrix).
     pub s_world: Vec<Motion>,
     /// Body velocities in base coordinates (Coriolis matrix).
     pub v_world: Vec<Motion>,
-    /// Body inertias in base coordinates (Coriolis matrix).
+    /// Body inertias in base coordinates (Coriolis matrix), or composite
+    /// inertias (CRBA, in body or base coordinates).
     pub inertia_world: Vec<RigidInertia>,
 }
 
@@ -107,7 +106,6 @@ impl Workspace {
             a: vec![Motion::zero(); n],
             c: vec![Motion::zero(); n],
             f: vec![Force::zero(); n],
-            composite: vec![zero_inertia; n],
             articulated: vec![ArticulatedInertia::from_rigid(&zero_inertia); n],
             u: vec![Force::zero(); n],
             d: vec![0.0; n],
@@ -149,6 +147,18 @@ pub fn bias(
     b: &mut DVector<f64>,
 ) {
     newton_euler(chain, ws, q, qd, None, Motion::zero(), b);
+}
+
+/// The nonlinear effects C(q, q̇) q̇ + G(q) = RNEA(q, q̇, 0) (Pinocchio's
+/// `nonLinearEffects`).
+pub fn nonlinear_effects(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    qd: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    newton_euler(chain, ws, q, qd, None, chain.gravity_acceleration(), out);
 }
 
 /// RNEA from a base acceleration `a0`; `qdd = None` means q̈ = 0.
@@ -208,17 +218,57 @@ pub fn gravity(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, g: &mut DVec
     backward_forces(chain, ws, g);
 }
 
+/// Forward kinematics: `ws.world[i] = ⁱX_0`, the base-to-body transform of
+/// every body (its rotation and the body origin in base coordinates), and
+/// `ws.x[i] = ⁱX_{i−1}`.
+pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
+    debug_assert!(q.len() == chain.dof());
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let x = joint.transform(q[i]);
+        ws.world[i] = if i == 0 {
+            x
+        } else {
+            x.compose(&ws.world[i - 1])
+        };
+        ws.x[i] = x;
+    }
+}
+
+/// Chains up to this many joints take [`crba_local`], longer ones
+/// [`crba_base`]: a force column carried to the parent (≈ 45 flops per pair
+/// of joints) against a dot product per pair (11 flops) but a pose, an axis
+/// and an inertia in base coordinates per body (≈ 130 flops more). Counted
+/// with callgrind (instructions per call, deterministic where timings on the
+/// shared machine are not): arm 2,011 against 2,689, UR5 5,149 against
+/// 5,662, a 12-joint chain 14,314 against 12,180.
+pub const CRBA_LOCAL_MAX_DOF: usize = 6;
+
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm;
-/// both triangles are filled.
+/// both triangles are filled. Short chains take [`crba_local`], long ones
+/// [`crba_base`] (see [`CRBA_LOCAL_MAX_DOF`]).
 pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+    if chain.dof() <= CRBA_LOCAL_MAX_DOF {
+        crba_local(chain, ws, q, m);
+    } else {
+        crba_base(chain, ws, q, m);
+    }
+}
+
+/// CRBA in body coordinates (Featherstone's `HandC.m`): from the tip, the
+/// column `Fᵢ = Iᶜᵢ Sᵢ` walks down to the base, `F ← ʲXⱼ₋₁ᵀ F`, giving
+/// `Mⱼᵢ = Sⱼᵀ F` on the way, and `Iᶜᵢ₋₁ += ⁱXᵢ₋₁ᵀ Iᶜᵢ ⁱXᵢ₋₁`. Both triangles
+/// are filled. (Moving the block of a subtree's columns to the parent at
+/// once instead, as Pinocchio does, executes about 20 % more instructions
+/// on 3 to 6 joints; its gain on long chains is [`crba_base`]'s to take.)
+pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let n = chain.dof();
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
     for (i, joint) in chain.joints.iter().enumerate() {
         ws.x[i] = joint.transform(q[i]);
-        ws.composite[i] = chain.inertias[i];
+        ws.inertia_world[i] = chain.inertias[i];
     }
     for i in (0..n).rev() {
-        let mut f = ws.composite[i].apply(&chain.joints[i].subspace());
+        let mut f = ws.inertia_world[i].apply(&chain.joints[i].subspace());
         m[(i, i)] = chain.joints[i].project(&f);
         for j in (0..i).rev() {
             f = ws.x[j + 1].transpose_force(&f);
@@ -227,10 +277,53 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix
             m[(i, j)] = mji;
         }
         if i > 0 {
-            let to_parent = ws.composite[i].transpose_transform(&ws.x[i]);
-            ws.composite[i - 1] += to_parent;
+            let to_parent = ws.inertia_world[i].transpose_transform(&ws.x[i]);
+            ws.inertia_world[i - 1] += to_parent;
         }
     }
+}
+
+/// CRBA in base coordinates (Pinocchio's `crbaWorldConvention`); both
+/// triangles are filled.
+///
+/// With every inertia and joint axis in one frame, a composite inertia is a
+/// plain sum, `Iᶜᵢ = Iᵢ + Iᶜᵢ₊₁`, and an entry of M is one dot product,
+/// `Mⱼᵢ = Sⱼᵀ Iᶜᵢ Sᵢ` for `j ≤ i`: no force is carried from body to body, and
+/// the n²/2 dot products are independent of each other.
+pub fn crba_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
+    for i in 0..n {
+        to_base(chain, ws, q, i);
+    }
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            let child = ws.inertia_world[i + 1];
+            ws.inertia_world[i] += child;
+        }
+        let f = ws.inertia_world[i].apply(&ws.s_world[i]);
+        let mut column = m.column_mut(i);
+        for (j, s) in ws.s_world[..=i].iter().enumerate() {
+            column[j] = s.dot(&f);
+        }
+    }
+    m.fill_lower_triangle_with_upper_triangle();
+}
+
+/// Body `i` in base coordinates: its pose `ws.world[i] = ⁱX_0` (from
+/// `ws.world[i − 1]`), its joint axis `ws.s_world[i]` and its inertia
+/// `ws.inertia_world[i]`.
+fn to_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, i: usize) {
+    let joint = &chain.joints[i];
+    let x = joint.transform(q[i]);
+    let world = if i == 0 {
+        x
+    } else {
+        x.compose(&ws.world[i - 1])
+    };
+    ws.s_world[i] = world.inverse_motion(&joint.subspace());
+    ws.inertia_world[i] = chain.inertias[i].transpose_transform(&world);
+    ws.world[i] = world;
 }
 
 /// Forward dynamics q̈ = M⁻¹ (τ − C q̇ − G) by the articulated-body algorithm.
@@ -304,20 +397,17 @@ pub fn coriolis_matrix(
     debug_assert!(q.len() == n && qd.len() == n && c.nrows() == n && c.ncols() == n);
     // Body poses, joint axes, velocities and inertias in base coordinates;
     // ws.c holds J̇ columns v_k × S_k.
-    for (i, joint) in chain.joints.iter().enumerate() {
-        let x = joint.transform(q[i]);
-        let (world, v_parent) = if i == 0 {
-            (x, Motion::zero())
+    for i in 0..n {
+        to_base(chain, ws, q, i);
+        let s = ws.s_world[i];
+        let v_parent = if i == 0 {
+            Motion::zero()
         } else {
-            (x.compose(&ws.world[i - 1]), ws.v_world[i - 1])
+            ws.v_world[i - 1]
         };
-        let s = world.inverse_motion(&joint.subspace());
         let v = v_parent + s * qd[i];
-        ws.s_world[i] = s;
         ws.v_world[i] = v;
         ws.c[i] = v.cross_motion(&s);
-        ws.inertia_world[i] = chain.inertias[i].transpose_transform(&world);
-        ws.world[i] = world;
     }
     c.fill(0.0);
     for i in 0..n {

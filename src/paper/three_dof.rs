@@ -23,8 +23,16 @@ pub trait ThreeDof {
     fn gravity_jacobian3(&self, _q: &Vector3<f64>) -> Option<Matrix3<f64>> {
         None
     }
-    /// M(q)⁻¹ r, `None` when M is singular.
-    fn solve3(&self, q: &Vector3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>>;
+    /// M, b and G at once (a model that shares work between them overrides it).
+    fn terms3(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+    ) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+        (self.mass3(q), self.bias3(q, qd), self.gravity3(q))
+    }
+    /// M⁻¹ r for `m` = M(q), `None` when M is singular.
+    fn solve3(&self, m: &Matrix3<f64>, r: &Vector3<f64>) -> Option<Vector3<f64>>;
     /// C(q, q̇), where the model has one.
     fn coriolis3(&self, _q: &Vector3<f64>, _qd: &Vector3<f64>) -> Option<Matrix3<f64>> {
         None
@@ -102,8 +110,8 @@ impl<T: ThreeDof> Dynamics for T {
         qdd: &DVector<f64>,
         tau: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        let (q, qd) = (v3(q), v3(qd));
-        tau.copy_from(&(self.mass3(&q) * v3(qdd) + self.bias3(&q, &qd) + self.gravity3(&q)));
+        let (m, b, g) = self.terms3(&v3(q), &v3(qd));
+        tau.copy_from(&(m * v3(qdd) + b + g));
         Ok(())
     }
 
@@ -114,14 +122,13 @@ impl<T: ThreeDof> Dynamics for T {
         tau: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        let (q3, qd3) = (v3(q), v3(qd));
-        let r = v3(tau) - self.bias3(&q3, &qd3) - self.gravity3(&q3);
-        let a = self
-            .solve3(&q3, &r)
-            .ok_or_else(|| DynamicsError::NotPositiveDefinite {
+        let (m, b, g) = self.terms3(&v3(q), &v3(qd));
+        let a = self.solve3(&m, &(v3(tau) - b - g)).ok_or_else(|| {
+            DynamicsError::NotPositiveDefinite {
                 model: T::NAME,
                 q: q.iter().copied().collect(),
-            })?;
+            }
+        })?;
         qdd.copy_from(&a);
         Ok(())
     }

@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-mod cli_lint;
+mod cli;
 
 use clap::{Args, CommandFactory, Parser, Subcommand};
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -330,7 +330,7 @@ enum Command {
         out: Output,
     },
     /// Is this URDF physically right? Inertials against geometry, units, joint conventions.
-    Lint(cli_lint::LintArgs),
+    Lint(cli::lint::LintArgs),
 }
 
 /// A finite number greater than zero (an option such as `--dt`).
@@ -1041,7 +1041,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
             clap_complete::generate(*shell, &mut Cli::command(), "armcheck", &mut text);
             say(&String::from_utf8_lossy(&text)).map(|()| ExitCode::SUCCESS)
         }
-        Command::Lint(args) => cli_lint::run(args),
+        Command::Lint(args) => cli::lint::run(args),
     }
 }
 

@@ -78,13 +78,13 @@ pub fn run(args: &LintArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         if args.json {
             eprintln!("{line}");
         } else {
-            super::say(&format!("{line}\n\n"))?;
+            crate::say(&format!("{line}\n\n"))?;
         }
     }
     if args.json {
-        super::say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
+        crate::say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {
-        super::say(&render_report(&report))?;
+        crate::say(&render_report(&report))?;
     }
     Ok(if report.fails(args.deny.is_some()) {
         ExitCode::from(EXIT_FINDINGS)

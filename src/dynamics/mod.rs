@@ -128,13 +128,16 @@ pub(crate) fn check_square(
     check_len(model, "the output matrix columns", m.ncols(), dof)
 }
 
-/// Every model name `--model` accepts, in report order.
-pub const MODEL_NAMES: [&str; 5] = [
+/// Every model name `--model` accepts, in report order (`mujoco` with the
+/// feature of that name).
+pub const MODEL_NAMES: &[&str] = &[
     "closed-form",
     "paper-printed",
     "lagrange-euler",
     "recursive",
     "rapier",
+    #[cfg(feature = "mujoco")]
+    "mujoco",
 ];
 
 /// Builds the model called `name` for an arm.
@@ -148,6 +151,13 @@ pub fn build(name: &str, model: &crate::ArmModel) -> Result<Box<dyn Dynamics>, D
             .map(|d| Box::new(d) as Box<dyn Dynamics>)
             .map_err(|e| DynamicsError::Engine {
                 model: "rapier",
+                reason: e.to_string(),
+            }),
+        #[cfg(feature = "mujoco")]
+        "mujoco" => crate::engine::mujoco::MujocoDynamics::new(model, &Default::default())
+            .map(|d| Box::new(d) as Box<dyn Dynamics>)
+            .map_err(|e| DynamicsError::Engine {
+                model: "mujoco",
                 reason: e.to_string(),
             }),
         other => Err(DynamicsError::Unknown {

@@ -28,6 +28,8 @@
 //! leave ~1e-5 relative on M and ~1e-4 on q̈ (see `tests/engine.rs`).
 
 mod dynamics;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
 mod plant;
 
 pub use dynamics::RapierDynamics;

@@ -1,0 +1,1024 @@
+//! MuJoCo (feature `mujoco`): the C library of the `mujoco` Python wheel
+//! reading the same URDF with its own importer, as a [`Dynamics`] model
+//! ([`MujocoDynamics`], name `mujoco`) and as a [`Plant`] ([`MujocoPlant`]).
+//!
+//! # What MuJoCo is given
+//!
+//! [`mujoco_urdf`] makes the copy MuJoCo compiles:
+//! * every `<visual>` and `<collision>` is removed: contacts are off and the
+//!   inertia is not taken from geometry, so geometry has no effect, and meshes
+//!   (found or not) are never needed;
+//! * moving joints off armcheck's chain become fixed joints at their lock
+//!   value (0 unless `--lock` says otherwise), as [`ArmModel`] treats them;
+//! * a `<mujoco><compiler …/></mujoco>` block spells the settings out:
+//!   `discardvisual="true" inertiafromgeom="false" balanceinertia="false"`,
+//!   `fusestatic` left to MuJoCo (true for URDF) unless set, and any
+//!   `KEY=VALUE` of [`MujocoOptions::compiler`] (`--mujoco-compiler`), which
+//!   replaces a default of the same key.
+//!
+//! Joints are matched to the chain by name; the compiled model must have
+//! exactly one degree of freedom per chain joint.
+//!
+//! # How MuJoCo's physics differs from armcheck's plants
+//!
+//! * M(q) is `mj_fullM`, which includes `dof_armature` on the diagonal (0 from
+//!   URDF, which cannot state armature; a compiler setting could add it).
+//! * `qfrc_bias` is C(q, q̇) q̇ + G(q); G is read at q̇ = 0 and b with gravity
+//!   switched off.
+//! * Damping `<dynamics damping>` is a passive force −d q̇, as in armcheck's
+//!   plants, but MuJoCo's `euler` treats it implicitly (the step solves with
+//!   M + h·D) and `implicitfast` is implicit in all velocity terms, where the
+//!   analytic plant adds −d q̇ to the torque at each RK4 stage and Rapier
+//!   integrates it inside its first-order step.
+//! * `<dynamics friction>` becomes MuJoCo's `frictionloss`, a constraint
+//!   force in the plant; armcheck's plants only report friction.
+//! * The dynamics model switches constraints, springs and dampers off, so its
+//!   forward dynamics is M⁻¹(τ − qfrc_bias) like every rigid-body model; the
+//!   plant switches off contacts and joint limits (as the Rapier plant).
+
+use std::ffi::{CStr, CString, c_char, c_int};
+use std::ptr::NonNull;
+
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, UnitQuaternion, Vector3};
+use thiserror::Error;
+
+use crate::dynamics::{Dynamics, DynamicsError, check_len, check_square};
+use crate::model::{ArmModel, JointKind, pose_to_isometry};
+use crate::sim::{Plant, SimError, State, ensure_finite};
+
+mod ffi {
+    use std::ffi::{c_char, c_double, c_int};
+
+    /// The shim's handle: one mjModel and its mjData.
+    #[repr(C)]
+    pub struct Sim {
+        _private: [u8; 0],
+    }
+
+    unsafe extern "C" {
+        pub fn ac_version() -> *const c_char;
+        pub fn ac_load(
+            name: *const c_char,
+            text: *const c_char,
+            len: c_int,
+            err: *mut c_char,
+            errsz: c_int,
+        ) -> *mut Sim;
+        pub fn ac_free(s: *mut Sim);
+        pub fn ac_sizes(s: *const Sim, out: *mut c_int);
+        pub fn ac_joint_id(s: *const Sim, name: *const c_char) -> c_int;
+        pub fn ac_joint_name(s: *const Sim, j: c_int) -> *const c_char;
+        pub fn ac_body_name(s: *const Sim, b: c_int) -> *const c_char;
+        pub fn ac_joint_info(s: *const Sim, j: c_int, ints: *mut c_int, reals: *mut c_double);
+        pub fn ac_body_info(s: *const Sim, b: c_int, reals: *mut c_double) -> c_int;
+        pub fn ac_set_options(
+            s: *mut Sim,
+            timestep: c_double,
+            integrator: c_int,
+            gravity: *const c_double,
+            disable: c_int,
+        );
+        pub fn ac_set_gravity(s: *mut Sim, gravity: *const c_double);
+        pub fn ac_set_timestep(s: *mut Sim, timestep: c_double);
+        pub fn ac_write(
+            s: *mut Sim,
+            qpos: *const c_double,
+            qvel: *const c_double,
+            applied: *const c_double,
+        );
+        pub fn ac_read(s: *const Sim, qpos: *mut c_double, qvel: *mut c_double);
+        pub fn ac_forward(s: *mut Sim);
+        pub fn ac_step(s: *mut Sim);
+        pub fn ac_full_m(s: *const Sim, dst: *mut c_double);
+        pub fn ac_bias(s: *const Sim, dst: *mut c_double);
+        pub fn ac_qacc(s: *const Sim, dst: *mut c_double);
+        pub fn ac_warnings(s: *const Sim) -> c_int;
+    }
+}
+
+// mjtDisableBit values (mjtype.h, stable since MuJoCo 2).
+const DISABLE_CONSTRAINT: c_int = 1 << 0;
+const DISABLE_LIMIT: c_int = 1 << 3;
+const DISABLE_CONTACT: c_int = 1 << 4;
+const DISABLE_SPRING: c_int = 1 << 5;
+const DISABLE_DAMPER: c_int = 1 << 6;
+// mjtJoint values.
+const JOINT_SLIDE: c_int = 2;
+const JOINT_HINGE: c_int = 3;
+
+const NAME: &str = "mujoco";
+
+/// The compiler settings written unless [`MujocoOptions::compiler`] replaces them.
+pub const DEFAULT_COMPILER: [(&str, &str); 3] = [
+    ("discardvisual", "true"),
+    ("inertiafromgeom", "false"),
+    ("balanceinertia", "false"),
+];
+
+/// The MuJoCo library version, e.g. `3.3.0`.
+pub fn version() -> String {
+    // SAFETY: mj_versionString returns a static NUL-terminated string.
+    unsafe { CStr::from_ptr(ffi::ac_version()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Why MuJoCo could not read or run the arm.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum MujocoError {
+    /// The description file could not be read.
+    #[error("{file}: cannot read it for MuJoCo: {message}")]
+    Unreadable {
+        /// The file.
+        file: String,
+        /// The system's message.
+        message: String,
+    },
+    /// urdf-rs could not re-read or rewrite the URDF for MuJoCo.
+    #[error("{file}: cannot prepare the URDF for MuJoCo: {message}")]
+    Urdf {
+        /// The file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// MuJoCo's compiler refused the document.
+    #[error("{file}: MuJoCo's compiler refused it: {message}")]
+    Compile {
+        /// The file.
+        file: String,
+        /// MuJoCo's message.
+        message: String,
+    },
+    /// A `--mujoco-compiler` setting that cannot be written as an XML attribute.
+    #[error("--mujoco-compiler {key}={value}: {reason}")]
+    BadSetting {
+        /// The attribute.
+        key: String,
+        /// Its value.
+        value: String,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// A chain joint MuJoCo's model does not have, or has as another kind.
+    #[error("{file}: joint '{joint}': {reason}")]
+    Joint {
+        /// The file.
+        file: String,
+        /// The URDF joint.
+        joint: String,
+        /// What is wrong with MuJoCo's version of it.
+        reason: String,
+    },
+    /// MuJoCo's model has degrees of freedom off armcheck's chain.
+    #[error("{file}: MuJoCo's model has {nv} degrees of freedom (nq = {nq}), the chain {dof}")]
+    ExtraDofs {
+        /// The file.
+        file: String,
+        /// MuJoCo's nq.
+        nq: usize,
+        /// MuJoCo's nv.
+        nv: usize,
+        /// The chain's moving joints.
+        dof: usize,
+    },
+    /// A state, torque or setting value that is not finite or out of range.
+    #[error("{what} = {value} is not usable")]
+    BadValue {
+        /// Which value.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A vector of the wrong length.
+    #[error("{what} has {got} values; the arm has {expected} moving joints")]
+    WrongLength {
+        /// Which vector.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The chain's moving joints.
+        expected: usize,
+    },
+}
+
+/// MuJoCo's time integrator (`mjtIntegrator`), `--mujoco-integrator`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MujocoIntegrator {
+    /// Semi-implicit Euler, damping implicit (`mjINT_EULER`): first order.
+    Euler,
+    /// Classic 4th-order Runge–Kutta (`mjINT_RK4`): the analytic plant's scheme.
+    Rk4,
+    /// Implicit in velocity without the RNE derivative (`mjINT_IMPLICITFAST`): first order.
+    ImplicitFast,
+}
+
+impl MujocoIntegrator {
+    /// Every integrator with its command-line name.
+    pub const ALL: [(&'static str, MujocoIntegrator); 3] = [
+        ("euler", MujocoIntegrator::Euler),
+        ("rk4", MujocoIntegrator::Rk4),
+        ("implicitfast", MujocoIntegrator::ImplicitFast),
+    ];
+
+    /// Parses `euler`, `rk4` or `implicitfast`.
+    pub fn parse(word: &str) -> Option<Self> {
+        Self::ALL.iter().find(|(n, _)| *n == word).map(|(_, i)| *i)
+    }
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(_, i)| *i == self)
+            .map_or("euler", |(n, _)| n)
+    }
+
+    fn code(self) -> c_int {
+        match self {
+            MujocoIntegrator::Euler => 0,
+            MujocoIntegrator::Rk4 => 1,
+            MujocoIntegrator::ImplicitFast => 3,
+        }
+    }
+
+    /// Order at which this integrator's closed loop approaches the analytic
+    /// plant (RK4) as dt halves; `None` for RK4, the same scheme as the
+    /// analytic plant, whose gap stays at rounding level instead.
+    pub fn expected_order(self) -> Option<f64> {
+        match self {
+            MujocoIntegrator::Rk4 => None,
+            _ => Some(1.0),
+        }
+    }
+}
+
+/// How MuJoCo reads and steps the arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MujocoOptions {
+    /// Extra or replacing `<compiler>` attributes (`--mujoco-compiler KEY=VALUE`).
+    pub compiler: Vec<(String, String)>,
+    /// The plant's integrator.
+    pub integrator: MujocoIntegrator,
+    /// Positions of moving joints off the chain (as `--lock`).
+    pub locks: Vec<(String, f64)>,
+}
+
+impl Default for MujocoOptions {
+    fn default() -> Self {
+        MujocoOptions {
+            compiler: Vec::new(),
+            integrator: MujocoIntegrator::Euler,
+            locks: Vec::new(),
+        }
+    }
+}
+
+/// Checks that a setting can be written as `key="value"`.
+fn check_setting(key: &str, value: &str) -> Result<(), MujocoError> {
+    let bad = |reason| MujocoError::BadSetting {
+        key: key.to_string(),
+        value: value.to_string(),
+        reason,
+    };
+    if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return Err(bad("the key must be letters, digits or '_'"));
+    }
+    if value.chars().any(|c| matches!(c, '"' | '<' | '>' | '&')) {
+        return Err(bad("the value may not contain \" < > or &"));
+    }
+    Ok(())
+}
+
+/// The `<compiler …/>` element: defaults, then the user's settings replacing them.
+pub fn compiler_element(settings: &[(String, String)]) -> Result<String, MujocoError> {
+    let mut all: Vec<(String, String)> = DEFAULT_COMPILER
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    for (k, v) in settings {
+        check_setting(k, v)?;
+        match all.iter_mut().find(|(key, _)| key == k) {
+            Some(slot) => slot.1 = v.clone(),
+            None => all.push((k.clone(), v.clone())),
+        }
+    }
+    let attrs: Vec<String> = all.iter().map(|(k, v)| format!("{k}=\"{v}\"")).collect();
+    Ok(format!("<compiler {}/>", attrs.join(" ")))
+}
+
+/// The copy of a URDF that MuJoCo compiles (see the module documentation):
+/// geometry removed, moving joints off `chain` fixed at their lock value, and
+/// the `<mujoco><compiler/></mujoco>` block.
+pub fn mujoco_urdf(
+    text: &str,
+    source: &str,
+    chain: &[String],
+    options: &MujocoOptions,
+) -> Result<String, MujocoError> {
+    let urdf = |message: String| MujocoError::Urdf {
+        file: source.to_string(),
+        message,
+    };
+    let mut robot = urdf_rs::read_from_string(text).map_err(|e| urdf(e.to_string()))?;
+    for link in &mut robot.links {
+        link.visual.clear();
+        link.collision.clear();
+    }
+    for joint in &mut robot.joints {
+        let moving = matches!(
+            joint.joint_type,
+            urdf_rs::JointType::Revolute
+                | urdf_rs::JointType::Continuous
+                | urdf_rs::JointType::Prismatic
+        );
+        if !moving || chain.contains(&joint.name) {
+            continue;
+        }
+        let q = options
+            .locks
+            .iter()
+            .find(|(n, _)| *n == joint.name)
+            .map_or(0.0, |(_, v)| *v);
+        let axis = Vector3::from(*joint.axis.xyz);
+        let motion = match joint.joint_type {
+            urdf_rs::JointType::Prismatic => {
+                Isometry3::translation(q * axis.x, q * axis.y, q * axis.z)
+            }
+            _ => Isometry3::from_parts(
+                nalgebra::Translation3::identity(),
+                UnitQuaternion::from_scaled_axis(axis.normalize() * q),
+            ),
+        };
+        let pose = pose_to_isometry(&joint.origin) * motion;
+        let (r, p, y) = pose.rotation.euler_angles();
+        joint.origin.xyz = urdf_rs::Vec3(pose.translation.vector.into());
+        joint.origin.rpy = urdf_rs::Vec3([r, p, y]);
+        joint.joint_type = urdf_rs::JointType::Fixed;
+    }
+    let written = urdf_rs::write_to_string(&robot).map_err(|e| urdf(e.to_string()))?;
+    let open = written
+        .find("<robot")
+        .and_then(|at| written[at..].find('>').map(|end| at + end + 1))
+        .ok_or_else(|| urdf("urdf-rs wrote no <robot> element".into()))?;
+    let block = format!("<mujoco>{}</mujoco>", compiler_element(&options.compiler)?);
+    Ok(format!("{}{block}{}", &written[..open], &written[open..]))
+}
+
+/// A compiled MuJoCo model and its data, with the chain's joints located.
+pub struct MujocoArm {
+    sim: NonNull<ffi::Sim>,
+    file: String,
+    nv: usize,
+    /// MuJoCo joint id of each chain joint.
+    joint_ids: Vec<c_int>,
+    /// qpos address of each chain joint.
+    qpos_of: Vec<usize>,
+    /// dof address of each chain joint.
+    dof_of: Vec<usize>,
+    gravity: [f64; 3],
+    qpos: Vec<f64>,
+    qvel: Vec<f64>,
+    applied: Vec<f64>,
+    full_m: Vec<f64>,
+    out: Vec<f64>,
+}
+
+// SAFETY: the handle is owned exclusively by this value; MuJoCo's model and
+// data are plain heap memory with no thread affinity.
+unsafe impl Send for MujocoArm {}
+
+impl Drop for MujocoArm {
+    fn drop(&mut self) {
+        // SAFETY: the handle came from ac_load and is freed once.
+        unsafe { ffi::ac_free(self.sim.as_ptr()) }
+    }
+}
+
+/// One MuJoCo joint as compiled.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MujocoJoint {
+    /// The joint name.
+    pub name: String,
+    /// `hinge`, `slide`, `ball` or `free`.
+    pub kind: &'static str,
+    /// The body the joint moves.
+    pub body: String,
+    /// Axis in that body's frame.
+    pub axis: [f64; 3],
+    /// Range (lower, upper) when limited.
+    pub range: Option<[f64; 2]>,
+    /// Viscous damping.
+    pub damping: f64,
+    /// Armature (added to M's diagonal).
+    pub armature: f64,
+    /// Friction loss.
+    pub frictionloss: f64,
+}
+
+/// One MuJoCo body at the current state (after a forward pass).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MujocoBody {
+    /// The body name (the URDF link that defines it).
+    pub name: String,
+    /// The parent body (None for MuJoCo's world body).
+    pub parent: Option<String>,
+    /// Body frame in the world.
+    pub pose: Isometry3<f64>,
+    /// Mass.
+    pub mass: f64,
+    /// Centre of mass in the world.
+    pub com: Point3<f64>,
+    /// Rotational inertia about the centre of mass, world axes.
+    pub inertia: Matrix3<f64>,
+}
+
+fn name_at(ptr: *const c_char) -> String {
+    if ptr.is_null() {
+        String::new()
+    } else {
+        // SAFETY: MuJoCo's names are NUL-terminated strings inside the model.
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned()
+    }
+}
+
+impl MujocoArm {
+    /// Compiles `model.source` (the URDF file `model` was read from) with
+    /// MuJoCo and locates the chain's joints by name.
+    pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
+        let text = std::fs::read_to_string(&model.source).map_err(|e| MujocoError::Unreadable {
+            file: model.source.clone(),
+            message: e.to_string(),
+        })?;
+        Self::from_urdf_str(&text, model, options)
+    }
+
+    /// Compiles URDF `text` (describing `model`) with MuJoCo.
+    pub fn from_urdf_str(
+        text: &str,
+        model: &ArmModel,
+        options: &MujocoOptions,
+    ) -> Result<Self, MujocoError> {
+        let chain: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+        let document = mujoco_urdf(text, &model.source, &chain, options)?;
+        let mut arm = Self::compile(&document, &model.source, "armcheck.urdf")?;
+        arm.locate(model)?;
+        let g = model.gravity;
+        for (what, value) in [("gravity x", g.x), ("gravity y", g.y), ("gravity z", g.z)] {
+            if !value.is_finite() {
+                return Err(MujocoError::BadValue { what, value });
+            }
+        }
+        arm.gravity = [g.x, g.y, g.z];
+        Ok(arm)
+    }
+
+    /// Compiles a document (URDF or MJCF, by `name`'s extension) as is.
+    pub fn compile(document: &str, file: &str, name: &str) -> Result<Self, MujocoError> {
+        let compile = |message: String| MujocoError::Compile {
+            file: file.to_string(),
+            message,
+        };
+        let len = c_int::try_from(document.len())
+            .map_err(|_| compile("the document is too long".into()))?;
+        let cname = CString::new(name).map_err(|_| compile("a NUL in the name".into()))?;
+        let mut err = vec![0 as c_char; 1000];
+        // SAFETY: the text pointer and length describe `document`; err is writable.
+        let raw = unsafe {
+            ffi::ac_load(
+                cname.as_ptr(),
+                document.as_ptr().cast(),
+                len,
+                err.as_mut_ptr(),
+                err.len() as c_int,
+            )
+        };
+        let Some(sim) = NonNull::new(raw) else {
+            return Err(compile(name_at(err.as_ptr())));
+        };
+        let mut sizes = [0 as c_int; 4];
+        // SAFETY: a live handle; sizes has the four slots the shim writes.
+        unsafe { ffi::ac_sizes(sim.as_ptr(), sizes.as_mut_ptr()) };
+        let [nq, nv] = [sizes[0], sizes[1]].map(|n| usize::try_from(n).unwrap_or(0));
+        Ok(MujocoArm {
+            sim,
+            file: file.to_string(),
+            nv,
+            joint_ids: Vec::new(),
+            qpos_of: Vec::new(),
+            dof_of: Vec::new(),
+            gravity: [0.0, 0.0, -9.81],
+            qpos: vec![0.0; nq],
+            qvel: vec![0.0; nv],
+            applied: vec![0.0; nv],
+            full_m: vec![0.0; nv * nv],
+            out: vec![0.0; nv],
+        })
+    }
+
+    fn sizes(&self) -> [usize; 4] {
+        let mut sizes = [0 as c_int; 4];
+        // SAFETY: a live handle; four slots.
+        unsafe { ffi::ac_sizes(self.sim.as_ptr(), sizes.as_mut_ptr()) };
+        sizes.map(|n| usize::try_from(n).unwrap_or(0))
+    }
+
+    fn locate(&mut self, model: &ArmModel) -> Result<(), MujocoError> {
+        let [nq, nv, _, _] = self.sizes();
+        if nq != model.dof() || nv != model.dof() {
+            return Err(MujocoError::ExtraDofs {
+                file: self.file.clone(),
+                nq,
+                nv,
+                dof: model.dof(),
+            });
+        }
+        for joint in &model.joints {
+            let fail = |reason: String| MujocoError::Joint {
+                file: self.file.clone(),
+                joint: joint.name.clone(),
+                reason,
+            };
+            let cname =
+                CString::new(joint.name.as_str()).map_err(|_| fail("a NUL in the name".into()))?;
+            // SAFETY: a live handle and a NUL-terminated name.
+            let id = unsafe { ffi::ac_joint_id(self.sim.as_ptr(), cname.as_ptr()) };
+            if id < 0 {
+                return Err(fail("MuJoCo's model has no joint of this name".into()));
+            }
+            let (ints, _) = self.joint_raw(id);
+            let want = if joint.kind == JointKind::Prismatic {
+                JOINT_SLIDE
+            } else {
+                JOINT_HINGE
+            };
+            if ints[0] != want {
+                return Err(fail(format!("MuJoCo made it a joint of type {}", ints[0])));
+            }
+            self.joint_ids.push(id);
+            self.qpos_of.push(usize::try_from(ints[1]).unwrap_or(0));
+            self.dof_of.push(usize::try_from(ints[2]).unwrap_or(0));
+        }
+        Ok(())
+    }
+
+    fn joint_raw(&self, id: c_int) -> ([c_int; 5], [f64; 8]) {
+        let mut ints = [0 as c_int; 5];
+        let mut reals = [0.0; 8];
+        // SAFETY: id is a valid joint id; the arrays have the sizes the shim writes.
+        unsafe { ffi::ac_joint_info(self.sim.as_ptr(), id, ints.as_mut_ptr(), reals.as_mut_ptr()) };
+        (ints, reals)
+    }
+
+    /// Number of chain joints.
+    pub fn dof(&self) -> usize {
+        self.dof_of.len()
+    }
+
+    /// The file MuJoCo read.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// Sets MuJoCo's timestep, integrator and gravity, and switches features
+    /// off (`mjtDisableBit` flags).
+    fn configure(&mut self, timestep: f64, integrator: MujocoIntegrator, disable: c_int) {
+        // SAFETY: a live handle; gravity has three entries.
+        unsafe {
+            ffi::ac_set_options(
+                self.sim.as_ptr(),
+                timestep,
+                integrator.code(),
+                self.gravity.as_ptr(),
+                disable,
+            )
+        }
+    }
+
+    fn set_gravity(&mut self, on: bool) {
+        let g = if on { self.gravity } else { [0.0; 3] };
+        // SAFETY: a live handle; three entries.
+        unsafe { ffi::ac_set_gravity(self.sim.as_ptr(), g.as_ptr()) }
+    }
+
+    /// Writes (q, q̇, τ) in chain order into MuJoCo's qpos, qvel, qfrc_applied.
+    fn write(&mut self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<(), MujocoError> {
+        let n = self.dof();
+        for (what, v) in [("q", q), ("q̇", qd), ("τ", tau)] {
+            if v.len() != n {
+                return Err(MujocoError::WrongLength {
+                    what,
+                    got: v.len(),
+                    expected: n,
+                });
+            }
+            if let Some(&value) = v.iter().find(|x| !x.is_finite()) {
+                return Err(MujocoError::BadValue { what, value });
+            }
+        }
+        for i in 0..n {
+            self.qpos[self.qpos_of[i]] = q[i];
+            self.qvel[self.dof_of[i]] = qd[i];
+            self.applied[self.dof_of[i]] = tau[i];
+        }
+        // SAFETY: a live handle; the buffers have nq, nv and nv entries.
+        unsafe {
+            ffi::ac_write(
+                self.sim.as_ptr(),
+                self.qpos.as_ptr(),
+                self.qvel.as_ptr(),
+                self.applied.as_ptr(),
+            )
+        }
+        Ok(())
+    }
+
+    /// Reads MuJoCo's qpos and qvel back in chain order.
+    fn read(&mut self, q: &mut DVector<f64>, qd: &mut DVector<f64>) {
+        // SAFETY: a live handle; buffers of nq and nv entries.
+        unsafe {
+            ffi::ac_read(
+                self.sim.as_ptr(),
+                self.qpos.as_mut_ptr(),
+                self.qvel.as_mut_ptr(),
+            )
+        }
+        for i in 0..self.dof() {
+            q[i] = self.qpos[self.qpos_of[i]];
+            qd[i] = self.qvel[self.dof_of[i]];
+        }
+    }
+
+    fn forward(&mut self) {
+        // SAFETY: a live handle.
+        unsafe { ffi::ac_forward(self.sim.as_ptr()) }
+    }
+
+    /// After a forward pass: M(q) of the chain (armature included).
+    fn read_mass_matrix(&mut self, m: &mut DMatrix<f64>) {
+        // SAFETY: a live handle; full_m has nv² entries.
+        unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) }
+        for (i, &di) in self.dof_of.iter().enumerate() {
+            for (j, &dj) in self.dof_of.iter().enumerate() {
+                m[(i, j)] = self.full_m[di * self.nv + dj];
+            }
+        }
+    }
+
+    /// After a forward pass: `out += M(q) v` over the chain.
+    fn add_mass_times(&mut self, v: &[f64], out: &mut DVector<f64>) {
+        // SAFETY: a live handle; full_m has nv² entries.
+        unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) }
+        for (i, &di) in self.dof_of.iter().enumerate() {
+            for (j, &dj) in self.dof_of.iter().enumerate() {
+                out[i] += self.full_m[di * self.nv + dj] * v[j];
+            }
+        }
+    }
+
+    /// After a forward pass: `qfrc_bias` (or `qacc` when `acc`) of the chain.
+    fn read_vector(&mut self, acc: bool, v: &mut DVector<f64>) {
+        // SAFETY: a live handle; out has nv entries.
+        unsafe {
+            if acc {
+                ffi::ac_qacc(self.sim.as_ptr(), self.out.as_mut_ptr())
+            } else {
+                ffi::ac_bias(self.sim.as_ptr(), self.out.as_mut_ptr())
+            }
+        }
+        for (i, &d) in self.dof_of.iter().enumerate() {
+            v[i] = self.out[d];
+        }
+    }
+
+    /// The compiled joints, in MuJoCo's order.
+    pub fn joints(&self) -> Vec<MujocoJoint> {
+        let njnt = self.sizes()[3];
+        (0..njnt)
+            .filter_map(|j| c_int::try_from(j).ok())
+            .map(|j| {
+                let (ints, r) = self.joint_raw(j);
+                MujocoJoint {
+                    // SAFETY: valid ids of a live model.
+                    name: name_at(unsafe { ffi::ac_joint_name(self.sim.as_ptr(), j) }),
+                    kind: match ints[0] {
+                        0 => "free",
+                        1 => "ball",
+                        JOINT_SLIDE => "slide",
+                        _ => "hinge",
+                    },
+                    body: name_at(unsafe { ffi::ac_body_name(self.sim.as_ptr(), ints[3]) }),
+                    axis: [r[0], r[1], r[2]],
+                    range: (ints[4] != 0).then_some([r[3], r[4]]),
+                    damping: r[5],
+                    armature: r[6],
+                    frictionloss: r[7],
+                }
+            })
+            .collect()
+    }
+
+    /// Every body (MuJoCo's world body first) at chain position `q`.
+    pub fn bodies_at(&mut self, q: &[f64]) -> Result<Vec<MujocoBody>, MujocoError> {
+        let zeros = vec![0.0; self.dof()];
+        self.write(q, &zeros, &zeros)?;
+        self.forward();
+        let nbody = self.sizes()[2];
+        let mut bodies = Vec::with_capacity(nbody);
+        for b in (0..nbody).filter_map(|b| c_int::try_from(b).ok()) {
+            let mut r = [0.0; 21];
+            // SAFETY: a valid body id; 21 slots.
+            let parent = unsafe { ffi::ac_body_info(self.sim.as_ptr(), b, r.as_mut_ptr()) };
+            let rotation =
+                UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r[4], r[5], r[6], r[7]));
+            let frame = Matrix3::from_row_slice(&r[11..20]);
+            let inertia = frame
+                * Matrix3::from_diagonal(&Vector3::new(r[18], r[19], r[20]))
+                * frame.transpose();
+            bodies.push(MujocoBody {
+                // SAFETY: valid ids of a live model.
+                name: name_at(unsafe { ffi::ac_body_name(self.sim.as_ptr(), b) }),
+                parent: (b > 0)
+                    .then(|| name_at(unsafe { ffi::ac_body_name(self.sim.as_ptr(), parent) })),
+                pose: Isometry3::from_parts(Vector3::new(r[1], r[2], r[3]).into(), rotation),
+                mass: r[0],
+                com: Point3::new(r[8], r[9], r[10]),
+                inertia,
+            });
+        }
+        Ok(bodies)
+    }
+
+    /// Warnings MuJoCo raised so far (instabilities, bad values).
+    pub fn warnings(&self) -> usize {
+        // SAFETY: a live handle.
+        usize::try_from(unsafe { ffi::ac_warnings(self.sim.as_ptr()) }).unwrap_or(0)
+    }
+}
+
+fn engine(e: MujocoError) -> DynamicsError {
+    DynamicsError::Engine {
+        model: NAME,
+        reason: e.to_string(),
+    }
+}
+
+/// MuJoCo's rigid-body terms of the arm (model name `mujoco`): M from
+/// `mj_fullM`, b and G from `qfrc_bias`, q̈ from `qacc` with constraints,
+/// springs and dampers off.
+pub struct MujocoDynamics {
+    arm: MujocoArm,
+    zeros: Vec<f64>,
+}
+
+impl MujocoDynamics {
+    /// Compiles the arm's URDF with MuJoCo for rigid-body queries.
+    pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
+        let mut arm = MujocoArm::new(model, options)?;
+        let disable =
+            DISABLE_CONSTRAINT | DISABLE_CONTACT | DISABLE_LIMIT | DISABLE_SPRING | DISABLE_DAMPER;
+        arm.configure(1e-3, MujocoIntegrator::Euler, disable);
+        let zeros = vec![0.0; arm.dof()];
+        Ok(MujocoDynamics { arm, zeros })
+    }
+
+    /// The compiled model.
+    pub fn arm(&mut self) -> &mut MujocoArm {
+        &mut self.arm
+    }
+
+    /// Forward pass at (q, q̇, τ) with gravity on or off.
+    fn at(
+        &mut self,
+        q: &[f64],
+        qd: Option<&[f64]>,
+        tau: Option<&[f64]>,
+        gravity: bool,
+    ) -> Result<(), MujocoError> {
+        let zeros = std::mem::take(&mut self.zeros);
+        let result = self
+            .arm
+            .write(q, qd.unwrap_or(&zeros), tau.unwrap_or(&zeros));
+        self.zeros = zeros;
+        result?;
+        self.arm.set_gravity(gravity);
+        self.arm.forward();
+        Ok(())
+    }
+
+    /// M(q) (armature included) into `m`.
+    pub fn mass_matrix_into(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<(), MujocoError> {
+        self.at(q, None, None, false)?;
+        self.arm.read_mass_matrix(m);
+        Ok(())
+    }
+
+    /// b = C(q, q̇) q̇: `qfrc_bias` with gravity off.
+    pub fn bias_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        b: &mut DVector<f64>,
+    ) -> Result<(), MujocoError> {
+        self.at(q, Some(qd), None, false)?;
+        self.arm.read_vector(false, b);
+        Ok(())
+    }
+
+    /// G(q): `qfrc_bias` at q̇ = 0.
+    pub fn gravity_into(&mut self, q: &[f64], g: &mut DVector<f64>) -> Result<(), MujocoError> {
+        self.at(q, None, None, true)?;
+        self.arm.read_vector(false, g);
+        Ok(())
+    }
+
+    /// q̈ = M⁻¹(τ − qfrc_bias): MuJoCo's `qacc` with nothing but rigid-body terms.
+    pub fn acceleration_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), MujocoError> {
+        self.at(q, Some(qd), Some(tau), true)?;
+        self.arm.read_vector(true, qdd);
+        Ok(())
+    }
+
+    /// τ = M q̈ + qfrc_bias.
+    pub fn torque_into(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &mut DVector<f64>,
+    ) -> Result<(), MujocoError> {
+        self.at(q, Some(qd), None, true)?;
+        self.arm.read_vector(false, tau);
+        self.arm.add_mass_times(qdd, tau);
+        Ok(())
+    }
+}
+
+impl Dynamics for MujocoDynamics {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+
+    fn dof(&self) -> usize {
+        self.arm.dof()
+    }
+
+    fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+        check_square(NAME, m, self.dof())?;
+        self.mass_matrix_into(q.as_slice(), m).map_err(engine)
+    }
+
+    fn bias(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        check_len(NAME, "bias", b.len(), self.dof())?;
+        self.bias_into(q.as_slice(), qd.as_slice(), b)
+            .map_err(engine)
+    }
+
+    fn gravity(&mut self, q: &DVector<f64>, g: &mut DVector<f64>) -> Result<(), DynamicsError> {
+        check_len(NAME, "gravity", g.len(), self.dof())?;
+        self.gravity_into(q.as_slice(), g).map_err(engine)
+    }
+
+    fn inverse_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        check_len(NAME, "tau", tau.len(), self.dof())?;
+        check_len(NAME, "qdd", qdd.len(), self.dof())?;
+        self.torque_into(q.as_slice(), qd.as_slice(), qdd.as_slice(), tau)
+            .map_err(engine)
+    }
+
+    fn forward_dynamics(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        check_len(NAME, "qdd", qdd.len(), self.dof())?;
+        self.acceleration_into(q.as_slice(), qd.as_slice(), tau.as_slice(), qdd)
+            .map_err(engine)
+    }
+}
+
+/// The arm stepped by MuJoCo: torques through `qfrc_applied`, `mj_step`
+/// with timestep dt and the chosen integrator; contacts and joint limits off,
+/// damping and friction loss as MuJoCo applies them.
+pub struct MujocoPlant {
+    arm: MujocoArm,
+    integrator: MujocoIntegrator,
+    state: State,
+    t: f64,
+    dt: f64,
+}
+
+impl MujocoPlant {
+    /// Compiles the arm's URDF with MuJoCo; at rest at q = 0.
+    pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
+        let mut arm = MujocoArm::new(model, options)?;
+        arm.configure(1e-3, options.integrator, DISABLE_CONTACT | DISABLE_LIMIT);
+        let n = arm.dof();
+        let state = State::at_rest(DVector::zeros(n));
+        let zeros = vec![0.0; n];
+        arm.write(&zeros, &zeros, &zeros)?;
+        Ok(MujocoPlant {
+            arm,
+            integrator: options.integrator,
+            state,
+            t: 0.0,
+            dt: 1e-3,
+        })
+    }
+
+    /// The integrator.
+    pub fn integrator(&self) -> MujocoIntegrator {
+        self.integrator
+    }
+}
+
+fn sim_error(e: MujocoError) -> SimError {
+    SimError::Dynamics(engine(e))
+}
+
+impl Plant for MujocoPlant {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn dof(&self) -> usize {
+        self.arm.dof()
+    }
+
+    fn state(&self) -> &State {
+        &self.state
+    }
+
+    fn set_state(&mut self, state: &State) -> Result<(), SimError> {
+        ensure_finite(self.t, state)?;
+        let zeros = vec![0.0; self.arm.dof()];
+        self.arm
+            .write(state.q.as_slice(), state.qd.as_slice(), &zeros)
+            .map_err(sim_error)?;
+        self.state = state.clone();
+        self.t = 0.0;
+        Ok(())
+    }
+
+    fn step(&mut self, tau: &DVector<f64>, dt: f64) -> Result<(), SimError> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(SimError::BadStep { dt });
+        }
+        if dt != self.dt {
+            // SAFETY: a live handle.
+            unsafe { ffi::ac_set_timestep(self.arm.sim.as_ptr(), dt) };
+            self.dt = dt;
+        }
+        self.arm
+            .write(
+                self.state.q.as_slice(),
+                self.state.qd.as_slice(),
+                tau.as_slice(),
+            )
+            .map_err(|e| match e {
+                MujocoError::BadValue { value, .. } => SimError::Diverged {
+                    t: self.t,
+                    joint: 0,
+                    what: "tau",
+                    value,
+                },
+                other => sim_error(other),
+            })?;
+        // SAFETY: a live handle.
+        unsafe { ffi::ac_step(self.arm.sim.as_ptr()) };
+        self.t += dt;
+        self.arm.read(&mut self.state.q, &mut self.state.qd);
+        ensure_finite(self.t, &self.state)?;
+        if self.arm.warnings() > 0 {
+            return Err(SimError::Diverged {
+                t: self.t,
+                joint: 0,
+                what: "a MuJoCo warning (bad or unstable values)",
+                value: f64::NAN,
+            });
+        }
+        Ok(())
+    }
+}

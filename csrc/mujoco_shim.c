@@ -1,6 +1,7 @@
 /* The few MuJoCo calls armcheck needs, compiled against the wheel's own
  * headers so that every mjModel / mjData field is read at the offset of the
  * installed version (Rust sees only these functions and plain arrays). */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <mujoco/mujoco.h>
@@ -12,8 +13,13 @@ typedef struct {
 
 const char* ac_version(void) { return mj_versionString(); }
 
+/* MuJoCo prints warnings on stdout by default, which would break armcheck's
+ * one-JSON-document stdout: send them to stderr. */
+static void ac_warning_to_stderr(const char* msg) { fprintf(stderr, "MuJoCo: %s\n", msg); }
+
 /* Compiles an in-memory URDF or MJCF document; NULL and a message on failure. */
 ac_sim* ac_load(const char* name, const char* text, int len, char* err, int errsz) {
+  mju_user_warning = ac_warning_to_stderr;
   mjVFS vfs;
   mj_defaultVFS(&vfs);
   if (mj_addBufferVFS(&vfs, name, text, len) != 0) {

@@ -278,9 +278,15 @@ pub struct TrajectoryAgreement {
     pub observed_order: f64,
     /// The error constant C = error/dt at the smallest dt.
     pub error_constant: f64,
-    /// Whether the order lies in [0.8, 1.2] (Rapier's first-order step).
+    /// Whether the order lies within 0.2 of the plant's expected one (Rapier: 1),
+    /// or the gap stays at rounding level where none is expected.
     pub converges: bool,
 }
+
+/// Largest closed-loop gap (rad or m) between two plants that integrate the
+/// same equations with the same scheme (1 s of a 10 rad/s move: rounding
+/// accumulates to ~1e-13; a modelling difference shows at 1e-6 or more).
+pub const ROUNDING_GAP: f64 = 1e-9;
 
 /// Largest time step of the convergence study; the others halve it.
 pub const CONVERGENCE_DT_MAX: f64 = 2e-3;
@@ -297,6 +303,16 @@ pub const CONVERGENCE_STABILITY: f64 = 0.25;
 /// O(dt⁴)) stands for the exact solution.
 pub fn compare_trajectories(
     model: &ArmModel,
+) -> Result<TrajectoryAgreement, crate::experiment::ExperimentError> {
+    compare_plant_trajectories(model, crate::experiment::PlantKind::Rapier)
+}
+
+/// [`compare_trajectories`] for any plant against the analytic one; the
+/// verdict expects [`PlantKind::expected_order`](crate::experiment::PlantKind::expected_order)
+/// ± 0.2, or, where none is expected, a gap below [`ROUNDING_GAP`] at every dt.
+pub fn compare_plant_trajectories(
+    model: &ArmModel,
+    plant: crate::experiment::PlantKind,
 ) -> Result<TrajectoryAgreement, crate::experiment::ExperimentError> {
     use crate::experiment::{ControllerKind, MoveSetup, PlantKind, design_lqr, run_move};
     let goal = DVector::from_iterator(
@@ -346,19 +362,16 @@ pub fn compare_trajectories(
             &mut design.lqr,
             &u_eq,
         )?;
-        let r = run_move(
-            model,
-            &setup,
-            PlantKind::Rapier,
-            label,
-            &mut design.lqr,
-            &u_eq,
-        )?;
+        let r = run_move(model, &setup, plant, label, &mut design.lqr, &u_eq)?;
         let e = a.trajectory.max_position_gap(&r.trajectory);
         errors.push(e);
     }
     let observed_order = log_log_slope(&steps, &errors);
     let last = errors.len() - 1;
+    let converges = match plant.expected_order() {
+        Some(p) => (p - 0.2..=p + 0.2).contains(&observed_order),
+        None => errors.iter().all(|e| *e < ROUNDING_GAP),
+    };
     Ok(TrajectoryAgreement {
         start: start.iter().copied().collect(),
         goal: goal.iter().copied().collect(),
@@ -368,7 +381,7 @@ pub fn compare_trajectories(
         error_constant: errors[last] / steps[last],
         dt: steps,
         max_joint_error: errors,
-        converges: (0.8..=1.2).contains(&observed_order),
+        converges,
         observed_order,
     })
 }

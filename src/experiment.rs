@@ -39,6 +39,10 @@ pub enum ExperimentError {
     /// A Table IV point is out of reach.
     #[error(transparent)]
     Unreachable(#[from] Unreachable),
+    /// MuJoCo could not read or run the arm.
+    #[cfg(feature = "mujoco")]
+    #[error(transparent)]
+    Mujoco(#[from] crate::engine::mujoco::MujocoError),
     /// The arm is not the paper's.
     #[error(transparent)]
     NotSpherical(#[from] NotSpherical),
@@ -52,6 +56,9 @@ pub enum PlantKind {
     Analytic,
     /// The Rapier multibody.
     Rapier,
+    /// MuJoCo reading the URDF, stepped by this integrator.
+    #[cfg(feature = "mujoco")]
+    Mujoco(crate::engine::mujoco::MujocoIntegrator),
 }
 
 /// Which controller a run uses.
@@ -70,6 +77,20 @@ impl PlantKind {
         match self {
             PlantKind::Analytic => "analytic",
             PlantKind::Rapier => "rapier",
+            #[cfg(feature = "mujoco")]
+            PlantKind::Mujoco(_) => "mujoco",
+        }
+    }
+
+    /// The order at which the plant's closed loop approaches the analytic
+    /// plant's as dt halves; `None` where it matches to rounding at every dt
+    /// (the analytic plant itself, MuJoCo's RK4).
+    pub fn expected_order(self) -> Option<f64> {
+        match self {
+            PlantKind::Analytic => None,
+            PlantKind::Rapier => Some(1.0),
+            #[cfg(feature = "mujoco")]
+            PlantKind::Mujoco(integrator) => integrator.expected_order(),
         }
     }
 }
@@ -107,6 +128,9 @@ pub struct MoveSetup {
     pub dt: f64,
     /// Length of each run (s).
     pub duration: f64,
+    /// How MuJoCo reads the URDF (compiler settings, locks) for its plant.
+    #[cfg(feature = "mujoco")]
+    pub mujoco: crate::engine::mujoco::MujocoOptions,
 }
 
 impl MoveSetup {
@@ -127,6 +151,8 @@ impl MoveSetup {
             gravity_compensation: true,
             dt: 1e-4,
             duration: 3.0,
+            #[cfg(feature = "mujoco")]
+            mujoco: Default::default(),
         }
     }
 }
@@ -180,6 +206,14 @@ pub fn plant(
             Integrator::Rk4,
         )),
         PlantKind::Rapier => Box::new(RapierPlant::new(model, EngineOptions::default())?),
+        #[cfg(feature = "mujoco")]
+        PlantKind::Mujoco(integrator) => {
+            let options = crate::engine::mujoco::MujocoOptions {
+                integrator,
+                ..setup.mujoco.clone()
+            };
+            Box::new(crate::engine::mujoco::MujocoPlant::new(model, &options)?)
+        }
     })
 }
 

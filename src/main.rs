@@ -5,6 +5,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod cli_mujoco;
+
 use clap::{Args, Parser, Subcommand};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
@@ -226,9 +228,11 @@ enum Command {
         /// lqr, pid or both.
         #[arg(long, default_value = "both")]
         controller: String,
-        /// analytic, rapier or both.
+        /// analytic, rapier, both, or mujoco (feature `mujoco`).
         #[arg(long, default_value = "both")]
         plant: String,
+        #[command(flatten)]
+        mujoco: cli_mujoco::MujocoArgs,
         /// Time step of both plants (s).
         #[arg(long, default_value_t = 1e-4)]
         dt: f64,
@@ -738,6 +742,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         out_dir,
         design,
         out,
+        mujoco,
     } = cli
     else {
         unreachable!("called for simulate only")
@@ -759,14 +764,28 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         (None, None, None) => None,
         _ => return Err("give all of --kp, --ki and --kd, or none".into()),
     };
-    let plants = kinds(
-        plant,
-        "plant",
-        [
-            ("analytic", PlantKind::Analytic),
-            ("rapier", PlantKind::Rapier),
-        ],
-    )?;
+    let plants = if plant == "mujoco" {
+        #[cfg(feature = "mujoco")]
+        {
+            let (kind, options) = mujoco.plant(&arm.locks)?;
+            setup.mujoco = options;
+            vec![kind]
+        }
+        #[cfg(not(feature = "mujoco"))]
+        {
+            let Err(e) = mujoco.plant(&arm.locks);
+            return Err(e.into());
+        }
+    } else {
+        kinds(
+            plant,
+            "plant",
+            [
+                ("analytic", PlantKind::Analytic),
+                ("rapier", PlantKind::Rapier),
+            ],
+        )?
+    };
     let controllers = kinds(
         controller,
         "controller",

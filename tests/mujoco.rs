@@ -115,3 +115,103 @@ fn integrator_names_round_trip() {
     }
     assert_eq!(MujocoIntegrator::parse("implicit"), None);
 }
+
+#[test]
+fn mujoco_closed_loop_converges_at_each_integrators_order() {
+    use armcheck::crosscheck::{ROUNDING_GAP, compare_plant_trajectories};
+    use armcheck::experiment::PlantKind;
+    // test_rotated_inertials has joint damping (implicit in MuJoCo's Euler and
+    // implicitfast, explicit in RK4); the UR5 has six joints and none.
+    for arm in [
+        shipped("test_rotated_inertials.urdf", None),
+        shipped("ur5.urdf", None),
+    ] {
+        for (name, integrator) in MujocoIntegrator::ALL {
+            let agreement =
+                compare_plant_trajectories(&arm, PlantKind::Mujoco(integrator)).unwrap();
+            eprintln!(
+                "{} {name}: dt {:?} gap {:?} order {:.3}",
+                arm.name, agreement.dt, agreement.max_joint_error, agreement.observed_order
+            );
+            match integrator.expected_order() {
+                // Semi-implicit Euler and implicitfast are first-order schemes:
+                // the slope over a factor 8 in dt is 1 within 0.2.
+                Some(p) => assert!(
+                    (agreement.observed_order - p).abs() < 0.2,
+                    "{} {name}: order {}",
+                    arm.name,
+                    agreement.observed_order
+                ),
+                // RK4 with the torque held over the step is the analytic
+                // plant's own scheme: the gap is rounding at every dt.
+                None => assert!(
+                    agreement.max_joint_error.iter().all(|e| *e < ROUNDING_GAP),
+                    "{} {name}: gaps {:?}",
+                    arm.name,
+                    agreement.max_joint_error
+                ),
+            }
+            assert!(agreement.converges);
+        }
+    }
+}
+
+#[test]
+fn simulate_runs_the_mujoco_plant_from_the_command_line() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args([
+            "simulate",
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/urdf/test_rotated_inertials.urdf"
+            ),
+        ])
+        .args([
+            "--from",
+            "0.1,0.2,0.3",
+            "--to",
+            "0.3,0.1,0.5",
+            "--controller",
+            "lqr",
+        ])
+        .args([
+            "--plant",
+            "mujoco",
+            "--mujoco-integrator",
+            "rk4",
+            "--mujoco-compiler",
+            "fusestatic=false",
+        ])
+        .args(["--duration", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let joints = v["metrics"]["mujoco"]["lqr"]["joints"]
+        .as_array()
+        .expect("metrics.mujoco.lqr.joints");
+    assert_eq!(joints.len(), 3, "{v}");
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args([
+            "simulate",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/planar_2link.urdf"),
+        ])
+        .args([
+            "--from",
+            "0,0",
+            "--to",
+            "0.1,0.1",
+            "--plant",
+            "mujoco",
+            "--mujoco-integrator",
+            "leapfrog",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("leapfrog"));
+}

@@ -90,7 +90,7 @@ void ac_joint_info(const ac_sim* s, int j, int ints[5], double reals[8]) {
 
 /* After a forward pass: parent id, and reals = mass, xpos[3], xquat[4] (w x y z),
  * xipos[3], ximat[9] (row-major), principal inertia[3]. */
-int ac_body_info(const ac_sim* s, int b, double reals[21]) {
+int ac_body_info(const ac_sim* s, int b, double reals[23]) {
   const mjModel* m = s->m;
   const mjData* d = s->d;
   reals[0] = m->body_mass[b];
@@ -98,7 +98,7 @@ int ac_body_info(const ac_sim* s, int b, double reals[21]) {
   for (int k = 0; k < 4; k++) reals[4 + k] = d->xquat[4 * b + k];
   for (int k = 0; k < 3; k++) reals[8 + k] = d->xipos[3 * b + k];
   for (int k = 0; k < 9; k++) reals[11 + k] = d->ximat[9 * b + k];
-  for (int k = 0; k < 3; k++) reals[18 + k] = m->body_inertia[3 * b + k];
+  for (int k = 0; k < 3; k++) reals[20 + k] = m->body_inertia[3 * b + k];
   return m->body_parentid[b];
 }
 

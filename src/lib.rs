@@ -5,6 +5,7 @@ pub mod audit;
 pub mod control;
 pub mod crosscheck;
 pub mod dh;
+pub mod diff;
 pub mod dynamics;
 pub mod engine;
 pub mod error;

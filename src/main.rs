@@ -5,6 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod cli_diff;
 mod cli_mujoco;
 
 use clap::{Args, Parser, Subcommand};
@@ -256,6 +257,8 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+    /// Two readings of one robot (two files, or a file and an engine), body by body.
+    Diff(cli_diff::DiffArgs),
     /// Every model against the others, and analytic against Rapier in closed loop.
     Crosscheck {
         #[command(flatten)]
@@ -1006,6 +1009,7 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
             out,
         } => done(lqr_command(arm, goal, design, out)),
         command @ Command::Simulate { .. } => done(simulate_command(command)),
+        Command::Diff(args) => cli_diff::run(args),
         Command::Crosscheck {
             arm,
             states,
@@ -1067,6 +1071,7 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Crosscheck { out, .. }
         | Command::Audit { out, .. } => out.json,
         Command::Reproduce { json, .. } => *json,
+        Command::Diff(args) => args.json,
     }
 }
 

@@ -729,14 +729,14 @@ impl MujocoArm {
         let nbody = self.sizes()[2];
         let mut bodies = Vec::with_capacity(nbody);
         for b in (0..nbody).filter_map(|b| c_int::try_from(b).ok()) {
-            let mut r = [0.0; 21];
-            // SAFETY: a valid body id; 21 slots.
+            let mut r = [0.0; 23];
+            // SAFETY: a valid body id; 23 slots.
             let parent = unsafe { ffi::ac_body_info(self.sim.as_ptr(), b, r.as_mut_ptr()) };
             let rotation =
                 UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r[4], r[5], r[6], r[7]));
             let frame = Matrix3::from_row_slice(&r[11..20]);
             let inertia = frame
-                * Matrix3::from_diagonal(&Vector3::new(r[18], r[19], r[20]))
+                * Matrix3::from_diagonal(&Vector3::new(r[20], r[21], r[22]))
                 * frame.transpose();
             bodies.push(MujocoBody {
                 // SAFETY: valid ids of a live model.

@@ -1,0 +1,155 @@
+//! `armcheck diff A [B] [--engine mujoco|rapier3d-urdf]`: two readings of
+//! one robot, body by body (the library's [`armcheck::diff`]).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use armcheck::diff::{self, Described, DiffReport, NameMap, States};
+use armcheck::{ArmModel, LoadOptions};
+
+use crate::cli_mujoco::MujocoArgs;
+
+/// The `diff` command's arguments.
+#[derive(Args)]
+pub struct DiffArgs {
+    /// A: the URDF file.
+    pub a: PathBuf,
+    /// B: a second URDF file (omit it and give --engine to compare A with an engine's reading).
+    pub b: Option<PathBuf>,
+    /// Compare A with how this engine reads it: mujoco or rapier3d-urdf (features of those names).
+    #[arg(long)]
+    pub engine: Option<String>,
+    /// Tip link of A's chain (B's is its mapped name).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+    /// A name in A and its name in B (repeatable), e.g. --map shoulder=joint1.
+    #[arg(long = "map", value_name = "NAME_A=NAME_B", value_parser = parse_pair)]
+    pub map: Vec<(String, String)>,
+    /// Sampled states for poses and terms.
+    #[arg(long, default_value_t = 20)]
+    pub states: usize,
+    /// Tolerance: m and rad for poses, axes and centres of mass; relative for
+    /// mass, inertia, limits and the terms; absolute for damping, friction, armature.
+    #[arg(long, default_value_t = 1e-6)]
+    pub tol: f64,
+    /// Seed of the sampled states.
+    #[arg(long, default_value_t = 14)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub mujoco: MujocoArgs,
+    /// Print one JSON document on stdout instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_pair(s: &str) -> Result<(String, String), String> {
+    let (a, b) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}' is not NAME_A=NAME_B"))?;
+    Ok((a.trim().to_string(), b.trim().to_string()))
+}
+
+fn table(r: &DiffReport) -> String {
+    let mut t = format!("A: {}\nB: {}\n", r.a, r.b);
+    for c in r.joints.iter().chain(&r.bodies) {
+        for q in c.quantities.iter().filter(|q| q.differs) {
+            t += &format!(
+                "  {:<24} {:<10} differs by {:.3e}\n",
+                c.name, q.quantity, q.difference
+            );
+        }
+    }
+    t += &format!(
+        "terms: M {:.2e}, G {:.2e}, b {:.2e} (max relative, {} states)\n",
+        r.terms.m.max_rel, r.terms.g.max_rel, r.terms.b.max_rel, r.states
+    );
+    match &r.first_divergence {
+        None if r.agree => t += &format!("agree within {}\n", r.tol),
+        None => t += "bodies and joints agree; the terms differ\n",
+        Some(d) => {
+            t += &format!(
+                "first divergence: body '{}', {}, likely cause {}\n  A: {}\n  B: {}\n",
+                d.body,
+                d.quantity,
+                serde_json::to_value(d.cause).unwrap_or_default(),
+                d.a,
+                d.b
+            )
+        }
+    }
+    t
+}
+
+/// Runs `diff`; exit status 3 when the readings disagree.
+pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+    if !(args.tol > 0.0 && args.tol.is_finite()) {
+        return Err(format!("--tol {} is not a positive number", args.tol).into());
+    }
+    if args.states == 0 || args.states > 100_000 {
+        return Err(format!("--states {} is not in 1..=100000", args.states).into());
+    }
+    let options = LoadOptions {
+        tip: args.tip.clone(),
+        ..LoadOptions::default()
+    };
+    let file = args.a.display().to_string();
+    let text = std::fs::read_to_string(&args.a).map_err(|e| format!("{file}: {e}"))?;
+    let model = ArmModel::from_urdf_str(&text, &file, &options)?;
+    let states = States::sample(&model, args.states, args.seed);
+    let map = NameMap(args.map.clone());
+    let b = match (&args.b, args.engine.as_deref()) {
+        (Some(path), None) => diff::read_urdf_file(path, &model, &options, &states, &map)?,
+        (None, Some(engine)) => engine_reading(engine, &model, &states, args)?,
+        _ => {
+            return Err("give either a second file B or --engine, not both and not neither".into());
+        }
+    };
+    let a = Described {
+        text: &text,
+        model: &model,
+        options: &options,
+    };
+    let report = diff::diff(&a, &b, &states, &map, args.tol)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", table(&report));
+    }
+    Ok(if report.agree {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn missing(engine: &str) -> Box<dyn std::error::Error> {
+    format!(
+        "this armcheck was built without the '{engine}' feature: build with `--features {engine}`"
+    )
+    .into()
+}
+
+fn engine_reading(
+    engine: &str,
+    model: &ArmModel,
+    states: &States,
+    args: &DiffArgs,
+) -> Result<diff::Reading, Box<dyn std::error::Error>> {
+    let _ = (model, states, args);
+    match engine {
+        #[cfg(feature = "mujoco")]
+        "mujoco" => {
+            let (_, options) = args.mujoco.plant(&[])?;
+            Ok(diff::mujoco::read_mujoco(model, &options, states)?)
+        }
+        #[cfg(feature = "rapier3d-urdf")]
+        "rapier3d-urdf" => Ok(diff::rapier3d_urdf::read_rapier3d_urdf(model, states)?),
+        #[cfg(not(feature = "mujoco"))]
+        "mujoco" => Err(missing(engine)),
+        #[cfg(not(feature = "rapier3d-urdf"))]
+        "rapier3d-urdf" => Err(missing(engine)),
+        other => Err(format!("--engine is mujoco or rapier3d-urdf, not '{other}'").into()),
+    }
+}

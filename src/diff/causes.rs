@@ -1,0 +1,306 @@
+//! The candidate causes of a divergence, each an edit of A's URDF at one
+//! body or joint, and the test that keeps a cause only when the edited A
+//! agrees with B at that body.
+
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use serde::Serialize;
+
+use super::{DiffError, NameMap, Reading, States, compare, read_urdf};
+use crate::model::{ArmModel, pose_to_isometry};
+
+/// A likely cause of a divergence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Cause {
+    /// A joint's `rpy` read as intrinsic X-Y-Z instead of URDF's fixed-axis roll-pitch-yaw.
+    RpyConvention,
+    /// `<inertial><origin rpy>` ignored: the tensor used in the link frame as written.
+    InertialRotationDropped,
+    /// The joint axis reversed.
+    AxisSign,
+    /// The joint's zero moved by a constant angle (or length).
+    JointZeroOffset,
+    /// A fixed joint merged without its rotation.
+    FixedJointMerge,
+    /// Another mass.
+    Mass,
+    /// Another centre of mass.
+    Com,
+    /// Another inertia tensor.
+    Inertia,
+    /// Joint limits converted between degrees and radians.
+    DegreesRadians,
+    /// `<dynamics damping>` ignored.
+    DampingDropped,
+    /// Armature (rotor inertia) added on M's diagonal.
+    Armature,
+    /// None of the above reproduces B.
+    Unknown,
+}
+
+impl Cause {
+    /// The causes that can make `quantity` differ, most specific first.
+    pub fn candidates(quantity: &str) -> &'static [Cause] {
+        use Cause::*;
+        match quantity {
+            "axis" => &[AxisSign, RpyConvention, FixedJointMerge],
+            "limits" => &[DegreesRadians],
+            "damping" => &[DampingDropped],
+            "armature" => &[Armature],
+            "pose" => &[RpyConvention, JointZeroOffset, FixedJointMerge],
+            "mass" => &[Mass],
+            "com" => &[FixedJointMerge, Com],
+            "inertia" => &[InertialRotationDropped, FixedJointMerge, Inertia],
+            "pose-at-q" => &[AxisSign, JointZeroOffset, RpyConvention],
+            _ => &[],
+        }
+    }
+}
+
+fn write_pose(pose: &mut urdf_rs::Pose, iso: &Isometry3<f64>) {
+    let (r, p, y) = iso.rotation.euler_angles();
+    pose.xyz = urdf_rs::Vec3(iso.translation.vector.into());
+    pose.rpy = urdf_rs::Vec3([r, p, y]);
+}
+
+/// The URDF joints whose transforms are folded into chain joint `i`'s
+/// origin: the fixed joints from body i − 1's links down to joint i, then joint i.
+fn path_joints(robot: &urdf_rs::Robot, model: &ArmModel, i: usize) -> Vec<usize> {
+    let Some(moving) = robot
+        .joints
+        .iter()
+        .position(|j| j.name == model.joints[i].name)
+    else {
+        return Vec::new();
+    };
+    let parent_body = &model.bodies[i];
+    let mut path = vec![moving];
+    let mut link = robot.joints[moving].parent.link.clone();
+    while link != parent_body.name && !parent_body.merged.contains(&link) {
+        match robot.joints.iter().position(|j| j.child.link == link) {
+            Some(k) => {
+                path.push(k);
+                link = robot.joints[k].parent.link.clone();
+            }
+            None => break,
+        }
+    }
+    path
+}
+
+/// The fixed joints that attach a link merged into body `i + 1`.
+fn merged_joints(robot: &urdf_rs::Robot, model: &ArmModel, i: usize) -> Vec<usize> {
+    let merged = &model.bodies[i + 1].merged;
+    robot
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(_, j)| merged.contains(&j.child.link))
+        .map(|(k, _)| k)
+        .collect()
+}
+
+fn link_index(robot: &urdf_rs::Robot, name: &str) -> Option<usize> {
+    robot.links.iter().position(|l| l.name == name)
+}
+
+/// Every edited copy of A's robot that `cause` suggests at chain body `i`.
+fn edits(
+    cause: Cause,
+    robot: &urdf_rs::Robot,
+    model: &ArmModel,
+    reading_a: &Reading,
+    b: &Reading,
+    k: usize,
+    i: usize,
+) -> Vec<urdf_rs::Robot> {
+    let joint = &model.joints[i];
+    let Some(jm) = robot.joints.iter().position(|j| j.name == joint.name) else {
+        return Vec::new();
+    };
+    let body = &model.bodies[i + 1];
+    let lone = body.merged.is_empty();
+    let one = |f: &dyn Fn(&mut urdf_rs::Robot) -> bool| {
+        let mut r = robot.clone();
+        if f(&mut r) { vec![r] } else { Vec::new() }
+    };
+    let (ba, bb) = (&reading_a.bodies[i], &b.bodies[k]);
+    match cause {
+        Cause::RpyConvention => path_joints(robot, model, i)
+            .into_iter()
+            .filter_map(|jk| {
+                let mut r = robot.clone();
+                let rpy = r.joints[jk].origin.rpy;
+                let intrinsic = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), rpy[0])
+                    * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), rpy[1])
+                    * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), rpy[2]);
+                let origin = &mut r.joints[jk].origin;
+                let iso = Isometry3::from_parts(
+                    Translation3::from(Vector3::from(*origin.xyz)),
+                    intrinsic,
+                );
+                write_pose(origin, &iso);
+                (rpy.iter().filter(|v| **v != 0.0).count() >= 2).then_some(r)
+            })
+            .collect(),
+        Cause::InertialRotationDropped => one(&|r| {
+            let mut changed = false;
+            for name in std::iter::once(&body.name).chain(&body.merged) {
+                if let Some(l) = link_index(r, name) {
+                    let rpy = &mut r.links[l].inertial.origin.rpy;
+                    changed |= rpy.iter().any(|v| *v != 0.0);
+                    *rpy = urdf_rs::Vec3([0.0; 3]);
+                }
+            }
+            changed
+        }),
+        Cause::AxisSign => one(&|r| {
+            let a = &mut r.joints[jm].axis.xyz;
+            *a = urdf_rs::Vec3([-a[0], -a[1], -a[2]]);
+            true
+        }),
+        Cause::JointZeroOffset => {
+            let axis = joint.axis.into_inner();
+            let delta = if joint.kind.is_rotational() {
+                (ba.pose.rotation.inverse() * bb.pose.rotation)
+                    .scaled_axis()
+                    .dot(&axis)
+            } else {
+                (ba.pose.rotation.inverse()
+                    * (bb.pose.translation.vector - ba.pose.translation.vector))
+                    .dot(&axis)
+            };
+            one(&|r| {
+                let origin = &mut r.joints[jm].origin;
+                let shifted = pose_to_isometry(origin) * joint.motion(delta);
+                write_pose(origin, &shifted);
+                delta.abs() > 0.0
+            })
+        }
+        Cause::FixedJointMerge => merged_joints(robot, model, i)
+            .into_iter()
+            .chain(path_joints(robot, model, i).into_iter().skip(1))
+            .filter_map(|jk| {
+                let mut r = robot.clone();
+                let rpy = &mut r.joints[jk].origin.rpy;
+                let changed = rpy.iter().any(|v| *v != 0.0);
+                *rpy = urdf_rs::Vec3([0.0; 3]);
+                changed.then_some(r)
+            })
+            .collect(),
+        Cause::Mass => one(&|r| {
+            let Some(l) = link_index(r, &body.name) else {
+                return false;
+            };
+            let m = &mut r.links[l].inertial.mass.value;
+            *m += bb.mass - ba.mass;
+            *m > 0.0
+        }),
+        Cause::Com => one(&|r| {
+            let Some(l) = link_index(r, &body.name) else {
+                return false;
+            };
+            let local = ba.pose.inverse() * bb.com;
+            r.links[l].inertial.origin.xyz = urdf_rs::Vec3(local.coords.into());
+            lone
+        }),
+        Cause::Inertia => one(&|r| {
+            let Some(l) = link_index(r, &body.name) else {
+                return false;
+            };
+            let rot = ba.pose.rotation.to_rotation_matrix();
+            let local: Matrix3<f64> = rot.matrix().transpose() * bb.inertia * rot.matrix();
+            let inertial = &mut r.links[l].inertial;
+            let keep = inertial.origin.xyz;
+            inertial.origin = urdf_rs::Pose {
+                xyz: keep,
+                rpy: urdf_rs::Vec3([0.0; 3]),
+            };
+            inertial.inertia = urdf_rs::Inertia {
+                ixx: local[(0, 0)],
+                ixy: local[(0, 1)],
+                ixz: local[(0, 2)],
+                iyy: local[(1, 1)],
+                iyz: local[(1, 2)],
+                izz: local[(2, 2)],
+            };
+            lone
+        }),
+        Cause::DegreesRadians => [std::f64::consts::PI / 180.0, 180.0 / std::f64::consts::PI]
+            .into_iter()
+            .filter_map(|scale| {
+                let mut r = robot.clone();
+                let limit = &mut r.joints[jm].limit;
+                limit.lower *= scale;
+                limit.upper *= scale;
+                (limit.lower != 0.0 || limit.upper != 0.0).then_some(r)
+            })
+            .collect(),
+        Cause::DampingDropped => one(&|r| match &mut r.joints[jm].dynamics {
+            Some(d) if d.damping != 0.0 => {
+                d.damping = 0.0;
+                true
+            }
+            _ => false,
+        }),
+        Cause::Armature | Cause::Unknown => Vec::new(),
+    }
+}
+
+/// Whether `cause`, applied to A at chain body `i` (B's index `order[i]`),
+/// makes A agree with B at that body (the first divergence, if any, moves
+/// further along the chain).
+#[allow(clippy::too_many_arguments)]
+pub fn reproduces(
+    cause: Cause,
+    a: &super::Described,
+    reading_a: &Reading,
+    b: &Reading,
+    order: &[usize],
+    i: usize,
+    states: &States,
+    map: &NameMap,
+    tol: f64,
+) -> Result<bool, DiffError> {
+    let agrees_at_i = |edited: &Reading| -> Result<bool, DiffError> {
+        let report = compare(edited, b, map, tol)?;
+        Ok(match &report.first_divergence {
+            None => true,
+            Some(d) => edited
+                .bodies
+                .iter()
+                .position(|x| x.name == d.body)
+                .is_some_and(|p| p > i),
+        })
+    };
+    if cause == Cause::Armature {
+        // MuJoCo-style armature: M_B = M_A + diag(armature_B), joint by joint.
+        let mut edited = reading_a.clone();
+        for (ja, &k) in edited.joints.iter_mut().zip(order) {
+            ja.armature = b.joints[k].armature;
+        }
+        for t in &mut edited.terms {
+            for (j, &k) in order.iter().enumerate() {
+                t.m[(j, j)] += b.joints[k].armature;
+            }
+        }
+        let report = compare(&edited, b, map, tol)?;
+        return Ok(agrees_at_i(&edited)? && report.terms.m.max_rel <= tol);
+    }
+    let robot = urdf_rs::read_from_string(a.text)
+        .map_err(|e| DiffError::Usage(format!("{}: {e}", a.model.source)))?;
+    for edited in edits(cause, &robot, a.model, reading_a, b, order[i], i) {
+        let text =
+            urdf_rs::write_to_string(&edited).map_err(|e| DiffError::Usage(e.to_string()))?;
+        let Ok(model) = ArmModel::from_urdf_str(&text, &a.model.source, a.options) else {
+            continue;
+        };
+        if model.dof() != a.model.dof() {
+            continue;
+        }
+        if agrees_at_i(&read_urdf(&model, &states.states)?)? {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}

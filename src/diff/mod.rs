@@ -1,0 +1,684 @@
+//! `armcheck diff`: two readings of one robot, body by body.
+//!
+//! A [`Reading`] is what one reader builds from a description: per moving
+//! body of the chain its world pose, mass, centre of mass and inertia at
+//! q = 0 and its pose at sampled q; per joint its world axis at q = 0,
+//! limits, damping, friction and armature; and M(q), G(q), b(q, q̇) at
+//! sampled states. [`read_urdf`] is armcheck's own reader (terms from the
+//! recursive model); `mujoco` adds MuJoCo's reading with that feature.
+//!
+//! [`diff`] matches bodies and joints by name (or a map), walks the chain
+//! from the root and names the first body where the readings part, which
+//! quantity parts, and the likely cause. Each candidate cause of
+//! [`Cause`] is *tested*: applied to A's URDF at that body (see
+//! [`causes`]), A is read again, and the cause is kept only if the
+//! edited A then agrees with B at that body.
+
+pub mod causes;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
+
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, Vector3};
+use serde::Serialize;
+use serde_json::{Value, json};
+use thiserror::Error;
+
+use crate::dynamics::recursive::Recursive;
+use crate::dynamics::{Dynamics, DynamicsError};
+use crate::kinematics::body_poses;
+use crate::model::{ArmModel, LoadOptions};
+use crate::rng::SplitMix64;
+
+pub use causes::Cause;
+
+/// Why a diff could not be made.
+#[derive(Debug, Error)]
+pub enum DiffError {
+    /// A description could not be read.
+    #[error(transparent)]
+    Model(#[from] crate::ModelError),
+    /// A reader's dynamics failed.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// A body or joint of A has no counterpart in B.
+    #[error("{what} '{name}' of A has no counterpart '{mapped}' in B ({source_b})")]
+    Unmatched {
+        /// `body` or `joint`.
+        what: &'static str,
+        /// A's name.
+        name: String,
+        /// The name looked for in B.
+        mapped: String,
+        /// B's source.
+        source_b: String,
+    },
+    /// A file could not be read.
+    #[error("{file}: {message}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The system's message.
+        message: String,
+    },
+    /// A reader that this build lacks, or another usage problem.
+    #[error("{0}")]
+    Usage(String),
+    /// MuJoCo failed.
+    #[cfg(feature = "mujoco")]
+    #[error(transparent)]
+    Mujoco(#[from] crate::engine::mujoco::MujocoError),
+}
+
+/// One moving body as a reader builds it (world frame, q = 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyReading {
+    /// The body (its defining link's) name.
+    pub name: String,
+    /// Body frame in the world at q = 0.
+    pub pose: Isometry3<f64>,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in the world at q = 0 (m).
+    pub com: Point3<f64>,
+    /// Inertia about the centre of mass, world axes, q = 0 (kg·m²).
+    pub inertia: Matrix3<f64>,
+}
+
+/// One chain joint as a reader builds it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointReading {
+    /// The joint name.
+    pub name: String,
+    /// Unit axis in the world at q = 0.
+    pub axis: Vector3<f64>,
+    /// Lower and upper position limits (±∞ when unlimited).
+    pub limits: [f64; 2],
+    /// Viscous damping.
+    pub damping: f64,
+    /// Coulomb friction.
+    pub friction: f64,
+    /// Armature (rotor inertia added to M's diagonal).
+    pub armature: f64,
+}
+
+/// M, G and b at one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateTerms {
+    /// M(q).
+    pub m: DMatrix<f64>,
+    /// G(q).
+    pub g: DVector<f64>,
+    /// b(q, q̇) = C q̇.
+    pub b: DVector<f64>,
+}
+
+/// Everything one reader builds from one description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reading {
+    /// Which reader read which file, e.g. `armcheck:ur5.urdf`.
+    pub source: String,
+    /// Moving bodies in chain order.
+    pub bodies: Vec<BodyReading>,
+    /// Chain joints in chain order (joint i carries body i).
+    pub joints: Vec<JointReading>,
+    /// Body poses at each sampled state's q.
+    pub poses: Vec<Vec<Isometry3<f64>>>,
+    /// Terms at each sampled state.
+    pub terms: Vec<StateTerms>,
+}
+
+/// The sampled states: q in each joint's range (±π where unlimited), q̇ in ±1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct States {
+    /// Joint names, chain order of A.
+    pub joints: Vec<String>,
+    /// (q, q̇) pairs.
+    pub states: Vec<(DVector<f64>, DVector<f64>)>,
+}
+
+impl States {
+    /// `count` states of A's chain from `seed`.
+    pub fn sample(model: &ArmModel, count: usize, seed: u64) -> Self {
+        let mut rng = SplitMix64::new(seed);
+        let n = model.dof();
+        let states = (0..count)
+            .map(|_| {
+                let q = DVector::from_iterator(
+                    n,
+                    model.joints.iter().map(|j| {
+                        let lo = j.limits.lower.max(-std::f64::consts::PI);
+                        let hi = j.limits.upper.min(std::f64::consts::PI);
+                        rng.uniform(lo, hi)
+                    }),
+                );
+                let qd = DVector::from_fn(n, |_, _| rng.uniform(-1.0, 1.0));
+                (q, qd)
+            })
+            .collect();
+        States {
+            joints: model.joints.iter().map(|j| j.name.clone()).collect(),
+            states,
+        }
+    }
+
+    /// The states reordered for a chain whose joints are `names`, each the
+    /// mapped name of one of A's joints.
+    fn reordered(
+        &self,
+        names: &[String],
+        map: &NameMap,
+    ) -> Option<Vec<(DVector<f64>, DVector<f64>)>> {
+        let index: Option<Vec<usize>> = names
+            .iter()
+            .map(|nb| self.joints.iter().position(|na| map.to_b(na) == *nb))
+            .collect();
+        let index = index?;
+        Some(
+            self.states
+                .iter()
+                .map(|(q, qd)| {
+                    let pick = |v: &DVector<f64>| {
+                        DVector::from_iterator(index.len(), index.iter().map(|&k| v[k]))
+                    };
+                    (pick(q), pick(qd))
+                })
+                .collect(),
+        )
+    }
+}
+
+/// Names in A mapped to names in B (`--map A=B`); unmapped names stay.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NameMap(pub Vec<(String, String)>);
+
+impl NameMap {
+    /// B's name for A's `name`.
+    pub fn to_b(&self, name: &str) -> String {
+        self.0
+            .iter()
+            .find(|(a, _)| a == name)
+            .map_or_else(|| name.to_string(), |(_, b)| b.clone())
+    }
+}
+
+/// armcheck's own reading of a URDF: the [`ArmModel`], its forward
+/// kinematics, and the recursive model's terms.
+pub fn read_urdf(
+    model: &ArmModel,
+    states: &[(DVector<f64>, DVector<f64>)],
+) -> Result<Reading, DiffError> {
+    let n = model.dof();
+    let mut poses = vec![Isometry3::identity(); n + 1];
+    body_poses(model, &DVector::zeros(n), &mut poses);
+    let bodies = model.bodies[1..]
+        .iter()
+        .zip(&poses[1..])
+        .map(|(b, pose)| {
+            let world = b.inertial.transformed(pose);
+            BodyReading {
+                name: b.name.clone(),
+                pose: *pose,
+                mass: world.mass,
+                com: Point3::from(world.com),
+                inertia: world.inertia,
+            }
+        })
+        .collect();
+    // Joint i's frame at q = 0 is body i's frame.
+    let joints = model
+        .joints
+        .iter()
+        .zip(&poses[1..])
+        .map(|(j, pose)| JointReading {
+            name: j.name.clone(),
+            axis: pose.rotation * j.axis.into_inner(),
+            limits: [j.limits.lower, j.limits.upper],
+            damping: j.damping,
+            friction: j.friction,
+            armature: 0.0,
+        })
+        .collect();
+    let mut rec = Recursive::new(model);
+    let mut sampled = Vec::with_capacity(states.len());
+    let mut terms = Vec::with_capacity(states.len());
+    for (q, qd) in states {
+        body_poses(model, q, &mut poses);
+        sampled.push(poses[1..].to_vec());
+        let mut t = StateTerms {
+            m: DMatrix::zeros(n, n),
+            g: DVector::zeros(n),
+            b: DVector::zeros(n),
+        };
+        rec.mass_matrix(q, &mut t.m)?;
+        rec.gravity(q, &mut t.g)?;
+        rec.bias(q, qd, &mut t.b)?;
+        terms.push(t);
+    }
+    Ok(Reading {
+        source: format!("armcheck:{}", model.source),
+        bodies,
+        joints,
+        poses: sampled,
+        terms,
+    })
+}
+
+/// One quantity of one body or joint in both readings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Quantity {
+    /// Its name: `pose`, `mass`, `com`, `inertia`, `pose-at-q`, `axis`, `limits`, `damping`, `friction`, `armature`.
+    pub quantity: &'static str,
+    /// A's value.
+    pub a: Value,
+    /// B's value.
+    pub b: Value,
+    /// The size of the difference (m, rad, kg, kg·m², … as the quantity).
+    pub difference: f64,
+    /// Whether it exceeds the tolerance.
+    pub differs: bool,
+}
+
+/// A body (or a joint) and its compared quantities.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Compared {
+    /// A's name.
+    pub name: String,
+    /// B's name.
+    pub name_b: String,
+    /// Each quantity.
+    pub quantities: Vec<Quantity>,
+}
+
+/// Largest relative difference of one term over the states.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TermDifference {
+    /// max over states of max|A − B| / max|A| (|A| floored at 1e-12).
+    pub max_rel: f64,
+}
+
+/// The terms compared.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Terms {
+    /// M(q).
+    #[serde(rename = "M")]
+    pub m: TermDifference,
+    /// G(q).
+    #[serde(rename = "G")]
+    pub g: TermDifference,
+    /// b(q, q̇).
+    pub b: TermDifference,
+}
+
+/// Where the readings first part.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Divergence {
+    /// The first body (A's name) along the chain that differs.
+    pub body: String,
+    /// The first differing quantity there.
+    pub quantity: &'static str,
+    /// The likely cause (tested by applying it to A).
+    pub cause: Cause,
+    /// A's value.
+    pub a: Value,
+    /// B's value.
+    pub b: Value,
+}
+
+/// The whole comparison, as `armcheck diff --json` prints it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DiffReport {
+    /// A's reading.
+    pub a: String,
+    /// B's reading.
+    pub b: String,
+    /// No quantity and no term differs beyond the tolerance.
+    pub agree: bool,
+    /// The first body where they part.
+    pub first_divergence: Option<Divergence>,
+    /// Per body (chain order).
+    pub bodies: Vec<Compared>,
+    /// Per joint (chain order).
+    pub joints: Vec<Compared>,
+    /// Per term.
+    pub terms: Terms,
+    /// The tolerance used.
+    pub tol: f64,
+    /// Number of sampled states.
+    pub states: usize,
+    /// Candidate causes tried at the first divergence, and whether each reproduced B.
+    pub causes_tried: Vec<(Cause, bool)>,
+}
+
+fn vec3(v: &Vector3<f64>) -> Value {
+    json!([v.x, v.y, v.z])
+}
+
+fn mat3(m: &Matrix3<f64>) -> Value {
+    json!(
+        (0..3)
+            .map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]])
+            .collect::<Vec<_>>()
+    )
+}
+
+fn pose_json(p: &Isometry3<f64>) -> Value {
+    let q = p.rotation;
+    json!({"position": vec3(&p.translation.vector), "quaternion_wxyz": [q.w, q.i, q.j, q.k]})
+}
+
+/// Distance of two poses: position (m) plus rotation angle (rad).
+fn pose_gap(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
+    (a.translation.vector - b.translation.vector).norm() + a.rotation.angle_to(&b.rotation)
+}
+
+fn quantity(quantity: &'static str, a: Value, b: Value, difference: f64, tol: f64) -> Quantity {
+    Quantity {
+        quantity,
+        a,
+        b,
+        difference,
+        differs: !(difference <= tol),
+    }
+}
+
+fn compare_bodies(a: &Reading, b: &Reading, order: &[usize], tol: f64) -> Vec<Compared> {
+    a.bodies
+        .iter()
+        .zip(order)
+        .enumerate()
+        .map(|(i, (ba, &k))| {
+            let bb = &b.bodies[k];
+            let mass_scale = ba.mass.abs().max(bb.mass.abs()).max(1e-12);
+            let inertia_scale = ba.inertia.amax().max(bb.inertia.amax()).max(1e-12);
+            let at_q = a
+                .poses
+                .iter()
+                .zip(&b.poses)
+                .map(|(pa, pb)| pose_gap(&pa[i], &pb[k]))
+                .fold(0.0, f64::max);
+            let worst = a.poses.iter().zip(&b.poses).max_by(|(pa, pb), (qa, qb)| {
+                pose_gap(&pa[i], &pb[k]).total_cmp(&pose_gap(&qa[i], &qb[k]))
+            });
+            let (qa, qb) = worst.map_or((Value::Null, Value::Null), |(pa, pb)| {
+                (pose_json(&pa[i]), pose_json(&pb[k]))
+            });
+            Compared {
+                name: ba.name.clone(),
+                name_b: bb.name.clone(),
+                quantities: vec![
+                    quantity(
+                        "pose",
+                        pose_json(&ba.pose),
+                        pose_json(&bb.pose),
+                        pose_gap(&ba.pose, &bb.pose),
+                        tol,
+                    ),
+                    quantity(
+                        "mass",
+                        json!(ba.mass),
+                        json!(bb.mass),
+                        (ba.mass - bb.mass).abs() / mass_scale,
+                        tol,
+                    ),
+                    quantity(
+                        "com",
+                        vec3(&ba.com.coords),
+                        vec3(&bb.com.coords),
+                        (ba.com - bb.com).norm(),
+                        tol,
+                    ),
+                    quantity(
+                        "inertia",
+                        mat3(&ba.inertia),
+                        mat3(&bb.inertia),
+                        (ba.inertia - bb.inertia).amax() / inertia_scale,
+                        tol,
+                    ),
+                    quantity("pose-at-q", qa, qb, at_q, tol),
+                ],
+            }
+        })
+        .collect()
+}
+
+fn limit_gap(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs()).max(1.0)
+    }
+}
+
+fn compare_joints(a: &Reading, b: &Reading, order: &[usize], tol: f64) -> Vec<Compared> {
+    a.joints
+        .iter()
+        .zip(order)
+        .map(|(ja, &k)| {
+            let jb = &b.joints[k];
+            let limits =
+                limit_gap(ja.limits[0], jb.limits[0]).max(limit_gap(ja.limits[1], jb.limits[1]));
+            let finite = |l: [f64; 2]| json!(l.map(|v| if v.is_finite() { Some(v) } else { None }));
+            Compared {
+                name: ja.name.clone(),
+                name_b: jb.name.clone(),
+                quantities: vec![
+                    quantity(
+                        "axis",
+                        vec3(&ja.axis),
+                        vec3(&jb.axis),
+                        (ja.axis - jb.axis).norm(),
+                        tol,
+                    ),
+                    quantity("limits", finite(ja.limits), finite(jb.limits), limits, tol),
+                    quantity(
+                        "damping",
+                        json!(ja.damping),
+                        json!(jb.damping),
+                        (ja.damping - jb.damping).abs(),
+                        tol,
+                    ),
+                    quantity(
+                        "friction",
+                        json!(ja.friction),
+                        json!(jb.friction),
+                        (ja.friction - jb.friction).abs(),
+                        tol,
+                    ),
+                    quantity(
+                        "armature",
+                        json!(ja.armature),
+                        json!(jb.armature),
+                        (ja.armature - jb.armature).abs(),
+                        tol,
+                    ),
+                ],
+            }
+        })
+        .collect()
+}
+
+fn permuted_rel<F>(a: &Reading, b: &Reading, order: &[usize], pick: F) -> f64
+where
+    F: Fn(&StateTerms, usize, usize) -> f64,
+{
+    let n = order.len();
+    a.terms
+        .iter()
+        .zip(&b.terms)
+        .map(|(ta, tb)| {
+            let mut diff: f64 = 0.0;
+            let mut scale: f64 = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    let va = pick(ta, i, j);
+                    let vb = pick(tb, order[i], order[j]);
+                    if va.is_nan() {
+                        continue;
+                    }
+                    diff = diff.max((va - vb).abs());
+                    scale = scale.max(va.abs());
+                }
+            }
+            diff / scale.max(1e-12)
+        })
+        .fold(0.0, f64::max)
+}
+
+fn compare_terms(a: &Reading, b: &Reading, order: &[usize]) -> Terms {
+    // Vectors are read at column 0 only (other columns give NaN, skipped).
+    let vector = |v: &DVector<f64>, i: usize, j: usize| if j == 0 { v[i] } else { f64::NAN };
+    Terms {
+        m: TermDifference {
+            max_rel: permuted_rel(a, b, order, |t, i, j| t.m[(i, j)]),
+        },
+        g: TermDifference {
+            max_rel: permuted_rel(a, b, order, |t, i, j| vector(&t.g, i, j)),
+        },
+        b: TermDifference {
+            max_rel: permuted_rel(a, b, order, |t, i, j| vector(&t.b, i, j)),
+        },
+    }
+}
+
+/// B's index of each of A's joints (and so bodies) by mapped name.
+fn matching(a: &Reading, b: &Reading, map: &NameMap) -> Result<Vec<usize>, DiffError> {
+    a.joints
+        .iter()
+        .map(|ja| {
+            let want = map.to_b(&ja.name);
+            b.joints
+                .iter()
+                .position(|jb| jb.name == want)
+                .ok_or_else(|| DiffError::Unmatched {
+                    what: "joint",
+                    name: ja.name.clone(),
+                    mapped: want,
+                    source_b: b.source.clone(),
+                })
+        })
+        .collect()
+}
+
+/// The first body (index into A's chain) and quantity that differ: joint i's
+/// quantities are checked before body i's.
+fn first(bodies: &[Compared], joints: &[Compared]) -> Option<(usize, &'static str, Value, Value)> {
+    for (i, (body, joint)) in bodies.iter().zip(joints).enumerate() {
+        if let Some(q) = joint
+            .quantities
+            .iter()
+            .chain(&body.quantities)
+            .find(|q| q.differs)
+        {
+            return Some((i, q.quantity, q.a.clone(), q.b.clone()));
+        }
+    }
+    None
+}
+
+/// Compares two readings without looking for causes.
+pub fn compare(a: &Reading, b: &Reading, map: &NameMap, tol: f64) -> Result<DiffReport, DiffError> {
+    let order = matching(a, b, map)?;
+    let bodies = compare_bodies(a, b, &order, tol);
+    let joints = compare_joints(a, b, &order, tol);
+    let terms = compare_terms(a, b, &order);
+    let term_tol = tol;
+    let terms_agree = [terms.m.max_rel, terms.g.max_rel, terms.b.max_rel]
+        .iter()
+        .all(|r| *r <= term_tol);
+    let first_divergence = first(&bodies, &joints).map(|(i, quantity, va, vb)| Divergence {
+        body: a.bodies[i].name.clone(),
+        quantity,
+        cause: Cause::Unknown,
+        a: va,
+        b: vb,
+    });
+    Ok(DiffReport {
+        a: a.source.clone(),
+        b: b.source.clone(),
+        agree: first_divergence.is_none() && terms_agree,
+        first_divergence,
+        bodies,
+        joints,
+        terms,
+        tol,
+        states: a.terms.len(),
+        causes_tried: Vec::new(),
+    })
+}
+
+/// Where A comes from, so that causes can be applied to it.
+pub struct Described<'a> {
+    /// A's URDF text.
+    pub text: &'a str,
+    /// A's model.
+    pub model: &'a ArmModel,
+    /// How A was loaded (tip, gravity, locks).
+    pub options: &'a LoadOptions,
+}
+
+/// Compares A (a URDF, with its text) with B's reading and classifies the
+/// first divergence by testing each candidate cause on A.
+pub fn diff(
+    a: &Described,
+    b: &Reading,
+    states: &States,
+    map: &NameMap,
+    tol: f64,
+) -> Result<DiffReport, DiffError> {
+    let reading_a = read_urdf(a.model, &states.states)?;
+    let mut report = compare(&reading_a, b, map, tol)?;
+    let Some(div) = &report.first_divergence else {
+        return Ok(report);
+    };
+    let order = matching(&reading_a, b, map)?;
+    let index = reading_a
+        .bodies
+        .iter()
+        .position(|x| x.name == div.body)
+        .unwrap_or(0);
+    let mut tried = Vec::new();
+    let mut found = Cause::Unknown;
+    for cause in Cause::candidates(div.quantity) {
+        let reproduces =
+            causes::reproduces(*cause, a, &reading_a, b, &order, index, states, map, tol)?;
+        tried.push((*cause, reproduces));
+        if reproduces {
+            found = *cause;
+            break;
+        }
+    }
+    if let Some(d) = &mut report.first_divergence {
+        d.cause = found;
+    }
+    report.causes_tried = tried;
+    Ok(report)
+}
+
+/// Reads a second URDF file as B (its chain ends at A's tip, mapped).
+pub fn read_urdf_file(
+    path: &std::path::Path,
+    a: &ArmModel,
+    options: &LoadOptions,
+    states: &States,
+    map: &NameMap,
+) -> Result<Reading, DiffError> {
+    let options_b = LoadOptions {
+        tip: Some(map.to_b(&a.tip)),
+        locks: options
+            .locks
+            .iter()
+            .map(|(n, v)| (map.to_b(n), *v))
+            .collect(),
+        ..options.clone()
+    };
+    let model_b = ArmModel::from_urdf_file(path, &options_b)?;
+    let names: Vec<String> = model_b.joints.iter().map(|j| j.name.clone()).collect();
+    let reordered = states.reordered(&names, map).ok_or_else(|| {
+        DiffError::Usage(format!(
+            "{}: its chain's joints {names:?} are not A's joints {:?} (mapped with --map)",
+            path.display(),
+            states.joints
+        ))
+    })?;
+    read_urdf(&model_b, &reordered)
+}

@@ -65,19 +65,21 @@ fn table(r: &DiffReport) -> String {
         "terms: M {:.2e}, G {:.2e}, b {:.2e} (max relative, {} states)\n",
         r.terms.m.max_rel, r.terms.g.max_rel, r.terms.b.max_rel, r.states
     );
-    match &r.first_divergence {
-        None if r.agree => t += &format!("agree within {}\n", r.tol),
-        None => t += "bodies and joints agree; the terms differ\n",
-        Some(d) => {
-            t += &format!(
-                "first divergence: body '{}', {}, likely cause {}\n  A: {}\n  B: {}\n",
-                d.body,
-                d.quantity,
-                serde_json::to_value(d.cause).unwrap_or_default(),
-                d.a,
-                d.b
-            )
-        }
+    if r.agree {
+        t += &format!("agree within {}\n", r.tol);
+    } else if r.divergences.is_empty() {
+        t += "bodies and joints agree; the terms differ\n";
+    }
+    for (k, d) in r.divergences.iter().enumerate() {
+        t += &format!(
+            "{} body '{}': {} differs, likely cause {}\n  A: {}\n  B: {}\n",
+            if k == 0 { "first divergence:" } else { "then:" },
+            d.body,
+            d.quantity,
+            serde_json::to_value(d.cause).unwrap_or_default(),
+            d.a,
+            d.b
+        );
     }
     t
 }
@@ -101,7 +103,7 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let map = NameMap(args.map.clone());
     let b = match (&args.b, args.engine.as_deref()) {
         (Some(path), None) => diff::read_urdf_file(path, &model, &options, &states, &map)?,
-        (None, Some(engine)) => engine_reading(engine, &model, &states, args)?,
+        (None, Some(engine)) => engine_reading(engine, &text, &model, &states, args)?,
         _ => {
             return Err("give either a second file B or --engine, not both and not neither".into());
         }
@@ -124,6 +126,7 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     })
 }
 
+#[cfg(not(all(feature = "mujoco", feature = "rapier3d-urdf")))]
 fn missing(engine: &str) -> Box<dyn std::error::Error> {
     format!(
         "this armcheck was built without the '{engine}' feature: build with `--features {engine}`"
@@ -133,11 +136,12 @@ fn missing(engine: &str) -> Box<dyn std::error::Error> {
 
 fn engine_reading(
     engine: &str,
+    text: &str,
     model: &ArmModel,
     states: &States,
     args: &DiffArgs,
 ) -> Result<diff::Reading, Box<dyn std::error::Error>> {
-    let _ = (model, states, args);
+    let _ = (text, model, states, args);
     match engine {
         #[cfg(feature = "mujoco")]
         "mujoco" => {
@@ -145,7 +149,9 @@ fn engine_reading(
             Ok(diff::mujoco::read_mujoco(model, &options, states)?)
         }
         #[cfg(feature = "rapier3d-urdf")]
-        "rapier3d-urdf" => Ok(diff::rapier3d_urdf::read_rapier3d_urdf(model, states)?),
+        "rapier3d-urdf" => Ok(diff::rapier3d_urdf::read_rapier3d_urdf(
+            text, model, states,
+        )?),
         #[cfg(not(feature = "mujoco"))]
         "mujoco" => Err(missing(engine)),
         #[cfg(not(feature = "rapier3d-urdf"))]

@@ -185,7 +185,7 @@ fn each_planted_cause_is_found_at_its_body() {
             p + 1,
             d.body,
             d.quantity,
-            report.causes_tried
+            d.tried
         );
     }
 }

@@ -20,7 +20,8 @@ pub enum Cause {
     AxisSign,
     /// The joint's zero moved by a constant angle (or length).
     JointZeroOffset,
-    /// A fixed joint merged without its rotation.
+    /// A fixed joint merged (or an empty fixed link squeezed out) without its
+    /// rotation, or without its whole origin.
     FixedJointMerge,
     /// Another mass.
     Mass,
@@ -30,7 +31,7 @@ pub enum Cause {
     Inertia,
     /// Joint limits converted between degrees and radians.
     DegreesRadians,
-    /// `<dynamics damping>` ignored.
+    /// `<dynamics damping>` ignored (none, or the reader's default, instead).
     DampingDropped,
     /// Armature (rotor inertia) added on M's diagonal.
     Armature,
@@ -88,9 +89,9 @@ fn path_joints(robot: &urdf_rs::Robot, model: &ArmModel, i: usize) -> Vec<usize>
     path
 }
 
-/// The fixed joints that attach a link merged into body `i + 1`.
-fn merged_joints(robot: &urdf_rs::Robot, model: &ArmModel, i: usize) -> Vec<usize> {
-    let merged = &model.bodies[i + 1].merged;
+/// The fixed joints that attach a link merged into `model.bodies[body]`.
+fn merged_joints(robot: &urdf_rs::Robot, model: &ArmModel, body: usize) -> Vec<usize> {
+    let merged = &model.bodies[body].merged;
     robot
         .joints
         .iter()
@@ -177,16 +178,28 @@ fn edits(
                 delta.abs() > 0.0
             })
         }
-        Cause::FixedJointMerge => merged_joints(robot, model, i)
+        // This body's fixed links, the fixed joints before its joint, and (for
+        // the first body) the base's fixed links.
+        Cause::FixedJointMerge => merged_joints(robot, model, i + 1)
             .into_iter()
             .chain(path_joints(robot, model, i).into_iter().skip(1))
-            .filter_map(|jk| {
-                let mut r = robot.clone();
-                let rpy = &mut r.joints[jk].origin.rpy;
-                let changed = rpy.iter().any(|v| *v != 0.0);
-                *rpy = urdf_rs::Vec3([0.0; 3]);
-                changed.then_some(r)
+            .chain(if i == 0 {
+                merged_joints(robot, model, 0)
+            } else {
+                Vec::new()
             })
+            .flat_map(|jk| {
+                // Merged without its rotation, or without its whole origin.
+                let origin = robot.joints[jk].origin.clone();
+                let turned = origin.rpy.iter().any(|v| *v != 0.0);
+                let moved = turned || origin.xyz.iter().any(|v| *v != 0.0);
+                let mut no_rotation = robot.clone();
+                no_rotation.joints[jk].origin.rpy = urdf_rs::Vec3([0.0; 3]);
+                let mut no_origin = robot.clone();
+                no_origin.joints[jk].origin = urdf_rs::Pose::default();
+                [turned.then_some(no_rotation), moved.then_some(no_origin)]
+            })
+            .flatten()
             .collect(),
         Cause::Mass => one(&|r| {
             let Some(l) = link_index(r, &body.name) else {
@@ -236,20 +249,26 @@ fn edits(
                 (limit.lower != 0.0 || limit.upper != 0.0).then_some(r)
             })
             .collect(),
-        Cause::DampingDropped => one(&|r| match &mut r.joints[jm].dynamics {
-            Some(d) if d.damping != 0.0 => {
-                d.damping = 0.0;
-                true
-            }
-            _ => false,
-        }),
+        Cause::DampingDropped => {
+            // The file's damping ignored: the reader's own value (0, or a default) instead.
+            let theirs = b.joints[k].damping;
+            one(&|r| {
+                let d = r.joints[jm].dynamics.get_or_insert(urdf_rs::Dynamics {
+                    damping: 0.0,
+                    friction: 0.0,
+                });
+                let changed = d.damping != theirs;
+                d.damping = theirs;
+                changed
+            })
+        }
         Cause::Armature | Cause::Unknown => Vec::new(),
     }
 }
 
 /// Whether `cause`, applied to A at chain body `i` (B's index `order[i]`),
-/// makes A agree with B at that body (the first divergence, if any, moves
-/// further along the chain).
+/// makes `quantity` of that body (or its joint) agree with B without making
+/// any other of its quantities part.
 #[allow(clippy::too_many_arguments)]
 pub fn reproduces(
     cause: Cause,
@@ -257,21 +276,26 @@ pub fn reproduces(
     reading_a: &Reading,
     b: &Reading,
     order: &[usize],
-    i: usize,
+    (i, quantity): (usize, &str),
     states: &States,
     map: &NameMap,
     tol: f64,
 ) -> Result<bool, DiffError> {
+    let name = &reading_a.bodies[i].name;
+    let differing_at_i = |r: &Reading| -> Result<Vec<&'static str>, DiffError> {
+        let report = compare(r, b, map, tol)?;
+        Ok(report
+            .divergences
+            .iter()
+            .filter(|d| d.body == *name)
+            .map(|d| d.quantity)
+            .collect())
+    };
+    let before = differing_at_i(reading_a)?;
+    // The quantity agrees after the edit, and nothing that agreed before parts.
     let agrees_at_i = |edited: &Reading| -> Result<bool, DiffError> {
-        let report = compare(edited, b, map, tol)?;
-        Ok(match &report.first_divergence {
-            None => true,
-            Some(d) => edited
-                .bodies
-                .iter()
-                .position(|x| x.name == d.body)
-                .is_some_and(|p| p > i),
-        })
+        let after = differing_at_i(edited)?;
+        Ok(!after.contains(&quantity) && after.iter().all(|q| before.contains(q)))
     };
     if cause == Cause::Armature {
         // MuJoCo-style armature: M_B = M_A + diag(armature_B), joint by joint.

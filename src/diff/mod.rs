@@ -17,6 +17,8 @@
 pub mod causes;
 #[cfg(feature = "mujoco")]
 pub mod mujoco;
+#[cfg(feature = "rapier3d-urdf")]
+pub mod rapier3d_urdf;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, Vector3};
 use serde::Serialize;
@@ -322,6 +324,8 @@ pub struct Divergence {
     pub a: Value,
     /// B's value.
     pub b: Value,
+    /// The candidate causes tried, and whether each reproduced B at this body.
+    pub tried: Vec<(Cause, bool)>,
 }
 
 /// The whole comparison, as `armcheck diff --json` prints it.
@@ -335,6 +339,8 @@ pub struct DiffReport {
     pub agree: bool,
     /// The first body where they part.
     pub first_divergence: Option<Divergence>,
+    /// Every body and quantity where they part, chain order (the first is `first_divergence`).
+    pub divergences: Vec<Divergence>,
     /// Per body (chain order).
     pub bodies: Vec<Compared>,
     /// Per joint (chain order).
@@ -345,8 +351,6 @@ pub struct DiffReport {
     pub tol: f64,
     /// Number of sampled states.
     pub states: usize,
-    /// Candidate causes tried at the first divergence, and whether each reproduced B.
-    pub causes_tried: Vec<(Cause, bool)>,
 }
 
 fn vec3(v: &Vector3<f64>) -> Value {
@@ -559,20 +563,27 @@ fn matching(a: &Reading, b: &Reading, map: &NameMap) -> Result<Vec<usize>, DiffE
         .collect()
 }
 
-/// The first body (index into A's chain) and quantity that differ: joint i's
-/// quantities are checked before body i's.
-fn first(bodies: &[Compared], joints: &[Compared]) -> Option<(usize, &'static str, Value, Value)> {
-    for (i, (body, joint)) in bodies.iter().zip(joints).enumerate() {
-        if let Some(q) = joint
-            .quantities
-            .iter()
-            .chain(&body.quantities)
-            .find(|q| q.differs)
-        {
-            return Some((i, q.quantity, q.a.clone(), q.b.clone()));
-        }
-    }
-    None
+/// Every differing quantity, chain order: joint i's quantities, then body i's.
+fn differing(bodies: &[Compared], joints: &[Compared]) -> Vec<Divergence> {
+    bodies
+        .iter()
+        .zip(joints)
+        .flat_map(|(body, joint)| {
+            joint
+                .quantities
+                .iter()
+                .chain(&body.quantities)
+                .filter(|q| q.differs)
+                .map(|q| Divergence {
+                    body: body.name.clone(),
+                    quantity: q.quantity,
+                    cause: Cause::Unknown,
+                    a: q.a.clone(),
+                    b: q.b.clone(),
+                    tried: Vec::new(),
+                })
+        })
+        .collect()
 }
 
 /// Compares two readings without looking for causes.
@@ -585,24 +596,18 @@ pub fn compare(a: &Reading, b: &Reading, map: &NameMap, tol: f64) -> Result<Diff
     let terms_agree = [terms.m.max_rel, terms.g.max_rel, terms.b.max_rel]
         .iter()
         .all(|r| *r <= term_tol);
-    let first_divergence = first(&bodies, &joints).map(|(i, quantity, va, vb)| Divergence {
-        body: a.bodies[i].name.clone(),
-        quantity,
-        cause: Cause::Unknown,
-        a: va,
-        b: vb,
-    });
+    let divergences = differing(&bodies, &joints);
     Ok(DiffReport {
         a: a.source.clone(),
         b: b.source.clone(),
-        agree: first_divergence.is_none() && terms_agree,
-        first_divergence,
+        agree: divergences.is_empty() && terms_agree,
+        first_divergence: divergences.first().cloned(),
+        divergences,
         bodies,
         joints,
         terms,
         tol,
         states: a.terms.len(),
-        causes_tried: Vec::new(),
     })
 }
 
@@ -627,30 +632,25 @@ pub fn diff(
 ) -> Result<DiffReport, DiffError> {
     let reading_a = read_urdf(a.model, &states.states)?;
     let mut report = compare(&reading_a, b, map, tol)?;
-    let Some(div) = &report.first_divergence else {
-        return Ok(report);
-    };
     let order = matching(&reading_a, b, map)?;
-    let index = reading_a
-        .bodies
-        .iter()
-        .position(|x| x.name == div.body)
-        .unwrap_or(0);
-    let mut tried = Vec::new();
-    let mut found = Cause::Unknown;
-    for cause in Cause::candidates(div.quantity) {
-        let reproduces =
-            causes::reproduces(*cause, a, &reading_a, b, &order, index, states, map, tol)?;
-        tried.push((*cause, reproduces));
-        if reproduces {
-            found = *cause;
-            break;
+    for d in &mut report.divergences {
+        let index = reading_a
+            .bodies
+            .iter()
+            .position(|x| x.name == d.body)
+            .unwrap_or(0);
+        for cause in Cause::candidates(d.quantity) {
+            let target = (index, d.quantity);
+            let reproduces =
+                causes::reproduces(*cause, a, &reading_a, b, &order, target, states, map, tol)?;
+            d.tried.push((*cause, reproduces));
+            if reproduces {
+                d.cause = *cause;
+                break;
+            }
         }
     }
-    if let Some(d) = &mut report.first_divergence {
-        d.cause = found;
-    }
-    report.causes_tried = tried;
+    report.first_divergence = report.divergences.first().cloned();
     Ok(report)
 }
 

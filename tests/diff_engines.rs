@@ -1,0 +1,142 @@
+//! `diff --engine`: what MuJoCo and rapier3d-urdf make of the shipped URDFs.
+
+#[cfg(any(feature = "mujoco", feature = "rapier3d-urdf"))]
+mod engines {
+    use armcheck::diff::{self, Cause, Described, DiffReport, NameMap, Reading, States};
+    use armcheck::{ArmModel, LoadOptions};
+
+    fn shipped(name: &str) -> (String, ArmModel) {
+        let path = format!("{}/urdf/{name}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let model = ArmModel::from_urdf_str(&text, &path, &LoadOptions::default()).unwrap();
+        (text, model)
+    }
+
+    fn run(name: &str, tol: f64, read: impl Fn(&str, &ArmModel, &States) -> Reading) -> DiffReport {
+        let (text, model) = shipped(name);
+        let states = States::sample(&model, 6, 14);
+        let b = read(&text, &model, &states);
+        let options = LoadOptions::default();
+        let a = Described {
+            text: &text,
+            model: &model,
+            options: &options,
+        };
+        diff::diff(&a, &b, &states, &NameMap::default(), tol).unwrap()
+    }
+
+    fn cause_of(r: &DiffReport, body: &str, quantity: &str) -> Option<Cause> {
+        r.divergences
+            .iter()
+            .find(|d| d.body == body && d.quantity == quantity)
+            .map(|d| d.cause)
+    }
+
+    #[cfg(feature = "mujoco")]
+    #[test]
+    fn mujoco_reads_every_shipped_arm_as_armcheck_does() {
+        use armcheck::engine::mujoco::MujocoOptions;
+        for name in [
+            "spherical_arm.urdf",
+            "planar_2link.urdf",
+            "puma560.urdf",
+            "ur5.urdf",
+            "test_rotated_inertials.urdf",
+        ] {
+            for fuse in ["true", "false"] {
+                let options = MujocoOptions {
+                    compiler: vec![("fusestatic".into(), fuse.into())],
+                    ..MujocoOptions::default()
+                };
+                // Both readers are f64: 1e-9 leaves room for rounding only.
+                let r = run(name, 1e-9, |_, m, s| {
+                    diff::mujoco::read_mujoco(m, &options, s).unwrap()
+                });
+                assert!(
+                    r.agree,
+                    "{name} fusestatic={fuse}: {:?} {:?}",
+                    r.first_divergence, r.terms
+                );
+            }
+        }
+    }
+
+    #[cfg(feature = "mujoco")]
+    #[test]
+    fn a_mujoco_compiler_setting_reaches_mujoco_and_the_diff_names_it() {
+        use armcheck::engine::mujoco::MujocoOptions;
+        // boundmass="5": MuJoCo raises every lighter body to 5 kg. The UR5's
+        // shoulder_link (3.7 kg) is the first body, so the first divergence.
+        let options = MujocoOptions {
+            compiler: vec![("boundmass".into(), "5".into())],
+            ..MujocoOptions::default()
+        };
+        let r = run("ur5.urdf", 1e-9, |_, m, s| {
+            diff::mujoco::read_mujoco(m, &options, s).unwrap()
+        });
+        let d = r.first_divergence.as_ref().unwrap();
+        assert_eq!(
+            (d.body.as_str(), d.quantity, d.cause),
+            ("shoulder_link", "mass", Cause::Mass)
+        );
+        assert_eq!(d.b, serde_json::json!(5.0));
+        // upper_arm_link (8.393 kg) is left alone.
+        assert_eq!(cause_of(&r, "upper_arm_link", "mass"), None);
+    }
+
+    #[cfg(feature = "rapier3d-urdf")]
+    #[test]
+    fn rapier3d_urdf_drops_inertial_rotations_and_dynamics() {
+        let read = |t: &str, m: &ArmModel, s: &States| {
+            diff::rapier3d_urdf::read_rapier3d_urdf(t, m, s).unwrap()
+        };
+        // f32: 1e-5 is 80 ε_f32 on unit-sized numbers; the behaviours below are 1e-2 or more.
+        let ur5 = run("ur5.urdf", 1e-5, read);
+        assert!(!ur5.agree);
+        let first = ur5.first_divergence.as_ref().unwrap();
+        // <dynamics> ignored: Rapier's default multibody damping 0.1 stays.
+        assert_eq!(
+            (first.body.as_str(), first.quantity, first.cause),
+            ("shoulder_link", "damping", Cause::DampingDropped)
+        );
+        for body in [
+            "upper_arm_link",
+            "forearm_link",
+            "wrist_1_link",
+            "wrist_2_link",
+        ] {
+            assert_eq!(
+                cause_of(&ur5, body, "inertia"),
+                Some(Cause::InertialRotationDropped),
+                "{body}"
+            );
+        }
+        assert!(ur5.terms.m.max_rel > 0.1, "{}", ur5.terms.m.max_rel);
+        // Gravity sees only the centres of mass, which the importer keeps.
+        assert!(ur5.terms.g.max_rel < 1e-5, "{}", ur5.terms.g.max_rel);
+        let puma = run("puma560.urdf", 1e-5, read);
+        for body in ["link1", "link3", "link4", "link5"] {
+            assert_eq!(
+                cause_of(&puma, body, "inertia"),
+                Some(Cause::InertialRotationDropped),
+                "{body}"
+            );
+        }
+        // The empty root squeezed out takes the pedestal mount's origin with it.
+        let rotated = run("test_rotated_inertials.urdf", 1e-5, read);
+        assert_eq!(
+            cause_of(&rotated, "link_a", "pose"),
+            Some(Cause::FixedJointMerge)
+        );
+        // The paper's arm has no rotated inertials: only the damping differs.
+        let spherical = run("spherical_arm.urdf", 1e-5, read);
+        assert!(
+            spherical
+                .divergences
+                .iter()
+                .all(|d| d.quantity == "damping"),
+            "{:?}",
+            spherical.divergences
+        );
+    }
+}

@@ -381,7 +381,8 @@ fn quantity(quantity: &'static str, a: Value, b: Value, difference: f64, tol: f6
         a,
         b,
         difference,
-        differs: !(difference <= tol),
+        // NaN (a reader gave no number) counts as differing.
+        differs: difference.is_nan() || difference > tol,
     }
 }
 

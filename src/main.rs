@@ -868,8 +868,20 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
     let model = arm.load()?;
     let terms = crosscheck::compare_terms(&model, &options)?;
     let trajectory = crosscheck::compare_trajectories(&model)?;
-    let agree = terms.iter().all(|t| t.agrees != Some(false)) && trajectory.converges;
-    let report = json!({
+    #[allow(unused_mut)]
+    let mut agree = terms.iter().all(|t| t.agrees != Some(false)) && trajectory.converges;
+    // With the feature, MuJoCo's plant (Euler, first order) in the same closed loop.
+    #[cfg(feature = "mujoco")]
+    let trajectory_mujoco = crosscheck::compare_plant_trajectories(
+        &model,
+        PlantKind::Mujoco(armcheck::engine::mujoco::MujocoIntegrator::Euler),
+    )?;
+    #[cfg(feature = "mujoco")]
+    {
+        agree &= trajectory_mujoco.converges;
+    }
+    #[allow(unused_mut)]
+    let mut report = json!({
         "urdf": model.source,
         "reference": options.reference,
         "states": options.states,
@@ -878,6 +890,10 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
         "trajectory": trajectory,
         "agree": agree,
     });
+    #[cfg(feature = "mujoco")]
+    {
+        report["trajectory_mujoco"] = serde_json::to_value(&trajectory_mujoco)?;
+    }
     emit(out, &report, |_| {
         let mut t = format!(
             "{} against '{}' at {} random states\n",
@@ -922,16 +938,35 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
         for (dt, e) in trajectory.dt.iter().zip(&trajectory.max_joint_error) {
             t += &format!("  dt {dt:>8.1e} s   max joint error {e:.3e}\n");
         }
-        t + &format!(
-            "  observed order {:.3} (expected 1: Rapier steps at first order), C = {:.3} rad/s → {}\n",
-            trajectory.observed_order,
-            trajectory.error_constant,
-            if trajectory.converges {
-                "converges"
-            } else {
-                "DOES NOT CONVERGE AT ORDER 1"
-            }
-        )
+        #[allow(unused_mut)]
+        let mut t = t
+            + &format!(
+                "  observed order {:.3} (expected 1: Rapier steps at first order), C = {:.3} rad/s → {}\n",
+                trajectory.observed_order,
+                trajectory.error_constant,
+                if trajectory.converges {
+                    "converges"
+                } else {
+                    "DOES NOT CONVERGE AT ORDER 1"
+                }
+            );
+        #[cfg(feature = "mujoco")]
+        {
+            t += &format!(
+                "  MuJoCo (euler): max joint errors {:.3e}, observed order {:.3} → {}\n",
+                trajectory_mujoco
+                    .max_joint_error
+                    .iter()
+                    .fold(0.0, |a: f64, b| a.max(*b)),
+                trajectory_mujoco.observed_order,
+                if trajectory_mujoco.converges {
+                    "converges"
+                } else {
+                    "DOES NOT CONVERGE AT ORDER 1"
+                }
+            );
+        }
+        t
     })?;
     Ok(if agree {
         ExitCode::SUCCESS

@@ -83,6 +83,7 @@ pub mod scenario;
 
 pub mod audit;
 pub mod crosscheck;
+pub mod diff;
 pub mod lint;
 
 pub mod paper;

@@ -239,9 +239,11 @@ enum Command {
         /// lqr, pid or both.
         #[arg(long, default_value = "both")]
         controller: String,
-        /// analytic, rapier or both.
+        /// analytic, rapier, both, or mujoco (feature `mujoco`).
         #[arg(long, default_value = "both")]
         plant: String,
+        #[command(flatten)]
+        mujoco: cli::mujoco::MujocoArgs,
         /// Time step of both plants (s).
         #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
         dt: f64,
@@ -265,6 +267,8 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+    /// Two readings of one robot (two files, or a file and an engine), body by body.
+    Diff(cli::diff::DiffArgs),
     /// Every model against the others, and analytic against Rapier in closed loop.
     Crosscheck {
         #[command(flatten)]
@@ -732,6 +736,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         out_dir,
         design,
         out,
+        mujoco,
     } = cli
     else {
         unreachable!("called for simulate only")
@@ -753,14 +758,28 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         (None, None, None) => None,
         _ => return Err("give all of --kp, --ki and --kd, or none".into()),
     };
-    let plants = kinds(
-        plant,
-        "plant",
-        [
-            ("analytic", PlantKind::Analytic),
-            ("rapier", PlantKind::Rapier),
-        ],
-    )?;
+    let plants = if plant == "mujoco" {
+        #[cfg(feature = "mujoco")]
+        {
+            let (kind, options) = mujoco.plant(&arm.locks)?;
+            setup.mujoco = options;
+            vec![kind]
+        }
+        #[cfg(not(feature = "mujoco"))]
+        {
+            let Err(e) = mujoco.plant(&arm.locks);
+            return Err(e.into());
+        }
+    } else {
+        kinds(
+            plant,
+            "plant",
+            [
+                ("analytic", PlantKind::Analytic),
+                ("rapier", PlantKind::Rapier),
+            ],
+        )?
+    };
     let controllers = kinds(
         controller,
         "controller",
@@ -865,16 +884,31 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
         for (dt, e) in trajectory.dt.iter().zip(&trajectory.max_joint_error) {
             t += &format!("  dt {dt:>8.1e} s   max joint error {e:.3e}\n");
         }
-        t + &format!(
-            "  observed order {:.3} (expected 1: Rapier steps at first order), C = {:.3} rad/s → {}\n",
-            trajectory.observed_order,
-            trajectory.error_constant,
-            if trajectory.converges {
-                "converges"
-            } else {
-                "DOES NOT CONVERGE AT ORDER 1"
-            }
-        )
+        #[allow(unused_mut)]
+        let mut t = t
+            + &format!(
+                "  observed order {:.3} (expected 1: Rapier steps at first order), C = {:.3} rad/s → {}\n",
+                trajectory.observed_order,
+                trajectory.error_constant,
+                if trajectory.converges {
+                    "converges"
+                } else {
+                    "DOES NOT CONVERGE AT ORDER 1"
+                }
+            );
+        if let Some(m) = &r.trajectory_mujoco {
+            t += &format!(
+                "  MuJoCo (euler): max joint errors {:.3e}, observed order {:.3} → {}\n",
+                m.max_joint_error.iter().fold(0.0, |a: f64, b| a.max(*b)),
+                m.observed_order,
+                if m.converges {
+                    "converges"
+                } else {
+                    "DOES NOT CONVERGE AT ORDER 1"
+                }
+            );
+        }
+        t
     })?;
     Ok(if report.agree {
         ExitCode::SUCCESS
@@ -947,7 +981,10 @@ fn urdf_of(command: &Command) -> Option<&Path> {
         | Command::Simulate { arm, .. }
         | Command::Crosscheck { arm, .. } => Some(&arm.urdf),
         Command::Audit { urdf, .. } => urdf.as_deref(),
-        Command::Reproduce { .. } | Command::Completions { .. } | Command::Lint(_) => None,
+        Command::Reproduce { .. }
+        | Command::Completions { .. }
+        | Command::Lint(_)
+        | Command::Diff(_) => None,
     }
 }
 
@@ -989,6 +1026,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
             out,
         } => done(lqr_command(arm, goal, design, out)),
         command @ Command::Simulate { .. } => done(simulate_command(command)),
+        Command::Diff(args) => cli::diff::run(args),
         Command::Crosscheck {
             arm,
             states,
@@ -1058,6 +1096,7 @@ fn wants_json(cli: &Cli) -> bool {
         Command::Reproduce { json, .. } => *json,
         Command::Completions { .. } => false,
         Command::Lint(args) => args.json,
+        Command::Diff(args) => args.json,
     }
 }
 

@@ -41,6 +41,10 @@ pub enum ScenarioError {
     /// The metrics could not be computed.
     #[error(transparent)]
     Metrics(#[from] MetricsError),
+    /// MuJoCo could not read or run the arm.
+    #[cfg(feature = "mujoco")]
+    #[error(transparent)]
+    Mujoco(#[from] crate::engine::mujoco::MujocoError),
     /// A closed-loop run diverged or ran away, on any plant.
     #[error(
         "the {plant} plant under {controller}: {source}. The LQR's fastest closed-loop pole is {fastest_pole:.3e} /s; dt = {dt} s gives dt·|λ| = {:.2}: a dt below {suggested_dt:.1e} s resolves it, or soften the weights (--q-diag)",
@@ -71,6 +75,9 @@ pub enum PlantKind {
     Analytic,
     /// The Rapier multibody.
     Rapier,
+    /// MuJoCo reading the URDF, stepped by this integrator.
+    #[cfg(feature = "mujoco")]
+    Mujoco(crate::engine::mujoco::MujocoIntegrator),
 }
 
 /// Which controller a run uses.
@@ -89,6 +96,20 @@ impl PlantKind {
         match self {
             PlantKind::Analytic => "analytic",
             PlantKind::Rapier => "rapier",
+            #[cfg(feature = "mujoco")]
+            PlantKind::Mujoco(_) => "mujoco",
+        }
+    }
+
+    /// The order at which the plant's closed loop approaches the analytic
+    /// plant's as dt halves; `None` where it matches to rounding at every dt
+    /// (the analytic plant itself, MuJoCo's RK4).
+    pub fn expected_order(self) -> Option<f64> {
+        match self {
+            PlantKind::Analytic => None,
+            PlantKind::Rapier => Some(1.0),
+            #[cfg(feature = "mujoco")]
+            PlantKind::Mujoco(integrator) => integrator.expected_order(),
         }
     }
 }
@@ -126,6 +147,9 @@ pub struct MoveSetup {
     pub dt: f64,
     /// Length of each run (s).
     pub duration: f64,
+    /// How MuJoCo reads the URDF (compiler settings, locks) for its plant.
+    #[cfg(feature = "mujoco")]
+    pub mujoco: crate::engine::mujoco::MujocoOptions,
 }
 
 impl MoveSetup {
@@ -146,6 +170,8 @@ impl MoveSetup {
             gravity_compensation: true,
             dt: 1e-4,
             duration: 3.0,
+            #[cfg(feature = "mujoco")]
+            mujoco: Default::default(),
         }
     }
 }
@@ -199,6 +225,14 @@ pub fn plant(
             Integrator::Rk4,
         )),
         PlantKind::Rapier => Box::new(RapierPlant::new(model, EngineOptions::default())?),
+        #[cfg(feature = "mujoco")]
+        PlantKind::Mujoco(integrator) => {
+            let options = crate::engine::mujoco::MujocoOptions {
+                integrator,
+                ..setup.mujoco.clone()
+            };
+            Box::new(crate::sim::MujocoPlant::new(model, &options)?)
+        }
     })
 }
 

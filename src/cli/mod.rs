@@ -1,3 +1,5 @@
 //! The commands whose arguments and printing live in a file of their own.
 
+pub mod diff;
 pub mod lint;
+pub mod mujoco;

@@ -9,6 +9,8 @@ use crate::dynamics::DynamicsError;
 pub mod analytic;
 pub mod csv;
 pub mod integrator;
+#[cfg(feature = "mujoco")]
+mod mujoco;
 pub mod output;
 pub mod plot;
 mod rapier;
@@ -18,6 +20,8 @@ mod trajectory;
 pub use analytic::AnalyticPlant;
 pub use csv::CsvError;
 pub use integrator::Integrator;
+#[cfg(feature = "mujoco")]
+pub use mujoco::MujocoPlant;
 pub use rapier::RapierPlant;
 pub use runner::{ensure_finite, run};
 pub use trajectory::Trajectory;

@@ -19,6 +19,7 @@ pub mod sim;
 pub mod spatial;
 pub mod spherical;
 pub mod summary;
+pub mod symbolic;
 
 pub use error::ModelError;
 pub use model::{ArmModel, LoadOptions};

@@ -23,7 +23,9 @@ use armcheck::spherical::SphericalArm;
 use armcheck::summary::ArmSummary;
 use armcheck::{ArmModel, LoadOptions, kinematics};
 
-type Failure = Box<dyn std::error::Error>;
+mod cli_derive;
+
+pub(crate) type Failure = Box<dyn std::error::Error>;
 
 #[derive(Parser)]
 #[command(
@@ -38,7 +40,7 @@ struct Cli {
 
 /// The arm: a URDF and how to read it.
 #[derive(Args)]
-struct Arm {
+pub(crate) struct Arm {
     /// The URDF file.
     urdf: PathBuf,
     /// Tip link: the chain is root → LINK (default: the leaf ending the longest chain of moving joints).
@@ -56,7 +58,7 @@ struct Arm {
 }
 
 impl Arm {
-    fn load(&self) -> Result<ArmModel, Failure> {
+    pub(crate) fn load(&self) -> Result<ArmModel, Failure> {
         let mut options = LoadOptions {
             tip: self.tip.clone(),
             allow_missing_inertial: self.allow_missing_inertial,
@@ -134,10 +136,10 @@ impl Design {
 }
 
 #[derive(Args)]
-struct Output {
+pub(crate) struct Output {
     /// Print one JSON document on stdout instead of tables.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 /// A comma-separated joint vector, e.g. `-0.3,0.5,1.2`.
@@ -311,6 +313,8 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+    /// Exact closed forms (M, C, G, b, fk) of a serial arm; `--format toml` is an equations file the audit reads.
+    Derive(cli_derive::DeriveArgs),
 }
 
 /// The paper's arm and its printed equations, shipped with the crate.
@@ -1034,6 +1038,7 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
             };
             audit_command(urdf.as_ref(), equations.as_ref(), options, *strict, out)
         }
+        Command::Derive(args) => done(cli_derive::run(args)),
     }
 }
 
@@ -1047,6 +1052,7 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Simulate { out, .. }
         | Command::Crosscheck { out, .. }
         | Command::Audit { out, .. } => out.json,
+        Command::Derive(args) => args.out.json,
         Command::Reproduce { json, .. } => *json,
     }
 }

@@ -6,6 +6,7 @@
 //! [parameters]            # symbol = where its value comes from
 //! m2 = "mass(link2)"      # a body's mass (kg)
 //! a2 = "length(link2)"    # distance from the body's joint to the next joint or the tip (m)
+//! a2x = "offset(link2).x" # a coordinate of that next joint (or tip) in the body frame (m)
 //! c2 = "com(link2).x"     # centre of mass in the body frame (m)
 //! I2 = "inertia(link2).zz"        # about the centre of mass, body axes (kg·m²)
 //! J1 = "inertia_origin(link1).zz" # about the body-frame origin
@@ -122,6 +123,8 @@ pub enum Binding {
     Mass(String),
     /// The distance from the body's joint to the next joint (or the tip).
     Length(String),
+    /// A coordinate (0, 1, 2) of the next joint's (or the tip's) origin in the body frame.
+    Offset(String, usize),
     /// A coordinate (0, 1, 2) of the body's centre of mass.
     Com(String, usize),
     /// An entry of the inertia about the centre of mass.
@@ -138,7 +141,7 @@ impl Binding {
         match self {
             Binding::Value(_) => "number",
             Binding::Mass(_) => "mass",
-            Binding::Length(_) => "length",
+            Binding::Length(_) | Binding::Offset(..) => "length",
             Binding::Com(..) => "com",
             Binding::Inertia(..) | Binding::InertiaOrigin(..) => "inertia",
             Binding::Gravity => "gravity",
@@ -173,13 +176,17 @@ impl Binding {
         match (head.trim(), field) {
             ("mass", "") => Ok(Binding::Mass(link)),
             ("length", "") => Ok(Binding::Length(link)),
+            ("offset", f) if f.len() == 1 => Ok(Binding::Offset(
+                link,
+                axis(f.chars().next().unwrap_or(' '))?,
+            )),
             ("com", f) if f.len() == 1 => {
                 Ok(Binding::Com(link, axis(f.chars().next().unwrap_or(' '))?))
             }
             ("inertia", f) => pair(f).map(|(r, c)| Binding::Inertia(link, r, c)),
             ("inertia_origin", f) => pair(f).map(|(r, c)| Binding::InertiaOrigin(link, r, c)),
             _ => Err(format!(
-                "'{text}' is not one of mass(L), length(L), com(L).x, inertia(L).xy, inertia_origin(L).zz, gravity"
+                "'{text}' is not one of mass(L), length(L), offset(L).x, com(L).x, inertia(L).xy, inertia_origin(L).zz, gravity"
             )),
         }
     }

@@ -31,9 +31,14 @@ pub fn body_of(model: &ArmModel, link: &str) -> Option<usize> {
 
 /// Distance from body `k`'s joint to the next joint, or to the tip.
 pub fn body_length(model: &ArmModel, k: usize) -> f64 {
+    body_offset(model, k).norm()
+}
+
+/// Origin of the next joint (or the tip) in body `k`'s frame.
+pub fn body_offset(model: &ArmModel, k: usize) -> nalgebra::Vector3<f64> {
     match model.joints.get(k) {
-        Some(next) => next.origin.translation.vector.norm(),
-        None => model.tool.translation.vector.norm(),
+        Some(next) => next.origin.translation.vector,
+        None => model.tool.translation.vector,
     }
 }
 

@@ -30,7 +30,7 @@ use crate::kinematics::body_poses;
 use crate::model::{ArmModel, JointKind};
 use crate::rng::SplitMix64;
 use equations::{Binding, Equations, EquationsError, Item, Term};
-use family::{Family, body_length, body_of};
+use family::{Family, body_length, body_of, body_offset};
 
 /// Why an audit could not run.
 #[derive(Debug, Error)]
@@ -206,6 +206,7 @@ pub fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditError> {
                 Binding::Gravity => model.gravity.norm(),
                 Binding::Mass(l) => model.bodies[body(l)?].inertial.mass,
                 Binding::Length(l) => body_length(model, body(l)?),
+                Binding::Offset(l, i) => body_offset(model, body(l)?)[*i],
                 Binding::Com(l, i) => model.bodies[body(l)?].inertial.com[*i],
                 Binding::Inertia(l, r, c) => model.bodies[body(l)?].inertial.inertia[(*r, *c)],
                 Binding::InertiaOrigin(l, r, c) => {

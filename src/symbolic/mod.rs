@@ -1,0 +1,60 @@
+//! Exact symbolic algebra for rigid-body terms, and the closed forms of a
+//! serial arm derived in it.
+//!
+//! - [`rational`]: exact rationals on `i128`, every operation checked;
+//! - [`poly`]: sparse polynomials in cᵢ, sᵢ, qᵢ (prismatic), q̇ᵢ, q̈ᵢ and
+//!   named parameters, canonical modulo sᵢ² + cᵢ² = 1;
+//! - [`print`]: the equations language and LaTeX, with angle sums and
+//!   multiple angles recognised;
+//! - [`params`], [`chain`]: the arm's quantities as symbols or exact numbers;
+//! - [`derive`]: M by the composite-rigid-body recursion, the Christoffel C,
+//!   b = C q̇, G and the tool's forward kinematics;
+//! - [`report`]: `armcheck derive`'s output (JSON, TOML the audit reads,
+//!   LaTeX, Markdown).
+//!
+//! ```
+//! use armcheck::symbolic::poly::{Poly, VarKind, var};
+//! let (c, s) = (Poly::var(var(VarKind::Cos, 0)), Poly::var(var(VarKind::Sin, 0)));
+//! let one = c.mul(&c)?.add(&s.mul(&s)?)?;
+//! assert_eq!(one, Poly::one());
+//! # Ok::<(), armcheck::symbolic::rational::Overflow>(())
+//! ```
+
+pub mod chain;
+pub mod derive;
+pub mod params;
+pub mod poly;
+pub mod print;
+pub mod rational;
+pub mod report;
+
+use thiserror::Error;
+
+pub use rational::Overflow;
+
+/// Why a derivation failed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SymbolicError {
+    /// An exact coefficient outgrew 128 bits.
+    #[error("{0}: keep more quantities symbolic (--symbols all), whose coefficients stay small")]
+    Overflow(#[from] Overflow),
+    /// A number of the arm is not finite.
+    #[error("{what} is {value}, not a finite number")]
+    NotFinite {
+        /// Which quantity.
+        what: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A request that cannot be served (an unknown --symbols or --terms word).
+    #[error("{0}")]
+    Usage(String),
+    /// The same, for one URDF.
+    #[error("{file}: {source}")]
+    In {
+        /// The URDF.
+        file: String,
+        /// What went wrong.
+        source: Box<SymbolicError>,
+    },
+}

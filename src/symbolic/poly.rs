@@ -1,0 +1,455 @@
+//! Sparse polynomials with exact rational coefficients in the variables of
+//! rigid-body terms: cᵢ = cos qᵢ, sᵢ = sin qᵢ (revolute joints), qᵢ
+//! (prismatic joints), q̇ᵢ, q̈ᵢ and named parameters.
+//!
+//! Every polynomial is kept in the canonical form modulo sᵢ² + cᵢ² = 1: no
+//! monomial holds sᵢ more than once (sᵢ² is replaced by 1 − cᵢ²). That is
+//! the normal form with respect to the Gröbner basis {sᵢ² + cᵢ² − 1} (an
+//! order with sᵢ above cᵢ), so two polynomials are equal as functions of q
+//! exactly when their canonical forms are equal, and `==` tells.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use super::rational::{Overflow, Rational};
+
+/// A variable: its kind in the top four bits, its index below.
+pub type Var = u16;
+
+const KIND_SHIFT: u16 = 12;
+const INDEX_MASK: u16 = (1 << KIND_SHIFT) - 1;
+
+/// What a variable stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum VarKind {
+    /// cos qᵢ of revolute joint i.
+    Cos,
+    /// sin qᵢ of revolute joint i.
+    Sin,
+    /// qᵢ of a prismatic joint i.
+    Q,
+    /// q̇ᵢ.
+    Qd,
+    /// q̈ᵢ.
+    Qdd,
+    /// A named parameter (its index in the caller's table).
+    Param,
+}
+
+const KINDS: [VarKind; 6] = [
+    VarKind::Cos,
+    VarKind::Sin,
+    VarKind::Q,
+    VarKind::Qd,
+    VarKind::Qdd,
+    VarKind::Param,
+];
+
+/// The variable of a kind and index (joint index or parameter index, 0-based).
+pub fn var(kind: VarKind, index: usize) -> Var {
+    let k = KINDS.iter().position(|x| *x == kind).unwrap_or(0) as u16;
+    (k << KIND_SHIFT) | (index as u16 & INDEX_MASK)
+}
+
+/// The kind and index of a variable.
+pub fn kind_of(v: Var) -> (VarKind, usize) {
+    (
+        KINDS[usize::from(v >> KIND_SHIFT).min(KINDS.len() - 1)],
+        usize::from(v & INDEX_MASK),
+    )
+}
+
+/// Largest index a variable can carry (joints or parameters).
+pub const MAX_INDEX: usize = INDEX_MASK as usize;
+
+/// A product of variables, sorted, a variable repeated as often as its power.
+pub type Mono = Vec<Var>;
+
+/// A small fast hasher for monomials (the FxHash mix).
+#[derive(Default, Clone, Copy)]
+pub struct MonoHasher(u64);
+
+impl Hasher for MonoHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(word))
+                .wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+    fn write_usize(&mut self, n: usize) {
+        self.0 = (self.0.rotate_left(5) ^ n as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type Terms = HashMap<Mono, Rational, BuildHasherDefault<MonoHasher>>;
+
+/// A polynomial in canonical form (see the module documentation).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Poly {
+    terms: Terms,
+}
+
+/// Adds `coef · mono` into `terms`, dropping a coefficient that cancels.
+fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), Overflow> {
+    if coef.is_zero() {
+        return Ok(());
+    }
+    match terms.get_mut(&mono) {
+        Some(c) => {
+            *c = c.add(coef)?;
+            if c.is_zero() {
+                terms.remove(&mono);
+            }
+        }
+        None => {
+            terms.insert(mono, coef);
+        }
+    }
+    Ok(())
+}
+
+/// The cos partner of a sin variable.
+fn cos_of(sin: Var) -> Var {
+    var(VarKind::Cos, kind_of(sin).1)
+}
+
+/// Adds `coef · mono` reduced modulo sᵢ² = 1 − cᵢ².
+fn accumulate_reduced(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), Overflow> {
+    let square = mono
+        .windows(2)
+        .position(|w| w[0] == w[1] && kind_of(w[0]).0 == VarKind::Sin);
+    let Some(at) = square else {
+        return accumulate(terms, mono, coef);
+    };
+    let c = cos_of(mono[at]);
+    let mut rest = mono;
+    rest.drain(at..at + 2);
+    let mut with_c2 = rest.clone();
+    let insert = with_c2.partition_point(|v| *v < c);
+    with_c2.splice(insert..insert, [c, c]);
+    accumulate_reduced(terms, rest, coef)?;
+    accumulate_reduced(terms, with_c2, coef.neg()?)
+}
+
+fn merge(a: &[Var], b: &[Var]) -> Mono {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        if a[i] <= b[j] {
+            out.push(a[i]);
+            i += 1;
+        } else {
+            out.push(b[j]);
+            j += 1;
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
+}
+
+impl Poly {
+    /// 0.
+    pub fn zero() -> Poly {
+        Poly::default()
+    }
+
+    /// A constant.
+    pub fn constant(c: Rational) -> Poly {
+        let mut p = Poly::zero();
+        if !c.is_zero() {
+            p.terms.insert(Vec::new(), c);
+        }
+        p
+    }
+
+    /// 1.
+    pub fn one() -> Poly {
+        Poly::constant(Rational::ONE)
+    }
+
+    /// A single variable.
+    pub fn var(v: Var) -> Poly {
+        let mut p = Poly::zero();
+        p.terms.insert(vec![v], Rational::ONE);
+        p
+    }
+
+    /// True for 0.
+    pub fn is_zero(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// Number of monomials.
+    pub fn len(&self) -> usize {
+        self.terms.len()
+    }
+
+    /// True for 0 (no monomial).
+    pub fn is_empty(&self) -> bool {
+        self.terms.is_empty()
+    }
+
+    /// The value when the polynomial is a constant.
+    pub fn as_constant(&self) -> Option<Rational> {
+        match self.terms.len() {
+            0 => Some(Rational::ZERO),
+            1 => self.terms.get(&Vec::new()).copied(),
+            _ => None,
+        }
+    }
+
+    /// The monomials and their coefficients, in no particular order.
+    pub fn terms(&self) -> impl Iterator<Item = (&Mono, Rational)> {
+        self.terms.iter().map(|(m, c)| (m, *c))
+    }
+
+    /// The monomials sorted (total degree, then variables): a stable order for printing.
+    pub fn sorted_terms(&self) -> Vec<(&Mono, Rational)> {
+        let mut t: Vec<_> = self.terms().collect();
+        t.sort_by(|a, b| a.0.len().cmp(&b.0.len()).then_with(|| a.0.cmp(b.0)));
+        t
+    }
+
+    /// Builds a polynomial from monomials (sorted or not; reduced here).
+    pub fn from_terms(terms: impl IntoIterator<Item = (Mono, Rational)>) -> Result<Poly, Overflow> {
+        let mut p = Poly::zero();
+        for (mut m, c) in terms {
+            m.sort_unstable();
+            accumulate_reduced(&mut p.terms, m, c)?;
+        }
+        Ok(p)
+    }
+
+    /// self += other.
+    pub fn add_assign(&mut self, other: &Poly) -> Result<(), Overflow> {
+        for (m, c) in &other.terms {
+            accumulate(&mut self.terms, m.clone(), *c)?;
+        }
+        Ok(())
+    }
+
+    /// self += k · other.
+    pub fn add_scaled(&mut self, other: &Poly, k: Rational) -> Result<(), Overflow> {
+        for (m, c) in &other.terms {
+            accumulate(&mut self.terms, m.clone(), c.mul(k)?)?;
+        }
+        Ok(())
+    }
+
+    /// self + other.
+    pub fn add(&self, other: &Poly) -> Result<Poly, Overflow> {
+        let mut p = self.clone();
+        p.add_assign(other)?;
+        Ok(p)
+    }
+
+    /// self − other.
+    pub fn sub(&self, other: &Poly) -> Result<Poly, Overflow> {
+        let mut p = self.clone();
+        p.add_scaled(other, Rational::integer(-1))?;
+        Ok(p)
+    }
+
+    /// k · self.
+    pub fn scale(&self, k: Rational) -> Result<Poly, Overflow> {
+        let mut p = Poly::zero();
+        p.add_scaled(self, k)?;
+        Ok(p)
+    }
+
+    /// −self.
+    pub fn neg(&self) -> Result<Poly, Overflow> {
+        self.scale(Rational::integer(-1))
+    }
+
+    /// self × other, reduced.
+    pub fn mul(&self, other: &Poly) -> Result<Poly, Overflow> {
+        let mut p = Poly::zero();
+        p.add_product(self, other)?;
+        Ok(p)
+    }
+
+    /// self += a × b, reduced.
+    pub fn add_product(&mut self, a: &Poly, b: &Poly) -> Result<(), Overflow> {
+        let (small, large) = if a.len() <= b.len() { (a, b) } else { (b, a) };
+        for (ma, ca) in &small.terms {
+            for (mb, cb) in &large.terms {
+                accumulate_reduced(&mut self.terms, merge(ma, mb), ca.mul(*cb)?)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// self × v (one variable), reduced.
+    pub fn mul_var(&self, v: Var) -> Result<Poly, Overflow> {
+        let mut p = Poly::zero();
+        for (m, c) in &self.terms {
+            accumulate_reduced(&mut p.terms, merge(m, &[v]), *c)?;
+        }
+        Ok(p)
+    }
+
+    /// self raised to a small power.
+    pub fn pow(&self, n: u32) -> Result<Poly, Overflow> {
+        let mut p = Poly::one();
+        for _ in 0..n {
+            p = p.mul(self)?;
+        }
+        Ok(p)
+    }
+
+    /// ∂/∂qⱼ, with dcⱼ = −sⱼ dqⱼ, dsⱼ = cⱼ dqⱼ for a revolute joint and
+    /// `prismatic` telling that qⱼ itself is the variable.
+    pub fn derivative(&self, joint: usize, prismatic: bool) -> Result<Poly, Overflow> {
+        let mut p = Poly::zero();
+        let (c, s, q) = (
+            var(VarKind::Cos, joint),
+            var(VarKind::Sin, joint),
+            var(VarKind::Q, joint),
+        );
+        for (m, coef) in &self.terms {
+            if prismatic {
+                let power = m.iter().filter(|v| **v == q).count();
+                if power > 0 {
+                    let mut rest = m.clone();
+                    if let Some(k) = rest.iter().position(|v| *v == q) {
+                        rest.remove(k);
+                    }
+                    accumulate(
+                        &mut p.terms,
+                        rest,
+                        coef.mul(Rational::integer(power as i128))?,
+                    )?;
+                }
+                continue;
+            }
+            let cos_power = m.iter().filter(|v| **v == c).count();
+            if cos_power > 0 {
+                // d(c^a) = −a c^(a−1) s
+                let mut rest = m.clone();
+                if let Some(k) = rest.iter().position(|v| *v == c) {
+                    rest.remove(k);
+                }
+                let rest = merge(&rest, &[s]);
+                accumulate_reduced(
+                    &mut p.terms,
+                    rest,
+                    coef.mul(Rational::integer(-(cos_power as i128)))?,
+                )?;
+            }
+            if let Some(k) = m.iter().position(|v| *v == s) {
+                let mut rest = m.clone();
+                rest.remove(k);
+                accumulate(&mut p.terms, merge(&rest, &[c]), *coef)?;
+            }
+        }
+        Ok(p)
+    }
+
+    /// The value with every variable given by `value`.
+    pub fn eval(&self, value: &dyn Fn(Var) -> f64) -> f64 {
+        self.terms
+            .iter()
+            .map(|(m, c)| m.iter().fold(c.to_f64(), |acc, v| acc * value(*v)))
+            .sum()
+    }
+
+    /// The largest power of one variable.
+    pub fn degree_in(&self, v: Var) -> usize {
+        self.terms
+            .keys()
+            .map(|m| m.iter().filter(|x| **x == v).count())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The polynomial with every occurrence of the variables for which
+    /// `value` answers replaced by that polynomial.
+    pub fn substitute(&self, value: &dyn Fn(Var) -> Option<Poly>) -> Result<Poly, Overflow> {
+        let mut out = Poly::zero();
+        for (m, c) in &self.terms {
+            let mut kept = Vec::new();
+            let mut factor = Poly::constant(*c);
+            for v in m {
+                match value(*v) {
+                    Some(p) => factor = factor.mul(&p)?,
+                    None => kept.push(*v),
+                }
+            }
+            let mut term = Poly::zero();
+            for (fm, fc) in &factor.terms {
+                accumulate_reduced(&mut term.terms, merge(fm, &kept), *fc)?;
+            }
+            out.add_assign(&term)?;
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(i: usize) -> Poly {
+        Poly::var(var(VarKind::Cos, i))
+    }
+    fn s(i: usize) -> Poly {
+        Poly::var(var(VarKind::Sin, i))
+    }
+    fn k(n: i128) -> Poly {
+        Poly::constant(Rational::integer(n))
+    }
+
+    #[test]
+    fn pythagoras_reduces_to_one() {
+        let p = c(0)
+            .mul(&c(0))
+            .unwrap()
+            .add(&s(0).mul(&s(0)).unwrap())
+            .unwrap();
+        assert_eq!(p, k(1));
+        // s⁴ = (1 − c²)² = 1 − 2c² + c⁴
+        let s4 = s(1).pow(4).unwrap();
+        let c2 = c(1).pow(2).unwrap();
+        let expected = k(1)
+            .sub(&c2.scale(Rational::integer(2)).unwrap())
+            .unwrap()
+            .add(&c2.pow(2).unwrap())
+            .unwrap();
+        assert_eq!(s4, expected);
+    }
+
+    #[test]
+    fn derivative_of_sin_cos_product() {
+        // d/dq (s c) = c² − s² = 2c² − 1
+        let p = s(0).mul(&c(0)).unwrap();
+        let d = p.derivative(0, false).unwrap();
+        let expected = c(0)
+            .pow(2)
+            .unwrap()
+            .scale(Rational::integer(2))
+            .unwrap()
+            .sub(&k(1))
+            .unwrap();
+        assert_eq!(d, expected);
+        // d/dq q³ = 3 q²
+        let q = Poly::var(var(VarKind::Q, 2));
+        assert_eq!(
+            q.pow(3).unwrap().derivative(2, true).unwrap(),
+            q.pow(2).unwrap().scale(Rational::integer(3)).unwrap()
+        );
+    }
+
+    #[test]
+    fn variables_round_trip() {
+        for kind in KINDS {
+            assert_eq!(kind_of(var(kind, 37)), (kind, 37));
+        }
+    }
+}

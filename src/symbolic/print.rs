@@ -1,0 +1,393 @@
+//! Printing canonical polynomials as people write rigid-body terms: the
+//! equations language of `audit` (which reads it back) and LaTeX.
+//!
+//! The trigonometric part is rewritten in the Fourier basis within each group
+//! of joints whose axes stay parallel (a planar sub-chain), so that
+//! c₂c₃ − s₂s₃ prints as cos(q2 + q3) and 2s₂c₂ as sin(2*q2); across groups
+//! the factors stay products, cos(q1)*cos(q2 + q3). Both bases are bases of
+//! the trigonometric polynomials, so the printed form is as canonical as the
+//! polynomial.
+
+use std::collections::BTreeMap;
+
+use super::poly::{Mono, Poly, Var, VarKind, kind_of};
+use super::rational::{Overflow, Rational};
+
+/// One trigonometric factor: cos or sin of Σ nⱼ qⱼ.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Harmonic {
+    /// (joint, nⱼ), sorted by joint, nⱼ ≠ 0, the first nⱼ positive.
+    pub angle: Vec<(usize, i32)>,
+    /// sin rather than cos.
+    pub sin: bool,
+}
+
+/// A product of harmonics, one per group of parallel joints.
+pub type TrigKey = Vec<Harmonic>;
+
+/// The rewriting of a polynomial into Σ (polynomial in the other variables) × Π harmonics.
+pub type Fourier = BTreeMap<TrigKey, Poly>;
+
+/// How to print: parameter names and the groups of parallel joints.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Printer {
+    /// Parameter names in the equations language, by parameter index.
+    pub names: Vec<String>,
+    /// The same in LaTeX.
+    pub latex: Vec<String>,
+    /// group[j]: the group of joint j (joints of one group have parallel axes).
+    pub group: Vec<usize>,
+}
+
+/// cos/sin of Σ nⱼ qⱼ, as a sparse map joint → nⱼ plus the kind.
+type Wave = (BTreeMap<usize, i32>, bool);
+
+fn normalise(mut wave: Wave, coef: Rational) -> Result<Option<(Wave, Rational)>, Overflow> {
+    wave.0.retain(|_, n| *n != 0);
+    let mut coef = coef;
+    if wave.0.values().next().is_some_and(|n| *n < 0) {
+        for n in wave.0.values_mut() {
+            *n = -*n;
+        }
+        if wave.1 {
+            coef = coef.neg()?;
+        }
+    }
+    if wave.0.is_empty() && wave.1 {
+        return Ok(None);
+    }
+    Ok(Some((wave, coef)))
+}
+
+/// Multiplies a sum of waves by cos qⱼ (sin = false) or sin qⱼ.
+fn times(
+    waves: Vec<(Wave, Rational)>,
+    joint: usize,
+    sin: bool,
+) -> Result<Vec<(Wave, Rational)>, Overflow> {
+    let half = Rational::new(1, 2)?;
+    let mut out: BTreeMap<Vec<(usize, i32)>, [Rational; 2]> = BTreeMap::new();
+    for ((angle, is_sin), c) in waves {
+        let shifted = |d: i32| {
+            let mut a = angle.clone();
+            *a.entry(joint).or_insert(0) += d;
+            a
+        };
+        let h = c.mul(half)?;
+        // cos A cos B = ½[cos(A+B) + cos(A−B)]; sin A cos B = ½[sin(A+B) + sin(A−B)]
+        // cos A sin B = ½[sin(A+B) − sin(A−B)]; sin A sin B = ½[cos(A−B) − cos(A+B)]
+        let parts: [(i32, bool, Rational); 2] = match (is_sin, sin) {
+            (false, false) => [(1, false, h), (-1, false, h)],
+            (true, false) => [(1, true, h), (-1, true, h)],
+            (false, true) => [(1, true, h), (-1, true, h.neg()?)],
+            (true, true) => [(-1, false, h), (1, false, h.neg()?)],
+        };
+        for (d, s, k) in parts {
+            if let Some(((a, s), k)) = normalise((shifted(d), s), k)? {
+                let key: Vec<(usize, i32)> = a.into_iter().collect();
+                let slot = &mut out.entry(key).or_insert([Rational::ZERO; 2])[usize::from(s)];
+                *slot = slot.add(k)?;
+            }
+        }
+    }
+    Ok(out
+        .into_iter()
+        .flat_map(|(a, [c, s])| {
+            let map: BTreeMap<usize, i32> = a.into_iter().collect();
+            [((map.clone(), false), c), ((map, true), s)]
+        })
+        .filter(|(_, k)| !k.is_zero())
+        .collect())
+}
+
+impl Printer {
+    fn group_of(&self, joint: usize) -> usize {
+        self.group.get(joint).copied().unwrap_or(joint)
+    }
+
+    /// The Fourier form of `p`: each monomial's cos/sin factors rewritten as
+    /// harmonics per group of parallel joints.
+    pub fn fourier(&self, p: &Poly) -> Result<Fourier, Overflow> {
+        let mut out = Fourier::new();
+        for (mono, coef) in p.terms() {
+            let (trig, rest): (Mono, Mono) = mono
+                .iter()
+                .partition(|v| matches!(kind_of(**v).0, VarKind::Cos | VarKind::Sin));
+            // Per group: the sum of waves of its factors.
+            let mut per_group: BTreeMap<usize, Vec<(Wave, Rational)>> = BTreeMap::new();
+            for v in trig {
+                let (kind, j) = kind_of(v);
+                let g = per_group
+                    .entry(self.group_of(j))
+                    .or_insert_with(|| vec![((BTreeMap::new(), false), Rational::ONE)]);
+                *g = times(std::mem::take(g), j, kind == VarKind::Sin)?;
+            }
+            // The product over groups: every choice of one wave per group.
+            let mut products: Vec<(TrigKey, Rational)> = vec![(Vec::new(), coef)];
+            for waves in per_group.into_values() {
+                let mut next = Vec::new();
+                for (key, k) in &products {
+                    for ((angle, sin), c) in &waves {
+                        let mut key = key.clone();
+                        if !angle.is_empty() {
+                            key.push(Harmonic {
+                                angle: angle.iter().map(|(j, n)| (*j, *n)).collect(),
+                                sin: *sin,
+                            });
+                        }
+                        next.push((key, k.mul(*c)?));
+                    }
+                }
+                products = next;
+            }
+            for (key, k) in products {
+                let term = Poly::from_terms([(rest.clone(), k)])?;
+                let slot = out.entry(key).or_default();
+                slot.add_assign(&term)?;
+            }
+        }
+        out.retain(|_, p| !p.is_zero());
+        Ok(out)
+    }
+
+    fn var_text(&self, v: Var, latex: bool) -> String {
+        let (kind, i) = kind_of(v);
+        match (kind, latex) {
+            (VarKind::Param, false) => self
+                .names
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("p{i}")),
+            (VarKind::Param, true) => self
+                .latex
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("p_{{{i}}}")),
+            (VarKind::Q, false) => format!("q{}", i + 1),
+            (VarKind::Q, true) => format!("q_{{{}}}", i + 1),
+            (VarKind::Qd, false) => format!("qd{}", i + 1),
+            (VarKind::Qd, true) => format!("\\dot{{q}}_{{{}}}", i + 1),
+            (VarKind::Qdd, false) => format!("qdd{}", i + 1),
+            (VarKind::Qdd, true) => format!("\\ddot{{q}}_{{{}}}", i + 1),
+            (VarKind::Cos, false) => format!("cos(q{})", i + 1),
+            (VarKind::Cos, true) => format!("\\cos q_{{{}}}", i + 1),
+            (VarKind::Sin, false) => format!("sin(q{})", i + 1),
+            (VarKind::Sin, true) => format!("\\sin q_{{{}}}", i + 1),
+        }
+    }
+
+    /// The variables of a monomial as factors: `a2^2*m3`.
+    fn factors(&self, mono: &[Var], latex: bool) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut k = 0;
+        while k < mono.len() {
+            let v = mono[k];
+            let power = mono[k..].iter().take_while(|x| **x == v).count();
+            let name = self.var_text(v, latex);
+            out.push(match (power, latex) {
+                (1, _) => name,
+                (p, false) => format!("{name}^{p}"),
+                (p, true) => format!("{name}^{{{p}}}"),
+            });
+            k += power;
+        }
+        out
+    }
+
+    fn harmonic_text(h: &Harmonic, latex: bool) -> String {
+        let g = h.angle.iter().fold(0, |g, (_, n)| gcd(g, n.unsigned_abs()));
+        let g = g.max(1) as i32;
+        let mut inner = String::new();
+        for (k, (j, n)) in h.angle.iter().enumerate() {
+            let n = n / g;
+            let q = if latex {
+                format!("q_{{{}}}", j + 1)
+            } else {
+                format!("q{}", j + 1)
+            };
+            let sign = if n < 0 {
+                " - "
+            } else if k > 0 {
+                " + "
+            } else {
+                ""
+            };
+            let sep = if latex { " " } else { "*" };
+            let mag = n.unsigned_abs();
+            inner += sign;
+            inner += &if mag == 1 {
+                q
+            } else {
+                format!("{mag}{sep}{q}")
+            };
+        }
+        let arg = match (g, h.angle.len(), latex) {
+            (1, _, _) => inner,
+            (g, 1, false) => format!("{g}*{inner}"),
+            (g, 1, true) => format!("{g} {inner}"),
+            (g, _, false) => format!("{g}*({inner})"),
+            (g, _, true) => format!("{g} ({inner})"),
+        };
+        match (h.sin, latex) {
+            (false, false) => format!("cos({arg})"),
+            (true, false) => format!("sin({arg})"),
+            (false, true) => format!("\\cos({arg})"),
+            (true, true) => format!("\\sin({arg})"),
+        }
+    }
+
+    /// `p` in the equations language (`0` for the zero polynomial).
+    pub fn text(&self, p: &Poly) -> Result<String, Overflow> {
+        self.render(p, false)
+    }
+
+    /// `p` in LaTeX.
+    pub fn latex(&self, p: &Poly) -> Result<String, Overflow> {
+        self.render(p, true)
+    }
+
+    fn render(&self, p: &Poly, latex: bool) -> Result<String, Overflow> {
+        let fourier = self.fourier(p)?;
+        let mut out = String::new();
+        for (key, coef) in &fourier {
+            let trig: Vec<String> = key.iter().map(|h| Self::harmonic_text(h, latex)).collect();
+            let terms = coef.sorted_terms();
+            let (negative, body) = if terms.len() == 1 {
+                let (m, c) = terms[0];
+                let mut fs = self.factors(m, latex);
+                fs.extend(trig);
+                (
+                    c.numer() < 0,
+                    self.product(c.numer().unsigned_abs(), c.denom(), fs, latex),
+                )
+            } else {
+                let inner = self.sum(&terms, latex);
+                let mut fs = vec![if latex {
+                    format!("\\left({inner}\\right)")
+                } else {
+                    format!("({inner})")
+                }];
+                fs.extend(trig);
+                (false, fs.join(if latex { " " } else { "*" }))
+            };
+            push_signed(&mut out, negative, &body);
+        }
+        Ok(if out.is_empty() { "0".to_string() } else { out })
+    }
+
+    fn sum(&self, terms: &[(&Mono, Rational)], latex: bool) -> String {
+        let mut out = String::new();
+        for (m, c) in terms {
+            let body = self.product(
+                c.numer().unsigned_abs(),
+                c.denom(),
+                self.factors(m, latex),
+                latex,
+            );
+            push_signed(&mut out, c.numer() < 0, &body);
+        }
+        out
+    }
+
+    /// |coefficient| times the factors.
+    fn product(&self, num: u128, den: i128, factors: Vec<String>, latex: bool) -> String {
+        let magnitude = Rational::new(num as i128, den).unwrap_or(Rational::ONE);
+        let coef = if latex && !magnitude.is_integer() && magnitude.to_string().contains('/') {
+            format!("\\frac{{{num}}}{{{den}}}")
+        } else {
+            magnitude.to_string()
+        };
+        let sep = if latex { " " } else { "*" };
+        match (factors.is_empty(), num == 1 && den == 1) {
+            (true, _) => coef,
+            (false, true) => factors.join(sep),
+            (false, false) => format!("{coef}{sep}{}", factors.join(sep)),
+        }
+    }
+}
+
+fn push_signed(out: &mut String, negative: bool, body: &str) {
+    match (out.is_empty(), negative) {
+        (true, false) => out.push_str(body),
+        (true, true) => {
+            out.push('-');
+            out.push_str(body);
+        }
+        (false, false) => {
+            out.push_str(" + ");
+            out.push_str(body);
+        }
+        (false, true) => {
+            out.push_str(" - ");
+            out.push_str(body);
+        }
+    }
+}
+
+fn gcd(a: u32, b: u32) -> u32 {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+/// cos(Σ nⱼ qⱼ) and sin(Σ nⱼ qⱼ) as canonical polynomials in cⱼ, sⱼ
+/// (the real and imaginary parts of Π (cⱼ + i sⱼ)^nⱼ).
+pub fn harmonic_poly(angle: &[(usize, i32)]) -> Result<(Poly, Poly), Overflow> {
+    use super::poly::var;
+    let (mut re, mut im) = (Poly::one(), Poly::zero());
+    for (j, n) in angle {
+        let c = Poly::var(var(VarKind::Cos, *j));
+        let s = Poly::var(var(VarKind::Sin, *j));
+        let s = if *n < 0 { s.neg()? } else { s };
+        for _ in 0..n.unsigned_abs() {
+            // (re + i im)(c + i s) = (re c − im s) + i (re s + im c)
+            let r = re.mul(&c)?.sub(&im.mul(&s)?)?;
+            let i = re.mul(&s)?.add(&im.mul(&c)?)?;
+            (re, im) = (r, i);
+        }
+    }
+    Ok((re, im))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::poly::var;
+    use super::*;
+
+    fn c(i: usize) -> Poly {
+        Poly::var(var(VarKind::Cos, i))
+    }
+    fn s(i: usize) -> Poly {
+        Poly::var(var(VarKind::Sin, i))
+    }
+
+    #[test]
+    fn angle_sums_and_double_angles_are_recognised() {
+        let p = Printer {
+            group: vec![0, 1, 1],
+            ..Printer::default()
+        };
+        let sum = c(1)
+            .mul(&c(2))
+            .unwrap()
+            .sub(&s(1).mul(&s(2)).unwrap())
+            .unwrap();
+        assert_eq!(p.text(&sum).unwrap(), "cos(q2 + q3)");
+        let double = s(1)
+            .mul(&c(1))
+            .unwrap()
+            .scale(Rational::integer(2))
+            .unwrap();
+        assert_eq!(p.text(&double).unwrap(), "sin(2*q2)");
+        // Across groups the factors stay products.
+        assert_eq!(
+            p.text(&c(0).mul(&sum).unwrap()).unwrap(),
+            "cos(q1)*cos(q2 + q3)"
+        );
+        let (re, im) = harmonic_poly(&[(1, 2), (2, 2)]).unwrap();
+        assert_eq!(p.text(&im).unwrap(), "sin(2*(q2 + q3))");
+        assert_eq!(p.text(&re).unwrap(), "cos(2*(q2 + q3))");
+        let (_, minus) = harmonic_poly(&[(1, 1), (2, -1)]).unwrap();
+        assert_eq!(p.text(&minus).unwrap(), "sin(q2 - q3)");
+        assert_eq!(p.latex(&minus).unwrap(), "\\sin(q_{2} - q_{3})");
+        assert_eq!(p.text(&Poly::zero()).unwrap(), "0");
+    }
+}

@@ -1,0 +1,297 @@
+//! Exact rational numbers on `i128`, with every operation checked.
+//!
+//! Our own type rather than `num-rational`: that crate is not among the
+//! project's allowed dependencies, and its `Ratio<i128>` panics on overflow
+//! (its `Checked*` traits cover only some operations), while here an
+//! overflow must be an error. Rigid-body coefficients built from decimal
+//! literals of a URDF stay far below `i128`'s 1.7e38 for arms of ordinary
+//! size; when they do not, the caller gets [`Overflow`] and can keep that
+//! quantity symbolic instead.
+
+use std::fmt;
+
+/// An arithmetic result did not fit in `i128`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("an exact coefficient does not fit in 128 bits")]
+pub struct Overflow;
+
+/// num / den in lowest terms, den > 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Rational {
+    num: i128,
+    den: i128,
+}
+
+fn gcd(mut a: i128, mut b: i128) -> i128 {
+    a = a.abs();
+    b = b.abs();
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+impl Rational {
+    /// Zero.
+    pub const ZERO: Rational = Rational { num: 0, den: 1 };
+    /// One.
+    pub const ONE: Rational = Rational { num: 1, den: 1 };
+
+    /// The integer `n`.
+    pub const fn integer(n: i128) -> Rational {
+        Rational { num: n, den: 1 }
+    }
+
+    /// num / den in lowest terms; an error when den is 0 or the sign flip overflows.
+    pub fn new(num: i128, den: i128) -> Result<Rational, Overflow> {
+        if den == 0 {
+            return Err(Overflow);
+        }
+        let g = gcd(num, den).max(1);
+        let (mut num, mut den) = (num / g, den / g);
+        if den < 0 {
+            num = num.checked_neg().ok_or(Overflow)?;
+            den = den.checked_neg().ok_or(Overflow)?;
+        }
+        Ok(Rational { num, den })
+    }
+
+    /// The numerator (lowest terms, carries the sign).
+    pub fn numer(self) -> i128 {
+        self.num
+    }
+
+    /// The denominator (lowest terms, positive).
+    pub fn denom(self) -> i128 {
+        self.den
+    }
+
+    /// True for 0.
+    pub fn is_zero(self) -> bool {
+        self.num == 0
+    }
+
+    /// True for an integer.
+    pub fn is_integer(self) -> bool {
+        self.den == 1
+    }
+
+    /// The nearest `f64`.
+    pub fn to_f64(self) -> f64 {
+        self.num as f64 / self.den as f64
+    }
+
+    /// self + other.
+    pub fn add(self, other: Rational) -> Result<Rational, Overflow> {
+        if self.den == other.den {
+            let num = self.num.checked_add(other.num).ok_or(Overflow)?;
+            return if self.den == 1 {
+                Ok(Rational { num, den: 1 })
+            } else {
+                Rational::new(num, self.den)
+            };
+        }
+        let g = gcd(self.den, other.den);
+        let (da, db) = (self.den / g, other.den / g);
+        let num = self
+            .num
+            .checked_mul(db)
+            .and_then(|a| other.num.checked_mul(da).and_then(|b| a.checked_add(b)))
+            .ok_or(Overflow)?;
+        let den = self.den.checked_mul(db).ok_or(Overflow)?;
+        Rational::new(num, den)
+    }
+
+    /// −self.
+    pub fn neg(self) -> Result<Rational, Overflow> {
+        Ok(Rational {
+            num: self.num.checked_neg().ok_or(Overflow)?,
+            den: self.den,
+        })
+    }
+
+    /// self − other.
+    pub fn sub(self, other: Rational) -> Result<Rational, Overflow> {
+        self.add(other.neg()?)
+    }
+
+    /// self × other.
+    pub fn mul(self, other: Rational) -> Result<Rational, Overflow> {
+        if self.den == 1 && other.den == 1 {
+            return Ok(Rational {
+                num: self.num.checked_mul(other.num).ok_or(Overflow)?,
+                den: 1,
+            });
+        }
+        // Cross-cancel first so that the products stay small.
+        let g1 = gcd(self.num, other.den).max(1);
+        let g2 = gcd(other.num, self.den).max(1);
+        let num = (self.num / g1)
+            .checked_mul(other.num / g2)
+            .ok_or(Overflow)?;
+        let den = (self.den / g2)
+            .checked_mul(other.den / g1)
+            .ok_or(Overflow)?;
+        Ok(Rational { num, den })
+    }
+
+    /// 1 / self; an error for 0.
+    pub fn recip(self) -> Result<Rational, Overflow> {
+        Rational::new(self.den, self.num)
+    }
+
+    /// The exact value of the decimal a number was most likely written as:
+    /// the shortest decimal of at most 12 significant digits within 4 ulps
+    /// of `x` (this undoes the rounding of arithmetic on literals, such as
+    /// 0.20000000000000004 from merging a fixed joint into a body whose
+    /// centre of mass is written 0.2), else the shortest decimal that reads
+    /// back as `x` (Rust's round-trip formatting). For a number read from a
+    /// decimal literal of up to 17 significant digits, that is the literal's
+    /// own value. `None` for a non-finite `x` or one whose decimal does not fit.
+    pub fn from_decimal_f64(x: f64) -> Option<Rational> {
+        if !x.is_finite() {
+            return None;
+        }
+        for digits in 0..12 {
+            let text = format!("{x:.digits$e}");
+            if let Ok(y) = text.parse::<f64>()
+                && (y - x).abs() <= 4.0 * f64::EPSILON * x.abs()
+            {
+                return Rational::parse_decimal(&text);
+            }
+        }
+        Rational::parse_decimal(&format!("{x:e}"))
+    }
+
+    /// The exact value of a decimal literal such as `-0.13585`, `2.5e-3` or `12`.
+    pub fn parse_decimal(text: &str) -> Option<Rational> {
+        let text = text.trim();
+        let (mantissa, exponent) = match text.find(['e', 'E']) {
+            Some(k) => (&text[..k], text[k + 1..].parse::<i32>().ok()?),
+            None => (text, 0),
+        };
+        let (negative, mantissa) = match mantissa.strip_prefix('-') {
+            Some(m) => (true, m),
+            None => (false, mantissa.strip_prefix('+').unwrap_or(mantissa)),
+        };
+        let (whole, fraction) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+        if whole.is_empty() && fraction.is_empty() {
+            return None;
+        }
+        let mut num: i128 = 0;
+        for c in whole.chars().chain(fraction.chars()) {
+            let d = c.to_digit(10)?;
+            num = num.checked_mul(10)?.checked_add(i128::from(d))?;
+        }
+        if negative {
+            num = -num;
+        }
+        let shift = exponent.checked_sub(i32::try_from(fraction.len()).ok()?)?;
+        let power = 10i128.checked_pow(shift.unsigned_abs())?;
+        if shift >= 0 {
+            Rational::new(num.checked_mul(power)?, 1).ok()
+        } else {
+            Rational::new(num, power).ok()
+        }
+    }
+
+    /// The denominator is 2ᵃ5ᵇ, so the value has a finite decimal expansion.
+    fn decimal_digits(self) -> Option<String> {
+        let mut d = self.den;
+        let (mut twos, mut fives) = (0u32, 0u32);
+        while d % 2 == 0 {
+            d /= 2;
+            twos += 1;
+        }
+        while d % 5 == 0 {
+            d /= 5;
+            fives += 1;
+        }
+        if d != 1 || self.den == 1 {
+            return None;
+        }
+        let places = twos.max(fives);
+        let scaled = self
+            .num
+            .checked_mul(10i128.checked_pow(places)? / self.den)?;
+        let digits = scaled.unsigned_abs().to_string();
+        let places = places as usize;
+        let padded = format!("{digits:0>width$}", width = places + 1);
+        let (int, frac) = padded.split_at(padded.len() - places);
+        Some(format!("{}{int}.{frac}", if scaled < 0 { "-" } else { "" }))
+    }
+}
+
+impl fmt::Display for Rational {
+    /// An integer, a decimal when that is shorter than the fraction, else `n/d`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.den == 1 {
+            return write!(f, "{}", self.num);
+        }
+        let fraction = format!("{}/{}", self.num, self.den);
+        match self.decimal_digits() {
+            Some(d) if d.len() < fraction.len() => f.write_str(&d),
+            _ => f.write_str(&fraction),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn r(n: i128, d: i128) -> Rational {
+        Rational::new(n, d).unwrap()
+    }
+
+    #[test]
+    fn arithmetic_is_exact_and_reduced() {
+        assert_eq!(r(1, 3).add(r(1, 6)).unwrap(), r(1, 2));
+        assert_eq!(r(2, -4), r(-1, 2));
+        assert_eq!(r(3, 4).mul(r(8, 9)).unwrap(), r(2, 3));
+        assert_eq!(r(3, 4).sub(r(3, 4)).unwrap(), Rational::ZERO);
+        assert_eq!(r(-5, 7).recip().unwrap(), r(-7, 5));
+        assert_eq!(Rational::ZERO.recip(), Err(Overflow));
+    }
+
+    #[test]
+    fn overflow_is_an_error_not_a_wrap() {
+        let big = Rational::integer(i128::MAX / 2 + 1);
+        assert_eq!(big.add(big), Err(Overflow));
+        assert_eq!(big.mul(Rational::integer(2)), Err(Overflow));
+        assert_eq!(Rational::integer(i128::MIN).neg(), Err(Overflow));
+        let tiny = r(1, i128::MAX);
+        assert_eq!(tiny.add(r(1, i128::MAX - 1)), Err(Overflow));
+    }
+
+    #[test]
+    fn decimals_enter_exactly() {
+        assert_eq!(Rational::parse_decimal("0.13585"), Some(r(2717, 20000)));
+        assert_eq!(Rational::parse_decimal("-2.5e-3"), Some(r(-1, 400)));
+        assert_eq!(Rational::parse_decimal("12"), Some(Rational::integer(12)));
+        assert_eq!(Rational::parse_decimal("1E2"), Some(Rational::integer(100)));
+        assert_eq!(Rational::parse_decimal("x"), None);
+        assert_eq!(Rational::parse_decimal("1e400"), None);
+        // The f64 read from "0.10625" formats back to that literal.
+        assert_eq!(Rational::from_decimal_f64(0.10625), Some(r(17, 160)));
+        assert_eq!(Rational::from_decimal_f64(f64::NAN), None);
+        // Arithmetic noise on a literal is undone; a long literal is kept.
+        assert_eq!(Rational::from_decimal_f64(0.1 + 0.2), Some(r(3, 10)));
+        assert_eq!(
+            Rational::from_decimal_f64(0.06614583333333333),
+            Some(r(6614583333333333, 100_000_000_000_000_000))
+        );
+    }
+
+    #[test]
+    fn display_picks_the_shorter_form() {
+        assert_eq!(r(981, 100).to_string(), "9.81");
+        assert_eq!(r(1, 3).to_string(), "1/3");
+        assert_eq!(r(1, 4).to_string(), "1/4");
+        assert_eq!(r(-3, 2).to_string(), "-3/2");
+        assert_eq!(r(-1, 400).to_string(), "-1/400");
+        assert_eq!(r(2717, 20000).to_string(), "0.13585");
+        assert_eq!(r(-2717, 20000).to_string(), "-0.13585");
+        assert_eq!(r(-1, 20000).to_string(), "-1/20000");
+    }
+}

@@ -1,0 +1,352 @@
+//! `armcheck derive`: the derived terms of an arm as one serialisable value,
+//! and its TOML (an equations file the audit reads), LaTeX and Markdown forms.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::model::{ArmModel, JointKind};
+
+use super::SymbolicError;
+use super::chain::{ChainPoly, Parameterisation};
+use super::derive::{TermSet, Terms, derive};
+use super::params::{Parameter, ParameterTable, SymbolChoice};
+use super::poly::Poly;
+use super::print::Printer;
+
+/// What `derive` is asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeriveOptions {
+    /// Which kinds of quantities are symbols.
+    pub symbols: SymbolChoice,
+    /// Which terms.
+    pub terms: TermSet,
+}
+
+impl Default for DeriveOptions {
+    fn default() -> Self {
+        DeriveOptions {
+            symbols: SymbolChoice::all(),
+            terms: TermSet {
+                mass: true,
+                coriolis: true,
+                gravity: true,
+                bias: true,
+                fk: false,
+            },
+        }
+    }
+}
+
+/// Parses `--terms`: a comma-separated list of M, C, G, b, fk.
+pub fn parse_terms(text: &str) -> Result<TermSet, SymbolicError> {
+    let mut set = TermSet::default();
+    for word in text.split(',') {
+        match word.trim() {
+            "M" => set.mass = true,
+            "C" => set.coriolis = true,
+            "G" => set.gravity = true,
+            "b" => set.bias = true,
+            "fk" => set.fk = true,
+            other => {
+                return Err(SymbolicError::Usage(format!(
+                    "--terms: '{other}' is not one of M, C, G, b, fk"
+                )));
+            }
+        }
+    }
+    Ok(set)
+}
+
+/// One derived term.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DerivedTerm {
+    /// Its id (the term itself).
+    pub id: String,
+    /// The term, as the equations language names it: `M[1,2]`.
+    pub term: String,
+    /// The closed form in the equations language.
+    pub expr: String,
+    /// The closed form in LaTeX.
+    pub latex: String,
+    /// Its LaTeX left-hand side.
+    #[serde(skip)]
+    pub lhs: String,
+    /// Number of monomials of its canonical polynomial.
+    #[serde(skip)]
+    pub monomials: usize,
+}
+
+/// Size and time of the derivation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stats {
+    /// Monomials of all derived terms, canonical form.
+    pub monomials: usize,
+    /// Wall time of building the chain and deriving the terms (s), printing excluded.
+    pub seconds: f64,
+}
+
+/// The output of `armcheck derive`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Derivation {
+    /// The URDF.
+    pub urdf: String,
+    /// The robot's name.
+    pub robot: String,
+    /// The tip of the chain.
+    pub tip: String,
+    /// Moving joints.
+    pub dof: usize,
+    /// The terms.
+    pub terms: Vec<DerivedTerm>,
+    /// Symbols and named constants, by name.
+    pub parameters: BTreeMap<String, Parameter>,
+    /// Size and time.
+    pub stats: Stats,
+}
+
+/// Joint groups for printing: consecutive revolute joints whose axes stay parallel.
+pub fn parallel_groups(model: &ArmModel) -> Vec<usize> {
+    let mut group = Vec::with_capacity(model.dof());
+    for (j, joint) in model.joints.iter().enumerate() {
+        let joined = j > 0 && {
+            let prev = &model.joints[j - 1];
+            let here = joint.origin.rotation * joint.axis.into_inner();
+            prev.kind != JointKind::Prismatic
+                && joint.kind != JointKind::Prismatic
+                && here.cross(&prev.axis).norm() < 1e-12
+        };
+        group.push(if joined { group[j - 1] } else { j });
+    }
+    group
+}
+
+/// The printer for a parameter table.
+pub fn printer(model: &ArmModel, table: &ParameterTable) -> Printer {
+    Printer {
+        names: table.list.iter().map(|p| p.name.clone()).collect(),
+        latex: table.list.iter().map(|p| p.latex.clone()).collect(),
+        group: parallel_groups(model),
+    }
+}
+
+/// The chain of `model` and its terms, with quantities made by `rule`.
+pub fn derive_terms(
+    model: &ArmModel,
+    rule: &Parameterisation,
+    table: ParameterTable,
+    set: TermSet,
+) -> Result<(ChainPoly, Terms), SymbolicError> {
+    let chain = ChainPoly::build(model, rule, table)?;
+    let terms = derive(&chain, set)?;
+    Ok((chain, terms))
+}
+
+/// Derives the asked terms of `model`.
+pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivation, SymbolicError> {
+    let within = |e: SymbolicError| SymbolicError::In {
+        file: model.source.clone(),
+        source: Box::new(e),
+    };
+    let started = Instant::now();
+    let rule = Parameterisation::Symbols(options.symbols.clone());
+    let (chain, terms) =
+        derive_terms(model, &rule, ParameterTable::default(), options.terms).map_err(within)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let p = printer(model, &chain.table);
+    let mut out = Vec::new();
+    let mut push = |term: String, lhs: String, poly: &Poly| -> Result<(), SymbolicError> {
+        out.push(DerivedTerm {
+            id: term.clone(),
+            term,
+            expr: p.text(poly)?,
+            latex: p.latex(poly)?,
+            lhs,
+            monomials: poly.len(),
+        });
+        Ok(())
+    };
+    let n = model.dof();
+    for i in 0..n {
+        for j in i..n {
+            if let Some(m) = terms.mass.get(i).and_then(|r| r.get(j)) {
+                push(
+                    format!("M[{},{}]", i + 1, j + 1),
+                    format!("M_{{{},{}}}", i + 1, j + 1),
+                    m,
+                )
+                .map_err(within)?;
+            }
+        }
+    }
+    for (i, row) in terms.coriolis.iter().enumerate() {
+        for (j, c) in row.iter().enumerate() {
+            push(
+                format!("C[{},{}]", i + 1, j + 1),
+                format!("C_{{{},{}}}", i + 1, j + 1),
+                c,
+            )
+            .map_err(within)?;
+        }
+    }
+    for (i, b) in terms.bias.iter().enumerate() {
+        push(format!("b[{}]", i + 1), format!("b_{{{}}}", i + 1), b).map_err(within)?;
+    }
+    for (i, g) in terms.gravity.iter().enumerate() {
+        push(format!("G[{}]", i + 1), format!("G_{{{}}}", i + 1), g).map_err(within)?;
+    }
+    for (a, x) in terms.position.iter().enumerate() {
+        let axis = ["x", "y", "z"][a];
+        push(
+            format!("fk[{}].{axis}", model.tip),
+            format!("p_{{{axis}}}"),
+            x,
+        )
+        .map_err(within)?;
+    }
+    for (r, row) in terms.rotation.iter().enumerate() {
+        for (c, x) in row.iter().enumerate() {
+            push(
+                format!("fk[{}].R[{},{}]", model.tip, r + 1, c + 1),
+                format!("R_{{{},{}}}", r + 1, c + 1),
+                x,
+            )
+            .map_err(within)?;
+        }
+    }
+    let monomials = out.iter().map(|t| t.monomials).sum();
+    Ok(Derivation {
+        urdf: model.source.clone(),
+        robot: model.name.clone(),
+        tip: model.tip.clone(),
+        dof: n,
+        terms: out,
+        parameters: chain
+            .table
+            .list
+            .iter()
+            .map(|p| (p.name.clone(), p.clone()))
+            .collect(),
+        stats: Stats { monomials, seconds },
+    })
+}
+
+fn toml_string(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+impl Derivation {
+    /// An equations file the audit reads: `armcheck audit URDF --equations` it.
+    pub fn toml(&self) -> String {
+        let mut t = format!(
+            "# Derived by armcheck derive from {} (tip {}): exact closed forms.\n",
+            self.urdf, self.tip
+        );
+        t += &format!(
+            "title = {}\nsource = {}\n\n[parameters]\n",
+            toml_string(&format!("{}: derived closed form", self.robot)),
+            toml_string(&self.urdf)
+        );
+        for (name, p) in &self.parameters {
+            match &p.binding {
+                Some(b) => t += &format!("{name} = {}\n", toml_string(b)),
+                None => {
+                    t += &format!(
+                        "{name} = {:e}  # {} (a numeric constant)\n",
+                        p.value, p.meaning
+                    )
+                }
+            }
+        }
+        for term in &self.terms {
+            t += &format!(
+                "\n[[item]]\nid = {}\nterm = {}\nexpr = {}\n",
+                toml_string(&term.id),
+                toml_string(&term.term),
+                toml_string(&term.expr)
+            );
+        }
+        t
+    }
+
+    /// One amsmath `align*` block, one equation per term.
+    pub fn latex(&self) -> String {
+        let mut t = format!(
+            "% {} (tip {}), derived by armcheck; needs \\usepackage{{amsmath}}\n",
+            self.urdf, self.tip
+        );
+        t += &self.constants_comment("% ");
+        t += "\\begin{align*}\n";
+        let lines: Vec<String> = self
+            .terms
+            .iter()
+            .map(|x| format!("  {} &= {}", x.lhs, x.latex))
+            .collect();
+        t += &lines.join(" \\\\\n");
+        t + "\n\\end{align*}\n"
+    }
+
+    fn constants_comment(&self, prefix: &str) -> String {
+        self.parameters
+            .iter()
+            .filter(|(_, p)| p.binding.is_none())
+            .map(|(n, p)| {
+                format!(
+                    "{prefix}{n} = {:e}: {}, not a multiple of π/2 or without a small exact form\n",
+                    p.value, p.meaning
+                )
+            })
+            .collect()
+    }
+
+    /// A Markdown section: parameters, then a table of the terms.
+    pub fn markdown(&self) -> String {
+        let mut t = format!(
+            "### Closed form of `{}` (tip `{}`)\n\n",
+            self.robot, self.tip
+        );
+        t += "| symbol | binding | value | meaning |\n|---|---|---|---|\n";
+        for (n, p) in &self.parameters {
+            t += &format!(
+                "| `{n}` | {} | {} | {} |\n",
+                p.binding
+                    .as_deref()
+                    .map_or("numeric constant".to_string(), |b| format!("`{b}`")),
+                p.value,
+                p.meaning
+            );
+        }
+        t += "\n| term | closed form |\n|---|---|\n";
+        for x in &self.terms {
+            t += &format!("| `{}` | `{}` |\n", x.term, x.expr);
+        }
+        t + &format!(
+            "\n{} monomials, derived in {:.2} ms.\n",
+            self.stats.monomials,
+            self.stats.seconds * 1e3
+        )
+    }
+
+    /// Plain text: one `term = expr` line each.
+    pub fn text(&self) -> String {
+        let mut t = format!("{} (tip {}), {} joints\n", self.urdf, self.tip, self.dof);
+        for (n, p) in &self.parameters {
+            t += &format!(
+                "  {n:<8} {:<28} {:>12e}  {}\n",
+                p.binding.as_deref().unwrap_or("(constant)"),
+                p.value,
+                p.meaning
+            );
+        }
+        t += "\n";
+        for x in &self.terms {
+            t += &format!("{} = {}\n", x.term, x.expr);
+        }
+        t + &format!(
+            "\n{} monomials, {:.3} ms\n",
+            self.stats.monomials,
+            self.stats.seconds * 1e3
+        )
+    }
+}

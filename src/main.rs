@@ -631,6 +631,12 @@ fn audit_command(
                 i.max_rel_error,
                 extra
             );
+            if let (Some(d), Some(c)) = (&i.difference, &i.correct) {
+                t += &format!(
+                    "{:<16} yours − correct = {d}\n{:<16} correct = {c}\n",
+                    "", ""
+                );
+            }
         }
         t += &format!(
             "\n{} hold, {} hold only under a condition, {} wrong\n",

@@ -71,7 +71,11 @@ impl<'a> Diagnoser<'a> {
             quantities.push((name, Some(q), None));
         }
         let rule = Parameterisation::Bound(names);
-        let mut qs = Quantities { model, rule: &rule, table: ParameterTable::default() };
+        let mut qs = Quantities {
+            model,
+            rule: &rule,
+            table: ParameterTable::default(),
+        };
         let mut slots = Vec::new();
         for (name, q, value) in quantities {
             slots.push(match (q, value) {
@@ -81,12 +85,22 @@ impl<'a> Diagnoser<'a> {
             });
         }
         let table = qs.table;
-        let set = TermSet { mass: true, coriolis: true, gravity: true, bias: true, fk: true };
+        let set = TermSet {
+            mass: true,
+            coriolis: true,
+            gravity: true,
+            bias: true,
+            fk: true,
+        };
         let (chain, terms) = derive_terms(model, &rule, table, set).ok()?;
         Some(Diagnoser {
             eq,
             dof: model.dof(),
-            prismatic: model.joints.iter().map(|j| j.kind == JointKind::Prismatic).collect(),
+            prismatic: model
+                .joints
+                .iter()
+                .map(|j| j.kind == JointKind::Prismatic)
+                .collect(),
             slots,
             terms,
             printer: printer(model, &chain.table),
@@ -97,6 +111,7 @@ impl<'a> Diagnoser<'a> {
     fn correct(&self, term: &Term, tip: &str) -> Option<&Poly> {
         match term {
             Term::Mass(i, j) => self.terms.mass.get(*i)?.get(*j),
+            Term::Coriolis(i, j) => self.terms.coriolis.get(*i)?.get(*j),
             Term::Bias(i) => self.terms.bias.get(*i),
             Term::Gravity(i) => self.terms.gravity.get(*i),
             Term::Position(f, a) if f == tip => self.terms.position.get(*a),
@@ -151,7 +166,9 @@ impl<'a> Diagnoser<'a> {
                     '*' => a.mul(&b).ok()?,
                     '/' => a.scale(b.as_constant()?.recip().ok()?).ok()?,
                     _ => {
-                        let n = b.as_constant().filter(|r| r.is_integer() && (0..=32).contains(&r.numer()))?;
+                        let n = b
+                            .as_constant()
+                            .filter(|r| r.is_integer() && (0..=32).contains(&r.numer()))?;
                         a.pow(n.numer() as u32).ok()?
                     }
                 }
@@ -161,7 +178,10 @@ impl<'a> Diagnoser<'a> {
                 let whole: Vec<(usize, i32)> = angle
                     .iter()
                     .filter(|(_, n)| !n.is_zero())
-                    .map(|(j, n)| n.is_integer().then(|| i32::try_from(n.numer()).ok().map(|n| (*j, n)))?)
+                    .map(|(j, n)| {
+                        n.is_integer()
+                            .then(|| i32::try_from(n.numer()).ok().map(|n| (*j, n)))?
+                    })
                     .collect::<Option<_>>()?;
                 if whole.iter().any(|(j, _)| self.prismatic[*j]) {
                     return None;
@@ -184,7 +204,9 @@ impl<'a> Diagnoser<'a> {
             Some(out)
         };
         let scaled = |a: BTreeMap<usize, Rational>, k: Rational| {
-            a.into_iter().map(|(j, n)| n.mul(k).ok().map(|n| (j, n))).collect::<Option<BTreeMap<_, _>>>()
+            a.into_iter()
+                .map(|(j, n)| n.mul(k).ok().map(|n| (j, n)))
+                .collect::<Option<BTreeMap<_, _>>>()
         };
         match e {
             Expr::Slot(s) => Some(BTreeMap::from([(self.joint(*s)?, Rational::ONE)])),

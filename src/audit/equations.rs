@@ -26,7 +26,7 @@
 //!
 //! [[item]]
 //! id = "eq21"
-//! term = "M[2,3]"         # M[i,j], b[i] (C(q,q̇)q̇), G[i], fk[LINK].x|y|z, fk[LINK].R[i,j], ik[j], relation
+//! term = "M[2,3]"         # M[i,j], C[i,j] (a Coriolis matrix), b[i] (C(q,q̇)q̇), G[i], fk[LINK].x|y|z, fk[LINK].R[i,j], ik[j], relation
 //! expr = "1/3*a3^2*m3 + 1/2*a2*a3*m3*cos(q3)"
 //! ```
 //!
@@ -197,6 +197,8 @@ impl Binding {
 pub enum Term {
     /// M[i, j] (0-based here).
     Mass(usize, usize),
+    /// C[i, j] of a Coriolis matrix (0-based here); the file's C items together are the matrix.
+    Coriolis(usize, usize),
     /// b[i] = (C(q, q̇) q̇)[i].
     Bias(usize),
     /// G[i].
@@ -227,11 +229,16 @@ impl Term {
         if t == "relation" {
             return Ok(Term::Relation);
         }
-        if let Some(ij) = inside(&t, "M[") {
-            let (i, j) = ij
-                .split_once(',')
-                .ok_or_else(|| format!("'{text}': M needs [i,j]"))?;
-            return Ok(Term::Mass(index(i)?, index(j)?));
+        for (open, make) in [
+            ("M[", Term::Mass as fn(usize, usize) -> Term),
+            ("C[", Term::Coriolis),
+        ] {
+            if let Some(ij) = inside(&t, open) {
+                let (i, j) = ij
+                    .split_once(',')
+                    .ok_or_else(|| format!("'{text}': {open}i,j] needs two indices"))?;
+                return Ok(make(index(i)?, index(j)?));
+            }
         }
         for (open, make) in [
             ("b[", Term::Bias as fn(usize) -> Term),
@@ -262,13 +269,16 @@ impl Term {
             };
         }
         Err(format!(
-            "'{text}' is not a term: M[i,j], b[i], G[i], fk[LINK].x, fk[LINK].R[i,j], ik[j] or relation"
+            "'{text}' is not a term: M[i,j], C[i,j], b[i], G[i], fk[LINK].x, fk[LINK].R[i,j], ik[j] or relation"
         ))
     }
 
-    /// True for M, b and G.
+    /// True for M, C, b and G.
     pub fn is_dynamics(&self) -> bool {
-        matches!(self, Term::Mass(..) | Term::Bias(_) | Term::Gravity(_))
+        matches!(
+            self,
+            Term::Mass(..) | Term::Coriolis(..) | Term::Bias(_) | Term::Gravity(_)
+        )
     }
 
     /// True for ik items and relations, which are sampled through the IK section.
@@ -505,7 +515,7 @@ impl Equations {
                     "ik and relation items need an [ik] section".into(),
                 ));
             }
-            if let Term::Mass(i, j) = term
+            if let Term::Mass(i, j) | Term::Coriolis(i, j) = term
                 && i.max(j) >= dof
             {
                 return Err(term_error(place, format!("M has {dof} rows")));

@@ -17,6 +17,8 @@
 //! belongs to, so that a structurally zero term (M12) is judged against the
 //! size of its neighbours rather than against rounding noise.
 
+pub mod coriolis;
+pub mod diagnose;
 pub mod equations;
 pub mod expr;
 pub mod family;
@@ -58,6 +60,9 @@ pub enum AuditError {
     /// The reference model failed.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// The exact derivation of a reference term failed.
+    #[error("{urdf}: cannot derive the Christoffel matrix: {message}")]
+    Derivation { urdf: String, message: String },
     /// The [ik] section's requirement rejects every sample.
     #[error("{file}: [ik] require is never positive in the sampled box")]
     NoSample { file: String },
@@ -156,6 +161,11 @@ pub struct ItemReport {
     pub worst: Option<Worst>,
     /// The file's note.
     pub note: Option<String>,
+    /// For wrong and holds-if items whose expression is a trigonometric
+    /// polynomial: yours − correct, exact, in the equations language.
+    pub difference: Option<String>,
+    /// The correct term in the file's parameters (with `difference`).
+    pub correct: Option<String>,
 }
 
 /// The whole audit.
@@ -267,6 +277,8 @@ struct Evaluator<'a> {
     m: DMatrix<f64>,
     v: DVector<f64>,
     poses: Vec<Isometry3<f64>>,
+    /// The exact Christoffel matrix, when the file has C items.
+    coriolis: Option<coriolis::Reference>,
 }
 
 fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
@@ -282,7 +294,14 @@ impl<'a> Evaluator<'a> {
         let mut table = vec![0.0; eq.layout.len()];
         table[..params.len()].copy_from_slice(&params);
         let n = model.dof();
+        let has_c = eq
+            .items
+            .iter()
+            .any(|i| matches!(i.term, Term::Coriolis(..)));
         Ok(Evaluator {
+            coriolis: has_c
+                .then(|| coriolis::Reference::new(&model))
+                .transpose()?,
             reference: dynamics::build(reference, &model)?,
             model,
             eq,
@@ -426,6 +445,18 @@ impl<'a> Evaluator<'a> {
                     self.reference.mass_matrix(&q, &mut self.m)?;
                     (self.m[(*i, *j)], self.m.amax())
                 }
+                Term::Coriolis(i, j) => match &self.coriolis {
+                    Some(c) => {
+                        let c = c.christoffel(&q, &qd);
+                        (c[(*i, *j)], c.amax())
+                    }
+                    None => {
+                        return Err(AuditError::Derivation {
+                            urdf: self.model.source.clone(),
+                            message: "no Christoffel reference".into(),
+                        });
+                    }
+                },
                 Term::Bias(i) => {
                     self.reference.bias(&q, &qd, &mut self.v)?;
                     (self.v[*i], self.v.amax())
@@ -474,6 +505,7 @@ pub fn audit(
         .map(|_| Family::random(model, &mut rng))
         .collect();
     let mut items = Vec::with_capacity(eq.items.len());
+    let mut diagnoser = None;
     for (k, item) in eq.items.iter().enumerate() {
         let seed = options.seed.wrapping_add(k as u64);
         let measure = at_urdf.measure(item, options.states, seed)?;
@@ -489,6 +521,16 @@ pub fn audit(
                 (Verdict::HoldsIf, Some(condition), Some(worst))
             }
         };
+        let diagnosis = if verdict == Verdict::Holds {
+            None
+        } else {
+            diagnoser
+                .get_or_insert_with(|| diagnose::Diagnoser::new(model, eq))
+                .as_ref()
+                .and_then(|d| d.diagnose(item, &model.tip))
+        };
+        let (difference, correct) =
+            diagnosis.map_or((None, None), |d| (Some(d.difference), Some(d.correct)));
         items.push(ItemReport {
             id: item.id.clone(),
             term: term_text(&item.term),
@@ -501,8 +543,11 @@ pub fn audit(
             family_rel_error,
             worst: measure.worst,
             note: item.note.clone(),
+            difference,
+            correct,
         });
     }
+    coriolis::judge_matrix(model, eq, options, &mut items)?;
     Ok(AuditReport {
         equations: eq.file.clone(),
         title: eq.title.clone(),
@@ -575,6 +620,7 @@ fn find_condition(
 fn term_text(term: &Term) -> String {
     match term {
         Term::Mass(i, j) => format!("M[{},{}]", i + 1, j + 1),
+        Term::Coriolis(i, j) => format!("C[{},{}]", i + 1, j + 1),
         Term::Bias(i) => format!("b[{}]", i + 1),
         Term::Gravity(i) => format!("G[{}]", i + 1),
         Term::Position(f, c) => format!("fk[{f}].{}", ["x", "y", "z"][*c]),

@@ -197,11 +197,11 @@ impl Binding {
 pub enum Term {
     /// M[i, j] (0-based here).
     Mass(usize, usize),
-    /// C[i, j] of a Coriolis matrix (0-based here); the file's C items together are the matrix.
+    /// `C[i, j]` of a Coriolis matrix (0-based here); the file's C items together are the matrix.
     Coriolis(usize, usize),
-    /// b[i] = (C(q, q̇) q̇)[i].
+    /// `b[i] = (C(q, q̇) q̇)[i]`.
     Bias(usize),
-    /// G[i].
+    /// `G[i]`.
     Gravity(usize),
     /// Coordinate of a frame's origin.
     Position(String, usize),

@@ -2,6 +2,9 @@
 //! offset, axis, and each body's mass, first moment and inertia about its
 //! frame origin, as canonical polynomials.
 
+// 3×3 and n×n index loops read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use std::collections::BTreeMap;
 
 use crate::model::{ArmModel, JointKind};
@@ -265,7 +268,7 @@ pub struct BodyPoly {
 pub struct ChainPoly {
     /// Joints, root first.
     pub joints: Vec<JointPoly>,
-    /// bodies[j] is moved by joints[j].
+    /// `bodies[j]` is moved by `joints[j]`.
     pub bodies: Vec<BodyPoly>,
     /// The tool frame in the last body.
     pub tool_rotation: M3,

@@ -9,6 +9,9 @@
 //! the polynomials of every joint and is what makes naive symbolic
 //! derivations slow.
 
+// 3×3 and n×n index loops read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use super::SymbolicError;
 use super::chain::{
     ChainPoly, JointPoly, M3, V3, add3, cross, dot, mat_mul, mat_t_vec, mat_vec, zero3, zero33,

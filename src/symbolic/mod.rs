@@ -4,10 +4,10 @@
 //! - [`rational`]: exact rationals on `i128`, every operation checked;
 //! - [`poly`]: sparse polynomials in cᵢ, sᵢ, qᵢ (prismatic), q̇ᵢ, q̈ᵢ and
 //!   named parameters, canonical modulo sᵢ² + cᵢ² = 1;
-//! - [`print`]: the equations language and LaTeX, with angle sums and
+//! - [`print`](mod@print): the equations language and LaTeX, with angle sums and
 //!   multiple angles recognised;
 //! - [`params`], [`chain`]: the arm's quantities as symbols or exact numbers;
-//! - [`derive`]: M by the composite-rigid-body recursion, the Christoffel C,
+//! - [`derive`](mod@derive): M by the composite-rigid-body recursion, the Christoffel C,
 //!   b = C q̇, G and the tool's forward kinematics;
 //! - [`report`]: `armcheck derive`'s output (JSON, TOML the audit reads,
 //!   LaTeX, Markdown).

@@ -113,6 +113,25 @@ fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), Overf
     Ok(())
 }
 
+/// `accumulate` for a borrowed monomial: copies it only when it is new.
+fn accumulate_ref(terms: &mut Terms, mono: &[Var], coef: Rational) -> Result<(), Overflow> {
+    if coef.is_zero() {
+        return Ok(());
+    }
+    match terms.get_mut(mono) {
+        Some(c) => {
+            *c = c.add(coef)?;
+            if c.is_zero() {
+                terms.remove(mono);
+            }
+        }
+        None => {
+            terms.insert(mono.to_vec(), coef);
+        }
+    }
+    Ok(())
+}
+
 /// The cos partner of a sin variable.
 fn cos_of(sin: Var) -> Var {
     var(VarKind::Cos, kind_of(sin).1)
@@ -153,6 +172,8 @@ fn merge(a: &[Var], b: &[Var]) -> Mono {
     out
 }
 
+// add/sub/mul/neg return Result (overflow is an error), so they cannot be the std operator traits.
+#[allow(clippy::should_implement_trait)]
 impl Poly {
     /// 0.
     pub fn zero() -> Poly {
@@ -229,7 +250,7 @@ impl Poly {
     /// self += other.
     pub fn add_assign(&mut self, other: &Poly) -> Result<(), Overflow> {
         for (m, c) in &other.terms {
-            accumulate(&mut self.terms, m.clone(), *c)?;
+            accumulate_ref(&mut self.terms, m, *c)?;
         }
         Ok(())
     }
@@ -237,7 +258,7 @@ impl Poly {
     /// self += k · other.
     pub fn add_scaled(&mut self, other: &Poly, k: Rational) -> Result<(), Overflow> {
         for (m, c) in &other.terms {
-            accumulate(&mut self.terms, m.clone(), c.mul(k)?)?;
+            accumulate_ref(&mut self.terms, m, c.mul(k)?)?;
         }
         Ok(())
     }

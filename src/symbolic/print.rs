@@ -35,7 +35,7 @@ pub struct Printer {
     pub names: Vec<String>,
     /// The same in LaTeX.
     pub latex: Vec<String>,
-    /// group[j]: the group of joint j (joints of one group have parallel axes).
+    /// `group[j]`: the group of joint j (joints of one group have parallel axes).
     pub group: Vec<usize>,
 }
 

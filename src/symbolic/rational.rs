@@ -31,6 +31,8 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
     a
 }
 
+// add/sub/mul/neg return Result (overflow is an error), so they cannot be the std operator traits.
+#[allow(clippy::should_implement_trait)]
 impl Rational {
     /// Zero.
     pub const ZERO: Rational = Rational { num: 0, den: 1 };

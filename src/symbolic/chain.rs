@@ -98,7 +98,12 @@ fn describe(model: &ArmModel, q: &Quantity) -> (String, String, String, String) 
                 link(*k)
             ),
         ),
-        Quantity::Gravity => ("g".into(), "g".into(), "gravity".into(), "|gravity|".into()),
+        Quantity::Gravity => (
+            "g".into(),
+            "g".into(),
+            "gravity".into(),
+            "magnitude of gravity".into(),
+        ),
     }
 }
 

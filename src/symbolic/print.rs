@@ -252,6 +252,11 @@ impl Printer {
         for (key, coef) in &fourier {
             let trig: Vec<String> = key.iter().map(|h| Self::harmonic_text(h, latex)).collect();
             let terms = coef.sorted_terms();
+            if key.is_empty() {
+                // The constant harmonic: its monomials stand on their own.
+                self.push_sum(&mut out, &terms, latex);
+                continue;
+            }
             let (negative, body) = if terms.len() == 1 {
                 let (m, c) = terms[0];
                 let mut fs = self.factors(m, latex);
@@ -277,6 +282,12 @@ impl Printer {
 
     fn sum(&self, terms: &[(&Mono, Rational)], latex: bool) -> String {
         let mut out = String::new();
+        self.push_sum(&mut out, terms, latex);
+        out
+    }
+
+    /// Appends ± each monomial to `out`.
+    fn push_sum(&self, out: &mut String, terms: &[(&Mono, Rational)], latex: bool) {
         for (m, c) in terms {
             let body = self.product(
                 c.numer().unsigned_abs(),
@@ -284,9 +295,8 @@ impl Printer {
                 self.factors(m, latex),
                 latex,
             );
-            push_signed(&mut out, c.numer() < 0, &body);
+            push_signed(out, c.numer() < 0, &body);
         }
-        out
     }
 
     /// |coefficient| times the factors.
@@ -357,6 +367,65 @@ mod tests {
     }
     fn s(i: usize) -> Poly {
         Poly::var(var(VarKind::Sin, i))
+    }
+
+    fn k(n: i128) -> Poly {
+        Poly::constant(Rational::integer(n))
+    }
+
+    #[test]
+    fn trig_identities_compare_equal() {
+        let sq = |p: &Poly| p.mul(p).unwrap();
+        // cos 2q = 2c² − 1 = 1 − 2s² = c² − s²
+        let (cos2, sin2) = harmonic_poly(&[(0, 2)]).unwrap();
+        let a = sq(&c(0))
+            .scale(Rational::integer(2))
+            .unwrap()
+            .sub(&k(1))
+            .unwrap();
+        let b = k(1)
+            .sub(&sq(&s(0)).scale(Rational::integer(2)).unwrap())
+            .unwrap();
+        let d = sq(&c(0)).sub(&sq(&s(0))).unwrap();
+        assert_eq!(cos2, a);
+        assert_eq!(cos2, b);
+        assert_eq!(cos2, d);
+        // sin 2q = 2 s c
+        assert_eq!(
+            sin2,
+            s(0).mul(&c(0))
+                .unwrap()
+                .scale(Rational::integer(2))
+                .unwrap()
+        );
+        // cos 3q = 4c³ − 3c
+        let (cos3, _) = harmonic_poly(&[(0, 3)]).unwrap();
+        let e = c(0)
+            .pow(3)
+            .unwrap()
+            .scale(Rational::integer(4))
+            .unwrap()
+            .sub(&c(0).scale(Rational::integer(3)).unwrap())
+            .unwrap();
+        assert_eq!(cos3, e);
+        // sin(a + b) = sa cb + ca sb; sin³ + sin cos² = sin
+        let (_, sin_ab) = harmonic_poly(&[(0, 1), (1, 1)]).unwrap();
+        assert_eq!(
+            sin_ab,
+            s(0).mul(&c(1))
+                .unwrap()
+                .add(&c(0).mul(&s(1)).unwrap())
+                .unwrap()
+        );
+        assert_eq!(
+            s(1).pow(3)
+                .unwrap()
+                .add(&s(1).mul(&sq(&c(1))).unwrap())
+                .unwrap(),
+            s(1)
+        );
+        // and what differs stays different: cos 2q ≠ c²
+        assert_ne!(cos2, sq(&c(0)));
     }
 
     #[test]

@@ -261,10 +261,7 @@ impl Printer {
                 let (m, c) = terms[0];
                 let mut fs = self.factors(m, latex);
                 fs.extend(trig);
-                (
-                    c.numer() < 0,
-                    self.product(c.numer().unsigned_abs(), c.denom(), fs, latex),
-                )
+                (c.numer() < 0, self.product(c, fs, latex))
             } else {
                 let inner = self.sum(&terms, latex);
                 let mut fs = vec![if latex {
@@ -289,20 +286,17 @@ impl Printer {
     /// Appends ± each monomial to `out`.
     fn push_sum(&self, out: &mut String, terms: &[(&Mono, Rational)], latex: bool) {
         for (m, c) in terms {
-            let body = self.product(
-                c.numer().unsigned_abs(),
-                c.denom(),
-                self.factors(m, latex),
-                latex,
-            );
+            let body = self.product(*c, self.factors(m, latex), latex);
             push_signed(out, c.numer() < 0, &body);
         }
     }
 
-    /// |coefficient| times the factors.
-    fn product(&self, num: u128, den: i128, factors: Vec<String>, latex: bool) -> String {
-        let magnitude = Rational::new(num as i128, den).unwrap_or(Rational::ONE);
-        let coef = if latex && !magnitude.is_integer() && magnitude.to_string().contains('/') {
+    /// |c| times the factors (the caller writes the sign).
+    fn product(&self, c: Rational, factors: Vec<String>, latex: bool) -> String {
+        let (num, den) = (c.numer().unsigned_abs(), c.denom());
+        let text = c.to_string();
+        let magnitude = text.strip_prefix('-').unwrap_or(&text);
+        let coef = if latex && magnitude.contains('/') {
             format!("\\frac{{{num}}}{{{den}}}")
         } else {
             magnitude.to_string()

@@ -137,6 +137,18 @@ pub struct Parameter {
     pub meaning: String,
 }
 
+/// `value` when it is finite (with its description, still unevaluated), else the error naming it.
+fn finite<F: FnOnce() -> String>(value: f64, meaning: F) -> Result<(f64, F), SymbolicError> {
+    if value.is_finite() {
+        Ok((value, meaning))
+    } else {
+        Err(SymbolicError::NotFinite {
+            what: meaning(),
+            value,
+        })
+    }
+}
+
 /// The parameters created so far, each a variable of the polynomials.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ParameterTable {
@@ -194,12 +206,7 @@ impl ParameterTable {
         value: f64,
         meaning: impl FnOnce() -> String,
     ) -> Result<Poly, SymbolicError> {
-        if !value.is_finite() {
-            return Err(SymbolicError::NotFinite {
-                what: meaning(),
-                value,
-            });
-        }
+        let (value, meaning) = finite(value, meaning)?;
         match Rational::from_decimal_f64(value) {
             Some(r) if r.denom() <= MAX_EXACT_DENOMINATOR => Ok(Poly::constant(r)),
             _ => self.constant(value, meaning()),
@@ -213,12 +220,7 @@ impl ParameterTable {
         value: f64,
         meaning: impl FnOnce() -> String,
     ) -> Result<Poly, SymbolicError> {
-        if !value.is_finite() {
-            return Err(SymbolicError::NotFinite {
-                what: meaning(),
-                value,
-            });
-        }
+        let (value, meaning) = finite(value, meaning)?;
         let round = value.round();
         if round.abs() <= 1.0 && (value - round).abs() <= 8.0 * f64::EPSILON {
             return Ok(Poly::constant(Rational::integer(round as i128)));

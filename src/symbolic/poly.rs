@@ -414,16 +414,19 @@ impl Poly {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn c(i: usize) -> Poly {
+    /// cos qᵢ.
+    pub(crate) fn c(i: usize) -> Poly {
         Poly::var(var(VarKind::Cos, i))
     }
-    fn s(i: usize) -> Poly {
+    /// sin qᵢ.
+    pub(crate) fn s(i: usize) -> Poly {
         Poly::var(var(VarKind::Sin, i))
     }
-    fn k(n: i128) -> Poly {
+    /// The integer n.
+    pub(crate) fn k(n: i128) -> Poly {
         Poly::constant(Rational::integer(n))
     }
 

@@ -353,19 +353,8 @@ pub fn harmonic_poly(angle: &[(usize, i32)]) -> Result<(Poly, Poly), Overflow> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::poly::var;
+    use super::super::poly::tests::{c, k, s};
     use super::*;
-
-    fn c(i: usize) -> Poly {
-        Poly::var(var(VarKind::Cos, i))
-    }
-    fn s(i: usize) -> Poly {
-        Poly::var(var(VarKind::Sin, i))
-    }
-
-    fn k(n: i128) -> Poly {
-        Poly::constant(Rational::integer(n))
-    }
 
     #[test]
     fn trig_identities_compare_equal() {

@@ -47,12 +47,13 @@
 //! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
+//! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G |
 //! | engine | [`engine`] | the Rapier multibody: a model and a plant |
 //! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
 //! | control | [`control`] | linearisation, CARE, LQR, PID |
 //! | metrics | [`metrics`] | settling, overshoot, peak torque, effort, cost |
 //! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics |
-//! | checks | [`crosscheck`], [`audit`], [`lint`] | the judgements |
+//! | checks | [`crosscheck`], [`audit`], [`lint`], [`diff`] | the judgements |
 //! | paper | [`paper`] | the paper's arm form, IK, closed forms, experiment, report |
 //! | registry | [`models`] | model names → builders |
 //!
@@ -70,6 +71,8 @@ pub mod spatial;
 pub mod kinematics;
 
 pub mod dynamics;
+
+pub mod symbolic;
 
 pub mod engine;
 

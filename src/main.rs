@@ -27,7 +27,7 @@ use armcheck::scenario::{
 use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
 
-type Failure = Box<dyn std::error::Error>;
+pub(crate) type Failure = Box<dyn std::error::Error>;
 
 #[derive(Parser)]
 #[command(
@@ -42,7 +42,7 @@ struct Cli {
 
 /// The arm: a URDF and how to read it.
 #[derive(Args)]
-struct Arm {
+pub(crate) struct Arm {
     /// The URDF file.
     urdf: PathBuf,
     /// Tip link: the chain is root → LINK (default: the leaf ending the longest chain of moving joints).
@@ -60,7 +60,7 @@ struct Arm {
 }
 
 impl Arm {
-    fn load(&self) -> Result<ArmModel, Failure> {
+    pub(crate) fn load(&self) -> Result<ArmModel, Failure> {
         let mut options = LoadOptions {
             tip: self.tip.clone(),
             allow_missing_inertial: self.allow_missing_inertial,
@@ -138,10 +138,10 @@ impl Design {
 }
 
 #[derive(Args)]
-struct Output {
+pub(crate) struct Output {
     /// Print one JSON document on stdout instead of tables.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 /// A comma-separated joint vector, e.g. `-0.3,0.5,1.2`.
@@ -335,6 +335,8 @@ enum Command {
     },
     /// Is this URDF physically right? Inertials against geometry, units, joint conventions.
     Lint(cli::lint::LintArgs),
+    /// Exact closed forms (M, C, G, b, fk) of a serial arm; `--format toml` is an equations file the audit reads.
+    Derive(cli::derive::DeriveArgs),
 }
 
 /// A finite number greater than zero (an option such as `--dt`).
@@ -609,6 +611,12 @@ fn audit_command(
                 i.max_rel_error,
                 extra
             );
+            if let (Some(d), Some(c)) = (&i.difference, &i.correct) {
+                t += &format!(
+                    "{:<16} yours − correct = {d}\n{:<16} correct = {c}\n",
+                    "", ""
+                );
+            }
         }
         t += &format!(
             "\n{} hold, {} hold only under a condition, {} wrong\n",
@@ -985,6 +993,7 @@ fn urdf_of(command: &Command) -> Option<&Path> {
         | Command::Completions { .. }
         | Command::Lint(_)
         | Command::Diff(_) => None,
+        Command::Derive(args) => Some(&args.arm.urdf),
     }
 }
 
@@ -1080,6 +1089,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
             say(&String::from_utf8_lossy(&text)).map(|()| ExitCode::SUCCESS)
         }
         Command::Lint(args) => cli::lint::run(args),
+        Command::Derive(args) => done(cli::derive::run(args)),
     }
 }
 
@@ -1093,6 +1103,7 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Simulate { out, .. }
         | Command::Crosscheck { out, .. }
         | Command::Audit { out, .. } => out.json,
+        Command::Derive(args) => args.out.json,
         Command::Reproduce { json, .. } => *json,
         Command::Completions { .. } => false,
         Command::Lint(args) => args.json,

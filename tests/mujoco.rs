@@ -51,7 +51,7 @@ fn mujoco_terms_match_recursive_on_every_shipped_arm() {
         let (mut m1, mut m2) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
         let (mut v1, mut v2) = (DVector::zeros(n), DVector::zeros(n));
         let mut worst = [0.0f64; 4];
-        for s in random_states(14, n, 20) {
+        for s in random_states(14, &arm, 20) {
             mj.mass_matrix(&s.q, &mut m1).unwrap();
             rec.mass_matrix(&s.q, &mut m2).unwrap();
             worst[0] = worst[0].max(rel(m1.as_slice(), m2.as_slice(), m2.amax()));
@@ -119,7 +119,7 @@ fn integrator_names_round_trip() {
 #[test]
 fn mujoco_closed_loop_converges_at_each_integrators_order() {
     use armcheck::crosscheck::{ROUNDING_GAP, compare_plant_trajectories};
-    use armcheck::experiment::PlantKind;
+    use armcheck::scenario::PlantKind;
     // test_rotated_inertials has joint damping (implicit in MuJoCo's Euler and
     // implicitfast, explicit in RK4); the UR5 has six joints and none.
     for arm in [

@@ -6,6 +6,7 @@
 //! [parameters]            # symbol = where its value comes from
 //! m2 = "mass(link2)"      # a body's mass (kg)
 //! a2 = "length(link2)"    # distance from the body's joint to the next joint or the tip (m)
+//! a2x = "offset(link2).x" # a coordinate of that next joint (or tip) in the body frame (m)
 //! c2 = "com(link2).x"     # centre of mass in the body frame (m)
 //! I2 = "inertia(link2).zz"        # about the centre of mass, body axes (kg·m²)
 //! J1 = "inertia_origin(link1).zz" # about the body-frame origin
@@ -25,7 +26,7 @@
 //!
 //! [[item]]
 //! id = "eq21"
-//! term = "M[2,3]"         # M[i,j], b[i] (C(q,q̇)q̇), G[i], fk[LINK].x|y|z, fk[LINK].R[i,j], ik[j], relation
+//! term = "M[2,3]"         # M[i,j], C[i,j] (a Coriolis matrix), b[i] (C(q,q̇)q̇), G[i], fk[LINK].x|y|z, fk[LINK].R[i,j], ik[j], relation
 //! expr = "1/3*a3^2*m3 + 1/2*a2*a3*m3*cos(q3)"
 //! ```
 //!
@@ -135,6 +136,8 @@ pub enum Binding {
     Mass(String),
     /// The distance from the body's joint to the next joint (or the tip).
     Length(String),
+    /// A coordinate (0, 1, 2) of the next joint's (or the tip's) origin in the body frame.
+    Offset(String, usize),
     /// A coordinate (0, 1, 2) of the body's centre of mass.
     Com(String, usize),
     /// An entry of the inertia about the centre of mass.
@@ -151,7 +154,7 @@ impl Binding {
         match self {
             Binding::Value(_) => "number",
             Binding::Mass(_) => "mass",
-            Binding::Length(_) => "length",
+            Binding::Length(_) | Binding::Offset(..) => "length",
             Binding::Com(..) => "com",
             Binding::Inertia(..) | Binding::InertiaOrigin(..) => "inertia",
             Binding::Gravity => "gravity",
@@ -186,13 +189,17 @@ impl Binding {
         match (head.trim(), field) {
             ("mass", "") => Ok(Binding::Mass(link)),
             ("length", "") => Ok(Binding::Length(link)),
+            ("offset", f) if f.len() == 1 => Ok(Binding::Offset(
+                link,
+                axis(f.chars().next().unwrap_or(' '))?,
+            )),
             ("com", f) if f.len() == 1 => {
                 Ok(Binding::Com(link, axis(f.chars().next().unwrap_or(' '))?))
             }
             ("inertia", f) => pair(f).map(|(r, c)| Binding::Inertia(link, r, c)),
             ("inertia_origin", f) => pair(f).map(|(r, c)| Binding::InertiaOrigin(link, r, c)),
             _ => Err(format!(
-                "'{text}' is not one of mass(L), length(L), com(L).x, inertia(L).xy, inertia_origin(L).zz, gravity"
+                "'{text}' is not one of mass(L), length(L), offset(L).x, com(L).x, inertia(L).xy, inertia_origin(L).zz, gravity"
             )),
         }
     }
@@ -203,9 +210,11 @@ impl Binding {
 pub enum Term {
     /// M[i, j] (0-based here).
     Mass(usize, usize),
-    /// b[i] = (C(q, q̇) q̇)[i].
+    /// `C[i, j]` of a Coriolis matrix (0-based here); the file's C items together are the matrix.
+    Coriolis(usize, usize),
+    /// `b[i] = (C(q, q̇) q̇)[i]`.
     Bias(usize),
-    /// G[i].
+    /// `G[i]`.
     Gravity(usize),
     /// Coordinate of a frame's origin.
     Position(String, usize),
@@ -233,11 +242,16 @@ impl Term {
         if t == "relation" {
             return Ok(Term::Relation);
         }
-        if let Some(ij) = inside(&t, "M[") {
-            let (i, j) = ij
-                .split_once(',')
-                .ok_or_else(|| format!("'{text}': M needs [i,j]"))?;
-            return Ok(Term::Mass(index(i)?, index(j)?));
+        for (open, make) in [
+            ("M[", Term::Mass as fn(usize, usize) -> Term),
+            ("C[", Term::Coriolis),
+        ] {
+            if let Some(ij) = inside(&t, open) {
+                let (i, j) = ij
+                    .split_once(',')
+                    .ok_or_else(|| format!("'{text}': {open}i,j] needs two indices"))?;
+                return Ok(make(index(i)?, index(j)?));
+            }
         }
         for (open, make) in [
             ("b[", Term::Bias as fn(usize) -> Term),
@@ -268,13 +282,16 @@ impl Term {
             };
         }
         Err(format!(
-            "'{text}' is not a term: M[i,j], b[i], G[i], fk[LINK].x, fk[LINK].R[i,j], ik[j] or relation"
+            "'{text}' is not a term: M[i,j], C[i,j], b[i], G[i], fk[LINK].x, fk[LINK].R[i,j], ik[j] or relation"
         ))
     }
 
-    /// True for M, b and G.
+    /// True for M, C, b and G.
     pub fn is_dynamics(&self) -> bool {
-        matches!(self, Term::Mass(..) | Term::Bias(_) | Term::Gravity(_))
+        matches!(
+            self,
+            Term::Mass(..) | Term::Coriolis(..) | Term::Bias(_) | Term::Gravity(_)
+        )
     }
 
     /// True for ik items and relations, which are sampled through the IK section.
@@ -511,7 +528,7 @@ impl Equations {
                     "ik and relation items need an [ik] section".into(),
                 ));
             }
-            if let Term::Mass(i, j) = term
+            if let Term::Mass(i, j) | Term::Coriolis(i, j) = term
                 && i.max(j) >= dof
             {
                 return Err(term_error(place, format!("M has {dof} rows")));

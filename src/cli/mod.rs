@@ -1,5 +1,6 @@
 //! The commands whose arguments and printing live in a file of their own.
 
+pub mod derive;
 pub mod diff;
 pub mod lint;
 pub mod mujoco;

@@ -29,7 +29,7 @@ impl MujocoArgs {
         locks: &[(String, f64)],
     ) -> Result<
         (
-            armcheck::experiment::PlantKind,
+            armcheck::scenario::PlantKind,
             armcheck::engine::mujoco::MujocoOptions,
         ),
         String,
@@ -46,7 +46,7 @@ impl MujocoArgs {
             integrator,
             locks: locks.to_vec(),
         };
-        Ok((armcheck::experiment::PlantKind::Mujoco(integrator), options))
+        Ok((armcheck::scenario::PlantKind::Mujoco(integrator), options))
     }
 }
 

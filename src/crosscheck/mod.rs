@@ -413,7 +413,8 @@ pub struct CrosscheckReport {
 /// ```
 /// use armcheck::{ArmModel, LoadOptions, crosscheck, models};
 ///
-/// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+/// // A file, not a string: with the feature `mujoco`, MuJoCo reads the URDF itself.
+/// let arm = ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default())?;
 /// let options = crosscheck::TermOptions { states: 20, ..Default::default() };
 /// let report = crosscheck::crosscheck(&arm, &models::ALL, &options)?;
 /// assert!(report.agree);

@@ -124,6 +124,108 @@ pub enum ModelError {
         what: &'static str,
         value: f64,
     },
+    /// An element of the URDF is malformed (found by our own pass before urdf-rs).
+    #[error("{file}:{line}:{column}: {owner}: <{element}> {message}")]
+    Element {
+        /// The file.
+        file: String,
+        /// Line of the element (1-based).
+        line: u32,
+        /// Column of the element (1-based).
+        column: u32,
+        /// What holds the element: "link 'NAME'", "joint 'NAME'" or "<robot>".
+        owner: String,
+        /// The element's tag.
+        element: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file still holds xacro macros or substitutions.
+    #[error(
+        "{file}:{line}:{column}: this is a xacro file ({found}); expand it with `xacro {file} > {expanded}` first"
+    )]
+    Xacro {
+        /// The file.
+        file: String,
+        /// Line of the first xacro trace.
+        line: u32,
+        /// Column of the first xacro trace.
+        column: u32,
+        /// The element or attribute that gave it away.
+        found: String,
+        /// The suggested output file name.
+        expanded: String,
+    },
+    /// XML elements nested deeper than any URDF needs.
+    #[error("{file}:{line}:{column}: XML elements are nested more than {limit} deep")]
+    TooDeep {
+        /// The file.
+        file: String,
+        /// Line of the first element beyond the limit.
+        line: u32,
+        /// Its column.
+        column: u32,
+        /// The deepest nesting accepted.
+        limit: usize,
+    },
+    /// The file is larger than the reader accepts.
+    #[error("{file}: the file has more than {limit} bytes ({size}); a URDF that large is refused")]
+    TooLarge {
+        /// The file.
+        file: String,
+        /// Its size in bytes (at least `limit + 1`).
+        size: u64,
+        /// The largest size read.
+        limit: u64,
+    },
+    /// The path is a directory, a device or a pipe.
+    #[error("{file}: not a regular file ({kind}); give the path of a URDF file")]
+    NotAFile {
+        /// The path.
+        file: String,
+        /// What it is instead.
+        kind: String,
+    },
+    /// More moving joints on the chain than the models support.
+    #[error(
+        "{file}: the chain to '{tip}' has {count} moving joints; at most {limit} are supported (choose a nearer --tip)"
+    )]
+    TooManyJoints {
+        /// The file.
+        file: String,
+        /// The tip link.
+        tip: String,
+        /// Moving joints on the chain.
+        count: usize,
+        /// The most supported.
+        limit: usize,
+    },
+    /// A `--lock` value that is NaN or infinite.
+    #[error("{file}: --lock {joint}={value}: the position must be a finite number")]
+    BadLock {
+        /// The file.
+        file: String,
+        /// The locked joint.
+        joint: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A gravity vector with a NaN or infinite component.
+    #[error("{file}: gravity {gravity:?} has a component that is not a finite number")]
+    BadGravity {
+        /// The file.
+        file: String,
+        /// The gravity given.
+        gravity: [f64; 3],
+    },
+    /// Finite inputs whose combination overflowed (a pose or merged inertial).
+    #[error("{file}: {what} is not finite: the URDF's numbers are too large to combine")]
+    Overflow {
+        /// The file.
+        file: String,
+        /// The quantity that overflowed, naming its joint or link.
+        what: String,
+    },
     /// A joint vector of the wrong length.
     #[error("{what} has {got} values; the chain has {expected} moving joints")]
     WrongLength {

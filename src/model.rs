@@ -12,6 +12,17 @@ use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::ModelError;
 
+mod urdf_check;
+
+pub use urdf_check::MAX_XML_DEPTH;
+
+/// Largest URDF read (bytes); larger files and texts are refused before parsing.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// Most moving joints on the chain. The dense models build n × n matrices
+/// and the Lyapunov solve n⁴ ones; 1,024 joints keep M at 8 MiB.
+pub const MAX_DOF: usize = 1024;
+
 /// Standard gravity, pointing down the world z axis (m/s²).
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
@@ -220,10 +231,7 @@ impl ArmModel {
     ) -> Result<Self, ModelError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text = read_bounded(path, &file)?;
         Self::from_urdf_str(&text, &file, options)
     }
 
@@ -233,6 +241,13 @@ impl ArmModel {
         source: &str,
         options: &LoadOptions,
     ) -> Result<Self, ModelError> {
+        if text.len() as u64 > MAX_FILE_BYTES {
+            return Err(ModelError::TooLarge {
+                file: source.to_string(),
+                size: text.len() as u64,
+                limit: MAX_FILE_BYTES,
+            });
+        }
         let xml = scan_xml(text, source)?;
         let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Urdf {
             file: source.to_string(),
@@ -271,6 +286,47 @@ impl ArmModel {
     }
 }
 
+/// Reads a regular file of at most [`MAX_FILE_BYTES`] as UTF-8 text.
+fn read_bounded(path: &Path, file: &str) -> Result<String, ModelError> {
+    use std::io::Read;
+    let io = |source| ModelError::Io {
+        file: file.to_string(),
+        source,
+    };
+    let handle = std::fs::File::open(path).map_err(io)?;
+    let kind = handle.metadata().map_err(io)?.file_type();
+    if !kind.is_file() {
+        let kind = if kind.is_dir() {
+            "a directory"
+        } else {
+            "a device, pipe or socket"
+        };
+        return Err(ModelError::NotAFile {
+            file: file.to_string(),
+            kind: kind.to_string(),
+        });
+    }
+    // The size can change between the check and the read: read one byte past the cap.
+    let mut bytes = Vec::new();
+    handle
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ModelError::TooLarge {
+            file: file.to_string(),
+            size: bytes.len() as u64,
+            limit: MAX_FILE_BYTES,
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        ))
+    })
+}
+
 /// What the XML says that urdf-rs does not keep.
 struct XmlFacts {
     links_with_inertial: HashSet<String>,
@@ -280,6 +336,17 @@ struct XmlFacts {
 fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         let pos = e.pos();
+        // An undeclared xacro prefix is an XML error; say what the file is.
+        if let Some(at) = text.find("<xacro:") {
+            let line = text[..at].matches('\n').count() + 1;
+            let column = at - text[..at].rfind('\n').map_or(0, |n| n + 1) + 1;
+            return urdf_check::xacro_error(
+                source,
+                u32::try_from(line).unwrap_or(u32::MAX),
+                u32::try_from(column).unwrap_or(u32::MAX),
+                "element <xacro:…>",
+            );
+        }
         ModelError::Xml {
             file: source.to_string(),
             line: pos.row,
@@ -297,6 +364,7 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
             ),
         });
     }
+    urdf_check::check_document(&doc, source)?;
     let mut facts = XmlFacts {
         links_with_inertial: HashSet::new(),
         ignored: Vec::new(),
@@ -477,17 +545,31 @@ impl<'a> Builder<'a> {
         !matches!(joint.joint_type, urdf_rs::JointType::Fixed)
     }
 
-    /// Number of moving joints from the root to `link`.
-    fn moving_depth(&self, mut link: &'a str) -> usize {
-        let mut n = 0;
-        while let Some(j) = self.parent.get(link) {
-            n += usize::from(Self::is_moving(j));
-            link = j.parent.link.as_str();
+    /// For every link reached from the root, without recursion: the number of
+    /// moving joints above it, the number of joints above it, and the body it
+    /// rides on (the child link of the nearest moving joint above, or the root).
+    fn depths(&self) -> HashMap<&'a str, (usize, usize, &'a str)> {
+        let mut depth = HashMap::from([(self.root, (0, 0, self.root))]);
+        let mut stack = vec![self.root];
+        while let Some(link) = stack.pop() {
+            let (moving, all, body) = depth[link];
+            for edge in self.children.get(link).into_iter().flatten() {
+                let entry = if Self::is_moving(edge.joint) {
+                    (moving + 1, all + 1, edge.child)
+                } else {
+                    (moving, all + 1, body)
+                };
+                depth.insert(edge.child, entry);
+                stack.push(edge.child);
+            }
         }
-        n
+        depth
     }
 
-    fn choose_tip(&self) -> Result<&'a str, ModelError> {
+    /// The `--tip`, or the default: the leaf that ends the longest chain of
+    /// moving joints. Leaves that differ only by fixed joints (they ride on
+    /// one body) are one candidate: the deepest is taken, with a warning.
+    fn choose_tip(&mut self) -> Result<&'a str, ModelError> {
         if let Some(tip) = &self.options.tip {
             return self
                 .links
@@ -498,32 +580,51 @@ impl<'a> Builder<'a> {
                     tip: tip.clone(),
                 });
         }
-        let leaves: Vec<(&str, usize)> = self
+        let depth = self.depths();
+        let leaves: Vec<(&str, (usize, usize, &str))> = self
             .robot
             .links
             .iter()
             .map(|l| l.name.as_str())
             .filter(|l| !self.children.contains_key(l))
-            .map(|l| (l, self.moving_depth(l)))
-            .filter(|(_, d)| *d > 0)
+            .filter_map(|l| depth.get(l).map(|d| (l, *d)))
+            .filter(|(_, (moving, _, _))| *moving > 0)
             .collect();
-        let deepest = leaves.iter().map(|(_, d)| *d).max().unwrap_or(0);
-        let candidates: Vec<&str> = leaves
+        let deepest = leaves.iter().map(|(_, d)| d.0).max().unwrap_or(0);
+        let candidates: Vec<(&str, usize, &str)> = leaves
             .iter()
-            .filter(|(_, d)| *d == deepest)
-            .map(|(l, _)| *l)
+            .filter(|(_, d)| d.0 == deepest)
+            .map(|(l, d)| (*l, d.1, d.2))
             .collect();
-        match candidates.as_slice() {
-            [one] => Ok(*one),
-            [] => Err(ModelError::NoMovingJoint {
+        let Some(&(_, _, body)) = candidates.first() else {
+            return Err(ModelError::NoMovingJoint {
                 file: self.file.clone(),
                 tip: self.root.to_string(),
-            }),
-            many => Err(ModelError::AmbiguousTip {
+            });
+        };
+        if candidates.iter().any(|c| c.2 != body) {
+            return Err(ModelError::AmbiguousTip {
                 file: self.file.clone(),
-                candidates: many.iter().map(|s| s.to_string()).collect(),
-            }),
+                candidates: candidates.iter().map(|c| c.0.to_string()).collect(),
+            });
         }
+        // The first of the deepest, in document order.
+        let most = candidates.iter().map(|c| c.1).max().unwrap_or(0);
+        let tip = candidates
+            .iter()
+            .find(|c| c.1 == most)
+            .map_or(body, |c| c.0);
+        if candidates.len() > 1 {
+            let others: Vec<&str> = candidates
+                .iter()
+                .map(|c| c.0)
+                .filter(|l| *l != tip)
+                .collect();
+            self.warnings.push(format!(
+                "default tip '{tip}': the leaf links {others:?} differ from it only by fixed joints on body '{body}'; took the deepest (choose another with --tip)"
+            ));
+        }
+        Ok(tip)
     }
 
     /// The joints from the root to `tip`, root first.
@@ -581,17 +682,28 @@ impl<'a> Builder<'a> {
         .transformed(&pose))
     }
 
+    /// The unit axis. Far from 1 it is scaled by its largest component before
+    /// the norm is taken, so that `0 1e300 1e300` (whose plain norm overflows) and
+    /// `1e-200 0 0` (whose square underflows) are the directions they state;
+    /// only an axis with no non-zero component is zero-length.
     fn axis(&self, joint: &urdf_rs::Joint) -> Result<Unit<Vector3<f64>>, ModelError> {
         let [x, y, z] = joint.axis.xyz.0;
         let v = Vector3::new(x, y, z);
-        let n = v.norm();
-        if !(n > 1e-12 && n.is_finite()) {
+        let largest = v.amax();
+        if !(largest > 0.0 && largest.is_finite()) {
             return Err(ModelError::ZeroAxis {
                 file: self.file.clone(),
                 joint: joint.name.clone(),
                 axis: [x, y, z],
             });
         }
+        // Scale only where the plain norm could overflow or underflow, so
+        // that ordinary axes normalise exactly as before.
+        let v = if (1e-150..1e150).contains(&largest) {
+            v
+        } else {
+            v / largest
+        };
         Ok(Unit::new_normalize(v))
     }
 
@@ -642,23 +754,32 @@ impl<'a> Builder<'a> {
         Ok(j.transform(q))
     }
 
-    /// Merges into `body` every link hanging off `link` except along `skip`.
+    /// Merges into `body` every link hanging off `link` except along `skip`,
+    /// depth first in document order, without recursion (a branch may hold
+    /// thousands of links).
     fn absorb_subtree(
         &mut self,
         body: &mut Body,
         link: &'a str,
         pose: Isometry3<f64>,
-        skip: Option<&str>,
+        skip: Option<&'a str>,
     ) -> Result<(), ModelError> {
-        let edges: Vec<(&'a urdf_rs::Joint, &'a str)> = self
-            .children
-            .get(link)
-            .into_iter()
-            .flatten()
-            .filter(|e| Some(e.joint.name.as_str()) != skip)
-            .map(|e| (e.joint, e.child))
-            .collect();
-        for (joint, child) in edges {
+        // Each entry: a link, its pose in the body frame, the edge to skip, the next edge to visit.
+        let mut stack = vec![(link, pose, skip, 0usize)];
+        while let Some(top) = stack.last_mut() {
+            let (link, pose, skip) = (top.0, top.1, top.2);
+            let edges = self.children.get(link).map_or(&[][..], Vec::as_slice);
+            let next = edges
+                .iter()
+                .enumerate()
+                .skip(top.3)
+                .find(|(_, e)| Some(e.joint.name.as_str()) != skip)
+                .map(|(k, e)| (k, e.joint, e.child));
+            let Some((k, joint, child)) = next else {
+                stack.pop();
+                continue;
+            };
+            top.3 = k + 1;
             if Self::is_moving(joint) {
                 self.warnings.push(format!(
                     "joint '{}' is off the chain: locked at {} and link '{}' counted as rigidly attached mass",
@@ -671,22 +792,45 @@ impl<'a> Builder<'a> {
             let inertial = self.link_inertial(child, false)?;
             body.inertial = body.inertial.combined(&inertial.transformed(&child_pose));
             body.merged.push(child.to_string());
-            self.absorb_subtree(body, child, child_pose, None)?;
+            stack.push((child, child_pose, None, 0));
         }
         Ok(())
     }
 
     fn build(mut self) -> Result<ArmModel, ModelError> {
-        for (name, _) in &self.options.locks {
+        let g = self.options.gravity;
+        if g.iter().any(|v| !v.is_finite()) {
+            return Err(ModelError::BadGravity {
+                file: self.file.clone(),
+                gravity: [g.x, g.y, g.z],
+            });
+        }
+        for (name, value) in &self.options.locks {
             if !self.robot.joints.iter().any(|j| &j.name == name) {
                 return Err(ModelError::UnknownJoint {
                     file: self.file.clone(),
                     joint: name.clone(),
                 });
             }
+            if !value.is_finite() {
+                return Err(ModelError::BadLock {
+                    file: self.file.clone(),
+                    joint: name.clone(),
+                    value: *value,
+                });
+            }
         }
         let tip = self.choose_tip()?;
         let path = self.path_to(tip);
+        let count = path.iter().filter(|j| Self::is_moving(j)).count();
+        if count > MAX_DOF {
+            return Err(ModelError::TooManyJoints {
+                file: self.file.clone(),
+                tip: tip.to_string(),
+                count,
+                limit: MAX_DOF,
+            });
+        }
         if let Some(j) = path
             .iter()
             .find(|j| Self::is_moving(j) && self.options.locks.iter().any(|(n, _)| *n == j.name))
@@ -713,7 +857,7 @@ impl<'a> Builder<'a> {
         };
         let mut pose = Isometry3::identity();
         let mut link = self.root;
-        for joint in &path {
+        for &joint in &path {
             if Self::is_moving(joint) {
                 // Close the current body: everything off the chain at `link`.
                 self.absorb_subtree(&mut body, link, pose, Some(joint.name.as_str()))?;
@@ -740,6 +884,7 @@ impl<'a> Builder<'a> {
         }
         self.absorb_subtree(&mut body, link, pose, None)?;
         bodies.push(body);
+        self.check_finite(&joints, &bodies, &pose)?;
         Ok(ArmModel {
             name: self.robot.name.clone(),
             source: self.file.clone(),
@@ -750,6 +895,42 @@ impl<'a> Builder<'a> {
             gravity: self.options.gravity,
             warnings: self.warnings,
         })
+    }
+
+    /// Every number is finite as it enters; their sums and products can still
+    /// overflow (two masses of 1e308 kg, an origin at 1e308 m composed twice).
+    fn check_finite(
+        &self,
+        joints: &[Joint],
+        bodies: &[Body],
+        tool: &Isometry3<f64>,
+    ) -> Result<(), ModelError> {
+        let pose_ok = |p: &Isometry3<f64>| {
+            p.translation.vector.iter().all(|v| v.is_finite())
+                && p.rotation.coords.iter().all(|v| v.is_finite())
+        };
+        let overflow = |what: String| ModelError::Overflow {
+            file: self.file.clone(),
+            what,
+        };
+        if let Some(j) = joints.iter().find(|j| !pose_ok(&j.origin)) {
+            return Err(overflow(format!("the origin of joint '{}'", j.name)));
+        }
+        if let Some(b) = bodies.iter().find(|b| {
+            let i = &b.inertial;
+            !(i.mass.is_finite()
+                && i.com.iter().all(|v| v.is_finite())
+                && i.inertia.iter().all(|v| v.is_finite()))
+        }) {
+            return Err(overflow(format!(
+                "the merged inertial of link '{}'",
+                b.name
+            )));
+        }
+        if !pose_ok(tool) {
+            return Err(overflow("the tool pose".to_string()));
+        }
+        Ok(())
     }
 
     fn chain_joint(
@@ -822,11 +1003,22 @@ fn check_inertia(
     inertia: &Matrix3<f64>,
     strict: bool,
 ) -> Result<(), ModelError> {
-    let eig = inertia.symmetric_eigen().eigenvalues;
+    let finite = inertia.iter().all(|v| v.is_finite());
+    // Eigenvalues of the tensor over its largest entry (no overflow for
+    // 1e300 kg·m²), with a bounded iteration; scaled back for the checks.
+    let largest = inertia.amax();
+    let unit = if largest > 0.0 && finite {
+        inertia / largest
+    } else {
+        Matrix3::zeros()
+    };
+    let eig = unit
+        .try_symmetric_eigen(f64::EPSILON, 1000)
+        .map_or(Vector3::repeat(f64::NAN), |e| e.eigenvalues * largest);
     let mut m = [eig[0], eig[1], eig[2]];
     m.sort_by(f64::total_cmp);
     let scale = m[2].abs().max(f64::MIN_POSITIVE);
-    let finite = inertia.iter().all(|v| v.is_finite());
+    let finite = finite && m.iter().all(|v| v.is_finite());
     let definite = if strict {
         m[0] > 0.0
     } else {

@@ -503,6 +503,17 @@ impl Equations {
             {
                 return Err(term_error(place, format!("M has {dof} rows")));
             }
+            if let Term::Rotation(_, i, j) = &term
+                && (*i).max(*j) >= 3
+            {
+                return Err(term_error(
+                    place,
+                    format!(
+                        "'{}': R is 3×3, its indices run from 1 to 3",
+                        spec_item.term
+                    ),
+                ));
+            }
             if let Term::Bias(i) | Term::Gravity(i) | Term::Ik(i) = term
                 && i >= dof
             {

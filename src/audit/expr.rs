@@ -9,8 +9,20 @@
 //!
 //! Functions: sin cos tan asin acos atan sqrt exp ln abs, and atan2(y, x).
 //! Constants: `pi` (also `PI`, `π`).
+//!
+//! Work is bounded: a text has at most [`MAX_LENGTH`] characters and at most
+//! [`MAX_DEPTH`] levels of nesting (parentheses, calls and `^` exponents), and
+//! sums and products are parsed flat (n-ary), so parsing and evaluation never
+//! recurse deeper than a small multiple of [`MAX_DEPTH`].
 
 use thiserror::Error;
+
+/// Longest expression text accepted (characters); a 200,000-term sum fits.
+pub const MAX_LENGTH: usize = 1_000_000;
+
+/// Deepest nesting accepted: parentheses, function calls and `^` exponents
+/// each open one level. Printed equations need fewer than ten.
+pub const MAX_DEPTH: usize = 200;
 
 /// Why an expression could not be parsed or bound.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -21,6 +33,22 @@ pub enum ExprError {
         text: String,
         position: usize,
         message: String,
+    },
+    /// The text is longer than [`MAX_LENGTH`].
+    #[error(
+        "an expression of {length} characters (starting '{start}…'); at most {limit} are accepted"
+    )]
+    TooLong {
+        length: usize,
+        start: String,
+        limit: usize,
+    },
+    /// The text nests deeper than [`MAX_DEPTH`].
+    #[error("at character {position} of '{text}': nested more than {limit} levels deep")]
+    TooDeep {
+        text: String,
+        position: usize,
+        limit: usize,
     },
     /// A variable that nothing defines.
     #[error("unknown name '{name}' in '{text}'")]
@@ -92,8 +120,14 @@ pub enum Expr {
     Slot(usize),
     /// −x.
     Neg(Box<Expr>),
-    /// x op y.
-    Binary(char, Box<Expr>, Box<Expr>),
+    /// t₀ ± t₁ ± …, evaluated left to right; `true` marks a subtracted term
+    /// (the first term is never subtracted).
+    Sum(Vec<(bool, Expr)>),
+    /// f₀ ×/÷ f₁ ×/÷ …, evaluated left to right; `true` marks a divisor
+    /// (the first factor is never one).
+    Product(Vec<(bool, Expr)>),
+    /// x^y.
+    Power(Box<Expr>, Box<Expr>),
     /// f(x) or f(x, y).
     Call(Func, Vec<Expr>),
 }
@@ -101,10 +135,19 @@ pub enum Expr {
 impl Expr {
     /// Parses `text`, resolving each name to a slot with `slot_of`.
     pub fn parse(text: &str, slot_of: &dyn Fn(&str) -> Option<usize>) -> Result<Expr, ExprError> {
+        let length = text.chars().count();
+        if length > MAX_LENGTH {
+            return Err(ExprError::TooLong {
+                length,
+                start: text.chars().take(40).collect(),
+                limit: MAX_LENGTH,
+            });
+        }
         let mut p = Parser {
             text,
             chars: text.char_indices().collect(),
             at: 0,
+            depth: 0,
             slot_of,
         };
         let e = p.sum()?;
@@ -115,22 +158,30 @@ impl Expr {
         Ok(e)
     }
 
-    /// Evaluates with the slot values in `table`.
+    /// Evaluates with the slot values in `table`. The recursion is as deep as
+    /// the nesting, which [`Expr::parse`] bounds by [`MAX_DEPTH`].
     pub fn eval(&self, table: &[f64]) -> f64 {
         match self {
             Expr::Number(v) => *v,
             Expr::Slot(i) => table[*i],
             Expr::Neg(x) => -x.eval(table),
-            Expr::Binary(op, a, b) => {
-                let (a, b) = (a.eval(table), b.eval(table));
-                match op {
-                    '+' => a + b,
-                    '-' => a - b,
-                    '*' => a * b,
-                    '/' => a / b,
-                    _ => a.powf(b),
-                }
+            Expr::Sum(terms) => {
+                let mut terms = terms.iter();
+                let first = terms.next().map_or(0.0, |(_, t)| t.eval(table));
+                terms.fold(first, |acc, (minus, t)| {
+                    let v = t.eval(table);
+                    if *minus { acc - v } else { acc + v }
+                })
             }
+            Expr::Product(factors) => {
+                let mut factors = factors.iter();
+                let first = factors.next().map_or(1.0, |(_, f)| f.eval(table));
+                factors.fold(first, |acc, (divide, f)| {
+                    let v = f.eval(table);
+                    if *divide { acc / v } else { acc * v }
+                })
+            }
+            Expr::Power(a, b) => a.eval(table).powf(b.eval(table)),
             Expr::Call(f, args) => {
                 let x = args[0].eval(table);
                 let y = args.get(1).map_or(0.0, |a| a.eval(table));
@@ -144,13 +195,24 @@ struct Parser<'a> {
     text: &'a str,
     chars: Vec<(usize, char)>,
     at: usize,
+    /// Levels of nesting open at `at`.
+    depth: usize,
     slot_of: &'a dyn Fn(&str) -> Option<usize>,
+}
+
+/// The text as errors quote it: at most 120 characters.
+fn shown(text: &str) -> String {
+    const SHOWN: usize = 120;
+    match text.char_indices().nth(SHOWN) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text.to_string(),
+    }
 }
 
 impl Parser<'_> {
     fn error(&self, message: &str) -> ExprError {
         ExprError::Syntax {
-            text: self.text.to_string(),
+            text: shown(self.text),
             position: self.at + 1,
             message: message.to_string(),
         }
@@ -175,42 +237,70 @@ impl Parser<'_> {
         found
     }
 
-    /// sum := product (('+' | '-') product)*
+    /// Opens one level of nesting, refusing more than [`MAX_DEPTH`].
+    fn enter(&mut self) -> Result<(), ExprError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(ExprError::TooDeep {
+                text: shown(self.text),
+                position: self.at + 1,
+                limit: MAX_DEPTH,
+            });
+        }
+        Ok(())
+    }
+
+    /// `inner` one level deeper.
+    fn nested<T>(
+        &mut self,
+        inner: impl FnOnce(&mut Self) -> Result<T, ExprError>,
+    ) -> Result<T, ExprError> {
+        self.enter()?;
+        let result = inner(self);
+        self.depth -= 1;
+        result
+    }
+
+    /// sum := product (('+' | '-') product)*, kept flat.
     fn sum(&mut self) -> Result<Expr, ExprError> {
-        let mut left = self.product()?;
+        let mut terms = vec![(false, self.product()?)];
         while let Some(op @ ('+' | '-')) = self.peek() {
             self.at += 1;
-            left = Expr::Binary(op, Box::new(left), Box::new(self.product()?));
+            terms.push((op == '-', self.product()?));
         }
-        Ok(left)
+        Ok(flat(terms, Expr::Sum))
     }
 
-    /// product := unary (('*' | '/') unary)*
+    /// product := unary (('*' | '/') unary)*, kept flat.
     fn product(&mut self) -> Result<Expr, ExprError> {
-        let mut left = self.unary()?;
+        let mut factors = vec![(false, self.unary()?)];
         while let Some(op @ ('*' | '/')) = self.peek() {
             self.at += 1;
-            left = Expr::Binary(op, Box::new(left), Box::new(self.unary()?));
+            factors.push((op == '/', self.unary()?));
         }
-        Ok(left)
+        Ok(flat(factors, Expr::Product))
     }
 
-    /// unary := ('-' | '+') unary | power
+    /// unary := ('-' | '+')* power; the signs are counted, not nested.
     fn unary(&mut self) -> Result<Expr, ExprError> {
-        if self.eat('-') {
-            return Ok(Expr::Neg(Box::new(self.unary()?)));
+        let mut negative = false;
+        loop {
+            if self.eat('-') {
+                negative = !negative;
+            } else if !self.eat('+') {
+                break;
+            }
         }
-        if self.eat('+') {
-            return self.unary();
-        }
-        self.power()
+        let e = self.power()?;
+        Ok(if negative { Expr::Neg(Box::new(e)) } else { e })
     }
 
     /// power := atom ('^' unary)?   (right-associative; the exponent may be signed)
     fn power(&mut self) -> Result<Expr, ExprError> {
         let base = self.atom()?;
         if self.eat('^') {
-            return Ok(Expr::Binary('^', Box::new(base), Box::new(self.unary()?)));
+            let exponent = self.nested(Self::unary)?;
+            return Ok(Expr::Power(Box::new(base), Box::new(exponent)));
         }
         Ok(base)
     }
@@ -219,7 +309,7 @@ impl Parser<'_> {
         match self.peek() {
             Some('(') => {
                 self.at += 1;
-                let e = self.sum()?;
+                let e = self.nested(Self::sum)?;
                 if !self.eat(')') {
                     return Err(self.error("expected ')'"));
                 }
@@ -280,10 +370,13 @@ impl Parser<'_> {
             if !self.eat('(') {
                 return Err(self.error(&format!("'{name}' needs '(' and its argument")));
             }
-            let mut args = vec![self.sum()?];
-            while self.eat(',') {
-                args.push(self.sum()?);
-            }
+            let args = self.nested(|p| {
+                let mut args = vec![p.sum()?];
+                while p.eat(',') {
+                    args.push(p.sum()?);
+                }
+                Ok(args)
+            })?;
             if !self.eat(')') {
                 return Err(self.error("expected ')'"));
             }
@@ -304,12 +397,22 @@ impl Parser<'_> {
             None => {
                 self.at = start;
                 Err(ExprError::UnknownName {
-                    text: self.text.to_string(),
+                    text: shown(self.text),
                     name,
                 })
             }
         }
     }
+}
+
+/// One term alone, or the n-ary node of several.
+fn flat(mut parts: Vec<(bool, Expr)>, node: fn(Vec<(bool, Expr)>) -> Expr) -> Expr {
+    if parts.len() == 1
+        && let Some((_, only)) = parts.pop()
+    {
+        return only;
+    }
+    node(parts)
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 //! 1986, with determinant scaling, Byers 1987) and polished by Newton–Kleinman
 //! steps in residual form (each a Lyapunov solve).
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, Schur};
 use thiserror::Error;
 
 /// Why the CARE could not be solved.
@@ -41,6 +41,21 @@ pub enum CareError {
     /// A mode with Re λ ≥ 0 that Q does not see (PBH test).
     #[error("(A, Q^½) is not detectable: the mode λ = {re} + {im}i is not observable")]
     NotDetectable { re: f64, im: f64 },
+    /// A matrix has an entry so large that its square overflows.
+    #[error(
+        "{what} has the entry {value:e}; entries beyond {limit:e} overflow the solver (their squares exceed f64)"
+    )]
+    TooLarge {
+        what: &'static str,
+        value: f64,
+        limit: f64,
+    },
+    /// An eigenvalue or singular value iteration did not converge.
+    #[error("the {what} did not converge in {iterations} iterations")]
+    DecompositionFailed {
+        what: &'static str,
+        iterations: usize,
+    },
     /// The sign-function iteration did not converge.
     #[error(
         "the matrix sign iteration did not converge in {iterations} steps (last change {change:e})"
@@ -81,12 +96,24 @@ pub struct CareSolution {
 const MAX_SIGN_ITERATIONS: usize = 100;
 /// Most Newton–Kleinman refinement steps (each squares the error; 2 to 3 suffice).
 const MAX_NEWTON_STEPS: usize = 5;
+/// Most sweeps of an eigenvalue or SVD iteration (nalgebra's default is
+/// unlimited, and a matrix near overflow made it spin); well-posed problems
+/// of this size need a few dozen.
+const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
+/// Largest entry accepted in A, B, Q and R: the solver forms squares and
+/// products of entries, which must stay below f64's 1.8e308.
+pub const MAX_ENTRY: f64 = 1e150;
 
 /// Solves AᵀS + SA − S B R⁻¹ Bᵀ S + Q = 0 for the stabilising S.
 ///
-/// Sizes: A n×n, B n×m, Q n×n (symmetric PSD), R m×m (symmetric PD).
+/// Sizes: A n×n, B n×m, Q n×n (symmetric PSD), R m×m (symmetric PD), with
+/// every entry finite and at most [`MAX_ENTRY`] in magnitude.
 /// (A, B) must be stabilisable and (A, Q^½) detectable; both are checked by
-/// the PBH rank test on every eigenvalue with Re λ ≥ −√ε·max(1, ‖A‖_F).
+/// the PBH rank test on scale-free forms of the matrices (see `check_pbh`).
+/// The definiteness tests of Q and R are made on Q/max|Qᵢⱼ| and R/max|Rᵢⱼ|,
+/// with the threshold 100 ε ‖·‖_F, so they do not depend on the units.
+/// The equation is solved for (Q, R)/max|Rᵢⱼ|, which has the same gain K and
+/// S scaled by 1/max|Rᵢⱼ|.
 /// The Lyapunov solves use the Kronecker form (n² unknowns), fine up to n ≈ 30.
 pub fn solve_care(
     a: &DMatrix<f64>,
@@ -99,42 +126,49 @@ pub fn solve_care(
     check_size("B", b, n, m)?;
     check_size("Q", q, n, n)?;
     check_size("R", r, m, m)?;
-    check_symmetric("Q", q)?;
-    check_symmetric("R", r)?;
-    let r_min = min_eigenvalue(r);
-    if r_min <= symmetric_tolerance(r) {
+    let (q_unit, q_scale) = unit_scaled(q);
+    let (r_unit, r_scale) = unit_scaled(r);
+    check_symmetric("Q", &q_unit, q_scale)?;
+    check_symmetric("R", &r_unit, r_scale)?;
+    let r_min = min_eigenvalue(&r_unit)?;
+    if r_min <= symmetric_tolerance(&r_unit) {
         return Err(CareError::RNotPositiveDefinite {
-            min_eigenvalue: r_min,
+            min_eigenvalue: r_min * r_scale,
         });
     }
-    let q_min = min_eigenvalue(q);
-    if q_min < -symmetric_tolerance(q) {
+    let q_min = min_eigenvalue(&q_unit)?;
+    if q_min < -symmetric_tolerance(&q_unit) {
         return Err(CareError::QNotPositiveSemidefinite {
-            min_eigenvalue: q_min,
+            min_eigenvalue: q_min * q_scale,
         });
     }
-    let r_inv = r
+    check_pbh(a, b, &q_unit)?;
+    // (Q, R) / max|Rᵢⱼ| has the same K and S / max|Rᵢⱼ|.
+    let q = &(q / r_scale);
+    check_finite_result("Q / max|R|", q)?;
+    let r_inv = r_unit
         .clone()
         .cholesky()
         .ok_or(CareError::RNotPositiveDefinite {
-            min_eigenvalue: r_min,
+            min_eigenvalue: r_min * r_scale,
         })?
         .inverse();
     let g = b * &r_inv * b.transpose();
-    check_pbh(a, b, q)?;
+    check_finite_result("B R⁻¹ Bᵀ", &g)?;
 
     let (s0, sign_iterations) = sign_function_solution(a, &g, q)?;
     let (s, newton_steps) = newton_kleinman(a, &g, q, s0)?;
+    check_finite_result("S", &s)?;
 
-    let s_min = min_eigenvalue(&s);
+    let s_min = min_eigenvalue(&s)?;
     if s_min < -1e-9 * s.norm() {
         return Err(CareError::SNotPositiveSemidefinite {
-            min_eigenvalue: s_min,
+            min_eigenvalue: s_min * r_scale,
         });
     }
     let k = &r_inv * b.transpose() * &s;
-    let mut poles: Vec<Complex<f64>> = (a - b * &k).complex_eigenvalues().iter().copied().collect();
-    poles.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+    check_finite_result("K", &k)?;
+    let poles = eigenvalues(&(a - b * &k), "eigenvalue iteration of A − BK")?;
     if let Some(p) = poles.iter().find(|p| p.re >= 0.0) {
         return Err(CareError::NotStabilising { re: p.re, im: p.im });
     }
@@ -142,8 +176,8 @@ pub fn solve_care(
     let scale = q.norm() + 2.0 * (a.transpose() * &s).norm() + (&s * &g * &s).norm();
     Ok(CareSolution {
         relative_residual: if scale > 0.0 { res / scale } else { res },
-        residual: res,
-        s,
+        residual: res * r_scale,
+        s: s * r_scale,
         k,
         poles,
         sign_iterations,
@@ -169,7 +203,50 @@ fn check_size(
     if x.iter().any(|v| !v.is_finite()) {
         return Err(CareError::NotFinite { what });
     }
+    let largest = x.amax();
+    if largest > MAX_ENTRY {
+        return Err(CareError::TooLarge {
+            what,
+            value: largest,
+            limit: MAX_ENTRY,
+        });
+    }
     Ok(())
+}
+
+/// An intermediate result must be finite (it can overflow for extreme inputs).
+fn check_finite_result(what: &'static str, x: &DMatrix<f64>) -> Result<(), CareError> {
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(CareError::NotFinite { what })
+    }
+}
+
+/// X / max|Xᵢⱼ| and max|Xᵢⱼ| (X itself and 1 when X is zero).
+fn unit_scaled(x: &DMatrix<f64>) -> (DMatrix<f64>, f64) {
+    let largest = x.amax();
+    if largest > 0.0 {
+        (x / largest, largest)
+    } else {
+        (x.clone(), 1.0)
+    }
+}
+
+/// Scales a non-zero row or column to unit length (through its largest
+/// entry first, so that the norm cannot overflow).
+fn unit_length<R, C, S>(mut x: nalgebra::Matrix<f64, R, C, S>)
+where
+    R: nalgebra::Dim,
+    C: nalgebra::Dim,
+    S: nalgebra::StorageMut<f64, R, C>,
+{
+    let largest = x.amax();
+    if largest > 0.0 {
+        x /= largest;
+        let norm = x.norm();
+        x /= norm;
+    }
 }
 
 /// Rounding-level tolerance for a symmetric weight: 100 ε ‖X‖_F.
@@ -177,51 +254,116 @@ fn symmetric_tolerance(x: &DMatrix<f64>) -> f64 {
     100.0 * f64::EPSILON * x.norm()
 }
 
-fn check_symmetric(what: &'static str, x: &DMatrix<f64>) -> Result<(), CareError> {
+/// Symmetry of `x` = X / `scale`, judged on `x`, reported for X.
+fn check_symmetric(what: &'static str, x: &DMatrix<f64>, scale: f64) -> Result<(), CareError> {
     let asymmetry = (x - x.transpose()).norm();
     if asymmetry > symmetric_tolerance(x) {
-        return Err(CareError::NotSymmetric { what, asymmetry });
+        return Err(CareError::NotSymmetric {
+            what,
+            asymmetry: asymmetry * scale,
+        });
     }
     Ok(())
 }
 
-fn min_eigenvalue(x: &DMatrix<f64>) -> f64 {
-    x.clone().symmetric_eigen().eigenvalues.min()
+fn min_eigenvalue(x: &DMatrix<f64>) -> Result<f64, CareError> {
+    x.clone()
+        .try_symmetric_eigen(f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS)
+        .map(|e| e.eigenvalues.min())
+        .ok_or(CareError::DecompositionFailed {
+            what: "symmetric eigenvalue iteration",
+            iterations: MAX_DECOMPOSITION_ITERATIONS,
+        })
 }
 
-/// PBH tests on the modes with Re λ ≥ −√ε·max(1, ‖A‖_F): [A − λI, B] must
-/// have full row rank (stabilisable) and [A − λI; Q] full column rank
+/// Eigenvalues of a real matrix, sorted by real part then imaginary part,
+/// with a bounded iteration.
+fn eigenvalues(x: &DMatrix<f64>, what: &'static str) -> Result<Vec<Complex<f64>>, CareError> {
+    check_finite_result(what, x)?;
+    let schur = Schur::try_new(x.clone(), f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS).ok_or(
+        CareError::DecompositionFailed {
+            what,
+            iterations: MAX_DECOMPOSITION_ITERATIONS,
+        },
+    )?;
+    let mut values: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    values.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+    Ok(values)
+}
+
+/// PBH tests, made scale-free first. Ranks do not change under
+/// [A − λI, B] ↦ D⁻¹[A − λI, B]·diag(D, E) and [A − λI; Q] ↦
+/// diag(D⁻¹, F)[A − λI; Q]·D for invertible diagonal D, E, F, nor under scaling
+/// by a positive number, so the test runs on
+///
+/// - Â = D⁻¹AD/α: A divided by its largest entry, balanced (Parlett–Reinsch,
+///   powers of two, so D is exact), then divided by α = ‖D⁻¹AD‖_F;
+/// - B̂ = D⁻¹B with each non-zero column scaled to unit length;
+/// - Q̂ = QD with each non-zero row scaled to unit length;
+///
+/// and the modes μ of Â with Re μ ≥ −√ε (λ = α μ is reported). [Â − μI, B̂]
+/// must have full row rank (stabilisable) and [Â − μI; Q̂] full column rank
 /// (detectable; Q and Q^½ have the same kernel). Rank-deficient means the
-/// smallest singular value is below √ε times the norm of the stacked matrix.
+/// smallest singular value is at most √ε times the Frobenius norm of the
+/// stacked matrix. A mass of 1e-12 kg or a centre of mass at 1e6 m scales B
+/// and blocks of A, which this removes.
 fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(), CareError> {
     let n = a.nrows();
-    let marginal = f64::EPSILON.sqrt() * a.norm().max(1.0);
+    let (mut a_hat, _) = unit_scaled(a);
+    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a_hat);
+    let alpha = a_hat.norm();
+    if alpha > 0.0 {
+        a_hat /= alpha;
+    }
+    let alpha = alpha * a.amax();
+    let mut b_hat = b.clone();
+    for (mut row, di) in b_hat.row_iter_mut().zip(d.iter()) {
+        row /= *di;
+    }
+    for column in b_hat.column_iter_mut() {
+        unit_length(column);
+    }
+    let mut q_hat = q * DMatrix::from_diagonal(&d);
+    for row in q_hat.row_iter_mut() {
+        unit_length(row);
+    }
+    for m in [&a_hat, &b_hat, &q_hat] {
+        check_finite_result("scaled PBH matrix", m)?;
+    }
+    let marginal = f64::EPSILON.sqrt();
     let complex = |x: &DMatrix<f64>| x.map(|v| Complex::new(v, 0.0));
-    for lambda in a.complex_eigenvalues().iter().filter(|l| l.re >= -marginal) {
-        let shifted = complex(a) - DMatrix::<Complex<f64>>::identity(n, n) * *lambda;
-        let deficient = |x: DMatrix<Complex<f64>>| {
+    let modes = eigenvalues(&a_hat, "eigenvalue iteration of the balanced A")?;
+    for mu in modes.iter().filter(|l| l.re >= -marginal) {
+        let shifted = complex(&a_hat) - DMatrix::<Complex<f64>>::identity(n, n) * *mu;
+        let deficient = |x: DMatrix<Complex<f64>>| -> Result<bool, CareError> {
             let scale = x.norm().max(f64::MIN_POSITIVE);
-            let sv = x.svd(false, false).singular_values;
-            sv.len() < n || sv.min() <= f64::EPSILON.sqrt() * scale
+            let sv = x
+                .try_svd(false, false, f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS)
+                .ok_or(CareError::DecompositionFailed {
+                    what: "PBH singular value iteration",
+                    iterations: MAX_DECOMPOSITION_ITERATIONS,
+                })?
+                .singular_values;
+            Ok(sv.len() < n || sv.min() <= f64::EPSILON.sqrt() * scale)
         };
         let mut controllability = DMatrix::zeros(n, n + b.ncols());
         controllability.columns_mut(0, n).copy_from(&shifted);
         controllability
             .columns_mut(n, b.ncols())
-            .copy_from(&complex(b));
-        if deficient(controllability) {
+            .copy_from(&complex(&b_hat));
+        if deficient(controllability)? {
             return Err(CareError::NotStabilisable {
-                re: lambda.re,
-                im: lambda.im,
+                re: mu.re * alpha,
+                im: mu.im * alpha,
             });
         }
         let mut observability = DMatrix::zeros(2 * n, n);
         observability.rows_mut(0, n).copy_from(&shifted);
-        observability.rows_mut(n, n).copy_from(&complex(q));
-        if deficient(observability) {
+        observability.rows_mut(n, n).copy_from(&complex(&q_hat));
+        if deficient(observability)? {
             return Err(CareError::NotDetectable {
-                re: lambda.re,
-                im: lambda.im,
+                re: mu.re * alpha,
+                im: mu.im * alpha,
             });
         }
     }
@@ -271,6 +413,12 @@ fn sign_function_solution(
         let next = (&z / c + &z_inv * c) * 0.5;
         change = (&next - &z).norm() / next.norm();
         z = next;
+        if !change.is_finite() {
+            return Err(CareError::NotConverged {
+                iterations: iteration,
+                change,
+            });
+        }
         // Converged, or stalled at the rounding level (Newton–Kleinman polishes from there).
         if change <= tolerance || (change < 1e-8 && change >= previous) {
             let mut lhs = DMatrix::zeros(2 * n, n);
@@ -281,12 +429,16 @@ fn sign_function_solution(
             rhs.rows_mut(0, n)
                 .copy_from(&(-(z.view((0, 0), (n, n)) + DMatrix::identity(n, n))));
             rhs.rows_mut(n, n).copy_from(&(-z.view((n, 0), (n, n))));
-            let s =
-                lhs.svd(true, true)
-                    .solve(&rhs, f64::EPSILON)
-                    .map_err(|_| CareError::Singular {
-                        what: "stable-subspace system",
-                    })?;
+            let s = lhs
+                .try_svd(true, true, f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS)
+                .ok_or(CareError::DecompositionFailed {
+                    what: "stable-subspace singular value iteration",
+                    iterations: MAX_DECOMPOSITION_ITERATIONS,
+                })?
+                .solve(&rhs, f64::EPSILON)
+                .map_err(|_| CareError::Singular {
+                    what: "stable-subspace system",
+                })?;
             return Ok((symmetrised(&s), iteration));
         }
     }

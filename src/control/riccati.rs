@@ -8,7 +8,7 @@
 //! 1986, with determinant scaling, Byers 1987) and polished by Newton–Kleinman
 //! steps in residual form (each a Lyapunov solve).
 
-use nalgebra::{Complex, DMatrix, Schur};
+use nalgebra::{Complex, DMatrix, DVector, Schur};
 use thiserror::Error;
 
 /// Why the CARE could not be solved.
@@ -100,20 +100,19 @@ const MAX_NEWTON_STEPS: usize = 5;
 /// unlimited, and a matrix near overflow made it spin); well-posed problems
 /// of this size need a few dozen.
 const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
-/// Largest entry accepted in A, B, Q and R: the solver forms squares and
-/// products of entries, which must stay below f64's 1.8e308.
-pub const MAX_ENTRY: f64 = 1e150;
 
 /// Solves AᵀS + SA − S B R⁻¹ Bᵀ S + Q = 0 for the stabilising S.
 ///
 /// Sizes: A n×n, B n×m, Q n×n (symmetric PSD), R m×m (symmetric PD), with
-/// every entry finite and at most [`MAX_ENTRY`] in magnitude.
+/// every entry finite, and those of A and B at most [`max_entry`] in magnitude
+/// (Q and R are scaled first; after scaling, every matrix is held to it).
 /// (A, B) must be stabilisable and (A, Q^½) detectable; both are checked by
 /// the PBH rank test on scale-free forms of the matrices (see `check_pbh`).
 /// The definiteness tests of Q and R are made on Q/max|Qᵢⱼ| and R/max|Rᵢⱼ|,
 /// with the threshold 100 ε ‖·‖_F, so they do not depend on the units.
-/// The equation is solved for (Q, R)/max|Rᵢⱼ|, which has the same gain K and
-/// S scaled by 1/max|Rᵢⱼ|.
+/// The equation is solved in balanced coordinates (see the body), which have
+/// the same S and K in exact arithmetic; `relative_residual` is measured
+/// there, `residual` in the original coordinates.
 /// The Lyapunov solves use the Kronecker form (n² unknowns), fine up to n ≈ 30.
 pub fn solve_care(
     a: &DMatrix<f64>,
@@ -143,46 +142,163 @@ pub fn solve_care(
         });
     }
     check_pbh(a, b, &q_unit)?;
-    // (Q, R) / max|Rᵢⱼ| has the same K and S / max|Rᵢⱼ|.
-    let q = &(q / r_scale);
-    check_finite_result("Q / max|R|", q)?;
-    let r_inv = r_unit
+
+    // Two state scalings are tried: the balancing of A, then (if the solve
+    // fails) one that also evens out the diagonals of G and Q; the first
+    // error is reported when both fail.
+    solve_scaled(a, b, q, r, &balancing(a)).or_else(|first| {
+        solve_scaled(a, b, q, r, &hamiltonian_balancing(a, b, r, q)).map_err(|_| first)
+    })
+}
+
+/// The CARE solved in the coordinates x = D x̂ (D diagonal of powers of two,
+/// so exact), with (Q̂, R̂) = (DQD, R)/ρ, ρ = max(max|Rᵢⱼ|,
+/// √(max|Q̂ᵢⱼ|·max|Rᵢⱼ|)), which keeps Ŝ of order one whether R or Q dominates. Then S = ρ D⁻¹ŜD⁻¹ and K = K̂ D⁻¹,
+/// the same S and K in exact arithmetic.
+fn solve_scaled(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    d: &DVector<f64>,
+) -> Result<CareSolution, CareError> {
+    let n = a.nrows();
+    let limit = max_entry(n);
+    let d_inv = d.map(|v| 1.0 / v);
+    let a_hat = scaled(&d_inv, a, d);
+    let b_hat = scaled(&d_inv, b, &DVector::from_element(b.ncols(), 1.0));
+    let q_hat = scaled(d, q, d);
+    // S grows like R when R dominates (R → ∞: the least-effort stabiliser)
+    // and like √(QR) when Q does.
+    let rho = r.amax().max(q_hat.amax().sqrt() * r.amax().sqrt());
+    let q_hat = q_hat / rho;
+    let r_hat = r / rho;
+    for (what, x) in [("A", &a_hat), ("B", &b_hat), ("Q", &q_hat), ("R", &r_hat)] {
+        check_magnitude(what, x, limit)?;
+    }
+    let r_inv = r_hat
         .clone()
         .cholesky()
-        .ok_or(CareError::RNotPositiveDefinite {
-            min_eigenvalue: r_min * r_scale,
-        })?
+        .ok_or(CareError::Singular { what: "scaled R" })?
         .inverse();
-    let g = b * &r_inv * b.transpose();
-    check_finite_result("B R⁻¹ Bᵀ", &g)?;
+    let g = &b_hat * &r_inv * b_hat.transpose();
+    check_magnitude("B R⁻¹ Bᵀ", &g, limit)?;
+    let (s0, sign_iterations) = sign_function_solution(&a_hat, &g, &q_hat)?;
+    let (s_hat, newton_steps) = newton_kleinman(&a_hat, &g, &q_hat, s0)?;
+    check_finite_result("S", &s_hat)?;
 
-    let (s0, sign_iterations) = sign_function_solution(a, &g, q)?;
-    let (s, newton_steps) = newton_kleinman(a, &g, q, s0)?;
-    check_finite_result("S", &s)?;
-
-    let s_min = min_eigenvalue(&s)?;
-    if s_min < -1e-9 * s.norm() {
+    let s_min = min_eigenvalue(&s_hat)?;
+    if s_min < -1e-9 * s_hat.norm() {
         return Err(CareError::SNotPositiveSemidefinite {
-            min_eigenvalue: s_min * r_scale,
+            min_eigenvalue: s_min * rho,
         });
     }
-    let k = &r_inv * b.transpose() * &s;
-    check_finite_result("K", &k)?;
-    let poles = eigenvalues(&(a - b * &k), "eigenvalue iteration of A − BK")?;
+    let k_hat = &r_inv * b_hat.transpose() * &s_hat;
+    check_finite_result("K", &k_hat)?;
+    // A − BK = D (Â − B̂K̂) D⁻¹: the same poles.
+    let poles = eigenvalues(
+        &(&a_hat - &b_hat * &k_hat),
+        "eigenvalue iteration of A − BK",
+    )?;
     if let Some(p) = poles.iter().find(|p| p.re >= 0.0) {
         return Err(CareError::NotStabilising { re: p.re, im: p.im });
     }
-    let res = residual(a, &g, q, &s).norm();
-    let scale = q.norm() + 2.0 * (a.transpose() * &s).norm() + (&s * &g * &s).norm();
+    let res_hat = residual(&a_hat, &g, &q_hat, &s_hat);
+    let res = frobenius(&scaled(&d_inv, &res_hat, &d_inv)) * rho;
+    let scale =
+        q_hat.norm() + 2.0 * (a_hat.transpose() * &s_hat).norm() + (&s_hat * &g * &s_hat).norm();
+    let res_hat = res_hat.norm();
+    let s = scaled(&d_inv, &s_hat, &d_inv) * rho;
+    let k = scaled(&DVector::from_element(b.ncols(), 1.0), &k_hat, &d_inv);
+    check_finite_result("S", &s)?;
+    check_finite_result("K", &k)?;
     Ok(CareSolution {
-        relative_residual: if scale > 0.0 { res / scale } else { res },
-        residual: res * r_scale,
-        s: s * r_scale,
+        relative_residual: if scale > 0.0 {
+            res_hat / scale
+        } else {
+            res_hat
+        },
+        residual: res,
+        s,
         k,
         poles,
         sign_iterations,
         newton_steps,
     })
+}
+
+/// diag(left) · X · diag(right).
+fn scaled(left: &DVector<f64>, x: &DMatrix<f64>, right: &DVector<f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| left[i] * x[(i, j)] * right[j])
+}
+
+/// ‖X‖_F without overflow of the squares.
+fn frobenius(x: &DMatrix<f64>) -> f64 {
+    let largest = x.amax();
+    if largest > 0.0 {
+        largest * (x / largest).norm()
+    } else {
+        0.0
+    }
+}
+
+/// The diagonal D of a Parlett–Reinsch balancing of A (powers of two, so that
+/// D⁻¹AD is exact), computed on A over its largest entry so that the row and
+/// column norms cannot overflow.
+fn balancing(a: &DMatrix<f64>) -> DVector<f64> {
+    let (mut unit, _) = unit_scaled(a);
+    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut unit)
+}
+
+/// D for the solve: the balancing of A, then, for each state i that both
+/// G = B R⁻¹ Bᵀ and Q weigh, the power of two that makes the diagonal
+/// entries Ĝᵢᵢ = Gᵢᵢ/dᵢ² and Q̂ᵢᵢ = Qᵢᵢ dᵢ² equal. A link of 1e9 kg beside
+/// one of 1 kg spreads G over 18 orders; this gathers it.
+fn hamiltonian_balancing(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> DVector<f64> {
+    let mut d = balancing(a);
+    let (r_unit, r_scale) = unit_scaled(r);
+    let Some(r_inv) = r_unit.cholesky().map(|c| c.inverse()) else {
+        return d;
+    };
+    for i in 0..d.len() {
+        // Gᵢᵢ = bᵢ R⁻¹ bᵢᵀ of row i of B.
+        let row = b.row(i);
+        let g_ii = (&row * &r_inv * row.transpose())[(0, 0)] / r_scale;
+        let q_ii = q[(i, i)];
+        if g_ii > 0.0 && q_ii > 0.0 && g_ii.is_finite() {
+            let quarter = 0.25 * (g_ii.log2() - q_ii.log2());
+            d[i] = 2f64.powi(quarter.round() as i32);
+        }
+    }
+    d
+}
+
+/// Largest entry accepted in the matrices of an n-state problem: the solver
+/// forms Frobenius norms and products of 2n × 2n matrices, whose sums of
+/// squares (at most 4n² of them, and 2n terms in a product) must stay below
+/// f64::MAX; √(f64::MAX / 64n²) leaves a factor 16 to spare (4.2e152 at n = 4).
+pub fn max_entry(n: usize) -> f64 {
+    let n = n.max(1) as f64;
+    (f64::MAX / (64.0 * n * n)).sqrt()
+}
+
+/// Entries must be finite and at most `limit`.
+fn check_magnitude(what: &'static str, x: &DMatrix<f64>, limit: f64) -> Result<(), CareError> {
+    check_finite_result(what, x)?;
+    let largest = x.amax();
+    if largest > limit {
+        return Err(CareError::TooLarge {
+            what,
+            value: largest,
+            limit,
+        });
+    }
+    Ok(())
 }
 
 fn check_size(
@@ -203,13 +319,9 @@ fn check_size(
     if x.iter().any(|v| !v.is_finite()) {
         return Err(CareError::NotFinite { what });
     }
-    let largest = x.amax();
-    if largest > MAX_ENTRY {
-        return Err(CareError::TooLarge {
-            what,
-            value: largest,
-            limit: MAX_ENTRY,
-        });
+    // A and B enter products unscaled; Q and R are scaled before they do.
+    if matches!(what, "A" | "B") {
+        check_magnitude(what, x, max_entry(rows))?;
     }
     Ok(())
 }
@@ -233,20 +345,28 @@ fn unit_scaled(x: &DMatrix<f64>) -> (DMatrix<f64>, f64) {
     }
 }
 
-/// Scales a non-zero row or column to unit length (through its largest
-/// entry first, so that the norm cannot overflow).
-fn unit_length<R, C, S>(mut x: nalgebra::Matrix<f64, R, C, S>)
-where
-    R: nalgebra::Dim,
-    C: nalgebra::Dim,
-    S: nalgebra::StorageMut<f64, R, C>,
-{
-    let largest = x.amax();
-    if largest > 0.0 {
-        x /= largest;
-        let norm = x.norm();
-        x /= norm;
-    }
+/// An orthonormal basis of the column space of X: the left singular vectors
+/// whose singular values exceed n·ε·σ_max (the numerical rank; X is divided
+/// by its largest entry first).
+fn range_basis(x: &DMatrix<f64>) -> Result<DMatrix<f64>, CareError> {
+    let (unit, _) = unit_scaled(x);
+    check_finite_result("scaled PBH matrix", &unit)?;
+    let svd = unit
+        .try_svd(true, false, f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS)
+        .ok_or(CareError::DecompositionFailed {
+            what: "range singular value iteration",
+            iterations: MAX_DECOMPOSITION_ITERATIONS,
+        })?;
+    let largest = svd.singular_values.max();
+    let floor = x.nrows().max(x.ncols()) as f64 * f64::EPSILON * largest;
+    let u = svd.u.ok_or(CareError::DecompositionFailed {
+        what: "range singular value iteration",
+        iterations: MAX_DECOMPOSITION_ITERATIONS,
+    })?;
+    let kept: Vec<usize> = (0..svd.singular_values.len())
+        .filter(|&j| largest > 0.0 && svd.singular_values[j] > floor)
+        .collect();
+    Ok(u.select_columns(&kept))
 }
 
 /// Rounding-level tolerance for a symmetric weight: 100 ε ‖X‖_F.
@@ -293,40 +413,37 @@ fn eigenvalues(x: &DMatrix<f64>, what: &'static str) -> Result<Vec<Complex<f64>>
 
 /// PBH tests, made scale-free first. Ranks do not change under
 /// [A − λI, B] ↦ D⁻¹[A − λI, B]·diag(D, E) and [A − λI; Q] ↦
-/// diag(D⁻¹, F)[A − λI; Q]·D for invertible diagonal D, E, F, nor under scaling
-/// by a positive number, so the test runs on
+/// diag(D⁻¹, F)[A − λI; Q]·D for invertible D, E, F, nor when B is replaced
+/// by a basis of its column space and Q by one of its row space, nor under
+/// scaling by a positive number. So the test runs on
 ///
 /// - Â = D⁻¹AD/α: A divided by its largest entry, balanced (Parlett–Reinsch,
 ///   powers of two, so D is exact), then divided by α = ‖D⁻¹AD‖_F;
-/// - B̂ = D⁻¹B with each non-zero column scaled to unit length;
-/// - Q̂ = QD with each non-zero row scaled to unit length;
+/// - B̂: an orthonormal basis of the column space of D⁻¹B;
+/// - Q̂: an orthonormal basis (as rows) of the row space of QD;
 ///
-/// and the modes μ of Â with Re μ ≥ −√ε (λ = α μ is reported). [Â − μI, B̂]
-/// must have full row rank (stabilisable) and [Â − μI; Q̂] full column rank
-/// (detectable; Q and Q^½ have the same kernel). Rank-deficient means the
-/// smallest singular value is at most √ε times the Frobenius norm of the
-/// stacked matrix. A mass of 1e-12 kg or a centre of mass at 1e6 m scales B
-/// and blocks of A, which this removes.
+/// (numerical ranks at n·ε·σ_max) and the modes μ of Â with Re μ ≥ −√ε
+/// (λ = α μ is reported). [Â − μI, B̂] must have full row rank (stabilisable)
+/// and [Â − μI; Q̂] full column rank (detectable; Q and Q^½ have the same
+/// kernel). Rank-deficient means the smallest singular value is at most √ε
+/// times the Frobenius norm of the stacked matrix. A mass of 1e-12 or 1e9 kg
+/// or a centre of mass at 1e6 m scales B and blocks of A, which this removes.
 fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(), CareError> {
     let n = a.nrows();
-    let (mut a_hat, _) = unit_scaled(a);
-    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut a_hat);
+    let d = balancing(a);
+    let (unit, _) = unit_scaled(a);
+    let d_inv = d.map(|v| 1.0 / v);
+    let mut a_hat = scaled(&d_inv, &unit, &d);
     let alpha = a_hat.norm();
     if alpha > 0.0 {
         a_hat /= alpha;
     }
     let alpha = alpha * a.amax();
-    let mut b_hat = b.clone();
-    for (mut row, di) in b_hat.row_iter_mut().zip(d.iter()) {
-        row /= *di;
-    }
-    for column in b_hat.column_iter_mut() {
-        unit_length(column);
-    }
-    let mut q_hat = q * DMatrix::from_diagonal(&d);
-    for row in q_hat.row_iter_mut() {
-        unit_length(row);
-    }
+    // Only the column space of B and the row space of Q matter: take
+    // orthonormal bases of them (through D), so that B = M⁻¹ of an arm with
+    // nearly parallel columns (a centre of mass at 1e6 m) stays full rank.
+    let b_hat = range_basis(&scaled(&d_inv, b, &DVector::from_element(b.ncols(), 1.0)))?;
+    let q_hat = range_basis(&scaled(&d, q, &DVector::from_element(n, 1.0)))?.transpose();
     for m in [&a_hat, &b_hat, &q_hat] {
         check_finite_result("scaled PBH matrix", m)?;
     }
@@ -346,10 +463,10 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(),
                 .singular_values;
             Ok(sv.len() < n || sv.min() <= f64::EPSILON.sqrt() * scale)
         };
-        let mut controllability = DMatrix::zeros(n, n + b.ncols());
+        let mut controllability = DMatrix::zeros(n, n + b_hat.ncols());
         controllability.columns_mut(0, n).copy_from(&shifted);
         controllability
-            .columns_mut(n, b.ncols())
+            .columns_mut(n, b_hat.ncols())
             .copy_from(&complex(&b_hat));
         if deficient(controllability)? {
             return Err(CareError::NotStabilisable {
@@ -357,9 +474,11 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(),
                 im: mu.im * alpha,
             });
         }
-        let mut observability = DMatrix::zeros(2 * n, n);
+        let mut observability = DMatrix::zeros(n + q_hat.nrows(), n);
         observability.rows_mut(0, n).copy_from(&shifted);
-        observability.rows_mut(n, n).copy_from(&complex(&q_hat));
+        observability
+            .rows_mut(n, q_hat.nrows())
+            .copy_from(&complex(&q_hat));
         if deficient(observability)? {
             return Err(CareError::NotDetectable {
                 re: mu.re * alpha,

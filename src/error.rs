@@ -142,7 +142,7 @@ pub enum ModelError {
     },
     /// The file still holds xacro macros or substitutions.
     #[error(
-        "{file}:{line}:{column}: this is a xacro file ({found}); expand it with `xacro {file} > {expanded}` first"
+        "{file}:{line}:{column}: this is a xacro file; expand it with `xacro {file} > {expanded}` first (found {found})"
     )]
     Xacro {
         /// The file.

@@ -133,7 +133,7 @@ pub enum ModelError {
         line: u32,
         /// Column of the element (1-based).
         column: u32,
-        /// What holds the element: "link 'NAME'", "joint 'NAME'" or "<robot>".
+        /// What holds the element: "link 'NAME'", "joint 'NAME'" or "`<robot>`".
         owner: String,
         /// The element's tag.
         element: String,

@@ -190,9 +190,9 @@ impl Binding {
 pub enum Term {
     /// M[i, j] (0-based here).
     Mass(usize, usize),
-    /// b[i] = (C(q, q̇) q̇)[i].
+    /// `b[i]` = `(C(q, q̇) q̇)[i]`.
     Bias(usize),
-    /// G[i].
+    /// `G[i]`.
     Gravity(usize),
     /// Coordinate of a frame's origin.
     Position(String, usize),

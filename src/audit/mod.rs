@@ -48,7 +48,7 @@ pub enum AuditError {
         parameter: String,
         link: String,
     },
-    /// An fk item or the [ik] section names a frame the chain does not have.
+    /// An fk item or the `[ik]` section names a frame the chain does not have.
     #[error("{file}: {place} names frame '{frame}'; frames are the chain's bodies and the tip")]
     UnknownFrame {
         file: String,
@@ -58,7 +58,7 @@ pub enum AuditError {
     /// The reference model failed.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
-    /// The [ik] section's requirement rejects every sample.
+    /// The `[ik]` section's requirement rejects every sample.
     #[error("{file}: [ik] require is never positive in the sampled box")]
     NoSample { file: String },
 }

@@ -268,7 +268,7 @@ fn hamiltonian_balancing(
     for i in 0..d.len() {
         // Gᵢᵢ = bᵢ R⁻¹ bᵢᵀ of row i of B.
         let row = b.row(i);
-        let g_ii = (&row * &r_inv * row.transpose())[(0, 0)] / r_scale;
+        let g_ii = (row * &r_inv * row.transpose())[(0, 0)] / r_scale;
         let q_ii = q[(i, i)];
         if g_ii > 0.0 && q_ii > 0.0 && g_ii.is_finite() {
             let quarter = 0.25 * (g_ii.log2() - q_ii.log2());

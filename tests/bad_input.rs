@@ -12,55 +12,9 @@ use armcheck::model::{MAX_DOF, MAX_FILE_BYTES, MAX_XML_DEPTH};
 use armcheck::{ArmModel, LoadOptions, ModelError};
 use nalgebra::{DMatrix, DVector, Vector3, dvector};
 
-const FILE: &str = "bad.urdf";
+mod urdf_text;
 
-const INERTIAL: &str = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
-
-fn link(name: &str) -> String {
-    format!(r#"<link name="{name}">{INERTIAL}</link>"#)
-}
-
-fn joint(name: &str, kind: &str, parent: &str, child: &str) -> String {
-    format!(
-        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/><origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>"#
-    )
-}
-
-fn robot(parts: &[String]) -> String {
-    format!(
-        "<?xml version=\"1.0\"?>\n<robot name=\"t\">\n{}\n</robot>\n",
-        parts.join("\n")
-    )
-}
-
-/// base → j1 → a → j2 → b, one element a line (line 3 is `<link name="base"/>`).
-fn good_parts() -> Vec<String> {
-    vec![
-        r#"<link name="base"/>"#.to_string(),
-        link("a"),
-        link("b"),
-        joint("j1", "revolute", "base", "a"),
-        joint("j2", "revolute", "a", "b"),
-    ]
-}
-
-fn load_with(text: &str, options: &LoadOptions) -> Result<ArmModel, ModelError> {
-    ArmModel::from_urdf_str(text, FILE, options)
-}
-
-fn load(text: &str) -> Result<ArmModel, ModelError> {
-    load_with(text, &LoadOptions::default())
-}
-
-/// The error, whose message must name the file and every culprit.
-fn rejected(text: &str, options: &LoadOptions, culprits: &[&str]) -> ModelError {
-    let err = load_with(text, options).expect_err("the URDF must be rejected");
-    let msg = err.to_string();
-    for c in std::iter::once(&FILE).chain(culprits) {
-        assert!(msg.contains(c), "message {msg:?} does not name {c:?}");
-    }
-    err
-}
+use urdf_text::*;
 
 /// The good arm with the first `from` replaced by `to`.
 fn edited(from: &str, to: &str) -> String {
@@ -106,7 +60,7 @@ fn a_vector_with_a_word_inside_is_not_read_as_three_numbers() {
         ],
     );
     assert!(
-        matches!(err, ModelError::Element { line: 6, .. }),
+        matches!(err, ModelError::Element { line: 7, .. }),
         "{err:?}"
     );
     // And four numbers are not three.

@@ -6,68 +6,9 @@ use armcheck::model::{DEFAULT_MISSING_MASS, Inertial};
 use armcheck::{ArmModel, LoadOptions, ModelError};
 use nalgebra::{Matrix3, Vector3};
 
-const FILE: &str = "bad.urdf";
+mod urdf_text;
 
-const INERTIAL: &str = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
-
-/// A link with a valid unit-mass inertial.
-fn link(name: &str) -> String {
-    format!(r#"<link name="{name}">{INERTIAL}</link>"#)
-}
-
-/// A link with the given `<inertial>` body.
-fn link_with(name: &str, inertial: &str) -> String {
-    format!(r#"<link name="{name}"><inertial>{inertial}</inertial></link>"#)
-}
-
-/// A joint about z with limits ±1 and extra XML inside.
-fn joint_with(name: &str, kind: &str, parent: &str, child: &str, extra: &str) -> String {
-    format!(
-        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>
-           <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/>
-           <limit lower="-1" upper="1" velocity="1" effort="1"/>{extra}</joint>"#
-    )
-}
-
-fn joint(name: &str, kind: &str, parent: &str, child: &str) -> String {
-    joint_with(name, kind, parent, child, "")
-}
-
-fn robot(parts: &[String]) -> String {
-    format!(
-        "<?xml version=\"1.0\"?>\n<robot name=\"t\">\n{}\n</robot>\n",
-        parts.join("\n")
-    )
-}
-
-fn load_with(text: &str, options: &LoadOptions) -> Result<ArmModel, ModelError> {
-    ArmModel::from_urdf_str(text, FILE, options)
-}
-
-fn load(text: &str) -> Result<ArmModel, ModelError> {
-    load_with(text, &LoadOptions::default())
-}
-
-/// The error and its message, which must name the file and every `culprits`.
-fn rejected(text: &str, options: &LoadOptions, culprits: &[&str]) -> ModelError {
-    let err = load_with(text, options).expect_err("the URDF must be rejected");
-    let msg = err.to_string();
-    for c in std::iter::once(&FILE).chain(culprits) {
-        assert!(msg.contains(c), "message {msg:?} does not name {c:?}");
-    }
-    err
-}
-
-/// A valid two-joint arm: base → j1 → a → j2 → b.
-fn good_parts() -> Vec<String> {
-    vec![
-        r#"<link name="base"/>"#.to_string(),
-        link("a"),
-        link("b"),
-        joint("j1", "revolute", "base", "a"),
-        joint("j2", "revolute", "a", "b"),
-    ]
-}
+use urdf_text::*;
 
 #[test]
 fn the_reference_arm_loads() {

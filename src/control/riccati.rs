@@ -143,24 +143,28 @@ pub fn solve_care(
     }
     check_pbh(a, b, &q_unit)?;
 
-    // Two state scalings are tried: the balancing of A, then (if the solve
-    // fails) one that also evens out the diagonals of G and Q; the first
-    // error is reported when both fail.
-    solve_scaled(a, b, q, r, &balancing(a)).or_else(|first| {
-        solve_scaled(a, b, q, r, &hamiltonian_balancing(a, b, r, q)).map_err(|_| first)
+    // Tried in turn until one succeeds: the problem as given; balanced by A
+    // with the weights scaled; balanced to even out the diagonals of G and
+    // Q. The first error is reported when all fail.
+    let identity = DVector::from_element(a.nrows(), 1.0);
+    solve_scaled(a, b, q, r, &identity, false).or_else(|first| {
+        solve_scaled(a, b, q, r, &balancing(a), true)
+            .or_else(|_| solve_scaled(a, b, q, r, &hamiltonian_balancing(a, b, r, q), true))
+            .map_err(|_| first)
     })
 }
 
 /// The CARE solved in the coordinates x = D x̂ (D diagonal of powers of two,
 /// so exact), with (Q̂, R̂) = (DQD, R)/ρ, ρ = max(max|Rᵢⱼ|,
 /// √(max|Q̂ᵢⱼ|·max|Rᵢⱼ|)), which keeps Ŝ of order one whether R or Q dominates. Then S = ρ D⁻¹ŜD⁻¹ and K = K̂ D⁻¹,
-/// the same S and K in exact arithmetic.
+/// the same S and K in exact arithmetic. Without `scale_weights`, ρ = 1.
 fn solve_scaled(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
     d: &DVector<f64>,
+    scale_weights: bool,
 ) -> Result<CareSolution, CareError> {
     let n = a.nrows();
     let limit = max_entry(n);
@@ -170,7 +174,11 @@ fn solve_scaled(
     let q_hat = scaled(d, q, d);
     // S grows like R when R dominates (R → ∞: the least-effort stabiliser)
     // and like √(QR) when Q does.
-    let rho = r.amax().max(q_hat.amax().sqrt() * r.amax().sqrt());
+    let rho = if scale_weights {
+        r.amax().max(q_hat.amax().sqrt() * r.amax().sqrt())
+    } else {
+        1.0
+    };
     let q_hat = q_hat / rho;
     let r_hat = r / rho;
     for (what, x) in [("A", &a_hat), ("B", &b_hat), ("Q", &q_hat), ("R", &r_hat)] {
@@ -418,7 +426,8 @@ fn eigenvalues(x: &DMatrix<f64>, what: &'static str) -> Result<Vec<Complex<f64>>
 /// scaling by a positive number. So the test runs on
 ///
 /// - Â = D⁻¹AD/α: A divided by its largest entry, balanced (Parlett–Reinsch,
-///   powers of two, so D is exact), then divided by α = ‖D⁻¹AD‖_F;
+///   powers of two, so D is exact; the test is repeated with D = I, and a
+///   mode is reported only when both find it), then divided by α = ‖D⁻¹AD‖_F;
 /// - B̂: an orthonormal basis of the column space of D⁻¹B;
 /// - Q̂: an orthonormal basis (as rows) of the row space of QD;
 ///
@@ -429,11 +438,25 @@ fn eigenvalues(x: &DMatrix<f64>, what: &'static str) -> Result<Vec<Complex<f64>>
 /// times the Frobenius norm of the stacked matrix. A mass of 1e-12 or 1e9 kg
 /// or a centre of mass at 1e6 m scales B and blocks of A, which this removes.
 fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(), CareError> {
+    // Rank-deficient in exact arithmetic means under every D: the verdict
+    // is the balanced test's only when the unbalanced one agrees (balancing
+    // can spread the blocks of a mechanical A as badly as it joins them).
+    let identity = DVector::from_element(a.nrows(), 1.0);
+    check_pbh_scaled(a, b, q, &balancing(a))
+        .or_else(|first| check_pbh_scaled(a, b, q, &identity).map_err(|_| first))
+}
+
+/// The PBH tests in the coordinates x = D x̂.
+fn check_pbh_scaled(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    d: &DVector<f64>,
+) -> Result<(), CareError> {
     let n = a.nrows();
-    let d = balancing(a);
     let (unit, _) = unit_scaled(a);
     let d_inv = d.map(|v| 1.0 / v);
-    let mut a_hat = scaled(&d_inv, &unit, &d);
+    let mut a_hat = scaled(&d_inv, &unit, d);
     let alpha = a_hat.norm();
     if alpha > 0.0 {
         a_hat /= alpha;
@@ -443,7 +466,7 @@ fn check_pbh(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<(),
     // orthonormal bases of them (through D), so that B = M⁻¹ of an arm with
     // nearly parallel columns (a centre of mass at 1e6 m) stays full rank.
     let b_hat = range_basis(&scaled(&d_inv, b, &DVector::from_element(b.ncols(), 1.0)))?;
-    let q_hat = range_basis(&scaled(&d, q, &DVector::from_element(n, 1.0)))?.transpose();
+    let q_hat = range_basis(&scaled(d, q, &DVector::from_element(n, 1.0)))?.transpose();
     for m in [&a_hat, &b_hat, &q_hat] {
         check_finite_result("scaled PBH matrix", m)?;
     }

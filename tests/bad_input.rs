@@ -475,6 +475,22 @@ fn many_signs_and_terms_parse_flat() {
 }
 
 #[test]
+fn an_exponent_marker_at_the_end_is_not_an_index_panic() {
+    // Found by the equations fuzz target: ".E" indexed one past the text.
+    let err = parse(".E").unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "at character 1 of '.E': '.' is not a number"
+    );
+    // "1e": the number 1, then text the grammar does not continue with.
+    let err = parse("1e").unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "at character 2 of '1e': unexpected text after the expression"
+    );
+}
+
+#[test]
 fn an_overlong_expression_is_refused_before_parsing() {
     let text = "a".repeat(MAX_LENGTH + 1);
     let err = parse(&text).unwrap_err();

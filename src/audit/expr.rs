@@ -327,8 +327,10 @@ impl Parser<'_> {
         while self.at < self.chars.len() && ok(self.chars[self.at].1) {
             self.at += 1;
         }
-        let from = self.chars[start].0;
-        let to = self.chars.get(self.at).map_or(self.text.len(), |c| c.0);
+        // `start` may be the end of the text ("1e" at the end: no exponent digits).
+        let byte = |i: usize| self.chars.get(i).map_or(self.text.len(), |c| c.0);
+        let from = byte(start);
+        let to = byte(self.at);
         &self.text[from..to]
     }
 

@@ -115,7 +115,7 @@ proptest! {
 /// Pieces of expressions, valid and not.
 const PIECES: [&str; 24] = [
     "a", "b", "q1", "2.5", "1e-9", "pi", "+", "-", "*", "/", "^", "(", ")", "sin(", "atan2(", ",",
-    "abs(", "sqrt(", " ", "1e999", "x", "..",
+    "abs(", "sqrt(", " ", "1e999", "x", "..", "e", "E",
 ];
 
 proptest! {

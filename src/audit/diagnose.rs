@@ -158,20 +158,36 @@ impl<'a> Diagnoser<'a> {
                 }
             }
             Expr::Neg(x) => self.poly(x)?.neg().ok()?,
-            Expr::Binary(op, a, b) => {
-                let (a, b) = (self.poly(a)?, self.poly(b)?);
-                match op {
-                    '+' => a.add(&b).ok()?,
-                    '-' => a.sub(&b).ok()?,
-                    '*' => a.mul(&b).ok()?,
-                    '/' => a.scale(b.as_constant()?.recip().ok()?).ok()?,
-                    _ => {
-                        let n = b
-                            .as_constant()
-                            .filter(|r| r.is_integer() && (0..=32).contains(&r.numer()))?;
-                        a.pow(n.numer() as u32).ok()?
-                    }
+            Expr::Sum(terms) => {
+                let mut acc: Option<Poly> = None;
+                for (minus, t) in terms {
+                    let t = self.poly(t)?;
+                    acc = Some(match acc {
+                        None => t,
+                        Some(a) if *minus => a.sub(&t).ok()?,
+                        Some(a) => a.add(&t).ok()?,
+                    });
                 }
+                acc?
+            }
+            Expr::Product(factors) => {
+                let mut acc: Option<Poly> = None;
+                for (divide, f) in factors {
+                    let f = self.poly(f)?;
+                    acc = Some(match acc {
+                        None => f,
+                        Some(a) if *divide => a.scale(f.as_constant()?.recip().ok()?).ok()?,
+                        Some(a) => a.mul(&f).ok()?,
+                    });
+                }
+                acc?
+            }
+            Expr::Power(a, b) => {
+                let (a, b) = (self.poly(a)?, self.poly(b)?);
+                let n = b
+                    .as_constant()
+                    .filter(|r| r.is_integer() && (0..=32).contains(&r.numer()))?;
+                a.pow(n.numer() as u32).ok()?
             }
             Expr::Call(f @ (Func::Sin | Func::Cos), args) => {
                 let angle = self.angle(args.first()?)?;
@@ -211,14 +227,27 @@ impl<'a> Diagnoser<'a> {
         match e {
             Expr::Slot(s) => Some(BTreeMap::from([(self.joint(*s)?, Rational::ONE)])),
             Expr::Neg(x) => scaled(self.angle(x)?, Rational::integer(-1)),
-            Expr::Binary('+', a, b) => combine(self.angle(a)?, self.angle(b)?, 1),
-            Expr::Binary('-', a, b) => combine(self.angle(a)?, self.angle(b)?, -1),
-            Expr::Binary('*', a, b) => match (self.number(a), self.number(b)) {
-                (Some(k), _) => scaled(self.angle(b)?, k),
-                (_, Some(k)) => scaled(self.angle(a)?, k),
-                _ => None,
-            },
-            Expr::Binary('/', a, b) => scaled(self.angle(a)?, self.number(b)?.recip().ok()?),
+            Expr::Sum(terms) => {
+                let mut acc = BTreeMap::new();
+                for (minus, t) in terms {
+                    acc = combine(acc, self.angle(t)?, if *minus { -1 } else { 1 })?;
+                }
+                Some(acc)
+            }
+            Expr::Product(factors) => {
+                // One factor is an angle, every other a number (multiplied or divided).
+                let mut k = Rational::ONE;
+                let mut angle = None;
+                for (divide, f) in factors {
+                    match (self.number(f), *divide) {
+                        (Some(x), false) => k = k.mul(x).ok()?,
+                        (Some(x), true) => k = k.mul(x.recip().ok()?).ok()?,
+                        (None, false) if angle.is_none() => angle = Some(self.angle(f)?),
+                        _ => return None,
+                    }
+                }
+                scaled(angle?, k)
+            }
             _ => None,
         }
     }

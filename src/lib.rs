@@ -60,7 +60,7 @@
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
 //! arguments and prints library values.
 
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod rng;
 

@@ -155,6 +155,9 @@ impl Joints {
     }
 }
 
+// Parsed once per run: the size of the largest variant (simulate's options)
+// costs nothing, and boxing it would only obscure the clap derive.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// The chain: joints, links, masses, inertias, warnings.

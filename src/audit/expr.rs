@@ -30,8 +30,11 @@ pub enum ExprError {
     /// The text is not a well-formed expression.
     #[error("at character {position} of '{text}': {message}")]
     Syntax {
+        /// The text.
         text: String,
+        /// The position (byte offset).
         position: usize,
+        /// What is wrong.
         message: String,
     },
     /// The text is longer than [`MAX_LENGTH`].
@@ -39,20 +42,31 @@ pub enum ExprError {
         "an expression of {length} characters (starting '{start}…'); at most {limit} are accepted"
     )]
     TooLong {
+        /// The length (characters).
         length: usize,
+        /// The start of the text.
         start: String,
+        /// The limit.
         limit: usize,
     },
     /// The text nests deeper than [`MAX_DEPTH`].
     #[error("at character {position} of '{text}': nested more than {limit} levels deep")]
     TooDeep {
+        /// The text.
         text: String,
+        /// The position (byte offset).
         position: usize,
+        /// The limit.
         limit: usize,
     },
     /// A variable that nothing defines.
     #[error("unknown name '{name}' in '{text}'")]
-    UnknownName { text: String, name: String },
+    UnknownName {
+        /// The text.
+        text: String,
+        /// The name.
+        name: String,
+    },
 }
 
 /// A function an expression may call.

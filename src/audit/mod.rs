@@ -45,16 +45,23 @@ pub enum AuditError {
         "{file}: parameter '{parameter}' names link '{link}', which is not a body of the chain in {urdf}"
     )]
     UnknownLink {
+        /// The file.
         file: String,
+        /// The URDF.
         urdf: String,
+        /// The parameter.
         parameter: String,
+        /// The link.
         link: String,
     },
     /// An fk item or the `[ik]` section names a frame the chain does not have.
     #[error("{file}: {place} names frame '{frame}'; frames are the chain's bodies and the tip")]
     UnknownFrame {
+        /// The file.
         file: String,
+        /// Where in the file (item and key).
         place: String,
+        /// The frame.
         frame: String,
     },
     /// The reference model failed.
@@ -62,10 +69,18 @@ pub enum AuditError {
     Dynamics(#[from] DynamicsError),
     /// The exact derivation of a reference term failed.
     #[error("{urdf}: cannot derive the Christoffel matrix: {message}")]
-    Derivation { urdf: String, message: String },
+    Derivation {
+        /// The URDF.
+        urdf: String,
+        /// What is wrong.
+        message: String,
+    },
     /// The `[ik]` section's requirement rejects every sample.
     #[error("{file}: [ik] require is never positive in the sampled box")]
-    NoSample { file: String },
+    NoSample {
+        /// The file.
+        file: String,
+    },
 }
 
 /// How the audit samples and judges.

@@ -17,59 +17,109 @@ pub enum CareError {
     /// A matrix has the wrong shape.
     #[error("{what} is {got_rows}×{got_cols}, expected {rows}×{cols}")]
     WrongSize {
+        /// What was checked.
         what: &'static str,
+        /// Rows expected.
         rows: usize,
+        /// Columns expected.
         cols: usize,
+        /// Rows given.
         got_rows: usize,
+        /// Columns given.
         got_cols: usize,
     },
     /// A matrix has an entry that is NaN or infinite.
     #[error("{what} has a non-finite entry")]
-    NotFinite { what: &'static str },
+    NotFinite {
+        /// What was checked.
+        what: &'static str,
+    },
     /// A weight that must be symmetric is not.
     #[error("{what} is not symmetric: ‖{what} − {what}ᵀ‖_F = {asymmetry:e}")]
-    NotSymmetric { what: &'static str, asymmetry: f64 },
+    NotSymmetric {
+        /// What was checked.
+        what: &'static str,
+        /// The largest asymmetry.
+        asymmetry: f64,
+    },
     /// R has an eigenvalue that is not positive.
     #[error("R is not positive definite: smallest eigenvalue {min_eigenvalue:e}")]
-    RNotPositiveDefinite { min_eigenvalue: f64 },
+    RNotPositiveDefinite {
+        /// The smallest eigenvalue.
+        min_eigenvalue: f64,
+    },
     /// Q has a negative eigenvalue.
     #[error("Q is not positive semidefinite: smallest eigenvalue {min_eigenvalue:e}")]
-    QNotPositiveSemidefinite { min_eigenvalue: f64 },
+    QNotPositiveSemidefinite {
+        /// The smallest eigenvalue.
+        min_eigenvalue: f64,
+    },
     /// A mode with Re λ ≥ 0 that B cannot move (PBH test).
     #[error("(A, B) is not stabilisable: the mode λ = {re} + {im}i is not controllable")]
-    NotStabilisable { re: f64, im: f64 },
+    NotStabilisable {
+        /// Real part.
+        re: f64,
+        /// Imaginary part.
+        im: f64,
+    },
     /// A mode with Re λ ≥ 0 that Q does not see (PBH test).
     #[error("(A, Q^½) is not detectable: the mode λ = {re} + {im}i is not observable")]
-    NotDetectable { re: f64, im: f64 },
+    NotDetectable {
+        /// Real part.
+        re: f64,
+        /// Imaginary part.
+        im: f64,
+    },
     /// A matrix has an entry so large that its square overflows.
     #[error(
         "{what} has the entry {value:e}; entries beyond {limit:e} overflow the solver (their squares exceed f64)"
     )]
     TooLarge {
+        /// What was checked.
         what: &'static str,
+        /// The offending value.
         value: f64,
+        /// The limit.
         limit: f64,
     },
     /// An eigenvalue or singular value iteration did not converge.
     #[error("the {what} did not converge in {iterations} iterations")]
     DecompositionFailed {
+        /// What was checked.
         what: &'static str,
+        /// Iterations used.
         iterations: usize,
     },
     /// The sign-function iteration did not converge.
     #[error(
         "the matrix sign iteration did not converge in {iterations} steps (last change {change:e})"
     )]
-    NotConverged { iterations: usize, change: f64 },
+    NotConverged {
+        /// Iterations used.
+        iterations: usize,
+        /// The last change.
+        change: f64,
+    },
     /// A linear solve met a singular matrix.
     #[error("the {what} is singular")]
-    Singular { what: &'static str },
+    Singular {
+        /// What was checked.
+        what: &'static str,
+    },
     /// The computed S has a negative eigenvalue.
     #[error("the computed S is not positive semidefinite: smallest eigenvalue {min_eigenvalue:e}")]
-    SNotPositiveSemidefinite { min_eigenvalue: f64 },
+    SNotPositiveSemidefinite {
+        /// The smallest eigenvalue.
+        min_eigenvalue: f64,
+    },
     /// The computed closed loop is not stable.
     #[error("the closed loop A − BK has the pole {re} + {im}i with Re ≥ 0")]
-    NotStabilising { re: f64, im: f64 },
+    NotStabilising {
+        /// Real part.
+        re: f64,
+        /// Imaginary part.
+        im: f64,
+    },
 }
 
 /// The stabilising solution of the CARE and what it gives.

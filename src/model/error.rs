@@ -9,58 +9,104 @@ pub enum ModelError {
     /// The file could not be read.
     #[error("{file}: cannot read the file: {source}")]
     Io {
+        /// The file.
         file: String,
         #[source]
+        /// The underlying error.
         source: std::io::Error,
     },
     /// The text is not well-formed XML.
     #[error("{file}:{line}:{column}: malformed XML: {message}")]
     Xml {
+        /// The file.
         file: String,
+        /// Line (from 1).
         line: u32,
+        /// Column (from 1).
         column: u32,
+        /// What is wrong.
         message: String,
     },
     /// The XML is not a URDF that urdf-rs understands.
     #[error("{file}: not a valid URDF: {message}")]
-    Urdf { file: String, message: String },
+    Urdf {
+        /// The file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
     /// Two links share a name.
     #[error("{file}: link '{link}' is defined twice")]
-    DuplicateLink { file: String, link: String },
+    DuplicateLink {
+        /// The file.
+        file: String,
+        /// The link.
+        link: String,
+    },
     /// A joint names a link that does not exist.
     #[error("{file}: joint '{joint}' names {role} link '{link}', which is not defined")]
     MissingLink {
+        /// The file.
         file: String,
+        /// The joint.
         joint: String,
+        /// Its role (parent or child).
         role: &'static str,
+        /// The link.
         link: String,
     },
     /// A link is the child of two joints.
     #[error("{file}: link '{link}' is the child of several joints: {joints:?}")]
     SeveralParents {
+        /// The file.
         file: String,
+        /// The link.
         link: String,
+        /// The joints that claim it.
         joints: Vec<String>,
     },
     /// The joints form a loop.
     #[error("{file}: the joints form a cycle through link '{link}'")]
-    Cycle { file: String, link: String },
+    Cycle {
+        /// The file.
+        file: String,
+        /// The link.
+        link: String,
+    },
     /// More than one link has no parent.
     #[error("{file}: several root links (links that are no joint's child): {roots:?}")]
-    SeveralRoots { file: String, roots: Vec<String> },
+    SeveralRoots {
+        /// The file.
+        file: String,
+        /// The root links found.
+        roots: Vec<String>,
+    },
     /// `--tip` names no link.
     #[error("{file}: no link named '{tip}' (--tip)")]
-    UnknownTip { file: String, tip: String },
+    UnknownTip {
+        /// The file.
+        file: String,
+        /// The tip link.
+        tip: String,
+    },
     /// A `--lock` names no joint.
     #[error("{file}: no joint named '{joint}' (--lock)")]
-    UnknownJoint { file: String, joint: String },
+    UnknownJoint {
+        /// The file.
+        file: String,
+        /// The joint.
+        joint: String,
+    },
     /// A `--lock` names a moving joint of the chain itself.
     #[error(
         "{file}: --lock names joint '{joint}', which moves on the chain to '{tip}'; only joints off the chain can be locked"
     )]
     LockOnChain {
+        /// The file.
         file: String,
+        /// The joint.
         joint: String,
+        /// The tip link.
         tip: String,
     },
     /// The default tip rule found several leaves.
@@ -68,31 +114,47 @@ pub enum ModelError {
         "{file}: several leaf links end a chain of moving joints, choose one with --tip: {candidates:?}"
     )]
     AmbiguousTip {
+        /// The file.
         file: String,
+        /// The candidates.
         candidates: Vec<String>,
     },
     /// No moving joint between the root and the tip.
     #[error("{file}: no moving joint between the root and link '{tip}'")]
-    NoMovingJoint { file: String, tip: String },
+    NoMovingJoint {
+        /// The file.
+        file: String,
+        /// The tip link.
+        tip: String,
+    },
     /// A joint axis of zero length.
     #[error("{file}: joint '{joint}' has a zero-length axis {axis:?}")]
     ZeroAxis {
+        /// The file.
         file: String,
+        /// The joint.
         joint: String,
+        /// The axis as written.
         axis: [f64; 3],
     },
     /// A moving link without positive mass.
     #[error("{file}: link '{link}' has mass {mass} kg; a moving link needs a positive mass")]
     BadMass {
+        /// The file.
         file: String,
+        /// The link.
         link: String,
+        /// The mass (kg).
         mass: f64,
     },
     /// An inertia tensor that no rigid body has.
     #[error("{file}: link '{link}': inertia {reason}")]
     BadInertia {
+        /// The file.
         file: String,
+        /// The link.
         link: String,
+        /// Why.
         reason: String,
     },
     /// A floating, planar or spherical joint where a 1-DoF joint is needed.
@@ -100,29 +162,45 @@ pub enum ModelError {
         "{file}: joint '{joint}' is {kind}; only revolute, continuous, prismatic and fixed joints are supported"
     )]
     UnsupportedJoint {
+        /// The file.
         file: String,
+        /// The joint.
         joint: String,
+        /// The kind.
         kind: String,
     },
     /// A moving link with no `<inertial>`.
     #[error(
         "{file}: link '{link}' moves but has no <inertial> (allow a small default with --allow-missing-inertial)"
     )]
-    MissingInertial { file: String, link: String },
+    MissingInertial {
+        /// The file.
+        file: String,
+        /// The link.
+        link: String,
+    },
     /// Position limits in the wrong order.
     #[error("{file}: joint '{joint}' has lower limit {lower} above upper limit {upper}")]
     BadLimits {
+        /// The file.
         file: String,
+        /// The joint.
         joint: String,
+        /// The lower limit.
         lower: f64,
+        /// The upper limit.
         upper: f64,
     },
     /// Negative or non-finite damping or friction.
     #[error("{file}: joint '{joint}' has {what} {value}; it must be finite and non-negative")]
     BadDynamics {
+        /// The file.
         file: String,
+        /// The joint.
         joint: String,
+        /// What was checked.
         what: &'static str,
+        /// The offending value.
         value: f64,
     },
     /// An element of the URDF is malformed (found by our own pass before urdf-rs).

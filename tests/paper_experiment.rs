@@ -186,3 +186,60 @@ fn analytic_and_rapier_lqr_runs_agree_within_the_convergence_bound() {
         assert!(*err <= 1.5 * 3.1 * dt, "dt {dt}: {err}");
     }
 }
+
+/// The items the equations language cannot state, with values derived by
+/// hand or from the linearisation independently of `printed_checks`.
+#[test]
+fn printed_items_checked_by_computation() {
+    let model = paper_arm();
+    let e = experiment();
+    let item = |id: &str| e.checks.items.iter().find(|i| i.id == id).unwrap();
+    // Printed M, m = 2.5 kg, a2 = a3 = 0.15 m: M22 = 0.09375 + 0.05625 c3,
+    // M23 = 0.075 + 0.01875 c3, M33 = 0.01875, so the 2–3 determinant is
+    // −0.0059765625 at θ3 = 0 (a sample) and −0.0024609375 at θ3 = π.
+    // 1e-15: a handful of roundings of numbers below 0.1.
+    let m = item("printed-M.positive-definite");
+    assert_eq!(m.verdict, Verdict::Wrong);
+    assert!((m.value + 0.0059765625).abs() < 1e-15, "{m:?}");
+    assert!(m.note.contains("-0.0025]"), "{}", m.note);
+    // (36): the linearisation's largest entry lies in the position block the
+    // print sets to zero (it exceeds the identity's 1), so the relative error
+    // is exactly 1; without gravity A₃₆ is the linearisation.
+    let a = item("eq36");
+    assert_eq!(a.verdict, Verdict::HoldsIf);
+    assert_eq!(a.value, 1.0);
+    assert!(a.condition.as_deref().unwrap().contains("g = 0"));
+    // (41) without G(q*): at rest u = −Kp Δq must hold the arm, so to first
+    // order (Kp + ∂G/∂q) Δq = −G(q*). The neglected second-order term is
+    // ∂²G Δq²/2 ≈ 7.4 N m · 0.07² / 2 ≈ 0.02 N m, over Kp ≈ 100: 2e-4 rad;
+    // 1e-3 rad leaves room for the transient left at 3 s.
+    let design = design_lqr(&model, &e.setup).unwrap();
+    let kp = design.lqr.gain().columns(0, 3).into_owned();
+    let mut dg = DMatrix::zeros(3, 3);
+    let mut dynamics = e.setup.model.build(&model).unwrap();
+    dynamics.gravity_jacobian(&e.setup.goal, &mut dg).unwrap();
+    let predicted = (kp + dg)
+        .lu()
+        .solve(&(-&design.linearization.u_eq))
+        .unwrap();
+    let law = item("eq41");
+    assert_eq!(law.verdict, Verdict::HoldsIf);
+    for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = −K")) {
+        for j in 0..3 {
+            assert!(
+                (o.final_error_rad[j] - predicted[j]).abs() < 1e-3,
+                "{} θ{}: {} vs {}",
+                o.plant,
+                j + 1,
+                o.final_error_rad[j],
+                predicted[j]
+            );
+        }
+        // θ3 overshoots under the printed law (1.4 %), beyond the 0.5 % of
+        // "no overshoot".
+        assert!(o.overshoot_pct[2].unwrap() > 1.0, "{o:?}");
+    }
+    for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = G")) {
+        assert!(o.settles_without_overshoot(), "{o:?}");
+    }
+}

@@ -6,9 +6,14 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::audit::AuditOptions;
 use crate::audit::Verdict;
 use crate::control::{Lqr, linearize_analytic, lqr::StateFeedback};
+use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
+use crate::paper::printed_checks::{
+    NO_OVERSHOOT_PCT, PrintedChecks, eq36, eq41, printed_m_definite,
+};
 use crate::paper::{Branch, ClosedForm, NotSpherical, SphericalArm, Unreachable, spherical_ik};
 use crate::scenario::{
     ControllerKind, LqrDesign, MoveSetup, PlantKind, Run, ScenarioError, design_lqr, run_move,
@@ -27,6 +32,9 @@ pub enum ExperimentError {
     /// The arm is not the paper's.
     #[error(transparent)]
     NotSpherical(#[from] NotSpherical),
+    /// The printed model could not be bound to the arm.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
 }
 
 /// Table IV's Cartesian start and goal (cm as printed, here in m).
@@ -153,6 +161,8 @@ pub struct PaperExperiment {
     pub runs: Vec<Run>,
     /// The paper's claims, judged.
     pub claims: Vec<Claim>,
+    /// The printed items checked by computation (36), (41) and M's definiteness.
+    pub checks: PrintedChecks,
     /// The setup used.
     pub setup: MoveSetup,
 }
@@ -272,7 +282,7 @@ fn judge_claims(runs: &[Run]) -> Vec<Claim> {
             what: "LQR: no overshoot on any joint (largest overshoot, %)".into(),
             claimed: 0.0,
             ours: Some(overshoot),
-            verdict: if overshoot < 0.5 {
+            verdict: if overshoot <= NO_OVERSHOOT_PCT {
                 Verdict::Holds
             } else {
                 Verdict::Wrong
@@ -340,12 +350,29 @@ pub fn paper_experiment(
         &u_eq,
     )?);
     let claims = judge_claims(&runs);
+    let lqr_runs: Vec<&Run> = runs.iter().filter(|r| r.controller == "lqr").collect();
+    let (eq41_item, eq41_outcomes, eq41_runs) = eq41(model, &setup, design.lqr.gain(), &lqr_runs)?;
+    let checks = PrintedChecks {
+        items: vec![
+            eq36(
+                model,
+                &setup,
+                &design.linearization,
+                AuditOptions::default().tolerance,
+            )?,
+            eq41_item,
+            printed_m_definite(model)?,
+        ],
+        eq41: eq41_outcomes,
+    };
+    runs.extend(eq41_runs);
     Ok(PaperExperiment {
         start,
         goal,
         gain,
         runs,
         claims,
+        checks,
         setup,
     })
 }

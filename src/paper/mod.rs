@@ -9,6 +9,7 @@ pub mod closed_form;
 pub mod experiment;
 pub mod ik;
 pub mod printed;
+pub mod printed_checks;
 pub mod report;
 pub mod spherical;
 mod three_dof;

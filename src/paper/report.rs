@@ -10,6 +10,7 @@ use crate::audit::{AuditReport, Verdict};
 use crate::paper::experiment::{
     CLAIM_READING, CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, TABLE_IV_GOAL_Q,
 };
+use crate::paper::printed_checks::{LAW_PRINTED, LAW_USED, PrintedChecks};
 use crate::scenario::{MetricsTable, PlantKind, Run};
 use crate::sim::CsvError;
 use crate::sim::output::{OutputDir, OutputError, write_atomic};
@@ -92,6 +93,46 @@ pub fn metrics_markdown(e: &PaperExperiment) -> String {
     t + "\nEach cell: 2 % settling time, overshoot.\n"
 }
 
+/// The printed items checked by computation, and (41) as printed beside the
+/// law we use.
+pub fn checks_markdown(c: &PrintedChecks) -> String {
+    let mut t = String::from(
+        "\n## Printed items checked by computation\n\nItems the equations language cannot state.\n\n| item | verdict | value | what the value is | condition / note |\n|---|---|---|---|---|\n",
+    );
+    for i in &c.items {
+        t += &format!(
+            "| {} | {} | {:.4e} | {} | {} |\n",
+            i.id,
+            i.verdict.word(),
+            i.value,
+            i.value_means,
+            match &i.condition {
+                Some(cond) => format!("holds if {cond}; {}", i.note),
+                None => i.note.clone(),
+            }
+        );
+    }
+    t += "\n(41) as printed and as used, Table IV move:\n\n| law | plant | final error θ1, θ2, θ3 (rad) | overshoot θ1, θ2, θ3 (%) | settling θ1, θ2, θ3 (s) |\n|---|---|---|---|---|\n";
+    for o in &c.eq41 {
+        let errors: Vec<String> = o
+            .final_error_rad
+            .iter()
+            .map(|e| format!("{e:.4}"))
+            .collect();
+        let over: Vec<String> = o.overshoot_pct.iter().map(|p| percent(*p)).collect();
+        let settle: Vec<String> = o.settling_time_s.iter().map(|s| seconds(*s)).collect();
+        t += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            o.law,
+            o.plant,
+            errors.join(", "),
+            over.join(", "),
+            settle.join(", ")
+        );
+    }
+    t
+}
+
 /// The whole Markdown report.
 pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, String)]) -> String {
     let g = &e.gain;
@@ -108,6 +149,14 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
             "on (URDF effort limits)"
         } else {
             "off, as in the paper"
+        }
+    );
+    t += &format!(
+        "Control laws: every LQR run, and the printed K's, uses {LAW_USED}, i.e. (41) with the equilibrium torque G(q*) that the paper does not print; the PID {}. (41) as printed, {LAW_PRINTED}, is run beside it below (item eq41).\n\n",
+        if e.setup.gravity_compensation {
+            "adds the gravity torque G(q) to its PID terms"
+        } else {
+            "has no gravity compensation"
         }
     );
     t += "## Table IV by inverse kinematics\n\n| point | target (m) | ours (rad) | printed (rad) | largest difference |\n|---|---|---|---|---|\n";
@@ -203,6 +252,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
             i.condition.as_deref().or(i.note.as_deref()).unwrap_or("")
         );
     }
+    t += &checks_markdown(&e.checks);
     t += "\n## Figures\n\n";
     for (caption, file) in figures {
         t += &format!("![{caption}]({file})\n\n");
@@ -213,7 +263,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
 /// Writes the figures, the runs, report.md and report.json into `dir`, a
 /// staged folder: nothing reaches its target until every file is written.
 /// Returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
-/// `audit`, `files`).
+/// `audit`, `audit_computed`, `control_law`, `files`).
 pub fn write_reproduction(
     dir: OutputDir,
     e: &PaperExperiment,
@@ -298,6 +348,8 @@ pub fn write_reproduction(
             "saturation": e.setup.saturation,
         },
         "audit": audit,
+        "audit_computed": e.checks,
+        "control_law": {"lqr": LAW_USED, "printed": LAW_PRINTED},
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     });
     write_atomic(

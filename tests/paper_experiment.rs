@@ -4,6 +4,9 @@
 use armcheck::audit::Verdict;
 use armcheck::crosscheck::log_log_slope;
 use armcheck::paper::experiment::{PaperExperiment, paper_experiment};
+use armcheck::paper::tradeoff::{
+    LQR_SCALE_RANGE, PID_OMEGA_RANGE, SWEEP_POINTS, TradeoffPoint, judge,
+};
 use armcheck::scenario::{MoveSetup, PlantKind, design_lqr, run_move};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector};
@@ -242,4 +245,89 @@ fn printed_items_checked_by_computation() {
     for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = G")) {
         assert!(o.settles_without_overshoot(), "{o:?}");
     }
+}
+
+fn point(parameter: f64, settling: f64, peak: f64, overshoot: f64) -> TradeoffPoint {
+    TradeoffPoint {
+        parameter,
+        plant: "analytic",
+        settling_time_s: vec![Some(settling); 3],
+        overshoot_pct: vec![Some(overshoot); 3],
+        peak_torque_nm: vec![peak; 3],
+        effort: 0.0,
+    }
+}
+
+/// The front comparison on made-up points whose answer is known.
+#[test]
+fn fronts_are_compared_at_equal_peak_torque() {
+    let lqr = [point(1.0, 1.0, 10.0, 0.0), point(2.0, 0.8, 20.0, 0.0)];
+    let slow_pid = [point(5.0, 2.0, 5.0, 10.0), point(10.0, 1.5, 25.0, 10.0)];
+    let v = judge(
+        "analytic",
+        &lqr.iter().collect::<Vec<_>>(),
+        &slow_pid.iter().collect::<Vec<_>>(),
+    );
+    assert_eq!(v.verdict, Verdict::Holds, "{v:?}");
+    assert_eq!(v.compared_torque_nm, [10.0, 20.0]);
+    // A PID reaching 0.9 s at 15 N m beats the LQR's 1.0 s there, and loses
+    // to its 0.8 s from 20 N m on.
+    let mixed = [point(5.0, 2.0, 5.0, 10.0), point(10.0, 0.9, 15.0, 10.0)];
+    let v = judge(
+        "analytic",
+        &lqr.iter().collect::<Vec<_>>(),
+        &mixed.iter().collect::<Vec<_>>(),
+    );
+    assert_eq!(v.verdict, Verdict::HoldsIf, "{v:?}");
+    let firsts: Vec<(&str, [f64; 2])> = v.ranges.iter().map(|r| (r.first, r.torque_nm)).collect();
+    assert_eq!(
+        firsts,
+        [("lqr", [10.0, 15.0]), ("pid", [15.0, 15.0])],
+        "{v:?}"
+    );
+    let fast_pid = [point(5.0, 0.5, 5.0, 10.0)];
+    let v = judge(
+        "analytic",
+        &lqr.iter().collect::<Vec<_>>(),
+        &fast_pid.iter().collect::<Vec<_>>(),
+    );
+    assert_eq!(v.verdict, Verdict::Wrong, "{v:?}");
+}
+
+/// The sweeps: 12 points each on both plants over the stated ranges; a
+/// larger ω or s gives a higher peak torque (Kp ∝ ω², K ∝ √s); the LQR never
+/// overshoots; the plants agree.
+#[test]
+fn the_sweeps_trend_as_the_gains_grow() {
+    let e = experiment();
+    let t = &e.tradeoff;
+    for (points, range) in [(&t.lqr, LQR_SCALE_RANGE), (&t.pid, PID_OMEGA_RANGE)] {
+        assert_eq!(points.len(), 2 * SWEEP_POINTS);
+        for plant in ["analytic", "rapier"] {
+            let mine: Vec<&TradeoffPoint> = points.iter().filter(|p| p.plant == plant).collect();
+            assert_eq!(mine.len(), SWEEP_POINTS);
+            // Log-spacing by powf: a few ulp.
+            assert!((mine[0].parameter - range[0]).abs() < 1e-12);
+            assert!((mine[SWEEP_POINTS - 1].parameter - range[1]).abs() < 1e-12 * range[1]);
+            for w in mine.windows(2) {
+                assert!(w[1].parameter > w[0].parameter);
+                assert!(
+                    w[1].peak_torque() >= w[0].peak_torque(),
+                    "{plant}: peak torque falls from {:?} to {:?}",
+                    w[0],
+                    w[1]
+                );
+            }
+        }
+    }
+    assert!(t.lqr.iter().all(TradeoffPoint::overshoot_free));
+    // Fast PID beats the LQR's slowest joint: ω = 60 settles well under 1 s.
+    let fastest = t
+        .pid
+        .iter()
+        .filter_map(TradeoffPoint::slowest_settling)
+        .fold(f64::INFINITY, f64::min);
+    assert!(fastest < 0.6, "{fastest}");
+    assert_eq!(t.verdict.len(), 2);
+    assert_eq!(t.verdict[0].verdict, t.verdict[1].verdict);
 }

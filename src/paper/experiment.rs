@@ -14,6 +14,7 @@ use crate::model::ArmModel;
 use crate::paper::printed_checks::{
     NO_OVERSHOOT_PCT, PrintedChecks, eq36, eq41, printed_m_definite,
 };
+use crate::paper::tradeoff::{Tradeoff, tradeoff};
 use crate::paper::{Branch, ClosedForm, NotSpherical, SphericalArm, Unreachable, spherical_ik};
 use crate::scenario::{
     ControllerKind, LqrDesign, MoveSetup, PlantKind, Run, ScenarioError, design_lqr, run_move,
@@ -163,6 +164,8 @@ pub struct PaperExperiment {
     pub claims: Vec<Claim>,
     /// The printed items checked by computation (36), (41) and M's definiteness.
     pub checks: PrintedChecks,
+    /// The LQR and PID sweeps and the claim judged from their fronts.
+    pub tradeoff: Tradeoff,
     /// The setup used.
     pub setup: MoveSetup,
 }
@@ -250,7 +253,7 @@ fn settling(run: &Run, joint: usize) -> Option<f64> {
     run.metrics.joints[joint].settling_time_s
 }
 
-fn judge_claims(runs: &[Run]) -> Vec<Claim> {
+fn judge_claims(runs: &[Run], tradeoff: &Tradeoff, setup: &MoveSetup) -> Vec<Claim> {
     let find = |c: &str| {
         runs.iter()
             .find(|r| r.plant == PlantKind::Analytic && r.controller == c)
@@ -293,15 +296,51 @@ fn judge_claims(runs: &[Run]) -> Vec<Claim> {
     if let Some(pid) = find("pid") {
         for (j, &claimed) in CLAIMED_PID_SETTLING.iter().enumerate() {
             let ours = settling(pid, j);
+            // The paper prints no PID gains: the claim holds for the tuning
+            // rule's ω between adjacent sweep points whose settling times
+            // bracket the claim (within its reading).
+            let points: Vec<(f64, f64)> = tradeoff
+                .pid
+                .iter()
+                .filter(|p| p.plant == PlantKind::Analytic.name())
+                .filter_map(|p| Some((p.parameter, p.settling_time_s[j]?)))
+                .collect();
+            let matching: Vec<String> = points
+                .windows(2)
+                .filter(|w| {
+                    let (lo, hi) = (w[0].1.min(w[1].1), w[0].1.max(w[1].1));
+                    lo <= claimed + CLAIM_READING && hi >= claimed - CLAIM_READING
+                })
+                .map(|w| {
+                    format!(
+                        "{:.1}–{:.1} rad/s ({:.2} s at {:.1}, {:.2} s at {:.1})",
+                        w[0].0, w[1].0, w[0].1, w[0].0, w[1].1, w[1].0
+                    )
+                })
+                .collect();
+            let default = format!(
+                "the default ω = {} rad/s gives {}",
+                setup.pid_tuning.omega,
+                ours.map_or("no settling".to_string(), |t| format!("{t:.3} s"))
+            );
             claims.push(Claim {
                 what: format!("PID settling time of θ{} (s)", j + 1),
                 claimed,
                 ours,
-                verdict: Verdict::HoldsIf,
-                condition: Some(format!(
-                    "depends on PID gains the paper does not print; our default tuning gives {}",
-                    ours.map_or("no settling".to_string(), |t| format!("{t:.3} s"))
-                )),
+                verdict: if matching.is_empty() {
+                    Verdict::Wrong
+                } else {
+                    Verdict::HoldsIf
+                },
+                condition: Some(if matching.is_empty() {
+                    format!("no two adjacent ω of the sweep bracket it within ±{CLAIM_READING} s; {default}")
+                } else {
+                    format!(
+                        "the PID is tuned with ω in {} (ζ = {}; the paper prints no PID gains); {default}",
+                        matching.join(" or "),
+                        setup.pid_tuning.zeta
+                    )
+                }),
             });
         }
     }
@@ -349,7 +388,6 @@ pub fn paper_experiment(
         &mut printed_k,
         &u_eq,
     )?);
-    let claims = judge_claims(&runs);
     let lqr_runs: Vec<&Run> = runs.iter().filter(|r| r.controller == "lqr").collect();
     let (eq41_item, eq41_outcomes, eq41_runs) = eq41(model, &setup, design.lqr.gain(), &lqr_runs)?;
     let checks = PrintedChecks {
@@ -366,6 +404,8 @@ pub fn paper_experiment(
         eq41: eq41_outcomes,
     };
     runs.extend(eq41_runs);
+    let tradeoff = tradeoff(model, &setup)?;
+    let claims = judge_claims(&runs, &tradeoff, &setup);
     Ok(PaperExperiment {
         start,
         goal,
@@ -373,6 +413,7 @@ pub fn paper_experiment(
         runs,
         claims,
         checks,
+        tradeoff,
         setup,
     })
 }

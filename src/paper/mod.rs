@@ -13,6 +13,7 @@ pub mod printed_checks;
 pub mod report;
 pub mod spherical;
 mod three_dof;
+pub mod tradeoff;
 
 pub use closed_form::ClosedForm;
 pub use ik::{

@@ -11,10 +11,12 @@ use crate::paper::experiment::{
     CLAIM_READING, CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, TABLE_IV_GOAL_Q,
 };
 use crate::paper::printed_checks::{LAW_PRINTED, LAW_USED, PrintedChecks};
+use crate::paper::tradeoff::{LQR_SCALE_RANGE, PID_OMEGA_RANGE, SWEEP_POINTS, Tradeoff};
 use crate::scenario::{MetricsTable, PlantKind, Run};
 use crate::sim::CsvError;
 use crate::sim::output::{OutputDir, OutputError, write_atomic};
 use crate::sim::plot::{PlotError, Series, plot_response, plot_torques};
+use crate::sim::scatter::{Level, PointSet, plot_points};
 
 /// Why the report could not be written.
 #[derive(Debug, Error)]
@@ -131,6 +133,102 @@ pub fn checks_markdown(c: &PrintedChecks) -> String {
         );
     }
     t
+}
+
+/// The LQR and PID sweeps and the claim judged from their fronts.
+pub fn tradeoff_markdown(tr: &Tradeoff) -> String {
+    let mut t = format!(
+        "\n## LQR against PID: the trade-off\n\nThe LQR swept over s·Q (R = I, s log-spaced over [{}, {}]) and the PID's tuning rule over ω (log-spaced over [{}, {}] rad/s), {} points each, the Table IV move on both plants. Per point: the slowest joint's 2 % settling time, the largest overshoot, the largest peak torque and the effort ∫τᵀτ dt.\n\n| controller | parameter | plant | settling (s) | overshoot (%) | peak torque (N m) | effort (N² m² s) |\n|---|---|---|---|---|---|---|\n",
+        LQR_SCALE_RANGE[0],
+        LQR_SCALE_RANGE[1],
+        PID_OMEGA_RANGE[0],
+        PID_OMEGA_RANGE[1],
+        SWEEP_POINTS
+    );
+    for (name, points) in [("LQR, s", &tr.lqr), ("PID, ω", &tr.pid)] {
+        for p in points {
+            let over = p
+                .overshoot_pct
+                .iter()
+                .flatten()
+                .copied()
+                .fold(0.0, f64::max);
+            t += &format!(
+                "| {name} | {:.3} | {} | {} | {over:.1} | {:.2} | {:.3} |\n",
+                p.parameter,
+                p.plant,
+                seconds(p.slowest_settling()),
+                p.peak_torque(),
+                p.effort
+            );
+        }
+    }
+    t += "\n| plant | claim | verdict | condition | who settles first, by peak torque |\n|---|---|---|---|---|\n";
+    for v in &tr.verdict {
+        let ranges: Vec<String> = v
+            .ranges
+            .iter()
+            .map(|r| {
+                format!(
+                    "{:.2}–{:.2} N m: {} ({} s vs {} s)",
+                    r.torque_nm[0],
+                    r.torque_nm[1],
+                    r.first,
+                    seconds(r.lqr_settling_s),
+                    seconds(r.pid_settling_s)
+                )
+            })
+            .collect();
+        t += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            v.plant,
+            v.claim,
+            v.verdict.word(),
+            v.condition.as_deref().unwrap_or(""),
+            ranges.join("; ")
+        );
+    }
+    t + "\nEach range starts at a sweep point's peak torque; a front's value there is its fastest point at no more than that torque (LQR s, PID ω).\n"
+}
+
+/// The file of the trade-off figure.
+pub const FRONTS_FILE: &str = "tradeoff.svg";
+
+/// Settling time of the slowest joint against peak torque for both sweeps
+/// on the analytic plant (points that never settle are left out), with the
+/// paper's claimed settling times as levels (it prints no torques).
+fn plot_fronts(path: &std::path::Path, tr: &Tradeoff) -> Result<(), PlotError> {
+    let set = |label: &str, points: &[crate::paper::tradeoff::TradeoffPoint]| PointSet {
+        label: label.to_string(),
+        points: points
+            .iter()
+            .filter(|p| p.plant == PlantKind::Analytic.name())
+            .filter_map(|p| Some((p.peak_torque(), p.slowest_settling()?)))
+            .collect(),
+    };
+    let slowest = |c: &[f64; 3]| c.iter().copied().fold(0.0, f64::max);
+    plot_points(
+        path,
+        "Slowest joint's settling time against peak torque (analytic plant)",
+        (
+            "largest peak torque (N m)",
+            "2 % settling time of the slowest joint (s)",
+        ),
+        &[
+            set("LQR, s·Q, s = 0.1 … 10", &tr.lqr),
+            set("PID, ω = 2 … 60 rad/s", &tr.pid),
+        ],
+        &[
+            Level {
+                label: format!("paper's LQR claim ({} s)", slowest(&CLAIMED_LQR_SETTLING)),
+                y: slowest(&CLAIMED_LQR_SETTLING),
+            },
+            Level {
+                label: format!("paper's PID claim ({} s)", slowest(&CLAIMED_PID_SETTLING)),
+                y: slowest(&CLAIMED_PID_SETTLING),
+            },
+        ],
+    )
 }
 
 /// The whole Markdown report.
@@ -253,6 +351,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         );
     }
     t += &checks_markdown(&e.checks);
+    t += &tradeoff_markdown(&e.tradeoff);
     t += "\n## Figures\n\n";
     for (caption, file) in figures {
         t += &format!("![{caption}]({file})\n\n");
@@ -263,7 +362,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
 /// Writes the figures, the runs, report.md and report.json into `dir`, a
 /// staged folder: nothing reaches its target until every file is written.
 /// Returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
-/// `audit`, `audit_computed`, `control_law`, `files`).
+/// `audit`, `audit_computed`, `control_law`, `tradeoff`, `files`).
 pub fn write_reproduction(
     dir: OutputDir,
     e: &PaperExperiment,
@@ -296,6 +395,12 @@ pub fn write_reproduction(
         files.push(dir.final_path(file));
         embedded.push((title, file.to_string()));
     }
+    plot_fronts(&dir.file(FRONTS_FILE), &e.tradeoff)?;
+    files.push(dir.final_path(FRONTS_FILE));
+    embedded.push((
+        "Settling time against peak torque, LQR and PID sweeps",
+        FRONTS_FILE.to_string(),
+    ));
     plot_torques(
         &dir.file("lqr_torques.svg"),
         "LQR torques, Table IV move",
@@ -349,6 +454,7 @@ pub fn write_reproduction(
         },
         "audit": audit,
         "audit_computed": e.checks,
+        "tradeoff": e.tradeoff,
         "control_law": {"lqr": LAW_USED, "printed": LAW_PRINTED},
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     });

@@ -13,6 +13,7 @@ pub mod output;
 pub mod plot;
 mod rapier;
 pub mod runner;
+pub mod scatter;
 mod trajectory;
 
 pub use analytic::AnalyticPlant;

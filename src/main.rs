@@ -19,7 +19,7 @@ use armcheck::model::ArmSummary;
 use armcheck::models::{self, ModelTerms};
 use armcheck::paper::{self, Branch, experiment, position_ik, report};
 use armcheck::scenario::{
-    ControllerKind, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr, run_moves,
+    ControllerKind, Gains, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr, run_moves,
     write_runs,
 };
 use armcheck::sim::output::OutputDir;
@@ -246,6 +246,12 @@ enum Command {
         /// See --kp.
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         kd: Option<Joints>,
+        /// Natural frequency ω of the PID tuning rule (rad/s; default 10).
+        #[arg(long)]
+        pid_omega: Option<f64>,
+        /// Damping ratio ζ of the PID tuning rule (default 0.8).
+        #[arg(long)]
+        pid_zeta: Option<f64>,
         /// Write CSV runs and SVG figures here.
         #[arg(long = "out", value_name = "DIR")]
         out_dir: Option<PathBuf>,
@@ -618,6 +624,8 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         kp,
         ki,
         kd,
+        pid_omega,
+        pid_zeta,
         out_dir,
         design,
         out,
@@ -642,6 +650,25 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         (None, None, None) => None,
         _ => return Err("give all of --kp, --ki and --kd, or none".into()),
     };
+    for (flag, value) in [("--pid-omega", pid_omega), ("--pid-zeta", pid_zeta)] {
+        if let Some(v) = value {
+            if !(v.is_finite() && *v > 0.0) {
+                return Err(format!("{flag} {v}: must be a positive finite number").into());
+            }
+            if setup.pid_gains.is_some() {
+                return Err(format!(
+                    "{flag} tunes the PID rule; it cannot go with --kp, --ki, --kd"
+                )
+                .into());
+            }
+        }
+    }
+    if let Some(w) = pid_omega {
+        setup.pid_tuning.omega = *w;
+    }
+    if let Some(z) = pid_zeta {
+        setup.pid_tuning.zeta = *z;
+    }
     let plants = kinds(
         plant,
         "plant",
@@ -661,7 +688,8 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         Some(dir) => write_runs(dir, &setup, &runs)?,
         None => Vec::new(),
     };
-    let report = SimulateReport::new(&setup, &runs, &files);
+    let gains = Gains::of(&model, &setup)?;
+    let report = SimulateReport::new(&setup, &runs, gains.clone(), &files);
     emit(out, &report, |_| {
         let mut t = format!(
             "move [{}] → [{}], dt {} s, {} s\n",
@@ -688,6 +716,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
                 );
             }
         }
+        t += &gains.text();
         for f in &files {
             t += &format!("wrote {}\n", f.display());
         }
@@ -791,6 +820,7 @@ fn reproduce_command(
         println!("{}", serde_json::to_string_pretty(&document)?);
     } else {
         println!("{}", report::metrics_markdown(&e));
+        print!("{}", e.gains.text());
         println!(
             "K: ours vs (44) differ by {:.3} (relative); (44) implies an inertia {:.0}× this arm's. Audit: {} hold, {} hold-if, {} wrong.",
             e.gain.relative_difference,

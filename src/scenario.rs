@@ -318,6 +318,72 @@ impl LqrReport {
     }
 }
 
+/// The gains a move's controllers use: the LQR's K and the PID's Kp, Ki, Kd
+/// per joint, with the tuning rule's ω and ζ when the rule made them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Gains {
+    /// The LQR gain K (n × 2n), rows.
+    pub k: Vec<Vec<f64>>,
+    /// The PID's proportional gains per joint.
+    pub kp: Vec<f64>,
+    /// The PID's integral gains per joint.
+    pub ki: Vec<f64>,
+    /// The PID's derivative gains per joint.
+    pub kd: Vec<f64>,
+    /// The tuning rule's ω (rad/s); None when the gains were given.
+    pub pid_omega: Option<f64>,
+    /// The tuning rule's ζ; None when the gains were given.
+    pub pid_zeta: Option<f64>,
+}
+
+impl Gains {
+    /// The gains `setup`'s LQR and PID use on `model`.
+    pub fn of(model: &ArmModel, setup: &MoveSetup) -> Result<Self, ScenarioError> {
+        let design = design_lqr(model, setup)?;
+        let pid = pid(model, setup)?;
+        let g = pid.gains();
+        let rule = setup.pid_gains.is_none();
+        Ok(Gains {
+            k: design
+                .lqr
+                .gain()
+                .row_iter()
+                .map(|r| r.iter().copied().collect())
+                .collect(),
+            kp: g.kp.iter().copied().collect(),
+            ki: g.ki.iter().copied().collect(),
+            kd: g.kd.iter().copied().collect(),
+            pid_omega: rule.then_some(setup.pid_tuning.omega),
+            pid_zeta: rule.then_some(setup.pid_tuning.zeta),
+        })
+    }
+
+    /// The gains as text: K's rows, then Kp, Ki, Kd.
+    pub fn text(&self) -> String {
+        let row = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut t = String::from("LQR K:\n");
+        for r in &self.k {
+            t += &format!("  [{}]\n", row(r));
+        }
+        t += &format!(
+            "PID{}: Kp [{}], Ki [{}], Kd [{}]\n",
+            match (self.pid_omega, self.pid_zeta) {
+                (Some(w), Some(z)) => format!(" (rule ω = {w} rad/s, ζ = {z})"),
+                _ => " (given)".to_string(),
+            },
+            row(&self.kp),
+            row(&self.ki),
+            row(&self.kd)
+        );
+        t
+    }
+}
+
 /// A move's runs and the files written of them, as `armcheck simulate` reports it.
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulateReport<'a> {
@@ -333,13 +399,20 @@ pub struct SimulateReport<'a> {
     pub saturation: bool,
     /// `metrics.PLANT.CONTROLLER`.
     pub metrics: MetricsTable<'a>,
+    /// The gains used.
+    pub gains: Gains,
     /// The files written.
     pub files: Vec<String>,
 }
 
 impl<'a> SimulateReport<'a> {
     /// The report of `runs` of `setup`.
-    pub fn new(setup: &MoveSetup, runs: &'a [Run], files: &[std::path::PathBuf]) -> Self {
+    pub fn new(
+        setup: &MoveSetup,
+        runs: &'a [Run],
+        gains: Gains,
+        files: &[std::path::PathBuf],
+    ) -> Self {
         SimulateReport {
             from: setup.start.iter().copied().collect(),
             to: setup.goal.iter().copied().collect(),
@@ -347,6 +420,7 @@ impl<'a> SimulateReport<'a> {
             duration: setup.duration,
             saturation: setup.saturation,
             metrics: MetricsTable(runs),
+            gains,
             files: files.iter().map(|f| f.display().to_string()).collect(),
         }
     }

@@ -17,8 +17,8 @@ use crate::paper::printed_checks::{
 use crate::paper::tradeoff::{Tradeoff, tradeoff};
 use crate::paper::{Branch, ClosedForm, NotSpherical, SphericalArm, Unreachable, spherical_ik};
 use crate::scenario::{
-    ControllerKind, LqrDesign, MoveSetup, PlantKind, Run, ScenarioError, design_lqr, run_move,
-    run_moves,
+    ControllerKind, Gains, LqrDesign, MoveSetup, PlantKind, Run, ScenarioError, design_lqr,
+    run_move, run_moves,
 };
 
 /// Why the paper's experiment could not run.
@@ -166,6 +166,8 @@ pub struct PaperExperiment {
     pub checks: PrintedChecks,
     /// The LQR and PID sweeps and the claim judged from their fronts.
     pub tradeoff: Tradeoff,
+    /// The gains of the LQR and PID runs.
+    pub gains: Gains,
     /// The setup used.
     pub setup: MoveSetup,
 }
@@ -414,6 +416,7 @@ pub fn paper_experiment(
         claims,
         checks,
         tradeoff,
+        gains: Gains::of(model, &setup)?,
         setup,
     })
 }

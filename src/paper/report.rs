@@ -257,6 +257,10 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
             "has no gravity compensation"
         }
     );
+    t += &format!(
+        "Gains of the LQR and PID runs:\n\n```\n{}```\n\n",
+        e.gains.text()
+    );
     t += "## Table IV by inverse kinematics\n\n| point | target (m) | ours (rad) | printed (rad) | largest difference |\n|---|---|---|---|---|\n";
     for (name, p) in [("start", &e.start), ("goal", &e.goal)] {
         t += &format!(
@@ -362,7 +366,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
 /// Writes the figures, the runs, report.md and report.json into `dir`, a
 /// staged folder: nothing reaches its target until every file is written.
 /// Returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
-/// `audit`, `audit_computed`, `control_law`, `tradeoff`, `files`).
+/// `audit`, `audit_computed`, `control_law`, `tradeoff`, `gains`, `files`).
 pub fn write_reproduction(
     dir: OutputDir,
     e: &PaperExperiment,
@@ -455,6 +459,7 @@ pub fn write_reproduction(
         "audit": audit,
         "audit_computed": e.checks,
         "tradeoff": e.tradeoff,
+        "gains": e.gains,
         "control_law": {"lqr": LAW_USED, "printed": LAW_PRINTED},
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     });

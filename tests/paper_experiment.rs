@@ -331,3 +331,64 @@ fn the_sweeps_trend_as_the_gains_grow() {
     assert_eq!(t.verdict.len(), 2);
     assert_eq!(t.verdict[0].verdict, t.verdict[1].verdict);
 }
+
+/// The README's "What the reproduction finds" numbers added for issue 12
+/// are the shipped arm's computed ones, formatted as the README prints them.
+#[test]
+fn readme_numbers_match_the_shipped_arm() {
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let section = readme
+        .split("## What the reproduction finds")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .unwrap();
+    let e = experiment();
+    let has = |text: String| assert!(section.contains(&text), "README lacks '{text}'");
+    // eq41 as printed: θ2's final error and θ3's overshoot, both plants.
+    for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = −K")) {
+        has(format!("final error {:.3} rad", o.final_error_rad[1]).replace('-', "−"));
+        has(format!(
+            "θ3 overshoots {:.1} %",
+            o.overshoot_pct[2].unwrap()
+        ));
+    }
+    // The fronts' verdict and its ranges.
+    let v = &e.tradeoff.verdict[0];
+    assert_eq!(v.verdict, Verdict::HoldsIf);
+    let lqr = v.ranges.iter().find(|r| r.first == "lqr").unwrap();
+    has(format!(
+        "LQR settles\nfirst from {:.2} to {:.2} N m",
+        lqr.torque_nm[0], lqr.torque_nm[1]
+    ));
+    has(format!(
+        "({:.2} s against the PID's {:.2} s",
+        lqr.lqr_settling_s.unwrap(),
+        lqr.pid_settling_s.unwrap()
+    ));
+    let pid = v.ranges.iter().find(|r| r.first == "pid").unwrap();
+    has(format!(
+        "above {:.2} N m the PID settles first ({:.2} s against {:.2} s)",
+        pid.torque_nm[0],
+        pid.pid_settling_s.unwrap(),
+        pid.lqr_settling_s.unwrap()
+    ));
+    // The audit's count of printed items.
+    let audit = armcheck::audit::audit(
+        &paper_arm(),
+        &armcheck::audit::equations::Equations::from_file(
+            std::path::Path::new("equations/paper.toml"),
+            3,
+        )
+        .unwrap(),
+        &armcheck::audit::AuditOptions::default(),
+    )
+    .unwrap();
+    has(format!(
+        "The audit of the {} printed items",
+        audit.items.len()
+    ));
+    has(format!(
+        "`equations/paper.toml`): {} hold",
+        audit.count(Verdict::Holds)
+    ));
+}

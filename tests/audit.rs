@@ -211,3 +211,43 @@ fn unknown_links_are_refused() {
         .to_string();
     assert!(err.contains("link9") && err.contains("'m'"), "{err}");
 }
+
+/// The paper's arm with links 2 and 3 as solid 1 mm-radius cylinders instead
+/// of ideal rods: polar moment m r²/2 = 1.25e-6 kg m², transverse
+/// m (3r² + L²)/12 = 0.004688125 kg m². The terms whose derivation assumes
+/// slender rods miss by about m r² (1e-6 of their scale and more), so they
+/// fail at the URDF's parameters and hold once links 2 and 3 are idealised.
+#[test]
+fn thin_cylinders_make_rod_terms_hold_if_links_are_slender_rods() {
+    let shipped = std::fs::read_to_string("urdf/spherical_arm.urdf").unwrap();
+    let rods = r#"<inertia ixx="1e-9" ixy="0" ixz="0" iyy="0.0046875" iyz="0" izz="0.0046875"/>"#;
+    assert_eq!(shipped.matches(rods).count(), 2);
+    let cylinders = shipped.replace(
+        rods,
+        r#"<inertia ixx="1.25e-6" ixy="0" ixz="0" iyy="0.004688125" iyz="0" izz="0.004688125"/>"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cylinders.urdf");
+    std::fs::write(&path, cylinders).unwrap();
+    let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
+    let eq = Equations::from_file(Path::new("equations/paper.toml"), 3).unwrap();
+    let options = AuditOptions {
+        states: 300,
+        ..AuditOptions::default()
+    };
+    let report = audit(&model, &eq, &options).unwrap();
+    for id in ["eq20", "eq22", "eq25", "eq26"] {
+        let item = report.items.iter().find(|i| i.id == id).unwrap();
+        assert!(
+            item.max_rel_error > options.tolerance,
+            "{id} fails as given: {item:?}"
+        );
+        assert_eq!(item.verdict, Verdict::HoldsIf, "{id}: {item:?}");
+        let condition = item.condition.as_deref().unwrap();
+        assert!(condition.contains("slender rod"), "{id}: {condition}");
+        assert!(condition.contains("link3"), "{id}: {condition}");
+    }
+    // A misprint stays wrong: no idealisation turns C12 into C23.
+    let x3 = report.items.iter().find(|i| i.id == "table3.x3").unwrap();
+    assert_eq!(x3.verdict, Verdict::Wrong);
+}

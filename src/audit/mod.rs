@@ -20,6 +20,7 @@
 pub mod equations;
 pub mod expr;
 pub mod family;
+pub mod ideal;
 
 use nalgebra::{DMatrix, DVector, Isometry3};
 use serde::Serialize;
@@ -514,7 +515,10 @@ pub fn audit(
         let measure = at_urdf.measure(item, options.states, seed)?;
         let holds_here = measure.relative() <= options.tolerance;
         let (verdict, condition, family_rel_error) = if !holds_here {
-            (Verdict::Wrong, None, None)
+            match find_idealisation(model, eq, item, options, seed, &measure)? {
+                Some(condition) => (Verdict::HoldsIf, Some(condition), None),
+                None => (Verdict::Wrong, None, None),
+            }
         } else {
             let worst = worst_on_families(model, eq, item, &families, options, seed)?;
             if worst <= options.tolerance {
@@ -549,6 +553,44 @@ pub fn audit(
         parameters: eq.layout.parameters.iter().cloned().zip(params).collect(),
         items,
     })
+}
+
+/// The smallest sets of links whose idealisation (slender rods, then point
+/// masses) makes a failing item hold, as a condition naming them and the
+/// error at the URDF's own parameters; None when no idealisation helps.
+fn find_idealisation(
+    model: &ArmModel,
+    eq: &Equations,
+    item: &Item,
+    options: &AuditOptions,
+    seed: u64,
+    at_urdf: &Measure,
+) -> Result<Option<String>, AuditError> {
+    let mut found: Vec<String> = Vec::new();
+    let mut size = usize::MAX;
+    for bodies in ideal::subsets(model.dof()) {
+        if bodies.len() > size {
+            break;
+        }
+        for how in ideal::Idealisation::ALL {
+            let Some(arm) = ideal::idealise(model, &bodies, how) else {
+                continue;
+            };
+            let mut e = Evaluator::new(arm, eq, options.reference)?;
+            if e.measure(item, options.states, seed)?.relative() <= options.tolerance {
+                found.push(ideal::describe(model, &bodies, how));
+                size = bodies.len();
+            }
+        }
+    }
+    Ok((!found.is_empty()).then(|| {
+        format!(
+            "{} (at this URDF's parameters the error is {:.2e}, {:.2e} of the term's scale)",
+            found.join(" or "),
+            at_urdf.max_abs,
+            at_urdf.relative()
+        )
+    }))
 }
 
 /// The largest relative error of an item over the random arms.

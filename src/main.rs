@@ -278,6 +278,8 @@ enum Command {
     },
     /// The paper's whole experiment: IK, audit, LQR vs printed K, LQR and PID on both plants, report.
     Reproduce {
+        /// A URDF of the paper's arm form: three revolute joints with Table II's structure (default: the shipped arm).
+        urdf: Option<PathBuf>,
         /// Where the report, figures and runs go.
         #[arg(long = "out", value_name = "DIR", default_value = "out/reproduce")]
         out_dir: PathBuf,
@@ -791,6 +793,7 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
 }
 
 fn reproduce_command(
+    urdf: Option<&Path>,
     out_dir: &Path,
     dt: f64,
     duration: f64,
@@ -805,7 +808,12 @@ fn reproduce_command(
     };
     progress("loading the paper's arm and auditing its printed equations");
     let staged = OutputDir::new(out_dir)?;
-    let model = paper_arm()?;
+    let model = match urdf {
+        Some(path) => ArmModel::from_urdf_file(path, &LoadOptions::default())?,
+        None => paper_arm()?,
+    };
+    // Refuse any other form before anything is computed.
+    paper::SphericalArm::from_model(&model)?;
     let eq = Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?;
     let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
     progress("LQR and PID on the analytic and Rapier plants");
@@ -877,12 +885,14 @@ fn run(cli: &Cli) -> Result<ExitCode, Failure> {
             crosscheck_command(arm, options, out)
         }
         Command::Reproduce {
+            urdf,
             out_dir,
             dt,
             duration,
             saturation,
             json,
         } => done(reproduce_command(
+            urdf.as_deref(),
             out_dir,
             *dt,
             *duration,

@@ -251,3 +251,27 @@ fn thin_cylinders_make_rod_terms_hold_if_links_are_slender_rods() {
     let x3 = report.items.iter().find(|i| i.id == "table3.x3").unwrap();
     assert_eq!(x3.verdict, Verdict::Wrong);
 }
+
+/// The paper's file binds its parameters and frames by chain position, so a
+/// URDF of the same arm with other link names gets the same verdicts.
+#[test]
+fn chain_positions_make_the_file_independent_of_link_names() {
+    let shipped = std::fs::read_to_string("urdf/spherical_arm.urdf").unwrap();
+    let renamed = shipped
+        .replace("link1", "upper_base")
+        .replace("link2", "humerus")
+        .replace("link3", "forearm")
+        .replace("\"tool\"", "\"flange\"");
+    assert!(!renamed.contains("link2"));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("renamed.urdf");
+    std::fs::write(&path, renamed).unwrap();
+    let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
+    let eq = Equations::from_file(Path::new("equations/paper.toml"), 3).unwrap();
+    let options = AuditOptions {
+        states: 300,
+        ..AuditOptions::default()
+    };
+    let report = audit(&model, &eq, &options).unwrap();
+    assert_predicted(&report);
+}

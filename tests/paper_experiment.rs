@@ -392,3 +392,12 @@ fn readme_numbers_match_the_shipped_arm() {
         audit.count(Verdict::Holds)
     ));
 }
+
+/// The experiment refuses an arm of another form, saying why.
+#[test]
+fn other_arm_forms_are_refused() {
+    let ur5 = ArmModel::from_urdf_file("urdf/ur5.urdf", &LoadOptions::default()).unwrap();
+    let base = MoveSetup::new(DVector::zeros(6), DVector::zeros(6));
+    let err = paper_experiment(&ur5, &base).err().unwrap().to_string();
+    assert!(err.contains("not the paper's 3-DoF spherical arm"), "{err}");
+}

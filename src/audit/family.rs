@@ -21,8 +21,17 @@ pub struct Family {
     size: Vec<f64>,
 }
 
-/// The body whose frame is `link` (or into which `link` was merged).
+/// The body whose frame is `link` (or into which `link` was merged), or,
+/// for `body N`, the body at chain position N (0 = the base, 1 = the body
+/// the first joint moves).
 pub fn body_of(model: &ArmModel, link: &str) -> Option<usize> {
+    if let Some(n) = link.strip_prefix("body ") {
+        return n
+            .trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|&k| k < model.bodies.len());
+    }
     model
         .bodies
         .iter()

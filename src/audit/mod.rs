@@ -269,11 +269,24 @@ struct Evaluator<'a> {
     poses: Vec<Isometry3<f64>>,
 }
 
+/// A frame by link name, else by chain position: `tip`, or `body N` (also
+/// written `bodyN`; 0 is the base).
 fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
     if frame == model.tip {
         return Some(model.dof() + 1);
     }
-    model.bodies.iter().position(|b| b.name == frame)
+    if let Some(k) = model.bodies.iter().position(|b| b.name == frame) {
+        return Some(k);
+    }
+    if frame == "tip" {
+        return Some(model.dof() + 1);
+    }
+    frame
+        .strip_prefix("body")?
+        .trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|&k| k < model.bodies.len())
 }
 
 impl<'a> Evaluator<'a> {

@@ -372,6 +372,19 @@ fn readme_numbers_match_the_shipped_arm() {
         pid.pid_settling_s.unwrap(),
         pid.lqr_settling_s.unwrap()
     ));
+    // K's position block, the nearest equilibrium and its range, the
+    // implied inertia ratios.
+    let g = &e.gain;
+    has(format!(
+        "{:.3} / {:.3} / {:.3} against (44)'s 100 I",
+        g.k[0][0], g.k[1][1], g.k[2][2]
+    ));
+    has(format!(
+        "ranges only from {:.4} to {:.4}",
+        g.nearest_relative_difference, g.farthest_relative_difference
+    ));
+    let ratio = |i: usize| format!("{:.0}", g.implied_inertia[i][i] / g.inertia_at_goal[i][i]);
+    has(format!("{}, {} and {} times", ratio(0), ratio(1), ratio(2)));
     // The audit's count of printed items.
     let audit = armcheck::audit::audit(
         &paper_arm(),
@@ -391,6 +404,7 @@ fn readme_numbers_match_the_shipped_arm() {
         "`equations/paper.toml`): {} hold",
         audit.count(Verdict::Holds)
     ));
+    has(format!("Of the {} wrong,", audit.count(Verdict::Wrong)));
 }
 
 /// The experiment refuses an arm of another form, saying why.

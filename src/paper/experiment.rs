@@ -133,6 +133,9 @@ pub struct GainComparison {
     pub nearest_equilibrium: [f64; 2],
     /// See `nearest_equilibrium`.
     pub nearest_relative_difference: f64,
+    /// The largest relative distance over the same grid: with the smallest,
+    /// the range of the distance over equilibria.
+    pub farthest_relative_difference: f64,
 }
 
 /// A claim of the paper against what the closed loop does here.
@@ -214,6 +217,7 @@ fn compare_gain(
     let mut reference = setup.model.build(model)?;
     let grid = 24;
     let mut nearest = ([0.0, 0.0], f64::INFINITY);
+    let mut farthest: f64 = 0.0;
     for i in 0..grid {
         for j in 0..grid {
             let t2 = -std::f64::consts::PI + std::f64::consts::TAU * (i as f64 + 0.5) / grid as f64;
@@ -226,6 +230,7 @@ fn compare_gain(
                 continue;
             };
             let d = (lqr.gain() - &printed).norm() / printed.norm();
+            farthest = farthest.max(d);
             if d < nearest.1 {
                 nearest = ([t2, t3], d);
             }
@@ -248,6 +253,7 @@ fn compare_gain(
         printed_position_block_residual: (kp.transpose() * r * &kp - &qp).norm() / qp.norm(),
         nearest_equilibrium: nearest.0,
         nearest_relative_difference: nearest.1,
+        farthest_relative_difference: farthest,
     })
 }
 

@@ -292,14 +292,20 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         .map(|i| format!("{:.0}", g.implied_inertia[i][i] / g.inertia_at_goal[i][i]))
         .collect();
     t += &format!(
-        "What (44) implies: its position block satisfies Kpᵀ R Kp = Qp (residual {:.1e}), as the LQR gain of a double integrator does for any inertia; its velocity block then corresponds to the inertia\n\n{}\n\nwhich is {} times this arm's M(q*) on the diagonal:\n\n{}\n\nThe LQR gain closest to (44) over all equilibria (θ2, θ3) on a 24 × 24 grid is at ({:.2}, {:.2}) rad, {:.3} away (relative): {}. ",
+        "What (44) implies: its position block satisfies Kpᵀ R Kp = Qp (residual {:.1e}), as the LQR gain of a gravity-free double integrator does whenever the velocity weight commutes with M (then Kp = √q_p·I for any inertia); this arm's own Kp, with gravity, has the diagonal [{}]. Read as such a gain, (44)'s velocity block corresponds to the inertia\n\n{}\n\nwhich is {} times this arm's M(q*) on the diagonal, for θ1, θ2, θ3 (θ1's ratio depends on link 1's inertia, which the paper does not give; this URDF's is a choice):\n\n{}\n\nThe LQR gain closest to (44) over all equilibria (θ2, θ3) on a 24 × 24 grid is at ({:.2}, {:.2}) rad, {:.4} away (relative; over the grid the distance ranges from {:.4} to {:.4}): {}. ",
         g.printed_position_block_residual,
+        (0..g.k.len())
+            .map(|i| format!("{:.3}", g.k[i][i]))
+            .collect::<Vec<_>>()
+            .join(", "),
         matrix_md(&g.implied_inertia, 2),
         implied_ratio.join(", "),
         matrix_md(&g.inertia_at_goal, 4),
         g.nearest_equilibrium[0],
         g.nearest_equilibrium[1],
         g.nearest_relative_difference,
+        g.nearest_relative_difference,
+        g.farthest_relative_difference,
         if g.nearest_relative_difference > NEAREST_GAIN_TOLERANCE {
             "(44) is not the LQR gain of any linearisation of this arm with the paper's Q and R"
         } else {

@@ -212,6 +212,21 @@ fn unknown_links_are_refused() {
     assert!(err.contains("link9") && err.contains("'m'"), "{err}");
 }
 
+/// The paper's file audited (300 states) on a URDF written from `text` to a
+/// temporary file, as a user's file would be read.
+fn audit_urdf_text(text: &str) -> AuditReport {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("arm.urdf");
+    std::fs::write(&path, text).unwrap();
+    let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
+    let eq = Equations::from_file(Path::new("equations/paper.toml"), 3).unwrap();
+    let options = AuditOptions {
+        states: 300,
+        ..AuditOptions::default()
+    };
+    audit(&model, &eq, &options).unwrap()
+}
+
 /// The paper's arm with links 2 and 3 as solid 1 mm-radius cylinders instead
 /// of ideal rods: polar moment m r²/2 = 1.25e-6 kg m², transverse
 /// m (3r² + L²)/12 = 0.004688125 kg m². The terms whose derivation assumes
@@ -226,16 +241,8 @@ fn thin_cylinders_make_rod_terms_hold_if_links_are_slender_rods() {
         rods,
         r#"<inertia ixx="1.25e-6" ixy="0" ixz="0" iyy="0.004688125" iyz="0" izz="0.004688125"/>"#,
     );
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("cylinders.urdf");
-    std::fs::write(&path, cylinders).unwrap();
-    let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
-    let eq = Equations::from_file(Path::new("equations/paper.toml"), 3).unwrap();
-    let options = AuditOptions {
-        states: 300,
-        ..AuditOptions::default()
-    };
-    let report = audit(&model, &eq, &options).unwrap();
+    let report = audit_urdf_text(&cylinders);
+    let options = AuditOptions::default();
     for id in ["eq20", "eq22", "eq25", "eq26"] {
         let item = report.items.iter().find(|i| i.id == id).unwrap();
         assert!(
@@ -263,15 +270,5 @@ fn chain_positions_make_the_file_independent_of_link_names() {
         .replace("link3", "forearm")
         .replace("\"tool\"", "\"flange\"");
     assert!(!renamed.contains("link2"));
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("renamed.urdf");
-    std::fs::write(&path, renamed).unwrap();
-    let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
-    let eq = Equations::from_file(Path::new("equations/paper.toml"), 3).unwrap();
-    let options = AuditOptions {
-        states: 300,
-        ..AuditOptions::default()
-    };
-    let report = audit(&model, &eq, &options).unwrap();
-    assert_predicted(&report);
+    assert_predicted(&audit_urdf_text(&renamed));
 }

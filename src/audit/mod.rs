@@ -487,7 +487,8 @@ impl<'a> Evaluator<'a> {
 /// use armcheck::{ArmModel, LoadOptions};
 ///
 /// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
-/// // G3 of the paper, eq (30): right; and M33 of eq (22) with ¼ for ⅓: wrong.
+/// // G3 of the paper, eq (30): right; M33 of eq (22) with ½ for ⅓: wrong (no
+/// // idealisation gives ½: a slender rod gives ⅓, a point mass at mid-length ¼).
 /// let mine = r#"
 /// [parameters]
 /// m3 = "mass(link3)"
@@ -502,7 +503,7 @@ impl<'a> Evaluator<'a> {
 /// [[item]]
 /// id = "M33"
 /// term = "M[3,3]"
-/// expr = "1/4*m3*a3^2"
+/// expr = "1/2*m3*a3^2"
 /// "#;
 /// let eq = Equations::from_str(mine, "mine.toml", arm.dof())?;
 /// let options = AuditOptions { states: 50, families: 2, ..AuditOptions::default() };

@@ -529,7 +529,14 @@ pub fn audit(
         let measure = at_urdf.measure(item, options.states, seed)?;
         let holds_here = measure.relative() <= options.tolerance;
         let (verdict, condition, family_rel_error) = if !holds_here {
-            match find_idealisation(model, eq, item, options, seed, &measure)? {
+            // Idealising links changes only their inertia: kinematic and IK
+            // items cannot be helped.
+            let ideal = if item.term.is_dynamics() {
+                find_idealisation(model, eq, item, options, seed, &measure)?
+            } else {
+                None
+            };
+            match ideal {
                 Some(condition) => (Verdict::HoldsIf, Some(condition), None),
                 None => (Verdict::Wrong, None, None),
             }

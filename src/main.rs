@@ -21,8 +21,8 @@ use armcheck::model::ArmSummary;
 use armcheck::models::{self, ModelTerms};
 use armcheck::paper::{self, Branch, experiment, position_ik, report};
 use armcheck::scenario::{
-    ControllerKind, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr, limit_violations,
-    run_moves, write_runs,
+    ControllerKind, Gains, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr,
+    limit_violations, run_moves, write_runs,
 };
 use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
@@ -262,6 +262,12 @@ enum Command {
         /// See --kp.
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         kd: Option<Joints>,
+        /// Natural frequency ω of the PID tuning rule (rad/s; default 10).
+        #[arg(long)]
+        pid_omega: Option<f64>,
+        /// Damping ratio ζ of the PID tuning rule (default 0.8).
+        #[arg(long)]
+        pid_zeta: Option<f64>,
         /// Write CSV runs and SVG figures here.
         #[arg(long = "out", value_name = "DIR")]
         out_dir: Option<PathBuf>,
@@ -290,6 +296,8 @@ enum Command {
     },
     /// The paper's whole experiment: IK, audit, LQR vs printed K, LQR and PID on both plants, report.
     Reproduce {
+        /// A URDF of the paper's arm form: three revolute joints with Table II's structure (default: the shipped arm).
+        urdf: Option<PathBuf>,
         /// Where the report, figures and runs go.
         #[arg(long = "out", value_name = "DIR", default_value = "out/reproduce")]
         out_dir: PathBuf,
@@ -744,6 +752,8 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         kp,
         ki,
         kd,
+        pid_omega,
+        pid_zeta,
         out_dir,
         design,
         out,
@@ -769,6 +779,25 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         (None, None, None) => None,
         _ => return Err("give all of --kp, --ki and --kd, or none".into()),
     };
+    for (flag, value) in [("--pid-omega", pid_omega), ("--pid-zeta", pid_zeta)] {
+        if let Some(v) = value {
+            if !(v.is_finite() && *v > 0.0) {
+                return Err(format!("{flag} {v}: must be a positive finite number").into());
+            }
+            if setup.pid_gains.is_some() {
+                return Err(format!(
+                    "{flag} tunes the PID rule; it cannot go with --kp, --ki, --kd"
+                )
+                .into());
+            }
+        }
+    }
+    if let Some(w) = pid_omega {
+        setup.pid_tuning.omega = *w;
+    }
+    if let Some(z) = pid_zeta {
+        setup.pid_tuning.zeta = *z;
+    }
     let plants = if plant == "mujoco" {
         #[cfg(feature = "mujoco")]
         {
@@ -802,7 +831,8 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         Some(dir) => write_runs(dir, &setup, &runs)?,
         None => Vec::new(),
     };
-    let report = SimulateReport::new(&model, &setup, &runs, &files);
+    let gains = Gains::of(&model, &setup)?;
+    let report = SimulateReport::new(&model, &setup, &runs, gains.clone(), &files);
     emit(out, &report, |_| {
         let mut t = format!(
             "move [{}] → [{}], dt {} s, {} s\n",
@@ -840,6 +870,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
                 v.plant, v.controller, v.joint, v.what, v.value, v.limit, v.t
             );
         }
+        t += &gains.text();
         for f in &files {
             t += &format!("wrote {}\n", f.display());
         }
@@ -929,6 +960,7 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
 }
 
 fn reproduce_command(
+    urdf: Option<&Path>,
     out_dir: &Path,
     dt: f64,
     duration: f64,
@@ -943,7 +975,12 @@ fn reproduce_command(
     };
     progress("loading the paper's arm and auditing its printed equations");
     let staged = OutputDir::new(out_dir)?;
-    let model = paper_arm()?;
+    let model = match urdf {
+        Some(path) => ArmModel::from_urdf_file(path, &LoadOptions::default())?,
+        None => paper_arm()?,
+    };
+    // Refuse any other form before anything is computed.
+    paper::SphericalArm::from_model(&model)?;
     let eq = Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?;
     let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
     progress("LQR and PID on the analytic and Rapier plants");
@@ -958,6 +995,7 @@ fn reproduce_command(
         say(&(serde_json::to_string_pretty(&document)? + "\n"))?;
     } else {
         say(&format!("{}\n", report::metrics_markdown(&e)))?;
+        say(&e.gains.text())?;
         say(&format!(
             "K: ours vs (44) differ by {:.3} (relative); (44) implies an inertia {:.0}× this arm's. Audit: {} hold, {} hold-if, {} wrong.\n",
             e.gain.relative_difference,
@@ -1055,12 +1093,14 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
             crosscheck_command(arm, options, out)
         }
         Command::Reproduce {
+            urdf,
             out_dir,
             dt,
             duration,
             saturation,
             json,
         } => done(reproduce_command(
+            urdf.as_deref(),
             out_dir,
             *dt,
             *duration,

@@ -33,6 +33,16 @@ const PREDICTED: &[(&str, Verdict, Option<&str>)] = &[
     ("eq2.x", Verdict::Holds, None),
     ("eq2.y", Verdict::Holds, None),
     ("eq2.z", Verdict::Holds, None),
+    // (2)'s rotation block is the URDF tool frame's, which is DH frame 3.
+    ("eq2.rotation.R11", Verdict::Holds, None),
+    ("eq2.rotation.R12", Verdict::Holds, None),
+    ("eq2.rotation.R13", Verdict::Holds, None),
+    ("eq2.rotation.R21", Verdict::Holds, None),
+    ("eq2.rotation.R22", Verdict::Holds, None),
+    ("eq2.rotation.R23", Verdict::Holds, None),
+    ("eq2.rotation.R31", Verdict::Holds, None),
+    ("eq2.rotation.R32", Verdict::Holds, None),
+    ("eq2.rotation.R33", Verdict::Holds, None),
     ("table3.x1", Verdict::Holds, None),
     ("table3.y1", Verdict::Holds, None),
     ("table3.z1", Verdict::Holds, None),
@@ -200,4 +210,65 @@ fn unknown_links_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("link9") && err.contains("'m'"), "{err}");
+}
+
+/// The paper's file audited (300 states) on a URDF written from `text` to a
+/// temporary file, as a user's file would be read.
+fn audit_urdf_text(text: &str) -> AuditReport {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("arm.urdf");
+    std::fs::write(&path, text).unwrap();
+    let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
+    let eq = Equations::from_file(Path::new("equations/paper.toml"), 3).unwrap();
+    let options = AuditOptions {
+        states: 300,
+        ..AuditOptions::default()
+    };
+    audit(&model, &eq, &options).unwrap()
+}
+
+/// The paper's arm with links 2 and 3 as solid 1 mm-radius cylinders instead
+/// of ideal rods: polar moment m r²/2 = 1.25e-6 kg m², transverse
+/// m (3r² + L²)/12 = 0.004688125 kg m². The terms whose derivation assumes
+/// slender rods miss by about m r² (1e-6 of their scale and more), so they
+/// fail at the URDF's parameters and hold once links 2 and 3 are idealised.
+#[test]
+fn thin_cylinders_make_rod_terms_hold_if_links_are_slender_rods() {
+    let shipped = std::fs::read_to_string("urdf/spherical_arm.urdf").unwrap();
+    let rods = r#"<inertia ixx="1e-9" ixy="0" ixz="0" iyy="0.0046875" iyz="0" izz="0.0046875"/>"#;
+    assert_eq!(shipped.matches(rods).count(), 2);
+    let cylinders = shipped.replace(
+        rods,
+        r#"<inertia ixx="1.25e-6" ixy="0" ixz="0" iyy="0.004688125" iyz="0" izz="0.004688125"/>"#,
+    );
+    let report = audit_urdf_text(&cylinders);
+    let options = AuditOptions::default();
+    for id in ["eq20", "eq22", "eq25", "eq26"] {
+        let item = report.items.iter().find(|i| i.id == id).unwrap();
+        assert!(
+            item.max_rel_error > options.tolerance,
+            "{id} fails as given: {item:?}"
+        );
+        assert_eq!(item.verdict, Verdict::HoldsIf, "{id}: {item:?}");
+        let condition = item.condition.as_deref().unwrap();
+        assert!(condition.contains("slender rod"), "{id}: {condition}");
+        assert!(condition.contains("link3"), "{id}: {condition}");
+    }
+    // A misprint stays wrong: no idealisation turns C12 into C23.
+    let x3 = report.items.iter().find(|i| i.id == "table3.x3").unwrap();
+    assert_eq!(x3.verdict, Verdict::Wrong);
+}
+
+/// The paper's file binds its parameters and frames by chain position, so a
+/// URDF of the same arm with other link names gets the same verdicts.
+#[test]
+fn chain_positions_make_the_file_independent_of_link_names() {
+    let shipped = std::fs::read_to_string("urdf/spherical_arm.urdf").unwrap();
+    let renamed = shipped
+        .replace("link1", "upper_base")
+        .replace("link2", "humerus")
+        .replace("link3", "forearm")
+        .replace("\"tool\"", "\"flange\"");
+    assert!(!renamed.contains("link2"));
+    assert_predicted(&audit_urdf_text(&renamed));
 }

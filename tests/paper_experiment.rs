@@ -4,6 +4,9 @@
 use armcheck::audit::Verdict;
 use armcheck::crosscheck::log_log_slope;
 use armcheck::paper::experiment::{PaperExperiment, paper_experiment};
+use armcheck::paper::tradeoff::{
+    LQR_SCALE_RANGE, PID_OMEGA_RANGE, SWEEP_POINTS, TradeoffPoint, judge,
+};
 use armcheck::scenario::{MoveSetup, PlantKind, design_lqr, run_move};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector};
@@ -185,4 +188,230 @@ fn analytic_and_rapier_lqr_runs_agree_within_the_convergence_bound() {
     for (dt, err) in dts.iter().zip(&errors) {
         assert!(*err <= 1.5 * 3.1 * dt, "dt {dt}: {err}");
     }
+}
+
+/// The items the equations language cannot state, with values derived by
+/// hand or from the linearisation independently of `printed_checks`.
+#[test]
+fn printed_items_checked_by_computation() {
+    let model = paper_arm();
+    let e = experiment();
+    let item = |id: &str| e.checks.items.iter().find(|i| i.id == id).unwrap();
+    // Printed M, m = 2.5 kg, a2 = a3 = 0.15 m: M22 = 0.09375 + 0.05625 c3,
+    // M23 = 0.075 + 0.01875 c3, M33 = 0.01875, so the 2–3 determinant is
+    // −0.0059765625 at θ3 = 0 (a sample) and −0.0024609375 at θ3 = π.
+    // 1e-15: a handful of roundings of numbers below 0.1.
+    let m = item("printed-M.positive-definite");
+    assert_eq!(m.verdict, Verdict::Wrong);
+    assert!((m.value + 0.0059765625).abs() < 1e-15, "{m:?}");
+    assert!(m.note.contains("-0.0025]"), "{}", m.note);
+    // (36): the linearisation's largest entry lies in the position block the
+    // print sets to zero (it exceeds the identity's 1), so the relative error
+    // is exactly 1; without gravity A₃₆ is the linearisation.
+    let a = item("eq36");
+    assert_eq!(a.verdict, Verdict::HoldsIf);
+    assert_eq!(a.value, 1.0);
+    assert!(a.condition.as_deref().unwrap().contains("g = 0"));
+    // (41) without G(q*): at rest u = −Kp Δq must hold the arm, so to first
+    // order (Kp + ∂G/∂q) Δq = −G(q*). The neglected second-order term is
+    // ∂²G Δq²/2 ≈ 7.4 N m · 0.07² / 2 ≈ 0.02 N m, over Kp ≈ 100: 2e-4 rad;
+    // 1e-3 rad leaves room for the transient left at 3 s.
+    let design = design_lqr(&model, &e.setup).unwrap();
+    let kp = design.lqr.gain().columns(0, 3).into_owned();
+    let mut dg = DMatrix::zeros(3, 3);
+    let mut dynamics = e.setup.model.build(&model).unwrap();
+    dynamics.gravity_jacobian(&e.setup.goal, &mut dg).unwrap();
+    let predicted = (kp + dg)
+        .lu()
+        .solve(&(-&design.linearization.u_eq))
+        .unwrap();
+    let law = item("eq41");
+    assert_eq!(law.verdict, Verdict::HoldsIf);
+    for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = −K")) {
+        for j in 0..3 {
+            assert!(
+                (o.final_error_rad[j] - predicted[j]).abs() < 1e-3,
+                "{} θ{}: {} vs {}",
+                o.plant,
+                j + 1,
+                o.final_error_rad[j],
+                predicted[j]
+            );
+        }
+        // θ3 overshoots under the printed law (1.4 %), beyond the 0.5 % of
+        // "no overshoot".
+        assert!(o.overshoot_pct[2].unwrap() > 1.0, "{o:?}");
+    }
+    for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = G")) {
+        assert!(o.settles_without_overshoot(), "{o:?}");
+    }
+}
+
+fn point(parameter: f64, settling: f64, peak: f64, overshoot: f64) -> TradeoffPoint {
+    TradeoffPoint {
+        parameter,
+        plant: "analytic",
+        settling_time_s: vec![Some(settling); 3],
+        overshoot_pct: vec![Some(overshoot); 3],
+        peak_torque_nm: vec![peak; 3],
+        effort: 0.0,
+    }
+}
+
+/// The front comparison on made-up points whose answer is known.
+#[test]
+fn fronts_are_compared_at_equal_peak_torque() {
+    let lqr = [point(1.0, 1.0, 10.0, 0.0), point(2.0, 0.8, 20.0, 0.0)];
+    let slow_pid = [point(5.0, 2.0, 5.0, 10.0), point(10.0, 1.5, 25.0, 10.0)];
+    let v = judge(
+        "analytic",
+        &lqr.iter().collect::<Vec<_>>(),
+        &slow_pid.iter().collect::<Vec<_>>(),
+    );
+    assert_eq!(v.verdict, Verdict::Holds, "{v:?}");
+    assert_eq!(v.compared_torque_nm, [10.0, 20.0]);
+    // A PID reaching 0.9 s at 15 N m beats the LQR's 1.0 s there, and loses
+    // to its 0.8 s from 20 N m on.
+    let mixed = [point(5.0, 2.0, 5.0, 10.0), point(10.0, 0.9, 15.0, 10.0)];
+    let v = judge(
+        "analytic",
+        &lqr.iter().collect::<Vec<_>>(),
+        &mixed.iter().collect::<Vec<_>>(),
+    );
+    assert_eq!(v.verdict, Verdict::HoldsIf, "{v:?}");
+    let firsts: Vec<(&str, [f64; 2])> = v.ranges.iter().map(|r| (r.first, r.torque_nm)).collect();
+    assert_eq!(
+        firsts,
+        [("lqr", [10.0, 15.0]), ("pid", [15.0, 15.0])],
+        "{v:?}"
+    );
+    let fast_pid = [point(5.0, 0.5, 5.0, 10.0)];
+    let v = judge(
+        "analytic",
+        &lqr.iter().collect::<Vec<_>>(),
+        &fast_pid.iter().collect::<Vec<_>>(),
+    );
+    assert_eq!(v.verdict, Verdict::Wrong, "{v:?}");
+}
+
+/// The sweeps: 12 points each on both plants over the stated ranges; a
+/// larger ω or s gives a higher peak torque (Kp ∝ ω², K ∝ √s); the LQR never
+/// overshoots; the plants agree.
+#[test]
+fn the_sweeps_trend_as_the_gains_grow() {
+    let e = experiment();
+    let t = &e.tradeoff;
+    for (points, range) in [(&t.lqr, LQR_SCALE_RANGE), (&t.pid, PID_OMEGA_RANGE)] {
+        assert_eq!(points.len(), 2 * SWEEP_POINTS);
+        for plant in ["analytic", "rapier"] {
+            let mine: Vec<&TradeoffPoint> = points.iter().filter(|p| p.plant == plant).collect();
+            assert_eq!(mine.len(), SWEEP_POINTS);
+            // Log-spacing by powf: a few ulp.
+            assert!((mine[0].parameter - range[0]).abs() < 1e-12);
+            assert!((mine[SWEEP_POINTS - 1].parameter - range[1]).abs() < 1e-12 * range[1]);
+            for w in mine.windows(2) {
+                assert!(w[1].parameter > w[0].parameter);
+                assert!(
+                    w[1].peak_torque() >= w[0].peak_torque(),
+                    "{plant}: peak torque falls from {:?} to {:?}",
+                    w[0],
+                    w[1]
+                );
+            }
+        }
+    }
+    assert!(t.lqr.iter().all(TradeoffPoint::overshoot_free));
+    // Fast PID beats the LQR's slowest joint: ω = 60 settles well under 1 s.
+    let fastest = t
+        .pid
+        .iter()
+        .filter_map(TradeoffPoint::slowest_settling)
+        .fold(f64::INFINITY, f64::min);
+    assert!(fastest < 0.6, "{fastest}");
+    assert_eq!(t.verdict.len(), 2);
+    assert_eq!(t.verdict[0].verdict, t.verdict[1].verdict);
+}
+
+/// The README's "What the reproduction finds" numbers added for issue 12
+/// are the shipped arm's computed ones, formatted as the README prints them.
+#[test]
+fn readme_numbers_match_the_shipped_arm() {
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let section = readme
+        .split("## What the reproduction finds")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .unwrap();
+    let e = experiment();
+    let has = |text: String| assert!(section.contains(&text), "README lacks '{text}'");
+    // eq41 as printed: θ2's final error and θ3's overshoot, both plants.
+    for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = −K")) {
+        has(format!("final error {:.3} rad", o.final_error_rad[1]).replace('-', "−"));
+        has(format!(
+            "θ3 overshoots {:.1} %",
+            o.overshoot_pct[2].unwrap()
+        ));
+    }
+    // The fronts' verdict and its ranges.
+    let v = &e.tradeoff.verdict[0];
+    assert_eq!(v.verdict, Verdict::HoldsIf);
+    let lqr = v.ranges.iter().find(|r| r.first == "lqr").unwrap();
+    has(format!(
+        "LQR settles\nfirst from {:.2} to {:.2} N m",
+        lqr.torque_nm[0], lqr.torque_nm[1]
+    ));
+    has(format!(
+        "({:.2} s against the PID's {:.2} s",
+        lqr.lqr_settling_s.unwrap(),
+        lqr.pid_settling_s.unwrap()
+    ));
+    let pid = v.ranges.iter().find(|r| r.first == "pid").unwrap();
+    has(format!(
+        "above {:.2} N m the PID settles first ({:.2} s against {:.2} s)",
+        pid.torque_nm[0],
+        pid.pid_settling_s.unwrap(),
+        pid.lqr_settling_s.unwrap()
+    ));
+    // K's position block, the nearest equilibrium and its range, the
+    // implied inertia ratios.
+    let g = &e.gain;
+    has(format!(
+        "{:.3} / {:.3} / {:.3} against (44)'s 100 I",
+        g.k[0][0], g.k[1][1], g.k[2][2]
+    ));
+    has(format!(
+        "ranges only from {:.4} to {:.4}",
+        g.nearest_relative_difference, g.farthest_relative_difference
+    ));
+    let ratio = |i: usize| format!("{:.0}", g.implied_inertia[i][i] / g.inertia_at_goal[i][i]);
+    has(format!("{}, {} and {} times", ratio(0), ratio(1), ratio(2)));
+    // The audit's count of printed items.
+    let audit = armcheck::audit::audit(
+        &paper_arm(),
+        &armcheck::audit::equations::Equations::from_file(
+            std::path::Path::new("equations/paper.toml"),
+            3,
+        )
+        .unwrap(),
+        &armcheck::audit::AuditOptions::default(),
+    )
+    .unwrap();
+    has(format!(
+        "The audit of the {} printed items",
+        audit.items.len()
+    ));
+    has(format!(
+        "`equations/paper.toml`): {} hold",
+        audit.count(Verdict::Holds)
+    ));
+    has(format!("Of the {} wrong,", audit.count(Verdict::Wrong)));
+}
+
+/// The experiment refuses an arm of another form, saying why.
+#[test]
+fn other_arm_forms_are_refused() {
+    let ur5 = ArmModel::from_urdf_file("urdf/ur5.urdf", &LoadOptions::default()).unwrap();
+    let base = MoveSetup::new(DVector::zeros(6), DVector::zeros(6));
+    let err = paper_experiment(&ur5, &base).err().unwrap().to_string();
+    assert!(err.contains("not the paper's 3-DoF spherical arm"), "{err}");
 }

@@ -22,6 +22,7 @@ pub mod diagnose;
 pub mod equations;
 pub mod expr;
 pub mod family;
+pub mod ideal;
 
 use nalgebra::{DMatrix, DVector, Isometry3};
 use serde::Serialize;
@@ -296,11 +297,24 @@ struct Evaluator<'a> {
     coriolis: Option<coriolis::Reference>,
 }
 
+/// A frame by link name, else by chain position: `tip`, or `body N` (also
+/// written `bodyN`; 0 is the base).
 fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
     if frame == model.tip {
         return Some(model.dof() + 1);
     }
-    model.bodies.iter().position(|b| b.name == frame)
+    if let Some(k) = model.bodies.iter().position(|b| b.name == frame) {
+        return Some(k);
+    }
+    if frame == "tip" {
+        return Some(model.dof() + 1);
+    }
+    frame
+        .strip_prefix("body")?
+        .trim()
+        .parse::<usize>()
+        .ok()
+        .filter(|&k| k < model.bodies.len())
 }
 
 impl<'a> Evaluator<'a> {
@@ -520,7 +534,8 @@ impl<'a> Evaluator<'a> {
 /// use armcheck::{ArmModel, LoadOptions};
 ///
 /// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
-/// // G3 of the paper, eq (30): right; and M33 of eq (22) with ¼ for ⅓: wrong.
+/// // G3 of the paper, eq (30): right; M33 of eq (22) with ½ for ⅓: wrong (no
+/// // idealisation gives ½: a slender rod gives ⅓, a point mass at mid-length ¼).
 /// let mine = r#"
 /// [parameters]
 /// m3 = "mass(link3)"
@@ -535,7 +550,7 @@ impl<'a> Evaluator<'a> {
 /// [[item]]
 /// id = "M33"
 /// term = "M[3,3]"
-/// expr = "1/4*m3*a3^2"
+/// expr = "1/2*m3*a3^2"
 /// "#;
 /// let eq = Equations::from_str(mine, "mine.toml", arm.dof())?;
 /// let options = AuditOptions { states: 50, families: 2, ..AuditOptions::default() };
@@ -562,7 +577,17 @@ pub fn audit(
         let measure = at_urdf.measure(item, options.states, seed)?;
         let holds_here = measure.relative() <= options.tolerance;
         let (verdict, condition, family_rel_error) = if !holds_here {
-            (Verdict::Wrong, None, None)
+            // Idealising links changes only their inertia: kinematic and IK
+            // items cannot be helped.
+            let ideal = if item.term.is_dynamics() {
+                find_idealisation(model, eq, item, options, seed, &measure)?
+            } else {
+                None
+            };
+            match ideal {
+                Some(condition) => (Verdict::HoldsIf, Some(condition), None),
+                None => (Verdict::Wrong, None, None),
+            }
         } else {
             let worst = worst_on_families(model, eq, item, &families, options, seed)?;
             if worst <= options.tolerance {
@@ -610,6 +635,44 @@ pub fn audit(
         parameters: eq.layout.parameters.iter().cloned().zip(params).collect(),
         items,
     })
+}
+
+/// The smallest sets of links whose idealisation (slender rods, then point
+/// masses) makes a failing item hold, as a condition naming them and the
+/// error at the URDF's own parameters; None when no idealisation helps.
+fn find_idealisation(
+    model: &ArmModel,
+    eq: &Equations,
+    item: &Item,
+    options: &AuditOptions,
+    seed: u64,
+    at_urdf: &Measure,
+) -> Result<Option<String>, AuditError> {
+    let mut found: Vec<String> = Vec::new();
+    let mut size = usize::MAX;
+    for bodies in ideal::subsets(model.dof()) {
+        if bodies.len() > size {
+            break;
+        }
+        for how in ideal::Idealisation::ALL {
+            let Some(arm) = ideal::idealise(model, &bodies, how) else {
+                continue;
+            };
+            let mut e = Evaluator::new(arm, eq, options.reference)?;
+            if e.measure(item, options.states, seed)?.relative() <= options.tolerance {
+                found.push(ideal::describe(model, &bodies, how));
+                size = bodies.len();
+            }
+        }
+    }
+    Ok((!found.is_empty()).then(|| {
+        format!(
+            "{} (at this URDF's parameters the error is {:.2e}, {:.2e} of the term's scale)",
+            found.join(" or "),
+            at_urdf.max_abs,
+            at_urdf.relative()
+        )
+    }))
 }
 
 /// The largest relative error of an item over the random arms.

@@ -6,13 +6,19 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::audit::AuditOptions;
 use crate::audit::Verdict;
 use crate::control::{Lqr, linearize_analytic, lqr::StateFeedback};
+use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
+use crate::paper::printed_checks::{
+    NO_OVERSHOOT_PCT, PrintedChecks, eq36, eq41, printed_m_definite,
+};
+use crate::paper::tradeoff::{Tradeoff, tradeoff};
 use crate::paper::{Branch, ClosedForm, NotSpherical, SphericalArm, Unreachable, spherical_ik};
 use crate::scenario::{
-    ControllerKind, LqrDesign, MoveSetup, PlantKind, Run, ScenarioError, design_lqr, run_move,
-    run_moves,
+    ControllerKind, Gains, LqrDesign, MoveSetup, PlantKind, Run, ScenarioError, design_lqr,
+    run_move, run_moves,
 };
 
 /// Why the paper's experiment could not run.
@@ -27,6 +33,9 @@ pub enum ExperimentError {
     /// The arm is not the paper's.
     #[error(transparent)]
     NotSpherical(#[from] NotSpherical),
+    /// The printed model could not be bound to the arm.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
 }
 
 /// Table IV's Cartesian start and goal (cm as printed, here in m).
@@ -124,6 +133,9 @@ pub struct GainComparison {
     pub nearest_equilibrium: [f64; 2],
     /// See `nearest_equilibrium`.
     pub nearest_relative_difference: f64,
+    /// The largest relative distance over the same grid: with the smallest,
+    /// the range of the distance over equilibria.
+    pub farthest_relative_difference: f64,
 }
 
 /// A claim of the paper against what the closed loop does here.
@@ -153,6 +165,12 @@ pub struct PaperExperiment {
     pub runs: Vec<Run>,
     /// The paper's claims, judged.
     pub claims: Vec<Claim>,
+    /// The printed items checked by computation (36), (41) and M's definiteness.
+    pub checks: PrintedChecks,
+    /// The LQR and PID sweeps and the claim judged from their fronts.
+    pub tradeoff: Tradeoff,
+    /// The gains of the LQR and PID runs.
+    pub gains: Gains,
     /// The setup used.
     pub setup: MoveSetup,
 }
@@ -199,6 +217,7 @@ fn compare_gain(
     let mut reference = setup.model.build(model)?;
     let grid = 24;
     let mut nearest = ([0.0, 0.0], f64::INFINITY);
+    let mut farthest: f64 = 0.0;
     for i in 0..grid {
         for j in 0..grid {
             let t2 = -std::f64::consts::PI + std::f64::consts::TAU * (i as f64 + 0.5) / grid as f64;
@@ -211,6 +230,7 @@ fn compare_gain(
                 continue;
             };
             let d = (lqr.gain() - &printed).norm() / printed.norm();
+            farthest = farthest.max(d);
             if d < nearest.1 {
                 nearest = ([t2, t3], d);
             }
@@ -233,6 +253,7 @@ fn compare_gain(
         printed_position_block_residual: (kp.transpose() * r * &kp - &qp).norm() / qp.norm(),
         nearest_equilibrium: nearest.0,
         nearest_relative_difference: nearest.1,
+        farthest_relative_difference: farthest,
     })
 }
 
@@ -240,7 +261,7 @@ fn settling(run: &Run, joint: usize) -> Option<f64> {
     run.metrics.joints[joint].settling_time_s
 }
 
-fn judge_claims(runs: &[Run]) -> Vec<Claim> {
+fn judge_claims(runs: &[Run], tradeoff: &Tradeoff, setup: &MoveSetup) -> Vec<Claim> {
     let find = |c: &str| {
         runs.iter()
             .find(|r| r.plant == PlantKind::Analytic && r.controller == c)
@@ -272,7 +293,7 @@ fn judge_claims(runs: &[Run]) -> Vec<Claim> {
             what: "LQR: no overshoot on any joint (largest overshoot, %)".into(),
             claimed: 0.0,
             ours: Some(overshoot),
-            verdict: if overshoot < 0.5 {
+            verdict: if overshoot <= NO_OVERSHOOT_PCT {
                 Verdict::Holds
             } else {
                 Verdict::Wrong
@@ -283,15 +304,51 @@ fn judge_claims(runs: &[Run]) -> Vec<Claim> {
     if let Some(pid) = find("pid") {
         for (j, &claimed) in CLAIMED_PID_SETTLING.iter().enumerate() {
             let ours = settling(pid, j);
+            // The paper prints no PID gains: the claim holds for the tuning
+            // rule's ω between adjacent sweep points whose settling times
+            // bracket the claim (within its reading).
+            let points: Vec<(f64, f64)> = tradeoff
+                .pid
+                .iter()
+                .filter(|p| p.plant == PlantKind::Analytic.name())
+                .filter_map(|p| Some((p.parameter, p.settling_time_s[j]?)))
+                .collect();
+            let matching: Vec<String> = points
+                .windows(2)
+                .filter(|w| {
+                    let (lo, hi) = (w[0].1.min(w[1].1), w[0].1.max(w[1].1));
+                    lo <= claimed + CLAIM_READING && hi >= claimed - CLAIM_READING
+                })
+                .map(|w| {
+                    format!(
+                        "{:.1}–{:.1} rad/s ({:.2} s at {:.1}, {:.2} s at {:.1})",
+                        w[0].0, w[1].0, w[0].1, w[0].0, w[1].1, w[1].0
+                    )
+                })
+                .collect();
+            let default = format!(
+                "the default ω = {} rad/s gives {}",
+                setup.pid_tuning.omega,
+                ours.map_or("no settling".to_string(), |t| format!("{t:.3} s"))
+            );
             claims.push(Claim {
                 what: format!("PID settling time of θ{} (s)", j + 1),
                 claimed,
                 ours,
-                verdict: Verdict::HoldsIf,
-                condition: Some(format!(
-                    "depends on PID gains the paper does not print; our default tuning gives {}",
-                    ours.map_or("no settling".to_string(), |t| format!("{t:.3} s"))
-                )),
+                verdict: if matching.is_empty() {
+                    Verdict::Wrong
+                } else {
+                    Verdict::HoldsIf
+                },
+                condition: Some(if matching.is_empty() {
+                    format!("no two adjacent ω of the sweep bracket it within ±{CLAIM_READING} s; {default}")
+                } else {
+                    format!(
+                        "the PID is tuned with ω in {} (ζ = {}; the paper prints no PID gains); {default}",
+                        matching.join(" or "),
+                        setup.pid_tuning.zeta
+                    )
+                }),
             });
         }
     }
@@ -339,13 +396,33 @@ pub fn paper_experiment(
         &mut printed_k,
         &u_eq,
     )?);
-    let claims = judge_claims(&runs);
+    let lqr_runs: Vec<&Run> = runs.iter().filter(|r| r.controller == "lqr").collect();
+    let (eq41_item, eq41_outcomes, eq41_runs) = eq41(model, &setup, design.lqr.gain(), &lqr_runs)?;
+    let checks = PrintedChecks {
+        items: vec![
+            eq36(
+                model,
+                &setup,
+                &design.linearization,
+                AuditOptions::default().tolerance,
+            )?,
+            eq41_item,
+            printed_m_definite(model)?,
+        ],
+        eq41: eq41_outcomes,
+    };
+    runs.extend(eq41_runs);
+    let tradeoff = tradeoff(model, &setup)?;
+    let claims = judge_claims(&runs, &tradeoff, &setup);
     Ok(PaperExperiment {
         start,
         goal,
         gain,
         runs,
         claims,
+        checks,
+        tradeoff,
+        gains: Gains::of(model, &setup)?,
         setup,
     })
 }

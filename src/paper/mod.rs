@@ -9,9 +9,11 @@ pub mod closed_form;
 pub mod experiment;
 pub mod ik;
 pub mod printed;
+pub mod printed_checks;
 pub mod report;
 pub mod spherical;
 mod three_dof;
+pub mod tradeoff;
 
 pub use closed_form::ClosedForm;
 pub use ik::{

@@ -10,10 +10,13 @@ use crate::audit::{AuditReport, Verdict};
 use crate::paper::experiment::{
     CLAIM_READING, CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, TABLE_IV_GOAL_Q,
 };
+use crate::paper::printed_checks::{LAW_PRINTED, LAW_USED, PrintedChecks};
+use crate::paper::tradeoff::{LQR_SCALE_RANGE, PID_OMEGA_RANGE, SWEEP_POINTS, Tradeoff};
 use crate::scenario::{MetricsTable, PlantKind, Run};
 use crate::sim::CsvError;
 use crate::sim::output::{OutputDir, OutputError, write_atomic};
 use crate::sim::plot::{PlotError, Series, plot_response, plot_torques};
+use crate::sim::scatter::{Level, PointSet, plot_points};
 
 /// Why the report could not be written.
 #[derive(Debug, Error)]
@@ -92,6 +95,142 @@ pub fn metrics_markdown(e: &PaperExperiment) -> String {
     t + "\nEach cell: 2 % settling time, overshoot.\n"
 }
 
+/// The printed items checked by computation, and (41) as printed beside the
+/// law we use.
+pub fn checks_markdown(c: &PrintedChecks) -> String {
+    let mut t = String::from(
+        "\n## Printed items checked by computation\n\nItems the equations language cannot state.\n\n| item | verdict | value | what the value is | condition / note |\n|---|---|---|---|---|\n",
+    );
+    for i in &c.items {
+        t += &format!(
+            "| {} | {} | {:.4e} | {} | {} |\n",
+            i.id,
+            i.verdict.word(),
+            i.value,
+            i.value_means,
+            match &i.condition {
+                Some(cond) => format!("holds if {cond}; {}", i.note),
+                None => i.note.clone(),
+            }
+        );
+    }
+    t += "\n(41) as printed and as used, Table IV move:\n\n| law | plant | final error θ1, θ2, θ3 (rad) | overshoot θ1, θ2, θ3 (%) | settling θ1, θ2, θ3 (s) |\n|---|---|---|---|---|\n";
+    for o in &c.eq41 {
+        let errors: Vec<String> = o
+            .final_error_rad
+            .iter()
+            .map(|e| format!("{e:.4}"))
+            .collect();
+        let over: Vec<String> = o.overshoot_pct.iter().map(|p| percent(*p)).collect();
+        let settle: Vec<String> = o.settling_time_s.iter().map(|s| seconds(*s)).collect();
+        t += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            o.law,
+            o.plant,
+            errors.join(", "),
+            over.join(", "),
+            settle.join(", ")
+        );
+    }
+    t
+}
+
+/// The LQR and PID sweeps and the claim judged from their fronts.
+pub fn tradeoff_markdown(tr: &Tradeoff) -> String {
+    let mut t = format!(
+        "\n## LQR against PID: the trade-off\n\nThe LQR swept over s·Q (R = I, s log-spaced over [{}, {}]) and the PID's tuning rule over ω (log-spaced over [{}, {}] rad/s), {} points each, the Table IV move on both plants. Per point: the slowest joint's 2 % settling time, the largest overshoot, the largest peak torque and the effort ∫τᵀτ dt.\n\n| controller | parameter | plant | settling (s) | overshoot (%) | peak torque (N m) | effort (N² m² s) |\n|---|---|---|---|---|---|---|\n",
+        LQR_SCALE_RANGE[0],
+        LQR_SCALE_RANGE[1],
+        PID_OMEGA_RANGE[0],
+        PID_OMEGA_RANGE[1],
+        SWEEP_POINTS
+    );
+    for (name, points) in [("LQR, s", &tr.lqr), ("PID, ω", &tr.pid)] {
+        for p in points {
+            let over = p
+                .overshoot_pct
+                .iter()
+                .flatten()
+                .copied()
+                .fold(0.0, f64::max);
+            t += &format!(
+                "| {name} | {:.3} | {} | {} | {over:.1} | {:.2} | {:.3} |\n",
+                p.parameter,
+                p.plant,
+                seconds(p.slowest_settling()),
+                p.peak_torque(),
+                p.effort
+            );
+        }
+    }
+    t += "\n| plant | claim | verdict | condition | who settles first, by peak torque |\n|---|---|---|---|---|\n";
+    for v in &tr.verdict {
+        let ranges: Vec<String> = v
+            .ranges
+            .iter()
+            .map(|r| {
+                format!(
+                    "{:.2}–{:.2} N m: {} ({} s vs {} s)",
+                    r.torque_nm[0],
+                    r.torque_nm[1],
+                    r.first,
+                    seconds(r.lqr_settling_s),
+                    seconds(r.pid_settling_s)
+                )
+            })
+            .collect();
+        t += &format!(
+            "| {} | {} | {} | {} | {} |\n",
+            v.plant,
+            v.claim,
+            v.verdict.word(),
+            v.condition.as_deref().unwrap_or(""),
+            ranges.join("; ")
+        );
+    }
+    t + "\nEach range starts at a sweep point's peak torque; a front's value there is its fastest point at no more than that torque (LQR s, PID ω).\n"
+}
+
+/// The file of the trade-off figure.
+pub const FRONTS_FILE: &str = "tradeoff.svg";
+
+/// Settling time of the slowest joint against peak torque for both sweeps
+/// on the analytic plant (points that never settle are left out), with the
+/// paper's claimed settling times as levels (it prints no torques).
+fn plot_fronts(path: &std::path::Path, tr: &Tradeoff) -> Result<(), PlotError> {
+    let set = |label: &str, points: &[crate::paper::tradeoff::TradeoffPoint]| PointSet {
+        label: label.to_string(),
+        points: points
+            .iter()
+            .filter(|p| p.plant == PlantKind::Analytic.name())
+            .filter_map(|p| Some((p.peak_torque(), p.slowest_settling()?)))
+            .collect(),
+    };
+    let slowest = |c: &[f64; 3]| c.iter().copied().fold(0.0, f64::max);
+    plot_points(
+        path,
+        "Slowest joint's settling time against peak torque (analytic plant)",
+        (
+            "largest peak torque (N m)",
+            "2 % settling time of the slowest joint (s)",
+        ),
+        &[
+            set("LQR, s·Q, s = 0.1 … 10", &tr.lqr),
+            set("PID, ω = 2 … 60 rad/s", &tr.pid),
+        ],
+        &[
+            Level {
+                label: format!("paper's LQR claim ({} s)", slowest(&CLAIMED_LQR_SETTLING)),
+                y: slowest(&CLAIMED_LQR_SETTLING),
+            },
+            Level {
+                label: format!("paper's PID claim ({} s)", slowest(&CLAIMED_PID_SETTLING)),
+                y: slowest(&CLAIMED_PID_SETTLING),
+            },
+        ],
+    )
+}
+
 /// The whole Markdown report.
 pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, String)]) -> String {
     let g = &e.gain;
@@ -109,6 +248,18 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         } else {
             "off, as in the paper"
         }
+    );
+    t += &format!(
+        "Control laws: every LQR run, and the printed K's, uses {LAW_USED}, i.e. (41) with the equilibrium torque G(q*) that the paper does not print; the PID {}. (41) as printed, {LAW_PRINTED}, is run beside it below (item eq41).\n\n",
+        if e.setup.gravity_compensation {
+            "adds the gravity torque G(q) to its PID terms"
+        } else {
+            "has no gravity compensation"
+        }
+    );
+    t += &format!(
+        "Gains of the LQR and PID runs:\n\n```\n{}```\n\n",
+        e.gains.text()
     );
     t += "## Table IV by inverse kinematics\n\n| point | target (m) | ours (rad) | printed (rad) | largest difference |\n|---|---|---|---|---|\n";
     for (name, p) in [("start", &e.start), ("goal", &e.goal)] {
@@ -141,14 +292,20 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
         .map(|i| format!("{:.0}", g.implied_inertia[i][i] / g.inertia_at_goal[i][i]))
         .collect();
     t += &format!(
-        "What (44) implies: its position block satisfies Kpᵀ R Kp = Qp (residual {:.1e}), as the LQR gain of a double integrator does for any inertia; its velocity block then corresponds to the inertia\n\n{}\n\nwhich is {} times this arm's M(q*) on the diagonal:\n\n{}\n\nThe LQR gain closest to (44) over all equilibria (θ2, θ3) on a 24 × 24 grid is at ({:.2}, {:.2}) rad, {:.3} away (relative): {}. ",
+        "What (44) implies: its position block satisfies Kpᵀ R Kp = Qp (residual {:.1e}), as the LQR gain of a gravity-free double integrator does whenever the velocity weight commutes with M (then Kp = √q_p·I for any inertia); this arm's own Kp, with gravity, has the diagonal [{}]. Read as such a gain, (44)'s velocity block corresponds to the inertia\n\n{}\n\nwhich is {} times this arm's M(q*) on the diagonal, for θ1, θ2, θ3 (θ1's ratio depends on link 1's inertia, which the paper does not give; this URDF's is a choice):\n\n{}\n\nThe LQR gain closest to (44) over all equilibria (θ2, θ3) on a 24 × 24 grid is at ({:.2}, {:.2}) rad, {:.4} away (relative; over the grid the distance ranges from {:.4} to {:.4}): {}. ",
         g.printed_position_block_residual,
+        (0..g.k.len())
+            .map(|i| format!("{:.3}", g.k[i][i]))
+            .collect::<Vec<_>>()
+            .join(", "),
         matrix_md(&g.implied_inertia, 2),
         implied_ratio.join(", "),
         matrix_md(&g.inertia_at_goal, 4),
         g.nearest_equilibrium[0],
         g.nearest_equilibrium[1],
         g.nearest_relative_difference,
+        g.nearest_relative_difference,
+        g.farthest_relative_difference,
         if g.nearest_relative_difference > NEAREST_GAIN_TOLERANCE {
             "(44) is not the LQR gain of any linearisation of this arm with the paper's Q and R"
         } else {
@@ -203,6 +360,8 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
             i.condition.as_deref().or(i.note.as_deref()).unwrap_or("")
         );
     }
+    t += &checks_markdown(&e.checks);
+    t += &tradeoff_markdown(&e.tradeoff);
     t += "\n## Figures\n\n";
     for (caption, file) in figures {
         t += &format!("![{caption}]({file})\n\n");
@@ -213,7 +372,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
 /// Writes the figures, the runs, report.md and report.json into `dir`, a
 /// staged folder: nothing reaches its target until every file is written.
 /// Returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
-/// `audit`, `files`).
+/// `audit`, `audit_computed`, `control_law`, `tradeoff`, `gains`, `files`).
 pub fn write_reproduction(
     dir: OutputDir,
     e: &PaperExperiment,
@@ -246,6 +405,12 @@ pub fn write_reproduction(
         files.push(dir.final_path(file));
         embedded.push((title, file.to_string()));
     }
+    plot_fronts(&dir.file(FRONTS_FILE), &e.tradeoff)?;
+    files.push(dir.final_path(FRONTS_FILE));
+    embedded.push((
+        "Settling time against peak torque, LQR and PID sweeps",
+        FRONTS_FILE.to_string(),
+    ));
     plot_torques(
         &dir.file("lqr_torques.svg"),
         "LQR torques, Table IV move",
@@ -298,6 +463,10 @@ pub fn write_reproduction(
             "saturation": e.setup.saturation,
         },
         "audit": audit,
+        "audit_computed": e.checks,
+        "tradeoff": e.tradeoff,
+        "gains": e.gains,
+        "control_law": {"lqr": LAW_USED, "printed": LAW_PRINTED},
         "files": files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
     });
     write_atomic(

@@ -15,6 +15,7 @@ pub mod output;
 pub mod plot;
 mod rapier;
 pub mod runner;
+pub mod scatter;
 mod trajectory;
 
 pub use analytic::AnalyticPlant;

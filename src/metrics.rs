@@ -22,16 +22,9 @@ pub enum MetricsError {
     /// The run has no samples.
     #[error("the trajectory is empty")]
     Empty,
-    /// A vector or matrix does not match the arm or the run.
-    #[error("{what} has size {got}, expected {expected}")]
-    WrongSize {
-        /// What was checked.
-        what: String,
-        /// What was expected.
-        expected: usize,
-        /// What was given.
-        got: usize,
-    },
+    /// A vector or matrix side does not match the arm or the run.
+    #[error(transparent)]
+    WrongLength(#[from] crate::model::WrongLength),
 }
 
 /// Step-response numbers of one joint (time measured from the first sample).
@@ -102,15 +95,7 @@ pub fn evaluate(
 }
 
 fn check(what: &str, got: usize, expected: usize) -> Result<(), MetricsError> {
-    if got == expected {
-        Ok(())
-    } else {
-        Err(MetricsError::WrongSize {
-            what: what.to_string(),
-            expected,
-            got,
-        })
-    }
+    Ok(crate::model::check_len(what, got, expected)?)
 }
 
 fn check_run(trajectory: &Trajectory, n: usize) -> Result<(), MetricsError> {

@@ -592,7 +592,7 @@ fn engine_rejects_bad_input() {
     let mut arm = RapierArm::new(&model, EngineOptions::default()).unwrap();
     assert!(matches!(
         arm.write_state(&DVector::zeros(2), &DVector::zeros(3)),
-        Err(EngineError::WrongLength { what: "q", .. })
+        Err(EngineError::WrongLength(w)) if w.what == "q"
     ));
     let mut plant = RapierPlant::new(&model, EngineOptions::default()).unwrap();
     let nan = DVector::from_vec(vec![0.0, f64::NAN, 0.0]);

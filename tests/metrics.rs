@@ -167,7 +167,7 @@ fn malformed_inputs_are_refused() {
     let two = DVector::zeros(2);
     assert!(matches!(
         evaluate(&traj, &two, &two, &weights(), &one),
-        Err(MetricsError::WrongSize { .. })
+        Err(MetricsError::WrongLength(_))
     ));
     assert!(matches!(
         evaluate(
@@ -177,6 +177,6 @@ fn malformed_inputs_are_refused() {
             &LqrWeights::diagonal(&[1.0], &[1.0]),
             &one
         ),
-        Err(MetricsError::WrongSize { .. })
+        Err(MetricsError::WrongLength(_))
     ));
 }

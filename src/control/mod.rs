@@ -26,7 +26,7 @@ pub enum ControlError {
     /// The Riccati equation has no usable solution.
     #[error(transparent)]
     Care(#[from] CareError),
-    /// A vector or matrix has the wrong size.
+    /// A matrix (or a model) of the wrong shape.
     #[error("{what} has size {got}, expected {expected}")]
     WrongSize {
         /// What was checked.
@@ -46,6 +46,9 @@ pub enum ControlError {
         /// The offending value.
         value: f64,
     },
+    /// A joint vector of the wrong length.
+    #[error(transparent)]
+    WrongLength(#[from] crate::model::WrongLength),
     /// The mass matrix at the equilibrium is not positive definite.
     #[error("the mass matrix at q = {q:?} is not positive definite")]
     MassNotPositiveDefinite {
@@ -60,15 +63,7 @@ pub(crate) fn check_len(
     v: &DVector<f64>,
     expected: usize,
 ) -> Result<(), ControlError> {
-    if v.len() == expected {
-        Ok(())
-    } else {
-        Err(ControlError::WrongSize {
-            what,
-            expected: expected.to_string(),
-            got: v.len().to_string(),
-        })
-    }
+    Ok(crate::model::check_len(what, v.len(), expected)?)
 }
 
 /// Per-joint torque limits |τ_i| ≤ limit_i (N·m or N), applied by clamping.

@@ -41,7 +41,7 @@ use rapier3d_f64::prelude::{
 };
 use thiserror::Error;
 
-use crate::model::{ArmModel, Inertial, JointKind};
+use crate::model::{ArmModel, Inertial, JointKind, WrongLength, check_len};
 
 /// Why the multibody could not be built or driven.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -65,15 +65,8 @@ pub enum EngineError {
         reason: String,
     },
     /// A state or torque vector of the wrong length.
-    #[error("{what} has {got} values; the arm has {expected} moving joints")]
-    WrongLength {
-        /// What was checked.
-        what: &'static str,
-        /// What was expected.
-        expected: usize,
-        /// What was given.
-        got: usize,
-    },
+    #[error(transparent)]
+    WrongLength(#[from] WrongLength),
     /// The model has no moving joint to build a multibody from.
     #[error("model '{model}' has no moving joint")]
     NoMovingJoint {
@@ -404,15 +397,7 @@ impl RapierArm {
     }
 
     fn check_len(&self, what: &'static str, got: usize) -> Result<(), EngineError> {
-        if got == self.dof() {
-            Ok(())
-        } else {
-            Err(EngineError::WrongLength {
-                what,
-                expected: self.dof(),
-                got,
-            })
-        }
+        Ok(check_len(what, got, self.dof())?)
     }
 }
 

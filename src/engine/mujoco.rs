@@ -191,15 +191,8 @@ pub enum MujocoError {
         value: f64,
     },
     /// A vector of the wrong length.
-    #[error("{what} has {got} values; the arm has {expected} moving joints")]
-    WrongLength {
-        /// Which vector.
-        what: &'static str,
-        /// Its length.
-        got: usize,
-        /// The chain's moving joints.
-        expected: usize,
-    },
+    #[error(transparent)]
+    WrongLength(#[from] crate::model::WrongLength),
 }
 
 /// MuJoCo's time integrator (`mjtIntegrator`), `--mujoco-integrator`.
@@ -608,13 +601,7 @@ impl MujocoArm {
     fn write(&mut self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<(), MujocoError> {
         let n = self.dof();
         for (what, v) in [("q", q), ("q̇", qd), ("τ", tau)] {
-            if v.len() != n {
-                return Err(MujocoError::WrongLength {
-                    what,
-                    got: v.len(),
-                    expected: n,
-                });
-            }
+            crate::model::check_len(what, v.len(), n)?;
             if let Some(&value) = v.iter().find(|x| !x.is_finite()) {
                 return Err(MujocoError::BadValue { what, value });
             }

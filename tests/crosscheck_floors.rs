@@ -61,3 +61,42 @@ fn no_floor_makes_an_error_of_order_one_agree() {
         "error {largest:e}"
     );
 }
+
+#[test]
+fn lagrange_euler_is_skipped_with_a_reason_on_long_chains() {
+    // 200 joints: Lagrange–Euler would take ~4 s per evaluation (n⁵ from 3.0 s
+    // at 192); `--model all` lists it as unavailable and gives the others.
+    let n = armcheck::dynamics::LAGRANGE_EULER_MAX_DOF + 72;
+    let mut urdf = String::from(r#"<robot name="chain"><link name="l0"/>"#);
+    for i in 1..=n {
+        urdf += &format!(
+            r#"<link name="l{i}"><inertial><origin xyz="0.05 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+<joint name="j{i}" type="revolute"><parent link="l{}"/><child link="l{i}"/><origin xyz="0.1 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>"#,
+            i - 1
+        );
+    }
+    urdf += "</robot>";
+    let arm = ArmModel::from_urdf_str(&urdf, "chain.urdf", &LoadOptions::default()).unwrap();
+    let q = nalgebra::DVector::from_element(n, 0.1);
+    let report = models::evaluate_terms(&arm, &models::ALL, &q, &q, true).unwrap();
+    let le = report
+        .models
+        .iter()
+        .find(|(name, _)| name == "lagrange-euler")
+        .unwrap();
+    match &le.1 {
+        models::ModelTerms::Unavailable { reason, .. } => {
+            assert!(
+                reason.contains("200 moving joints: skipped above 128"),
+                "{reason}"
+            )
+        }
+        models::ModelTerms::Terms(_) => panic!("Lagrange–Euler ran on {n} joints"),
+    }
+    assert!(
+        report
+            .models
+            .iter()
+            .any(|(name, t)| name == "recursive" && matches!(t, models::ModelTerms::Terms(_)))
+    );
+}

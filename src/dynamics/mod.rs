@@ -471,10 +471,28 @@ pub const RECURSIVE: ModelBuilder = ModelBuilder::new(recursive::Recursive::NAME
 });
 
 /// The `lagrange-euler` model.
-pub const LAGRANGE_EULER: ModelBuilder =
-    ModelBuilder::new(lagrange_euler::LagrangeEuler::NAME, |arm| {
+/// Above [`LAGRANGE_EULER_MAX_DOF`] joints it does not build: its cost grows
+/// about as n⁵.
+pub const LAGRANGE_EULER: ModelBuilder = ModelBuilder::new(
+    lagrange_euler::LagrangeEuler::NAME,
+    |arm| {
+        if arm.dof() > LAGRANGE_EULER_MAX_DOF {
+            return Err(DynamicsError::DoesNotFit {
+                model: lagrange_euler::LagrangeEuler::NAME,
+                reason: format!(
+                    "{} moving joints: skipped above {LAGRANGE_EULER_MAX_DOF}, where one evaluation of M, b and G takes seconds (measured: 0.09 s at 96 joints, 3.0 s at 192, 67 s at 384); the recursive model gives the same terms",
+                    arm.dof()
+                ),
+            });
+        }
         Ok(Box::new(lagrange_euler::LagrangeEuler::new(arm)))
-    });
+    },
+);
+
+/// The most joints for which [`LAGRANGE_EULER`] builds: one evaluation of
+/// M, b and G stays under about 0.5 s there (0.09 s at 96 joints, 3.0 s at
+/// 192, growing about as n⁵).
+pub const LAGRANGE_EULER_MAX_DOF: usize = 128;
 
 /// M, b and G of one model at one state, as `armcheck dynamics` reports them.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

@@ -21,8 +21,8 @@ use armcheck::model::ArmSummary;
 use armcheck::models::{self, ModelTerms};
 use armcheck::paper::{self, Branch, experiment, position_ik, report};
 use armcheck::scenario::{
-    ControllerKind, Gains, LqrReport, MoveSetup, PlantKind, SimulateReport, design_lqr,
-    limit_violations, run_moves, write_runs,
+    ControllerKind, CsvFolder, Gains, LqrReport, MoveSetup, PlantKind, Recording, SimulateReport,
+    design_lqr, limit_violations, run_moves, write_runs,
 };
 use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
@@ -268,9 +268,12 @@ enum Command {
         /// Damping ratio ζ of the PID tuning rule (default 0.8).
         #[arg(long)]
         pid_zeta: Option<f64>,
-        /// Write CSV runs and SVG figures here.
+        /// Write CSV runs and SVG figures here (streamed as the runs go).
         #[arg(long = "out", value_name = "DIR")]
         out_dir: Option<PathBuf>,
+        /// Write every N-th sample of each run to its CSV (and the last); 1 writes all.
+        #[arg(long, value_name = "N", default_value = "1", value_parser = clap::value_parser!(u64).range(1..))]
+        every: u64,
         #[command(flatten)]
         design: Design,
         #[command(flatten)]
@@ -301,6 +304,9 @@ enum Command {
         /// Where the report, figures and runs go.
         #[arg(long = "out", value_name = "DIR", default_value = "out/reproduce")]
         out_dir: PathBuf,
+        /// Write every N-th sample of each run to its CSV (and the last); 1 writes all.
+        #[arg(long, value_name = "N", default_value = "1", value_parser = clap::value_parser!(u64).range(1..))]
+        every: u64,
         /// Time step of both plants (s).
         #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
         dt: f64,
@@ -755,6 +761,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         pid_omega,
         pid_zeta,
         out_dir,
+        every,
         design,
         out,
         mujoco,
@@ -826,13 +833,14 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
     )?;
     let staged = out_dir.as_deref().map(OutputDir::new).transpose()?;
+    setup.recording = recording(staged.as_ref(), *every);
     let runs = run_moves(&model, &setup, &plants, &controllers)?;
     let files = match staged {
         Some(dir) => write_runs(dir, &setup, &runs)?,
         None => Vec::new(),
     };
     let gains = Gains::of(&model, &setup)?;
-    let report = SimulateReport::new(&model, &setup, &runs, gains.clone(), &files);
+    let report = SimulateReport::new(&setup, &runs, gains.clone(), &files);
     emit(out, &report, |_| {
         let mut t = format!(
             "move [{}] → [{}], dt {} s, {} s\n",
@@ -865,10 +873,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
             }
         }
         for v in &report.limit_violations {
-            t += &format!(
-                "LIMIT: {} {} joint '{}' {} reaches {:.4} past its limit {:.4}, first at t = {:.4} s\n",
-                v.plant, v.controller, v.joint, v.what, v.value, v.limit, v.t
-            );
+            t += &format!("{}\n", v.text());
         }
         t += &gains.text();
         for f in &files {
@@ -959,9 +964,23 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
     })
 }
 
+/// How `simulate` and `reproduce` record their runs: streamed into `staged`
+/// (every `every`-th sample), figures decimated, progress bars on a terminal.
+fn recording(staged: Option<&OutputDir>, every: u64) -> Recording {
+    Recording {
+        decimate: true,
+        csv: staged.map(|dir| CsvFolder {
+            dir: dir.staging().to_path_buf(),
+            every: usize::try_from(every).unwrap_or(usize::MAX),
+        }),
+        progress: cli::progress::bars(false),
+    }
+}
+
 fn reproduce_command(
     urdf: Option<&Path>,
     out_dir: &Path,
+    every: u64,
     dt: f64,
     duration: f64,
     saturation: bool,
@@ -988,6 +1007,7 @@ fn reproduce_command(
     base.dt = dt;
     base.duration = duration;
     base.saturation = saturation;
+    base.recording = recording(Some(&staged), every);
     let e = experiment::paper_experiment(&model, &base)?;
     progress("writing the report");
     let document = report::write_reproduction(staged, &e, &audit_report)?;
@@ -1004,11 +1024,8 @@ fn reproduce_command(
             audit_report.count(Verdict::HoldsIf),
             audit_report.count(Verdict::Wrong)
         ))?;
-        for v in limit_violations(&model, &e.runs) {
-            say(&format!(
-                "LIMIT: {} {} joint '{}' {} reaches {:.4} past its limit {:.4}, first at t = {:.4} s\n",
-                v.plant, v.controller, v.joint, v.what, v.value, v.limit, v.t
-            ))?;
+        for v in limit_violations(&e.runs) {
+            say(&format!("{}\n", v.text()))?;
         }
         say(&format!(
             "report: {}\n",
@@ -1095,6 +1112,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
         Command::Reproduce {
             urdf,
             out_dir,
+            every,
             dt,
             duration,
             saturation,
@@ -1102,6 +1120,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
         } => done(reproduce_command(
             urdf.as_deref(),
             out_dir,
+            *every,
             *dt,
             *duration,
             *saturation,

@@ -4,3 +4,4 @@ pub mod derive;
 pub mod diff;
 pub mod lint;
 pub mod mujoco;
+pub mod progress;

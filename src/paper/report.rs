@@ -12,8 +12,7 @@ use crate::paper::experiment::{
 };
 use crate::paper::printed_checks::{LAW_PRINTED, LAW_USED, PrintedChecks};
 use crate::paper::tradeoff::{LQR_SCALE_RANGE, PID_OMEGA_RANGE, SWEEP_POINTS, Tradeoff};
-use crate::scenario::{MetricsTable, PlantKind, Run};
-use crate::sim::CsvError;
+use crate::scenario::{MetricsTable, PlantKind, Run, WriteError, run_csvs};
 use crate::sim::output::{OutputDir, OutputError, write_atomic};
 use crate::sim::plot::{PlotError, Series, plot_response, plot_torques};
 use crate::sim::scatter::{Level, PointSet, plot_points};
@@ -27,9 +26,9 @@ pub enum ReportError {
     /// A figure failed.
     #[error(transparent)]
     Plot(#[from] PlotError),
-    /// A CSV failed.
+    /// A run's CSV failed.
     #[error(transparent)]
-    Csv(#[from] CsvError),
+    Runs(#[from] WriteError),
     /// JSON encoding failed.
     #[error("report.json: {0}")]
     Json(#[from] serde_json::Error),
@@ -418,9 +417,7 @@ pub fn write_reproduction(
     )?;
     files.push(dir.final_path("lqr_torques.svg"));
     embedded.push(("LQR torques", "lqr_torques.svg".to_string()));
-    for r in &e.runs {
-        let name = format!("run_{}_{}.csv", r.plant.name(), r.controller);
-        r.trajectory.write_csv(dir.file(&name))?;
+    for name in run_csvs(&dir, &e.runs)? {
         files.push(dir.final_path(&name));
     }
     let md = dir.file("report.md");

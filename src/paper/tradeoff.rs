@@ -10,7 +10,9 @@ use serde::Serialize;
 
 use crate::audit::Verdict;
 use crate::paper::printed_checks::NO_OVERSHOOT_PCT;
-use crate::scenario::{MoveSetup, PlantKind, Run, ScenarioError, design_lqr, pid, run_move};
+use crate::scenario::{
+    MoveSetup, PlantKind, Recording, Run, ScenarioError, design_lqr, pid, run_move,
+};
 
 /// Points of each sweep.
 pub const SWEEP_POINTS: usize = 12;
@@ -261,6 +263,15 @@ pub fn tradeoff(
         .chain(log_spaced(PID_OMEGA_RANGE).into_iter().map(Job::Pid))
         .flat_map(|j| [(j, PlantKind::Analytic), (j, PlantKind::Rapier)])
         .collect();
+    // The sweep needs each run's metrics only: no files, no progress, and
+    // the figure decimation rather than every sample.
+    let setup = &MoveSetup {
+        recording: Recording {
+            decimate: true,
+            ..Recording::default()
+        },
+        ..setup.clone()
+    };
     let results: Vec<(bool, TradeoffPoint)> = jobs
         .par_iter()
         .map(|&(job, plant)| run_job(model, setup, job, plant))

@@ -14,17 +14,19 @@ mod mujoco;
 pub mod output;
 pub mod plot;
 mod rapier;
+mod recorder;
 pub mod runner;
 pub mod scatter;
 mod trajectory;
 
 pub use analytic::AnalyticPlant;
-pub use csv::CsvError;
+pub use csv::{CsvError, CsvStream};
 pub use integrator::Integrator;
 #[cfg(feature = "mujoco")]
 pub use mujoco::MujocoPlant;
 pub use rapier::RapierPlant;
-pub use runner::{ensure_finite, run};
+pub use recorder::{FIGURE_STRETCHES, FigureSamples, Recorder};
+pub use runner::{ensure_finite, run, run_into};
 pub use trajectory::Trajectory;
 
 /// Joint positions and velocities, chain order.
@@ -92,9 +94,9 @@ pub enum SimError {
         /// The run length (s).
         duration: f64,
     },
-    /// A run with more steps than a trajectory may hold.
+    /// A run with more steps than allowed.
     #[error(
-        "a run of {duration} s at dt = {dt} s takes {steps:.3e} steps; at most {max} are allowed (every sample is kept): lengthen dt or shorten the run"
+        "a run of {duration} s at dt = {dt} s takes {steps:.3e} steps; at most {max} are allowed ({why}): lengthen dt or shorten the run"
     )]
     TooManySteps {
         /// The run length (s).
@@ -103,14 +105,29 @@ pub enum SimError {
         dt: f64,
         /// The steps it would take.
         steps: f64,
-        /// The cap, [`MAX_STEPS`].
+        /// The cap: [`MAX_STEPS`], or [`MAX_RECORDED`] when every sample is kept.
         max: usize,
+        /// What the cap bounds.
+        why: &'static str,
+    },
+    /// A run's output could not be written.
+    #[error("cannot write {}: {reason}", path.display())]
+    Output {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the system said.
+        reason: String,
     },
 }
 
-/// The most steps one run may take: a trajectory keeps every sample (about
-/// 300 bytes a sample for six joints), so this caps a run at about 300 MB.
-pub const MAX_STEPS: usize = 1_000_000;
+/// The most steps one run may take. A run streams its samples (see
+/// [`Recorder`]), so this bounds its time, not its memory: 1e8 steps are
+/// minutes to hours, depending on the plant.
+pub const MAX_STEPS: usize = 100_000_000;
+
+/// The most steps of a run that keeps every sample ([`run`], a
+/// [`Trajectory`] of about 300 bytes a sample for six joints): about 300 MB.
+pub const MAX_RECORDED: usize = 1_000_000;
 
 /// How far from the goal a state may go before a run counts as diverged:
 /// ten times the largest joint distance of the move, plus 1 (rad or m).

@@ -97,6 +97,11 @@ impl OutputDir {
         })
     }
 
+    /// The staging folder, where the set's files are written.
+    pub fn staging(&self) -> &Path {
+        self.staging.path()
+    }
+
     /// Where to write the file `name` of the set (in the staging folder).
     pub fn file(&self, name: &str) -> PathBuf {
         self.staging.path().join(name)

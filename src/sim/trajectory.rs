@@ -17,6 +17,16 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// An empty trajectory with room for `samples` samples.
+    pub fn with_capacity(samples: usize) -> Self {
+        Trajectory {
+            t: Vec::with_capacity(samples),
+            q: Vec::with_capacity(samples),
+            qd: Vec::with_capacity(samples),
+            tau: Vec::with_capacity(samples),
+        }
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()

@@ -3,6 +3,8 @@
 //! metrics. `simulate`, the cross-check's closed loop and the paper's
 //! experiment are all made of these.
 
+use std::path::PathBuf;
+
 use nalgebra::DVector;
 use serde::Serialize;
 use thiserror::Error;
@@ -13,15 +15,21 @@ use crate::control::{
 };
 use crate::dynamics::{DynamicsError, ModelBuilder, RECURSIVE};
 use crate::engine::{EngineError, EngineOptions};
-use crate::metrics::{self, MetricsError, RunMetrics};
+use crate::metrics::{MetricsError, MetricsRecorder, RunMetrics};
 use crate::model::ArmModel;
 use crate::sim::output::{OutputDir, OutputError};
 use crate::sim::plot::{PlotError, Series, plot_response};
-use crate::sim::runaway_bound;
 use crate::sim::{
     AnalyticPlant, Controller, CsvError, Integrator, Plant, RapierPlant, SimError, State,
-    Trajectory, run,
+    Trajectory, run_into,
 };
+
+mod limits;
+mod recording;
+
+pub use limits::{LimitMonitor, LimitViolation};
+use recording::MoveRecorder;
+pub use recording::{CsvFolder, ProgressFn, ProgressHook, Recording};
 
 /// Why a closed-loop move could not run.
 #[derive(Debug, Error)]
@@ -150,6 +158,9 @@ pub struct MoveSetup {
     /// How MuJoCo reads the URDF (compiler settings, locks) for its plant.
     #[cfg(feature = "mujoco")]
     pub mujoco: crate::engine::mujoco::MujocoOptions,
+    /// What each run keeps and writes as it goes (by default: every sample,
+    /// no files).
+    pub recording: Recording,
 }
 
 impl MoveSetup {
@@ -172,6 +183,7 @@ impl MoveSetup {
             duration: 3.0,
             #[cfg(feature = "mujoco")]
             mujoco: Default::default(),
+            recording: Recording::default(),
         }
     }
 }
@@ -243,10 +255,19 @@ pub struct Run {
     pub plant: PlantKind,
     /// The controller (or a label such as "printed-k").
     pub controller: String,
-    /// The recorded run.
+    /// The samples kept: every one, or the figure decimation when the
+    /// setup's [`Recording`] asks for it.
     pub trajectory: Trajectory,
-    /// Its metrics, with J about the goal under the setup's weights.
+    /// Its metrics over every sample, with J about the goal under the
+    /// setup's weights.
     pub metrics: RunMetrics,
+    /// The joint limits it passes.
+    pub violations: Vec<LimitViolation>,
+    /// The CSV it streamed, if the setup's [`Recording`] asks for one.
+    pub csv: Option<PathBuf>,
+    /// The number of samples of the run (the trajectory keeps them all, or
+    /// fewer when decimated).
+    pub samples: usize,
 }
 
 /// Runs `controller` on a fresh plant of `kind` from rest at the start.
@@ -258,43 +279,36 @@ pub fn run_move(
     controller: &mut dyn Controller,
     u_eq: &DVector<f64>,
 ) -> Result<Run, ScenarioError> {
+    let samples = setup.recording.samples(setup.dt, setup.duration)?;
     let mut plant = plant(model, setup, kind)?;
     let start = State::at_rest(setup.start.clone());
-    let trajectory = run(plant.as_mut(), controller, &start, setup.dt, setup.duration)?;
-    ran_away(&trajectory, &setup.start, &setup.goal)?;
-    let metrics = metrics::evaluate(&trajectory, &setup.start, &setup.goal, &setup.weights, u_eq)?;
+    let mut recorder = MoveRecorder::new(
+        &setup.recording,
+        samples,
+        (kind.name(), label),
+        &setup.start,
+        &setup.goal,
+        MetricsRecorder::new(&setup.start, &setup.goal, &setup.weights, u_eq)?,
+        LimitMonitor::new(model, kind.name(), label),
+    )?;
+    run_into(
+        plant.as_mut(),
+        controller,
+        &start,
+        setup.dt,
+        setup.duration,
+        &mut recorder,
+    )?;
+    let (recorded, metrics, limits) = recorder.finish()?;
     Ok(Run {
         plant: kind,
         controller: label.to_string(),
-        trajectory,
-        metrics,
+        trajectory: recorded.trajectory,
+        metrics: metrics.finish()?,
+        violations: limits.violations(),
+        csv: recorded.csv,
+        samples,
     })
-}
-
-/// Fails with [`SimError::RanAway`] at the first sample farther from the goal
-/// than [`runaway_bound`]: finite, but no longer a move.
-fn ran_away(
-    trajectory: &Trajectory,
-    start: &DVector<f64>,
-    goal: &DVector<f64>,
-) -> Result<(), SimError> {
-    let bound = runaway_bound(start, goal);
-    for (t, q) in trajectory.t.iter().zip(&trajectory.q) {
-        if let Some((j, value)) = (q - goal)
-            .iter()
-            .map(|d| d.abs())
-            .enumerate()
-            .find(|(_, d)| *d > bound)
-        {
-            return Err(SimError::RanAway {
-                t: *t,
-                joint: j + 1,
-                value,
-                bound,
-            });
-        }
-    }
-    Ok(())
 }
 
 /// Every plant × controller combination of a move, the LQR designed once.
@@ -512,16 +526,15 @@ pub struct SimulateReport<'a> {
 }
 
 impl<'a> SimulateReport<'a> {
-    /// The report of `runs` of `setup` on `model`, designed with `gains`.
+    /// The report of `runs` of `setup`, designed with `gains`.
     pub fn new(
-        model: &ArmModel,
         setup: &MoveSetup,
         runs: &'a [Run],
         gains: Gains,
         files: &[std::path::PathBuf],
     ) -> Self {
         SimulateReport {
-            limit_violations: limit_violations(model, runs),
+            limit_violations: limit_violations(runs),
             from: setup.start.iter().copied().collect(),
             to: setup.goal.iter().copied().collect(),
             dt: setup.dt,
@@ -548,21 +561,36 @@ pub enum WriteError {
     Plot(#[from] PlotError),
 }
 
-/// Writes each run as `run_PLANT_CONTROLLER.csv` and one response figure per
+/// The CSV of each run, as a file name in `out`: the one the run streamed
+/// there (see [`Recording::csv`]), or `run_PLANT_CONTROLLER.csv` written now
+/// from a run that kept every sample. A decimated run that streamed nothing
+/// has no CSV.
+pub fn run_csvs(out: &OutputDir, runs: &[Run]) -> Result<Vec<String>, WriteError> {
+    let mut names = Vec::new();
+    for r in runs {
+        let name = format!("run_{}_{}.csv", r.plant.name(), r.controller);
+        if r.csv.is_some() {
+            names.push(name);
+        } else if r.trajectory.len() == r.samples {
+            r.trajectory.write_csv(out.file(&name))?;
+            names.push(name);
+        }
+    }
+    Ok(names)
+}
+
+/// Writes the runs' CSVs ([`run_csvs`]) and one response figure per
 /// controller (`CONTROLLER_response.svg`, every plant on it) into `out`, a
-/// staged folder; returns the files' final paths after moving them into place.
+/// staged folder; returns the files' final paths after moving them into
+/// place.
 pub fn write_runs(
     out: OutputDir,
     setup: &MoveSetup,
     runs: &[Run],
 ) -> Result<Vec<std::path::PathBuf>, WriteError> {
+    run_csvs(&out, runs)?;
     let mut controllers: Vec<&str> = Vec::new();
     for r in runs {
-        r.trajectory.write_csv(out.file(&format!(
-            "run_{}_{}.csv",
-            r.plant.name(),
-            r.controller
-        )))?;
         if !controllers.contains(&r.controller.as_str()) {
             controllers.push(&r.controller);
         }
@@ -586,70 +614,9 @@ pub fn write_runs(
     Ok(out.finish()?)
 }
 
-/// A run that leaves a joint's limits: the first time it does, and the worst
-/// value over the run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LimitViolation {
-    /// The plant.
-    pub plant: &'static str,
-    /// The controller.
-    pub controller: String,
-    /// The joint, by name.
-    pub joint: String,
-    /// `position`, `velocity` or `effort`.
-    pub what: &'static str,
-    /// The first time the limit is exceeded (s).
-    pub t: f64,
-    /// The worst value over the run (rad, m, rad/s, m/s, N·m or N).
-    pub value: f64,
-    /// The limit it passes (for `position`, the bound it passes).
-    pub limit: f64,
-}
-
-/// Every joint limit (position, velocity, effort) of `model` that a run
-/// exceeds. Unlimited joints (±∞) exceed nothing.
-pub fn limit_violations(model: &ArmModel, runs: &[Run]) -> Vec<LimitViolation> {
-    let mut out = Vec::new();
-    for run in runs {
-        let tr = &run.trajectory;
-        for (j, joint) in model.joints.iter().enumerate() {
-            let l = &joint.limits;
-            let series: [(&'static str, &[DVector<f64>], f64, f64); 3] = [
-                ("position", &tr.q, l.lower, l.upper),
-                ("velocity", &tr.qd, -l.velocity, l.velocity),
-                ("effort", &tr.tau, -l.effort, l.effort),
-            ];
-            for (what, samples, lo, hi) in series {
-                let mut first = None;
-                // (how far past, the value, the bound it passes)
-                let mut worst: Option<(f64, f64, f64)> = None;
-                for (t, x) in tr.t.iter().zip(samples) {
-                    let v = x[j];
-                    let (excess, bound) = if v > hi {
-                        (v - hi, hi)
-                    } else if v < lo {
-                        (lo - v, lo)
-                    } else {
-                        continue;
-                    };
-                    first.get_or_insert(*t);
-                    if worst.is_none_or(|(e, _, _)| excess > e) {
-                        worst = Some((excess, v, bound));
-                    }
-                }
-                if let (Some(t), Some((_, value, limit))) = (first, worst) {
-                    out.push(LimitViolation {
-                        plant: run.plant.name(),
-                        controller: run.controller.clone(),
-                        joint: joint.name.clone(),
-                        what,
-                        t,
-                        value,
-                        limit,
-                    });
-                }
-            }
-        }
-    }
-    out
+/// Every joint limit (position, velocity, effort) that the runs exceed.
+pub fn limit_violations(runs: &[Run]) -> Vec<LimitViolation> {
+    runs.iter()
+        .flat_map(|r| r.violations.iter().cloned())
+        .collect()
 }

@@ -447,3 +447,71 @@ fn a_lock_on_the_chain_is_refused() {
         "{message}"
     );
 }
+
+/// `FILE:line:column` of the first character of `needle`'s last occurrence.
+fn place_of(text: &str, needle: &str) -> String {
+    let at = text
+        .rfind(needle)
+        .unwrap_or_else(|| panic!("{needle} not in the text"));
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    format!("{FILE}:{line}:{column}: ")
+}
+
+#[test]
+fn errors_after_the_xml_check_point_at_the_line_and_column_of_the_element() {
+    let mut dup = good_parts();
+    dup.push(link("b"));
+    let mut ghost = good_parts();
+    ghost.push(joint("j3", "revolute", "b", "ghost"));
+    let mut two_parents = good_parts();
+    two_parents.push(joint("j3", "revolute", "base", "b"));
+    let mut floating = good_parts();
+    floating[4] = joint("j2", "floating", "a", "b");
+    let mut no_inertial = good_parts();
+    no_inertial[2] = r#"<link name="b"/>"#.to_string();
+    let mut damping = good_parts();
+    damping[4] = joint_with("j2", "revolute", "a", "b", r#"<dynamics damping="-0.1"/>"#);
+    let good = robot(&good_parts());
+    let cases: Vec<(String, &str)> = vec![
+        (robot(&dup), r#"<link name="b""#),
+        (robot(&ghost), r#"<child link="ghost""#),
+        (robot(&two_parents), r#"<child link="b""#),
+        (robot(&floating), r#"<joint name="j2""#),
+        (robot(&no_inertial), r#"<link name="b"/>"#),
+        (robot(&damping), r#"<dynamics damping="-0.1""#),
+        (
+            good.replacen(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#, 1),
+            r#"<axis xyz="0 0 0"/>"#,
+        ),
+        (
+            good.replacen(
+                r#"<limit lower="-1" upper="1""#,
+                r#"<limit lower="0.5" upper="-0.25""#,
+                1,
+            ),
+            r#"<limit lower="0.5""#,
+        ),
+        (
+            with_b_inertial(
+                r#"<mass value="0"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>"#,
+            ),
+            r#"<mass value="0""#,
+        ),
+        (
+            with_b_inertial(
+                r#"<mass value="1"/><inertia ixx="0.01" ixy="0.02" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>"#,
+            ),
+            r#"<inertia ixx="0.01" ixy="0.02""#,
+        ),
+    ];
+    for (text, needle) in &cases {
+        let err = load(text).unwrap_err().to_string();
+        let expected = place_of(text, needle);
+        assert!(
+            err.starts_with(&expected),
+            "{err}\nexpected it to start with {expected}"
+        );
+    }
+}

@@ -509,3 +509,30 @@ fn a_tree_keeps_the_chain_to_the_tip_and_locks_the_other_branches() {
     );
     assert!(c1.y - c0.y > 0.02, "{c0} → {c1}");
 }
+
+#[test]
+fn a_link_whose_visual_and_collision_share_a_mesh_is_warned_about_once() {
+    let same = r#"
+    <visual><geometry><mesh filename="meshes/link1.stl"/></geometry></visual>
+    <collision><geometry><mesh filename="meshes/link1.stl"/></geometry></collision>"#;
+    let model = load(&two_joint_arm("", same), &LoadOptions::default());
+    let lines: Vec<&String> = model
+        .warnings
+        .iter()
+        .filter(|w| w.contains("meshes/link1.stl"))
+        .collect();
+    assert_eq!(
+        lines,
+        ["link 'link1': mesh 'meshes/link1.stl' ignored (dynamics uses the inertials only)"],
+        "{:?}",
+        model.warnings
+    );
+    // Two files on one link: one line naming both.
+    let wild = load(&two_joint_arm("", MESHES), &LoadOptions::default());
+    let mesh_lines = wild
+        .warnings
+        .iter()
+        .filter(|w| w.contains("ignored (dynamics"))
+        .count();
+    assert_eq!(mesh_lines, 1, "{:?}", wild.warnings);
+}

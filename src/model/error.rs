@@ -3,6 +3,20 @@
 
 use thiserror::Error;
 
+/// Where in a file an element starts, shown as `:line:column` after the
+/// file's name; empty when the element was not found in the text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Place(pub Option<(u32, u32)>);
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            Some((line, column)) => write!(f, ":{line}:{column}"),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Why a URDF could not become an [`crate::model::ArmModel`].
 #[derive(Debug, Error)]
 pub enum ModelError {
@@ -36,18 +50,22 @@ pub enum ModelError {
         message: String,
     },
     /// Two links share a name.
-    #[error("{file}: link '{link}' is defined twice")]
+    #[error("{file}{at}: link '{link}' is defined twice")]
     DuplicateLink {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The link.
         link: String,
     },
     /// A joint names a link that does not exist.
-    #[error("{file}: joint '{joint}' names {role} link '{link}', which is not defined")]
+    #[error("{file}{at}: joint '{joint}' names {role} link '{link}', which is not defined")]
     MissingLink {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The joint.
         joint: String,
         /// Its role (parent or child).
@@ -56,20 +74,24 @@ pub enum ModelError {
         link: String,
     },
     /// A link is the child of two joints.
-    #[error("{file}: link '{link}' is the child of several joints: {joints:?}")]
+    #[error("{file}{at}: link '{link}' is the child of several joints: {joints:?}")]
     SeveralParents {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The link.
         link: String,
         /// The joints that claim it.
         joints: Vec<String>,
     },
     /// The joints form a loop.
-    #[error("{file}: the joints form a cycle through link '{link}'")]
+    #[error("{file}{at}: the joints form a cycle through link '{link}'")]
     Cycle {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The link.
         link: String,
     },
@@ -128,30 +150,36 @@ pub enum ModelError {
         tip: String,
     },
     /// A joint axis of zero length.
-    #[error("{file}: joint '{joint}' has a zero-length axis {axis:?}")]
+    #[error("{file}{at}: joint '{joint}' has a zero-length axis {axis:?}")]
     ZeroAxis {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The joint.
         joint: String,
         /// The axis as written.
         axis: [f64; 3],
     },
     /// A moving link without positive mass.
-    #[error("{file}: link '{link}' has mass {mass} kg; a moving link needs a positive mass")]
+    #[error("{file}{at}: link '{link}' has mass {mass} kg; a moving link needs a positive mass")]
     BadMass {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The link.
         link: String,
         /// The mass (kg).
         mass: f64,
     },
     /// An inertia tensor that no rigid body has.
-    #[error("{file}: link '{link}': inertia {reason}")]
+    #[error("{file}{at}: link '{link}': inertia {reason}")]
     BadInertia {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The link.
         link: String,
         /// Why.
@@ -159,11 +187,13 @@ pub enum ModelError {
     },
     /// A floating, planar or spherical joint where a 1-DoF joint is needed.
     #[error(
-        "{file}: joint '{joint}' is {kind}; only revolute, continuous, prismatic and fixed joints are supported"
+        "{file}{at}: joint '{joint}' is {kind}; only revolute, continuous, prismatic and fixed joints are supported"
     )]
     UnsupportedJoint {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The joint.
         joint: String,
         /// The kind.
@@ -171,19 +201,23 @@ pub enum ModelError {
     },
     /// A moving link with no `<inertial>`.
     #[error(
-        "{file}: link '{link}' moves but has no <inertial> (allow a small default with --allow-missing-inertial)"
+        "{file}{at}: link '{link}' moves but has no <inertial> (allow a small default with --allow-missing-inertial)"
     )]
     MissingInertial {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The link.
         link: String,
     },
     /// Position limits in the wrong order.
-    #[error("{file}: joint '{joint}' has lower limit {lower} above upper limit {upper}")]
+    #[error("{file}{at}: joint '{joint}' has lower limit {lower} above upper limit {upper}")]
     BadLimits {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The joint.
         joint: String,
         /// The lower limit.
@@ -192,10 +226,12 @@ pub enum ModelError {
         upper: f64,
     },
     /// Negative or non-finite damping or friction.
-    #[error("{file}: joint '{joint}' has {what} {value}; it must be finite and non-negative")]
+    #[error("{file}{at}: joint '{joint}' has {what} {value}; it must be finite and non-negative")]
     BadDynamics {
         /// The file.
         file: String,
+        /// Where in the file.
+        at: Place,
         /// The joint.
         joint: String,
         /// What was checked.

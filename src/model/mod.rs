@@ -13,7 +13,7 @@ use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 mod error;
 mod summary;
 
-pub use error::{ModelError, WrongLength, check_len};
+pub use error::{ModelError, Place, WrongLength, check_len};
 pub use summary::{ArmSummary, rows3};
 
 mod urdf_check;
@@ -328,6 +328,24 @@ fn read_bounded(path: &Path, file: &str) -> Result<String, ModelError> {
 struct XmlFacts {
     links_with_inertial: HashSet<String>,
     ignored: Vec<String>,
+    /// Where each `<link>` and `<joint>` starts (the last one of a name),
+    /// keyed `link NAME` or `joint NAME`, and their children that errors
+    /// point at, keyed `link NAME/mass` and so on.
+    places: HashMap<String, (u32, u32)>,
+}
+
+impl XmlFacts {
+    /// Where `kind` (link or joint) `name`'s child element `child` starts,
+    /// or the element itself when it has no such child.
+    fn place(&self, kind: &str, name: &str, child: &str) -> Place {
+        let owner = format!("{kind} {name}");
+        Place(
+            self.places
+                .get(&format!("{owner}/{child}"))
+                .or_else(|| self.places.get(&owner))
+                .copied(),
+        )
+    }
 }
 
 fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
@@ -365,10 +383,20 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
     let mut facts = XmlFacts {
         links_with_inertial: HashSet::new(),
         ignored: Vec::new(),
+        places: HashMap::new(),
     };
     let mut counts: Vec<(&str, usize)> = Vec::new();
+    // (key, byte offset, whether a later element of the key replaces it)
+    let mut offsets: Vec<(String, usize, bool)> = Vec::new();
     for child in root.children().filter(|n| n.is_element()) {
         let tag = child.tag_name().name();
+        if let ("link" | "joint", Some(name)) = (tag, child.attribute("name")) {
+            offsets.push((format!("{tag} {name}"), child.range().start, true));
+            for sub in child.descendants().filter(|n| n.is_element()) {
+                let key = format!("{tag} {name}/{}", sub.tag_name().name());
+                offsets.push((key, sub.range().start, false));
+            }
+        }
         match tag {
             "link" => {
                 if child.children().any(|n| n.has_tag_name("inertial"))
@@ -376,12 +404,21 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
                 {
                     facts.links_with_inertial.insert(name.to_string());
                 }
+                // One line a link, each file once: a visual and a collision
+                // mesh are usually the same file.
+                let mut files: Vec<&str> = Vec::new();
                 for geom in child.descendants().filter(|n| n.has_tag_name("mesh")) {
                     let file = geom.attribute("filename").unwrap_or("?");
+                    if !files.contains(&file) {
+                        files.push(file);
+                    }
+                }
+                if !files.is_empty() {
                     facts.ignored.push(format!(
-                        "link '{}': mesh '{}' ignored (dynamics uses the inertials only)",
+                        "link '{}': {} '{}' ignored (dynamics uses the inertials only)",
                         child.attribute("name").unwrap_or("?"),
-                        file
+                        if files.len() == 1 { "mesh" } else { "meshes" },
+                        files.join("', '")
                     ));
                 }
             }
@@ -407,7 +444,41 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
             .ignored
             .push(format!("{n} <{tag}> element(s) ignored"));
     }
+    facts.places = line_columns(text, offsets);
     Ok(facts)
+}
+
+/// The line and column (from 1, columns in characters) of each key's byte
+/// offset into `text`, in one pass over the text. A key seen twice keeps
+/// its first offset, or its last where the entry says it replaces.
+fn line_columns(
+    text: &str,
+    mut offsets: Vec<(String, usize, bool)>,
+) -> HashMap<String, (u32, u32)> {
+    offsets.sort_by_key(|o| o.1);
+    let mut places = HashMap::new();
+    let (mut line, mut column) = (1u32, 1u32);
+    let mut chars = text.char_indices().peekable();
+    for (key, offset, replaces) in offsets {
+        while let Some(&(i, c)) = chars.peek() {
+            if i >= offset {
+                break;
+            }
+            if c == '\n' {
+                line = line.saturating_add(1);
+                column = 1;
+            } else {
+                column = column.saturating_add(1);
+            }
+            chars.next();
+        }
+        if replaces {
+            places.insert(key, (line, column));
+        } else {
+            places.entry(key).or_insert((line, column));
+        }
+    }
+    places
 }
 
 /// One URDF joint as the tree walk needs it.
@@ -441,6 +512,7 @@ impl<'a> Builder<'a> {
             if links.insert(link.name.as_str(), link).is_some() {
                 return Err(ModelError::DuplicateLink {
                     file,
+                    at: xml.place("link", &link.name, ""),
                     link: link.name.clone(),
                 });
             }
@@ -452,6 +524,7 @@ impl<'a> Builder<'a> {
                 if !links.contains_key(link.as_str()) {
                     return Err(ModelError::MissingLink {
                         file,
+                        at: xml.place("joint", &joint.name, role),
                         joint: joint.name.clone(),
                         role,
                         link: link.clone(),
@@ -461,6 +534,7 @@ impl<'a> Builder<'a> {
             if let Some(first) = parent.insert(joint.child.link.as_str(), joint) {
                 return Err(ModelError::SeveralParents {
                     file,
+                    at: xml.place("joint", &joint.name, "child"),
                     link: joint.child.link.clone(),
                     joints: vec![first.name.clone(), joint.name.clone()],
                 });
@@ -484,6 +558,10 @@ impl<'a> Builder<'a> {
             [] => {
                 return Err(ModelError::Cycle {
                     file,
+                    at: robot
+                        .links
+                        .first()
+                        .map_or(Place::default(), |l| xml.place("link", &l.name, "")),
                     link: robot
                         .links
                         .first()
@@ -532,6 +610,7 @@ impl<'a> Builder<'a> {
         {
             Some(link) => Err(ModelError::Cycle {
                 file: self.file.clone(),
+                at: self.xml.place("link", &link.name, ""),
                 link: link.name.clone(),
             }),
             None => Ok(()),
@@ -645,6 +724,7 @@ impl<'a> Builder<'a> {
             if !self.options.allow_missing_inertial {
                 return Err(ModelError::MissingInertial {
                     file: self.file.clone(),
+                    at: self.xml.place("link", name, ""),
                     link: name.to_string(),
                 });
             }
@@ -659,6 +739,7 @@ impl<'a> Builder<'a> {
         if !m.is_finite() || m < 0.0 || (moving_primary && m <= 0.0) {
             return Err(ModelError::BadMass {
                 file: self.file.clone(),
+                at: self.xml.place("link", name, "mass"),
                 link: name.to_string(),
                 mass: m,
             });
@@ -669,7 +750,8 @@ impl<'a> Builder<'a> {
             t.ixy, t.iyy, t.iyz, //
             t.ixz, t.iyz, t.izz,
         );
-        check_inertia(&self.file, name, &local, moving_primary)?;
+        let at = self.xml.place("link", name, "inertia");
+        check_inertia((&self.file, at), name, &local, moving_primary)?;
         let pose = pose_to_isometry(&i.origin);
         Ok(Inertial {
             mass: m,
@@ -690,6 +772,7 @@ impl<'a> Builder<'a> {
         if !(largest > 0.0 && largest.is_finite()) {
             return Err(ModelError::ZeroAxis {
                 file: self.file.clone(),
+                at: self.xml.place("joint", &joint.name, "axis"),
                 joint: joint.name.clone(),
                 axis: [x, y, z],
             });
@@ -712,6 +795,7 @@ impl<'a> Builder<'a> {
             T::Prismatic => Ok(JointKind::Prismatic),
             ref other => Err(ModelError::UnsupportedJoint {
                 file: self.file.clone(),
+                at: self.xml.place("joint", &joint.name, ""),
                 joint: joint.name.clone(),
                 kind: format!("{other:?}").to_lowercase(),
             }),
@@ -947,6 +1031,7 @@ impl<'a> Builder<'a> {
         if lower > upper {
             return Err(ModelError::BadLimits {
                 file: self.file.clone(),
+                at: self.xml.place("joint", &joint.name, "limit"),
                 joint: joint.name.clone(),
                 lower,
                 upper,
@@ -961,6 +1046,7 @@ impl<'a> Builder<'a> {
             if !(value >= 0.0 && value.is_finite()) {
                 return Err(ModelError::BadDynamics {
                     file: self.file.clone(),
+                    at: self.xml.place("joint", &joint.name, "dynamics"),
                     joint: joint.name.clone(),
                     what,
                     value,
@@ -997,7 +1083,7 @@ pub fn pose_to_isometry(pose: &urdf_rs::Pose) -> Isometry3<f64> {
 /// Rejects an inertia that is not symmetric positive (semi-)definite or whose
 /// principal moments break the triangle inequality.
 fn check_inertia(
-    file: &str,
+    (file, at): (&str, Place),
     link: &str,
     inertia: &Matrix3<f64>,
     strict: bool,
@@ -1026,6 +1112,7 @@ fn check_inertia(
     if !finite || !definite {
         return Err(ModelError::BadInertia {
             file: file.to_string(),
+            at,
             link: link.to_string(),
             reason: format!(
                 "not positive definite: principal moments {:.6e}, {:.6e}, {:.6e}",
@@ -1037,6 +1124,7 @@ fn check_inertia(
     if m[0] + m[1] < m[2] * (1.0 - 1e-9) {
         return Err(ModelError::BadInertia {
             file: file.to_string(),
+            at,
             link: link.to_string(),
             reason: format!(
                 "principal moments {:.6e} + {:.6e} < {:.6e} break the triangle inequality",

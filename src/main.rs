@@ -51,7 +51,7 @@ pub(crate) struct Arm {
     /// Gravity in the root frame, m/s² (default 0,0,-9.81).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
     gravity: Option<Vector3<f64>>,
-    /// Lock a moving joint off the chain at a value (repeatable), e.g. --lock finger_joint=0.02.
+    /// Lock a moving joint off the chain at a position, rad or m for a prismatic joint (repeatable), e.g. --lock finger_joint=0.02.
     #[arg(long = "lock", value_name = "JOINT=VALUE", value_parser = parse_lock)]
     locks: Vec<(String, f64)>,
     /// Give moving links without <inertial> a small default (1e-3 kg, 1e-6 kg·m²) instead of failing.
@@ -78,10 +78,10 @@ impl Arm {
 #[derive(Args)]
 #[group(required = true, multiple = false)]
 struct Goal {
-    /// Goal tool position (m), solved by IK.
+    /// Goal tool position in the root frame, in metres, solved by IK.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
     goal: Option<Vector3<f64>>,
-    /// Goal joint positions.
+    /// Goal joint positions (rad, or m for prismatic joints).
     #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
     goal_q: Option<Joints>,
 }
@@ -171,7 +171,7 @@ enum Command {
     Fk {
         #[command(flatten)]
         arm: Arm,
-        /// Joint positions, root first (rad or m).
+        /// Joint positions, root first (rad, or m for prismatic joints).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         q: Joints,
         #[command(flatten)]
@@ -181,13 +181,13 @@ enum Command {
     Ik {
         #[command(flatten)]
         arm: Arm,
-        /// Target tool position in the root frame (m).
+        /// Target tool position in the root frame, in metres.
         #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
         target: Vector3<f64>,
         /// Elbow branch of the closed form (the paper's arm): elbow-down (Table IV) or elbow-up.
         #[arg(long, default_value = "elbow-down")]
         branch: Branch,
-        /// Start of the numerical solver (arms without a closed form; default zeros).
+        /// Start of the numerical solver, in rad or m (arms without a closed form; default zeros).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         q0: Option<Joints>,
         #[command(flatten)]
@@ -197,10 +197,10 @@ enum Command {
     Dynamics {
         #[command(flatten)]
         arm: Arm,
-        /// Joint positions, root first.
+        /// Joint positions, root first (rad, or m for prismatic joints).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         q: Joints,
-        /// Joint velocities, root first (default zero).
+        /// Joint velocities, root first (rad/s or m/s; default zero).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         qd: Option<Joints>,
         /// closed-form, paper-printed, lagrange-euler, recursive, rapier, or all.
@@ -224,10 +224,10 @@ enum Command {
     Simulate {
         #[command(flatten)]
         arm: Arm,
-        /// Start joint positions (at rest).
+        /// Start joint positions, at rest (rad, or m for prismatic joints).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "from_xyz", conflicts_with = "from_xyz")]
         from: Option<Joints>,
-        /// Goal joint positions.
+        /// Goal joint positions (rad, or m for prismatic joints).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "to_xyz", conflicts_with = "to_xyz")]
         to: Option<Joints>,
         /// Start tool position in the root frame, in metres, solved by IK.

@@ -272,8 +272,8 @@ enum Command {
         #[arg(long = "out", value_name = "DIR")]
         out_dir: Option<PathBuf>,
         /// Write every N-th sample of each run to its CSV (and the last); 1 writes all.
-        #[arg(long, value_name = "N", default_value = "1", value_parser = clap::value_parser!(u64).range(1..))]
-        every: u64,
+        #[arg(long, value_name = "N", default_value = "1", allow_hyphen_values = true, value_parser = sample_stride)]
+        every: usize,
         #[command(flatten)]
         design: Design,
         #[command(flatten)]
@@ -305,8 +305,8 @@ enum Command {
         #[arg(long = "out", value_name = "DIR", default_value = "out/reproduce")]
         out_dir: PathBuf,
         /// Write every N-th sample of each run to its CSV (and the last); 1 writes all.
-        #[arg(long, value_name = "N", default_value = "1", value_parser = clap::value_parser!(u64).range(1..))]
-        every: u64,
+        #[arg(long, value_name = "N", default_value = "1", allow_hyphen_values = true, value_parser = sample_stride)]
+        every: usize,
         /// Time step of both plants (s).
         #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
         dt: f64,
@@ -375,6 +375,15 @@ fn state_count(s: &str) -> Result<usize, String> {
         Ok(v) => Err(format!(
             "{v} states: give a whole number from 1 to {MAX_STATES}"
         )),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+/// `--every`: a whole number of samples, at least 1.
+fn sample_stride(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.fract() == 0.0 && v >= 1.0 && v <= usize::MAX as f64 => Ok(v as usize),
+        Ok(v) => Err(format!("{v}: give a whole number of samples, 1 or more")),
         Err(_) => Err(format!("'{s}' is not a number")),
     }
 }
@@ -966,12 +975,12 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
 
 /// How `simulate` and `reproduce` record their runs: streamed into `staged`
 /// (every `every`-th sample), figures decimated, progress bars on a terminal.
-fn recording(staged: Option<&OutputDir>, every: u64) -> Recording {
+fn recording(staged: Option<&OutputDir>, every: usize) -> Recording {
     Recording {
         decimate: true,
         csv: staged.map(|dir| CsvFolder {
             dir: dir.staging().to_path_buf(),
-            every: usize::try_from(every).unwrap_or(usize::MAX),
+            every,
         }),
         progress: cli::progress::bars(false),
     }
@@ -980,7 +989,7 @@ fn recording(staged: Option<&OutputDir>, every: u64) -> Recording {
 fn reproduce_command(
     urdf: Option<&Path>,
     out_dir: &Path,
-    every: u64,
+    every: usize,
     dt: f64,
     duration: f64,
     saturation: bool,

@@ -57,9 +57,40 @@ fn negative_and_non_finite_options_are_refused_by_name() {
 
 #[test]
 fn an_over_long_run_is_refused_before_it_starts() {
-    // 1e9 s at 1e-4 s is 1e13 steps (80 TB of samples): refused with the number.
+    // 1e9 s at 1e-4 s is 1e13 steps (days of work): refused with the number.
     assert_fails(&with(&["--duration", "1e9"]), 1, "takes 1.000e13 steps");
-    assert_fails(&with(&["--dt", "1e-300"]), 1, "at most 1000000");
+    assert_fails(
+        &with(&["--dt", "1e-300"]),
+        1,
+        "at most 100000000 are allowed",
+    );
+    assert_fails(&with(&["--every", "0"]), 2, "--every");
+    assert_fails(&with(&["--every", "-3"]), 2, "--every");
+}
+
+#[test]
+fn simulate_streams_every_nth_sample_to_its_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("run");
+    let mut args = with(&[
+        "--plant",
+        "analytic",
+        "--controller",
+        "lqr",
+        "--duration",
+        "0.5",
+        "--every",
+        "50",
+    ]);
+    let path = out_dir.to_str().unwrap();
+    args.extend(["--out", path]);
+    let out = armcheck(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    let csv = std::fs::read_to_string(out_dir.join("run_analytic_lqr.csv")).unwrap();
+    // 0.5 s at 1e-4 s: samples 0..=5000, of which 0, 50, …, 5000 are written.
+    assert_eq!(csv.lines().count(), 1 + 101);
+    assert!(csv.lines().last().unwrap().starts_with("0.5,"), "{csv}");
+    assert!(out_dir.join("lqr_response.svg").exists());
 }
 
 #[test]

@@ -251,8 +251,10 @@ impl MetricsRecorder {
         let n = self.goal.len();
         let k = self.samples;
         for (what, len) in [("q", q.len()), ("q̇", qd.len()), ("τ", tau.len())] {
-            if let Err(e) = check(&format!("{what} at sample {k}"), len, n) {
-                self.error.get_or_insert(e);
+            if len != n {
+                if let Err(e) = check(&format!("{what} at sample {k}"), len, n) {
+                    self.error.get_or_insert(e);
+                }
                 return;
             }
         }

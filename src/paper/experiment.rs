@@ -355,6 +355,30 @@ fn judge_claims(runs: &[Run], tradeoff: &Tradeoff, setup: &MoveSetup) -> Vec<Cla
     claims
 }
 
+/// The printed gain (44) on the analytic plant, about the goal with u* = G(q*).
+/// Its velocity block is heavy for this arm's inertia, so its slow poles get
+/// [`PRINTED_K_RUN_FACTOR`] times as long to show their settling time.
+fn printed_k_run(
+    model: &ArmModel,
+    setup: &MoveSetup,
+    u_eq: &DVector<f64>,
+) -> Result<Run, ScenarioError> {
+    let printed = DMatrix::from_fn(3, 6, |i, j| PRINTED_K[i][j]);
+    let mut printed_k = StateFeedback::new(setup.goal.clone(), u_eq.clone(), printed)?;
+    let long = MoveSetup {
+        duration: PRINTED_K_RUN_FACTOR * setup.duration,
+        ..setup.clone()
+    };
+    run_move(
+        model,
+        &long,
+        PlantKind::Analytic,
+        "printed-k",
+        &mut printed_k,
+        u_eq,
+    )
+}
+
 /// Runs the paper's experiment on its arm with `setup`'s dt, duration and
 /// options (start and goal are replaced by Table IV's).
 pub fn paper_experiment(
@@ -372,30 +396,27 @@ pub fn paper_experiment(
     let design = design_lqr(model, &setup)?;
     let gain = compare_gain(model, &setup, &design)?;
     let u_eq = design.linearization.u_eq.clone();
-    let both = [PlantKind::Analytic, PlantKind::Rapier];
-    let mut runs = run_moves(
-        model,
-        &setup,
-        &both,
-        &[ControllerKind::Lqr, ControllerKind::Pid],
-    )?;
-    let printed = DMatrix::from_fn(3, 6, |i, j| PRINTED_K[i][j]);
-    let mut printed_k = StateFeedback::new(setup.goal.clone(), u_eq.clone(), printed)
-        .map_err(ScenarioError::from)?;
-    // The printed gain's velocity block is heavy for this arm's inertia, so
-    // its slow poles get five times as long to show their settling time.
-    let long = MoveSetup {
-        duration: PRINTED_K_RUN_FACTOR * setup.duration,
-        ..setup.clone()
-    };
-    runs.push(run_move(
-        model,
-        &long,
-        PlantKind::Analytic,
-        "printed-k",
-        &mut printed_k,
-        &u_eq,
-    )?);
+    // The sweep, the moves and the printed gain's run are independent: they
+    // run side by side (rayon), each run on its own plant.
+    let (tradeoff, moves) = rayon::join(
+        || tradeoff(model, &setup),
+        || {
+            rayon::join(
+                || {
+                    run_moves(
+                        model,
+                        &setup,
+                        &[PlantKind::Analytic, PlantKind::Rapier],
+                        &[ControllerKind::Lqr, ControllerKind::Pid],
+                    )
+                },
+                || printed_k_run(model, &setup, &u_eq),
+            )
+        },
+    );
+    let (moves, printed_k) = moves;
+    let mut runs = moves?;
+    runs.push(printed_k?);
     let lqr_runs: Vec<&Run> = runs.iter().filter(|r| r.controller == "lqr").collect();
     let (eq41_item, eq41_outcomes, eq41_runs) = eq41(model, &setup, design.lqr.gain(), &lqr_runs)?;
     let checks = PrintedChecks {
@@ -412,7 +433,7 @@ pub fn paper_experiment(
         eq41: eq41_outcomes,
     };
     runs.extend(eq41_runs);
-    let tradeoff = tradeoff(model, &setup)?;
+    let tradeoff = tradeoff?;
     let claims = judge_claims(&runs, &tradeoff, &setup);
     Ok(PaperExperiment {
         start,

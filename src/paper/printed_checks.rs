@@ -11,6 +11,8 @@ use crate::control::{Linearization, linearize_analytic, lqr::StateFeedback};
 use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
 use crate::paper::printed::PaperPrinted;
+use rayon::prelude::*;
+
 use crate::scenario::{MoveSetup, PlantKind, Run, ScenarioError, run_move};
 
 /// Largest overshoot (%) that still counts as "no overshoot": a twentieth of
@@ -166,12 +168,15 @@ pub fn eq41(
 ) -> Result<(ComputedItem, Vec<LawOutcome>, Vec<Run>), ScenarioError> {
     let n = model.dof();
     let zero = DVector::zeros(n);
-    let mut runs = Vec::new();
-    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let mut law = StateFeedback::new(setup.goal.clone(), zero.clone(), k.clone())
-            .map_err(ScenarioError::from)?;
-        runs.push(run_move(model, setup, plant, PRINTED_LAW, &mut law, &zero)?);
-    }
+    let runs: Vec<Run> = [PlantKind::Analytic, PlantKind::Rapier]
+        .par_iter()
+        .map(|&plant| {
+            let mut law = StateFeedback::new(setup.goal.clone(), zero.clone(), k.clone())?;
+            run_move(model, setup, plant, PRINTED_LAW, &mut law, &zero)
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect::<Result<_, _>>()?;
     let mut outcomes: Vec<LawOutcome> = runs
         .iter()
         .map(|r| LawOutcome::of(LAW_PRINTED, r))

@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 
 use nalgebra::DVector;
+use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -320,7 +321,7 @@ pub fn run_moves(
     plants: &[PlantKind],
     controllers: &[ControllerKind],
 ) -> Result<Vec<Run>, ScenarioError> {
-    let mut design = design_lqr(model, setup)?;
+    let design = design_lqr(model, setup)?;
     let u_eq = design.linearization.u_eq.clone();
     let fastest_pole = design
         .lqr
@@ -329,16 +330,23 @@ pub fn run_moves(
         .iter()
         .map(|p| p.norm())
         .fold(0.0, f64::max);
-    let mut runs = Vec::new();
-    for &p in plants {
-        for &c in controllers {
+    let combinations: Vec<(PlantKind, ControllerKind)> = plants
+        .iter()
+        .flat_map(|&p| controllers.iter().map(move |&c| (p, c)))
+        .collect();
+    // Each run has its own plant and controller: in parallel, in order.
+    let results: Vec<Result<Run, ScenarioError>> = combinations
+        .par_iter()
+        .map(|&(p, c)| {
             let result = match c {
-                ControllerKind::Lqr => run_move(model, setup, p, c.name(), &mut design.lqr, &u_eq),
+                ControllerKind::Lqr => {
+                    run_move(model, setup, p, c.name(), &mut design.lqr.clone(), &u_eq)
+                }
                 ControllerKind::Pid => {
                     run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq)
                 }
             };
-            runs.push(result.map_err(|e| match e {
+            result.map_err(|e| match e {
                 ScenarioError::Sim(
                     source @ (SimError::Diverged { .. } | SimError::RanAway { .. }),
                 ) => ScenarioError::Diverged {
@@ -350,10 +358,10 @@ pub fn run_moves(
                     suggested_dt: 0.25 / fastest_pole,
                 },
                 other => other,
-            })?);
-        }
-    }
-    Ok(runs)
+            })
+        })
+        .collect();
+    results.into_iter().collect()
 }
 
 /// The metrics of runs as `metrics.PLANT.CONTROLLER` (a JSON object of objects).

@@ -272,3 +272,63 @@ fn chain_positions_make_the_file_independent_of_link_names() {
     assert!(!renamed.contains("link2"));
     assert_predicted(&audit_urdf_text(&renamed));
 }
+
+/// An item of `verdict` named `id`, every other field empty.
+fn item(id: &str, verdict: armcheck::audit::Verdict) -> armcheck::audit::ItemReport {
+    armcheck::audit::ItemReport {
+        id: id.to_string(),
+        term: "M[1,1]".into(),
+        expr: "0".into(),
+        verdict,
+        max_abs_error: 0.0,
+        max_rel_error: 0.0,
+        scale: 1.0,
+        condition: None,
+        family_rel_error: None,
+        worst: None,
+        note: None,
+        difference: None,
+        correct: None,
+    }
+}
+
+#[test]
+fn wrong_items_split_into_misprints_and_alternative_readings() {
+    use armcheck::audit::{AuditReport, Verdict::*};
+    let report = AuditReport {
+        equations: "e.toml".into(),
+        title: None,
+        urdf: "a.urdf".into(),
+        reference: "recursive".into(),
+        tolerance: 1e-6,
+        states: 1,
+        families: 0,
+        parameters: vec![],
+        items: vec![
+            item("a.literal", Wrong),
+            item("a.intended", Holds),
+            item("b.literal", Wrong),
+            item("b.intended", Wrong),
+            item("c", Wrong),
+            item("c.intended", Holds),
+            item("d.intended", Wrong),
+            item("d.literal", HoldsIf),
+            item("e.literal", Wrong),
+        ],
+    };
+    let split = report.wrong_split();
+    // b: both readings wrong; c: no suffix, so the print itself; e: no other reading.
+    assert_eq!(
+        split.misprints,
+        ["b.literal", "b.intended", "c", "e.literal"]
+    );
+    let readings: Vec<(&str, &str)> = split
+        .alternative_readings
+        .iter()
+        .map(|r| (r.item.as_str(), r.other_reading.as_str()))
+        .collect();
+    assert_eq!(
+        readings,
+        [("a.literal", "a.intended"), ("d.intended", "d.literal")]
+    );
+}

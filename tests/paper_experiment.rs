@@ -404,7 +404,34 @@ fn readme_numbers_match_the_shipped_arm() {
         "`equations/paper.toml`): {} hold",
         audit.count(Verdict::Holds)
     ));
-    has(format!("Of the {} wrong,", audit.count(Verdict::Wrong)));
+    let split = audit.wrong_split();
+    has(format!(
+        "Of the {} wrong, {} are misprints",
+        audit.count(Verdict::Wrong),
+        split.misprints.len()
+    ));
+    has(format!(
+        "and {} are alternative readings",
+        split.alternative_readings.len()
+    ));
+    // The split itself: the README's five misprints and three readings.
+    assert_eq!(
+        split.misprints,
+        ["table3.x3", "table3.y3", "eq10", "eq21.M23", "eq21.M32"]
+    );
+    let readings: Vec<(&str, &str)> = split
+        .alternative_readings
+        .iter()
+        .map(|r| (r.item.as_str(), r.other_reading.as_str()))
+        .collect();
+    assert_eq!(
+        readings,
+        [
+            ("eq3.literal", "eq3.intended"),
+            ("eq11.literal", "eq11.intended"),
+            ("eq17.literal", "eq17.intended"),
+        ]
+    );
 }
 
 /// The experiment refuses an arm of another form, saying why.

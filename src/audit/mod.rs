@@ -212,6 +212,60 @@ impl AuditReport {
     pub fn count(&self, verdict: Verdict) -> usize {
         self.items.iter().filter(|i| i.verdict == verdict).count()
     }
+
+    /// The wrong items, split by the equations format's convention for a
+    /// print that can be read two ways: each reading is an item of its own,
+    /// `X.literal` (as the characters stand) or `X.intended` (as the
+    /// derivation needs). A wrong reading whose other reading of the same `X`
+    /// holds (or holds under a condition) is an alternative reading; every
+    /// other wrong item is a misprint: no reading of what is printed holds.
+    pub fn wrong_split(&self) -> WrongSplit {
+        let stem = |id: &str| {
+            id.strip_suffix(".literal")
+                .or_else(|| id.strip_suffix(".intended"))
+                .map(str::to_string)
+        };
+        let mut split = WrongSplit::default();
+        for item in self.items.iter().filter(|i| i.verdict == Verdict::Wrong) {
+            let other = stem(&item.id).and_then(|x| {
+                self.items.iter().find(|o| {
+                    o.id != item.id
+                        && stem(&o.id).as_deref() == Some(x.as_str())
+                        && o.verdict != Verdict::Wrong
+                })
+            });
+            match other {
+                Some(o) => split.alternative_readings.push(AlternativeReading {
+                    item: item.id.clone(),
+                    other_reading: o.id.clone(),
+                    other_verdict: o.verdict,
+                }),
+                None => split.misprints.push(item.id.clone()),
+            }
+        }
+        split
+    }
+}
+
+/// The wrong items of an audit, as [`AuditReport::wrong_split`] splits them.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct WrongSplit {
+    /// Items no reading of whose print holds.
+    pub misprints: Vec<String>,
+    /// Wrong readings of a print whose other reading holds.
+    pub alternative_readings: Vec<AlternativeReading>,
+}
+
+/// A wrong reading of a print that can be read two ways, and the reading
+/// that holds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AlternativeReading {
+    /// The wrong reading's item.
+    pub item: String,
+    /// The other reading's item.
+    pub other_reading: String,
+    /// Its verdict (holds or holds-if).
+    pub other_verdict: Verdict,
 }
 
 /// The parameter values of an arm.

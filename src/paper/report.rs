@@ -359,6 +359,25 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
             i.condition.as_deref().or(i.note.as_deref()).unwrap_or("")
         );
     }
+    let split = audit.wrong_split();
+    t += &format!(
+        "\nOf the {} wrong, {} are misprints (no reading of the print holds: {}) and {} are alternative readings of ambiguous print ({}).\n",
+        audit.count(Verdict::Wrong),
+        split.misprints.len(),
+        split.misprints.join(", "),
+        split.alternative_readings.len(),
+        split
+            .alternative_readings
+            .iter()
+            .map(|r| format!(
+                "{}, whose other reading {} {}",
+                r.item,
+                r.other_reading,
+                r.other_verdict.word()
+            ))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
     t += &checks_markdown(&e.checks);
     t += &tradeoff_markdown(&e.tradeoff);
     t += "\n## Figures\n\n";
@@ -371,7 +390,7 @@ pub fn markdown(e: &PaperExperiment, audit: &AuditReport, figures: &[(&str, Stri
 /// Writes the figures, the runs, report.md and report.json into `dir`, a
 /// staged folder: nothing reaches its target until every file is written.
 /// Returns the JSON document (keys `ik`, `lqr`, `pid`, `metrics`, `claims`,
-/// `audit`, `audit_computed`, `control_law`, `tradeoff`, `gains`, `files`).
+/// `audit`, `audit_wrong`, `audit_computed`, `control_law`, `tradeoff`, `gains`, `files`).
 pub fn write_reproduction(
     dir: OutputDir,
     e: &PaperExperiment,
@@ -460,6 +479,7 @@ pub fn write_reproduction(
             "saturation": e.setup.saturation,
         },
         "audit": audit,
+        "audit_wrong": audit.wrong_split(),
         "audit_computed": e.checks,
         "tradeoff": e.tradeoff,
         "gains": e.gains,

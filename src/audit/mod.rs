@@ -25,6 +25,7 @@ pub mod family;
 pub mod ideal;
 
 use nalgebra::{DMatrix, DVector, Isometry3};
+use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -619,64 +620,31 @@ pub fn audit(
     options: &AuditOptions,
 ) -> Result<AuditReport, AuditError> {
     let params = bind(model, eq)?;
-    let mut at_urdf = Evaluator::new(model.clone(), eq, options.reference)?;
+    // Built once here so that a file that cannot be evaluated fails first.
+    Evaluator::new(model.clone(), eq, options.reference)?;
     let mut rng = SplitMix64::new(options.seed);
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
         .collect();
-    let mut items = Vec::with_capacity(eq.items.len());
-    let mut diagnoser = None;
-    for (k, item) in eq.items.iter().enumerate() {
-        let seed = options.seed.wrapping_add(k as u64);
-        let measure = at_urdf.measure(item, options.states, seed)?;
-        let holds_here = measure.relative() <= options.tolerance;
-        let (verdict, condition, family_rel_error) = if !holds_here {
-            // Idealising links changes only their inertia: kinematic and IK
-            // items cannot be helped.
-            let ideal = if item.term.is_dynamics() {
-                find_idealisation(model, eq, item, options, seed, &measure)?
-            } else {
-                None
-            };
-            match ideal {
-                Some(condition) => (Verdict::HoldsIf, Some(condition), None),
-                None => (Verdict::Wrong, None, None),
-            }
-        } else {
-            let worst = worst_on_families(model, eq, item, &families, options, seed)?;
-            if worst <= options.tolerance {
-                (Verdict::Holds, None, Some(worst))
-            } else {
-                let condition = find_condition(model, eq, item, &families, options, seed)?;
-                (Verdict::HoldsIf, Some(condition), Some(worst))
-            }
-        };
-        let diagnosis = if verdict == Verdict::Holds {
-            None
-        } else {
-            diagnoser
-                .get_or_insert_with(|| diagnose::Diagnoser::new(model, eq))
-                .as_ref()
-                .and_then(|d| d.diagnose(item, &model.tip))
-        };
-        let (difference, correct) =
-            diagnosis.map_or((None, None), |d| (Some(d.difference), Some(d.correct)));
-        items.push(ItemReport {
-            id: item.id.clone(),
-            term: term_text(&item.term),
-            expr: item.text.clone(),
-            verdict,
-            max_abs_error: measure.max_abs,
-            max_rel_error: measure.relative(),
-            scale: measure.scale(),
-            condition,
-            family_rel_error,
-            worst: measure.worst,
-            note: item.note.clone(),
-            difference,
-            correct,
-        });
-    }
+    // Items are independent (each has its own seed): they run in parallel
+    // (rayon), each thread with its own evaluator and diagnoser, and come
+    // out in file order, identical to a sequential run.
+    let results: Vec<Result<ItemReport, AuditError>> = eq
+        .items
+        .par_iter()
+        .enumerate()
+        .map_init(
+            || (None, None),
+            |(evaluator, diagnoser), (k, item)| {
+                let at_urdf = match evaluator {
+                    Some(e) => e,
+                    None => evaluator.insert(Evaluator::new(model.clone(), eq, options.reference)?),
+                };
+                audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser)
+            },
+        )
+        .collect();
+    let mut items = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     coriolis::judge_matrix(model, eq, options, &mut items)?;
     Ok(AuditReport {
         equations: eq.file.clone(),
@@ -688,6 +656,67 @@ pub fn audit(
         families: options.families,
         parameters: eq.layout.parameters.iter().cloned().zip(params).collect(),
         items,
+    })
+}
+
+/// One item's verdict, errors, condition and diagnosis.
+fn audit_item<'a>(
+    model: &ArmModel,
+    eq: &'a Equations,
+    options: &AuditOptions,
+    families: &[Family],
+    (k, item): (usize, &Item),
+    at_urdf: &mut Evaluator<'a>,
+    diagnoser: &mut Option<Option<diagnose::Diagnoser<'a>>>,
+) -> Result<ItemReport, AuditError> {
+    let seed = options.seed.wrapping_add(k as u64);
+    let measure = at_urdf.measure(item, options.states, seed)?;
+    let holds_here = measure.relative() <= options.tolerance;
+    let (verdict, condition, family_rel_error) = if !holds_here {
+        // Idealising links changes only their inertia: kinematic and IK
+        // items cannot be helped.
+        let ideal = if item.term.is_dynamics() {
+            find_idealisation(model, eq, item, options, seed, &measure)?
+        } else {
+            None
+        };
+        match ideal {
+            Some(condition) => (Verdict::HoldsIf, Some(condition), None),
+            None => (Verdict::Wrong, None, None),
+        }
+    } else {
+        let worst = worst_on_families(model, eq, item, families, options, seed)?;
+        if worst <= options.tolerance {
+            (Verdict::Holds, None, Some(worst))
+        } else {
+            let condition = find_condition(model, eq, item, families, options, seed)?;
+            (Verdict::HoldsIf, Some(condition), Some(worst))
+        }
+    };
+    let diagnosis = if verdict == Verdict::Holds {
+        None
+    } else {
+        diagnoser
+            .get_or_insert_with(|| diagnose::Diagnoser::new(model, eq))
+            .as_ref()
+            .and_then(|d| d.diagnose(item, &model.tip))
+    };
+    let (difference, correct) =
+        diagnosis.map_or((None, None), |d| (Some(d.difference), Some(d.correct)));
+    Ok(ItemReport {
+        id: item.id.clone(),
+        term: term_text(&item.term),
+        expr: item.text.clone(),
+        verdict,
+        max_abs_error: measure.max_abs,
+        max_rel_error: measure.relative(),
+        scale: measure.scale(),
+        condition,
+        family_rel_error,
+        worst: measure.worst,
+        note: item.note.clone(),
+        difference,
+        correct,
     })
 }
 

@@ -7,6 +7,7 @@
 //! two models are apart.
 
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::dynamics::{Dynamics, DynamicsError, ModelBuilder, RECURSIVE, RandomState};
@@ -138,26 +139,65 @@ impl Outputs {
     }
 }
 
-/// Compares one model with the reference at the same states.
+/// The largest block of states drawn at a time: about 2^20 joint values,
+/// so that memory stays bounded whatever `--states` and the arm's size.
+fn block_states(dof: usize) -> usize {
+    (1 << 20) / (4 * dof.max(1))
+}
+
+/// The gaps of `candidate` against `reference` over `states`, each model
+/// built afresh (one workspace per thread).
+fn gaps_over(
+    model: &ArmModel,
+    candidate: &ModelBuilder,
+    reference: &ModelBuilder,
+    states: &[RandomState],
+) -> Result<[Gap; 5], DynamicsError> {
+    let n = model.dof();
+    let (mut c, mut r) = (candidate.build(model)?, reference.build(model)?);
+    let (mut a, mut b) = (Outputs::new(n), Outputs::new(n));
+    let mut gaps = [Gap::default(); 5];
+    for s in states {
+        a.evaluate(c.as_mut(), s)?;
+        b.evaluate(r.as_mut(), s)?;
+        gaps[0].add(a.m.as_slice(), b.m.as_slice());
+        gaps[1].add(a.b.as_slice(), b.b.as_slice());
+        gaps[2].add(a.g.as_slice(), b.g.as_slice());
+        gaps[3].add(a.tau.as_slice(), b.tau.as_slice());
+        gaps[4].add(a.qdd.as_slice(), b.qdd.as_slice());
+    }
+    Ok(gaps)
+}
+
+/// Compares one model with the reference at the same states. The states
+/// are drawn in order from one seeded stream, in blocks; each block is cut
+/// into one part per thread (rayon). A gap is a maximum, so the result is
+/// the sequential one bit for bit, and an error is the first state's.
 fn compare(
     model: &ArmModel,
-    candidate: &mut dyn Dynamics,
-    reference: &mut dyn Dynamics,
+    candidate: &ModelBuilder,
+    reference: &ModelBuilder,
     options: &TermOptions,
 ) -> Result<TermErrors, DynamicsError> {
-    let n = model.dof();
-    let (mut a, mut r) = (Outputs::new(n), Outputs::new(n));
     let mut gaps = [Gap::default(); 5];
     let mut rng = SplitMix64::new(options.seed);
-    for _ in 0..options.states {
-        let s = RandomState::draw(model, &mut rng);
-        a.evaluate(candidate, &s)?;
-        r.evaluate(reference, &s)?;
-        gaps[0].add(a.m.as_slice(), r.m.as_slice());
-        gaps[1].add(a.b.as_slice(), r.b.as_slice());
-        gaps[2].add(a.g.as_slice(), r.g.as_slice());
-        gaps[3].add(a.tau.as_slice(), r.tau.as_slice());
-        gaps[4].add(a.qdd.as_slice(), r.qdd.as_slice());
+    let threads = rayon::current_num_threads().max(1);
+    let mut left = options.states;
+    while left > 0 {
+        let block: Vec<RandomState> = (0..left.min(block_states(model.dof())))
+            .map(|_| RandomState::draw(model, &mut rng))
+            .collect();
+        left -= block.len();
+        let parts: Vec<Result<[Gap; 5], DynamicsError>> = block
+            .par_chunks(block.len().div_ceil(threads))
+            .map(|states| gaps_over(model, candidate, reference, states))
+            .collect();
+        for part in parts {
+            for (total, gap) in gaps.iter_mut().zip(part?) {
+                total.diff = total.diff.max(gap.diff);
+                total.scale = total.scale.max(gap.scale);
+            }
+        }
     }
     // b, G and τ are all joint torques: a term whose reference is zero (b of
     // a one-joint arm, G without gravity) is judged against its neighbours'
@@ -206,7 +246,8 @@ pub fn compare_terms(
     models: &[ModelBuilder],
     options: &TermOptions,
 ) -> Result<Vec<ModelAgreement>, DynamicsError> {
-    let mut reference = options.reference.build(model)?;
+    // Built once here so that a reference that does not apply fails first.
+    options.reference.build(model)?;
     let mut rows = Vec::new();
     for builder in models
         .iter()
@@ -222,8 +263,8 @@ pub fn compare_terms(
                 tolerance: options.tolerance,
                 agrees: None,
             },
-            Ok(mut candidate) => {
-                let errors = compare(model, candidate.as_mut(), reference.as_mut(), options)?;
+            Ok(_) => {
+                let errors = compare(model, builder, &options.reference, options)?;
                 let judged = builder.judged();
                 let tolerance = if name == RapierDynamics::NAME {
                     options.tolerance.max(rapier_floor(model))
@@ -326,7 +367,7 @@ pub fn compare_plant_trajectories(
     let mut setup = MoveSetup::new(start.clone(), goal.clone());
     setup.weights = crate::control::LqrWeights::inertia_scaled(m.diagonal().as_slice(), omega);
     setup.duration = 1.0;
-    let mut design = design_lqr(model, &setup)?;
+    let design = design_lqr(model, &setup)?;
     let fastest_pole = design
         .lqr
         .care()
@@ -337,22 +378,23 @@ pub fn compare_plant_trajectories(
     let u_eq = design.linearization.u_eq.clone();
     let largest = CONVERGENCE_DT_MAX.min(CONVERGENCE_STABILITY / fastest_pole);
     let steps: Vec<f64> = (0..4).map(|k| largest / f64::from(1 << k)).collect();
-    let mut errors = Vec::new();
-    for &dt in &steps {
-        setup.dt = dt;
-        let label = ControllerKind::Lqr.name();
-        let a = run_move(
-            model,
-            &setup,
-            PlantKind::Analytic,
-            label,
-            &mut design.lqr,
-            &u_eq,
-        )?;
-        let r = run_move(model, &setup, plant, label, &mut design.lqr, &u_eq)?;
-        let e = a.trajectory.max_position_gap(&r.trajectory);
-        errors.push(e);
-    }
+    // Each dt's pair of runs is independent: in parallel, in order.
+    let errors: Vec<f64> = steps
+        .par_iter()
+        .map(|&dt| {
+            let setup = MoveSetup {
+                dt,
+                ..setup.clone()
+            };
+            let label = ControllerKind::Lqr.name();
+            let mut lqr = design.lqr.clone();
+            let a = run_move(model, &setup, PlantKind::Analytic, label, &mut lqr, &u_eq)?;
+            let r = run_move(model, &setup, plant, label, &mut lqr, &u_eq)?;
+            Ok(a.trajectory.max_position_gap(&r.trajectory))
+        })
+        .collect::<Vec<Result<f64, ScenarioError>>>()
+        .into_iter()
+        .collect::<Result<_, _>>()?;
     let observed_order = log_log_slope(&steps, &errors);
     let last = errors.len() - 1;
     let converges = match plant.expected_order() {

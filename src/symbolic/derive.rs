@@ -60,7 +60,7 @@ struct Composite {
 }
 
 /// The joint's rotation E = R₀ · Rot(u, q) (child axes in the parent frame) and offset p.
-fn joint_transform(joint: &JointPoly, j: usize) -> Result<(M3, V3), SymbolicError> {
+pub(super) fn joint_transform(joint: &JointPoly, j: usize) -> Result<(M3, V3), SymbolicError> {
     if joint.prismatic {
         let q = Poly::var(var(VarKind::Q, j));
         let slide = [

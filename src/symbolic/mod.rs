@@ -9,6 +9,8 @@
 //! - [`params`], [`chain`]: the arm's quantities as symbols or exact numbers;
 //! - [`derive`](mod@derive): M by the composite-rigid-body recursion, the Christoffel C,
 //!   b = C q̇, G and the tool's forward kinematics;
+//! - [`regressor`]: Y(q, q̇, q̈) with τ = Y π over the ten standard
+//!   parameters of every body, by Newton–Euler over the ring;
 //! - [`report`]: `armcheck derive`'s output (JSON, TOML the audit reads,
 //!   LaTeX, Markdown).
 //!
@@ -26,6 +28,7 @@ pub mod params;
 pub mod poly;
 pub mod print;
 pub mod rational;
+pub mod regressor;
 pub mod report;
 
 use thiserror::Error;

@@ -56,3 +56,21 @@ fn y_times_pi_is_rnea() {
         }
     }
 }
+
+#[test]
+fn scratch_base() {
+    use armcheck::symbolic::base::base_parameters;
+    for arm in arms() {
+        let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+        let chain = ChainPoly::build(&arm, &rule, ParameterTable::default()).unwrap();
+        let t = std::time::Instant::now();
+        let y = regressor(&chain).unwrap();
+        let ty = t.elapsed();
+        let pi = standard_parameters(&arm);
+        let t = std::time::Instant::now();
+        let b = base_parameters(&arm, &y, &chain.table, &pi, 100, 15).unwrap();
+        println!("{}: Y {:?}, base {:?}: count {} exact {} gap {:?} note {:?}", arm.source, ty, t.elapsed(), b.count, b.exact, b.gap, b.note);
+        for c in &b.combinations { println!("   {} = {}", c.name, c.expr); }
+        println!("   no effect {:?}", b.no_effect);
+    }
+}

@@ -11,6 +11,8 @@
 //!   b = C q̇, G and the tool's forward kinematics;
 //! - [`regressor`]: Y(q, q̇, q̈) with τ = Y π over the ten standard
 //!   parameters of every body, by Newton–Euler over the ring;
+//! - [`base`]: the base parameters, by the numerical rank of Y stacked
+//!   over random states and exact rational combinations;
 //! - [`report`]: `armcheck derive`'s output (JSON, TOML the audit reads,
 //!   LaTeX, Markdown).
 //!
@@ -22,6 +24,7 @@
 //! # Ok::<(), armcheck::symbolic::rational::Overflow>(())
 //! ```
 
+pub mod base;
 pub mod chain;
 pub mod derive;
 pub mod params;

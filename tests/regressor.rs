@@ -69,8 +69,19 @@ fn scratch_base() {
         let pi = standard_parameters(&arm);
         let t = std::time::Instant::now();
         let b = base_parameters(&arm, &y, &chain.table, &pi, 100, 15).unwrap();
-        println!("{}: Y {:?}, base {:?}: count {} exact {} gap {:?} note {:?}", arm.source, ty, t.elapsed(), b.count, b.exact, b.gap, b.note);
-        for c in &b.combinations { println!("   {} = {}", c.name, c.expr); }
+        println!(
+            "{}: Y {:?}, base {:?}: count {} exact {} gap {:?} note {:?}",
+            arm.source,
+            ty,
+            t.elapsed(),
+            b.count,
+            b.exact,
+            b.gap,
+            b.note
+        );
+        for c in &b.combinations {
+            println!("   {} = {}", c.name, c.expr);
+        }
         println!("   no effect {:?}", b.no_effect);
     }
 }

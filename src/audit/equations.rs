@@ -99,6 +99,11 @@ struct FileSpec {
     definition: Vec<NamedExpr>,
     #[serde(default)]
     item: Vec<ItemSpec>,
+    /// `armcheck derive --terms regressor`'s Y and base parameters: left aside, not judged.
+    #[serde(default, rename = "regressor")]
+    _regressor: Option<toml::Table>,
+    #[serde(default, rename = "base")]
+    _base: Option<toml::Table>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -15,7 +15,7 @@ pub(crate) struct DeriveArgs {
     /// Which quantities are symbols: all, none, or a list of mass, com, inertia, length, gravity.
     #[arg(long, default_value = "all")]
     pub(crate) symbols: String,
-    /// Which terms: a list of M, C, G, b, fk.
+    /// Which terms: a list of M, C, G, b, fk, regressor (Y with τ = Y π, and the base parameters).
     #[arg(long, default_value = "M,C,G,b")]
     pub(crate) terms: String,
     /// toml (an equations file the audit reads), latex (amsmath) or markdown; plain text when absent.
@@ -28,9 +28,12 @@ pub(crate) struct DeriveArgs {
 /// Runs `derive`.
 pub(crate) fn run(args: &DeriveArgs) -> Result<(), Failure> {
     let model = args.arm.load()?;
+    let (terms, regressor) = parse_terms(&args.terms)?;
     let options = DeriveOptions {
         symbols: SymbolChoice::parse(&args.symbols)?,
-        terms: parse_terms(&args.terms)?,
+        terms,
+        regressor,
+        ..DeriveOptions::default()
     };
     let d = derive_arm(&model, &options)?;
     if args.out.json {

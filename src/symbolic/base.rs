@@ -124,7 +124,10 @@ fn evaluate(y: &[Vec<Poly>], table: &ParameterTable, s: &RandomState, out: &mut 
             VarKind::Param => params[i],
         }
     };
-    for (row, out) in y.iter().zip(out.chunks_mut(y.first().map_or(1, Vec::len).max(1))) {
+    for (row, out) in y
+        .iter()
+        .zip(out.chunks_mut(y.first().map_or(1, Vec::len).max(1)))
+    {
         for (p, o) in row.iter().zip(out) {
             *o = p.eval(&value);
         }

@@ -32,6 +32,7 @@ pub mod poly;
 pub mod print;
 pub mod rational;
 pub mod regressor;
+pub mod regressor_report;
 pub mod report;
 
 use thiserror::Error;

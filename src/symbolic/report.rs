@@ -9,11 +9,13 @@ use serde::Serialize;
 use crate::model::{ArmModel, JointKind};
 
 use super::SymbolicError;
+use super::base::{BaseParameters, DEFAULT_SEED, DEFAULT_STATES};
 use super::chain::{ChainPoly, Parameterisation};
 use super::derive::{TermSet, Terms, derive};
 use super::params::{Parameter, ParameterTable, SymbolChoice};
-use super::poly::Poly;
+use super::poly::{Poly, VarKind, kind_of};
 use super::print::Printer;
+use super::regressor_report::{RegressorReport, regressor_and_base};
 
 /// What `derive` is asked for.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,6 +24,12 @@ pub struct DeriveOptions {
     pub symbols: SymbolChoice,
     /// Which terms.
     pub terms: TermSet,
+    /// The regressor Y and the base parameters too.
+    pub regressor: bool,
+    /// Random states stacked for the base parameters' numerical rank.
+    pub base_states: usize,
+    /// Their seed.
+    pub base_seed: u64,
 }
 
 impl Default for DeriveOptions {
@@ -35,13 +43,18 @@ impl Default for DeriveOptions {
                 bias: true,
                 fk: false,
             },
+            regressor: false,
+            base_states: DEFAULT_STATES,
+            base_seed: DEFAULT_SEED,
         }
     }
 }
 
-/// Parses `--terms`: a comma-separated list of M, C, G, b, fk.
-pub fn parse_terms(text: &str) -> Result<TermSet, SymbolicError> {
+/// Parses `--terms`: a comma-separated list of M, C, G, b, fk, regressor;
+/// the terms, and whether the regressor is asked for.
+pub fn parse_terms(text: &str) -> Result<(TermSet, bool), SymbolicError> {
     let mut set = TermSet::default();
+    let mut regressor = false;
     for word in text.split(',') {
         match word.trim() {
             "M" => set.mass = true,
@@ -49,14 +62,15 @@ pub fn parse_terms(text: &str) -> Result<TermSet, SymbolicError> {
             "G" => set.gravity = true,
             "b" => set.bias = true,
             "fk" => set.fk = true,
+            "regressor" => regressor = true,
             other => {
                 return Err(SymbolicError::Usage(format!(
-                    "--terms: '{other}' is not one of M, C, G, b, fk"
+                    "--terms: '{other}' is not one of M, C, G, b, fk, regressor"
                 )));
             }
         }
     }
-    Ok(set)
+    Ok((set, regressor))
 }
 
 /// One derived term.
@@ -100,10 +114,16 @@ pub struct Derivation {
     pub dof: usize,
     /// The terms.
     pub terms: Vec<DerivedTerm>,
-    /// Symbols and named constants, by name.
+    /// The symbols and named constants that the output uses, by name.
     pub parameters: BTreeMap<String, Parameter>,
-    /// Size and time.
+    /// Size and time of `terms`.
     pub stats: Stats,
+    /// Y(q, q̇, q̈) and π, when asked for (`--terms regressor`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub regressor: Option<RegressorReport>,
+    /// The base parameters, with the regressor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base: Option<BaseParameters>,
 }
 
 /// Joint groups for printing: consecutive revolute joints whose axes stay parallel.
@@ -216,6 +236,23 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
         }
     }
     let monomials = out.iter().map(|t| t.monomials).sum();
+    let mut used = vec![false; chain.table.list.len()];
+    let all_terms = terms
+        .mass
+        .iter()
+        .chain(&terms.coriolis)
+        .chain(&terms.rotation)
+        .flatten()
+        .chain(&terms.bias)
+        .chain(&terms.gravity)
+        .chain(&terms.position);
+    mark_used(all_terms, &mut used);
+    let (regressor, base) = if options.regressor {
+        let (r, b) = regressor_and_base(model, options, &chain, &p, &mut used).map_err(within)?;
+        (Some(r), Some(b))
+    } else {
+        (None, None)
+    };
     Ok(Derivation {
         urdf: model.source.clone(),
         robot: model.name.clone(),
@@ -226,13 +263,32 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
             .table
             .list
             .iter()
-            .map(|p| (p.name.clone(), p.clone()))
+            .zip(&used)
+            .filter(|(_, used)| **used)
+            .map(|(p, _)| (p.name.clone(), p.clone()))
             .collect(),
         stats: Stats { monomials, seconds },
+        regressor,
+        base,
     })
 }
 
-fn toml_string(s: &str) -> String {
+/// Marks in `used` every parameter that a monomial of `polys` holds.
+pub(super) fn mark_used<'a>(polys: impl Iterator<Item = &'a Poly>, used: &mut [bool]) {
+    for p in polys {
+        for (mono, _) in p.terms() {
+            for v in mono {
+                if let (VarKind::Param, k) = kind_of(*v)
+                    && let Some(u) = used.get_mut(k)
+                {
+                    *u = true;
+                }
+            }
+        }
+    }
+}
+
+pub(super) fn toml_string(s: &str) -> String {
     toml::Value::String(s.to_string()).to_string()
 }
 
@@ -267,7 +323,7 @@ impl Derivation {
                 toml_string(&term.expr)
             );
         }
-        t
+        t + &self.regressor_toml()
     }
 
     /// One amsmath `align*` block, one equation per term.
@@ -277,6 +333,9 @@ impl Derivation {
             self.urdf, self.tip
         );
         t += &self.constants_comment("% ");
+        if self.terms.is_empty() {
+            return t + &self.regressor_latex();
+        }
         t += "\\begin{align*}\n";
         let lines: Vec<String> = self
             .terms
@@ -284,7 +343,7 @@ impl Derivation {
             .map(|x| format!("  {} &= {}", x.lhs, x.latex))
             .collect();
         t += &lines.join(" \\\\\n");
-        t + "\n\\end{align*}\n"
+        t + "\n\\end{align*}\n" + &self.regressor_latex()
     }
 
     fn constants_comment(&self, prefix: &str) -> String {
@@ -325,7 +384,7 @@ impl Derivation {
             "\n{} monomials, derived in {:.2} ms.\n",
             self.stats.monomials,
             self.stats.seconds * 1e3
-        )
+        ) + &self.regressor_markdown()
     }
 
     /// Plain text: one `term = expr` line each.
@@ -347,6 +406,6 @@ impl Derivation {
             "\n{} monomials, {:.3} ms\n",
             self.stats.monomials,
             self.stats.seconds * 1e3
-        )
+        ) + &self.regressor_text()
     }
 }

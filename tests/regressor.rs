@@ -1,15 +1,22 @@
-//! `symbolic::regressor`: Y π equals the recursive inverse dynamics.
+//! `symbolic::regressor` and `symbolic::base`: Y π equals the recursive
+//! inverse dynamics, and the base parameters reproduce τ with a full-rank
+//! regressor, in the counts the literature gives.
 
 mod common;
 
 use armcheck::ArmModel;
 use armcheck::dynamics::RECURSIVE;
+use armcheck::symbolic::base::{
+    BaseParameters, DEFAULT_SEED, DEFAULT_STATES, base_parameters, stacked,
+};
 use armcheck::symbolic::chain::{ChainPoly, Parameterisation};
 use armcheck::symbolic::params::{ParameterTable, SymbolChoice};
+use armcheck::symbolic::poly::Poly;
 use armcheck::symbolic::regressor::{regressor, standard_parameters};
 use common::{MIXED_ARM_URDF, load_urdf, random_states};
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector, Vector3};
 
+/// The shipped arms up to 6 joints and the inline arm with a prismatic joint.
 fn arms() -> Vec<ArmModel> {
     let mut arms: Vec<ArmModel> = [
         "planar_2link.urdf",
@@ -51,37 +58,120 @@ fn y_times_pi_is_rnea() {
                     worst = worst.max((t - tau[i]).abs() / tau.amax());
                 }
             }
-            println!("{} {:?}: {worst:e}", arm.source, symbols.0);
+            // Exact polynomials evaluated in f64 against recursive f64 Newton–Euler:
+            // both round at every operation (measured ≤ 2.5e-15; 1e-12 is a few
+            // thousand ulps, far below any wrong term, which is of order 1).
             assert!(worst < 1e-12, "{} {:?}: {worst:e}", arm.source, symbols.0);
         }
     }
 }
 
+/// Y with the URDF's geometry, its variables' table, π and the base parameters.
+fn numeric(arm: &ArmModel) -> (Vec<Vec<Poly>>, ParameterTable, BaseParameters) {
+    let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+    let chain = ChainPoly::build(arm, &rule, ParameterTable::default()).unwrap();
+    let y = regressor(&chain).unwrap();
+    let pi = standard_parameters(arm);
+    let base = base_parameters(arm, &y, &chain.table, &pi, DEFAULT_STATES, DEFAULT_SEED).unwrap();
+    (y, chain.table, base)
+}
+
 #[test]
-fn scratch_base() {
-    use armcheck::symbolic::base::base_parameters;
+fn base_parameters_reproduce_tau_with_a_full_rank_regressor() {
     for arm in arms() {
-        let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
-        let chain = ChainPoly::build(&arm, &rule, ParameterTable::default()).unwrap();
-        let t = std::time::Instant::now();
-        let y = regressor(&chain).unwrap();
-        let ty = t.elapsed();
-        let pi = standard_parameters(&arm);
-        let t = std::time::Instant::now();
-        let b = base_parameters(&arm, &y, &chain.table, &pi, 100, 15).unwrap();
-        println!(
-            "{}: Y {:?}, base {:?}: count {} exact {} gap {:?} note {:?}",
+        let (y, table, base) = numeric(&arm);
+        let columns: Vec<usize> = base.combinations.iter().map(|c| c.column - 1).collect();
+        assert_eq!(columns.len(), base.count);
+        // Y_B stacked over states other than those the rank was found on.
+        let states = random_states(99, &arm, 60);
+        let yb: DMatrix<f64> = stacked(&y, &table, &states).select_columns(&columns);
+        let sv = yb.singular_values();
+        let (max, min) = (sv.max(), sv.min());
+        // Full column rank: a rank-deficient Y_B would have σ_min at rounding
+        // level (≈ 1e-16 σ_max); the measured gaps at the rank are ≥ 1e14.
+        assert!(
+            min > 1e-10 * max,
+            "{}: σ_min/σ_max = {:e}",
             arm.source,
-            ty,
-            t.elapsed(),
-            b.count,
-            b.exact,
-            b.gap,
-            b.note
+            min / max
         );
-        for c in &b.combinations {
-            println!("   {} = {}", c.name, c.expr);
+        let pib = DVector::from_iterator(base.count, base.combinations.iter().map(|c| c.value));
+        let tau_b = &yb * pib;
+        let mut rnea = RECURSIVE.build(&arm).unwrap();
+        let n = arm.dof();
+        let mut tau = DVector::zeros(n);
+        for (k, s) in states.iter().enumerate() {
+            rnea.inverse_dynamics(&s.q, &s.qd, &s.qdd, &mut tau)
+                .unwrap();
+            for i in 0..n {
+                let gap = (tau_b[k * n + i] - tau[i]).abs() / tau.amax();
+                // Exact K: rounding only. Least-squares K (arms with rotation
+                // constants): its residual is at the rank threshold, ~1e-13.
+                assert!(gap < 1e-12, "{} state {k} joint {i}: {gap:e}", arm.source);
+            }
         }
-        println!("   no effect {:?}", b.no_effect);
     }
+}
+
+#[test]
+fn base_parameter_counts_are_the_literatures() {
+    // Planar 2R, axes horizontal, gravity in the plane: per link the planar
+    // parameters MX, MZ, YY (about the joint axis y) and m; m1 acts on nothing
+    // (link 1's origin stays on the fixed axis) and m2 regroups into MX1, YY1:
+    // 3 + 3 = 6. Without gravity MX1, MZ1 act on nothing either: 4, the
+    // classical count of the horizontal 2R arm.
+    // Revolute arms whose first axis is vertical and the second not parallel
+    // to it (Mayeda, Yoshida & Osuka 1990): link 1 gives ZZ1R only, every
+    // other link 7 (m, MZ, YY regroup): 7n − 6, so 15 for 3 joints and 36 for
+    // the PUMA 560 (the classical figure) and the UR5.
+    let planar = load_urdf("planar_2link.urdf");
+    let flat = planar.clone().with_gravity(Vector3::zeros());
+    for (arm, expected) in [
+        (planar, 6),
+        (flat, 4),
+        (load_urdf("spherical_arm.urdf"), 15),
+        (load_urdf("test_rotated_inertials.urdf"), 15),
+        (load_urdf("puma560.urdf"), 36),
+        (load_urdf("ur5.urdf"), 36),
+    ] {
+        let (_, _, base) = numeric(&arm);
+        assert_eq!(base.count, expected, "{}", arm.source);
+        assert_eq!(base.standard, 10 * arm.dof());
+        // The rank stands out by many orders of magnitude.
+        assert!(
+            base.gap.unwrap() > 1e10,
+            "{}: gap {:?}",
+            arm.source,
+            base.gap
+        );
+    }
+}
+
+#[test]
+fn base_combinations_are_exact_rationals_of_the_geometry() {
+    let expr = |base: &BaseParameters, name: &str| {
+        base.combinations
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.expr.clone())
+            .unwrap_or_else(|| panic!("no {name} in {:?}", base.combinations))
+    };
+    // Planar 2R, a1 = 0.5 along x of link 1: m2 sits at the elbow, so it adds
+    // a1·m2 to MX1 and a1²·m2 to YY1.
+    let (_, _, planar) = numeric(&load_urdf("planar_2link.urdf"));
+    assert!(planar.exact);
+    assert_eq!(expr(&planar, "MX1R"), "MX1 + 1/2*m2");
+    assert_eq!(expr(&planar, "YY1R"), "YY1 + 1/4*m2");
+    assert_eq!(planar.regrouped, ["m2"]);
+    // PUMA 560: the classical MX2R = MX2 + a2 (m3 + m4 + m5 + m6), a2 = 0.4318 m.
+    let (_, _, puma) = numeric(&load_urdf("puma560.urdf"));
+    assert!(puma.exact, "{:?}", puma.note);
+    assert_eq!(
+        expr(&puma, "MX2R"),
+        "MX2 + 0.4318*m3 + 0.4318*m4 + 0.4318*m5 + 0.4318*m6"
+    );
+    // Rotation constants (angles that are not multiples of π/2) leave floats, and say so.
+    let (_, _, rotated) = numeric(&load_urdf("test_rotated_inertials.urdf"));
+    assert!(!rotated.exact);
+    assert!(rotated.note.as_deref().unwrap().contains("named constants"));
 }

@@ -131,25 +131,57 @@ struct Motion {
     al: V3,
 }
 
-/// The ten wrench columns (moment about the origin, force) of a body with this motion.
+/// (ω × e_a) scaled by ω_b, from the products P[i][j] = ω_i ω_j: entry i is Σ_j ε_ija P[j][b].
+fn cross_unit_scaled(p: &[[Poly; 3]; 3], a: usize, b: usize) -> Result<V3, SymbolicError> {
+    let mut out = zero3();
+    for i in 0..3 {
+        if i == a {
+            continue;
+        }
+        let j = 3 - i - a;
+        // ε_ija = +1 when (i, j, a) is an even permutation of (0, 1, 2).
+        out[i] = if (i + 1) % 3 == j {
+            p[j][b].clone()
+        } else {
+            p[j][b].neg()?
+        };
+    }
+    Ok(out)
+}
+
+/// The ten wrench columns (moment about the origin, force) of a body with
+/// this motion. The velocity terms need only the six products ωᵢωⱼ:
+/// ω × (ω × eₐ) = ω ωₐ − eₐ |ω|², and ω × (E_rc ω) = ω_c (ω × e_r) + ω_r (ω × e_c).
 fn wrench_columns(m: &Motion) -> Result<Vec<(V3, V3)>, SymbolicError> {
+    let mut p: [[Poly; 3]; 3] = Default::default();
+    for i in 0..3 {
+        for j in i..3 {
+            p[i][j] = m.w[i].mul(&m.w[j])?;
+            p[j][i] = p[i][j].clone();
+        }
+    }
+    let square = p[0][0].add(&p[1][1])?.add(&p[2][2])?;
     let mut out = Vec::with_capacity(10);
     out.push((zero3(), m.al.clone()));
     for a in 0..3 {
         let e = unit(a);
-        let force = add3(&cross(&m.wd, &e)?, &cross(&m.w, &cross(&m.w, &e)?)?)?;
+        let mut force = cross(&m.wd, &e)?;
+        for i in 0..3 {
+            force[i].add_assign(&p[i][a])?;
+        }
+        force[a] = force[a].sub(&square)?;
         out.push((cross(&e, &m.al)?, force));
     }
-    // K(v) = E_rc v for the symmetric unit tensor of entry (r, c).
-    let apply = |r: usize, c: usize, v: &V3| {
-        let mut out = zero3();
-        out[r] = v[c].clone();
-        out[c] = v[r].clone();
-        out
-    };
     for (r, c) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)] {
-        let moment = add3(&apply(r, c, &m.wd), &cross(&m.w, &apply(r, c, &m.w))?)?;
-        out.push((moment, zero3()));
+        // E_rc v for the symmetric unit tensor of entry (r, c).
+        let mut moment = zero3();
+        moment[r] = m.wd[c].clone();
+        moment[c] = m.wd[r].clone();
+        let mut velocity = cross_unit_scaled(&p, r, c)?;
+        if r != c {
+            velocity = add3(&velocity, &cross_unit_scaled(&p, c, r)?)?;
+        }
+        out.push((add3(&moment, &velocity)?, zero3()));
     }
     Ok(out)
 }

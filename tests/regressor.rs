@@ -175,3 +175,40 @@ fn base_combinations_are_exact_rationals_of_the_geometry() {
     assert!(!rotated.exact);
     assert!(rotated.note.as_deref().unwrap().contains("named constants"));
 }
+
+/// A chain of `n` revolute joints about z, 0.1 m apart.
+fn chain_urdf(n: usize) -> String {
+    let mut t = String::from("<robot name=\"chain\"><link name=\"l0\"/>");
+    for k in 1..=n {
+        t += &format!(
+            "<link name=\"l{k}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\
+             <joint name=\"j{k}\" type=\"continuous\"><parent link=\"l{}\"/><child link=\"l{k}\"/><origin xyz=\"0.1 0 0\"/><axis xyz=\"0 0 1\"/></joint>",
+            k - 1
+        );
+    }
+    t + "</robot>"
+}
+
+#[test]
+fn sizes_are_bounded_before_anything_is_allocated() {
+    use armcheck::symbolic::SymbolicError;
+    use armcheck::symbolic::regressor::MAX_DOF;
+    let big =
+        ArmModel::from_urdf_str(&chain_urdf(MAX_DOF + 1), "<chain>", &Default::default()).unwrap();
+    let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+    let chain = ChainPoly::build(&big, &rule, ParameterTable::default()).unwrap();
+    assert!(matches!(regressor(&chain), Err(SymbolicError::Usage(m)) if m.contains("at most 64")));
+    let small = ArmModel::from_urdf_str(&chain_urdf(2), "<chain>", &Default::default()).unwrap();
+    let chain = ChainPoly::build(&small, &rule, ParameterTable::default()).unwrap();
+    let y = regressor(&chain).unwrap();
+    let pi = standard_parameters(&small);
+    for states in [0, 1_000_000] {
+        assert!(matches!(
+            base_parameters(&small, &y, &chain.table, &pi, states, 1),
+            Err(SymbolicError::Usage(_))
+        ));
+    }
+    // Planar chain about z, no gravity along the plane: ZZ1R, MX2, MY2, ZZ2 (the horizontal 2R arm).
+    let base = base_parameters(&small, &y, &chain.table, &pi, 20, 1).unwrap();
+    assert_eq!(base.count, 4);
+}

@@ -35,12 +35,15 @@ use super::SymbolicError;
 use super::params::ParameterTable;
 use super::poly::{Mono, Poly, VarKind, kind_of};
 use super::rational::{Overflow, Rational};
-use super::regressor::StandardParameter;
+use super::regressor::{MAX_DOF, StandardParameter};
 
 /// States stacked for the numerical rank, unless asked otherwise.
 pub const DEFAULT_STATES: usize = 100;
 /// Their seed.
 pub const DEFAULT_SEED: u64 = 15;
+/// The most entries of the stacked regressor, states · 10n² (40 MB of floats;
+/// 100 states of 64 joints need 4.1 million).
+pub const MAX_STACKED: usize = 5_000_000;
 
 /// Preference among a body's ten columns (indices into its block of π) when
 /// choosing the independent ones: the first independent ones are kept.
@@ -414,10 +417,22 @@ pub fn base_parameters(
     states: usize,
     seed: u64,
 ) -> Result<BaseParameters, SymbolicError> {
-    if states == 0 {
-        return Err(SymbolicError::Usage(
-            "the base parameters need at least one state".into(),
-        ));
+    if y.len() > MAX_DOF
+        || y.iter().any(|row| row.len() != 10 * y.len())
+        || pi.len() != 10 * y.len()
+    {
+        return Err(SymbolicError::Usage(format!(
+            "the base parameters need Y of n × 10n entries (n ≤ {MAX_DOF}) and π of 10n, not {} rows and {} parameters",
+            y.len(),
+            pi.len()
+        )));
+    }
+    let entries = states.saturating_mul(10 * y.len() * y.len());
+    if states == 0 || entries > MAX_STACKED {
+        return Err(SymbolicError::Usage(format!(
+            "the base parameters stack at least one state and at most {MAX_STACKED} entries of Y, not {states} states of {} joints",
+            y.len()
+        )));
     }
     let draws = RandomState::many(model, seed, states);
     let a = stacked(y, table, &draws);

@@ -38,6 +38,11 @@ use super::derive::joint_transform;
 use super::poly::{Poly, VarKind, var};
 use super::rational::Rational;
 
+/// The most moving joints for which Y is derived: Y has 10n² entries, and
+/// the base parameters stack it over 100 states, 8000·n² bytes of floats
+/// (33 MB at 64 joints).
+pub const MAX_DOF: usize = 64;
+
 /// The names of the ten standard parameters of a body, in π's order (body index appended).
 pub const STANDARD: [&str; 10] = ["m", "MX", "MY", "MZ", "XX", "XY", "XZ", "YY", "YZ", "ZZ"];
 
@@ -191,6 +196,11 @@ fn wrench_columns(m: &Motion) -> Result<Vec<(V3, V3)>, SymbolicError> {
 /// (a joint and the bodies before it) are 0.
 pub fn regressor(chain: &ChainPoly) -> Result<Vec<Vec<Poly>>, SymbolicError> {
     let n = chain.joints.len();
+    if n > MAX_DOF {
+        return Err(SymbolicError::Usage(format!(
+            "the regressor is derived for at most {MAX_DOF} moving joints, not {n}: it has 10n² entries"
+        )));
+    }
     let transforms: Vec<(M3, V3)> = chain
         .joints
         .iter()

@@ -376,6 +376,9 @@ impl Derivation {
                 p.meaning
             );
         }
+        if self.terms.is_empty() {
+            return t + &self.regressor_markdown();
+        }
         t += "\n| term | closed form |\n|---|---|\n";
         for x in &self.terms {
             t += &format!("| `{}` | `{}` |\n", x.term, x.expr);
@@ -397,6 +400,9 @@ impl Derivation {
                 p.value,
                 p.meaning
             );
+        }
+        if self.terms.is_empty() {
+            return t + &self.regressor_text();
         }
         t += "\n";
         for x in &self.terms {

@@ -33,7 +33,7 @@ use crate::dynamics::RandomState;
 
 use super::SymbolicError;
 use super::params::ParameterTable;
-use super::poly::{Mono, Poly, VarKind, kind_of};
+use super::poly::{Mono, Poly, Var, VarKind, kind_of};
 use super::rational::{Overflow, Rational};
 use super::regressor::{MAX_DOF, StandardParameter};
 
@@ -112,43 +112,67 @@ pub struct BaseParameters {
     pub no_effect: Vec<String>,
 }
 
-/// The value of every variable at one state, the parameters at their values.
-fn evaluate(y: &[Vec<Poly>], table: &ParameterTable, s: &RandomState, out: &mut [f64]) {
-    let (cos, sin): (Vec<f64>, Vec<f64>) = s.q.iter().map(|q| (q.cos(), q.sin())).unzip();
-    let params = table.values();
-    let value = |v| {
-        let (kind, i) = kind_of(v);
-        match kind {
-            VarKind::Cos => cos[i],
-            VarKind::Sin => sin[i],
-            VarKind::Q => s.q[i],
-            VarKind::Qd => s.qd[i],
-            VarKind::Qdd => s.qdd[i],
-            VarKind::Param => params[i],
-        }
-    };
-    for (row, out) in y
-        .iter()
-        .zip(out.chunks_mut(y.first().map_or(1, Vec::len).max(1)))
-    {
-        for (p, o) in row.iter().zip(out) {
-            *o = p.eval(&value);
-        }
+/// The value of a variable at one state, the parameters at their values.
+fn value(v: Var, s: &RandomState, params: &[f64]) -> f64 {
+    let (kind, i) = kind_of(v);
+    match kind {
+        VarKind::Cos => s.q[i].cos(),
+        VarKind::Sin => s.q[i].sin(),
+        VarKind::Q => s.q[i],
+        VarKind::Qd => s.qd[i],
+        VarKind::Qdd => s.qdd[i],
+        VarKind::Param => params[i],
     }
 }
 
-/// Y evaluated at each state, stacked: rows = states × joints.
+/// Y evaluated at each state, stacked: rows = states × joints. The
+/// polynomials are flattened once (coefficients as floats, variables as
+/// slots of a per-state table), then evaluated state by state.
 pub fn stacked(y: &[Vec<Poly>], table: &ParameterTable, states: &[RandomState]) -> DMatrix<f64> {
     let n = y.len();
     let columns = y.first().map_or(0, Vec::len);
-    let mut rows = vec![0.0; n * columns];
+    let mut slots: Vec<Var> = Vec::new();
+    let mut slot_of: HashMap<Var, usize> = HashMap::new();
+    // (row, column, first term); terms as (coefficient, first factor), factors as slots.
+    let mut entries: Vec<(usize, usize, usize)> = Vec::new();
+    let mut terms: Vec<(f64, usize)> = Vec::new();
+    let mut factors: Vec<usize> = Vec::new();
+    for (i, row) in y.iter().enumerate() {
+        for (c, p) in row.iter().enumerate() {
+            if p.is_zero() {
+                continue;
+            }
+            entries.push((i, c, terms.len()));
+            for (mono, coef) in p.terms() {
+                terms.push((coef.to_f64(), factors.len()));
+                for v in mono {
+                    let slot = *slot_of.entry(*v).or_insert_with(|| {
+                        slots.push(*v);
+                        slots.len() - 1
+                    });
+                    factors.push(slot);
+                }
+            }
+        }
+    }
+    let params = table.values();
+    let mut values = vec![0.0; slots.len()];
     let mut a = DMatrix::zeros(states.len() * n, columns);
     for (k, s) in states.iter().enumerate() {
-        evaluate(y, table, s, &mut rows);
-        for i in 0..n {
-            for c in 0..columns {
-                a[(k * n + i, c)] = rows[i * columns + c];
+        for (x, v) in values.iter_mut().zip(&slots) {
+            *x = value(*v, s, &params);
+        }
+        for (e, &(i, c, first)) in entries.iter().enumerate() {
+            let last = entries.get(e + 1).map_or(terms.len(), |next| next.2);
+            let mut sum = 0.0;
+            for t in first..last {
+                let (coef, from) = terms[t];
+                let to = terms.get(t + 1).map_or(factors.len(), |next| next.1);
+                sum += factors[from..to]
+                    .iter()
+                    .fold(coef, |acc, slot| acc * values[*slot]);
             }
+            a[(k * n + i, c)] = sum;
         }
     }
     a

@@ -1,5 +1,6 @@
 //! `armcheck derive`: the JSON contract, the formats, and the round trip
-//! derive --format toml → audit --equations through the binary.
+//! derive --format toml → audit --equations through the binary, with and
+//! without the regressor.
 
 use std::process::{Command, Output};
 
@@ -99,4 +100,129 @@ fn derived_toml_audits_to_holds() {
         assert_eq!(i["difference"], Value::Null);
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn json_has_y_pi_and_the_base_parameters() {
+    let v: Value = serde_json::from_str(&stdout(&[
+        "derive",
+        "urdf/planar_2link.urdf",
+        "--terms",
+        "regressor",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(v["terms"].as_array().unwrap().len(), 0);
+    let r = &v["regressor"];
+    let pi = r["parameters"].as_array().unwrap();
+    assert_eq!(pi.len(), 20);
+    assert_eq!(pi[0]["name"], "m1");
+    assert_eq!(pi[0]["value"], 2.0);
+    assert_eq!(pi[9]["name"], "ZZ1");
+    assert_eq!(pi[17]["name"], "YY2");
+    // YY1 (column 8) acts on joint 1 as YY1·q̈1 (the axis is y); listed
+    // entries are the nonzero ones, the rest counted.
+    let items = r["items"].as_array().unwrap();
+    let yy1 = items.iter().find(|i| i["id"] == "Y[1,8]").unwrap();
+    assert_eq!(yy1["parameter"], "YY1");
+    assert_eq!(yy1["expr"], "qdd1");
+    assert_eq!(yy1["latex"], "\\ddot{q}_{1}");
+    assert_eq!(
+        items.len() + r["zero_entries"].as_u64().unwrap() as usize,
+        40
+    );
+    assert!(items.iter().all(|i| i["expr"] != "0"));
+    // Lengths and gravity stay symbols under the default --symbols all.
+    let y111 = items.iter().find(|i| i["id"] == "Y[1,11]").unwrap();
+    assert_eq!(y111["expr"], "qdd1*a1^2 + a1*g*cos(q1)");
+    assert_eq!(v["parameters"]["a1"]["binding"], "length(link1)");
+    // Only what the output uses is listed: Y holds no mass symbol.
+    assert_eq!(v["parameters"].get("m1"), None);
+    let b = &v["base"];
+    assert_eq!(b["count"], 6);
+    assert_eq!(b["standard"], 20);
+    assert_eq!(b["states"], 100);
+    assert_eq!(b["exact"], true);
+    assert!(b["threshold"].as_f64().unwrap() > 0.0);
+    assert!(b["gap"].as_f64().unwrap() > 1e10);
+    let c = b["combinations"].as_array().unwrap();
+    assert_eq!(c.len(), 6);
+    assert_eq!(c[0]["name"], "MX1R");
+    assert_eq!(c[0]["expr"], "MX1 + 1/2*m2");
+    // MX1 + m2/2 = 0.5 + 0.75.
+    assert_eq!(c[0]["value"], 1.25);
+    assert_eq!(b["no_effect"][0], "m1");
+}
+
+#[test]
+fn every_format_has_the_regressor_and_the_base() {
+    let args = |f: &'static str| {
+        [
+            "derive",
+            "urdf/spherical_arm.urdf",
+            "--terms",
+            "regressor",
+            "--format",
+            f,
+        ]
+    };
+    let latex = stdout(&args("latex"));
+    assert!(latex.contains("Y_{1,10} &= "), "{latex}");
+    assert!(
+        latex.contains("ZZ_{1}^{R} &= ZZ_{1} + YY_{2} + \\frac{9}{400}\\,m_{3} + YY_{3}"),
+        "{latex}"
+    );
+    assert_eq!(latex.matches("\\begin{align*}").count(), 2);
+    let md = stdout(&args("markdown"));
+    assert!(md.contains("#### Base parameters"), "{md}");
+    assert!(
+        md.contains("| `ZZ1R` | `ZZ1 + YY2 + 9/400*m3 + YY3` |"),
+        "{md}"
+    );
+    let text = stdout(&["derive", "urdf/spherical_arm.urdf", "--terms", "regressor"]);
+    assert!(text.contains("15 base parameters of 30 standard"), "{text}");
+    let toml_text = stdout(&args("toml"));
+    let t: toml::Table = toml::from_str(&toml_text).unwrap();
+    assert_eq!(t["base"]["count"].as_integer(), Some(15));
+    assert_eq!(t["regressor"]["parameters"].as_array().unwrap().len(), 30);
+    assert!(!t["regressor"]["item"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn toml_with_the_regressor_still_audits_to_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("mine.toml");
+    std::fs::write(
+        &file,
+        stdout(&[
+            "derive",
+            "urdf/spherical_arm.urdf",
+            "--terms",
+            "M,G,regressor",
+            "--format",
+            "toml",
+        ]),
+    )
+    .unwrap();
+    let v: Value = serde_json::from_str(&stdout(&[
+        "audit",
+        "urdf/spherical_arm.urdf",
+        "--equations",
+        file.to_str().unwrap(),
+        "--states",
+        "50",
+        "--json",
+    ]))
+    .unwrap();
+    let items = v["items"].as_array().unwrap();
+    // 6 M, 3 G; the regressor tables are not items.
+    assert_eq!(items.len(), 9);
+    assert!(items.iter().all(|i| i["verdict"] == "holds"));
+}
+
+#[test]
+fn a_bad_terms_word_still_names_regressor() {
+    let out = armcheck(&["derive", "urdf/planar_2link.urdf", "--terms", "M,Y"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("regressor"));
 }

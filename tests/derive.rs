@@ -1,19 +1,25 @@
 //! `symbolic`: the derived closed forms agree with the recursive model and
-//! the chain's forward kinematics on every shipped arm up to 6 joints.
+//! the chain's forward kinematics on every shipped arm up to 6 joints; Y π
+//! equals the recursive inverse dynamics, and the base parameters reproduce
+//! τ with a full-rank regressor, in the counts the literature gives.
 
 mod common;
 
 use armcheck::ArmModel;
-use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
+use armcheck::dynamics::{Dynamics, RECURSIVE};
 use armcheck::kinematics::tool_pose;
-use armcheck::symbolic::chain::Parameterisation;
+use armcheck::symbolic::base::{
+    BaseParameters, DEFAULT_SEED, DEFAULT_STATES, base_parameters, stacked,
+};
+use armcheck::symbolic::chain::{ChainPoly, Parameterisation};
 use armcheck::symbolic::derive::{TermSet, Terms};
 use armcheck::symbolic::params::{ParameterTable, SymbolChoice};
 use armcheck::symbolic::poly::Poly;
+use armcheck::symbolic::regressor::{regressor, standard_parameters};
 use armcheck::symbolic::report::derive_terms;
 use common::{MIXED_ARM_URDF, load_urdf, random_states};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 const EVERYTHING: TermSet = TermSet {
     mass: true,
@@ -124,4 +130,182 @@ fn derived_terms_agree_with_recursive_on_every_arm() {
             );
         }
     }
+}
+
+#[test]
+fn y_times_pi_is_rnea() {
+    for arm in arms() {
+        for symbols in [SymbolChoice::all(), SymbolChoice(Vec::new())] {
+            let rule = Parameterisation::Symbols(symbols.clone());
+            let chain = ChainPoly::build(&arm, &rule, ParameterTable::default()).unwrap();
+            let y = regressor(&chain).unwrap();
+            let pi: Vec<f64> = standard_parameters(&arm).iter().map(|p| p.value).collect();
+            let mut rnea = RECURSIVE.build(&arm).unwrap();
+            let n = arm.dof();
+            let mut tau = DVector::zeros(n);
+            let mut worst: f64 = 0.0;
+            for s in random_states(7, &arm, 50) {
+                rnea.inverse_dynamics(&s.q, &s.qd, &s.qdd, &mut tau)
+                    .unwrap();
+                let eval = chain
+                    .table
+                    .evaluator(s.q.as_slice(), s.qd.as_slice(), s.qdd.as_slice());
+                for i in 0..n {
+                    let t: f64 = y[i].iter().zip(&pi).map(|(p, v)| p.eval(&eval) * v).sum();
+                    worst = worst.max((t - tau[i]).abs() / tau.amax());
+                }
+            }
+            // Exact polynomials evaluated in f64 against recursive f64 Newton–Euler:
+            // both round at every operation (measured ≤ 2.5e-15; 1e-12 is a few
+            // thousand ulps, far below any wrong term, which is of order 1).
+            assert!(worst < 1e-12, "{} {:?}: {worst:e}", arm.source, symbols.0);
+        }
+    }
+}
+
+/// Y with the URDF's geometry, its variables' table, π and the base parameters.
+fn numeric(arm: &ArmModel) -> (Vec<Vec<Poly>>, ParameterTable, BaseParameters) {
+    let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+    let chain = ChainPoly::build(arm, &rule, ParameterTable::default()).unwrap();
+    let y = regressor(&chain).unwrap();
+    let pi = standard_parameters(arm);
+    let base = base_parameters(arm, &y, &chain.table, &pi, DEFAULT_STATES, DEFAULT_SEED).unwrap();
+    (y, chain.table, base)
+}
+
+#[test]
+fn base_parameters_reproduce_tau_with_a_full_rank_regressor() {
+    for arm in arms() {
+        let (y, table, base) = numeric(&arm);
+        let columns: Vec<usize> = base.combinations.iter().map(|c| c.column - 1).collect();
+        assert_eq!(columns.len(), base.count);
+        // Y_B stacked over states other than those the rank was found on.
+        let states = random_states(99, &arm, 60);
+        let yb: DMatrix<f64> = stacked(&y, &table, &states).select_columns(&columns);
+        let sv = yb.singular_values();
+        let (max, min) = (sv.max(), sv.min());
+        // Full column rank: a rank-deficient Y_B would have σ_min at rounding
+        // level (≈ 1e-16 σ_max); the measured gaps at the rank are ≥ 1e14.
+        assert!(
+            min > 1e-10 * max,
+            "{}: σ_min/σ_max = {:e}",
+            arm.source,
+            min / max
+        );
+        let pib = DVector::from_iterator(base.count, base.combinations.iter().map(|c| c.value));
+        let tau_b = &yb * pib;
+        let mut rnea = RECURSIVE.build(&arm).unwrap();
+        let n = arm.dof();
+        let mut tau = DVector::zeros(n);
+        for (k, s) in states.iter().enumerate() {
+            rnea.inverse_dynamics(&s.q, &s.qd, &s.qdd, &mut tau)
+                .unwrap();
+            for i in 0..n {
+                let gap = (tau_b[k * n + i] - tau[i]).abs() / tau.amax();
+                // Exact K: rounding only. Least-squares K (arms with rotation
+                // constants): its residual is at the rank threshold, ~1e-13.
+                assert!(gap < 1e-12, "{} state {k} joint {i}: {gap:e}", arm.source);
+            }
+        }
+    }
+}
+
+#[test]
+fn base_parameter_counts_are_the_literatures() {
+    // Planar 2R, axes horizontal, gravity in the plane: per link the planar
+    // parameters MX, MZ, YY (about the joint axis y) and m; m1 acts on nothing
+    // (link 1's origin stays on the fixed axis) and m2 regroups into MX1, YY1:
+    // 3 + 3 = 6. Without gravity MX1, MZ1 act on nothing either: 4, the
+    // classical count of the horizontal 2R arm.
+    // Revolute arms whose first axis is vertical and the second not parallel
+    // to it (Mayeda, Yoshida & Osuka 1990): link 1 gives ZZ1R only, every
+    // other link 7 (m, MZ, YY regroup): 7n − 6, so 15 for 3 joints and 36 for
+    // the PUMA 560 (the classical figure) and the UR5.
+    let planar = load_urdf("planar_2link.urdf");
+    let flat = planar.clone().with_gravity(Vector3::zeros());
+    for (arm, expected) in [
+        (planar, 6),
+        (flat, 4),
+        (load_urdf("spherical_arm.urdf"), 15),
+        (load_urdf("test_rotated_inertials.urdf"), 15),
+        (load_urdf("puma560.urdf"), 36),
+        (load_urdf("ur5.urdf"), 36),
+    ] {
+        let (_, _, base) = numeric(&arm);
+        assert_eq!(base.count, expected, "{}", arm.source);
+        assert_eq!(base.standard, 10 * arm.dof());
+        // The rank stands out by many orders of magnitude.
+        assert!(
+            base.gap.unwrap() > 1e10,
+            "{}: gap {:?}",
+            arm.source,
+            base.gap
+        );
+    }
+}
+
+#[test]
+fn base_combinations_are_exact_rationals_of_the_geometry() {
+    let expr = |base: &BaseParameters, name: &str| {
+        base.combinations
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.expr.clone())
+            .unwrap_or_else(|| panic!("no {name} in {:?}", base.combinations))
+    };
+    // Planar 2R, a1 = 0.5 along x of link 1: m2 sits at the elbow, so it adds
+    // a1·m2 to MX1 and a1²·m2 to YY1.
+    let (_, _, planar) = numeric(&load_urdf("planar_2link.urdf"));
+    assert!(planar.exact);
+    assert_eq!(expr(&planar, "MX1R"), "MX1 + 1/2*m2");
+    assert_eq!(expr(&planar, "YY1R"), "YY1 + 1/4*m2");
+    assert_eq!(planar.regrouped, ["m2"]);
+    // PUMA 560: the classical MX2R = MX2 + a2 (m3 + m4 + m5 + m6), a2 = 0.4318 m.
+    let (_, _, puma) = numeric(&load_urdf("puma560.urdf"));
+    assert!(puma.exact, "{:?}", puma.note);
+    assert_eq!(
+        expr(&puma, "MX2R"),
+        "MX2 + 0.4318*m3 + 0.4318*m4 + 0.4318*m5 + 0.4318*m6"
+    );
+    // Rotation constants (angles that are not multiples of π/2) leave floats, and say so.
+    let (_, _, rotated) = numeric(&load_urdf("test_rotated_inertials.urdf"));
+    assert!(!rotated.exact);
+    assert!(rotated.note.as_deref().unwrap().contains("named constants"));
+}
+
+/// A chain of `n` revolute joints about z, 0.1 m apart.
+fn chain_urdf(n: usize) -> String {
+    let mut t = String::from("<robot name=\"chain\"><link name=\"l0\"/>");
+    for k in 1..=n {
+        t += &format!(
+            "<link name=\"l{k}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\
+             <joint name=\"j{k}\" type=\"continuous\"><parent link=\"l{}\"/><child link=\"l{k}\"/><origin xyz=\"0.1 0 0\"/><axis xyz=\"0 0 1\"/></joint>",
+            k - 1
+        );
+    }
+    t + "</robot>"
+}
+
+#[test]
+fn sizes_are_bounded_before_anything_is_allocated() {
+    use armcheck::symbolic::SymbolicError;
+    use armcheck::symbolic::regressor::MAX_DOF;
+    let big =
+        ArmModel::from_urdf_str(&chain_urdf(MAX_DOF + 1), "<chain>", &Default::default()).unwrap();
+    let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+    let chain = ChainPoly::build(&big, &rule, ParameterTable::default()).unwrap();
+    assert!(matches!(regressor(&chain), Err(SymbolicError::Usage(m)) if m.contains("at most 64")));
+    let small = ArmModel::from_urdf_str(&chain_urdf(2), "<chain>", &Default::default()).unwrap();
+    let chain = ChainPoly::build(&small, &rule, ParameterTable::default()).unwrap();
+    let y = regressor(&chain).unwrap();
+    let pi = standard_parameters(&small);
+    for states in [0, 1_000_000] {
+        assert!(matches!(
+            base_parameters(&small, &y, &chain.table, &pi, states, 1),
+            Err(SymbolicError::Usage(_))
+        ));
+    }
+    // Planar chain about z, no gravity along the plane: ZZ1R, MX2, MY2, ZZ2 (the horizontal 2R arm).
+    let base = base_parameters(&small, &y, &chain.table, &pi, 20, 1).unwrap();
+    assert_eq!(base.count, 4);
 }

@@ -226,3 +226,21 @@ fn a_bad_terms_word_still_names_regressor() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("regressor"));
 }
+
+#[test]
+fn the_readme_shows_the_paper_arms_base_parameters_as_computed() {
+    let md = stdout(&[
+        "derive",
+        "urdf/spherical_arm.urdf",
+        "--terms",
+        "regressor",
+        "--format",
+        "markdown",
+    ]);
+    let (_, base) = md.split_once("#### Base parameters\n\n").unwrap();
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    assert!(
+        readme.contains(base),
+        "README's paper-arm base parameters differ from derive's:\n{base}"
+    );
+}

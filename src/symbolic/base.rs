@@ -98,7 +98,8 @@ pub struct BaseParameters {
     pub threshold: f64,
     /// |R_kk| of the pivoted QR, in pivot order.
     pub r_diagonal: Vec<f64>,
-    /// |R_rr| / |R_r+1,r+1|: how clearly the rank stands out (`None` at full rank).
+    /// |R_rr| / |R_r+1,r+1|: how clearly the rank stands out (`None` at full
+    /// rank, at rank 0, or when the other columns are exactly 0: no finite gap).
     pub gap: Option<f64>,
     /// True when K is exact (rational, proven as a polynomial identity).
     pub exact: bool,
@@ -442,11 +443,13 @@ pub fn base_parameters(
     seed: u64,
 ) -> Result<BaseParameters, SymbolicError> {
     if y.len() > MAX_DOF
+        || y.len() != model.dof()
         || y.iter().any(|row| row.len() != 10 * y.len())
         || pi.len() != 10 * y.len()
     {
         return Err(SymbolicError::Usage(format!(
-            "the base parameters need Y of n × 10n entries (n ≤ {MAX_DOF}) and π of 10n, not {} rows and {} parameters",
+            "the base parameters need Y of n × 10n entries and π of 10n, n the arm's {} joints (at most {MAX_DOF}), not {} rows and {} parameters",
+            model.dof(),
             y.len(),
             pi.len()
         )));
@@ -465,9 +468,10 @@ pub fn base_parameters(
     let largest = r_diagonal.first().copied().unwrap_or(0.0);
     let threshold = rows.max(columns) as f64 * f64::EPSILON * largest;
     let count = r_diagonal.iter().take_while(|r| **r > threshold).count();
-    let gap = r_diagonal
-        .get(count)
-        .map(|next| r_diagonal[count.saturating_sub(1)] / next);
+    let gap = match (count.checked_sub(1), r_diagonal.get(count)) {
+        (Some(last), Some(next)) if *next > 0.0 => Some(r_diagonal[last] / next),
+        _ => None,
+    };
     let mut note = None;
     let mut kept = greedy_columns(&a, threshold);
     if kept.len() != count {

@@ -244,3 +244,55 @@ fn the_readme_shows_the_paper_arms_base_parameters_as_computed() {
         "README's paper-arm base parameters differ from derive's:\n{base}"
     );
 }
+
+#[test]
+fn inertial_symbols_leave_y_alone_and_states_are_chosen() {
+    let json = |symbols: &str, states: &str| -> Value {
+        serde_json::from_str(&stdout(&[
+            "derive",
+            "urdf/puma560.urdf",
+            "--terms",
+            "regressor",
+            "--symbols",
+            symbols,
+            "--states",
+            states,
+            "--seed",
+            "3",
+            "--json",
+        ]))
+        .unwrap()
+    };
+    let none = json("none", "100");
+    let inertial = json("mass,com,inertia", "100");
+    // π is the symbolic part: masses, centres of mass and inertias are not in Y.
+    assert_eq!(none["regressor"]["items"], inertial["regressor"]["items"]);
+    assert_eq!(
+        none["base"]["combinations"],
+        inertial["base"]["combinations"]
+    );
+    // Fewer states (7 × 6 = 42 rows ≥ 36) find the same 36 and the same combinations.
+    let few = json("none", "7");
+    assert_eq!(few["base"]["states"], 7);
+    assert_eq!(few["base"]["rows"], 42);
+    assert_eq!(few["base"]["count"], 36);
+    assert_eq!(few["base"]["combinations"].as_array().unwrap().len(), 36);
+    let names = |v: &Value| -> Vec<String> {
+        v["base"]["combinations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["expr"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(names(&few), names(&none));
+    let out = armcheck(&[
+        "derive",
+        "urdf/puma560.urdf",
+        "--terms",
+        "regressor",
+        "--states",
+        "0",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+}

@@ -2,6 +2,7 @@
 
 use clap::Args;
 
+use armcheck::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES};
 use armcheck::symbolic::params::SymbolChoice;
 use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
 
@@ -18,6 +19,12 @@ pub(crate) struct DeriveArgs {
     /// Which terms: a list of M, C, G, b, fk, regressor (Y with τ = Y π, and the base parameters).
     #[arg(long, default_value = "M,C,G,b")]
     pub(crate) terms: String,
+    /// With regressor: random states over which Y is stacked for the base parameters' rank.
+    #[arg(long, default_value_t = DEFAULT_STATES)]
+    pub(crate) states: usize,
+    /// With regressor: the seed of those states.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub(crate) seed: u64,
     /// toml (an equations file the audit reads), latex (amsmath) or markdown; plain text when absent.
     #[arg(long)]
     pub(crate) format: Option<String>,
@@ -33,7 +40,8 @@ pub(crate) fn run(args: &DeriveArgs) -> Result<(), Failure> {
         symbols: SymbolChoice::parse(&args.symbols)?,
         terms,
         regressor,
-        ..DeriveOptions::default()
+        base_states: args.states,
+        base_seed: args.seed,
     };
     let d = derive_arm(&model, &options)?;
     if args.out.json {

@@ -53,7 +53,8 @@ pub struct RegressorReport {
     pub monomials: usize,
     /// Wall time of deriving Y (s), printing excluded.
     pub seconds: f64,
-    /// Wall time of the base parameters (s).
+    /// Wall time of the base parameters (s), with the Y of the URDF's
+    /// geometry they need when `--symbols` keeps lengths or gravity.
     pub base_seconds: f64,
 }
 
@@ -93,31 +94,28 @@ pub(super) fn regressor_and_base(
     let symbolic_geometry = [SymbolKind::Length, SymbolKind::Gravity]
         .iter()
         .any(|k| options.symbols.names(*k));
-    let base = if symbolic_geometry {
-        let numeric = ChainPoly::build(
-            model,
-            &Parameterisation::Symbols(SymbolChoice(Vec::new())),
-            ParameterTable::default(),
-        )?;
-        let y = regressor(&numeric)?;
-        base_parameters(
-            model,
-            &y,
-            &numeric.table,
-            &pi,
-            options.base_states,
-            options.base_seed,
-        )?
-    } else {
-        base_parameters(
-            model,
-            &y,
-            &chain.table,
-            &pi,
-            options.base_states,
-            options.base_seed,
-        )?
+    let numeric = symbolic_geometry
+        .then(|| {
+            ChainPoly::build(
+                model,
+                &Parameterisation::Symbols(SymbolChoice(Vec::new())),
+                ParameterTable::default(),
+            )
+        })
+        .transpose()?;
+    let numeric_y = numeric.as_ref().map(regressor).transpose()?;
+    let (base_y, table) = match (&numeric, &numeric_y) {
+        (Some(c), Some(ny)) => (ny.as_slice(), &c.table),
+        _ => (y.as_slice(), &chain.table),
     };
+    let base = base_parameters(
+        model,
+        base_y,
+        table,
+        &pi,
+        options.base_states,
+        options.base_seed,
+    )?;
     let base_seconds = started.elapsed().as_secs_f64();
     let zero_entries = y.len() * pi.len() - items.len();
     Ok((

@@ -309,3 +309,15 @@ fn sizes_are_bounded_before_anything_is_allocated() {
     let base = base_parameters(&small, &y, &chain.table, &pi, 20, 1).unwrap();
     assert_eq!(base.count, 4);
 }
+
+#[test]
+fn one_vertical_joint_has_one_base_parameter_and_no_finite_gap() {
+    // A single joint about z with gravity along z: τ = ZZ1 q̈ exactly, every
+    // other column of Y is 0, so nothing is left to measure a gap against.
+    let arm = ArmModel::from_urdf_str(&chain_urdf(1), "<chain>", &Default::default()).unwrap();
+    let (_, _, base) = numeric(&arm);
+    assert_eq!(base.count, 1);
+    assert_eq!(base.combinations[0].expr, "ZZ1");
+    assert_eq!(base.gap, None);
+    assert_eq!(base.no_effect.len(), 9);
+}

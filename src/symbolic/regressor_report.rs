@@ -155,8 +155,11 @@ impl BaseParameters {
             self.rows,
             self.rule,
             self.threshold,
-            self.gap
-                .map_or("none (full rank)".to_string(), |g| format!("{g:.3e}")),
+            match self.gap {
+                Some(g) => format!("{g:.3e}"),
+                None if self.count == self.standard => "none (full rank)".to_string(),
+                None => "infinite (the other columns are exactly 0)".to_string(),
+            },
             match &self.note {
                 Some(n) if !self.exact => n.clone(),
                 Some(n) => format!("exact (proven as polynomial identities); {n}"),

@@ -47,7 +47,7 @@
 //! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
-//! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G |
+//! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G, regressor, base parameters |
 //! | engine | [`engine`] | the Rapier multibody: a model and a plant |
 //! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
 //! | control | [`control`] | linearisation, CARE, LQR, PID |

@@ -9,6 +9,10 @@
 //! - [`params`], [`chain`]: the arm's quantities as symbols or exact numbers;
 //! - [`derive`](mod@derive): M by the composite-rigid-body recursion, the Christoffel C,
 //!   b = C q̇, G and the tool's forward kinematics;
+//! - [`regressor`]: Y(q, q̇, q̈) with τ = Y π over the ten standard
+//!   parameters of every body, by Newton–Euler over the ring;
+//! - [`base`]: the base parameters, by the numerical rank of Y stacked
+//!   over random states and exact rational combinations;
 //! - [`report`]: `armcheck derive`'s output (JSON, TOML the audit reads,
 //!   LaTeX, Markdown).
 //!
@@ -20,12 +24,15 @@
 //! # Ok::<(), armcheck::symbolic::rational::Overflow>(())
 //! ```
 
+pub mod base;
 pub mod chain;
 pub mod derive;
 pub mod params;
 pub mod poly;
 pub mod print;
 pub mod rational;
+pub mod regressor;
+pub mod regressor_report;
 pub mod report;
 
 use thiserror::Error;

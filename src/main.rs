@@ -16,6 +16,7 @@ use armcheck::audit::equations::Equations;
 use armcheck::audit::{self, AuditOptions, Verdict};
 use armcheck::control::{LqrWeights, PidGains};
 use armcheck::crosscheck::{self, TermOptions};
+use armcheck::dynamics::ModelBuilder;
 use armcheck::kinematics::ToolFrame;
 use armcheck::model::ArmSummary;
 use armcheck::models::{self, ModelTerms};
@@ -123,15 +124,18 @@ impl Design {
         Ok(w)
     }
 
+    /// The move's setup, its model found among `registry` (the registry
+    /// with MuJoCo read as `--mujoco-compiler` says).
     fn setup(
         &self,
         model: &ArmModel,
         start: DVector<f64>,
         goal: DVector<f64>,
+        registry: &[ModelBuilder],
     ) -> Result<MoveSetup, Failure> {
         let mut setup = MoveSetup::new(start, goal);
         setup.weights = self.weights(model.dof())?;
-        setup.model = models::by_name(&self.model)?;
+        setup.model = models::by_name_in(registry, &self.model)?;
         setup.saturation = self.saturation;
         Ok(setup)
     }
@@ -203,9 +207,11 @@ enum Command {
         /// Joint velocities, root first (default zero).
         #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
         qd: Option<Joints>,
-        /// closed-form, paper-printed, lagrange-euler, recursive, rapier, or all.
+        /// closed-form, paper-printed, lagrange-euler, recursive, rapier, mujoco (feature), or all.
         #[arg(long, default_value = "all")]
         model: String,
+        #[command(flatten)]
+        mujoco: cli::mujoco::MujocoCompiler,
         #[command(flatten)]
         out: Output,
     },
@@ -217,6 +223,8 @@ enum Command {
         goal: Goal,
         #[command(flatten)]
         design: Design,
+        #[command(flatten)]
+        mujoco: cli::mujoco::MujocoCompiler,
         #[command(flatten)]
         out: Output,
     },
@@ -291,6 +299,11 @@ enum Command {
         /// Relative tolerance of the terms.
         #[arg(long = "tol", default_value = "1e-9", allow_hyphen_values = true, value_parser = positive)]
         tolerance: f64,
+        #[command(flatten)]
+        mujoco: cli::mujoco::MujocoArgs,
+        /// Write the figure of the closed-loop gap to the analytic plant here (SVG).
+        #[arg(long = "figures", value_name = "DIR")]
+        figures: Option<PathBuf>,
         #[command(flatten)]
         out: Output,
     },
@@ -542,6 +555,7 @@ fn dynamics_command(
     q: &Joints,
     qd: Option<&Joints>,
     name: &str,
+    registry: &[ModelBuilder],
     out: &Output,
 ) -> Result<(), Failure> {
     let model = arm.load()?;
@@ -551,8 +565,8 @@ fn dynamics_command(
         None => DVector::zeros(model.dof()),
     };
     let (builders, skip) = match name {
-        "all" => (models::ALL.to_vec(), true),
-        one => (vec![models::by_name(one)?], false),
+        "all" => (registry.to_vec(), true),
+        one => (vec![models::by_name_in(registry, one)?], false),
     };
     let report = models::evaluate_terms(&model, &builders, &q, &qd, skip)?;
     emit(out, &report, |r| {
@@ -695,10 +709,16 @@ fn joints_or_ik(
     }
 }
 
-fn lqr_command(arm: &Arm, goal: &Goal, design: &Design, out: &Output) -> Result<(), Failure> {
+fn lqr_command(
+    arm: &Arm,
+    goal: &Goal,
+    design: &Design,
+    registry: &[ModelBuilder],
+    out: &Output,
+) -> Result<(), Failure> {
     let model = arm.load()?;
     let q = goal_q(&model, goal)?;
-    let setup = design.setup(&model, q.clone(), q)?;
+    let setup = design.setup(&model, q.clone(), q, registry)?;
     let d = design_lqr(&model, &setup)?;
     let report = LqrReport::new(&setup, &d);
     emit(out, &report, |r| {
@@ -767,6 +787,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         &model,
         joints_or_ik(&model, from.as_ref(), from_xyz.as_ref(), *branch, "--from")?,
         joints_or_ik(&model, to.as_ref(), to_xyz.as_ref(), *branch, "--to")?,
+        &mujoco.compiler.models()?,
     )?;
     setup.dt = *dt;
     setup.duration = *duration;
@@ -801,13 +822,13 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
     let plants = if plant == "mujoco" {
         #[cfg(feature = "mujoco")]
         {
-            let (kind, options) = mujoco.plant(&arm.locks)?;
+            let (kind, options) = mujoco.plant()?;
             setup.mujoco = options;
             vec![kind]
         }
         #[cfg(not(feature = "mujoco"))]
         {
-            let Err(e) = mujoco.plant(&arm.locks);
+            let Err(e) = mujoco.plant();
             return Err(e.into());
         }
     } else {
@@ -878,9 +899,18 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
     })
 }
 
-fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<ExitCode, Failure> {
+fn crosscheck_command(
+    arm: &Arm,
+    options: TermOptions,
+    registry: &[ModelBuilder],
+    figures: Option<&Path>,
+    out: &Output,
+) -> Result<ExitCode, Failure> {
     let model = arm.load()?;
-    let report = crosscheck::crosscheck(&model, &models::ALL, &options)?;
+    let report = crosscheck::crosscheck(&model, registry, &options)?;
+    if let Some(dir) = figures {
+        crosscheck::gap_figure::write_gap_figure(dir, &report)?;
+    }
     emit(out, &report, |r| {
         let (terms, trajectory) = (&r.terms, &r.trajectory);
         let mut t = format!(
@@ -940,7 +970,8 @@ fn crosscheck_command(arm: &Arm, options: TermOptions, out: &Output) -> Result<E
             );
         if let Some(m) = &r.trajectory_mujoco {
             t += &format!(
-                "  MuJoCo (euler): max joint errors {:.3e}, observed order {:.3} → {}\n",
+                "  MuJoCo ({}): max joint errors {:.3e}, observed order {:.3} → {}\n",
+                r.mujoco_integrator.unwrap_or("euler"),
                 m.max_joint_error.iter().fold(0.0, |a: f64, b| a.max(*b)),
                 m.observed_order,
                 if m.converges {
@@ -1067,14 +1098,23 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
             q,
             qd,
             model,
+            mujoco,
             out,
-        } => done(dynamics_command(arm, q, qd.as_ref(), model, out)),
+        } => done(dynamics_command(
+            arm,
+            q,
+            qd.as_ref(),
+            model,
+            &mujoco.models()?,
+            out,
+        )),
         Command::Lqr {
             arm,
             goal,
             design,
+            mujoco,
             out,
-        } => done(lqr_command(arm, goal, design, out)),
+        } => done(lqr_command(arm, goal, design, &mujoco.models()?, out)),
         command @ Command::Simulate { .. } => done(simulate_command(command)),
         Command::Diff(args) => cli::diff::run(args),
         Command::Crosscheck {
@@ -1082,15 +1122,20 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
             states,
             seed,
             tolerance,
+            mujoco,
+            figures,
             out,
         } => {
             let options = TermOptions {
                 states: *states,
                 seed: *seed,
                 tolerance: *tolerance,
+                #[cfg(feature = "mujoco")]
+                mujoco: mujoco.plant()?.1,
                 ..TermOptions::default()
             };
-            crosscheck_command(arm, options, out)
+            let registry = mujoco.compiler.models()?;
+            crosscheck_command(arm, options, &registry, figures.as_deref(), out)
         }
         Command::Reproduce {
             urdf,

@@ -34,13 +34,57 @@ pub const RAPIER: ModelBuilder = ModelBuilder::new(RapierDynamics::NAME, |arm| {
         })
 });
 
-/// Every model, in report order.
-pub const ALL: [ModelBuilder; 5] = [
+/// MuJoCo's reading of the URDF (feature `mujoco`) with the default
+/// [`MujocoOptions`]; [`mujoco`] takes other options.
+#[cfg(feature = "mujoco")]
+pub const MUJOCO: ModelBuilder = ModelBuilder::new(crate::engine::mujoco::NAME, |arm| {
+    build_mujoco(arm, &MujocoOptions::default())
+});
+
+#[cfg(feature = "mujoco")]
+use crate::engine::mujoco::{MujocoDynamics, MujocoOptions};
+
+#[cfg(feature = "mujoco")]
+fn build_mujoco(
+    arm: &ArmModel,
+    options: &MujocoOptions,
+) -> Result<Box<dyn crate::dynamics::Dynamics>, DynamicsError> {
+    MujocoDynamics::new(arm, options)
+        .map(|d| Box::new(d) as Box<dyn crate::dynamics::Dynamics>)
+        .map_err(crate::engine::mujoco::engine)
+}
+
+/// The `mujoco` model read with `options` (`--mujoco-compiler`).
+#[cfg(feature = "mujoco")]
+pub fn mujoco(options: MujocoOptions) -> ModelBuilder {
+    ModelBuilder::configured(crate::engine::mujoco::NAME, move |arm| {
+        build_mujoco(arm, &options)
+    })
+}
+
+/// [`ALL`] with the `mujoco` model read with `options`.
+#[cfg(feature = "mujoco")]
+pub fn with_mujoco(options: &MujocoOptions) -> Vec<ModelBuilder> {
+    ALL.iter()
+        .map(|b| {
+            if b.name() == crate::engine::mujoco::NAME {
+                mujoco(options.clone())
+            } else {
+                b.clone()
+            }
+        })
+        .collect()
+}
+
+/// Every model, in report order (`mujoco` with the feature of that name).
+pub const ALL: &[ModelBuilder] = &[
     CLOSED_FORM,
     PAPER_PRINTED,
     LAGRANGE_EULER,
     RECURSIVE,
     RAPIER,
+    #[cfg(feature = "mujoco")]
+    MUJOCO,
 ];
 
 /// The names of [`ALL`], as `--model` accepts them.
@@ -50,12 +94,22 @@ pub fn names() -> Vec<&'static str> {
 
 /// The model called `name`.
 pub fn by_name(name: &str) -> Result<ModelBuilder, DynamicsError> {
-    ALL.iter()
+    by_name_in(ALL, name)
+}
+
+/// The model called `name` among `models`.
+pub fn by_name_in(models: &[ModelBuilder], name: &str) -> Result<ModelBuilder, DynamicsError> {
+    models
+        .iter()
         .find(|b| b.name() == name)
-        .copied()
+        .cloned()
         .ok_or_else(|| DynamicsError::Unknown {
             name: name.to_string(),
-            known: names().join(", "),
+            known: models
+                .iter()
+                .map(ModelBuilder::name)
+                .collect::<Vec<_>>()
+                .join(", "),
         })
 }
 

@@ -93,7 +93,7 @@ fn the_copy_for_mujoco_spells_the_compiler_out_and_drops_geometry() {
         ],
         ..MujocoOptions::default()
     };
-    let copy = mujoco_urdf(&text, "ur5.urdf", &[], &options).unwrap();
+    let copy = mujoco_urdf(&text, "ur5.urdf", &[], &[], &options.compiler).unwrap();
     assert!(copy.contains(
         r#"<mujoco><compiler discardvisual="true" inertiafromgeom="false" balanceinertia="true" fusestatic="false"/></mujoco>"#
     ), "{copy}");
@@ -104,7 +104,7 @@ fn the_copy_for_mujoco_spells_the_compiler_out_and_drops_geometry() {
         compiler: vec![("angle".into(), "\"degree".into())],
         ..MujocoOptions::default()
     };
-    assert!(mujoco_urdf(&text, "ur5.urdf", &[], &bad).is_err());
+    assert!(mujoco_urdf(&text, "ur5.urdf", &[], &[], &bad.compiler).is_err());
 }
 
 #[test]
@@ -127,8 +127,12 @@ fn mujoco_closed_loop_converges_at_each_integrators_order() {
         shipped("ur5.urdf", None),
     ] {
         for (name, integrator) in MujocoIntegrator::ALL {
-            let agreement =
-                compare_plant_trajectories(&arm, PlantKind::Mujoco(integrator)).unwrap();
+            let agreement = compare_plant_trajectories(
+                &arm,
+                PlantKind::Mujoco(integrator),
+                &Default::default(),
+            )
+            .unwrap();
             eprintln!(
                 "{} {name}: dt {:?} gap {:?} order {:.3}",
                 arm.name, agreement.dt, agreement.max_joint_error, agreement.observed_order

@@ -111,7 +111,7 @@ pub fn judge_matrix(
     {
         return Ok(());
     }
-    let mut e = Evaluator::new(model.clone(), eq, options.reference)?;
+    let mut e = Evaluator::new(model.clone(), eq, options.reference.clone())?;
     let reference = e.coriolis.take().ok_or_else(|| AuditError::Derivation {
         urdf: model.source.clone(),
         message: "no Christoffel reference".into(),

@@ -565,7 +565,7 @@ pub fn audit(
     options: &AuditOptions,
 ) -> Result<AuditReport, AuditError> {
     let params = bind(model, eq)?;
-    let mut at_urdf = Evaluator::new(model.clone(), eq, options.reference)?;
+    let mut at_urdf = Evaluator::new(model.clone(), eq, options.reference.clone())?;
     let mut rng = SplitMix64::new(options.seed);
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
@@ -658,7 +658,7 @@ fn find_idealisation(
             let Some(arm) = ideal::idealise(model, &bodies, how) else {
                 continue;
             };
-            let mut e = Evaluator::new(arm, eq, options.reference)?;
+            let mut e = Evaluator::new(arm, eq, options.reference.clone())?;
             if e.measure(item, options.states, seed)?.relative() <= options.tolerance {
                 found.push(ideal::describe(model, &bodies, how));
                 size = bodies.len();
@@ -686,7 +686,7 @@ fn worst_on_families(
 ) -> Result<f64, AuditError> {
     let mut worst: f64 = 0.0;
     for family in families {
-        let mut e = Evaluator::new(family.apply(model), eq, options.reference)?;
+        let mut e = Evaluator::new(family.apply(model), eq, options.reference.clone())?;
         worst = worst.max(e.measure(item, options.family_states, seed)?.relative());
     }
     Ok(worst)

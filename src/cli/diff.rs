@@ -145,7 +145,7 @@ fn engine_reading(
     match engine {
         #[cfg(feature = "mujoco")]
         "mujoco" => {
-            let (_, options) = args.mujoco.plant(&[])?;
+            let (_, options) = args.mujoco.plant()?;
             Ok(diff::mujoco::read_mujoco(model, &options, states)?)
         }
         #[cfg(feature = "rapier3d-urdf")]

@@ -6,6 +6,8 @@
 //! quantity's scale), so that one number per quantity and model says how far
 //! two models are apart.
 
+pub mod gap_figure;
+
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -26,6 +28,10 @@ pub struct TermOptions {
     pub tolerance: f64,
     /// The model the others are compared with.
     pub reference: ModelBuilder,
+    /// How MuJoCo reads the URDF and which integrator its closed-loop plant
+    /// uses (the `mujoco` term model comes with the model list).
+    #[cfg(feature = "mujoco")]
+    pub mujoco: crate::engine::mujoco::MujocoOptions,
 }
 
 impl Default for TermOptions {
@@ -35,6 +41,8 @@ impl Default for TermOptions {
             seed: 7,
             tolerance: 1e-9,
             reference: RECURSIVE,
+            #[cfg(feature = "mujoco")]
+            mujoco: Default::default(),
         }
     }
 }
@@ -271,6 +279,10 @@ pub struct TrajectoryAgreement {
     /// Whether the order lies within 0.2 of the plant's expected one (Rapier: 1),
     /// or the gap stays at rounding level where none is expected.
     pub converges: bool,
+    /// At the smallest dt: (t, max over joints of |q_plant − q_analytic|) at
+    /// every sample, for the gap figure (not in the JSON).
+    #[serde(skip)]
+    pub gap: Vec<(f64, f64)>,
 }
 
 /// Largest closed-loop gap (rad or m) between two plants that integrate the
@@ -292,16 +304,20 @@ pub const CONVERGENCE_STABILITY: f64 = 0.25;
 /// [`CONVERGENCE_STABILITY`]/|λmax|) for 1 s; the analytic plant (RK4, error
 /// O(dt⁴)) stands for the exact solution.
 pub fn compare_trajectories(model: &ArmModel) -> Result<TrajectoryAgreement, ScenarioError> {
-    compare_plant_trajectories(model, PlantKind::Rapier)
+    compare_plant_trajectories(model, PlantKind::Rapier, &TermOptions::default())
 }
 
 /// [`compare_trajectories`] for any plant against the analytic one; the
 /// verdict expects [`PlantKind::expected_order`] ± 0.2, or, where none is
-/// expected, a gap below [`ROUNDING_GAP`] at every dt.
+/// expected, a gap below [`ROUNDING_GAP`] at every dt. MuJoCo's plant reads
+/// the URDF with `options.mujoco` (feature `mujoco`).
 pub fn compare_plant_trajectories(
     model: &ArmModel,
     plant: PlantKind,
+    options: &TermOptions,
 ) -> Result<TrajectoryAgreement, ScenarioError> {
+    #[cfg(not(feature = "mujoco"))]
+    let _ = options;
     let goal = DVector::from_iterator(
         model.dof(),
         model.joints.iter().map(|j| {
@@ -326,6 +342,10 @@ pub fn compare_plant_trajectories(
     let mut setup = MoveSetup::new(start.clone(), goal.clone());
     setup.weights = crate::control::LqrWeights::inertia_scaled(m.diagonal().as_slice(), omega);
     setup.duration = 1.0;
+    #[cfg(feature = "mujoco")]
+    {
+        setup.mujoco = options.mujoco.clone();
+    }
     let mut design = design_lqr(model, &setup)?;
     let fastest_pole = design
         .lqr
@@ -338,6 +358,7 @@ pub fn compare_plant_trajectories(
     let largest = CONVERGENCE_DT_MAX.min(CONVERGENCE_STABILITY / fastest_pole);
     let steps: Vec<f64> = (0..4).map(|k| largest / f64::from(1 << k)).collect();
     let mut errors = Vec::new();
+    let mut gap = Vec::new();
     for &dt in &steps {
         setup.dt = dt;
         let label = ControllerKind::Lqr.name();
@@ -352,6 +373,16 @@ pub fn compare_plant_trajectories(
         let r = run_move(model, &setup, plant, label, &mut design.lqr, &u_eq)?;
         let e = a.trajectory.max_position_gap(&r.trajectory);
         errors.push(e);
+        if errors.len() < steps.len() {
+            continue;
+        }
+        gap = a
+            .trajectory
+            .t
+            .iter()
+            .zip(a.trajectory.q.iter().zip(&r.trajectory.q))
+            .map(|(t, (qa, qr))| (*t, (qa - qr).amax()))
+            .collect();
     }
     let observed_order = log_log_slope(&steps, &errors);
     let last = errors.len() - 1;
@@ -370,6 +401,7 @@ pub fn compare_plant_trajectories(
         max_joint_error: errors,
         converges,
         observed_order,
+        gap,
     })
 }
 
@@ -399,9 +431,13 @@ pub struct CrosscheckReport {
     pub terms: Vec<ModelAgreement>,
     /// The closed-loop convergence study.
     pub trajectory: TrajectoryAgreement,
-    /// The same study of MuJoCo's plant (Euler), with the feature `mujoco`.
+    /// The same study of MuJoCo's plant (`TermOptions::mujoco`'s integrator,
+    /// Euler by default), with the feature `mujoco`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trajectory_mujoco: Option<TrajectoryAgreement>,
+    /// The integrator of MuJoCo's plant in `trajectory_mujoco`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mujoco_integrator: Option<&'static str>,
     /// Every judged model agrees and the trajectories converge at order 1.
     pub agree: bool,
 }
@@ -413,10 +449,9 @@ pub struct CrosscheckReport {
 /// ```
 /// use armcheck::{ArmModel, LoadOptions, crosscheck, models};
 ///
-/// // A file, not a string: with the feature `mujoco`, MuJoCo reads the URDF itself.
 /// let arm = ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default())?;
 /// let options = crosscheck::TermOptions { states: 20, ..Default::default() };
-/// let report = crosscheck::crosscheck(&arm, &models::ALL, &options)?;
+/// let report = crosscheck::crosscheck(&arm, models::ALL, &options)?;
 /// assert!(report.agree);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -430,10 +465,13 @@ pub fn crosscheck(
     #[cfg(feature = "mujoco")]
     let trajectory_mujoco = Some(compare_plant_trajectories(
         model,
-        PlantKind::Mujoco(crate::engine::mujoco::MujocoIntegrator::Euler),
+        PlantKind::Mujoco(options.mujoco.integrator),
+        options,
     )?);
+    #[cfg(feature = "mujoco")]
+    let mujoco_integrator = Some(options.mujoco.integrator.name());
     #[cfg(not(feature = "mujoco"))]
-    let trajectory_mujoco = None;
+    let (trajectory_mujoco, mujoco_integrator) = (None, None);
     let agree = terms.iter().all(|t| t.agrees != Some(false))
         && trajectory.converges
         && trajectory_mujoco
@@ -447,6 +485,7 @@ pub fn crosscheck(
         terms,
         trajectory,
         trajectory_mujoco,
+        mujoco_integrator,
         agree,
     })
 }

@@ -406,11 +406,22 @@ impl Dynamics for Box<dyn Dynamics> {
 /// ([`crate::models`]) hands these out, so that the layers below it (the
 /// scenarios, the checks) can be told which model to build without knowing
 /// the models above them.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct ModelBuilder {
     name: &'static str,
-    build: fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError>,
+    build: Build,
     judged: bool,
+}
+
+/// A builder function that carries settings (e.g. MuJoCo's compiler options).
+pub type ConfiguredBuild =
+    dyn Fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> + Send + Sync;
+
+/// How a [`ModelBuilder`] builds: a plain function, or one with settings.
+#[derive(Clone)]
+enum Build {
+    Plain(fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError>),
+    Configured(std::sync::Arc<ConfiguredBuild>),
 }
 
 impl ModelBuilder {
@@ -421,7 +432,20 @@ impl ModelBuilder {
     ) -> Self {
         ModelBuilder {
             name,
-            build,
+            build: Build::Plain(build),
+            judged: true,
+        }
+    }
+
+    /// A builder called `name` whose function carries settings, such as
+    /// the `mujoco` model with `--mujoco-compiler` options.
+    pub fn configured(
+        name: &'static str,
+        build: impl Fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> + Send + Sync + 'static,
+    ) -> Self {
+        ModelBuilder {
+            name,
+            build: Build::Configured(std::sync::Arc::new(build)),
             judged: true,
         }
     }
@@ -429,11 +453,9 @@ impl ModelBuilder {
     /// The same builder, for a model that the cross-check compares but does
     /// not judge (equations as printed, which the audit judges item by item).
     #[must_use]
-    pub const fn unjudged(self) -> Self {
-        ModelBuilder {
-            judged: false,
-            ..self
-        }
+    pub const fn unjudged(mut self) -> Self {
+        self.judged = false;
+        self
     }
 
     /// Whether the cross-check holds this model to its tolerance.
@@ -448,7 +470,10 @@ impl ModelBuilder {
 
     /// Builds the model for `arm`; an error says why it does not apply.
     pub fn build(&self, arm: &ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> {
-        (self.build)(arm)
+        match &self.build {
+            Build::Plain(build) => build(arm),
+            Build::Configured(build) => build(arm),
+        }
     }
 }
 

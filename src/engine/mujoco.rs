@@ -9,7 +9,8 @@
 //!   inertia is not taken from geometry, so geometry has no effect, and meshes
 //!   (found or not) are never needed;
 //! * moving joints off armcheck's chain become fixed joints at their lock
-//!   value (0 unless `--lock` says otherwise), as [`ArmModel`] treats them;
+//!   value ([`ArmModel::locks`], 0 unless `--lock` says otherwise), as
+//!   [`ArmModel`] treats them;
 //! * a `<mujoco><compiler …/></mujoco>` block spells the settings out:
 //!   `discardvisual="true" inertiafromgeom="false" balanceinertia="false"`,
 //!   `fusestatic` left to MuJoCo (true for URDF) unless set, and any
@@ -254,8 +255,6 @@ pub struct MujocoOptions {
     pub compiler: Vec<(String, String)>,
     /// The plant's integrator.
     pub integrator: MujocoIntegrator,
-    /// Positions of moving joints off the chain (as `--lock`).
-    pub locks: Vec<(String, f64)>,
 }
 
 impl Default for MujocoOptions {
@@ -263,7 +262,6 @@ impl Default for MujocoOptions {
         MujocoOptions {
             compiler: Vec::new(),
             integrator: MujocoIntegrator::Euler,
-            locks: Vec::new(),
         }
     }
 }
@@ -302,13 +300,15 @@ pub fn compiler_element(settings: &[(String, String)]) -> Result<String, MujocoE
 }
 
 /// The copy of a URDF that MuJoCo compiles (see the module documentation):
-/// geometry removed, moving joints off `chain` fixed at their lock value, and
-/// the `<mujoco><compiler/></mujoco>` block.
+/// geometry removed, moving joints off `chain` fixed at their value in
+/// `locks` (0 when absent), and the `<mujoco><compiler/></mujoco>` block with
+/// the `compiler` settings.
 pub fn mujoco_urdf(
     text: &str,
     source: &str,
     chain: &[String],
-    options: &MujocoOptions,
+    locks: &[(String, f64)],
+    compiler: &[(String, String)],
 ) -> Result<String, MujocoError> {
     let urdf = |message: String| MujocoError::Urdf {
         file: source.to_string(),
@@ -329,8 +329,7 @@ pub fn mujoco_urdf(
         if !moving || chain.contains(&joint.name) {
             continue;
         }
-        let q = options
-            .locks
+        let q = locks
             .iter()
             .find(|(n, _)| *n == joint.name)
             .map_or(0.0, |(_, v)| *v);
@@ -355,7 +354,7 @@ pub fn mujoco_urdf(
         .find("<robot")
         .and_then(|at| written[at..].find('>').map(|end| at + end + 1))
         .ok_or_else(|| urdf("urdf-rs wrote no <robot> element".into()))?;
-    let block = format!("<mujoco>{}</mujoco>", compiler_element(&options.compiler)?);
+    let block = format!("<mujoco>{}</mujoco>", compiler_element(compiler)?);
     Ok(format!("{}{block}{}", &written[..open], &written[open..]))
 }
 
@@ -439,24 +438,20 @@ fn name_at(ptr: *const c_char) -> String {
 }
 
 impl MujocoArm {
-    /// Compiles `model.source` (the URDF file `model` was read from) with
-    /// MuJoCo and locates the chain's joints by name.
+    /// Compiles the URDF text `model` was read from
+    /// ([`ArmModel::description`], so a model read from a string works as one
+    /// read from a file) with MuJoCo, through its virtual file system, with
+    /// the off-chain joints at [`ArmModel::locks`], and locates the chain's
+    /// joints by name.
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
-        let text = std::fs::read_to_string(&model.source).map_err(|e| MujocoError::Unreadable {
-            file: model.source.clone(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text, model, options)
-    }
-
-    /// Compiles URDF `text` (describing `model`) with MuJoCo.
-    pub fn from_urdf_str(
-        text: &str,
-        model: &ArmModel,
-        options: &MujocoOptions,
-    ) -> Result<Self, MujocoError> {
         let chain: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
-        let document = mujoco_urdf(text, &model.source, &chain, options)?;
+        let document = mujoco_urdf(
+            &model.description,
+            &model.source,
+            &chain,
+            &model.locks,
+            &options.compiler,
+        )?;
         let mut arm = Self::compile(&document, &model.source, "armcheck.urdf")?;
         arm.locate(model)?;
         let g = model.gravity;

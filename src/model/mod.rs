@@ -225,6 +225,12 @@ pub struct ArmModel {
     pub gravity: Vector3<f64>,
     /// What was ignored or assumed while loading.
     pub warnings: Vec<String>,
+    /// Positions of the moving joints off the chain that the load locked
+    /// ([`LoadOptions::locks`]); every other one is at 0.
+    pub locks: Vec<(String, f64)>,
+    /// The URDF text the model was read from, whatever its source (a file or
+    /// a string), for readers that compile the description themselves (MuJoCo).
+    pub description: std::sync::Arc<str>,
 }
 
 impl ArmModel {
@@ -257,7 +263,7 @@ impl ArmModel {
             file: source.to_string(),
             message: e.to_string(),
         })?;
-        Builder::new(&robot, &xml, source, options)?.build()
+        Builder::new(&robot, &xml, source, options)?.build(text)
     }
 
     /// Number of moving joints.
@@ -794,7 +800,7 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
-    fn build(mut self) -> Result<ArmModel, ModelError> {
+    fn build(mut self, text: &str) -> Result<ArmModel, ModelError> {
         let g = self.options.gravity;
         if g.iter().any(|v| !v.is_finite()) {
             return Err(ModelError::BadGravity {
@@ -891,6 +897,8 @@ impl<'a> Builder<'a> {
             tool: pose,
             gravity: self.options.gravity,
             warnings: self.warnings,
+            locks: self.options.locks.clone(),
+            description: text.into(),
         })
     }
 

@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(path) => ArmModel::from_urdf_file(&path, &options)?,
         None => ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "paper arm", &options)?,
     };
-    let report = crosscheck(&arm, &models::ALL, &TermOptions::default())?;
+    let report = crosscheck(&arm, models::ALL, &TermOptions::default())?;
     for row in &report.terms {
         match (&row.errors, row.agrees) {
             (Some(e), agrees) => println!(

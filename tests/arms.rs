@@ -103,7 +103,7 @@ const RAPIER_ON_THE_PAPER_ARM_TOL: f64 = 3e-4;
 #[test]
 fn every_model_agrees_with_recursive_on_every_shipped_arm() {
     for (model, _) in shipped_arms() {
-        let rows = compare_terms(&model, &models::ALL, &TermOptions::default()).unwrap();
+        let rows = compare_terms(&model, models::ALL, &TermOptions::default()).unwrap();
         for row in rows.iter().filter(|r| r.available) {
             let e = row.errors.unwrap();
             println!(

@@ -16,7 +16,7 @@ use crate::cli::mujoco::MujocoArgs;
 pub struct DiffArgs {
     /// A: the URDF file.
     pub a: PathBuf,
-    /// B: a second URDF file (omit it and give --engine to compare A with an engine's reading).
+    /// B: a second URDF file, or an MJCF file read through MuJoCo (feature `mujoco`); omit it and give --engine to compare A with an engine's reading.
     pub b: Option<PathBuf>,
     /// Compare A with how this engine reads it: mujoco or rapier3d-urdf (features of those names).
     #[arg(long)]
@@ -102,7 +102,7 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let states = States::sample(&model, args.states, args.seed);
     let map = NameMap(args.map.clone());
     let b = match (&args.b, args.engine.as_deref()) {
-        (Some(path), None) => diff::read_urdf_file(path, &model, &options, &states, &map)?,
+        (Some(path), None) => diff::read_description_file(path, &model, &options, &states, &map)?,
         (None, Some(engine)) => engine_reading(engine, &text, &model, &states, args)?,
         _ => {
             return Err("give either a second file B or --engine, not both and not neither".into());

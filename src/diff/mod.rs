@@ -655,9 +655,43 @@ pub fn diff(
     Ok(report)
 }
 
-/// Reads a second URDF file as B (its chain ends at A's tip, mapped).
-pub fn read_urdf_file(
+/// Whether `text` is an MJCF document (its root element is `<mujoco>`).
+pub fn is_mjcf(text: &str) -> bool {
+    roxmltree::Document::parse(text).is_ok_and(|d| d.root_element().has_tag_name("mujoco"))
+}
+
+/// Reads the description file `path` as B: a URDF (its chain ends at A's
+/// tip, mapped, with A's locks, mapped), or an MJCF (root `<mujoco>`) through MuJoCo (feature
+/// `mujoco`; without it an MJCF is a [`DiffError::Usage`] naming the feature).
+pub fn read_description_file(
     path: &std::path::Path,
+    a: &ArmModel,
+    options: &LoadOptions,
+    states: &States,
+    map: &NameMap,
+) -> Result<Reading, DiffError> {
+    let file = path.display().to_string();
+    let text = crate::model::read_bounded(path, &file)?;
+    if !is_mjcf(&text) {
+        return read_urdf_text(&text, &file, a, options, states, map);
+    }
+    #[cfg(feature = "mujoco")]
+    {
+        mujoco::read_mjcf(&text, &file, a, states, map)
+    }
+    #[cfg(not(feature = "mujoco"))]
+    {
+        Err(DiffError::Usage(format!(
+            "{}: an MJCF file (root <mujoco>) is read through MuJoCo: this armcheck was built without the 'mujoco' feature; build with `--features mujoco` (needs `pip install mujoco`)",
+            path.display()
+        )))
+    }
+}
+
+/// Reads URDF `text` (from `file`) as B (its chain ends at A's tip, mapped).
+fn read_urdf_text(
+    text: &str,
+    file: &str,
     a: &ArmModel,
     options: &LoadOptions,
     states: &States,
@@ -672,12 +706,11 @@ pub fn read_urdf_file(
             .collect(),
         ..options.clone()
     };
-    let model_b = ArmModel::from_urdf_file(path, &options_b)?;
+    let model_b = ArmModel::from_urdf_str(text, file, &options_b)?;
     let names: Vec<String> = model_b.joints.iter().map(|j| j.name.clone()).collect();
     let reordered = states.reordered(&names, map).ok_or_else(|| {
         DiffError::Usage(format!(
-            "{}: its chain's joints {names:?} are not A's joints {:?} (mapped with --map)",
-            path.display(),
+            "{file}: its chain's joints {names:?} are not A's joints {:?} (mapped with --map)",
             states.joints
         ))
     })?;

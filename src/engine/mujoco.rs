@@ -127,14 +127,6 @@ pub fn version() -> String {
 /// Why MuJoCo could not read or run the arm.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MujocoError {
-    /// The description file could not be read.
-    #[error("{file}: cannot read it for MuJoCo: {message}")]
-    Unreadable {
-        /// The file.
-        file: String,
-        /// The system's message.
-        message: String,
-    },
     /// urdf-rs could not re-read or rewrite the URDF for MuJoCo.
     #[error("{file}: cannot prepare the URDF for MuJoCo: {message}")]
     Urdf {
@@ -453,15 +445,43 @@ impl MujocoArm {
             &options.compiler,
         )?;
         let mut arm = Self::compile(&document, &model.source, "armcheck.urdf")?;
-        arm.locate(model)?;
+        arm.locate(model.joints.iter().map(|j| (j.name.as_str(), j.kind)))?;
+        arm.set_arm_gravity(model)?;
+        Ok(arm)
+    }
+
+    /// Compiles an MJCF document as it is (its own `<compiler>`), locates the
+    /// joints named `joints` (each of the kind `model`'s chain joint of the
+    /// same place has; `joints[i]` is the name of `model.joints[i]` in the
+    /// MJCF), and takes gravity from `model` (the MJCF's `<option gravity>`
+    /// is replaced, so that G compares the bodies, not the settings).
+    pub fn from_mjcf(
+        text: &str,
+        file: &str,
+        model: &ArmModel,
+        joints: &[String],
+    ) -> Result<Self, MujocoError> {
+        let mut arm = Self::compile(text, file, "armcheck.xml")?;
+        arm.locate(
+            joints
+                .iter()
+                .zip(&model.joints)
+                .map(|(name, j)| (name.as_str(), j.kind)),
+        )?;
+        arm.set_arm_gravity(model)?;
+        Ok(arm)
+    }
+
+    /// Takes `model`'s gravity (checked finite).
+    fn set_arm_gravity(&mut self, model: &ArmModel) -> Result<(), MujocoError> {
         let g = model.gravity;
         for (what, value) in [("gravity x", g.x), ("gravity y", g.y), ("gravity z", g.z)] {
             if !value.is_finite() {
                 return Err(MujocoError::BadValue { what, value });
             }
         }
-        arm.gravity = [g.x, g.y, g.z];
-        Ok(arm)
+        self.gravity = [g.x, g.y, g.z];
+        Ok(())
     }
 
     /// Compiles a document (URDF or MJCF, by `name`'s extension) as is.
@@ -514,31 +534,36 @@ impl MujocoArm {
         sizes.map(|n| usize::try_from(n).unwrap_or(0))
     }
 
-    fn locate(&mut self, model: &ArmModel) -> Result<(), MujocoError> {
+    /// Finds each chain joint (name, kind) in MuJoCo's model, which must
+    /// have no other degree of freedom.
+    fn locate<'a>(
+        &mut self,
+        joints: impl ExactSizeIterator<Item = (&'a str, JointKind)>,
+    ) -> Result<(), MujocoError> {
         let [nq, nv, _, _] = self.sizes();
-        if nq != model.dof() || nv != model.dof() {
+        let dof = joints.len();
+        if nq != dof || nv != dof {
             return Err(MujocoError::ExtraDofs {
                 file: self.file.clone(),
                 nq,
                 nv,
-                dof: model.dof(),
+                dof,
             });
         }
-        for joint in &model.joints {
+        for (name, kind) in joints {
             let fail = |reason: String| MujocoError::Joint {
                 file: self.file.clone(),
-                joint: joint.name.clone(),
+                joint: name.to_string(),
                 reason,
             };
-            let cname =
-                CString::new(joint.name.as_str()).map_err(|_| fail("a NUL in the name".into()))?;
+            let cname = CString::new(name).map_err(|_| fail("a NUL in the name".into()))?;
             // SAFETY: a live handle and a NUL-terminated name.
             let id = unsafe { ffi::ac_joint_id(self.sim.as_ptr(), cname.as_ptr()) };
             if id < 0 {
                 return Err(fail("MuJoCo's model has no joint of this name".into()));
             }
             let (ints, _) = self.joint_raw(id);
-            let want = if joint.kind == JointKind::Prismatic {
+            let want = if kind == JointKind::Prismatic {
                 JOINT_SLIDE
             } else {
                 JOINT_HINGE
@@ -790,12 +815,16 @@ pub struct MujocoDynamics {
 impl MujocoDynamics {
     /// Compiles the arm's URDF with MuJoCo for rigid-body queries.
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
-        let mut arm = MujocoArm::new(model, options)?;
+        Ok(Self::from_arm(MujocoArm::new(model, options)?))
+    }
+
+    /// Rigid-body queries of a compiled model (e.g. [`MujocoArm::from_mjcf`]).
+    pub fn from_arm(mut arm: MujocoArm) -> Self {
         let disable =
             DISABLE_CONSTRAINT | DISABLE_CONTACT | DISABLE_LIMIT | DISABLE_SPRING | DISABLE_DAMPER;
         arm.configure(1e-3, MujocoIntegrator::Euler, disable);
         let zeros = vec![0.0; arm.dof()];
-        Ok(MujocoDynamics { arm, zeros })
+        MujocoDynamics { arm, zeros }
     }
 
     /// The compiled model.

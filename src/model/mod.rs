@@ -290,7 +290,7 @@ impl ArmModel {
 }
 
 /// Reads a regular file of at most [`MAX_FILE_BYTES`] as UTF-8 text.
-fn read_bounded(path: &Path, file: &str) -> Result<String, ModelError> {
+pub fn read_bounded(path: &Path, file: &str) -> Result<String, ModelError> {
     use std::io::Read;
     let io = |source| ModelError::Io {
         file: file.to_string(),

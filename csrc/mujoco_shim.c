@@ -1,14 +1,22 @@
 /* The few MuJoCo calls armcheck needs, compiled against the wheel's own
  * headers so that every mjModel / mjData field is read at the offset of the
  * installed version (Rust sees only these functions and plain arrays). */
+#include <pthread.h>
+#include <setjmp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <mujoco/mujoco.h>
 
+#define AC_MESSAGE 1000
+
 typedef struct {
   mjModel* m;
   mjData* d;
+  /* Set once a MuJoCo call ended in mju_error: the data may be half
+   * updated (its stack marked), so no MuJoCo call is made on it again. */
+  int failed;
+  char message[AC_MESSAGE];
 } ac_sim;
 
 const char* ac_version(void) { return mj_versionString(); }
@@ -17,9 +25,60 @@ const char* ac_version(void) { return mj_versionString(); }
  * one-JSON-document stdout: send them to stderr. */
 static void ac_warning_to_stderr(const char* msg) { fprintf(stderr, "MuJoCo: %s\n", msg); }
 
-/* Compiles an in-memory URDF or MJCF document; NULL and a message on failure. */
-ac_sim* ac_load(const char* name, const char* text, int len, char* err, int errsz) {
+/* Fatal errors (mju_error: e.g. "mj_stackAlloc: out of memory"). MuJoCo's
+ * default handler prints on stdout, waits for Enter and exits. Ours jumps
+ * back to the guarded shim call that is running on this thread (AC_GUARD):
+ * the jump crosses only C frames of MuJoCo's engine and of this file, never
+ * a Rust frame (MuJoCo calls no Rust code), and the sim is marked failed.
+ * MuJoCo's XML compiler installs its own handler while it runs, so errors in
+ * mj_loadXML come back through its error string as before. Outside a
+ * guarded call (which this file never makes) the message goes to stderr and
+ * the process exits with armcheck's error status 1. */
+static _Thread_local jmp_buf* ac_jump = NULL;
+static _Thread_local char ac_error_text[AC_MESSAGE];
+
+static void ac_error(const char* msg) {
+  if (ac_jump) {
+    strncpy(ac_error_text, msg, AC_MESSAGE - 1);
+    ac_error_text[AC_MESSAGE - 1] = 0;
+    longjmp(*ac_jump, 1);
+  }
+  fprintf(stderr, "MuJoCo: fatal error: %s\n", msg);
+  exit(1);
+}
+
+static pthread_once_t ac_handlers_once = PTHREAD_ONCE_INIT;
+
+static void ac_install_handlers(void) {
   mju_user_warning = ac_warning_to_stderr;
+  mju_user_error = ac_error;
+}
+
+/* Runs CALL on sim S under the error guard: 0 when it returned, 1 when MuJoCo
+ * raised an error (message in S->message, S marked failed) or S had failed. */
+#define AC_GUARD(S, CALL)                                         \
+  do {                                                            \
+    if ((S)->failed) return 1;                                    \
+    jmp_buf here;                                                 \
+    jmp_buf* outer = ac_jump;                                     \
+    if (setjmp(here) != 0) {                                      \
+      ac_jump = outer;                                            \
+      (S)->failed = 1;                                            \
+      strncpy((S)->message, ac_error_text, AC_MESSAGE - 1);       \
+      (S)->message[AC_MESSAGE - 1] = 0;                           \
+      return 1;                                                   \
+    }                                                             \
+    ac_jump = &here;                                              \
+    CALL;                                                         \
+    ac_jump = outer;                                              \
+    return 0;                                                     \
+  } while (0)
+
+/* Compiles an in-memory URDF or MJCF document; NULL and a message on failure. */
+static int ac_make_data(ac_sim* s) { AC_GUARD(s, s->d = mj_makeData(s->m)); }
+
+ac_sim* ac_load(const char* name, const char* text, int len, char* err, int errsz) {
+  pthread_once(&ac_handlers_once, ac_install_handlers);
   mjVFS vfs;
   mj_defaultVFS(&vfs);
   if (mj_addBufferVFS(&vfs, name, text, len) != 0) {
@@ -31,26 +90,30 @@ ac_sim* ac_load(const char* name, const char* text, int len, char* err, int errs
   mjModel* m = mj_loadXML(name, &vfs, err, errsz);
   mj_deleteVFS(&vfs);
   if (!m) return NULL;
-  mjData* d = mj_makeData(m);
-  if (!d) {
+  ac_sim* s = (ac_sim*)calloc(1, sizeof(ac_sim));
+  if (!s) {
     mj_deleteModel(m);
-    strncpy(err, "mj_makeData failed", errsz - 1);
+    strncpy(err, "out of memory", errsz - 1);
     err[errsz - 1] = 0;
     return NULL;
   }
-  ac_sim* s = (ac_sim*)malloc(sizeof(ac_sim));
-  if (!s) {
-    mj_deleteData(d);
+  s->m = m;
+  if (ac_make_data(s) != 0 || !s->d) {
+    snprintf(err, errsz, "mj_makeData failed: %s", s->failed ? s->message : "no data");
+    if (s->d) mj_deleteData(s->d);
     mj_deleteModel(m);
+    free(s);
     return NULL;
   }
-  s->m = m;
-  s->d = d;
   return s;
 }
 
+/* The message of the error that failed the sim. */
+const char* ac_error_message(const ac_sim* s) { return s->message; }
+
 void ac_free(ac_sim* s) {
   if (!s) return;
+  /* Plain frees, safe on a failed sim. */
   mj_deleteData(s->d);
   mj_deleteModel(s->m);
   free(s);
@@ -118,7 +181,7 @@ void ac_set_gravity(ac_sim* s, const double gravity[3]) {
 
 void ac_set_timestep(ac_sim* s, double timestep) { s->m->opt.timestep = timestep; }
 
-/* qpos (nq), qvel (nv), qfrc_applied (nv); time reset to 0 by ac_reset. */
+/* qpos (nq), qvel (nv), qfrc_applied (nv). */
 void ac_write(ac_sim* s, const double* qpos, const double* qvel, const double* applied) {
   memcpy(s->d->qpos, qpos, sizeof(double) * s->m->nq);
   memcpy(s->d->qvel, qvel, sizeof(double) * s->m->nv);
@@ -130,19 +193,19 @@ void ac_read(const ac_sim* s, double* qpos, double* qvel) {
   memcpy(qvel, s->d->qvel, sizeof(double) * s->m->nv);
 }
 
-void ac_reset(ac_sim* s) { mj_resetData(s->m, s->d); }
+/* mj_forward, mj_step and mj_fullM under the error guard: 0, or 1 on a
+ * MuJoCo error (see ac_error_message). */
+int ac_forward(ac_sim* s) { AC_GUARD(s, mj_forward(s->m, s->d)); }
 
-void ac_forward(ac_sim* s) { mj_forward(s->m, s->d); }
-
-void ac_step(ac_sim* s) { mj_step(s->m, s->d); }
+int ac_step(ac_sim* s) { AC_GUARD(s, mj_step(s->m, s->d)); }
 
 /* After a forward pass: dense M (nv x nv, row-major, armature included). */
-void ac_full_m(const ac_sim* s, double* dst) {
+int ac_full_m(ac_sim* s, double* dst) {
 #if mjVERSION_HEADER >= 4000000
-  mj_fullM(s->m, s->d, dst);
+  AC_GUARD(s, mj_fullM(s->m, s->d, dst));
 #else
   /* 3.x: mj_fullM(m, dst, M) from the sparse qM. */
-  mj_fullM(s->m, dst, s->d->qM);
+  AC_GUARD(s, mj_fullM(s->m, dst, s->d->qM));
 #endif
 }
 

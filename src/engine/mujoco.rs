@@ -20,6 +20,20 @@
 //! Joints are matched to the chain by name; the compiled model must have
 //! exactly one degree of freedom per chain joint.
 //!
+//! # Fatal MuJoCo errors
+//!
+//! MuJoCo's default `mju_user_error` prints on stdout, waits for Enter and
+//! exits the process. The shim installs its own: every shim call that runs
+//! MuJoCo's engine (`mj_makeData`, `mj_forward`, `mj_step`, `mj_fullM`)
+//! sets a `setjmp` point first, and the handler `longjmp`s back to it. The
+//! jump crosses only C frames (MuJoCo's engine and the shim), never a Rust
+//! frame, because MuJoCo calls no Rust code. The call then returns
+//! [`MujocoError::Engine`] with MuJoCo's message, and the model is marked
+//! failed: its data may be half updated, so every later call returns the
+//! same error instead of running MuJoCo on it. Errors inside `mj_loadXML` are
+//! caught by MuJoCo's compiler itself and come back as
+//! [`MujocoError::Compile`]. Warnings go to stderr.
+//!
 //! # How MuJoCo's physics differs from armcheck's plants
 //!
 //! * M(q) is `mj_fullM`, which includes `dof_armature` on the diagonal (0 from
@@ -87,9 +101,10 @@ mod ffi {
             applied: *const c_double,
         );
         pub fn ac_read(s: *const Sim, qpos: *mut c_double, qvel: *mut c_double);
-        pub fn ac_forward(s: *mut Sim);
-        pub fn ac_step(s: *mut Sim);
-        pub fn ac_full_m(s: *const Sim, dst: *mut c_double);
+        pub fn ac_forward(s: *mut Sim) -> c_int;
+        pub fn ac_step(s: *mut Sim) -> c_int;
+        pub fn ac_full_m(s: *mut Sim, dst: *mut c_double) -> c_int;
+        pub fn ac_error_message(s: *const Sim) -> *const c_char;
         pub fn ac_bias(s: *const Sim, dst: *mut c_double);
         pub fn ac_qacc(s: *const Sim, dst: *mut c_double);
         pub fn ac_warnings(s: *const Sim) -> c_int;
@@ -133,6 +148,15 @@ pub enum MujocoError {
         /// The file.
         file: String,
         /// What went wrong.
+        message: String,
+    },
+    /// MuJoCo stopped with a fatal error (`mju_error`, e.g. its arena
+    /// memory exhausted) in a call on this model.
+    #[error("{file}: MuJoCo stopped with an error: {message}")]
+    Engine {
+        /// The file.
+        file: String,
+        /// MuJoCo's message.
         message: String,
     },
     /// MuJoCo's compiler refused the document.
@@ -659,31 +683,53 @@ impl MujocoArm {
         }
     }
 
-    fn forward(&mut self) {
+    /// A guarded shim call's status: a fatal MuJoCo error (`mju_error`)
+    /// becomes [`MujocoError::Engine`]; the model is then unusable and
+    /// every later call returns the same error.
+    fn status(&self, code: c_int) -> Result<(), MujocoError> {
+        if code == 0 {
+            return Ok(());
+        }
+        Err(MujocoError::Engine {
+            file: self.file.clone(),
+            // SAFETY: a live handle; the message is a NUL-terminated buffer in it.
+            message: name_at(unsafe { ffi::ac_error_message(self.sim.as_ptr()) }),
+        })
+    }
+
+    fn forward(&mut self) -> Result<(), MujocoError> {
         // SAFETY: a live handle.
-        unsafe { ffi::ac_forward(self.sim.as_ptr()) }
+        let code = unsafe { ffi::ac_forward(self.sim.as_ptr()) };
+        self.status(code)
+    }
+
+    /// After a forward pass: MuJoCo's dense M (nv × nv) into `full_m`.
+    fn full_mass_matrix(&mut self) -> Result<(), MujocoError> {
+        // SAFETY: a live handle; full_m has nv² entries.
+        let code = unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) };
+        self.status(code)
     }
 
     /// After a forward pass: M(q) of the chain (armature included).
-    fn read_mass_matrix(&mut self, m: &mut DMatrix<f64>) {
-        // SAFETY: a live handle; full_m has nv² entries.
-        unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) }
+    fn read_mass_matrix(&mut self, m: &mut DMatrix<f64>) -> Result<(), MujocoError> {
+        self.full_mass_matrix()?;
         for (i, &di) in self.dof_of.iter().enumerate() {
             for (j, &dj) in self.dof_of.iter().enumerate() {
                 m[(i, j)] = self.full_m[di * self.nv + dj];
             }
         }
+        Ok(())
     }
 
     /// After a forward pass: `out += M(q) v` over the chain.
-    fn add_mass_times(&mut self, v: &[f64], out: &mut DVector<f64>) {
-        // SAFETY: a live handle; full_m has nv² entries.
-        unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) }
+    fn add_mass_times(&mut self, v: &[f64], out: &mut DVector<f64>) -> Result<(), MujocoError> {
+        self.full_mass_matrix()?;
         for (i, &di) in self.dof_of.iter().enumerate() {
             for (j, &dj) in self.dof_of.iter().enumerate() {
                 out[i] += self.full_m[di * self.nv + dj] * v[j];
             }
         }
+        Ok(())
     }
 
     /// After a forward pass: `qfrc_bias` (or `qacc` when `acc`) of the chain.
@@ -732,7 +778,7 @@ impl MujocoArm {
     pub fn bodies_at(&mut self, q: &[f64]) -> Result<Vec<MujocoBody>, MujocoError> {
         let zeros = vec![0.0; self.dof()];
         self.write(q, &zeros, &zeros)?;
-        self.forward();
+        self.forward()?;
         let nbody = self.sizes()[2];
         let mut bodies = Vec::with_capacity(nbody);
         for b in (0..nbody).filter_map(|b| c_int::try_from(b).ok()) {
@@ -783,10 +829,12 @@ impl MujocoArm {
     }
 
     /// One `mj_step`, then (q, q̇) read back in chain order.
-    pub fn step(&mut self, q: &mut DVector<f64>, qd: &mut DVector<f64>) {
+    pub fn step(&mut self, q: &mut DVector<f64>, qd: &mut DVector<f64>) -> Result<(), MujocoError> {
         // SAFETY: a live handle.
-        unsafe { ffi::ac_step(self.sim.as_ptr()) };
+        let code = unsafe { ffi::ac_step(self.sim.as_ptr()) };
+        self.status(code)?;
         self.read(q, qd);
+        Ok(())
     }
 
     /// Warnings MuJoCo raised so far (instabilities, bad values).
@@ -847,15 +895,13 @@ impl MujocoDynamics {
         self.zeros = zeros;
         result?;
         self.arm.set_gravity(gravity);
-        self.arm.forward();
-        Ok(())
+        self.arm.forward()
     }
 
     /// M(q) (armature included) into `m`.
     pub fn mass_matrix_into(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<(), MujocoError> {
         self.at(q, None, None, false)?;
-        self.arm.read_mass_matrix(m);
-        Ok(())
+        self.arm.read_mass_matrix(m)
     }
 
     /// b = C(q, q̇) q̇: `qfrc_bias` with gravity off.
@@ -900,8 +946,7 @@ impl MujocoDynamics {
     ) -> Result<(), MujocoError> {
         self.at(q, Some(qd), None, true)?;
         self.arm.read_vector(false, tau);
-        self.arm.add_mass_times(qdd, tau);
-        Ok(())
+        self.arm.add_mass_times(qdd, tau)
     }
 }
 

@@ -91,7 +91,9 @@ impl Plant for MujocoPlant {
                 },
                 other => sim_error(other),
             })?;
-        self.arm.step(&mut self.state.q, &mut self.state.qd);
+        self.arm
+            .step(&mut self.state.q, &mut self.state.qd)
+            .map_err(sim_error)?;
         self.t += dt;
         ensure_finite(self.t, &self.state)?;
         if self.arm.warnings() > 0 {

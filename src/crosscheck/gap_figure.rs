@@ -23,6 +23,7 @@ pub const GAP_FLOOR: f64 = 1e-16;
 /// The file [`write_gap_figure`] writes in its folder.
 pub const GAP_FIGURE: &str = "closed_loop_gap.svg";
 
+/// Rapier's colour, then MuJoCo's.
 const COLOURS: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40)];
 
 /// One plant's gap curve: legend label and (t, gap) points.
@@ -38,7 +39,8 @@ fn curve(name: &str, agreement: &TrajectoryAgreement) -> Curve {
         points: agreement
             .gap
             .iter()
-            .map(|&(t, g)| (t, g.max(GAP_FLOOR)))
+            // Not `max`, which would turn a NaN into the floor.
+            .map(|&(t, g)| (t, if g < GAP_FLOOR { GAP_FLOOR } else { g }))
             .collect(),
     }
 }
@@ -120,21 +122,32 @@ fn draw(
         ))
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .draw()?;
+    // Rapier wide and pale, MuJoCo dashed on top: where the two first-order
+    // plants give the same gap, both stay visible.
     for (k, c) in curves.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        chart
-            .draw_series(LineSeries::new(
-                c.points.iter().copied(),
-                colour.stroke_width(2),
+        let (colour, width) = if k == 0 {
+            (COLOURS[0].mix(0.5), 5)
+        } else {
+            (COLOURS[1].mix(1.0), 2)
+        };
+        let points = c.points.iter().copied();
+        let drawn = if k == 0 {
+            chart.draw_series(LineSeries::new(points, colour.stroke_width(width)))?
+        } else {
+            chart.draw_series(DashedLineSeries::new(
+                points,
+                8,
+                5,
+                colour.stroke_width(width),
             ))?
-            .label(c.label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
+        };
+        drawn.label(c.label.as_str()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width))
+        });
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::MiddleRight)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .draw()?;

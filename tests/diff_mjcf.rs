@@ -125,6 +125,7 @@ fn armcheck(args: &[&str]) -> std::process::Output {
 }
 
 /// `diff --json A B extra…`: exit code and the JSON document.
+#[cfg(feature = "mujoco")]
 fn diff(a: &str, b: &std::path::Path, extra: &[&str]) -> (Option<i32>, serde_json::Value) {
     let mut args = vec!["diff", a, b.to_str().unwrap(), "--json", "--tol", "1e-9"];
     args.extend_from_slice(extra);

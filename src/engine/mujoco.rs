@@ -1,6 +1,6 @@
 //! MuJoCo (feature `mujoco`): the C library of the `mujoco` Python wheel
 //! reading the same URDF with its own importer, as a [`Dynamics`] model
-//! ([`MujocoDynamics`], name `mujoco`) and as a [`Plant`] ([`MujocoPlant`]).
+//! ([`MujocoDynamics`], name `mujoco`) and as a plant (`sim::MujocoPlant`, a `sim::Plant`).
 //!
 //! # What MuJoCo is given
 //!

@@ -26,6 +26,29 @@ const STATES: usize = 50;
 /// ~100 flops; rounding leaves ~1e-14 relative, 1e-10 leaves a wide margin).
 const EXACT_TOL: f64 = 1e-10;
 
+/// Runs `check` on every model of every arm that has a Coriolis matrix
+/// (MuJoCo, feature `mujoco`, gives M, b and G but no C); at least the
+/// recursive and Lagrange–Euler models have one, so none of these runs is empty.
+fn for_every_coriolis_model(seed: u64, check: fn(&mut dyn Dynamics, &ArmModel, &RandomState)) {
+    for arm in arms() {
+        let n = arm.dof();
+        let mut with_c = models(&arm);
+        with_c.retain_mut(|m| {
+            let (zero, mut c) = (DVector::zeros(n), DMatrix::zeros(n, n));
+            !matches!(
+                m.coriolis_matrix(&zero, &zero, &mut c),
+                Err(armcheck::dynamics::DynamicsError::Unavailable { .. })
+            )
+        });
+        assert!(with_c.len() >= 2, "{}: models with C", arm.name);
+        for mut model in with_c {
+            for s in random_states(seed, &arm, STATES) {
+                check(model.as_mut(), &arm, &s);
+            }
+        }
+    }
+}
+
 /// Floor on the norms that relative errors are taken against (SI units).
 const FLOOR: f64 = 1e-3;
 
@@ -278,17 +301,17 @@ fn gravity_is_the_gradient_of_the_potential_energy() {
 
 #[test]
 fn mdot_minus_twice_coriolis_is_skew_symmetric() {
-    for_every_model(5, check_mdot_minus_2c_skew);
+    for_every_coriolis_model(5, check_mdot_minus_2c_skew);
 }
 
 #[test]
 fn coriolis_matrix_vanishes_at_rest() {
-    for_every_model(6, check_coriolis_vanishes_at_rest);
+    for_every_coriolis_model(6, check_coriolis_vanishes_at_rest);
 }
 
 #[test]
 fn coriolis_matrix_times_velocity_is_the_bias() {
-    for_every_model(7, check_coriolis_times_velocity_is_bias);
+    for_every_coriolis_model(7, check_coriolis_times_velocity_is_bias);
 }
 
 #[test]

@@ -8,7 +8,7 @@ mod common;
 
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
-use armcheck::engine::mujoco::{MujocoDynamics, MujocoOptions};
+use armcheck::engine::mujoco::{MujocoDynamics, MujocoError, MujocoOptions};
 use armcheck::{ArmModel, LoadOptions, models};
 use nalgebra::{DMatrix, DVector};
 
@@ -233,4 +233,27 @@ fn the_command_line_passes_lock_and_compiler_to_dynamics_and_crosscheck() {
         row(&["--mujoco-compiler", "boundmass=2"]),
         (Some(3), serde_json::json!(false))
     );
+}
+
+#[test]
+fn a_model_changed_after_reading_is_refused_not_replaced_by_its_description() {
+    let locked = branched(SIDE_LOCK);
+    // As an audit family scales a body: MuJoCo would compile the unscaled
+    // arm from the description, so it must refuse.
+    let mut heavier = locked.clone();
+    heavier.bodies[2].inertial.mass *= 2.0;
+    match MujocoDynamics::new(&heavier, &MujocoOptions::default()) {
+        Err(MujocoError::Changed { what, .. }) => assert_eq!(what, "body 'link2'"),
+        Err(other) => panic!("expected Changed, got {other}"),
+        Ok(_) => panic!("expected Changed, got a model"),
+    }
+    let mut damped = locked.clone();
+    damped.joints[0].damping = 0.5;
+    assert!(models::MUJOCO.build(&damped).is_err());
+    // A new gravity is the model's, which MuJoCo takes from it.
+    let moon = locked.with_gravity(nalgebra::Vector3::new(0.0, 0.0, -1.62));
+    let mut mujoco = MujocoDynamics::new(&moon, &MujocoOptions::default()).unwrap();
+    let (m, g) = gaps(&mut mujoco, &mut Recursive::new(&moon), &moon);
+    // As above: rounding only.
+    assert!(m < 1e-9 && g < 1e-9, "M {m:e}, G {g:e}");
 }

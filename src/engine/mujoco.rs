@@ -159,6 +159,17 @@ pub enum MujocoError {
         /// MuJoCo's message.
         message: String,
     },
+    /// The model differs from what its description gives: MuJoCo, which
+    /// compiles the description, would simulate another arm.
+    #[error(
+        "{file}: the arm was changed after it was read ({what}), and MuJoCo reads its description"
+    )]
+    Changed {
+        /// The description's source.
+        file: String,
+        /// What differs.
+        what: String,
+    },
     /// MuJoCo's compiler refused the document.
     #[error("{file}: MuJoCo's compiler refused it: {message}")]
     Compile {
@@ -374,6 +385,45 @@ pub fn mujoco_urdf(
     Ok(format!("{}{block}{}", &written[..open], &written[open..]))
 }
 
+/// Checks that `model` is what its description gives when read again with
+/// the model's own tip, locks and gravity.
+fn check_unchanged(model: &ArmModel) -> Result<(), MujocoError> {
+    let changed = |what: String| MujocoError::Changed {
+        file: model.source.clone(),
+        what,
+    };
+    let options = crate::model::LoadOptions {
+        tip: Some(model.tip.clone()),
+        gravity: model.gravity,
+        // A model that loaded without the defaults loads the same with them.
+        allow_missing_inertial: true,
+        locks: model.locks.clone(),
+    };
+    let again = ArmModel::from_urdf_str(&model.description, &model.source, &options)
+        .map_err(|e| changed(format!("its description no longer loads: {e}")))?;
+    if again.joints.len() != model.joints.len() || again.tool != model.tool {
+        return Err(changed("the chain or the tool frame".into()));
+    }
+    for (a, b) in again.joints.iter().zip(&model.joints) {
+        let same = a.name == b.name
+            && a.kind == b.kind
+            && a.origin == b.origin
+            && a.axis == b.axis
+            && a.limits == b.limits
+            && a.damping == b.damping
+            && a.friction == b.friction;
+        if !same {
+            return Err(changed(format!("joint '{}'", b.name)));
+        }
+    }
+    for (a, b) in again.bodies.iter().zip(&model.bodies) {
+        if a.name != b.name || a.inertial != b.inertial {
+            return Err(changed(format!("body '{}'", b.name)));
+        }
+    }
+    Ok(())
+}
+
 /// A compiled MuJoCo model and its data, with the chain's joints located.
 pub struct MujocoArm {
     sim: NonNull<ffi::Sim>,
@@ -459,7 +509,13 @@ impl MujocoArm {
     /// read from a file) with MuJoCo, through its virtual file system, with
     /// the off-chain joints at [`ArmModel::locks`], and locates the chain's
     /// joints by name.
+    ///
+    /// MuJoCo reads the description, not the model: a model changed after
+    /// it was read (e.g. an audit family's scaled copy) is refused with
+    /// [`MujocoError::Changed`] rather than silently replaced by the arm
+    /// its description gives.
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
+        check_unchanged(model)?;
         let chain: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
         let document = mujoco_urdf(
             &model.description,

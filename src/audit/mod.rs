@@ -621,7 +621,7 @@ pub fn audit(
 ) -> Result<AuditReport, AuditError> {
     let params = bind(model, eq)?;
     // Built once here so that a file that cannot be evaluated fails first.
-    Evaluator::new(model.clone(), eq, options.reference)?;
+    Evaluator::new(model.clone(), eq, options.reference.clone())?;
     let mut rng = SplitMix64::new(options.seed);
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
@@ -638,7 +638,11 @@ pub fn audit(
             |(evaluator, diagnoser), (k, item)| {
                 let at_urdf = match evaluator {
                     Some(e) => e,
-                    None => evaluator.insert(Evaluator::new(model.clone(), eq, options.reference)?),
+                    None => evaluator.insert(Evaluator::new(
+                        model.clone(),
+                        eq,
+                        options.reference.clone(),
+                    )?),
                 };
                 audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser)
             },
@@ -741,7 +745,7 @@ fn find_idealisation(
             let Some(arm) = ideal::idealise(model, &bodies, how) else {
                 continue;
             };
-            let mut e = Evaluator::new(arm, eq, options.reference)?;
+            let mut e = Evaluator::new(arm, eq, options.reference.clone())?;
             if e.measure(item, options.states, seed)?.relative() <= options.tolerance {
                 found.push(ideal::describe(model, &bodies, how));
                 size = bodies.len();
@@ -769,7 +773,7 @@ fn worst_on_families(
 ) -> Result<f64, AuditError> {
     let mut worst: f64 = 0.0;
     for family in families {
-        let mut e = Evaluator::new(family.apply(model), eq, options.reference)?;
+        let mut e = Evaluator::new(family.apply(model), eq, options.reference.clone())?;
         worst = worst.max(e.measure(item, options.family_states, seed)?.relative());
     }
     Ok(worst)

@@ -1,6 +1,6 @@
 //! MuJoCo (feature `mujoco`): the C library of the `mujoco` Python wheel
 //! reading the same URDF with its own importer, as a [`Dynamics`] model
-//! ([`MujocoDynamics`], name `mujoco`) and as a [`Plant`] ([`MujocoPlant`]).
+//! ([`MujocoDynamics`], name `mujoco`) and as a plant (`sim::MujocoPlant`, a `sim::Plant`).
 //!
 //! # What MuJoCo is given
 //!
@@ -9,7 +9,8 @@
 //!   inertia is not taken from geometry, so geometry has no effect, and meshes
 //!   (found or not) are never needed;
 //! * moving joints off armcheck's chain become fixed joints at their lock
-//!   value (0 unless `--lock` says otherwise), as [`ArmModel`] treats them;
+//!   value ([`ArmModel::locks`], 0 unless `--lock` says otherwise), as
+//!   [`ArmModel`] treats them;
 //! * a `<mujoco><compiler …/></mujoco>` block spells the settings out:
 //!   `discardvisual="true" inertiafromgeom="false" balanceinertia="false"`,
 //!   `fusestatic` left to MuJoCo (true for URDF) unless set, and any
@@ -18,6 +19,20 @@
 //!
 //! Joints are matched to the chain by name; the compiled model must have
 //! exactly one degree of freedom per chain joint.
+//!
+//! # Fatal MuJoCo errors
+//!
+//! MuJoCo's default `mju_user_error` prints on stdout, waits for Enter and
+//! exits the process. The shim installs its own: every shim call that runs
+//! MuJoCo's engine (`mj_makeData`, `mj_forward`, `mj_step`, `mj_fullM`)
+//! sets a `setjmp` point first, and the handler `longjmp`s back to it. The
+//! jump crosses only C frames (MuJoCo's engine and the shim), never a Rust
+//! frame, because MuJoCo calls no Rust code. The call then returns
+//! [`MujocoError::Engine`] with MuJoCo's message, and the model is marked
+//! failed: its data may be half updated, so every later call returns the
+//! same error instead of running MuJoCo on it. Errors inside `mj_loadXML` are
+//! caught by MuJoCo's compiler itself and come back as
+//! [`MujocoError::Compile`]. Warnings go to stderr.
 //!
 //! # How MuJoCo's physics differs from armcheck's plants
 //!
@@ -86,9 +101,10 @@ mod ffi {
             applied: *const c_double,
         );
         pub fn ac_read(s: *const Sim, qpos: *mut c_double, qvel: *mut c_double);
-        pub fn ac_forward(s: *mut Sim);
-        pub fn ac_step(s: *mut Sim);
-        pub fn ac_full_m(s: *const Sim, dst: *mut c_double);
+        pub fn ac_forward(s: *mut Sim) -> c_int;
+        pub fn ac_step(s: *mut Sim) -> c_int;
+        pub fn ac_full_m(s: *mut Sim, dst: *mut c_double) -> c_int;
+        pub fn ac_error_message(s: *const Sim) -> *const c_char;
         pub fn ac_bias(s: *const Sim, dst: *mut c_double);
         pub fn ac_qacc(s: *const Sim, dst: *mut c_double);
         pub fn ac_warnings(s: *const Sim) -> c_int;
@@ -126,14 +142,6 @@ pub fn version() -> String {
 /// Why MuJoCo could not read or run the arm.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MujocoError {
-    /// The description file could not be read.
-    #[error("{file}: cannot read it for MuJoCo: {message}")]
-    Unreadable {
-        /// The file.
-        file: String,
-        /// The system's message.
-        message: String,
-    },
     /// urdf-rs could not re-read or rewrite the URDF for MuJoCo.
     #[error("{file}: cannot prepare the URDF for MuJoCo: {message}")]
     Urdf {
@@ -141,6 +149,26 @@ pub enum MujocoError {
         file: String,
         /// What went wrong.
         message: String,
+    },
+    /// MuJoCo stopped with a fatal error (`mju_error`, e.g. its arena
+    /// memory exhausted) in a call on this model.
+    #[error("{file}: MuJoCo stopped with an error: {message}")]
+    Engine {
+        /// The file.
+        file: String,
+        /// MuJoCo's message.
+        message: String,
+    },
+    /// The model differs from what its description gives: MuJoCo, which
+    /// compiles the description, would simulate another arm.
+    #[error(
+        "{file}: the arm was changed after it was read ({what}), and MuJoCo reads its description"
+    )]
+    Changed {
+        /// The description's source.
+        file: String,
+        /// What differs.
+        what: String,
     },
     /// MuJoCo's compiler refused the document.
     #[error("{file}: MuJoCo's compiler refused it: {message}")]
@@ -254,8 +282,6 @@ pub struct MujocoOptions {
     pub compiler: Vec<(String, String)>,
     /// The plant's integrator.
     pub integrator: MujocoIntegrator,
-    /// Positions of moving joints off the chain (as `--lock`).
-    pub locks: Vec<(String, f64)>,
 }
 
 impl Default for MujocoOptions {
@@ -263,7 +289,6 @@ impl Default for MujocoOptions {
         MujocoOptions {
             compiler: Vec::new(),
             integrator: MujocoIntegrator::Euler,
-            locks: Vec::new(),
         }
     }
 }
@@ -302,13 +327,15 @@ pub fn compiler_element(settings: &[(String, String)]) -> Result<String, MujocoE
 }
 
 /// The copy of a URDF that MuJoCo compiles (see the module documentation):
-/// geometry removed, moving joints off `chain` fixed at their lock value, and
-/// the `<mujoco><compiler/></mujoco>` block.
+/// geometry removed, moving joints off `chain` fixed at their value in
+/// `locks` (0 when absent), and the `<mujoco><compiler/></mujoco>` block with
+/// the `compiler` settings.
 pub fn mujoco_urdf(
     text: &str,
     source: &str,
     chain: &[String],
-    options: &MujocoOptions,
+    locks: &[(String, f64)],
+    compiler: &[(String, String)],
 ) -> Result<String, MujocoError> {
     let urdf = |message: String| MujocoError::Urdf {
         file: source.to_string(),
@@ -329,8 +356,7 @@ pub fn mujoco_urdf(
         if !moving || chain.contains(&joint.name) {
             continue;
         }
-        let q = options
-            .locks
+        let q = locks
             .iter()
             .find(|(n, _)| *n == joint.name)
             .map_or(0.0, |(_, v)| *v);
@@ -355,8 +381,47 @@ pub fn mujoco_urdf(
         .find("<robot")
         .and_then(|at| written[at..].find('>').map(|end| at + end + 1))
         .ok_or_else(|| urdf("urdf-rs wrote no <robot> element".into()))?;
-    let block = format!("<mujoco>{}</mujoco>", compiler_element(&options.compiler)?);
+    let block = format!("<mujoco>{}</mujoco>", compiler_element(compiler)?);
     Ok(format!("{}{block}{}", &written[..open], &written[open..]))
+}
+
+/// Checks that `model` is what its description gives when read again with
+/// the model's own tip, locks and gravity.
+fn check_unchanged(model: &ArmModel) -> Result<(), MujocoError> {
+    let changed = |what: String| MujocoError::Changed {
+        file: model.source.clone(),
+        what,
+    };
+    let options = crate::model::LoadOptions {
+        tip: Some(model.tip.clone()),
+        gravity: model.gravity,
+        // A model that loaded without the defaults loads the same with them.
+        allow_missing_inertial: true,
+        locks: model.locks.clone(),
+    };
+    let again = ArmModel::from_urdf_str(&model.description, &model.source, &options)
+        .map_err(|e| changed(format!("its description no longer loads: {e}")))?;
+    if again.joints.len() != model.joints.len() || again.tool != model.tool {
+        return Err(changed("the chain or the tool frame".into()));
+    }
+    for (a, b) in again.joints.iter().zip(&model.joints) {
+        let same = a.name == b.name
+            && a.kind == b.kind
+            && a.origin == b.origin
+            && a.axis == b.axis
+            && a.limits == b.limits
+            && a.damping == b.damping
+            && a.friction == b.friction;
+        if !same {
+            return Err(changed(format!("joint '{}'", b.name)));
+        }
+    }
+    for (a, b) in again.bodies.iter().zip(&model.bodies) {
+        if a.name != b.name || a.inertial != b.inertial {
+            return Err(changed(format!("body '{}'", b.name)));
+        }
+    }
+    Ok(())
 }
 
 /// A compiled MuJoCo model and its data, with the chain's joints located.
@@ -439,34 +504,64 @@ fn name_at(ptr: *const c_char) -> String {
 }
 
 impl MujocoArm {
-    /// Compiles `model.source` (the URDF file `model` was read from) with
-    /// MuJoCo and locates the chain's joints by name.
+    /// Compiles the URDF text `model` was read from
+    /// ([`ArmModel::description`], so a model read from a string works as one
+    /// read from a file) with MuJoCo, through its virtual file system, with
+    /// the off-chain joints at [`ArmModel::locks`], and locates the chain's
+    /// joints by name.
+    ///
+    /// MuJoCo reads the description, not the model: a model changed after
+    /// it was read (e.g. an audit family's scaled copy) is refused with
+    /// [`MujocoError::Changed`] rather than silently replaced by the arm
+    /// its description gives.
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
-        let text = std::fs::read_to_string(&model.source).map_err(|e| MujocoError::Unreadable {
-            file: model.source.clone(),
-            message: e.to_string(),
-        })?;
-        Self::from_urdf_str(&text, model, options)
+        check_unchanged(model)?;
+        let chain: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+        let document = mujoco_urdf(
+            &model.description,
+            &model.source,
+            &chain,
+            &model.locks,
+            &options.compiler,
+        )?;
+        let mut arm = Self::compile(&document, &model.source, "armcheck.urdf")?;
+        arm.locate(model.joints.iter().map(|j| (j.name.as_str(), j.kind)))?;
+        arm.set_arm_gravity(model)?;
+        Ok(arm)
     }
 
-    /// Compiles URDF `text` (describing `model`) with MuJoCo.
-    pub fn from_urdf_str(
+    /// Compiles an MJCF document as it is (its own `<compiler>`), locates the
+    /// joints named `joints` (each of the kind `model`'s chain joint of the
+    /// same place has; `joints[i]` is the name of `model.joints[i]` in the
+    /// MJCF), and takes gravity from `model` (the MJCF's `<option gravity>`
+    /// is replaced, so that G compares the bodies, not the settings).
+    pub fn from_mjcf(
         text: &str,
+        file: &str,
         model: &ArmModel,
-        options: &MujocoOptions,
+        joints: &[String],
     ) -> Result<Self, MujocoError> {
-        let chain: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
-        let document = mujoco_urdf(text, &model.source, &chain, options)?;
-        let mut arm = Self::compile(&document, &model.source, "armcheck.urdf")?;
-        arm.locate(model)?;
+        let mut arm = Self::compile(text, file, "armcheck.xml")?;
+        arm.locate(
+            joints
+                .iter()
+                .zip(&model.joints)
+                .map(|(name, j)| (name.as_str(), j.kind)),
+        )?;
+        arm.set_arm_gravity(model)?;
+        Ok(arm)
+    }
+
+    /// Takes `model`'s gravity (checked finite).
+    fn set_arm_gravity(&mut self, model: &ArmModel) -> Result<(), MujocoError> {
         let g = model.gravity;
         for (what, value) in [("gravity x", g.x), ("gravity y", g.y), ("gravity z", g.z)] {
             if !value.is_finite() {
                 return Err(MujocoError::BadValue { what, value });
             }
         }
-        arm.gravity = [g.x, g.y, g.z];
-        Ok(arm)
+        self.gravity = [g.x, g.y, g.z];
+        Ok(())
     }
 
     /// Compiles a document (URDF or MJCF, by `name`'s extension) as is.
@@ -479,6 +574,13 @@ impl MujocoArm {
             .map_err(|_| compile("the document is too long".into()))?;
         let cname = CString::new(name).map_err(|_| compile("a NUL in the name".into()))?;
         let mut err = vec![0 as c_char; 1000];
+        // One compilation at a time: the batch loops build models on several
+        // threads, and MuJoCo's documentation does not promise that its XML
+        // compiler is reentrant (stepping separate models is).
+        static COMPILER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+        let _one = COMPILER
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         // SAFETY: the text pointer and length describe `document`; err is writable.
         let raw = unsafe {
             ffi::ac_load(
@@ -519,31 +621,36 @@ impl MujocoArm {
         sizes.map(|n| usize::try_from(n).unwrap_or(0))
     }
 
-    fn locate(&mut self, model: &ArmModel) -> Result<(), MujocoError> {
+    /// Finds each chain joint (name, kind) in MuJoCo's model, which must
+    /// have no other degree of freedom.
+    fn locate<'a>(
+        &mut self,
+        joints: impl ExactSizeIterator<Item = (&'a str, JointKind)>,
+    ) -> Result<(), MujocoError> {
         let [nq, nv, _, _] = self.sizes();
-        if nq != model.dof() || nv != model.dof() {
+        let dof = joints.len();
+        if nq != dof || nv != dof {
             return Err(MujocoError::ExtraDofs {
                 file: self.file.clone(),
                 nq,
                 nv,
-                dof: model.dof(),
+                dof,
             });
         }
-        for joint in &model.joints {
+        for (name, kind) in joints {
             let fail = |reason: String| MujocoError::Joint {
                 file: self.file.clone(),
-                joint: joint.name.clone(),
+                joint: name.to_string(),
                 reason,
             };
-            let cname =
-                CString::new(joint.name.as_str()).map_err(|_| fail("a NUL in the name".into()))?;
+            let cname = CString::new(name).map_err(|_| fail("a NUL in the name".into()))?;
             // SAFETY: a live handle and a NUL-terminated name.
             let id = unsafe { ffi::ac_joint_id(self.sim.as_ptr(), cname.as_ptr()) };
             if id < 0 {
                 return Err(fail("MuJoCo's model has no joint of this name".into()));
             }
             let (ints, _) = self.joint_raw(id);
-            let want = if joint.kind == JointKind::Prismatic {
+            let want = if kind == JointKind::Prismatic {
                 JOINT_SLIDE
             } else {
                 JOINT_HINGE
@@ -639,31 +746,53 @@ impl MujocoArm {
         }
     }
 
-    fn forward(&mut self) {
+    /// A guarded shim call's status: a fatal MuJoCo error (`mju_error`)
+    /// becomes [`MujocoError::Engine`]; the model is then unusable and
+    /// every later call returns the same error.
+    fn status(&self, code: c_int) -> Result<(), MujocoError> {
+        if code == 0 {
+            return Ok(());
+        }
+        Err(MujocoError::Engine {
+            file: self.file.clone(),
+            // SAFETY: a live handle; the message is a NUL-terminated buffer in it.
+            message: name_at(unsafe { ffi::ac_error_message(self.sim.as_ptr()) }),
+        })
+    }
+
+    fn forward(&mut self) -> Result<(), MujocoError> {
         // SAFETY: a live handle.
-        unsafe { ffi::ac_forward(self.sim.as_ptr()) }
+        let code = unsafe { ffi::ac_forward(self.sim.as_ptr()) };
+        self.status(code)
+    }
+
+    /// After a forward pass: MuJoCo's dense M (nv × nv) into `full_m`.
+    fn full_mass_matrix(&mut self) -> Result<(), MujocoError> {
+        // SAFETY: a live handle; full_m has nv² entries.
+        let code = unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) };
+        self.status(code)
     }
 
     /// After a forward pass: M(q) of the chain (armature included).
-    fn read_mass_matrix(&mut self, m: &mut DMatrix<f64>) {
-        // SAFETY: a live handle; full_m has nv² entries.
-        unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) }
+    fn read_mass_matrix(&mut self, m: &mut DMatrix<f64>) -> Result<(), MujocoError> {
+        self.full_mass_matrix()?;
         for (i, &di) in self.dof_of.iter().enumerate() {
             for (j, &dj) in self.dof_of.iter().enumerate() {
                 m[(i, j)] = self.full_m[di * self.nv + dj];
             }
         }
+        Ok(())
     }
 
     /// After a forward pass: `out += M(q) v` over the chain.
-    fn add_mass_times(&mut self, v: &[f64], out: &mut DVector<f64>) {
-        // SAFETY: a live handle; full_m has nv² entries.
-        unsafe { ffi::ac_full_m(self.sim.as_ptr(), self.full_m.as_mut_ptr()) }
+    fn add_mass_times(&mut self, v: &[f64], out: &mut DVector<f64>) -> Result<(), MujocoError> {
+        self.full_mass_matrix()?;
         for (i, &di) in self.dof_of.iter().enumerate() {
             for (j, &dj) in self.dof_of.iter().enumerate() {
                 out[i] += self.full_m[di * self.nv + dj] * v[j];
             }
         }
+        Ok(())
     }
 
     /// After a forward pass: `qfrc_bias` (or `qacc` when `acc`) of the chain.
@@ -712,7 +841,7 @@ impl MujocoArm {
     pub fn bodies_at(&mut self, q: &[f64]) -> Result<Vec<MujocoBody>, MujocoError> {
         let zeros = vec![0.0; self.dof()];
         self.write(q, &zeros, &zeros)?;
-        self.forward();
+        self.forward()?;
         let nbody = self.sizes()[2];
         let mut bodies = Vec::with_capacity(nbody);
         for b in (0..nbody).filter_map(|b| c_int::try_from(b).ok()) {
@@ -763,10 +892,12 @@ impl MujocoArm {
     }
 
     /// One `mj_step`, then (q, q̇) read back in chain order.
-    pub fn step(&mut self, q: &mut DVector<f64>, qd: &mut DVector<f64>) {
+    pub fn step(&mut self, q: &mut DVector<f64>, qd: &mut DVector<f64>) -> Result<(), MujocoError> {
         // SAFETY: a live handle.
-        unsafe { ffi::ac_step(self.sim.as_ptr()) };
+        let code = unsafe { ffi::ac_step(self.sim.as_ptr()) };
+        self.status(code)?;
         self.read(q, qd);
+        Ok(())
     }
 
     /// Warnings MuJoCo raised so far (instabilities, bad values).
@@ -795,12 +926,16 @@ pub struct MujocoDynamics {
 impl MujocoDynamics {
     /// Compiles the arm's URDF with MuJoCo for rigid-body queries.
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
-        let mut arm = MujocoArm::new(model, options)?;
+        Ok(Self::from_arm(MujocoArm::new(model, options)?))
+    }
+
+    /// Rigid-body queries of a compiled model (e.g. [`MujocoArm::from_mjcf`]).
+    pub fn from_arm(mut arm: MujocoArm) -> Self {
         let disable =
             DISABLE_CONSTRAINT | DISABLE_CONTACT | DISABLE_LIMIT | DISABLE_SPRING | DISABLE_DAMPER;
         arm.configure(1e-3, MujocoIntegrator::Euler, disable);
         let zeros = vec![0.0; arm.dof()];
-        Ok(MujocoDynamics { arm, zeros })
+        MujocoDynamics { arm, zeros }
     }
 
     /// The compiled model.
@@ -823,15 +958,13 @@ impl MujocoDynamics {
         self.zeros = zeros;
         result?;
         self.arm.set_gravity(gravity);
-        self.arm.forward();
-        Ok(())
+        self.arm.forward()
     }
 
     /// M(q) (armature included) into `m`.
     pub fn mass_matrix_into(&mut self, q: &[f64], m: &mut DMatrix<f64>) -> Result<(), MujocoError> {
         self.at(q, None, None, false)?;
-        self.arm.read_mass_matrix(m);
-        Ok(())
+        self.arm.read_mass_matrix(m)
     }
 
     /// b = C(q, q̇) q̇: `qfrc_bias` with gravity off.
@@ -876,8 +1009,7 @@ impl MujocoDynamics {
     ) -> Result<(), MujocoError> {
         self.at(q, Some(qd), None, true)?;
         self.arm.read_vector(false, tau);
-        self.arm.add_mass_times(qdd, tau);
-        Ok(())
+        self.arm.add_mass_times(qdd, tau)
     }
 }
 

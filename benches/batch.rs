@@ -34,7 +34,7 @@ fn batch(c: &mut Criterion) {
             let pool = pool(threads);
             group.bench_function(
                 format!("crosscheck terms 10k states {name} threads={threads}"),
-                |b| b.iter(|| pool.install(|| compare_terms(&arm, &models::ALL, &options))),
+                |b| b.iter(|| pool.install(|| compare_terms(&arm, models::ALL, &options))),
             );
         }
     }

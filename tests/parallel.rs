@@ -28,8 +28,8 @@ fn crosscheck_terms_are_the_same_on_one_thread_and_on_four() {
             states: 700,
             ..TermOptions::default()
         };
-        let one = pool(1).install(|| compare_terms(&arm, &models::ALL, &options).unwrap());
-        let four = pool(4).install(|| compare_terms(&arm, &models::ALL, &options).unwrap());
+        let one = pool(1).install(|| compare_terms(&arm, models::ALL, &options).unwrap());
+        let four = pool(4).install(|| compare_terms(&arm, models::ALL, &options).unwrap());
         assert_eq!(one, four, "{name}");
         assert!(one.iter().any(|row| row.errors.is_some()));
     }

@@ -1,8 +1,8 @@
 //! One step of the paper's arm, all in one benchmark: the `RapierPlant`
 //! wrapper (1 and 4 solver iterations) interleaved step by step with the raw
-//! Rapier pipeline, which prints the wrapper's overhead, and one analytic
-//! step (RK4, semi-implicit Euler) on the `recursive` and `closed-form`
-//! models.
+//! Rapier pipeline, which prints the wrapper's overhead, one analytic step
+//! (RK4, semi-implicit Euler) on the `recursive` and `closed-form` models,
+//! and, with feature `mujoco`, one `MujocoPlant` step per MuJoCo integrator.
 
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
@@ -130,5 +130,27 @@ fn analytic(c: &mut Criterion) {
     analytic_steps(c, &model, ClosedForm::from_model(&model).unwrap());
 }
 
+/// One MuJoCo step (torques in, state out) per integrator.
+#[cfg(feature = "mujoco")]
+fn mujoco_steps(c: &mut Criterion) {
+    use armcheck::engine::mujoco::{MujocoIntegrator, MujocoOptions};
+    let model = model();
+    let tau = DVector::from_vec(vec![0.0, 0.01, 0.01]);
+    for (label, integrator) in MujocoIntegrator::ALL {
+        let options = MujocoOptions {
+            integrator,
+            ..MujocoOptions::default()
+        };
+        let mut plant = armcheck::sim::MujocoPlant::new(&model, &options).unwrap();
+        plant.set_state(&start()).unwrap();
+        c.bench_function(&format!("mujoco plant step, {label}"), |b| {
+            b.iter(|| plant.step(black_box(&tau), DT).unwrap())
+        });
+    }
+}
+
+#[cfg(feature = "mujoco")]
+criterion_group!(benches, rapier_steps, analytic, mujoco_steps);
+#[cfg(not(feature = "mujoco"))]
 criterion_group!(benches, rapier_steps, analytic);
 criterion_main!(benches);

@@ -216,3 +216,37 @@ fn csv_streams_every_nth_sample_and_the_last() {
         assert!(r.csv.as_ref().unwrap().exists());
     }
 }
+
+#[test]
+fn a_large_arms_figure_samples_stay_within_the_budget_and_keep_every_extreme() {
+    use armcheck::sim::FIGURE_BUDGET;
+    let (dof, samples) = (48, 100_000);
+    let mut figure = FigureSamples::new(samples, dof);
+    let (mut lo, mut hi) = (vec![f64::INFINITY; dof], vec![f64::NEG_INFINITY; dof]);
+    let mut x = State::at_rest(DVector::zeros(dof));
+    let mut tau = DVector::zeros(dof);
+    for k in 0..samples {
+        let t = k as f64 * 1e-3;
+        for j in 0..dof {
+            // Incommensurate frequencies: extremes fall anywhere in a stretch.
+            x.q[j] = (t * (1.0 + j as f64 * 0.37)).sin() * (1.0 + 1e-3 * t);
+            tau[j] = (t * (0.5 + j as f64 * 0.11)).cos();
+            lo[j] = lo[j].min(x.q[j]);
+            hi[j] = hi[j].max(x.q[j]);
+        }
+        figure.record(k, t, &x, &tau).unwrap();
+    }
+    let kept = figure.finish();
+    let width = 1 + 3 * dof;
+    // The budget, plus the run's first and last samples beyond it.
+    assert!(kept.len() * width <= FIGURE_BUDGET + 2 * width, "{}", kept.len());
+    assert!(kept.len() < samples);
+    for j in 0..dof {
+        let (klo, khi) = kept.q.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+            (a.min(q[j]), b.max(q[j]))
+        });
+        assert_eq!((klo, khi), (lo[j], hi[j]), "joint {j}");
+    }
+    assert_eq!(kept.t[0], 0.0);
+    assert_eq!(*kept.t.last().unwrap(), (samples - 1) as f64 * 1e-3);
+}

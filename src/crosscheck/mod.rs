@@ -150,7 +150,7 @@ impl Outputs {
 /// The largest block of states drawn at a time: about 2^20 joint values,
 /// so that memory stays bounded whatever `--states` and the arm's size.
 fn block_states(dof: usize) -> usize {
-    (1 << 20) / (4 * dof.max(1))
+    ((1 << 20) / (4 * dof.max(1))).max(1)
 }
 
 /// The gaps of `candidate` against `reference` over `states`, each model

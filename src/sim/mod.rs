@@ -25,7 +25,7 @@ pub use integrator::Integrator;
 #[cfg(feature = "mujoco")]
 pub use mujoco::MujocoPlant;
 pub use rapier::RapierPlant;
-pub use recorder::{FIGURE_STRETCHES, FigureSamples, Recorder};
+pub use recorder::{FIGURE_BUDGET, FIGURE_STRETCHES, FigureSamples, Recorder};
 pub use runner::{ensure_finite, run, run_into};
 pub use trajectory::Trajectory;
 

@@ -239,12 +239,19 @@ fn a_large_arms_figure_samples_stay_within_the_budget_and_keep_every_extreme() {
     let kept = figure.finish();
     let width = 1 + 3 * dof;
     // The budget, plus the run's first and last samples beyond it.
-    assert!(kept.len() * width <= FIGURE_BUDGET + 2 * width, "{}", kept.len());
+    assert!(
+        kept.len() * width <= FIGURE_BUDGET + 2 * width,
+        "{}",
+        kept.len()
+    );
     assert!(kept.len() < samples);
     for j in 0..dof {
-        let (klo, khi) = kept.q.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
-            (a.min(q[j]), b.max(q[j]))
-        });
+        let (klo, khi) = kept
+            .q
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                (a.min(q[j]), b.max(q[j]))
+            });
         assert_eq!((klo, khi), (lo[j], hi[j]), "joint {j}");
     }
     assert_eq!(kept.t[0], 0.0);

@@ -24,33 +24,62 @@ use crate::dynamics::{Dynamics, DynamicsError};
 use crate::model::ArmModel;
 use crate::spatial::{ArticulatedInertia, Force, JointMotion, Motion, RigidInertia, Transform};
 
-/// The arm in spatial form: what the algorithms read and never change.
+/// The arm in spatial form: what the algorithms read and never change
+/// (built once by [`Chain::new`]; its parts are read-only).
 #[derive(Debug, Clone)]
 pub struct Chain {
     /// Joint `i`: its origin in body `i − 1` and its motion subspace.
-    pub joints: Vec<JointMotion>,
+    joints: Vec<JointMotion>,
     /// Body `i`'s spatial inertia in its own frame.
-    pub inertias: Vec<RigidInertia>,
+    inertias: Vec<RigidInertia>,
     /// Gravity in the base frame (m/s²).
-    pub gravity: Vector3<f64>,
+    gravity: Vector3<f64>,
+    /// The mass of bodies `i..n`, carried by joint `i` (kg).
+    subtree_mass: Vec<f64>,
 }
 
 impl Chain {
     /// The chain of `model` (the fixed base's own mass plays no part).
     pub fn new(model: &ArmModel) -> Self {
+        let inertias: Vec<RigidInertia> = model.bodies[1..]
+            .iter()
+            .map(|b| RigidInertia::from_inertial(&b.inertial))
+            .collect();
+        let mut subtree_mass: Vec<f64> = inertias
+            .iter()
+            .rev()
+            .scan(0.0, |sum, inertia| {
+                *sum += inertia.mass;
+                Some(*sum)
+            })
+            .collect();
+        subtree_mass.reverse();
         Chain {
             joints: model.joints.iter().map(JointMotion::from_joint).collect(),
-            inertias: model.bodies[1..]
-                .iter()
-                .map(|b| RigidInertia::from_inertial(&b.inertial))
-                .collect(),
+            inertias,
             gravity: model.gravity,
+            subtree_mass,
         }
     }
 
     /// Number of moving joints.
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// Joint `i`: its origin in body `i − 1` and its motion subspace.
+    pub fn joints(&self) -> &[JointMotion] {
+        &self.joints
+    }
+
+    /// Body `i`'s spatial inertia in its own frame.
+    pub fn inertias(&self) -> &[RigidInertia] {
+        &self.inertias
+    }
+
+    /// Gravity in the base frame (m/s²).
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
     }
 
     /// The base acceleration that stands for gravity: `a₀ = [0; −g]`.
@@ -207,15 +236,42 @@ fn backward_forces(chain: &Chain, ws: &mut Workspace, tau: &mut DVector<f64>) {
 }
 
 /// The gravity torques G(q) = RNEA(q, 0, 0).
+///
+/// At rest every body's acceleration is the base's −g seen in its frame,
+/// `aᵢ = Eᵢ aᵢ₋₁`, with no angular part, and its force is `[hᵢ × aᵢ; mᵢ aᵢ]`.
+/// The linear force that joint `i` carries is then the subtree's weight
+/// `m_{i..n} aᵢ`, so only the moments are carried to the parent:
+/// `nᵢ₋₁ += Eᵢᵀ nᵢ + m_{i..n} (rᵢ × aᵢ₋₁)` (`Eᵢᵀ aᵢ = aᵢ₋₁`). That is about
+/// 60 flops a joint besides its transform, against 100 for RNEA's general
+/// forward and backward steps.
 pub fn gravity(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, g: &mut DVector<f64>) {
-    debug_assert!(q.len() == chain.dof() && g.len() == chain.dof());
-    let mut a = chain.gravity_acceleration();
-    for (i, joint) in chain.joints.iter().enumerate() {
-        ws.x[i] = joint.transform(q[i]);
-        a = ws.x[i].apply_motion(&a);
-        ws.f[i] = chain.inertias[i].apply(&a);
+    let n = chain.dof();
+    debug_assert!(q.len() == n && g.len() == n);
+    // ws.a[i].lin = aᵢ; ws.f[i].ang = hᵢ × aᵢ, then the moment about body
+    // i's origin of the forces on bodies i..n.
+    let mut a = -chain.gravity;
+    for i in 0..n {
+        let x = chain.joints[i].transform(q[i]);
+        a = x.rot * a;
+        ws.a[i].lin = a;
+        ws.f[i].ang = chain.inertias[i].first_moment.cross(&a);
+        ws.x[i] = x;
     }
-    backward_forces(chain, ws, g);
+    for i in (0..n).rev() {
+        let joint = &chain.joints[i];
+        let moment = ws.f[i].ang;
+        g[i] = if joint.rotational {
+            joint.axis.dot(&moment)
+        } else {
+            chain.subtree_mass[i] * joint.axis.dot(&ws.a[i].lin)
+        };
+        if i > 0 {
+            let x = &ws.x[i];
+            let parent =
+                x.rot.tr_mul(&moment) + x.trans.cross(&ws.a[i - 1].lin) * chain.subtree_mass[i];
+            ws.f[i - 1].ang += parent;
+        }
+    }
 }
 
 /// Forward kinematics: `ws.world[i] = ⁱX_0`, the base-to-body transform of

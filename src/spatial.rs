@@ -88,6 +88,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     )
 }
 
+/// `Eᵀ v` written out entry by entry (nalgebra's `tr_mul` vectorises it with
+/// more shuffles than arithmetic).
+#[inline(always)]
+fn tr_mul(e: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        e.m11 * v.x + e.m21 * v.y + e.m31 * v.z,
+        e.m12 * v.x + e.m22 * v.y + e.m32 * v.z,
+        e.m13 * v.x + e.m23 * v.y + e.m33 * v.z,
+    )
+}
+
 /// `[r]× M`, column by column.
 #[inline]
 fn cross_columns(r: &Vector3<f64>, m: &Matrix3<f64>) -> Matrix3<f64> {
@@ -261,8 +272,17 @@ impl Transform {
     /// `Xᵀ f`: force from B back to A coordinates (`ᴬX*_B f`).
     #[inline]
     pub fn transpose_force(&self, f: &Force) -> Force {
-        let lin = self.rot.tr_mul(&f.lin);
-        Force::new(self.rot.tr_mul(&f.ang) + self.trans.cross(&lin), lin)
+        let lin = tr_mul(&self.rot, &f.lin);
+        let ang = tr_mul(&self.rot, &f.ang);
+        let r = &self.trans;
+        Force::new(
+            Vector3::new(
+                ang.x + (r.y * lin.z - r.z * lin.y),
+                ang.y + (r.z * lin.x - r.x * lin.z),
+                ang.z + (r.x * lin.y - r.y * lin.x),
+            ),
+            lin,
+        )
     }
 
     /// The composition `self * inner` (`ᶜX_B ᴮX_A = ᶜX_A`).
@@ -467,6 +487,19 @@ impl JointMotion {
             Motion::new(self.axis, Vector3::zeros())
         } else {
             Motion::new(Vector3::zeros(), self.axis)
+        }
+    }
+
+    /// `I S`: the momentum of a body of inertia `inertia` moving along the
+    /// joint at unit speed (`inertia.apply(&self.subspace())` without the
+    /// products by S's zero half).
+    #[inline]
+    pub fn momentum(&self, inertia: &RigidInertia) -> Force {
+        let (k, h) = (&self.axis, &inertia.first_moment);
+        if self.rotational {
+            Force::new(inertia.rotational * k, k.cross(h))
+        } else {
+            Force::new(h.cross(k), k * inertia.mass)
         }
     }
 

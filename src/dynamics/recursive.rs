@@ -321,22 +321,28 @@ pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut D
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
     for (i, joint) in chain.joints.iter().enumerate() {
         ws.x[i] = joint.transform(q[i]);
-        ws.inertia_world[i] = chain.inertias[i];
     }
+    let Some(&tip) = chain.inertias.last() else {
+        return;
+    };
+    let mut composite = tip;
     for i in (0..n).rev() {
-        let mut f = ws.inertia_world[i].apply(&chain.joints[i].subspace());
-        m[(i, i)] = chain.joints[i].project(&f);
+        let joint = &chain.joints[i];
+        let mut f = joint.momentum(&composite);
+        // Column i, rows i down to 0.
+        let column = &mut m.as_mut_slice()[i * n..=i * n + i];
+        column[i] = joint.project(&f);
         for j in (0..i).rev() {
             f = ws.x[j + 1].transpose_force(&f);
-            let mji = chain.joints[j].project(&f);
-            m[(j, i)] = mji;
-            m[(i, j)] = mji;
+            column[j] = chain.joints[j].project(&f);
         }
         if i > 0 {
-            let to_parent = ws.inertia_world[i].transpose_transform(&ws.x[i]);
-            ws.inertia_world[i - 1] += to_parent;
+            let carried = composite.transpose_transform(&ws.x[i]);
+            composite = chain.inertias[i - 1];
+            composite += carried;
         }
     }
+    m.fill_lower_triangle_with_upper_triangle();
 }
 
 /// CRBA in base coordinates (Pinocchio's `crbaWorldConvention`); both

@@ -295,9 +295,10 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
 /// of joints) against a dot product per pair (11 flops) but a pose, an axis
 /// and an inertia in base coordinates per body (≈ 130 flops more). Counted
 /// with callgrind (instructions per call, deterministic where timings on the
-/// shared machine are not): arm 2,011 against 2,689, UR5 5,149 against
-/// 5,662, a 12-joint chain 14,314 against 12,180.
-pub const CRBA_LOCAL_MAX_DOF: usize = 6;
+/// shared machine are not): arm 1,854 against 2,648, UR5 4,932 against
+/// 5,618, the 8-joint Panda chain 7,411 against 7,598, a 12-joint chain
+/// 14,074 against 12,129.
+pub const CRBA_LOCAL_MAX_DOF: usize = 8;
 
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm;
 /// both triangles are filled. Short chains take [`crba_local`], long ones

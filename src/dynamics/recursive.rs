@@ -242,7 +242,7 @@ fn backward_forces(chain: &Chain, ws: &mut Workspace, tau: &mut DVector<f64>) {
 /// The linear force that joint `i` carries is then the subtree's weight
 /// `m_{i..n} aᵢ`, so only the moments are carried to the parent:
 /// `nᵢ₋₁ += Eᵢᵀ nᵢ + m_{i..n} (rᵢ × aᵢ₋₁)` (`Eᵢᵀ aᵢ = aᵢ₋₁`). That is about
-/// 60 flops a joint besides its transform, against 100 for RNEA's general
+/// 60 flops a joint besides its transform, against about 135 for RNEA's general
 /// forward and backward steps.
 pub fn gravity(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, g: &mut DVector<f64>) {
     let n = chain.dof();

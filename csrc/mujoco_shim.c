@@ -199,6 +199,16 @@ int ac_forward(ac_sim* s) { AC_GUARD(s, mj_forward(s->m, s->d)); }
 
 int ac_step(ac_sim* s) { AC_GUARD(s, mj_step(s->m, s->d)); }
 
+/* The engine benchmark's reference (benches/engine.rs), not a plant step: one
+ * bare mj_step, as a direct MuJoCo user calls it, without the error guard, so
+ * a fatal MuJoCo error here exits the process (ac_error outside a guard). A
+ * failed sim is not stepped again: 1, as the guarded calls return. */
+int ac_step_raw(ac_sim* s) {
+  if (s->failed) return 1;
+  mj_step(s->m, s->d);
+  return 0;
+}
+
 /* After a forward pass: dense M (nv x nv, row-major, armature included). */
 int ac_full_m(ac_sim* s, double* dst) {
 #if mjVERSION_HEADER >= 4000000

@@ -103,6 +103,7 @@ mod ffi {
         pub fn ac_read(s: *const Sim, qpos: *mut c_double, qvel: *mut c_double);
         pub fn ac_forward(s: *mut Sim) -> c_int;
         pub fn ac_step(s: *mut Sim) -> c_int;
+        pub fn ac_step_raw(s: *mut Sim) -> c_int;
         pub fn ac_full_m(s: *mut Sim, dst: *mut c_double) -> c_int;
         pub fn ac_error_message(s: *const Sim) -> *const c_char;
         pub fn ac_bias(s: *const Sim, dst: *mut c_double);
@@ -898,6 +899,22 @@ impl MujocoArm {
         self.status(code)?;
         self.read(q, qd);
         Ok(())
+    }
+
+    /// The engine benchmark's reference step (`benches/engine.rs`), against
+    /// which the wrapper's overhead is measured; not a plant step.
+    ///
+    /// One bare `mj_step` on this model's data, as a direct MuJoCo user calls
+    /// it: the state and torque stay what MuJoCo holds (set them with
+    /// [`MujocoArm::set_state`]), nothing is read back or checked, and there
+    /// is no error guard, so a fatal MuJoCo error (`mju_error`) exits the
+    /// process instead of returning [`MujocoError::Engine`]. Use
+    /// [`MujocoArm::step`] or `sim::MujocoPlant` to simulate. A model that
+    /// already failed is not stepped: its error is returned.
+    pub fn bench_raw_step(&mut self) -> Result<(), MujocoError> {
+        // SAFETY: a live handle.
+        let code = unsafe { ffi::ac_step_raw(self.sim.as_ptr()) };
+        self.status(code)
     }
 
     /// Warnings MuJoCo raised so far (instabilities, bad values).

@@ -199,6 +199,22 @@ int ac_forward(ac_sim* s) { AC_GUARD(s, mj_forward(s->m, s->d)); }
 
 int ac_step(ac_sim* s) { AC_GUARD(s, mj_step(s->m, s->d)); }
 
+/* The plant's step in one call (q and q̇ stay as MuJoCo holds them): the n
+ * chain torques tau into qfrc_applied[dofadr[i]], ac_step, then
+ * q[i] = qpos[qposadr[i]] and qd[i] = qvel[dofadr[i]]. The addresses are the
+ * model's own, checked in range when the joints were located. 0, or 1 on a
+ * MuJoCo error (nothing read back). */
+int ac_plant_step(ac_sim* s, int n, const int* qposadr, const int* dofadr, const double* tau,
+                  double* q, double* qd) {
+  for (int i = 0; i < n; i++) s->d->qfrc_applied[dofadr[i]] = tau[i];
+  if (ac_step(s) != 0) return 1;
+  for (int i = 0; i < n; i++) {
+    q[i] = s->d->qpos[qposadr[i]];
+    qd[i] = s->d->qvel[dofadr[i]];
+  }
+  return 0;
+}
+
 /* The engine benchmark's reference (benches/engine.rs), not a plant step: one
  * bare mj_step, as a direct MuJoCo user calls it, without the error guard, so
  * a fatal MuJoCo error here exits the process (ac_error outside a guard). A

@@ -67,6 +67,31 @@ fn an_engine_error_in_a_step_is_returned_and_the_model_stays_failed() {
     ));
 }
 
+/// The plant's one-call step runs MuJoCo under the same guard; the
+/// benchmark's unguarded reference step refuses a model that failed.
+#[test]
+fn the_plants_step_is_guarded_and_the_raw_step_refuses_a_failed_model() {
+    let (mut q, mut qd) = (DVector::zeros(2), DVector::zeros(2));
+    let mut small = rk4_arm("400");
+    for _ in 0..2 {
+        match small.step_with_torque(&[0.1, 0.0], &mut q, &mut qd) {
+            Err(MujocoError::Engine { file, message }) => {
+                assert_eq!(file, "two.xml");
+                assert!(message.contains("mj_stackAlloc"), "{message}");
+            }
+            other => panic!("expected MuJoCo's error, got {other:?}"),
+        }
+    }
+    assert_eq!(
+        (q.as_slice(), qd.as_slice()),
+        (&[0.0; 2][..], &[0.0; 2][..])
+    );
+    assert!(matches!(
+        small.bench_raw_step(),
+        Err(MujocoError::Engine { .. })
+    ));
+}
+
 /// Here the error comes from the compiler's own forward pass, which MuJoCo's
 /// compiler catches itself: the error still reaches the user as one JSON
 /// document and exit status 1, with stdin closed (no prompt waits).

@@ -104,6 +104,15 @@ mod ffi {
         pub fn ac_forward(s: *mut Sim) -> c_int;
         pub fn ac_step(s: *mut Sim) -> c_int;
         pub fn ac_step_raw(s: *mut Sim) -> c_int;
+        pub fn ac_plant_step(
+            s: *mut Sim,
+            n: c_int,
+            qposadr: *const c_int,
+            dofadr: *const c_int,
+            tau: *const c_double,
+            q: *mut c_double,
+            qd: *mut c_double,
+        ) -> c_int;
         pub fn ac_full_m(s: *mut Sim, dst: *mut c_double) -> c_int;
         pub fn ac_error_message(s: *const Sim) -> *const c_char;
         pub fn ac_bias(s: *const Sim, dst: *mut c_double);
@@ -436,6 +445,9 @@ pub struct MujocoArm {
     qpos_of: Vec<usize>,
     /// dof address of each chain joint.
     dof_of: Vec<usize>,
+    /// `qpos_of` and `dof_of` as C ints, for the shim's plant step.
+    qpos_adr: Vec<c_int>,
+    dof_adr: Vec<c_int>,
     gravity: [f64; 3],
     qpos: Vec<f64>,
     qvel: Vec<f64>,
@@ -606,6 +618,8 @@ impl MujocoArm {
             joint_ids: Vec::new(),
             qpos_of: Vec::new(),
             dof_of: Vec::new(),
+            qpos_adr: Vec::new(),
+            dof_adr: Vec::new(),
             gravity: [0.0, 0.0, -9.81],
             qpos: vec![0.0; nq],
             qvel: vec![0.0; nv],
@@ -659,9 +673,21 @@ impl MujocoArm {
             if ints[0] != want {
                 return Err(fail(format!("MuJoCo made it a joint of type {}", ints[0])));
             }
+            // MuJoCo's own addresses; checked in range because the shim's
+            // plant step indexes qpos and qvel with them unchecked.
+            let [qpos_adr, dof_adr] = [ints[1], ints[2]];
+            let at = |adr: c_int, len: usize| usize::try_from(adr).ok().filter(|&a| a < len);
+            let (Some(qpos_at), Some(dof_at)) = (at(qpos_adr, nq), at(dof_adr, nv)) else {
+                return Err(fail(format!(
+                    "MuJoCo gave it qpos address {qpos_adr} and dof address {dof_adr}, \
+                     outside nq = {nq} and nv = {nv}"
+                )));
+            };
             self.joint_ids.push(id);
-            self.qpos_of.push(usize::try_from(ints[1]).unwrap_or(0));
-            self.dof_of.push(usize::try_from(ints[2]).unwrap_or(0));
+            self.qpos_of.push(qpos_at);
+            self.dof_of.push(dof_at);
+            self.qpos_adr.push(qpos_adr);
+            self.dof_adr.push(dof_adr);
         }
         Ok(())
     }
@@ -705,14 +731,20 @@ impl MujocoArm {
         unsafe { ffi::ac_set_gravity(self.sim.as_ptr(), g.as_ptr()) }
     }
 
+    /// Checks that `v` has one finite value per chain joint.
+    fn check(&self, what: &'static str, v: &[f64]) -> Result<(), MujocoError> {
+        crate::model::check_len(what, v.len(), self.dof())?;
+        match v.iter().find(|x| !x.is_finite()) {
+            Some(&value) => Err(MujocoError::BadValue { what, value }),
+            None => Ok(()),
+        }
+    }
+
     /// Writes (q, q̇, τ) in chain order into MuJoCo's qpos, qvel, qfrc_applied.
     fn write(&mut self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<(), MujocoError> {
         let n = self.dof();
         for (what, v) in [("q", q), ("q̇", qd), ("τ", tau)] {
-            crate::model::check_len(what, v.len(), n)?;
-            if let Some(&value) = v.iter().find(|x| !x.is_finite()) {
-                return Err(MujocoError::BadValue { what, value });
-            }
+            self.check(what, v)?;
         }
         for i in 0..n {
             self.qpos[self.qpos_of[i]] = q[i];
@@ -741,9 +773,11 @@ impl MujocoArm {
                 self.qvel.as_mut_ptr(),
             )
         }
-        for i in 0..self.dof() {
-            q[i] = self.qpos[self.qpos_of[i]];
-            qd[i] = self.qvel[self.dof_of[i]];
+        for (q, &at) in q.as_mut_slice().iter_mut().zip(&self.qpos_of) {
+            *q = self.qpos[at];
+        }
+        for (qd, &at) in qd.as_mut_slice().iter_mut().zip(&self.dof_of) {
+            *qd = self.qvel[at];
         }
     }
 
@@ -892,8 +926,41 @@ impl MujocoArm {
         self.write(q, qd, tau)
     }
 
-    /// One `mj_step`, then (q, q̇) read back in chain order.
+    /// The plant's step: τ (chain order, checked finite) into
+    /// `qfrc_applied`, one `mj_step` from the (q, q̇) MuJoCo holds (as
+    /// [`MujocoArm::set_state`] or the last step left them), then (q, q̇) read
+    /// back in chain order; all in one shim call, under the error guard.
+    pub fn step_with_torque(
+        &mut self,
+        tau: &[f64],
+        q: &mut DVector<f64>,
+        qd: &mut DVector<f64>,
+    ) -> Result<(), MujocoError> {
+        self.check("τ", tau)?;
+        crate::model::check_len("q", q.len(), self.dof())?;
+        crate::model::check_len("q̇", qd.len(), self.dof())?;
+        let n = c_int::try_from(self.dof()).unwrap_or(0);
+        // SAFETY: a live handle; tau, q, qd and both address lists have dof
+        // entries, and the addresses are within qpos and qvel (`locate`).
+        let code = unsafe {
+            ffi::ac_plant_step(
+                self.sim.as_ptr(),
+                n,
+                self.qpos_adr.as_ptr(),
+                self.dof_adr.as_ptr(),
+                tau.as_ptr(),
+                q.as_mut_ptr(),
+                qd.as_mut_ptr(),
+            )
+        };
+        self.status(code)
+    }
+
+    /// One `mj_step`, then (q, q̇) read back in chain order (each of one
+    /// value per chain joint).
     pub fn step(&mut self, q: &mut DVector<f64>, qd: &mut DVector<f64>) -> Result<(), MujocoError> {
+        crate::model::check_len("q", q.len(), self.dof())?;
+        crate::model::check_len("q̇", qd.len(), self.dof())?;
         // SAFETY: a live handle.
         let code = unsafe { ffi::ac_step(self.sim.as_ptr()) };
         self.status(code)?;

@@ -76,12 +76,10 @@ impl Plant for MujocoPlant {
             self.arm.set_timestep(dt);
             self.dt = dt;
         }
+        // MuJoCo holds the plant's (q, q̇): `set_state` wrote them and each
+        // step reads them back, so only τ is written.
         self.arm
-            .set_state(
-                self.state.q.as_slice(),
-                self.state.qd.as_slice(),
-                tau.as_slice(),
-            )
+            .step_with_torque(tau.as_slice(), &mut self.state.q, &mut self.state.qd)
             .map_err(|e| match e {
                 MujocoError::BadValue { value, .. } => SimError::Diverged {
                     t: self.t,
@@ -91,9 +89,6 @@ impl Plant for MujocoPlant {
                 },
                 other => sim_error(other),
             })?;
-        self.arm
-            .step(&mut self.state.q, &mut self.state.qd)
-            .map_err(sim_error)?;
         self.t += dt;
         ensure_finite(self.t, &self.state)?;
         if self.arm.warnings() > 0 {

@@ -1,6 +1,7 @@
 /* The few MuJoCo calls armcheck needs, compiled against the wheel's own
  * headers so that every mjModel / mjData field is read at the offset of the
  * installed version (Rust sees only these functions and plain arrays). */
+#include <math.h>
 #include <pthread.h>
 #include <setjmp.h>
 #include <stdio.h>
@@ -199,20 +200,25 @@ int ac_forward(ac_sim* s) { AC_GUARD(s, mj_forward(s->m, s->d)); }
 
 int ac_step(ac_sim* s) { AC_GUARD(s, mj_step(s->m, s->d)); }
 
+int ac_warnings(const ac_sim* s);
+
 /* The plant's step in one call (q and q̇ stay as MuJoCo holds them): the n
  * chain torques tau into qfrc_applied[dofadr[i]], ac_step, then
  * q[i] = qpos[qposadr[i]] and qd[i] = qvel[dofadr[i]]. The addresses are the
- * model's own, checked in range when the joints were located. 0, or 1 on a
- * MuJoCo error (nothing read back). */
+ * model's own, checked in range when the joints were located. 0; 1 on a
+ * MuJoCo error (nothing read back); 2 when a value read back is not finite
+ * or MuJoCo has raised a warning (see ac_warnings). */
 int ac_plant_step(ac_sim* s, int n, const int* qposadr, const int* dofadr, const double* tau,
                   double* q, double* qd) {
   for (int i = 0; i < n; i++) s->d->qfrc_applied[dofadr[i]] = tau[i];
   if (ac_step(s) != 0) return 1;
+  int finite = 1;
   for (int i = 0; i < n; i++) {
     q[i] = s->d->qpos[qposadr[i]];
     qd[i] = s->d->qvel[dofadr[i]];
+    finite &= isfinite(q[i]) && isfinite(qd[i]);
   }
-  return 0;
+  return finite && ac_warnings(s) == 0 ? 0 : 2;
 }
 
 /* The engine benchmark's reference (benches/engine.rs), not a plant step: one

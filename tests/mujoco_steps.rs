@@ -52,7 +52,7 @@ fn the_one_call_step_is_the_write_then_step_path() {
             let tau = torque(k);
             plain.set_state(q.as_slice(), qd.as_slice(), &tau).unwrap();
             plain.step(&mut q, &mut qd).unwrap();
-            fused.step_with_torque(&tau, &mut q2, &mut qd2).unwrap();
+            assert!(fused.step_with_torque(&tau, &mut q2, &mut qd2).unwrap());
             assert_eq!((&q, &qd), (&q2, &qd2), "{label}, step {k}");
         }
         assert!((q[0] - Q[0]).abs() > 0.1, "{label}: the arm moved: {q}");
@@ -115,6 +115,46 @@ fn the_one_call_step_refuses_bad_torques_and_lengths() {
     let e = plant.step(&DVector::from_row_slice(&[f64::INFINITY, 0.0, 0.0]), DT);
     assert!(
         matches!(e, Err(SimError::Diverged { what: "tau", value, .. }) if value == f64::INFINITY),
+        "{e:?}"
+    );
+}
+
+/// The checks the plant's step hoists out of its hot path still run: a bad
+/// dt (checked when it changes), a state MuJoCo leaves non-finite (found
+/// when the shim flags it) and a MuJoCo warning.
+#[test]
+fn the_plants_step_still_refuses_bad_steps_values_and_warnings() {
+    let model = paper_arm();
+    let start = State {
+        q: DVector::from_row_slice(&Q),
+        qd: DVector::from_row_slice(&QD),
+    };
+    let zero = DVector::zeros(3);
+    let mut plant = MujocoPlant::new(&model, &options(MujocoIntegrator::Euler)).unwrap();
+    plant.set_state(&start).unwrap();
+    plant.step(&zero, 2e-3).unwrap();
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        let e = plant.step(&zero, dt);
+        assert!(matches!(e, Err(SimError::BadStep { .. })), "dt {dt}: {e:?}");
+    }
+    plant.step(&zero, 2e-3).unwrap();
+    plant.step(&zero, DT).unwrap();
+
+    // A finite but enormous step overflows the position update.
+    plant.set_state(&start).unwrap();
+    let e = plant.step(&zero, 1e300);
+    assert!(
+        matches!(e, Err(SimError::Diverged { what: "q" | "qd", value, .. }) if !value.is_finite()),
+        "{e:?}"
+    );
+
+    // A torque of 1e12 N·m gives accelerations past MuJoCo's bound (1e10),
+    // which it answers with a warning and a reset.
+    let mut plant = MujocoPlant::new(&model, &options(MujocoIntegrator::Euler)).unwrap();
+    plant.set_state(&start).unwrap();
+    let e = plant.step(&DVector::from_row_slice(&[1e12, 0.0, 0.0]), DT);
+    assert!(
+        matches!(e, Err(SimError::Diverged { what, .. }) if what.contains("MuJoCo warning")),
         "{e:?}"
     );
 }

@@ -930,12 +930,16 @@ impl MujocoArm {
     /// `qfrc_applied`, one `mj_step` from the (q, q̇) MuJoCo holds (as
     /// [`MujocoArm::set_state`] or the last step left them), then (q, q̇) read
     /// back in chain order; all in one shim call, under the error guard.
+    ///
+    /// `Ok(true)` when every value read back is finite and MuJoCo has raised
+    /// no warning ([`MujocoArm::warnings`]), `Ok(false)` when not: the caller
+    /// then looks for which.
     pub fn step_with_torque(
         &mut self,
         tau: &[f64],
         q: &mut DVector<f64>,
         qd: &mut DVector<f64>,
-    ) -> Result<(), MujocoError> {
+    ) -> Result<bool, MujocoError> {
         self.check("τ", tau)?;
         crate::model::check_len("q", q.len(), self.dof())?;
         crate::model::check_len("q̇", qd.len(), self.dof())?;
@@ -953,7 +957,10 @@ impl MujocoArm {
                 qd.as_mut_ptr(),
             )
         };
-        self.status(code)
+        match code {
+            2 => Ok(false),
+            code => self.status(code).map(|()| true),
+        }
     }
 
     /// One `mj_step`, then (q, q̇) read back in chain order (each of one

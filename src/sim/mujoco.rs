@@ -69,16 +69,19 @@ impl Plant for MujocoPlant {
     }
 
     fn step(&mut self, tau: &DVector<f64>, dt: f64) -> Result<(), SimError> {
-        if !(dt > 0.0 && dt.is_finite()) {
-            return Err(SimError::BadStep { dt });
-        }
+        // `self.dt` is a checked step, so a new one is checked as it comes.
         if dt != self.dt {
+            if !(dt > 0.0 && dt.is_finite()) {
+                return Err(SimError::BadStep { dt });
+            }
             self.arm.set_timestep(dt);
             self.dt = dt;
         }
         // MuJoCo holds the plant's (q, q̇): `set_state` wrote them and each
-        // step reads them back, so only τ is written.
-        self.arm
+        // step reads them back, so only τ is written. The shim checks what it
+        // reads back; only when something is wrong is it looked for here.
+        let clean = self
+            .arm
             .step_with_torque(tau.as_slice(), &mut self.state.q, &mut self.state.qd)
             .map_err(|e| match e {
                 MujocoError::BadValue { value, .. } => SimError::Diverged {
@@ -90,14 +93,16 @@ impl Plant for MujocoPlant {
                 other => sim_error(other),
             })?;
         self.t += dt;
-        ensure_finite(self.t, &self.state)?;
-        if self.arm.warnings() > 0 {
-            return Err(SimError::Diverged {
-                t: self.t,
-                joint: 0,
-                what: "a MuJoCo warning (bad or unstable values)",
-                value: f64::NAN,
-            });
+        if !clean {
+            ensure_finite(self.t, &self.state)?;
+            if self.arm.warnings() > 0 {
+                return Err(SimError::Diverged {
+                    t: self.t,
+                    joint: 0,
+                    what: "a MuJoCo warning (bad or unstable values)",
+                    value: f64::NAN,
+                });
+            }
         }
         Ok(())
     }

@@ -75,9 +75,6 @@ pub fn run<P: Plant + ?Sized, C: Controller + ?Sized>(
 /// Fails with [`SimError::Diverged`] naming the first non-finite position or velocity.
 pub fn ensure_finite(t: f64, state: &State) -> Result<(), SimError> {
     for (what, values) in [("q", &state.q), ("qd", &state.qd)] {
-        // A slice's iterator: nalgebra's strided one costs ~3× per value in a
-        // plant's step.
-        let values = values.as_slice();
         if let Some((joint, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(SimError::Diverged {
                 t,

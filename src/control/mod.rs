@@ -9,6 +9,7 @@ use crate::model::ArmModel;
 
 pub mod linearize;
 pub mod lqr;
+pub mod lyapunov;
 pub mod pid;
 pub mod riccati;
 

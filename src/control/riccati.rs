@@ -6,10 +6,12 @@
 //!
 //! solved by the matrix sign function of the Hamiltonian (Gardiner & Laub
 //! 1986, with determinant scaling, Byers 1987) and polished by Newton–Kleinman
-//! steps in residual form (each a Lyapunov solve).
+//! steps in residual form (each a Lyapunov solve, [`super::lyapunov`]).
 
 use nalgebra::{Complex, DMatrix, DVector, Schur};
 use thiserror::Error;
+
+use super::lyapunov::solve_lyapunov;
 
 /// Why the CARE could not be solved.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -163,7 +165,8 @@ const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
 /// The equation is solved in balanced coordinates (see the body), which have
 /// the same S and K in exact arithmetic; `relative_residual` is measured
 /// there, `residual` in the original coordinates.
-/// The Lyapunov solves use the Kronecker form (n² unknowns), fine up to n ≈ 30.
+/// The Lyapunov solves of the refinement are Bartels–Stewart's (O(n³); see
+/// [`super::lyapunov`]).
 pub fn solve_care(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -547,16 +550,19 @@ fn check_pbh_scaled(
                 im: mu.im * alpha,
             });
         }
-        let mut observability = DMatrix::zeros(n + q_hat.nrows(), n);
-        observability.rows_mut(0, n).copy_from(&shifted);
-        observability
-            .rows_mut(n, q_hat.nrows())
-            .copy_from(&complex(&q_hat));
-        if deficient(observability)? {
-            return Err(CareError::NotDetectable {
-                re: mu.re * alpha,
-                im: mu.im * alpha,
-            });
+        // A Q of full rank sees every mode: [A − μI; Q̂] has the rank of Q̂.
+        if q_hat.nrows() < n {
+            let mut observability = DMatrix::zeros(n + q_hat.nrows(), n);
+            observability.rows_mut(0, n).copy_from(&shifted);
+            observability
+                .rows_mut(n, q_hat.nrows())
+                .copy_from(&complex(&q_hat));
+            if deficient(observability)? {
+                return Err(CareError::NotDetectable {
+                    re: mu.re * alpha,
+                    im: mu.im * alpha,
+                });
+            }
         }
     }
     Ok(())
@@ -663,19 +669,6 @@ fn newton_kleinman(
         steps += 1;
     }
     Ok((s, steps))
-}
-
-/// Solves Aᵀ X + X A + C = 0 through (I ⊗ Aᵀ + Aᵀ ⊗ I) vec X = −vec C.
-fn solve_lyapunov(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<DMatrix<f64>, CareError> {
-    let n = a.nrows();
-    let at = a.transpose();
-    let identity = DMatrix::<f64>::identity(n, n);
-    let operator = identity.kronecker(&at) + at.kronecker(&identity);
-    let rhs = -DMatrix::from_column_slice(n * n, 1, c.as_slice());
-    let x = operator.lu().solve(&rhs).ok_or(CareError::Singular {
-        what: "Lyapunov operator",
-    })?;
-    Ok(DMatrix::from_column_slice(n, n, x.as_slice()))
 }
 
 fn symmetrised(x: &DMatrix<f64>) -> DMatrix<f64> {

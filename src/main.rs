@@ -964,8 +964,8 @@ fn crosscheck_command(
             }
         }
         t += &format!(
-            "\nclosed loop (LQR, ω = {} rad/s), analytic vs Rapier over {} s:\n",
-            trajectory.omega, trajectory.duration
+            "\nclosed loop (LQR, ω = {:.1} rad/s: max(10, 2 × gravity rate {:.1} /s); fastest pole {:.3e} /s), analytic vs Rapier over {:.3} s:\n",
+            trajectory.omega, trajectory.gravity_rate, trajectory.fastest_pole, trajectory.duration
         );
         for (dt, e) in trajectory.dt.iter().zip(&trajectory.max_joint_error) {
             t += &format!("  dt {dt:>8.1e} s   max joint error {e:.3e}\n");

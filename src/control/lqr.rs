@@ -203,18 +203,26 @@ impl Controller for Lqr {
 }
 
 impl LqrWeights {
-    /// Weights that give every joint, taken alone with its inertia mᵢ, the
-    /// critically damped closed loop s² + 2ω s + ω²: in terms of the joint's
-    /// acceleration a = u/m the cost ω⁴ x² + 2ω² ẋ² + a² is the unit double
-    /// integrator's, whose LQR gain is (ω², 2ω); so Q = diag(ω⁴ I, 2ω² I)
-    /// and R = diag(1/mᵢ²). Poles then sit near −ω whatever the arm's scale,
-    /// unlike fixed weights on a light wrist, and Q stays well conditioned.
-    pub fn inertia_scaled(inertia_diagonal: &[f64], omega: f64) -> Self {
-        let n = inertia_diagonal.len();
+    /// Weights that price a torque by the acceleration it gives:
+    /// R = M⁻², so that uᵀRu = |v|² with v = M⁻¹u, and Q = diag(ω⁴ I, 2ω² I).
+    /// In terms of v the arm without gravity and damping is n decoupled unit
+    /// double integrators ẍ = v, and the cost ω⁴ x² + 2ω² ẋ² + v² of each has
+    /// the LQR gain (ω², 2ω): the critically damped s² + 2ω s + ω², poles at
+    /// −ω whatever the arm's scale and coupling. For a diagonal M this is
+    /// R = diag(1/Mᵢᵢ²); the diagonal of a coupled M alone would leave the
+    /// coupling unpriced (poles at 1e4 /s on a 48-joint chain at ω = 10).
+    /// `None` when `mass` (n × n, M at the equilibrium) is not positive
+    /// definite.
+    pub fn inertia_scaled(mass: &DMatrix<f64>, omega: f64) -> Option<Self> {
+        let n = mass.nrows();
+        let m_inv = mass.clone().cholesky()?.inverse();
         let q: Vec<f64> = std::iter::repeat_n(omega.powi(4), n)
             .chain(std::iter::repeat_n(2.0 * omega * omega, n))
             .collect();
-        let r: Vec<f64> = inertia_diagonal.iter().map(|m| 1.0 / (m * m)).collect();
-        Self::diagonal(&q, &r)
+        let r = &m_inv * &m_inv;
+        Some(LqrWeights {
+            q: DMatrix::from_diagonal(&DVector::from_vec(q)),
+            r: (&r + r.transpose()) * 0.5,
+        })
     }
 }

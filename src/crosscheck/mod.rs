@@ -6,6 +6,7 @@
 //! quantity's scale), so that one number per quantity and model says how far
 //! two models are apart.
 
+pub mod convergence;
 pub mod gap_figure;
 
 use nalgebra::{DMatrix, DVector};
@@ -14,9 +15,10 @@ use serde::Serialize;
 
 use crate::dynamics::{Dynamics, DynamicsError, ModelBuilder, RECURSIVE, RandomState};
 use crate::engine::RapierDynamics;
-use crate::model::{ArmModel, JointKind};
+use crate::model::ArmModel;
 use crate::rng::SplitMix64;
-use crate::scenario::{ControllerKind, MoveSetup, PlantKind, ScenarioError, design_lqr, run_move};
+use crate::scenario::{ControllerKind, MoveSetup, PlantKind, ScenarioError, run_move};
+use convergence::ConvergenceMove;
 
 /// How the term comparison samples and judges.
 #[derive(Debug, Clone, PartialEq)]
@@ -303,9 +305,11 @@ pub struct TrajectoryAgreement {
     pub start: Vec<f64>,
     /// See `start`.
     pub goal: Vec<f64>,
-    /// The LQR's target natural frequency (rad/s) and fastest pole (1/s).
+    /// The LQR's target natural frequency ω (rad/s): max(10, 2 ω_g).
     pub omega: f64,
-    /// See `omega`.
+    /// The fastest open-loop gravity mode ω_g about the goal (1/s).
+    pub gravity_rate: f64,
+    /// |λ| of the fastest closed-loop pole (1/s).
     pub fastest_pole: f64,
     /// Run length (s).
     pub duration: f64,
@@ -327,27 +331,17 @@ pub struct TrajectoryAgreement {
 }
 
 /// Largest closed-loop gap (rad or m) between two plants that integrate the
-/// same equations with the same scheme (1 s of a 10 rad/s move: rounding
-/// accumulates to ~1e-13; a modelling difference shows at 1e-6 or more).
+/// same equations with the same scheme (ten closed-loop time constants:
+/// rounding accumulates to ~1e-13; a modelling difference shows at 1e-6 or
+/// more).
 pub const ROUNDING_GAP: f64 = 1e-9;
 
-/// Largest time step of the convergence study; the others halve it.
-pub const CONVERGENCE_DT_MAX: f64 = 2e-3;
-
-/// dt·|λ| at most this on the largest step. The explicit reference (RK4)
-/// is stable to 2.78 on a real pole and keeps a decaying mode's factor per
-/// step within 2 % of e^{−dt|λ|} at 1; Rapier makes joint damping implicit,
-/// so the stiffest poles of real arms (a light wrist's d/I: 1.5e4 /s on the
-/// xarm7) do not limit it. At 0.25 such an arm took 13 s; at 1 it takes
-/// about 2 s, and the observed order stays 1.00 ± 0.01 on every arm tried.
-pub const CONVERGENCE_STABILITY: f64 = 1.0;
-
-/// The LQR move of the cross-check: from 0.2 rad (0.02 m) below a goal in the
-/// middle of the joint ranges (0 where unlimited) to the goal, with weights
-/// scaled by the inertia at the goal for ω = 10 rad/s, run on both plants
-/// at four halving steps from min([`CONVERGENCE_DT_MAX`],
-/// [`CONVERGENCE_STABILITY`]/|λmax|) for 1 s; the analytic plant (RK4, error
-/// O(dt⁴)) stands for the exact solution.
+/// The LQR move of the cross-check ([`ConvergenceMove`]): from a start a
+/// little below a goal in the middle of the joint ranges (0 where
+/// unlimited) to the goal, with weights R = M(goal)⁻², Q = diag(ω⁴I, 2ω²I)
+/// at ω = max(10 rad/s, 2 ω_g) (ω_g the fastest gravity mode), run on both
+/// plants for 10/ω at four halving steps from min(0.04/ω, 2.5/|λmax|); the
+/// analytic plant (RK4, error O(dt⁴)) stands for the exact solution.
 pub fn compare_trajectories(model: &ArmModel) -> Result<TrajectoryAgreement, ScenarioError> {
     compare_plant_trajectories(model, PlantKind::Rapier, &TermOptions::default())
 }
@@ -361,47 +355,31 @@ pub fn compare_plant_trajectories(
     plant: PlantKind,
     options: &TermOptions,
 ) -> Result<TrajectoryAgreement, ScenarioError> {
+    compare_plant_of(model, model, plant, options)
+}
+
+/// The study of [`compare_plant_trajectories`] with the plant under test
+/// built from `plant_model` and the move, the LQR and the analytic plant
+/// from `model`: where the two arms differ (a mass, a damping, gravity),
+/// the gap no longer shrinks with dt and the verdict says so.
+pub fn compare_plant_of(
+    model: &ArmModel,
+    plant_model: &ArmModel,
+    plant: PlantKind,
+    options: &TermOptions,
+) -> Result<TrajectoryAgreement, ScenarioError> {
     #[cfg(not(feature = "mujoco"))]
     let _ = options;
-    let goal = DVector::from_iterator(
-        model.dof(),
-        model.joints.iter().map(|j| {
-            let mid = 0.5 * (j.limits.lower + j.limits.upper);
-            if mid.is_finite() { mid } else { 0.0 }
-        }),
-    );
-    let offset = DVector::from_iterator(
-        model.dof(),
-        model.joints.iter().map(|j| {
-            if j.kind == JointKind::Prismatic {
-                0.02
-            } else {
-                0.2
-            }
-        }),
-    );
-    let start = &goal - offset;
-    let mut m = DMatrix::zeros(model.dof(), model.dof());
-    RECURSIVE.build(model)?.mass_matrix(&goal, &mut m)?;
-    let omega = 10.0;
-    let mut setup = MoveSetup::new(start.clone(), goal.clone());
-    setup.weights = crate::control::LqrWeights::inertia_scaled(m.diagonal().as_slice(), omega);
-    setup.duration = 1.0;
+    let study = ConvergenceMove::new(model)?;
+    #[allow(unused_mut)]
+    let mut setup = study.setup.clone();
     #[cfg(feature = "mujoco")]
     {
         setup.mujoco = options.mujoco.clone();
     }
-    let design = design_lqr(model, &setup)?;
-    let fastest_pole = design
-        .lqr
-        .care()
-        .poles
-        .iter()
-        .map(|p| p.norm())
-        .fold(0.0, f64::max);
+    let design = &study.design;
     let u_eq = design.linearization.u_eq.clone();
-    let largest = CONVERGENCE_DT_MAX.min(CONVERGENCE_STABILITY / fastest_pole);
-    let steps: Vec<f64> = (0..4).map(|k| largest / f64::from(1 << k)).collect();
+    let steps = study.dt.clone();
     // Each dt's pair of runs is independent: in parallel, in order. The
     // smallest dt's gap is kept as a series for the figure.
     let runs: Vec<(f64, Vec<(f64, f64)>)> = steps
@@ -415,7 +393,7 @@ pub fn compare_plant_trajectories(
             let label = ControllerKind::Lqr.name();
             let mut lqr = design.lqr.clone();
             let a = run_move(model, &setup, PlantKind::Analytic, label, &mut lqr, &u_eq)?;
-            let r = run_move(model, &setup, plant, label, &mut lqr, &u_eq)?;
+            let r = run_move(plant_model, &setup, plant, label, &mut lqr, &u_eq)?;
             let gap = if k + 1 == steps.len() {
                 a.trajectory
                     .t
@@ -440,10 +418,11 @@ pub fn compare_plant_trajectories(
         None => errors.iter().all(|e| *e < ROUNDING_GAP),
     };
     Ok(TrajectoryAgreement {
-        start: start.iter().copied().collect(),
-        goal: goal.iter().copied().collect(),
-        omega,
-        fastest_pole,
+        start: setup.start.iter().copied().collect(),
+        goal: setup.goal.iter().copied().collect(),
+        omega: study.omega,
+        gravity_rate: study.gravity_rate,
+        fastest_pole: study.fastest_pole,
         duration: setup.duration,
         error_constant: errors[last] / steps[last],
         dt: steps,
@@ -509,8 +488,13 @@ pub fn crosscheck(
     models: &[ModelBuilder],
     options: &TermOptions,
 ) -> Result<CrosscheckReport, ScenarioError> {
-    let terms = compare_terms(model, models, options)?;
-    let trajectory = compare_trajectories(model)?;
+    // The term comparison and the convergence study are independent: side
+    // by side, so that one fills the core the other leaves idle.
+    let (terms, trajectory) = rayon::join(
+        || compare_terms(model, models, options),
+        || compare_trajectories(model),
+    );
+    let (terms, trajectory) = (terms?, trajectory?);
     #[cfg(feature = "mujoco")]
     let trajectory_mujoco = Some(compare_plant_trajectories(
         model,

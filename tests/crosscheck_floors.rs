@@ -64,8 +64,9 @@ fn no_floor_makes_an_error_of_order_one_agree() {
 
 #[test]
 fn lagrange_euler_is_skipped_with_a_reason_on_long_chains() {
-    // 200 joints: Lagrange–Euler would take ~4 s per evaluation (n⁵ from 3.0 s
-    // at 192); `--model all` lists it as unavailable and gives the others.
+    // 104 joints (72 above the bound of 32): crosscheck's 200 states would
+    // take minutes in Lagrange–Euler (2.7 s at 48 joints, growing as n⁴·⁵);
+    // `--model all` lists it as unavailable and gives the others.
     let n = armcheck::dynamics::LAGRANGE_EULER_MAX_DOF + 72;
     let mut urdf = String::from(r#"<robot name="chain"><link name="l0"/>"#);
     for i in 1..=n {
@@ -87,7 +88,7 @@ fn lagrange_euler_is_skipped_with_a_reason_on_long_chains() {
     match &le.1 {
         models::ModelTerms::Unavailable { reason, .. } => {
             assert!(
-                reason.contains("200 moving joints: skipped above 128"),
+                reason.contains("104 moving joints: skipped above 32"),
                 "{reason}"
             )
         }

@@ -505,7 +505,7 @@ pub const LAGRANGE_EULER: ModelBuilder = ModelBuilder::new(
             return Err(DynamicsError::DoesNotFit {
                 model: lagrange_euler::LagrangeEuler::NAME,
                 reason: format!(
-                    "{} moving joints: skipped above {LAGRANGE_EULER_MAX_DOF}, where one evaluation of M, b and G takes seconds (measured: 0.09 s at 96 joints, 3.0 s at 192, 67 s at 384); the recursive model gives the same terms",
+                    "{} moving joints: skipped above {LAGRANGE_EULER_MAX_DOF}, where crosscheck's 200 states would take over 1 s in it (measured on one core: 0.59 s at 32 joints, 1.0 s at 36, 2.7 s at 48; one evaluation of M, b and G takes 0.09 s at 96 joints, 3.0 s at 192); the recursive model gives the same terms",
                     arm.dof()
                 ),
             });
@@ -514,10 +514,12 @@ pub const LAGRANGE_EULER: ModelBuilder = ModelBuilder::new(
     },
 );
 
-/// The most joints for which [`LAGRANGE_EULER`] builds: one evaluation of
-/// M, b and G stays under about 0.5 s there (0.09 s at 96 joints, 3.0 s at
-/// 192, growing about as n⁵).
-pub const LAGRANGE_EULER_MAX_DOF: usize = 128;
+/// The most joints for which [`LAGRANGE_EULER`] builds: crosscheck's term
+/// comparison (M, b, G, τ and q̈ at 200 states) stays under 1 s in it there.
+/// Measured on one core (`cargo bench --bench crosscheck`, on the first n
+/// joints of `urdf/chain48.urdf`): 0.27 s at 24 joints, 0.59 s at 32, 1.0 s
+/// at 36, 1.3 s at 40, 2.7 s at 48, growing about as n⁴·⁵.
+pub const LAGRANGE_EULER_MAX_DOF: usize = 32;
 
 /// M, b and G of one model at one state, as `armcheck dynamics` reports them.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

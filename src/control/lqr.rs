@@ -210,7 +210,7 @@ impl LqrWeights {
     /// the LQR gain (ω², 2ω): the critically damped s² + 2ω s + ω², poles at
     /// −ω whatever the arm's scale and coupling. For a diagonal M this is
     /// R = diag(1/Mᵢᵢ²); the diagonal of a coupled M alone would leave the
-    /// coupling unpriced (poles at 1e4 /s on a 48-joint chain at ω = 10).
+    /// coupling unpriced (its fastest pole at 1.05e4 /s on a 24-joint chain).
     /// `None` when `mass` (n × n, M at the equilibrium) is not positive
     /// definite.
     pub fn inertia_scaled(mass: &DMatrix<f64>, omega: f64) -> Option<Self> {

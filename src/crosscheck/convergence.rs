@@ -6,8 +6,9 @@
 //!   linearisation is n decoupled unit double integrators ẍ = v, each of
 //!   which the LQR closes as s² + 2ωs + ω² (poles at −ω). The diagonal
 //!   R = diag(1/Mᵢᵢ²) of before ignored the coupling of M: on a random
-//!   48-joint chain it put poles at 1e4 /s, where this choice puts them at
-//!   ω to 1.4 ω (measured: 208 /s at ω = 151 rad/s).
+//!   24-joint chain it put the fastest pole at 1.05e4 /s (dt 9.5e-5 s, 37 s
+//!   of crosscheck), where this choice puts it at 75 /s (ω = 61 rad/s), and
+//!   at 208 /s on 48 joints (ω = 151 rad/s).
 //! - **Bandwidth**: ω = max([`OMEGA_MIN`], [`GRAVITY_MARGIN`] · ω_g), with
 //!   ω_g = √ρ(∂q̈/∂q) the fastest open-loop gravity mode about the goal. A
 //!   loop slower than gravity leaves the move to the nonlinear gravity
@@ -18,8 +19,9 @@
 //!   joint) below the goal on each joint, scaled by min(1, [`OFFSET_JOINTS`]/n)
 //!   so that the offsets add up to at most 0.6 rad: no link of a serial
 //!   chain turns by more than their sum, so the move stays as near the goal
-//!   (where the LQR is designed) on 48 joints as on 3. With 0.2 rad on each
-//!   of 48 joints the start is 9.6 rad of folding away and the loop ran away.
+//!   (where the LQR is designed) on 48 joints as on 3. From 0.2 rad on each
+//!   joint the 12-joint chain ran away at ω = 10 rad/s and converged from
+//!   0.05 rad; the 24-joint one ran away at ω = 20 rad/s.
 //! - **Time**: [`TIME_CONSTANTS`]/ω long, with the largest step
 //!   min([`DT_OMEGA`]/ω, [`STABILITY`]/|λmax|) and three halvings: 250 steps
 //!   at the largest dt on every arm whose poles the bandwidth bounds, so the
@@ -34,9 +36,11 @@ use crate::dynamics::{Dynamics, RECURSIVE};
 use crate::model::{ArmModel, JointKind};
 use crate::scenario::{LqrDesign, MoveSetup, ScenarioError};
 
-/// The lowest closed-loop bandwidth (rad/s): the study's ω on arms whose
-/// gravity is slow (every shipped arm but the double pendulum, the SO-101,
-/// the Kinova and long chains; the value all arms used before).
+/// The lowest closed-loop bandwidth (rad/s), the value every arm used
+/// before: the study's ω where gravity is slow (the paper's, the planar and
+/// the rotated-inertials arms, the published UR5 and UR10); elsewhere 2 ω_g
+/// is faster (12.5 rad/s on the Panda, 18.6 on `urdf/ur5.urdf`, 22 on the
+/// xarm7, 41 on the Kinova, 151 on the 48-joint chain).
 pub const OMEGA_MIN: f64 = 10.0;
 
 /// ω is at least this multiple of the fastest open-loop gravity mode ω_g.

@@ -1,5 +1,6 @@
 //! The closed-loop move of the convergence study, chosen from the arm so
-//! that every arm's study takes the same few thousand steps.
+//! that every arm's study takes the same 3,750 steps per plant (250 + 500 +
+//! 1000 + 2000), unless a stiff damping pole asks for more.
 //!
 //! - **Weights**: R = M(q*)⁻², Q = diag(ω⁴ I, 2ω² I). With v = M⁻¹u the cost
 //!   is ω⁴|x|² + 2ω²|ẋ|² + |v|², and without gravity or damping the
@@ -26,7 +27,8 @@
 //!   min([`DT_OMEGA`]/ω, [`STABILITY`]/|λmax|) and three halvings: 250 steps
 //!   at the largest dt on every arm whose poles the bandwidth bounds, so the
 //!   cost no longer grows with the poles of the weights; only a stiff
-//!   damping pole (d/I of a light wrist, which no controller removes) can
+//!   damping pole (d/I of a light wrist, which the LQR leaves in place:
+//!   cancelling it would cost far more than the velocity weight 2ω²) can
 //!   shorten the step further.
 
 use nalgebra::{DMatrix, DVector, Schur};
@@ -72,12 +74,12 @@ pub const DT_OMEGA: f64 = 0.04;
 /// The explicit reference (RK4) is stable inside a region of the left half
 /// plane that contains the half-disc of radius 2.62 (its narrowest, at 120°
 /// from the positive real axis; 2.79 on the real axis), so 2.5 keeps every
-/// pole inside with a 5 % margin. Only a stiff real damping pole (d/I: 1.5e4
-/// /s on the xarm7's wrist) comes near it, a mode that the move hardly
-/// excites and that Rapier and MuJoCo's Euler treat implicitly; on the xarm7
-/// the gap then still halves with dt to 1e-4 (order 1.0001), so the
-/// reference's own error is far below the plant's. Before, at 1.0, the same
-/// arm needed 2.5 times the steps.
+/// pole inside with a 5 % margin. Only a stiff real damping pole (d/I:
+/// 1.5e4 /s on the xarm7's wrist) comes near it, which Rapier and MuJoCo's
+/// Euler treat implicitly; on the xarm7 the gap still halves with each
+/// halving of dt (6.0e-5 → 7.5e-6 rad, order 1.0001), so the reference's
+/// own error stays far below the plant's. At 1.0, as before, the same arm
+/// needs 2.5 times the steps.
 pub const STABILITY: f64 = 2.5;
 
 /// The move, its LQR and its time steps.

@@ -144,3 +144,13 @@ fn a_mass_error_planted_in_the_plant_is_caught() {
     assert!(planted.max_joint_error[3] > 0.5 * planted.max_joint_error[0]);
     assert!(honest.max_joint_error[3] < 0.15 * honest.max_joint_error[0]);
 }
+
+#[test]
+fn a_plant_arm_with_other_joints_is_refused() {
+    let (ur5, planar) = (shipped("ur5.urdf"), shipped("planar_2link.urdf"));
+    let err = compare_plant_of(&ur5, &planar, PlantKind::Rapier, &TermOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("the plant arm's joints"), "{err}");
+    assert!(err.contains('2') && err.contains('6'), "{err}");
+}

@@ -361,7 +361,8 @@ pub fn compare_plant_trajectories(
 /// The study of [`compare_plant_trajectories`] with the plant under test
 /// built from `plant_model` and the move, the LQR and the analytic plant
 /// from `model`: where the two arms differ (a mass, a damping, gravity),
-/// the gap no longer shrinks with dt and the verdict says so.
+/// the gap no longer shrinks with dt and the verdict says so. The two must
+/// have the same number of joints.
 pub fn compare_plant_of(
     model: &ArmModel,
     plant_model: &ArmModel,
@@ -370,6 +371,8 @@ pub fn compare_plant_of(
 ) -> Result<TrajectoryAgreement, ScenarioError> {
     #[cfg(not(feature = "mujoco"))]
     let _ = options;
+    crate::model::check_len("the plant arm's joints", plant_model.dof(), model.dof())
+        .map_err(crate::control::ControlError::from)?;
     let study = ConvergenceMove::new(model)?;
     #[allow(unused_mut)]
     let mut setup = study.setup.clone();

@@ -105,6 +105,23 @@ fn the_48_joint_chains_cross_check_converges_at_first_order() {
         let ratio = pair[0] / pair[1];
         assert!((1.7..=2.3).contains(&ratio), "ratio {ratio}");
     }
+
+    // Every link 5 % heavier in the Rapier plant: a gap that does not shrink
+    // with dt (measured 1.6e-3 → 2.7e-3 rad, order −0.24), caught. (One link
+    // 5 % off is below this chain's first-order gap at these steps: the
+    // loop at ω = 151 rad/s rejects it, measured orders 1.08 and 1.15.)
+    let mut heavier = arm.clone();
+    for body in &mut heavier.bodies {
+        body.inertial.mass *= 1.05;
+    }
+    let planted =
+        compare_plant_of(&arm, &heavier, PlantKind::Rapier, &TermOptions::default()).unwrap();
+    assert!(!planted.converges);
+    assert!(
+        planted.observed_order < 0.5,
+        "order {}",
+        planted.observed_order
+    );
 }
 
 #[test]

@@ -1,7 +1,9 @@
 //! The kernels behind the speed work of issue 16, each against an independent
 //! computation: the polynomial `sin_cos` against the C library, forward
-//! kinematics against isometry products, the base-frame CRBA against RNEA
-//! differences and ABA against RNEA, on random serial chains of 3 to 48 joints.
+//! kinematics against isometry products, every CRBA form (body, base and MDH
+//! frames) against RNEA differences and ABA against RNEA on random serial
+//! chains of 3 to 48 joints, and the MDH forms against body coordinates on
+//! every shipped arm and on degenerate axes.
 
 use armcheck::dynamics::recursive::{self, Chain, Workspace};
 use armcheck::kinematics::body_poses;
@@ -126,7 +128,7 @@ fn max_abs(m: &DMatrix<f64>) -> f64 {
 }
 
 #[test]
-fn both_crba_forms_equal_rnea_differences_on_chains_of_3_to_48_joints() {
+fn every_crba_form_equals_rnea_differences_on_chains_of_3_to_48_joints() {
     // Column k of M is RNEA(q, 0, e_k) − RNEA(q, 0, 0). Every entry of either
     // side is a sum of about 100 n roundings of terms no larger than the
     // largest entry of M or G (the lever arms and masses are O(1) per body),
@@ -138,7 +140,9 @@ fn both_crba_forms_equal_rnea_differences_on_chains_of_3_to_48_joints() {
         let chain = Chain::new(&arm);
         let mut ws = Workspace::new(&chain);
         let mut rng = SplitMix64::new(16 + k as u64);
+        assert!(chain.mdh().is_some(), "{n} joints: no MDH frames");
         let (mut local, mut base) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        let (mut mdh, mut mdh_base) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
         let mut by_rnea = DMatrix::zeros(n, n);
         let (mut tau, mut g) = (DVector::zeros(n), DVector::zeros(n));
         let zero = DVector::zeros(n);
@@ -147,6 +151,8 @@ fn both_crba_forms_equal_rnea_differences_on_chains_of_3_to_48_joints() {
             let q = random_vector(&mut rng, n, -3.0, 3.0);
             recursive::crba_local(&chain, &mut ws, &q, &mut local);
             recursive::crba_base(&chain, &mut ws, &q, &mut base);
+            recursive::crba_mdh(&chain, &mut ws, &q, &mut mdh);
+            recursive::crba_mdh_base(&chain, &mut ws, &q, &mut mdh_base);
             recursive::gravity(&chain, &mut ws, &q, &mut g);
             for c in 0..n {
                 let mut e = DVector::zeros(n);
@@ -155,7 +161,13 @@ fn both_crba_forms_equal_rnea_differences_on_chains_of_3_to_48_joints() {
                 by_rnea.set_column(c, &(&tau - &g));
             }
             let scale = max_abs(&by_rnea).max(g.amax());
-            for (name, m) in [("crba_local", &local), ("crba_base", &base)] {
+            let forms = [
+                ("crba_local", &local),
+                ("crba_base", &base),
+                ("crba_mdh", &mdh),
+                ("crba_mdh_base", &mdh_base),
+            ];
+            for (name, m) in forms {
                 let error = max_abs(&(m - &by_rnea)) / scale;
                 assert!(
                     error <= 1e-10,
@@ -166,10 +178,10 @@ fn both_crba_forms_equal_rnea_differences_on_chains_of_3_to_48_joints() {
             }
             let mut dispatched = DMatrix::zeros(n, n);
             recursive::crba(&chain, &mut ws, &q, &mut dispatched);
-            let expected = if n <= recursive::CRBA_LOCAL_MAX_DOF {
-                &local
+            let expected = if n <= recursive::CRBA_MDH_LOCAL_MAX_DOF {
+                &mdh
             } else {
-                &base
+                &mdh_base
             };
             assert_eq!(
                 &dispatched, expected,
@@ -248,6 +260,133 @@ fn forward_kinematics_matches_the_product_of_joint_isometries() {
                     "{n} joints, body {i}: rotation off by {rot_error:.1e}, origin by {trans_error:.1e} m"
                 );
             }
+        }
+    }
+}
+
+/// Two revolute joints on one axis, a prismatic joint along it, an axis
+/// parallel to it and one crossing it: every degenerate case of the common
+/// normal that [`armcheck::dynamics::mdh`] handles.
+const DEGENERATE_AXES_URDF: &str = r#"<?xml version="1.0"?>
+<robot name="degenerate_axes">
+  <link name="base"/>
+  <link name="a"><inertial><origin xyz="0.1 0.02 0.05"/><mass value="1.2"/><inertia ixx="0.02" ixy="0.001" ixz="-0.002" iyy="0.03" iyz="0.001" izz="0.025"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.05 -0.03 0.1"/><mass value="0.8"/><inertia ixx="0.01" ixy="0" ixz="0.001" iyy="0.012" iyz="0" izz="0.009"/></inertial></link>
+  <link name="c"><inertial><origin xyz="0 0.04 0.02"/><mass value="0.6"/><inertia ixx="0.005" ixy="0.0005" ixz="0" iyy="0.006" iyz="0.0002" izz="0.004"/></inertial></link>
+  <link name="d"><inertial><origin xyz="0.02 0 0.08"/><mass value="0.5"/><inertia ixx="0.004" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.002"/></inertial></link>
+  <link name="e"><inertial><origin xyz="0.03 0.01 0"/><mass value="0.4"/><inertia ixx="0.002" ixy="0.0001" ixz="0" iyy="0.003" iyz="0" izz="0.002"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0.1 0.2 0.3" rpy="0.3 -0.2 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.2" rpy="0 0 0.7"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j3" type="prismatic"><parent link="b"/><child link="c"/><origin xyz="0 0 0.1" rpy="0 0 -0.4"/><axis xyz="0 0 1"/><limit lower="-0.5" upper="0.5" effort="10" velocity="1"/></joint>
+  <joint name="j4" type="revolute"><parent link="c"/><child link="d"/><origin xyz="0.25 0 0" rpy="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j5" type="revolute"><parent link="d"/><child link="e"/><origin xyz="0 0 0.15" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>
+"#;
+
+#[test]
+fn crba_in_mdh_frames_equals_body_coordinates_on_every_shipped_arm() {
+    // The two forms share no transform: crba_local carries forces through
+    // the URDF's frames, crba_mdh through frames it builds from the axes. On
+    // O(1) arms they agree to the rounding of ~10 n transforms (1e-15
+    // relative); 1e-12 leaves three orders of margin, and a frame off by one
+    // URDF digit (1e-6) would be caught.
+    let dir: std::path::PathBuf = [env!("CARGO_MANIFEST_DIR"), "urdf"].iter().collect();
+    let mut arms = Vec::new();
+    for entry in std::fs::read_dir(&dir).expect("urdf/ is readable") {
+        let path = entry.expect("a directory entry").path();
+        let options = LoadOptions {
+            tip: path
+                .ends_with("panda.urdf")
+                .then(|| "panda_hand_tcp".to_string()),
+            ..LoadOptions::default()
+        };
+        arms.push(ArmModel::from_urdf_file(&path, &options).expect("shipped URDF loads"));
+    }
+    arms.push(
+        ArmModel::from_urdf_str(
+            DEGENERATE_AXES_URDF,
+            "<degenerate>",
+            &LoadOptions::default(),
+        )
+        .expect("the degenerate-axes arm loads"),
+    );
+    assert!(arms.len() >= 8, "only {} arms found", arms.len());
+    for arm in &arms {
+        let chain = Chain::new(arm);
+        assert!(chain.mdh().is_some(), "{}: no MDH frames", arm.name);
+        let n = chain.dof();
+        let mut ws = Workspace::new(&chain);
+        let mut rng = SplitMix64::new(161);
+        let (mut local, mut mdh) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        let mut worst: f64 = 0.0;
+        for _ in 0..STATES {
+            let q = random_vector(&mut rng, n, -3.0, 3.0);
+            recursive::crba_local(&chain, &mut ws, &q, &mut local);
+            recursive::crba_mdh(&chain, &mut ws, &q, &mut mdh);
+            let error = max_abs(&(&mdh - &local)) / max_abs(&local);
+            assert!(
+                error <= 1e-12,
+                "{}: crba_mdh off by {error:.2e} at q = {q}",
+                arm.name
+            );
+            worst = worst.max(error);
+        }
+        eprintln!(
+            "{} ({n} joints): crba_mdh against crba_local, worst {worst:.1e}",
+            arm.name
+        );
+    }
+}
+
+/// `n` revolute joints 0.2 m apart along x, their axes alternately z and z
+/// tilted towards x by 1e-4 rad: nearly parallel, so consecutive axes meet
+/// 2 km away.
+fn nearly_parallel_chain(n: usize) -> ArmModel {
+    let mut urdf = String::from(
+        "<?xml version=\"1.0\"?>\n<robot name=\"nearly_parallel\">\n<link name=\"l0\"/>\n",
+    );
+    for i in 1..=n {
+        let tilt = if i % 2 == 0 { 1e-4 } else { 0.0 };
+        urdf += &format!(
+            "<link name=\"l{i}\"><inertial><origin xyz=\"0.1 0.01 0.02\"/><mass value=\"1\"/>\
+             <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.02\"/></inertial></link>\n\
+             <joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/>\
+             <origin xyz=\"0.2 0 0\" rpy=\"0 {tilt} 0\"/><axis xyz=\"0 0 1\"/>\
+             <limit lower=\"-3\" upper=\"3\" velocity=\"1\" effort=\"10\"/></joint>\n",
+            i - 1
+        );
+    }
+    urdf += "</robot>\n";
+    ArmModel::from_urdf_str(&urdf, "<nearly parallel>", &LoadOptions::default())
+        .expect("the nearly parallel chain loads")
+}
+
+#[test]
+fn nearly_parallel_axes_have_no_mdh_frames_and_crba_falls_back() {
+    // These frames pass the pose check, but inertias carried 2 km out and
+    // back lose digits: kept, they put M off by 6.8e-9 relative (measured
+    // with the excursion bound lifted; 2.8e-11 at a 1e-3 tilt). MdhFrames::new
+    // refuses frames beyond 10 reaches, and crba takes the general form of
+    // the chain's size, bit for bit.
+    for n in [3, 14] {
+        let arm = nearly_parallel_chain(n);
+        let chain = Chain::new(&arm);
+        assert!(chain.mdh().is_none(), "{n} joints: MDH frames were kept");
+        let mut ws = Workspace::new(&chain);
+        let mut rng = SplitMix64::new(162);
+        let (mut m, mut general) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        for _ in 0..STATES {
+            let q = random_vector(&mut rng, n, -3.0, 3.0);
+            recursive::crba(&chain, &mut ws, &q, &mut m);
+            if n <= recursive::CRBA_MDH_LOCAL_MAX_DOF {
+                recursive::crba_local(&chain, &mut ws, &q, &mut general);
+            } else {
+                recursive::crba_base(&chain, &mut ws, &q, &mut general);
+            }
+            assert_eq!(
+                m, general,
+                "{n} joints: crba is not the general form at q = {q}"
+            );
         }
     }
 }

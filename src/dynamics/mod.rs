@@ -27,6 +27,7 @@ use thiserror::Error;
 
 pub mod gravity;
 pub mod lagrange_euler;
+pub mod mdh;
 mod random_state;
 pub mod recursive;
 

@@ -20,6 +20,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::dynamics::gravity::gravity_jacobian;
+use crate::dynamics::mdh::{MdhFrames, MdhStep};
 use crate::dynamics::{Dynamics, DynamicsError};
 use crate::model::ArmModel;
 use crate::spatial::{ArticulatedInertia, Force, JointMotion, Motion, RigidInertia, Transform};
@@ -36,6 +37,9 @@ pub struct Chain {
     gravity: Vector3<f64>,
     /// The mass of bodies `i..n`, carried by joint `i` (kg).
     subtree_mass: Vec<f64>,
+    /// The chain in modified Denavit–Hartenberg frames, where its geometry
+    /// gives them (CRBA).
+    mdh: Option<MdhFrames>,
 }
 
 impl Chain {
@@ -59,6 +63,7 @@ impl Chain {
             inertias,
             gravity: model.gravity,
             subtree_mass,
+            mdh: MdhFrames::new(model),
         }
     }
 
@@ -80,6 +85,12 @@ impl Chain {
     /// Gravity in the base frame (m/s²).
     pub fn gravity(&self) -> Vector3<f64> {
         self.gravity
+    }
+
+    /// The chain in modified Denavit–Hartenberg frames, unless its geometry
+    /// does not give them to 1e-12 ([`MdhFrames::new`]).
+    pub fn mdh(&self) -> Option<&MdhFrames> {
+        self.mdh.as_ref()
     }
 
     /// The base acceleration that stands for gravity: `a₀ = [0; −g]`.
@@ -118,6 +129,8 @@ pub struct Workspace {
     /// Body inertias in base coordinates (Coriolis matrix), or composite
     /// inertias (CRBA, in body or base coordinates).
     pub inertia_world: Vec<RigidInertia>,
+    /// Poses of MDH frame i in frame i − 1 (CRBA).
+    pub mdh_steps: Vec<MdhStep>,
 }
 
 impl Workspace {
@@ -143,6 +156,7 @@ impl Workspace {
             s_world: vec![Motion::zero(); n],
             v_world: vec![Motion::zero(); n],
             inertia_world: vec![zero_inertia; n],
+            mdh_steps: vec![MdhStep::default(); n],
         }
     }
 }
@@ -290,33 +304,34 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
     }
 }
 
-/// Chains up to this many joints take [`crba_local`], longer ones
-/// [`crba_base`]: a force column carried to the parent (≈ 45 flops per pair
-/// of joints) against a dot product per pair (11 flops) but a pose, an axis
-/// and an inertia in base coordinates per body (≈ 130 flops more). Counted
-/// with callgrind (instructions per call, deterministic where timings on the
-/// shared machine are not): arm 1,854 against 2,648, UR5 4,932 against
-/// 5,618, the 8-joint Panda chain 7,411 against 7,598, a 12-joint chain
-/// 14,074 against 12,129.
-pub const CRBA_LOCAL_MAX_DOF: usize = 8;
+/// Chains up to this many joints take [`crba_mdh`], longer ones
+/// [`crba_mdh_base`]: a force column carried to the parent (32 flops per
+/// pair of joints) against a dot product per pair (11 flops) but a pose, an
+/// axis and a force in base coordinates per body (≈ 100 flops more).
+/// Counted with callgrind (instructions per call): 6-joint chain 2,843
+/// against 4,042, 12 joints 8,310 against ≈ 8,800, 24 joints 26,330
+/// against 20,598; the two take the same time at 12 joints.
+pub const CRBA_MDH_LOCAL_MAX_DOF: usize = 12;
 
-/// The joint-space mass matrix M(q) by the composite-rigid-body algorithm;
-/// both triangles are filled. Short chains take [`crba_local`], long ones
-/// [`crba_base`] (see [`CRBA_LOCAL_MAX_DOF`]).
+/// The joint-space mass matrix M(q) by the composite-rigid-body algorithm in
+/// MDH frames; both triangles are filled. Short chains take [`crba_mdh`],
+/// long ones [`crba_mdh_base`] (see [`CRBA_MDH_LOCAL_MAX_DOF`]); a chain
+/// without MDH frames takes [`crba_local`] or [`crba_base`].
 pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
-    if chain.dof() <= CRBA_LOCAL_MAX_DOF {
-        crba_local(chain, ws, q, m);
+    if chain.dof() <= CRBA_MDH_LOCAL_MAX_DOF {
+        crba_mdh(chain, ws, q, m);
     } else {
-        crba_base(chain, ws, q, m);
+        crba_mdh_base(chain, ws, q, m);
     }
 }
 
 /// CRBA in body coordinates (Featherstone's `HandC.m`): from the tip, the
 /// column `Fᵢ = Iᶜᵢ Sᵢ` walks down to the base, `F ← ʲXⱼ₋₁ᵀ F`, giving
 /// `Mⱼᵢ = Sⱼᵀ F` on the way, and `Iᶜᵢ₋₁ += ⁱXᵢ₋₁ᵀ Iᶜᵢ ⁱXᵢ₋₁`. Both triangles
-/// are filled. (Moving the block of a subtree's columns to the parent at
-/// once instead, as Pinocchio does, executes about 20 % more instructions
-/// on 3 to 6 joints; its gain on long chains is [`crba_base`]'s to take.)
+/// are filled. It is [`crba_mdh`]'s fallback and the reference it is tested
+/// against. (Moving the block of a subtree's columns to the parent at once
+/// instead, as Pinocchio does, executes about 20 % more instructions on 3 to
+/// 6 joints.)
 pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let n = chain.dof();
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
@@ -346,8 +361,82 @@ pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut D
     m.fill_lower_triangle_with_upper_triangle();
 }
 
+/// CRBA in MDH frames ([`crba_local`]'s recursion, with every joint
+/// transform a turn about or a slide along a coordinate axis and every
+/// motion subspace a coordinate vector); both triangles are filled. M does
+/// not depend on where the base is, so joint 0's pose is never formed.
+/// Falls back to [`crba_local`] when the chain has no MDH frames.
+pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+    let Some(frames) = chain.mdh.as_ref() else {
+        return crba_local(chain, ws, q, m);
+    };
+    let n = chain.dof();
+    debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
+    for k in 1..n {
+        ws.mdh_steps[k] = frames.step(k, q[k]);
+    }
+    if n == 0 {
+        return;
+    }
+    let mut composite = *frames.inertia(n - 1);
+    for i in (0..n).rev() {
+        let mut f = frames.momentum(i, &composite);
+        let column = &mut m.as_mut_slice()[i * n..=i * n + i];
+        column[i] = frames.project(i, &f);
+        for j in (0..i).rev() {
+            f = ws.mdh_steps[j + 1].force_to_parent(&f);
+            column[j] = frames.project(j, &f);
+        }
+        if i > 0 {
+            let carried = ws.mdh_steps[i].inertia_to_parent(&composite);
+            composite = *frames.inertia(i - 1);
+            composite += carried;
+        }
+    }
+    m.fill_lower_triangle_with_upper_triangle();
+}
+
+/// CRBA in MDH frames for long chains; both triangles are filled. The
+/// composite inertias are carried to the parent in MDH frames (71 flops
+/// each, against 135 to base coordinates), each `Fᵢ = Iᶜᵢ Sᵢ` is taken to
+/// the base once, and `Mⱼᵢ = Sⱼᵀ Fᵢ` is then one dot product with the joint
+/// axes in base coordinates, as in [`crba_base`]. Falls back to
+/// [`crba_base`] when the chain has no MDH frames.
+pub fn crba_mdh_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+    let Some(frames) = chain.mdh.as_ref() else {
+        return crba_base(chain, ws, q, m);
+    };
+    let n = chain.dof();
+    debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
+    let mut pose = Transform::identity();
+    for k in 0..n {
+        let step = frames.step(k, q[k]);
+        pose = step.compose_base(&pose);
+        ws.s_world[k] = frames.subspace_in_base(k, &pose);
+        ws.world[k] = pose;
+        ws.mdh_steps[k] = step;
+    }
+    if n == 0 {
+        return;
+    }
+    let mut composite = *frames.inertia(n - 1);
+    for i in (0..n).rev() {
+        let f = ws.world[i].transpose_force(&frames.momentum(i, &composite));
+        let mut column = m.column_mut(i);
+        for (j, s) in ws.s_world[..=i].iter().enumerate() {
+            column[j] = s.dot(&f);
+        }
+        if i > 0 {
+            let carried = ws.mdh_steps[i].inertia_to_parent(&composite);
+            composite = *frames.inertia(i - 1);
+            composite += carried;
+        }
+    }
+    m.fill_lower_triangle_with_upper_triangle();
+}
+
 /// CRBA in base coordinates (Pinocchio's `crbaWorldConvention`); both
-/// triangles are filled.
+/// triangles are filled. It is [`crba_mdh_base`]'s fallback.
 ///
 /// With every inertia and joint axis in one frame, a composite inertia is a
 /// plain sum, `Iᶜᵢ = Iᵢ + Iᶜᵢ₊₁`, and an entry of M is one dot product,

@@ -308,9 +308,9 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
 /// [`crba_mdh_base`]: a force column carried to the parent (32 flops per
 /// pair of joints) against a dot product per pair (11 flops) but a pose, an
 /// axis and a force in base coordinates per body (≈ 100 flops more).
-/// Counted with callgrind (instructions per call): 6-joint chain 2,843
-/// against 4,042, 12 joints 8,310 against ≈ 8,800, 24 joints 26,330
-/// against 20,598; the two take the same time at 12 joints.
+/// Measured side by side (median ns per call, random chains): 12 joints 512
+/// against 543–566, 16 joints 783–813 against 787–813; 24 joints, callgrind,
+/// 26,330 against 20,598 instructions.
 pub const CRBA_MDH_LOCAL_MAX_DOF: usize = 12;
 
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm in
@@ -365,7 +365,10 @@ pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut D
 /// transform a turn about or a slide along a coordinate axis and every
 /// motion subspace a coordinate vector); both triangles are filled. M does
 /// not depend on where the base is, so joint 0's pose is never formed.
-/// Falls back to [`crba_local`] when the chain has no MDH frames.
+/// Columns go two at a time: 5 % more instructions than one at a time
+/// (callgrind), but 7–8 % faster on 3 to 12 joints, with two independent
+/// chains of dependent products in flight; blocks of four were slower again. Falls back to
+/// [`crba_local`] when the chain has no MDH frames.
 pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let Some(frames) = chain.mdh.as_ref() else {
         return crba_local(chain, ws, q, m);
@@ -378,20 +381,37 @@ pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMa
     if n == 0 {
         return;
     }
+    // Two columns at a time (i and i − 1), so that the two walks down to the
+    // base, each a chain of dependent products, overlap.
     let mut composite = *frames.inertia(n - 1);
-    for i in (0..n).rev() {
-        let mut f = frames.momentum(i, &composite);
-        let column = &mut m.as_mut_slice()[i * n..=i * n + i];
-        column[i] = frames.project(i, &f);
-        for j in (0..i).rev() {
-            f = ws.mdh_steps[j + 1].force_to_parent(&f);
-            column[j] = frames.project(j, &f);
+    let mut i = n - 1;
+    loop {
+        let mut a = frames.momentum(i, &composite);
+        m[(i, i)] = frames.project(i, &a);
+        if i == 0 {
+            break;
         }
-        if i > 0 {
-            let carried = ws.mdh_steps[i].inertia_to_parent(&composite);
-            composite = *frames.inertia(i - 1);
-            composite += carried;
+        let carried = ws.mdh_steps[i].inertia_to_parent(&composite);
+        composite = *frames.inertia(i - 1);
+        composite += carried;
+        let mut b = frames.momentum(i - 1, &composite);
+        a = ws.mdh_steps[i].force_to_parent(&a);
+        m[(i - 1, i)] = frames.project(i - 1, &a);
+        m[(i - 1, i - 1)] = frames.project(i - 1, &b);
+        for j in (0..i - 1).rev() {
+            let step = &ws.mdh_steps[j + 1];
+            a = step.force_to_parent(&a);
+            b = step.force_to_parent(&b);
+            m[(j, i)] = frames.project(j, &a);
+            m[(j, i - 1)] = frames.project(j, &b);
         }
+        if i == 1 {
+            break;
+        }
+        let carried = ws.mdh_steps[i - 1].inertia_to_parent(&composite);
+        composite = *frames.inertia(i - 2);
+        composite += carried;
+        i -= 2;
     }
     m.fill_lower_triangle_with_upper_triangle();
 }

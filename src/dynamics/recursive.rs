@@ -367,7 +367,9 @@ pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut D
 /// not depend on where the base is, so joint 0's pose is never formed.
 /// Columns go two at a time: 5 % more instructions than one at a time
 /// (callgrind), but 7–8 % faster on 3 to 12 joints, with two independent
-/// chains of dependent products in flight; blocks of four were slower again. Falls back to
+/// chains of dependent products in flight; blocks of four were slower again.
+/// Each entry is written to both triangles as it comes (5 % faster than
+/// mirroring the matrix afterwards). Falls back to
 /// [`crba_local`] when the chain has no MDH frames.
 pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let Some(frames) = chain.mdh.as_ref() else {
@@ -396,14 +398,19 @@ pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMa
         composite += carried;
         let mut b = frames.momentum(i - 1, &composite);
         a = ws.mdh_steps[i].force_to_parent(&a);
-        m[(i - 1, i)] = frames.project(i - 1, &a);
+        let mia = frames.project(i - 1, &a);
+        m[(i - 1, i)] = mia;
+        m[(i, i - 1)] = mia;
         m[(i - 1, i - 1)] = frames.project(i - 1, &b);
         for j in (0..i - 1).rev() {
             let step = &ws.mdh_steps[j + 1];
             a = step.force_to_parent(&a);
             b = step.force_to_parent(&b);
-            m[(j, i)] = frames.project(j, &a);
-            m[(j, i - 1)] = frames.project(j, &b);
+            let (mja, mjb) = (frames.project(j, &a), frames.project(j, &b));
+            m[(j, i)] = mja;
+            m[(i, j)] = mja;
+            m[(j, i - 1)] = mjb;
+            m[(i - 1, j)] = mjb;
         }
         if i == 1 {
             break;
@@ -413,7 +420,6 @@ pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMa
         composite += carried;
         i -= 2;
     }
-    m.fill_lower_triangle_with_upper_triangle();
 }
 
 /// CRBA in MDH frames for long chains; both triangles are filled. The

@@ -308,9 +308,10 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
 /// [`crba_mdh_base`]: a force column carried to the parent (32 flops per
 /// pair of joints) against a dot product per pair (11 flops) but a pose, an
 /// axis and a force in base coordinates per body (≈ 100 flops more).
-/// Measured side by side (median ns per call, random chains): 12 joints 512
-/// against 543–566, 16 joints 783–813 against 787–813; 24 joints, callgrind,
-/// 26,330 against 20,598 instructions.
+/// Measured side by side (median ns per call, random chains, before
+/// [`crba_mdh`] wrote both triangles as it went, which made it 5 % faster):
+/// 12 joints 512 against 543–566, 16 joints 783–813 against 787–813; 24
+/// joints, callgrind, 26,330 against 20,598 instructions.
 pub const CRBA_MDH_LOCAL_MAX_DOF: usize = 12;
 
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm in

@@ -9,7 +9,8 @@
 //! against 42 and 135 through a general [`Transform`];
 //! a joint's motion subspace is a unit coordinate vector, so `I S` and `Sᵀ f`
 //! are reads. The frames are found from the URDF's geometry at q = 0 and
-//! kept only when every pose comes out in that form to 1e-12.
+//! kept only when every pose comes out in that form to 1e-12 and every
+//! origin lies near its joint.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -124,17 +125,6 @@ impl MdhFrames {
             links.push(MdhLink { inertia, ..link });
         }
         Some(MdhFrames { links })
-    }
-
-    /// Number of joints.
-    pub fn dof(&self) -> usize {
-        self.links.len()
-    }
-
-    /// Whether joint `k` turns (else it slides).
-    #[inline]
-    pub fn revolute(&self, k: usize) -> bool {
-        self.links[k].revolute
     }
 
     /// Body `k`'s spatial inertia in frame `k`.

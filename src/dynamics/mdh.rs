@@ -5,7 +5,7 @@
 //! revolute joint and d = q + d₀ for a prismatic one.
 //!
 //! Every factor turns about or slides along one coordinate axis, so carrying
-//! a force to the parent frame costs 32 flops and a rigid inertia 71,
+//! a force to the parent frame costs 32 flops and a rigid inertia 77,
 //! against 42 and 135 through a general [`Transform`];
 //! a joint's motion subspace is a unit coordinate vector, so `I S` and `Sᵀ f`
 //! are reads. The frames are found from the URDF's geometry at q = 0 and
@@ -220,7 +220,8 @@ impl MdhStep {
     }
 
     /// A rigid inertia in frame k, in frame k − 1 coordinates (`Xᵀ I X`):
-    /// through Dz(d), Rz(θ), Dx(a) and Rx(α) in turn (about 71 flops).
+    /// through Dz(d), Rz(θ), Dx(a) and Rx(α) in turn (77 flops: 12 for each
+    /// slide, 29 and 24 for the turns).
     #[inline]
     pub fn inertia_to_parent(&self, inertia: &RigidInertia) -> RigidInertia {
         let m = inertia.mass;

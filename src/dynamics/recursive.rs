@@ -424,7 +424,7 @@ pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMa
 }
 
 /// CRBA in MDH frames for long chains; both triangles are filled. The
-/// composite inertias are carried to the parent in MDH frames (71 flops
+/// composite inertias are carried to the parent in MDH frames (77 flops
 /// each, against 135 to base coordinates), each `Fᵢ = Iᶜᵢ Sᵢ` is taken to
 /// the base once, and `Mⱼᵢ = Sⱼᵀ Fᵢ` is then one dot product with the joint
 /// axes in base coordinates, as in [`crba_base`]. Falls back to

@@ -8,10 +8,10 @@
 //! and the minimum over the repeats, in ns per call.
 //!
 //! ```text
-//! cargo run --release --example testspeed -- URDF [--tip LINK] [--calls N] [--reps R] [--json]
+//! cargo run --release --example testspeed -- [URDF] [--tip LINK] [--calls N] [--reps R] [--json]
 //! ```
 //!
-//! Without `--tip`, a tree with several leaves (the Panda's two fingers) is
+//! Without a URDF it times the paper's arm. Without `--tip`, a tree with several leaves (the Panda's two fingers) is
 //! timed along the chain to the first leaf the loader lists, said on stderr.
 //!
 //! NCALLS and NREP come from `--calls`/`--reps`, else from the environment
@@ -46,7 +46,8 @@ const WARM_UP_CALLS: usize = 20_000;
 #[derive(Parser)]
 #[command(about = "ns per call of every recursive kernel, bench-anchors methodology")]
 struct Args {
-    /// The robot's URDF.
+    /// The robot's URDF (default: the paper's arm, `urdf/spherical_arm.urdf`).
+    #[arg(default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/spherical_arm.urdf"))]
     urdf: String,
     /// The tip link (default: the end of the longest chain).
     #[arg(long)]

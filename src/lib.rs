@@ -47,6 +47,7 @@
 //! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
+//! | log | [`log`] | measured joint logs: CSV → uniform grid, zero-phase filter, differences |
 //! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G, regressor, base parameters |
 //! | engine | [`engine`] | the Rapier multibody: a model and a plant |
 //! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
@@ -71,6 +72,8 @@ pub mod spatial;
 pub mod kinematics;
 
 pub mod dynamics;
+
+pub mod log;
 
 pub mod symbolic;
 

@@ -11,6 +11,7 @@ const LAYERS: &[&[&str]] = &[
     &["spatial"],
     &["kinematics"],
     &["dynamics"],
+    &["log"],
     &["symbolic"],
     &["engine"],
     &["sim"],

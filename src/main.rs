@@ -367,6 +367,8 @@ enum Command {
     Lint(cli::lint::LintArgs),
     /// Exact closed forms (M, C, G, b, fk) of a serial arm; `--format toml` is an equations file the audit reads.
     Derive(cli::derive::DeriveArgs),
+    /// How far the URDF's models are from a measured torque log: residuals, friction, verdicts, figures.
+    LogCheck(cli::log_check::LogCheckArgs),
 }
 
 /// A finite number greater than zero (an option such as `--dt`).
@@ -1092,6 +1094,7 @@ fn urdf_of(command: &Command) -> Option<&Path> {
         | Command::Lint(_)
         | Command::Diff(_) => None,
         Command::Derive(args) => Some(&args.arm.urdf),
+        Command::LogCheck(args) => Some(&args.arm.urdf),
     }
 }
 
@@ -1206,6 +1209,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
         }
         Command::Lint(args) => cli::lint::run(args),
         Command::Derive(args) => done(cli::derive::run(args)),
+        Command::LogCheck(args) => done(cli::log_check::run(args)),
     }
 }
 
@@ -1220,6 +1224,7 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Crosscheck { out, .. }
         | Command::Audit { out, .. } => out.json,
         Command::Derive(args) => args.out.json,
+        Command::LogCheck(args) => args.out.json,
         Command::Reproduce { json, .. } => *json,
         Command::Completions { .. } => false,
         Command::Lint(args) => args.json,

@@ -3,5 +3,6 @@
 pub mod derive;
 pub mod diff;
 pub mod lint;
+pub mod log_check;
 pub mod mujoco;
 pub mod progress;

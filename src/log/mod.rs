@@ -1,6 +1,7 @@
 //! Measured joint logs: a CSV of time, positions, optionally velocities, and
 //! torques, read onto a uniform grid with filtered velocities and
-//! accelerations ([`read_log`]).
+//! accelerations ([`read_log`]), and the torques of dynamics models held
+//! against it ([`check`]).
 //!
 //! What the reader does, in order, each step counted in the [`LogReport`]:
 //!
@@ -36,6 +37,7 @@
 //!    short for that is dropped (reported), and a log with no long enough
 //!    segment is refused.
 
+pub mod check;
 mod columns;
 mod error;
 pub mod filter;

@@ -9,6 +9,7 @@ use crate::dynamics::DynamicsError;
 pub mod analytic;
 pub mod csv;
 pub mod integrator;
+pub mod log_figure;
 #[cfg(feature = "mujoco")]
 mod mujoco;
 pub mod output;

@@ -1,0 +1,195 @@
+//! `armcheck log-check`: how far models of the URDF are from a measured
+//! torque log; the numbers are [`armcheck::log::check`], the figures
+//! [`armcheck::sim::log_figure`].
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use armcheck::log::check::{LogCheckReport, ModelCheck, check_log};
+use armcheck::log::{DEFAULT_CUTOFF_HZ, DEFAULT_MAX_GAP_S, JointLog, LogOptions, read_log};
+use armcheck::models;
+use armcheck::sim::log_figure::{Curve, plot_log_joint};
+use armcheck::sim::output::OutputDir;
+
+use crate::{Arm, Failure, Output};
+
+/// Arguments of `log-check`.
+#[derive(Args)]
+pub(crate) struct LogCheckArgs {
+    #[command(flatten)]
+    pub(crate) arm: Arm,
+    /// The log: CSV with a header of t, q1…, optionally qd1…, and tau1… (or the URDF's joint names with _pos, _vel, _tau/_eff/_effort).
+    log: PathBuf,
+    /// Columns by other names: KEY=NAME,… with keys t, q1…, qd1…, tau1…, e.g. --columns t=time,tau2=j2_torque.
+    #[arg(long, value_name = "KEY=NAME,…", value_parser = parse_columns)]
+    columns: Option<Mapping>,
+    /// Positions and velocities of rotational joints are in degrees.
+    #[arg(long)]
+    degrees: bool,
+    /// Cutoff of the zero-phase low-pass filter before differentiating (Hz).
+    #[arg(long, default_value_t = DEFAULT_CUTOFF_HZ, allow_hyphen_values = true, value_parser = crate::positive)]
+    cutoff: f64,
+    /// Longest step between rows bridged by interpolation (s); a longer one splits the log.
+    #[arg(long, default_value_t = DEFAULT_MAX_GAP_S, allow_hyphen_values = true, value_parser = crate::positive)]
+    max_gap: f64,
+    /// recursive, lagrange-euler, rapier, mujoco (feature), …, or all (each model that applies).
+    #[arg(long, default_value = "all")]
+    model: String,
+    /// Write one figure per joint here (SVG): torques against time, residual against velocity.
+    #[arg(long = "out", value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) out: Output,
+}
+
+/// `--columns` entries.
+#[derive(Clone, Debug)]
+struct Mapping(Vec<(String, String)>);
+
+fn parse_columns(s: &str) -> Result<Mapping, String> {
+    s.split(',')
+        .map(|entry| {
+            entry
+                .split_once('=')
+                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+                .filter(|(k, v)| !k.is_empty() && !v.is_empty())
+                .ok_or_else(|| format!("'{entry}' is not KEY=NAME"))
+        })
+        .collect::<Result<_, _>>()
+        .map(Mapping)
+}
+
+/// Runs `log-check`: exit 0 whenever it ran (verdicts are data).
+pub(crate) fn run(args: &LogCheckArgs) -> Result<(), Failure> {
+    let arm = args.arm.load()?;
+    let registry = if args.model == "all" {
+        models::ALL.to_vec()
+    } else {
+        vec![models::by_name(&args.model)?]
+    };
+    // Refuse an unusable --out before the work.
+    let out_dir = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
+    let options = LogOptions {
+        columns: args.columns.clone().map(|m| m.0).unwrap_or_default(),
+        degrees: args.degrees,
+        cutoff_hz: Some(args.cutoff),
+        max_gap_s: args.max_gap,
+        ..LogOptions::default()
+    };
+    let log = read_log(&args.log, &arm, &options)?;
+    let report = check_log(&arm, &log, &registry);
+    if let Some(dir) = out_dir {
+        write_figures(&dir, &log, &report)?;
+        let files = dir.finish()?;
+        let line = format!("figures: {} written", files.len());
+        if args.out.json {
+            eprintln!("{line}");
+        } else {
+            crate::say(&(line + "\n"))?;
+        }
+    }
+    if args.out.json {
+        return crate::say(&(serde_json::to_string_pretty(&report)? + "\n"));
+    }
+    crate::say(&table(&report))
+}
+
+fn write_figures(dir: &OutputDir, log: &JointLog, report: &LogCheckReport) -> Result<(), Failure> {
+    let ran: Vec<(&str, &nalgebra::DMatrix<f64>)> = report
+        .models
+        .iter()
+        .filter_map(|(name, check)| match check {
+            ModelCheck::Ran { predicted, .. } => Some((name.as_str(), predicted)),
+            ModelCheck::Unavailable { .. } => None,
+        })
+        .collect();
+    for (j, joint) in log.joint_names.iter().enumerate() {
+        let columns: Vec<Vec<f64>> = ran
+            .iter()
+            .map(|(_, p)| p.column(j).iter().copied().collect())
+            .collect();
+        let curves: Vec<Curve> = ran
+            .iter()
+            .zip(&columns)
+            .map(|((label, _), values)| Curve { label, values })
+            .collect();
+        let measured: Vec<f64> = log.tau.column(j).iter().copied().collect();
+        let velocity: Vec<f64> = log.qd.column(j).iter().copied().collect();
+        plot_log_joint(
+            &dir.file(&format!("joint{}_{joint}.svg", j + 1)),
+            &format!("{joint}: measured and model torque; residual against velocity"),
+            &log.t,
+            &measured,
+            &curves,
+            &velocity,
+        )?;
+    }
+    Ok(())
+}
+
+/// The human table: the reader's counts, then per model a row per joint.
+fn table(report: &LogCheckReport) -> String {
+    let r = &report.log;
+    let mut s = format!(
+        "{}: {} rows, {} stale dropped, resampled at {:.4} ms to {} samples ({} segment(s)), {} Hz zero-phase Butterworth (order {}), {:.3} s trimmed per edge, velocities {}\n",
+        r.file,
+        r.raw_rows,
+        r.dropped_stale,
+        r.resampled_dt * 1e3,
+        r.samples,
+        r.segments.len(),
+        r.cutoff_hz,
+        r.filter_order,
+        r.trimmed_s,
+        r.velocities
+    );
+    let th = &report.thresholds;
+    s += &format!(
+        "verdict: holds if residual RMS <= {} x torque RMS; holds-if with the friction fit (Coulomb tanh(qd/{}) + viscous + offset); worst stretch over {} s\n",
+        th.holds_relative, th.coulomb_width, th.window_s
+    );
+    for (name, check) in &report.models {
+        match check {
+            ModelCheck::Unavailable { reason, .. } => {
+                s += &format!("\n{name}: not available: {reason}\n")
+            }
+            ModelCheck::Ran { joints, .. } => {
+                s += &format!(
+                    "\n{name}\n{:<14} {:>9} {:>16} {:>16} {:>9} {:>8} {:>8} {:>8} {:>16} {:>15}  verdict\n",
+                    "joint",
+                    "tau rms",
+                    "residual rms",
+                    "residual max",
+                    "explained",
+                    "coulomb",
+                    "viscous",
+                    "offset",
+                    "after friction",
+                    "worst stretch"
+                );
+                for j in joints {
+                    s += &format!(
+                        "{:<14} {:>9.3} {:>9.3} ({:>4.0}%) {:>9.3} ({:>4.0}%) {:>8.1}% {:>8.3} {:>8.3} {:>8.3} {:>9.3} ({:>4.0}%) {:>6.2}-{:<6.2}s  {}\n",
+                        j.name,
+                        j.torque_rms,
+                        j.residual_rms,
+                        100.0 * j.residual_rms_relative,
+                        j.residual_max,
+                        100.0 * j.residual_max_relative,
+                        100.0 * j.explained,
+                        j.friction.coulomb,
+                        j.friction.viscous,
+                        j.friction.offset,
+                        j.residual_rms_after_friction,
+                        100.0 * j.residual_rms_after_friction_relative,
+                        j.worst.start_s,
+                        j.worst.end_s,
+                        j.verdict.word()
+                    );
+                }
+            }
+        }
+    }
+    s
+}

@@ -1094,7 +1094,8 @@ fn urdf_of(command: &Command) -> Option<&Path> {
         | Command::Lint(_)
         | Command::Diff(_) => None,
         Command::Derive(args) => Some(&args.arm.urdf),
-        Command::LogCheck(args) => Some(&args.arm.urdf),
+        // Its errors name the file they are about: the URDF or the log.
+        Command::LogCheck(_) => None,
     }
 }
 

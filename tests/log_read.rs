@@ -7,6 +7,7 @@ use std::path::Path;
 
 use armcheck::log::{JointLog, LogError, LogOptions, read_log, read_log_text};
 use armcheck::{ArmModel, LoadOptions};
+use proptest::prelude::*;
 
 const PANDA_LOG: &str = "../shared/data/panda_gaz2019/exciting_traj_1.csv";
 
@@ -386,4 +387,55 @@ fn a_gap_splits_the_log_and_a_short_stretch_is_dropped() {
     let log = read(&early, &LogOptions::default()).unwrap();
     assert_eq!(log.report.dropped_segments.len(), 1);
     assert_eq!(log.report.segments.len(), 2);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Any text, and any CSV of numbers under a valid header, is read or
+    /// refused with an error: never a panic.
+    #[test]
+    fn any_text_is_read_or_refused(
+        text in ".{0,400}",
+        cells in proptest::collection::vec(
+            prop_oneof![
+                proptest::num::f64::ANY.prop_map(|v| v.to_string()),
+                (-1e3f64..1e3).prop_map(|v| v.to_string()),
+                Just("nan".to_string()),
+                Just(String::new()),
+            ],
+            0..22 * 40,
+        ),
+    ) {
+        let _ = read(&text, &LogOptions::default());
+        let header = synthetic(0.0, true, 1.0).lines().next().unwrap().to_string();
+        let rows: Vec<String> = cells.chunks(22).map(|c| c.join(",")).collect();
+        let _ = read(&(header + "\n" + &rows.join("\n")), &LogOptions::default());
+    }
+
+    /// Increasing times with steps from 1e-300 s to a second, values in range:
+    /// reaches resampling and filtering, and still never panics.
+    #[test]
+    fn any_increasing_log_is_read_or_refused(
+        rows in proptest::collection::vec(
+            (
+                prop_oneof![1e-300f64..1e-290, 1e-6f64..3e-3, 0.0f64..1.0],
+                proptest::collection::vec(-3.0f64..3.0, 21),
+            ),
+            1..400,
+        ),
+        cutoff in prop_oneof![Just(10.0), 1e-3f64..1e4],
+    ) {
+        let mut text = synthetic(0.0, true, 1.0).lines().next().unwrap().to_string();
+        let mut t = 0.0;
+        for (step, values) in rows {
+            t += step;
+            text += &format!("\n{t},{}", values.iter().map(f64::to_string).collect::<Vec<_>>().join(","));
+        }
+        let options = LogOptions { cutoff_hz: Some(cutoff), ..LogOptions::default() };
+        if let Ok(log) = read(&text, &options) {
+            prop_assert_eq!(log.t.len(), log.report.samples);
+            prop_assert!(log.qdd.iter().all(|v| v.is_finite()));
+        }
+    }
 }

@@ -11,6 +11,14 @@ pub enum LogError {
     /// The file could not be read (missing, not a file, too large, not UTF-8).
     #[error("{0}")]
     Read(#[source] ModelError),
+    /// The path is a directory, a device or a pipe.
+    #[error("{file}: not a regular file ({kind}); give the path of a CSV log")]
+    NotAFile {
+        /// The path.
+        file: String,
+        /// What it is instead.
+        kind: String,
+    },
     /// The file has no header line, or no data under it.
     #[error("{file}: {what}")]
     Empty {

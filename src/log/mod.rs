@@ -50,7 +50,7 @@ use serde::Serialize;
 pub use error::LogError;
 use filter::Butterworth;
 
-use crate::model::{ArmModel, JointKind, read_bounded};
+use crate::model::{ArmModel, JointKind, ModelError, read_bounded};
 
 /// Default cutoff of the low-pass filter (Hz).
 ///
@@ -211,7 +211,10 @@ pub struct JointLog {
 /// Reads the CSV log at `path` for the chain of `model`.
 pub fn read_log(path: &Path, model: &ArmModel, options: &LogOptions) -> Result<JointLog, LogError> {
     let file = path.display().to_string();
-    let text = read_bounded(path, &file).map_err(LogError::Read)?;
+    let text = read_bounded(path, &file).map_err(|e| match e {
+        ModelError::NotAFile { file, kind } => LogError::NotAFile { file, kind },
+        other => LogError::Read(other),
+    })?;
     read_log_text(&text, &file, model, options)
 }
 
@@ -471,17 +474,22 @@ impl Rows {
                     ),
                 }
             })?;
-        let trim = ((TRIM_PERIODS / (cutoff * dt)).ceil() as usize).max(2);
+        // Bounded so that no arithmetic below overflows; a trim that large
+        // refuses the log as too short anyway.
+        let trim = ((TRIM_PERIODS / (cutoff * dt)).ceil() as usize).clamp(2, MAX_SAMPLES);
         let needed = (2 * trim).max(filter.pad_len()) + 1;
         // Grid sizes first, bounded before anything is allocated.
         let grid: Vec<usize> = (0..self.starts.len())
             .map(|s| {
                 let r = self.segment(s);
                 let span = self.value(r.end - 1, 0) - self.value(r.start, 0);
-                (span / dt + 1e-9).floor() as usize + 1
+                ((span / dt + 1e-9).floor() as usize).saturating_add(1)
             })
             .collect();
-        let total: usize = grid.iter().filter(|&&g| g >= needed).sum();
+        let total = grid
+            .iter()
+            .filter(|&&g| g >= needed)
+            .fold(0_usize, |sum, &g| sum.saturating_add(g));
         if total > MAX_SAMPLES {
             return Err(LogError::TooManySamples {
                 file,

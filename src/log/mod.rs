@@ -55,11 +55,12 @@ use crate::model::{ArmModel, JointKind, ModelError, read_bounded};
 /// Default cutoff of the low-pass filter (Hz).
 ///
 /// An exciting trajectory for identification moves in a few harmonics of a
-/// slow fundamental: on the Panda log 99.9 % of every joint velocity's
-/// energy is below about 2 Hz. 10 Hz is five times that, where an order-4
+/// slow fundamental: on the Panda log 99 % of every joint velocity's
+/// energy is below 1.3 Hz. 10 Hz is several times that: an order-4
 /// Butterworth run forward and backward keeps 1 − 2.6e-6 of a 2 Hz
-/// component; above it, where the torque sensors' noise and the
-/// differences' amplified quantisation live, it falls by 48 dB per octave.
+/// component, and above the cutoff, where the torque sensors' noise and
+/// the differences' amplified quantisation live, it falls by 48 dB per
+/// octave (docs/guide/log-check.md).
 pub const DEFAULT_CUTOFF_HZ: f64 = 10.0;
 
 /// Default order of the Butterworth filter (per pass).

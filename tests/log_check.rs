@@ -110,9 +110,15 @@ fn the_panda_log_against_the_urdf() {
     for j in [1, 3] {
         assert!(number(&recursive[j]["explained"]) > 0.9, "joint {}", j + 1);
     }
-    // Three models of the same URDF, one physics: their residuals agree to
-    // rounding (crosscheck holds them to 1e-9 of each term's scale).
-    for other in ["lagrange-euler", "rapier"] {
+    // Models of the same URDF, one physics: their residuals agree to rounding
+    // (crosscheck holds them to 1e-9 of each term's scale; MuJoCo, with its
+    // feature, measured 1e-15 here).
+    let others: &[&str] = if cfg!(feature = "mujoco") {
+        &["lagrange-euler", "rapier", "mujoco"]
+    } else {
+        &["lagrange-euler", "rapier"]
+    };
+    for &other in others {
         for (a, b) in recursive.iter().zip(joints(other)) {
             let (x, y) = (number(&a["residual_rms"]), number(&b["residual_rms"]));
             assert!((x - y).abs() <= 1e-9 * x, "{other}: {x} vs {y}");

@@ -159,7 +159,7 @@ pub enum LogError {
     },
     /// No stretch of the log is long enough for the filter and its trimmed edges.
     #[error(
-        "{file}: the longest stretch without a gap has {samples} samples at {dt} s; the filter at {cutoff_hz} Hz trims {trim} at each end and needs more than {needed}"
+        "{file}: the longest stretch without a gap has {samples} samples at {dt} s; the filter at {cutoff_hz} Hz trims {trim} at each end and needs at least {needed}"
     )]
     TooShort {
         /// The log.

@@ -308,7 +308,8 @@ impl Rows {
         let mut data: Vec<f64> = Vec::new();
         let mut row = vec![0.0; width];
         let mut cells: Vec<&str> = Vec::with_capacity(header.len());
-        let mut previous: Option<Vec<f64>> = None;
+        // The row before (stale or not); unset before the first data row.
+        let (mut previous, mut first) = (vec![0.0; width], true);
         let (mut starts, mut gaps, mut steps) = (Vec::new(), Vec::new(), Vec::new());
         let (mut raw_rows, mut dropped_stale, mut gap_pending) = (0, 0, false);
         let to_radians = |k: usize| options.degrees && arm.joints[k].kind.is_rotational();
@@ -335,11 +336,10 @@ impl Rows {
                         text: cells[c].to_string(),
                     })?;
             }
-            let velocities = columns.qd.as_ref().map_or(0, |_| n);
             for k in 0..n {
                 if to_radians(k) {
                     row[1 + k] = row[1 + k].to_radians();
-                    if velocities > 0 {
+                    if columns.qd.is_some() {
                         row[1 + n + k] = row[1 + n + k].to_radians();
                     }
                 } else if !options.degrees
@@ -355,7 +355,8 @@ impl Rows {
                 }
             }
             raw_rows += 1;
-            if let Some(prev) = &previous {
+            if !first {
+                let prev = &previous;
                 let step = row[0] - prev[0];
                 let stale = row[1..=n] == prev[1..=n];
                 if step < 0.0 || (step == 0.0 && !stale) {
@@ -376,16 +377,17 @@ impl Rows {
                 }
                 if stale {
                     dropped_stale += 1;
-                    previous = Some(row.clone());
+                    previous.copy_from_slice(&row);
                     continue;
                 }
             }
-            if previous.is_none() || gap_pending {
+            if first || gap_pending {
                 starts.push(data.len() / width);
                 gap_pending = false;
             }
+            first = false;
             data.extend_from_slice(&row);
-            previous = Some(row.clone());
+            previous.copy_from_slice(&row);
         }
         if raw_rows == 0 {
             return Err(empty("no data rows under the header"));

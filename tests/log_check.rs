@@ -347,5 +347,36 @@ fn a_urdf_whose_joints_do_not_match_the_log_is_refused() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains(&models::names().join(", ")));
+    // The reader's options reach it: a bad mapping is the reader's error, a
+    // malformed one a usage error.
+    let mapped = armcheck(&[
+        "log-check",
+        PANDA_URDF,
+        PANDA_LOG,
+        "--tip",
+        "panda_hand",
+        "--columns",
+        "tau9=tau1",
+    ]);
+    assert_eq!(mapped.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&mapped.stderr)
+            .contains("--columns tau9=tau1: `tau9` is not a key")
+    );
+    let malformed = armcheck(&["log-check", PANDA_URDF, PANDA_LOG, "--columns", "tau1"]);
+    assert_eq!(malformed.status.code(), Some(2));
+    let nyquist = armcheck(&[
+        "log-check",
+        PANDA_URDF,
+        PANDA_LOG,
+        "--tip",
+        "panda_hand",
+        "--cutoff",
+        "600",
+    ]);
+    assert!(
+        String::from_utf8_lossy(&nyquist.stderr)
+            .contains("--cutoff = 600: must be below half the sampling rate, 500.000 Hz at the median step 1.000000 ms")
+    );
     assert!(Path::new(&root().join(PANDA_LOG)).exists());
 }

@@ -6,12 +6,13 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use armcheck::log::JointLog;
 use armcheck::log::check::{LogCheckReport, ModelCheck, check_log};
-use armcheck::log::{DEFAULT_CUTOFF_HZ, DEFAULT_MAX_GAP_S, JointLog, LogOptions, read_log};
 use armcheck::models;
 use armcheck::sim::log_figure::{Curve, plot_log_joint};
 use armcheck::sim::output::OutputDir;
 
+use crate::cli::log::LogArgs;
 use crate::{Arm, Failure, Output};
 
 /// Arguments of `log-check`.
@@ -19,20 +20,8 @@ use crate::{Arm, Failure, Output};
 pub(crate) struct LogCheckArgs {
     #[command(flatten)]
     pub(crate) arm: Arm,
-    /// The log: CSV with a header of t, q1…, optionally qd1…, and tau1… (or the URDF's joint names with _pos, _vel, _tau/_eff/_effort).
-    log: PathBuf,
-    /// Columns by other names: KEY=NAME,… with keys t, q1…, qd1…, tau1…, e.g. --columns t=time,tau2=j2_torque.
-    #[arg(long, value_name = "KEY=NAME,…", value_parser = parse_columns)]
-    columns: Option<Mapping>,
-    /// Positions and velocities of rotational joints are in degrees.
-    #[arg(long)]
-    degrees: bool,
-    /// Cutoff of the zero-phase low-pass filter before differentiating (Hz).
-    #[arg(long, default_value_t = DEFAULT_CUTOFF_HZ, allow_hyphen_values = true, value_parser = crate::positive)]
-    cutoff: f64,
-    /// Longest step between rows bridged by interpolation (s); a longer one splits the log.
-    #[arg(long, default_value_t = DEFAULT_MAX_GAP_S, allow_hyphen_values = true, value_parser = crate::positive)]
-    max_gap: f64,
+    #[command(flatten)]
+    log: LogArgs,
     /// recursive, lagrange-euler, rapier, mujoco (feature), …, or all (each model that applies).
     #[arg(long, default_value = "all")]
     model: String,
@@ -41,23 +30,6 @@ pub(crate) struct LogCheckArgs {
     out_dir: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) out: Output,
-}
-
-/// `--columns` entries.
-#[derive(Clone, Debug)]
-struct Mapping(Vec<(String, String)>);
-
-fn parse_columns(s: &str) -> Result<Mapping, String> {
-    s.split(',')
-        .map(|entry| {
-            entry
-                .split_once('=')
-                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
-                .filter(|(k, v)| !k.is_empty() && !v.is_empty())
-                .ok_or_else(|| format!("'{entry}' is not KEY=NAME"))
-        })
-        .collect::<Result<_, _>>()
-        .map(Mapping)
 }
 
 /// Runs `log-check`: exit 0 whenever it ran (verdicts are data).
@@ -70,14 +42,7 @@ pub(crate) fn run(args: &LogCheckArgs) -> Result<(), Failure> {
     };
     // Refuse an unusable --out before the work.
     let out_dir = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
-    let options = LogOptions {
-        columns: args.columns.clone().map(|m| m.0).unwrap_or_default(),
-        degrees: args.degrees,
-        cutoff_hz: Some(args.cutoff),
-        max_gap_s: args.max_gap,
-        ..LogOptions::default()
-    };
-    let log = read_log(&args.log, &arm, &options)?;
+    let log = args.log.read(&arm)?;
     let report = check_log(&arm, &log, &registry);
     if let Some(dir) = out_dir {
         write_figures(&dir, &log, &report)?;

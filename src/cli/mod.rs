@@ -3,6 +3,7 @@
 pub mod derive;
 pub mod diff;
 pub mod lint;
+pub mod log;
 pub mod log_check;
 pub mod mujoco;
 pub mod progress;

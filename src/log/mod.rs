@@ -465,18 +465,18 @@ impl Rows {
         let Some(dt) = self.grid_step() else {
             return Err(too_short(1, 0.0, 0, 2));
         };
-        let filter =
-            Butterworth::low_pass(options.filter_order, cutoff, 1.0 / dt).ok_or_else(|| {
-                LogError::BadOption {
-                    file: file.clone(),
-                    option: "--cutoff",
-                    value: cutoff,
-                    reason: format!(
-                        "must be below half the sampling rate, {} Hz at the median step {dt} s",
-                        0.5 / dt
-                    ),
-                }
-            })?;
+        let filter = Butterworth::low_pass(options.filter_order, cutoff, 1.0 / dt).ok_or_else(
+            || LogError::BadOption {
+                file: file.clone(),
+                option: "--cutoff",
+                value: cutoff,
+                reason: format!(
+                    "must be below half the sampling rate, {:.3} Hz at the median step {:.6} ms",
+                    0.5 / dt,
+                    dt * 1e3
+                ),
+            },
+        )?;
         // Bounded so that no arithmetic below overflows; a trim that large
         // refuses the log as too short anyway.
         let trim = ((TRIM_PERIODS / (cutoff * dt)).ceil() as usize).clamp(2, MAX_SAMPLES);

@@ -139,8 +139,8 @@ fn motion(j: usize, t: f64) -> (f64, f64, f64) {
 }
 
 /// A 1 ms log of the Panda moving as [`motion`], its torques the URDF's
-/// inverse dynamics plus `friction(j, q̇)`.
-fn synthetic(friction: impl Fn(usize, f64) -> f64) -> String {
+/// inverse dynamics plus `friction(j, t, q̇)`.
+fn synthetic(friction: impl Fn(usize, f64, f64) -> f64) -> String {
     let arm = panda();
     let mut model = Recursive::new(&arm);
     let mut out = String::from("t");
@@ -160,7 +160,7 @@ fn synthetic(friction: impl Fn(usize, f64) -> f64) -> String {
         model.inverse_dynamics(&q, &qd, &qdd, &mut tau).unwrap();
         let mut row = vec![format!("{t}")];
         row.extend(q.iter().chain(qd.iter()).map(|x| format!("{x}")));
-        row.extend((0..7).map(|j| format!("{}", tau[j] + friction(j, qd[j]))));
+        row.extend((0..7).map(|j| format!("{}", tau[j] + friction(j, t, qd[j]))));
         out += &row.join(",");
         out.push('\n');
     }
@@ -179,7 +179,7 @@ fn recursive_joints(text: &str) -> Vec<armcheck::log::check::JointCheck> {
 
 #[test]
 fn a_log_made_by_the_urdf_holds_on_every_joint() {
-    for j in recursive_joints(&synthetic(|_, _| 0.0)) {
+    for j in recursive_joints(&synthetic(|_, _, _| 0.0)) {
         // The only error is the reader's q̈: central differences of the filtered
         // logged q̇ err by dt²/6·|q⁗| ≤ (1 ms)²/6 · 58 rad/s⁴ ≈ 1e-5 rad/s², times
         // inertias under 3 kg·m²: 3e-5 N·m (measured: at most 2.7e-6).
@@ -195,7 +195,7 @@ fn a_log_made_by_the_urdf_holds_on_every_joint() {
 fn viscous_friction_and_an_offset_added_to_the_log_are_found() {
     // Linear in q̇, so the zero-phase filter passes them exactly as it passes q̇.
     let truth = |j: usize| (0.5 + 0.1 * j as f64, 0.3 - 0.1 * j as f64);
-    for (j, check) in recursive_joints(&synthetic(|j, qd| truth(j).0 * qd + truth(j).1))
+    for (j, check) in recursive_joints(&synthetic(|j, _, qd| truth(j).0 * qd + truth(j).1))
         .iter()
         .enumerate()
     {
@@ -222,6 +222,30 @@ fn viscous_friction_and_an_offset_added_to_the_log_are_found() {
         );
         assert!(check.residual_rms_after_friction < 3e-5);
     }
+}
+
+#[test]
+fn the_worst_stretch_is_where_the_log_departs_from_the_model() {
+    // 1 N·m more on joint 3 from 2.0 to 2.5 s: the worst 0.5 s window is
+    // that one, to within the filter's smearing of the step's edges
+    // (a few ms at 10 Hz) and the grid step.
+    let joints = recursive_joints(&synthetic(|j, t, _| {
+        if j == 2 && (2.0..2.5).contains(&t) {
+            1.0
+        } else {
+            0.0
+        }
+    }));
+    let worst = joints[2].worst;
+    assert!((worst.start_s - 2.0).abs() < 5e-3, "{worst:?}");
+    assert!((worst.end_s - 2.499).abs() < 5e-3, "{worst:?}");
+    // Nearly the whole step's RMS, 1 N·m, inside it.
+    assert!(
+        worst.residual_rms > 0.95 && worst.residual_rms < 1.0,
+        "{worst:?}"
+    );
+    // The other joints see nothing of it.
+    assert!(joints[3].residual_rms < 3e-5);
 }
 
 #[test]

@@ -201,3 +201,43 @@ fn padded(values: impl Iterator<Item = f64>) -> Range<f64> {
     let margin = if hi > lo { 0.05 * (hi - lo) } else { 0.5 };
     lo - margin..hi + margin
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mismatched_or_non_finite_input_is_refused_and_nothing_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("j.svg");
+        let t = [0.0, 1.0, 2.0];
+        let good = [1.0, 2.0, 3.0];
+        let short = Curve {
+            label: "recursive",
+            values: &[1.0, 2.0],
+        };
+        let e = plot_log_joint(&path, "j", &t, &good, &[short], &good).unwrap_err();
+        assert!(matches!(
+            e,
+            PlotError::LengthMismatch {
+                samples: 2,
+                times: 3,
+                ..
+            }
+        ));
+        let nan = Curve {
+            label: "recursive",
+            values: &[1.0, f64::NAN, 3.0],
+        };
+        let e = plot_log_joint(&path, "j", &t, &good, &[nan], &good).unwrap_err();
+        assert!(matches!(e, PlotError::NotFinite { index: 1, .. }));
+        assert!(!path.exists());
+        let fine = Curve {
+            label: "recursive",
+            values: &[1.5, 2.5, 2.5],
+        };
+        plot_log_joint(&path, "j", &t, &good, &[fine], &good).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains("recursive") && svg.contains("measured"));
+    }
+}

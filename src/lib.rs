@@ -43,6 +43,7 @@
 //!
 //! | layer | module | holds |
 //! |---|---|---|
+//! | input | [`input`] | the one bounded reader of every file read: regular files only, never blocking |
 //! | model | [`model`] | URDF → [`ArmModel`]: validated, SI, immutable |
 //! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
@@ -63,6 +64,8 @@
 #![deny(missing_docs)]
 
 pub mod rng;
+
+pub mod input;
 
 pub mod model;
 

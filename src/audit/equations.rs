@@ -44,6 +44,9 @@ use thiserror::Error;
 
 use super::expr::{Expr, ExprError};
 
+/// Largest equations file read (bytes).
+pub const MAX_EQUATIONS_BYTES: u64 = 16 << 20;
+
 /// Why an equations file could not be used.
 #[derive(Debug, Error)]
 pub enum EquationsError {
@@ -56,6 +59,9 @@ pub enum EquationsError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// The file is not a regular file of bounded size, or not text.
+    #[error(transparent)]
+    Read(crate::input::ReadError),
     /// Not valid TOML of the documented shape.
     #[error("{file}: {message}")]
     Format {
@@ -439,9 +445,12 @@ impl Equations {
     /// Reads a file for an arm with `dof` joints.
     pub fn from_file(path: &Path, dof: usize) -> Result<Self, EquationsError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| EquationsError::Io {
-            file: file.clone(),
-            source,
+        let text = crate::input::read_text(path, MAX_EQUATIONS_BYTES).map_err(|e| match e {
+            crate::input::ReadError::Io { source, .. } => EquationsError::Io {
+                file: file.clone(),
+                source,
+            },
+            other => EquationsError::Read(other),
         })?;
         Self::from_str(&text, &file, dof)
     }

@@ -97,7 +97,7 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         ..LoadOptions::default()
     };
     let file = args.a.display().to_string();
-    let text = std::fs::read_to_string(&args.a).map_err(|e| format!("{file}: {e}"))?;
+    let text = armcheck::model::read_bounded(&args.a, &file)?;
     let model = ArmModel::from_urdf_str(&text, &file, &options)?;
     let states = States::sample(&model, args.states, args.seed);
     let map = NameMap(args.map.clone());

@@ -289,44 +289,25 @@ impl ArmModel {
     }
 }
 
-/// Reads a regular file of at most [`MAX_FILE_BYTES`] as UTF-8 text.
+/// Reads a regular file of at most [`MAX_FILE_BYTES`] as UTF-8 text
+/// (through [`crate::input::read_text`]); `file` names it in errors.
 pub fn read_bounded(path: &Path, file: &str) -> Result<String, ModelError> {
-    use std::io::Read;
-    let io = |source| ModelError::Io {
-        file: file.to_string(),
-        source,
-    };
-    let handle = std::fs::File::open(path).map_err(io)?;
-    let kind = handle.metadata().map_err(io)?.file_type();
-    if !kind.is_file() {
-        let kind = if kind.is_dir() {
-            "a directory"
-        } else {
-            "a device, pipe or socket"
-        };
-        return Err(ModelError::NotAFile {
-            file: file.to_string(),
+    use crate::input::ReadError;
+    let file = file.to_string();
+    crate::input::read_text(path, MAX_FILE_BYTES).map_err(|e| match e {
+        ReadError::Io { source, .. } => ModelError::Io { file, source },
+        ReadError::NotAFile { kind, .. } => ModelError::NotAFile {
+            file,
             kind: kind.to_string(),
-        });
-    }
-    // The size can change between the check and the read: read one byte past the cap.
-    let mut bytes = Vec::new();
-    handle
-        .take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(ModelError::TooLarge {
-            file: file.to_string(),
-            size: bytes.len() as u64,
-            limit: MAX_FILE_BYTES,
-        });
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        io(std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-        ))
+        },
+        ReadError::TooLarge { size, limit, .. } => ModelError::TooLarge { file, size, limit },
+        ReadError::NotText { at, .. } => ModelError::Io {
+            file,
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("not UTF-8 text (byte {at})"),
+            ),
+        },
     })
 }
 

@@ -11,6 +11,7 @@ use parry3d_f64::mass_properties::MassProperties;
 use parry3d_f64::math::Vector as PVector;
 
 use super::document::{Geometry, Shape};
+use crate::input::{ReadError, read_bytes};
 use crate::model::Inertial;
 
 /// Largest mesh file read (bytes); larger ones are skipped with a note.
@@ -32,10 +33,10 @@ impl MeshPaths {
             let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
             for dir in &self.packages {
                 let holder = dir.join(package).join(inner);
-                if holder.is_file() {
+                if holder.exists() {
                     return Ok(holder);
                 }
-                if dir.file_name().is_some_and(|n| n == package) && dir.join(inner).is_file() {
+                if dir.file_name().is_some_and(|n| n == package) && dir.join(inner).exists() {
                     return Ok(dir.join(inner));
                 }
             }
@@ -58,12 +59,35 @@ impl MeshPaths {
             Some(p) => PathBuf::from(p),
             None => self.base.join(filename),
         };
-        if path.is_file() {
+        // Whatever is there is read (and a directory, FIFO or device named as
+        // such by the reader); only a path with nothing behind it is missing.
+        if path.exists() {
             Ok(path)
         } else {
             Err(format!("no file {}", path.display()))
         }
     }
+}
+
+/// Why a mesh `filename` is refused before it is looked up: a `package://`
+/// path whose `..` climbs out of its package.
+fn outside_package(filename: &str) -> Option<String> {
+    let rest = filename.strip_prefix("package://")?;
+    let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
+    let mut depth = 0usize;
+    for part in inner.split('/') {
+        match part {
+            "" | "." => {}
+            ".." if depth == 0 => {
+                return Some(format!(
+                    "'..' climbs out of package '{package}'; only files inside the package are read"
+                ));
+            }
+            ".." => depth -= 1,
+            _ => depth += 1,
+        }
+    }
+    None
 }
 
 /// What a mesh contributed, beyond its mass properties.
@@ -73,6 +97,31 @@ pub enum MeshRemark {
     ConvexHull {
         /// The mesh file.
         file: PathBuf,
+    },
+    /// The mesh is named by an absolute path: the URDF reads it from this machine only.
+    AbsolutePath {
+        /// The `filename` attribute.
+        filename: String,
+    },
+    /// An open mesh above [`HULL_VERTEX_BUDGET`] vertices: its hull was taken over a sample.
+    Sampled {
+        /// The mesh file.
+        file: PathBuf,
+        /// Its triangles.
+        triangles: usize,
+        /// Its distinct vertices.
+        vertices: usize,
+        /// The vertices the hull was taken over (every k-th).
+        used: usize,
+        /// Estimated relative error of the hull's volume (see [`HULL_VERTEX_BUDGET`]).
+        volume_error: f64,
+    },
+    /// A material file the OBJ names could not be read (the mesh was read without it).
+    MaterialSkipped {
+        /// The mesh file.
+        file: PathBuf,
+        /// The material file and why.
+        reason: String,
     },
 }
 
@@ -84,6 +133,13 @@ pub enum GeometryProblem {
         /// The `filename` attribute.
         filename: String,
         /// Why it was not found.
+        reason: String,
+    },
+    /// The mesh path is refused without being read (it leaves its package).
+    RefusedMesh {
+        /// The `filename` attribute.
+        filename: String,
+        /// Why.
         reason: String,
     },
     /// The mesh file is there but could not be read, or encloses no volume.
@@ -176,6 +232,7 @@ fn positive(what: &str, v: f64) -> Result<f64, GeometryProblem> {
 fn part(
     geometry: &Geometry,
     paths: &MeshPaths,
+    cache: &mut MeshCache,
     remarks: &mut Vec<MeshRemark>,
 ) -> Result<Part, GeometryProblem> {
     let pose = &geometry.origin;
@@ -206,13 +263,26 @@ fn part(
             Ok(Part::primitive(local, Vector3::repeat(r), pose))
         }
         Shape::Mesh { filename, scale } => {
+            if let Some(reason) = outside_package(filename) {
+                return Err(GeometryProblem::RefusedMesh {
+                    filename: filename.clone(),
+                    reason,
+                });
+            }
+            // (A `file://` URI says on purpose that the file is on this machine.)
+            if Path::new(filename).is_absolute() {
+                remarks.push(MeshRemark::AbsolutePath {
+                    filename: filename.clone(),
+                });
+            }
             let file = paths
                 .resolve(filename)
                 .map_err(|reason| GeometryProblem::MissingMesh {
                     filename: filename.clone(),
                     reason,
                 })?;
-            mesh_part(&file, scale, pose, remarks)
+            let local = cache.get(&file, scale)?;
+            Ok(mesh_part(&local, pose, remarks))
         }
         Shape::Other(tag) => Err(GeometryProblem::Invalid {
             reason: format!("<{tag}> is not a shape lint can measure"),
@@ -220,67 +290,286 @@ fn part(
     }
 }
 
-fn mesh_part(
+/// Largest material (`.mtl`) file an OBJ may name (bytes).
+pub const MAX_MATERIAL_BYTES: u64 = 16 << 20;
+
+/// What a [`ReadError`] says, without the path (the finding names the file).
+fn read_reason(e: &ReadError) -> String {
+    match e {
+        ReadError::Io { source, .. } => source.to_string(),
+        ReadError::NotAFile { kind, .. } => format!("it is {kind}, not a regular file"),
+        ReadError::TooLarge { size, limit, .. } => {
+            format!("{size} bytes, more than the {limit} lint reads")
+        }
+        ReadError::NotText { at, .. } => format!("not UTF-8 text (byte {at})"),
+    }
+}
+
+/// The text of a panic's payload.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".to_string())
+}
+
+/// Reads a mesh file through [`crate::input`] and parses it by its extension
+/// (or, without one, by its first bytes). COLLADA is checked first
+/// ([`super::collada::check`]); a panic in the reader is caught and reported.
+/// Material files an OBJ names go through the same reader; those that
+/// cannot be read are listed in `skipped`.
+fn load(file: &Path, skipped: &mut Vec<String>) -> Result<mesh_loader::Scene, String> {
+    let bytes = read_bytes(file, MAX_MESH_BYTES).map_err(|e| read_reason(&e))?;
+    let ext = file
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let head = &bytes[..bytes.len().min(1024)];
+    let has = |needle: &[u8]| head.windows(needle.len()).any(|w| w == needle);
+    let kind = match ext.as_deref() {
+        Some(k @ ("stl" | "obj" | "dae")) => k,
+        _ if head.trim_ascii_start().starts_with(b"solid") => "stl",
+        _ if has(b"<COLLADA") => "dae",
+        _ => {
+            return Err(
+                "not an STL, OBJ or COLLADA file (neither its extension nor its first bytes say so)"
+                    .to_string(),
+            );
+        }
+    };
+    if kind == "dae" {
+        super::collada::check(&bytes).map_err(|e| format!("COLLADA: {e}"))?;
+    }
+    let loader = mesh_loader::Loader::default().merge_meshes(true);
+    let read_material = |path: &Path| {
+        read_bytes(path, MAX_MATERIAL_BYTES).map_err(|e| {
+            skipped.push(format!("{}: {}", path.display(), read_reason(&e)));
+            std::io::Error::other(read_reason(&e))
+        })
+    };
+    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match kind {
+        "stl" => loader.load_stl_from_slice(&bytes, file),
+        "obj" => loader.load_obj_from_slice_with_reader(&bytes, file, read_material),
+        _ => loader.load_collada_from_slice(&bytes, file),
+    }));
+    match parsed {
+        Ok(scene) => scene.map_err(|e| e.to_string()),
+        Err(payload) => Err(format!(
+            "the mesh reader (mesh-loader) failed on it: {}",
+            panic_text(payload.as_ref())
+        )),
+    }
+}
+
+/// Checks a mesh scale: every factor finite and non-zero.
+fn check_scale(scale: &[f64; 3]) -> Result<(), GeometryProblem> {
+    if scale.iter().all(|s| s.is_finite() && *s != 0.0) {
+        Ok(())
+    } else {
+        Err(GeometryProblem::Invalid {
+            reason: format!(
+                "mesh scale {} {} {} has a zero or non-finite factor",
+                scale[0], scale[1], scale[2]
+            ),
+        })
+    }
+}
+
+/// Largest number of vertices whose convex hull is computed in full; an open
+/// mesh with more has its hull taken over an evenly strided sample of them.
+/// (Closed meshes are measured exactly at any size: that sum is linear.)
+pub const HULL_VERTEX_BUDGET: usize = 20_000;
+
+/// The convex hull of `points`, from a strided sample of at most
+/// [`HULL_VERTEX_BUDGET`] points when there are more (then also the remark
+/// saying so, with the volume it misses estimated by [`missed_fraction`]).
+fn convex_hull(
     file: &Path,
-    scale: &[f64; 3],
-    pose: &Isometry3<f64>,
-    remarks: &mut Vec<MeshRemark>,
-) -> Result<Part, GeometryProblem> {
+    points: &[PVector],
+    triangles: usize,
+) -> Result<((Vec<PVector>, Vec<[u32; 3]>), Option<MeshRemark>), String> {
+    let hull = |p: &[PVector]| {
+        parry3d_f64::transformation::try_convex_hull(p).map_err(|e| match e {
+            parry3d_f64::transformation::ConvexHullError::IncompleteInput => {
+                "it is not closed and has fewer than 3 distinct vertices".to_string()
+            }
+            _ => "it is not closed and has no convex hull (its vertices are flat or degenerate)"
+                .to_string(),
+        })
+    };
+    if points.len() <= HULL_VERTEX_BUDGET {
+        return Ok((hull(points)?, None));
+    }
+    let stride = points.len().div_ceil(HULL_VERTEX_BUDGET);
+    let sample: Vec<PVector> = points.iter().step_by(stride).copied().collect();
+    let full = hull(&sample)?;
+    let error = missed_fraction(&full, points, stride);
+    Ok((
+        full,
+        Some(MeshRemark::Sampled {
+            file: file.to_path_buf(),
+            triangles,
+            vertices: points.len(),
+            used: sample.len(),
+            volume_error: error,
+        }),
+    ))
+}
+
+/// Estimated fraction of the true hull's volume that the hull of a sample
+/// misses: about 1,000 of the vertices left out of the sample are tested
+/// against the hull's faces; their mean distance outside it, times the
+/// hull's area, is the volume outside (taking the vertices as spread over
+/// the surface by area). An estimate, not a bound.
+fn missed_fraction(hull: &(Vec<PVector>, Vec<[u32; 3]>), points: &[PVector], stride: usize) -> f64 {
+    let (p, t) = hull;
+    let unit = trimesh_unit(p, t);
+    let centre = PVector::new(unit.com.x, unit.com.y, unit.com.z);
+    let mut area = 0.0;
+    let planes: Vec<(PVector, f64)> = t
+        .iter()
+        .filter_map(|f| {
+            let [a, b, c] = f.map(|i| p[i as usize]);
+            let n = (b - a).cross(c - a);
+            let len = n.length();
+            area += len / 2.0;
+            let mut n = n / len;
+            if n.dot(a - centre) < 0.0 {
+                n = -n;
+            }
+            (len > 0.0).then_some((n, n.dot(a)))
+        })
+        .collect();
+    let step = (points.len() / 1000).max(1);
+    let tested: Vec<f64> = points
+        .iter()
+        .enumerate()
+        .skip(stride / 2)
+        .step_by(step)
+        .filter(|(k, _)| k % stride != 0)
+        .map(|(_, q)| {
+            planes
+                .iter()
+                .map(|(n, d)| n.dot(*q) - d)
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    if tested.is_empty() || unit.mass <= 0.0 {
+        return 0.0;
+    }
+    let mean = tested.iter().sum::<f64>() / tested.len() as f64;
+    let outside = mean * area;
+    outside / (unit.mass + outside)
+}
+
+/// A mesh measured once in its own frame, scaled: reused by every reference
+/// to the same file at the same scale.
+#[derive(Debug)]
+struct LocalMesh {
+    /// Unit-density mass properties in the mesh frame.
+    unit: Inertial,
+    /// Points whose bounding box under any pose is the mesh's (the hull's vertices, or all).
+    points: Vec<Point3<f64>>,
+    /// What was done to measure it.
+    remarks: Vec<MeshRemark>,
+}
+
+/// Meshes measured so far, by (file, scale): a mesh referenced many times is read and measured once.
+#[derive(Debug, Default)]
+pub struct MeshCache {
+    meshes: HashMap<(PathBuf, [u64; 3]), Result<std::sync::Arc<LocalMesh>, GeometryProblem>>,
+}
+
+impl MeshCache {
+    fn get(
+        &mut self,
+        file: &Path,
+        scale: &[f64; 3],
+    ) -> Result<std::sync::Arc<LocalMesh>, GeometryProblem> {
+        let key = (
+            std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf()),
+            scale.map(f64::to_bits),
+        );
+        self.meshes
+            .entry(key)
+            .or_insert_with(|| measure_mesh(file, scale).map(std::sync::Arc::new))
+            .clone()
+    }
+}
+
+fn measure_mesh(file: &Path, scale: &[f64; 3]) -> Result<LocalMesh, GeometryProblem> {
     let unreadable = |reason: String| GeometryProblem::UnreadableMesh {
         file: file.to_path_buf(),
         reason,
     };
-    let size = std::fs::metadata(file)
-        .map_err(|e| unreadable(e.to_string()))?
-        .len();
-    if size > MAX_MESH_BYTES {
-        return Err(unreadable(format!(
-            "{size} bytes, more than the {MAX_MESH_BYTES} lint reads"
-        )));
-    }
-    if scale.contains(&0.0) {
-        return Err(GeometryProblem::Invalid {
-            reason: format!("mesh scale {scale:?} has a zero factor"),
-        });
-    }
-    let scene = mesh_loader::Loader::default()
-        .merge_meshes(true)
-        .load(file)
-        .map_err(|e| unreadable(e.to_string()))?;
-    let (vertices, triangles) = weld(&scene.meshes);
-    let points: Vec<PVector> = vertices
-        .iter()
-        .map(|v| {
-            let p = pose
-                * Point3::new(
-                    f64::from(v[0]) * scale[0],
-                    f64::from(v[1]) * scale[1],
-                    f64::from(v[2]) * scale[2],
-                );
-            PVector::new(p.x, p.y, p.z)
+    check_scale(scale)?;
+    let mut skipped = Vec::new();
+    let scene = load(file, &mut skipped).map_err(unreadable)?;
+    let mut remarks: Vec<MeshRemark> = skipped
+        .into_iter()
+        .map(|reason| MeshRemark::MaterialSkipped {
+            file: file.to_path_buf(),
+            reason,
         })
         .collect();
+    let (vertices, triangles) = weld(&scene.meshes);
+    let mut points = Vec::with_capacity(vertices.len());
+    for (k, v) in vertices.iter().enumerate() {
+        let p = PVector::new(
+            f64::from(v[0]) * scale[0],
+            f64::from(v[1]) * scale[1],
+            f64::from(v[2]) * scale[2],
+        );
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return Err(unreadable(format!(
+                "vertex {k} ({} {} {}) times the scale is not finite",
+                v[0], v[1], v[2]
+            )));
+        }
+        points.push(p);
+    }
     let (points, triangles) = if is_closed(&triangles) {
         (points, triangles)
     } else {
         remarks.push(MeshRemark::ConvexHull {
             file: file.to_path_buf(),
         });
-        parry3d_f64::transformation::try_convex_hull(&points)
-            .map_err(|e| unreadable(format!("no convex hull: {e:?}")))?
+        let (hull, sampled) = convex_hull(file, &points, triangles.len()).map_err(unreadable)?;
+        remarks.extend(sampled);
+        hull
     };
     let unit = trimesh_unit(&points, &triangles);
-    if !(unit.mass > 0.0 && unit.mass.is_finite()) {
+    if !unit.mass.is_finite() || !unit.inertia.iter().all(|v| v.is_finite()) {
+        return Err(unreadable(format!(
+            "its volume or inertia at scale {} {} {} overflows",
+            scale[0], scale[1], scale[2]
+        )));
+    }
+    if unit.mass <= 0.0 {
         return Err(unreadable("the mesh encloses no volume".to_string()));
     }
+    Ok(LocalMesh {
+        unit,
+        points: points.iter().map(|p| Point3::new(p.x, p.y, p.z)).collect(),
+        remarks,
+    })
+}
+
+fn mesh_part(local: &LocalMesh, pose: &Isometry3<f64>, remarks: &mut Vec<MeshRemark>) -> Part {
+    remarks.extend(local.remarks.iter().cloned());
     let mut min = Vector3::repeat(f64::INFINITY);
     let mut max = Vector3::repeat(f64::NEG_INFINITY);
-    for p in &points {
-        let p = Vector3::new(p.x, p.y, p.z);
+    for p in &local.points {
+        let p = (pose * p).coords;
         min = min.inf(&p);
         max = max.sup(&p);
     }
-    Ok(Part { unit, min, max })
+    Part {
+        unit: local.unit.transformed(pose),
+        min,
+        max,
+    }
 }
 
 /// Volume, centroid and unit-density inertia of a closed triangle mesh, from
@@ -366,14 +655,18 @@ pub struct Measured {
 }
 
 /// Measures a set of geometry elements (a link's collisions, or its visuals).
-pub(crate) fn measure(geometries: &[Geometry], paths: &MeshPaths) -> Measured {
+pub(crate) fn measure(
+    geometries: &[Geometry],
+    paths: &MeshPaths,
+    cache: &mut MeshCache,
+) -> Measured {
     let mut remarks = Vec::new();
     let mut problems = Vec::new();
     let mut total: Option<Part> = None;
     let mut has_mesh = false;
     for g in geometries {
         has_mesh |= matches!(g.shape, Shape::Mesh { .. });
-        match part(g, paths, &mut remarks) {
+        match part(g, paths, cache, &mut remarks) {
             Ok(p) => {
                 total = Some(match total {
                     None => p,

@@ -27,6 +27,7 @@
 //! assert!(report.findings.is_empty());
 //! ```
 
+mod collada;
 mod document;
 pub mod geometry;
 pub mod inertia;
@@ -44,7 +45,7 @@ use thiserror::Error;
 use crate::model::ModelError;
 
 use document::{RawInertial, RawLink, RawRobot};
-use geometry::{GeometryProblem, GeometryProps, MeshPaths, MeshRemark};
+use geometry::{GeometryProblem, GeometryProps, MeshCache, MeshPaths, MeshRemark};
 use inertia::{Agreement, Case, ERROR_FACTOR, PASS_FACTOR, Slip};
 
 /// Default plausible density range (kg/m³): from foams and plastics to tungsten.
@@ -304,10 +305,7 @@ pub enum LintError {
 /// Lints a URDF file; meshes are looked up relative to its folder.
 pub fn lint_file(path: &Path, options: &LintOptions) -> Result<(LintReport, String), LintError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-        file: file.clone(),
-        source,
-    })?;
+    let text = crate::model::read_bounded(path, &file)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let report = lint_text(&text, &file, &base, options)?;
     Ok((report, text))
@@ -396,6 +394,7 @@ fn lint_text(
     let mut linter = Linter {
         density: options.density,
         paths,
+        meshes: MeshCache::default(),
         findings: robot.findings.clone(),
         links: Vec::new(),
         edits: Vec::new(),
@@ -568,6 +567,7 @@ fn inertial_block(geometry: &GeometryProps, mass: f64, indent: &str) -> String {
 struct Linter {
     density: (f64, f64),
     paths: MeshPaths,
+    meshes: MeshCache,
     findings: Vec<Finding>,
     links: Vec<LinkSummary>,
     edits: Vec<Edit>,
@@ -595,21 +595,50 @@ impl Linter {
         } else {
             return (GeometrySource::None, None);
         };
-        let measured = geometry::measure(elements, &self.paths);
+        let measured = geometry::measure(elements, &self.paths, &mut self.meshes);
         let skipped = "; density, inertia and centre-of-mass checks skipped on this link";
         for remark in &measured.remarks {
-            let MeshRemark::ConvexHull { file } = remark;
-            self.push(
-                Finding::new(
+            let f = match remark {
+                MeshRemark::ConvexHull { file } => Finding::new(
                     "geometry.mesh-open",
                     Severity::Note,
                     format!(
                         "mesh {} is not closed (or not consistently oriented): its convex hull is used",
                         file.display()
                     ),
-                )
-                .on_link(&link.name),
-            );
+                ),
+                MeshRemark::Sampled {
+                    file,
+                    triangles,
+                    vertices,
+                    used,
+                    volume_error,
+                } => Finding::new(
+                    "geometry.mesh-sampled",
+                    Severity::Note,
+                    format!(
+                        "mesh {} is open and has {triangles} triangles and {vertices} vertices: its convex hull is taken over {used} of the vertices (evenly strided), so its volume is low by an estimated {:.2} % (from the distance of 1000 of the other vertices outside that hull)",
+                        file.display(),
+                        volume_error * 100.0
+                    ),
+                ),
+                MeshRemark::AbsolutePath { filename } => Finding::new(
+                    "geometry.mesh-absolute",
+                    Severity::Warning,
+                    format!(
+                        "mesh '{filename}' is named by an absolute path: it is read from this machine, and the URDF will not find it elsewhere (use package://)"
+                    ),
+                ),
+                MeshRemark::MaterialSkipped { file, reason } => Finding::new(
+                    "geometry.mesh-material",
+                    Severity::Note,
+                    format!(
+                        "mesh {}: material file {reason}; read without it (materials do not change mass properties)",
+                        file.display()
+                    ),
+                ),
+            };
+            self.push(f.on_link(&link.name));
         }
         for problem in &measured.problems {
             let f = match problem {
@@ -617,6 +646,11 @@ impl Linter {
                     "geometry.mesh-missing",
                     Severity::Note,
                     format!("mesh '{filename}' not found ({reason}){skipped}"),
+                ),
+                GeometryProblem::RefusedMesh { filename, reason } => Finding::new(
+                    "geometry.mesh-refused",
+                    Severity::Warning,
+                    format!("mesh '{filename}' refused: {reason}{skipped}"),
                 ),
                 GeometryProblem::UnreadableMesh { file, reason } => Finding::new(
                     "geometry.mesh-unreadable",

@@ -291,6 +291,15 @@ pub enum LintError {
         /// The file.
         file: String,
     },
+    /// The `--fix` target may not be replaced (a device, FIFO, directory,
+    /// dangling link or read-only file); nothing was written.
+    #[error("{file}: --fix refused: {reason}")]
+    FixRefused {
+        /// The output file.
+        file: String,
+        /// Why.
+        reason: String,
+    },
     /// The fixed copy could not be written.
     #[error("{file}: cannot write the fixed copy: {source}")]
     FixWrite {
@@ -333,18 +342,96 @@ pub fn write_fixed(
             file: out.display().to_string(),
         });
     }
-    let failed = |source| LintError::FixWrite {
-        file: out.display().to_string(),
-        source,
+    let file = out.display().to_string();
+    let refused = |reason: String| LintError::FixRefused {
+        file: file.clone(),
+        reason,
     };
-    let folder = match out.parent() {
+    // A symlink is written through (its target is replaced, the link stays).
+    let (target, existing) = match std::fs::symlink_metadata(out) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => (out.to_path_buf(), None),
+        Err(e) => return Err(refused(e.to_string())),
+        Ok(meta) if meta.file_type().is_symlink() => {
+            let target = out.canonicalize().map_err(|_| {
+                refused("a symbolic link to nothing; --fix writes a link's target, and this one has none".to_string())
+            })?;
+            let meta = std::fs::metadata(&target).map_err(|e| refused(e.to_string()))?;
+            (target, Some(meta))
+        }
+        Ok(meta) => (out.to_path_buf(), Some(meta)),
+    };
+    if let Some(meta) = &existing {
+        check_replaceable(&target, meta).map_err(refused)?;
+    }
+    // Errors never name the temporary file: only what went wrong.
+    let failed = |what: &str, e: std::io::Error| LintError::FixWrite {
+        file: file.clone(),
+        source: std::io::Error::new(e.kind(), format!("{what}: {}", e.kind())),
+    };
+    let folder = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(folder).map_err(failed)?;
+    // Dropped on any failure below, the temporary file is removed.
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".armcheck-fix-")
+        .tempfile_in(folder)
+        .map_err(|e| failed("cannot create a file in its folder", e))?;
     tmp.write_all(report.fixed(text).as_bytes())
-        .map_err(failed)?;
-    tmp.persist(out).map_err(|e| failed(e.error))?;
+        .map_err(|e| failed("cannot write", e))?;
+    if let Some(meta) = &existing {
+        keep_mode_and_owner(tmp.as_file(), meta)
+            .map_err(|e| failed("cannot keep its mode and owner", e))?;
+    }
+    tmp.as_file()
+        .sync_all()
+        .map_err(|e| failed("cannot flush to disk", e))?;
+    tmp.persist(&target)
+        .map_err(|e| failed("cannot move the new copy into place", e.error))?;
+    std::fs::File::open(folder)
+        .and_then(|d| d.sync_all())
+        .map_err(|e| failed("cannot flush its folder", e))?;
+    Ok(())
+}
+
+/// Why an existing `--fix` target may not be replaced: not a regular file,
+/// read-only, or not writable by this user.
+fn check_replaceable(path: &Path, meta: &std::fs::Metadata) -> Result<(), String> {
+    if !meta.is_file() {
+        let kind = crate::input::FileKind::of(meta.file_type());
+        return Err(format!("it is {kind}; --fix writes only regular files"));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        use std::os::unix::fs::PermissionsExt;
+        if meta.permissions().mode() & 0o222 == 0 {
+            return Err("the file is read-only; --fix does not replace it".to_string());
+        }
+        let c = std::ffi::CString::new(path.as_os_str().as_bytes())
+            .map_err(|_| "the path holds a NUL byte".to_string())?;
+        // SAFETY: `c` is a valid NUL-terminated string for the call's duration.
+        if unsafe { libc::access(c.as_ptr(), libc::W_OK) } != 0 {
+            return Err(format!(
+                "you may not write it ({}); --fix does not replace it",
+                std::io::Error::last_os_error().kind()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Gives the replacement the mode and owner of the file it replaces.
+fn keep_mode_and_owner(file: &std::fs::File, meta: &std::fs::Metadata) -> std::io::Result<()> {
+    file.set_permissions(meta.permissions())?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let now = file.metadata()?;
+        if now.uid() != meta.uid() || now.gid() != meta.gid() {
+            std::os::unix::fs::fchown(file, Some(meta.uid()), Some(meta.gid()))?;
+        }
+    }
     Ok(())
 }
 

@@ -62,38 +62,149 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_with(path, |out| out.write_all(bytes))
 }
 
-/// A set of output files staged in a temporary folder beside the target
-/// folder and moved into it by [`OutputDir::finish`]. Dropped unfinished (a
-/// failed run), the staging folder and everything in it is removed, and the
-/// target is left as it was.
+/// Staging folders of sets not yet finished, removed by the signal handler.
+static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// On SIGINT, SIGTERM or SIGHUP, removes every unfinished staging folder and
+/// then ends the process as the signal would have. Installed once, by the
+/// first [`OutputDir::new`]: a thread waits for the signals (signal-hook),
+/// so the removal never runs inside a signal handler; it takes the same lock
+/// as [`OutputDir::finish`], so a set being moved into place is finished first.
+fn remove_staging_on_signals() {
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+            return;
+        };
+        std::thread::spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                let staged = live();
+                for dir in staged.iter() {
+                    let _ = std::fs::remove_dir_all(dir);
+                }
+                let _ = signal_hook::low_level::emulate_default_handler(signal);
+                std::process::exit(128 + signal);
+            }
+        });
+    });
+}
+
+/// The prefix of staging folders: `.armcheck-PID-` and a random tail.
+const STAGING_PREFIX: &str = ".armcheck-";
+
+/// Removes staging folders in `dir` left by armcheck runs that no longer
+/// exist (a `kill -9`): named `.armcheck-PID-…` with no process PID.
+fn remove_stale(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(STAGING_PREFIX))
+            .and_then(|rest| rest.split('-').next())
+            .and_then(|pid| pid.parse::<i32>().ok())
+        else {
+            continue;
+        };
+        // SAFETY: kill with signal 0 sends nothing; it asks whether PID exists.
+        let gone = pid > 0
+            && unsafe { libc::kill(pid, 0) } == -1
+            && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
+        if gone && entry.file_type().is_ok_and(|t| t.is_dir()) {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
+fn refused(path: &Path, why: String) -> OutputError {
+    OutputError {
+        path: path.to_path_buf(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, why),
+    }
+}
+
+/// A set of output files staged in a temporary folder and moved into the
+/// target folder by [`OutputDir::finish`]: staged inside the target when it
+/// exists (so every move is a rename within one folder, also when the
+/// target is a mount point), beside it when it does not (then the staging
+/// folder is renamed into the target). After any failure or signal the
+/// target holds exactly its previous files or the whole new set, and no
+/// staging folder remains.
 #[derive(Debug)]
 pub struct OutputDir {
     target: PathBuf,
     staging: tempfile::TempDir,
+    /// The target existed: files are renamed into it one by one.
+    into_existing: bool,
 }
 
 impl OutputDir {
-    /// Stages output for `target`, a folder that may not exist yet. Refuses a
-    /// target that exists and is not a folder, before any work is done.
+    /// Stages output for `target`, a folder that may not exist yet. Refuses,
+    /// before any work is done, a target that is a file, a device or a
+    /// dangling symbolic link; removes stale staging folders of dead runs.
     pub fn new(target: &Path) -> Result<Self, OutputError> {
-        if target.exists() && !target.is_dir() {
-            return Err(OutputError {
-                path: target.to_path_buf(),
-                source: std::io::Error::new(
-                    std::io::ErrorKind::AlreadyExists,
-                    "exists and is not a folder; --out takes a folder",
-                ),
-            });
-        }
-        let parent = parent_of(target);
-        std::fs::create_dir_all(parent).map_err(OutputError::at(parent))?;
+        let into_existing = match std::fs::symlink_metadata(target) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
+            Err(e) => return Err(OutputError::at(target)(e)),
+            Ok(meta) => {
+                let meta = if meta.file_type().is_symlink() {
+                    std::fs::metadata(target).map_err(|_| {
+                        let to = std::fs::read_link(target).unwrap_or_default();
+                        refused(
+                            target,
+                            format!(
+                                "is a symbolic link to {}, which does not exist; --out takes a folder",
+                                to.display()
+                            ),
+                        )
+                    })?
+                } else {
+                    meta
+                };
+                if !meta.is_dir() {
+                    let kind = crate::input::FileKind::of(meta.file_type());
+                    let kind = if meta.is_file() {
+                        "a file".to_string()
+                    } else {
+                        kind.to_string()
+                    };
+                    return Err(refused(
+                        target,
+                        format!("is {kind}, not a folder; --out takes a folder"),
+                    ));
+                }
+                true
+            }
+        };
+        let home = if into_existing {
+            target.to_path_buf()
+        } else {
+            let parent = parent_of(target).to_path_buf();
+            std::fs::create_dir_all(&parent).map_err(OutputError::at(&parent))?;
+            parent
+        };
+        remove_stale(&home);
+        remove_staging_on_signals();
+        let mut staged = live();
         let staging = tempfile::Builder::new()
-            .prefix(".armcheck-")
-            .tempdir_in(parent)
-            .map_err(OutputError::at(parent))?;
+            .prefix(&format!("{STAGING_PREFIX}{}-", std::process::id()))
+            .tempdir_in(&home)
+            .map_err(|e| {
+                OutputError::at(&home)(std::io::Error::new(e.kind(), e.kind().to_string()))
+            })?;
+        staged.push(staging.path().to_path_buf());
         Ok(OutputDir {
             target: target.to_path_buf(),
             staging,
+            into_existing,
         })
     }
 
@@ -113,27 +224,83 @@ impl OutputDir {
     }
 
     /// Moves the set into place: the staging folder becomes the target when
-    /// the target does not exist; otherwise each file is renamed into it.
-    /// Returns the final paths, sorted.
+    /// the target did not exist; otherwise each file replaces its namesake,
+    /// all or none (a namesake of another kind, such as a folder where a
+    /// file goes, stops the move before anything changes; a failed rename
+    /// puts the previous files back). Returns the final paths, sorted.
     pub fn finish(self) -> Result<Vec<PathBuf>, OutputError> {
-        let OutputDir { target, staging } = self;
-        let staging_path = staging.path().to_path_buf();
-        let staging_dir = staging;
-        let staging = staging_path.as_path();
+        let mut staged = live();
+        let result = self.move_into_place();
+        let path = self.staging.path().to_path_buf();
+        staged.retain(|p| *p != path);
+        // Dropped now, the staging folder is removed with the previous files
+        // (or, renamed onto the target, is no longer there).
+        result
+    }
+
+    fn move_into_place(&self) -> Result<Vec<PathBuf>, OutputError> {
+        let staging = self.staging.path();
         let mut names = Vec::new();
         for entry in std::fs::read_dir(staging).map_err(OutputError::at(staging))? {
             names.push(entry.map_err(OutputError::at(staging))?.file_name());
         }
         names.sort();
-        if target.exists() {
-            for name in &names {
-                let to = target.join(name);
-                std::fs::rename(staging.join(name), &to).map_err(OutputError::at(&to))?;
-            }
-        } else {
-            let kept = staging_dir.keep();
-            std::fs::rename(&kept, &target).map_err(OutputError::at(&target))?;
+        let finals: Vec<PathBuf> = names.iter().map(|n| self.target.join(n)).collect();
+        if !self.into_existing {
+            std::fs::rename(staging, &self.target).map_err(OutputError::at(&self.target))?;
+            return Ok(finals);
         }
-        Ok(names.iter().map(|n| target.join(n)).collect())
+        for (name, to) in names.iter().zip(&finals) {
+            let new_dir = staging.join(name).is_dir();
+            if let Ok(old) = std::fs::symlink_metadata(to)
+                && old.is_dir() != new_dir
+            {
+                let what = if old.is_dir() { "a folder" } else { "a file" };
+                return Err(refused(
+                    to,
+                    format!(
+                        "is {what} where the new set has {}; nothing was replaced, the previous files are kept",
+                        if new_dir { "a folder" } else { "a file" }
+                    ),
+                ));
+            }
+        }
+        // The previous files go into a folder inside the staging folder
+        // (removed with it), then the new ones into the target; on a failure
+        // each step is undone in reverse.
+        let old = staging.join(format!("{STAGING_PREFIX}previous"));
+        std::fs::create_dir(&old).map_err(OutputError::at(staging))?;
+        let mut saved = Vec::new();
+        let mut placed = Vec::new();
+        let mut step = || -> Result<(), OutputError> {
+            for (name, to) in names.iter().zip(&finals) {
+                if std::fs::symlink_metadata(to).is_ok() {
+                    std::fs::rename(to, old.join(name)).map_err(OutputError::at(to))?;
+                    saved.push((name, to));
+                }
+            }
+            for (name, to) in names.iter().zip(&finals) {
+                std::fs::rename(staging.join(name), to).map_err(OutputError::at(to))?;
+                placed.push((name, to));
+            }
+            Ok(())
+        };
+        let moved = step();
+        if moved.is_err() {
+            for (name, to) in placed.iter().rev() {
+                let _ = std::fs::rename(to, staging.join(name));
+            }
+            for (name, to) in saved.iter().rev() {
+                let _ = std::fs::rename(old.join(name), to);
+            }
+        }
+        moved.map(|()| finals)
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        let path = self.staging.path().to_path_buf();
+        live().retain(|p| *p != path);
     }
 }

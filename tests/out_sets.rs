@@ -1,0 +1,210 @@
+//! `--out` sets (issue 23 item 6): after any failure or signal the folder
+//! holds exactly the previous set or the new one, and no `.armcheck-*`
+//! staging folder remains. Each case runs the binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const MOVE: [&str; 4] = ["simulate", "urdf/planar_2link.urdf", "--from", "0,0"];
+
+/// `simulate` of the two-link arm to `to`, written to `out`.
+fn simulate(out: &Path, to: &str, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args(MOVE)
+        .args(["--to", to])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn text(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
+}
+
+/// Names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut n: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    n.sort();
+    n
+}
+
+fn no_staging(dir: &Path) {
+    let left: Vec<String> = names(dir)
+        .into_iter()
+        .filter(|n| n.starts_with(".armcheck-"))
+        .collect();
+    assert!(
+        left.is_empty(),
+        "staging left in {}: {left:?}",
+        dir.display()
+    );
+}
+
+/// Each file of `dir` with its contents.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    names(dir)
+        .into_iter()
+        .map(|n| {
+            let bytes = std::fs::read(dir.join(&n)).unwrap_or_default();
+            (n, bytes)
+        })
+        .collect()
+}
+
+#[test]
+fn a_folder_where_a_file_goes_keeps_the_previous_set_whole() {
+    let top = tempfile::tempdir().unwrap();
+    let out = top.path().join("mix");
+    let first = simulate(&out, "0.1,0.1", &[]);
+    assert_eq!(first.status.code(), Some(0), "{}", text(&first));
+    let files = names(&out);
+    assert!(files.len() >= 2, "{files:?}");
+    // One entry of the previous set is now a folder.
+    let victim = out.join(&files[files.len() - 1]);
+    std::fs::remove_file(&victim).unwrap();
+    std::fs::create_dir(&victim).unwrap();
+    std::fs::write(victim.join("mine.txt"), "user data").unwrap();
+    let before = snapshot(&out);
+    let second = simulate(&out, "0.2,0.2", &[]);
+    let all = text(&second);
+    assert_eq!(second.status.code(), Some(1), "{all}");
+    assert!(
+        all.contains("is a folder where the new set has a file"),
+        "{all}"
+    );
+    assert_eq!(snapshot(&out), before, "the previous set changed");
+    assert_eq!(
+        std::fs::read_to_string(victim.join("mine.txt")).unwrap(),
+        "user data"
+    );
+    no_staging(&out);
+    no_staging(top.path());
+}
+
+#[test]
+fn a_new_set_replaces_the_previous_one_in_place() {
+    let top = tempfile::tempdir().unwrap();
+    let out = top.path().join("again");
+    assert_eq!(simulate(&out, "0.1,0.1", &[]).status.code(), Some(0));
+    std::fs::write(out.join("notes.txt"), "kept").unwrap();
+    let before = snapshot(&out);
+    let second = simulate(&out, "0.2,0.2", &[]);
+    assert_eq!(second.status.code(), Some(0), "{}", text(&second));
+    let after = snapshot(&out);
+    assert_eq!(
+        after.iter().map(|(n, _)| n).collect::<Vec<_>>(),
+        before.iter().map(|(n, _)| n).collect::<Vec<_>>()
+    );
+    assert_ne!(after, before, "the new set was not moved in");
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "kept"
+    );
+    no_staging(&out);
+    no_staging(top.path());
+}
+
+#[test]
+fn a_dangling_link_or_a_file_as_out_is_refused_before_the_run() {
+    let top = tempfile::tempdir().unwrap();
+    let link = top.path().join("dangling");
+    std::os::unix::fs::symlink(top.path().join("nowhere"), &link).unwrap();
+    let run = simulate(&link, "0.1,0.1", &["--duration", "1000"]);
+    let all = text(&run);
+    assert_eq!(run.status.code(), Some(1), "{all}");
+    assert!(all.contains("is a symbolic link to"), "{all}");
+    assert!(all.contains("which does not exist"), "{all}");
+    let file = top.path().join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let run = simulate(&file, "0.1,0.1", &["--duration", "1000"]);
+    let all = text(&run);
+    assert_eq!(run.status.code(), Some(1), "{all}");
+    assert!(all.contains("is a file, not a folder"), "{all}");
+    assert!(!all.contains("os error 17"), "{all}");
+    assert_eq!(names(top.path()), ["dangling", "plain"]);
+}
+
+#[test]
+fn a_stale_staging_folder_of_a_dead_run_is_removed() {
+    let top = tempfile::tempdir().unwrap();
+    // No process has this id (above Linux's largest pid_max, 2^22).
+    let stale = top.path().join(".armcheck-99999999-abcdef");
+    std::fs::create_dir(&stale).unwrap();
+    std::fs::write(stale.join("run.csv"), "half a run").unwrap();
+    let out = top.path().join("fresh");
+    assert_eq!(simulate(&out, "0.1,0.1", &[]).status.code(), Some(0));
+    assert_eq!(names(top.path()), ["fresh"]);
+}
+
+/// The staging folder of a running armcheck in `dir`, once it exists.
+fn wait_for_staging(child: &mut Child, dir: &Path) -> PathBuf {
+    let start = Instant::now();
+    loop {
+        if let Some(s) = names(dir).into_iter().find(|n| n.starts_with(".armcheck-")) {
+            return dir.join(s);
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before staging anything"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "no staging folder"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn a_signal_mid_run_removes_the_staging_folder() {
+    for (signal, existing) in [
+        (libc::SIGINT, false),
+        (libc::SIGTERM, true),
+        (libc::SIGHUP, false),
+    ] {
+        let top = tempfile::tempdir().unwrap();
+        let out = top.path().join("run");
+        let home = if existing {
+            std::fs::create_dir(&out).unwrap();
+            std::fs::write(out.join("previous.csv"), "old").unwrap();
+            out.clone()
+        } else {
+            top.path().to_path_buf()
+        };
+        // A long run (it is stopped well before its end).
+        let mut child = Command::new(env!("CARGO_BIN_EXE_armcheck"))
+            .args(MOVE)
+            .args(["--to", "0.1,0.1", "--duration", "2000", "--out"])
+            .arg(&out)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let staging = wait_for_staging(&mut child, &home);
+        // Let it write into the staging folder for a moment.
+        std::thread::sleep(Duration::from_millis(300));
+        // SAFETY: sends a signal to the child this test spawned.
+        assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
+        let status = child.wait().unwrap();
+        assert!(!status.success(), "signal {signal}: {status:?}");
+        assert!(
+            !staging.exists(),
+            "signal {signal}: {} left",
+            staging.display()
+        );
+        no_staging(&home);
+        if existing {
+            assert_eq!(names(&out), ["previous.csv"]);
+        } else {
+            assert!(!out.exists());
+        }
+    }
+}

@@ -228,7 +228,7 @@ fn check_primitive(prim: Node, mesh: Node, ids: &HashMap<&str, Node>) -> Result<
     let mut indices = 0u64;
     for p in prim.children().filter(|c| c.has_tag_name("p")) {
         let in_p = p.text().unwrap_or("").split_ascii_whitespace().count() as u64;
-        if strips && (in_p % stride != 0 || in_p / stride < 3) {
+        if strips && (!in_p.is_multiple_of(stride) || in_p / stride < 3) {
             return Err(format!(
                 "<{tag}><p> of {in_p} indices: a strip or fan needs at least 3 vertices of {stride} indices each"
             ));

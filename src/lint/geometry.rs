@@ -381,6 +381,9 @@ fn check_scale(scale: &[f64; 3]) -> Result<(), GeometryProblem> {
 /// (Closed meshes are measured exactly at any size: that sum is linear.)
 pub const HULL_VERTEX_BUDGET: usize = 20_000;
 
+/// A convex hull: its vertices and triangles.
+type Hull = (Vec<PVector>, Vec<[u32; 3]>);
+
 /// The convex hull of `points`, from a strided sample of at most
 /// [`HULL_VERTEX_BUDGET`] points when there are more (then also the remark
 /// saying so, with the volume it misses estimated by [`missed_fraction`]).
@@ -388,7 +391,7 @@ fn convex_hull(
     file: &Path,
     points: &[PVector],
     triangles: usize,
-) -> Result<((Vec<PVector>, Vec<[u32; 3]>), Option<MeshRemark>), String> {
+) -> Result<(Hull, Option<MeshRemark>), String> {
     let hull = |p: &[PVector]| {
         parry3d_f64::transformation::try_convex_hull(p).map_err(|e| match e {
             parry3d_f64::transformation::ConvexHullError::IncompleteInput => {
@@ -422,7 +425,7 @@ fn convex_hull(
 /// against the hull's faces; their mean distance outside it, times the
 /// hull's area, is the volume outside (taking the vertices as spread over
 /// the surface by area). An estimate, not a bound.
-fn missed_fraction(hull: &(Vec<PVector>, Vec<[u32; 3]>), points: &[PVector], stride: usize) -> f64 {
+fn missed_fraction(hull: &Hull, points: &[PVector], stride: usize) -> f64 {
     let (p, t) = hull;
     let unit = trimesh_unit(p, t);
     let centre = PVector::new(unit.com.x, unit.com.y, unit.com.z);
@@ -447,7 +450,7 @@ fn missed_fraction(hull: &(Vec<PVector>, Vec<[u32; 3]>), points: &[PVector], str
         .enumerate()
         .skip(stride / 2)
         .step_by(step)
-        .filter(|(k, _)| k % stride != 0)
+        .filter(|(k, _)| !k.is_multiple_of(stride))
         .map(|(_, q)| {
             planes
                 .iter()

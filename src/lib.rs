@@ -48,6 +48,7 @@
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
 //! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G, regressor, base parameters |
+//! | identify | [`identify`] | inertial parameters and friction from a measured torque log |
 //! | engine | [`engine`] | the Rapier multibody: a model and a plant |
 //! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
 //! | control | [`control`] | linearisation, CARE, LQR, PID |
@@ -73,6 +74,8 @@ pub mod kinematics;
 pub mod dynamics;
 
 pub mod symbolic;
+
+pub mod identify;
 
 pub mod engine;
 

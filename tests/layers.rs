@@ -12,6 +12,7 @@ const LAYERS: &[&[&str]] = &[
     &["kinematics"],
     &["dynamics"],
     &["symbolic"],
+    &["identify"],
     &["engine"],
     &["sim"],
     &["control"],

@@ -47,7 +47,7 @@ pub const MAX_STACKED: usize = 5_000_000;
 
 /// Preference among a body's ten columns (indices into its block of π) when
 /// choosing the independent ones: the first independent ones are kept.
-const PREFERENCE: [usize; 10] = [4, 5, 6, 8, 9, 1, 2, 7, 3, 0];
+pub const PREFERENCE: [usize; 10] = [4, 5, 6, 8, 9, 1, 2, 7, 3, 0];
 
 /// One term of a base parameter: coefficient × standard parameter.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -1,0 +1,151 @@
+//! `armcheck identify`: the inertial parameters and friction a measured
+//! torque log supports; the numbers are [`armcheck::identify`].
+
+use std::path::PathBuf;
+
+use clap::Args;
+use serde::Serialize;
+
+use armcheck::identify::{DEFAULT_FRICTION_WIDTH, DEFAULT_PRIOR, DEFAULT_VALIDATE_FROM, Identification, Options, identify, urdf::write_urdf};
+use armcheck::log::LogReport;
+
+use crate::cli::log::LogArgs;
+use crate::{Arm, Failure, Output};
+
+/// Arguments of `identify`.
+#[derive(Args)]
+pub(crate) struct IdentifyArgs {
+    #[command(flatten)]
+    pub(crate) arm: Arm,
+    #[command(flatten)]
+    log: LogArgs,
+    /// Fit joint friction (Coulomb with a smooth sign, viscous, offset): on or off.
+    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
+    friction: String,
+    /// Width w of the Coulomb friction's smooth sign tanh(q̇/w) (rad/s).
+    #[arg(long, default_value_t = DEFAULT_FRICTION_WIDTH, allow_hyphen_values = true, value_parser = crate::positive)]
+    friction_width: f64,
+    /// Weight of the prior toward the URDF's parameters in the physically consistent fit (≥ 0).
+    #[arg(long, value_name = "WEIGHT", default_value_t = DEFAULT_PRIOR, allow_hyphen_values = true)]
+    prior: f64,
+    /// Validate on the log from this share on (0 < F ≤ 1); fit on what is before.
+    #[arg(long, value_name = "F", default_value_t = DEFAULT_VALIDATE_FROM, allow_hyphen_values = true)]
+    validate_from: f64,
+    /// Write the URDF with the consistent fit's inertials and <dynamics damping friction> here.
+    #[arg(long, value_name = "OUT.urdf")]
+    write_urdf: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) out: Output,
+}
+
+/// The JSON document: the identification, the reader's report, the URDF written.
+#[derive(Serialize)]
+struct Report<'a> {
+    #[serde(flatten)]
+    found: &'a Identification,
+    log: &'a LogReport,
+    urdf_written: Option<String>,
+    urdf_notes: Vec<String>,
+}
+
+/// Runs `identify`.
+pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
+    let arm = args.arm.load()?;
+    let log = args.log.read(&arm)?;
+    let options = Options {
+        friction: args.friction == "on",
+        friction_width: args.friction_width,
+        prior: args.prior,
+        validate_from: args.validate_from,
+    };
+    let found = identify(&arm, &log.q, &log.qd, &log.qdd, &log.tau, &options)?;
+    let mut notes = Vec::new();
+    let written = match &args.write_urdf {
+        Some(path) => {
+            let (pi, friction) = &found.consistent_parameters;
+            let (text, n) = write_urdf(&arm, pi, friction)?;
+            notes = n;
+            write_atomically(path, &text)?;
+            Some(path.display().to_string())
+        }
+        None => None,
+    };
+    if args.out.json {
+        let report = Report { found: &found, log: &log.report, urdf_written: written, urdf_notes: notes };
+        return crate::say(&(serde_json::to_string_pretty(&report)? + "\n"));
+    }
+    crate::say(&table(&found, &log.report, written.as_deref(), &notes))
+}
+
+/// Writes `text` to `path` through a temporary file in the same folder, so no partial file is left.
+fn write_atomically(path: &std::path::Path, text: &str) -> Result<(), Failure> {
+    use std::io::Write;
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let mut file = tempfile::NamedTempFile::new_in(dir).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    file.write_all(text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    file.persist(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(())
+}
+
+fn table(found: &Identification, log: &LogReport, written: Option<&str>, notes: &[String]) -> String {
+    let mut s = format!(
+        "{}: {} samples ({} fitted, {} validated from {}), resampled at {:.4} ms, filtered at {} Hz\n",
+        log.file,
+        found.samples,
+        found.fit_samples,
+        found.validation.samples,
+        found.validation.from,
+        log.resampled_dt * 1e3,
+        log.cutoff_hz
+    );
+    s += &format!(
+        "rank {} ({}; threshold {:.3e}, gap {}), condition number {:.4e}\n",
+        found.rank,
+        found.rank_rule,
+        found.rank_threshold,
+        found.rank_gap.map_or("none".into(), |g| format!("{g:.3e}")),
+        found.condition_number
+    );
+    s += "\nbase parameters (weighted least squares)\n";
+    s += &format!("{:<8} {:>14} {:>10} {:>14}  {}\n", "name", "value", "std_rel", "URDF", "combination");
+    for b in &found.base_parameters {
+        s += &format!("{:<8} {:>14.6e} {:>10.2e} {:>14.6e}  {}\n", b.name, b.value, b.std_rel, b.urdf, b.expr);
+    }
+    if !found.friction.is_empty() {
+        s += &format!("\nfriction: coulomb·tanh(qd/{}) + viscous·qd + offset\n", found.friction_width);
+        for f in &found.friction {
+            s += &format!("{:<16} coulomb {:>10.4} viscous {:>10.4} offset {:>10.4}\n", f.joint, f.coulomb, f.viscous, f.offset);
+        }
+    }
+    s += &format!(
+        "\nconsistent fit (log-Cholesky, Levenberg–Marquardt, prior {}): {} iterations, {}\n",
+        found.consistent_fit.prior,
+        found.consistent_fit.iterations,
+        if found.consistent_fit.converged { "converged" } else { "not converged" }
+    );
+    for l in &found.links {
+        s += &format!(
+            "{:<20} mass {:>9.4} kg  com ({:.4}, {:.4}, {:.4}) m  {}\n",
+            l.name,
+            l.mass,
+            l.com[0],
+            l.com[1],
+            l.com[2],
+            if l.consistent { "consistent" } else { "NOT consistent" }
+        );
+    }
+    let r = &found.validation.residual_rms;
+    s += &format!("\nvalidation residual RMS (N·m), samples {}..\n", found.validation.first_sample);
+    s += &format!("{:<6} {:>10} {:>14} {:>11}\n", "joint", "nominal", "least squares", "consistent");
+    for j in 0..r.nominal.len() {
+        s += &format!("{:<6} {:>10.4} {:>14.4} {:>11.4}\n", j + 1, r.nominal[j], r.least_squares[j], r.consistent[j]);
+    }
+    if let Some(w) = written {
+        s += &format!("\nwritten: {w}\n");
+        for n in notes {
+            s += &format!("  note: {n}\n");
+        }
+    }
+    s += &format!("{:.3} s\n", found.seconds);
+    s
+}

@@ -369,6 +369,8 @@ enum Command {
     Derive(cli::derive::DeriveArgs),
     /// How far the URDF's models are from a measured torque log: residuals, friction, verdicts, figures.
     LogCheck(cli::log_check::LogCheckArgs),
+    /// The inertial parameters and friction a measured torque log supports: base parameters, a physically consistent fit, validation.
+    Identify(cli::identify::IdentifyArgs),
 }
 
 /// A finite number greater than zero (an option such as `--dt`).
@@ -1095,7 +1097,7 @@ fn urdf_of(command: &Command) -> Option<&Path> {
         | Command::Diff(_) => None,
         Command::Derive(args) => Some(&args.arm.urdf),
         // Its errors name the file they are about: the URDF or the log.
-        Command::LogCheck(_) => None,
+        Command::LogCheck(_) | Command::Identify(_) => None,
     }
 }
 
@@ -1211,6 +1213,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
         Command::Lint(args) => cli::lint::run(args),
         Command::Derive(args) => done(cli::derive::run(args)),
         Command::LogCheck(args) => done(cli::log_check::run(args)),
+        Command::Identify(args) => done(cli::identify::run(args)),
     }
 }
 
@@ -1226,6 +1229,7 @@ fn wants_json(cli: &Cli) -> bool {
         | Command::Audit { out, .. } => out.json,
         Command::Derive(args) => args.out.json,
         Command::LogCheck(args) => args.out.json,
+        Command::Identify(args) => args.out.json,
         Command::Reproduce { json, .. } => *json,
         Command::Completions { .. } => false,
         Command::Lint(args) => args.json,

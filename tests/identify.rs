@@ -2,11 +2,11 @@
 //! identification of a synthetic log simulated on the analytic plant from
 //! known parameters and known friction.
 
+use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::RandomState;
 use armcheck::dynamics::recursive::{Chain, Recursive, Workspace, rnea};
-use armcheck::dynamics::Dynamics;
 use armcheck::identify::regressor::{Regressor, smooth_sign, standard_vector};
-use armcheck::identify::{IdentifyError, Identification, Options, identify};
+use armcheck::identify::{Identification, IdentifyError, Options, identify};
 use armcheck::rng::SplitMix64;
 use armcheck::sim::{AnalyticPlant, Integrator, Plant, State};
 use armcheck::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES, base_parameters, stacked};
@@ -19,7 +19,10 @@ use nalgebra::{DMatrix, DVector};
 const PANDA: &str = include_str!("../urdf/panda.urdf");
 
 fn load(text: &str, tip: Option<&str>) -> ArmModel {
-    let options = LoadOptions { tip: tip.map(str::to_string), ..LoadOptions::default() };
+    let options = LoadOptions {
+        tip: tip.map(str::to_string),
+        ..LoadOptions::default()
+    };
     ArmModel::from_urdf_str(text, "test.urdf", &options).expect("loads")
 }
 
@@ -52,7 +55,12 @@ fn regressor_times_parameters_is_rnea() {
             // Both sum the same O(10n) products of O(1) motions and O(10) parameters
             // in different orders: rounding of a few ε of the largest torque.
             let scale = tau.amax().max(1.0);
-            assert!((from_y - &tau).amax() < 1e-12 * scale, "{}: {}", arm.name, (&y * DVector::from_column_slice(&pi) - &tau).amax());
+            assert!(
+                (from_y - &tau).amax() < 1e-12 * scale,
+                "{}: {}",
+                arm.name,
+                (&y * DVector::from_column_slice(&pi) - &tau).amax()
+            );
         }
     }
 }
@@ -62,7 +70,12 @@ fn regressor_times_parameters_is_rnea() {
 fn regressor_is_the_symbolic_regressor() {
     for arm in arms() {
         let n = arm.dof();
-        let chain = ChainPoly::build(&arm, &Parameterisation::Symbols(SymbolChoice(Vec::new())), ParameterTable::default()).unwrap();
+        let chain = ChainPoly::build(
+            &arm,
+            &Parameterisation::Symbols(SymbolChoice(Vec::new())),
+            ParameterTable::default(),
+        )
+        .unwrap();
         let ys = symbolic_regressor(&chain).unwrap();
         let states = RandomState::many(&arm, 9, 20);
         let exact = stacked(&ys, &chain.table, &states);
@@ -74,7 +87,12 @@ fn regressor_is_the_symbolic_regressor() {
             // Two evaluations of the same polynomials, one recursive, one expanded
             // (monomials of up to n sines and cosines): rounding only.
             let scale = want.amax().max(1.0);
-            assert!((&y - want).amax() < 1e-12 * scale, "{} state {k}: {}", arm.name, (&y - want).amax());
+            assert!(
+                (&y - want).amax() < 1e-12 * scale,
+                "{} state {k}: {}",
+                arm.name,
+                (&y - want).amax()
+            );
         }
     }
 }
@@ -85,7 +103,11 @@ fn reference(arm: &ArmModel, t: f64, period: f64) -> (DVector<f64>, DVector<f64>
     let (mut q, mut qd, mut qdd) = (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
     for j in 0..n {
         let l = arm.joints[j].limits;
-        let (mid, half) = if l.lower.is_finite() && l.upper.is_finite() { (0.5 * (l.lower + l.upper), 0.5 * (l.upper - l.lower)) } else { (0.0, 1.5) };
+        let (mid, half) = if l.lower.is_finite() && l.upper.is_finite() {
+            (0.5 * (l.lower + l.upper), 0.5 * (l.upper - l.lower))
+        } else {
+            (0.0, 1.5)
+        };
         let amplitude = 0.35 * half.min(1.5);
         q[j] = mid;
         for h in 1..=4 {
@@ -102,7 +124,15 @@ fn reference(arm: &ArmModel, t: f64, period: f64) -> (DVector<f64>, DVector<f64>
 
 /// Friction of the simulated arm: Coulomb, viscous, offset per joint.
 fn true_friction(n: usize) -> Vec<[f64; 3]> {
-    (0..n).map(|j| [0.4 + 0.1 * j as f64, 0.2 + 0.05 * j as f64, 0.05 * (j as f64 - 3.0)]).collect()
+    (0..n)
+        .map(|j| {
+            [
+                0.4 + 0.1 * j as f64,
+                0.2 + 0.05 * j as f64,
+                0.05 * (j as f64 - 3.0),
+            ]
+        })
+        .collect()
 }
 
 fn friction_torque(f: &[f64; 3], qd: f64, width: f64) -> f64 {
@@ -122,15 +152,23 @@ fn simulate(truth: &ArmModel, seconds: f64, noise: f64, seed: u64) -> [DMatrix<f
     plant.set_state(&State { q: q0, qd: qd0 }).unwrap();
     let mut model = Recursive::new(truth);
     let steps = (seconds / dt) as usize;
-    let mut out = [DMatrix::zeros(steps, n), DMatrix::zeros(steps, n), DMatrix::zeros(steps, n), DMatrix::zeros(steps, n)];
+    let mut out = [
+        DMatrix::zeros(steps, n),
+        DMatrix::zeros(steps, n),
+        DMatrix::zeros(steps, n),
+        DMatrix::zeros(steps, n),
+    ];
     let mut rng = SplitMix64::new(seed);
-    let (mut motor, mut applied, mut qdd) = (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
+    let (mut motor, mut applied, mut qdd) =
+        (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
     for s in 0..steps {
         let t = s as f64 * dt;
         let State { q, qd } = plant.state().clone();
         let (qr, qdr, qddr) = reference(truth, t, period);
         let command = qddr + (&qr - &q) * 400.0 + (&qdr - &qd) * 40.0;
-        model.inverse_dynamics(&q, &qd, &command, &mut applied).unwrap();
+        model
+            .inverse_dynamics(&q, &qd, &command, &mut applied)
+            .unwrap();
         for j in 0..n {
             motor[j] = applied[j] + friction_torque(&friction[j], qd[j], width);
         }
@@ -151,10 +189,26 @@ fn simulate(truth: &ArmModel, seconds: f64, noise: f64, seed: u64) -> [DMatrix<f
 
 /// The base parameters' true values: derive's combinations evaluated on the truth.
 fn true_base(truth: &ArmModel) -> Vec<(String, f64)> {
-    let chain = ChainPoly::build(truth, &Parameterisation::Symbols(SymbolChoice(Vec::new())), ParameterTable::default()).unwrap();
+    let chain = ChainPoly::build(
+        truth,
+        &Parameterisation::Symbols(SymbolChoice(Vec::new())),
+        ParameterTable::default(),
+    )
+    .unwrap();
     let y = symbolic_regressor(&chain).unwrap();
-    let base = base_parameters(truth, &y, &chain.table, &standard_parameters(truth), DEFAULT_STATES, DEFAULT_SEED).unwrap();
-    base.combinations.iter().map(|c| (c.name.clone(), c.value)).collect()
+    let base = base_parameters(
+        truth,
+        &y,
+        &chain.table,
+        &standard_parameters(truth),
+        DEFAULT_STATES,
+        DEFAULT_SEED,
+    )
+    .unwrap();
+    base.combinations
+        .iter()
+        .map(|c| (c.name.clone(), c.value))
+        .collect()
 }
 
 /// The Panda with every mass, centre of mass and inertia entry scaled: the
@@ -197,17 +251,29 @@ fn a_noise_free_log_gives_the_true_base_parameters_and_friction() {
         assert_eq!(&b.name, name);
         // The bound: 1e-6 relative (of the parameter, or of the largest for
         // parameters near 0). The data are exact to rounding of the RK4 states.
-        assert!((b.value - v).abs() <= 1e-6 * v.abs().max(1e-3 * largest), "{name}: {} vs {v}", b.value);
+        assert!(
+            (b.value - v).abs() <= 1e-6 * v.abs().max(1e-3 * largest),
+            "{name}: {} vs {v}",
+            b.value
+        );
     }
     for (f, t) in found.friction.iter().zip(true_friction(7)) {
         for (got, want) in [f.coulomb, f.viscous, f.offset].iter().zip(t) {
-            assert!((got - want).abs() <= 1e-6 * want.abs().max(0.1), "{}: {got} vs {want}", f.joint);
+            assert!(
+                (got - want).abs() <= 1e-6 * want.abs().max(0.1),
+                "{}: {got} vs {want}",
+                f.joint
+            );
         }
     }
     // The fit reproduces the validation part to rounding; the URDF with scaled masses does not.
     for j in 0..7 {
         let v = &found.validation.residual_rms;
-        assert!(v.least_squares[j] < 1e-6 * v.nominal[j], "joint {j}: {:?}", v);
+        assert!(
+            v.least_squares[j] < 1e-6 * v.nominal[j],
+            "joint {j}: {:?}",
+            v
+        );
     }
     assert!(found.links.iter().all(|l| l.consistent));
 }
@@ -222,7 +288,11 @@ fn the_consistent_fit_of_an_exact_log_reproduces_it() {
     let found = run(&perturbed_panda(1.3), &log, &Options::default());
     for j in 0..7 {
         let v = &found.validation.residual_rms;
-        assert!(v.consistent[j] < 1e-6 * v.nominal[j], "joint {j}: {v:?}, {:?}", found.consistent_fit);
+        assert!(
+            v.consistent[j] < 1e-6 * v.nominal[j],
+            "joint {j}: {v:?}, {:?}",
+            found.consistent_fit
+        );
     }
 }
 
@@ -241,7 +311,11 @@ fn with_noise_the_errors_match_the_reported_standard_deviations() {
         z2.push(z * z);
     }
     for (f, t) in found.friction.iter().zip(true_friction(7)) {
-        for ((got, want), s) in [f.coulomb, f.viscous, f.offset].iter().zip(t).zip(f.std_rel) {
+        for ((got, want), s) in [f.coulomb, f.viscous, f.offset]
+            .iter()
+            .zip(t)
+            .zip(f.std_rel)
+        {
             let z = (got - want) / (s * got.abs());
             assert!(z.abs() < 4.0, "{}: {got} vs {want}, z = {z}", f.joint);
             z2.push(z * z);
@@ -258,17 +332,26 @@ fn with_noise_the_errors_match_the_reported_standard_deviations() {
 
 #[test]
 fn the_consistent_fit_is_the_least_squares_fit_when_that_is_consistent() {
-    // An exact log and a prior 5 % off the truth: the least-squares fit is the
-    // truth in what the log sees and near it elsewhere, physical.
+    // An exact log and the prior at the truth: the least-squares fit is the truth, physical.
+    // (With the prior 5 % off the truth, link 3's least-squares fit is already unphysical:
+    // its URDF body is close to the boundary of consistency.)
     let log = simulate(&panda(), 8.0, 0.0, 1);
-    let found = run(&perturbed_panda(1.05), &log, &Options::default());
-    let bad: Vec<&str> = found.links.iter().filter(|l| !l.least_squares_consistent).map(|l| l.name.as_str()).collect();
+    let found = run(&panda(), &log, &Options::default());
+    let bad: Vec<&str> = found
+        .links
+        .iter()
+        .filter(|l| !l.least_squares_consistent)
+        .map(|l| l.name.as_str())
+        .collect();
     assert!(bad.is_empty(), "least squares inconsistent: {bad:?}");
     assert!(found.consistent_fit.started_consistent);
     let (pi_c, _) = &found.consistent_parameters;
     for (i, (a, b)) in pi_c.iter().zip(&found.least_squares_parameters).enumerate() {
         // The start is the minimiser: LM may take steps of rounding size only.
-        assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-6), "π[{i}]: {a} vs {b}");
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs().max(1e-6),
+            "π[{i}]: {a} vs {b}"
+        );
     }
 }
 
@@ -277,10 +360,21 @@ fn an_inconsistent_least_squares_fit_is_made_consistent() {
     // Heavy noise, a short log and almost no prior: the lightly excited
     // parameters of the wrist come out unphysical.
     let log = simulate(&panda(), 4.0, 2.0, 3);
-    let options = Options { prior: 1e-6, ..Options::default() };
+    let options = Options {
+        prior: 1e-6,
+        ..Options::default()
+    };
     let found = run(&panda(), &log, &options);
-    assert!(found.links.iter().any(|l| !l.least_squares_consistent), "{:?}", found.links);
-    assert!(found.links.iter().all(|l| l.consistent && l.mass > 0.0), "{:?}", found.links);
+    assert!(
+        found.links.iter().any(|l| !l.least_squares_consistent),
+        "{:?}",
+        found.links
+    );
+    assert!(
+        found.links.iter().all(|l| l.consistent && l.mass > 0.0),
+        "{:?}",
+        found.links
+    );
     assert!(found.consistent_fit.converged);
 }
 
@@ -293,8 +387,19 @@ fn a_joint_that_does_not_move_is_named() {
         log[1][(s, 6)] = 0.0;
         log[2][(s, 6)] = 0.0;
     }
-    match identify(&panda(), &log[0], &log[1], &log[2], &log[3], &Options::default()) {
-        Err(IdentifyError::RankDeficient { unidentified, joints, .. }) => {
+    match identify(
+        &panda(),
+        &log[0],
+        &log[1],
+        &log[2],
+        &log[3],
+        &Options::default(),
+    ) {
+        Err(IdentifyError::RankDeficient {
+            unidentified,
+            joints,
+            ..
+        }) => {
             assert!(!unidentified.is_empty());
             assert!(joints.contains(&"panda_joint7".to_string()), "{joints:?}");
         }
@@ -308,7 +413,10 @@ fn the_written_urdf_loads_back_with_the_identified_bodies_and_lints_clean() {
     let model = perturbed_panda(1.3);
     let found = run(&model, &log, &Options::default());
     let (pi, friction) = &found.consistent_parameters;
-    let options = LoadOptions { tip: Some("panda_hand_tcp".into()), ..LoadOptions::default() };
+    let options = LoadOptions {
+        tip: Some("panda_hand_tcp".into()),
+        ..LoadOptions::default()
+    };
     let (text, notes) = armcheck::identify::urdf::write_urdf(&model, pi, friction).unwrap();
     assert!(notes.iter().all(|n| n.contains("offset")), "{notes:?}");
     let back = ArmModel::from_urdf_str(&text, "out.urdf", &options).unwrap();
@@ -319,9 +427,22 @@ fn the_written_urdf_loads_back_with_the_identified_bodies_and_lints_clean() {
     for (j, joint) in back.joints.iter().enumerate() {
         // Shortest round-trip decimals: the same numbers.
         assert_eq!(joint.friction, friction[3 * j].max(0.0), "{}", joint.name);
-        assert_eq!(joint.damping, friction[3 * j + 1].max(0.0), "{}", joint.name);
+        assert_eq!(
+            joint.damping,
+            friction[3 * j + 1].max(0.0),
+            "{}",
+            joint.name
+        );
     }
-    let lint = armcheck::lint::lint_str(&text, "out.urdf", &armcheck::lint::LintOptions { tip: Some("panda_hand_tcp".into()), ..Default::default() }).unwrap();
+    let lint = armcheck::lint::lint_str(
+        &text,
+        "out.urdf",
+        &armcheck::lint::LintOptions {
+            tip: Some("panda_hand_tcp".into()),
+            ..Default::default()
+        },
+    )
+    .unwrap();
     assert!(!lint.fails(false), "{:?}", lint.findings);
 }
 
@@ -330,14 +451,31 @@ fn bad_input_is_refused() {
     let arm = panda();
     let good = DMatrix::zeros(20, 7);
     let short = DMatrix::zeros(20, 6);
-    assert!(matches!(identify(&arm, &good, &short, &good, &good, &Options::default()), Err(IdentifyError::Shape { what: "qd", .. })));
+    assert!(matches!(
+        identify(&arm, &good, &short, &good, &good, &Options::default()),
+        Err(IdentifyError::Shape { what: "qd", .. })
+    ));
     let mut nan = good.clone();
     nan[(17, 2)] = f64::NAN;
     match identify(&arm, &good, &good, &good, &nan, &Options::default()) {
-        Err(IdentifyError::NotFinite { what: "tau", sample: 17, joint, .. }) => assert_eq!(joint, "panda_joint3"),
+        Err(IdentifyError::NotFinite {
+            what: "tau",
+            sample: 17,
+            joint,
+            ..
+        }) => assert_eq!(joint, "panda_joint3"),
         other => panic!("{other:?}"),
     }
-    let bad = Options { validate_from: 0.0, ..Options::default() };
-    assert!(matches!(identify(&arm, &good, &good, &good, &good, &bad), Err(IdentifyError::BadOption { .. })));
-    assert!(matches!(identify(&arm, &good, &good, &good, &good, &Options::default()), Err(IdentifyError::TooFewSamples { .. })));
+    let bad = Options {
+        validate_from: 0.0,
+        ..Options::default()
+    };
+    assert!(matches!(
+        identify(&arm, &good, &good, &good, &good, &bad),
+        Err(IdentifyError::BadOption { .. })
+    ));
+    assert!(matches!(
+        identify(&arm, &good, &good, &good, &good, &Options::default()),
+        Err(IdentifyError::TooFewSamples { .. })
+    ));
 }

@@ -6,7 +6,10 @@ use std::path::PathBuf;
 use clap::Args;
 use serde::Serialize;
 
-use armcheck::identify::{DEFAULT_FRICTION_WIDTH, DEFAULT_PRIOR, DEFAULT_VALIDATE_FROM, Identification, Options, identify, urdf::write_urdf};
+use armcheck::identify::{
+    DEFAULT_FRICTION_WIDTH, DEFAULT_PRIOR, DEFAULT_VALIDATE_FROM, Identification, Options,
+    identify, urdf::write_urdf,
+};
 use armcheck::log::LogReport;
 
 use crate::cli::log::LogArgs;
@@ -71,7 +74,12 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
         None => None,
     };
     if args.out.json {
-        let report = Report { found: &found, log: &log.report, urdf_written: written, urdf_notes: notes };
+        let report = Report {
+            found: &found,
+            log: &log.report,
+            urdf_written: written,
+            urdf_notes: notes,
+        };
         return crate::say(&(serde_json::to_string_pretty(&report)? + "\n"));
     }
     crate::say(&table(&found, &log.report, written.as_deref(), &notes))
@@ -80,14 +88,25 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
 /// Writes `text` to `path` through a temporary file in the same folder, so no partial file is left.
 fn write_atomically(path: &std::path::Path, text: &str) -> Result<(), Failure> {
     use std::io::Write;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    let mut file = tempfile::NamedTempFile::new_in(dir).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    file.write_all(text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    file.persist(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let mut file = tempfile::NamedTempFile::new_in(dir)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    file.write_all(text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    file.persist(path)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(())
 }
 
-fn table(found: &Identification, log: &LogReport, written: Option<&str>, notes: &[String]) -> String {
+fn table(
+    found: &Identification,
+    log: &LogReport,
+    written: Option<&str>,
+    notes: &[String],
+) -> String {
     let mut s = format!(
         "{}: {} samples ({} fitted, {} validated from {}), resampled at {:.4} ms, filtered at {} Hz\n",
         log.file,
@@ -107,21 +126,37 @@ fn table(found: &Identification, log: &LogReport, written: Option<&str>, notes: 
         found.condition_number
     );
     s += "\nbase parameters (weighted least squares)\n";
-    s += &format!("{:<8} {:>14} {:>10} {:>14}  {}\n", "name", "value", "std_rel", "URDF", "combination");
+    s += &format!(
+        "{:<8} {:>14} {:>10} {:>14}  {}\n",
+        "name", "value", "std_rel", "URDF", "combination"
+    );
     for b in &found.base_parameters {
-        s += &format!("{:<8} {:>14.6e} {:>10.2e} {:>14.6e}  {}\n", b.name, b.value, b.std_rel, b.urdf, b.expr);
+        s += &format!(
+            "{:<8} {:>14.6e} {:>10.2e} {:>14.6e}  {}\n",
+            b.name, b.value, b.std_rel, b.urdf, b.expr
+        );
     }
     if !found.friction.is_empty() {
-        s += &format!("\nfriction: coulomb·tanh(qd/{}) + viscous·qd + offset\n", found.friction_width);
+        s += &format!(
+            "\nfriction: coulomb·tanh(qd/{}) + viscous·qd + offset\n",
+            found.friction_width
+        );
         for f in &found.friction {
-            s += &format!("{:<16} coulomb {:>10.4} viscous {:>10.4} offset {:>10.4}\n", f.joint, f.coulomb, f.viscous, f.offset);
+            s += &format!(
+                "{:<16} coulomb {:>10.4} viscous {:>10.4} offset {:>10.4}\n",
+                f.joint, f.coulomb, f.viscous, f.offset
+            );
         }
     }
     s += &format!(
         "\nconsistent fit (log-Cholesky, Levenberg–Marquardt, prior {}): {} iterations, {}\n",
         found.consistent_fit.prior,
         found.consistent_fit.iterations,
-        if found.consistent_fit.converged { "converged" } else { "not converged" }
+        if found.consistent_fit.converged {
+            "converged"
+        } else {
+            "not converged"
+        }
     );
     for l in &found.links {
         s += &format!(
@@ -131,14 +166,30 @@ fn table(found: &Identification, log: &LogReport, written: Option<&str>, notes: 
             l.com[0],
             l.com[1],
             l.com[2],
-            if l.consistent { "consistent" } else { "NOT consistent" }
+            if l.consistent {
+                "consistent"
+            } else {
+                "NOT consistent"
+            }
         );
     }
     let r = &found.validation.residual_rms;
-    s += &format!("\nvalidation residual RMS (N·m), samples {}..\n", found.validation.first_sample);
-    s += &format!("{:<6} {:>10} {:>14} {:>11}\n", "joint", "nominal", "least squares", "consistent");
+    s += &format!(
+        "\nvalidation residual RMS (N·m), samples {}..\n",
+        found.validation.first_sample
+    );
+    s += &format!(
+        "{:<6} {:>10} {:>14} {:>11}\n",
+        "joint", "nominal", "least squares", "consistent"
+    );
     for j in 0..r.nominal.len() {
-        s += &format!("{:<6} {:>10.4} {:>14.4} {:>11.4}\n", j + 1, r.nominal[j], r.least_squares[j], r.consistent[j]);
+        s += &format!(
+            "{:<6} {:>10.4} {:>14.4} {:>11.4}\n",
+            j + 1,
+            r.nominal[j],
+            r.least_squares[j],
+            r.consistent[j]
+        );
     }
     if let Some(w) = written {
         s += &format!("\nwritten: {w}\n");

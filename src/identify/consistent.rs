@@ -188,7 +188,11 @@ pub struct Solve {
 /// Gauss–Newton (μ ≤ 1) changes no entry by more than `1e-12` of (1 + |x|) (a
 /// step under large μ is short because μ is large, and says nothing), or when
 /// no step lowers the cost; else it stops after `max_iterations`.
-pub fn levenberg_marquardt(problem: &dyn Residual, x0: DVector<f64>, max_iterations: usize) -> Solve {
+pub fn levenberg_marquardt(
+    problem: &dyn Residual,
+    x0: DVector<f64>,
+    max_iterations: usize,
+) -> Solve {
     let mut x = x0;
     let (mut r, mut jac) = problem.evaluate(&x);
     let mut cost = 0.5 * r.norm_squared();
@@ -225,7 +229,10 @@ pub fn levenberg_marquardt(problem: &dyn Residual, x0: DVector<f64>, max_iterati
                 mu *= 4.0;
                 continue;
             }
-            let small = step.iter().zip(x.iter()).all(|(d, xi)| d.abs() <= 1e-12 * (1.0 + xi.abs()));
+            let small = step
+                .iter()
+                .zip(x.iter())
+                .all(|(d, xi)| d.abs() <= 1e-12 * (1.0 + xi.abs()));
             converged = mu <= 1.0 && small;
             x = trial;
             r = rt;
@@ -235,13 +242,22 @@ pub fn levenberg_marquardt(problem: &dyn Residual, x0: DVector<f64>, max_iterati
             break;
         }
     }
-    Solve { x, cost, iterations, converged }
+    Solve {
+        x,
+        cost,
+        iterations,
+        converged,
+    }
 }
 
 /// The first moment and centre of mass of ten parameters, and the inertia about the centre of mass.
 pub fn com_and_inertia(p: &[f64]) -> (Vector3<f64>, Matrix3<f64>) {
     let h = Vector3::new(p[1], p[2], p[3]);
-    let c = if p[0] > 0.0 { h / p[0] } else { Vector3::zeros() };
+    let c = if p[0] > 0.0 {
+        h / p[0]
+    } else {
+        Vector3::zeros()
+    };
     let io = Matrix3::new(p[4], p[5], p[6], p[5], p[7], p[8], p[6], p[8], p[9]);
     let shift = p[0] * (Matrix3::identity() * c.dot(&c) - c * c.transpose());
     (c, io - shift)
@@ -270,7 +286,11 @@ mod tests {
             let (pm, _) = parameters_of_theta(&tm);
             for i in 0..PER_BODY {
                 let fd = (pp[i] - pm[i]) / 2e-6;
-                assert!((fd - jac[i][k]).abs() < 1e-8, "∂π{i}/∂θ{k}: {fd} vs {}", jac[i][k]);
+                assert!(
+                    (fd - jac[i][k]).abs() < 1e-8,
+                    "∂π{i}/∂θ{k}: {fd} vs {}",
+                    jac[i][k]
+                );
             }
         }
     }

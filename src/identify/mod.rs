@@ -60,9 +60,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::dynamics::RandomState;
 use crate::dynamics::recursive::{Chain, Workspace, rnea};
 use crate::model::ArmModel;
-use crate::dynamics::RandomState;
 use crate::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES, PREFERENCE, pivoted_qr};
 use crate::symbolic::regressor::STANDARD;
 
@@ -71,8 +71,12 @@ pub mod qr;
 pub mod regressor;
 pub mod urdf;
 
-use consistent::{Residual, is_consistent, levenberg_marquardt, nearest_consistent, parameters_of_theta, theta_of};
-use regressor::{FRICTION_PER_JOINT, PER_BODY, Regressor, friction_columns, smooth_sign, standard_vector};
+use consistent::{
+    Residual, is_consistent, levenberg_marquardt, nearest_consistent, parameters_of_theta, theta_of,
+};
+use regressor::{
+    FRICTION_PER_JOINT, PER_BODY, Regressor, friction_columns, smooth_sign, standard_vector,
+};
 
 /// Default width of the smooth sign tanh(q̇/w) of Coulomb friction (rad/s):
 /// below it the joint counts as near rest, where stiction and the torque
@@ -314,7 +318,13 @@ pub struct Identification {
 }
 
 /// τ = Y(q, q̇, q̈) π of the URDF, sample by sample (RNEA), into `tau` (samples × joints).
-pub fn predict(model: &ArmModel, q: &DMatrix<f64>, qd: &DMatrix<f64>, qdd: &DMatrix<f64>, tau: &mut DMatrix<f64>) {
+pub fn predict(
+    model: &ArmModel,
+    q: &DMatrix<f64>,
+    qd: &DMatrix<f64>,
+    qdd: &DMatrix<f64>,
+    tau: &mut DMatrix<f64>,
+) {
     let chain = Chain::new(model);
     let mut ws = Workspace::new(&chain);
     let n = model.dof();
@@ -337,7 +347,12 @@ impl Layout {
         PER_BODY * self.n
     }
     fn unknowns(&self) -> usize {
-        self.standard() + if self.friction { FRICTION_PER_JOINT * self.n } else { 0 }
+        self.standard()
+            + if self.friction {
+                FRICTION_PER_JOINT * self.n
+            } else {
+                0
+            }
     }
     /// Joint j's columns among the unknowns: bodies j..n, then its friction.
     fn columns(&self, j: usize) -> Vec<usize> {
@@ -349,30 +364,53 @@ impl Layout {
     }
 }
 
-fn check_inputs(model: &ArmModel, data: [(&'static str, &DMatrix<f64>); 4], options: &Options) -> Result<(), IdentifyError> {
+fn check_inputs(
+    model: &ArmModel,
+    data: [(&'static str, &DMatrix<f64>); 4],
+    options: &Options,
+) -> Result<(), IdentifyError> {
     let (samples, joints) = (data[0].1.nrows(), model.dof());
     for (what, m) in data {
         if m.nrows() != samples || m.ncols() != joints {
-            return Err(IdentifyError::Shape { what, rows: m.nrows(), columns: m.ncols(), samples, joints });
+            return Err(IdentifyError::Shape {
+                what,
+                rows: m.nrows(),
+                columns: m.ncols(),
+                samples,
+                joints,
+            });
         }
         for s in 0..samples {
             for j in 0..joints {
                 let value = m[(s, j)];
                 if !value.is_finite() {
-                    return Err(IdentifyError::NotFinite { what, sample: s, joint: model.joints[j].name.clone(), value });
+                    return Err(IdentifyError::NotFinite {
+                        what,
+                        sample: s,
+                        joint: model.joints[j].name.clone(),
+                        value,
+                    });
                 }
             }
         }
     }
     let bad = |name, value, why| Err(IdentifyError::BadOption { name, value, why });
     if !(options.validate_from > 0.0 && options.validate_from <= 1.0) {
-        return bad("validate-from", options.validate_from, "a share of the log in (0, 1]");
+        return bad(
+            "validate-from",
+            options.validate_from,
+            "a share of the log in (0, 1]",
+        );
     }
     if !(options.prior >= 0.0 && options.prior.is_finite()) {
         return bad("prior", options.prior, "a finite weight ≥ 0");
     }
     if options.friction && !(options.friction_width > 0.0 && options.friction_width.is_finite()) {
-        return bad("friction-width", options.friction_width, "a positive finite velocity");
+        return bad(
+            "friction-width",
+            options.friction_width,
+            "a positive finite velocity",
+        );
     }
     Ok(())
 }
@@ -384,7 +422,14 @@ struct SampleRows {
 }
 
 impl SampleRows {
-    fn fill(&mut self, layout: &Layout, width: f64, s: usize, data: [&DMatrix<f64>; 4], out: &mut DMatrix<f64>) {
+    fn fill(
+        &mut self,
+        layout: &Layout,
+        width: f64,
+        s: usize,
+        data: [&DMatrix<f64>; 4],
+        out: &mut DMatrix<f64>,
+    ) {
         let n = layout.n;
         let take = |m: &DMatrix<f64>| -> [f64; crate::model::MAX_DOF] {
             let mut a = [0.0; crate::model::MAX_DOF];
@@ -394,9 +439,11 @@ impl SampleRows {
             a
         };
         let (q, qd, qdd) = (take(data[0]), take(data[1]), take(data[2]));
-        self.regressor.evaluate(&q[..n], &qd[..n], &qdd[..n], &mut self.y);
+        self.regressor
+            .evaluate(&q[..n], &qd[..n], &qdd[..n], &mut self.y);
         out.fill(0.0);
-        out.view_mut((0, 0), (n, layout.standard())).copy_from(&self.y);
+        out.view_mut((0, 0), (n, layout.standard()))
+            .copy_from(&self.y);
         for j in 0..n {
             if layout.friction {
                 let f = friction_columns(qd[j], width);
@@ -419,23 +466,43 @@ pub fn identify(
     options: &Options,
 ) -> Result<Identification, IdentifyError> {
     let started = Instant::now();
-    check_inputs(model, [("q", q), ("qd", qd), ("qdd", qdd), ("tau", tau)], options)?;
+    check_inputs(
+        model,
+        [("q", q), ("qd", qd), ("qdd", qdd), ("tau", tau)],
+        options,
+    )?;
     let n = model.dof();
-    let layout = Layout { n, friction: options.friction };
+    let layout = Layout {
+        n,
+        friction: options.friction,
+    };
     let (p, samples) = (layout.unknowns(), q.nrows());
     let split = ((options.validate_from * samples as f64).floor() as usize).min(samples);
     let rows_total = split * n;
     if rows_total < 2 * p {
-        return Err(IdentifyError::TooFewSamples { fit: split, rows: rows_total, unknowns: p });
+        return Err(IdentifyError::TooFewSamples {
+            fit: split,
+            rows: rows_total,
+            unknowns: p,
+        });
     }
     let data = [q, qd, qdd, tau];
     let width = options.friction_width;
 
     // Fold each joint's rows into its triangular factor.
     let columns: Vec<Vec<usize>> = (0..n).map(|j| layout.columns(j)).collect();
-    let mut factors: Vec<DMatrix<f64>> = columns.iter().map(|c| DMatrix::zeros(c.len() + 1, c.len() + 1)).collect();
-    let mut blocks: Vec<DMatrix<f64>> = columns.iter().map(|c| DMatrix::zeros(CHUNK, c.len() + 1)).collect();
-    let mut rows = SampleRows { regressor: Regressor::new(model), y: DMatrix::zeros(n, PER_BODY * n) };
+    let mut factors: Vec<DMatrix<f64>> = columns
+        .iter()
+        .map(|c| DMatrix::zeros(c.len() + 1, c.len() + 1))
+        .collect();
+    let mut blocks: Vec<DMatrix<f64>> = columns
+        .iter()
+        .map(|c| DMatrix::zeros(CHUNK, c.len() + 1))
+        .collect();
+    let mut rows = SampleRows {
+        regressor: Regressor::new(model),
+        y: DMatrix::zeros(n, PER_BODY * n),
+    };
     let mut sample_rows = DMatrix::zeros(n, p + 1);
     let mut start = 0;
     while start < split {
@@ -492,7 +559,9 @@ pub fn identify(
         _ => None,
     };
     let friction_names: Vec<String> = if options.friction {
-        (1..=n).flat_map(|j| [format!("fc{j}"), format!("fv{j}"), format!("fo{j}")]).collect()
+        (1..=n)
+            .flat_map(|j| [format!("fc{j}"), format!("fv{j}"), format!("fo{j}")])
+            .collect()
     } else {
         Vec::new()
     };
@@ -505,7 +574,9 @@ pub fn identify(
         let b = r.column(p).clone_owned();
         let x = lstsq(ab.clone(), &b);
         let gram = ab.tr_mul(&ab);
-        let cov = gram.try_inverse().unwrap_or_else(|| DMatrix::from_element(kept.len(), kept.len(), f64::NAN));
+        let cov = gram
+            .try_inverse()
+            .unwrap_or_else(|| DMatrix::from_element(kept.len(), kept.len(), f64::NAN));
         (x, cov)
     };
     let (x_ols, _) = solve_kept(&unweighted);
@@ -518,17 +589,25 @@ pub fn identify(
         full
     };
     let full_ols = embed(&x_ols);
-    let ssr: Vec<f64> = embedded.iter().map(|e| (e * &full_ols).norm_squared()).collect();
+    let ssr: Vec<f64> = embedded
+        .iter()
+        .map(|e| (e * &full_ols).norm_squared())
+        .collect();
     let dof_scale = rows_total as f64 / (rows_total - rank).max(1) as f64;
     let noise_std: Vec<f64> = (0..n)
         .map(|j| {
             let tau_rms = (tau.column(j).rows(0, split).norm_squared() / split as f64).sqrt();
-            (ssr[j] / split as f64 * dof_scale).sqrt().max(NOISE_FLOOR * tau_rms).max(f64::MIN_POSITIVE)
+            (ssr[j] / split as f64 * dof_scale)
+                .sqrt()
+                .max(NOISE_FLOOR * tau_rms)
+                .max(f64::MIN_POSITIVE)
         })
         .collect();
     let weighted = stack(&noise_std);
     let (x_wls, cov) = solve_kept(&weighted);
-    let std_rel: Vec<f64> = (0..kept.len()).map(|i| cov[(i, i)].max(0.0).sqrt() / x_wls[i].abs()).collect();
+    let std_rel: Vec<f64> = (0..kept.len())
+        .map(|i| cov[(i, i)].max(0.0).sqrt() / x_wls[i].abs())
+        .collect();
     let singular = a.select_columns(&kept).singular_values();
     let condition_number = singular.max() / singular.min();
 
@@ -536,7 +615,8 @@ pub fn identify(
     let urdf_base = {
         let ab = a.select_columns(&kept);
         let mut x0 = DVector::zeros(p);
-        x0.rows_mut(0, layout.standard()).copy_from(&DVector::from_column_slice(&pi0));
+        x0.rows_mut(0, layout.standard())
+            .copy_from(&DVector::from_column_slice(&pi0));
         lstsq(ab, &(&a * x0))
     };
     let n_inertial = kept.iter().filter(|&&c| c < layout.standard()).count();
@@ -613,7 +693,21 @@ pub fn identify(
     for i in layout.standard()..p {
         x0[i] = regularised[i];
     }
-    let solved = levenberg_marquardt(&problem, x0, MAX_ITERATIONS);
+    let mut solved = levenberg_marquardt(&problem, x0.clone(), MAX_ITERATIONS);
+    if !solved.converged {
+        // The problem is convex in π (a quadratic over the PSD cone), not in θ:
+        // a second start at the URDF (friction from the fit), the better end kept.
+        let mut x1 = x0;
+        for k in 0..n {
+            if let Some(t) = theta_of(&nearest_consistent(&pi0[PER_BODY * k..PER_BODY * (k + 1)])) {
+                x1.rows_mut(PER_BODY * k, PER_BODY).copy_from_slice(&t);
+            }
+        }
+        let other = levenberg_marquardt(&problem, x1, MAX_ITERATIONS);
+        if other.cost < solved.cost {
+            solved = other;
+        }
+    }
     let (pi_c, friction_c) = problem.parameters(&solved.x);
     let links = (0..n)
         .map(|k| {
@@ -625,12 +719,24 @@ pub fn identify(
                 com: [com.x, com.y, com.z],
                 inertia: crate::model::rows3(&inertia),
                 consistent: is_consistent(body),
-                least_squares_consistent: is_consistent(&regularised.as_slice()[PER_BODY * k..PER_BODY * (k + 1)]),
+                least_squares_consistent: is_consistent(
+                    &regularised.as_slice()[PER_BODY * k..PER_BODY * (k + 1)],
+                ),
             }
         })
         .collect();
 
-    let validation = validate(model, &layout, options, data, split, &kept, &x_wls, &pi_c, &friction_c);
+    let validation = validate(
+        model,
+        &layout,
+        options,
+        data,
+        split,
+        &kept,
+        &x_wls,
+        &pi_c,
+        &friction_c,
+    );
     Ok(Identification {
         samples,
         fit_samples: split,
@@ -664,11 +770,14 @@ fn identifiable(factor: &DMatrix<f64>, p: usize, rows: usize) -> (DMatrix<f64>, 
         return (DMatrix::zeros(0, p), DVector::zeros(0));
     };
     let top = svd.singular_values.max();
-    let keep: Vec<usize> = (0..svd.singular_values.len()).filter(|&i| svd.singular_values[i] > rows.max(p) as f64 * f64::EPSILON * top).collect();
+    let keep: Vec<usize> = (0..svd.singular_values.len())
+        .filter(|&i| svd.singular_values[i] > rows.max(p) as f64 * f64::EPSILON * top)
+        .collect();
     let mut da = DMatrix::zeros(keep.len(), p);
     let mut db = DVector::zeros(keep.len());
     for (r, &i) in keep.iter().enumerate() {
-        da.row_mut(r).copy_from(&(vt.row(i) * svd.singular_values[i]));
+        da.row_mut(r)
+            .copy_from(&(vt.row(i) * svd.singular_values[i]));
         db[r] = u.column(i).dot(&b);
     }
     (da, db)
@@ -680,7 +789,8 @@ fn lstsq(a: DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
     let columns = a.ncols();
     let svd = a.svd(true, true);
     let eps = 1e-13 * svd.singular_values.max();
-    svd.solve(b, eps).unwrap_or_else(|_| DVector::zeros(columns))
+    svd.solve(b, eps)
+        .unwrap_or_else(|_| DVector::zeros(columns))
 }
 
 /// The arm's base parameters as `derive --terms regressor` chooses them
@@ -709,13 +819,17 @@ fn reference_base(model: &ArmModel) -> Reference {
     let rows = stacked.nrows();
     let a = qr::triangular(&stacked);
     let (_, diagonal) = pivoted_qr(a.clone());
-    let threshold = rows.max(a.ncols()) as f64 * f64::EPSILON * diagonal.first().copied().unwrap_or(0.0);
+    let threshold =
+        rows.max(a.ncols()) as f64 * f64::EPSILON * diagonal.first().copied().unwrap_or(0.0);
     let order = (0..n).flat_map(|b| PREFERENCE.iter().map(move |j| PER_BODY * b + j));
     let (mut kept, _) = greedy(&a, threshold, order);
     kept.sort_unstable();
     let dropped: Vec<usize> = (0..a.ncols()).filter(|c| !kept.contains(c)).collect();
     let ab = a.select_columns(&kept);
-    let k: Vec<DVector<f64>> = dropped.iter().map(|&d| lstsq(ab.clone(), &a.column(d).clone_owned())).collect();
+    let k: Vec<DVector<f64>> = dropped
+        .iter()
+        .map(|&d| lstsq(ab.clone(), &a.column(d).clone_owned()))
+        .collect();
     let mut names = Vec::with_capacity(kept.len());
     let mut exprs = Vec::with_capacity(kept.len());
     for (b, &c) in kept.iter().enumerate() {
@@ -728,7 +842,9 @@ fn reference_base(model: &ArmModel) -> Reference {
                 continue;
             }
             regrouped = true;
-            let magnitude = format!("{:.11e}", x.abs()).parse::<f64>().unwrap_or(x.abs());
+            let magnitude = format!("{:.11e}", x.abs())
+                .parse::<f64>()
+                .unwrap_or(x.abs());
             let sign = if x < 0.0 { " - " } else { " + " };
             expr += sign;
             if magnitude == 1.0 {
@@ -737,7 +853,11 @@ fn reference_base(model: &ArmModel) -> Reference {
                 expr += &format!("{magnitude}*{}", standard_name(d));
             }
         }
-        names.push(if regrouped { format!("{}R", standard_name(c)) } else { standard_name(c) });
+        names.push(if regrouped {
+            format!("{}R", standard_name(c))
+        } else {
+            standard_name(c)
+        });
         exprs.push(expr);
     }
     Reference { kept, names, exprs }
@@ -745,7 +865,11 @@ fn reference_base(model: &ArmModel) -> Reference {
 
 /// Columns of `a` taken in `order`, kept when their part outside the span of
 /// those kept before is above `threshold`; the kept and the rest, in order.
-fn greedy(a: &DMatrix<f64>, threshold: f64, order: impl Iterator<Item = usize>) -> (Vec<usize>, Vec<usize>) {
+fn greedy(
+    a: &DMatrix<f64>,
+    threshold: f64,
+    order: impl Iterator<Item = usize>,
+) -> (Vec<usize>, Vec<usize>) {
     let mut basis: Vec<DVector<f64>> = Vec::new();
     let (mut kept, mut rest) = (Vec::new(), Vec::new());
     for c in order {
@@ -768,6 +892,9 @@ fn greedy(a: &DMatrix<f64>, threshold: f64, order: impl Iterator<Item = usize>) 
     (kept, rest)
 }
 
+/// Kept columns, their names, their combinations.
+type BaseChoice = (Vec<usize>, Vec<String>, Vec<String>);
+
 /// Names of the standard parameters: `m1`, `MX1`, ….
 fn standard_name(c: usize) -> String {
     format!("{}{}", STANDARD[c % PER_BODY], c / PER_BODY + 1)
@@ -782,7 +909,7 @@ fn choose_base(
     rank: usize,
     layout: &Layout,
     friction_names: &[String],
-) -> Result<(Vec<usize>, Vec<String>, Vec<String>), IdentifyError> {
+) -> Result<BaseChoice, IdentifyError> {
     let reference = reference_base(model);
     let mut candidates = reference.kept.clone();
     candidates.extend(layout.standard()..layout.unknowns());
@@ -805,7 +932,12 @@ fn choose_base(
                 joints.push(joint);
             }
         }
-        return Err(IdentifyError::RankDeficient { rank, needed, unidentified: names, joints });
+        return Err(IdentifyError::RankDeficient {
+            rank,
+            needed,
+            unidentified: names,
+            joints,
+        });
     }
     let mut names = reference.names;
     let mut exprs = reference.exprs;
@@ -909,10 +1041,17 @@ fn validate(
 ) -> Validation {
     let (n, p) = (layout.n, layout.unknowns());
     let samples = data[0].nrows() - split;
-    let mut rows = SampleRows { regressor: Regressor::new(model), y: DMatrix::zeros(n, PER_BODY * n) };
+    let mut rows = SampleRows {
+        regressor: Regressor::new(model),
+        y: DMatrix::zeros(n, PER_BODY * n),
+    };
     let mut sample_rows = DMatrix::zeros(n, p + 1);
     let pi0 = standard_vector(model);
-    let width = if options.friction { options.friction_width } else { DEFAULT_FRICTION_WIDTH };
+    let width = if options.friction {
+        options.friction_width
+    } else {
+        DEFAULT_FRICTION_WIDTH
+    };
     let mut sums = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
     for s in split..data[0].nrows() {
         rows.fill(layout, width, s, data, &mut sample_rows);
@@ -922,8 +1061,13 @@ fn validate(
             let rigid = |pi: &[f64]| (0..layout.standard()).map(|c| row[c] * pi[c]).sum::<f64>();
             let qd = data[1][(s, j)];
             let joint = &model.joints[j];
-            let nominal = rigid(&pi0) + joint.damping * qd + joint.friction * smooth_sign(qd, width);
-            let fitted: f64 = kept.iter().enumerate().map(|(i, &c)| row[c] * x_wls[i]).sum();
+            let nominal =
+                rigid(&pi0) + joint.damping * qd + joint.friction * smooth_sign(qd, width);
+            let fitted: f64 = kept
+                .iter()
+                .enumerate()
+                .map(|(i, &c)| row[c] * x_wls[i])
+                .sum();
             let f = friction_columns(qd, width);
             let fc = &friction_c[FRICTION_PER_JOINT * j..FRICTION_PER_JOINT * (j + 1)];
             let consistent = rigid(pi_c) + f[0] * fc[0] + f[1] * fc[1] + f[2] * fc[2];
@@ -932,12 +1076,20 @@ fn validate(
             }
         }
     }
-    let rms = |v: &[f64]| v.iter().map(|x| (x / samples.max(1) as f64).sqrt()).collect::<Vec<f64>>();
+    let rms = |v: &[f64]| {
+        v.iter()
+            .map(|x| (x / samples.max(1) as f64).sqrt())
+            .collect::<Vec<f64>>()
+    };
     Validation {
         from: options.validate_from,
         first_sample: split,
         samples,
-        residual_rms: ResidualRms { nominal: rms(&sums[0]), least_squares: rms(&sums[1]), consistent: rms(&sums[2]) },
+        residual_rms: ResidualRms {
+            nominal: rms(&sums[0]),
+            least_squares: rms(&sums[1]),
+            consistent: rms(&sums[2]),
+        },
         torque_rms: rms(&sums[3]),
     }
 }

@@ -26,7 +26,8 @@ pub fn absorb(r: &mut DMatrix<f64>, block: &mut DMatrix<f64>) {
         let v0 = x0 - alpha;
         let scale = 2.0 / (v0 * v0 + tail);
         for j in k + 1..w {
-            let s = scale * (v0 * r[(k, j)] + dot(block.column(k).as_slice(), block.column(j).as_slice()));
+            let s = scale
+                * (v0 * r[(k, j)] + dot(block.column(k).as_slice(), block.column(j).as_slice()));
             r[(k, j)] -= s * v0;
             let (vk, cj) = columns_pair(block, k, j);
             for (c, v) in cj.iter_mut().zip(vk) {

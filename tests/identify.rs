@@ -346,12 +346,14 @@ fn the_consistent_fit_is_the_least_squares_fit_when_that_is_consistent() {
     assert!(bad.is_empty(), "least squares inconsistent: {bad:?}");
     assert!(found.consistent_fit.started_consistent);
     let (pi_c, _) = &found.consistent_parameters;
-    for (i, (a, b)) in pi_c.iter().zip(&found.least_squares_parameters).enumerate() {
-        // The start is the minimiser: LM may take steps of rounding size only.
-        assert!(
-            (a - b).abs() <= 1e-9 * b.abs().max(1e-6),
-            "π[{i}]: {a} vs {b}"
-        );
+    let ls = &found.least_squares_parameters;
+    for (i, (a, b)) in pi_c.iter().zip(ls).enumerate() {
+        // The start is the minimiser: LM may take steps of rounding size only,
+        // relative to the body's scale (its largest parameter: entries that are 0,
+        // such as link 1's MZ, are only known to rounding of it).
+        let body = &ls[10 * (i / 10)..10 * (i / 10) + 10];
+        let scale = body.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!((a - b).abs() <= 1e-9 * scale, "π[{i}]: {a} vs {b}");
     }
 }
 

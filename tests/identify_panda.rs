@@ -79,3 +79,87 @@ fn the_consistent_fit_explains_the_panda_log_three_times_better_than_the_urdf() 
         found.links
     );
 }
+
+/// `armcheck identify --json` on the Panda log: the keys, and a URDF that loads back.
+#[test]
+fn the_cli_prints_the_stable_keys_and_writes_a_urdf_that_loads() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join(LOG);
+    if !path.exists() {
+        eprintln!("skipped: {} is not here", path.display());
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("identified.urdf");
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
+            .arg("identify")
+            .arg(root.join("urdf/panda.urdf"))
+            .arg(&path)
+            .args(["--tip", "panda_hand_tcp", "--json"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let bad = run(&[
+        "--validate-from",
+        "1.5",
+        "--write-urdf",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(!out.exists(), "nothing is written when identify fails");
+    let good = run(&["--write-urdf", out.to_str().unwrap()]);
+    assert_eq!(
+        good.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&good.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&good.stdout).unwrap();
+    for key in [
+        "samples",
+        "rank",
+        "condition_number",
+        "base_parameters",
+        "friction",
+        "links",
+        "validation",
+        "seconds",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for key in ["name", "value", "std_rel"] {
+        assert!(
+            v["base_parameters"][0].get(key).is_some(),
+            "base_parameters[].{key}"
+        );
+    }
+    for key in ["joint", "coulomb", "viscous", "offset"] {
+        assert!(v["friction"][0].get(key).is_some(), "friction[].{key}");
+    }
+    for key in ["name", "mass", "com", "inertia", "consistent"] {
+        assert!(v["links"][0].get(key).is_some(), "links[].{key}");
+    }
+    assert!(v["validation"].get("from").is_some());
+    for key in ["nominal", "least_squares", "consistent"] {
+        assert_eq!(
+            v["validation"]["residual_rms"][key]
+                .as_array()
+                .map(Vec::len),
+            Some(7),
+            "{key}"
+        );
+    }
+    let options = LoadOptions {
+        tip: Some("panda_hand_tcp".into()),
+        ..LoadOptions::default()
+    };
+    let back = ArmModel::from_urdf_file(&out, &options).unwrap();
+    let links = v["links"].as_array().unwrap();
+    for (k, link) in links.iter().enumerate() {
+        // The written file gives back the reported masses (shortest round-trip decimals).
+        let mass = link["mass"].as_f64().unwrap();
+        assert!((back.bodies[k + 1].inertial.mass - mass).abs() <= 1e-12 * mass.max(1e-9));
+    }
+}

@@ -50,6 +50,7 @@
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
 //! | log | [`log`] | measured joint logs: CSV → uniform grid, zero-phase filter, differences |
 //! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G, regressor, base parameters |
+//! | identify | [`identify`] | inertial parameters and friction from a measured torque log |
 //! | engine | [`engine`] | the Rapier multibody: a model and a plant |
 //! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
 //! | control | [`control`] | linearisation, CARE, LQR, PID |
@@ -79,6 +80,8 @@ pub mod dynamics;
 pub mod log;
 
 pub mod symbolic;
+
+pub mod identify;
 
 pub mod engine;
 

@@ -13,6 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["dynamics"],
     &["log"],
     &["symbolic"],
+    &["identify"],
     &["engine"],
     &["sim"],
     &["control"],

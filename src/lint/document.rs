@@ -83,6 +83,8 @@ pub(crate) struct RawJoint {
     pub kind: String,
     pub parent: String,
     pub child: String,
+    /// `<origin>`: the child frame in the parent frame (identity when absent or unreadable).
+    pub origin: Isometry3<f64>,
     /// `<axis xyz>` (default 1 0 0).
     pub axis: [f64; 3],
     pub limit: Option<RawLimit>,
@@ -279,6 +281,14 @@ impl<'t, 'i> Reader<'t, 'i> {
                 .unwrap_or_default()
                 .to_string()
         };
+        let origin = self
+            .origin(owner, node)
+            .map_or_else(Isometry3::identity, |(xyz, rpy)| {
+                Isometry3::from_parts(
+                    Translation3::from(xyz),
+                    UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
+                )
+            });
         let axis = child(node, "axis")
             .and_then(|a| self.numbers(owner, a, "xyz", Some([1.0, 0.0, 0.0])))
             .unwrap_or([1.0, 0.0, 0.0]);
@@ -308,6 +318,7 @@ impl<'t, 'i> Reader<'t, 'i> {
             parent: link_of("parent"),
             child: link_of("child"),
             name,
+            origin,
             axis,
             limit,
             damping,

@@ -37,11 +37,12 @@ use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Translation3, Vector3};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::model::ModelError;
+use crate::model::inertia_rule::{self, Flaw, Verdict};
+use crate::model::{Inertial, ModelError};
 
 use document::{RawInertial, RawLink, RawRobot};
 use geometry::{GeometryProblem, GeometryProps, MeshPaths, MeshRemark};
@@ -403,13 +404,21 @@ fn lint_text(
     linter.findings.extend(tree.problems.iter().cloned());
     let checked: Vec<&RawLink> = robot.links.iter().filter(|l| in_scope(&l.name)).collect();
     let placeholders = shared_placeholders(&checked, &tree);
+    let judged = judge_inertias(&robot, &tree);
     for link in &checked {
         let moves = tree.moves(&link.name);
         let rigid = tree
             .parent
             .get(link.name.as_str())
             .is_some_and(|j| !robot.joints[*j].moves());
-        linter.link(link, moves, rigid, placeholders.get(link.name.as_str()));
+        let verdict = judged.get(link.name.as_str());
+        linter.link(
+            link,
+            moves,
+            rigid,
+            placeholders.get(link.name.as_str()),
+            verdict,
+        );
     }
     for joint in robot
         .joints
@@ -484,6 +493,24 @@ impl<'r> Tree<'r> {
         self.ancestry(link).iter().any(|&j| self.joints[j].moves())
     }
 
+    /// The rigid body `link` belongs to: the link at the head of its chain of
+    /// fixed joints (the child of a moving joint, or the root), and `link`'s
+    /// pose in the head's frame.
+    fn rigid_head(&self, link: &'r str) -> (&'r str, Isometry3<f64>) {
+        let mut pose = Isometry3::identity();
+        let mut at = link;
+        let mut seen = HashSet::new();
+        while let Some(&j) = self.parent.get(at) {
+            let joint = &self.joints[j];
+            if joint.moves() || !seen.insert(j) {
+                break;
+            }
+            pose = joint.origin * pose;
+            at = joint.parent.as_str();
+        }
+        (at, pose)
+    }
+
     /// The links on the chain root → `tip`, and every link fixed to one of them.
     fn scope(&self, robot: &'r RawRobot, tip: &str) -> Option<HashSet<String>> {
         let tip = robot.links.iter().find(|l| l.name == tip)?;
@@ -505,6 +532,81 @@ impl<'r> Tree<'r> {
         }
         Some(set)
     }
+}
+
+/// How one link's inertia was judged by the loader's rule ([`inertia_rule`]).
+struct Judged<'r> {
+    /// Its own tensor, inside its rigid body.
+    own: Verdict,
+    /// The head link of its rigid body.
+    body: &'r str,
+    /// The links merged with the head, when the link is a moving head.
+    merged: Vec<&'r str>,
+    /// The merged tensor, when the link is a moving head whose parts all hold
+    /// (else the parts' verdicts already say what is wrong).
+    whole: Verdict,
+}
+
+/// Every link's tensor judged inside its rigid body (the links joined to it
+/// by fixed joints, merged as the dynamics sees them), and each moving
+/// body's merged tensor: the rule the loader applies.
+fn judge_inertias<'r>(robot: &'r RawRobot, tree: &Tree<'r>) -> HashMap<&'r str, Judged<'r>> {
+    let mut parts: HashMap<&str, Vec<(&str, Matrix3<f64>)>> = HashMap::new();
+    let mut merged: HashMap<&str, Inertial> = HashMap::new();
+    for link in &robot.links {
+        let Some(raw) = &link.inertial else { continue };
+        let (Some(mass), Some(inertia)) = (raw.mass, raw.inertia) else {
+            continue;
+        };
+        if mass < 0.0 {
+            continue;
+        }
+        let (head, pose) = tree.rigid_head(&link.name);
+        let frame = Isometry3::from_parts(Translation3::from(raw.com), raw.rotation());
+        let part = Inertial {
+            mass,
+            com: Vector3::zeros(),
+            inertia,
+        }
+        .transformed(&(pose * frame));
+        let body = merged.entry(head).or_insert_with(Inertial::zero);
+        *body = body.combined(&part);
+        parts.entry(head).or_default().push((&link.name, inertia));
+    }
+    let mut out = HashMap::new();
+    for (head, links) in parts {
+        let body = merged[head].inertia;
+        let verdicts: Vec<(&str, Verdict)> = links
+            .iter()
+            .map(|(name, own)| (*name, inertia_rule::judge_link(own, &body)))
+            .collect();
+        let parts_hold = verdicts
+            .iter()
+            .all(|(_, v)| !matches!(v, Verdict::Error(_)));
+        for (name, own) in verdicts {
+            let is_head = name == head;
+            let whole = if is_head && parts_hold && tree.moves(head) {
+                inertia_rule::judge_moving_body(&body)
+            } else {
+                Verdict::Holds
+            };
+            let others = if is_head {
+                links.iter().map(|l| l.0).filter(|l| *l != head).collect()
+            } else {
+                Vec::new()
+            };
+            out.insert(
+                name,
+                Judged {
+                    own,
+                    body: head,
+                    merged: others,
+                    whole,
+                },
+            );
+        }
+    }
+    out
 }
 
 /// Identity-like inertias declared identically on several moving links: link → the others.
@@ -634,7 +736,14 @@ impl Linter {
         (source, measured.props)
     }
 
-    fn link(&mut self, link: &RawLink, moves: bool, rigid: bool, shared: Option<&Vec<&str>>) {
+    fn link(
+        &mut self,
+        link: &RawLink,
+        moves: bool,
+        rigid: bool,
+        shared: Option<&Vec<&str>>,
+        judged: Option<&Judged>,
+    ) {
         let name = link.name.as_str();
         let (source, geometry) = self.geometry(link);
         let mut summary = LinkSummary {
@@ -675,6 +784,10 @@ impl Linter {
             return;
         };
         if !moves {
+            // Fixed to the root: no geometry checks, but the loader's rule.
+            if let Some(j) = judged {
+                self.inertia_rule(name, j);
+            }
             self.links.push(summary);
             return;
         }
@@ -690,6 +803,9 @@ impl Linter {
             self.links.push(summary);
             return;
         };
+        if let Some(j) = judged {
+            self.inertia_rule(name, j);
+        }
         let definite = self.check_tensor(name, &inertia, &mut summary);
         let declared = Declared {
             raw,
@@ -716,41 +832,60 @@ impl Linter {
         self.links.push(summary);
     }
 
-    /// Check 1 (definite, triangle inequality) and 2 (conditioning); true when positive definite.
+    /// Check 1: the loader's rule ([`inertia_rule`]) on the link's own
+    /// tensor inside its rigid body, and on a moving body's merged tensor.
+    fn inertia_rule(&mut self, name: &str, judged: &Judged) {
+        let code = |flaw| match flaw {
+            Flaw::NotDefinite => "inertia.not-positive-definite",
+            Flaw::Triangle => "inertia.triangle",
+        };
+        let finding = |v: &inertia_rule::Violation, severity, message: String| {
+            let m = v.moments;
+            let mut f = Finding::new(code(v.flaw), severity, message).on_link(name);
+            if v.flaw == Flaw::Triangle {
+                f.value = Some(Quantity::Number((m[0] + m[1] - m[2]) / m[2]));
+            }
+            f
+        };
+        match judged.own {
+            Verdict::Holds => {}
+            Verdict::Warning(v) => {
+                let why = format!("{}; {}", v.describe(), v.why_tiny(judged.body));
+                self.push(finding(&v, Severity::Warning, why));
+            }
+            Verdict::Error(v) => {
+                let why = format!("{}: no rigid body has them", v.describe());
+                self.push(finding(&v, Severity::Error, why));
+            }
+        }
+        if let Verdict::Error(v) | Verdict::Warning(v) = judged.whole {
+            let why = if judged.merged.is_empty() {
+                format!(
+                    "{}: a moving body needs positive principal moments that keep the triangle inequality",
+                    v.describe()
+                )
+            } else {
+                format!(
+                    "merged with links {:?}, as the dynamics sees it, is {}",
+                    judged.merged,
+                    v.describe()
+                )
+            };
+            self.push(finding(&v, Severity::Error, why));
+        }
+    }
+
+    /// Check 2 (conditioning); true when the link's own tensor is positive
+    /// definite (its comparisons with the geometry make sense).
     fn check_tensor(
         &mut self,
         name: &str,
         inertia: &Matrix3<f64>,
         summary: &mut LinkSummary,
     ) -> bool {
-        let m = inertia::principal_moments(inertia);
-        if m[0] <= 0.0 || m[0].is_nan() {
-            self.push(
-                Finding::new(
-                    "inertia.not-positive-definite",
-                    Severity::Error,
-                    format!(
-                        "principal moments {:e}, {:e}, {:e}: no rigid body has them",
-                        m[0], m[1], m[2]
-                    ),
-                )
-                .on_link(name),
-            );
+        let m = inertia_rule::principal_moments(inertia);
+        if m[0].is_nan() || m[0] <= 0.0 {
             return false;
-        }
-        let margin = (m[0] + m[1] - m[2]) / m[2];
-        if margin < -1e-9 {
-            let mut f = Finding::new(
-                "inertia.triangle",
-                Severity::Error,
-                format!(
-                    "principal moments {:e} + {:e} < {:e}: the triangle inequality fails by {:.3e} of the largest",
-                    m[0], m[1], m[2], -margin
-                ),
-            )
-            .on_link(name);
-            f.value = Some(Quantity::Number(margin));
-            self.push(f);
         }
         let kappa = m[2] / m[0];
         summary.inertia_ratio = Some(kappa);

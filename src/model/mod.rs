@@ -16,6 +16,7 @@ mod summary;
 pub use error::{ModelError, Place, WrongLength, check_len};
 pub use summary::{ArmSummary, rows3};
 
+pub mod inertia_rule;
 mod urdf_check;
 
 pub use urdf_check::MAX_XML_DEPTH;
@@ -503,6 +504,9 @@ struct Builder<'a> {
     parent: HashMap<&'a str, &'a urdf_rs::Joint>,
     root: &'a str,
     warnings: Vec<String>,
+    /// The links merged into the body being built, with their own tensors,
+    /// judged when the body is closed ([`inertia_rule`]).
+    parts: Vec<(&'a str, Matrix3<f64>)>,
 }
 
 impl<'a> Builder<'a> {
@@ -592,6 +596,7 @@ impl<'a> Builder<'a> {
             parent,
             root,
             warnings: xml.ignored.clone(),
+            parts: Vec::new(),
         };
         builder.check_cycles()?;
         Ok(builder)
@@ -721,7 +726,13 @@ impl<'a> Builder<'a> {
         path
     }
 
-    fn link_inertial(&self, name: &str, moving_primary: bool) -> Result<Inertial, ModelError> {
+    /// A link's mass properties in its frame; its tensor is kept in
+    /// `parts` for the judgement of the body it joins.
+    fn link_inertial(
+        &mut self,
+        name: &'a str,
+        moving_primary: bool,
+    ) -> Result<Inertial, ModelError> {
         let link = self.links[name];
         if !self.xml.links_with_inertial.contains(name) {
             if !moving_primary {
@@ -756,8 +767,19 @@ impl<'a> Builder<'a> {
             t.ixy, t.iyy, t.iyz, //
             t.ixz, t.iyz, t.izz,
         );
-        let at = self.xml.place("link", name, "inertia");
-        check_inertia((&self.file, at), name, &local, moving_primary)?;
+        if !local.iter().all(|v| v.is_finite()) {
+            return Err(self.bad_inertia(
+                name,
+                inertia_rule::Violation {
+                    flaw: inertia_rule::Flaw::NotDefinite,
+                    moments: inertia_rule::principal_moments(&local),
+                    size: f64::NAN,
+                    relative: f64::NAN,
+                }
+                .describe(),
+            ));
+        }
+        self.parts.push((name, local));
         let pose = pose_to_isometry(&i.origin);
         Ok(Inertial {
             mass: m,
@@ -948,6 +970,7 @@ impl<'a> Builder<'a> {
             if Self::is_moving(joint) {
                 // Close the current body: everything off the chain at `link`.
                 self.absorb_subtree(&mut body, link, pose, Some(joint.name.as_str()))?;
+                self.judge_body(&body, !bodies.is_empty())?;
                 bodies.push(body);
                 let origin = pose * pose_to_isometry(&joint.origin);
                 joints.push(self.chain_joint(joint, origin)?);
@@ -970,6 +993,7 @@ impl<'a> Builder<'a> {
             }
         }
         self.absorb_subtree(&mut body, link, pose, None)?;
+        self.judge_body(&body, true)?;
         bodies.push(body);
         self.check_finite(&joints, &bodies, &pose)?;
         Ok(ArmModel {
@@ -984,6 +1008,49 @@ impl<'a> Builder<'a> {
             locks: self.options.locks.clone(),
             description: text.into(),
         })
+    }
+
+    fn bad_inertia(&self, link: &str, reason: String) -> ModelError {
+        ModelError::BadInertia {
+            file: self.file.clone(),
+            at: self.xml.place("link", link, "inertia"),
+            link: link.to_string(),
+            reason,
+        }
+    }
+
+    /// Judges the tensors of the links merged into `body` against its merged
+    /// tensor, and that tensor itself when the body `moves` (the rule of
+    /// [`inertia_rule`]); a negligible flaw becomes a warning.
+    fn judge_body(&mut self, body: &Body, moves: bool) -> Result<(), ModelError> {
+        use inertia_rule::Verdict;
+        let merged = &body.inertial.inertia;
+        for (link, own) in std::mem::take(&mut self.parts) {
+            match inertia_rule::judge_link(&own, merged) {
+                Verdict::Holds => {}
+                Verdict::Warning(v) => self.warnings.push(format!(
+                    "link '{link}': inertia {}; {}",
+                    v.describe(),
+                    v.why_tiny(&body.name)
+                )),
+                Verdict::Error(v) => return Err(self.bad_inertia(link, v.describe())),
+            }
+        }
+        if moves
+            && let Verdict::Error(v) | Verdict::Warning(v) = inertia_rule::judge_moving_body(merged)
+        {
+            let reason = if body.merged.is_empty() {
+                v.describe()
+            } else {
+                format!(
+                    "merged with links {:?}, as the dynamics sees it, is {}",
+                    body.merged,
+                    v.describe()
+                )
+            };
+            return Err(self.bad_inertia(&body.name, reason));
+        }
+        Ok(())
     }
 
     /// Every number is finite as it enters; their sums and products can still
@@ -1086,59 +1153,4 @@ pub fn pose_to_isometry(pose: &urdf_rs::Pose) -> Isometry3<f64> {
         Translation3::new(x, y, z),
         UnitQuaternion::from_euler_angles(r, p, yaw),
     )
-}
-
-/// Rejects an inertia that is not symmetric positive (semi-)definite or whose
-/// principal moments break the triangle inequality.
-fn check_inertia(
-    (file, at): (&str, Place),
-    link: &str,
-    inertia: &Matrix3<f64>,
-    strict: bool,
-) -> Result<(), ModelError> {
-    let finite = inertia.iter().all(|v| v.is_finite());
-    // Eigenvalues of the tensor over its largest entry (no overflow for
-    // 1e300 kg·m²), with a bounded iteration; scaled back for the checks.
-    let largest = inertia.amax();
-    let unit = if largest > 0.0 && finite {
-        inertia / largest
-    } else {
-        Matrix3::zeros()
-    };
-    let eig = unit
-        .try_symmetric_eigen(f64::EPSILON, 1000)
-        .map_or(Vector3::repeat(f64::NAN), |e| e.eigenvalues * largest);
-    let mut m = [eig[0], eig[1], eig[2]];
-    m.sort_by(f64::total_cmp);
-    let scale = m[2].abs().max(f64::MIN_POSITIVE);
-    let finite = finite && m.iter().all(|v| v.is_finite());
-    let definite = if strict {
-        m[0] > 0.0
-    } else {
-        m[0] >= -1e-12 * scale
-    };
-    if !finite || !definite {
-        return Err(ModelError::BadInertia {
-            file: file.to_string(),
-            at,
-            link: link.to_string(),
-            reason: format!(
-                "not positive definite: principal moments {:.6e}, {:.6e}, {:.6e}",
-                m[0], m[1], m[2]
-            ),
-        });
-    }
-    // Rounding of a printed value can make a thin rod or disc miss by a hair.
-    if m[0] + m[1] < m[2] * (1.0 - 1e-9) {
-        return Err(ModelError::BadInertia {
-            file: file.to_string(),
-            at,
-            link: link.to_string(),
-            reason: format!(
-                "principal moments {:.6e} + {:.6e} < {:.6e} break the triangle inequality",
-                m[0], m[1], m[2]
-            ),
-        });
-    }
-    Ok(())
 }

@@ -158,3 +158,45 @@ fn a_flaw_large_for_its_body_is_still_an_error_in_both() {
         "{v}"
     );
 }
+
+#[test]
+fn a_gripper_names_its_branch_point_first_and_it_works_as_tip() {
+    let file = "tests/fixtures/erd/panda.urdf";
+    let err = stderr_of(&["info", file], 1);
+    let branch = err.find("branch at link 'panda_hand'").expect(&err);
+    let leaf = err.find("panda_leftfinger").expect(&err);
+    assert!(branch < leaf, "{err}");
+    assert!(
+        err.contains("--tip panda_hand") && err.contains("--lock JOINT=VALUE"),
+        "{err}"
+    );
+    assert!(
+        err.contains("\"panda_finger_joint1\", \"panda_finger_joint2\""),
+        "{err}"
+    );
+    let v = json(&["info", file, "--tip", "panda_hand", "--json"], 0);
+    assert_eq!(v["dof"], 7);
+    let v = json(
+        &[
+            "info",
+            file,
+            "--tip",
+            "panda_hand",
+            "--lock",
+            "panda_finger_joint1=0.04",
+            "--json",
+        ],
+        0,
+    );
+    assert_eq!(v["dof"], 7);
+    // TIAGo's four fingertips branch at its palm.
+    let err = stderr_of(&["info", TIAGO], 1);
+    assert!(err.contains("branch at link 'hand_palm_link'"), "{err}");
+}
+
+#[test]
+fn an_empty_robot_says_it_has_no_links() {
+    let err = stderr_of(&["info", "tests/fixtures/erd/ur3_empty.urdf"], 1);
+    assert!(err.contains("no links"), "{err}");
+    assert!(!err.contains("cycle"), "{err}");
+}

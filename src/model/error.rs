@@ -133,13 +133,23 @@ pub enum ModelError {
     },
     /// The default tip rule found several leaves.
     #[error(
-        "{file}: several leaf links end a chain of moving joints, choose one with --tip: {candidates:?}"
+        "{file}: several leaf links end a chain of moving joints; they branch at link '{branch}': take it as the tip (--tip {branch}), and the moving joints below it, {below:?}, are locked at 0 (set each with --lock JOINT=VALUE); or choose one leaf with --tip: {candidates:?}"
     )]
     AmbiguousTip {
         /// The file.
         file: String,
         /// The candidates.
         candidates: Vec<String>,
+        /// The deepest link every candidate's chain passes through (a wrist, a hand).
+        branch: String,
+        /// The moving joints below `branch`, document order.
+        below: Vec<String>,
+    },
+    /// The robot has no link at all.
+    #[error("{file}: the robot has no links (an empty <robot>): nothing to load")]
+    NoLinks {
+        /// The file.
+        file: String,
     },
     /// No moving joint between the root and the tip.
     #[error("{file}: no moving joint between the root and link '{tip}'")]

@@ -517,6 +517,9 @@ impl<'a> Builder<'a> {
         options: &'a LoadOptions,
     ) -> Result<Self, ModelError> {
         let file = file.to_string();
+        if robot.links.is_empty() {
+            return Err(ModelError::NoLinks { file });
+        }
         let mut links = HashMap::new();
         for link in &robot.links {
             if links.insert(link.name.as_str(), link).is_some() {
@@ -690,9 +693,13 @@ impl<'a> Builder<'a> {
             });
         };
         if candidates.iter().any(|c| c.2 != body) {
+            let leaves: Vec<&str> = candidates.iter().map(|c| c.0).collect();
+            let branch = self.branch_point(&leaves);
             return Err(ModelError::AmbiguousTip {
                 file: self.file.clone(),
-                candidates: candidates.iter().map(|c| c.0.to_string()).collect(),
+                candidates: leaves.iter().map(|l| l.to_string()).collect(),
+                branch: branch.to_string(),
+                below: self.moving_below(branch),
             });
         }
         // The first of the deepest, in document order.
@@ -712,6 +719,46 @@ impl<'a> Builder<'a> {
             ));
         }
         Ok(tip)
+    }
+
+    /// The deepest link on every one of `leaves`' chains from the root.
+    fn branch_point(&self, leaves: &[&'a str]) -> &'a str {
+        let chains: Vec<Vec<&'a str>> = leaves
+            .iter()
+            .map(|leaf| {
+                std::iter::once(self.root)
+                    .chain(self.path_to(leaf).iter().map(|j| j.child.link.as_str()))
+                    .collect()
+            })
+            .collect();
+        let mut branch = self.root;
+        for (k, link) in chains.first().into_iter().flatten().enumerate() {
+            if chains.iter().all(|c| c.get(k) == Some(link)) {
+                branch = link;
+            } else {
+                break;
+            }
+        }
+        branch
+    }
+
+    /// The moving joints in the subtree below `link`, document order.
+    fn moving_below(&self, link: &'a str) -> Vec<String> {
+        let mut inside = HashSet::from([link]);
+        let mut stack = vec![link];
+        while let Some(l) = stack.pop() {
+            for edge in self.children.get(l).into_iter().flatten() {
+                if inside.insert(edge.child) {
+                    stack.push(edge.child);
+                }
+            }
+        }
+        self.robot
+            .joints
+            .iter()
+            .filter(|j| Self::is_moving(j) && inside.contains(j.parent.link.as_str()))
+            .map(|j| j.name.clone())
+            .collect()
     }
 
     /// The joints from the root to `tip`, root first.

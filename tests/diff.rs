@@ -122,11 +122,9 @@ fn plant(cause: Cause, p: usize) -> TestArm {
             part.rpy = rpy_of(fixed_axis(part.rpy) * UnitQuaternion::from_axis_angle(&axis, 0.3));
         }
         Cause::FixedJointMerge => b.payload_rpy = [0.0; 3],
-        Cause::Mass => part.mass *= 1.5,
-        Cause::Com => part.com[1] += 0.03,
-        Cause::Inertia => part.inertia[2] *= 1.3,
         Cause::DegreesRadians => part.limits = part.limits.map(f64::to_degrees),
-        Cause::DampingDropped => part.damping = 0.0,
+        Cause::DampingDefault => part.damping = diff::causes::RAPIER_DEFAULT_DAMPING,
+        Cause::DampingChanged => part.damping = 0.0,
         Cause::Armature | Cause::Unknown => unreachable!("planted through the reading"),
     }
     b
@@ -163,11 +161,9 @@ fn each_planted_cause_is_found_at_its_body() {
         (Cause::AxisSign, 3),
         (Cause::JointZeroOffset, 2),
         (Cause::FixedJointMerge, 1),
-        (Cause::Mass, 0),
-        (Cause::Com, 3),
-        (Cause::Inertia, 2),
         (Cause::DegreesRadians, 1),
-        (Cause::DampingDropped, 3),
+        (Cause::DampingDefault, 2),
+        (Cause::DampingChanged, 3),
     ];
     for (cause, p) in planted {
         let b_model = load(&plant(cause, p).urdf(), "B");
@@ -188,6 +184,40 @@ fn each_planted_cause_is_found_at_its_body() {
             d.tried
         );
     }
+}
+
+#[test]
+fn another_mass_com_or_inertia_is_listed_with_cause_unknown() {
+    // A cause that would only restate the quantity is "unknown".
+    let a_text = TestArm::new().urdf();
+    let a = load(&a_text, "A");
+    let states = States::sample(&a, 8, 3);
+    let mut b_arm = TestArm::new();
+    b_arm.parts[0].mass *= 1.5;
+    b_arm.parts[3].com[1] += 0.03;
+    let b_model = load(&b_arm.urdf(), "B");
+    let b = read_urdf(&b_model, &states.states).unwrap();
+    let report = diff_pair(&a_text, &b, &a, &states);
+    let d = report.first_divergence.as_ref().unwrap();
+    assert_eq!(
+        (d.body.as_str(), d.quantity, d.cause),
+        ("link1", "mass", Cause::Unknown)
+    );
+    // Both planted bodies are listed, in body order, link4's com among them.
+    let listed: Vec<(&str, &str)> = report
+        .divergences
+        .iter()
+        .map(|d| (d.body.as_str(), d.quantity))
+        .collect();
+    assert_eq!(listed.first(), Some(&("link1", "mass")), "{listed:?}");
+    assert!(listed.contains(&("link4", "com")), "{listed:?}");
+    assert!(
+        report
+            .divergences
+            .iter()
+            .filter(|d| d.body == "link4" && d.quantity == "com")
+            .all(|d| d.cause == Cause::Unknown)
+    );
 }
 
 #[test]
@@ -277,4 +307,54 @@ fn diff_of_two_files_prints_the_json_shape_and_exits_3() {
         (Some(true), true)
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn map_takes_a_rule_refuses_empty_or_unused_pairs_and_carries_the_tip_only_when_b_has_it() {
+    let dir = std::env::temp_dir().join(format!("armcheck-diff-map-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let a_text = TestArm::new().urdf();
+    // B: every joint and link renamed; A's tip link4 is arm_link4 there.
+    let b_text = a_text
+        .replace("name=\"j", "name=\"arm_j")
+        .replace("\"link", "\"arm_link");
+    let (pa, pb) = (dir.join("a.urdf"), dir.join("b.urdf"));
+    std::fs::write(&pa, &a_text).unwrap();
+    std::fs::write(&pb, &b_text).unwrap();
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
+            .arg("diff")
+            .arg(&pa)
+            .arg(&pb)
+            .args(["--states", "4", "--json"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // The rule maps j1…j4; link4 is not in B, so B's own default tip is taken.
+    let out = run(&["--map", "j*=arm_j*"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["agree"], true);
+    assert_eq!(v["joints"][3]["name_b"], "arm_j4");
+    for (args, status, culprit) in [
+        (&["--map", "="][..], 2, "names no joint"),
+        (&["--map", "j1="][..], 2, "names no joint"),
+        (
+            &["--map", "nosuch=other"][..],
+            1,
+            "no joint or link 'nosuch'",
+        ),
+        (&["--map", "x*=arm_x*"][..], 1, "matching the rule"),
+    ] {
+        let out = run(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(status), "{args:?}: {err}");
+        assert!(err.contains(culprit), "{args:?}: {err}");
+    }
 }

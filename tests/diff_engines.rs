@@ -77,7 +77,7 @@ mod engines {
         let d = r.first_divergence.as_ref().unwrap();
         assert_eq!(
             (d.body.as_str(), d.quantity, d.cause),
-            ("shoulder_link", "mass", Cause::Mass)
+            ("shoulder_link", "mass", Cause::Unknown)
         );
         assert_eq!(d.b, serde_json::json!(5.0));
         // upper_arm_link (8.393 kg) is left alone.
@@ -97,7 +97,7 @@ mod engines {
         // <dynamics> ignored: Rapier's default multibody damping 0.1 stays.
         assert_eq!(
             (first.body.as_str(), first.quantity, first.cause),
-            ("shoulder_link", "damping", Cause::DampingDropped)
+            ("shoulder_link", "damping", Cause::DampingDefault)
         );
         for body in [
             "upper_arm_link",

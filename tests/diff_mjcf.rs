@@ -188,7 +188,7 @@ fn a_cause_planted_in_the_mjcf_is_found_at_its_body() {
             },
             "forearm_link",
             "mass",
-            "mass",
+            "unknown",
         ),
         (
             "axis",

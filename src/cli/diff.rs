@@ -24,7 +24,8 @@ pub struct DiffArgs {
     /// Tip link of A's chain (B's is its mapped name).
     #[arg(long, value_name = "LINK")]
     pub tip: Option<String>,
-    /// A name in A and its name in B (repeatable), e.g. --map shoulder=joint1.
+    /// A name in A and its name in B (repeatable), e.g. --map shoulder=joint1,
+    /// or a rule for renamed joints and links with one `*` a side, e.g. --map 'panda_*=fr3_*'.
     #[arg(long = "map", value_name = "NAME_A=NAME_B", value_parser = parse_pair)]
     pub map: Vec<(String, String)>,
     /// Sampled states for poses and terms.
@@ -48,7 +49,13 @@ fn parse_pair(s: &str) -> Result<(String, String), String> {
     let (a, b) = s
         .split_once('=')
         .ok_or_else(|| format!("'{s}' is not NAME_A=NAME_B"))?;
-    Ok((a.trim().to_string(), b.trim().to_string()))
+    let (a, b) = (a.trim(), b.trim());
+    if a.is_empty() || b.is_empty() {
+        return Err(format!(
+            "'{s}' names no joint: give NAME_A=NAME_B (or a rule PREFIX_A*=PREFIX_B*)"
+        ));
+    }
+    Ok((a.to_string(), b.to_string()))
 }
 
 fn table(r: &DiffReport) -> String {
@@ -101,6 +108,7 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let model = ArmModel::from_urdf_str(&text, &file, &options)?;
     let states = States::sample(&model, args.states, args.seed);
     let map = NameMap(args.map.clone());
+    map.check(&model)?;
     let b = match (&args.b, args.engine.as_deref()) {
         (Some(path), None) => diff::read_description_file(path, &model, &options, &states, &map)?,
         (None, Some(engine)) => engine_reading(engine, &text, &model, &states, args)?,

@@ -2,7 +2,7 @@
 //! body or joint, and the test that keeps a cause only when the edited A
 //! agrees with B at that body.
 
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use super::{DiffError, NameMap, Reading, States, compare, read_urdf};
@@ -23,21 +23,23 @@ pub enum Cause {
     /// A fixed joint merged (or an empty fixed link squeezed out) without its
     /// rotation, or without its whole origin.
     FixedJointMerge,
-    /// Another mass.
-    Mass,
-    /// Another centre of mass.
-    Com,
-    /// Another inertia tensor.
-    Inertia,
     /// Joint limits converted between degrees and radians.
     DegreesRadians,
-    /// `<dynamics damping>` ignored (none, or the reader's default, instead).
-    DampingDropped,
+    /// `<dynamics damping>` ignored and the engine's default damping in its
+    /// place: [`RAPIER_DEFAULT_DAMPING`] (rapier3d-urdf 0.36 ignores `<dynamics>`).
+    DampingDefault,
+    /// Another damping than the file's, not an engine default.
+    DampingChanged,
     /// Armature (rotor inertia) added on M's diagonal.
     Armature,
-    /// None of the above reproduces B.
+    /// None of the above reproduces B (a cause that would only restate the
+    /// quantity, such as another mass, is this).
     Unknown,
 }
+
+/// The damping Rapier gives every free angular degree of freedom of a
+/// multibody joint (rapier3d's `multibody_joint.rs`, `default_damping`).
+pub const RAPIER_DEFAULT_DAMPING: f64 = 0.1;
 
 impl Cause {
     /// The causes that can make `quantity` differ, most specific first.
@@ -46,12 +48,11 @@ impl Cause {
         match quantity {
             "axis" => &[AxisSign, RpyConvention, FixedJointMerge],
             "limits" => &[DegreesRadians],
-            "damping" => &[DampingDropped],
+            "damping" => &[DampingDefault, DampingChanged],
             "armature" => &[Armature],
             "pose" => &[RpyConvention, JointZeroOffset, FixedJointMerge],
-            "mass" => &[Mass],
-            "com" => &[FixedJointMerge, Com],
-            "inertia" => &[InertialRotationDropped, FixedJointMerge, Inertia],
+            "com" => &[FixedJointMerge],
+            "inertia" => &[InertialRotationDropped, FixedJointMerge],
             "pose-at-q" => &[AxisSign, JointZeroOffset, RpyConvention],
             _ => &[],
         }
@@ -120,7 +121,6 @@ fn edits(
         return Vec::new();
     };
     let body = &model.bodies[i + 1];
-    let lone = body.merged.is_empty();
     let one = |f: &dyn Fn(&mut urdf_rs::Robot) -> bool| {
         let mut r = robot.clone();
         if f(&mut r) { vec![r] } else { Vec::new() }
@@ -201,44 +201,6 @@ fn edits(
             })
             .flatten()
             .collect(),
-        Cause::Mass => one(&|r| {
-            let Some(l) = link_index(r, &body.name) else {
-                return false;
-            };
-            let m = &mut r.links[l].inertial.mass.value;
-            *m += bb.mass - ba.mass;
-            *m > 0.0
-        }),
-        Cause::Com => one(&|r| {
-            let Some(l) = link_index(r, &body.name) else {
-                return false;
-            };
-            let local = ba.pose.inverse() * bb.com;
-            r.links[l].inertial.origin.xyz = urdf_rs::Vec3(local.coords.into());
-            lone
-        }),
-        Cause::Inertia => one(&|r| {
-            let Some(l) = link_index(r, &body.name) else {
-                return false;
-            };
-            let rot = ba.pose.rotation.to_rotation_matrix();
-            let local: Matrix3<f64> = rot.matrix().transpose() * bb.inertia * rot.matrix();
-            let inertial = &mut r.links[l].inertial;
-            let keep = inertial.origin.xyz;
-            inertial.origin = urdf_rs::Pose {
-                xyz: keep,
-                rpy: urdf_rs::Vec3([0.0; 3]),
-            };
-            inertial.inertia = urdf_rs::Inertia {
-                ixx: local[(0, 0)],
-                ixy: local[(0, 1)],
-                ixz: local[(0, 2)],
-                iyy: local[(1, 1)],
-                iyz: local[(1, 2)],
-                izz: local[(2, 2)],
-            };
-            lone
-        }),
         Cause::DegreesRadians => [std::f64::consts::PI / 180.0, 180.0 / std::f64::consts::PI]
             .into_iter()
             .filter_map(|scale| {
@@ -249,9 +211,14 @@ fn edits(
                 (limit.lower != 0.0 || limit.upper != 0.0).then_some(r)
             })
             .collect(),
-        Cause::DampingDropped => {
-            // The file's damping ignored: the reader's own value (0, or a default) instead.
+        Cause::DampingDefault | Cause::DampingChanged => {
+            // The file's damping replaced by B's: Rapier's default (within
+            // f32 rounding, 1.5e-9 for 0.1), or another value.
             let theirs = b.joints[k].damping;
+            let default = (theirs - RAPIER_DEFAULT_DAMPING).abs() <= 1e-6;
+            if default != (cause == Cause::DampingDefault) {
+                return Vec::new();
+            }
             one(&|r| {
                 let d = r.joints[jm].dynamics.get_or_insert(urdf_rs::Dynamics {
                     damping: 0.0,

@@ -189,9 +189,22 @@ impl States {
     }
 }
 
-/// Names in A mapped to names in B (`--map A=B`); unmapped names stay.
+/// Names in A mapped to names in B (`--map A=B`); unmapped names stay. A
+/// pair whose two sides each hold one `*` is a rule for renamed joints and
+/// links: `panda_*=fr3_*` maps `panda_joint1` to `fr3_joint1` (exact pairs first).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct NameMap(pub Vec<(String, String)>);
+
+/// `name` through the rule `from=to` (one `*` on each side), if it matches.
+fn through_rule(name: &str, from: &str, to: &str) -> Option<String> {
+    let (prefix, suffix) = from.split_once('*')?;
+    let (to_prefix, to_suffix) = to.split_once('*')?;
+    if suffix.contains('*') || to_suffix.contains('*') || name.len() < prefix.len() + suffix.len() {
+        return None;
+    }
+    let middle = name.strip_prefix(prefix)?.strip_suffix(suffix)?;
+    Some(format!("{to_prefix}{middle}{to_suffix}"))
+}
 
 impl NameMap {
     /// B's name for A's `name`.
@@ -199,7 +212,48 @@ impl NameMap {
         self.0
             .iter()
             .find(|(a, _)| a == name)
-            .map_or_else(|| name.to_string(), |(_, b)| b.clone())
+            .map(|(_, b)| b.clone())
+            .or_else(|| self.0.iter().find_map(|(a, b)| through_rule(name, a, b)))
+            .unwrap_or_else(|| name.to_string())
+    }
+
+    /// Refuses a pair with an empty side, and one (or a rule) that names no
+    /// joint or link of A: a misspelt map would otherwise be silently unused.
+    pub fn check(&self, a: &ArmModel) -> Result<(), DiffError> {
+        let names: Vec<&str> = a
+            .joints
+            .iter()
+            .map(|j| j.name.as_str())
+            .chain(
+                a.bodies
+                    .iter()
+                    .flat_map(|b| std::iter::once(&b.name).chain(&b.merged))
+                    .map(String::as_str),
+            )
+            .chain(std::iter::once(a.tip.as_str()))
+            .collect();
+        for (from, to) in &self.0 {
+            if from.is_empty() || to.is_empty() {
+                return Err(DiffError::Usage(format!(
+                    "--map {from}={to}: give NAME_A=NAME_B (or a rule PREFIX_A*=PREFIX_B*), both sides non-empty"
+                )));
+            }
+            let used = names
+                .iter()
+                .any(|n| n == from || through_rule(n, from, to).is_some());
+            if !used {
+                return Err(DiffError::Usage(format!(
+                    "--map {from}={to}: A ({}) has no joint or link '{from}'{}",
+                    a.source,
+                    if from.contains('*') {
+                        " matching the rule"
+                    } else {
+                        ""
+                    }
+                )));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -697,7 +751,7 @@ fn read_urdf_text(
     states: &States,
     map: &NameMap,
 ) -> Result<Reading, DiffError> {
-    let options_b = LoadOptions {
+    let mut options_b = LoadOptions {
         tip: Some(map.to_b(&a.tip)),
         locks: options
             .locks
@@ -706,7 +760,14 @@ fn read_urdf_text(
             .collect(),
         ..options.clone()
     };
-    let model_b = ArmModel::from_urdf_str(text, file, &options_b)?;
+    // A's tip is B's only when B has a link of that name; else B's default.
+    let model_b = match ArmModel::from_urdf_str(text, file, &options_b) {
+        Err(crate::ModelError::UnknownTip { .. }) => {
+            options_b.tip = None;
+            ArmModel::from_urdf_str(text, file, &options_b)?
+        }
+        other => other?,
+    };
     let names: Vec<String> = model_b.joints.iter().map(|j| j.name.clone()).collect();
     let reordered = states.reordered(&names, map).ok_or_else(|| {
         DiffError::Usage(format!(

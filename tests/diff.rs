@@ -351,6 +351,11 @@ fn map_takes_a_rule_refuses_empty_or_unused_pairs_and_carries_the_tip_only_when_
             "no joint or link 'nosuch'",
         ),
         (&["--map", "x*=arm_x*"][..], 1, "matching the rule"),
+        (
+            &["--map", "j*=arm_j*", "--map", "j1=arm_j2"][..],
+            1,
+            "joints 'j1' and 'j2' both 'arm_j2'",
+        ),
     ] {
         let out = run(args);
         let err = String::from_utf8_lossy(&out.stderr);

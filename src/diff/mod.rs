@@ -770,10 +770,22 @@ fn read_urdf_text(
     };
     let names: Vec<String> = model_b.joints.iter().map(|j| j.name.clone()).collect();
     let reordered = states.reordered(&names, map).ok_or_else(|| {
-        DiffError::Usage(format!(
-            "{file}: its chain's joints {names:?} are not A's joints {:?} (mapped with --map)",
-            states.joints
-        ))
+        let mapped: Vec<String> = states.joints.iter().map(|n| map.to_b(n)).collect();
+        // Two of A's joints mapped onto one name of B: say which, lists once.
+        let collision = mapped.iter().enumerate().find_map(|(k, m)| {
+            mapped[..k]
+                .iter()
+                .position(|e| e == m)
+                .map(|first| (&states.joints[first], &states.joints[k], m))
+        });
+        DiffError::Usage(match collision {
+            Some((x, y, m)) => format!(
+                "{file}: --map makes A's joints '{x}' and '{y}' both '{m}'; B's chain joints are {names:?}"
+            ),
+            None => format!(
+                "{file}: its chain's joints {names:?} are not A's joints mapped with --map, {mapped:?}"
+            ),
+        })
     })?;
     read_urdf(&model_b, &reordered)
 }

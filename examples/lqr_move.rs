@@ -2,9 +2,12 @@
 //! and the Rapier multibody), with the metrics of each run.
 //!
 //! `cargo run --release --example lqr_move [-- ARM.urdf]`: from the middle of
-//! the joint ranges (0 where unlimited) to 0.3 rad (3 cm) away on every joint.
+//! the joint ranges (0 where unlimited) to 0.3 rad (3 cm) away on every joint,
+//! with the weights `simulate` takes by default (the paper's on the paper's
+//! arm, the arm's own on any other) and the time step shortened if the loop
+//! asks for it.
 
-use armcheck::scenario::{ControllerKind, MoveSetup, PlantKind, run_moves};
+use armcheck::scenario::{ControllerKind, MoveSetup, PlantKind, choose_step, run_moves};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::DVector;
 
@@ -35,11 +38,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut setup = MoveSetup::new(start.clone(), start + step);
     setup.duration = 2.0;
+    armcheck::paper::default_weights(&arm, &mut setup)?;
+    let controllers = [ControllerKind::Lqr];
+    let step = choose_step(&arm, &setup, &controllers)?;
+    setup.dt = step.dt;
+    println!("LQR weights: {}", setup.weight_rule.text());
+    println!("{}", step.text());
     let runs = run_moves(
         &arm,
         &setup,
         &[PlantKind::Analytic, PlantKind::Rapier],
-        &[ControllerKind::Lqr],
+        &controllers,
     )?;
     for run in &runs {
         for (j, m) in run.metrics.joints.iter().enumerate() {

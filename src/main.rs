@@ -23,7 +23,7 @@ use armcheck::models::{self, ModelTerms};
 use armcheck::paper::{self, Branch, experiment, position_ik, report};
 use armcheck::scenario::{
     ControllerKind, CsvFolder, Gains, LqrReport, MoveSetup, PlantKind, Recording, SimulateReport,
-    design_lqr, limit_violations, run_moves, write_runs,
+    WeightRule, choose_step, csv_stride, design_lqr, limit_violations, run_moves, write_runs,
 };
 use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
@@ -135,6 +135,9 @@ impl Design {
     ) -> Result<MoveSetup, Failure> {
         let mut setup = MoveSetup::new(start, goal);
         setup.weights = self.weights(model.dof())?;
+        if self.q_diag.is_some() || self.r_diag.is_some() {
+            setup.weight_rule = WeightRule::Given;
+        }
         setup.model = models::by_name_in(registry, &self.model)?;
         setup.saturation = self.saturation;
         Ok(setup)
@@ -279,9 +282,9 @@ enum Command {
         /// Write CSV runs and SVG figures here (streamed as the runs go).
         #[arg(long = "out", value_name = "DIR")]
         out_dir: Option<PathBuf>,
-        /// Write every N-th sample of each run to its CSV (and the last); 1 writes all.
-        #[arg(long, value_name = "N", default_value = "1", allow_hyphen_values = true, value_parser = sample_stride)]
-        every: usize,
+        /// Write every N-th sample of each run to its CSV (and the last); 1 writes all (default: the stride that keeps the move's CSVs within about 10 MB).
+        #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = sample_stride)]
+        every: Option<usize>,
         #[command(flatten)]
         design: Design,
         #[command(flatten)]
@@ -862,15 +865,28 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         "controller",
         [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
     )?;
+    if setup.weight_rule == WeightRule::Paper {
+        paper::default_weights(&model, &mut setup)?;
+    }
+    let step = choose_step(&model, &setup, &controllers)?;
+    setup.dt = step.dt;
     let staged = out_dir.as_deref().map(OutputDir::new).transpose()?;
-    setup.recording = recording(staged.as_ref(), *every);
+    setup.recording = recording(staged.as_ref(), 1);
+    let samples = setup.recording.samples(setup.dt, setup.duration)?;
+    let runs_in_all = plants.len() * controllers.len();
+    let every = staged
+        .as_ref()
+        .map(|_| every.unwrap_or_else(|| csv_stride(runs_in_all, samples, model.dof())));
+    if let (Some(csv), Some(n)) = (setup.recording.csv.as_mut(), every) {
+        csv.every = n;
+    }
     let runs = run_moves(&model, &setup, &plants, &controllers)?;
     let files = match staged {
         Some(dir) => write_runs(dir, &setup, &runs)?,
         None => Vec::new(),
     };
-    let gains = Gains::of(&model, &setup)?;
-    let report = SimulateReport::new(&setup, &runs, gains.clone(), &files);
+    let gains = Gains::of_controllers(&model, &setup, &controllers)?;
+    let report = SimulateReport::new(&setup, &runs, gains.clone(), step.clone(), every, &files);
     emit(out, &report, |_| {
         let mut t = format!(
             "move [{}] → [{}], dt {} s, {} s\n",
@@ -879,6 +895,13 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
             setup.dt,
             setup.duration
         );
+        if report.weights.is_some() {
+            t += &format!("LQR weights: {}\n", setup.weight_rule.text());
+        }
+        t += &format!("{}\n", step.text());
+        if let Some(n) = every {
+            t += &format!("CSV: every {n}-th sample of each run (and the last)\n");
+        }
         t += &format!(
             "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14}\n",
             "plant", "ctrl", "joint", "settling s", "overshoot %", "peak τ or f"
@@ -895,8 +918,11 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
                     r.plant.name(),
                     r.controller,
                     j + 1,
-                    m.settling_time_s
-                        .map_or("never".into(), |v| format!("{v:.3}")),
+                    match m.settling_time_s {
+                        Some(v) => format!("{v:.3}"),
+                        None if m.step == 0.0 => "no move".into(),
+                        None => "never".into(),
+                    },
                     m.overshoot_pct.map_or("—".into(), |v| format!("{v:.2}")),
                     m.peak_torque_nm
                 );

@@ -53,7 +53,7 @@ impl Linearization {
 }
 
 /// The joint damping D (diagonal) of the model.
-fn damping(model: &ArmModel) -> DVector<f64> {
+pub(crate) fn damping(model: &ArmModel) -> DVector<f64> {
     DVector::from_iterator(model.dof(), model.joints.iter().map(|j| j.damping))
 }
 

@@ -12,11 +12,13 @@ pub mod lqr;
 pub mod lyapunov;
 pub mod pid;
 pub mod riccati;
+pub mod weights;
 
 pub use linearize::{Linearization, linearize_analytic, linearize_numeric};
 pub use lqr::{Lqr, LqrWeights};
 pub use pid::{Pid, PidGains, PidTuning};
 pub use riccati::{CareError, CareSolution, solve_care};
+pub use weights::ArmWeights;
 
 /// Why a controller could not be designed.
 #[derive(Debug, Error, Clone, PartialEq)]

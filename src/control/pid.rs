@@ -11,9 +11,10 @@
 //! is clamped, its integral is frozen if the error would push the output
 //! further into the limit. Without saturation the integral always runs.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 
-use super::{ControlError, TorqueLimits, check_len};
+use super::riccati::eigenvalues;
+use super::{ControlError, Linearization, TorqueLimits, check_len};
 use crate::dynamics::Dynamics;
 use crate::sim::{Controller, State};
 
@@ -28,11 +29,16 @@ pub struct PidGains {
     pub kd: DVector<f64>,
 }
 
-/// The default tuning rule: every joint, taken alone with its inertia M_ii(q*),
-/// gets the closed loop M_ii s³ + Kd s² + Kp s + Ki with
-/// Kp = M_ii ω², Kd = 2ζ M_ii ω, Ki = Kp ω / integral_ratio, i.e. a
-/// second-order pair of natural frequency ω and damping ζ plus an integral
-/// corner integral_ratio times slower.
+/// The default tuning rule: every joint, taken alone with its inertia
+/// M_ii(q*) and its URDF damping d_i, gets the closed loop
+/// M_ii s³ + (Kd + d_i) s² + Kp s + Ki with
+/// Kp = M_ii ω², Kd = 2ζ M_ii ω − d_i, Ki = Kp ω / integral_ratio, i.e. a
+/// second-order pair of natural frequency ω and damping ζ (the URDF's
+/// damping counted in) plus an integral corner integral_ratio times slower.
+/// A joint whose own damping exceeds 2ζ M_ii ω (the xArm7's wrist: d/M =
+/// 1.5e4 /s) gets Kd = 0 and Kp = d_i ω / (2ζ) instead, the same ratio of
+/// stiffness to damping: its slow pole stays near −ω/(2ζ) rather than
+/// −M_ii ω²/d_i (a time constant of 150 s there under Kp = M_ii ω²).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidTuning {
     /// Target natural frequency ω (rad/s).
@@ -59,29 +65,70 @@ impl Default for PidTuning {
 }
 
 impl PidGains {
-    /// Gains by `tuning` from the diagonal of M(q*).
+    /// Gains by `tuning` from the diagonal of M(q*), without damping.
     pub fn from_inertia(mass_matrix: &DMatrix<f64>, tuning: &PidTuning) -> Self {
+        Self::from_inertia_and_damping(mass_matrix, &DVector::zeros(mass_matrix.nrows()), tuning)
+    }
+
+    /// Gains by `tuning` from the diagonal of M(q*) and the joints' damping.
+    pub fn from_inertia_and_damping(
+        mass_matrix: &DMatrix<f64>,
+        damping: &DVector<f64>,
+        tuning: &PidTuning,
+    ) -> Self {
         let m = mass_matrix.diagonal();
-        let w = tuning.omega;
-        let kp = &m * (w * w);
+        let (w, z) = (tuning.omega, tuning.zeta);
+        let kp = m.zip_map(damping, |m, d| (m * w * w).max(d * w / (2.0 * z)));
         PidGains {
             ki: &kp * (w / tuning.integral_ratio),
-            kd: &m * (2.0 * tuning.zeta * w),
+            kd: m.zip_map(damping, |m, d| (2.0 * z * m * w - d).max(0.0)),
             kp,
         }
     }
 
-    /// Gains by `tuning` from the inertia of `dynamics` at `goal`.
+    /// Gains by `tuning` from the inertia of `dynamics` at `goal`, without
+    /// damping.
     pub fn tuned(
         dynamics: &mut dyn Dynamics,
         goal: &DVector<f64>,
         tuning: &PidTuning,
     ) -> Result<Self, ControlError> {
+        let damping = DVector::zeros(dynamics.dof());
+        Self::tuned_with_damping(dynamics, goal, &damping, tuning)
+    }
+
+    /// Gains by `tuning` from the inertia of `dynamics` at `goal` and the
+    /// joints' damping (N·m·s/rad).
+    pub fn tuned_with_damping(
+        dynamics: &mut dyn Dynamics,
+        goal: &DVector<f64>,
+        damping: &DVector<f64>,
+        tuning: &PidTuning,
+    ) -> Result<Self, ControlError> {
         check_len("the PID goal", goal, dynamics.dof())?;
+        check_len("the joint damping", damping, dynamics.dof())?;
         let n = dynamics.dof();
         let mut m = DMatrix::zeros(n, n);
         dynamics.mass_matrix(goal, &mut m)?;
-        Ok(Self::from_inertia(&m, tuning))
+        Ok(Self::from_inertia_and_damping(&m, damping, tuning))
+    }
+
+    /// Each joint's loop taken alone, M_ii s² + (Kd + d_i) s + Kp: its
+    /// natural frequency √(Kp/M_ii) (rad/s) and damping ratio
+    /// (Kd + d_i)/(2√(Kp M_ii)).
+    pub fn joint_loops(
+        &self,
+        mass_matrix: &DMatrix<f64>,
+        damping: &DVector<f64>,
+    ) -> (DVector<f64>, DVector<f64>) {
+        let m = mass_matrix.diagonal();
+        let omega = self.kp.zip_map(&m, |kp, m| (kp / m).sqrt());
+        let c = self.kd.zip_map(damping, |kd, d| kd + d);
+        let zeta = DVector::from_iterator(
+            m.len(),
+            (0..m.len()).map(|i| c[i] / (2.0 * (self.kp[i] * m[i]).sqrt())),
+        );
+        (omega, zeta)
     }
 
     fn check(&self, n: usize) -> Result<(), ControlError> {
@@ -236,5 +283,43 @@ impl Controller for Pid {
     fn reset(&mut self) {
         self.integral.fill(0.0);
         self.last_t = None;
+    }
+}
+
+impl PidGains {
+    /// The poles of the PID's closed loop about the goal of `linearization`
+    /// (the state ∫e, q, q̇ with e = q* − q; 3n poles), with G(q) cancelled
+    /// when `gravity_compensation`, else acting through ∂q̈/∂q.
+    pub fn closed_loop_poles(
+        &self,
+        linearization: &Linearization,
+        gravity_compensation: bool,
+    ) -> Result<Vec<Complex<f64>>, ControlError> {
+        let n = linearization.dof();
+        self.check(n)?;
+        let (a, b) = (&linearization.a, &linearization.b);
+        let m_inv = b.view((n, 0), (n, n));
+        let mut closed = DMatrix::zeros(3 * n, 3 * n);
+        closed.view_mut((0, n), (n, n)).fill_diagonal(-1.0);
+        closed.view_mut((n, 2 * n), (n, n)).fill_diagonal(1.0);
+        let diag = |g: &DVector<f64>| DMatrix::from_diagonal(g);
+        closed
+            .view_mut((2 * n, 0), (n, n))
+            .copy_from(&(m_inv * diag(&self.ki)));
+        let stiffness = if gravity_compensation {
+            DMatrix::zeros(n, n)
+        } else {
+            a.view((n, 0), (n, n)).clone_owned()
+        };
+        closed
+            .view_mut((2 * n, n), (n, n))
+            .copy_from(&(stiffness - m_inv * diag(&self.kp)));
+        closed
+            .view_mut((2 * n, 2 * n), (n, n))
+            .copy_from(&(a.view((n, n), (n, n)) - m_inv * diag(&self.kd)));
+        Ok(eigenvalues(
+            &closed,
+            "eigenvalues of the PID's closed loop",
+        )?)
     }
 }

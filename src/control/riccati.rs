@@ -459,7 +459,10 @@ fn min_eigenvalue(x: &DMatrix<f64>) -> Result<f64, CareError> {
 
 /// Eigenvalues of a real matrix, sorted by real part then imaginary part,
 /// with a bounded iteration.
-fn eigenvalues(x: &DMatrix<f64>, what: &'static str) -> Result<Vec<Complex<f64>>, CareError> {
+pub(crate) fn eigenvalues(
+    x: &DMatrix<f64>,
+    what: &'static str,
+) -> Result<Vec<Complex<f64>>, CareError> {
     check_finite_result(what, x)?;
     let schur = Schur::try_new(x.clone(), f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS).ok_or(
         CareError::DecompositionFailed {

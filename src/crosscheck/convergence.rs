@@ -2,20 +2,12 @@
 //! that every arm's study takes the same 3,750 steps per plant (250 + 500 +
 //! 1000 + 2000), unless a stiff damping pole asks for more.
 //!
-//! - **Weights**: R = M(q*)⁻², Q = diag(ω⁴ I, 2ω² I). With v = M⁻¹u the cost
-//!   is ω⁴|x|² + 2ω²|ẋ|² + |v|², and without gravity or damping the
-//!   linearisation is n decoupled unit double integrators ẍ = v, each of
-//!   which the LQR closes as s² + 2ωs + ω² (poles at −ω). The diagonal
-//!   R = diag(1/Mᵢᵢ²) of before ignored the coupling of M: on a random
-//!   24-joint chain it put the fastest pole at 1.05e4 /s (dt 9.5e-5 s, 37 s
-//!   of crosscheck), where this choice puts it at 75 /s (ω = 61 rad/s), and
-//!   at 208 /s on 48 joints (ω = 151 rad/s).
-//! - **Bandwidth**: ω = max([`OMEGA_MIN`], [`GRAVITY_MARGIN`] · ω_g), with
-//!   ω_g = √ρ(∂q̈/∂q) the fastest open-loop gravity mode about the goal. A
-//!   loop slower than gravity leaves the move to the nonlinear gravity
-//!   torques: at ω = 10 rad/s the 48-joint chain (ω_g = 75.6 /s) ran away
-//!   within 0.03 s from 0.003 rad per joint, while at 2 ω_g it converges
-//!   from 0.0125 rad per joint.
+//! - **Weights**: the arm's own ([`ArmWeights`]): R = M(q*)⁻²,
+//!   Q = diag(ω⁴ I, 2ω² I), ω = max(10, 2 ω_g). The diagonal R = diag(1/Mᵢᵢ²)
+//!   of before ignored the coupling of M: on a random 24-joint chain it put
+//!   the fastest pole at 1.05e4 /s (dt 9.5e-5 s, 37 s of crosscheck), where
+//!   this choice puts it at 75 /s (ω = 61 rad/s), and at 208 /s on 48 joints
+//!   (ω = 151 rad/s).
 //! - **Start**: [`START_OFFSET`] rad (a tenth of it in metres on a prismatic
 //!   joint) below the goal on each joint, scaled by min(1, [`OFFSET_JOINTS`]/n)
 //!   so that the offsets add up to at most 0.6 rad: no link of a serial
@@ -31,24 +23,14 @@
 //!   cancelling it would cost far more than the velocity weight 2ω²) can
 //!   shorten the step further.
 
-use nalgebra::{DMatrix, DVector, Schur};
+use nalgebra::{DMatrix, DVector};
 
-use crate::control::{CareError, ControlError, Linearization, Lqr, LqrWeights, linearize_analytic};
+use crate::control::{ArmWeights, Lqr, linearize_analytic};
 use crate::dynamics::{Dynamics, RECURSIVE};
 use crate::model::{ArmModel, JointKind};
 use crate::scenario::{LqrDesign, MoveSetup, ScenarioError};
 
-/// The lowest closed-loop bandwidth (rad/s), the value every arm used
-/// before: the study's ω where gravity is slow (the paper's, the planar and
-/// the rotated-inertials arms, the published UR5 and UR10); elsewhere 2 ω_g
-/// is faster (12.5 rad/s on the Panda, 18.6 on `urdf/ur5.urdf`, 22 on the
-/// xarm7, 41 on the Kinova, 151 on the 48-joint chain).
-pub const OMEGA_MIN: f64 = 10.0;
-
-/// ω is at least this multiple of the fastest open-loop gravity mode ω_g.
-/// At 2 every arm tried converges (orders 1.00–1.03, 19 arms up to 48
-/// joints); the closed loop then dominates gravity by 4 in stiffness (ω²/ω_g²).
-pub const GRAVITY_MARGIN: f64 = 2.0;
+pub use crate::control::weights::{GRAVITY_MARGIN, OMEGA_MIN};
 
 /// The start's offset below the goal on each revolute joint (rad) of an arm
 /// of at most [`OFFSET_JOINTS`] joints; a prismatic joint gets a tenth of it
@@ -126,13 +108,11 @@ impl ConvergenceMove {
         let mut m = DMatrix::zeros(n, n);
         dynamics.mass_matrix(&goal, &mut m)?;
         let linearization = linearize_analytic(model, dynamics.as_mut(), &goal)?;
-        let gravity_rate = gravity_rate(&linearization)?;
-        let omega = OMEGA_MIN.max(GRAVITY_MARGIN * gravity_rate);
-        let weights = LqrWeights::inertia_scaled(&m, omega).ok_or_else(|| {
-            ControlError::MassNotPositiveDefinite {
-                q: goal.iter().copied().collect(),
-            }
-        })?;
+        let ArmWeights {
+            weights,
+            gravity_rate,
+            omega,
+        } = ArmWeights::new(&m, &linearization)?;
         let lqr = Lqr::design(&linearization, &weights)?;
         let fastest_pole = lqr
             .care()
@@ -153,27 +133,4 @@ impl ConvergenceMove {
             dt: (0..4).map(|k| largest / f64::from(1 << k)).collect(),
         })
     }
-}
-
-/// Most QR sweeps of the eigenvalue iteration of ∂q̈/∂q.
-const MAX_EIGEN_ITERATIONS: usize = 10_000;
-
-/// √ of the largest |eigenvalue| of the block ∂q̈/∂q of A: the rate of the
-/// fastest mode that gravity alone gives the linearised arm (0 without
-/// gravity).
-fn gravity_rate(linearization: &Linearization) -> Result<f64, ControlError> {
-    let n = linearization.dof();
-    let stiffness = linearization.a.view((n, 0), (n, n)).clone_owned();
-    let schur = Schur::try_new(stiffness, f64::EPSILON, MAX_EIGEN_ITERATIONS).ok_or(
-        CareError::DecompositionFailed {
-            what: "eigenvalue iteration of ∂q̈/∂q",
-            iterations: MAX_EIGEN_ITERATIONS,
-        },
-    )?;
-    Ok(schur
-        .complex_eigenvalues()
-        .iter()
-        .map(|l| l.norm())
-        .fold(0.0, f64::max)
-        .sqrt())
 }

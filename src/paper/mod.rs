@@ -32,3 +32,21 @@ pub const ARM_URDF_NAME: &str = "urdf/spherical_arm.urdf";
 pub const EQUATIONS: &str = include_str!("../../equations/paper.toml");
 /// The name reports give [`EQUATIONS`].
 pub const EQUATIONS_NAME: &str = "equations/paper.toml";
+
+/// Gives `setup` its default LQR weights for `model`: the paper's (eqs
+/// 42–43, as [`crate::scenario::MoveSetup::new`] sets them) on an arm of the
+/// paper's form, which they were chosen for, and the arm's own
+/// ([`crate::control::ArmWeights`]) on any other, where the paper's put the
+/// poles anywhere (1.7e5 /s on the UR5's light wrist).
+pub fn default_weights(
+    model: &crate::model::ArmModel,
+    setup: &mut crate::scenario::MoveSetup,
+) -> Result<(), crate::scenario::ScenarioError> {
+    if SphericalArm::from_model(model).is_ok() {
+        setup.weights = crate::control::LqrWeights::default_for(model.dof());
+        setup.weight_rule = crate::scenario::WeightRule::Paper;
+        Ok(())
+    } else {
+        setup.use_arm_weights(model)
+    }
+}

@@ -11,8 +11,8 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::control::{
-    ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits,
-    linearize_analytic,
+    ArmWeights, ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning,
+    TorqueLimits, linearize::damping, linearize_analytic,
 };
 use crate::dynamics::{DynamicsError, ModelBuilder, RECURSIVE};
 use crate::engine::{EngineError, EngineOptions};
@@ -27,10 +27,12 @@ use crate::sim::{
 
 mod limits;
 mod recording;
+mod step;
 
 pub use limits::{LimitMonitor, LimitViolation};
 use recording::MoveRecorder;
-pub use recording::{CsvFolder, ProgressFn, ProgressHook, Recording};
+pub use recording::{CSV_BUDGET, CsvFolder, ProgressFn, ProgressHook, Recording, csv_stride};
+pub use step::{STABLE_STEP, StepChoice, choose_step, fastest_pole};
 
 /// Why a closed-loop move could not run.
 #[derive(Debug, Error)]
@@ -54,9 +56,29 @@ pub enum ScenarioError {
     #[cfg(feature = "mujoco")]
     #[error(transparent)]
     Mujoco(#[from] crate::engine::mujoco::MujocoError),
+    /// The loop is so stiff that a stable time step would take more steps
+    /// than a run may ([`crate::sim::MAX_STEPS`]).
+    #[error(
+        "the {controller}'s fastest closed-loop pole is {fastest_pole:.3e} /s: a stable dt is at most {dt:.2e} s (dt·|λ| ≤ {STABLE_STEP}), and {duration} s at that dt takes {steps:.3e} steps, more than the {} allowed. {suggestion}",
+        crate::sim::MAX_STEPS
+    )]
+    TooStiff {
+        /// The controller whose pole it is.
+        controller: &'static str,
+        /// |λ| of its fastest closed-loop pole (1/s).
+        fastest_pole: f64,
+        /// The largest stable time step (s).
+        dt: f64,
+        /// The run length (s).
+        duration: f64,
+        /// The steps it would take.
+        steps: f64,
+        /// Concrete softer gains or weights, with the pole they give.
+        suggestion: String,
+    },
     /// A closed-loop run diverged or ran away, on any plant.
     #[error(
-        "the {plant} plant under {controller}: {source}. The LQR's fastest closed-loop pole is {fastest_pole:.3e} /s; dt = {dt} s gives dt·|λ| = {:.2}: a dt below {suggested_dt:.1e} s resolves it, or soften the weights (--q-diag)",
+        "the {plant} plant under {controller}: {source}. The {controller}'s fastest closed-loop pole is {fastest_pole:.3e} /s; dt = {dt} s gives dt·|λ| = {:.2}: a dt below {suggested_dt:.1e} s resolves it, or soften the weights (--q-diag)",
         dt * fastest_pole
     )]
     Diverged {
@@ -67,7 +89,7 @@ pub enum ScenarioError {
         /// Where and how.
         #[source]
         source: SimError,
-        /// |λ| of the fastest pole of the LQR about the goal (1/s).
+        /// |λ| of the fastest closed-loop pole of the controller about the goal (1/s).
         fastest_pole: f64,
         /// The time step used (s).
         dt: f64,
@@ -97,6 +119,38 @@ pub enum ControllerKind {
     Lqr,
     /// The per-joint PID.
     Pid,
+}
+
+/// Where a move's LQR weights come from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "rule", rename_all = "kebab-case")]
+pub enum WeightRule {
+    /// [`LqrWeights::default_for`]: the paper's Q (eq. 42) and R = I on three
+    /// joints, its pattern on n.
+    Paper,
+    /// Given by the caller.
+    Given,
+    /// The arm's own ([`ArmWeights::against_damping`]): R = M(goal)⁻²,
+    /// Q = diag(ω⁴ I, 2ω² I) raised on damped joints.
+    ArmScaled {
+        /// The bandwidth ω = max(10, 2 ω_g) (rad/s).
+        omega: f64,
+        /// The fastest open-loop gravity mode ω_g about the goal (1/s).
+        gravity_rate: f64,
+    },
+}
+
+impl WeightRule {
+    /// One line: which weights, and why.
+    pub fn text(&self) -> String {
+        match self {
+            WeightRule::Paper => "the paper's (eqs 42-43: Q = diag(1e4, 1e4, 1e4, 800, 500, 500), R = I; on n joints 1e4 and 500)".to_string(),
+            WeightRule::Given => "given".to_string(),
+            WeightRule::ArmScaled { omega, gravity_rate } => format!(
+                "chosen from the arm: R = M(goal)⁻², Q = diag(ω⁴ I, 2ω² I) (raised on damped joints to ω²(ω + c)², 2ω(ω + c), c = (M⁻¹D)ᵢᵢ), ω = {omega:.1} rad/s = max(10, 2 × gravity rate {gravity_rate:.1} /s)"
+            ),
+        }
+    }
 }
 
 impl PlantKind {
@@ -144,6 +198,8 @@ pub struct MoveSetup {
     pub model: ModelBuilder,
     /// LQR weights.
     pub weights: LqrWeights,
+    /// Where the weights come from.
+    pub weight_rule: WeightRule,
     /// Clamp torques at the URDF's effort limits.
     pub saturation: bool,
     /// PID gains; `None` takes the default tuning rule.
@@ -176,6 +232,7 @@ impl MoveSetup {
             goal,
             model: RECURSIVE,
             weights: LqrWeights::default_for(n),
+            weight_rule: WeightRule::Paper,
             saturation: false,
             pid_gains: None,
             pid_tuning: PidTuning::default(),
@@ -186,6 +243,25 @@ impl MoveSetup {
             mujoco: Default::default(),
             recording: Recording::default(),
         }
+    }
+}
+
+impl MoveSetup {
+    /// Replaces the weights by the arm's own about the goal
+    /// ([`ArmWeights::against_damping`], from the setup's model).
+    pub fn use_arm_weights(&mut self, model: &ArmModel) -> Result<(), ScenarioError> {
+        let mut dynamics = self.model.build(model)?;
+        let n = model.dof();
+        let mut m = nalgebra::DMatrix::zeros(n, n);
+        dynamics.mass_matrix(&self.goal, &mut m)?;
+        let linearization = linearize_analytic(model, dynamics.as_mut(), &self.goal)?;
+        let arm = ArmWeights::against_damping(&m, &linearization)?;
+        self.weights = arm.weights;
+        self.weight_rule = WeightRule::ArmScaled {
+            omega: arm.omega,
+            gravity_rate: arm.gravity_rate,
+        };
+        Ok(())
     }
 }
 
@@ -208,16 +284,25 @@ pub fn design_lqr(model: &ArmModel, setup: &MoveSetup) -> Result<LqrDesign, Scen
     Ok(LqrDesign { linearization, lqr })
 }
 
+/// The PID gains of the setup: its own, or the tuning rule on M(goal) and
+/// the URDF damping.
+pub fn pid_gains(model: &ArmModel, setup: &MoveSetup) -> Result<PidGains, ScenarioError> {
+    Ok(match &setup.pid_gains {
+        Some(g) => g.clone(),
+        None => PidGains::tuned_with_damping(
+            setup.model.build(model)?.as_mut(),
+            &setup.goal,
+            &damping(model),
+            &setup.pid_tuning,
+        )?,
+    })
+}
+
 /// The PID of the setup: its gains, or the tuning rule on M(goal).
 pub fn pid(model: &ArmModel, setup: &MoveSetup) -> Result<Pid, ScenarioError> {
-    let mut dynamics = setup.model.build(model)?;
-    let gains = match &setup.pid_gains {
-        Some(g) => g.clone(),
-        None => PidGains::tuned(dynamics.as_mut(), &setup.goal, &setup.pid_tuning)?,
-    };
-    let mut pid = Pid::new(setup.goal.clone(), gains)?;
+    let mut pid = Pid::new(setup.goal.clone(), pid_gains(model, setup)?)?;
     if setup.gravity_compensation {
-        pid = pid.with_gravity_compensation(dynamics)?;
+        pid = pid.with_gravity_compensation(setup.model.build(model)?)?;
     }
     if setup.saturation {
         pid = pid.with_saturation(TorqueLimits::from_model(model))?;
@@ -312,24 +397,28 @@ pub fn run_move(
     })
 }
 
-/// Every plant × controller combination of a move, the LQR designed once.
-/// A run that diverges is reported with the LQR's fastest pole and a time
-/// step that would resolve it.
+/// Every plant × controller combination of a move, the LQR designed once
+/// (and only when it runs). A run that diverges is reported with its
+/// controller's fastest closed-loop pole and a time step that would
+/// resolve it.
 pub fn run_moves(
     model: &ArmModel,
     setup: &MoveSetup,
     plants: &[PlantKind],
     controllers: &[ControllerKind],
 ) -> Result<Vec<Run>, ScenarioError> {
-    let design = design_lqr(model, setup)?;
-    let u_eq = design.linearization.u_eq.clone();
-    let fastest_pole = design
-        .lqr
-        .care()
-        .poles
-        .iter()
-        .map(|p| p.norm())
-        .fold(0.0, f64::max);
+    let design = controllers
+        .contains(&ControllerKind::Lqr)
+        .then(|| design_lqr(model, setup))
+        .transpose()?;
+    let u_eq = match &design {
+        Some(d) => d.linearization.u_eq.clone(),
+        None => {
+            let mut u_eq = DVector::zeros(model.dof());
+            setup.model.build(model)?.gravity(&setup.goal, &mut u_eq)?;
+            u_eq
+        }
+    };
     let combinations: Vec<(PlantKind, ControllerKind)> = plants
         .iter()
         .flat_map(|&p| controllers.iter().map(move |&c| (p, c)))
@@ -338,24 +427,28 @@ pub fn run_moves(
     let results: Vec<Result<Run, ScenarioError>> = combinations
         .par_iter()
         .map(|&(p, c)| {
-            let result = match c {
-                ControllerKind::Lqr => {
-                    run_move(model, setup, p, c.name(), &mut design.lqr.clone(), &u_eq)
-                }
-                ControllerKind::Pid => {
-                    run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq)
-                }
+            let mut lqr = match (c, &design) {
+                (ControllerKind::Pid, _) => None,
+                (ControllerKind::Lqr, Some(d)) => Some(d.lqr.clone()),
+                (ControllerKind::Lqr, None) => Some(design_lqr(model, setup)?.lqr),
+            };
+            let result = match lqr.as_mut() {
+                Some(lqr) => run_move(model, setup, p, c.name(), lqr, &u_eq),
+                None => run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq),
             };
             result.map_err(|e| match e {
                 ScenarioError::Sim(
                     source @ (SimError::Diverged { .. } | SimError::RanAway { .. }),
-                ) => ScenarioError::Diverged {
-                    plant: p.name(),
-                    controller: c.name().to_string(),
-                    source,
-                    fastest_pole,
-                    dt: setup.dt,
-                    suggested_dt: 0.25 / fastest_pole,
+                ) => match fastest_pole(model, setup, c) {
+                    Ok(fastest_pole) => ScenarioError::Diverged {
+                        plant: p.name(),
+                        controller: c.name().to_string(),
+                        source,
+                        fastest_pole,
+                        dt: setup.dt,
+                        suggested_dt: 0.25 / fastest_pole,
+                    },
+                    Err(other) => other,
                 },
                 other => other,
             })
@@ -460,31 +553,79 @@ pub struct Gains {
     pub pid_omega: Option<f64>,
     /// The tuning rule's ζ; None when the gains were given.
     pub pid_zeta: Option<f64>,
+    /// Each joint's PID loop taken alone with M_ii(goal) and its URDF
+    /// damping: natural frequency (rad/s).
+    pub pid_joint_omega: Vec<f64>,
+    /// The same loops' damping ratios.
+    pub pid_joint_zeta: Vec<f64>,
+    /// The joints (numbered from 1) whose URDF damping exceeds the rule's
+    /// 2ζ M_ii ω, so that the rule gave them Kd = 0, Kp = d ω / (2ζ).
+    pub pid_damped_joints: Vec<usize>,
 }
 
 impl Gains {
     /// The gains `setup`'s LQR and PID use on `model`.
     pub fn of(model: &ArmModel, setup: &MoveSetup) -> Result<Self, ScenarioError> {
-        let design = design_lqr(model, setup)?;
-        let pid = pid(model, setup)?;
-        let g = pid.gains();
-        let rule = setup.pid_gains.is_none();
+        Self::of_controllers(model, setup, &[ControllerKind::Lqr, ControllerKind::Pid])
+    }
+
+    /// The gains of those of `controllers` that run; a controller that does
+    /// not run has none (empty lists), and its design is not made.
+    pub fn of_controllers(
+        model: &ArmModel,
+        setup: &MoveSetup,
+        controllers: &[ControllerKind],
+    ) -> Result<Self, ScenarioError> {
+        let k = if controllers.contains(&ControllerKind::Lqr) {
+            rows(design_lqr(model, setup)?.lqr.gain())
+        } else {
+            Vec::new()
+        };
+        let runs_pid = controllers.contains(&ControllerKind::Pid);
+        let g = if runs_pid {
+            pid_gains(model, setup)?
+        } else {
+            PidGains {
+                kp: DVector::zeros(0),
+                ki: DVector::zeros(0),
+                kd: DVector::zeros(0),
+            }
+        };
+        let rule = runs_pid && setup.pid_gains.is_none();
+        let (mut omega, mut zeta, mut damped) = (Vec::new(), Vec::new(), Vec::new());
+        if runs_pid {
+            let n = model.dof();
+            let mut m = nalgebra::DMatrix::zeros(n, n);
+            setup.model.build(model)?.mass_matrix(&setup.goal, &mut m)?;
+            let d = damping(model);
+            let (w, z) = g.joint_loops(&m, &d);
+            omega = w.iter().copied().collect();
+            zeta = z.iter().copied().collect();
+            let PidTuning {
+                omega: w, zeta: z, ..
+            } = setup.pid_tuning;
+            if rule {
+                damped = (0..n)
+                    .filter(|&i| d[i] > 2.0 * z * m[(i, i)] * w)
+                    .map(|i| i + 1)
+                    .collect();
+            }
+        }
         Ok(Gains {
-            k: design
-                .lqr
-                .gain()
-                .row_iter()
-                .map(|r| r.iter().copied().collect())
-                .collect(),
+            k,
             kp: g.kp.iter().copied().collect(),
             ki: g.ki.iter().copied().collect(),
             kd: g.kd.iter().copied().collect(),
             pid_omega: rule.then_some(setup.pid_tuning.omega),
             pid_zeta: rule.then_some(setup.pid_tuning.zeta),
+            pid_joint_omega: omega,
+            pid_joint_zeta: zeta,
+            pid_damped_joints: damped,
         })
     }
 
-    /// The gains as text: K's rows, then Kp, Ki, Kd.
+    /// The gains as text: K's rows, then Kp, Ki, Kd (of the controllers
+    /// that have gains).
     pub fn text(&self) -> String {
         let row = |v: &[f64]| {
             v.iter()
@@ -492,21 +633,60 @@ impl Gains {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let mut t = String::from("LQR K:\n");
-        for r in &self.k {
-            t += &format!("  [{}]\n", row(r));
+        let mut t = String::new();
+        if !self.k.is_empty() {
+            t += "LQR K:\n";
+            for r in &self.k {
+                t += &format!("  [{}]\n", row(r));
+            }
         }
-        t += &format!(
-            "PID{}: Kp [{}], Ki [{}], Kd [{}]\n",
-            match (self.pid_omega, self.pid_zeta) {
-                (Some(w), Some(z)) => format!(" (rule ω = {w} rad/s, ζ = {z})"),
-                _ => " (given)".to_string(),
-            },
-            row(&self.kp),
-            row(&self.ki),
-            row(&self.kd)
-        );
+        if !self.kp.is_empty() {
+            t += &format!(
+                "PID{}: Kp [{}], Ki [{}], Kd [{}]\n",
+                match (self.pid_omega, self.pid_zeta) {
+                    (Some(w), Some(z)) => format!(" (rule ω = {w} rad/s, ζ = {z})"),
+                    _ => " (given)".to_string(),
+                },
+                row(&self.kp),
+                row(&self.ki),
+                row(&self.kd)
+            );
+        }
+        if !self.pid_damped_joints.is_empty() {
+            t += &format!(
+                "PID joints {:?}: their URDF damping exceeds 2ζ M ω, so Kd = 0 and Kp = d ω / (2ζ); each joint alone: ω [{}] rad/s, ζ [{}]\n",
+                self.pid_damped_joints,
+                row(&self.pid_joint_omega),
+                row(&self.pid_joint_zeta)
+            );
+        }
         t
+    }
+}
+
+/// A move's LQR weights as `armcheck simulate` reports them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WeightsReport {
+    /// Where they come from (`rule`: `paper`, `given` or `arm-scaled`, the
+    /// last with `omega` and `gravity_rate`).
+    #[serde(flatten)]
+    pub rule: WeightRule,
+    /// diag Q.
+    #[serde(rename = "Q_diag")]
+    pub q_diag: Vec<f64>,
+    /// R, rows (not diagonal under the arm's rule: M(goal)⁻²).
+    #[serde(rename = "R")]
+    pub r: Vec<Vec<f64>>,
+}
+
+impl WeightsReport {
+    /// The weights of `setup`.
+    pub fn new(setup: &MoveSetup) -> Self {
+        WeightsReport {
+            rule: setup.weight_rule,
+            q_diag: setup.weights.q.diagonal().iter().copied().collect(),
+            r: rows(&setup.weights.r),
+        }
     }
 }
 
@@ -527,6 +707,12 @@ pub struct SimulateReport<'a> {
     pub metrics: MetricsTable<'a>,
     /// The gains used.
     pub gains: Gains,
+    /// The LQR weights and where they come from (`None` when no LQR runs).
+    pub weights: Option<WeightsReport>,
+    /// How the time step was chosen.
+    pub step: StepChoice,
+    /// The CSV stride: every `every`-th sample is written (`None` without files).
+    pub every: Option<usize>,
     /// The files written.
     pub files: Vec<String>,
     /// Every joint limit a run exceeds.
@@ -534,11 +720,14 @@ pub struct SimulateReport<'a> {
 }
 
 impl<'a> SimulateReport<'a> {
-    /// The report of `runs` of `setup`, designed with `gains`.
+    /// The report of `runs` of `setup`, designed with `gains`, its step
+    /// chosen as `step`, its CSVs written every `every`-th sample.
     pub fn new(
         setup: &MoveSetup,
         runs: &'a [Run],
         gains: Gains,
+        step: StepChoice,
+        every: Option<usize>,
         files: &[std::path::PathBuf],
     ) -> Self {
         SimulateReport {
@@ -549,7 +738,10 @@ impl<'a> SimulateReport<'a> {
             duration: setup.duration,
             saturation: setup.saturation,
             metrics: MetricsTable(runs),
+            weights: (!gains.k.is_empty()).then(|| WeightsReport::new(setup)),
             gains,
+            step,
+            every,
             files: files.iter().map(|f| f.display().to_string()).collect(),
         }
     }

@@ -38,6 +38,24 @@ pub struct CsvFolder {
     pub every: usize,
 }
 
+/// The CSV bytes a move writes with the default stride: about 10 MB in all
+/// its runs.
+pub const CSV_BUDGET: usize = 10_000_000;
+
+/// The most bytes a CSV row of `dof` joints takes: t and 3·dof values, each
+/// at most 24 characters (a sign, 17 digits, the point and a three-digit
+/// exponent) and a separator.
+fn row_bytes(dof: usize) -> usize {
+    25 * (3 * dof + 1)
+}
+
+/// The stride (`every`) that keeps `runs` CSVs of `samples` rows of `dof`
+/// joints within [`CSV_BUDGET`] bytes: 1 when they all fit.
+pub fn csv_stride(runs: usize, samples: usize, dof: usize) -> usize {
+    let bytes = runs.saturating_mul(samples).saturating_mul(row_bytes(dof));
+    bytes.div_ceil(CSV_BUDGET).max(1)
+}
+
 /// What each run of a move keeps beyond its metrics and limit watch.
 #[derive(Debug, Clone, Default)]
 pub struct Recording {

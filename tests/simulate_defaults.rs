@@ -1,0 +1,376 @@
+//! `simulate` with its default options on every shipped arm and on the
+//! example-robot-data arms of the new-user report (issue 22, items 1 and 2):
+//! the LQR's weights and the PID's gains come from the arm, the time step is
+//! shortened where the loop asks for it, and every run settles on both
+//! plants.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use armcheck::model::JointKind;
+use armcheck::{ArmModel, LoadOptions};
+use serde_json::Value;
+
+fn armcheck(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = armcheck(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The example-robot-data arms and the `--tip` each needs (the grippers'
+/// fingers are leaves too).
+const ERD: &[(&str, Option<&str>)] = &[
+    ("tests/fixtures/erd/ur3.urdf", None),
+    ("tests/fixtures/erd/xarm7.urdf", None),
+    ("tests/fixtures/erd/so100.urdf", None),
+    ("tests/fixtures/erd/panda.urdf", Some("panda_hand")),
+    ("tests/fixtures/erd/tiago.urdf", Some("arm_tool_link")),
+    ("tests/fixtures/erd/talos_left_arm.urdf", None),
+];
+
+/// The shipped arms, with the tip of the one that has fingers.
+fn shipped() -> Vec<(String, Option<&'static str>)> {
+    let mut arms: Vec<_> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "urdf"))
+        .map(|p| {
+            let name = format!("urdf/{}", p.file_name().unwrap().to_str().unwrap());
+            let tip = name.contains("panda").then_some("panda_hand");
+            (name, tip)
+        })
+        .collect();
+    arms.sort();
+    arms
+}
+
+/// The move of the test: from the middle of each joint's range (0 where
+/// unlimited) a short step, 0.05 rad (5 mm on a prismatic joint) on arms of
+/// up to three joints and shrinking as 3/n beyond, so that the move stays
+/// near the goal the controllers are designed about on 48 joints as on 3.
+fn short_move(model: &ArmModel) -> (String, String) {
+    let n = model.dof();
+    let scale = (3.0 / n as f64).min(1.0);
+    let (mut from, mut to) = (Vec::new(), Vec::new());
+    for j in &model.joints {
+        let mid = 0.5 * (j.limits.lower + j.limits.upper);
+        let mid = if mid.is_finite() { mid } else { 0.0 };
+        let step = if j.kind == JointKind::Prismatic {
+            0.005
+        } else {
+            0.05
+        } * scale;
+        // Step toward the middle of the range from whichever side has room.
+        let start = if mid - step >= j.limits.lower {
+            mid - step
+        } else {
+            mid
+        };
+        from.push(format!("{start}"));
+        to.push(format!("{}", start + step));
+    }
+    (from.join(","), to.join(","))
+}
+
+/// Arms whose PID run is not required to settle, and why.
+///
+/// The 48-joint random chain: the per-joint PID tunes each joint alone with
+/// M_ii, and the coupled chain's slowest stiffness modes (eigenvalues of
+/// M⁻¹ Kp) are far below ω² = 100 /s², so that after the default 3 s the
+/// joints are still up to 22 % of the step from the goal (3 % after 10 s;
+/// its LQR, which prices the coupling through R = M⁻², settles in 0.04 s).
+/// A PID that decouples the chain is not a per-joint PID; this stays open.
+const PID_DOES_NOT_SETTLE: &[&str] = &["urdf/chain48.urdf"];
+
+/// Every moving joint of every run settles within the run.
+fn assert_settles(arm: &str, v: &Value) {
+    let duration = v["duration"].as_f64().unwrap();
+    for plant in ["analytic", "rapier"] {
+        for controller in ["lqr", "pid"] {
+            if controller == "pid" && PID_DOES_NOT_SETTLE.contains(&arm) {
+                continue;
+            }
+            let joints = v["metrics"][plant][controller]["joints"]
+                .as_array()
+                .unwrap_or_else(|| panic!("{arm}: no {plant}/{controller} run: {v}"));
+            for (i, j) in joints.iter().enumerate() {
+                if j["step"].as_f64().unwrap() == 0.0 {
+                    continue;
+                }
+                let settled = j["settling_time_s"].as_f64();
+                assert!(
+                    settled.is_some_and(|t| t <= duration),
+                    "{arm}: {plant}/{controller} joint {} never settles: {j}",
+                    i + 1
+                );
+            }
+        }
+    }
+}
+
+fn simulate_with_defaults(arm: &str, tip: Option<&str>) -> Result<Value, String> {
+    let model = ArmModel::from_urdf_file(
+        arm,
+        &LoadOptions {
+            tip: tip.map(str::to_string),
+            ..LoadOptions::default()
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    let (from, to) = short_move(&model);
+    let mut args = vec!["simulate", arm, "--from", &from, "--to", &to, "--json"];
+    if PID_DOES_NOT_SETTLE.contains(&arm) {
+        // Its PID's fastest coupled mode (2.9e4 /s) would take the step down
+        // to 1.7e-5 s, and the run is not judged: only the LQR runs.
+        args.extend(["--controller", "lqr"]);
+    }
+    if let Some(t) = tip {
+        args.extend(["--tip", t]);
+    }
+    let v = json(&args);
+    assert_settles(arm, &v);
+    let rule = v["weights"]["rule"].as_str().unwrap();
+    let expected = if arm.ends_with("spherical_arm.urdf") {
+        "paper"
+    } else {
+        "arm-scaled"
+    };
+    assert_eq!(rule, expected, "{arm}");
+    let step = &v["step"];
+    // The step used is the one asked for, or the stable one: dt·|λ| ≤ 0.5
+    // (to rounding: dt = 0.5/|λ| when shortened).
+    assert!(
+        step["dt_pole"].as_f64().unwrap() <= 0.5 * (1.0 + 1e-12),
+        "{arm}: {step}"
+    );
+    assert_eq!(step["dt"], v["dt"], "{arm}");
+    Ok(v)
+}
+
+/// TIAGo does not load today: its `base_antenna_left_link` (1e-6 kg, fixed
+/// to the base) has a principal moment of −3.5e-8 kg·m², which the loader
+/// refuses before merging it into the base (issue 22 item 6, fixed in the
+/// loader's branch). The test skips an arm only for that refusal, and runs
+/// it as soon as it loads.
+const KNOWN_LOAD_FAILURES: &[(&str, &str)] = &[(
+    "tests/fixtures/erd/tiago.urdf",
+    "link 'base_antenna_left_link': inertia not positive definite",
+)];
+
+/// Runs every arm of `arms`, skipping only the known load failures.
+fn every_arm_settles(arms: Vec<(String, Option<&str>)>) {
+    let mut ran = Vec::new();
+    for (arm, tip) in &arms {
+        match simulate_with_defaults(arm, *tip) {
+            Ok(v) => ran.push(format!(
+                "{arm}: ω {} rad/s, dt {:.3e} s ({} pole {:.3e} /s)",
+                v["weights"]["omega"],
+                v["dt"].as_f64().unwrap(),
+                v["step"]["controller"],
+                v["step"]["fastest_pole"].as_f64().unwrap()
+            )),
+            Err(e) => {
+                let known = KNOWN_LOAD_FAILURES
+                    .iter()
+                    .any(|(a, why)| a == arm && e.contains(why));
+                assert!(known, "{arm} does not load: {e}");
+                println!("skipped {arm}: {e}");
+            }
+        }
+    }
+    println!("{}", ran.join("\n"));
+    assert!(!ran.is_empty());
+}
+
+#[test]
+fn every_shipped_arm_settles_under_the_default_options_on_both_plants() {
+    every_arm_settles(shipped());
+}
+
+#[test]
+fn the_example_robot_data_arms_settle_under_the_default_options_on_both_plants() {
+    every_arm_settles(ERD.iter().map(|(a, t)| (a.to_string(), *t)).collect());
+}
+
+/// The README's UR5 command (`--plant mujoco --mujoco-integrator rk4`),
+/// which ran away at its defaults (fastest pole 1.7e5 /s under the paper's
+/// weights). Without the feature the same move runs on the default plants.
+#[test]
+fn the_readme_ur5_command_settles() {
+    let mut args = vec![
+        "simulate",
+        "urdf/ur5.urdf",
+        "--from",
+        "0,0,0,0,0,0",
+        "--to",
+        "0.2,0.1,0,0,0,0",
+        "--json",
+    ];
+    if cfg!(feature = "mujoco") {
+        args.extend(["--plant", "mujoco", "--mujoco-integrator", "rk4"]);
+    }
+    let v = json(&args);
+    let plant = if cfg!(feature = "mujoco") {
+        "mujoco"
+    } else {
+        "analytic"
+    };
+    for controller in ["lqr", "pid"] {
+        let joints = v["metrics"][plant][controller]["joints"]
+            .as_array()
+            .unwrap();
+        for j in &joints[..2] {
+            assert!(j["settling_time_s"].as_f64().is_some(), "{controller}: {j}");
+        }
+        // Joints 3 to 6 are asked not to move.
+        for j in &joints[2..] {
+            assert_eq!(j["step"].as_f64(), Some(0.0));
+        }
+    }
+    assert_eq!(v["weights"]["rule"], "arm-scaled");
+}
+
+const UR5_MOVE: [&str; 6] = [
+    "simulate",
+    "urdf/ur5.urdf",
+    "--from",
+    "0,0,0,0,0,0",
+    "--to",
+    "0.2,0.1,0,0,0,0",
+];
+
+/// The paper's pattern of weights, given on the UR5.
+const STIFF_Q: &str = "1e4,1e4,1e4,1e4,1e4,1e4,500,500,500,500,500,500";
+
+/// Given weights that make the loop stiff: the step is shortened to the
+/// stable one and the run settles; where that step would take more than the
+/// cap, the error says so and names weights to try.
+#[test]
+fn stiff_given_weights_shorten_the_step_or_say_which_weights_to_try() {
+    let mut args = UR5_MOVE.to_vec();
+    args.extend([
+        "--q-diag",
+        STIFF_Q,
+        "--controller",
+        "lqr",
+        "--plant",
+        "analytic",
+        "--duration",
+        "0.02",
+        "--json",
+    ]);
+    let v = json(&args);
+    let step = &v["step"];
+    assert_eq!(step["shortened"], true, "{step}");
+    assert_eq!(step["requested_dt"], 1e-4);
+    let pole = step["fastest_pole"].as_f64().unwrap();
+    // The UR5's light wrist under these weights (tests/arms.rs measures 1.70e5 /s).
+    assert!((1.6e5..1.8e5).contains(&pole), "{pole}");
+    let dt = v["dt"].as_f64().unwrap();
+    assert!((dt * pole - 0.5).abs() < 1e-12, "{dt}");
+    assert_eq!(v["weights"]["rule"], "given");
+
+    let mut args = UR5_MOVE.to_vec();
+    args.extend(["--q-diag", STIFF_Q, "--duration", "1000"]);
+    let out = armcheck(&args);
+    assert_eq!(out.status.code(), Some(1));
+    let message = String::from_utf8_lossy(&out.stderr);
+    for needed in [
+        "fastest closed-loop pole is 1.708e5 /s",
+        "more than the 100000000 allowed",
+        "drop --q-diag and --r-diag",
+        "--q-diag 1.1961e5",
+        "--r-diag ",
+    ] {
+        assert!(message.contains(needed), "'{needed}' not in: {message}");
+    }
+}
+
+/// The xArm7's damping (d/M up to 1.5e4 /s on its wrist) overwhelmed the
+/// fixed Kp = M ω² (joints 1, 2 never settled in 3 s); the rule now counts
+/// it in. A joint asked not to move is "no move", and a PID-only run prints
+/// no LQR gain.
+#[test]
+fn the_pid_rule_counts_the_urdf_damping_in() {
+    let args = [
+        "simulate",
+        "tests/fixtures/erd/xarm7.urdf",
+        "--from",
+        "0,0,0,0,0,0,0",
+        "--to",
+        "0.1,0.1,0,0,0,0,0",
+        "--controller",
+        "pid",
+        "--plant",
+        "analytic",
+    ];
+    let out = armcheck(&args);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains("LQR"), "{text}");
+    assert!(!text.contains("never"), "{text}");
+    assert_eq!(text.matches("no move").count(), 5, "{text}");
+    let mut json_args = args.to_vec();
+    json_args.push("--json");
+    let v = json(&json_args);
+    assert_eq!(v["gains"]["k"], Value::Array(Vec::new()));
+    assert!(v["weights"].is_null());
+    // Joint 1: M11 = 0.138 kg·m² at this goal, d = 10 N·m·s > 2ζM ω = 2.2:
+    // Kd = 0, Kp = d ω / (2ζ) = 10 · 10 / 1.6 = 62.5 exactly.
+    assert_eq!(v["gains"]["kp"][0], 62.5);
+    assert_eq!(v["gains"]["kd"][0], 0.0);
+    let damped: Vec<u64> = v["gains"]["pid_damped_joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j.as_u64().unwrap())
+        .collect();
+    assert_eq!(damped, [1, 2, 3, 5, 6, 7]);
+}
+
+/// A default run with files writes at most about 10 MB of CSV in all.
+#[test]
+fn the_default_csv_stride_keeps_a_move_within_its_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("run");
+    let v = json(&[
+        "simulate",
+        "urdf/planar_2link.urdf",
+        "--from",
+        "0,0",
+        "--to",
+        "0.1,0.1",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--json",
+    ]);
+    // 4 runs of 30,001 samples at most 25 · 7 bytes a row: 21.0 MB, so
+    // every 3rd sample.
+    assert_eq!(v["every"], 3);
+    let mut bytes = 0;
+    for entry in std::fs::read_dir(&out_dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "csv") {
+            let csv = std::fs::read_to_string(&path).unwrap();
+            // Samples 0, 3, …, 30000: 10,001 rows and the header.
+            assert_eq!(csv.lines().count(), 1 + 10_001, "{}", path.display());
+            bytes += csv.len();
+        }
+    }
+    assert!(
+        bytes > 0 && bytes <= armcheck::scenario::CSV_BUDGET,
+        "{bytes}"
+    );
+}

@@ -121,24 +121,27 @@ fn errors_after_loading_name_the_file() {
 }
 
 #[test]
-fn a_run_that_runs_away_is_an_error_with_the_pole_and_a_dt() {
+fn a_step_too_long_for_the_loop_is_shortened_and_said() {
     // Stiff weights on the planar arm put a pole at 216 /s; dt = 1e-2 s cannot
-    // resolve it and Rapier's step runs away within 0.1 s.
-    assert_fails(
-        &with(&[
-            "--q-diag",
-            "1e6,1e6,1,1",
-            "--dt",
-            "1e-2",
-            "--duration",
-            "1",
-            "--plant",
-            "rapier",
-            "--controller",
-            "lqr",
-        ]),
-        1,
-        "a dt below 1.2e-3 s resolves it",
+    // resolve it (Rapier's step ran away within 0.1 s, which was an error):
+    // the step is shortened to 0.5/|λ| and the output says so (issue 22).
+    let out = armcheck(&with(&[
+        "--q-diag",
+        "1e6,1e6,1,1",
+        "--dt",
+        "1e-2",
+        "--duration",
+        "1",
+        "--plant",
+        "rapier",
+        "--controller",
+        "lqr",
+    ]));
+    let all = text(&out);
+    assert_eq!(out.status.code(), Some(0), "{all}");
+    assert!(
+        all.contains("dt 0.01 s → 2.319e-3 s: the lqr's fastest closed-loop pole is 2.156e2 /s"),
+        "{all}"
     );
 }
 

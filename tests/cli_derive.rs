@@ -296,3 +296,60 @@ fn inertial_symbols_leave_y_alone_and_states_are_chosen() {
     ]);
     assert_eq!(out.status.code(), Some(1));
 }
+
+/// A serial chain of `n` revolute joints, each with this origin rpy and axis (generated, not committed).
+fn chain_urdf(name: &str, n: usize, rpy: &str, axes: [&str; 2]) -> std::path::PathBuf {
+    let mut t = format!("<robot name=\"{name}\"><link name=\"base\"/>");
+    for j in 1..=n {
+        let parent = if j == 1 {
+            "base".to_string()
+        } else {
+            format!("l{}", j - 1)
+        };
+        t += &format!(
+            "<joint name=\"j{j}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"l{j}\"/>\
+             <origin xyz=\"0.1 0.02 0.15\" rpy=\"{rpy}\"/><axis xyz=\"{}\"/>\
+             <limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/></joint>\
+             <link name=\"l{j}\"><inertial><origin xyz=\"0.05 0.01 0.02\"/><mass value=\"1.5\"/>\
+             <inertia ixx=\"0.01\" ixy=\"0.001\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.03\"/></inertial></link>",
+            axes[j % 2]
+        );
+    }
+    t += "</robot>";
+    let dir = std::env::temp_dir().join(format!("armcheck-derive-bound-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("{name}.urdf"));
+    std::fs::write(&file, t).unwrap();
+    file
+}
+
+/// Arms whose closed forms outgrow the size bounds (issue 23 item 4: these
+/// aborted on allocation at 4 GB, or ran past 90 s) end with an error naming
+/// the term and the size reached, deterministically: the bound is on
+/// monomials, not on time.
+#[test]
+fn terms_past_the_size_bound_end_with_an_error_naming_them() {
+    let rpy = chain_urdf("rpy6", 6, "0.3 -0.7 1.1", ["1 0 0", "0 1 0"]);
+    let skew = chain_urdf("skewrpy3", 3, "0.3 -0.7 1.1", ["0.6 0 0.8", "0 0.8 0.6"]);
+    let cases: [(&[&str], &str); 3] = [
+        (&[rpy.to_str().unwrap()], "the composite inertia of body 2"),
+        (&[skew.to_str().unwrap()], "the composite inertia of body 1"),
+        (
+            &["urdf/chain48.urdf", "--terms", "fk"],
+            "the forward kinematics through joint 8",
+        ),
+    ];
+    for (args, term) in cases {
+        let started = std::time::Instant::now();
+        let out = armcheck(&[&["derive"], args].concat());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(&format!(": {term}: 50001 monomials reached (about "))
+                && err.contains("past the bound of 50000 monomials per polynomial"),
+            "{args:?}: {err}"
+        );
+        // Generous for a shared 2-core machine; measured well under it.
+        assert!(started.elapsed().as_secs() < 60, "{args:?}");
+    }
+}

@@ -33,8 +33,8 @@ use crate::dynamics::RandomState;
 
 use super::SymbolicError;
 use super::params::ParameterTable;
-use super::poly::{Mono, Poly, Var, VarKind, kind_of};
-use super::rational::{Overflow, Rational};
+use super::poly::{Mono, Poly, PolyError, Var, VarKind, kind_of};
+use super::rational::Rational;
 use super::regressor::{MAX_DOF, StandardParameter};
 
 /// States stacked for the numerical rank, unless asked otherwise.
@@ -249,13 +249,20 @@ fn height(r: Rational) -> u128 {
     r.numer().unsigned_abs().max(r.denom().unsigned_abs())
 }
 
+/// Why an exact K could not be had.
+fn why_not(e: impl Into<PolyError>) -> String {
+    match e.into() {
+        PolyError::Overflow(_) => "an exact coefficient outgrew 128 bits".to_string(),
+        size => size.to_string(),
+    }
+}
+
 /// K with Y_D = Y_B K exactly, proven as a polynomial identity; an error says why not.
 fn exact_k(
     y: &[Vec<Poly>],
     kept: &[usize],
     dropped: &[usize],
 ) -> Result<Vec<Vec<Rational>>, String> {
-    let overflow = |_: Overflow| "an exact coefficient outgrew 128 bits".to_string();
     let (r, width) = (kept.len(), kept.len() + dropped.len());
     let mut rows: HashMap<(usize, Mono), Vec<Rational>> = HashMap::new();
     for (slot, &c) in kept.iter().chain(dropped).enumerate() {
@@ -284,7 +291,7 @@ fn exact_k(
             if !f.is_zero() {
                 for c in 0..width {
                     if !b[c].is_zero() {
-                        v[c] = v[c].sub(f.mul(b[c]).map_err(overflow)?).map_err(overflow)?;
+                        v[c] = v[c].sub(f.mul(b[c]).map_err(why_not)?).map_err(why_not)?;
                     }
                 }
             }
@@ -295,16 +302,16 @@ fn exact_k(
         else {
             continue;
         };
-        let inverse = v[pc].recip().map_err(overflow)?;
+        let inverse = v[pc].recip().map_err(why_not)?;
         for x in &mut v {
-            *x = x.mul(inverse).map_err(overflow)?;
+            *x = x.mul(inverse).map_err(why_not)?;
         }
         for (_, b) in &mut basis {
             let f = b[pc];
             if !f.is_zero() {
                 for c in 0..width {
                     if !v[c].is_zero() {
-                        b[c] = b[c].sub(f.mul(v[c]).map_err(overflow)?).map_err(overflow)?;
+                        b[c] = b[c].sub(f.mul(v[c]).map_err(why_not)?).map_err(why_not)?;
                     }
                 }
             }
@@ -323,10 +330,10 @@ fn exact_k(
     }
     for (d, &c) in dropped.iter().enumerate() {
         for (i, row) in y.iter().enumerate() {
-            let mut sum = row[c].neg().map_err(overflow)?;
+            let mut sum = row[c].neg().map_err(why_not)?;
             for (b, &kc) in kept.iter().enumerate() {
                 if !k[b][d].is_zero() {
-                    sum.add_scaled(&row[kc], k[b][d]).map_err(overflow)?;
+                    sum.add_scaled(&row[kc], k[b][d]).map_err(why_not)?;
                 }
             }
             if !sum.is_zero() {

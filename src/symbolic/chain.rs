@@ -245,7 +245,7 @@ impl Quantities<'_> {
 }
 
 /// One moving joint over the ring.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct JointPoly {
     /// Fixed rotation of the joint frame in the parent body frame.
     pub rotation: M3,
@@ -258,7 +258,7 @@ pub struct JointPoly {
 }
 
 /// One moving body over the ring, in its own frame.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BodyPoly {
     /// Mass.
     pub mass: Poly,
@@ -387,6 +387,32 @@ impl ChainPoly {
             gravity,
             table: qs.table,
         })
+    }
+}
+
+impl ChainPoly {
+    /// True when `other` is this chain with other values of its symbols: the
+    /// same polynomials over the same parameters (names, bindings, and the
+    /// values of numeric constants), so that every term derived from one is
+    /// the other's too, at its own values.
+    pub fn same_shape(&self, other: &ChainPoly) -> bool {
+        let same = |a: &Parameter, b: &Parameter| {
+            a.name == b.name
+                && a.binding == b.binding
+                && (a.binding.is_some() || a.value == b.value)
+        };
+        self.joints == other.joints
+            && self.bodies == other.bodies
+            && self.tool_rotation == other.tool_rotation
+            && self.tool_offset == other.tool_offset
+            && self.gravity == other.gravity
+            && self.table.list.len() == other.table.list.len()
+            && self
+                .table
+                .list
+                .iter()
+                .zip(&other.table.list)
+                .all(|(a, b)| same(a, b))
     }
 }
 

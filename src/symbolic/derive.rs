@@ -16,8 +16,55 @@ use super::SymbolicError;
 use super::chain::{
     ChainPoly, JointPoly, M3, V3, add3, cross, dot, mat_mul, mat_t_vec, mat_vec, zero3, zero33,
 };
-use super::poly::{Poly, VarKind, var};
+use super::poly::{Poly, PolyError, VarKind, var};
 use super::rational::Rational;
+
+/// Most monomials the polynomials of one derivation may hold together, the
+/// terms derived and those kept on the way (composite inertias, ∂M/∂q).
+pub const MAX_HELD_MONOMIALS: usize = 1_000_000;
+
+/// Most bytes they may hold together (see [`Poly::bytes`]): 256 MiB.
+pub const MAX_HELD_BYTES: usize = 1 << 28;
+
+/// What the polynomials of one derivation hold so far, against
+/// [`MAX_HELD_MONOMIALS`] and [`MAX_HELD_BYTES`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Budget {
+    /// Monomials held.
+    pub monomials: usize,
+    /// Bytes held.
+    pub bytes: usize,
+}
+
+impl Budget {
+    /// Counts `p` as held; an error naming `term` once the bounds are passed.
+    pub fn hold(&mut self, p: &Poly, term: impl FnOnce() -> String) -> Result<(), SymbolicError> {
+        self.monomials += p.len();
+        self.bytes += p.bytes();
+        if self.monomials > MAX_HELD_MONOMIALS || self.bytes > MAX_HELD_BYTES {
+            return Err(SymbolicError::TooLarge {
+                term: term(),
+                size: format!(
+                    "the polynomials derived so far hold {} monomials (about {} bytes), past the bound of {MAX_HELD_MONOMIALS} monomials or {MAX_HELD_BYTES} bytes for one derivation",
+                    self.monomials, self.bytes
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// [`Budget::hold`] for each polynomial of `ps`.
+    pub fn hold_all<'a>(
+        &mut self,
+        ps: impl IntoIterator<Item = &'a Poly>,
+        term: impl Fn() -> String,
+    ) -> Result<(), SymbolicError> {
+        for p in ps {
+            self.hold(p, &term)?;
+        }
+        Ok(())
+    }
+}
 
 /// Which terms to derive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -150,15 +197,28 @@ fn plus(a: &Composite, b: &Composite) -> Result<Composite, SymbolicError> {
     })
 }
 
-/// Derives the asked terms of the chain.
+/// The transform of every joint, held in `budget`.
+pub(super) fn transforms(
+    chain: &ChainPoly,
+    budget: &mut Budget,
+) -> Result<Vec<(M3, V3)>, SymbolicError> {
+    let mut out = Vec::with_capacity(chain.joints.len());
+    for (j, joint) in chain.joints.iter().enumerate() {
+        let what = || format!("the transform of joint {}", j + 1);
+        let (e, p) = joint_transform(joint, j).map_err(|e| e.in_term(what))?;
+        budget.hold_all(e.iter().flatten().chain(&p), what)?;
+        out.push((e, p));
+    }
+    Ok(out)
+}
+
+/// Derives the asked terms of the chain, within the size bounds
+/// ([`MAX_HELD_MONOMIALS`], [`MAX_HELD_BYTES`] and those of [`super::poly`]):
+/// past them, an error names the term and the size reached.
 pub fn derive(chain: &ChainPoly, set: TermSet) -> Result<Terms, SymbolicError> {
     let n = chain.joints.len();
-    let transforms = chain
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(j, joint)| joint_transform(joint, j))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut budget = Budget::default();
+    let transforms = transforms(chain, &mut budget)?;
     let mut terms = Terms::default();
     let need_mass = set.mass || set.coriolis || set.bias;
     let need_composite = need_mass || set.gravity;
@@ -172,19 +232,25 @@ pub fn derive(chain: &ChainPoly, set: TermSet) -> Result<Terms, SymbolicError> {
                 moment: b.moment.clone(),
                 inertia: b.inertia.clone(),
             };
+            let what = || format!("the composite inertia of body {}", j + 1);
             let total = match composite.last() {
-                Some(child) => plus(
-                    &own,
-                    &carry(child, &transforms[j + 1].0, &transforms[j + 1].1)?,
-                )?,
+                Some(child) => carry(child, &transforms[j + 1].0, &transforms[j + 1].1)
+                    .and_then(|c| plus(&own, &c))
+                    .map_err(|e| e.in_term(what))?,
                 None => own,
             };
+            budget.hold_all(
+                std::iter::once(&total.mass)
+                    .chain(&total.moment)
+                    .chain(total.inertia.iter().flatten()),
+                what,
+            )?;
             composite.push(total);
         }
         composite.reverse();
     }
     if need_mass {
-        terms.mass = mass_matrix(chain, &transforms, &composite)?;
+        terms.mass = mass_matrix(chain, &transforms, &composite, &mut budget)?;
     }
     if set.gravity {
         let mut g = chain.gravity.clone();
@@ -193,22 +259,30 @@ pub fn derive(chain: &ChainPoly, set: TermSet) -> Result<Terms, SymbolicError> {
             let joint = &chain.joints[j];
             let c = &composite[j];
             // G_j = −Sᵀ (gravity wrench on the subtree about the frame origin).
+            let what = || format!("G[{}]", j + 1);
             let gj = if joint.prismatic {
-                dot(&joint.axis, &g)?.mul(&c.mass)?
+                dot(&joint.axis, &g).and_then(|d| Ok(d.mul(&c.mass)?))
             } else {
-                dot(&joint.axis, &cross(&c.moment, &g)?)?
-            };
-            terms.gravity.push(gj.neg()?);
+                cross(&c.moment, &g).and_then(|m| dot(&joint.axis, &m))
+            }
+            .and_then(|gj| Ok(gj.neg()?))
+            .map_err(|e| e.in_term(what))?;
+            budget.hold(&gj, what)?;
+            terms.gravity.push(gj);
         }
     }
     if set.coriolis || set.bias {
-        terms.coriolis = christoffel(chain, &terms.mass)?;
+        terms.coriolis = christoffel(chain, &terms.mass, &mut budget)?;
         if set.bias {
-            for row in &terms.coriolis {
+            for (i, row) in terms.coriolis.iter().enumerate() {
+                let what = || format!("b[{}]", i + 1);
                 let mut b = Poly::zero();
                 for (j, cij) in row.iter().enumerate() {
-                    b.add_assign(&cij.mul_var(var(VarKind::Qd, j))?)?;
+                    cij.mul_var(var(VarKind::Qd, j))
+                        .and_then(|t| b.add_assign(&t))
+                        .map_err(|e| SymbolicError::from(e).in_term(what))?;
                 }
+                budget.hold(&b, what)?;
                 terms.bias.push(b);
             }
         }
@@ -222,12 +296,19 @@ pub fn derive(chain: &ChainPoly, set: TermSet) -> Result<Terms, SymbolicError> {
     if set.fk {
         let mut rot = identity();
         let mut pos = zero3();
-        for (e, p) in &transforms {
-            pos = add3(&pos, &mat_vec(&rot, p)?)?;
-            rot = mat_mul(&rot, e)?;
+        for (j, (e, p)) in transforms.iter().enumerate() {
+            let what = || format!("the forward kinematics through joint {}", j + 1);
+            pos = mat_vec(&rot, p)
+                .and_then(|x| add3(&pos, &x))
+                .map_err(|e| e.in_term(what))?;
+            rot = mat_mul(&rot, e).map_err(|e| e.in_term(what))?;
+            budget.hold_all(rot.iter().flatten().chain(&pos), what)?;
         }
-        pos = add3(&pos, &mat_vec(&rot, &chain.tool_offset)?)?;
-        rot = mat_mul(&rot, &chain.tool_rotation)?;
+        let what = || "the forward kinematics of the tool".to_string();
+        pos = mat_vec(&rot, &chain.tool_offset)
+            .and_then(|x| add3(&pos, &x))
+            .map_err(|e| e.in_term(what))?;
+        rot = mat_mul(&rot, &chain.tool_rotation).map_err(|e| e.in_term(what))?;
         terms.position = pos.to_vec();
         terms.rotation = rot.iter().map(|r| r.to_vec()).collect();
     }
@@ -247,6 +328,7 @@ fn mass_matrix(
     chain: &ChainPoly,
     transforms: &[(M3, V3)],
     composite: &[Composite],
+    budget: &mut Budget,
 ) -> Result<Vec<Vec<Poly>>, SymbolicError> {
     let n = chain.joints.len();
     let mut m = vec![vec![Poly::zero(); n]; n];
@@ -262,20 +344,31 @@ fn mass_matrix(
         let c = &composite[j];
         let u = &joint.axis;
         // F = Iᶜ S: revolute S = (u, 0) → (Ī u, u × h); prismatic S = (0, u) → (h × u, m u).
-        let (mut torque, mut force) = if joint.prismatic {
-            (
-                cross(&c.moment, u)?,
-                [u[0].mul(&c.mass)?, u[1].mul(&c.mass)?, u[2].mul(&c.mass)?],
-            )
-        } else {
-            (mat_vec(&c.inertia, u)?, cross(u, &c.moment)?)
+        let name = |l: usize| move || format!("M[{},{}]", l + 1, j + 1);
+        let start = || -> Result<(V3, V3), SymbolicError> {
+            Ok(if joint.prismatic {
+                (
+                    cross(&c.moment, u)?,
+                    [u[0].mul(&c.mass)?, u[1].mul(&c.mass)?, u[2].mul(&c.mass)?],
+                )
+            } else {
+                (mat_vec(&c.inertia, u)?, cross(u, &c.moment)?)
+            })
         };
-        m[j][j] = project(joint, &torque, &force)?;
+        let (mut torque, mut force) = start().map_err(|e| e.in_term(name(j)))?;
+        m[j][j] = project(joint, &torque, &force).map_err(|e| e.in_term(name(j)))?;
+        budget.hold(&m[j][j], name(j))?;
         for l in (0..j).rev() {
             let (e, p) = &transforms[l + 1];
-            force = mat_vec(e, &force)?;
-            torque = add3(&mat_vec(e, &torque)?, &cross(p, &force)?)?;
-            let v = project(&chain.joints[l], &torque, &force)?;
+            let carried = || -> Result<(V3, V3, Poly), SymbolicError> {
+                let f = mat_vec(e, &force)?;
+                let t = add3(&mat_vec(e, &torque)?, &cross(p, &f)?)?;
+                let v = project(&chain.joints[l], &t, &f)?;
+                Ok((t, f, v))
+            };
+            let (t, f, v) = carried().map_err(|e| e.in_term(name(l)))?;
+            (torque, force) = (t, f);
+            budget.hold_all(torque.iter().chain(&force).chain([&v]), name(l))?;
             m[l][j] = v.clone();
             m[j][l] = v;
         }
@@ -284,7 +377,11 @@ fn mass_matrix(
 }
 
 /// C_ij = Σ_k ½ (∂_k M_ij + ∂_j M_ik − ∂_i M_jk) q̇_k.
-fn christoffel(chain: &ChainPoly, m: &[Vec<Poly>]) -> Result<Vec<Vec<Poly>>, SymbolicError> {
+fn christoffel(
+    chain: &ChainPoly,
+    m: &[Vec<Poly>],
+    budget: &mut Budget,
+) -> Result<Vec<Vec<Poly>>, SymbolicError> {
     let n = m.len();
     // d[k][i][j] = ∂M_ij/∂q_k (symmetric in i, j).
     let mut d = vec![vec![vec![Poly::zero(); n]; n]; n];
@@ -292,7 +389,11 @@ fn christoffel(chain: &ChainPoly, m: &[Vec<Poly>]) -> Result<Vec<Vec<Poly>>, Sym
         let prismatic = chain.joints[k].prismatic;
         for i in 0..n {
             for j in i..n {
-                let v = m[i][j].derivative(k, prismatic)?;
+                let what = || format!("∂M[{},{}]/∂q{}", i + 1, j + 1, k + 1);
+                let v = m[i][j]
+                    .derivative(k, prismatic)
+                    .map_err(|e| SymbolicError::from(e).in_term(what))?;
+                budget.hold(&v, what)?;
                 dk[j][i] = v.clone();
                 dk[i][j] = v;
             }
@@ -302,14 +403,19 @@ fn christoffel(chain: &ChainPoly, m: &[Vec<Poly>]) -> Result<Vec<Vec<Poly>>, Sym
     let mut c = vec![vec![Poly::zero(); n]; n];
     for i in 0..n {
         for j in 0..n {
+            let what = || format!("C[{},{}]", i + 1, j + 1);
             let mut cij = Poly::zero();
             for k in 0..n {
-                let mut gamma = d[k][i][j].add(&d[j][i][k])?;
-                gamma = gamma.sub(&d[i][j][k])?;
-                if !gamma.is_zero() {
-                    cij.add_scaled(&gamma.mul_var(var(VarKind::Qd, k))?, half)?;
-                }
+                let add = |cij: &mut Poly| -> Result<(), PolyError> {
+                    let gamma = d[k][i][j].add(&d[j][i][k])?.sub(&d[i][j][k])?;
+                    if !gamma.is_zero() {
+                        cij.add_scaled(&gamma.mul_var(var(VarKind::Qd, k))?, half)?;
+                    }
+                    Ok(())
+                };
+                add(&mut cij).map_err(|e| SymbolicError::from(e).in_term(what))?;
             }
+            budget.hold(&cij, what)?;
             c[i][j] = cij;
         }
     }

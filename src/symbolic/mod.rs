@@ -21,7 +21,7 @@
 //! let (c, s) = (Poly::var(var(VarKind::Cos, 0)), Poly::var(var(VarKind::Sin, 0)));
 //! let one = c.mul(&c)?.add(&s.mul(&s)?)?;
 //! assert_eq!(one, Poly::one());
-//! # Ok::<(), armcheck::symbolic::rational::Overflow>(())
+//! # Ok::<(), armcheck::symbolic::poly::PolyError>(())
 //! ```
 
 pub mod base;
@@ -37,6 +37,7 @@ pub mod report;
 
 use thiserror::Error;
 
+pub use poly::PolyError;
 pub use rational::Overflow;
 
 /// Why a derivation failed.
@@ -45,6 +46,15 @@ pub enum SymbolicError {
     /// An exact coefficient outgrew 128 bits.
     #[error("{0}: keep more quantities symbolic (--symbols all), whose coefficients stay small")]
     Overflow(#[from] Overflow),
+    /// A term outgrew the size bounds ([`poly::MAX_MONOMIALS`],
+    /// [`poly::MAX_PRODUCT_PAIRS`], [`derive::MAX_HELD_MONOMIALS`], [`derive::MAX_HELD_BYTES`]).
+    #[error("{term}: {size}; derive fewer terms (--terms) or a shorter chain (--tip)")]
+    TooLarge {
+        /// The term being derived (empty until the derivation names it).
+        term: String,
+        /// The size reached and the bound passed.
+        size: String,
+    },
     /// A number of the arm is not finite.
     #[error("{what} is {value}, not a finite number")]
     NotFinite {
@@ -64,4 +74,28 @@ pub enum SymbolicError {
         /// What went wrong.
         source: Box<SymbolicError>,
     },
+}
+
+impl From<PolyError> for SymbolicError {
+    fn from(e: PolyError) -> Self {
+        match e {
+            PolyError::Overflow(o) => SymbolicError::Overflow(o),
+            size => SymbolicError::TooLarge {
+                term: String::new(),
+                size: size.to_string(),
+            },
+        }
+    }
+}
+
+impl SymbolicError {
+    /// A size error not yet naming its term names `term`; any other error is returned as it is.
+    pub fn in_term(self, term: impl FnOnce() -> String) -> Self {
+        match self {
+            SymbolicError::TooLarge { term: t, size } if t.is_empty() => {
+                SymbolicError::TooLarge { term: term(), size }
+            }
+            other => other,
+        }
+    }
 }

@@ -13,6 +13,46 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 use super::rational::{Overflow, Rational};
 
+/// Most monomials one polynomial may hold: about 5 MB (see [`Poly::bytes`]).
+/// The closed forms of the shipped arms stay below it.
+pub const MAX_MONOMIALS: usize = 50_000;
+
+/// Most pairs of monomials one product may multiply: the work of one
+/// product, bounded before it starts.
+pub const MAX_PRODUCT_PAIRS: usize = 5_000_000;
+
+/// Why a polynomial operation failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum PolyError {
+    /// An exact coefficient outgrew 128 bits.
+    #[error(transparent)]
+    Overflow(#[from] Overflow),
+    /// A result would pass [`MAX_MONOMIALS`].
+    #[error(
+        "{monomials} monomials reached (about {bytes} bytes), past the bound of {MAX_MONOMIALS} monomials per polynomial"
+    )]
+    TooLarge {
+        /// Monomials reached.
+        monomials: usize,
+        /// Bytes the polynomial held then.
+        bytes: usize,
+    },
+    /// A product would multiply more than [`MAX_PRODUCT_PAIRS`] pairs of monomials.
+    #[error(
+        "a product of {left} by {right} monomials ({bytes} bytes) would multiply {pairs} pairs, past the bound of {MAX_PRODUCT_PAIRS} pairs per product"
+    )]
+    ProductTooLarge {
+        /// Monomials of the smaller factor.
+        left: usize,
+        /// Monomials of the larger factor.
+        right: usize,
+        /// Their product.
+        pairs: usize,
+        /// Bytes of the two factors.
+        bytes: usize,
+    },
+}
+
 /// A variable: its kind in the top four bits, its index below.
 pub type Var = u16;
 
@@ -94,8 +134,26 @@ pub struct Poly {
     terms: Terms,
 }
 
+/// Refuses a new monomial when `terms` already holds [`MAX_MONOMIALS`].
+fn room(terms: &Terms) -> Result<(), PolyError> {
+    if terms.len() >= MAX_MONOMIALS {
+        return Err(PolyError::TooLarge {
+            monomials: terms.len() + 1,
+            bytes: bytes_of(terms),
+        });
+    }
+    Ok(())
+}
+
+/// Heap and table bytes of a set of terms (an estimate: the table's slots and each monomial's buffer).
+fn bytes_of(terms: &Terms) -> usize {
+    let slot = std::mem::size_of::<(Mono, Rational)>() + 1;
+    let variables: usize = terms.keys().map(|m| m.capacity()).sum();
+    terms.capacity() * slot + variables * std::mem::size_of::<Var>()
+}
+
 /// Adds `coef · mono` into `terms`, dropping a coefficient that cancels.
-fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), Overflow> {
+fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyError> {
     if coef.is_zero() {
         return Ok(());
     }
@@ -107,6 +165,7 @@ fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), Overf
             }
         }
         None => {
+            room(terms)?;
             terms.insert(mono, coef);
         }
     }
@@ -114,7 +173,7 @@ fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), Overf
 }
 
 /// `accumulate` for a borrowed monomial: copies it only when it is new.
-fn accumulate_ref(terms: &mut Terms, mono: &[Var], coef: Rational) -> Result<(), Overflow> {
+fn accumulate_ref(terms: &mut Terms, mono: &[Var], coef: Rational) -> Result<(), PolyError> {
     if coef.is_zero() {
         return Ok(());
     }
@@ -126,6 +185,7 @@ fn accumulate_ref(terms: &mut Terms, mono: &[Var], coef: Rational) -> Result<(),
             }
         }
         None => {
+            room(terms)?;
             terms.insert(mono.to_vec(), coef);
         }
     }
@@ -138,7 +198,7 @@ fn cos_of(sin: Var) -> Var {
 }
 
 /// Adds `coef · mono` reduced modulo sᵢ² = 1 − cᵢ².
-fn accumulate_reduced(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), Overflow> {
+fn accumulate_reduced(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyError> {
     let square = mono
         .windows(2)
         .position(|w| w[0] == w[1] && kind_of(w[0]).0 == VarKind::Sin);
@@ -211,6 +271,11 @@ impl Poly {
         self.terms.len()
     }
 
+    /// Bytes the polynomial holds (an estimate: its table's slots and its monomials' buffers).
+    pub fn bytes(&self) -> usize {
+        bytes_of(&self.terms)
+    }
+
     /// True for 0 (no monomial).
     pub fn is_empty(&self) -> bool {
         self.terms.is_empty()
@@ -238,7 +303,9 @@ impl Poly {
     }
 
     /// Builds a polynomial from monomials (sorted or not; reduced here).
-    pub fn from_terms(terms: impl IntoIterator<Item = (Mono, Rational)>) -> Result<Poly, Overflow> {
+    pub fn from_terms(
+        terms: impl IntoIterator<Item = (Mono, Rational)>,
+    ) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
         for (mut m, c) in terms {
             m.sort_unstable();
@@ -248,7 +315,7 @@ impl Poly {
     }
 
     /// self += other.
-    pub fn add_assign(&mut self, other: &Poly) -> Result<(), Overflow> {
+    pub fn add_assign(&mut self, other: &Poly) -> Result<(), PolyError> {
         for (m, c) in &other.terms {
             accumulate_ref(&mut self.terms, m, *c)?;
         }
@@ -256,7 +323,7 @@ impl Poly {
     }
 
     /// self += k · other.
-    pub fn add_scaled(&mut self, other: &Poly, k: Rational) -> Result<(), Overflow> {
+    pub fn add_scaled(&mut self, other: &Poly, k: Rational) -> Result<(), PolyError> {
         for (m, c) in &other.terms {
             accumulate_ref(&mut self.terms, m, c.mul(k)?)?;
         }
@@ -264,41 +331,51 @@ impl Poly {
     }
 
     /// self + other.
-    pub fn add(&self, other: &Poly) -> Result<Poly, Overflow> {
+    pub fn add(&self, other: &Poly) -> Result<Poly, PolyError> {
         let mut p = self.clone();
         p.add_assign(other)?;
         Ok(p)
     }
 
     /// self − other.
-    pub fn sub(&self, other: &Poly) -> Result<Poly, Overflow> {
+    pub fn sub(&self, other: &Poly) -> Result<Poly, PolyError> {
         let mut p = self.clone();
         p.add_scaled(other, Rational::integer(-1))?;
         Ok(p)
     }
 
     /// k · self.
-    pub fn scale(&self, k: Rational) -> Result<Poly, Overflow> {
+    pub fn scale(&self, k: Rational) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
         p.add_scaled(self, k)?;
         Ok(p)
     }
 
     /// −self.
-    pub fn neg(&self) -> Result<Poly, Overflow> {
+    pub fn neg(&self) -> Result<Poly, PolyError> {
         self.scale(Rational::integer(-1))
     }
 
     /// self × other, reduced.
-    pub fn mul(&self, other: &Poly) -> Result<Poly, Overflow> {
+    pub fn mul(&self, other: &Poly) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
         p.add_product(self, other)?;
         Ok(p)
     }
 
-    /// self += a × b, reduced.
-    pub fn add_product(&mut self, a: &Poly, b: &Poly) -> Result<(), Overflow> {
+    /// self += a × b, reduced; refused before it starts when it would
+    /// multiply more than [`MAX_PRODUCT_PAIRS`] pairs of monomials.
+    pub fn add_product(&mut self, a: &Poly, b: &Poly) -> Result<(), PolyError> {
         let (small, large) = if a.len() <= b.len() { (a, b) } else { (b, a) };
+        let pairs = small.len().saturating_mul(large.len());
+        if pairs > MAX_PRODUCT_PAIRS {
+            return Err(PolyError::ProductTooLarge {
+                left: small.len(),
+                right: large.len(),
+                pairs,
+                bytes: small.bytes() + large.bytes(),
+            });
+        }
         for (ma, ca) in &small.terms {
             for (mb, cb) in &large.terms {
                 accumulate_reduced(&mut self.terms, merge(ma, mb), ca.mul(*cb)?)?;
@@ -308,7 +385,7 @@ impl Poly {
     }
 
     /// self × v (one variable), reduced.
-    pub fn mul_var(&self, v: Var) -> Result<Poly, Overflow> {
+    pub fn mul_var(&self, v: Var) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
         for (m, c) in &self.terms {
             accumulate_reduced(&mut p.terms, merge(m, &[v]), *c)?;
@@ -317,7 +394,7 @@ impl Poly {
     }
 
     /// self raised to a small power.
-    pub fn pow(&self, n: u32) -> Result<Poly, Overflow> {
+    pub fn pow(&self, n: u32) -> Result<Poly, PolyError> {
         let mut p = Poly::one();
         for _ in 0..n {
             p = p.mul(self)?;
@@ -327,7 +404,7 @@ impl Poly {
 
     /// ∂/∂qⱼ, with dcⱼ = −sⱼ dqⱼ, dsⱼ = cⱼ dqⱼ for a revolute joint and
     /// `prismatic` telling that qⱼ itself is the variable.
-    pub fn derivative(&self, joint: usize, prismatic: bool) -> Result<Poly, Overflow> {
+    pub fn derivative(&self, joint: usize, prismatic: bool) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
         let (c, s, q) = (
             var(VarKind::Cos, joint),
@@ -392,7 +469,7 @@ impl Poly {
 
     /// The polynomial with every occurrence of the variables for which
     /// `value` answers replaced by that polynomial.
-    pub fn substitute(&self, value: &dyn Fn(Var) -> Option<Poly>) -> Result<Poly, Overflow> {
+    pub fn substitute(&self, value: &dyn Fn(Var) -> Option<Poly>) -> Result<Poly, PolyError> {
         let mut out = Poly::zero();
         for (m, c) in &self.terms {
             let mut kept = Vec::new();
@@ -410,6 +487,124 @@ impl Poly {
             out.add_assign(&term)?;
         }
         Ok(out)
+    }
+}
+
+/// Polynomials flattened for evaluation at many points: coefficients as
+/// floats, variables as slots of a value table, each polynomial summed in
+/// the order of [`Poly::terms`], each monomial folded from its coefficient.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Compiled {
+    /// The variable of each slot.
+    variables: Vec<Var>,
+    /// First term of each polynomial (and one past the last).
+    first_term: Vec<usize>,
+    /// (coefficient, first factor) of each term (and one past the last factor).
+    terms: Vec<(f64, usize)>,
+    /// The slot of each factor.
+    factors: Vec<usize>,
+}
+
+impl Compiled {
+    /// The polynomials, flattened once.
+    pub fn new<'a>(polys: impl IntoIterator<Item = &'a Poly>) -> Compiled {
+        Compiled::split(polys, |_| true).0
+    }
+
+    /// Each polynomial split by the part of its monomials in the variables
+    /// that `keep` accepts: the polynomials over those variables, flattened,
+    /// each term's coefficient 1 (alike monomials merged, in the order they
+    /// come), and the polynomial in the other variables that is each term's
+    /// coefficient (set them with [`Compiled::with_coefficients`]).
+    pub fn split<'a>(
+        polys: impl IntoIterator<Item = &'a Poly>,
+        keep: impl Fn(Var) -> bool,
+    ) -> (Compiled, Vec<Poly>) {
+        let mut c = Compiled::default();
+        let mut coefficients = Vec::new();
+        let mut slot_of: HashMap<Var, usize> = HashMap::new();
+        for p in polys {
+            c.first_term.push(c.terms.len());
+            let mut merged: Vec<(Mono, Vec<(Mono, Rational)>)> = Vec::new();
+            let mut index: HashMap<Mono, usize> = HashMap::new();
+            for (mono, coef) in p.terms() {
+                let (kept, other): (Mono, Mono) = mono.iter().partition(|v| keep(**v));
+                match index.get(&kept) {
+                    Some(i) => merged[*i].1.push((other, coef)),
+                    None => {
+                        index.insert(kept.clone(), merged.len());
+                        merged.push((kept, vec![(other, coef)]));
+                    }
+                }
+            }
+            for (mono, parts) in merged {
+                let whole = parts.len() == 1 && parts[0].0.is_empty();
+                c.terms.push((
+                    if whole { parts[0].1.to_f64() } else { 1.0 },
+                    c.factors.len(),
+                ));
+                coefficients.push(parts);
+                for v in mono {
+                    let slot = *slot_of.entry(v).or_insert_with(|| {
+                        c.variables.push(v);
+                        c.variables.len() - 1
+                    });
+                    c.factors.push(slot);
+                }
+            }
+        }
+        c.first_term.push(c.terms.len());
+        c.terms.push((0.0, c.factors.len()));
+        let coefficients = coefficients
+            .into_iter()
+            .map(|parts| {
+                let mut p = Poly::zero();
+                for (m, k) in parts {
+                    // Distinct monomials of a canonical polynomial: no sum can fail.
+                    let _ = accumulate(&mut p.terms, m, k);
+                }
+                p
+            })
+            .collect();
+        (c, coefficients)
+    }
+
+    /// The same polynomials with coefficient `value(t)` for term t (in [`Compiled::split`]'s order).
+    pub fn with_coefficients(&self, value: impl Fn(usize) -> f64) -> Compiled {
+        let mut c = self.clone();
+        let n = c.terms.len() - 1;
+        for (t, term) in c.terms[..n].iter_mut().enumerate() {
+            term.0 = value(t);
+        }
+        c
+    }
+
+    /// The variable of each slot of the value table.
+    pub fn variables(&self) -> &[Var] {
+        &self.variables
+    }
+
+    /// Number of polynomials.
+    pub fn len(&self) -> usize {
+        self.first_term.len() - 1
+    }
+
+    /// True when no polynomial was given.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Polynomial `k` at the slot values `values` (one per [`Compiled::variables`]).
+    pub fn eval(&self, k: usize, values: &[f64]) -> f64 {
+        let mut sum = 0.0;
+        for t in self.first_term[k]..self.first_term[k + 1] {
+            let (coef, from) = self.terms[t];
+            let to = self.terms[t + 1].1;
+            sum += self.factors[from..to]
+                .iter()
+                .fold(coef, |acc, slot| acc * values[*slot]);
+        }
+        sum
     }
 }
 

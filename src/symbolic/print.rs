@@ -10,7 +10,7 @@
 
 use std::collections::BTreeMap;
 
-use super::poly::{Mono, Poly, Var, VarKind, kind_of};
+use super::poly::{Mono, Poly, PolyError, Var, VarKind, kind_of};
 use super::rational::{Overflow, Rational};
 
 /// One trigonometric factor: cos or sin of Σ nⱼ qⱼ.
@@ -107,7 +107,7 @@ impl Printer {
 
     /// The Fourier form of `p`: each monomial's cos/sin factors rewritten as
     /// harmonics per group of parallel joints.
-    pub fn fourier(&self, p: &Poly) -> Result<Fourier, Overflow> {
+    pub fn fourier(&self, p: &Poly) -> Result<Fourier, PolyError> {
         let mut out = Fourier::new();
         for (mono, coef) in p.terms() {
             let (trig, rest): (Mono, Mono) = mono
@@ -237,16 +237,16 @@ impl Printer {
     }
 
     /// `p` in the equations language (`0` for the zero polynomial).
-    pub fn text(&self, p: &Poly) -> Result<String, Overflow> {
+    pub fn text(&self, p: &Poly) -> Result<String, PolyError> {
         self.render(p, false)
     }
 
     /// `p` in LaTeX.
-    pub fn latex(&self, p: &Poly) -> Result<String, Overflow> {
+    pub fn latex(&self, p: &Poly) -> Result<String, PolyError> {
         self.render(p, true)
     }
 
-    fn render(&self, p: &Poly, latex: bool) -> Result<String, Overflow> {
+    fn render(&self, p: &Poly, latex: bool) -> Result<String, PolyError> {
         let fourier = self.fourier(p)?;
         let mut out = String::new();
         for (key, coef) in &fourier {
@@ -334,7 +334,7 @@ fn gcd(a: u32, b: u32) -> u32 {
 
 /// cos(Σ nⱼ qⱼ) and sin(Σ nⱼ qⱼ) as canonical polynomials in cⱼ, sⱼ
 /// (the real and imaginary parts of Π (cⱼ + i sⱼ)^nⱼ).
-pub fn harmonic_poly(angle: &[(usize, i32)]) -> Result<(Poly, Poly), Overflow> {
+pub fn harmonic_poly(angle: &[(usize, i32)]) -> Result<(Poly, Poly), PolyError> {
     use super::poly::var;
     let (mut re, mut im) = (Poly::one(), Poly::zero());
     for (j, n) in angle {

@@ -34,7 +34,7 @@ use crate::model::ArmModel;
 
 use super::SymbolicError;
 use super::chain::{ChainPoly, M3, V3, add3, cross, dot, mat_t_vec, mat_vec, zero3};
-use super::derive::joint_transform;
+use super::derive::{Budget, transforms};
 use super::poly::{Poly, VarKind, var};
 use super::rational::Rational;
 
@@ -201,12 +201,8 @@ pub fn regressor(chain: &ChainPoly) -> Result<Vec<Vec<Poly>>, SymbolicError> {
             "the regressor is derived for at most {MAX_DOF} moving joints, not {n}: it has 10n² entries"
         )));
     }
-    let transforms: Vec<(M3, V3)> = chain
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(j, joint)| joint_transform(joint, j))
-        .collect::<Result<_, _>>()?;
+    let mut budget = Budget::default();
+    let transforms = transforms(chain, &mut budget)?;
     let minus_g = [
         chain.gravity[0].neg()?,
         chain.gravity[1].neg()?,
@@ -217,52 +213,71 @@ pub fn regressor(chain: &ChainPoly) -> Result<Vec<Vec<Poly>>, SymbolicError> {
         wd: zero3(),
         al: minus_g,
     };
-    let two = Rational::integer(2);
     let mut y = vec![vec![Poly::zero(); 10 * n]; n];
     for k in 0..n {
-        let (e, p) = &transforms[k];
-        let joint = &chain.joints[k];
-        // The acceleration of this frame's origin as a point of the parent body.
-        let at = add3(
-            &parent.al,
-            &add3(
-                &cross(&parent.wd, p)?,
-                &cross(&parent.w, &cross(&parent.w, p)?)?,
-            )?,
-        )?;
-        let mut w = mat_t_vec(e, &parent.w)?;
-        let mut wd = mat_t_vec(e, &parent.wd)?;
-        let mut al = mat_t_vec(e, &at)?;
-        let u_qd = times(&joint.axis, &Poly::var(var(VarKind::Qd, k)))?;
-        let u_qdd = times(&joint.axis, &Poly::var(var(VarKind::Qdd, k)))?;
-        if joint.prismatic {
-            let coriolis = cross(&w, &u_qd)?;
-            for a in 0..3 {
-                al[a].add_scaled(&coriolis[a], two)?;
-                al[a].add_assign(&u_qdd[a])?;
-            }
-        } else {
-            wd = add3(&add3(&wd, &cross(&w, &u_qd)?)?, &u_qdd)?;
-            w = add3(&w, &u_qd)?;
-        }
-        let motion = Motion { w, wd, al };
-        for (j, (mut moment, mut force)) in wrench_columns(&motion)?.into_iter().enumerate() {
+        let what = || format!("the motion of body {}", k + 1);
+        let motion = body_motion(chain, &transforms, &parent, k).map_err(|e| e.in_term(what))?;
+        budget.hold_all(motion.w.iter().chain(&motion.wd).chain(&motion.al), what)?;
+        let columns = wrench_columns(&motion).map_err(|e| e.in_term(what))?;
+        for (j, (mut moment, mut force)) in columns.into_iter().enumerate() {
             let column = 10 * k + j;
             for l in (0..=k).rev() {
+                let what = || format!("Y[{},{}]", l + 1, column + 1);
                 let joint = &chain.joints[l];
-                y[l][column] = if joint.prismatic {
-                    dot(&joint.axis, &force)?
+                let entry = if joint.prismatic {
+                    dot(&joint.axis, &force)
                 } else {
-                    dot(&joint.axis, &moment)?
+                    dot(&joint.axis, &moment)
                 };
+                y[l][column] = entry.map_err(|e| e.in_term(what))?;
+                budget.hold(&y[l][column], what)?;
                 if l > 0 {
                     let (e, p) = &transforms[l];
-                    force = mat_vec(e, &force)?;
-                    moment = add3(&mat_vec(e, &moment)?, &cross(p, &force)?)?;
+                    let carry = || -> Result<(V3, V3), SymbolicError> {
+                        let f = mat_vec(e, &force)?;
+                        Ok((add3(&mat_vec(e, &moment)?, &cross(p, &f)?)?, f))
+                    };
+                    (moment, force) = carry().map_err(|e| e.in_term(what))?;
                 }
             }
         }
         parent = motion;
     }
     Ok(y)
+}
+
+/// Body k's motion from its parent's (`parent`), through joint k.
+fn body_motion(
+    chain: &ChainPoly,
+    transforms: &[(M3, V3)],
+    parent: &Motion,
+    k: usize,
+) -> Result<Motion, SymbolicError> {
+    let two = Rational::integer(2);
+    let (e, p) = &transforms[k];
+    let joint = &chain.joints[k];
+    // The acceleration of this frame's origin as a point of the parent body.
+    let at = add3(
+        &parent.al,
+        &add3(
+            &cross(&parent.wd, p)?,
+            &cross(&parent.w, &cross(&parent.w, p)?)?,
+        )?,
+    )?;
+    let mut w = mat_t_vec(e, &parent.w)?;
+    let mut wd = mat_t_vec(e, &parent.wd)?;
+    let mut al = mat_t_vec(e, &at)?;
+    let u_qd = times(&joint.axis, &Poly::var(var(VarKind::Qd, k)))?;
+    let u_qdd = times(&joint.axis, &Poly::var(var(VarKind::Qdd, k)))?;
+    if joint.prismatic {
+        let coriolis = cross(&w, &u_qd)?;
+        for a in 0..3 {
+            al[a].add_scaled(&coriolis[a], two)?;
+            al[a].add_assign(&u_qdd[a])?;
+        }
+    } else {
+        wd = add3(&add3(&wd, &cross(&w, &u_qd)?)?, &u_qdd)?;
+        w = add3(&w, &u_qd)?;
+    }
+    Ok(Motion { w, wd, al })
 }

@@ -631,7 +631,12 @@ fn audit_command(
             .into());
         }
     };
-    let report = audit::audit(&model, &eq, &options)?;
+    let report = audit::audit_with_progress(
+        &model,
+        &eq,
+        &options,
+        &cli::progress::counter("audit items"),
+    )?;
     emit(out, &report, |r| {
         let mut t = format!(
             "{} on {}\nreference model '{}', {} states per item, {} random arms of the same shape, tolerance {:e} of each term's scale\n\n",

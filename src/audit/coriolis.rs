@@ -16,74 +16,144 @@ use super::equations::{Equations, Term};
 use super::{AuditError, AuditOptions, Evaluator, ItemReport, Verdict};
 use crate::model::{ArmModel, JointKind};
 use crate::rng::SplitMix64;
-use crate::symbolic::chain::Parameterisation;
+use std::sync::Arc;
+
+use crate::symbolic::chain::{ChainPoly, Parameterisation};
 use crate::symbolic::derive::TermSet;
 use crate::symbolic::params::{ParameterTable, SymbolChoice};
-use crate::symbolic::poly::Poly;
+use crate::symbolic::poly::{Compiled, VarKind, kind_of};
 use crate::symbolic::report::derive_terms;
 
-/// The exact M, ∂M/∂q and Christoffel C of one arm.
+/// The exact ∂M/∂q and Christoffel C of one arm, over its symbols.
+#[derive(Debug)]
+struct Shape {
+    /// The chain they were derived from (for [`Reference::for_arm`]).
+    chain: ChainPoly,
+    /// C, row-major, over the joint variables, each term's coefficient to be set.
+    c: Compiled,
+    /// The coefficient of each term of `c`, over the parameters.
+    coefficients: Compiled,
+    /// ∂M_ij/∂q_k at index (k n + i) n + j, flattened.
+    d: Compiled,
+}
+
+/// The exact Christoffel C and ∂M/∂q of one arm, at its parameter values.
+#[derive(Debug, Clone)]
 pub struct Reference {
-    table: ParameterTable,
-    /// d[k][i][j] = ∂M_ij/∂q_k.
-    d: Vec<Vec<Vec<Poly>>>,
-    c: Vec<Vec<Poly>>,
+    shape: Arc<Shape>,
+    /// The value of every parameter of the chain.
+    parameters: Vec<f64>,
+    /// C with those values folded in, flattened.
+    c: Compiled,
+}
+
+/// Every quantity a symbol, so that coefficients stay small and the terms serve any values.
+fn rule() -> Parameterisation {
+    Parameterisation::Symbols(SymbolChoice::all())
 }
 
 impl Reference {
     /// Derives them for `model` (every quantity a symbol, so coefficients stay small).
     pub fn new(model: &ArmModel) -> Result<Self, AuditError> {
-        let rule = Parameterisation::Symbols(SymbolChoice::all());
+        let failed = |e: crate::symbolic::SymbolicError| AuditError::Derivation {
+            urdf: model.source.clone(),
+            message: e.to_string(),
+        };
         let set = TermSet {
             mass: true,
             coriolis: true,
             ..TermSet::default()
         };
         let (chain, terms) =
-            derive_terms(model, &rule, ParameterTable::default(), set).map_err(|e| {
-                AuditError::Derivation {
-                    urdf: model.source.clone(),
-                    message: e.to_string(),
-                }
-            })?;
+            derive_terms(model, &rule(), ParameterTable::default(), set).map_err(failed)?;
         let mut d = Vec::new();
         for (k, joint) in model.joints.iter().enumerate() {
             let prismatic = joint.kind == JointKind::Prismatic;
-            let dk = terms
-                .mass
-                .iter()
-                .map(|row| {
-                    row.iter()
-                        .map(|m| m.derivative(k, prismatic))
-                        .collect::<Result<Vec<_>, _>>()
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| AuditError::Derivation {
-                    urdf: model.source.clone(),
-                    message: e.to_string(),
-                })?;
-            d.push(dk);
+            for row in &terms.mass {
+                for m in row {
+                    d.push(m.derivative(k, prismatic).map_err(|e| failed(e.into()))?);
+                }
+            }
         }
-        Ok(Reference {
-            table: chain.table,
-            d,
-            c: terms.coriolis,
-        })
+        let parameters = chain.table.values();
+        let (c, coefficients) = Compiled::split(terms.coriolis.iter().flatten(), |v| {
+            kind_of(v).0 != VarKind::Param
+        });
+        let shape = Arc::new(Shape {
+            c,
+            coefficients: Compiled::new(&coefficients),
+            d: Compiled::new(&d),
+            chain,
+        });
+        Ok(Reference::at(shape, parameters))
+    }
+
+    /// The terms of `shape` at these parameter values.
+    fn at(shape: Arc<Shape>, parameters: Vec<f64>) -> Self {
+        let k = &shape.coefficients;
+        let values: Vec<f64> = k
+            .variables()
+            .iter()
+            .map(|v| parameters.get(kind_of(*v).1).copied().unwrap_or(f64::NAN))
+            .collect();
+        let c = shape.c.with_coefficients(|t| k.eval(t, &values));
+        Reference {
+            shape,
+            parameters,
+            c,
+        }
+    }
+
+    /// The same for another arm: when its chain has the same shape (the
+    /// random arms of [`super::family`] do), the terms are reused at its
+    /// values; otherwise they are derived anew.
+    pub fn for_arm(&self, model: &ArmModel) -> Result<Self, AuditError> {
+        let chain = ChainPoly::build(model, &rule(), ParameterTable::default()).map_err(|e| {
+            AuditError::Derivation {
+                urdf: model.source.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        if !self.shape.chain.same_shape(&chain) {
+            return Reference::new(model);
+        }
+        Ok(Reference::at(Arc::clone(&self.shape), chain.table.values()))
+    }
+
+    /// The value of each slot of `compiled` at (q, q̇).
+    fn values(&self, compiled: &Compiled, q: &DVector<f64>, qd: &DVector<f64>) -> Vec<f64> {
+        let value = self
+            .shape
+            .chain
+            .table
+            .evaluator(q.as_slice(), qd.as_slice(), &[]);
+        compiled
+            .variables()
+            .iter()
+            .map(|v| match kind_of(*v) {
+                (VarKind::Param, k) => self.parameters[k],
+                _ => value(*v),
+            })
+            .collect()
     }
 
     /// Christoffel's C at (q, q̇).
     pub fn christoffel(&self, q: &DVector<f64>, qd: &DVector<f64>) -> DMatrix<f64> {
-        let value = self.table.evaluator(q.as_slice(), qd.as_slice(), &[]);
+        let c = &self.c;
+        let values = self.values(c, q, qd);
         let n = q.len();
-        DMatrix::from_fn(n, n, |i, j| self.c[i][j].eval(&value))
+        DMatrix::from_fn(n, n, |i, j| c.eval(i * n + j, &values))
     }
 
     /// Ṁ at (q, q̇).
     pub fn m_dot(&self, q: &DVector<f64>, qd: &DVector<f64>) -> DMatrix<f64> {
-        let value = self.table.evaluator(q.as_slice(), qd.as_slice(), &[]);
+        let d = &self.shape.d;
+        let values = self.values(d, q, qd);
         let n = q.len();
         DMatrix::from_fn(n, n, |i, j| {
-            (0..n).map(|k| self.d[k][i][j].eval(&value) * qd[k]).sum()
+            (0..n)
+                .map(|k| d.eval((k * n + i) * n + j, &values) * qd[k])
+                .sum()
         })
     }
 }
@@ -111,7 +181,7 @@ pub fn judge_matrix(
     {
         return Ok(());
     }
-    let mut e = Evaluator::new(model.clone(), eq, options.reference.clone())?;
+    let mut e = Evaluator::new(model.clone(), eq, options.reference.clone(), None)?;
     let reference = e.coriolis.take().ok_or_else(|| AuditError::Derivation {
         urdf: model.source.clone(),
         message: "no Christoffel reference".into(),
@@ -126,7 +196,7 @@ pub fn judge_matrix(
         e.set_joints(&q, &qd);
         let mut c = DMatrix::zeros(n, n);
         for (k, i, j) in &entries {
-            c[(*i, *j)] = eq.items[*k].expr.eval(&e.table);
+            c[(*i, *j)] = eq.items[*k].program.eval(&e.table, &mut e.stack);
         }
         e.reference.bias(&q, &qd, &mut b)?;
         let cqd = &c * &qd;

@@ -42,7 +42,7 @@ use std::path::Path;
 use serde::Deserialize;
 use thiserror::Error;
 
-use super::expr::{Expr, ExprError};
+use super::expr::{Expr, ExprError, Program};
 
 /// Why an equations file could not be used.
 #[derive(Debug, Error)]
@@ -408,6 +408,8 @@ pub struct Item {
     pub term: Term,
     /// The claimed value (the left side, for relations).
     pub expr: Expr,
+    /// `expr` compiled, for evaluation at every state.
+    pub program: Program,
     /// The right side of a relation.
     pub rhs: Option<Expr>,
     /// The expression as written.
@@ -574,6 +576,7 @@ impl Equations {
             items.push(Item {
                 id: spec_item.id.clone(),
                 term,
+                program: expr.compile(),
                 expr,
                 rhs,
                 text: spec_item.expr.clone(),

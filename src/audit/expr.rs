@@ -172,6 +172,49 @@ impl Expr {
         Ok(e)
     }
 
+    /// The expression compiled into a [`Program`] (recursing as deep as the
+    /// nesting, which [`Expr::parse`] bounds by [`MAX_DEPTH`]).
+    pub fn compile(&self) -> Program {
+        let mut p = Program::default();
+        self.emit(&mut p.ops);
+        p
+    }
+
+    fn emit(&self, ops: &mut Vec<Op>) {
+        let chain = |ops: &mut Vec<Op>, parts: &[(bool, Expr)], empty: f64, op: [Op; 2]| {
+            let Some(((_, first), rest)) = parts.split_first() else {
+                ops.push(Op::Number(empty));
+                return;
+            };
+            first.emit(ops);
+            for (inverse, part) in rest {
+                part.emit(ops);
+                ops.push(op[usize::from(*inverse)]);
+            }
+        };
+        match self {
+            Expr::Number(v) => ops.push(Op::Number(*v)),
+            Expr::Slot(i) => ops.push(Op::Slot(*i)),
+            Expr::Neg(x) => {
+                x.emit(ops);
+                ops.push(Op::Neg);
+            }
+            Expr::Sum(terms) => chain(ops, terms, 0.0, [Op::Add, Op::Sub]),
+            Expr::Product(factors) => chain(ops, factors, 1.0, [Op::Mul, Op::Div]),
+            Expr::Power(a, b) => {
+                a.emit(ops);
+                b.emit(ops);
+                ops.push(Op::Pow);
+            }
+            Expr::Call(f, args) => {
+                for a in args {
+                    a.emit(ops);
+                }
+                ops.push(Op::Call(*f));
+            }
+        }
+    }
+
     /// Evaluates with the slot values in `table`. The recursion is as deep as
     /// the nesting, which [`Expr::parse`] bounds by [`MAX_DEPTH`].
     pub fn eval(&self, table: &[f64]) -> f64 {
@@ -195,13 +238,85 @@ impl Expr {
                     if *divide { acc / v } else { acc * v }
                 })
             }
-            Expr::Power(a, b) => a.eval(table).powf(b.eval(table)),
+            Expr::Power(a, b) => power(a.eval(table), b.eval(table)),
             Expr::Call(f, args) => {
                 let x = args[0].eval(table);
                 let y = args.get(1).map_or(0.0, |a| a.eval(table));
                 f.apply(x, y)
             }
         }
+    }
+}
+
+/// a^b, by repeated multiplication for a small integer exponent (the
+/// squares and cubes of derived terms), else by `powf`.
+fn power(a: f64, b: f64) -> f64 {
+    if b.fract() == 0.0 && b.abs() <= 16.0 {
+        a.powi(b as i32)
+    } else {
+        a.powf(b)
+    }
+}
+
+/// One step of a [`Program`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Op {
+    /// Push a number.
+    Number(f64),
+    /// Push the value of a slot.
+    Slot(usize),
+    /// Negate the top.
+    Neg,
+    /// Pop b, pop a, push a + b (and so on).
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    /// Pop the arguments (the last on top), push f of them.
+    Call(Func),
+}
+
+/// An expression compiled once into postfix steps over a value stack, for
+/// evaluation at many states without walking the tree; its results are
+/// those of [`Expr::eval`], operation for operation.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Program {
+    ops: Vec<Op>,
+}
+
+impl Program {
+    /// The value with the slot values in `table`; `stack` is scratch, reused between calls.
+    pub fn eval(&self, table: &[f64], stack: &mut Vec<f64>) -> f64 {
+        stack.clear();
+        for op in &self.ops {
+            let value = match *op {
+                Op::Number(v) => v,
+                Op::Slot(i) => table[i],
+                Op::Neg => -stack.pop().unwrap_or(f64::NAN),
+                Op::Call(f) => {
+                    let y = if f.arity() == 2 {
+                        stack.pop().unwrap_or(f64::NAN)
+                    } else {
+                        0.0
+                    };
+                    f.apply(stack.pop().unwrap_or(f64::NAN), y)
+                }
+                binary => {
+                    let b = stack.pop().unwrap_or(f64::NAN);
+                    let a = stack.pop().unwrap_or(f64::NAN);
+                    match binary {
+                        Op::Add => a + b,
+                        Op::Sub => a - b,
+                        Op::Mul => a * b,
+                        Op::Div => a / b,
+                        _ => power(a, b),
+                    }
+                }
+            };
+            stack.push(value);
+        }
+        stack.pop().unwrap_or(f64::NAN)
     }
 }
 
@@ -454,6 +569,29 @@ mod tests {
         assert_eq!(eval("atan2(b, -a)"), 2.0f64.atan2(-3.0));
         assert_eq!(eval("sin(2*(q2 + a))"), (2.0f64 * 3.5).sin());
         assert_eq!(eval("pi"), std::f64::consts::PI);
+    }
+
+    #[test]
+    fn the_compiled_program_gives_the_tree_s_values() {
+        let names = ["a", "b", "q2"];
+        let table = [3.0, 2.0, 0.5];
+        let mut stack = Vec::new();
+        for text in [
+            "-a^2",
+            "2^3^2",
+            "a - b - 1",
+            "12/b/3",
+            "-a*-b",
+            "atan2(b, -a)",
+            "sin(2*(q2 + a)) - 1/3*a*b^2*cos(q2)/7 + exp(-q2)",
+        ] {
+            let e = Expr::parse(text, &|n| names.iter().position(|m| *m == n)).unwrap();
+            assert_eq!(
+                e.compile().eval(&table, &mut stack).to_bits(),
+                e.eval(&table).to_bits(),
+                "{text}"
+            );
+        }
     }
 
     #[test]

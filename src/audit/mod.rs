@@ -24,6 +24,8 @@ pub mod expr;
 pub mod family;
 pub mod ideal;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use nalgebra::{DMatrix, DVector, Isometry3};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -94,7 +96,7 @@ pub struct AuditOptions {
     pub states: usize,
     /// Random arms of the same shape, for `holds` versus `holds-if`.
     pub families: usize,
-    /// States per item on each random arm.
+    /// States per item on each random arm (at most `states`).
     pub family_states: usize,
     /// Seed of every random draw.
     pub seed: u64,
@@ -348,6 +350,8 @@ struct Evaluator<'a> {
     m: DMatrix<f64>,
     v: DVector<f64>,
     poses: Vec<Isometry3<f64>>,
+    /// Scratch of the items' programs.
+    stack: Vec<f64>,
     /// The exact Christoffel matrix, when the file has C items.
     coriolis: Option<coriolis::Reference>,
 }
@@ -373,10 +377,13 @@ fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
 }
 
 impl<'a> Evaluator<'a> {
+    /// The evaluator of `model`; its Christoffel reference is `christoffel`'s
+    /// terms at this arm's values when given (see [`coriolis::Reference::for_arm`]).
     fn new(
         model: ArmModel,
         eq: &'a Equations,
         reference: ModelBuilder,
+        christoffel: Option<&coriolis::Reference>,
     ) -> Result<Self, AuditError> {
         let params = bind(&model, eq)?;
         let mut table = vec![0.0; eq.layout.len()];
@@ -388,7 +395,10 @@ impl<'a> Evaluator<'a> {
             .any(|i| matches!(i.term, Term::Coriolis(..)));
         Ok(Evaluator {
             coriolis: has_c
-                .then(|| coriolis::Reference::new(&model))
+                .then(|| match christoffel {
+                    Some(c) => c.for_arm(&model),
+                    None => coriolis::Reference::new(&model),
+                })
                 .transpose()?,
             reference: reference.build(&model)?,
             model,
@@ -397,6 +407,7 @@ impl<'a> Evaluator<'a> {
             m: DMatrix::zeros(n, n),
             v: DVector::zeros(n),
             poses: vec![Isometry3::identity(); n + 1],
+            stack: Vec::new(),
         })
     }
 
@@ -491,7 +502,7 @@ impl<'a> Evaluator<'a> {
         for _ in 0..states {
             if item.term.is_inverse_kinematics() {
                 let (q, target) = self.ik_sample(&mut rng)?;
-                let claimed = item.expr.eval(&self.table);
+                let claimed = item.program.eval(&self.table, &mut self.stack);
                 let (expected, value, error, group) = match item.term {
                     Term::Ik(j) => {
                         let mut d = claimed - q[j];
@@ -527,7 +538,7 @@ impl<'a> Evaluator<'a> {
                 DVector::zeros(q.len())
             };
             self.set_joints(&q, &qd);
-            let claimed = item.expr.eval(&self.table);
+            let claimed = item.program.eval(&self.table, &mut self.stack);
             let (expected, group) = match &item.term {
                 Term::Mass(i, j) => {
                     self.reference.mass_matrix(&q, &mut self.m)?;
@@ -619,9 +630,21 @@ pub fn audit(
     eq: &Equations,
     options: &AuditOptions,
 ) -> Result<AuditReport, AuditError> {
+    audit_with_progress(model, eq, options, &|_, _| {})
+}
+
+/// [`audit`], calling `progress(done, total)` as each item is judged (from any thread).
+pub fn audit_with_progress(
+    model: &ArmModel,
+    eq: &Equations,
+    options: &AuditOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<AuditReport, AuditError> {
     let params = bind(model, eq)?;
-    // Built once here so that a file that cannot be evaluated fails first.
-    Evaluator::new(model.clone(), eq, options.reference.clone())?;
+    // Built once here so that a file that cannot be evaluated fails first;
+    // its exact Christoffel terms serve every other arm of the same shape.
+    let first = Evaluator::new(model.clone(), eq, options.reference.clone(), None)?;
+    let christoffel = first.coriolis.as_ref();
     let mut rng = SplitMix64::new(options.seed);
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
@@ -629,6 +652,7 @@ pub fn audit(
     // Items are independent (each has its own seed): they run in parallel
     // (rayon), each thread with its own evaluator and diagnoser, and come
     // out in file order, identical to a sequential run.
+    let judged = AtomicUsize::new(0);
     let results: Vec<Result<ItemReport, AuditError>> = eq
         .items
         .par_iter()
@@ -642,9 +666,13 @@ pub fn audit(
                         model.clone(),
                         eq,
                         options.reference.clone(),
+                        christoffel,
                     )?),
                 };
-                audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser)
+                let report =
+                    audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser);
+                progress(judged.fetch_add(1, Ordering::Relaxed) + 1, eq.items.len());
+                report
             },
         )
         .collect();
@@ -680,7 +708,7 @@ fn audit_item<'a>(
         // Idealising links changes only their inertia: kinematic and IK
         // items cannot be helped.
         let ideal = if item.term.is_dynamics() {
-            find_idealisation(model, eq, item, options, seed, &measure)?
+            find_idealisation(model, eq, item, options, seed, &measure, at_urdf)?
         } else {
             None
         };
@@ -689,11 +717,12 @@ fn audit_item<'a>(
             None => (Verdict::Wrong, None, None),
         }
     } else {
-        let worst = worst_on_families(model, eq, item, families, options, seed)?;
+        let christoffel = at_urdf.coriolis.as_ref();
+        let worst = worst_on_families(model, eq, item, families, options, seed, christoffel)?;
         if worst <= options.tolerance {
             (Verdict::Holds, None, Some(worst))
         } else {
-            let condition = find_condition(model, eq, item, families, options, seed)?;
+            let condition = find_condition(model, eq, item, families, options, seed, christoffel)?;
             (Verdict::HoldsIf, Some(condition), Some(worst))
         }
     };
@@ -734,6 +763,7 @@ fn find_idealisation(
     options: &AuditOptions,
     seed: u64,
     at_urdf: &Measure,
+    base: &Evaluator,
 ) -> Result<Option<String>, AuditError> {
     let mut found: Vec<String> = Vec::new();
     let mut size = usize::MAX;
@@ -745,7 +775,7 @@ fn find_idealisation(
             let Some(arm) = ideal::idealise(model, &bodies, how) else {
                 continue;
             };
-            let mut e = Evaluator::new(arm, eq, options.reference.clone())?;
+            let mut e = Evaluator::new(arm, eq, options.reference.clone(), base.coriolis.as_ref())?;
             if e.measure(item, options.states, seed)?.relative() <= options.tolerance {
                 found.push(ideal::describe(model, &bodies, how));
                 size = bodies.len();
@@ -770,11 +800,14 @@ fn worst_on_families(
     families: &[Family],
     options: &AuditOptions,
     seed: u64,
+    christoffel: Option<&coriolis::Reference>,
 ) -> Result<f64, AuditError> {
     let mut worst: f64 = 0.0;
     for family in families {
-        let mut e = Evaluator::new(family.apply(model), eq, options.reference.clone())?;
-        worst = worst.max(e.measure(item, options.family_states, seed)?.relative());
+        let arm = family.apply(model);
+        let mut e = Evaluator::new(arm, eq, options.reference.clone(), christoffel)?;
+        let states = options.family_states.min(options.states);
+        worst = worst.max(e.measure(item, states, seed)?.relative());
     }
     Ok(worst)
 }
@@ -787,6 +820,7 @@ fn find_condition(
     families: &[Family],
     options: &AuditOptions,
     seed: u64,
+    christoffel: Option<&coriolis::Reference>,
 ) -> Result<String, AuditError> {
     let mut found = Vec::new();
     for (i, (name_a, a)) in eq.bindings.iter().enumerate() {
@@ -803,7 +837,7 @@ fn find_condition(
                 constrained.push(f);
             }
             if constrained.len() == families.len()
-                && worst_on_families(model, eq, item, &constrained, options, seed)?
+                && worst_on_families(model, eq, item, &constrained, options, seed, christoffel)?
                     <= options.tolerance
             {
                 found.push(format!("{name_a} = {name_b}"));

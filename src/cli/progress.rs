@@ -2,7 +2,8 @@
 
 use std::collections::HashMap;
 use std::io::IsTerminal;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
 
 use armcheck::scenario::ProgressHook;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
@@ -38,4 +39,34 @@ pub fn bars(quiet: bool) -> Option<ProgressHook> {
             bars.remove(label);
         }
     })))
+}
+
+/// Runs shorter than this draw no bar.
+const SLOW: Duration = Duration::from_secs(2);
+
+/// A `(done, total)` counter for a run of many steps that draws a bar
+/// labelled `label` once the run has taken [`SLOW`], when stderr is a terminal.
+pub fn counter(label: &str) -> impl Fn(usize, usize) + Sync + use<> {
+    let terminal = std::io::stderr().is_terminal();
+    let started = Instant::now();
+    let bar: OnceLock<ProgressBar> = OnceLock::new();
+    let label = label.to_string();
+    move |done, total| {
+        if !terminal || (bar.get().is_none() && started.elapsed() < SLOW) {
+            return;
+        }
+        let bar = bar.get_or_init(|| {
+            let style =
+                ProgressStyle::with_template("{prefix:>16} [{bar:40}] {pos}/{len} eta {eta}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> ");
+            ProgressBar::new(total as u64)
+                .with_style(style)
+                .with_prefix(label.clone())
+        });
+        bar.set_position(done as u64);
+        if done >= total {
+            bar.finish_and_clear();
+        }
+    }
 }

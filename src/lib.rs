@@ -64,6 +64,8 @@
 
 pub mod rng;
 
+pub mod number;
+
 pub mod model;
 
 pub mod spatial;

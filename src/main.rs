@@ -20,6 +20,7 @@ use armcheck::dynamics::ModelBuilder;
 use armcheck::kinematics::ToolFrame;
 use armcheck::model::ArmSummary;
 use armcheck::models::{self, ModelTerms};
+use armcheck::number::{self, Num, sig};
 use armcheck::paper::{self, Branch, experiment, position_ik, report};
 use armcheck::scenario::{
     ControllerKind, CsvFolder, Gains, LqrReport, MoveSetup, PlantKind, Recording, SimulateReport,
@@ -481,7 +482,7 @@ impl std::fmt::Display for ClosedPipe {
 impl std::error::Error for ClosedPipe {}
 
 fn fmt_vec(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| format!("{x:>12.6}")).collect();
+    let parts: Vec<String> = v.iter().map(|x| format!("{:>12}", Num(*x))).collect();
     parts.join(" ")
 }
 
@@ -489,16 +490,21 @@ fn info(arm: &Arm, out: &Output) -> Result<(), Failure> {
     let model = arm.load()?;
     emit(out, &ArmSummary::new(&model), |s| {
         let mut t = format!(
-            "{} ({}): {} moving joints, {} → {}, moving mass {:.4} kg\n\njoints:\n",
-            s.name, s.source, s.dof, s.root, s.tip, s.moving_mass
+            "{} ({}): {} moving joints, {} → {}, moving mass {} kg\n\njoints:\n",
+            s.name,
+            s.source,
+            s.dof,
+            s.root,
+            s.tip,
+            Num(s.moving_mass)
         );
         for j in &s.joints {
-            let lim = |v: Option<f64>| v.map_or("none".to_string(), |x| format!("{x}"));
+            let lim = |v: Option<f64>| v.map_or("none".to_string(), |x| Num(x).to_string());
             t += &format!(
-                "  {:<16} {:<10?} axis {:?}  limits [{}, {}]  vel {}  effort {}  damping {}\n",
+                "  {:<16} {:<10?} axis [{}]  limits [{}, {}]  vel {}  effort {}  damping {}\n",
                 j.name,
                 j.kind,
-                j.axis,
+                number::list(&j.axis),
                 lim(j.lower),
                 lim(j.upper),
                 lim(j.velocity_limit),
@@ -509,8 +515,15 @@ fn info(arm: &Arm, out: &Output) -> Result<(), Failure> {
         t += "\nlinks (mass kg, centre of mass m, inertia about it kg·m²):\n";
         for l in &s.links {
             t += &format!(
-                "  {:<16} {:>8.4}  com {:?}  inertia {:?}",
-                l.name, l.mass, l.com, l.inertia
+                "  {:<16} {:>8}  com [{}]  inertia [{}]",
+                l.name,
+                Num(l.mass),
+                number::list(&l.com),
+                l.inertia
+                    .iter()
+                    .map(|row| format!("[{}]", number::list(row)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
             if !l.merged.is_empty() {
                 t += &format!("  (+ {})", l.merged.join(", "));
@@ -552,7 +565,8 @@ fn ik(
 ) -> Result<(), Failure> {
     let model = arm.load()?;
     let q0 = q0.map(|v| v.vector(&model, "--q0")).transpose()?;
-    let report = position_ik(&model, target, branch, q0.as_ref())?;
+    let report = position_ik(&model, target, branch, q0.as_ref())
+        .map_err(|e| units_hint(&model, target, "--target", e))?;
     emit(out, &report, |r| {
         format!(
             "target (m): {}\nq ({}{}): {}\nposition error (m): {:.3e}\n",
@@ -703,24 +717,37 @@ fn joints_or_ik(
 ) -> Result<DVector<f64>, Failure> {
     match (q, xyz) {
         (Some(q), _) => q.vector(model, what),
-        (None, Some(p)) => {
-            let reach: f64 = model
-                .joints
-                .iter()
-                .map(|j| j.origin.translation.vector.norm())
-                .sum::<f64>()
-                + model.tool.translation.vector.norm();
-            match position_ik(model, p, branch, None) {
-                Ok(ik) => Ok(DVector::from_vec(ik.q)),
-                Err(e) if p.norm() > 100.0 * reach => Err(format!(
-                    "{what}: {e} (the target is {:.0}× the arm's reach of {reach:.3} m: positions are in metres)",
-                    p.norm() / reach
-                )
-                .into()),
-                Err(e) => Err(format!("{what}: {e}").into()),
-            }
-        }
+        (None, Some(p)) => match position_ik(model, p, branch, None) {
+            Ok(ik) => Ok(DVector::from_vec(ik.q)),
+            Err(e) => Err(units_hint(model, p, what, e)),
+        },
         (None, None) => Err(format!("give {what} or {what}-xyz").into()),
+    }
+}
+
+/// A failed IK of `p` as an error naming `what`; a target 100× or more
+/// beyond the arm's reach asks whether the numbers were millimetres.
+fn units_hint(
+    model: &ArmModel,
+    p: &Vector3<f64>,
+    what: &str,
+    e: impl std::fmt::Display,
+) -> Failure {
+    let reach: f64 = model
+        .joints
+        .iter()
+        .map(|j| j.origin.translation.vector.norm())
+        .sum::<f64>()
+        + model.tool.translation.vector.norm();
+    if p.norm() > 100.0 * reach {
+        format!(
+            "{what}: {e} (the target is {}× the arm's reach of {} m: positions are in metres; were these millimetres?)",
+            sig(p.norm() / reach, 3),
+            Num(reach)
+        )
+        .into()
+    } else {
+        format!("{what}: {e}").into()
     }
 }
 

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use armcheck::lint::{self, Finding, LintOptions, LintReport, Severity};
+use armcheck::number::Num;
 use clap::{Args, ValueEnum};
 
 /// Exit status when there are errors (or warnings under `--deny warnings`).
@@ -141,7 +142,7 @@ fn render_report(report: &LintReport) -> String {
         "{:<24} {:>12} {:<9} {:>12} {:>12} {:>10}",
         "link", "mass kg", "geometry", "volume m³", "kg/m³", "κ"
     );
-    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4e}"));
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| Num(v).to_string());
     for l in &report.links {
         let geometry = serde_json::to_value(l.geometry)
             .ok()
@@ -151,7 +152,7 @@ fn render_report(report: &LintReport) -> String {
             t,
             "{:<24} {:>12} {:<9} {:>12} {:>12} {:>10}",
             l.name,
-            format!("{:.4}", l.mass),
+            Num(l.mass).to_string(),
             geometry,
             opt(l.volume),
             opt(l.density),

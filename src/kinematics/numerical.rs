@@ -15,6 +15,7 @@ use thiserror::Error;
 use super::{body_poses, point_jacobian};
 use crate::model::ArmModel;
 use crate::model::WrongLength;
+use crate::number::{Num, list};
 
 /// What the tool frame should reach (world frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,8 +103,10 @@ pub enum IkError {
     /// The tolerances were not met (target out of reach, or blocked by joint limits).
     #[error(
         "inverse kinematics did not reach the target after {iterations} iterations: \
-         best position error {position_error:.3e} m, orientation error {orientation_error:.3e} rad, \
-         at q = {best_q:?}"
+         best position error {} m, orientation error {} rad, at q = [{}]",
+        Num(*position_error),
+        Num(*orientation_error),
+        list(best_q)
     )]
     NotConverged {
         /// Damped least-squares solves used.

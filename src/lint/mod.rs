@@ -42,6 +42,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::model::ModelError;
+use crate::number::sig;
 
 use document::{RawInertial, RawLink, RawRobot};
 use geometry::{GeometryProblem, GeometryProps, MeshPaths, MeshRemark};
@@ -932,8 +933,10 @@ impl Linter {
             code,
             severity,
             format!(
-                "declared inertia differs from the geometry's at the declared mass by a factor {factor:.3} (moments {:.3}, axes {:.3}; within {PASS_FACTOR} passes): {why}",
-                agreement.moments, agreement.axes
+                "declared inertia differs from the geometry's at the declared mass by a factor {} (moments {}, axes {}; within {PASS_FACTOR} passes): {why}",
+                sig(factor, 4),
+                sig(agreement.moments, 4),
+                sig(agreement.axes, 4)
             ),
         )
         .on_link(name)

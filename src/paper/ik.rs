@@ -26,6 +26,7 @@ use std::str::FromStr;
 use nalgebra::Vector3;
 use thiserror::Error;
 
+use crate::number::{Num, list};
 use crate::paper::spherical::SphericalArm;
 
 /// Which of the two forward-facing solutions to take.
@@ -68,9 +69,9 @@ impl FromStr for Branch {
 /// A target outside the arm's reachable shell around joint 2.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[error(
-    "target ({:.6}, {:.6}, {:.6}) m is unreachable: it is {distance:.6} m from joint 2, \
-     {outside_by:.3e} m outside the reachable shell {inner:.6} m ≤ r ≤ {outer:.6} m",
-    target[0], target[1], target[2]
+    "target ({}) m is unreachable: it is {} m from joint 2, \
+     {} m outside the reachable shell {} m ≤ r ≤ {} m",
+    list(target), Num(*distance), Num(*outside_by), Num(*inner), Num(*outer)
 )]
 pub struct Unreachable {
     /// The target (m).

@@ -5,6 +5,7 @@ use nalgebra::DVector;
 use thiserror::Error;
 
 use crate::dynamics::DynamicsError;
+use crate::number::{Num, sig};
 
 pub mod analytic;
 pub mod csv;
@@ -56,7 +57,7 @@ pub enum SimError {
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
     /// The state stopped being finite.
-    #[error("the simulation diverged at t = {t} s: joint {joint} has {what} = {value}")]
+    #[error("the simulation diverged at t = {} s: joint {joint} has {what} = {}", Num(*t), Num(*value))]
     Diverged {
         /// The time (s).
         t: f64,
@@ -70,7 +71,10 @@ pub enum SimError {
     /// The state left the region the move can reach: |q − goal| grew past a
     /// bound derived from the move (see [`runaway_bound`]).
     #[error(
-        "the simulation ran away at t = {t} s: joint {joint} is {value} from the goal, past the bound {bound}"
+        "the simulation ran away at t = {} s: joint {joint} is {} from the goal, past the bound {}",
+        Num(*t),
+        Num(*value),
+        Num(*bound)
     )]
     RanAway {
         /// The time (s).
@@ -83,20 +87,23 @@ pub enum SimError {
         bound: f64,
     },
     /// A step length that is not a positive finite number.
-    #[error("time step {dt} s is not a positive finite number")]
+    #[error("time step {} s is not a positive finite number", Num(*dt))]
     BadStep {
         /// The time step (s).
         dt: f64,
     },
     /// A run length that is not a finite non-negative number.
-    #[error("run length {duration} s is not a finite non-negative number")]
+    #[error("run length {} s is not a finite non-negative number", Num(*duration))]
     BadDuration {
         /// The run length (s).
         duration: f64,
     },
     /// A run with more steps than allowed.
     #[error(
-        "a run of {duration} s at dt = {dt} s takes {steps:.3e} steps; at most {max} are allowed ({why}): lengthen dt or shorten the run"
+        "a run of {} s at dt = {} s takes {} steps; at most {max} are allowed ({why}): lengthen dt or shorten the run",
+        Num(*duration),
+        Num(*dt),
+        sig(*steps, 4)
     )]
     TooManySteps {
         /// The run length (s).

@@ -11,6 +11,7 @@ use crate::audit::Verdict;
 use crate::control::{Lqr, linearize_analytic, lqr::StateFeedback};
 use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
+use crate::number::Num;
 use crate::paper::printed_checks::{
     NO_OVERSHOOT_PCT, PrintedChecks, eq36, eq41, printed_m_definite,
 };
@@ -36,6 +37,14 @@ pub enum ExperimentError {
     /// The printed model could not be bound to the arm.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// The run is shorter than one time step.
+    #[error("a run of {} s is shorter than one step of dt = {} s: lengthen --duration or shorten --dt", Num(*duration), Num(*dt))]
+    ShorterThanStep {
+        /// The run's length (s).
+        duration: f64,
+        /// The time step (s).
+        dt: f64,
+    },
 }
 
 /// Table IV's Cartesian start and goal (cm as printed, here in m).
@@ -385,6 +394,16 @@ pub fn paper_experiment(
     model: &ArmModel,
     base: &MoveSetup,
 ) -> Result<PaperExperiment, ExperimentError> {
+    // Options that cannot work are refused before any of the 52 runs.
+    if !(base.duration >= base.dt) {
+        return Err(ExperimentError::ShorterThanStep {
+            duration: base.duration,
+            dt: base.dt,
+        });
+    }
+    base.recording
+        .samples(base.dt, base.duration)
+        .map_err(ScenarioError::from)?;
     let arm = SphericalArm::from_model(model)?;
     let start = table_iv_point(&arm, TABLE_IV_START, TABLE_IV_START_Q)?;
     let goal = table_iv_point(&arm, TABLE_IV_GOAL, TABLE_IV_GOAL_Q)?;

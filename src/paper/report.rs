@@ -7,6 +7,7 @@ use serde_json::{Value, json};
 use thiserror::Error;
 
 use crate::audit::{AuditReport, Verdict};
+use crate::number::sig;
 use crate::paper::experiment::{
     CLAIM_READING, CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, TABLE_IV_GOAL_Q,
 };
@@ -194,16 +195,27 @@ pub fn tradeoff_markdown(tr: &Tradeoff) -> String {
 pub const FRONTS_FILE: &str = "tradeoff.svg";
 
 /// Settling time of the slowest joint against peak torque for both sweeps
-/// on the analytic plant (points that never settle are left out), with the
-/// paper's claimed settling times as levels (it prints no torques).
+/// on the analytic plant, with the paper's claimed settling times as levels
+/// (it prints no torques); the figure names the sweep points whose runs
+/// never settled (they have no settling time to draw).
 fn plot_fronts(path: &std::path::Path, tr: &Tradeoff) -> Result<(), PlotError> {
-    let set = |label: &str, points: &[crate::paper::tradeoff::TradeoffPoint]| PointSet {
-        label: label.to_string(),
-        points: points
-            .iter()
-            .filter(|p| p.plant == PlantKind::Analytic.name())
-            .filter_map(|p| Some((p.peak_torque(), p.slowest_settling()?)))
-            .collect(),
+    let set = |label: &str, symbol: &str, points: &[crate::paper::tradeoff::TradeoffPoint]| {
+        let analytic = || {
+            points
+                .iter()
+                .filter(|p| p.plant == PlantKind::Analytic.name())
+        };
+        PointSet {
+            label: label.to_string(),
+            points: analytic()
+                .filter_map(|p| Some((p.peak_torque(), p.slowest_settling()?)))
+                .collect(),
+            missing: analytic()
+                .filter(|p| p.slowest_settling().is_none())
+                .map(|p| format!("{symbol} = {}", sig(p.parameter, 3)))
+                .collect(),
+            missing_why: "never settled within the run".into(),
+        }
     };
     let slowest = |c: &[f64; 3]| c.iter().copied().fold(0.0, f64::max);
     plot_points(
@@ -214,8 +226,8 @@ fn plot_fronts(path: &std::path::Path, tr: &Tradeoff) -> Result<(), PlotError> {
             "2 % settling time of the slowest joint (s)",
         ),
         &[
-            set("LQR, s·Q, s = 0.1 … 10", &tr.lqr),
-            set("PID, ω = 2 … 60 rad/s", &tr.pid),
+            set("LQR, s·Q, s = 0.1 … 10", "s", &tr.lqr),
+            set("PID, ω = 2 … 60 rad/s", "ω", &tr.pid),
         ],
         &[
             Level {

@@ -21,7 +21,21 @@ use crate::sim::Trajectory;
 use crate::sim::output::write_atomic;
 
 /// Width and height of every figure (px).
-const FIGURE_SIZE: (u32, u32) = (1000, 700);
+pub(crate) const FIGURE_SIZE: (u32, u32) = (1000, 700);
+/// Font size of a figure's title (px) when it fits.
+const TITLE_SIZE: f64 = 24.0;
+/// Average advance of a sans-serif glyph, in font sizes (measured on
+/// DejaVu Sans: 0.55 for mixed text).
+const GLYPH_WIDTH: f64 = 0.55;
+
+/// The font size at which `title` fits across a figure with 20 px margins:
+/// [`TITLE_SIZE`], smaller for long titles, never below 10 px.
+pub(crate) fn title_size(title: &str) -> f64 {
+    let room = f64::from(FIGURE_SIZE.0 - 40);
+    let glyphs = title.chars().count().max(1) as f64;
+    (room / (GLYPH_WIDTH * glyphs)).clamp(10.0, TITLE_SIZE)
+}
+
 /// Width of the legend strip at the right of a figure (px).
 const LEGEND_WIDTH: u32 = 190;
 /// One colour per joint, cycled for arms with more joints.
@@ -375,7 +389,7 @@ fn draw_figure(
 ) -> DrawResult<()> {
     let root = SVGBackend::with_string(svg, FIGURE_SIZE).into_drawing_area();
     root.fill(&WHITE)?;
-    let body = root.titled(title, ("sans-serif", 24))?;
+    let body = root.titled(title, ("sans-serif", title_size(title)))?;
     let (charts, legend) = body.split_horizontally(FIGURE_SIZE.0 - LEGEND_WIDTH);
     let time = padded(series.iter().flat_map(|s| s.trajectory.t.iter().copied()));
     // The panels share the time axis: only the bottom one names it.

@@ -167,6 +167,8 @@ pub fn evaluate_terms(
             .and_then(|mut d| Terms::evaluate(d.as_mut(), q, qd))
         {
             Ok(terms) => ModelTerms::Terms(terms),
+            // A result beyond f64 is the input's fault, not the model's: an error.
+            Err(e @ DynamicsError::NotFinite { .. }) => return Err(e),
             Err(e) if skip_unavailable => ModelTerms::Unavailable {
                 available: false,
                 reason: e.to_string(),

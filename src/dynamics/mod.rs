@@ -34,6 +34,7 @@ pub mod recursive;
 pub use random_state::RandomState;
 
 use crate::model::{ArmModel, WrongLength};
+use crate::number::list;
 
 /// Why a dynamics query failed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -78,6 +79,25 @@ pub enum DynamicsError {
         name: String,
         /// The names there are.
         known: String,
+    },
+    /// A term came out NaN or infinite: the input is beyond what f64 holds.
+    #[error(
+        "model '{model}': {term} is not finite at q = [{}], q̇ = [{}]{}",
+        list(q),
+        list(qd),
+        if *velocity_overflows { " (q̇² overflows f64: velocities above 1.34e154 cannot be squared)" } else { " (the result overflows f64)" }
+    )]
+    NotFinite {
+        /// The model.
+        model: &'static str,
+        /// The term: "M", "bias C(q, q̇)q̇" or "gravity G(q)".
+        term: &'static str,
+        /// The joint positions.
+        q: Vec<f64>,
+        /// The joint velocities.
+        qd: Vec<f64>,
+        /// Whether a velocity's square overflows (so no model can give the bias).
+        velocity_overflows: bool,
     },
     /// The physics engine refused the query.
     #[error("model '{model}': {reason}")]
@@ -545,9 +565,32 @@ impl Terms {
         let mut m = DMatrix::zeros(n, n);
         let mut b = DVector::zeros(n);
         let mut g = DVector::zeros(n);
+        let velocity_overflows = qd.iter().any(|v| !(v * v).is_finite());
+        let model = dynamics.name();
+        let not_finite = |term| DynamicsError::NotFinite {
+            model,
+            term,
+            q: q.iter().copied().collect(),
+            qd: qd.iter().copied().collect(),
+            velocity_overflows,
+        };
         dynamics.mass_matrix(q, &mut m)?;
+        if !m.iter().all(|v| v.is_finite()) {
+            return Err(not_finite("M"));
+        }
+        // An engine may clamp what it cannot hold (Rapier gives a bias of 0
+        // at q̇ = 1e200): a square that overflows is refused for every model.
+        if velocity_overflows {
+            return Err(not_finite("bias C(q, q̇)q̇"));
+        }
         dynamics.bias(q, qd, &mut b)?;
+        if !b.iter().all(|v| v.is_finite()) {
+            return Err(not_finite("bias C(q, q̇)q̇"));
+        }
         dynamics.gravity(q, &mut g)?;
+        if !g.iter().all(|v| v.is_finite()) {
+            return Err(not_finite("gravity G(q)"));
+        }
         Ok(Terms {
             m: m.row_iter().map(|r| r.iter().copied().collect()).collect(),
             bias: b.iter().copied().collect(),

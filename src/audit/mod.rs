@@ -7,15 +7,19 @@
 //! target is the forward kinematics of a sampled q on the file's branch).
 //!
 //! Verdicts: `holds` when the largest error over the states stays within the
-//! tolerance times the term's scale, both at the URDF's parameters and on
+//! tolerance times each state's scale, both at the URDF's parameters and on
 //! random arms of the same shape ([`family`]); `holds-if` when it holds at the
 //! URDF's parameters only, with the equality of two same-kind parameters
 //! under which it holds when one is found; `wrong` otherwise.
 //!
-//! The term's scale is the largest |reference value| over the states,
-//! floored at 1e-6 of the largest entry of the matrix or vector the term
-//! belongs to, so that a structurally zero term (M12) is judged against the
-//! size of its neighbours rather than against rounding noise.
+//! Each state is judged against its own scale: the largest entry of the
+//! matrix or vector the term belongs to at that state (for a relation, the
+//! larger side; for fk, the position's largest coordinate; π for an angle;
+//! 1 for a rotation entry). A structurally zero term (M12) is so judged
+//! against its neighbours' size rather than against rounding noise, and a
+//! term that grows large somewhere (exp(10 q1)) cannot hide an error where
+//! it is small. `max_rel_error` is the largest of the
+//! states' relative errors; `scale` is the largest |reference value|.
 
 pub mod coriolis;
 pub mod diagnose;
@@ -166,9 +170,9 @@ pub struct ItemReport {
     pub verdict: Verdict,
     /// Largest |claimed − expected| at the URDF's parameters.
     pub max_abs_error: f64,
-    /// `max_abs_error` over the term's scale.
+    /// The largest error of a state over that state's scale.
     pub max_rel_error: f64,
-    /// The term's scale.
+    /// The term's scale: its largest |reference value| over the states.
     pub scale: f64,
     /// For holds-if: the condition found, or a sentence saying none was.
     pub condition: Option<String>,
@@ -302,12 +306,16 @@ pub fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditError> {
 #[derive(Debug, Clone, Default)]
 struct Measure {
     max_abs: f64,
+    /// The largest error of a state over that state's scale.
+    max_rel: f64,
     term_scale: f64,
     group_scale: f64,
     worst: Option<Worst>,
 }
 
 impl Measure {
+    /// The term's scale over all states (reported; the verdict uses each
+    /// state's own).
     fn scale(&self) -> f64 {
         self.term_scale
             .max(1e-6 * self.group_scale)
@@ -315,7 +323,7 @@ impl Measure {
     }
 
     fn relative(&self) -> f64 {
-        self.max_abs / self.scale()
+        self.max_rel
     }
 
     fn record(
@@ -329,8 +337,22 @@ impl Measure {
         let error = if error.is_nan() { f64::INFINITY } else { error };
         self.term_scale = self.term_scale.max(expected.abs());
         self.group_scale = self.group_scale.max(group);
-        if error > self.max_abs || self.worst.is_none() {
-            self.max_abs = self.max_abs.max(error);
+        // This state's own scale: a constant offset of 1 is wrong wherever
+        // the term is of order 1, however large it grows elsewhere.
+        let scale = expected.abs().max(group).max(f64::MIN_POSITIVE);
+        let relative = if scale.is_finite() {
+            error / scale
+        } else {
+            f64::INFINITY
+        };
+        let relative = if relative.is_nan() {
+            f64::INFINITY
+        } else {
+            relative
+        };
+        self.max_abs = self.max_abs.max(error);
+        if relative > self.max_rel || self.worst.is_none() {
+            self.max_rel = self.max_rel.max(relative);
             let mut w = at();
             w.expected = expected;
             w.claimed = claimed;
@@ -754,7 +776,7 @@ fn find_idealisation(
     }
     Ok((!found.is_empty()).then(|| {
         format!(
-            "{} (at this URDF's parameters the error is {:.2e}, {:.2e} of the term's scale)",
+            "{} (at this URDF's parameters the error is {:.2e}, {:.2e} relative)",
             found.join(" or "),
             at_urdf.max_abs,
             at_urdf.relative()

@@ -24,8 +24,22 @@ pub const PAPER_PRINTED: ModelBuilder = ModelBuilder::new(PaperPrinted::NAME, |a
 })
 .unjudged();
 
-/// Rapier's multibody: its M(q) and its accelerations.
+/// The most joints for which [`RAPIER`] builds: its M(q) costs about n³
+/// (a 1,000-joint chain would take most of a minute for one state).
+pub const RAPIER_MAX_DOF: usize = 256;
+
+/// Rapier's multibody: its M(q) and its accelerations (up to
+/// [`RAPIER_MAX_DOF`] joints).
 pub const RAPIER: ModelBuilder = ModelBuilder::new(RapierDynamics::NAME, |arm| {
+    if arm.dof() > RAPIER_MAX_DOF {
+        return Err(DynamicsError::DoesNotFit {
+            model: RapierDynamics::NAME,
+            reason: format!(
+                "{} moving joints: skipped above {RAPIER_MAX_DOF}, where Rapier's M(q), cubic in the joints, is too slow to evaluate; the recursive model gives the same terms",
+                arm.dof()
+            ),
+        });
+    }
     RapierDynamics::new(arm)
         .map(|d| Box::new(d) as Box<dyn crate::dynamics::Dynamics>)
         .map_err(|e| DynamicsError::Engine {
@@ -104,6 +118,7 @@ pub fn by_name_in(models: &[ModelBuilder], name: &str) -> Result<ModelBuilder, D
         .find(|b| b.name() == name)
         .cloned()
         .ok_or_else(|| DynamicsError::Unknown {
+            built_without: (name == "mujoco" && !cfg!(feature = "mujoco")).then_some("mujoco"),
             name: name.to_string(),
             known: models
                 .iter()
@@ -171,7 +186,7 @@ pub fn evaluate_terms(
             Err(e @ DynamicsError::NotFinite { .. }) => return Err(e),
             Err(e) if skip_unavailable => ModelTerms::Unavailable {
                 available: false,
-                reason: e.to_string(),
+                reason: e.reason(),
             },
             Err(e) => return Err(e),
         };

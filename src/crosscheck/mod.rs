@@ -268,7 +268,7 @@ pub fn compare_terms(
             Err(e) => ModelAgreement {
                 model: name.to_string(),
                 available: false,
-                reason: Some(e.to_string()),
+                reason: Some(e.reason()),
                 errors: None,
                 tolerance: options.tolerance,
                 agrees: None,

@@ -72,9 +72,17 @@ pub enum DynamicsError {
         #[source]
         source: WrongLength,
     },
-    /// No model has this name.
-    #[error("no dynamics model is called '{name}'; the models are {known}")]
+    /// No model has this name (or it needs a cargo feature this build lacks).
+    #[error(
+        "{}; the models are {known}",
+        match built_without {
+            Some(feature) => format!("model '{name}' is not built in: rebuild armcheck with `--features {feature}`"),
+            None => format!("no dynamics model is called '{name}'"),
+        }
+    )]
     Unknown {
+        /// The cargo feature that would provide the model, if one would.
+        built_without: Option<&'static str>,
         /// The name asked for.
         name: String,
         /// The names there are.
@@ -107,6 +115,18 @@ pub enum DynamicsError {
         /// The engine's words.
         reason: String,
     },
+}
+
+impl DynamicsError {
+    /// Why a model does not apply, without the "model 'NAME'" the caller
+    /// prints beside it (`closed-form  not available: does not fit …`).
+    pub fn reason(&self) -> String {
+        match self {
+            DynamicsError::DoesNotFit { reason, .. } => format!("does not fit this arm: {reason}"),
+            DynamicsError::Engine { reason, .. } => reason.clone(),
+            other => other.to_string(),
+        }
+    }
 }
 
 /// Rigid-body dynamics τ = M(q) q̈ + C(q, q̇) q̇ + G(q) of one arm.

@@ -87,6 +87,15 @@ pub enum EquationsError {
     },
 }
 
+/// Whether `name` is `q` or `qd` followed by a joint number.
+fn is_joint_variable(name: &str) -> bool {
+    let digits = name
+        .strip_prefix("qd")
+        .or_else(|| name.strip_prefix('q'))
+        .unwrap_or("");
+    !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit())
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FileSpec {
@@ -459,6 +468,12 @@ impl Equations {
         };
         let mut bindings = Vec::new();
         for (name, value) in &spec.parameters {
+            if is_joint_variable(name) {
+                return Err(term_error(
+                    format!("parameter '{name}'"),
+                    "is named like a joint variable (q1…qn, qd1…qdn): choose another name".into(),
+                ));
+            }
             let binding = match value {
                 toml::Value::Float(v) => Binding::Value(*v),
                 toml::Value::Integer(v) => Binding::Value(*v as f64),
@@ -524,8 +539,14 @@ impl Equations {
         };
         let all = layout.definitions.len();
         let mut items = Vec::new();
-        for spec_item in &spec.item {
+        for (k, spec_item) in spec.item.iter().enumerate() {
             let place = format!("item '{}'", spec_item.id);
+            if spec.item[..k].iter().any(|i| i.id == spec_item.id) {
+                return Err(term_error(
+                    place,
+                    "the id is used by an earlier item".into(),
+                ));
+            }
             let term = Term::parse(&spec_item.term).map_err(|m| term_error(place.clone(), m))?;
             if term.is_inverse_kinematics() && ik.is_none() {
                 return Err(term_error(

@@ -478,7 +478,11 @@ impl<'a> Evaluator<'a> {
             if ik
                 .require
                 .as_ref()
-                .is_some_and(|r| r.eval(&self.table) <= 0.0)
+                // NaN (a `require` of 0/0) fails as surely as ≤ 0.
+                .is_some_and(|r| {
+                    let v = r.eval(&self.table);
+                    v.is_nan() || v <= 0.0
+                })
             {
                 continue;
             }

@@ -395,7 +395,7 @@ pub fn paper_experiment(
     base: &MoveSetup,
 ) -> Result<PaperExperiment, ExperimentError> {
     // Options that cannot work are refused before any of the 52 runs.
-    if !(base.duration >= base.dt) {
+    if base.duration.is_nan() || base.duration < base.dt {
         return Err(ExperimentError::ShorterThanStep {
             duration: base.duration,
             dt: base.dt,

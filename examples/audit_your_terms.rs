@@ -26,7 +26,11 @@ term = "M[3,3]"
 expr = "m3 * a3^2 / 4"
 "#;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    armcheck::exit_status(run())
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let options = LoadOptions::default();
     let arm = match std::env::args().nth(1) {
         Some(path) => ArmModel::from_urdf_file(&path, &options)?,

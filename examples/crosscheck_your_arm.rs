@@ -6,7 +6,11 @@
 use armcheck::crosscheck::{TermOptions, crosscheck};
 use armcheck::{ArmModel, LoadOptions, models};
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    armcheck::exit_status(run())
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let options = LoadOptions::default();
     let arm = match std::env::args().nth(1) {
         Some(path) => ArmModel::from_urdf_file(&path, &options)?,
@@ -38,8 +42,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let t = &report.trajectory;
     println!(
-        "closed loop vs Rapier: order {:.2} over dt = {:?}",
-        t.observed_order, t.dt
+        "closed loop vs Rapier: order {:.2} over dt = [{}] s",
+        t.observed_order,
+        armcheck::number::list(&t.dt)
     );
     println!(
         "{}",

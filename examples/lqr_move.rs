@@ -4,11 +4,16 @@
 //! `cargo run --release --example lqr_move [-- ARM.urdf]`: from the middle of
 //! the joint ranges (0 where unlimited) to 0.3 rad (3 cm) away on every joint.
 
+use armcheck::number::sig;
 use armcheck::scenario::{ControllerKind, MoveSetup, PlantKind, run_moves};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::DVector;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    armcheck::exit_status(run())
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let options = LoadOptions::default();
     let arm = match std::env::args().nth(1) {
         Some(path) => ArmModel::from_urdf_file(&path, &options)?,
@@ -44,12 +49,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for run in &runs {
         for (j, m) in run.metrics.joints.iter().enumerate() {
             println!(
-                "{:<8} joint {}: settles in {:?} s, overshoot {:?} %, peak torque {:.2}",
+                "{:<8} joint {}: settles in {}, overshoot {}, peak torque {}",
                 run.plant.name(),
                 j + 1,
-                m.settling_time_s,
-                m.overshoot_pct,
-                m.peak_torque_nm
+                m.settling_time_s
+                    .map_or("never".into(), |t| format!("{} s", sig(t, 3))),
+                m.overshoot_pct
+                    .map_or("none".into(), |p| format!("{} %", sig(p, 3))),
+                sig(m.peak_torque_nm, 3)
             );
         }
     }

@@ -7,7 +7,11 @@ use armcheck::dynamics::{Dynamics, recursive::Recursive};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector};
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    armcheck::exit_status(run())
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let options = LoadOptions::default();
     let arm = match std::env::args().nth(1) {
         Some(path) => ArmModel::from_urdf_file(&path, &options)?,

@@ -26,7 +26,7 @@ use armcheck::scenario::{
     ControllerKind, CsvFolder, Gains, LqrReport, MoveSetup, PlantKind, Recording, SimulateReport,
     design_lqr, limit_violations, run_moves, write_runs,
 };
-use armcheck::sim::output::OutputDir;
+use armcheck::sim::output::{OutputDir, OutputError};
 use armcheck::{ArmModel, LoadOptions};
 
 pub(crate) type Failure = Box<dyn std::error::Error>;
@@ -1122,12 +1122,16 @@ fn urdf_of(command: &Command) -> Option<&Path> {
     }
 }
 
+/// Whether `e` is about the output (`--out`, standard output) rather than
+/// the arm: such an error names its own file, not the URDF.
+fn about_output(e: &Failure) -> bool {
+    e.is::<ClosedPipe>() || e.is::<OutputError>() || e.to_string().starts_with(OUTPUT_FAILED)
+}
+
 /// Runs the command; an error that does not name the URDF is prefixed with it.
 fn run(cli: &Cli) -> Result<ExitCode, Failure> {
     run_command(cli).map_err(|e| match urdf_of(&cli.command) {
-        Some(path)
-            if !e.is::<ClosedPipe>() && !e.to_string().contains(&*path.to_string_lossy()) =>
-        {
+        Some(path) if !about_output(&e) && !e.to_string().contains(&*path.to_string_lossy()) => {
             format!("{}: {e}", path.display()).into()
         }
         _ => e,

@@ -58,7 +58,7 @@ fn negative_and_non_finite_options_are_refused_by_name() {
 #[test]
 fn an_over_long_run_is_refused_before_it_starts() {
     // 1e9 s at 1e-4 s is 1e13 steps (days of work): refused with the number.
-    assert_fails(&with(&["--duration", "1e9"]), 1, "takes 1.000e13 steps");
+    assert_fails(&with(&["--duration", "1e9"]), 1, "takes 1e13 steps");
     assert_fails(
         &with(&["--dt", "1e-300"]),
         1,

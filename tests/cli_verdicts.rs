@@ -283,3 +283,118 @@ fn overflowing_results_are_errors() {
     let out = armcheck(&["dynamics", ARM, "--q", "0.3,0.2,0.1", "--qd", "1e100,0,0"]);
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// Issue 23 item 12: `dynamics --model all` on a 1,000-joint chain finishes,
+/// skipping (and saying so) the models that cannot (Lagrange–Euler, Rapier).
+#[test]
+fn dynamics_of_a_thousand_joints_finishes() {
+    const JOINTS: usize = 1000;
+    let dir = scratch("chain1000");
+    let mut urdf = String::from("<robot name=\"chain1000\"><link name=\"l0\"/>");
+    for i in 1..=JOINTS {
+        let axis = if i % 2 == 1 { "0 0 1" } else { "0 1 0" };
+        urdf += &format!(
+            "<link name=\"l{i}\"><inertial><origin xyz=\"0.05 0 0\"/><mass value=\"1\"/>\
+             <inertia ixx=\"0.001\" ixy=\"0\" ixz=\"0\" iyy=\"0.002\" iyz=\"0\" izz=\"0.002\"/></inertial></link>\
+             <joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/>\
+             <origin xyz=\"0.1 0 0\"/><axis xyz=\"{axis}\"/>\
+             <limit lower=\"-3\" upper=\"3\" effort=\"10\" velocity=\"1\"/></joint>",
+            i - 1
+        );
+    }
+    urdf += "</robot>";
+    let path = dir.join("chain1000.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    let q = vec!["0.1"; JOINTS].join(",");
+    let started = std::time::Instant::now();
+    let out = armcheck(&[
+        "dynamics",
+        path.to_str().unwrap(),
+        "--q",
+        &q,
+        "--model",
+        "all",
+        "--json",
+    ]);
+    let seconds = started.elapsed().as_secs_f64();
+    assert!(out.status.success(), "{}", stderr(&out));
+    // The issue's bound (about 1 s of CPU on this machine's cores).
+    assert!(seconds < 30.0, "{seconds} s");
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let models = &report["models"];
+    assert_eq!(models["recursive"]["M"].as_array().unwrap().len(), JOINTS);
+    for skipped in ["rapier", "lagrange-euler", "closed-form"] {
+        assert_eq!(models[skipped]["available"], false, "{skipped}");
+    }
+    let reason = models["rapier"]["reason"].as_str().unwrap();
+    assert!(reason.contains("skipped above 256"), "{reason}");
+    // The reason does not repeat the model's name (issue 22 item 10).
+    assert!(!reason.contains("model 'rapier'"), "{reason}");
+}
+
+/// Issue 23 item 11: a model left out of this build says so.
+#[test]
+fn a_model_not_built_in_says_so() {
+    if cfg!(feature = "mujoco") {
+        return;
+    }
+    let out = armcheck(&["dynamics", ARM, "--q", "0.1,0.2,0.3", "--model", "mujoco"]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = stderr(&out);
+    assert!(e.contains("model 'mujoco' is not built in"), "{e}");
+    assert!(!e.contains("no dynamics model is called"), "{e}");
+}
+
+/// Issue 23 item 11: the audit refuses duplicate ids, a parameter named
+/// like a joint variable, and a requirement that is never a number.
+#[test]
+fn audit_refuses_ambiguous_files() {
+    let dir = scratch("audit_files");
+    let cases = [
+        (
+            "dup",
+            "[[item]]\nid = \"a\"\nterm = \"G[1]\"\nexpr = \"0\"\n\n[[item]]\nid = \"a\"\nterm = \"G[2]\"\nexpr = \"0\"\n",
+            "the id is used by an earlier item",
+        ),
+        (
+            "q2",
+            "[parameters]\nq2 = \"mass(body 2)\"\n\n[[item]]\nid = \"a\"\nterm = \"G[1]\"\nexpr = \"q2\"\n",
+            "named like a joint variable",
+        ),
+        (
+            "nan",
+            "[ik]\ntarget = [\"X\", \"Y\", \"Z\"]\nframe = \"tip\"\nq_lower = [-3, -3, 0.1]\nq_upper = [3, 3, 3]\nrequire = \"0/0\"\n\n[[item]]\nid = \"a\"\nterm = \"relation\"\nexpr = \"q1 = q1\"\n",
+            "require is never positive",
+        ),
+    ];
+    for (name, text, culprit) in cases {
+        let file = dir.join(format!("{name}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out = armcheck(&["audit", ARM, "--equations", file.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1), "{name}: {}", stdout(&out));
+        assert!(stderr(&out).contains(culprit), "{name}: {}", stderr(&out));
+    }
+}
+
+/// Issue 23 item 11: an error about `--out` names the folder, not the URDF.
+#[test]
+fn output_errors_are_not_prefixed_with_the_urdf() {
+    let dir = scratch("out_file");
+    let file = dir.join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let out = armcheck(&[
+        "simulate",
+        ARM,
+        "--from",
+        "0,0,0.5",
+        "--to",
+        "0.1,0.1,0.6",
+        "--duration",
+        "0.01",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = stderr(&out);
+    assert!(!e.contains("spherical_arm.urdf"), "{e}");
+}

@@ -148,8 +148,8 @@ fn unreachable_target_says_how_far_outside_the_shell() {
         spherical_ik(&arm, &Vector3::new(1.0, 0.0, 0.25), Branch::ElbowDown, 0.0).unwrap_err();
     assert!((err.outside_by - 0.7).abs() <= 1e-12, "{err:?}");
     let msg = err.to_string();
-    assert!(msg.contains("(1.000000, 0.000000, 0.250000)"), "{msg}");
-    assert!(msg.contains("7.000e-1 m outside"), "{msg}");
+    assert!(msg.contains("(1, 0, 0.25)"), "{msg}");
+    assert!(msg.contains("0.7 m outside"), "{msg}");
 }
 
 #[test]

@@ -118,7 +118,6 @@ pub fn by_name_in(models: &[ModelBuilder], name: &str) -> Result<ModelBuilder, D
         .find(|b| b.name() == name)
         .cloned()
         .ok_or_else(|| DynamicsError::Unknown {
-            built_without: (name == "mujoco" && !cfg!(feature = "mujoco")).then_some("mujoco"),
             name: name.to_string(),
             known: models
                 .iter()

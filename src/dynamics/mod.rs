@@ -72,40 +72,30 @@ pub enum DynamicsError {
         #[source]
         source: WrongLength,
     },
-    /// No model has this name (or it needs a cargo feature this build lacks).
+    /// No model has this name (or `mujoco`, in a build without its feature).
     #[error(
         "{}; the models are {known}",
-        match built_without {
-            Some(feature) => format!("model '{name}' is not built in: rebuild armcheck with `--features {feature}`"),
-            None => format!("no dynamics model is called '{name}'"),
+        if name == "mujoco" && !cfg!(feature = "mujoco") {
+            format!("model '{name}' is not built in: rebuild armcheck with `--features mujoco`")
+        } else {
+            format!("no dynamics model is called '{name}'")
         }
     )]
     Unknown {
-        /// The cargo feature that would provide the model, if one would.
-        built_without: Option<&'static str>,
         /// The name asked for.
         name: String,
         /// The names there are.
         known: String,
     },
     /// A term came out NaN or infinite: the input is beyond what f64 holds.
-    #[error(
-        "model '{model}': {term} is not finite at q = [{}], q̇ = [{}]{}",
-        list(q),
-        list(qd),
-        if *velocity_overflows { " (q̇² overflows f64: velocities above 1.34e154 cannot be squared)" } else { " (the result overflows f64)" }
-    )]
+    #[error("model '{model}': {term} is not finite at {input}")]
     NotFinite {
         /// The model.
         model: &'static str,
         /// The term: "M", "bias C(q, q̇)q̇" or "gravity G(q)".
         term: &'static str,
-        /// The joint positions.
-        q: Vec<f64>,
-        /// The joint velocities.
-        qd: Vec<f64>,
-        /// Whether a velocity's square overflows (so no model can give the bias).
-        velocity_overflows: bool,
+        /// The joint positions and velocities, and why (boxed: errors stay small).
+        input: Box<str>,
     },
     /// The physics engine refused the query.
     #[error("model '{model}': {reason}")]
@@ -590,9 +580,17 @@ impl Terms {
         let not_finite = |term| DynamicsError::NotFinite {
             model,
             term,
-            q: q.iter().copied().collect(),
-            qd: qd.iter().copied().collect(),
-            velocity_overflows,
+            input: format!(
+                "q = [{}], q̇ = [{}]{}",
+                list(q.as_slice()),
+                list(qd.as_slice()),
+                if velocity_overflows {
+                    " (q̇² overflows f64: velocities above 1.34e154 cannot be squared)"
+                } else {
+                    " (the result overflows f64)"
+                }
+            )
+            .into(),
         };
         dynamics.mass_matrix(q, &mut m)?;
         if !m.iter().all(|v| v.is_finite()) {

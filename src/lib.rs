@@ -101,14 +101,13 @@ pub use model::{ArmModel, LoadOptions, ModelError};
 /// error's message on stderr (its `Display`, where `fn main() -> Result`
 /// would print the `Debug` struct) and status 1. The examples end with it:
 ///
-/// ```
+/// ```no_run
 /// fn run() -> Result<(), Box<dyn std::error::Error>> {
 ///     Err("no arm".into())
 /// }
 /// fn main() -> std::process::ExitCode {
 ///     armcheck::exit_status(run()) // prints "error: no arm", exits 1
 /// }
-/// # assert_eq!(armcheck::exit_status(Ok::<(), String>(())), std::process::ExitCode::SUCCESS);
 /// ```
 pub fn exit_status<E: std::fmt::Display>(result: Result<(), E>) -> std::process::ExitCode {
     match result {

@@ -6,7 +6,7 @@ use std::path::Path;
 
 /// The layers, bottom up; modules in one entry are peers.
 const LAYERS: &[&[&str]] = &[
-    &["rng", "input"],
+    &["rng", "input", "number"],
     &["model"],
     &["spatial"],
     &["kinematics"],

@@ -34,6 +34,7 @@ pub mod recursive;
 pub use random_state::RandomState;
 
 use crate::model::{ArmModel, WrongLength};
+use crate::number::list;
 
 /// Why a dynamics query failed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -71,13 +72,30 @@ pub enum DynamicsError {
         #[source]
         source: WrongLength,
     },
-    /// No model has this name.
-    #[error("no dynamics model is called '{name}'; the models are {known}")]
+    /// No model has this name (or `mujoco`, in a build without its feature).
+    #[error(
+        "{}; the models are {known}",
+        if name == "mujoco" && !cfg!(feature = "mujoco") {
+            format!("model '{name}' is not built in: rebuild armcheck with `--features mujoco`")
+        } else {
+            format!("no dynamics model is called '{name}'")
+        }
+    )]
     Unknown {
         /// The name asked for.
         name: String,
         /// The names there are.
         known: String,
+    },
+    /// A term came out NaN or infinite: the input is beyond what f64 holds.
+    #[error("model '{model}': {term} is not finite at {input}")]
+    NotFinite {
+        /// The model.
+        model: &'static str,
+        /// The term: "M", "bias C(q, q̇)q̇" or "gravity G(q)".
+        term: &'static str,
+        /// The joint positions and velocities, and why (boxed: errors stay small).
+        input: Box<str>,
     },
     /// The physics engine refused the query.
     #[error("model '{model}': {reason}")]
@@ -87,6 +105,18 @@ pub enum DynamicsError {
         /// The engine's words.
         reason: String,
     },
+}
+
+impl DynamicsError {
+    /// Why a model does not apply, without the "model 'NAME'" the caller
+    /// prints beside it (`closed-form  not available: does not fit …`).
+    pub fn reason(&self) -> String {
+        match self {
+            DynamicsError::DoesNotFit { reason, .. } => format!("does not fit this arm: {reason}"),
+            DynamicsError::Engine { reason, .. } => reason.clone(),
+            other => other.to_string(),
+        }
+    }
 }
 
 /// Rigid-body dynamics τ = M(q) q̈ + C(q, q̇) q̇ + G(q) of one arm.
@@ -545,9 +575,40 @@ impl Terms {
         let mut m = DMatrix::zeros(n, n);
         let mut b = DVector::zeros(n);
         let mut g = DVector::zeros(n);
+        let velocity_overflows = qd.iter().any(|v| !(v * v).is_finite());
+        let model = dynamics.name();
+        let not_finite = |term| DynamicsError::NotFinite {
+            model,
+            term,
+            input: format!(
+                "q = [{}], q̇ = [{}]{}",
+                list(q.as_slice()),
+                list(qd.as_slice()),
+                if velocity_overflows {
+                    " (q̇² overflows f64: velocities above 1.34e154 cannot be squared)"
+                } else {
+                    " (the result overflows f64)"
+                }
+            )
+            .into(),
+        };
         dynamics.mass_matrix(q, &mut m)?;
+        if !m.iter().all(|v| v.is_finite()) {
+            return Err(not_finite("M"));
+        }
+        // An engine may clamp what it cannot hold (Rapier gives a bias of 0
+        // at q̇ = 1e200): a square that overflows is refused for every model.
+        if velocity_overflows {
+            return Err(not_finite("bias C(q, q̇)q̇"));
+        }
         dynamics.bias(q, qd, &mut b)?;
+        if !b.iter().all(|v| v.is_finite()) {
+            return Err(not_finite("bias C(q, q̇)q̇"));
+        }
         dynamics.gravity(q, &mut g)?;
+        if !g.iter().all(|v| v.is_finite()) {
+            return Err(not_finite("gravity G(q)"));
+        }
         Ok(Terms {
             m: m.row_iter().map(|r| r.iter().copied().collect()).collect(),
             bias: b.iter().copied().collect(),

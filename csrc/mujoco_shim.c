@@ -22,6 +22,13 @@ typedef struct {
 
 const char* ac_version(void) { return mj_versionString(); }
 
+/* The version of the headers this file was compiled with, and the version of
+ * the library loaded at run time: MuJoCo's structures change between
+ * versions, so the two must be equal (checked before the first model). */
+int ac_header_version(void) { return mjVERSION_HEADER; }
+
+int ac_library_version(void) { return mj_version(); }
+
 /* MuJoCo prints warnings on stdout by default, which would break armcheck's
  * one-JSON-document stdout: send them to stderr. */
 static void ac_warning_to_stderr(const char* msg) { fprintf(stderr, "MuJoCo: %s\n", msg); }
@@ -219,16 +226,6 @@ int ac_plant_step(ac_sim* s, int n, const int* qposadr, const int* dofadr, const
     finite &= isfinite(q[i]) && isfinite(qd[i]);
   }
   return finite && ac_warnings(s) == 0 ? 0 : 2;
-}
-
-/* The engine benchmark's reference (benches/engine.rs), not a plant step: one
- * bare mj_step, as a direct MuJoCo user calls it, without the error guard, so
- * a fatal MuJoCo error here exits the process (ac_error outside a guard). A
- * failed sim is not stepped again: 1, as the guarded calls return. */
-int ac_step_raw(ac_sim* s) {
-  if (s->failed) return 1;
-  mj_step(s->m, s->d);
-  return 0;
 }
 
 /* After a forward pass: dense M (nv x nv, row-major, armature included). */

@@ -1,5 +1,7 @@
 //! `diff --engine`: what MuJoCo and rapier3d-urdf make of the shipped URDFs.
 
+mod common;
+
 #[cfg(any(feature = "mujoco", feature = "rapier3d-urdf"))]
 mod engines {
     use armcheck::diff::{self, Cause, Described, DiffReport, NameMap, Reading, States};
@@ -35,6 +37,7 @@ mod engines {
     #[cfg(feature = "mujoco")]
     #[test]
     fn mujoco_reads_every_shipped_arm_as_armcheck_does() {
+        crate::common::in_scratch_dir();
         use armcheck::engine::mujoco::MujocoOptions;
         for name in [
             "spherical_arm.urdf",
@@ -64,6 +67,7 @@ mod engines {
     #[cfg(feature = "mujoco")]
     #[test]
     fn a_mujoco_compiler_setting_reaches_mujoco_and_the_diff_names_it() {
+        crate::common::in_scratch_dir();
         use armcheck::engine::mujoco::MujocoOptions;
         // boundmass="5": MuJoCo raises every lighter body to 5 kg. The UR5's
         // shoulder_link (3.7 kg) is the first body, so the first divergence.

@@ -7,6 +7,8 @@
 //! fixed-axis rpy is MJCF `eulerseq="XYZ"`), so agreement says that
 //! armcheck's URDF reading, the converter and MuJoCo's MJCF reading agree.
 
+mod common;
+
 use std::fmt::Write;
 
 /// An MJCF document of the URDF `text`: one body per link (body frame = link
@@ -145,6 +147,7 @@ fn no_edit(_: &str, _: &mut f64, _: &mut [f64; 3]) {}
 #[cfg(feature = "mujoco")]
 #[test]
 fn an_mjcf_of_each_arm_agrees_with_its_urdf() {
+    common::in_scratch_dir();
     let dir = tempfile::tempdir().unwrap();
     for name in [
         "ur5.urdf",
@@ -175,6 +178,7 @@ fn an_mjcf_of_each_arm_agrees_with_its_urdf() {
 #[cfg(feature = "mujoco")]
 #[test]
 fn a_cause_planted_in_the_mjcf_is_found_at_its_body() {
+    common::in_scratch_dir();
     let dir = tempfile::tempdir().unwrap();
     let (path, text) = shipped("ur5.urdf");
     // (what, the edit, the body, quantity and cause diff must name)
@@ -223,6 +227,7 @@ fn a_cause_planted_in_the_mjcf_is_found_at_its_body() {
 #[cfg(feature = "mujoco")]
 #[test]
 fn mjcf_names_are_matched_through_map() {
+    common::in_scratch_dir();
     let dir = tempfile::tempdir().unwrap();
     let (path, text) = shipped("test_rotated_inertials.urdf");
     let b = dir.path().join("renamed.xml");

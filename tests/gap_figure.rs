@@ -1,6 +1,8 @@
 //! The cross-check's gap figure: the closed-loop joint-angle gap of Rapier
 //! (and MuJoCo, with the feature) to the analytic plant on a log axis.
 
+mod common;
+
 use armcheck::crosscheck::gap_figure::{GAP_FIGURE, GAP_FLOOR, write_gap_figure};
 use armcheck::crosscheck::{self, TermOptions};
 use armcheck::sim::plot::PlotError;
@@ -13,6 +15,7 @@ fn planar() -> ArmModel {
 
 #[test]
 fn the_figure_draws_each_engine_and_floors_exact_zeros() {
+    common::in_scratch_dir();
     let arm = planar();
     let options = TermOptions {
         states: 2,
@@ -59,6 +62,7 @@ fn the_figure_draws_each_engine_and_floors_exact_zeros() {
 
 #[test]
 fn crosscheck_writes_the_figure_where_figures_says() {
+    common::in_scratch_dir();
     let dir = tempfile::tempdir().unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
         .args([

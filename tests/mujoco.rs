@@ -43,6 +43,7 @@ fn rel(a: &[f64], b: &[f64], scale: f64) -> f64 {
 
 #[test]
 fn mujoco_terms_match_recursive_on_every_shipped_arm() {
+    common::in_scratch_dir();
     for arm in shipped_arms() {
         let n = arm.dof();
         let mut mj =
@@ -84,6 +85,7 @@ fn mujoco_terms_match_recursive_on_every_shipped_arm() {
 
 #[test]
 fn the_copy_for_mujoco_spells_the_compiler_out_and_drops_geometry() {
+    common::in_scratch_dir();
     let text =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/ur5.urdf")).unwrap();
     let options = MujocoOptions {
@@ -109,6 +111,7 @@ fn the_copy_for_mujoco_spells_the_compiler_out_and_drops_geometry() {
 
 #[test]
 fn integrator_names_round_trip() {
+    common::in_scratch_dir();
     for (name, i) in MujocoIntegrator::ALL {
         assert_eq!(MujocoIntegrator::parse(name), Some(i));
         assert_eq!(i.name(), name);
@@ -118,6 +121,7 @@ fn integrator_names_round_trip() {
 
 #[test]
 fn mujoco_closed_loop_converges_at_each_integrators_order() {
+    common::in_scratch_dir();
     use armcheck::crosscheck::{ROUNDING_GAP, compare_plant_trajectories};
     use armcheck::scenario::PlantKind;
     // test_rotated_inertials has joint damping (implicit in MuJoCo's Euler and
@@ -162,6 +166,7 @@ fn mujoco_closed_loop_converges_at_each_integrators_order() {
 
 #[test]
 fn simulate_runs_the_mujoco_plant_from_the_command_line() {
+    common::in_scratch_dir();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
         .args([
             "simulate",

@@ -2,6 +2,8 @@
 //! MuJoCo's default handler (print on stdout, wait for Enter, exit).
 #![cfg(feature = "mujoco")]
 
+mod common;
+
 use armcheck::engine::mujoco::{MujocoArm, MujocoDynamics, MujocoError, MujocoIntegrator};
 use armcheck::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector};
@@ -45,6 +47,7 @@ fn rk4_arm(memory: &str) -> MujocoArm {
 
 #[test]
 fn an_engine_error_in_a_step_is_returned_and_the_model_stays_failed() {
+    common::in_scratch_dir();
     let (mut q, mut qd) = (DVector::zeros(2), DVector::zeros(2));
     rk4_arm("1M").step(&mut q, &mut qd).expect("enough memory");
     assert!(q[0] > 0.3, "the arm moved: {q}");
@@ -71,6 +74,7 @@ fn an_engine_error_in_a_step_is_returned_and_the_model_stays_failed() {
 /// benchmark's unguarded reference step refuses a model that failed.
 #[test]
 fn the_plants_step_is_guarded_and_the_raw_step_refuses_a_failed_model() {
+    common::in_scratch_dir();
     let (mut q, mut qd) = (DVector::zeros(2), DVector::zeros(2));
     let mut small = rk4_arm("400");
     for _ in 0..2 {
@@ -97,6 +101,7 @@ fn the_plants_step_is_guarded_and_the_raw_step_refuses_a_failed_model() {
 /// document and exit status 1, with stdin closed (no prompt waits).
 #[test]
 fn diff_reports_an_engine_error_with_exit_status_1() {
+    common::in_scratch_dir();
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("two.urdf"), dir.path().join("two.xml"));
     std::fs::write(&a, URDF).unwrap();

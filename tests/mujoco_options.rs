@@ -89,6 +89,7 @@ fn gaps(a: &mut dyn Dynamics, b: &mut dyn Dynamics, arm: &ArmModel) -> (f64, f64
 
 #[test]
 fn a_nonzero_lock_reaches_mujoco_from_a_string_model() {
+    common::in_scratch_dir();
     let locked = branched(SIDE_LOCK);
     let mut mujoco = MujocoDynamics::new(&locked, &MujocoOptions::default())
         .expect("an ArmModel read from a string compiles in MuJoCo");
@@ -106,6 +107,7 @@ fn a_nonzero_lock_reaches_mujoco_from_a_string_model() {
 
 #[test]
 fn the_registry_model_reads_with_the_compiler_settings_and_the_lock() {
+    common::in_scratch_dir();
     let locked = branched(SIDE_LOCK);
     let fuse_off = MujocoOptions {
         compiler: vec![("fusestatic".into(), "false".into())],
@@ -137,6 +139,7 @@ fn the_registry_model_reads_with_the_compiler_settings_and_the_lock() {
 
 #[test]
 fn fusestatic_false_keeps_the_fixed_tool_as_its_own_body() {
+    common::in_scratch_dir();
     let locked = branched(SIDE_LOCK);
     let names = |options: &MujocoOptions| -> Vec<String> {
         let mut mujoco = MujocoDynamics::new(&locked, options).unwrap();
@@ -165,6 +168,7 @@ fn armcheck(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn the_command_line_passes_lock_and_compiler_to_dynamics_and_crosscheck() {
+    common::in_scratch_dir();
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("branched.urdf");
     std::fs::write(&file, BRANCHED).unwrap();
@@ -237,6 +241,7 @@ fn the_command_line_passes_lock_and_compiler_to_dynamics_and_crosscheck() {
 
 #[test]
 fn a_model_changed_after_reading_is_refused_not_replaced_by_its_description() {
+    common::in_scratch_dir();
     let locked = branched(SIDE_LOCK);
     // As an audit family scales a body: MuJoCo would compile the unscaled
     // arm from the description, so it must refuse.

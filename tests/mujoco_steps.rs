@@ -3,6 +3,8 @@
 //! (`MujocoArm::bench_raw_step`) against the plant it is compared with.
 #![cfg(feature = "mujoco")]
 
+mod common;
+
 use armcheck::engine::mujoco::{MujocoArm, MujocoError, MujocoIntegrator, MujocoOptions};
 use armcheck::sim::{MujocoPlant, Plant, SimError, State};
 use armcheck::{ArmModel, LoadOptions};
@@ -43,6 +45,7 @@ fn arm(integrator: MujocoIntegrator) -> MujocoArm {
 /// one-call step only leaves out writing back the (q, q̇) MuJoCo holds.
 #[test]
 fn the_one_call_step_is_the_write_then_step_path() {
+    common::in_scratch_dir();
     for (label, integrator) in MujocoIntegrator::ALL {
         let (mut plain, mut fused) = (arm(integrator), arm(integrator));
         fused.set_state(&Q, &QD, &[0.0; 3]).unwrap();
@@ -64,6 +67,7 @@ fn the_one_call_step_is_the_write_then_step_path() {
 /// pairs of steps do the same work.
 #[test]
 fn the_benchmarks_raw_step_follows_the_plant() {
+    common::in_scratch_dir();
     let tau = [0.0, 0.01, 0.01];
     for (label, integrator) in MujocoIntegrator::ALL {
         let mut raw = arm(integrator);
@@ -90,6 +94,7 @@ fn the_benchmarks_raw_step_follows_the_plant() {
 
 #[test]
 fn the_one_call_step_refuses_bad_torques_and_lengths() {
+    common::in_scratch_dir();
     let mut arm = arm(MujocoIntegrator::Euler);
     arm.set_state(&Q, &QD, &[0.0; 3]).unwrap();
     let (mut q, mut qd) = (DVector::zeros(3), DVector::zeros(3));
@@ -124,6 +129,7 @@ fn the_one_call_step_refuses_bad_torques_and_lengths() {
 /// when the shim flags it) and a MuJoCo warning.
 #[test]
 fn the_plants_step_still_refuses_bad_steps_values_and_warnings() {
+    common::in_scratch_dir();
     let model = paper_arm();
     let start = State {
         q: DVector::from_row_slice(&Q),

@@ -71,6 +71,8 @@ mod ffi {
 
     unsafe extern "C" {
         pub fn ac_version() -> *const c_char;
+        pub fn ac_header_version() -> c_int;
+        pub fn ac_library_version() -> c_int;
         pub fn ac_load(
             name: *const c_char,
             text: *const c_char,
@@ -103,7 +105,6 @@ mod ffi {
         pub fn ac_read(s: *const Sim, qpos: *mut c_double, qvel: *mut c_double);
         pub fn ac_forward(s: *mut Sim) -> c_int;
         pub fn ac_step(s: *mut Sim) -> c_int;
-        pub fn ac_step_raw(s: *mut Sim) -> c_int;
         pub fn ac_plant_step(
             s: *mut Sim,
             n: c_int,
@@ -149,9 +150,41 @@ pub fn version() -> String {
         .into_owned()
 }
 
+/// The loaded library's `mj_version()` against the `mjVERSION_HEADER` the
+/// shim was compiled with: MuJoCo's structures change between versions, so a
+/// model is compiled only when the two are equal.
+fn check_library() -> Result<(), MujocoError> {
+    // SAFETY: both return a plain int and touch no state.
+    let (header, library) = unsafe { (ffi::ac_header_version(), ffi::ac_library_version()) };
+    if header == library {
+        return Ok(());
+    }
+    Err(MujocoError::Version {
+        header: i64::from(header),
+        library: i64::from(library),
+        built_with: env!("ARMCHECK_MUJOCO_LIBRARY"),
+    })
+}
+
 /// Why MuJoCo could not read or run the arm.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MujocoError {
+    /// The MuJoCo library loaded at run time is not the version whose
+    /// headers armcheck was built with.
+    #[error(
+        "the MuJoCo library loaded has mj_version() = {library}, but armcheck was built \
+         with headers of mjVERSION_HEADER = {header} (library {built_with}); rebuild \
+         armcheck against the library it runs with (set MUJOCO_DIR, or install the \
+         matching `mujoco` wheel for python3), or run it with the library it was built with"
+    )]
+    Version {
+        /// `mjVERSION_HEADER` of the headers compiled in.
+        header: i64,
+        /// `mj_version()` of the library loaded.
+        library: i64,
+        /// The library file the build found.
+        built_with: &'static str,
+    },
     /// urdf-rs could not re-read or rewrite the URDF for MuJoCo.
     #[error("{file}: cannot prepare the URDF for MuJoCo: {message}")]
     Urdf {
@@ -579,6 +612,7 @@ impl MujocoArm {
 
     /// Compiles a document (URDF or MJCF, by `name`'s extension) as is.
     pub fn compile(document: &str, file: &str, name: &str) -> Result<Self, MujocoError> {
+        check_library()?;
         let compile = |message: String| MujocoError::Compile {
             file: file.to_string(),
             message,
@@ -978,16 +1012,16 @@ impl MujocoArm {
     /// The engine benchmark's reference step (`benches/engine.rs`), against
     /// which the wrapper's overhead is measured; not a plant step.
     ///
-    /// One bare `mj_step` on this model's data, as a direct MuJoCo user calls
-    /// it: the state and torque stay what MuJoCo holds (set them with
-    /// [`MujocoArm::set_state`]), nothing is read back or checked, and there
-    /// is no error guard, so a fatal MuJoCo error (`mju_error`) exits the
-    /// process instead of returning [`MujocoError::Engine`]. Use
-    /// [`MujocoArm::step`] or `sim::MujocoPlant` to simulate. A model that
-    /// already failed is not stepped: its error is returned.
+    /// One `mj_step` on this model's data under the same error guard as
+    /// every other call, as a direct MuJoCo user calls it otherwise: the
+    /// state and torque stay what MuJoCo holds (set them with
+    /// [`MujocoArm::set_state`]), nothing is read back or checked for
+    /// finiteness. A fatal MuJoCo error returns [`MujocoError::Engine`], and
+    /// a model that already failed is not stepped. Use [`MujocoArm::step`]
+    /// or `sim::MujocoPlant` to simulate.
     pub fn bench_raw_step(&mut self) -> Result<(), MujocoError> {
         // SAFETY: a live handle.
-        let code = unsafe { ffi::ac_step_raw(self.sim.as_ptr()) };
+        let code = unsafe { ffi::ac_step(self.sim.as_ptr()) };
         self.status(code)
     }
 

@@ -135,3 +135,16 @@ pub const CONVERGENCE_STEPS: [f64; 4] = [2e-3, 1e-3, 5e-4, 2.5e-4];
 pub fn max_joint_error(a: &Trajectory, b: &Trajectory) -> f64 {
     a.max_position_gap(b)
 }
+
+/// Moves this test process into a scratch working folder (once), so that
+/// MuJoCo, which writes `MUJOCO_LOG.TXT` into the working folder when it has
+/// no handler for a warning, never leaves one in the source tree. Every MuJoCo
+/// test calls it first; the tests name every file by an absolute path.
+pub fn in_scratch_dir() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let dir = std::env::temp_dir().join("armcheck-mujoco-tests");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::env::set_current_dir(&dir).unwrap();
+    });
+}

@@ -8,6 +8,17 @@
 //! same controller torques, and says with numbers where they agree and where a
 //! derivation is wrong.
 //!
+//! Load an arm, build a model of it, ask for M(q):
+//!
+//! ```
+//! # use armcheck::{ArmModel, LoadOptions, dynamics::{Dynamics, recursive::Recursive}, nalgebra::{DMatrix, DVector}};
+//! let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+//! let (mut model, mut m) = (Recursive::new(&arm), DMatrix::zeros(arm.dof(), arm.dof()));
+//! model.mass_matrix(&DVector::from_vec(vec![0.1, -0.4, 0.9]), &mut m)?;
+//! # assert!((&m - m.transpose()).norm() < 1e-12 && m.cholesky().is_some()); // symmetric, positive definite
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Start with [`ArmModel`] (load a URDF) and the [`dynamics::Dynamics`] trait
 //! (what every model answers):
 //!
@@ -94,3 +105,7 @@ pub mod paper;
 pub mod models;
 
 pub use model::{ArmModel, LoadOptions, ModelError};
+
+/// The linear algebra of every public signature (`DVector`, `DMatrix`,
+/// `Vector3`, …), re-exported so that a user's nalgebra is the crate's own.
+pub use nalgebra;

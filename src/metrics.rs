@@ -18,6 +18,7 @@ pub const SETTLING_BAND: f64 = 0.02;
 
 /// Why metrics could not be computed.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum MetricsError {
     /// The run has no samples.
     #[error("the trajectory is empty")]

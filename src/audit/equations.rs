@@ -46,6 +46,7 @@ use super::expr::{Expr, ExprError};
 
 /// Why an equations file could not be used.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum EquationsError {
     /// The file could not be read.
     #[error("{file}: cannot read: {source}")]

@@ -26,6 +26,7 @@ pub const MAX_DEPTH: usize = 200;
 
 /// Why an expression could not be parsed or bound.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ExprError {
     /// The text is not a well-formed expression.
     #[error("at character {position} of '{text}': {message}")]

@@ -24,7 +24,7 @@ pub struct Family {
 /// The body whose frame is `link` (or into which `link` was merged), or,
 /// for `body N`, the body at chain position N (0 = the base, 1 = the body
 /// the first joint moves).
-pub fn body_of(model: &ArmModel, link: &str) -> Option<usize> {
+pub(crate) fn body_of(model: &ArmModel, link: &str) -> Option<usize> {
     if let Some(n) = link.strip_prefix("body ") {
         return n
             .trim()
@@ -39,12 +39,12 @@ pub fn body_of(model: &ArmModel, link: &str) -> Option<usize> {
 }
 
 /// Distance from body `k`'s joint to the next joint, or to the tip.
-pub fn body_length(model: &ArmModel, k: usize) -> f64 {
+pub(crate) fn body_length(model: &ArmModel, k: usize) -> f64 {
     body_offset(model, k).norm()
 }
 
 /// Origin of the next joint (or the tip) in body `k`'s frame.
-pub fn body_offset(model: &ArmModel, k: usize) -> nalgebra::Vector3<f64> {
+pub(crate) fn body_offset(model: &ArmModel, k: usize) -> nalgebra::Vector3<f64> {
     match model.joints.get(k) {
         Some(next) => next.origin.translation.vector,
         None => model.tool.translation.vector,

@@ -38,6 +38,7 @@ use family::{Family, body_length, body_of, body_offset};
 
 /// Why an audit could not run.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum AuditError {
     /// The equations file is wrong.
     #[error(transparent)]
@@ -270,7 +271,7 @@ pub struct AlternativeReading {
 }
 
 /// The parameter values of an arm.
-pub fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditError> {
+pub(crate) fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditError> {
     eq.bindings
         .iter()
         .map(|(name, binding)| {

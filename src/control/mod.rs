@@ -20,6 +20,7 @@ pub use riccati::{CareError, CareSolution, solve_care};
 
 /// Why a controller could not be designed.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ControlError {
     /// A dynamics query failed.
     #[error(transparent)]

@@ -15,6 +15,7 @@ use super::lyapunov::solve_lyapunov;
 
 /// Why the CARE could not be solved.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum CareError {
     /// A matrix has the wrong shape.
     #[error("{what} is {got_rows}×{got_cols}, expected {rows}×{cols}")]

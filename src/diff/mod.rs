@@ -35,6 +35,7 @@ pub use causes::Cause;
 
 /// Why a diff could not be made.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum DiffError {
     /// A description could not be read.
     #[error(transparent)]
@@ -656,7 +657,7 @@ pub fn diff(
 }
 
 /// Whether `text` is an MJCF document (its root element is `<mujoco>`).
-pub fn is_mjcf(text: &str) -> bool {
+pub(crate) fn is_mjcf(text: &str) -> bool {
     roxmltree::Document::parse(text).is_ok_and(|d| d.root_element().has_tag_name("mujoco"))
 }
 

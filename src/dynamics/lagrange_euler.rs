@@ -57,7 +57,7 @@ pub struct LagrangeEuler {
 
 /// The pseudo-inertia `J = [½ tr(Ī) 1 − Ī, m c; m cᵀ, m]` (= ∫ r̄ r̄ᵀ dm) of a
 /// body, with Ī its inertia about the frame origin.
-pub fn pseudo_inertia(inertial: &Inertial) -> Matrix4<f64> {
+pub(crate) fn pseudo_inertia(inertial: &Inertial) -> Matrix4<f64> {
     let i_o = inertial.inertia_about_origin();
     let second_moment = Matrix3::identity() * (0.5 * i_o.trace()) - i_o;
     let first_moment = inertial.com * inertial.mass;

@@ -37,6 +37,7 @@ use crate::model::{ArmModel, WrongLength};
 
 /// Why a dynamics query failed.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum DynamicsError {
     /// The model cannot give this quantity.
     #[error("model '{model}' does not provide {what}")]
@@ -310,7 +311,7 @@ pub trait Dynamics {
 
 /// The Jacobian of `f: ℝⁿ → ℝⁿ` at `q` into `jac` by central differences,
 /// with step h = ∛ε·max(1, |q_j|) per coordinate.
-pub fn central_jacobian(
+pub(crate) fn central_jacobian(
     mut f: impl FnMut(&DVector<f64>, &mut DVector<f64>) -> Result<(), DynamicsError>,
     q: &DVector<f64>,
     jac: &mut DMatrix<f64>,

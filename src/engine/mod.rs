@@ -45,6 +45,7 @@ use crate::model::{ArmModel, Inertial, JointKind, WrongLength, check_len};
 
 /// Why the multibody could not be built or driven.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum EngineError {
     /// Rapier refused to attach a joint.
     #[error("Rapier refused joint '{joint}' between links '{parent}' and '{child}'")]

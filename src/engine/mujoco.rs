@@ -168,6 +168,7 @@ fn check_library() -> Result<(), MujocoError> {
 
 /// Why MuJoCo could not read or run the arm.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum MujocoError {
     /// The MuJoCo library loaded at run time is not the version whose
     /// headers armcheck was built with.
@@ -353,7 +354,7 @@ fn check_setting(key: &str, value: &str) -> Result<(), MujocoError> {
 }
 
 /// The `<compiler …/>` element: defaults, then the user's settings replacing them.
-pub fn compiler_element(settings: &[(String, String)]) -> Result<String, MujocoError> {
+pub(crate) fn compiler_element(settings: &[(String, String)]) -> Result<String, MujocoError> {
     let mut all: Vec<(String, String)> = DEFAULT_COMPILER
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))

@@ -6,7 +6,7 @@ mod jacobian;
 mod numerical;
 
 pub use jacobian::{point_jacobian, tool_jacobian};
-pub use numerical::{IkError, IkOptions, IkSolution, IkTarget, pose_error, solve_ik};
+pub use numerical::{IkError, IkOptions, IkSolution, IkTarget, solve_ik};
 
 use nalgebra::{DVector, Isometry3};
 

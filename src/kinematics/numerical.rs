@@ -47,7 +47,7 @@ impl IkTarget {
 }
 
 /// Pose error `[p_target − p; log(R_target Rᵀ)]` (m; rad, rotation vector in world axes).
-pub fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> Vector6<f64> {
+pub(crate) fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> Vector6<f64> {
     let dp = target.translation.vector - current.translation.vector;
     let dtheta = (target.rotation * current.rotation.inverse()).scaled_axis();
     Vector6::new(dp.x, dp.y, dp.z, dtheta.x, dtheta.y, dtheta.z)
@@ -98,6 +98,7 @@ pub struct IkSolution {
 
 /// Why [`solve_ik`] gave no solution.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum IkError {
     /// The tolerances were not met (target out of reach, or blocked by joint limits).
     #[error(

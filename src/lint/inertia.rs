@@ -28,7 +28,7 @@ pub const ENTRIES: [(&str, usize, usize); 6] = [
 ];
 
 /// Principal moments, smallest first.
-pub fn principal_moments(inertia: &Matrix3<f64>) -> [f64; 3] {
+pub(crate) fn principal_moments(inertia: &Matrix3<f64>) -> [f64; 3] {
     let e = inertia.symmetric_eigen().eigenvalues;
     let mut m = [e[0], e[1], e[2]];
     m.sort_by(f64::total_cmp);
@@ -191,7 +191,7 @@ impl Case<'_> {
 const PERMUTATIONS: [[usize; 3]; 5] = [[0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
 
 /// Diagonal with three equal entries (relative 1e-9), as placeholders are.
-pub fn identity_like(m: &Matrix3<f64>) -> bool {
+pub(crate) fn identity_like(m: &Matrix3<f64>) -> bool {
     let d = m[(0, 0)];
     let tol = 1e-9 * d.abs();
     d > 0.0

@@ -256,6 +256,7 @@ impl Default for LintOptions {
 
 /// Why a file could not be linted at all (exit status 1).
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum LintError {
     /// The file could not be read, or is not well-formed XML.
     #[error(transparent)]

@@ -19,6 +19,7 @@ impl std::fmt::Display for Place {
 
 /// Why a URDF could not become an [`crate::model::ArmModel`].
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// The file could not be read.
     #[error("{file}: cannot read the file: {source}")]

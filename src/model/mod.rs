@@ -14,7 +14,8 @@ mod error;
 mod summary;
 
 pub use error::{ModelError, Place, WrongLength, check_len};
-pub use summary::{ArmSummary, rows3};
+pub use summary::ArmSummary;
+pub(crate) use summary::rows3;
 
 mod urdf_check;
 

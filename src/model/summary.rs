@@ -11,7 +11,7 @@ fn finite(v: f64) -> Option<f64> {
 }
 
 /// Rows of a 3×3 matrix.
-pub fn rows3(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+pub(crate) fn rows3(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
     [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]])
 }
 

@@ -23,6 +23,7 @@ use crate::scenario::{
 
 /// Why the paper's experiment could not run.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ExperimentError {
     /// A move failed.
     #[error(transparent)]

@@ -190,6 +190,7 @@ fn solve(
 
 /// Why [`position_ik`] found no solution.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum PositionIkError {
     /// The paper's arm cannot reach the point.
     #[error(transparent)]

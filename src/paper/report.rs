@@ -19,6 +19,7 @@ use crate::sim::scatter::{Level, PointSet, plot_points};
 
 /// Why the report could not be written.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ReportError {
     /// A file or the folder could not be written.
     #[error(transparent)]

@@ -115,7 +115,7 @@ pub struct Tradeoff {
 }
 
 /// `SWEEP_POINTS` log-spaced values over `[lo, hi]`.
-pub fn log_spaced([lo, hi]: [f64; 2]) -> Vec<f64> {
+pub(crate) fn log_spaced([lo, hi]: [f64; 2]) -> Vec<f64> {
     let last = (SWEEP_POINTS - 1) as f64;
     (0..SWEEP_POINTS)
         .map(|k| lo * (hi / lo).powf(k as f64 / last))

@@ -34,6 +34,7 @@ pub use recording::{CsvFolder, ProgressFn, ProgressHook, Recording};
 
 /// Why a closed-loop move could not run.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// A dynamics model failed or does not fit.
     #[error(transparent)]
@@ -557,6 +558,7 @@ impl<'a> SimulateReport<'a> {
 
 /// Why the files of a move could not be written.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum WriteError {
     /// A file or the folder.
     #[error(transparent)]

@@ -14,6 +14,7 @@ use super::{Recorder, SimError, State, Trajectory};
 
 /// Why a trajectory could not be written.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum CsvError {
     /// The file could not be written or moved into place.
     #[error("cannot write the trajectory: {0}")]

@@ -137,6 +137,7 @@ impl Workspace {
 
 /// Why the adaptive integrator stopped, or the system's own error.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum StepError<E> {
     /// The system could not be evaluated.
     System(E),

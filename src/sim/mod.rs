@@ -26,7 +26,8 @@ pub use integrator::Integrator;
 pub use mujoco::MujocoPlant;
 pub use rapier::RapierPlant;
 pub use recorder::{FIGURE_BUDGET, FIGURE_STRETCHES, FigureSamples, Recorder};
-pub use runner::{ensure_finite, run, run_into};
+pub(crate) use runner::ensure_finite;
+pub use runner::{run, run_into};
 pub use trajectory::Trajectory;
 
 /// Joint positions and velocities, chain order.
@@ -51,6 +52,7 @@ impl State {
 
 /// Why a simulation stopped.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum SimError {
     /// A dynamics query failed.
     #[error(transparent)]

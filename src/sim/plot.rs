@@ -78,6 +78,7 @@ pub struct Series<'a> {
 
 /// Why a figure could not be written; every variant names the target file.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PlotError {
     /// No series were given.
     #[error("{}: no series to plot", path.display())]

@@ -73,7 +73,7 @@ pub fn run<P: Plant + ?Sized, C: Controller + ?Sized>(
 }
 
 /// Fails with [`SimError::Diverged`] naming the first non-finite position or velocity.
-pub fn ensure_finite(t: f64, state: &State) -> Result<(), SimError> {
+pub(crate) fn ensure_finite(t: f64, state: &State) -> Result<(), SimError> {
     for (what, values) in [("q", &state.q), ("qd", &state.qd)] {
         if let Some((joint, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(SimError::Diverged {

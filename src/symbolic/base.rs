@@ -181,7 +181,7 @@ pub fn stacked(y: &[Vec<Poly>], table: &ParameterTable, states: &[RandomState]) 
 
 /// Householder QR with column pivoting by the largest remaining column
 /// norm: the column order and |R_kk|.
-pub fn pivoted_qr(mut a: DMatrix<f64>) -> (Vec<usize>, Vec<f64>) {
+pub(crate) fn pivoted_qr(mut a: DMatrix<f64>) -> (Vec<usize>, Vec<f64>) {
     let (m, n) = a.shape();
     let mut order: Vec<usize> = (0..n).collect();
     let mut diagonal = Vec::with_capacity(m.min(n));

@@ -35,7 +35,7 @@ pub enum Parameterisation {
 }
 
 /// The value of a quantity on the URDF.
-pub fn quantity_value(model: &ArmModel, q: &Quantity) -> f64 {
+pub(crate) fn quantity_value(model: &ArmModel, q: &Quantity) -> f64 {
     let offset = |k: usize| match model.joints.get(k) {
         Some(j) => j.origin.translation.vector,
         None => model.tool.translation.vector,
@@ -286,12 +286,12 @@ pub struct ChainPoly {
 }
 
 /// [0, 0, 0].
-pub fn zero3() -> V3 {
+pub(crate) fn zero3() -> V3 {
     [Poly::zero(), Poly::zero(), Poly::zero()]
 }
 
 /// The zero matrix.
-pub fn zero33() -> M3 {
+pub(crate) fn zero33() -> M3 {
     [zero3(), zero3(), zero3()]
 }
 
@@ -391,7 +391,7 @@ impl ChainPoly {
 }
 
 /// a × b over the ring.
-pub fn mat_mul(a: &M3, b: &M3) -> Result<M3, SymbolicError> {
+pub(crate) fn mat_mul(a: &M3, b: &M3) -> Result<M3, SymbolicError> {
     let mut m = zero33();
     for i in 0..3 {
         for j in 0..3 {
@@ -404,7 +404,7 @@ pub fn mat_mul(a: &M3, b: &M3) -> Result<M3, SymbolicError> {
 }
 
 /// a v.
-pub fn mat_vec(a: &M3, v: &V3) -> Result<V3, SymbolicError> {
+pub(crate) fn mat_vec(a: &M3, v: &V3) -> Result<V3, SymbolicError> {
     let mut out = zero3();
     for i in 0..3 {
         for k in 0..3 {
@@ -415,7 +415,7 @@ pub fn mat_vec(a: &M3, v: &V3) -> Result<V3, SymbolicError> {
 }
 
 /// aᵀ v.
-pub fn mat_t_vec(a: &M3, v: &V3) -> Result<V3, SymbolicError> {
+pub(crate) fn mat_t_vec(a: &M3, v: &V3) -> Result<V3, SymbolicError> {
     let mut out = zero3();
     for i in 0..3 {
         for k in 0..3 {
@@ -446,6 +446,6 @@ pub fn dot(a: &V3, b: &V3) -> Result<Poly, SymbolicError> {
 }
 
 /// a + b.
-pub fn add3(a: &V3, b: &V3) -> Result<V3, SymbolicError> {
+pub(crate) fn add3(a: &V3, b: &V3) -> Result<V3, SymbolicError> {
     Ok([a[0].add(&b[0])?, a[1].add(&b[1])?, a[2].add(&b[2])?])
 }

@@ -41,6 +41,7 @@ pub use rational::Overflow;
 
 /// Why a derivation failed.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum SymbolicError {
     /// An exact coefficient outgrew 128 bits.
     #[error("{0}: keep more quantities symbolic (--symbols all), whose coefficients stay small")]

@@ -52,7 +52,7 @@ pub fn var(kind: VarKind, index: usize) -> Var {
 }
 
 /// The kind and index of a variable.
-pub fn kind_of(v: Var) -> (VarKind, usize) {
+pub(crate) fn kind_of(v: Var) -> (VarKind, usize) {
     (
         KINDS[usize::from(v >> KIND_SHIFT).min(KINDS.len() - 1)],
         usize::from(v & INDEX_MASK),

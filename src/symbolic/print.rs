@@ -334,7 +334,7 @@ fn gcd(a: u32, b: u32) -> u32 {
 
 /// cos(Σ nⱼ qⱼ) and sin(Σ nⱼ qⱼ) as canonical polynomials in cⱼ, sⱼ
 /// (the real and imaginary parts of Π (cⱼ + i sⱼ)^nⱼ).
-pub fn harmonic_poly(angle: &[(usize, i32)]) -> Result<(Poly, Poly), Overflow> {
+pub(crate) fn harmonic_poly(angle: &[(usize, i32)]) -> Result<(Poly, Poly), Overflow> {
     use super::poly::var;
     let (mut re, mut im) = (Poly::one(), Poly::zero());
     for (j, n) in angle {

@@ -127,7 +127,7 @@ pub struct Derivation {
 }
 
 /// Joint groups for printing: consecutive revolute joints whose axes stay parallel.
-pub fn parallel_groups(model: &ArmModel) -> Vec<usize> {
+pub(crate) fn parallel_groups(model: &ArmModel) -> Vec<usize> {
     let mut group = Vec::with_capacity(model.dof());
     for (j, joint) in model.joints.iter().enumerate() {
         let joined = j > 0 && {
@@ -143,7 +143,7 @@ pub fn parallel_groups(model: &ArmModel) -> Vec<usize> {
 }
 
 /// The printer for a parameter table.
-pub fn printer(model: &ArmModel, table: &ParameterTable) -> Printer {
+pub(crate) fn printer(model: &ArmModel, table: &ParameterTable) -> Printer {
     Printer {
         names: table.list.iter().map(|p| p.name.clone()).collect(),
         latex: table.list.iter().map(|p| p.latex.clone()).collect(),

@@ -70,10 +70,31 @@
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
 //! arguments and prints library values.
+//!
+//! ## Features
+//!
+//! With `default-features = false` the crate is the model, spatial algebra,
+//! kinematics, every dynamics model but the engines (and the registry of
+//! them), symbolic, sim's analytic plant and loop, control, metrics, audit,
+//! diff and the paper's forms, on nalgebra, roxmltree, urdf-rs, serde,
+//! serde_json, toml and thiserror. Features add:
+//!
+//! | feature | adds | on |
+//! |---|---|---|
+//! | `rapier` | the Rapier multibody: `engine`'s model and `sim::RapierPlant`, model `rapier` | rapier3d-f64 |
+//! | `mujoco` | MuJoCo as a model and a plant | the MuJoCo C library |
+//! | `rapier3d-urdf` | `diff --engine rapier3d-urdf` | rapier3d-urdf |
+//! | `lint` | [`lint`] | parry3d-f64, mesh-loader, tempfile |
+//! | `plot` | SVG figures (`sim::plot`, `sim::scatter`) and atomic output | plotters, tempfile |
+//! | `parallel` | audit items on all cores | rayon |
+//! | `runs` | [`scenario`], [`crosscheck`], the paper's experiment and report, CSV output | `rapier`, `plot`, `parallel` |
+//! | `cli` (default) | the `armcheck` binary | clap, `runs`, `lint` |
 
 #![deny(missing_docs)]
 
 pub mod rng;
+
+mod par;
 
 pub mod model;
 
@@ -93,11 +114,14 @@ pub mod control;
 
 pub mod metrics;
 
+#[cfg(feature = "runs")]
 pub mod scenario;
 
 pub mod audit;
+#[cfg(feature = "runs")]
 pub mod crosscheck;
 pub mod diff;
+#[cfg(feature = "lint")]
 pub mod lint;
 
 pub mod paper;

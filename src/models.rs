@@ -9,6 +9,7 @@ use nalgebra::DVector;
 
 use crate::ArmModel;
 use crate::dynamics::{DynamicsError, LAGRANGE_EULER, ModelBuilder, RECURSIVE, Terms};
+#[cfg(feature = "rapier")]
 use crate::engine::RapierDynamics;
 use crate::paper::{ClosedForm, PaperPrinted, ThreeDof};
 
@@ -25,6 +26,7 @@ pub const PAPER_PRINTED: ModelBuilder = ModelBuilder::new(PaperPrinted::NAME, |a
 .unjudged();
 
 /// Rapier's multibody: its M(q) and its accelerations.
+#[cfg(feature = "rapier")]
 pub const RAPIER: ModelBuilder = ModelBuilder::new(RapierDynamics::NAME, |arm| {
     RapierDynamics::new(arm)
         .map(|d| Box::new(d) as Box<dyn crate::dynamics::Dynamics>)
@@ -82,6 +84,7 @@ pub const ALL: &[ModelBuilder] = &[
     PAPER_PRINTED,
     LAGRANGE_EULER,
     RECURSIVE,
+    #[cfg(feature = "rapier")]
     RAPIER,
     #[cfg(feature = "mujoco")]
     MUJOCO,

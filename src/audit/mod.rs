@@ -25,7 +25,6 @@ pub mod family;
 pub mod ideal;
 
 use nalgebra::{DMatrix, DVector, Isometry3};
-use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -627,28 +626,24 @@ pub fn audit(
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
         .collect();
-    // Items are independent (each has its own seed): they run in parallel
-    // (rayon), each thread with its own evaluator and diagnoser, and come
-    // out in file order, identical to a sequential run.
-    let results: Vec<Result<ItemReport, AuditError>> = eq
-        .items
-        .par_iter()
-        .enumerate()
-        .map_init(
-            || (None, None),
-            |(evaluator, diagnoser), (k, item)| {
-                let at_urdf = match evaluator {
-                    Some(e) => e,
-                    None => evaluator.insert(Evaluator::new(
-                        model.clone(),
-                        eq,
-                        options.reference.clone(),
-                    )?),
-                };
-                audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser)
-            },
-        )
-        .collect();
+    // Items are independent (each has its own seed): with the feature
+    // `parallel` they run on all cores, each thread with its own evaluator
+    // and diagnoser, and come out in file order, identical to a sequential run.
+    let results: Vec<Result<ItemReport, AuditError>> = crate::par::map_init(
+        &eq.items,
+        || (None, None),
+        |(evaluator, diagnoser), k, item| {
+            let at_urdf = match evaluator {
+                Some(e) => e,
+                None => evaluator.insert(Evaluator::new(
+                    model.clone(),
+                    eq,
+                    options.reference.clone(),
+                )?),
+            };
+            audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser)
+        },
+    );
     let mut items = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     coriolis::judge_matrix(model, eq, options, &mut items)?;
     Ok(AuditReport {

@@ -6,13 +6,17 @@
 //! The layers below know nothing of the paper; this module builds on them.
 
 pub mod closed_form;
+#[cfg(feature = "runs")]
 pub mod experiment;
 pub mod ik;
 pub mod printed;
+#[cfg(feature = "runs")]
 pub mod printed_checks;
+#[cfg(feature = "runs")]
 pub mod report;
 pub mod spherical;
 mod three_dof;
+#[cfg(feature = "runs")]
 pub mod tradeoff;
 
 pub use closed_form::ClosedForm;

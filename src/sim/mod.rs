@@ -7,23 +7,30 @@ use thiserror::Error;
 use crate::dynamics::DynamicsError;
 
 pub mod analytic;
+#[cfg(feature = "runs")]
 pub mod csv;
 pub mod integrator;
 #[cfg(feature = "mujoco")]
 mod mujoco;
+#[cfg(any(feature = "plot", feature = "runs"))]
 pub mod output;
+#[cfg(feature = "plot")]
 pub mod plot;
+#[cfg(feature = "rapier")]
 mod rapier;
 mod recorder;
 pub mod runner;
+#[cfg(feature = "plot")]
 pub mod scatter;
 mod trajectory;
 
 pub use analytic::AnalyticPlant;
+#[cfg(feature = "runs")]
 pub use csv::{CsvError, CsvStream};
 pub use integrator::Integrator;
 #[cfg(feature = "mujoco")]
 pub use mujoco::MujocoPlant;
+#[cfg(feature = "rapier")]
 pub use rapier::RapierPlant;
 pub use recorder::{FIGURE_BUDGET, FIGURE_STRETCHES, FigureSamples, Recorder};
 pub(crate) use runner::ensure_finite;

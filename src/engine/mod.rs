@@ -1,6 +1,6 @@
 //! The physics engines, built from the same [`crate::ArmModel`] as every
 //! analytic model: the Rapier multibody (feature `rapier`, this module's
-//! items) and MuJoCo (feature `mujoco`, [`mujoco`]).
+//! items) and MuJoCo (feature `mujoco`, module `mujoco`).
 
 #[cfg(feature = "rapier")]
 mod dynamics;

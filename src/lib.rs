@@ -54,10 +54,12 @@
 //!
 //! | layer | module | holds |
 //! |---|---|---|
+//! | input | [`input`] | the one bounded reader of every file read: regular files only, never blocking |
 //! | model | [`model`] | URDF → [`ArmModel`]: validated, SI, immutable |
 //! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
+//! | log | [`log`] | measured joint logs: CSV → uniform grid, zero-phase filter, differences |
 //! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G, regressor, base parameters |
 //! | engine | [`engine`] | the Rapier multibody: a model and a plant |
 //! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
@@ -96,6 +98,8 @@ pub mod rng;
 
 mod par;
 
+pub mod input;
+
 pub mod model;
 
 pub mod spatial;
@@ -103,6 +107,8 @@ pub mod spatial;
 pub mod kinematics;
 
 pub mod dynamics;
+
+pub mod log;
 
 pub mod symbolic;
 

@@ -6,11 +6,12 @@ use std::path::Path;
 
 /// The layers, bottom up; modules in one entry are peers.
 const LAYERS: &[&[&str]] = &[
-    &["rng", "par"],
+    &["rng", "par", "input"],
     &["model"],
     &["spatial"],
     &["kinematics"],
     &["dynamics"],
+    &["log"],
     &["symbolic"],
     &["engine"],
     &["sim"],

@@ -8,6 +8,17 @@
 //! same controller torques, and says with numbers where they agree and where a
 //! derivation is wrong.
 //!
+//! Load an arm, build a model of it, ask for M(q):
+//!
+//! ```
+//! # use armcheck::{ArmModel, LoadOptions, dynamics::{Dynamics, recursive::Recursive}, nalgebra::{DMatrix, DVector}};
+//! let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+//! let (mut model, mut m) = (Recursive::new(&arm), DMatrix::zeros(arm.dof(), arm.dof()));
+//! model.mass_matrix(&DVector::from_vec(vec![0.1, -0.4, 0.9]), &mut m)?;
+//! # assert!((&m - m.transpose()).norm() < 1e-12 && m.cholesky().is_some()); // symmetric, positive definite
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Start with [`ArmModel`] (load a URDF) and the [`dynamics::Dynamics`] trait
 //! (what every model answers):
 //!
@@ -62,10 +73,31 @@
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
 //! arguments and prints library values.
+//!
+//! ## Features
+//!
+//! With `default-features = false` the crate is the model, spatial algebra,
+//! kinematics, every dynamics model but the engines (and the registry of
+//! them), symbolic, sim's analytic plant and loop, control, metrics, audit,
+//! diff and the paper's forms, on nalgebra, roxmltree, urdf-rs, serde,
+//! serde_json, toml and thiserror. Features add:
+//!
+//! | feature | adds | on |
+//! |---|---|---|
+//! | `rapier` | the Rapier multibody: `engine`'s model and `sim::RapierPlant`, model `rapier` | rapier3d-f64 |
+//! | `mujoco` | MuJoCo as a model and a plant | the MuJoCo C library |
+//! | `rapier3d-urdf` | `diff --engine rapier3d-urdf` | rapier3d-urdf |
+//! | `lint` | [`lint`] | parry3d-f64, mesh-loader, tempfile |
+//! | `plot` | SVG figures (`sim::plot`, `sim::scatter`) and atomic output | plotters, tempfile |
+//! | `parallel` | audit items on all cores | rayon |
+//! | `runs` | [`scenario`], [`crosscheck`], the paper's experiment and report, CSV output | `rapier`, `plot`, `parallel` |
+//! | `cli` (default) | the `armcheck` binary | clap, `runs`, `lint` |
 
 #![deny(missing_docs)]
 
 pub mod rng;
+
+mod par;
 
 pub mod input;
 
@@ -93,11 +125,14 @@ pub mod control;
 
 pub mod metrics;
 
+#[cfg(feature = "runs")]
 pub mod scenario;
 
 pub mod audit;
+#[cfg(feature = "runs")]
 pub mod crosscheck;
 pub mod diff;
+#[cfg(feature = "lint")]
 pub mod lint;
 
 pub mod paper;
@@ -127,3 +162,7 @@ pub fn exit_status<E: std::fmt::Display>(result: Result<(), E>) -> std::process:
         }
     }
 }
+
+/// The linear algebra of every public signature (`DVector`, `DMatrix`,
+/// `Vector3`, …), re-exported so that a user's nalgebra is the crate's own.
+pub use nalgebra;

@@ -9,6 +9,7 @@ use nalgebra::DVector;
 
 use crate::ArmModel;
 use crate::dynamics::{DynamicsError, LAGRANGE_EULER, ModelBuilder, RECURSIVE, Terms};
+#[cfg(feature = "rapier")]
 use crate::engine::RapierDynamics;
 use crate::paper::{ClosedForm, PaperPrinted, ThreeDof};
 
@@ -26,10 +27,12 @@ pub const PAPER_PRINTED: ModelBuilder = ModelBuilder::new(PaperPrinted::NAME, |a
 
 /// The most joints for which [`RAPIER`] builds: its M(q) costs about n³
 /// (a 1,000-joint chain would take most of a minute for one state).
+#[cfg(feature = "rapier")]
 pub const RAPIER_MAX_DOF: usize = 256;
 
 /// Rapier's multibody: its M(q) and its accelerations (up to
 /// [`RAPIER_MAX_DOF`] joints).
+#[cfg(feature = "rapier")]
 pub const RAPIER: ModelBuilder = ModelBuilder::new(RapierDynamics::NAME, |arm| {
     if arm.dof() > RAPIER_MAX_DOF {
         return Err(DynamicsError::DoesNotFit {
@@ -96,6 +99,7 @@ pub const ALL: &[ModelBuilder] = &[
     PAPER_PRINTED,
     LAGRANGE_EULER,
     RECURSIVE,
+    #[cfg(feature = "rapier")]
     RAPIER,
     #[cfg(feature = "mujoco")]
     MUJOCO,

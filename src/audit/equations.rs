@@ -49,6 +49,7 @@ pub const MAX_EQUATIONS_BYTES: u64 = 16 << 20;
 
 /// Why an equations file could not be used.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum EquationsError {
     /// The file could not be read.
     #[error("{file}: cannot read: {source}")]

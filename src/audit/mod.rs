@@ -31,7 +31,6 @@ pub mod ideal;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::{DMatrix, DVector, Isometry3};
-use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -44,6 +43,7 @@ use family::{Family, body_length, body_of, body_offset};
 
 /// Why an audit could not run.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum AuditError {
     /// The equations file is wrong.
     #[error(transparent)]
@@ -276,7 +276,7 @@ pub struct AlternativeReading {
 }
 
 /// The parameter values of an arm.
-pub fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditError> {
+pub(crate) fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditError> {
     eq.bindings
         .iter()
         .map(|(name, binding)| {
@@ -675,33 +675,28 @@ pub fn audit_with_progress(
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
         .collect();
-    // Items are independent (each has its own seed): they run in parallel
-    // (rayon), each thread with its own evaluator and diagnoser, and come
-    // out in file order, identical to a sequential run.
+    // Items are independent (each has its own seed): with the feature
+    // `parallel` they run on all cores, each thread with its own evaluator
+    // and diagnoser, and come out in file order, identical to a sequential run.
     let judged = AtomicUsize::new(0);
-    let results: Vec<Result<ItemReport, AuditError>> = eq
-        .items
-        .par_iter()
-        .enumerate()
-        .map_init(
-            || (None, None),
-            |(evaluator, diagnoser), (k, item)| {
-                let at_urdf = match evaluator {
-                    Some(e) => e,
-                    None => evaluator.insert(Evaluator::new(
-                        model.clone(),
-                        eq,
-                        options.reference.clone(),
-                        christoffel,
-                    )?),
-                };
-                let report =
-                    audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser);
-                progress(judged.fetch_add(1, Ordering::Relaxed) + 1, eq.items.len());
-                report
-            },
-        )
-        .collect();
+    let results: Vec<Result<ItemReport, AuditError>> = crate::par::map_init(
+        &eq.items,
+        || (None, None),
+        |(evaluator, diagnoser), k, item| {
+            let at_urdf = match evaluator {
+                Some(e) => e,
+                None => evaluator.insert(Evaluator::new(
+                    model.clone(),
+                    eq,
+                    options.reference.clone(),
+                    christoffel,
+                )?),
+            };
+            let report = audit_item(model, eq, options, &families, (k, item), at_urdf, diagnoser);
+            progress(judged.fetch_add(1, Ordering::Relaxed) + 1, eq.items.len());
+            report
+        },
+    );
     let mut items = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     coriolis::judge_matrix(model, eq, options, &mut items)?;
     Ok(AuditReport {

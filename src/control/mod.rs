@@ -22,6 +22,7 @@ pub use weights::ArmWeights;
 
 /// Why a controller could not be designed.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ControlError {
     /// A dynamics query failed.
     #[error(transparent)]

@@ -36,6 +36,7 @@ pub use step::{STABLE_STEP, StepChoice, choose_step, fastest_pole};
 
 /// Why a closed-loop move could not run.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// A dynamics model failed or does not fit.
     #[error(transparent)]
@@ -749,6 +750,7 @@ impl<'a> SimulateReport<'a> {
 
 /// Why the files of a move could not be written.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum WriteError {
     /// A file or the folder.
     #[error(transparent)]

@@ -8,27 +8,36 @@ use crate::dynamics::DynamicsError;
 use crate::number::{Num, sig};
 
 pub mod analytic;
+#[cfg(feature = "runs")]
 pub mod csv;
 pub mod integrator;
+#[cfg(feature = "plot")]
 pub mod log_figure;
 #[cfg(feature = "mujoco")]
 mod mujoco;
+#[cfg(any(feature = "plot", feature = "runs"))]
 pub mod output;
+#[cfg(feature = "plot")]
 pub mod plot;
+#[cfg(feature = "rapier")]
 mod rapier;
 mod recorder;
 pub mod runner;
+#[cfg(feature = "plot")]
 pub mod scatter;
 mod trajectory;
 
 pub use analytic::AnalyticPlant;
+#[cfg(feature = "runs")]
 pub use csv::{CsvError, CsvStream};
 pub use integrator::Integrator;
 #[cfg(feature = "mujoco")]
 pub use mujoco::MujocoPlant;
+#[cfg(feature = "rapier")]
 pub use rapier::RapierPlant;
 pub use recorder::{FIGURE_BUDGET, FIGURE_STRETCHES, FigureSamples, Recorder};
-pub use runner::{ensure_finite, run, run_into};
+pub(crate) use runner::ensure_finite;
+pub use runner::{run, run_into};
 pub use trajectory::Trajectory;
 
 /// Joint positions and velocities, chain order.
@@ -53,6 +62,7 @@ impl State {
 
 /// Why a simulation stopped.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum SimError {
     /// A dynamics query failed.
     #[error(transparent)]

@@ -225,15 +225,18 @@ fn numbers_print_with_sense() {
         "--dt",
         "0.5",
         "--duration",
-        "1",
+        "1e7",
         "--controller",
         "lqr",
         "--plant",
         "analytic",
     ]);
+    // A step too long for the loop is shortened (issue 22), so the failure
+    // left to format is a run too long for the stable step.
     assert_eq!(sim.status.code(), Some(1));
     assert!(
-        stderr(&sim).contains("ran away at t = 0.5 s"),
+        stderr(&sim)
+            .contains("and 1e7 s at that dt takes 1.182e11 steps, more than the 1e8 allowed"),
         "{}",
         stderr(&sim)
     );

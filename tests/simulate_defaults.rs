@@ -289,7 +289,7 @@ fn stiff_given_weights_shorten_the_step_or_say_which_weights_to_try() {
     let message = String::from_utf8_lossy(&out.stderr);
     for needed in [
         "fastest closed-loop pole is 1.708e5 /s",
-        "more than the 100000000 allowed",
+        "more than the 1e8 allowed",
         "drop --q-diag and --r-diag",
         "--q-diag 1.1961e5",
         "--r-diag ",

@@ -60,8 +60,9 @@ pub enum ScenarioError {
     /// The loop is so stiff that a stable time step would take more steps
     /// than a run may ([`crate::sim::MAX_STEPS`]).
     #[error(
-        "the {controller}'s fastest closed-loop pole is {fastest_pole:.3e} /s: a stable dt is at most {dt:.2e} s (dt·|λ| ≤ {STABLE_STEP}), and {duration} s at that dt takes {steps:.3e} steps, more than the {} allowed. {suggestion}",
-        crate::sim::MAX_STEPS
+        "the {controller}'s fastest closed-loop pole is {fastest_pole:.3e} /s: a stable dt is at most {dt:.2e} s (dt·|λ| ≤ {STABLE_STEP}), and {} s at that dt takes {steps:.3e} steps, more than the {} allowed. {suggestion}",
+        crate::number::Num(*.duration),
+        crate::number::Num(crate::sim::MAX_STEPS as f64)
     )]
     TooStiff {
         /// The controller whose pole it is.

@@ -42,6 +42,7 @@ pub const EQUATIONS_NAME: &str = "equations/paper.toml";
 /// paper's form, which they were chosen for, and the arm's own
 /// ([`crate::control::ArmWeights`]) on any other, where the paper's put the
 /// poles anywhere (1.7e5 /s on the UR5's light wrist).
+#[cfg(feature = "runs")]
 pub fn default_weights(
     model: &crate::model::ArmModel,
     setup: &mut crate::scenario::MoveSetup,

@@ -1,4 +1,4 @@
-//! `identify` on the real Panda log (Gaz et al. 2019, `../shared/data/panda_gaz2019/`),
+//! `identify` on the real Panda log (Gaz et al. 2019, `tests/fixtures/panda_gaz2019/`),
 //! with the default options: the acceptance test.
 
 use std::path::Path;
@@ -7,7 +7,7 @@ use armcheck::identify::{Options, identify};
 use armcheck::log::{LogOptions, read_log};
 use armcheck::{ArmModel, LoadOptions};
 
-const LOG: &str = "../shared/data/panda_gaz2019/exciting_traj_1.csv";
+const LOG: &str = "tests/fixtures/panda_gaz2019/exciting_traj_1.csv";
 
 #[test]
 fn the_consistent_fit_explains_the_panda_log_three_times_better_than_the_urdf() {

@@ -13,7 +13,7 @@ use nalgebra::DVector;
 use serde_json::Value;
 
 const PANDA_URDF: &str = "urdf/panda.urdf";
-const PANDA_LOG: &str = "../shared/data/panda_gaz2019/exciting_traj_1.csv";
+const PANDA_LOG: &str = "tests/fixtures/panda_gaz2019/exciting_traj_1.csv";
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

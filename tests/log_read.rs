@@ -9,7 +9,7 @@ use armcheck::log::{JointLog, LogError, LogOptions, read_log, read_log_text};
 use armcheck::{ArmModel, LoadOptions};
 use proptest::prelude::*;
 
-const PANDA_LOG: &str = "../shared/data/panda_gaz2019/exciting_traj_1.csv";
+const PANDA_LOG: &str = "tests/fixtures/panda_gaz2019/exciting_traj_1.csv";
 
 fn panda() -> ArmModel {
     let options = LoadOptions {

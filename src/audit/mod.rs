@@ -600,7 +600,13 @@ impl<'a> Evaluator<'a> {
                     let rot = self.frame(frame.unwrap_or(0)).rotation.to_rotation_matrix();
                     (rot.matrix()[(*r, *c)], 1.0)
                 }
-                Term::Ik(_) | Term::Relation => unreachable!("handled above"),
+                // Sampled by their own routines before this loop is reached.
+                Term::Ik(_) | Term::Relation => {
+                    return Err(AuditError::Derivation {
+                        urdf: self.model.source.clone(),
+                        message: format!("item {} is not sampled as a term", item.id),
+                    });
+                }
             };
             let dynamic = item.term.is_dynamics();
             out.record(expected, claimed, group, (claimed - expected).abs(), || {

@@ -1,12 +1,16 @@
 //! `armcheck derive`: exact closed forms of a serial arm.
 
+use std::process::ExitCode;
+
 use clap::Args;
 
 use armcheck::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES};
 use armcheck::symbolic::params::SymbolChoice;
 use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
 
-use crate::{Arm, Failure, Output};
+use super::Failure;
+use super::args::{Arm, Output};
+use super::print::say;
 
 /// Arguments of `derive`.
 #[derive(Args)]
@@ -33,7 +37,7 @@ pub(crate) struct DeriveArgs {
 }
 
 /// Runs `derive`.
-pub(crate) fn run(args: &DeriveArgs) -> Result<(), Failure> {
+pub(crate) fn run(args: &DeriveArgs) -> Result<ExitCode, Failure> {
     let model = args.arm.load()?;
     let (terms, regressor) = parse_terms(&args.terms)?;
     let options = DeriveOptions {
@@ -45,7 +49,8 @@ pub(crate) fn run(args: &DeriveArgs) -> Result<(), Failure> {
     };
     let d = derive_arm(&model, &options)?;
     if args.out.json {
-        return crate::say(&(serde_json::to_string_pretty(&d)? + "\n"));
+        say(&(serde_json::to_string_pretty(&d)? + "\n"))?;
+        return Ok(ExitCode::SUCCESS);
     }
     let text = match args.format.as_deref() {
         None => d.text(),
@@ -56,5 +61,6 @@ pub(crate) fn run(args: &DeriveArgs) -> Result<(), Failure> {
             return Err(format!("--format is toml, latex or markdown, not '{other}'").into());
         }
     };
-    crate::say(&text)
+    say(&text)?;
+    Ok(ExitCode::SUCCESS)
 }

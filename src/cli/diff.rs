@@ -9,7 +9,9 @@ use clap::Args;
 use armcheck::diff::{self, Described, DiffReport, NameMap, States};
 use armcheck::{ArmModel, LoadOptions};
 
-use crate::cli::mujoco::MujocoArgs;
+use super::Failure;
+use super::mujoco::MujocoArgs;
+use super::print::say;
 
 /// The `diff` command's arguments.
 #[derive(Args)]
@@ -92,7 +94,7 @@ fn table(r: &DiffReport) -> String {
 }
 
 /// Runs `diff`; exit status 3 when the readings disagree.
-pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run(args: &DiffArgs) -> Result<ExitCode, Failure> {
     if !(args.tol > 0.0 && args.tol.is_finite()) {
         return Err(format!("--tol {} is not a positive number", args.tol).into());
     }
@@ -123,9 +125,9 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     };
     let report = diff::diff(&a, &b, &states, &map, args.tol)?;
     if args.json {
-        crate::say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
+        say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {
-        crate::say(&table(&report))?;
+        say(&table(&report))?;
     }
     Ok(if report.agree {
         ExitCode::SUCCESS
@@ -135,7 +137,7 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
 }
 
 #[cfg(not(all(feature = "mujoco", feature = "rapier3d-urdf")))]
-fn missing(engine: &str) -> Box<dyn std::error::Error> {
+fn missing(engine: &str) -> Failure {
     format!(
         "this armcheck was built without the '{engine}' feature: build with `--features {engine}`"
     )
@@ -148,7 +150,7 @@ fn engine_reading(
     model: &ArmModel,
     states: &States,
     args: &DiffArgs,
-) -> Result<diff::Reading, Box<dyn std::error::Error>> {
+) -> Result<diff::Reading, Failure> {
     let _ = (text, model, states, args);
     match engine {
         #[cfg(feature = "mujoco")]

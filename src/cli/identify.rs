@@ -2,6 +2,7 @@
 //! torque log supports; the numbers are [`armcheck::identify`].
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use clap::Args;
 use serde::Serialize;
@@ -12,8 +13,10 @@ use armcheck::identify::{
 };
 use armcheck::log::LogReport;
 
-use crate::cli::log::LogArgs;
-use crate::{Arm, Failure, Output};
+use super::Failure;
+use super::args::{Arm, Output, positive};
+use super::log::LogArgs;
+use super::print::say;
 
 /// Arguments of `identify`.
 #[derive(Args)]
@@ -26,7 +29,7 @@ pub(crate) struct IdentifyArgs {
     #[arg(long, default_value = "on", value_parser = ["on", "off"])]
     friction: String,
     /// Width w of the Coulomb friction's smooth sign tanh(q̇/w) (rad/s).
-    #[arg(long, default_value_t = DEFAULT_FRICTION_WIDTH, allow_hyphen_values = true, value_parser = crate::positive)]
+    #[arg(long, default_value_t = DEFAULT_FRICTION_WIDTH, allow_hyphen_values = true, value_parser = positive)]
     friction_width: f64,
     /// Weight of the prior toward the URDF's parameters in the physically consistent fit (≥ 0).
     #[arg(long, value_name = "WEIGHT", default_value_t = DEFAULT_PRIOR, allow_hyphen_values = true)]
@@ -52,7 +55,7 @@ struct Report<'a> {
 }
 
 /// Runs `identify`.
-pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
+pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
     let arm = args.arm.load()?;
     let log = args.log.read(&arm)?;
     let options = Options {
@@ -80,9 +83,11 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
             urdf_written: written,
             urdf_notes: notes,
         };
-        return crate::say(&(serde_json::to_string_pretty(&report)? + "\n"));
+        say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
+    } else {
+        say(&table(&found, &log.report, written.as_deref(), &notes))?;
     }
-    crate::say(&table(&found, &log.report, written.as_deref(), &notes))
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Writes `text` to `path` through a temporary file in the same folder, so no partial file is left.

@@ -7,6 +7,9 @@ use armcheck::lint::{self, Finding, LintOptions, LintReport, Severity};
 use armcheck::number::Num;
 use clap::{Args, ValueEnum};
 
+use super::Failure;
+use super::print::say;
+
 /// Exit status when there are errors (or warnings under `--deny warnings`).
 const EXIT_FINDINGS: u8 = 4;
 
@@ -58,7 +61,7 @@ fn parse_range(s: &str) -> Result<(f64, f64), String> {
 }
 
 /// Runs the command: exit 0 clean, 4 on errors (or warnings with `--deny warnings`).
-pub fn run(args: &LintArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
+pub fn run(args: &LintArgs) -> Result<ExitCode, Failure> {
     let mut package_paths = args.package_paths.clone();
     if let Some(ros) = std::env::var_os("ROS_PACKAGE_PATH") {
         package_paths.extend(std::env::split_paths(&ros).filter(|p| !p.as_os_str().is_empty()));
@@ -79,13 +82,13 @@ pub fn run(args: &LintArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         if args.json {
             eprintln!("{line}");
         } else {
-            crate::say(&format!("{line}\n\n"))?;
+            say(&format!("{line}\n\n"))?;
         }
     }
     if args.json {
-        crate::say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
+        say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {
-        crate::say(&render_report(&report))?;
+        say(&render_report(&report))?;
     }
     Ok(if report.fails(args.deny.is_some()) {
         ExitCode::from(EXIT_FINDINGS)

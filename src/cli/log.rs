@@ -8,7 +8,8 @@ use clap::Args;
 use armcheck::ArmModel;
 use armcheck::log::{DEFAULT_CUTOFF_HZ, DEFAULT_MAX_GAP_S, JointLog, LogOptions, read_log};
 
-use crate::Failure;
+use super::Failure;
+use super::args::positive;
 
 /// A log and how to read it (flatten it after the `Arm`: the log is the
 /// second positional argument).
@@ -23,10 +24,10 @@ pub(crate) struct LogArgs {
     #[arg(long)]
     degrees: bool,
     /// Cutoff of the zero-phase low-pass filter before differentiating (Hz).
-    #[arg(long, default_value_t = DEFAULT_CUTOFF_HZ, allow_hyphen_values = true, value_parser = crate::positive)]
+    #[arg(long, default_value_t = DEFAULT_CUTOFF_HZ, allow_hyphen_values = true, value_parser = positive)]
     cutoff: f64,
     /// Longest step between rows bridged by interpolation (s); a longer one splits the log.
-    #[arg(long, default_value_t = DEFAULT_MAX_GAP_S, allow_hyphen_values = true, value_parser = crate::positive)]
+    #[arg(long, default_value_t = DEFAULT_MAX_GAP_S, allow_hyphen_values = true, value_parser = positive)]
     max_gap: f64,
 }
 

@@ -3,6 +3,7 @@
 //! [`armcheck::sim::log_figure`].
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use clap::Args;
 
@@ -12,8 +13,10 @@ use armcheck::models;
 use armcheck::sim::log_figure::{Curve, plot_log_joint};
 use armcheck::sim::output::OutputDir;
 
-use crate::cli::log::LogArgs;
-use crate::{Arm, Failure, Output};
+use super::Failure;
+use super::args::{Arm, Output};
+use super::log::LogArgs;
+use super::print::say;
 
 /// Arguments of `log-check`.
 #[derive(Args)]
@@ -33,7 +36,7 @@ pub(crate) struct LogCheckArgs {
 }
 
 /// Runs `log-check`: exit 0 whenever it ran (verdicts are data).
-pub(crate) fn run(args: &LogCheckArgs) -> Result<(), Failure> {
+pub(crate) fn run(args: &LogCheckArgs) -> Result<ExitCode, Failure> {
     let arm = args.arm.load()?;
     let registry = if args.model == "all" {
         models::ALL.to_vec()
@@ -51,13 +54,15 @@ pub(crate) fn run(args: &LogCheckArgs) -> Result<(), Failure> {
         if args.out.json {
             eprintln!("{line}");
         } else {
-            crate::say(&(line + "\n"))?;
+            say(&(line + "\n"))?;
         }
     }
     if args.out.json {
-        return crate::say(&(serde_json::to_string_pretty(&report)? + "\n"));
+        say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
+    } else {
+        say(&table(&report))?;
     }
-    crate::say(&table(&report))
+    Ok(ExitCode::SUCCESS)
 }
 
 fn write_figures(dir: &OutputDir, log: &JointLog, report: &LogCheckReport) -> Result<(), Failure> {

@@ -1,0 +1,132 @@
+//! `armcheck crosscheck`: every model against the others, and analytic
+//! against Rapier (and MuJoCo) in closed loop.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use armcheck::crosscheck::{self, TermOptions};
+
+use super::Failure;
+use super::args::{Arm, Output, positive, state_count};
+use super::mujoco::MujocoArgs;
+use super::print::emit;
+
+/// Arguments of `crosscheck`.
+#[derive(Args)]
+pub(crate) struct CrosscheckArgs {
+    #[command(flatten)]
+    pub(crate) arm: Arm,
+    /// Random states for the terms (1 to 1,000,000).
+    #[arg(long, default_value = "200", allow_hyphen_values = true, value_parser = state_count)]
+    states: usize,
+    /// Seed of the states.
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Relative tolerance of the terms.
+    #[arg(long = "tol", default_value = "1e-9", allow_hyphen_values = true, value_parser = positive)]
+    tolerance: f64,
+    #[command(flatten)]
+    mujoco: MujocoArgs,
+    /// Write the figure of the closed-loop gap to the analytic plant here (SVG).
+    #[arg(long = "figures", value_name = "DIR")]
+    figures: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) out: Output,
+}
+
+/// Runs `crosscheck`; exit status 3 when a model disagrees.
+pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
+    let options = TermOptions {
+        states: args.states,
+        seed: args.seed,
+        tolerance: args.tolerance,
+        #[cfg(feature = "mujoco")]
+        mujoco: args.mujoco.plant()?.1,
+        ..TermOptions::default()
+    };
+    let registry = args.mujoco.compiler.models()?;
+    let model = args.arm.load()?;
+    let report = crosscheck::crosscheck(&model, &registry, &options)?;
+    if let Some(dir) = &args.figures {
+        crosscheck::gap_figure::write_gap_figure(dir, &report)?;
+    }
+    emit(&args.out, &report, |r| {
+        let (terms, trajectory) = (&r.terms, &r.trajectory);
+        let mut t = format!(
+            "{} against '{}' at {} random states\n",
+            r.urdf, r.reference, r.states
+        );
+        t += &format!(
+            "{:<15} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}  verdict\n",
+            "model", "M", "bias", "G", "τ (ID)", "q̈ (FD)", "tolerance"
+        );
+        for row in terms {
+            match &row.errors {
+                None => {
+                    t += &format!(
+                        "{:<15} not available: {}\n",
+                        row.model,
+                        row.reason.as_deref().unwrap_or("")
+                    )
+                }
+                Some(e) => {
+                    let verdict = match row.agrees {
+                        Some(true) => "agrees",
+                        Some(false) => "DISAGREES",
+                        None => "not judged (see audit)",
+                    };
+                    t += &format!(
+                        "{:<15} {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e}  {verdict}\n",
+                        row.model,
+                        e.mass,
+                        e.bias,
+                        e.gravity,
+                        e.inverse_dynamics,
+                        e.forward_dynamics,
+                        row.tolerance
+                    );
+                }
+            }
+        }
+        t += &format!(
+            "\nclosed loop (LQR, ω = {:.1} rad/s: max(10, 2 × gravity rate {:.1} /s); fastest pole {:.3e} /s), analytic vs Rapier over {:.3} s:\n",
+            trajectory.omega, trajectory.gravity_rate, trajectory.fastest_pole, trajectory.duration
+        );
+        for (dt, e) in trajectory.dt.iter().zip(&trajectory.max_joint_error) {
+            t += &format!("  dt {dt:>8.1e} s   max joint error {e:.3e}\n");
+        }
+        #[allow(unused_mut)]
+        let mut t = t
+            + &format!(
+                "  observed order {:.3} (expected 1: Rapier steps at first order), C = {:.3} rad/s → {}\n",
+                trajectory.observed_order,
+                trajectory.error_constant,
+                if trajectory.converges {
+                    "converges"
+                } else {
+                    "DOES NOT CONVERGE AT ORDER 1"
+                }
+            );
+        if let Some(m) = &r.trajectory_mujoco {
+            t += &format!(
+                "  MuJoCo ({}): max joint errors {:.3e}, observed order {:.3} → {}\n",
+                r.mujoco_integrator.unwrap_or("euler"),
+                m.max_joint_error.iter().fold(0.0, |a: f64, b| a.max(*b)),
+                m.observed_order,
+                if m.converges {
+                    "converges"
+                } else {
+                    "DOES NOT CONVERGE AT ORDER 1"
+                }
+            );
+        }
+        t
+    })?;
+    Ok(if report.agree {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}

@@ -1,0 +1,80 @@
+//! `armcheck lqr`: linearise about a goal and design the LQR: A, B, K, poles.
+
+use std::process::ExitCode;
+
+use clap::Args;
+use nalgebra::Vector3;
+
+use armcheck::paper::Branch;
+use armcheck::scenario::{LqrReport, design_lqr};
+
+use super::Failure;
+use super::args::{Arm, Design, Joints, Output, joints_or_ik, parse_joints, parse_vec3};
+use super::mujoco::MujocoCompiler;
+use super::print::{emit, fmt_vec};
+
+/// Arguments of `lqr`.
+#[derive(Args)]
+pub(crate) struct LqrArgs {
+    #[command(flatten)]
+    pub(crate) arm: Arm,
+    #[command(flatten)]
+    goal: Goal,
+    #[command(flatten)]
+    design: Design,
+    #[command(flatten)]
+    mujoco: MujocoCompiler,
+    #[command(flatten)]
+    pub(crate) out: Output,
+}
+
+/// The goal of a design: a tool position or joint positions.
+#[derive(Args)]
+#[group(required = true, multiple = false)]
+struct Goal {
+    /// Goal tool position in the root frame, in metres, solved by IK.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+    goal: Option<Vector3<f64>>,
+    /// Goal joint positions (rad, or m for prismatic joints).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    goal_q: Option<Joints>,
+}
+
+/// Runs `lqr`.
+pub(crate) fn run(args: &LqrArgs) -> Result<ExitCode, Failure> {
+    let registry = args.mujoco.models()?;
+    let model = args.arm.load()?;
+    let goal = &args.goal;
+    let q = joints_or_ik(
+        &model,
+        goal.goal_q.as_ref(),
+        goal.goal.as_ref(),
+        Branch::ElbowDown,
+        "--goal",
+    )?;
+    let setup = args.design.setup(&model, q.clone(), q, &registry)?;
+    let d = design_lqr(&model, &setup)?;
+    let report = LqrReport::new(&setup, &d);
+    emit(&args.out, &report, |r| {
+        let mut t = format!(
+            "LQR about q* = [{}] ({} model)\nK =\n",
+            fmt_vec(&r.goal_q),
+            r.model
+        );
+        for row in &r.k {
+            t += &format!("  {}\n", fmt_vec(row));
+        }
+        let poles: Vec<String> = r
+            .poles
+            .iter()
+            .map(|p| format!("{:.3}{:+.3}i", p[0], p[1]))
+            .collect();
+        t + &format!(
+            "poles: {}\nCARE residual {:.2e} (relative {:.2e})\n",
+            poles.join(", "),
+            r.care_residual,
+            r.care_relative_residual
+        )
+    })?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,93 @@
+//! `armcheck reproduce`: the paper's whole experiment (IK, audit, LQR vs
+//! printed K, LQR and PID on both plants) and its report.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use nalgebra::DVector;
+
+use armcheck::audit::equations::Equations;
+use armcheck::audit::{self, AuditOptions, Verdict};
+use armcheck::paper::{self, experiment, report};
+use armcheck::scenario::{MoveSetup, limit_violations};
+use armcheck::sim::output::OutputDir;
+
+use super::Failure;
+use super::args::{arm_or_paper, positive, recording, sample_stride};
+use super::print::say;
+
+/// Arguments of `reproduce`.
+#[derive(Args)]
+pub(crate) struct ReproduceArgs {
+    /// A URDF of the paper's arm form: three revolute joints with Table II's structure (default: the shipped arm).
+    urdf: Option<PathBuf>,
+    /// Where the report, figures and runs go.
+    #[arg(long = "out", value_name = "DIR", default_value = "out/reproduce")]
+    out_dir: PathBuf,
+    /// Write every N-th sample of each run to its CSV (and the last); 1 writes all.
+    #[arg(long, value_name = "N", default_value = "1", allow_hyphen_values = true, value_parser = sample_stride)]
+    every: usize,
+    /// Time step of both plants (s).
+    #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
+    dt: f64,
+    /// Length of each run (s).
+    #[arg(long, default_value = "3", allow_hyphen_values = true, value_parser = positive)]
+    duration: f64,
+    /// Clamp torques at the URDF's effort limits (the paper does not).
+    #[arg(long)]
+    saturation: bool,
+    /// Print one JSON document on stdout instead of the summary.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+/// Runs `reproduce`.
+pub(crate) fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
+    let started = std::time::Instant::now();
+    let progress = |stage: &str| {
+        if !args.json && std::io::stderr().is_terminal() {
+            eprintln!("[{:>5.2} s] {stage}", started.elapsed().as_secs_f64());
+        }
+    };
+    progress("loading the paper's arm and auditing its printed equations");
+    let staged = OutputDir::new(&args.out_dir)?;
+    let model = arm_or_paper(args.urdf.as_deref())?;
+    // Refuse any other form before anything is computed.
+    paper::SphericalArm::from_model(&model)?;
+    let eq = Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?;
+    let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
+    progress("LQR and PID on the analytic and Rapier plants");
+    let mut base = MoveSetup::new(DVector::zeros(3), DVector::zeros(3));
+    base.dt = args.dt;
+    base.duration = args.duration;
+    base.saturation = args.saturation;
+    base.recording = recording(Some(&staged), args.every);
+    let e = experiment::paper_experiment(&model, &base)?;
+    progress("writing the report");
+    let document = report::write_reproduction(staged, &e, &audit_report)?;
+    if args.json {
+        say(&(serde_json::to_string_pretty(&document)? + "\n"))?;
+    } else {
+        say(&format!("{}\n", report::metrics_markdown(&e)))?;
+        say(&e.gains.text())?;
+        say(&format!(
+            "K: ours vs (44) differ by {:.3} (relative); (44) implies an inertia {:.0}× this arm's. Audit: {} hold, {} hold-if, {} wrong.\n",
+            e.gain.relative_difference,
+            e.gain.implied_inertia[1][1] / e.gain.inertia_at_goal[1][1],
+            audit_report.count(Verdict::Holds),
+            audit_report.count(Verdict::HoldsIf),
+            audit_report.count(Verdict::Wrong)
+        ))?;
+        for v in limit_violations(&e.runs) {
+            say(&format!("{}\n", v.text()))?;
+        }
+        say(&format!(
+            "report: {}\n",
+            args.out_dir.join("report.md").display()
+        ))?;
+    }
+    progress("done");
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,256 @@
+//! `armcheck simulate`: a closed-loop point-to-point move on the analytic,
+//! Rapier and/or MuJoCo plant, with CSV runs and figures under `--out`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use nalgebra::Vector3;
+
+use armcheck::control::PidGains;
+use armcheck::paper::{self, Branch};
+use armcheck::scenario::{
+    ControllerKind, Gains, PlantKind, SimulateReport, WeightRule, choose_step, csv_stride,
+    run_moves, write_runs,
+};
+use armcheck::sim::output::OutputDir;
+
+use super::Failure;
+use super::args::{
+    Arm, Design, Joints, Output, joints_or_ik, parse_joints, parse_vec3, positive, recording,
+    sample_stride,
+};
+use super::mujoco::MujocoArgs;
+use super::print::{emit, fmt_vec};
+
+/// Arguments of `simulate`.
+#[derive(Args)]
+pub(crate) struct SimulateArgs {
+    #[command(flatten)]
+    pub(crate) arm: Arm,
+    /// Start joint positions, at rest (rad, or m for prismatic joints).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "from_xyz", conflicts_with = "from_xyz")]
+    from: Option<Joints>,
+    /// Goal joint positions (rad, or m for prismatic joints).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "to_xyz", conflicts_with = "to_xyz")]
+    to: Option<Joints>,
+    /// Start tool position in the root frame, in metres, solved by IK.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+    from_xyz: Option<Vector3<f64>>,
+    /// Goal tool position in the root frame, in metres, solved by IK.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
+    to_xyz: Option<Vector3<f64>>,
+    /// Elbow branch of the IK of --from-xyz and --to-xyz (the paper's arm).
+    #[arg(long, default_value = "elbow-down")]
+    branch: Branch,
+    /// lqr, pid or both.
+    #[arg(long, default_value = "both")]
+    controller: String,
+    /// analytic, rapier, both, or mujoco (feature `mujoco`).
+    #[arg(long, default_value = "both")]
+    plant: String,
+    #[command(flatten)]
+    mujoco: MujocoArgs,
+    /// Time step of both plants (s).
+    #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
+    dt: f64,
+    /// Length of the run (s).
+    #[arg(long, default_value = "3", allow_hyphen_values = true, value_parser = positive)]
+    duration: f64,
+    /// PID gains per joint (default: the tuning rule on M(goal)); all three or none.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    kp: Option<Joints>,
+    /// See --kp.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    ki: Option<Joints>,
+    /// See --kp.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
+    kd: Option<Joints>,
+    /// Natural frequency ω of the PID tuning rule (rad/s; default 10).
+    #[arg(long)]
+    pid_omega: Option<f64>,
+    /// Damping ratio ζ of the PID tuning rule (default 0.8).
+    #[arg(long)]
+    pid_zeta: Option<f64>,
+    /// Write CSV runs and SVG figures here (streamed as the runs go).
+    #[arg(long = "out", value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+    /// Write every N-th sample of each run to its CSV (and the last); 1 writes all (default: the stride that keeps the move's CSVs within about 10 MB).
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = sample_stride)]
+    every: Option<usize>,
+    #[command(flatten)]
+    design: Design,
+    #[command(flatten)]
+    pub(crate) out: Output,
+}
+
+/// `word` as a list of kinds: one of `all`'s names, or `both`.
+fn kinds<T: Copy>(word: &str, what: &str, all: [(&str, T); 2]) -> Result<Vec<T>, Failure> {
+    match word {
+        "both" => Ok(all.iter().map(|(_, k)| *k).collect()),
+        w => all
+            .iter()
+            .find(|(n, _)| *n == w)
+            .map(|(_, k)| vec![*k])
+            .ok_or_else(|| {
+                format!("--{what} is {}, {} or both, not '{w}'", all[0].0, all[1].0).into()
+            }),
+    }
+}
+
+/// Runs `simulate`.
+pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
+    let model = args.arm.load()?;
+    let mut setup = args.design.setup(
+        &model,
+        joints_or_ik(
+            &model,
+            args.from.as_ref(),
+            args.from_xyz.as_ref(),
+            args.branch,
+            "--from",
+        )?,
+        joints_or_ik(
+            &model,
+            args.to.as_ref(),
+            args.to_xyz.as_ref(),
+            args.branch,
+            "--to",
+        )?,
+        &args.mujoco.compiler.models()?,
+    )?;
+    setup.dt = args.dt;
+    setup.duration = args.duration;
+    setup.pid_gains = match (&args.kp, &args.ki, &args.kd) {
+        (Some(p), Some(i), Some(d)) => Some(PidGains {
+            kp: p.vector(&model, "--kp")?,
+            ki: i.vector(&model, "--ki")?,
+            kd: d.vector(&model, "--kd")?,
+        }),
+        (None, None, None) => None,
+        _ => return Err("give all of --kp, --ki and --kd, or none".into()),
+    };
+    for (flag, value) in [
+        ("--pid-omega", args.pid_omega),
+        ("--pid-zeta", args.pid_zeta),
+    ] {
+        if let Some(v) = value {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{flag} {v}: must be a positive finite number").into());
+            }
+            if setup.pid_gains.is_some() {
+                return Err(format!(
+                    "{flag} tunes the PID rule; it cannot go with --kp, --ki, --kd"
+                )
+                .into());
+            }
+        }
+    }
+    if let Some(w) = args.pid_omega {
+        setup.pid_tuning.omega = w;
+    }
+    if let Some(z) = args.pid_zeta {
+        setup.pid_tuning.zeta = z;
+    }
+    let plants = if args.plant == "mujoco" {
+        #[cfg(feature = "mujoco")]
+        {
+            let (kind, options) = args.mujoco.plant()?;
+            setup.mujoco = options;
+            vec![kind]
+        }
+        #[cfg(not(feature = "mujoco"))]
+        {
+            let Err(e) = args.mujoco.plant();
+            return Err(e.into());
+        }
+    } else {
+        kinds(
+            &args.plant,
+            "plant",
+            [
+                ("analytic", PlantKind::Analytic),
+                ("rapier", PlantKind::Rapier),
+            ],
+        )?
+    };
+    let controllers = kinds(
+        &args.controller,
+        "controller",
+        [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
+    )?;
+    if setup.weight_rule == WeightRule::Paper {
+        paper::default_weights(&model, &mut setup)?;
+    }
+    let step = choose_step(&model, &setup, &controllers)?;
+    setup.dt = step.dt;
+    let staged = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
+    setup.recording = recording(staged.as_ref(), 1);
+    let samples = setup.recording.samples(setup.dt, setup.duration)?;
+    let runs_in_all = plants.len() * controllers.len();
+    let every = staged.as_ref().map(|_| {
+        args.every
+            .unwrap_or_else(|| csv_stride(runs_in_all, samples, model.dof()))
+    });
+    if let (Some(csv), Some(n)) = (setup.recording.csv.as_mut(), every) {
+        csv.every = n;
+    }
+    let runs = run_moves(&model, &setup, &plants, &controllers)?;
+    let files = match staged {
+        Some(dir) => write_runs(dir, &setup, &runs)?,
+        None => Vec::new(),
+    };
+    let gains = Gains::of_controllers(&model, &setup, &controllers)?;
+    let report = SimulateReport::new(&setup, &runs, gains.clone(), step.clone(), every, &files);
+    emit(&args.out, &report, |_| {
+        let mut t = format!(
+            "move [{}] → [{}], dt {} s, {} s\n",
+            fmt_vec(setup.start.as_slice()),
+            fmt_vec(setup.goal.as_slice()),
+            setup.dt,
+            setup.duration
+        );
+        if report.weights.is_some() {
+            t += &format!("LQR weights: {}\n", setup.weight_rule.text());
+        }
+        t += &format!("{}\n", step.text());
+        if let Some(n) = every {
+            t += &format!("CSV: every {n}-th sample of each run (and the last)\n");
+        }
+        t += &format!(
+            "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14}\n",
+            "plant", "ctrl", "joint", "settling s", "overshoot %", "peak τ or f"
+        );
+        for r in &runs {
+            for (j, m) in r.metrics.joints.iter().enumerate() {
+                let unit = if model.joints[j].kind.is_rotational() {
+                    "N·m"
+                } else {
+                    "N"
+                };
+                t += &format!(
+                    "{:<9} {:<5} {:>6} {:>12} {:>12} {:>10.3} {unit}\n",
+                    r.plant.name(),
+                    r.controller,
+                    j + 1,
+                    match m.settling_time_s {
+                        Some(v) => format!("{v:.3}"),
+                        None if m.step == 0.0 => "no move".into(),
+                        None => "never".into(),
+                    },
+                    m.overshoot_pct.map_or("—".into(), |v| format!("{v:.2}")),
+                    m.peak_torque_nm
+                );
+            }
+        }
+        for v in &report.limit_violations {
+            t += &format!("{}\n", v.text());
+        }
+        t += &gains.text();
+        for f in &files {
+            t += &format!("wrote {}\n", f.display());
+        }
+        t
+    })?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -103,6 +103,8 @@ pub mod input;
 
 pub mod number;
 
+pub mod verdict;
+
 pub mod model;
 
 pub mod spatial;

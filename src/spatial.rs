@@ -9,12 +9,14 @@
 //! * A [`RigidInertia`] is `(m, h = m c, Ī)` with `Ī` the rotational inertia
 //!   about the frame origin; an [`ArticulatedInertia`] is a general symmetric
 //!   6x6 operator `[A B; Bᵀ D]`.
+//!
+//! The module depends on nothing else of the crate: the model builds these
+//! from its bodies and joints (`RigidInertia::from_inertial`,
+//! `JointMotion::from_joint`, in `model`).
 
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
-
-use crate::model::{Inertial, Joint, JointKind};
 
 /// The skew matrix `[x]×` with `[x]× y = x × y`.
 #[inline]
@@ -308,16 +310,6 @@ pub struct RigidInertia {
 }
 
 impl RigidInertia {
-    /// The spatial inertia of a body whose mass properties are `inertial`
-    /// (mass, centre of mass and inertia about it, all in this frame).
-    pub fn from_inertial(inertial: &Inertial) -> Self {
-        RigidInertia {
-            mass: inertial.mass,
-            first_moment: inertial.com * inertial.mass,
-            rotational: inertial.inertia_about_origin(),
-        }
-    }
-
     /// `I v`: the momentum of the body moving with `v`.
     #[inline]
     pub fn apply(&self, v: &Motion) -> Force {
@@ -463,14 +455,13 @@ pub struct JointMotion {
 }
 
 impl JointMotion {
-    /// From a chain joint of the model.
-    pub fn from_joint(joint: &Joint) -> Self {
-        let axis = joint.axis.into_inner();
-        let origin = Transform::from_pose(&joint.origin);
+    /// A joint rotating (`rotational`) about or sliding along the unit
+    /// `axis`, whose frame is `origin` in the parent body.
+    pub fn new(rotational: bool, axis: Vector3<f64>, origin: Transform) -> Self {
         // Rot(k, q)ᵀ = k kᵀ + cos q (1 − k kᵀ) − sin q [k]×.
         let along = axis * axis.transpose() * origin.rot;
         JointMotion {
-            rotational: joint.kind != JointKind::Prismatic,
+            rotational,
             axis,
             origin,
             fixed: along,
@@ -520,7 +511,8 @@ impl JointMotion {
     }
 
     /// `ᶜX_P(q)`: parent-to-child transform at joint position `q`
-    /// (child pose = origin · motion(q), as in [`Joint::transform`]).
+    /// (child pose = origin · motion(q): the rotation about, or the
+    /// translation along, the axis after the joint frame).
     #[inline]
     pub fn transform(&self, q: f64) -> Transform {
         if self.rotational {

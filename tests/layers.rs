@@ -6,17 +6,17 @@ use std::path::Path;
 
 /// The layers, bottom up; modules in one entry are peers.
 const LAYERS: &[&[&str]] = &[
-    &["rng", "par", "input", "number"],
-    &["model"],
+    &["rng", "par", "input", "number", "verdict"],
     &["spatial"],
+    &["model"],
     &["kinematics"],
     &["dynamics"],
     &["log"],
     &["symbolic"],
     &["identify"],
     &["engine"],
-    &["sim"],
     &["control"],
+    &["sim"],
     &["metrics"],
     &["scenario"],
     &["crosscheck", "audit", "lint", "diff"],

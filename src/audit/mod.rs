@@ -121,28 +121,10 @@ impl Default for AuditOptions {
     }
 }
 
-/// The verdict on one item.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Verdict {
-    /// Within tolerance everywhere sampled, for any parameters.
-    Holds,
-    /// Within tolerance at this URDF's parameters only.
-    HoldsIf,
-    /// Beyond tolerance at this URDF's parameters.
-    Wrong,
-}
-
-impl Verdict {
-    /// The contract's word for it.
-    pub fn word(self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::HoldsIf => "holds-if",
-            Verdict::Wrong => "wrong",
-        }
-    }
-}
+/// The verdict on one item: `holds` within tolerance everywhere sampled,
+/// for any parameters; `holds-if` at this URDF's parameters only; `wrong`
+/// beyond tolerance at this URDF's parameters.
+pub use crate::verdict::Verdict;
 
 /// Where an item is furthest from the truth.
 #[derive(Debug, Clone, PartialEq, Serialize)]

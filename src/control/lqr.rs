@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::riccati::{CareSolution, solve_care};
 use super::{ControlError, Linearization, TorqueLimits, check_len};
-use crate::sim::{Controller, State};
+use super::{Controller, State};
 
 /// The weights of J = ∫ (x − x*)ᵀ Q (x − x*) + (u − u*)ᵀ R (u − u*) dt.
 #[derive(Debug, Clone, PartialEq)]

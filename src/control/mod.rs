@@ -1,5 +1,6 @@
 //! Controllers designed from an [`crate::ArmModel`]: linearisation about an
-//! equilibrium, the continuous algebraic Riccati equation, LQR and PID.
+//! equilibrium, the continuous algebraic Riccati equation, LQR and PID, and
+//! the [`Controller`] trait they implement (a torque law of the [`State`]).
 
 use nalgebra::DVector;
 use thiserror::Error;
@@ -19,6 +20,36 @@ pub use lqr::{Lqr, LqrWeights};
 pub use pid::{Pid, PidGains, PidTuning};
 pub use riccati::{CareError, CareSolution, solve_care};
 pub use weights::ArmWeights;
+
+/// Joint positions and velocities, chain order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Joint positions (rad or m).
+    pub q: DVector<f64>,
+    /// Joint velocities (rad/s or m/s).
+    pub qd: DVector<f64>,
+}
+
+impl State {
+    /// A state at rest at `q`.
+    pub fn at_rest(q: DVector<f64>) -> Self {
+        let n = q.len();
+        State {
+            q,
+            qd: DVector::zeros(n),
+        }
+    }
+}
+
+/// A torque law u = f(t, x).
+pub trait Controller {
+    /// Short name for reports (`lqr`, `pid`).
+    fn name(&self) -> &str;
+    /// Writes the joint torques for time `t` and state `x` into `tau`.
+    fn torque(&mut self, t: f64, x: &State, tau: &mut DVector<f64>);
+    /// Forgets internal state (integrators, filters) before a new run.
+    fn reset(&mut self) {}
+}
 
 /// Why a controller could not be designed.
 #[derive(Debug, Error, Clone, PartialEq)]

@@ -15,8 +15,8 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 use super::riccati::eigenvalues;
 use super::{ControlError, Linearization, TorqueLimits, check_len};
+use super::{Controller, State};
 use crate::dynamics::Dynamics;
-use crate::sim::{Controller, State};
 
 /// Per-joint gains.
 #[derive(Debug, Clone, PartialEq)]

@@ -86,28 +86,10 @@ pub struct Stretch {
     pub residual_rms: f64,
 }
 
-/// The verdict on one joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Verdict {
-    /// Residual RMS ≤ [`HOLDS_RELATIVE`] of the torque's.
-    Holds,
-    /// Only with the fitted friction added.
-    HoldsIf,
-    /// Neither.
-    Wrong,
-}
-
-impl Verdict {
-    /// The verdict as the JSON spells it.
-    pub fn word(self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::HoldsIf => "holds-if",
-            Verdict::Wrong => "wrong",
-        }
-    }
-}
+/// The verdict on one joint: `holds` when the residual RMS is at most
+/// [`HOLDS_RELATIVE`] of the torque's; `holds-if` only with the fitted
+/// friction added; `wrong` otherwise.
+pub use crate::verdict::Verdict;
 
 /// One joint's numbers for one model.
 #[derive(Debug, Clone, PartialEq, Serialize)]

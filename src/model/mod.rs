@@ -12,6 +12,7 @@ use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
 mod error;
 mod summary;
+mod to_spatial;
 
 pub use error::{ModelError, Place, WrongLength, check_len};
 pub use summary::ArmSummary;

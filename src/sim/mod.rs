@@ -1,5 +1,6 @@
-//! Things that can be stepped ([`Plant`]), things that choose torques
-//! ([`Controller`]), and the closed loop between them.
+//! Things that can be stepped ([`Plant`]) and the closed loop between them
+//! and the things that choose torques ([`Controller`], defined in
+//! [`crate::control`] with the [`State`] both see, and re-exported here).
 
 use nalgebra::DVector;
 use thiserror::Error;
@@ -27,6 +28,7 @@ pub mod runner;
 pub mod scatter;
 mod trajectory;
 
+pub use crate::control::{Controller, State};
 pub use analytic::AnalyticPlant;
 #[cfg(feature = "runs")]
 pub use csv::{CsvError, CsvStream};
@@ -39,26 +41,6 @@ pub use recorder::{FIGURE_BUDGET, FIGURE_STRETCHES, FigureSamples, Recorder};
 pub(crate) use runner::ensure_finite;
 pub use runner::{run, run_into};
 pub use trajectory::Trajectory;
-
-/// Joint positions and velocities, chain order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct State {
-    /// Joint positions (rad or m).
-    pub q: DVector<f64>,
-    /// Joint velocities (rad/s or m/s).
-    pub qd: DVector<f64>,
-}
-
-impl State {
-    /// A state at rest at `q`.
-    pub fn at_rest(q: DVector<f64>) -> Self {
-        let n = q.len();
-        State {
-            q,
-            qd: DVector::zeros(n),
-        }
-    }
-}
 
 /// Why a simulation stopped.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -166,14 +148,4 @@ pub trait Plant {
     fn set_state(&mut self, state: &State) -> Result<(), SimError>;
     /// Advances by `dt` seconds holding the joint torques `tau` constant.
     fn step(&mut self, tau: &DVector<f64>, dt: f64) -> Result<(), SimError>;
-}
-
-/// A torque law u = f(t, x).
-pub trait Controller {
-    /// Short name for reports (`lqr`, `pid`).
-    fn name(&self) -> &str;
-    /// Writes the joint torques for time `t` and state `x` into `tau`.
-    fn torque(&mut self, t: f64, x: &State, tau: &mut DVector<f64>);
-    /// Forgets internal state (integrators, filters) before a new run.
-    fn reset(&mut self) {}
 }

@@ -137,9 +137,15 @@ pub mod diff;
 #[cfg(feature = "lint")]
 pub mod lint;
 
+pub mod paper_arm;
+
+pub mod registry;
+
 pub mod paper;
 
-pub mod models;
+/// The registry's old name, kept for code written before it was renamed.
+#[doc(hidden)]
+pub use registry as models;
 
 pub use model::{ArmModel, LoadOptions, ModelError};
 

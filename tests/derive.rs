@@ -6,14 +6,15 @@
 mod common;
 
 use armcheck::ArmModel;
+use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
-use armcheck::dynamics::{Dynamics, RECURSIVE};
 use armcheck::kinematics::tool_pose;
+use armcheck::registry::RECURSIVE;
 use armcheck::symbolic::base::{
     BaseParameters, DEFAULT_SEED, DEFAULT_STATES, base_parameters, stacked,
 };
 use armcheck::symbolic::chain::{ChainPoly, Parameterisation};
-use armcheck::symbolic::derive::{TermSet, Terms};
+use armcheck::symbolic::derive::{DerivedTerms, TermSet};
 use armcheck::symbolic::params::{ParameterTable, SymbolChoice};
 use armcheck::symbolic::poly::Poly;
 use armcheck::symbolic::regressor::{regressor, standard_parameters};
@@ -54,7 +55,7 @@ fn relative(a: f64, b: f64, scale: f64) -> f64 {
 }
 
 /// Largest relative gap (to each term's matrix/vector scale) between the derived terms and `recursive`.
-fn worst_gap(arm: &ArmModel, table: &ParameterTable, terms: &Terms) -> f64 {
+fn worst_gap(arm: &ArmModel, table: &ParameterTable, terms: &DerivedTerms) -> f64 {
     let n = arm.dof();
     let mut reference = Recursive::new(arm);
     let (mut m, mut v) = (DMatrix::zeros(n, n), DVector::zeros(n));

@@ -11,17 +11,18 @@ const LAYERS: &[&[&str]] = &[
     &["model"],
     &["kinematics"],
     &["dynamics"],
-    &["log"],
     &["symbolic"],
     &["identify"],
     &["engine"],
+    &["paper_arm"],
+    &["registry"],
+    &["log"],
     &["control"],
     &["sim"],
     &["metrics"],
     &["scenario"],
     &["crosscheck", "audit", "lint", "diff"],
     &["paper"],
-    &["models"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {

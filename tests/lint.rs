@@ -459,7 +459,7 @@ fn tensors_that_no_body_has() {
     assert_eq!(r.findings.len(), 1);
     assert_eq!(r.findings[0].code, "inertia.triangle");
     // margin (0.1 + 0.1 − 0.3) / 0.3 = −1/3.
-    let Some(lint::Quantity::Number(margin)) = r.findings[0].value else {
+    let Some(lint::FindingValue::Number(margin)) = r.findings[0].value else {
         panic!("{:?}", r.findings[0]);
     };
     assert!((margin + 1.0 / 3.0).abs() < 1e-12);

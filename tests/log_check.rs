@@ -5,9 +5,10 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use armcheck::dynamics::{Dynamics, RECURSIVE, recursive::Recursive};
+use armcheck::dynamics::{Dynamics, recursive::Recursive};
 use armcheck::log::check::{COULOMB_WIDTH, Friction, ModelCheck, Verdict, check_log, fit_friction};
 use armcheck::log::{LogOptions, read_log_text};
+use armcheck::registry::RECURSIVE;
 use armcheck::{ArmModel, LoadOptions, models};
 use nalgebra::DVector;
 use serde_json::Value;

@@ -18,7 +18,7 @@ use super::expr::{Expr, Func};
 use super::family::body_of;
 use crate::model::{ArmModel, JointKind};
 use crate::symbolic::chain::{Parameterisation, Quantities};
-use crate::symbolic::derive::{TermSet, Terms};
+use crate::symbolic::derive::{DerivedTerms, TermSet};
 use crate::symbolic::params::{ParameterTable, Quantity};
 use crate::symbolic::poly::{Poly, VarKind, var};
 use crate::symbolic::print::{Printer, harmonic_poly};
@@ -41,7 +41,7 @@ pub struct Diagnoser<'a> {
     prismatic: Vec<bool>,
     /// Per parameter slot: its polynomial (a symbol, or a plain number).
     slots: Vec<Poly>,
-    terms: Terms,
+    terms: DerivedTerms,
     printer: Printer,
 }
 

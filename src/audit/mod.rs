@@ -34,9 +34,10 @@ use nalgebra::{DMatrix, DVector, Isometry3};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::dynamics::{Dynamics, DynamicsError, ModelBuilder, RECURSIVE};
+use crate::dynamics::{Dynamics, DynamicsError};
 use crate::kinematics::body_poses;
 use crate::model::{ArmModel, JointKind};
+use crate::registry::{ModelBuilder, RECURSIVE};
 use crate::rng::SplitMix64;
 use equations::{Binding, Equations, EquationsError, Item, Term};
 use family::{Family, body_length, body_of, body_offset};

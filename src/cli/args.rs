@@ -8,10 +8,10 @@ use clap::Args;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use armcheck::control::LqrWeights;
-use armcheck::dynamics::ModelBuilder;
-use armcheck::models;
 use armcheck::number::{Num, sig};
 use armcheck::paper::{self, Branch, position_ik};
+use armcheck::registry;
+use armcheck::registry::ModelBuilder;
 use armcheck::scenario::{CsvFolder, MoveSetup, Recording, WeightRule};
 use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
@@ -112,7 +112,7 @@ impl Design {
         if self.q_diag.is_some() || self.r_diag.is_some() {
             setup.weight_rule = WeightRule::Given;
         }
-        setup.model = models::by_name_in(registry, &self.model)?;
+        setup.model = registry::by_name_in(registry, &self.model)?;
         setup.saturation = self.saturation;
         Ok(setup)
     }

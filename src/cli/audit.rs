@@ -8,8 +8,8 @@ use clap::Args;
 
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{self, AuditOptions, Verdict};
-use armcheck::models;
 use armcheck::paper;
+use armcheck::registry;
 
 use super::Failure;
 use super::args::{Output, arm_or_paper, positive, state_count};
@@ -48,7 +48,7 @@ pub(crate) fn run(args: &AuditArgs) -> Result<ExitCode, Failure> {
         tolerance: args.tolerance,
         states: args.states,
         seed: args.seed,
-        reference: models::by_name(&args.reference)?,
+        reference: registry::by_name(&args.reference)?,
         ..AuditOptions::default()
     };
     let model = arm_or_paper(args.urdf.as_deref())?;

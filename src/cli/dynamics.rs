@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use clap::Args;
 use nalgebra::DVector;
 
-use armcheck::models::{self, ModelTerms};
+use armcheck::registry::{self, ModelTerms};
 
 use super::Failure;
 use super::args::{Arm, Joints, Output, parse_joints};
@@ -34,7 +34,7 @@ pub(crate) struct DynamicsArgs {
 
 /// Runs `dynamics`.
 pub(crate) fn run(args: &DynamicsArgs) -> Result<ExitCode, Failure> {
-    let registry = args.mujoco.models()?;
+    let known = args.mujoco.models()?;
     let model = args.arm.load()?;
     let q = args.q.vector(&model, "--q")?;
     let qd = match &args.qd {
@@ -42,10 +42,10 @@ pub(crate) fn run(args: &DynamicsArgs) -> Result<ExitCode, Failure> {
         None => DVector::zeros(model.dof()),
     };
     let (builders, skip) = match args.model.as_str() {
-        "all" => (registry, true),
-        one => (vec![models::by_name_in(&registry, one)?], false),
+        "all" => (known, true),
+        one => (vec![registry::by_name_in(&known, one)?], false),
     };
-    let report = models::evaluate_terms(&model, &builders, &q, &qd, skip)?;
+    let report = registry::evaluate_terms(&model, &builders, &q, &qd, skip)?;
     emit(&args.out, &report, |r| {
         let mut t = format!("q = [{}]  q̇ = [{}]\n", fmt_vec(&r.q), fmt_vec(&r.qd));
         for (n, entry) in &r.models {

@@ -9,7 +9,7 @@ use clap::Args;
 
 use armcheck::log::JointLog;
 use armcheck::log::check::{LogCheckReport, ModelCheck, check_log};
-use armcheck::models;
+use armcheck::registry;
 use armcheck::sim::log_figure::{Curve, plot_log_joint};
 use armcheck::sim::output::OutputDir;
 
@@ -39,9 +39,9 @@ pub(crate) struct LogCheckArgs {
 pub(crate) fn run(args: &LogCheckArgs) -> Result<ExitCode, Failure> {
     let arm = args.arm.load()?;
     let registry = if args.model == "all" {
-        models::ALL.to_vec()
+        registry::ALL.to_vec()
     } else {
-        vec![models::by_name(&args.model)?]
+        vec![registry::by_name(&args.model)?]
     };
     // Refuse an unusable --out before the work.
     let out_dir = args.out_dir.as_deref().map(OutputDir::new).transpose()?;

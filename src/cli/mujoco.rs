@@ -5,7 +5,7 @@
 
 use clap::Args;
 
-use armcheck::dynamics::ModelBuilder;
+use armcheck::registry::ModelBuilder;
 
 /// How MuJoCo reads the URDF, on the command line.
 #[derive(Args, Debug, Clone)]
@@ -40,7 +40,7 @@ const WITHOUT: &str = "this armcheck was built without MuJoCo: build with `--fea
 impl MujocoCompiler {
     /// The registry's models, `mujoco` read with these settings.
     pub fn models(&self) -> Result<Vec<ModelBuilder>, String> {
-        Ok(armcheck::models::with_mujoco(&self.options(
+        Ok(armcheck::registry::with_mujoco(&self.options(
             armcheck::engine::mujoco::MujocoIntegrator::Euler,
         )))
     }
@@ -62,7 +62,7 @@ impl MujocoCompiler {
     /// The registry's models; a MuJoCo setting is an error without MuJoCo.
     pub fn models(&self) -> Result<Vec<ModelBuilder>, String> {
         if self.mujoco_compiler.is_empty() {
-            Ok(armcheck::models::ALL.to_vec())
+            Ok(armcheck::registry::ALL.to_vec())
         } else {
             Err(WITHOUT.into())
         }

@@ -26,8 +26,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::control::{ArmWeights, Lqr, linearize_analytic};
-use crate::dynamics::{Dynamics, RECURSIVE};
+use crate::dynamics::Dynamics;
 use crate::model::{ArmModel, JointKind};
+use crate::registry::RECURSIVE;
 use crate::scenario::{LqrDesign, MoveSetup, ScenarioError};
 
 pub use crate::control::weights::{GRAVITY_MARGIN, OMEGA_MIN};

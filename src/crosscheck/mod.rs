@@ -13,9 +13,10 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::dynamics::{Dynamics, DynamicsError, ModelBuilder, RECURSIVE, RandomState};
+use crate::dynamics::{Dynamics, DynamicsError, RandomState};
 use crate::engine::RapierDynamics;
 use crate::model::ArmModel;
+use crate::registry::{ModelBuilder, RECURSIVE};
 use crate::rng::SplitMix64;
 use crate::scenario::{ControllerKind, MoveSetup, PlantKind, ScenarioError, run_move};
 use convergence::ConvergenceMove;

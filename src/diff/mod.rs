@@ -322,7 +322,7 @@ pub fn read_urdf(
 
 /// One quantity of one body or joint in both readings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Quantity {
+pub struct ComparedQuantity {
     /// Its name: `pose`, `mass`, `com`, `inertia`, `pose-at-q`, `axis`, `limits`, `damping`, `friction`, `armature`.
     pub quantity: &'static str,
     /// A's value.
@@ -343,7 +343,7 @@ pub struct Compared {
     /// B's name.
     pub name_b: String,
     /// Each quantity.
-    pub quantities: Vec<Quantity>,
+    pub quantities: Vec<ComparedQuantity>,
 }
 
 /// Largest relative difference of one term over the states.
@@ -355,7 +355,7 @@ pub struct TermDifference {
 
 /// The terms compared.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Terms {
+pub struct TermDifferences {
     /// M(q).
     #[serde(rename = "M")]
     pub m: TermDifference,
@@ -401,7 +401,7 @@ pub struct DiffReport {
     /// Per joint (chain order).
     pub joints: Vec<Compared>,
     /// Per term.
-    pub terms: Terms,
+    pub terms: TermDifferences,
     /// The tolerance used.
     pub tol: f64,
     /// Number of sampled states.
@@ -430,8 +430,14 @@ fn pose_gap(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
     (a.translation.vector - b.translation.vector).norm() + a.rotation.angle_to(&b.rotation)
 }
 
-fn quantity(quantity: &'static str, a: Value, b: Value, difference: f64, tol: f64) -> Quantity {
-    Quantity {
+fn quantity(
+    quantity: &'static str,
+    a: Value,
+    b: Value,
+    difference: f64,
+    tol: f64,
+) -> ComparedQuantity {
+    ComparedQuantity {
         quantity,
         a,
         b,
@@ -584,10 +590,10 @@ where
         .fold(0.0, f64::max)
 }
 
-fn compare_terms(a: &Reading, b: &Reading, order: &[usize]) -> Terms {
+fn compare_terms(a: &Reading, b: &Reading, order: &[usize]) -> TermDifferences {
     // Vectors are read at column 0 only (other columns give NaN, skipped).
     let vector = |v: &DVector<f64>, i: usize, j: usize| if j == 0 { v[i] } else { f64::NAN };
-    Terms {
+    TermDifferences {
         m: TermDifference {
             max_rel: permuted_rel(a, b, order, |t, i, j| t.m[(i, j)]),
         },

@@ -1,8 +1,8 @@
 //! The [`Dynamics`] interface and the general models of any serial chain:
 //! [`recursive`] (RNEA, CRBA, ABA in spatial algebra) and [`lagrange_euler`]
 //! (the textbook formulation). Other models implement the same trait in the
-//! layers above: the paper's closed forms in [`crate::paper`], Rapier in
-//! [`crate::engine`]; [`crate::models`] names them all.
+//! layers above: the paper's closed forms in [`crate::paper_arm`], Rapier in
+//! [`crate::engine`]; [`crate::registry`] names them all.
 //!
 //! # Example
 //!
@@ -33,8 +33,7 @@ pub mod recursive;
 
 pub use random_state::RandomState;
 
-use crate::model::{ArmModel, WrongLength};
-use crate::number::list;
+use crate::model::WrongLength;
 
 /// Why a dynamics query failed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -72,21 +71,6 @@ pub enum DynamicsError {
         /// Which argument, and its size.
         #[source]
         source: WrongLength,
-    },
-    /// No model has this name (or `mujoco`, in a build without its feature).
-    #[error(
-        "{}; the models are {known}",
-        if name == "mujoco" && !cfg!(feature = "mujoco") {
-            format!("model '{name}' is not built in: rebuild armcheck with `--features mujoco`")
-        } else {
-            format!("no dynamics model is called '{name}'")
-        }
-    )]
-    Unknown {
-        /// The name asked for.
-        name: String,
-        /// The names there are.
-        known: String,
     },
     /// A term came out NaN or infinite: the input is beyond what f64 holds.
     #[error("model '{model}': {term} is not finite at {input}")]
@@ -434,186 +418,9 @@ impl Dynamics for Box<dyn Dynamics> {
     }
 }
 
-/// A named way to build a dynamics model of an arm. The registry
-/// ([`crate::models`]) hands these out, so that the layers below it (the
-/// scenarios, the checks) can be told which model to build without knowing
-/// the models above them.
-#[derive(Clone)]
-pub struct ModelBuilder {
-    name: &'static str,
-    build: Build,
-    judged: bool,
-}
-
-/// A builder function that carries settings (e.g. MuJoCo's compiler options).
-pub type ConfiguredBuild =
-    dyn Fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> + Send + Sync;
-
-/// How a [`ModelBuilder`] builds: a plain function, or one with settings.
-#[derive(Clone)]
-enum Build {
-    Plain(fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError>),
-    Configured(std::sync::Arc<ConfiguredBuild>),
-}
-
-impl ModelBuilder {
-    /// A builder called `name` (as `--model` spells it).
-    pub const fn new(
-        name: &'static str,
-        build: fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError>,
-    ) -> Self {
-        ModelBuilder {
-            name,
-            build: Build::Plain(build),
-            judged: true,
-        }
-    }
-
-    /// A builder called `name` whose function carries settings, such as
-    /// the `mujoco` model with `--mujoco-compiler` options.
-    pub fn configured(
-        name: &'static str,
-        build: impl Fn(&ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> + Send + Sync + 'static,
-    ) -> Self {
-        ModelBuilder {
-            name,
-            build: Build::Configured(std::sync::Arc::new(build)),
-            judged: true,
-        }
-    }
-
-    /// The same builder, for a model that the cross-check compares but does
-    /// not judge (equations as printed, which the audit judges item by item).
-    #[must_use]
-    pub const fn unjudged(mut self) -> Self {
-        self.judged = false;
-        self
-    }
-
-    /// Whether the cross-check holds this model to its tolerance.
-    pub fn judged(&self) -> bool {
-        self.judged
-    }
-
-    /// The model's name.
-    pub fn name(&self) -> &'static str {
-        self.name
-    }
-
-    /// Builds the model for `arm`; an error says why it does not apply.
-    pub fn build(&self, arm: &ArmModel) -> Result<Box<dyn Dynamics>, DynamicsError> {
-        match &self.build {
-            Build::Plain(build) => build(arm),
-            Build::Configured(build) => build(arm),
-        }
-    }
-}
-
-/// Two builders are the same model when they have the same name.
-impl PartialEq for ModelBuilder {
-    fn eq(&self, other: &Self) -> bool {
-        self.name == other.name
-    }
-}
-
-impl std::fmt::Debug for ModelBuilder {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "ModelBuilder({})", self.name)
-    }
-}
-
-/// The `recursive` model: the reference of the checks.
-pub const RECURSIVE: ModelBuilder = ModelBuilder::new(recursive::Recursive::NAME, |arm| {
-    Ok(Box::new(recursive::Recursive::new(arm)))
-});
-
-/// The `lagrange-euler` model.
-/// Above [`LAGRANGE_EULER_MAX_DOF`] joints it does not build: its cost grows
-/// about as n⁵.
-pub const LAGRANGE_EULER: ModelBuilder = ModelBuilder::new(
-    lagrange_euler::LagrangeEuler::NAME,
-    |arm| {
-        if arm.dof() > LAGRANGE_EULER_MAX_DOF {
-            return Err(DynamicsError::DoesNotFit {
-                model: lagrange_euler::LagrangeEuler::NAME,
-                reason: format!(
-                    "{} moving joints: skipped above {LAGRANGE_EULER_MAX_DOF}, where crosscheck's 200 states would take over 1 s in it (measured on one core: 0.59 s at 32 joints, 1.0 s at 36, 2.7 s at 48; one evaluation of M, b and G takes 0.09 s at 96 joints, 3.0 s at 192); the recursive model gives the same terms",
-                    arm.dof()
-                ),
-            });
-        }
-        Ok(Box::new(lagrange_euler::LagrangeEuler::new(arm)))
-    },
-);
-
-/// The most joints for which [`LAGRANGE_EULER`] builds: crosscheck's term
+/// The most joints for which the registry builds the `lagrange-euler` model: crosscheck's term
 /// comparison (M, b, G, τ and q̈ at 200 states) stays under 1 s in it there.
 /// Measured on one core (`cargo bench --bench crosscheck`, on the first n
 /// joints of `urdf/chain48.urdf`): 0.27 s at 24 joints, 0.59 s at 32, 1.0 s
 /// at 36, 1.3 s at 40, 2.7 s at 48, growing about as n⁴·⁵.
 pub const LAGRANGE_EULER_MAX_DOF: usize = 32;
-
-/// M, b and G of one model at one state, as `armcheck dynamics` reports them.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Terms {
-    /// Mass matrix, rows.
-    #[serde(rename = "M")]
-    pub m: Vec<Vec<f64>>,
-    /// b = C(q, q̇) q̇.
-    pub bias: Vec<f64>,
-    /// G(q).
-    pub gravity: Vec<f64>,
-}
-
-impl Terms {
-    /// Evaluates a model at (q, q̇).
-    pub fn evaluate(
-        dynamics: &mut dyn Dynamics,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-    ) -> Result<Self, DynamicsError> {
-        let n = dynamics.dof();
-        let mut m = DMatrix::zeros(n, n);
-        let mut b = DVector::zeros(n);
-        let mut g = DVector::zeros(n);
-        let velocity_overflows = qd.iter().any(|v| !(v * v).is_finite());
-        let model = dynamics.name();
-        let not_finite = |term| DynamicsError::NotFinite {
-            model,
-            term,
-            input: format!(
-                "q = [{}], q̇ = [{}]{}",
-                list(q.as_slice()),
-                list(qd.as_slice()),
-                if velocity_overflows {
-                    " (q̇² overflows f64: velocities above 1.34e154 cannot be squared)"
-                } else {
-                    " (the result overflows f64)"
-                }
-            )
-            .into(),
-        };
-        dynamics.mass_matrix(q, &mut m)?;
-        if !m.iter().all(|v| v.is_finite()) {
-            return Err(not_finite("M"));
-        }
-        // An engine may clamp what it cannot hold (Rapier gives a bias of 0
-        // at q̇ = 1e200): a square that overflows is refused for every model.
-        if velocity_overflows {
-            return Err(not_finite("bias C(q, q̇)q̇"));
-        }
-        dynamics.bias(q, qd, &mut b)?;
-        if !b.iter().all(|v| v.is_finite()) {
-            return Err(not_finite("bias C(q, q̇)q̇"));
-        }
-        dynamics.gravity(q, &mut g)?;
-        if !g.iter().all(|v| v.is_finite()) {
-            return Err(not_finite("gravity G(q)"));
-        }
-        Ok(Terms {
-            m: m.row_iter().map(|r| r.iter().copied().collect()).collect(),
-            bias: b.iter().copied().collect(),
-            gravity: g.iter().copied().collect(),
-        })
-    }
-}

@@ -71,7 +71,7 @@ pub enum Severity {
 /// A number, pair, vector or matrix attached to a finding (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
-pub enum Quantity {
+pub enum FindingValue {
     /// One number.
     Number(f64),
     /// A range, lowest first.
@@ -82,15 +82,15 @@ pub enum Quantity {
     Matrix([[f64; 3]; 3]),
 }
 
-impl From<&Matrix3<f64>> for Quantity {
+impl From<&Matrix3<f64>> for FindingValue {
     fn from(m: &Matrix3<f64>) -> Self {
-        Quantity::Matrix([0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]))
+        FindingValue::Matrix([0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]))
     }
 }
 
-impl From<&Vector3<f64>> for Quantity {
+impl From<&Vector3<f64>> for FindingValue {
     fn from(v: &Vector3<f64>) -> Self {
-        Quantity::Vector([v.x, v.y, v.z])
+        FindingValue::Vector([v.x, v.y, v.z])
     }
 }
 
@@ -111,10 +111,10 @@ pub struct Finding {
     pub message: String,
     /// The value found.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub value: Option<Quantity>,
+    pub value: Option<FindingValue>,
     /// The value expected.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub expected: Option<Quantity>,
+    pub expected: Option<FindingValue>,
     /// The geometry-derived `<inertial>` block to paste in place of the link's.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub suggestion: Option<String>,
@@ -140,7 +140,7 @@ impl Finding {
         self
     }
 
-    fn values(mut self, value: Quantity, expected: Quantity) -> Finding {
+    fn values(mut self, value: FindingValue, expected: FindingValue) -> Finding {
         self.value = Some(value);
         self.expected = Some(expected);
         self
@@ -966,7 +966,7 @@ impl Linter {
             let m = v.moments;
             let mut f = Finding::new(code(v.flaw), severity, message).on_link(name);
             if v.flaw == Flaw::Triangle {
-                f.value = Some(Quantity::Number((m[0] + m[1] - m[2]) / m[2]));
+                f.value = Some(FindingValue::Number((m[0] + m[1] - m[2]) / m[2]));
             }
             f
         };
@@ -1022,7 +1022,7 @@ impl Linter {
                 ),
             )
             .on_link(name);
-            f.value = Some(Quantity::Number(kappa));
+            f.value = Some(FindingValue::Number(kappa));
             self.push(f);
         }
         true
@@ -1041,7 +1041,7 @@ impl Linter {
         summary.density = Some(rho);
         let (lo, hi) = self.density;
         let within = |scale: f64| (lo..=hi).contains(&(rho * scale));
-        let range = Quantity::Pair([lo, hi]);
+        let range = FindingValue::Pair([lo, hi]);
         let mut fix_mass = declared.mass;
         if !within(1.0) {
             let (code, severity, why, geometry_trusted) = if within(1e-3) {
@@ -1074,7 +1074,7 @@ impl Linter {
                 ),
             )
             .on_link(name)
-            .values(Quantity::Number(rho), range);
+            .values(FindingValue::Number(rho), range);
             if code == "mass.units" {
                 f.suggestion = Some(inertial_block(g, fix_mass, &declared.raw.indent));
             }

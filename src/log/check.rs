@@ -11,8 +11,9 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::Serialize;
 
-use crate::dynamics::{DynamicsError, ModelBuilder};
+use crate::dynamics::DynamicsError;
 use crate::log::{JointLog, LogReport};
+use crate::registry::ModelBuilder;
 
 /// Width δ of the smooth Coulomb step tanh(q̇/δ) (rad/s or m/s): 0.01 rad/s,
 /// about ten times the noise of the Panda's logged velocities at rest, so

@@ -13,36 +13,40 @@ use crate::model::ArmModel;
 
 /// What a joint column holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Quantity {
+enum ColumnKind {
     Position,
     Velocity,
     Torque,
 }
 
-impl Quantity {
-    const ALL: [Quantity; 3] = [Quantity::Position, Quantity::Velocity, Quantity::Torque];
+impl ColumnKind {
+    const ALL: [ColumnKind; 3] = [
+        ColumnKind::Position,
+        ColumnKind::Velocity,
+        ColumnKind::Torque,
+    ];
 
     fn key_prefix(self) -> &'static str {
         match self {
-            Quantity::Position => "q",
-            Quantity::Velocity => "qd",
-            Quantity::Torque => "tau",
+            ColumnKind::Position => "q",
+            ColumnKind::Velocity => "qd",
+            ColumnKind::Torque => "tau",
         }
     }
 
     fn suffixes(self) -> &'static [&'static str] {
         match self {
-            Quantity::Position => &["_pos", "_position"],
-            Quantity::Velocity => &["_vel", "_velocity"],
-            Quantity::Torque => &["_tau", "_eff", "_effort"],
+            ColumnKind::Position => &["_pos", "_position"],
+            ColumnKind::Velocity => &["_vel", "_velocity"],
+            ColumnKind::Torque => &["_tau", "_eff", "_effort"],
         }
     }
 
     fn word(self) -> &'static str {
         match self {
-            Quantity::Position => "position",
-            Quantity::Velocity => "velocity",
-            Quantity::Torque => "torque",
+            ColumnKind::Position => "position",
+            ColumnKind::Velocity => "velocity",
+            ColumnKind::Torque => "torque",
         }
     }
 }
@@ -62,9 +66,9 @@ impl Columns {
     pub(crate) fn used(&self, header: &[String]) -> Vec<(String, String)> {
         let mut out = vec![("t".to_string(), header[self.t].clone())];
         let groups = [
-            (Quantity::Position, Some(&self.q)),
-            (Quantity::Velocity, self.qd.as_ref()),
-            (Quantity::Torque, Some(&self.tau)),
+            (ColumnKind::Position, Some(&self.q)),
+            (ColumnKind::Velocity, self.qd.as_ref()),
+            (ColumnKind::Torque, Some(&self.tau)),
         ];
         for (quantity, cols) in groups {
             for (i, &c) in cols.into_iter().flatten().enumerate() {
@@ -153,7 +157,7 @@ pub(crate) fn resolve(
     let t = find("t", time_names.clone(), "time".into())?
         .ok_or_else(|| missing("t", &time_names, "time".into()))?;
     let mut per_quantity = Vec::new();
-    for quantity in Quantity::ALL {
+    for quantity in ColumnKind::ALL {
         let mut cols = Vec::with_capacity(n);
         for (i, joint) in arm.joints.iter().enumerate() {
             let key = format!("{}{}", quantity.key_prefix(), i + 1);
@@ -172,7 +176,7 @@ pub(crate) fn resolve(
             );
             match find(&key, names.clone(), what.clone())? {
                 Some(c) => cols.push(Some(c)),
-                None if quantity == Quantity::Velocity => cols.push(None),
+                None if quantity == ColumnKind::Velocity => cols.push(None),
                 None => return Err(missing(&key, &names, what)),
             }
         }
@@ -218,7 +222,7 @@ fn velocities(
 /// Every key of an arm of `n` joints.
 fn all_keys(n: usize) -> Vec<String> {
     let mut keys = vec!["t".to_string()];
-    for quantity in Quantity::ALL {
+    for quantity in ColumnKind::ALL {
         keys.extend((1..=n).map(|i| format!("{}{i}", quantity.key_prefix())));
     }
     keys
@@ -235,7 +239,7 @@ fn check_joints(
 ) -> Result<(), LogError> {
     let n = arm.dof();
     let foreign = |name: &str| -> bool {
-        for quantity in Quantity::ALL {
+        for quantity in ColumnKind::ALL {
             if let Some(index) = name.strip_prefix(quantity.key_prefix())
                 && !index.is_empty()
                 && index.bytes().all(|b| b.is_ascii_digit())
@@ -244,7 +248,7 @@ fn check_joints(
                 return index.parse::<usize>().map_or(true, |i| i == 0 || i > n);
             }
         }
-        Quantity::ALL
+        ColumnKind::ALL
             .iter()
             .flat_map(|q| q.suffixes())
             .filter_map(|s| name.strip_suffix(s))

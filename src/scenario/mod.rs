@@ -14,10 +14,11 @@ use crate::control::{
     ArmWeights, ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning,
     TorqueLimits, linearize::damping, linearize_analytic,
 };
-use crate::dynamics::{DynamicsError, ModelBuilder, RECURSIVE};
+use crate::dynamics::DynamicsError;
 use crate::engine::{EngineError, EngineOptions};
 use crate::metrics::{MetricsError, MetricsRecorder, RunMetrics};
 use crate::model::ArmModel;
+use crate::registry::{ModelBuilder, RECURSIVE};
 use crate::sim::output::{OutputDir, OutputError};
 use crate::sim::plot::{PlotError, Series, plot_response};
 use crate::sim::{

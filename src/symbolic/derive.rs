@@ -83,7 +83,7 @@ pub struct TermSet {
 
 /// The derived terms (empty where not asked for).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Terms {
+pub struct DerivedTerms {
     /// M, n × n.
     pub mass: Vec<Vec<Poly>>,
     /// C, n × n.
@@ -215,11 +215,11 @@ pub(super) fn transforms(
 /// Derives the asked terms of the chain, within the size bounds
 /// ([`MAX_HELD_MONOMIALS`], [`MAX_HELD_BYTES`] and those of [`super::poly`]):
 /// past them, an error names the term and the size reached.
-pub fn derive(chain: &ChainPoly, set: TermSet) -> Result<Terms, SymbolicError> {
+pub fn derive(chain: &ChainPoly, set: TermSet) -> Result<DerivedTerms, SymbolicError> {
     let n = chain.joints.len();
     let mut budget = Budget::default();
     let transforms = transforms(chain, &mut budget)?;
-    let mut terms = Terms::default();
+    let mut terms = DerivedTerms::default();
     let need_mass = set.mass || set.coriolis || set.bias;
     let need_composite = need_mass || set.gravity;
     // Composite inertias, tip to root: composite[j] is the subtree of body j in its frame.

@@ -126,16 +126,16 @@ impl Hasher for MonoHasher {
     }
 }
 
-type Terms = HashMap<Mono, Rational, BuildHasherDefault<MonoHasher>>;
+type Monomials = HashMap<Mono, Rational, BuildHasherDefault<MonoHasher>>;
 
 /// A polynomial in canonical form (see the module documentation).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Poly {
-    terms: Terms,
+    terms: Monomials,
 }
 
 /// Refuses a new monomial when `terms` already holds [`MAX_MONOMIALS`].
-fn room(terms: &Terms) -> Result<(), PolyError> {
+fn room(terms: &Monomials) -> Result<(), PolyError> {
     if terms.len() >= MAX_MONOMIALS {
         return Err(PolyError::TooLarge {
             monomials: terms.len() + 1,
@@ -146,14 +146,14 @@ fn room(terms: &Terms) -> Result<(), PolyError> {
 }
 
 /// Heap and table bytes of a set of terms (an estimate: the table's slots and each monomial's buffer).
-fn bytes_of(terms: &Terms) -> usize {
+fn bytes_of(terms: &Monomials) -> usize {
     let slot = std::mem::size_of::<(Mono, Rational)>() + 1;
     let variables: usize = terms.keys().map(|m| m.capacity()).sum();
     terms.capacity() * slot + variables * std::mem::size_of::<Var>()
 }
 
 /// Adds `coef · mono` into `terms`, dropping a coefficient that cancels.
-fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyError> {
+fn accumulate(terms: &mut Monomials, mono: Mono, coef: Rational) -> Result<(), PolyError> {
     if coef.is_zero() {
         return Ok(());
     }
@@ -173,7 +173,7 @@ fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyE
 }
 
 /// `accumulate` for a borrowed monomial: copies it only when it is new.
-fn accumulate_ref(terms: &mut Terms, mono: &[Var], coef: Rational) -> Result<(), PolyError> {
+fn accumulate_ref(terms: &mut Monomials, mono: &[Var], coef: Rational) -> Result<(), PolyError> {
     if coef.is_zero() {
         return Ok(());
     }
@@ -198,7 +198,7 @@ fn cos_of(sin: Var) -> Var {
 }
 
 /// Adds `coef · mono` reduced modulo sᵢ² = 1 − cᵢ².
-fn accumulate_reduced(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyError> {
+fn accumulate_reduced(terms: &mut Monomials, mono: Mono, coef: Rational) -> Result<(), PolyError> {
     let square = mono
         .windows(2)
         .position(|w| w[0] == w[1] && kind_of(w[0]).0 == VarKind::Sin);

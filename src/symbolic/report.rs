@@ -11,7 +11,7 @@ use crate::model::{ArmModel, JointKind};
 use super::SymbolicError;
 use super::base::{BaseParameters, DEFAULT_SEED, DEFAULT_STATES};
 use super::chain::{ChainPoly, Parameterisation};
-use super::derive::{TermSet, Terms, derive};
+use super::derive::{DerivedTerms, TermSet, derive};
 use super::params::{Parameter, ParameterTable, SymbolChoice};
 use super::poly::{Poly, VarKind, kind_of};
 use super::print::Printer;
@@ -157,7 +157,7 @@ pub fn derive_terms(
     rule: &Parameterisation,
     table: ParameterTable,
     set: TermSet,
-) -> Result<(ChainPoly, Terms), SymbolicError> {
+) -> Result<(ChainPoly, DerivedTerms), SymbolicError> {
     let chain = ChainPoly::build(model, rule, table)?;
     let terms = derive(&chain, set)?;
     Ok((chain, terms))

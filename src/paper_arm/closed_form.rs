@@ -3,7 +3,7 @@
 //!
 //! # Derivation
 //!
-//! With the frames of Table II (see [`crate::paper::spherical`]), link 1 turns about
+//! With the frames of Table II (see [`crate::paper_arm::spherical`]), link 1 turns about
 //! the vertical; links 2 and 3 have their centres of mass at `c2`, `c3` along
 //! their own x axes and diagonal inertias `(Ix, Iy, Iz)` about those centres
 //! in their own frames. The angular velocities in the link frames are
@@ -46,8 +46,8 @@ use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
-use crate::paper::spherical::SphericalArm;
-use crate::paper::three_dof::ThreeDof;
+use crate::paper_arm::spherical::SphericalArm;
+use crate::paper_arm::three_dof::ThreeDof;
 use crate::spatial::sin_cos;
 
 const NAME: &str = "closed-form";

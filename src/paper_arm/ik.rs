@@ -27,7 +27,7 @@ use nalgebra::Vector3;
 use thiserror::Error;
 
 use crate::number::{Num, list};
-use crate::paper::spherical::SphericalArm;
+use crate::paper_arm::spherical::SphericalArm;
 
 /// Which of the two forward-facing solutions to take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]

@@ -12,8 +12,8 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
-use crate::paper::spherical::SphericalArm;
-use crate::paper::three_dof::ThreeDof;
+use crate::paper_arm::spherical::SphericalArm;
+use crate::paper_arm::three_dof::ThreeDof;
 
 const NAME: &str = "paper-printed";
 

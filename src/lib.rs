@@ -54,25 +54,26 @@
 //!
 //! | layer | module | holds |
 //! |---|---|---|
-//! | input | [`input`] | the one bounded reader of every file read: regular files only, never blocking |
+//! | base | [`input`], [`number`], [`verdict`], [`rng`] | the one bounded reader of every file read; number formatting; the verdict words; the seeded generator |
+//! | spatial | [`spatial`] | 6D algebra (Featherstone's convention); depends on nothing else of the crate |
 //! | model | [`model`] | URDF → [`ArmModel`]: validated, SI, immutable |
-//! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
-//! | log | [`log`] | measured joint logs: CSV → uniform grid, zero-phase filter, differences |
 //! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G, regressor, base parameters |
 //! | identify | [`identify`] | inertial parameters and friction from a measured torque log |
-//! | engine | [`engine`] | the Rapier multibody: a model and a plant |
-//! | sim | [`sim`] | plants, controllers, integrators, the closed loop, trajectories |
-//! | control | [`control`] | linearisation, CARE, LQR, PID |
+//! | engine | [`engine`] | the Rapier multibody (and MuJoCo): models and plants |
+//! | paper's arm | [`paper_arm`] | the paper's arm form, closed-form IK, closed-form and printed models |
+//! | registry | [`registry`] | model names → `ModelBuilder`s, the lookup and its error, terms of several models |
+//! | log | [`log`] | measured joint logs: CSV → uniform grid, zero-phase filter, differences; the log check |
+//! | control | [`control`] | the `Controller` trait and `State`; linearisation, CARE, LQR, PID |
+//! | sim | [`sim`] | plants, integrators, the closed loop, trajectories; CSV, SVG and file output |
 //! | metrics | [`metrics`] | settling, overshoot, peak torque, effort, cost |
 //! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics |
 //! | checks | [`crosscheck`], [`audit`], [`lint`], [`diff`] | the judgements |
-//! | paper | [`paper`] | the paper's arm form, IK, closed forms, experiment, report |
-//! | registry | [`models`] | model names → builders |
+//! | paper | [`paper`] | the paper's experiment, printed checks, trade-off, report |
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
-//! arguments and prints library values.
+//! arguments and prints library values, one file per command in `src/cli/`.
 //!
 //! ## Features
 //!
@@ -105,15 +106,13 @@ pub mod number;
 
 pub mod verdict;
 
-pub mod model;
-
 pub mod spatial;
+
+pub mod model;
 
 pub mod kinematics;
 
 pub mod dynamics;
-
-pub mod log;
 
 pub mod symbolic;
 
@@ -121,9 +120,19 @@ pub mod identify;
 
 pub mod engine;
 
-pub mod sim;
+pub mod paper_arm;
+
+pub mod registry;
+
+/// The registry's old name, kept for code written before it was renamed.
+#[doc(hidden)]
+pub use registry as models;
+
+pub mod log;
 
 pub mod control;
+
+pub mod sim;
 
 pub mod metrics;
 
@@ -137,15 +146,7 @@ pub mod diff;
 #[cfg(feature = "lint")]
 pub mod lint;
 
-pub mod paper_arm;
-
-pub mod registry;
-
 pub mod paper;
-
-/// The registry's old name, kept for code written before it was renamed.
-#[doc(hidden)]
-pub use registry as models;
 
 pub use model::{ArmModel, LoadOptions, ModelError};
 

@@ -479,11 +479,11 @@ pub struct CrosscheckReport {
 /// # Example
 ///
 /// ```
-/// use armcheck::{ArmModel, LoadOptions, crosscheck, models};
+/// use armcheck::{ArmModel, LoadOptions, crosscheck, registry};
 ///
 /// let arm = ArmModel::from_urdf_file("urdf/spherical_arm.urdf", &LoadOptions::default())?;
 /// let options = crosscheck::TermOptions { states: 20, ..Default::default() };
-/// let report = crosscheck::crosscheck(&arm, models::ALL, &options)?;
+/// let report = crosscheck::crosscheck(&arm, registry::ALL, &options)?;
 /// assert!(report.agree);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```

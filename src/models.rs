@@ -26,7 +26,7 @@ pub const PAPER_PRINTED: ModelBuilder = ModelBuilder::new(PaperPrinted::NAME, |a
 .unjudged();
 
 /// The most joints for which [`RAPIER`] builds: its M(q) costs about n³
-/// (a 1,000-joint chain would take most of a minute for one state).
+/// (timed in `docs/guide/speed.md`).
 #[cfg(feature = "rapier")]
 pub const RAPIER_MAX_DOF: usize = 256;
 

@@ -30,8 +30,8 @@ const SIN_COS_REDUCTION_LIMIT: f64 = 1.0e5;
 /// `(sin x, cos x)` within about one ulp, without a library call for
 /// |x| ≤ 10⁵.
 ///
-/// The std `f64::sin_cos` is two libm calls (about 17 ns a joint, a quarter
-/// of RNEA's time); this is Cody–Waite reduction to r = x − k π/2,
+/// The std `f64::sin_cos` is two libm calls (a quarter of RNEA's time, as
+/// measured in `docs/guide/speed.md`); this is Cody–Waite reduction to r = x − k π/2,
 /// |r| ≤ π/4, with π/2 split into 33 + 33 + 53 bits (fdlibm's `pio2_1`,
 /// `pio2_2`, `pio2_2t`), and fdlibm's minimax kernels `__kernel_sin`,
 /// `__kernel_cos` (FreeBSD `k_sin.c`, `k_cos.c`, error < 1 ulp on

@@ -537,7 +537,7 @@ pub const LAGRANGE_EULER: ModelBuilder = ModelBuilder::new(
             return Err(DynamicsError::DoesNotFit {
                 model: lagrange_euler::LagrangeEuler::NAME,
                 reason: format!(
-                    "{} moving joints: skipped above {LAGRANGE_EULER_MAX_DOF}, where crosscheck's 200 states would take over 1 s in it (measured on one core: 0.59 s at 32 joints, 1.0 s at 36, 2.7 s at 48; one evaluation of M, b and G takes 0.09 s at 96 joints, 3.0 s at 192); the recursive model gives the same terms",
+                    "{} moving joints: skipped above {LAGRANGE_EULER_MAX_DOF}, where its cost, growing about as n^4.5, makes crosscheck's term comparison too slow; the recursive model gives the same terms",
                     arm.dof()
                 ),
             });
@@ -546,11 +546,10 @@ pub const LAGRANGE_EULER: ModelBuilder = ModelBuilder::new(
     },
 );
 
-/// The most joints for which [`LAGRANGE_EULER`] builds: crosscheck's term
-/// comparison (M, b, G, τ and q̈ at 200 states) stays under 1 s in it there.
-/// Measured on one core (`cargo bench --bench crosscheck`, on the first n
-/// joints of `urdf/chain48.urdf`): 0.27 s at 24 joints, 0.59 s at 32, 1.0 s
-/// at 36, 1.3 s at 40, 2.7 s at 48, growing about as n⁴·⁵.
+/// The most joints for which [`LAGRANGE_EULER`] builds: its cost grows about
+/// as n⁴·⁵, and up to here crosscheck's term comparison (M, b, G, τ and q̈ at
+/// 200 states) stays short (`cargo bench --bench crosscheck`; the times are
+/// in `docs/guide/speed.md`).
 pub const LAGRANGE_EULER_MAX_DOF: usize = 32;
 
 /// M, b and G of one model at one state, as `armcheck dynamics` reports them.

@@ -307,11 +307,8 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
 /// Chains up to this many joints take [`crba_mdh`], longer ones
 /// [`crba_mdh_base`]: a force column carried to the parent (32 flops per
 /// pair of joints) against a dot product per pair (11 flops) but a pose, an
-/// axis and a force in base coordinates per body (≈ 100 flops more).
-/// Measured side by side (median ns per call, random chains, before
-/// [`crba_mdh`] wrote both triangles as it went, which made it 5 % faster):
-/// 12 joints 512 against 543–566, 16 joints 783–813 against 787–813; 24
-/// joints, callgrind, 26,330 against 20,598 instructions.
+/// axis and a force in base coordinates per body (≈ 100 flops more); the
+/// two were timed side by side for this bound (`docs/guide/speed.md`).
 pub const CRBA_MDH_LOCAL_MAX_DOF: usize = 12;
 
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm in
@@ -331,8 +328,7 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix
 /// `Mⱼᵢ = Sⱼᵀ F` on the way, and `Iᶜᵢ₋₁ += ⁱXᵢ₋₁ᵀ Iᶜᵢ ⁱXᵢ₋₁`. Both triangles
 /// are filled. It is [`crba_mdh`]'s fallback and the reference it is tested
 /// against. (Moving the block of a subtree's columns to the parent at once
-/// instead, as Pinocchio does, executes about 20 % more instructions on 3 to
-/// 6 joints.)
+/// instead, as Pinocchio does, was measured slower: `docs/guide/speed.md`.)
 pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let n = chain.dof();
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
@@ -366,11 +362,10 @@ pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut D
 /// transform a turn about or a slide along a coordinate axis and every
 /// motion subspace a coordinate vector); both triangles are filled. M does
 /// not depend on where the base is, so joint 0's pose is never formed.
-/// Columns go two at a time: 5 % more instructions than one at a time
-/// (callgrind), but 7–8 % faster on 3 to 12 joints, with two independent
-/// chains of dependent products in flight; blocks of four were slower again.
-/// Each entry is written to both triangles as it comes (5 % faster than
-/// mirroring the matrix afterwards). Falls back to
+/// Columns go two at a time, with two independent chains of dependent
+/// products in flight, and each entry is written to both triangles as it
+/// comes (both measured faster than the alternatives: `docs/guide/speed.md`).
+/// Falls back to
 /// [`crba_local`] when the chain has no MDH frames.
 pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let Some(frames) = chain.mdh.as_ref() else {

@@ -5,8 +5,8 @@
 //! names the slip that best explains a difference (grams, g·mm², inertia about
 //! the origin, a dropped rotation, permuted axes, one entry off by a power of
 //! ten, a placeholder), and checks the joints' conventions. Every problem is
-//! reported at once, each with a stable code (see the README, "Is my URDF
-//! right?"); [`LintReport::fixed`] pastes the geometry-derived inertials in.
+//! reported at once, each with a stable code (listed in
+//! `docs/guide/lint.md`); [`LintReport::fixed`] pastes the geometry-derived inertials in.
 //!
 //! # Example
 //!

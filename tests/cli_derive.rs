@@ -228,24 +228,6 @@ fn a_bad_terms_word_still_names_regressor() {
 }
 
 #[test]
-fn the_readme_shows_the_paper_arms_base_parameters_as_computed() {
-    let md = stdout(&[
-        "derive",
-        "urdf/spherical_arm.urdf",
-        "--terms",
-        "regressor",
-        "--format",
-        "markdown",
-    ]);
-    let (_, base) = md.split_once("#### Base parameters\n\n").unwrap();
-    let readme = std::fs::read_to_string("README.md").unwrap();
-    assert!(
-        readme.contains(base),
-        "README's paper-arm base parameters differ from derive's:\n{base}"
-    );
-}
-
-#[test]
 fn inertial_symbols_leave_y_alone_and_states_are_chosen() {
     let json = |symbols: &str, states: &str| -> Value {
         serde_json::from_str(&stdout(&[

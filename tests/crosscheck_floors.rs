@@ -102,7 +102,7 @@ fn lagrange_euler_is_skipped_with_a_reason_on_long_chains() {
     );
 }
 
-/// The README's figures for the paper's arm: its ideal rods give κ ≈ 4.7e6,
+/// The figures `docs/guide/models.md` gives for the paper's arm: its ideal rods give κ ≈ 4.7e6,
 /// so κ²ε = 4.9e-3, above the cap, and Rapier is held to the cap of 1e-3;
 /// the errors it shows at 200 states (3.4e-6 on M, 2.9e-5 on q̈) sit far
 /// below that, so the cap, not κ²ε, is the tolerance in use.
@@ -120,14 +120,14 @@ fn the_paper_arms_rapier_floor_is_the_cap_not_kappa_squared_epsilon() {
             e.max() / e.min()
         })
         .fold(1.0, f64::max);
-    // κ²ε printed to two digits in the README.
+    // κ²ε printed to two digits in docs/guide/models.md.
     let bound = kappa * kappa * f64::EPSILON;
     assert_eq!(format!("{bound:.1e}"), "4.9e-3");
     assert_eq!(rapier_floor(&model), MAX_RAPIER_FLOOR);
     let row = rapier_row(&model);
     assert_eq!(row.tolerance, MAX_RAPIER_FLOOR);
     let e = row.errors.unwrap();
-    // The README quotes 3.4e-6 (M) and 2.9e-5 (q̈) at crosscheck's 200 states;
+    // The guide quotes about 3e-6 (M) and 3e-5 (q̈) at crosscheck's 200 states;
     // these 20 states see no more than those, to within a factor of three.
     assert!(e.mass < 1e-5 && e.forward_dynamics < 1e-4, "{e:?}");
 }

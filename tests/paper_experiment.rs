@@ -332,60 +332,11 @@ fn the_sweeps_trend_as_the_gains_grow() {
     assert_eq!(t.verdict[0].verdict, t.verdict[1].verdict);
 }
 
-/// The README's "What the reproduction finds" numbers added for issue 12
-/// are the shipped arm's computed ones, formatted as the README prints them.
+/// The audit's wrong items split into the five misprints and the three
+/// alternative readings that `docs/guide/reproduction.md` explains one by
+/// one (its numbers are generated from the report, `tests/guide.rs`).
 #[test]
-fn readme_numbers_match_the_shipped_arm() {
-    let readme = std::fs::read_to_string("README.md").unwrap();
-    let section = readme
-        .split("## What the reproduction finds")
-        .nth(1)
-        .and_then(|s| s.split("\n## ").next())
-        .unwrap();
-    let e = experiment();
-    let has = |text: String| assert!(section.contains(&text), "README lacks '{text}'");
-    // eq41 as printed: θ2's final error and θ3's overshoot, both plants.
-    for o in e.checks.eq41.iter().filter(|o| o.law.starts_with("u = −K")) {
-        has(format!("final error {:.3} rad", o.final_error_rad[1]).replace('-', "−"));
-        has(format!(
-            "θ3 overshoots {:.1} %",
-            o.overshoot_pct[2].unwrap()
-        ));
-    }
-    // The fronts' verdict and its ranges.
-    let v = &e.tradeoff.verdict[0];
-    assert_eq!(v.verdict, Verdict::HoldsIf);
-    let lqr = v.ranges.iter().find(|r| r.first == "lqr").unwrap();
-    has(format!(
-        "LQR settles\nfirst from {:.2} to {:.2} N m",
-        lqr.torque_nm[0], lqr.torque_nm[1]
-    ));
-    has(format!(
-        "({:.2} s against the PID's {:.2} s",
-        lqr.lqr_settling_s.unwrap(),
-        lqr.pid_settling_s.unwrap()
-    ));
-    let pid = v.ranges.iter().find(|r| r.first == "pid").unwrap();
-    has(format!(
-        "above {:.2} N m the PID settles first ({:.2} s against {:.2} s)",
-        pid.torque_nm[0],
-        pid.pid_settling_s.unwrap(),
-        pid.lqr_settling_s.unwrap()
-    ));
-    // K's position block, the nearest equilibrium and its range, the
-    // implied inertia ratios.
-    let g = &e.gain;
-    has(format!(
-        "{:.3} / {:.3} / {:.3} against (44)'s 100 I",
-        g.k[0][0], g.k[1][1], g.k[2][2]
-    ));
-    has(format!(
-        "ranges only from {:.4} to {:.4}",
-        g.nearest_relative_difference, g.farthest_relative_difference
-    ));
-    let ratio = |i: usize| format!("{:.0}", g.implied_inertia[i][i] / g.inertia_at_goal[i][i]);
-    has(format!("{}, {} and {} times", ratio(0), ratio(1), ratio(2)));
-    // The audit's count of printed items.
+fn the_wrong_items_are_five_misprints_and_three_readings() {
     let audit = armcheck::audit::audit(
         &paper_arm(),
         &armcheck::audit::equations::Equations::from_file(
@@ -396,25 +347,8 @@ fn readme_numbers_match_the_shipped_arm() {
         &armcheck::audit::AuditOptions::default(),
     )
     .unwrap();
-    has(format!(
-        "The audit of the {} printed items",
-        audit.items.len()
-    ));
-    has(format!(
-        "`equations/paper.toml`): {} hold",
-        audit.count(Verdict::Holds)
-    ));
     let split = audit.wrong_split();
-    has(format!(
-        "Of the {} wrong, {} are misprints",
-        audit.count(Verdict::Wrong),
-        split.misprints.len()
-    ));
-    has(format!(
-        "and {} are alternative readings",
-        split.alternative_readings.len()
-    ));
-    // The split itself: the README's five misprints and three readings.
+    // The split itself.
     assert_eq!(
         split.misprints,
         ["table3.x3", "table3.y3", "eq10", "eq21.M23", "eq21.M32"]

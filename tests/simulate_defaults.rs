@@ -204,11 +204,11 @@ fn the_example_robot_data_arms_settle_under_the_default_options_on_both_plants()
     every_arm_settles(ERD.iter().map(|(a, t)| (a.to_string(), *t)).collect());
 }
 
-/// The README's UR5 command (`--plant mujoco --mujoco-integrator rk4`),
+/// The UR5 command of `docs/guide/engines.md` (`--plant mujoco --mujoco-integrator rk4`),
 /// which ran away at its defaults (fastest pole 1.7e5 /s under the paper's
 /// weights). Without the feature the same move runs on the default plants.
 #[test]
-fn the_readme_ur5_command_settles() {
+fn the_engine_guides_ur5_command_settles() {
     let mut args = vec![
         "simulate",
         "urdf/ur5.urdf",

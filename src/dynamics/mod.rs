@@ -418,9 +418,8 @@ impl Dynamics for Box<dyn Dynamics> {
     }
 }
 
-/// The most joints for which the registry builds the `lagrange-euler` model: crosscheck's term
-/// comparison (M, b, G, τ and q̈ at 200 states) stays under 1 s in it there.
-/// Measured on one core (`cargo bench --bench crosscheck`, on the first n
-/// joints of `urdf/chain48.urdf`): 0.27 s at 24 joints, 0.59 s at 32, 1.0 s
-/// at 36, 1.3 s at 40, 2.7 s at 48, growing about as n⁴·⁵.
+/// The most joints for which the registry builds the `lagrange-euler` model:
+/// its cost grows about as n⁴·⁵, and up to here crosscheck's term comparison
+/// (M, b, G, τ and q̈ at 200 states) stays short (`cargo bench --bench
+/// crosscheck`; the times are in `docs/guide/speed.md`).
 pub const LAGRANGE_EULER_MAX_DOF: usize = 32;

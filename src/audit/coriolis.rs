@@ -14,6 +14,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::equations::{Equations, Term};
 use super::{AuditError, AuditOptions, Evaluator, ItemReport, Verdict};
+use crate::dynamics::recursive::{Chain, Workspace, coriolis_matrix};
 use crate::model::{ArmModel, JointKind};
 use crate::rng::SplitMix64;
 use std::sync::Arc;
@@ -45,7 +46,30 @@ pub struct Reference {
     parameters: Vec<f64>,
     /// C with those values folded in, flattened.
     c: Compiled,
+    /// The numeric Christoffel matrix, which tells which entries can be C's
+    /// largest; `None` where it was not found to agree with `c`.
+    numeric: Option<Numeric>,
+    /// Slot values of `c` at the last state (scratch).
+    values: Vec<f64>,
 }
+
+/// C by the recursive algorithm of Echeandia & Wensing
+/// ([`coriolis_matrix`]): O(n³) work where the exact matrix costs its
+/// thousands of terms.
+#[derive(Debug, Clone)]
+struct Numeric {
+    chain: Arc<Chain>,
+    ws: Workspace,
+    c: DMatrix<f64>,
+}
+
+/// How far the numeric C may stray from the exact one, relative to its
+/// largest entry, and still serve to find that entry: a million times the
+/// rounding of either (both agree to about 1e-15).
+const FILTER_MARGIN: f64 = 1e-9;
+
+/// States at which a new [`Reference`] checks the numeric C against the exact one.
+const FILTER_CHECKS: usize = 4;
 
 /// Every quantity a symbol, so that coefficients stay small and the terms serve any values.
 fn rule() -> Parameterisation {
@@ -85,7 +109,7 @@ impl Reference {
             d: Compiled::new(&d),
             chain,
         });
-        Ok(Reference::at(shape, parameters))
+        Ok(Reference::at(shape, parameters).with_filter(model))
     }
 
     /// The terms of `shape` at these parameter values.
@@ -101,7 +125,31 @@ impl Reference {
             shape,
             parameters,
             c,
+            numeric: None,
+            values: Vec::new(),
         }
+    }
+
+    /// The reference of `model` with its numeric filter, kept only when it
+    /// agrees with the exact C within [`FILTER_MARGIN`] at a few random states.
+    fn with_filter(mut self, model: &ArmModel) -> Self {
+        let chain = Chain::new(model);
+        let n = model.dof();
+        let mut numeric = Numeric {
+            ws: Workspace::new(&chain),
+            chain: Arc::new(chain),
+            c: DMatrix::zeros(n, n),
+        };
+        let mut rng = SplitMix64::new(0x00c0_7105);
+        let agrees = (0..FILTER_CHECKS).all(|_| {
+            let q = DVector::from_fn(n, |_, _| rng.uniform(-3.0, 3.0));
+            let qd = DVector::from_fn(n, |_, _| rng.uniform(-2.0, 2.0));
+            coriolis_matrix(&numeric.chain, &mut numeric.ws, &q, &qd, &mut numeric.c);
+            let exact = self.christoffel(&q, &qd);
+            (exact - &numeric.c).amax() <= 0.5 * FILTER_MARGIN * numeric.c.amax()
+        });
+        self.numeric = agrees.then_some(numeric);
+        self
     }
 
     /// The same for another arm: when its chain has the same shape (the
@@ -117,24 +165,76 @@ impl Reference {
         if !self.shape.chain.same_shape(&chain) {
             return Reference::new(model);
         }
-        Ok(Reference::at(Arc::clone(&self.shape), chain.table.values()))
+        Ok(Reference::at(Arc::clone(&self.shape), chain.table.values()).with_filter(model))
     }
 
-    /// The value of each slot of `compiled` at (q, q̇).
-    fn values(&self, compiled: &Compiled, q: &DVector<f64>, qd: &DVector<f64>) -> Vec<f64> {
+    /// The value of each slot of `compiled` at (q, q̇), into `out`.
+    fn values_into(
+        &self,
+        compiled: &Compiled,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        out: &mut Vec<f64>,
+    ) {
         let value = self
             .shape
             .chain
             .table
             .evaluator(q.as_slice(), qd.as_slice(), &[]);
-        compiled
-            .variables()
-            .iter()
-            .map(|v| match kind_of(*v) {
-                (VarKind::Param, k) => self.parameters[k],
-                _ => value(*v),
-            })
-            .collect()
+        out.clear();
+        out.extend(compiled.variables().iter().map(|v| match kind_of(*v) {
+            (VarKind::Param, k) => self.parameters[k],
+            _ => value(*v),
+        }));
+    }
+
+    /// The value of each slot of `compiled` at (q, q̇).
+    fn values(&self, compiled: &Compiled, q: &DVector<f64>, qd: &DVector<f64>) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.values_into(compiled, q, qd, &mut out);
+        out
+    }
+
+    /// Entry (i, j) of Christoffel's C at (q, q̇), and the largest |entry|,
+    /// both as [`Reference::christoffel`] gives them, bit for bit. The
+    /// numeric C names the entries within [`FILTER_MARGIN`] of its largest;
+    /// only those are evaluated exactly (each checked against its numeric
+    /// value), and all of them when a check fails or there is no filter.
+    pub fn entry(&mut self, i: usize, j: usize, q: &DVector<f64>, qd: &DVector<f64>) -> (f64, f64) {
+        let n = q.len();
+        let mut values = std::mem::take(&mut self.values);
+        self.values_into(&self.c, q, qd, &mut values);
+        let c = &self.c;
+        let exact = |r: usize, s: usize| c.eval(r * n + s, &values);
+        let full = || {
+            (0..n)
+                .flat_map(|r| (0..n).map(move |s| (r, s)))
+                .fold(0.0f64, |m, (r, s)| m.max(exact(r, s).abs()))
+        };
+        let value = exact(i, j);
+        let scale = match self.numeric.as_mut() {
+            Some(nu) => {
+                coriolis_matrix(&nu.chain, &mut nu.ws, q, qd, &mut nu.c);
+                let top = nu.c.amax();
+                let margin = FILTER_MARGIN * top;
+                let mut best: Option<f64> = Some(0.0);
+                for r in 0..n {
+                    for s in 0..n {
+                        let approx = nu.c[(r, s)];
+                        if approx.abs() >= top - margin {
+                            let e = exact(r, s);
+                            best = best
+                                .filter(|_| (e - approx).abs() <= 0.5 * margin)
+                                .map(|b| b.max(e.abs()));
+                        }
+                    }
+                }
+                best.unwrap_or_else(full)
+            }
+            None => full(),
+        };
+        self.values = values;
+        (value, scale)
     }
 
     /// Christoffel's C at (q, q̇).
@@ -240,4 +340,54 @@ pub fn judge_matrix(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::LoadOptions;
+    use crate::audit::family::Family;
+
+    fn ur5() -> ArmModel {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/ur5.urdf");
+        ArmModel::from_urdf_file(std::path::Path::new(path), &LoadOptions::default()).unwrap()
+    }
+
+    /// `entry` against the whole exact matrix at random states, bit for bit.
+    fn same_as_full(reference: &mut Reference, n: usize) {
+        let mut rng = SplitMix64::new(7);
+        for k in 0..200 {
+            let q = DVector::from_fn(n, |_, _| rng.uniform(-3.0, 3.0));
+            let qd = DVector::from_fn(n, |_, _| rng.uniform(-2.0, 2.0));
+            let c = reference.christoffel(&q, &qd);
+            let (i, j) = (k % n, (k / n) % n);
+            let (value, scale) = reference.entry(i, j, &q, &qd);
+            assert_eq!(value.to_bits(), c[(i, j)].to_bits(), "state {k}");
+            assert_eq!(scale.to_bits(), c.amax().to_bits(), "state {k}");
+        }
+    }
+
+    #[test]
+    fn the_numeric_filter_gives_the_exact_scale_bit_for_bit() {
+        let arm = ur5();
+        let mut reference = Reference::new(&arm).unwrap();
+        // The recursive C is Christoffel's: the filter is kept.
+        assert!(reference.numeric.is_some());
+        same_as_full(&mut reference, arm.dof());
+    }
+
+    #[test]
+    fn a_filter_that_disagrees_is_caught() {
+        // The numeric C of another arm (masses and sizes scaled) disagrees
+        // with this one's exact C: a new reference checked against it drops
+        // it, and one given it anyway falls back to the whole matrix.
+        let arm = ur5();
+        let other = Family::random(&arm, &mut SplitMix64::new(3)).apply(&arm);
+        let mut reference = Reference::new(&arm).unwrap();
+        let at = |r: &Reference| Reference::at(Arc::clone(&r.shape), r.parameters.clone());
+        assert!(at(&reference).with_filter(&other).numeric.is_none());
+        reference.numeric = Reference::new(&other).unwrap().numeric;
+        assert!(reference.numeric.is_some());
+        same_as_full(&mut reference, arm.dof());
+    }
 }

@@ -182,7 +182,7 @@ impl Expr {
     }
 
     fn emit(&self, ops: &mut Vec<Op>) {
-        let chain = |ops: &mut Vec<Op>, parts: &[(bool, Expr)], empty: f64, op: [Op; 2]| {
+        let chain = |ops: &mut Vec<Op>, parts: &[(bool, Expr)], empty: f64, op: [Binary; 2]| {
             let Some(((_, first), rest)) = parts.split_first() else {
                 ops.push(Op::Number(empty));
                 return;
@@ -190,7 +190,7 @@ impl Expr {
             first.emit(ops);
             for (inverse, part) in rest {
                 part.emit(ops);
-                ops.push(op[usize::from(*inverse)]);
+                push_binary(ops, op[usize::from(*inverse)]);
             }
         };
         match self {
@@ -200,12 +200,12 @@ impl Expr {
                 x.emit(ops);
                 ops.push(Op::Neg);
             }
-            Expr::Sum(terms) => chain(ops, terms, 0.0, [Op::Add, Op::Sub]),
-            Expr::Product(factors) => chain(ops, factors, 1.0, [Op::Mul, Op::Div]),
+            Expr::Sum(terms) => chain(ops, terms, 0.0, [Binary::Add, Binary::Sub]),
+            Expr::Product(factors) => chain(ops, factors, 1.0, [Binary::Mul, Binary::Div]),
             Expr::Power(a, b) => {
                 a.emit(ops);
                 b.emit(ops);
-                ops.push(Op::Pow);
+                push_binary(ops, Binary::Pow);
             }
             Expr::Call(f, args) => {
                 for a in args {
@@ -259,6 +259,35 @@ fn power(a: f64, b: f64) -> f64 {
     }
 }
 
+/// A binary operation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Binary {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+}
+
+impl Binary {
+    fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            Binary::Add => a + b,
+            Binary::Sub => a - b,
+            Binary::Mul => a * b,
+            Binary::Div => a / b,
+            Binary::Pow => power(a, b),
+        }
+    }
+}
+
+/// The right operand of a fused step: a number or a slot's value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Operand {
+    Number(f64),
+    Slot(usize),
+}
+
 /// One step of a [`Program`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Op {
@@ -268,19 +297,37 @@ enum Op {
     Slot(usize),
     /// Negate the top.
     Neg,
-    /// Pop b, pop a, push a + b (and so on).
-    Add,
-    Sub,
-    Mul,
-    Div,
-    Pow,
+    /// Pop b, pop a, push a ∘ b.
+    Binary(Binary),
+    /// Replace the top a by a ∘ operand: a push of the operand and `Binary` in one step.
+    With(Binary, Operand),
     /// Pop the arguments (the last on top), push f of them.
     Call(Func),
 }
 
+/// Appends a binary step, fused with the push of its right operand when
+/// that push is the last step (the same operation on the same values).
+fn push_binary(ops: &mut Vec<Op>, op: Binary) {
+    let operand = match ops.last() {
+        Some(Op::Number(v)) => Some(Operand::Number(*v)),
+        Some(Op::Slot(i)) => Some(Operand::Slot(*i)),
+        _ => None,
+    };
+    // The fused step needs its left operand below: a program of one push has none.
+    match operand {
+        Some(b) if ops.len() >= 2 => {
+            ops.pop();
+            ops.push(Op::With(op, b));
+        }
+        _ => ops.push(Op::Binary(op)),
+    }
+}
+
 /// An expression compiled once into postfix steps over a value stack, for
 /// evaluation at many states without walking the tree; its results are
-/// those of [`Expr::eval`], operation for operation.
+/// those of [`Expr::eval`], operation for operation. The top of the stack
+/// is held apart (in a register), and a push followed by a binary
+/// operation is one step.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Program {
     ops: Vec<Op>,
@@ -290,34 +337,39 @@ impl Program {
     /// The value with the slot values in `table`; `stack` is scratch, reused between calls.
     pub fn eval(&self, table: &[f64], stack: &mut Vec<f64>) -> f64 {
         stack.clear();
+        // The top of the stack; below it, `stack` (whose first entry is this
+        // placeholder once anything is pushed, never read by a well-formed program).
+        let mut top = f64::NAN;
         for op in &self.ops {
-            let value = match *op {
-                Op::Number(v) => v,
-                Op::Slot(i) => table[i],
-                Op::Neg => -stack.pop().unwrap_or(f64::NAN),
+            match *op {
+                Op::Number(v) => {
+                    stack.push(top);
+                    top = v;
+                }
+                Op::Slot(i) => {
+                    stack.push(top);
+                    top = table[i];
+                }
+                Op::Neg => top = -top,
+                Op::Binary(b) => {
+                    let a = stack.pop().unwrap_or(f64::NAN);
+                    top = b.apply(a, top);
+                }
+                Op::With(b, Operand::Number(v)) => top = b.apply(top, v),
+                Op::With(b, Operand::Slot(i)) => top = b.apply(top, table[i]),
                 Op::Call(f) => {
                     let y = if f.arity() == 2 {
-                        stack.pop().unwrap_or(f64::NAN)
+                        let y = top;
+                        top = stack.pop().unwrap_or(f64::NAN);
+                        y
                     } else {
                         0.0
                     };
-                    f.apply(stack.pop().unwrap_or(f64::NAN), y)
+                    top = f.apply(top, y);
                 }
-                binary => {
-                    let b = stack.pop().unwrap_or(f64::NAN);
-                    let a = stack.pop().unwrap_or(f64::NAN);
-                    match binary {
-                        Op::Add => a + b,
-                        Op::Sub => a - b,
-                        Op::Mul => a * b,
-                        Op::Div => a / b,
-                        _ => power(a, b),
-                    }
-                }
-            };
-            stack.push(value);
+            }
         }
-        stack.pop().unwrap_or(f64::NAN)
+        top
     }
 }
 

@@ -374,8 +374,11 @@ struct Evaluator<'a> {
     poses: Vec<Isometry3<f64>>,
     /// Scratch of the items' programs.
     stack: Vec<f64>,
-    /// The exact Christoffel matrix, when the file has C items.
+    /// The exact Christoffel matrix, when the file has C items (made on
+    /// first use from `shape_of` when that is given).
     coriolis: Option<coriolis::Reference>,
+    /// Another arm's Christoffel terms, to be taken at this arm's values.
+    shape_of: Option<&'a coriolis::Reference>,
 }
 
 /// A frame by link name, else by chain position: `tip`, or `body N` (also
@@ -405,7 +408,7 @@ impl<'a> Evaluator<'a> {
         model: ArmModel,
         eq: &'a Equations,
         reference: ModelBuilder,
-        christoffel: Option<&coriolis::Reference>,
+        christoffel: Option<&'a coriolis::Reference>,
     ) -> Result<Self, AuditError> {
         let params = bind(&model, eq)?;
         let mut table = vec![0.0; eq.layout.len()];
@@ -416,12 +419,11 @@ impl<'a> Evaluator<'a> {
             .iter()
             .any(|i| matches!(i.term, Term::Coriolis(..)));
         Ok(Evaluator {
-            coriolis: has_c
-                .then(|| match christoffel {
-                    Some(c) => c.for_arm(&model),
-                    None => coriolis::Reference::new(&model),
-                })
-                .transpose()?,
+            coriolis: match christoffel {
+                None if has_c => Some(coriolis::Reference::new(&model)?),
+                _ => None,
+            },
+            shape_of: christoffel.filter(|_| has_c),
             reference: reference.build(&model)?,
             model,
             eq,
@@ -431,6 +433,11 @@ impl<'a> Evaluator<'a> {
             poses: vec![Isometry3::identity(); n + 1],
             stack: Vec::new(),
         })
+    }
+
+    /// The Christoffel terms this evaluator has or will take at its values.
+    fn christoffel(&self) -> Option<&coriolis::Reference> {
+        self.coriolis.as_ref().or(self.shape_of)
     }
 
     fn frame(&self, index: usize) -> Isometry3<f64> {
@@ -525,6 +532,10 @@ impl<'a> Evaluator<'a> {
             ),
             _ => None,
         };
+        if let (Term::Coriolis(..), None, Some(shape)) = (&item.term, &self.coriolis, self.shape_of)
+        {
+            self.coriolis = Some(shape.for_arm(&self.model)?);
+        }
         for _ in 0..states {
             if item.term.is_inverse_kinematics() {
                 let (q, target) = self.ik_sample(&mut rng)?;
@@ -570,11 +581,8 @@ impl<'a> Evaluator<'a> {
                     self.reference.mass_matrix(&q, &mut self.m)?;
                     (self.m[(*i, *j)], self.m.amax())
                 }
-                Term::Coriolis(i, j) => match &self.coriolis {
-                    Some(c) => {
-                        let c = c.christoffel(&q, &qd);
-                        (c[(*i, *j)], c.amax())
-                    }
+                Term::Coriolis(i, j) => match &mut self.coriolis {
+                    Some(c) => c.entry(*i, *j, &q, &qd),
                     None => {
                         return Err(AuditError::Derivation {
                             urdf: self.model.source.clone(),
@@ -670,7 +678,7 @@ pub fn audit_with_progress(
     // Built once here so that a file that cannot be evaluated fails first;
     // its exact Christoffel terms serve every other arm of the same shape.
     let first = Evaluator::new(model.clone(), eq, options.reference.clone(), None)?;
-    let christoffel = first.coriolis.as_ref();
+    let christoffel = first.christoffel();
     let mut rng = SplitMix64::new(options.seed);
     let families: Vec<Family> = (0..options.families)
         .map(|_| Family::random(model, &mut rng))
@@ -738,7 +746,7 @@ fn audit_item<'a>(
             None => (Verdict::Wrong, None, None),
         }
     } else {
-        let christoffel = at_urdf.coriolis.as_ref();
+        let christoffel = at_urdf.christoffel();
         let worst = worst_on_families(model, eq, item, families, options, seed, christoffel)?;
         if worst <= options.tolerance {
             (Verdict::Holds, None, Some(worst))
@@ -796,7 +804,7 @@ fn find_idealisation(
             let Some(arm) = ideal::idealise(model, &bodies, how) else {
                 continue;
             };
-            let mut e = Evaluator::new(arm, eq, options.reference.clone(), base.coriolis.as_ref())?;
+            let mut e = Evaluator::new(arm, eq, options.reference.clone(), base.christoffel())?;
             if e.measure(item, options.states, seed)?.relative() <= options.tolerance {
                 found.push(ideal::describe(model, &bodies, how));
                 size = bodies.len();

@@ -267,10 +267,19 @@ fn base_combinations_are_exact_rationals_of_the_geometry() {
         expr(&puma, "MX2R"),
         "MX2 + 0.4318*m3 + 0.4318*m4 + 0.4318*m5 + 0.4318*m6"
     );
-    // Rotation constants (angles that are not multiples of π/2) leave floats, and say so.
+    // Rotations that are not multiples of π/2 enter as float coefficients:
+    // K is least squares then, and the note says why.
     let (_, _, rotated) = numeric(&load_urdf("test_rotated_inertials.urdf"));
     assert!(!rotated.exact);
-    assert!(rotated.note.as_deref().unwrap().contains("named constants"));
+    assert!(
+        rotated
+            .note
+            .as_deref()
+            .unwrap()
+            .contains("float coefficients"),
+        "{:?}",
+        rotated.note
+    );
 }
 
 /// A chain of `n` revolute joints about z, 0.1 m apart.
@@ -320,4 +329,30 @@ fn one_vertical_joint_has_one_base_parameter_and_no_finite_gap() {
     assert_eq!(base.combinations[0].expr, "ZZ1");
     assert_eq!(base.gap, None);
     assert_eq!(base.no_effect.len(), 9);
+}
+
+/// SO-100 (example-robot-data, reduced in tests/fixtures/erd): origins with
+/// rpy 1.57079, −1.8, −1 and 3.14158, none a multiple of π/2. Without
+/// symbols its rotation entries enter as float coefficients, not named
+/// constants: the terms are those of the recursive model (issue 22 item 4:
+/// with constants k1…k12 they outgrew every bound).
+#[test]
+fn angles_off_the_right_angles_become_float_coefficients_without_symbols() {
+    let path: std::path::PathBuf = [env!("CARGO_MANIFEST_DIR"), "tests/fixtures/erd/so100.urdf"]
+        .iter()
+        .collect();
+    let arm = ArmModel::from_urdf_file(&path, &Default::default()).unwrap();
+    let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+    let (chain, terms) = derive_terms(&arm, &rule, ParameterTable::default(), EVERYTHING).unwrap();
+    assert!(
+        chain.table.list.is_empty(),
+        "no named constant: {:?}",
+        chain.table.list.iter().map(|p| &p.name).collect::<Vec<_>>()
+    );
+    assert!(terms.mass[0][0].has_floats() && terms.gravity[1].has_floats());
+    let gap = worst_gap(&arm, &chain.table, &terms);
+    // Float coefficients carry their rounding (bounded, and a coefficient
+    // within its bound of 0 is dropped); against the recursive f64 model the
+    // gap stays at rounding level, as for the exact terms above.
+    assert!(gap < 1e-12, "relative gap {gap:e}");
 }

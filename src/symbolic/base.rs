@@ -268,6 +268,9 @@ fn exact_k(
     for (slot, &c) in kept.iter().chain(dropped).enumerate() {
         for (i, row) in y.iter().enumerate() {
             for (mono, coef) in row[c].terms() {
+                let coef = coef.exact().ok_or_else(|| {
+                    "the regressor holds float coefficients (rotations that are not multiples of π/2, or numbers without a small exact form)".to_string()
+                })?;
                 rows.entry((i, mono.clone()))
                     .or_insert_with(|| vec![Rational::ZERO; width])[slot] = coef;
             }

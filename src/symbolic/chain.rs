@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use crate::model::{ArmModel, JointKind};
 
 use super::SymbolicError;
-use super::params::{Parameter, ParameterTable, Quantity, SymbolChoice, SymbolKind};
+use super::params::{Inexact, Parameter, ParameterTable, Quantity, SymbolChoice, SymbolKind};
 use super::poly::Poly;
 use super::rational::Rational;
 
@@ -32,6 +32,17 @@ pub enum Parameterisation {
     /// length are named is m·a² times its exact ratio, the way random arms of
     /// the same shape scale them in the audit; anything else is a number.
     Bound(BTreeMap<Quantity, String>),
+}
+
+impl Parameterisation {
+    /// How numbers without a small exact form enter: floats where nothing is
+    /// a symbol (the terms are numbers then anyway), else named constants.
+    pub fn inexact(&self) -> Inexact {
+        match self {
+            Parameterisation::Symbols(choice) if choice.0.is_empty() => Inexact::Float,
+            _ => Inexact::Constant,
+        }
+    }
 }
 
 /// The value of a quantity on the URDF.
@@ -142,7 +153,8 @@ impl Quantities<'_> {
     fn number(&mut self, q: &Quantity) -> Result<Poly, SymbolicError> {
         let value = quantity_value(self.model, q);
         let model = self.model;
-        self.table.number(value, || describe(model, q).3)
+        let how = self.rule.inexact();
+        self.table.number(value, || describe(model, q).3, how)
     }
 
     /// `ratio(value, base) · base_poly`, exactly, or the plain number when the ratio has no exact form.
@@ -231,11 +243,21 @@ impl Quantities<'_> {
         ])
     }
 
+    /// A rotation or axis entry (see [`ParameterTable::direction`]).
+    fn direction(
+        &mut self,
+        value: f64,
+        meaning: impl FnOnce() -> String,
+    ) -> Result<Poly, SymbolicError> {
+        let how = self.rule.inexact();
+        self.table.direction(value, meaning, how)
+    }
+
     fn rotation(&mut self, r: &nalgebra::Matrix3<f64>, what: &str) -> Result<M3, SymbolicError> {
         let mut m = zero33();
         for (i, row) in m.iter_mut().enumerate() {
             for (j, e) in row.iter_mut().enumerate() {
-                *e = self.table.direction(r[(i, j)], || {
+                *e = self.direction(r[(i, j)], || {
                     format!("rotation entry ({},{}) of {what}", i + 1, j + 1)
                 })?;
             }
@@ -312,7 +334,7 @@ impl ChainPoly {
             let offset = qs.offset(j)?;
             let mut axis = zero3();
             for (a, e) in axis.iter_mut().enumerate() {
-                *e = qs.table.direction(joint.axis[a], || {
+                *e = qs.direction(joint.axis[a], || {
                     format!("{} coordinate of joint {}'s axis", AXES[a], joint.name)
                 })?;
             }
@@ -373,7 +395,7 @@ impl ChainPoly {
         if g > 0.0 {
             let magnitude = qs.get(Quantity::Gravity)?;
             for (a, e) in gravity.iter_mut().enumerate() {
-                let d = qs.table.direction(model.gravity[a] / g, || {
+                let d = qs.direction(model.gravity[a] / g, || {
                     format!("{} coordinate of the direction of gravity", AXES[a])
                 })?;
                 *e = d.mul(&magnitude)?;

@@ -2,6 +2,7 @@
 //! serial arm derived in it.
 //!
 //! - [`rational`]: exact rationals on `i128`, every operation checked;
+//! - [`coef`]: coefficients, exact or floats with an error bound;
 //! - [`poly`]: sparse polynomials in cᵢ, sᵢ, qᵢ (prismatic), q̇ᵢ, q̈ᵢ and
 //!   named parameters, canonical modulo sᵢ² + cᵢ² = 1;
 //! - [`print`](mod@print): the equations language and LaTeX, with angle sums and
@@ -26,6 +27,7 @@
 
 pub mod base;
 pub mod chain;
+pub mod coef;
 pub mod derive;
 pub mod params;
 pub mod poly;

@@ -9,13 +9,18 @@
 //! named constant, see [`MAX_EXACT_DENOMINATOR`]). A rotation entry within a few ulps of 0 or ±1 (an angle
 //! that is a multiple of π/2) is that integer; any other rotation entry, and
 //! any number whose exact value does not fit in 128 bits, becomes a named
-//! numeric constant `k1, k2, …` that the output lists.
+//! numeric constant `k1, k2, …` that the output lists, or, where nothing is a
+//! symbol (`--symbols none`, [`Inexact::Float`]), a float coefficient (see
+//! [`super::coef`]): named constants would hide the relations between them
+//! (k₁² + k₂² = 1 for a rotation's cos and sin) from the algebra, and every
+//! product of them would stay a monomial of its own.
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
 use super::SymbolicError;
+use super::coef::Coef;
 use super::poly::{MAX_INDEX, Poly, VarKind, var};
 use super::rational::Rational;
 
@@ -23,6 +28,20 @@ use super::rational::Rational;
 /// an inertia entry rotated into the body axes) become named constants: a
 /// product of four of them would outgrow 128 bits.
 pub const MAX_EXACT_DENOMINATOR: i128 = 1_000_000_000_000;
+
+/// How a number without a small exact form enters the polynomials.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Inexact {
+    /// As a named numeric constant `k1, k2, …`.
+    Constant,
+    /// As a float coefficient with its error bound.
+    Float,
+}
+
+/// A rotation or axis entry's error bound, absolute (the entries are at
+/// most 1): the distance within which [`ParameterTable::direction`] takes
+/// it for 0 or ±1, a few roundings of the trigonometry that made it.
+pub const DIRECTION_ERROR: f64 = 8.0 * f64::EPSILON;
 
 /// A physical quantity of the arm that a symbol can stand for.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -200,32 +219,49 @@ impl ParameterTable {
         })
     }
 
-    /// An exact number, or a named constant when it has no exact form that fits.
+    /// A number without a small exact form, within `error` of what it stands for.
+    fn inexact(
+        &mut self,
+        value: f64,
+        error: f64,
+        meaning: String,
+        how: Inexact,
+    ) -> Result<Poly, SymbolicError> {
+        match how {
+            Inexact::Constant => self.constant(value, meaning),
+            Inexact::Float => Ok(Poly::constant(Coef::float(value, error))),
+        }
+    }
+
+    /// An exact number, or, when it has no exact form that fits, `how` says what.
     pub fn number(
         &mut self,
         value: f64,
         meaning: impl FnOnce() -> String,
+        how: Inexact,
     ) -> Result<Poly, SymbolicError> {
         let (value, meaning) = finite(value, meaning)?;
         match Rational::from_decimal_f64(value) {
             Some(r) if r.denom() <= MAX_EXACT_DENOMINATOR => Ok(Poly::constant(r)),
-            _ => self.constant(value, meaning()),
+            // The float read from the URDF, within its last bit.
+            _ => self.inexact(value, f64::EPSILON * value.abs(), meaning(), how),
         }
     }
 
-    /// A rotation or axis entry: 0 or ±1 when within a few ulps of one (an
-    /// angle that is a multiple of π/2), else a named constant.
+    /// A rotation or axis entry: 0 or ±1 when within [`DIRECTION_ERROR`] of
+    /// one (an angle that is a multiple of π/2), else `how` says what.
     pub fn direction(
         &mut self,
         value: f64,
         meaning: impl FnOnce() -> String,
+        how: Inexact,
     ) -> Result<Poly, SymbolicError> {
         let (value, meaning) = finite(value, meaning)?;
         let round = value.round();
-        if round.abs() <= 1.0 && (value - round).abs() <= 8.0 * f64::EPSILON {
+        if round.abs() <= 1.0 && (value - round).abs() <= DIRECTION_ERROR {
             return Ok(Poly::constant(Rational::integer(round as i128)));
         }
-        self.constant(value, meaning())
+        self.inexact(value, DIRECTION_ERROR, meaning(), how)
     }
 
     /// The value of each variable at joint positions `q`, rates `qd` and

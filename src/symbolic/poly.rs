@@ -1,4 +1,4 @@
-//! Sparse polynomials with exact rational coefficients in the variables of
+//! Sparse polynomials with exact rational (or float, see [`super::coef`]) coefficients in the variables of
 //! rigid-body terms: cᵢ = cos qᵢ, sᵢ = sin qᵢ (revolute joints), qᵢ
 //! (prismatic joints), q̇ᵢ, q̈ᵢ and named parameters.
 //!
@@ -11,6 +11,7 @@
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
+use super::coef::Coef;
 use super::rational::{Overflow, Rational};
 
 /// Most monomials one polynomial may hold: about 5 MB (see [`Poly::bytes`]).
@@ -126,7 +127,7 @@ impl Hasher for MonoHasher {
     }
 }
 
-type Terms = HashMap<Mono, Rational, BuildHasherDefault<MonoHasher>>;
+type Terms = HashMap<Mono, Coef, BuildHasherDefault<MonoHasher>>;
 
 /// A polynomial in canonical form (see the module documentation).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -147,13 +148,13 @@ fn room(terms: &Terms) -> Result<(), PolyError> {
 
 /// Heap and table bytes of a set of terms (an estimate: the table's slots and each monomial's buffer).
 fn bytes_of(terms: &Terms) -> usize {
-    let slot = std::mem::size_of::<(Mono, Rational)>() + 1;
+    let slot = std::mem::size_of::<(Mono, Coef)>() + 1;
     let variables: usize = terms.keys().map(|m| m.capacity()).sum();
     terms.capacity() * slot + variables * std::mem::size_of::<Var>()
 }
 
 /// Adds `coef · mono` into `terms`, dropping a coefficient that cancels.
-fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyError> {
+fn accumulate(terms: &mut Terms, mono: Mono, coef: Coef) -> Result<(), PolyError> {
     if coef.is_zero() {
         return Ok(());
     }
@@ -173,7 +174,7 @@ fn accumulate(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyE
 }
 
 /// `accumulate` for a borrowed monomial: copies it only when it is new.
-fn accumulate_ref(terms: &mut Terms, mono: &[Var], coef: Rational) -> Result<(), PolyError> {
+fn accumulate_ref(terms: &mut Terms, mono: &[Var], coef: Coef) -> Result<(), PolyError> {
     if coef.is_zero() {
         return Ok(());
     }
@@ -198,7 +199,7 @@ fn cos_of(sin: Var) -> Var {
 }
 
 /// Adds `coef · mono` reduced modulo sᵢ² = 1 − cᵢ².
-fn accumulate_reduced(terms: &mut Terms, mono: Mono, coef: Rational) -> Result<(), PolyError> {
+fn accumulate_reduced(terms: &mut Terms, mono: Mono, coef: Coef) -> Result<(), PolyError> {
     let square = mono
         .windows(2)
         .position(|w| w[0] == w[1] && kind_of(w[0]).0 == VarKind::Sin);
@@ -241,7 +242,8 @@ impl Poly {
     }
 
     /// A constant.
-    pub fn constant(c: Rational) -> Poly {
+    pub fn constant(c: impl Into<Coef>) -> Poly {
+        let c = c.into();
         let mut p = Poly::zero();
         if !c.is_zero() {
             p.terms.insert(Vec::new(), c);
@@ -251,13 +253,13 @@ impl Poly {
 
     /// 1.
     pub fn one() -> Poly {
-        Poly::constant(Rational::ONE)
+        Poly::constant(Coef::ONE)
     }
 
     /// A single variable.
     pub fn var(v: Var) -> Poly {
         let mut p = Poly::zero();
-        p.terms.insert(vec![v], Rational::ONE);
+        p.terms.insert(vec![v], Coef::ONE);
         p
     }
 
@@ -281,31 +283,34 @@ impl Poly {
         self.terms.is_empty()
     }
 
-    /// The value when the polynomial is a constant.
+    /// The value when the polynomial is an exact constant.
     pub fn as_constant(&self) -> Option<Rational> {
         match self.terms.len() {
             0 => Some(Rational::ZERO),
-            1 => self.terms.get(&Vec::new()).copied(),
+            1 => self.terms.get(&Vec::new()).and_then(|c| c.exact()),
             _ => None,
         }
     }
 
+    /// True when some coefficient is a float.
+    pub fn has_floats(&self) -> bool {
+        self.terms.values().any(|c| c.exact().is_none())
+    }
+
     /// The monomials and their coefficients, in no particular order.
-    pub fn terms(&self) -> impl Iterator<Item = (&Mono, Rational)> {
+    pub fn terms(&self) -> impl Iterator<Item = (&Mono, Coef)> {
         self.terms.iter().map(|(m, c)| (m, *c))
     }
 
     /// The monomials sorted (total degree, then variables): a stable order for printing.
-    pub fn sorted_terms(&self) -> Vec<(&Mono, Rational)> {
+    pub fn sorted_terms(&self) -> Vec<(&Mono, Coef)> {
         let mut t: Vec<_> = self.terms().collect();
         t.sort_by(|a, b| a.0.len().cmp(&b.0.len()).then_with(|| a.0.cmp(b.0)));
         t
     }
 
     /// Builds a polynomial from monomials (sorted or not; reduced here).
-    pub fn from_terms(
-        terms: impl IntoIterator<Item = (Mono, Rational)>,
-    ) -> Result<Poly, PolyError> {
+    pub fn from_terms(terms: impl IntoIterator<Item = (Mono, Coef)>) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
         for (mut m, c) in terms {
             m.sort_unstable();
@@ -323,7 +328,8 @@ impl Poly {
     }
 
     /// self += k · other.
-    pub fn add_scaled(&mut self, other: &Poly, k: Rational) -> Result<(), PolyError> {
+    pub fn add_scaled(&mut self, other: &Poly, k: impl Into<Coef>) -> Result<(), PolyError> {
+        let k = k.into();
         for (m, c) in &other.terms {
             accumulate_ref(&mut self.terms, m, c.mul(k)?)?;
         }
@@ -345,7 +351,7 @@ impl Poly {
     }
 
     /// k · self.
-    pub fn scale(&self, k: Rational) -> Result<Poly, PolyError> {
+    pub fn scale(&self, k: impl Into<Coef>) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
         p.add_scaled(self, k)?;
         Ok(p)
@@ -422,7 +428,7 @@ impl Poly {
                     accumulate(
                         &mut p.terms,
                         rest,
-                        coef.mul(Rational::integer(power as i128))?,
+                        coef.mul(Rational::integer(power as i128).into())?,
                     )?;
                 }
                 continue;
@@ -438,7 +444,7 @@ impl Poly {
                 accumulate_reduced(
                     &mut p.terms,
                     rest,
-                    coef.mul(Rational::integer(-(cos_power as i128)))?,
+                    coef.mul(Rational::integer(-(cos_power as i128)).into())?,
                 )?;
             }
             if let Some(k) = m.iter().position(|v| *v == s) {
@@ -525,7 +531,7 @@ impl Compiled {
         let mut slot_of: HashMap<Var, usize> = HashMap::new();
         for p in polys {
             c.first_term.push(c.terms.len());
-            let mut merged: Vec<(Mono, Vec<(Mono, Rational)>)> = Vec::new();
+            let mut merged: Vec<(Mono, Vec<(Mono, Coef)>)> = Vec::new();
             let mut index: HashMap<Mono, usize> = HashMap::new();
             for (mono, coef) in p.terms() {
                 let (kept, other): (Mono, Mono) = mono.iter().partition(|v| keep(**v));

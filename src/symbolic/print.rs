@@ -10,6 +10,7 @@
 
 use std::collections::BTreeMap;
 
+use super::coef::Coef;
 use super::poly::{Mono, Poly, PolyError, Var, VarKind, kind_of};
 use super::rational::{Overflow, Rational};
 
@@ -42,7 +43,7 @@ pub struct Printer {
 /// cos/sin of Σ nⱼ qⱼ, as a sparse map joint → nⱼ plus the kind.
 type Wave = (BTreeMap<usize, i32>, bool);
 
-fn normalise(mut wave: Wave, coef: Rational) -> Result<Option<(Wave, Rational)>, Overflow> {
+fn normalise(mut wave: Wave, coef: Coef) -> Result<Option<(Wave, Coef)>, Overflow> {
     wave.0.retain(|_, n| *n != 0);
     let mut coef = coef;
     if wave.0.values().next().is_some_and(|n| *n < 0) {
@@ -60,13 +61,9 @@ fn normalise(mut wave: Wave, coef: Rational) -> Result<Option<(Wave, Rational)>,
 }
 
 /// Multiplies a sum of waves by cos qⱼ (sin = false) or sin qⱼ.
-fn times(
-    waves: Vec<(Wave, Rational)>,
-    joint: usize,
-    sin: bool,
-) -> Result<Vec<(Wave, Rational)>, Overflow> {
-    let half = Rational::new(1, 2)?;
-    let mut out: BTreeMap<Vec<(usize, i32)>, [Rational; 2]> = BTreeMap::new();
+fn times(waves: Vec<(Wave, Coef)>, joint: usize, sin: bool) -> Result<Vec<(Wave, Coef)>, Overflow> {
+    let half = Coef::from(Rational::new(1, 2)?);
+    let mut out: BTreeMap<Vec<(usize, i32)>, [Coef; 2]> = BTreeMap::new();
     for ((angle, is_sin), c) in waves {
         let shifted = |d: i32| {
             let mut a = angle.clone();
@@ -76,7 +73,7 @@ fn times(
         let h = c.mul(half)?;
         // cos A cos B = ½[cos(A+B) + cos(A−B)]; sin A cos B = ½[sin(A+B) + sin(A−B)]
         // cos A sin B = ½[sin(A+B) − sin(A−B)]; sin A sin B = ½[cos(A−B) − cos(A+B)]
-        let parts: [(i32, bool, Rational); 2] = match (is_sin, sin) {
+        let parts: [(i32, bool, Coef); 2] = match (is_sin, sin) {
             (false, false) => [(1, false, h), (-1, false, h)],
             (true, false) => [(1, true, h), (-1, true, h)],
             (false, true) => [(1, true, h), (-1, true, h.neg()?)],
@@ -85,7 +82,7 @@ fn times(
         for (d, s, k) in parts {
             if let Some(((a, s), k)) = normalise((shifted(d), s), k)? {
                 let key: Vec<(usize, i32)> = a.into_iter().collect();
-                let slot = &mut out.entry(key).or_insert([Rational::ZERO; 2])[usize::from(s)];
+                let slot = &mut out.entry(key).or_insert([Coef::ZERO; 2])[usize::from(s)];
                 *slot = slot.add(k)?;
             }
         }
@@ -114,16 +111,16 @@ impl Printer {
                 .iter()
                 .partition(|v| matches!(kind_of(**v).0, VarKind::Cos | VarKind::Sin));
             // Per group: the sum of waves of its factors.
-            let mut per_group: BTreeMap<usize, Vec<(Wave, Rational)>> = BTreeMap::new();
+            let mut per_group: BTreeMap<usize, Vec<(Wave, Coef)>> = BTreeMap::new();
             for v in trig {
                 let (kind, j) = kind_of(v);
                 let g = per_group
                     .entry(self.group_of(j))
-                    .or_insert_with(|| vec![((BTreeMap::new(), false), Rational::ONE)]);
+                    .or_insert_with(|| vec![((BTreeMap::new(), false), Coef::ONE)]);
                 *g = times(std::mem::take(g), j, kind == VarKind::Sin)?;
             }
             // The product over groups: every choice of one wave per group.
-            let mut products: Vec<(TrigKey, Rational)> = vec![(Vec::new(), coef)];
+            let mut products: Vec<(TrigKey, Coef)> = vec![(Vec::new(), coef)];
             for waves in per_group.into_values() {
                 let mut next = Vec::new();
                 for (key, k) in &products {
@@ -261,7 +258,7 @@ impl Printer {
                 let (m, c) = terms[0];
                 let mut fs = self.factors(m, latex);
                 fs.extend(trig);
-                (c.numer() < 0, self.product(c, fs, latex))
+                (c.is_negative(), self.product(c, fs, latex))
             } else {
                 let inner = self.sum(&terms, latex);
                 let mut fs = vec![if latex {
@@ -277,32 +274,37 @@ impl Printer {
         Ok(if out.is_empty() { "0".to_string() } else { out })
     }
 
-    fn sum(&self, terms: &[(&Mono, Rational)], latex: bool) -> String {
+    fn sum(&self, terms: &[(&Mono, Coef)], latex: bool) -> String {
         let mut out = String::new();
         self.push_sum(&mut out, terms, latex);
         out
     }
 
     /// Appends ± each monomial to `out`.
-    fn push_sum(&self, out: &mut String, terms: &[(&Mono, Rational)], latex: bool) {
+    fn push_sum(&self, out: &mut String, terms: &[(&Mono, Coef)], latex: bool) {
         for (m, c) in terms {
             let body = self.product(*c, self.factors(m, latex), latex);
-            push_signed(out, c.numer() < 0, &body);
+            push_signed(out, c.is_negative(), &body);
         }
     }
 
     /// |c| times the factors (the caller writes the sign).
-    fn product(&self, c: Rational, factors: Vec<String>, latex: bool) -> String {
-        let (num, den) = (c.numer().unsigned_abs(), c.denom());
+    fn product(&self, c: Coef, factors: Vec<String>, latex: bool) -> String {
         let text = c.to_string();
         let magnitude = text.strip_prefix('-').unwrap_or(&text);
-        let coef = if latex && magnitude.contains('/') {
-            format!("\\frac{{{num}}}{{{den}}}")
-        } else {
-            magnitude.to_string()
+        let coef = match (c, latex) {
+            (Coef::Exact(r), true) if magnitude.contains('/') => {
+                format!("\\frac{{{}}}{{{}}}", r.numer().unsigned_abs(), r.denom())
+            }
+            (Coef::Float { .. }, true) => match magnitude.split_once('e') {
+                Some((mantissa, "0")) => mantissa.to_string(),
+                Some((mantissa, exponent)) => format!("{mantissa} \\cdot 10^{{{exponent}}}"),
+                None => magnitude.to_string(),
+            },
+            _ => magnitude.to_string(),
         };
         let sep = if latex { " " } else { "*" };
-        match (factors.is_empty(), num == 1 && den == 1) {
+        match (factors.is_empty(), c.is_unit()) {
             (true, _) => coef,
             (false, true) => factors.join(sep),
             (false, false) => format!("{coef}{sep}{}", factors.join(sep)),

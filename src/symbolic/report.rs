@@ -97,7 +97,8 @@ pub struct DerivedTerm {
 pub struct Stats {
     /// Monomials of all derived terms, canonical form.
     pub monomials: usize,
-    /// Wall time of building the chain and deriving the terms (s), printing excluded.
+    /// Wall time of the whole derivation (s): the chain, the terms, their
+    /// printing, and the regressor and base parameters when asked for.
     pub seconds: f64,
 }
 
@@ -173,7 +174,6 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
     let rule = Parameterisation::Symbols(options.symbols.clone());
     let (chain, terms) =
         derive_terms(model, &rule, ParameterTable::default(), options.terms).map_err(within)?;
-    let seconds = started.elapsed().as_secs_f64();
     let p = printer(model, &chain.table);
     let mut out = Vec::new();
     let mut push = |term: String, lhs: String, poly: &Poly| -> Result<(), SymbolicError> {
@@ -253,6 +253,7 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
     } else {
         (None, None)
     };
+    let seconds = started.elapsed().as_secs_f64();
     Ok(Derivation {
         urdf: model.source.clone(),
         robot: model.name.clone(),

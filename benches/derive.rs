@@ -2,7 +2,10 @@
 //! --terms M,C,G`) on the paper's arm, the PUMA 560 and the UR5, with numeric
 //! geometry (`--symbols none`) and with symbolic masses (`--symbols mass`),
 //! the two settings of benches/sympy_derive.py; and the regressor Y
-//! (`derive --terms regressor`) and its base parameters on the same arms.
+//! (`derive --terms regressor`) and its base parameters on the same arms;
+//! and the audit of the UR3's derived equations (`derive --format toml`, then
+//! `audit --equations`: 69 items) at 100 states, on one core (as with
+//! `--no-default-features`, the items run in order only without `parallel`).
 
 use armcheck::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES, base_parameters};
 use armcheck::symbolic::chain::{ChainPoly, Parameterisation};
@@ -78,5 +81,28 @@ fn regressors(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, derive, regressors);
+/// The UR3's 69 derived items audited at 100 states per item (and 12 random
+/// arms of 100 states each): the per-state cost of the audit.
+fn audit_derived(c: &mut Criterion) {
+    use armcheck::audit::{AuditOptions, audit, equations::Equations};
+    use armcheck::symbolic::report::{DeriveOptions, derive_arm};
+    let path = format!("{}/tests/fixtures/erd/ur3.urdf", env!("CARGO_MANIFEST_DIR"));
+    let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
+    let text = derive_arm(&model, &DeriveOptions::default())
+        .unwrap()
+        .toml();
+    let eq = Equations::from_str(&text, "ur3.toml", model.dof()).unwrap();
+    let options = AuditOptions {
+        states: 100,
+        ..AuditOptions::default()
+    };
+    let mut group = c.benchmark_group("audit");
+    group.sample_size(10);
+    group.bench_function("audit UR3's derived M, C, b, G at 100 states", |b| {
+        b.iter(|| audit(black_box(&model), &eq, &options).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, derive, regressors, audit_derived);
 criterion_main!(benches);

@@ -353,3 +353,68 @@ fn terms_past_the_size_bound_end_with_an_error_naming_them() {
         assert!(started.elapsed().as_secs() < 60, "{args:?}");
     }
 }
+
+/// Issue 22 item 4: SO-100 (rpy 1.57079 and −1.8, not multiples of π/2) with
+/// `--symbols none` ran for 286 s and printed millions of monomials full of
+/// constants k1…k12; its rotations are float coefficients now, and M, C, b
+/// and G come out with no named constant.
+#[test]
+fn so100_without_symbols_has_float_coefficients_and_no_constants() {
+    let v: Value = serde_json::from_str(&stdout(&[
+        "derive",
+        "tests/fixtures/erd/so100.urdf",
+        "--symbols",
+        "none",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(v["parameters"], serde_json::json!({}));
+    let terms = v["terms"].as_array().unwrap();
+    // 21 M, 36 C, 6 b, 6 G.
+    assert_eq!(terms.len(), 69);
+    let named = |t: &Value| {
+        let e = t["expr"].as_str().unwrap();
+        e.split(|c: char| !c.is_alphanumeric()).any(|w| {
+            w.starts_with('k') && w.len() > 1 && w[1..].bytes().all(|b| b.is_ascii_digit())
+        })
+    };
+    assert!(!terms.iter().any(named));
+    // A float coefficient prints in exponent form.
+    assert!(
+        terms[0]["expr"].as_str().unwrap().contains("e-3"),
+        "{}",
+        terms[0]["expr"]
+    );
+    assert!(v["stats"]["seconds"].as_f64().unwrap() > 0.0);
+}
+
+/// Issue 22 item 5: the UR3's derived equations audit to `holds`, and
+/// `--states` sets the work (20 states here).
+#[test]
+fn ur3_derived_equations_audit_to_holds() {
+    let dir = std::env::temp_dir().join(format!("armcheck-derive-ur3-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("ur3.toml");
+    std::fs::write(
+        &file,
+        stdout(&["derive", "tests/fixtures/erd/ur3.urdf", "--format", "toml"]),
+    )
+    .unwrap();
+    let v: Value = serde_json::from_str(&stdout(&[
+        "audit",
+        "tests/fixtures/erd/ur3.urdf",
+        "--equations",
+        file.to_str().unwrap(),
+        "--states",
+        "20",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(v["states"], 20);
+    let items = v["items"].as_array().unwrap();
+    assert_eq!(items.len(), 69);
+    for i in items {
+        assert_eq!(i["verdict"], "holds", "{}", i["id"]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

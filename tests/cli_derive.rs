@@ -72,26 +72,28 @@ fn formats_and_bad_words() {
     }
 }
 
-#[test]
-fn derived_toml_audits_to_holds() {
-    let dir = std::env::temp_dir().join(format!("armcheck-derive-{}", std::process::id()));
+/// `derive URDF --format toml`, then `audit URDF --equations` of it at `states`: the audit's JSON.
+fn audit_derived(urdf: &str, states: &str) -> Value {
+    let dir = std::env::temp_dir().join(format!("armcheck-derive-{}-{states}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("mine.toml");
-    std::fs::write(
-        &file,
-        stdout(&["derive", "urdf/spherical_arm.urdf", "--format", "toml"]),
-    )
-    .unwrap();
+    std::fs::write(&file, stdout(&["derive", urdf, "--format", "toml"])).unwrap();
     let out = stdout(&[
         "audit",
-        "urdf/spherical_arm.urdf",
+        urdf,
         "--equations",
         file.to_str().unwrap(),
         "--states",
-        "100",
+        states,
         "--json",
     ]);
-    let v: Value = serde_json::from_str(&out).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn derived_toml_audits_to_holds() {
+    let v = audit_derived("urdf/spherical_arm.urdf", "100");
     let items = v["items"].as_array().unwrap();
     // 6 M, 9 C, 3 b, 3 G.
     assert_eq!(items.len(), 21);
@@ -99,7 +101,6 @@ fn derived_toml_audits_to_holds() {
         assert_eq!(i["verdict"], "holds", "{}", i["id"]);
         assert_eq!(i["difference"], Value::Null);
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -392,29 +393,11 @@ fn so100_without_symbols_has_float_coefficients_and_no_constants() {
 /// `--states` sets the work (20 states here).
 #[test]
 fn ur3_derived_equations_audit_to_holds() {
-    let dir = std::env::temp_dir().join(format!("armcheck-derive-ur3-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("ur3.toml");
-    std::fs::write(
-        &file,
-        stdout(&["derive", "tests/fixtures/erd/ur3.urdf", "--format", "toml"]),
-    )
-    .unwrap();
-    let v: Value = serde_json::from_str(&stdout(&[
-        "audit",
-        "tests/fixtures/erd/ur3.urdf",
-        "--equations",
-        file.to_str().unwrap(),
-        "--states",
-        "20",
-        "--json",
-    ]))
-    .unwrap();
+    let v = audit_derived("tests/fixtures/erd/ur3.urdf", "20");
     assert_eq!(v["states"], 20);
     let items = v["items"].as_array().unwrap();
     assert_eq!(items.len(), 69);
     for i in items {
         assert_eq!(i["verdict"], "holds", "{}", i["id"]);
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -197,7 +197,7 @@ impl Reference {
 
     /// Entry (i, j) of Christoffel's C at (q, q̇), and the largest |entry|,
     /// both as [`Reference::christoffel`] gives them, bit for bit. The
-    /// numeric C names the entries within [`FILTER_MARGIN`] of its largest;
+    /// numeric C names the entries within 1e-9 (relative) of its largest;
     /// only those are evaluated exactly (each checked against its numeric
     /// value), and all of them when a check fails or there is no filter.
     pub fn entry(&mut self, i: usize, j: usize, q: &DVector<f64>, qd: &DVector<f64>) -> (f64, f64) {

@@ -4,8 +4,8 @@
 //! the two settings of benches/sympy_derive.py; and the regressor Y
 //! (`derive --terms regressor`) and its base parameters on the same arms;
 //! and the audit of the UR3's derived equations (`derive --format toml`, then
-//! `audit --equations`: 69 items) at 100 states, on one core (as with
-//! `--no-default-features`, the items run in order only without `parallel`).
+//! `audit --equations`: 69 items) at 100 states (wall time: the items run
+//! on all cores with the feature `parallel`).
 
 use armcheck::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES, base_parameters};
 use armcheck::symbolic::chain::{ChainPoly, Parameterisation};

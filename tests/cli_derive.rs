@@ -72,26 +72,28 @@ fn formats_and_bad_words() {
     }
 }
 
-#[test]
-fn derived_toml_audits_to_holds() {
-    let dir = std::env::temp_dir().join(format!("armcheck-derive-{}", std::process::id()));
+/// `derive URDF --format toml`, then `audit URDF --equations` of it at `states`: the audit's JSON.
+fn audit_derived(urdf: &str, states: &str) -> Value {
+    let dir = std::env::temp_dir().join(format!("armcheck-derive-{}-{states}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("mine.toml");
-    std::fs::write(
-        &file,
-        stdout(&["derive", "urdf/spherical_arm.urdf", "--format", "toml"]),
-    )
-    .unwrap();
+    std::fs::write(&file, stdout(&["derive", urdf, "--format", "toml"])).unwrap();
     let out = stdout(&[
         "audit",
-        "urdf/spherical_arm.urdf",
+        urdf,
         "--equations",
         file.to_str().unwrap(),
         "--states",
-        "100",
+        states,
         "--json",
     ]);
-    let v: Value = serde_json::from_str(&out).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn derived_toml_audits_to_holds() {
+    let v = audit_derived("urdf/spherical_arm.urdf", "100");
     let items = v["items"].as_array().unwrap();
     // 6 M, 9 C, 3 b, 3 G.
     assert_eq!(items.len(), 21);
@@ -99,7 +101,6 @@ fn derived_toml_audits_to_holds() {
         assert_eq!(i["verdict"], "holds", "{}", i["id"]);
         assert_eq!(i["difference"], Value::Null);
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -333,5 +334,52 @@ fn terms_past_the_size_bound_end_with_an_error_naming_them() {
         );
         // Generous for a shared 2-core machine; measured well under it.
         assert!(started.elapsed().as_secs() < 60, "{args:?}");
+    }
+}
+
+/// Issue 22 item 4: SO-100 (rpy 1.57079 and −1.8, not multiples of π/2) with
+/// `--symbols none` ran for 286 s and printed millions of monomials full of
+/// constants k1…k12; its rotations are float coefficients now, and M, C, b
+/// and G come out with no named constant.
+#[test]
+fn so100_without_symbols_has_float_coefficients_and_no_constants() {
+    let v: Value = serde_json::from_str(&stdout(&[
+        "derive",
+        "tests/fixtures/erd/so100.urdf",
+        "--symbols",
+        "none",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(v["parameters"], serde_json::json!({}));
+    let terms = v["terms"].as_array().unwrap();
+    // 21 M, 36 C, 6 b, 6 G.
+    assert_eq!(terms.len(), 69);
+    let named = |t: &Value| {
+        let e = t["expr"].as_str().unwrap();
+        e.split(|c: char| !c.is_alphanumeric()).any(|w| {
+            w.starts_with('k') && w.len() > 1 && w[1..].bytes().all(|b| b.is_ascii_digit())
+        })
+    };
+    assert!(!terms.iter().any(named));
+    // A float coefficient prints in exponent form.
+    assert!(
+        terms[0]["expr"].as_str().unwrap().contains("e-3"),
+        "{}",
+        terms[0]["expr"]
+    );
+    assert!(v["stats"]["seconds"].as_f64().unwrap() > 0.0);
+}
+
+/// Issue 22 item 5: the UR3's derived equations audit to `holds`, and
+/// `--states` sets the work (20 states here).
+#[test]
+fn ur3_derived_equations_audit_to_holds() {
+    let v = audit_derived("tests/fixtures/erd/ur3.urdf", "20");
+    assert_eq!(v["states"], 20);
+    let items = v["items"].as_array().unwrap();
+    assert_eq!(items.len(), 69);
+    for i in items {
+        assert_eq!(i["verdict"], "holds", "{}", i["id"]);
     }
 }

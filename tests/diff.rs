@@ -363,3 +363,61 @@ fn map_takes_a_rule_refuses_empty_or_unused_pairs_and_carries_the_tip_only_when_
         assert!(err.contains(culprit), "{args:?}: {err}");
     }
 }
+
+/// A robot moved and turned as a whole (here the first joint's origin: what
+/// the first joint carries is rigidly the base's) is one divergence, the
+/// base's, and the bodies below compare in its frame (issue 22, item 8):
+/// before, each of the four bodies repeated it as its pose, centre of mass,
+/// inertia and pose at q.
+#[test]
+fn a_base_offset_is_reported_once_as_the_base_s() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut moved = TestArm::new();
+    moved.parts[0].xyz = [0.1, 0.05, 0.3];
+    moved.parts[0].rpy[0] += 0.3;
+    let (pa, pb) = (dir.path().join("a.urdf"), dir.path().join("b.urdf"));
+    std::fs::write(&pa, TestArm::new().urdf()).unwrap();
+    std::fs::write(&pb, moved.urdf()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .arg("diff")
+        .arg(&pa)
+        .arg(&pb)
+        .args(["--states", "5", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let listed: Vec<(&str, &str)> = v["divergences"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| (d["body"].as_str().unwrap(), d["quantity"].as_str().unwrap()))
+        .collect();
+    assert_eq!(listed, [("base", "pose")], "{v:#}");
+    assert_eq!(v["first_divergence"]["body"], "base");
+    assert_eq!(v["base"]["differs"], true);
+    // The base's offset is B's first body against A's: a turn of 0.3 rad
+    // (the roll added; 1e-12 for rounding) and the origin's shift.
+    let q = &v["base"]["b"]["quaternion_wxyz"];
+    let w = q[0].as_f64().unwrap();
+    assert!((2.0 * w.abs().acos() - 0.3).abs() < 1e-12, "{q}");
+    // M and b do not see where the robot stands; G does, as it is turned
+    // against gravity.
+    assert!(v["terms"]["M"]["max_rel"].as_f64().unwrap() < 1e-12);
+    assert!(v["terms"]["b"]["max_rel"].as_f64().unwrap() < 1e-12);
+    assert!(v["terms"]["G"]["max_rel"].as_f64().unwrap() > 1e-3);
+    // The text says so once.
+    let text = std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .arg("diff")
+        .arg(&pa)
+        .arg(&pb)
+        .args(["--states", "5"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert_eq!(text.matches("differs").count(), 1, "{text}");
+    assert!(
+        text.contains("first divergence: base (the bodies below are compared in its frame) 'base': pose differs"),
+        "{text}"
+    );
+}

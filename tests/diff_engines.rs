@@ -126,11 +126,21 @@ mod engines {
                 "{body}"
             );
         }
-        // The empty root squeezed out takes the pedestal mount's origin with it.
+        // The empty root squeezed out takes the pedestal mount's origin with
+        // it: the base's offset, reported once as the base's, and the bodies
+        // below compared in its frame show no pose of their own.
         let rotated = run("test_rotated_inertials.urdf", 1e-5, read);
         assert_eq!(
-            cause_of(&rotated, "link_a", "pose"),
+            cause_of(&rotated, "world_base", "pose"),
             Some(Cause::FixedJointMerge)
+        );
+        assert!(
+            rotated
+                .divergences
+                .iter()
+                .all(|d| d.body == "world_base" || !d.quantity.starts_with("pose")),
+            "{:?}",
+            rotated.divergences
         );
         // The paper's arm has no rotated inertials: only the damping differs.
         let spherical = run("spherical_arm.urdf", 1e-5, read);

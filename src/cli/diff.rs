@@ -78,8 +78,15 @@ fn table(r: &DiffReport) -> String {
         t += "bodies and joints agree; the terms differ\n";
     }
     for (k, d) in r.divergences.iter().enumerate() {
+        // The base's divergence comes first; the bodies below are then
+        // compared in B's base frame.
+        let what = if k == 0 && r.base.differs {
+            "base (the bodies below are compared in its frame)"
+        } else {
+            "body"
+        };
         t += &format!(
-            "{} body '{}': {} differs, likely cause {}\n  A: {}\n  B: {}\n",
+            "{} {what} '{}': {} differs, likely cause {}\n  A: {}\n  B: {}\n",
             if k == 0 { "first divergence:" } else { "then:" },
             d.body,
             d.quantity,

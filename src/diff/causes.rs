@@ -234,8 +234,8 @@ fn edits(
 }
 
 /// Whether `cause`, applied to A at chain body `i` (B's index `order[i]`),
-/// makes `quantity` of that body (or its joint) agree with B without making
-/// any other of its quantities part.
+/// makes `quantity` of the divergence at `name` (that body, its joint, or
+/// the base) agree with B without making any other of its quantities part.
 #[allow(clippy::too_many_arguments)]
 pub fn reproduces(
     cause: Cause,
@@ -243,12 +243,11 @@ pub fn reproduces(
     reading_a: &Reading,
     b: &Reading,
     order: &[usize],
-    (i, quantity): (usize, &str),
+    (i, name, quantity): (usize, &str, &str),
     states: &States,
     map: &NameMap,
     tol: f64,
 ) -> Result<bool, DiffError> {
-    let name = &reading_a.bodies[i].name;
     let differing_at_i = |r: &Reading| -> Result<Vec<&'static str>, DiffError> {
         let report = compare(r, b, map, tol)?;
         Ok(report

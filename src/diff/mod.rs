@@ -120,6 +120,8 @@ pub struct StateTerms {
 pub struct Reading {
     /// Which reader read which file, e.g. `armcheck:ur5.urdf`.
     pub source: String,
+    /// The fixed body the chain hangs from (the root link; MuJoCo's `world`).
+    pub base: String,
     /// Moving bodies in chain order.
     pub bodies: Vec<BodyReading>,
     /// Chain joints in chain order (joint i carries body i).
@@ -128,6 +130,40 @@ pub struct Reading {
     pub poses: Vec<Vec<Isometry3<f64>>>,
     /// Terms at each sampled state.
     pub terms: Vec<StateTerms>,
+}
+
+impl Reading {
+    /// The same reading with every pose, centre of mass, inertia and axis
+    /// carried by `x` (world′ = x · world); the terms are unchanged.
+    pub fn in_frame(&self, x: &Isometry3<f64>) -> Reading {
+        let r = x.rotation.to_rotation_matrix();
+        Reading {
+            bodies: self
+                .bodies
+                .iter()
+                .map(|b| BodyReading {
+                    pose: x * b.pose,
+                    com: x * b.com,
+                    inertia: r * b.inertia * r.transpose(),
+                    ..b.clone()
+                })
+                .collect(),
+            joints: self
+                .joints
+                .iter()
+                .map(|j| JointReading {
+                    axis: r * j.axis,
+                    ..j.clone()
+                })
+                .collect(),
+            poses: self
+                .poses
+                .iter()
+                .map(|at| at.iter().map(|p| x * p).collect())
+                .collect(),
+            ..self.clone()
+        }
+    }
 }
 
 /// The sampled states: q in each joint's range (±π where unlimited), q̇ in ±1.
@@ -313,6 +349,7 @@ pub fn read_urdf(
     }
     Ok(Reading {
         source: format!("armcheck:{}", model.source),
+        base: model.bodies[0].name.clone(),
         bodies,
         joints,
         poses: sampled,
@@ -392,6 +429,12 @@ pub struct DiffReport {
     pub b: String,
     /// No quantity and no term differs beyond the tolerance.
     pub agree: bool,
+    /// B's base (the frame the chain hangs from) in A's: where B's first
+    /// body sits relative to A's, at q = 0. When it differs it is one
+    /// divergence, the base's, and B's bodies and joints are compared in
+    /// its frame, so that an offset of the whole robot is not repeated at
+    /// every body below.
+    pub base: Quantity,
     /// The first body where they part.
     pub first_divergence: Option<Divergence>,
     /// Every body and quantity where they part, chain order (the first is `first_divergence`).
@@ -645,18 +688,51 @@ fn differing(bodies: &[Compared], joints: &[Compared]) -> Vec<Divergence> {
 /// Compares two readings without looking for causes.
 pub fn compare(a: &Reading, b: &Reading, map: &NameMap, tol: f64) -> Result<DiffReport, DiffError> {
     let order = matching(a, b, map)?;
-    let bodies = compare_bodies(a, b, &order, tol);
-    let joints = compare_joints(a, b, &order, tol);
+    // B's base in A's frame, from the first body (a rigid offset of
+    // everything the first joint carries is the base's).
+    let offset = match (a.bodies.first(), order.first()) {
+        (Some(first), Some(&k)) => b.bodies[k].pose * first.pose.inverse(),
+        _ => Isometry3::identity(),
+    };
+    let identity = Isometry3::identity();
+    let base = quantity(
+        "pose",
+        pose_json(&identity),
+        pose_json(&offset),
+        pose_gap(&identity, &offset),
+        tol,
+    );
+    let in_base;
+    let b_frame = if base.differs {
+        in_base = b.in_frame(&offset.inverse());
+        &in_base
+    } else {
+        b
+    };
+    let bodies = compare_bodies(a, b_frame, &order, tol);
+    let joints = compare_joints(a, b_frame, &order, tol);
     let terms = compare_terms(a, b, &order);
     let term_tol = tol;
     let terms_agree = [terms.m.max_rel, terms.g.max_rel, terms.b.max_rel]
         .iter()
         .all(|r| *r <= term_tol);
-    let divergences = differing(&bodies, &joints);
+    let base_divergence = base.differs.then(|| Divergence {
+        body: a.base.clone(),
+        quantity: base.quantity,
+        cause: Cause::Unknown,
+        a: base.a.clone(),
+        b: base.b.clone(),
+        tried: Vec::new(),
+    });
+    let divergences: Vec<Divergence> = base_divergence
+        .into_iter()
+        .chain(differing(&bodies, &joints))
+        .collect();
     Ok(DiffReport {
         a: a.source.clone(),
         b: b.source.clone(),
         agree: divergences.is_empty() && terms_agree,
+        base,
         first_divergence: divergences.first().cloned(),
         divergences,
         bodies,
@@ -690,13 +766,15 @@ pub fn diff(
     let mut report = compare(&reading_a, b, map, tol)?;
     let order = matching(&reading_a, b, map)?;
     for d in &mut report.divergences {
+        // The base's divergence is tried at the first body, whose edits
+        // include the base's fixed links.
         let index = reading_a
             .bodies
             .iter()
             .position(|x| x.name == d.body)
             .unwrap_or(0);
         for cause in Cause::candidates(d.quantity) {
-            let target = (index, d.quantity);
+            let target = (index, d.body.as_str(), d.quantity);
             let reproduces =
                 causes::reproduces(*cause, a, &reading_a, b, &order, target, states, map, tol)?;
             d.tried.push((*cause, reproduces));

@@ -145,6 +145,7 @@ fn read_compiled(
     }
     Ok(Reading {
         source,
+        base: "world".to_string(),
         bodies,
         joints,
         poses,

@@ -835,3 +835,47 @@ fn an_unreadable_shape_skips_the_geometric_checks() {
         ]
     );
 }
+
+/// Two slips that fit alike get no single cause (issue 22, item 12): a
+/// 0.3 × 0.1 × 0.1 m aluminium box 0.0816 m out along y (m d² = 4A, with
+/// A = m (b² + c²)/12 its smallest moment, so that about the link origin it
+/// has diag(5A, 5A, 9A)) declared as diag(5A, 2.8A, 7A). About the origin
+/// fits within a factor 1.79, ixx a power of ten off within 2.0, the axes
+/// permuted within 2.8: the best beats the next by less than
+/// CAUSE_MARGIN (2), so `armcheck lint` says "ambiguous: A or B".
+#[test]
+fn two_slips_that_fit_alike_are_ambiguous() {
+    let (a, b) = (0.3, 0.1);
+    let m = DENSITY * a * b * b;
+    let small = m * (b * b + b * b) / 12.0;
+    let d = (4.0 * small / m).sqrt();
+    let [xx, yy, zz] = [5.0 * small, 2.8 * small, 7.0 * small];
+    let link = format!(
+        "<inertial><origin xyz=\"0 {d} 0\"/><mass value=\"{m}\"/><inertia ixx=\"{xx}\" ixy=\"0\" ixz=\"0\" iyy=\"{yy}\" iyz=\"0\" izz=\"{zz}\"/></inertial>{}",
+        collision(
+            &format!("xyz=\"0 {d} 0\""),
+            &format!("<box size=\"{a} {b} {b}\"/>")
+        )
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ambiguous.urdf");
+    std::fs::write(&path, one_link(&link, GOOD_JOINT)).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args(["lint", path.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let findings = v["findings"].as_array().unwrap();
+    assert_eq!(findings.len(), 1, "{v:#}");
+    let f = &findings[0];
+    assert_eq!(f["code"], "inertia.ambiguous", "{f:#}");
+    let message = f["message"].as_str().unwrap();
+    for part in [
+        "ambiguous: it matches the geometry's inertia about the link origin",
+        " or with ixx times 1e-1 it matches the geometry",
+        "fit factors 1.786 and 2",
+        "2 times its own or more",
+    ] {
+        assert!(message.contains(part), "'{part}' not in: {message}");
+    }
+}

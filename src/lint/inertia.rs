@@ -8,6 +8,11 @@ use nalgebra::{Matrix3, Vector3};
 pub const PASS_FACTOR: f64 = 3.0;
 /// Beyond this factor a mismatch is an error, up to it a warning.
 pub const ERROR_FACTOR: f64 = 10.0;
+/// A slip is named alone only when the next candidate's fit factor is at
+/// least this many times its own: within it, the hollow against solid
+/// uncertainty of the geometry (about 2×, see [`PASS_FACTOR`]) could swap
+/// them, and the diagnosis is "ambiguous: A or B".
+pub const CAUSE_MARGIN: f64 = 2.0;
 
 /// Units an inertia is often typed in, and the factor that turns them into kg·m².
 pub const INERTIA_UNITS: [(&str, f64); 4] = [
@@ -111,6 +116,13 @@ pub enum Slip {
     },
     /// An identity-like tensor unrelated to the geometry.
     Placeholder,
+    /// Two slips fit within [`CAUSE_MARGIN`] of each other.
+    Ambiguous {
+        /// The closer fit, and its factor.
+        best: Box<(Slip, f64)>,
+        /// The next, and its factor.
+        next: Box<(Slip, f64)>,
+    },
     /// None of the above.
     Unexplained,
 }
@@ -132,34 +144,37 @@ impl Case<'_> {
         self.rotation * declared_frame * self.rotation.transpose()
     }
 
-    fn fits(&self, declared_frame: &Matrix3<f64>) -> bool {
-        Agreement::of(&self.in_link(declared_frame), self.reference).passes()
-    }
-
-    /// The slips in the order they are tested; the first that explains the difference wins.
-    pub fn diagnose(&self) -> Slip {
+    /// Every slip that explains the difference (fit factor within
+    /// [`PASS_FACTOR`]), with its factor, in the order they are tested.
+    pub fn candidates(&self) -> Vec<(Slip, f64)> {
+        let mut found = Vec::new();
         let declared = self.in_link(self.declared);
-        if Agreement::of(&declared, self.about_origin).passes() {
-            return Slip::AboutOrigin;
+        let origin = Agreement::of(&declared, self.about_origin).factor();
+        if origin <= PASS_FACTOR {
+            found.push((Slip::AboutOrigin, origin));
         }
-        let permuted = PERMUTATIONS.iter().find(|order| {
-            let p = Matrix3::from_fn(|i, j| self.declared[(order[i], order[j])]);
-            self.fits(&p)
-        });
-        let moments_agree = Agreement::of(&declared, self.reference).moments <= PASS_FACTOR;
+        let permuted = PERMUTATIONS
+            .iter()
+            .map(|order| {
+                let p = Matrix3::from_fn(|i, j| self.declared[(order[i], order[j])]);
+                (*order, self.fit(&p))
+            })
+            .filter(|(_, f)| *f <= PASS_FACTOR)
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let moments = Agreement::of(&declared, self.reference).moments;
         match permuted {
-            None if moments_agree => return Slip::RotationDropped,
-            Some(order) => return Slip::AxesPermuted { order: *order },
+            Some((order, f)) => found.push((Slip::AxesPermuted { order }, f)),
+            // A turn that no axis order explains.
+            None if moments <= PASS_FACTOR => found.push((Slip::RotationDropped, moments)),
             None => {}
         }
-        if let Some((unit, scale)) = INERTIA_UNITS
+        if let Some((unit, scale, f)) = INERTIA_UNITS
             .iter()
-            .find(|(_, s)| self.fits(&(self.declared * *s)))
+            .map(|(unit, scale)| (*unit, *scale, self.fit(&(self.declared * *scale))))
+            .filter(|(_, _, f)| *f <= PASS_FACTOR)
+            .min_by(|a, b| a.2.total_cmp(&b.2))
         {
-            return Slip::Units {
-                unit,
-                scale: *scale,
-            };
+            found.push((Slip::Units { unit, scale }, f));
         }
         let mut best: Option<(f64, &'static str, f64)> = None;
         for (entry, i, j) in ENTRIES {
@@ -171,20 +186,48 @@ impl Case<'_> {
                 if fixed == *self.declared || principal_moments(&fixed)[0] <= 0.0 {
                     continue;
                 }
-                let f = Agreement::of(&self.in_link(&fixed), self.reference).factor();
+                let f = self.fit(&fixed);
                 if f <= PASS_FACTOR && best.is_none_or(|(b, _, _)| f < b) {
                     best = Some((f, entry, correction));
                 }
             }
         }
-        if let Some((_, entry, correction)) = best {
-            return Slip::Entry { entry, correction };
+        if let Some((f, entry, correction)) = best {
+            found.push((Slip::Entry { entry, correction }, f));
         }
-        if identity_like(self.declared) {
-            return Slip::Placeholder;
-        }
-        Slip::Unexplained
+        found
     }
+
+    /// The slip that explains the difference: the candidate with the
+    /// closest fit, when the next one's factor is at least [`CAUSE_MARGIN`]
+    /// times its own; otherwise [`Slip::Ambiguous`] naming both. With no candidate, an
+    /// identity-like tensor is a placeholder, anything else unexplained.
+    pub fn diagnose(&self) -> Slip {
+        let mut found = self.candidates();
+        found.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut found = found.into_iter();
+        match (found.next(), found.next()) {
+            (Some(best), Some(next)) if clearly_closer(best.1, next.1) => best.0,
+            (Some(best), Some(next)) => Slip::Ambiguous {
+                best: Box::new(best),
+                next: Box::new(next),
+            },
+            (Some(best), None) => best.0,
+            (None, _) if identity_like(self.declared) => Slip::Placeholder,
+            (None, _) => Slip::Unexplained,
+        }
+    }
+
+    /// The fit factor of a declared-frame tensor against the geometry.
+    fn fit(&self, declared_frame: &Matrix3<f64>) -> f64 {
+        Agreement::of(&self.in_link(declared_frame), self.reference).factor()
+    }
+}
+
+/// Whether a fit factor `best` (≥ 1) beats `next` by [`CAUSE_MARGIN`]:
+/// `next` is at least that many times the factor of `best`.
+fn clearly_closer(best: f64, next: f64) -> bool {
+    next >= CAUSE_MARGIN * best
 }
 
 /// The five axis orders other than the identity.

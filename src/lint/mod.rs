@@ -48,7 +48,7 @@ use crate::number::sig;
 
 use document::{RawInertial, RawLink, RawRobot};
 use geometry::{GeometryProblem, GeometryProps, MeshCache, MeshPaths, MeshRemark};
-use inertia::{Agreement, Case, ERROR_FACTOR, PASS_FACTOR, Slip};
+use inertia::{Agreement, CAUSE_MARGIN, Case, ERROR_FACTOR, PASS_FACTOR, Slip};
 
 /// Default plausible density range (kg/m³): from foams and plastics to tungsten.
 pub const DEFAULT_DENSITY: (f64, f64) = (100.0, 25_000.0);
@@ -1148,43 +1148,7 @@ impl Linter {
             reference: &reference,
             about_origin: &about_origin,
         };
-        let (code, why) = match case.diagnose() {
-            Slip::AboutOrigin => (
-                "inertia.about-origin",
-                "it matches the geometry's inertia about the link origin: given about the origin instead of the centre of mass?".to_string(),
-            ),
-            Slip::RotationDropped => (
-                "inertia.rotation-dropped",
-                if declared.raw.rpy == Vector3::zeros() {
-                    "the principal moments match the geometry's but the axes differ: an <inertial><origin rpy> dropped?".to_string()
-                } else {
-                    "the principal moments match the geometry's but the axes differ: the <inertial><origin rpy> is wrong?".to_string()
-                },
-            ),
-            Slip::AxesPermuted { order } => (
-                "inertia.axes-permuted",
-                format!(
-                    "the diagonal matches the geometry's with the axes taken in the order {}: ixx, iyy, izz swapped?",
-                    order.map(|k| ["x", "y", "z"][k]).join("")
-                ),
-            ),
-            Slip::Units { unit, scale } => (
-                "inertia.units",
-                format!("times {scale:e} it matches the geometry: the inertia in {unit}?"),
-            ),
-            Slip::Entry { entry, correction } => (
-                "inertia.entry-power-of-ten",
-                format!("with {entry} times {correction:e} it matches the geometry: a slipped decimal point in {entry}?"),
-            ),
-            Slip::Placeholder => (
-                "inertia.placeholder",
-                "an identity-like tensor unrelated to the link's size: a placeholder?".to_string(),
-            ),
-            Slip::Unexplained => (
-                "inertia.mismatch",
-                "no common slip explains it: check the CAD export".to_string(),
-            ),
-        };
+        let (code, why) = slip_text(&case.diagnose(), declared);
         let expected = rotation.transpose() * reference * rotation;
         let mut f = Finding::new(
             code,
@@ -1219,6 +1183,61 @@ impl Linter {
             summary,
             links: self.links,
             edits: self.edits,
+        }
+    }
+}
+
+/// The finding code and the reason for a slip; an ambiguous one names both
+/// candidates and their fits.
+fn slip_text(slip: &Slip, declared: &Declared) -> (&'static str, String) {
+    match slip {
+        Slip::AboutOrigin => (
+            "inertia.about-origin",
+            "it matches the geometry's inertia about the link origin: given about the origin instead of the centre of mass?".to_string(),
+        ),
+        Slip::RotationDropped => (
+            "inertia.rotation-dropped",
+            if declared.raw.rpy == Vector3::zeros() {
+                "the principal moments match the geometry's but the axes differ: an <inertial><origin rpy> dropped?".to_string()
+            } else {
+                "the principal moments match the geometry's but the axes differ: the <inertial><origin rpy> is wrong?".to_string()
+            },
+        ),
+        &Slip::AxesPermuted { order } => (
+            "inertia.axes-permuted",
+            format!(
+                "the diagonal matches the geometry's with the axes taken in the order {}: ixx, iyy, izz swapped?",
+                order.map(|k| ["x", "y", "z"][k]).join("")
+            ),
+        ),
+        &Slip::Units { unit, scale } => (
+            "inertia.units",
+            format!("times {scale:e} it matches the geometry: the inertia in {unit}?"),
+        ),
+        &Slip::Entry { entry, correction } => (
+            "inertia.entry-power-of-ten",
+            format!("with {entry} times {correction:e} it matches the geometry: a slipped decimal point in {entry}?"),
+        ),
+        Slip::Placeholder => (
+            "inertia.placeholder",
+            "an identity-like tensor unrelated to the link's size: a placeholder?".to_string(),
+        ),
+        Slip::Unexplained => (
+            "inertia.mismatch",
+            "no common slip explains it: check the CAD export".to_string(),
+        ),
+            Slip::Ambiguous { best, next } => {
+            let (_, first) = slip_text(&best.0, declared);
+            let (_, second) = slip_text(&next.0, declared);
+            (
+                "inertia.ambiguous",
+                format!(
+                    "ambiguous: {} or {second} (fit factors {} and {}: a single cause is named only when the next one's factor is {CAUSE_MARGIN} times its own or more)",
+                    first.trim_end_matches('?'),
+                    sig(best.1, 4),
+                    sig(next.1, 4)
+                ),
+            )
         }
     }
 }

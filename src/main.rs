@@ -918,7 +918,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
     }
     let runs = run_moves(&model, &setup, &plants, &controllers)?;
     let files = match staged {
-        Some(dir) => write_runs(dir, &setup, &runs)?,
+        Some(dir) => write_runs(dir, &model, &setup, &runs)?,
         None => Vec::new(),
     };
     let gains = Gains::of_controllers(&model, &setup, &controllers)?;
@@ -1056,6 +1056,9 @@ fn crosscheck_command(
                     "DOES NOT CONVERGE AT ORDER 1"
                 }
             );
+            if let Some(friction) = &m.friction {
+                t += &format!("  {friction}\n");
+            }
         }
         t
     })?;

@@ -200,3 +200,42 @@ fn an_empty_robot_says_it_has_no_links() {
     assert!(err.contains("no links"), "{err}");
     assert!(!err.contains("cycle"), "{err}");
 }
+
+/// TALOS's gripper joints each carry a `<mimic>`: `info` lists them in one
+/// warning, not one line a joint (issue 22, item 3).
+#[test]
+fn mimic_joints_are_warned_about_once() {
+    let out = armcheck(&[
+        "info",
+        "tests/fixtures/erd/talos_full_v2.urdf",
+        "--tip",
+        "arm_left_7_link",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().filter(|l| l.contains("<mimic>")).collect();
+    assert_eq!(lines.len(), 1, "{text}");
+    // Six joints of each gripper mimic its driving joint.
+    assert!(
+        lines[0].contains("<mimic> ignored on 12 joints: 'gripper_left_inner_double_joint', "),
+        "{}",
+        lines[0]
+    );
+    let v = json(
+        &[
+            "info",
+            "tests/fixtures/erd/talos_full_v2.urdf",
+            "--tip",
+            "arm_left_7_link",
+            "--json",
+        ],
+        0,
+    );
+    let mimic = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| w.as_str().unwrap().contains("<mimic>"))
+        .count();
+    assert_eq!(mimic, 1, "{v}");
+}

@@ -40,6 +40,18 @@ fn the_figure_draws_each_engine_and_floors_exact_zeros() {
     assert_eq!(path, dir.path().join("figs").join(GAP_FIGURE));
     let svg = std::fs::read_to_string(&path).unwrap();
     assert!(svg.contains(&format!("Rapier, dt = {dt:.3e} s")), "legend");
+    // The title names the file, not its path, so that it fits the figure
+    // (issue 22, item 9); ω rounded as the text prints it.
+    assert!(
+        svg.contains(
+            "planar_2link.urdf: closed-loop gap to the analytic plant (LQR, ω = 10.0 rad/s)"
+        ),
+        "title"
+    );
+    assert!(
+        !svg.contains(env!("CARGO_MANIFEST_DIR")),
+        "the path in the title"
+    );
     assert!(
         svg.contains(&format!("below {GAP_FLOOR:e} drawn at it")),
         "axis"

@@ -86,12 +86,17 @@ fn short_move(model: &ArmModel) -> (String, String) {
 
 /// Arms whose PID run is not required to settle, and why.
 ///
-/// The 48-joint random chain: the per-joint PID tunes each joint alone with
-/// M_ii, and the coupled chain's slowest stiffness modes (eigenvalues of
-/// M⁻¹ Kp) are far below ω² = 100 /s², so that after the default 3 s the
-/// joints are still up to 22 % of the step from the goal (3 % after 10 s;
-/// its LQR, which prices the coupling through R = M⁻², settles in 0.04 s).
-/// A PID that decouples the chain is not a per-joint PID; this stays open.
+/// The 48-joint random chain: a per-joint PID tunes each joint alone, and no
+/// diagonal choice of the joints' inertias m_i serves this chain, whose
+/// D^{-1/2} M D^{-1/2} (D = diag M at its goal) has a condition number of
+/// 2.3e4 (numbers from its closed-loop matrix at ω = 10, ζ = 0.8, ratio 10):
+/// m_i = M_ii leaves the slowest mode decaying at 0.13 /s (22 % of the step
+/// left after 3 s) with the fastest pole at 2.9e4 /s; the row sums
+/// Σ_j |M_ij| lift the slowest to 1.2 /s but the fastest to 3.2e5 /s
+/// (dt 1.6e-6 s, 1.9e6 steps a run); the apparent inertias 1/(M⁻¹)_ii put
+/// it at 48 /s but the integral then destabilises the slowest mode. Its LQR,
+/// which prices the coupling through R = M⁻², settles in 0.04 s. What is
+/// needed is a PID that decouples the chain through M(goal); that stays open.
 const PID_DOES_NOT_SETTLE: &[&str] = &["urdf/chain48.urdf"];
 
 /// Every moving joint of every run settles within the run.
@@ -159,39 +164,21 @@ fn simulate_with_defaults(arm: &str, tip: Option<&str>) -> Result<Value, String>
     Ok(v)
 }
 
-/// TIAGo does not load today: its `base_antenna_left_link` (1e-6 kg, fixed
-/// to the base) has a principal moment of −3.5e-8 kg·m², which the loader
-/// refuses before merging it into the base (issue 22 item 6, fixed in the
-/// loader's branch). The test skips an arm only for that refusal, and runs
-/// it as soon as it loads.
-const KNOWN_LOAD_FAILURES: &[(&str, &str)] = &[(
-    "tests/fixtures/erd/tiago.urdf",
-    "link 'base_antenna_left_link': inertia not positive definite",
-)];
-
-/// Runs every arm of `arms`, skipping only the known load failures.
+/// Runs every arm of `arms`; each must load, settle and say how.
 fn every_arm_settles(arms: Vec<(String, Option<&str>)>) {
     let mut ran = Vec::new();
     for (arm, tip) in &arms {
-        match simulate_with_defaults(arm, *tip) {
-            Ok(v) => ran.push(format!(
-                "{arm}: ω {} rad/s, dt {:.3e} s ({} pole {:.3e} /s)",
-                v["weights"]["omega"],
-                v["dt"].as_f64().unwrap(),
-                v["step"]["controller"],
-                v["step"]["fastest_pole"].as_f64().unwrap()
-            )),
-            Err(e) => {
-                let known = KNOWN_LOAD_FAILURES
-                    .iter()
-                    .any(|(a, why)| a == arm && e.contains(why));
-                assert!(known, "{arm} does not load: {e}");
-                println!("skipped {arm}: {e}");
-            }
-        }
+        let v = simulate_with_defaults(arm, *tip).unwrap_or_else(|e| panic!("{arm}: {e}"));
+        ran.push(format!(
+            "{arm}: ω {} rad/s, dt {:.3e} s ({} pole {:.3e} /s)",
+            v["weights"]["omega"],
+            v["dt"].as_f64().unwrap(),
+            v["step"]["controller"],
+            v["step"]["fastest_pole"].as_f64().unwrap()
+        ));
     }
     println!("{}", ran.join("\n"));
-    assert!(!ran.is_empty());
+    assert_eq!(ran.len(), arms.len());
 }
 
 #[test]
@@ -373,4 +360,67 @@ fn the_default_csv_stride_keeps_a_move_within_its_budget() {
         bytes > 0 && bytes <= armcheck::scenario::CSV_BUDGET,
         "{bytes}"
     );
+}
+
+/// `simulate --out` writes a torque figure beside each response figure,
+/// and a prismatic joint gets metres (m, m/s, N) on axes of its own
+/// (issue 22, item 9): here a revolute shoulder carrying a prismatic slide.
+#[test]
+fn simulate_writes_the_torque_figure_and_puts_prismatic_joints_on_their_own_axes() {
+    const SLIDER: &str = r#"<robot name="slider">
+  <link name="base"/>
+  <link name="arm"><inertial><origin xyz="0 0 0.2"/><mass value="2"/><inertia ixx="0.03" iyy="0.03" izz="0.004" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="slide"><inertial><origin xyz="0.1 0 0"/><mass value="1"/><inertia ixx="0.002" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+  <joint name="extend" type="prismatic"><parent link="arm"/><child link="slide"/><origin xyz="0 0 0.4"/><axis xyz="1 0 0"/><limit lower="0" upper="0.3" effort="50" velocity="1"/></joint>
+</robot>
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("slider.urdf");
+    std::fs::write(&urdf, SLIDER).unwrap();
+    let out = dir.path().join("run");
+    let v = json(&[
+        "simulate",
+        urdf.to_str().unwrap(),
+        "--from",
+        "0,0.1",
+        "--to",
+        "0.2,0.15",
+        "--duration",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let files: Vec<String> = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect();
+    for controller in ["lqr", "pid"] {
+        let response =
+            std::fs::read_to_string(out.join(format!("{controller}_response.svg"))).unwrap();
+        let torques =
+            std::fs::read_to_string(out.join(format!("{controller}_torques.svg"))).unwrap();
+        assert!(
+            files
+                .iter()
+                .any(|f| f.ends_with(&format!("{controller}_torques.svg"))),
+            "{files:?}"
+        );
+        for axis in [
+            "joint angle θ (rad)",
+            "joint position d (m)",
+            "joint velocity θ̇ (rad/s)",
+            "joint velocity ḋ (m/s)",
+        ] {
+            assert!(response.contains(axis), "{controller}: no axis '{axis}'");
+        }
+        for axis in ["joint torque τ (N·m)", "joint force f (N)"] {
+            assert!(torques.contains(axis), "{controller}: no axis '{axis}'");
+        }
+        // The legend names the slide d2 and f2.
+        assert!(response.contains("d2 analytic") && torques.contains("f2 rapier"));
+    }
 }

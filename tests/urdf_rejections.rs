@@ -337,7 +337,7 @@ fn meshes_transmissions_gazebo_mimic_and_massless_fixed_links_load_with_warnings
     assert!(warned("<transmission>"), "{:?}", model.warnings);
     assert!(warned("<gazebo>"), "{:?}", model.warnings);
     assert!(
-        warned("joint 'j2': <mimic> ignored"),
+        warned("<mimic> ignored on 1 joint: 'j2'"),
         "{:?}",
         model.warnings
     );

@@ -53,6 +53,7 @@ impl MujocoCompiler {
         armcheck::engine::mujoco::MujocoOptions {
             compiler: self.mujoco_compiler.clone(),
             integrator,
+            ..Default::default()
         }
     }
 }

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 
 use super::{CrosscheckReport, TrajectoryAgreement};
 use crate::sim::output::write_atomic;
-use crate::sim::plot::PlotError;
+use crate::sim::plot::{PlotError, title_size};
 
 /// Gaps below this (rad or m) are drawn at it: below the rounding of an
 /// angle of order 1 in f64 (ε ≈ 2.2e-16), so no real gap is hidden.
@@ -83,9 +83,13 @@ pub fn write_gap_figure(dir: &Path, report: &CrosscheckReport) -> Result<PathBuf
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
     let g1 = points().map(|p| p.1).fold(GAP_FLOOR, f64::max) * 10.0;
+    // The file's name, not its path: the title must fit the figure.
+    let name = Path::new(&report.urdf)
+        .file_name()
+        .map_or(report.urdf.as_str(), |n| n.to_str().unwrap_or(&report.urdf));
     let title = format!(
-        "{}: closed-loop gap to the analytic plant (LQR, ω = {} rad/s)",
-        report.urdf, report.trajectory.omega
+        "{name}: closed-loop gap to the analytic plant (LQR, ω = {:.1} rad/s)",
+        report.trajectory.omega
     );
     let mut svg = String::new();
     draw(&mut svg, &title, &curves, t1, g1).map_err(|e| PlotError::Draw {
@@ -109,7 +113,7 @@ fn draw(
     let root = SVGBackend::with_string(svg, (1000, 700)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
+        .caption(title, ("sans-serif", title_size(title).min(20.0)))
         .margin(20)
         .x_label_area_size(50)
         .y_label_area_size(80)

@@ -7,6 +7,7 @@
 //! two models are apart.
 
 pub mod convergence;
+pub mod friction;
 pub mod gap_figure;
 
 use nalgebra::{DMatrix, DVector};
@@ -234,9 +235,11 @@ pub const MAX_RAPIER_FLOOR: f64 = 1e-3;
 /// The accuracy floor of Rapier's terms: κ²·ε, at most [`MAX_RAPIER_FLOOR`], with κ the largest ratio of
 /// principal moments of a moving link. Rapier stores inverse principal
 /// inertias, turns them into world axes and inverts that tensor by cofactors
-/// every step, which loses κ²·ε (measured: M off by 9e-6 relative on the
-/// paper's arm, whose rods have κ ≈ 5e6; 7.5e-14 once their polar moment is
-/// 1e-5). On well-conditioned links the floor is far below 1e-9.
+/// every step, which can lose up to κ²·ε: 4.9e-3 on the paper's arm, whose
+/// rods have κ ≈ 4.7e6, so that the cap is the tolerance in use there
+/// (Rapier's measured errors on that arm are 3.4e-6 on M and 2.9e-5 on q̈,
+/// `tests/crosscheck_floors.rs`). On well-conditioned links the floor is far
+/// below 1e-9.
 pub fn rapier_floor(model: &ArmModel) -> f64 {
     let kappa = model.bodies[1..]
         .iter()
@@ -324,6 +327,10 @@ pub struct TrajectoryAgreement {
     /// Whether the order lies within 0.2 of the plant's expected one (Rapier: 1),
     /// or the gap stays at rounding level where none is expected.
     pub converges: bool,
+    /// MuJoCo's plant on an arm with `<dynamics friction>`: the study above
+    /// runs without it (as the analytic plant), and this is what it does.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<friction::FrictionEffect>,
     /// At the smallest dt: (t, max over joints of |q_plant − q_analytic|) at
     /// every sample, for the gap figure (not in the JSON).
     #[serde(skip)]
@@ -376,9 +383,16 @@ pub fn compare_plant_of(
     let study = ConvergenceMove::new(model)?;
     #[allow(unused_mut)]
     let mut setup = study.setup.clone();
+    // MuJoCo's Coulomb friction, which the analytic plant lacks, is left
+    // out of the study and measured on its own (module `friction`).
+    #[cfg(feature = "mujoco")]
+    let friction_apart = matches!(plant, PlantKind::Mujoco(_))
+        && options.mujoco.friction
+        && !friction::frictional_joints(plant_model).is_empty();
     #[cfg(feature = "mujoco")]
     {
         setup.mujoco = options.mujoco.clone();
+        setup.mujoco.friction &= !friction_apart;
     }
     let design = &study.design;
     let u_eq = design.linearization.u_eq.clone();
@@ -420,6 +434,26 @@ pub fn compare_plant_of(
         Some(p) => (p - 0.2..=p + 0.2).contains(&observed_order),
         None => errors.iter().all(|e| *e < ROUNDING_GAP),
     };
+    #[cfg(feature = "mujoco")]
+    let friction = friction_apart
+        .then(|| {
+            let setup = MoveSetup {
+                dt: steps[last],
+                ..setup.clone()
+            };
+            friction::friction_effect(
+                model,
+                plant_model,
+                plant,
+                &setup,
+                &design.lqr,
+                &u_eq,
+                errors[last],
+            )
+        })
+        .transpose()?;
+    #[cfg(not(feature = "mujoco"))]
+    let friction = None;
     Ok(TrajectoryAgreement {
         start: setup.start.iter().copied().collect(),
         goal: setup.goal.iter().copied().collect(),
@@ -432,6 +466,7 @@ pub fn compare_plant_of(
         max_joint_error: errors,
         converges,
         observed_order,
+        friction,
         gap,
     })
 }

@@ -326,6 +326,10 @@ pub struct MujocoOptions {
     pub compiler: Vec<(String, String)>,
     /// The plant's integrator.
     pub integrator: MujocoIntegrator,
+    /// Keep the URDF's `<dynamics friction>` as MuJoCo's `frictionloss`
+    /// (true by default, as MuJoCo reads the file); false compiles the arm
+    /// without it, the Coulomb-free physics of armcheck's own plants.
+    pub friction: bool,
 }
 
 impl Default for MujocoOptions {
@@ -333,6 +337,7 @@ impl Default for MujocoOptions {
         MujocoOptions {
             compiler: Vec::new(),
             integrator: MujocoIntegrator::Euler,
+            friction: true,
         }
     }
 }
@@ -381,6 +386,19 @@ pub fn mujoco_urdf(
     locks: &[(String, f64)],
     compiler: &[(String, String)],
 ) -> Result<String, MujocoError> {
+    mujoco_urdf_with(text, source, chain, locks, compiler, true)
+}
+
+/// [`mujoco_urdf`], with every joint's `<dynamics friction>` set to 0 unless
+/// `friction`.
+fn mujoco_urdf_with(
+    text: &str,
+    source: &str,
+    chain: &[String],
+    locks: &[(String, f64)],
+    compiler: &[(String, String)],
+    friction: bool,
+) -> Result<String, MujocoError> {
     let urdf = |message: String| MujocoError::Urdf {
         file: source.to_string(),
         message,
@@ -391,6 +409,9 @@ pub fn mujoco_urdf(
         link.collision.clear();
     }
     for joint in &mut robot.joints {
+        if !friction && let Some(dynamics) = joint.dynamics.as_mut() {
+            dynamics.friction = 0.0;
+        }
         let moving = matches!(
             joint.joint_type,
             urdf_rs::JointType::Revolute
@@ -564,12 +585,13 @@ impl MujocoArm {
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
         check_unchanged(model)?;
         let chain: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
-        let document = mujoco_urdf(
+        let document = mujoco_urdf_with(
             &model.description,
             &model.source,
             &chain,
             &model.locks,
             &options.compiler,
+            options.friction,
         )?;
         let mut arm = Self::compile(&document, &model.source, "armcheck.urdf")?;
         arm.locate(model.joints.iter().map(|j| (j.name.as_str(), j.kind)))?;

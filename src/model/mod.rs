@@ -375,6 +375,13 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
         places: HashMap::new(),
     };
     let mut counts: Vec<(&str, usize)> = Vec::new();
+    // The joint elements armcheck ignores, and the joints that have each:
+    // one warning per element kind (TALOS has 12 <mimic> joints).
+    let mut ignored_in_joints: [(&str, Vec<&str>); 3] = [
+        ("mimic", Vec::new()),
+        ("safety_controller", Vec::new()),
+        ("calibration", Vec::new()),
+    ];
     // (key, byte offset, whether a later element of the key replaces it)
     let mut offsets: Vec<(String, usize, bool)> = Vec::new();
     for child in root.children().filter(|n| n.is_element()) {
@@ -413,11 +420,9 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
             }
             "joint" => {
                 let name = child.attribute("name").unwrap_or("?");
-                for sub in ["mimic", "safety_controller", "calibration"] {
-                    if child.children().any(|n| n.has_tag_name(sub)) {
-                        facts
-                            .ignored
-                            .push(format!("joint '{name}': <{sub}> ignored"));
+                for (sub, joints) in &mut ignored_in_joints {
+                    if child.children().any(|n| n.has_tag_name(*sub)) {
+                        joints.push(name);
                     }
                 }
             }
@@ -426,6 +431,16 @@ fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
                 Some((_, n)) => *n += 1,
                 None => counts.push((other, 1)),
             },
+        }
+    }
+    for (sub, joints) in ignored_in_joints {
+        if !joints.is_empty() {
+            facts.ignored.push(format!(
+                "<{sub}> ignored on {} joint{}: '{}'",
+                joints.len(),
+                if joints.len() == 1 { "" } else { "s" },
+                joints.join("', '")
+            ));
         }
     }
     for (tag, n) in counts {

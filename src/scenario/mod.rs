@@ -17,9 +17,9 @@ use crate::control::{
 use crate::dynamics::{DynamicsError, ModelBuilder, RECURSIVE};
 use crate::engine::{EngineError, EngineOptions};
 use crate::metrics::{MetricsError, MetricsRecorder, RunMetrics};
-use crate::model::ArmModel;
+use crate::model::{ArmModel, JointKind};
 use crate::sim::output::{OutputDir, OutputError};
-use crate::sim::plot::{PlotError, Series, plot_response};
+use crate::sim::plot::{PlotError, Series, plot_joint_response, plot_joint_torques};
 use crate::sim::{
     AnalyticPlant, Controller, CsvError, Integrator, Plant, RapierPlant, SimError, State,
     Trajectory, run_into,
@@ -782,16 +782,23 @@ pub fn run_csvs(out: &OutputDir, runs: &[Run]) -> Result<Vec<String>, WriteError
     Ok(names)
 }
 
-/// Writes the runs' CSVs ([`run_csvs`]) and one response figure per
-/// controller (`CONTROLLER_response.svg`, every plant on it) into `out`, a
-/// staged folder; returns the files' final paths after moving them into
-/// place.
+/// Writes the runs' CSVs ([`run_csvs`]), and per controller a response
+/// figure (`CONTROLLER_response.svg`) and a torque figure
+/// (`CONTROLLER_torques.svg`), every plant on each and `model`'s prismatic
+/// joints on axes of their own (m, m/s, N), into `out`, a staged folder;
+/// returns the files' final paths after moving them into place.
 pub fn write_runs(
     out: OutputDir,
+    model: &ArmModel,
     setup: &MoveSetup,
     runs: &[Run],
 ) -> Result<Vec<std::path::PathBuf>, WriteError> {
     run_csvs(&out, runs)?;
+    let prismatic: Vec<bool> = model
+        .joints
+        .iter()
+        .map(|j| j.kind == JointKind::Prismatic)
+        .collect();
     let mut controllers: Vec<&str> = Vec::new();
     for r in runs {
         if !controllers.contains(&r.controller.as_str()) {
@@ -807,11 +814,19 @@ pub fn write_runs(
                 trajectory: &r.trajectory,
             })
             .collect();
-        plot_response(
+        let name = c.to_uppercase();
+        plot_joint_response(
             &out.file(&format!("{c}_response.svg")),
-            &format!("{} move", c.to_uppercase()),
+            &format!("{name} move"),
             &series,
             Some(setup.goal.as_slice()),
+            &prismatic,
+        )?;
+        plot_joint_torques(
+            &out.file(&format!("{c}_torques.svg")),
+            &format!("{name} torques"),
+            &series,
+            &prismatic,
         )?;
     }
     Ok(out.finish()?)

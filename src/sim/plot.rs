@@ -190,26 +190,43 @@ pub fn plot_response(
     series: &[Series],
     goal: Option<&[f64]>,
 ) -> Result<(), PlotError> {
-    let panels = [
-        Panel {
-            signal: Signal::Angle,
-            goal,
-        },
-        Panel {
-            signal: Signal::Velocity,
-            goal: None,
-        },
-    ];
-    plot_panels(path, title, series, &panels)
+    plot_joint_response(path, title, series, goal, &[])
+}
+
+/// [`plot_response`] for an arm whose joint `i` is prismatic where
+/// `prismatic[i]` (missing entries: revolute): the prismatic joints'
+/// positions (m) and velocities (m/s) get axes of their own, below the
+/// angles and the angular velocities.
+pub fn plot_joint_response(
+    path: &Path,
+    title: &str,
+    series: &[Series],
+    goal: Option<&[f64]>,
+    prismatic: &[bool],
+) -> Result<(), PlotError> {
+    plot_panels(
+        path,
+        title,
+        series,
+        &[(Signal::Angle, goal), (Signal::Velocity, None)],
+        prismatic,
+    )
 }
 
 /// Draws joint torques τ_i(t) (N·m) for every series into the SVG file `path`.
 pub fn plot_torques(path: &Path, title: &str, series: &[Series]) -> Result<(), PlotError> {
-    let panels = [Panel {
-        signal: Signal::Torque,
-        goal: None,
-    }];
-    plot_panels(path, title, series, &panels)
+    plot_joint_torques(path, title, series, &[])
+}
+
+/// [`plot_torques`] with the prismatic joints' forces (N) on an axis of
+/// their own (`prismatic` as in [`plot_joint_response`]).
+pub fn plot_joint_torques(
+    path: &Path,
+    title: &str,
+    series: &[Series],
+    prismatic: &[bool],
+) -> Result<(), PlotError> {
+    plot_panels(path, title, series, &[(Signal::Torque, None)], prismatic)
 }
 
 /// Most points drawn per curve; longer runs are thinned evenly, which keeps
@@ -242,28 +259,64 @@ impl Signal {
         }
     }
 
-    /// Legend symbol of `joint` (counted from 0): θ1, θ2, … or τ1, τ2, ….
-    fn symbol(self, joint: usize) -> String {
-        let letter = match self {
-            Signal::Angle | Signal::Velocity => "θ",
-            Signal::Torque => "τ",
+    /// Legend symbol of `joint` (counted from 0): θ1, θ2, … or τ1, τ2, …,
+    /// d and f for a prismatic joint.
+    fn symbol(self, joint: usize, linear: bool) -> String {
+        let letter = match (self, linear) {
+            (Signal::Angle | Signal::Velocity, false) => "θ",
+            (Signal::Angle | Signal::Velocity, true) => "d",
+            (Signal::Torque, false) => "τ",
+            (Signal::Torque, true) => "f",
         };
         format!("{letter}{}", joint + 1)
     }
 
-    fn axis_label(self) -> &'static str {
-        match self {
-            Signal::Angle => "joint angle θ (rad)",
-            Signal::Velocity => "joint velocity θ̇ (rad/s)",
-            Signal::Torque => "joint torque τ (N·m)",
+    fn axis_label(self, linear: bool) -> &'static str {
+        match (self, linear) {
+            (Signal::Angle, false) => "joint angle θ (rad)",
+            (Signal::Velocity, false) => "joint velocity θ̇ (rad/s)",
+            (Signal::Torque, false) => "joint torque τ (N·m)",
+            (Signal::Angle, true) => "joint position d (m)",
+            (Signal::Velocity, true) => "joint velocity ḋ (m/s)",
+            (Signal::Torque, true) => "joint force f (N)",
         }
     }
 }
 
-/// One chart of a figure: a signal against time, with optional goal lines.
+/// One chart of a figure: a signal of some joints against time, with
+/// optional goal lines.
 struct Panel<'g> {
     signal: Signal,
     goal: Option<&'g [f64]>,
+    /// The joints drawn (counted from 0).
+    joints: Vec<usize>,
+    /// Prismatic joints (m, m/s, N) rather than revolute ones.
+    linear: bool,
+}
+
+/// The panels of `signals`: for each, the revolute joints on one, then the
+/// prismatic ones on their own (each only when there is one).
+fn split_panels<'g>(
+    signals: &[(Signal, Option<&'g [f64]>)],
+    prismatic: &[bool],
+    joints: usize,
+) -> Vec<Panel<'g>> {
+    let is_prismatic = |j: usize| prismatic.get(j).copied().unwrap_or(false);
+    signals
+        .iter()
+        .flat_map(|&(signal, goal)| {
+            [false, true].into_iter().filter_map(move |linear| {
+                let joints: Vec<usize> =
+                    (0..joints).filter(|&j| is_prismatic(j) == linear).collect();
+                (!joints.is_empty()).then_some(Panel {
+                    signal,
+                    goal,
+                    joints,
+                    linear,
+                })
+            })
+        })
+        .collect()
 }
 
 /// Stroke of one line: width (px), opacity, and (dash, gap) lengths (px) if dashed.
@@ -286,26 +339,34 @@ fn plot_panels(
     path: &Path,
     title: &str,
     series: &[Series],
-    panels: &[Panel],
+    signals: &[(Signal, Option<&[f64]>)],
+    prismatic: &[bool],
 ) -> Result<(), PlotError> {
-    let joints = check(path, series, panels)?;
+    let joints = check(path, series, signals)?;
+    let panels = split_panels(signals, prismatic, joints);
     let mut svg = String::new();
-    draw_figure(&mut svg, title, series, panels, joints).map_err(|e| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+    draw_figure(&mut svg, title, series, &panels, joints, prismatic).map_err(|e| {
+        PlotError::Draw {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        }
     })?;
     write_replacing(path, &svg)
 }
 
 /// Checks sizes and finiteness of everything `panels` will draw; returns the
 /// number of joints, taken from the first sample of the first series.
-fn check(path: &Path, series: &[Series], panels: &[Panel]) -> Result<usize, PlotError> {
+fn check(
+    path: &Path,
+    series: &[Series],
+    panels: &[(Signal, Option<&[f64]>)],
+) -> Result<usize, PlotError> {
     let path = || path.to_path_buf();
     let first = series
         .first()
         .ok_or_else(|| PlotError::NoSeries { path: path() })?;
     let joints = panels[0]
-        .signal
+        .0
         .samples(first.trajectory)
         .first()
         .map_or(1, |v| v.len().max(1));
@@ -326,9 +387,9 @@ fn check(path: &Path, series: &[Series], panels: &[Panel]) -> Result<usize, Plot
                 index,
             });
         }
-        for panel in panels {
-            let signal = panel.signal.field();
-            let samples = panel.signal.samples(trajectory);
+        for (panel, _) in panels {
+            let signal = panel.field();
+            let samples = panel.samples(trajectory);
             if samples.len() != trajectory.len() {
                 return Err(PlotError::LengthMismatch {
                     path: path(),
@@ -360,7 +421,7 @@ fn check(path: &Path, series: &[Series], panels: &[Panel]) -> Result<usize, Plot
             }
         }
     }
-    for goal in panels.iter().filter_map(|p| p.goal) {
+    for goal in panels.iter().filter_map(|p| p.1) {
         if goal.len() != joints {
             return Err(PlotError::GoalJointCount {
                 path: path(),
@@ -387,6 +448,7 @@ fn draw_figure(
     series: &[Series],
     panels: &[Panel],
     joints: usize,
+    prismatic: &[bool],
 ) -> DrawResult<()> {
     let root = SVGBackend::with_string(svg, FIGURE_SIZE).into_drawing_area();
     root.fill(&WHITE)?;
@@ -400,13 +462,14 @@ fn draw_figure(
         .zip(charts.split_evenly((panels.len(), 1)))
         .enumerate()
     {
-        draw_panel(&area, panel, series, time.clone(), joints, k == bottom)?;
+        draw_panel(&area, panel, series, time.clone(), k == bottom)?;
     }
     draw_legend(
         &legend,
         panels[0].signal,
         series,
         joints,
+        prismatic,
         panels.iter().any(|p| p.goal.is_some()),
     )?;
     root.present()
@@ -417,19 +480,24 @@ fn draw_panel(
     panel: &Panel,
     series: &[Series],
     time: Range<f64>,
-    joints: usize,
     with_time_label: bool,
 ) -> DrawResult<()> {
     let signal = panel.signal;
+    let joints = &panel.joints;
     let values = series
         .iter()
         .flat_map(|s| {
             signal
                 .samples(s.trajectory)
                 .iter()
-                .flat_map(|v| v.iter().copied())
+                .flat_map(|v| joints.iter().map(|&j| v[j]))
         })
-        .chain(panel.goal.into_iter().flatten().copied());
+        .chain(
+            panel
+                .goal
+                .into_iter()
+                .flat_map(|g| joints.iter().map(|&j| g[j])),
+        );
     let value_range = padded(values);
     let (time_ticks, value_ticks) = (tick_labels(&time), tick_labels(&value_range));
     let mut chart = ChartBuilder::on(area)
@@ -438,7 +506,7 @@ fn draw_panel(
         .y_label_area_size(70)
         .build_cartesian_2d(time.clone(), value_range)?;
     let mut mesh = chart.configure_mesh();
-    mesh.y_desc(signal.axis_label())
+    mesh.y_desc(signal.axis_label(panel.linear))
         .x_label_formatter(&time_ticks)
         .y_label_formatter(&value_ticks)
         .label_style(("sans-serif", 14))
@@ -448,7 +516,8 @@ fn draw_panel(
     }
     mesh.draw()?;
     if let Some(goal) = panel.goal {
-        for (joint, &g) in goal.iter().enumerate() {
+        for &joint in joints {
+            let g = goal[joint];
             let ends = [(time.start, g), (time.end, g)];
             chart.draw_series([line(ends, GOAL_LOOK, joint_colour(joint))])?;
         }
@@ -458,7 +527,7 @@ fn draw_panel(
         // Every stride-th sample (and the last): a figure is about 800 px wide.
         let stride = samples.len().div_ceil(MAX_POINTS).max(1);
         let last = samples.len() - 1;
-        for joint in 0..joints {
+        for &joint in joints {
             let points = s
                 .trajectory
                 .t
@@ -481,14 +550,16 @@ fn draw_legend(
     signal: Signal,
     series: &[Series],
     joints: usize,
+    prismatic: &[bool],
     has_goal: bool,
 ) -> DrawResult<()> {
     const SAMPLE: i32 = 34;
     let mut entries: Vec<(String, Look, RGBColor)> = (0..joints)
         .flat_map(|joint| {
+            let linear = prismatic.get(joint).copied().unwrap_or(false);
             series.iter().enumerate().map(move |(k, s)| {
                 (
-                    format!("{} {}", signal.symbol(joint), s.label),
+                    format!("{} {}", signal.symbol(joint, linear), s.label),
                     series_look(k),
                     joint_colour(joint),
                 )

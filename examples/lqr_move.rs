@@ -58,14 +58,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     for run in &runs {
         for (j, m) in run.metrics.joints.iter().enumerate() {
             println!(
-                "{:<8} joint {}: settles in {}, overshoot {}, peak torque {}",
+                "{:<8} joint {}: settles in {}, overshoot {}, peak torque {} {}",
                 run.plant.name(),
                 j + 1,
                 m.settling_time_s
                     .map_or("never".into(), |t| format!("{} s", sig(t, 3))),
                 m.overshoot_pct
                     .map_or("none".into(), |p| format!("{} %", sig(p, 3))),
-                sig(m.peak_torque_nm, 3)
+                sig(m.peak_torque_nm, 3),
+                if arm.joints[j].kind == armcheck::model::JointKind::Prismatic {
+                    "N"
+                } else {
+                    "N·m"
+                }
             );
         }
     }

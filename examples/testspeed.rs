@@ -260,7 +260,8 @@ fn main() -> std::process::ExitCode {
     let report = match run(&args) {
         Ok(report) => report,
         Err(e) => {
-            eprintln!("testspeed: {}: {e}", args.urdf);
+            // The error names the file itself.
+            eprintln!("testspeed: {e}");
             return std::process::ExitCode::FAILURE;
         }
     };

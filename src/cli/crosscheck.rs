@@ -121,6 +121,9 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
                     "DOES NOT CONVERGE AT ORDER 1"
                 }
             );
+            if let Some(friction) = &m.friction {
+                t += &format!("  {friction}\n");
+            }
         }
         t
     })?;

@@ -197,7 +197,7 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
     }
     let runs = run_moves(&model, &setup, &plants, &controllers)?;
     let files = match staged {
-        Some(dir) => write_runs(dir, &setup, &runs)?,
+        Some(dir) => write_runs(dir, &model, &setup, &runs)?,
         None => Vec::new(),
     };
     let gains = Gains::of_controllers(&model, &setup, &controllers)?;

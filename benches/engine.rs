@@ -62,7 +62,7 @@ fn rapier_steps(c: &mut Criterion) {
     // Small torques on the gravity-loaded joints: they only shift the swing.
     let tau = DVector::from_vec(vec![0.0, 0.01, 0.01]);
     let axes: Vec<Vector> = model
-        .joints
+        .joints()
         .iter()
         .map(|j| Vector::new(j.axis.x, j.axis.y, j.axis.z))
         .collect();

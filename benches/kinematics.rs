@@ -16,7 +16,7 @@ fn kinematics(c: &mut Criterion) {
 
     let mut poses = [Isometry3::identity(); 4];
     let mut jac = Matrix6xX::zeros(3);
-    let tool_point = Point3::from(model.tool.translation.vector);
+    let tool_point = Point3::from(model.tool().translation.vector);
     c.bench_function("body_poses + point_jacobian (3 dof, no allocation)", |b| {
         b.iter(|| {
             body_poses(&model, black_box(&q), &mut poses);

@@ -31,13 +31,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     };
     let start = DVector::from_iterator(
         arm.dof(),
-        arm.joints
+        arm.joints()
             .iter()
             .map(|j| mid(j.limits.lower, j.limits.upper)),
     );
     let step = DVector::from_iterator(
         arm.dof(),
-        arm.joints
+        arm.joints()
             .iter()
             .map(|j| if j.kind.is_rotational() { 0.3 } else { 0.03 }),
     );

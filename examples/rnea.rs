@@ -30,7 +30,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     model.forward_dynamics(&q, &v, &tau, &mut qdd)?; // ABA: back to a = 0
     println!(
         "{} ({} joints)\ntau = {}\nM = {}|ABA(RNEA(a)) - a| = {:.1e}",
-        arm.name,
+        arm.name(),
         n,
         tau.transpose(),
         m,

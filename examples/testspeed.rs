@@ -103,7 +103,7 @@ impl States {
     fn new(model: &ArmModel, count: usize) -> Self {
         let mut rng = SplitMix64::new(12345);
         let bounds: Vec<(f64, f64)> = model
-            .joints
+            .joints()
             .iter()
             .map(|j| {
                 if j.kind == JointKind::Continuous || !j.limits.lower.is_finite() {
@@ -247,7 +247,7 @@ fn run(args: &Args) -> Result<Report, String> {
         fk: next()?,
     };
     Ok(Report {
-        robot: model.name,
+        robot: model.name().to_string(),
         dof: n,
         ncalls,
         nrep,

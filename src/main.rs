@@ -63,6 +63,11 @@ pub(crate) struct Arm {
 
 impl Arm {
     pub(crate) fn load(&self) -> Result<ArmModel, Failure> {
+        Ok(self.load_with_text()?.1)
+    }
+
+    /// The URDF text read and the arm loaded from it.
+    pub(crate) fn load_with_text(&self) -> Result<(String, ArmModel), Failure> {
         let mut options = LoadOptions {
             tip: self.tip.clone(),
             allow_missing_inertial: self.allow_missing_inertial,
@@ -72,7 +77,10 @@ impl Arm {
         if let Some(g) = self.gravity {
             options.gravity = g;
         }
-        Ok(ArmModel::from_urdf_file(&self.urdf, &options)?)
+        let file = self.urdf.display().to_string();
+        let text = armcheck::model::read_bounded(&self.urdf, &file)?;
+        let arm = ArmModel::from_urdf_str(&text, &file, &options)?;
+        Ok((text, arm))
     }
 }
 
@@ -746,11 +754,11 @@ fn units_hint(
     e: impl std::fmt::Display,
 ) -> Failure {
     let reach: f64 = model
-        .joints
+        .joints()
         .iter()
         .map(|j| j.origin.translation.vector.norm())
         .sum::<f64>()
-        + model.tool.translation.vector.norm();
+        + model.tool().translation.vector.norm();
     if p.norm() > 100.0 * reach {
         format!(
             "{what}: {e} (the target is {}× the arm's reach of {} m: positions are in metres; were these millimetres?)",
@@ -944,7 +952,7 @@ fn simulate_command(cli: &Command) -> Result<(), Failure> {
         );
         for r in &runs {
             for (j, m) in r.metrics.joints.iter().enumerate() {
-                let unit = if model.joints[j].kind.is_rotational() {
+                let unit = if model.joints()[j].kind.is_rotational() {
                     "N·m"
                 } else {
                     "N"

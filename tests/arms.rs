@@ -78,16 +78,16 @@ fn the_panda_tree_needs_a_tip_and_locks_its_fingers() {
     );
     let model = panda();
     assert_eq!(model.dof(), 7);
-    assert_eq!(model.tip, PANDA_TIP);
+    assert_eq!(model.tip(), PANDA_TIP);
     for finger in ["panda_finger_joint1", "panda_finger_joint2"] {
         assert!(
-            model.warnings.iter().any(|w| w.contains(finger)),
+            model.warnings().iter().any(|w| w.contains(finger)),
             "{:?}",
-            model.warnings
+            model.warnings()
         );
     }
     // Link 7 carries itself, the hand and both fingers: 0.735522 + 0.73 + 2 · 0.015 kg.
-    let carried = model.bodies[7].inertial.mass;
+    let carried = model.bodies()[7].inertial.mass;
     assert!((carried - 1.495522).abs() < 1e-12, "{carried}");
 }
 
@@ -108,7 +108,7 @@ fn every_model_agrees_with_recursive_on_every_shipped_arm() {
             let e = row.errors.unwrap();
             println!(
                 "{} {}: M {:.2e}, b {:.2e}, G {:.2e}, τ {:.2e}, q̈ {:.2e}",
-                model.name,
+                model.name(),
                 row.model,
                 e.mass,
                 e.bias,
@@ -118,7 +118,7 @@ fn every_model_agrees_with_recursive_on_every_shipped_arm() {
             );
             if row.model == "paper-printed" {
                 assert_eq!(row.agrees, None);
-            } else if row.model == "rapier" && model.name == "spherical_arm" {
+            } else if row.model == "rapier" && model.name() == "spherical_arm" {
                 let worst = [
                     e.mass,
                     e.bias,
@@ -130,7 +130,7 @@ fn every_model_agrees_with_recursive_on_every_shipped_arm() {
                 .fold(0.0, f64::max);
                 assert!(worst < RAPIER_ON_THE_PAPER_ARM_TOL, "{worst:e}");
             } else {
-                assert_eq!(row.agrees, Some(true), "{} on {}", row.model, model.name);
+                assert_eq!(row.agrees, Some(true), "{} on {}", row.model, model.name());
             }
         }
         // lagrange-euler and rapier apply to every arm.
@@ -270,9 +270,9 @@ fn rapier_trajectories_converge_at_first_order_on_every_shipped_arm() {
                 let moved = (b.q.last().unwrap() - &start.q).amax();
                 println!(
                     "{}: largest joint motion in {FALL_DURATION} s: {moved:.3} rad",
-                    model.name
+                    model.name()
                 );
-                assert!(moved > 0.05, "{} hardly moves: {moved}", model.name);
+                assert!(moved > 0.05, "{} hardly moves: {moved}", model.name());
             }
         }
         let order = observed_order(&CONVERGENCE_STEPS, &errors);
@@ -283,7 +283,7 @@ fn rapier_trajectories_converge_at_first_order_on_every_shipped_arm() {
             .collect();
         println!(
             "{}: errors {:?}, e/dt {c:.4?}, observed order {order:.4}",
-            model.name,
+            model.name(),
             errors.map(|e| format!("{e:.3e}"))
         );
         // Rapier's semi-implicit Euler is first order; RK4 at the same dt is
@@ -291,7 +291,7 @@ fn rapier_trajectories_converge_at_first_order_on_every_shipped_arm() {
         assert!(
             (0.8..=1.2).contains(&order),
             "{}: order {order}",
-            model.name
+            model.name()
         );
     }
 }
@@ -355,7 +355,7 @@ fn lqr_holds_every_shipped_arm_at_a_goal_on_both_plants() {
             .fold(f64::INFINITY, f64::min);
         println!(
             "{}: default weights fastest pole {:.3e} /s; scaled weights poles {:.3e} to {:.3e} /s (slowest real part)",
-            model.name,
+            model.name(),
             fastest_pole(&default),
             fastest_pole(&scaled),
             slowest
@@ -372,13 +372,13 @@ fn lqr_holds_every_shipped_arm_at_a_goal_on_both_plants() {
             let e = final_error(&t, &goal);
             println!(
                 "{} {name}: |q(1 s) − q*|max = {e:.3e} rad (start 5e-2)",
-                model.name
+                model.name()
             );
             // The slowest pole's real part is above 3.5 /s on every arm, so
             // 1 s leaves at most e^-3.5 ≈ 3 % of the start error (measured
             // 4.6e-4 … 1.6e-3 rad of 5e-2, Rapier within 1e-5 rad of the
             // analytic plant); 1e-2 rad is a fifth of the start error.
-            assert!(e < 1e-2, "{} on {name}: {e}", model.name);
+            assert!(e < 1e-2, "{} on {name}: {e}", model.name());
         }
     }
 }
@@ -395,7 +395,7 @@ fn pose_ik_reaches_random_poses_of_the_6_and_7_dof_arms() {
             // for damped least squares to find this branch.
             let q0 = q_true.map(|q| q + rng.uniform(-0.3, 0.3));
             let solution = solve_ik(&model, &IkTarget::Pose(target), &q0, &IkOptions::default())
-                .unwrap_or_else(|e| panic!("{}: {e}", model.name));
+                .unwrap_or_else(|e| panic!("{}: {e}", model.name()));
             let reached = tool_pose(&model, &solution.q);
             let dp = (reached.translation.vector - target.translation.vector).norm();
             let dr = (target.rotation * reached.rotation.inverse()).angle();
@@ -407,7 +407,10 @@ fn pose_ik_reaches_random_poses_of_the_6_and_7_dof_arms() {
         }
         println!(
             "{} pose IK: worst position error {:.2e} m, orientation {:.2e} rad, {} iterations",
-            model.name, worst.0, worst.1, worst.2
+            model.name(),
+            worst.0,
+            worst.1,
+            worst.2
         );
         // The solver stops at 1e-10; 1e-9 is the task's reach.
         assert!(worst.0 < 1e-9 && worst.1 < 1e-9, "{worst:?}");

@@ -221,14 +221,14 @@ fn nesting_deeper_than_the_limit_is_refused_before_urdf_rs() {
 fn an_axis_of_huge_components_is_a_direction_not_zero_length() {
     let text = edited(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 1e300 1e300"/>"#);
     let model = load(&text).unwrap();
-    let axis = model.joints[0].axis.into_inner();
+    let axis = model.joints()[0].axis.into_inner();
     // (0, 1, 1)/√2 to the last bit or two.
     let expected = Vector3::new(0.0, 1.0, 1.0) / 2f64.sqrt();
     assert!((axis - expected).amax() < 4.0 * f64::EPSILON, "{axis}");
     // Tiny components whose squares underflow are a direction too.
     let text = edited(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="1e-200 0 0"/>"#);
     assert_eq!(
-        load(&text).unwrap().joints[0].axis.into_inner(),
+        load(&text).unwrap().joints()[0].axis.into_inner(),
         Vector3::x()
     );
     // Only all-zero is zero-length.
@@ -314,15 +314,15 @@ fn a_branch_of_eight_thousand_fixed_links_is_merged_without_recursion() {
     }
     let model = load(&robot(&parts)).unwrap();
     assert_eq!(model.dof(), 1);
-    assert_eq!(model.tip, format!("l{n}"));
+    assert_eq!(model.tip(), format!("l{n}"));
     // The body of j0 is l0 plus the 8,000 links; each is 1 kg.
-    assert_eq!(model.bodies[1].merged.len(), n);
-    assert_eq!(model.bodies[1].inertial.mass, (n + 1) as f64);
+    assert_eq!(model.bodies()[1].merged.len(), n);
+    assert_eq!(model.bodies()[1].inertial.mass, (n + 1) as f64);
     // The COM is at the middle of the tower: links 0 … n at 0.1 m steps, so at
     // 0.1·n/2 = 400 m above the joint frame. Tolerance: 8,000 running
     // averages and pose products, each rounding by ε of 400 m, give at most
     // 8000·2.2e-16·400 ≈ 7e-10 m; 1e-8 m leaves room.
-    assert!((model.bodies[1].inertial.com.z - 0.05 * n as f64).abs() < 1e-8);
+    assert!((model.bodies()[1].inertial.com.z - 0.05 * n as f64).abs() < 1e-8);
 }
 
 #[test]
@@ -349,8 +349,8 @@ fn a_tip_deep_in_a_ten_thousand_link_chain_merges_the_rest() {
     };
     let model = load_with(&text, &options).unwrap();
     assert_eq!(model.dof(), 600);
-    assert_eq!(model.bodies[600].merged.len(), 9_399);
-    assert_eq!(model.bodies[600].inertial.mass, 9_400.0);
+    assert_eq!(model.bodies()[600].merged.len(), 9_399);
+    assert_eq!(model.bodies()[600].inertial.mass, 9_400.0);
 }
 
 #[test]
@@ -366,16 +366,19 @@ fn leaves_that_differ_only_by_fixed_joints_are_one_default_tip() {
         r#"<joint name="ft" type="fixed"><parent link="flange"/><child link="tool0"/><origin xyz="0 0 0.05"/></joint>"#.to_string(),
     ]);
     let model = load(&robot(&parts)).unwrap();
-    assert_eq!(model.tip, "tool0", "the deepest of the two");
+    assert_eq!(model.tip(), "tool0", "the deepest of the two");
     assert_eq!(model.dof(), 2);
-    assert_eq!(model.tool.translation.vector, Vector3::new(0.0, 0.0, 0.05));
+    assert_eq!(
+        model.tool().translation.vector,
+        Vector3::new(0.0, 0.0, 0.05)
+    );
     assert!(
         model
-            .warnings
+            .warnings()
             .iter()
             .any(|w| w.contains("default tip 'tool0'") && w.contains("\"ee_link\"")),
         "{:?}",
-        model.warnings
+        model.warnings()
     );
 }
 

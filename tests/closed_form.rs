@@ -39,7 +39,7 @@ fn kinetic_energy_from_poses(model: &ArmModel, q: &Vector3<f64>, qd: &Vector3<f6
     let now = poses(model, q);
     (1..4)
         .map(|k| {
-            let b = &model.bodies[k].inertial;
+            let b = &model.bodies()[k].inertial;
             let com = |p: &Isometry3<f64>| p * nalgebra::Point3::from(b.com);
             let v = (com(&plus[k]) - com(&minus[k])) / (2.0 * h);
             let omega = (plus[k].rotation * minus[k].rotation.inverse()).scaled_axis() / (2.0 * h);
@@ -54,10 +54,10 @@ fn potential_energy(model: &ArmModel, q: &Vector3<f64>) -> f64 {
     let p = poses(model, q);
     (1..4)
         .map(|k| {
-            let b = &model.bodies[k].inertial;
+            let b = &model.bodies()[k].inertial;
             -b.mass
                 * model
-                    .gravity
+                    .gravity()
                     .dot(&(p[k] * nalgebra::Point3::from(b.com)).coords)
         })
         .sum()

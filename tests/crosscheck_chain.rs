@@ -110,10 +110,11 @@ fn the_48_joint_chains_cross_check_converges_at_first_order() {
     // with dt (measured 1.6e-3 → 2.7e-3 rad, order −0.24), caught. (One link
     // 5 % off is below this chain's first-order gap at these steps: the
     // loop at ω = 151 rad/s rejects it, measured orders 1.08 and 1.15.)
-    let mut heavier = arm.clone();
-    for body in &mut heavier.bodies {
-        body.inertial.mass *= 1.05;
+    let mut heavier = arm.edit();
+    for k in 0..arm.bodies().len() {
+        heavier = heavier.body(k, |body| body.inertial.mass *= 1.05);
     }
+    let heavier = heavier.build().unwrap();
     let planted =
         compare_plant_of(&arm, &heavier, PlantKind::Rapier, &TermOptions::default()).unwrap();
     assert!(!planted.converges);
@@ -130,13 +131,16 @@ fn a_mass_error_planted_in_the_plant_is_caught() {
     // analytic plant and the LQR keep the true arm, so the plants now
     // differ by a gap that does not shrink with dt.
     let arm = shipped("ur5.urdf");
-    let mut heavier = arm.clone();
-    let forearm = heavier
-        .bodies
+    let forearm = arm
+        .bodies()
         .iter()
         .position(|b| b.name == "forearm_link")
         .unwrap();
-    heavier.bodies[forearm].inertial.mass *= 1.05;
+    let heavier = arm
+        .edit()
+        .body(forearm, |b| b.inertial.mass *= 1.05)
+        .build()
+        .unwrap();
     let options = TermOptions::default();
     let honest = compare_plant_of(&arm, &arm, PlantKind::Rapier, &options).unwrap();
     let planted = compare_plant_of(&arm, &heavier, PlantKind::Rapier, &options).unwrap();

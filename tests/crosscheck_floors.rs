@@ -113,7 +113,7 @@ fn the_paper_arms_rapier_floor_is_the_cap_not_kappa_squared_epsilon() {
         &LoadOptions::default(),
     )
     .unwrap();
-    let kappa = model.bodies[1..]
+    let kappa = model.bodies()[1..]
         .iter()
         .map(|b| {
             let e = b.inertial.inertia.symmetric_eigen().eigenvalues;

@@ -125,7 +125,7 @@ fn derived_terms_agree_with_recursive_on_every_arm() {
             assert!(
                 gap < 1e-12,
                 "{} with symbols {:?}: relative gap {gap:e}",
-                arm.source,
+                arm.source(),
                 symbols.0
             );
         }
@@ -158,7 +158,7 @@ fn y_times_pi_is_rnea() {
             // Exact polynomials evaluated in f64 against recursive f64 Newton–Euler:
             // both round at every operation (measured ≤ 2.5e-15; 1e-12 is a few
             // thousand ulps, far below any wrong term, which is of order 1).
-            assert!(worst < 1e-12, "{} {:?}: {worst:e}", arm.source, symbols.0);
+            assert!(worst < 1e-12, "{} {:?}: {worst:e}", arm.source(), symbols.0);
         }
     }
 }
@@ -189,7 +189,7 @@ fn base_parameters_reproduce_tau_with_a_full_rank_regressor() {
         assert!(
             min > 1e-10 * max,
             "{}: σ_min/σ_max = {:e}",
-            arm.source,
+            arm.source(),
             min / max
         );
         let pib = DVector::from_iterator(base.count, base.combinations.iter().map(|c| c.value));
@@ -204,7 +204,7 @@ fn base_parameters_reproduce_tau_with_a_full_rank_regressor() {
                 let gap = (tau_b[k * n + i] - tau[i]).abs() / tau.amax();
                 // Exact K: rounding only. Least-squares K (arms with rotation
                 // constants): its residual is at the rank threshold, ~1e-13.
-                assert!(gap < 1e-12, "{} state {k} joint {i}: {gap:e}", arm.source);
+                assert!(gap < 1e-12, "{} state {k} joint {i}: {gap:e}", arm.source());
             }
         }
     }
@@ -222,7 +222,7 @@ fn base_parameter_counts_are_the_literatures() {
     // other link 7 (m, MZ, YY regroup): 7n − 6, so 15 for 3 joints and 36 for
     // the PUMA 560 (the classical figure) and the UR5.
     let planar = load_urdf("planar_2link.urdf");
-    let flat = planar.clone().with_gravity(Vector3::zeros());
+    let flat = planar.edit().gravity(Vector3::zeros()).build().unwrap();
     for (arm, expected) in [
         (planar, 6),
         (flat, 4),
@@ -232,13 +232,13 @@ fn base_parameter_counts_are_the_literatures() {
         (load_urdf("ur5.urdf"), 36),
     ] {
         let (_, _, base) = numeric(&arm);
-        assert_eq!(base.count, expected, "{}", arm.source);
+        assert_eq!(base.count, expected, "{}", arm.source());
         assert_eq!(base.standard, 10 * arm.dof());
         // The rank stands out by many orders of magnitude.
         assert!(
             base.gap.unwrap() > 1e10,
             "{}: gap {:?}",
-            arm.source,
+            arm.source(),
             base.gap
         );
     }

@@ -52,8 +52,8 @@ mod engines {
                     ..MujocoOptions::default()
                 };
                 // Both readers are f64: 1e-9 leaves room for rounding only.
-                let r = run(name, 1e-9, |_, m, s| {
-                    diff::mujoco::read_mujoco(m, &options, s).unwrap()
+                let r = run(name, 1e-9, |t, m, s| {
+                    diff::mujoco::read_mujoco(t, m, &options, s).unwrap()
                 });
                 assert!(
                     r.agree,
@@ -75,8 +75,8 @@ mod engines {
             compiler: vec![("boundmass".into(), "5".into())],
             ..MujocoOptions::default()
         };
-        let r = run("ur5.urdf", 1e-9, |_, m, s| {
-            diff::mujoco::read_mujoco(m, &options, s).unwrap()
+        let r = run("ur5.urdf", 1e-9, |t, m, s| {
+            diff::mujoco::read_mujoco(t, m, &options, s).unwrap()
         });
         let d = r.first_divergence.as_ref().unwrap();
         assert_eq!(

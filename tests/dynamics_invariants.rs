@@ -40,7 +40,7 @@ fn for_every_coriolis_model(seed: u64, check: fn(&mut dyn Dynamics, &ArmModel, &
                 Err(armcheck::dynamics::DynamicsError::Unavailable { .. })
             )
         });
-        assert!(with_c.len() >= 2, "{}: models with C", arm.name);
+        assert!(with_c.len() >= 2, "{}: models with C", arm.name());
         for mut model in with_c {
             for s in random_states(seed, &arm, STATES) {
                 check(model.as_mut(), &arm, &s);
@@ -158,12 +158,12 @@ fn check_forward_inverts_inverse(model: &mut dyn Dynamics, arm: &ArmModel, s: &R
 fn potential_energy(arm: &ArmModel, q: &DVector<f64>) -> f64 {
     let mut poses = vec![Isometry3::identity(); arm.dof() + 1];
     body_poses(arm, q, &mut poses);
-    arm.bodies[1..]
+    arm.bodies()[1..]
         .iter()
         .zip(&poses[1..])
         .map(|(body, pose)| {
             let com = pose * nalgebra::Point3::from(body.inertial.com);
-            -body.inertial.mass * arm.gravity.dot(&com.coords)
+            -body.inertial.mass * arm.gravity().dot(&com.coords)
         })
         .sum()
 }
@@ -241,7 +241,7 @@ fn link_kinetic_energy(arm: &ArmModel, q: &DVector<f64>, qd: &DVector<f64>) -> f
     body_poses(arm, q, &mut poses);
     // World axis and anchor of joint j: the child frame carries both unchanged.
     let axes: Vec<(Vector3<f64>, Vector3<f64>)> = arm
-        .joints
+        .joints()
         .iter()
         .zip(&poses[1..])
         .map(|(joint, pose)| {
@@ -252,12 +252,12 @@ fn link_kinetic_energy(arm: &ArmModel, q: &DVector<f64>, qd: &DVector<f64>) -> f
         })
         .collect();
     let mut energy = 0.0;
-    for (k, (body, pose)) in arm.bodies[1..].iter().zip(&poses[1..]).enumerate() {
+    for (k, (body, pose)) in arm.bodies()[1..].iter().zip(&poses[1..]).enumerate() {
         let com = (pose * nalgebra::Point3::from(body.inertial.com)).coords;
         let mut omega = Vector3::zeros();
         let mut v = Vector3::zeros();
         for (j, (axis, anchor)) in axes.iter().enumerate().take(k + 1) {
-            if arm.joints[j].kind.is_rotational() {
+            if arm.joints()[j].kind.is_rotational() {
                 omega += axis * qd[j];
                 v += axis.cross(&(com - anchor)) * qd[j];
             } else {

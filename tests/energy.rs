@@ -20,7 +20,7 @@ fn kinetic_energy(d: &mut dyn Dynamics, s: &State) -> f64 {
 #[test]
 fn free_motion_conserves_energy() {
     for arm in arms() {
-        let free = arm.clone().with_gravity(Vector3::zeros());
+        let free = arm.edit().gravity(Vector3::zeros()).build().unwrap();
         for model in models(&free) {
             let name = model.name();
             // Local error 1e-12 per step, a few thousand accepted steps: the
@@ -46,12 +46,12 @@ fn free_motion_conserves_energy() {
             }
             eprintln!(
                 "{} / {name}: largest relative energy change over 10 s {worst:.2e}",
-                free.name
+                free.name()
             );
             assert!(
                 worst <= 1e-9,
                 "{} / {name}: energy drifted by {worst:e}",
-                free.name
+                free.name()
             );
         }
     }

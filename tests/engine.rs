@@ -51,12 +51,16 @@ mod newton_euler {
             let n = m.dof();
             let mut poses = vec![Isometry3::identity(); n + 1];
             body_poses(m, q, &mut poses);
-            let g = if gravity { m.gravity } else { Vector3::zeros() };
+            let g = if gravity {
+                m.gravity()
+            } else {
+                Vector3::zeros()
+            };
             // Forward: angular velocity/acceleration, acceleration of each body origin.
             let (mut w, mut dw, mut a) = (Vector3::zeros(), Vector3::zeros(), -g);
             let mut p_prev = Vector3::zeros();
             let mut forces = Vec::with_capacity(n);
-            for (i, joint) in m.joints.iter().enumerate() {
+            for (i, joint) in m.joints().iter().enumerate() {
                 let pose = &poses[i + 1];
                 let s = pose.rotation * joint.axis.into_inner();
                 let p = pose.translation.vector;
@@ -69,7 +73,7 @@ mod newton_euler {
                         w += s * qd[i];
                     }
                 }
-                let body = &m.bodies[i + 1].inertial;
+                let body = &m.bodies()[i + 1].inertial;
                 let c = pose.rotation * body.com;
                 let ac = a + dw.cross(&c) + w.cross(&w.cross(&c));
                 let rot = pose.rotation.to_rotation_matrix();
@@ -87,7 +91,7 @@ mod newton_euler {
                 let lever = p_next.map_or(Vector3::zeros(), |pn: Vector3<f64>| pn - p);
                 let n_i = torque + c.cross(&f) + n_next + lever.cross(&f_next);
                 let f_i = f + f_next;
-                tau[i] = match m.joints[i].kind {
+                tau[i] = match m.joints()[i].kind {
                     JointKind::Prismatic => s.dot(&f_i),
                     _ => s.dot(&n_i),
                 };
@@ -293,7 +297,12 @@ fn compare_states(model: &ArmModel, reference: &mut dyn Dynamics, seed: u64) -> 
     }
     println!(
         "{}: max relative error M {:.2e}, qdd {:.2e}, G {:.2e}, b {:.2e}, ID {:.2e}",
-        model.name, worst[0], worst[1], worst[2], worst[3], worst[4]
+        model.name(),
+        worst[0],
+        worst[1],
+        worst[2],
+        worst[3],
+        worst[4]
     );
     worst
 }
@@ -357,7 +366,7 @@ const SLIDER: &str = r#"<robot name="slider">
 #[test]
 fn rapier_matches_the_references_with_a_prismatic_joint() {
     let model = ArmModel::from_urdf_str(SLIDER, "slider", &LoadOptions::default()).unwrap();
-    assert_eq!(model.joints[1].kind, JointKind::Prismatic);
+    assert_eq!(model.joints()[1].kind, JointKind::Prismatic);
     assert_states_match(&model, 3, STATE_TOL);
 }
 
@@ -411,13 +420,13 @@ fn energy(
     let mut poses = vec![Isometry3::identity(); n + 1];
     body_poses(model, q, &mut poses);
     let potential: f64 = model
-        .bodies
+        .bodies()
         .iter()
         .zip(&poses)
         .map(|(b, p)| {
             -b.inertial.mass
                 * model
-                    .gravity
+                    .gravity()
                     .dot(&(p * nalgebra::Point3::from(b.inertial.com)).coords)
         })
         .sum();
@@ -444,7 +453,7 @@ fn convergence(model: &ArmModel, controller: &mut Sinusoid, initial: &State) -> 
         };
         println!(
             "{} {} dt {dt:.1e}: max |q_rapier − q_rk4| = {:.3e} rad, energy change rapier {:.3e} J, rk4 {:.3e} J",
-            model.name,
+            model.name(),
             controller.name(),
             errors[k],
             drift(&a, &mut reference),
@@ -505,7 +514,11 @@ fn rapier_trajectory_converges_with_damping_rotated_inertials_and_fixed_joints()
         qd: DVector::from_vec(vec![0.3, 0.0, -0.2]),
     };
     // Without gravity, so that the light arm does not tumble chaotically.
-    let model = load(ROTATED).with_gravity(Vector3::zeros());
+    let model = load(ROTATED)
+        .edit()
+        .gravity(Vector3::zeros())
+        .build()
+        .unwrap();
     let (errors, order) = convergence(&model, &mut sinusoid(), &start);
     // Measured C = e/dt = 4.95, 4.96, 4.96, 4.96 rad/s.
     assert_first_order(&errors, order, 4.96);
@@ -557,7 +570,11 @@ fn solver_iterations_are_substeps() {
 fn joint_limits_are_optional_constraints() {
     // joint3 of the paper arm is limited to ±2.6 rad; start it at 2.5 rad
     // moving at +2 rad/s in zero gravity: free, it reaches 3.5 rad in 0.5 s.
-    let model = load(SPHERICAL).with_gravity(Vector3::zeros());
+    let model = load(SPHERICAL)
+        .edit()
+        .gravity(Vector3::zeros())
+        .build()
+        .unwrap();
     let start = State {
         q: DVector::from_vec(vec![0.0, 0.0, 2.5]),
         qd: DVector::from_vec(vec![0.0, 0.0, 2.0]),

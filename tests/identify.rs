@@ -58,7 +58,7 @@ fn regressor_times_parameters_is_rnea() {
             assert!(
                 (from_y - &tau).amax() < 1e-12 * scale,
                 "{}: {}",
-                arm.name,
+                arm.name(),
                 (&y * DVector::from_column_slice(&pi) - &tau).amax()
             );
         }
@@ -90,7 +90,7 @@ fn regressor_is_the_symbolic_regressor() {
             assert!(
                 (&y - want).amax() < 1e-12 * scale,
                 "{} state {k}: {}",
-                arm.name,
+                arm.name(),
                 (&y - want).amax()
             );
         }
@@ -102,7 +102,7 @@ fn reference(arm: &ArmModel, t: f64, period: f64) -> (DVector<f64>, DVector<f64>
     let n = arm.dof();
     let (mut q, mut qd, mut qdd) = (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
     for j in 0..n {
-        let l = arm.joints[j].limits;
+        let l = arm.joints()[j].limits;
         let (mid, half) = if l.lower.is_finite() && l.upper.is_finite() {
             (0.5 * (l.lower + l.upper), 0.5 * (l.upper - l.lower))
         } else {
@@ -214,6 +214,11 @@ fn true_base(truth: &ArmModel) -> Vec<(String, f64)> {
 /// The Panda with every mass, centre of mass and inertia entry scaled: the
 /// prior and geometry `identify` starts from, away from the truth.
 fn perturbed_panda(scale: f64) -> ArmModel {
+    load(&perturbed_panda_urdf(scale), Some("panda_hand_tcp"))
+}
+
+/// The Panda's URDF with every mass and inertia entry times `scale`.
+fn perturbed_panda_urdf(scale: f64) -> String {
     let mut text = String::new();
     for line in PANDA.lines() {
         let mut line = line.to_string();
@@ -231,7 +236,7 @@ fn perturbed_panda(scale: f64) -> ArmModel {
         text.push_str(&line);
         text.push('\n');
     }
-    load(&text, Some("panda_hand_tcp"))
+    text
 }
 
 fn run(model: &ArmModel, log: &[DMatrix<f64>; 4], options: &Options) -> Identification {
@@ -419,14 +424,15 @@ fn the_written_urdf_loads_back_with_the_identified_bodies_and_lints_clean() {
         tip: Some("panda_hand_tcp".into()),
         ..LoadOptions::default()
     };
-    let (text, notes) = armcheck::identify::urdf::write_urdf(&model, pi, friction).unwrap();
+    let urdf = perturbed_panda_urdf(1.3);
+    let (text, notes) = armcheck::identify::urdf::write_urdf(&urdf, &model, pi, friction).unwrap();
     assert!(notes.iter().all(|n| n.contains("offset")), "{notes:?}");
     let back = ArmModel::from_urdf_str(&text, "out.urdf", &options).unwrap();
     assert_eq!(standard_vector(&back).len(), pi.len());
     for (a, b) in standard_vector(&back).iter().zip(pi) {
         assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-3));
     }
-    for (j, joint) in back.joints.iter().enumerate() {
+    for (j, joint) in back.joints().iter().enumerate() {
         // Shortest round-trip decimals: the same numbers.
         assert_eq!(joint.friction, friction[3 * j].max(0.0), "{}", joint.name);
         assert_eq!(

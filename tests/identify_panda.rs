@@ -160,6 +160,6 @@ fn the_cli_prints_the_stable_keys_and_writes_a_urdf_that_loads() {
     for (k, link) in links.iter().enumerate() {
         // The written file gives back the reported masses (shortest round-trip decimals).
         let mass = link["mass"].as_f64().unwrap();
-        assert!((back.bodies[k + 1].inertial.mass - mass).abs() <= 1e-12 * mass.max(1e-9));
+        assert!((back.bodies()[k + 1].inertial.mass - mass).abs() <= 1e-12 * mass.max(1e-9));
     }
 }

@@ -170,7 +170,7 @@ fn numerical_ik_agrees_with_the_closed_form() {
         };
         let exact = spherical_ik(&arm, &p, branch, 0.0).unwrap();
         let within_limits = model
-            .joints
+            .joints()
             .iter()
             .zip(exact)
             .all(|(j, v)| j.limits.lower < v && v < j.limits.upper);
@@ -223,7 +223,7 @@ fn numerical_ik_reaches_full_poses_of_a_six_dof_chain() {
         let dp = (tool.translation.vector - target.translation.vector).norm();
         let dr = tool.rotation.angle_to(&target.rotation);
         assert!(dp <= 1e-9 && dr <= 1e-9, "{dp:e} m, {dr:e} rad");
-        for (v, j) in sol.q.iter().zip(&model.joints) {
+        for (v, j) in sol.q.iter().zip(model.joints()) {
             assert!(
                 j.limits.lower <= *v && *v <= j.limits.upper,
                 "{} = {v}",

@@ -80,7 +80,7 @@ fn check_tool_jacobian(model: &ArmModel, seed: u64) {
         let q = random_q(model, &mut rng);
         let fd = finite_difference_jacobian(model, &q, |q| tool_pose(model, q));
         let err = (tool_jacobian(model, &q) - &fd).amax();
-        assert!(err <= FD_TOL, "{}: at q = {q}: {err:e}", model.name);
+        assert!(err <= FD_TOL, "{}: at q = {q}: {err:e}", model.name());
     }
 }
 
@@ -94,7 +94,7 @@ fn tool_jacobian_equals_finite_differences_on_a_chain_with_a_prismatic_joint() {
     let model = mixed_model();
     assert!(
         model
-            .joints
+            .joints()
             .iter()
             .any(|j| j.kind == armcheck::model::JointKind::Prismatic)
     );

@@ -68,7 +68,11 @@ fn mujoco_terms_match_recursive_on_every_shipped_arm() {
         }
         eprintln!(
             "{}: M {:.1e}  G {:.1e}  b {:.1e}  qdd {:.1e}",
-            arm.name, worst[0], worst[1], worst[2], worst[3]
+            arm.name(),
+            worst[0],
+            worst[1],
+            worst[2],
+            worst[3]
         );
         // Both are exact rigid-body algorithms in f64 on the same numbers: 1e-9
         // relative (to the largest entry) leaves room for conditioning, none for a
@@ -77,7 +81,7 @@ fn mujoco_terms_match_recursive_on_every_shipped_arm() {
             assert!(
                 w < 1e-9,
                 "{}: {what} differs from recursive by {w:e} relative",
-                arm.name
+                arm.name()
             );
         }
     }
@@ -139,7 +143,10 @@ fn mujoco_closed_loop_converges_at_each_integrators_order() {
             .unwrap();
             eprintln!(
                 "{} {name}: dt {:?} gap {:?} order {:.3}",
-                arm.name, agreement.dt, agreement.max_joint_error, agreement.observed_order
+                arm.name(),
+                agreement.dt,
+                agreement.max_joint_error,
+                agreement.observed_order
             );
             match integrator.expected_order() {
                 // Semi-implicit Euler and implicitfast are first-order schemes:
@@ -147,7 +154,7 @@ fn mujoco_closed_loop_converges_at_each_integrators_order() {
                 Some(p) => assert!(
                     (agreement.observed_order - p).abs() < 0.2,
                     "{} {name}: order {}",
-                    arm.name,
+                    arm.name(),
                     agreement.observed_order
                 ),
                 // RK4 with the torque held over the step is the analytic
@@ -155,7 +162,7 @@ fn mujoco_closed_loop_converges_at_each_integrators_order() {
                 None => assert!(
                     agreement.max_joint_error.iter().all(|e| *e < ROUNDING_GAP),
                     "{} {name}: gaps {:?}",
-                    arm.name,
+                    arm.name(),
                     agreement.max_joint_error
                 ),
             }

@@ -8,7 +8,7 @@ mod common;
 
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
-use armcheck::engine::mujoco::{MujocoDynamics, MujocoError, MujocoOptions};
+use armcheck::engine::mujoco::{MujocoArm, MujocoDynamics, MujocoOptions};
 use armcheck::{ArmModel, LoadOptions, models};
 use nalgebra::{DMatrix, DVector};
 
@@ -122,7 +122,7 @@ fn the_registry_model_reads_with_the_compiler_settings_and_the_lock() {
         // As above: rounding only.
         assert!(m < 1e-9 && g < 1e-9, "M {m:e}, G {g:e}");
     }
-    // boundmass=2 raises link2 (1 kg) and the tool (0.4 kg) to 2 kg: the
+    // boundmass=2 raises link2 (1.4 kg with the tool merged) to 2 kg: the
     // registry's model must then differ, which it can only if the setting
     // reached MuJoCo.
     let heavy = MujocoOptions {
@@ -141,9 +141,10 @@ fn the_registry_model_reads_with_the_compiler_settings_and_the_lock() {
 fn fusestatic_false_keeps_the_fixed_tool_as_its_own_body() {
     common::in_scratch_dir();
     let locked = branched(SIDE_LOCK);
+    // What MuJoCo's own URDF importer makes of the file (diff --engine mujoco).
     let names = |options: &MujocoOptions| -> Vec<String> {
-        let mut mujoco = MujocoDynamics::new(&locked, options).unwrap();
-        let bodies = mujoco.arm().bodies_at(&[0.0, 0.0]).unwrap();
+        let mut arm = MujocoArm::from_urdf(BRANCHED, &locked, options).unwrap();
+        let bodies = arm.bodies_at(&[0.0, 0.0]).unwrap();
         bodies.into_iter().map(|b| b.name).collect()
     };
     // MuJoCo's URDF default fuses the fixed tool into link2 (and the
@@ -240,23 +241,32 @@ fn the_command_line_passes_lock_and_compiler_to_dynamics_and_crosscheck() {
 }
 
 #[test]
-fn a_model_changed_after_reading_is_refused_not_replaced_by_its_description() {
+fn an_edited_model_is_what_mujoco_simulates() {
     common::in_scratch_dir();
     let locked = branched(SIDE_LOCK);
-    // As an audit family scales a body: MuJoCo would compile the unscaled
-    // arm from the description, so it must refuse.
-    let mut heavier = locked.clone();
-    heavier.bodies[2].inertial.mass *= 2.0;
-    match MujocoDynamics::new(&heavier, &MujocoOptions::default()) {
-        Err(MujocoError::Changed { what, .. }) => assert_eq!(what, "body 'link2'"),
-        Err(other) => panic!("expected Changed, got {other}"),
-        Ok(_) => panic!("expected Changed, got a model"),
-    }
-    let mut damped = locked.clone();
-    damped.joints[0].damping = 0.5;
-    assert!(models::MUJOCO.build(&damped).is_err());
+    // As an audit family scales a body, and a joint given damping: MuJoCo
+    // compiles the model, so it follows the edit.
+    let heavier = locked
+        .edit()
+        .body(2, |b| b.inertial.mass *= 2.0)
+        .build()
+        .unwrap();
+    let mut mujoco = MujocoDynamics::new(&heavier, &MujocoOptions::default()).unwrap();
+    let (m, g) = gaps(&mut mujoco, &mut Recursive::new(&heavier), &heavier);
+    // As above: rounding only.
+    assert!(m < 1e-9 && g < 1e-9, "M {m:e}, G {g:e}");
+    // The test can fail: against the unedited arm it is far away.
+    let (m0, g0) = gaps(&mut mujoco, &mut Recursive::new(&locked), &locked);
+    assert!(m0 > 1e-3 && g0 > 1e-3, "M {m0:e}, G {g0:e}");
+    let damped = locked.edit().joint(0, |j| j.damping = 0.5).build().unwrap();
+    let plant = MujocoArm::new(&damped, &MujocoOptions::default()).unwrap();
+    assert_eq!(plant.joints()[0].damping, 0.5);
     // A new gravity is the model's, which MuJoCo takes from it.
-    let moon = locked.with_gravity(nalgebra::Vector3::new(0.0, 0.0, -1.62));
+    let moon = locked
+        .edit()
+        .gravity(nalgebra::Vector3::new(0.0, 0.0, -1.62))
+        .build()
+        .unwrap();
     let mut mujoco = MujocoDynamics::new(&moon, &MujocoOptions::default()).unwrap();
     let (m, g) = gaps(&mut mujoco, &mut Recursive::new(&moon), &moon);
     // As above: rounding only.

@@ -94,13 +94,13 @@ proptest! {
         let text = edits.iter().fold(URDFS[which].to_string(), |t, e| apply(&t, e));
         match ArmModel::from_urdf_str(&text, "mutated.urdf", &LoadOptions::default()) {
             Ok(model) => {
-                for j in &model.joints {
+                for j in model.joints() {
                     prop_assert!(j.origin.translation.vector.iter().all(|v| v.is_finite()));
                     prop_assert!(j.origin.rotation.coords.iter().all(|v| v.is_finite()));
                     prop_assert!(j.axis.iter().all(|v| v.is_finite()));
                     prop_assert!(!j.limits.lower.is_nan() && !j.limits.upper.is_nan());
                 }
-                for b in &model.bodies {
+                for b in model.bodies() {
                     let i = &b.inertial;
                     prop_assert!(i.mass.is_finite() && i.com.iter().all(|v| v.is_finite()));
                     prop_assert!(i.inertia.iter().all(|v| v.is_finite()));

@@ -313,7 +313,7 @@ fn crba_in_mdh_frames_equals_body_coordinates_on_every_shipped_arm() {
     assert!(arms.len() >= 8, "only {} arms found", arms.len());
     for arm in &arms {
         let chain = Chain::new(arm);
-        assert!(chain.mdh().is_some(), "{}: no MDH frames", arm.name);
+        assert!(chain.mdh().is_some(), "{}: no MDH frames", arm.name());
         let n = chain.dof();
         let mut ws = Workspace::new(&chain);
         let mut rng = SplitMix64::new(161);
@@ -327,13 +327,13 @@ fn crba_in_mdh_frames_equals_body_coordinates_on_every_shipped_arm() {
             assert!(
                 error <= 1e-12,
                 "{}: crba_mdh off by {error:.2e} at q = {q}",
-                arm.name
+                arm.name()
             );
             worst = worst.max(error);
         }
         eprintln!(
             "{} ({n} joints): crba_mdh against crba_local, worst {worst:.1e}",
-            arm.name
+            arm.name()
         );
     }
 }

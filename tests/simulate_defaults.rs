@@ -64,7 +64,7 @@ fn short_move(model: &ArmModel) -> (String, String) {
     let n = model.dof();
     let scale = (3.0 / n as f64).min(1.0);
     let (mut from, mut to) = (Vec::new(), Vec::new());
-    for j in &model.joints {
+    for j in model.joints() {
         let mid = 0.5 * (j.limits.lower + j.limits.upper);
         let mid = if mid.is_finite() { mid } else { 0.0 };
         let step = if j.kind == JointKind::Prismatic {

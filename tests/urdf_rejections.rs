@@ -14,8 +14,8 @@ use urdf_text::*;
 fn the_reference_arm_loads() {
     let model = load(&robot(&good_parts())).unwrap();
     assert_eq!(model.dof(), 2);
-    assert_eq!(model.tip, "b");
-    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    assert_eq!(model.tip(), "b");
+    assert!(model.warnings().is_empty(), "{:?}", model.warnings());
 }
 
 #[test]
@@ -201,7 +201,7 @@ fn moving_link_without_inertial_fails_by_default_and_loads_when_allowed() {
         ..LoadOptions::default()
     };
     let model = load_with(&text, &options).unwrap();
-    assert_eq!(model.bodies[2].inertial.mass, DEFAULT_MISSING_MASS);
+    assert_eq!(model.bodies()[2].inertial.mass, DEFAULT_MISSING_MASS);
 }
 
 #[test]
@@ -228,10 +228,10 @@ fn ambiguous_default_tip_lists_the_leaves() {
     };
     let model = load_with(&text, &options).unwrap();
     assert_eq!(model.dof(), 2);
-    assert_eq!(model.bodies[1].merged, ["b"]);
+    assert_eq!(model.bodies()[1].merged, ["b"]);
     assert!(
         model
-            .warnings
+            .warnings()
             .iter()
             .any(|w| w.contains("'j2' is off the chain"))
     );
@@ -330,19 +330,23 @@ fn meshes_transmissions_gazebo_mimic_and_massless_fixed_links_load_with_warnings
         r#"<gazebo reference="b"><material>Gazebo/Red</material></gazebo>"#.to_string(),
     ]);
     let model = load(&robot(&parts)).unwrap();
-    assert_eq!(model.tip, "flange");
+    assert_eq!(model.tip(), "flange");
     assert_eq!(model.dof(), 2);
-    let warned = |needle: &str| model.warnings.iter().any(|w| w.contains(needle));
-    assert!(warned("package://arm/meshes/b.stl"), "{:?}", model.warnings);
-    assert!(warned("<transmission>"), "{:?}", model.warnings);
-    assert!(warned("<gazebo>"), "{:?}", model.warnings);
+    let warned = |needle: &str| model.warnings().iter().any(|w| w.contains(needle));
+    assert!(
+        warned("package://arm/meshes/b.stl"),
+        "{:?}",
+        model.warnings()
+    );
+    assert!(warned("<transmission>"), "{:?}", model.warnings());
+    assert!(warned("<gazebo>"), "{:?}", model.warnings());
     assert!(
         warned("joint 'j2': <mimic> ignored"),
         "{:?}",
-        model.warnings
+        model.warnings()
     );
     // The massless flange adds nothing to link b.
-    assert_eq!(model.bodies[2].inertial.mass, 1.0);
+    assert_eq!(model.bodies()[2].inertial.mass, 1.0);
 }
 
 /// A rod of mass 2 and length 0.4 along x from its frame origin.
@@ -384,9 +388,9 @@ fn fixed_joint_merging_transports_inertia() {
     };
     for text in [whole, halves] {
         let model = load(&text).unwrap();
-        let got = model.bodies[1].inertial;
+        let got = model.bodies()[1].inertial;
         assert_eq!(
-            model.tip,
+            model.tip(),
             if text.contains("outer") {
                 "outer"
             } else {
@@ -410,7 +414,7 @@ fn inertial_origin_rpy_rotates_the_principal_inertia() {
     let text = with_b_inertial(&format!(
         r#"<origin xyz="0.1 0.2 0.3" rpy="{roll} 0 0"/><mass value="1"/><inertia ixx="{a}" ixy="0" ixz="0" iyy="{b}" iyz="0" izz="{c}"/>"#
     ));
-    let got = load(&text).unwrap().bodies[2].inertial;
+    let got = load(&text).unwrap().bodies()[2].inertial;
     // Rx(roll) diag(a, b, c) Rx(roll)ᵀ.
     let (s, co) = roll.sin_cos();
     let yz = (b - c) * s * co;

@@ -93,8 +93,8 @@ const ROS_EXTRAS: &str = r#"
 fn meshes_transmissions_and_gazebo_tags_are_warned_about_and_change_nothing() {
     let plain = load(&two_joint_arm("", ""), &LoadOptions::default());
     let wild = load(&two_joint_arm(ROS_EXTRAS, MESHES), &LoadOptions::default());
-    println!("warnings: {:#?}", wild.warnings);
-    assert!(plain.warnings.is_empty(), "{:?}", plain.warnings);
+    println!("warnings: {:#?}", wild.warnings());
+    assert!(plain.warnings().is_empty(), "{:?}", plain.warnings());
     for expected in [
         "package://wild_description/meshes/visual/link1.dae",
         "../meshes/collision/link1.stl",
@@ -102,16 +102,16 @@ fn meshes_transmissions_and_gazebo_tags_are_warned_about_and_change_nothing() {
         "2 <gazebo>",
     ] {
         assert!(
-            wild.warnings.iter().any(|w| w.contains(expected)),
+            wild.warnings().iter().any(|w| w.contains(expected)),
             "no warning mentions {expected}: {:?}",
-            wild.warnings
+            wild.warnings()
         );
     }
     // The same bodies and joints, so bit-identical dynamics.
-    for (a, b) in plain.bodies.iter().zip(&wild.bodies) {
+    for (a, b) in plain.bodies().iter().zip(wild.bodies()) {
         assert_eq!(a.inertial, b.inertial);
     }
-    for (a, b) in plain.joints.iter().zip(&wild.joints) {
+    for (a, b) in plain.joints().iter().zip(wild.joints()) {
         assert_eq!((a.origin, a.axis), (b.origin, b.axis));
     }
     assert_eq!(mass_and_gravity(&plain), mass_and_gravity(&wild));
@@ -128,11 +128,11 @@ fn a_mimic_joint_moves_independently_with_a_warning() {
     assert_eq!(model.dof(), 2);
     assert!(
         model
-            .warnings
+            .warnings()
             .iter()
             .any(|w| w.contains("'j2'") && w.contains("<mimic>")),
         "{:?}",
-        model.warnings
+        model.warnings()
     );
 }
 
@@ -160,7 +160,7 @@ const FIXED_CHILDREN: &str = r#"
 fn links_without_inertial_fixed_to_a_parent_add_nothing_and_their_children_are_merged() {
     // No allow_missing_inertial: a massless frame on a fixed joint is fine.
     let model = load(&two_joint_arm(FIXED_CHILDREN, ""), &tip("link2"));
-    let body = &model.bodies[1];
+    let body = &model.bodies()[1];
     assert_eq!(body.merged, vec!["imu_frame", "sensor"]);
     // The sensor's centre of mass in link1: imu origin + R(rpy) (0.1, 0, 0.01).
     let imu = Isometry3::from_parts(
@@ -234,10 +234,10 @@ fn turn(axis: [f64; 3], q: f64) -> Isometry3<f64> {
 #[test]
 fn rpy_origins_and_skew_non_unit_axes_give_the_hand_composed_pose() {
     let model = load(SKEW_ARM, &LoadOptions::default());
-    assert_eq!(model.tip, "end");
+    assert_eq!(model.tip(), "end");
     // (1, 2, 2) has norm 3; (0, −0.3, 0.4) norm 0.5.
-    let a = model.joints[0].axis.into_inner();
-    let b = model.joints[1].axis.into_inner();
+    let a = model.joints()[0].axis.into_inner();
+    let b = model.joints()[1].axis.into_inner();
     assert!(
         (a - Vector3::new(1.0, 2.0, 2.0) / 3.0).amax() < 1e-16,
         "{a}"
@@ -286,16 +286,16 @@ fn a_flange_and_tool_chain_of_fixed_joints_makes_the_tool_pose() {
     <origin xyz="0 0 0.15" rpy="0 0 0"/>
   </joint>"#;
     let model = load(&two_joint_arm(flange, ""), &LoadOptions::default());
-    assert_eq!(model.tip, "tcp");
+    assert_eq!(model.tip(), "tcp");
     assert_eq!(model.dof(), 2);
-    let body = &model.bodies[2];
+    let body = &model.bodies()[2];
     assert_eq!(body.merged, vec!["flange", "adapter", "tool0", "tcp"]);
     let expected = pose([0.3, 0.0, 0.0], [0.0, std::f64::consts::FRAC_PI_2, 0.0])
         * pose([0.0, 0.0, 0.02], [0.0, 0.0, std::f64::consts::FRAC_PI_4])
         * pose([0.0, 0.0, 0.02], [0.0; 3])
         * pose([0.0, 0.0, 0.15], [0.0; 3]);
-    assert!((model.tool.translation.vector - expected.translation.vector).amax() < 1e-15);
-    assert!(model.tool.rotation.angle_to(&expected.rotation) < 1e-15);
+    assert!((model.tool().translation.vector - expected.translation.vector).amax() < 1e-15);
+    assert!(model.tool().rotation.angle_to(&expected.rotation) < 1e-15);
     // The adapter's mass joins link2: its centre (0, 0, 0.03) in the flange
     // frame is (0.33, 0, 0) in link2 (the flange's z is link2's x).
     assert_eq!(body.inertial.mass, 1.25);
@@ -430,31 +430,31 @@ fn a_tree_keeps_the_chain_to_the_tip_and_locks_the_other_branches() {
     // The default tip ends the longest chain of moving joints: the slider
     // (j1, side_joint, slide_joint), with j2 and link2 locked off it.
     let default = load(TREE, &LoadOptions::default());
-    assert_eq!((default.tip.as_str(), default.dof()), ("slider", 3));
+    assert_eq!((default.tip(), default.dof()), ("slider", 3));
     assert!(
-        default.warnings.iter().any(|w| w.contains("'j2'")),
+        default.warnings().iter().any(|w| w.contains("'j2'")),
         "{:?}",
-        default.warnings
+        default.warnings()
     );
     let at_zero = load(TREE, &tip("link2"));
     assert_eq!(at_zero.dof(), 2);
     assert_eq!(
         at_zero
-            .joints
+            .joints()
             .iter()
             .map(|j| j.name.as_str())
             .collect::<Vec<_>>(),
         ["j1", "j2"]
     );
-    assert_eq!(at_zero.bodies[1].merged, vec!["camera", "side", "slider"]);
+    assert_eq!(at_zero.bodies()[1].merged, vec!["camera", "side", "slider"]);
     for joint in ["side_joint", "slide_joint"] {
         assert!(
             at_zero
-                .warnings
+                .warnings()
                 .iter()
                 .any(|w| w.contains(joint) && w.contains("locked at 0")),
             "{:?}",
-            at_zero.warnings
+            at_zero.warnings()
         );
     }
     let options = LoadOptions {
@@ -467,23 +467,23 @@ fn a_tree_keeps_the_chain_to_the_tip_and_locks_the_other_branches() {
     let locked = load(TREE, &options);
     assert!(
         locked
-            .warnings
+            .warnings()
             .iter()
             .any(|w| w.contains("side_joint") && w.contains("locked at 0.5")),
         "{:?}",
-        locked.warnings
+        locked.warnings()
     );
     assert!(
         locked
-            .warnings
+            .warnings()
             .iter()
             .any(|w| w.contains("slide_joint") && w.contains("locked at 0.0625")),
         "{:?}",
-        locked.warnings
+        locked.warnings()
     );
     for (model, side, slide) in [(&at_zero, 0.0, 0.0), (&locked, 0.5, 0.0625)] {
         let (mass, com, inertia) = expected_link1(side, slide);
-        let body = &model.bodies[1].inertial;
+        let body = &model.bodies()[1].inertial;
         println!(
             "lock ({side}, {slide}): link1 mass {}, com {:?}",
             body.mass, body.com
@@ -499,13 +499,13 @@ fn a_tree_keeps_the_chain_to_the_tip_and_locks_the_other_branches() {
             body.inertia - inertia
         );
         // link2 is untouched by the branch.
-        assert_eq!(model.bodies[2].inertial.mass, 0.5);
+        assert_eq!(model.bodies()[2].inertial.mass, 0.5);
     }
     // The lock moves the attached mass: at 0 the side branch points along x,
     // at 0.5 rad it has swung towards +y.
     let (c0, c1) = (
-        at_zero.bodies[1].inertial.com,
-        locked.bodies[1].inertial.com,
+        at_zero.bodies()[1].inertial.com,
+        locked.bodies()[1].inertial.com,
     );
     assert!(c1.y - c0.y > 0.02, "{c0} → {c1}");
 }
@@ -517,7 +517,7 @@ fn a_link_whose_visual_and_collision_share_a_mesh_is_warned_about_once() {
     <collision><geometry><mesh filename="meshes/link1.stl"/></geometry></collision>"#;
     let model = load(&two_joint_arm("", same), &LoadOptions::default());
     let lines: Vec<&String> = model
-        .warnings
+        .warnings()
         .iter()
         .filter(|w| w.contains("meshes/link1.stl"))
         .collect();
@@ -525,14 +525,14 @@ fn a_link_whose_visual_and_collision_share_a_mesh_is_warned_about_once() {
         lines,
         ["link 'link1': mesh 'meshes/link1.stl' ignored (dynamics uses the inertials only)"],
         "{:?}",
-        model.warnings
+        model.warnings()
     );
     // Two files on one link: one line naming both.
     let wild = load(&two_joint_arm("", MESHES), &LoadOptions::default());
     let mesh_lines = wild
-        .warnings
+        .warnings()
         .iter()
         .filter(|w| w.contains("ignored (dynamics"))
         .count();
-    assert_eq!(mesh_lines, 1, "{:?}", wild.warnings);
+    assert_eq!(mesh_lines, 1, "{:?}", wild.warnings());
 }

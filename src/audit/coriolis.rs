@@ -56,7 +56,7 @@ impl Reference {
     /// Derives them for `model` (every quantity a symbol, so coefficients stay small).
     pub fn new(model: &ArmModel) -> Result<Self, AuditError> {
         let failed = |e: crate::symbolic::SymbolicError| AuditError::Derivation {
-            urdf: model.source.clone(),
+            urdf: model.source().to_string(),
             message: e.to_string(),
         };
         let set = TermSet {
@@ -67,7 +67,7 @@ impl Reference {
         let (chain, terms) =
             derive_terms(model, &rule(), ParameterTable::default(), set).map_err(failed)?;
         let mut d = Vec::new();
-        for (k, joint) in model.joints.iter().enumerate() {
+        for (k, joint) in model.joints().iter().enumerate() {
             let prismatic = joint.kind == JointKind::Prismatic;
             for row in &terms.mass {
                 for m in row {
@@ -110,7 +110,7 @@ impl Reference {
     pub fn for_arm(&self, model: &ArmModel) -> Result<Self, AuditError> {
         let chain = ChainPoly::build(model, &rule(), ParameterTable::default()).map_err(|e| {
             AuditError::Derivation {
-                urdf: model.source.clone(),
+                urdf: model.source().to_string(),
                 message: e.to_string(),
             }
         })?;
@@ -183,7 +183,7 @@ pub fn judge_matrix(
     }
     let mut e = Evaluator::new(model.clone(), eq, options.reference.clone(), None)?;
     let reference = e.coriolis.take().ok_or_else(|| AuditError::Derivation {
-        urdf: model.source.clone(),
+        urdf: model.source().to_string(),
         message: "no Christoffel reference".into(),
     })?;
     let n = model.dof();

@@ -97,7 +97,7 @@ impl<'a> Diagnoser<'a> {
             eq,
             dof: model.dof(),
             prismatic: model
-                .joints
+                .joints()
                 .iter()
                 .map(|j| j.kind == JointKind::Prismatic)
                 .collect(),

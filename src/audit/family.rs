@@ -8,7 +8,7 @@
 //! on the shapes.
 
 use crate::audit::equations::Binding;
-use crate::model::ArmModel;
+use crate::model::{ArmModel, ModelError};
 use crate::rng::SplitMix64;
 
 /// Reads one quantity of body k.
@@ -30,10 +30,10 @@ pub(crate) fn body_of(model: &ArmModel, link: &str) -> Option<usize> {
             .trim()
             .parse::<usize>()
             .ok()
-            .filter(|&k| k < model.bodies.len());
+            .filter(|&k| k < model.bodies().len());
     }
     model
-        .bodies
+        .bodies()
         .iter()
         .position(|b| b.name == link || b.merged.iter().any(|m| m == link))
 }
@@ -45,16 +45,16 @@ pub(crate) fn body_length(model: &ArmModel, k: usize) -> f64 {
 
 /// Origin of the next joint (or the tip) in body `k`'s frame.
 pub(crate) fn body_offset(model: &ArmModel, k: usize) -> nalgebra::Vector3<f64> {
-    match model.joints.get(k) {
+    match model.joints().get(k) {
         Some(next) => next.origin.translation.vector,
-        None => model.tool.translation.vector,
+        None => model.tool().translation.vector,
     }
 }
 
 impl Family {
     /// Random factors for every body.
     pub fn random(model: &ArmModel, rng: &mut SplitMix64) -> Self {
-        let n = model.bodies.len();
+        let n = model.bodies().len();
         let mut factor = || 2f64.powf(rng.uniform(-1.0, 1.0));
         let mass = (0..n).map(|_| factor()).collect();
         let size = (0..n).map(|_| factor()).collect();
@@ -66,7 +66,7 @@ impl Family {
     pub fn impose_equal(&mut self, model: &ArmModel, a: &Binding, b: &Binding) -> bool {
         let (factors, value): (&mut Vec<f64>, BodyValue) = match (a, b) {
             (Binding::Mass(_), Binding::Mass(_)) => {
-                (&mut self.mass, |m, k| m.bodies[k].inertial.mass)
+                (&mut self.mass, |m, k| m.bodies()[k].inertial.mass)
             }
             (Binding::Length(_), Binding::Length(_)) => (&mut self.size, body_length),
             _ => return false,
@@ -86,21 +86,23 @@ impl Family {
         true
     }
 
-    /// The scaled arm.
-    pub fn apply(&self, model: &ArmModel) -> ArmModel {
-        let mut arm = model.clone();
-        let dof = arm.dof();
-        for (k, body) in arm.bodies.iter_mut().enumerate() {
+    /// The scaled arm (an edit of `model`, validated again).
+    pub fn apply(&self, model: &ArmModel) -> Result<ArmModel, ModelError> {
+        let dof = model.dof();
+        let mut edit = model.edit();
+        for k in 0..model.bodies().len() {
             let (mu, s) = (self.mass[k], self.size[k]);
-            body.inertial.mass *= mu;
-            body.inertial.com *= s;
-            body.inertial.inertia *= mu * s * s;
-            if k < dof {
-                arm.joints[k].origin.translation.vector *= s;
+            edit = edit.body(k, |body| {
+                body.inertial.mass *= mu;
+                body.inertial.com *= s;
+                body.inertial.inertia *= mu * s * s;
+            });
+            edit = if k < dof {
+                edit.joint(k, |j| j.origin.translation.vector *= s)
             } else {
-                arm.tool.translation.vector *= s;
-            }
+                edit.tool(|t| t.translation.vector *= s)
+            };
         }
-        arm
+        edit.build()
     }
 }

@@ -9,7 +9,7 @@
 use nalgebra::Matrix3;
 
 use crate::audit::family::body_length;
-use crate::model::ArmModel;
+use crate::model::{ArmModel, ModelError};
 
 /// An idealisation of one link.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,34 +44,41 @@ impl Idealisation {
 /// The vector from body `k`'s joint to the next joint (or the tip), in
 /// body k's frame.
 fn link_vector(model: &ArmModel, k: usize) -> nalgebra::Vector3<f64> {
-    match model.joints.get(k) {
+    match model.joints().get(k) {
         Some(next) => next.origin.translation.vector,
-        None => model.tool.translation.vector,
+        None => model.tool().translation.vector,
     }
 }
 
 /// `model` with the bodies in `bodies` (chain positions, 1 = the first
-/// moving body) idealised as `how`; None when a rod has no length.
-pub fn idealise(model: &ArmModel, bodies: &[usize], how: Idealisation) -> Option<ArmModel> {
-    let mut arm = model.clone();
+/// moving body) idealised as `how` (an edit of `model`, validated again);
+/// `None` when a rod has no length.
+pub fn idealise(
+    model: &ArmModel,
+    bodies: &[usize],
+    how: Idealisation,
+) -> Result<Option<ArmModel>, ModelError> {
+    let mut edit = model.edit();
     for &k in bodies {
         let axis = link_vector(model, k);
         let length = body_length(model, k);
-        let inertial = &mut arm.bodies.get_mut(k)?.inertial;
-        match how {
-            Idealisation::SlenderRod => {
-                if length <= 0.0 {
-                    return None;
-                }
-                let u = axis / length;
-                inertial.com = axis / 2.0;
-                inertial.inertia = (Matrix3::identity() - u * u.transpose())
-                    * (inertial.mass * length * length / 12.0);
-            }
-            Idealisation::PointMass => inertial.inertia = Matrix3::zeros(),
+        if how == Idealisation::SlenderRod && length <= 0.0 {
+            return Ok(None);
         }
+        edit = edit.body(k, |body| {
+            let inertial = &mut body.inertial;
+            match how {
+                Idealisation::SlenderRod => {
+                    let u = axis / length;
+                    inertial.com = axis / 2.0;
+                    inertial.inertia = (Matrix3::identity() - u * u.transpose())
+                        * (inertial.mass * length * length / 12.0);
+                }
+                Idealisation::PointMass => inertial.inertia = Matrix3::zeros(),
+            }
+        });
     }
-    Some(arm)
+    edit.build().map(Some)
 }
 
 /// The non-empty subsets of the moving bodies 1..=dof, smallest first.
@@ -92,7 +99,7 @@ pub fn subsets(dof: usize) -> Vec<Vec<usize>> {
 pub fn describe(model: &ArmModel, bodies: &[usize], how: Idealisation) -> String {
     let names: Vec<String> = bodies
         .iter()
-        .map(|&k| model.bodies[k].name.clone())
+        .map(|&k| model.bodies()[k].name.clone())
         .collect();
     match names.as_slice() {
         [one] => format!("{one} is {}", how.singular()),

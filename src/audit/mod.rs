@@ -75,6 +75,9 @@ pub enum AuditError {
     /// The reference model failed.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// An edited arm (a random family member, an idealisation) that is not valid.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
     /// The exact derivation of a reference term failed.
     #[error("{urdf}: cannot derive the Christoffel matrix: {message}")]
     Derivation {
@@ -283,21 +286,21 @@ pub(crate) fn bind(model: &ArmModel, eq: &Equations) -> Result<Vec<f64>, AuditEr
             let body = |link: &str| {
                 body_of(model, link).ok_or_else(|| AuditError::UnknownLink {
                     file: eq.file.clone(),
-                    urdf: model.source.clone(),
+                    urdf: model.source().to_string(),
                     parameter: name.clone(),
                     link: link.to_string(),
                 })
             };
             Ok(match binding {
                 Binding::Value(v) => *v,
-                Binding::Gravity => model.gravity.norm(),
-                Binding::Mass(l) => model.bodies[body(l)?].inertial.mass,
+                Binding::Gravity => model.gravity().norm(),
+                Binding::Mass(l) => model.bodies()[body(l)?].inertial.mass,
                 Binding::Length(l) => body_length(model, body(l)?),
                 Binding::Offset(l, i) => body_offset(model, body(l)?)[*i],
-                Binding::Com(l, i) => model.bodies[body(l)?].inertial.com[*i],
-                Binding::Inertia(l, r, c) => model.bodies[body(l)?].inertial.inertia[(*r, *c)],
+                Binding::Com(l, i) => model.bodies()[body(l)?].inertial.com[*i],
+                Binding::Inertia(l, r, c) => model.bodies()[body(l)?].inertial.inertia[(*r, *c)],
                 Binding::InertiaOrigin(l, r, c) => {
-                    model.bodies[body(l)?].inertial.inertia_about_origin()[(*r, *c)]
+                    model.bodies()[body(l)?].inertial.inertia_about_origin()[(*r, *c)]
                 }
             })
         })
@@ -381,10 +384,10 @@ struct Evaluator<'a> {
 /// A frame by link name, else by chain position: `tip`, or `body N` (also
 /// written `bodyN`; 0 is the base).
 fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
-    if frame == model.tip {
+    if frame == model.tip() {
         return Some(model.dof() + 1);
     }
-    if let Some(k) = model.bodies.iter().position(|b| b.name == frame) {
+    if let Some(k) = model.bodies().iter().position(|b| b.name == frame) {
         return Some(k);
     }
     if frame == "tip" {
@@ -395,7 +398,7 @@ fn frame_index(model: &ArmModel, frame: &str) -> Option<usize> {
         .trim()
         .parse::<usize>()
         .ok()
-        .filter(|&k| k < model.bodies.len())
+        .filter(|&k| k < model.bodies().len())
 }
 
 impl<'a> Evaluator<'a> {
@@ -436,7 +439,7 @@ impl<'a> Evaluator<'a> {
     fn frame(&self, index: usize) -> Isometry3<f64> {
         match self.poses.get(index) {
             Some(p) => *p,
-            None => self.poses[self.model.dof()] * self.model.tool,
+            None => self.poses[self.model.dof()] * self.model.tool(),
         }
     }
 
@@ -448,7 +451,7 @@ impl<'a> Evaluator<'a> {
     ) -> DVector<f64> {
         DVector::from_iterator(
             self.model.dof(),
-            self.model.joints.iter().enumerate().map(|(i, j)| {
+            self.model.joints().iter().enumerate().map(|(i, j)| {
                 let (lo, hi) = match (lower, upper) {
                     (Some(l), Some(u)) => (l[i], u[i]),
                     _ if j.kind == JointKind::Prismatic => {
@@ -532,7 +535,7 @@ impl<'a> Evaluator<'a> {
                 let (expected, value, error, group) = match item.term {
                     Term::Ik(j) => {
                         let mut d = claimed - q[j];
-                        if self.model.joints[j].kind.is_rotational() {
+                        if self.model.joints()[j].kind.is_rotational() {
                             d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
                                 - std::f64::consts::PI;
                         }
@@ -577,7 +580,7 @@ impl<'a> Evaluator<'a> {
                     }
                     None => {
                         return Err(AuditError::Derivation {
-                            urdf: self.model.source.clone(),
+                            urdf: self.model.source().to_string(),
                             message: "no Christoffel reference".into(),
                         });
                     }
@@ -702,7 +705,7 @@ pub fn audit_with_progress(
     Ok(AuditReport {
         equations: eq.file.clone(),
         title: eq.title.clone(),
-        urdf: model.source.clone(),
+        urdf: model.source().to_string(),
         reference: options.reference.name().to_string(),
         tolerance: options.tolerance,
         states: options.states,
@@ -753,7 +756,7 @@ fn audit_item<'a>(
         diagnoser
             .get_or_insert_with(|| diagnose::Diagnoser::new(model, eq))
             .as_ref()
-            .and_then(|d| d.diagnose(item, &model.tip))
+            .and_then(|d| d.diagnose(item, &model.tip()))
     };
     let (difference, correct) =
         diagnosis.map_or((None, None), |d| (Some(d.difference), Some(d.correct)));
@@ -793,7 +796,7 @@ fn find_idealisation(
             break;
         }
         for how in ideal::Idealisation::ALL {
-            let Some(arm) = ideal::idealise(model, &bodies, how) else {
+            let Some(arm) = ideal::idealise(model, &bodies, how)? else {
                 continue;
             };
             let mut e = Evaluator::new(arm, eq, options.reference.clone(), base.coriolis.as_ref())?;
@@ -825,7 +828,7 @@ fn worst_on_families(
 ) -> Result<f64, AuditError> {
     let mut worst: f64 = 0.0;
     for family in families {
-        let arm = family.apply(model);
+        let arm = family.apply(model)?;
         let mut e = Evaluator::new(arm, eq, options.reference.clone(), christoffel)?;
         let states = options.family_states.min(options.states);
         worst = worst.max(e.measure(item, states, seed)?.relative());

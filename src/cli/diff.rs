@@ -154,7 +154,7 @@ fn engine_reading(
         #[cfg(feature = "mujoco")]
         "mujoco" => {
             let (_, options) = args.mujoco.plant()?;
-            Ok(diff::mujoco::read_mujoco(model, &options, states)?)
+            Ok(diff::mujoco::read_mujoco(text, model, &options, states)?)
         }
         #[cfg(feature = "rapier3d-urdf")]
         "rapier3d-urdf" => Ok(diff::rapier3d_urdf::read_rapier3d_urdf(

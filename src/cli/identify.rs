@@ -53,7 +53,7 @@ struct Report<'a> {
 
 /// Runs `identify`.
 pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
-    let arm = args.arm.load()?;
+    let (text, arm) = args.arm.load_with_text()?;
     let log = args.log.read(&arm)?;
     let options = Options {
         friction: args.friction == "on",
@@ -66,9 +66,9 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
     let written = match &args.write_urdf {
         Some(path) => {
             let (pi, friction) = &found.consistent_parameters;
-            let (text, n) = write_urdf(&arm, pi, friction)?;
+            let (written, n) = write_urdf(&text, &arm, pi, friction)?;
             notes = n;
-            write_atomically(path, &text)?;
+            write_atomically(path, &written)?;
             Some(path.display().to_string())
         }
         None => None,

@@ -54,7 +54,7 @@ impl Linearization {
 
 /// The joint damping D (diagonal) of the model.
 pub(crate) fn damping(model: &ArmModel) -> DVector<f64> {
-    DVector::from_iterator(model.dof(), model.joints.iter().map(|j| j.damping))
+    DVector::from_iterator(model.dof(), model.joints().iter().map(|j| j.damping))
 }
 
 /// Checks sizes and returns u* = G(q*).

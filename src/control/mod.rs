@@ -98,7 +98,7 @@ impl TorqueLimits {
         TorqueLimits {
             limits: DVector::from_iterator(
                 model.dof(),
-                model.joints.iter().map(|j| j.limits.effort),
+                model.joints().iter().map(|j| j.limits.effort),
             ),
         }
     }

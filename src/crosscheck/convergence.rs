@@ -87,7 +87,7 @@ impl ConvergenceMove {
         let n = model.dof();
         let goal = DVector::from_iterator(
             n,
-            model.joints.iter().map(|j| {
+            model.joints().iter().map(|j| {
                 let mid = 0.5 * (j.limits.lower + j.limits.upper);
                 if mid.is_finite() { mid } else { 0.0 }
             }),
@@ -95,7 +95,7 @@ impl ConvergenceMove {
         let scale = (OFFSET_JOINTS / n.max(1) as f64).min(1.0);
         let offset = DVector::from_iterator(
             n,
-            model.joints.iter().map(|j| {
+            model.joints().iter().map(|j| {
                 let per_joint = if j.kind == JointKind::Prismatic {
                     0.1 * START_OFFSET
                 } else {

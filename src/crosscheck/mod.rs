@@ -238,7 +238,7 @@ pub const MAX_RAPIER_FLOOR: f64 = 1e-3;
 /// paper's arm, whose rods have κ ≈ 5e6; 7.5e-14 once their polar moment is
 /// 1e-5). On well-conditioned links the floor is far below 1e-9.
 pub fn rapier_floor(model: &ArmModel) -> f64 {
-    let kappa = model.bodies[1..]
+    let kappa = model.bodies()[1..]
         .iter()
         .map(|b| {
             let e = b.inertial.inertia.symmetric_eigen().eigenvalues;
@@ -514,7 +514,7 @@ pub fn crosscheck(
             .as_ref()
             .is_none_or(|t: &TrajectoryAgreement| t.converges);
     Ok(CrosscheckReport {
-        urdf: model.source.clone(),
+        urdf: model.source().to_string(),
         reference: options.reference.name(),
         states: options.states,
         tolerance: options.tolerance,

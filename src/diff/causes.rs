@@ -71,11 +71,11 @@ fn path_joints(robot: &urdf_rs::Robot, model: &ArmModel, i: usize) -> Vec<usize>
     let Some(moving) = robot
         .joints
         .iter()
-        .position(|j| j.name == model.joints[i].name)
+        .position(|j| j.name == model.joints()[i].name)
     else {
         return Vec::new();
     };
-    let parent_body = &model.bodies[i];
+    let parent_body = &model.bodies()[i];
     let mut path = vec![moving];
     let mut link = robot.joints[moving].parent.link.clone();
     while link != parent_body.name && !parent_body.merged.contains(&link) {
@@ -92,7 +92,7 @@ fn path_joints(robot: &urdf_rs::Robot, model: &ArmModel, i: usize) -> Vec<usize>
 
 /// The fixed joints that attach a link merged into `model.bodies[body]`.
 fn merged_joints(robot: &urdf_rs::Robot, model: &ArmModel, body: usize) -> Vec<usize> {
-    let merged = &model.bodies[body].merged;
+    let merged = &model.bodies()[body].merged;
     robot
         .joints
         .iter()
@@ -116,11 +116,11 @@ fn edits(
     k: usize,
     i: usize,
 ) -> Vec<urdf_rs::Robot> {
-    let joint = &model.joints[i];
+    let joint = &model.joints()[i];
     let Some(jm) = robot.joints.iter().position(|j| j.name == joint.name) else {
         return Vec::new();
     };
-    let body = &model.bodies[i + 1];
+    let body = &model.bodies()[i + 1];
     let one = |f: &dyn Fn(&mut urdf_rs::Robot) -> bool| {
         let mut r = robot.clone();
         if f(&mut r) { vec![r] } else { Vec::new() }
@@ -279,11 +279,11 @@ pub fn reproduces(
         return Ok(agrees_at_i(&edited)? && report.terms.m.max_rel <= tol);
     }
     let robot = urdf_rs::read_from_string(a.text)
-        .map_err(|e| DiffError::Usage(format!("{}: {e}", a.model.source)))?;
+        .map_err(|e| DiffError::Usage(format!("{}: {e}", a.model.source())))?;
     for edited in edits(cause, &robot, a.model, reading_a, b, order[i], i) {
         let text =
             urdf_rs::write_to_string(&edited).map_err(|e| DiffError::Usage(e.to_string()))?;
-        let Ok(model) = ArmModel::from_urdf_str(&text, &a.model.source, a.options) else {
+        let Ok(model) = ArmModel::from_urdf_str(&text, &a.model.source(), a.options) else {
             continue;
         };
         if model.dof() != a.model.dof() {

@@ -148,7 +148,7 @@ impl States {
             .map(|_| {
                 let q = DVector::from_iterator(
                     n,
-                    model.joints.iter().map(|j| {
+                    model.joints().iter().map(|j| {
                         let lo = j.limits.lower.max(-std::f64::consts::PI);
                         let hi = j.limits.upper.min(std::f64::consts::PI);
                         rng.uniform(lo, hi)
@@ -159,7 +159,7 @@ impl States {
             })
             .collect();
         States {
-            joints: model.joints.iter().map(|j| j.name.clone()).collect(),
+            joints: model.joints().iter().map(|j| j.name.clone()).collect(),
             states,
         }
     }
@@ -222,16 +222,16 @@ impl NameMap {
     /// joint or link of A: a misspelt map would otherwise be silently unused.
     pub fn check(&self, a: &ArmModel) -> Result<(), DiffError> {
         let names: Vec<&str> = a
-            .joints
+            .joints()
             .iter()
             .map(|j| j.name.as_str())
             .chain(
-                a.bodies
+                a.bodies()
                     .iter()
                     .flat_map(|b| std::iter::once(&b.name).chain(&b.merged))
                     .map(String::as_str),
             )
-            .chain(std::iter::once(a.tip.as_str()))
+            .chain(std::iter::once(a.tip()))
             .collect();
         for (from, to) in &self.0 {
             if from.is_empty() || to.is_empty() {
@@ -245,7 +245,7 @@ impl NameMap {
             if !used {
                 return Err(DiffError::Usage(format!(
                     "--map {from}={to}: A ({}) has no joint or link '{from}'{}",
-                    a.source,
+                    a.source(),
                     if from.contains('*') {
                         " matching the rule"
                     } else {
@@ -267,7 +267,7 @@ pub fn read_urdf(
     let n = model.dof();
     let mut poses = vec![Isometry3::identity(); n + 1];
     body_poses(model, &DVector::zeros(n), &mut poses);
-    let bodies = model.bodies[1..]
+    let bodies = model.bodies()[1..]
         .iter()
         .zip(&poses[1..])
         .map(|(b, pose)| {
@@ -283,7 +283,7 @@ pub fn read_urdf(
         .collect();
     // Joint i's frame at q = 0 is body i's frame.
     let joints = model
-        .joints
+        .joints()
         .iter()
         .zip(&poses[1..])
         .map(|(j, pose)| JointReading {
@@ -312,7 +312,7 @@ pub fn read_urdf(
         terms.push(t);
     }
     Ok(Reading {
-        source: format!("armcheck:{}", model.source),
+        source: format!("armcheck:{}", model.source()),
         bodies,
         joints,
         poses: sampled,
@@ -753,7 +753,7 @@ fn read_urdf_text(
     map: &NameMap,
 ) -> Result<Reading, DiffError> {
     let mut options_b = LoadOptions {
-        tip: Some(map.to_b(&a.tip)),
+        tip: Some(map.to_b(&a.tip())),
         locks: options
             .locks
             .iter()
@@ -769,7 +769,7 @@ fn read_urdf_text(
         }
         other => other?,
     };
-    let names: Vec<String> = model_b.joints.iter().map(|j| j.name.clone()).collect();
+    let names: Vec<String> = model_b.joints().iter().map(|j| j.name.clone()).collect();
     let reordered = states.reordered(&names, map).ok_or_else(|| {
         let mapped: Vec<String> = states.joints.iter().map(|n| map.to_b(n)).collect();
         // Two of A's joints mapped onto one name of B: say which, lists once.

@@ -14,8 +14,10 @@ use crate::dynamics::Dynamics;
 use crate::engine::mujoco::{MujocoArm, MujocoBody, MujocoDynamics, MujocoOptions};
 use crate::model::{ArmModel, Inertial};
 
-/// MuJoCo's reading of `model`'s URDF at `states`.
+/// MuJoCo's reading of the URDF `text` that `model` was read from, through
+/// MuJoCo's own importer ([`MujocoArm::from_urdf`]), at `states`.
 pub fn read_mujoco(
+    text: &str,
     model: &ArmModel,
     options: &MujocoOptions,
     states: &States,
@@ -23,9 +25,9 @@ pub fn read_mujoco(
     let source = format!(
         "mujoco {}:{}",
         crate::engine::mujoco::version(),
-        model.source
+        model.source()
     );
-    let dynamics = MujocoDynamics::new(model, options)?;
+    let dynamics = MujocoDynamics::from_arm(MujocoArm::from_urdf(text, model, options)?);
     read_compiled(dynamics, source, model, &NameMap::default(), states)
 }
 
@@ -42,7 +44,7 @@ pub fn read_mjcf(
     map: &NameMap,
 ) -> Result<Reading, DiffError> {
     let source = format!("mujoco {}:{file}", crate::engine::mujoco::version());
-    let names: Vec<String> = model.joints.iter().map(|j| map.to_b(&j.name)).collect();
+    let names: Vec<String> = model.joints().iter().map(|j| map.to_b(&j.name)).collect();
     let arm = MujocoArm::from_mjcf(text, file, model, &names)?;
     read_compiled(MujocoDynamics::from_arm(arm), source, model, map, states)
 }
@@ -75,7 +77,7 @@ fn read_compiled(
     let compiled = dynamics.arm().joints();
     let mut joints = Vec::with_capacity(n);
     let mut chain = Vec::with_capacity(n);
-    for joint in &model.joints {
+    for joint in model.joints() {
         let name = map.to_b(&joint.name);
         let j = compiled
             .iter()

@@ -110,7 +110,7 @@ fn load(text: &str, model: &ArmModel, source: &str) -> Result<Loaded, DiffError>
     let mut frames = Vec::new();
     let mut parents = Vec::new();
     let mut limits = Vec::new();
-    for joint in &model.joints {
+    for joint in model.joints() {
         let k = joint_info
             .iter()
             .position(|(ji, _, _, _)| urdf.joints[*ji].name == joint.name)
@@ -204,24 +204,23 @@ pub fn read_rapier3d_urdf(
     model: &ArmModel,
     states: &States,
 ) -> Result<Reading, DiffError> {
-    let source = format!("rapier3d-urdf 0.36:{}", model.source);
+    let source = format!("rapier3d-urdf 0.36:{}", model.source());
     let mut loaded = load(text, model, &source)?;
     let n = model.dof();
     loaded.set_q(&vec![0.0; n]);
     let mut rest = Vec::with_capacity(n + 1);
     rest.push(Isometry3::identity());
-    for body in &model.bodies[1..] {
+    for body in &model.bodies()[1..] {
         rest.push(loaded.pose_of(&body.name, &source)?);
     }
     // The chain Rapier holds, rebuilt in f64 for the recursive terms.
-    let mut chain = model.clone();
-    chain.source = source.clone();
-    for (i, joint) in chain.joints.iter_mut().enumerate() {
+    let mut chain = model.edit();
+    for (i, joint) in model.joints().iter().enumerate() {
         let frame = pose(&loaded.frames[i]);
         let parent = loaded.pose_of(&loaded.parents[i], &source)?;
         let axis =
             rest[i + 1].rotation.inverse() * (parent.rotation * (frame.rotation * Vector3::x()));
-        *joint = Joint {
+        let mut read = Joint {
             origin: rest[i].inverse() * rest[i + 1],
             axis: Unit::new_normalize(axis),
             limits: Limits {
@@ -235,20 +234,22 @@ pub fn read_rapier3d_urdf(
             name: joint.name.clone(),
         };
         if joint.kind == JointKind::Continuous {
-            joint.limits.lower = f64::NEG_INFINITY;
-            joint.limits.upper = f64::INFINITY;
+            read.limits.lower = f64::NEG_INFINITY;
+            read.limits.upper = f64::INFINITY;
         }
+        chain = chain.joint(i, |j| *j = read);
     }
-    for (i, body) in model.bodies.iter().enumerate().skip(1) {
-        let world = loaded.inertial_of(body);
-        chain.bodies[i].inertial = world.transformed(&rest[i].inverse());
+    for (i, body) in model.bodies().iter().enumerate().skip(1) {
+        let inertial = loaded.inertial_of(body).transformed(&rest[i].inverse());
+        chain = chain.body(i, |b| b.inertial = inertial);
     }
+    let chain = chain.build()?;
     let mut reading = read_urdf(&chain, &states.states)?;
     reading.source = source.clone();
     // Poses at the sampled q from Rapier's own forward kinematics.
     for (k, (q, _)) in states.states.iter().enumerate() {
         loaded.set_q(q.as_slice());
-        for (i, body) in model.bodies[1..].iter().enumerate() {
+        for (i, body) in model.bodies()[1..].iter().enumerate() {
             reading.poses[k][i] = loaded.pose_of(&body.name, &source)?;
         }
     }

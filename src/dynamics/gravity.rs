@@ -23,17 +23,17 @@ impl GravityLevers {
         body_poses(model, q, &mut poses);
         let mut axis = Vec::with_capacity(n);
         let mut lever = vec![Vector3::zeros(); n];
-        for (i, joint) in model.joints.iter().enumerate() {
+        for (i, joint) in model.joints().iter().enumerate() {
             axis.push(poses[i + 1].rotation * joint.axis.into_inner());
         }
         // Backward pass: mass μ and first moment s = Σ m_k p_k of bodies i+1..n.
         let (mut mass, mut moment) = (0.0, Vector3::zeros());
         for i in (0..n).rev() {
-            let body = &model.bodies[i + 1].inertial;
+            let body = &model.bodies()[i + 1].inertial;
             mass += body.mass;
             moment += body.mass * (poses[i + 1] * Point3::from(body.com)).coords;
-            let origin = (poses[i] * model.joints[i].origin).translation.vector;
-            lever[i] = if model.joints[i].kind.is_rotational() {
+            let origin = (poses[i] * model.joints()[i].origin).translation.vector;
+            lever[i] = if model.joints()[i].kind.is_rotational() {
                 axis[i].cross(&(moment - mass * origin))
             } else {
                 mass * axis[i]
@@ -49,7 +49,7 @@ pub fn gravity_from_kinematics(model: &ArmModel, q: &DVector<f64>) -> DVector<f6
     let levers = GravityLevers::new(model, q);
     DVector::from_iterator(
         model.dof(),
-        levers.lever.iter().map(|w| -model.gravity.dot(w)),
+        levers.lever.iter().map(|w| -model.gravity().dot(w)),
     )
 }
 
@@ -69,10 +69,10 @@ pub fn gravity_from_kinematics(model: &ArmModel, q: &DVector<f64>) -> DVector<f6
 pub fn gravity_jacobian(model: &ArmModel, q: &DVector<f64>) -> DMatrix<f64> {
     let n = model.dof();
     let levers = GravityLevers::new(model, q);
-    let g = model.gravity;
+    let g = model.gravity();
     let mut dg = DMatrix::zeros(n, n);
     for i in 0..n {
-        if !model.joints[i].kind.is_rotational() {
+        if !model.joints()[i].kind.is_rotational() {
             continue;
         }
         for j in i..n {

@@ -138,9 +138,9 @@ impl LagrangeEuler {
     /// The model of `model`'s chain.
     pub fn new(model: &ArmModel) -> Self {
         let links = model
-            .joints
+            .joints()
             .iter()
-            .zip(&model.bodies[1..])
+            .zip(&model.bodies()[1..])
             .map(|(joint, body)| {
                 let origin = joint.origin.to_homogeneous();
                 let axis = joint.axis.into_inner();
@@ -160,7 +160,7 @@ impl LagrangeEuler {
             .collect();
         LagrangeEuler {
             links,
-            gravity: model.gravity.push(0.0),
+            gravity: model.gravity().push(0.0),
         }
     }
 

@@ -82,19 +82,19 @@ impl MdhFrames {
     /// offsets) from its joint: nearly parallel or nearly intersecting axes,
     /// whose common normal is far away or lost in rounding.
     pub fn new(model: &ArmModel) -> Option<Self> {
-        let n = model.joints.len();
+        let n = model.joints().len();
         // Joint frames in the base at q = 0 (there the child frame is the
         // joint frame).
         let mut joint_frames = Vec::with_capacity(n);
         let mut parent = Isometry3::identity();
-        for joint in &model.joints {
+        for joint in model.joints() {
             let frame = parent * joint.origin;
             joint_frames.push(frame);
             parent = frame;
         }
         let axes: Vec<(Point3<f64>, Vector3<f64>)> = joint_frames
             .iter()
-            .zip(&model.joints)
+            .zip(model.joints())
             .map(|(frame, joint)| {
                 (
                     Point3::from(frame.translation.vector),
@@ -104,7 +104,7 @@ impl MdhFrames {
             .collect();
         let frames = mdh_frames(&axes);
         let reach: f64 = model
-            .joints
+            .joints()
             .iter()
             .map(|j| j.origin.translation.vector.norm())
             .sum();
@@ -116,11 +116,11 @@ impl MdhFrames {
         }
         let mut links = Vec::with_capacity(n);
         for k in 0..n {
-            let revolute = model.joints[k].kind != JointKind::Prismatic;
+            let revolute = model.joints()[k].kind != JointKind::Prismatic;
             let parent = if k == 0 { frames[0] } else { frames[k - 1] };
             let link = link_parameters(&(parent.inverse() * frames[k]), revolute)?;
             let link_in_frame = frames[k].inverse() * joint_frames[k];
-            let inertia = RigidInertia::from_inertial(&model.bodies[k + 1].inertial)
+            let inertia = RigidInertia::from_inertial(&model.bodies()[k + 1].inertial)
                 .transpose_transform(&Transform::from_pose(&link_in_frame));
             links.push(MdhLink { inertia, ..link });
         }

@@ -25,7 +25,7 @@ impl RandomState {
         let n = model.dof();
         let q = DVector::from_iterator(
             n,
-            model.joints.iter().map(|j| {
+            model.joints().iter().map(|j| {
                 let reach = if j.kind == JointKind::Prismatic {
                     0.5
                 } else {

@@ -45,7 +45,7 @@ pub struct Chain {
 impl Chain {
     /// The chain of `model` (the fixed base's own mass plays no part).
     pub fn new(model: &ArmModel) -> Self {
-        let inertias: Vec<RigidInertia> = model.bodies[1..]
+        let inertias: Vec<RigidInertia> = model.bodies()[1..]
             .iter()
             .map(|b| RigidInertia::from_inertial(&b.inertial))
             .collect();
@@ -59,9 +59,9 @@ impl Chain {
             .collect();
         subtree_mass.reverse();
         Chain {
-            joints: model.joints.iter().map(JointMotion::from_joint).collect(),
+            joints: model.joints().iter().map(JointMotion::from_joint).collect(),
             inertias,
-            gravity: model.gravity,
+            gravity: model.gravity(),
             subtree_mass,
             mdh: MdhFrames::new(model),
         }

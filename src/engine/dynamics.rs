@@ -47,7 +47,7 @@ impl RapierDynamics {
         let n = model.dof();
         Ok(RapierDynamics {
             arm: RapierArm::new(model, options)?,
-            gravity: model.gravity,
+            gravity: model.gravity(),
             zeros: DVector::zeros(n),
             qdd0: DVector::zeros(n),
             m: DMatrix::zeros(n, n),

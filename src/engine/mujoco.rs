@@ -1,10 +1,20 @@
 //! MuJoCo (feature `mujoco`): the C library of the `mujoco` Python wheel
-//! reading the same URDF with its own importer, as a [`Dynamics`] model
-//! ([`MujocoDynamics`], name `mujoco`) and as a plant (`sim::MujocoPlant`, a `sim::Plant`).
+//! (or of `MUJOCO_DIR`), as a [`Dynamics`] model ([`MujocoDynamics`], name
+//! `mujoco`) and as a plant (`sim::MujocoPlant`, a `sim::Plant`).
 //!
 //! # What MuJoCo is given
 //!
-//! [`mujoco_urdf`] makes the copy MuJoCo compiles:
+//! Every model and plant of an [`ArmModel`] compiles the MJCF that
+//! [`model_mjcf`] writes from the model itself: one body per chain body with
+//! its merged inertial, one hinge or slide joint per chain joint, no
+//! geometry, and a `<compiler>` of [`MJCF_COMPILER`] and any `KEY=VALUE` of
+//! [`MujocoOptions::compiler`] (`--mujoco-compiler`), which replaces a
+//! default of the same key. MuJoCo therefore simulates the model, whatever
+//! made it (a file, a string, an edit such as an audit family's scaled copy).
+//!
+//! Only `diff --engine mujoco` asks what MuJoCo's own URDF importer makes of
+//! the file ([`MujocoArm::from_urdf`]); [`mujoco_urdf`] makes the copy it
+//! compiles:
 //! * every `<visual>` and `<collision>` is removed: contacts are off and the
 //!   inertia is not taken from geometry, so geometry has no effect, and meshes
 //!   (found or not) are never needed;
@@ -13,9 +23,8 @@
 //!   [`ArmModel`] treats them;
 //! * a `<mujoco><compiler …/></mujoco>` block spells the settings out:
 //!   `discardvisual="true" inertiafromgeom="false" balanceinertia="false"`,
-//!   `fusestatic` left to MuJoCo (true for URDF) unless set, and any
-//!   `KEY=VALUE` of [`MujocoOptions::compiler`] (`--mujoco-compiler`), which
-//!   replaces a default of the same key.
+//!   `fusestatic` left to MuJoCo (true for URDF) unless set, and the
+//!   `--mujoco-compiler` settings.
 //!
 //! Joints are matched to the chain by name; the compiled model must have
 //! exactly one degree of freedom per chain joint.
@@ -58,7 +67,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, UnitQuaternion, Vec
 use thiserror::Error;
 
 use crate::dynamics::{Dynamics, DynamicsError};
-use crate::model::{ArmModel, JointKind, pose_to_isometry};
+use crate::model::{ArmModel, Inertial, JointKind, pose_to_isometry};
 
 mod ffi {
     use std::ffi::{c_char, c_double, c_int};
@@ -203,17 +212,6 @@ pub enum MujocoError {
         /// MuJoCo's message.
         message: String,
     },
-    /// The model differs from what its description gives: MuJoCo, which
-    /// compiles the description, would simulate another arm.
-    #[error(
-        "{file}: the arm was changed after it was read ({what}), and MuJoCo reads its description"
-    )]
-    Changed {
-        /// The description's source.
-        file: String,
-        /// What differs.
-        what: String,
-    },
     /// MuJoCo's compiler refused the document.
     #[error("{file}: MuJoCo's compiler refused it: {message}")]
     Compile {
@@ -353,9 +351,12 @@ fn check_setting(key: &str, value: &str) -> Result<(), MujocoError> {
     Ok(())
 }
 
-/// The `<compiler …/>` element: defaults, then the user's settings replacing them.
-pub(crate) fn compiler_element(settings: &[(String, String)]) -> Result<String, MujocoError> {
-    let mut all: Vec<(String, String)> = DEFAULT_COMPILER
+/// The `<compiler …/>` element: `defaults`, then the user's settings replacing them.
+fn compiler_element(
+    defaults: &[(&str, &str)],
+    settings: &[(String, String)],
+) -> Result<String, MujocoError> {
+    let mut all: Vec<(String, String)> = defaults
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
@@ -425,47 +426,124 @@ pub fn mujoco_urdf(
         .find("<robot")
         .and_then(|at| written[at..].find('>').map(|end| at + end + 1))
         .ok_or_else(|| urdf("urdf-rs wrote no <robot> element".into()))?;
-    let block = format!("<mujoco>{}</mujoco>", compiler_element(compiler)?);
+    let block = format!(
+        "<mujoco>{}</mujoco>",
+        compiler_element(&DEFAULT_COMPILER, compiler)?
+    );
     Ok(format!("{}{block}{}", &written[..open], &written[open..]))
 }
 
-/// Checks that `model` is what its description gives when read again with
-/// the model's own tip, locks and gravity.
-fn check_unchanged(model: &ArmModel) -> Result<(), MujocoError> {
-    let changed = |what: String| MujocoError::Changed {
-        file: model.source.clone(),
-        what,
-    };
-    let options = crate::model::LoadOptions {
-        tip: Some(model.tip.clone()),
-        gravity: model.gravity,
-        // A model that loaded without the defaults loads the same with them.
-        allow_missing_inertial: true,
-        locks: model.locks.clone(),
-    };
-    let again = ArmModel::from_urdf_str(&model.description, &model.source, &options)
-        .map_err(|e| changed(format!("its description no longer loads: {e}")))?;
-    if again.joints.len() != model.joints.len() || again.tool != model.tool {
-        return Err(changed("the chain or the tool frame".into()));
-    }
-    for (a, b) in again.joints.iter().zip(&model.joints) {
-        let same = a.name == b.name
-            && a.kind == b.kind
-            && a.origin == b.origin
-            && a.axis == b.axis
-            && a.limits == b.limits
-            && a.damping == b.damping
-            && a.friction == b.friction;
-        if !same {
-            return Err(changed(format!("joint '{}'", b.name)));
+/// The compiler settings of the MJCF made from a model ([`model_mjcf`]),
+/// unless [`MujocoOptions::compiler`] replaces them: radians (MJCF's default
+/// is degrees), and the inertials as written.
+pub const MJCF_COMPILER: [(&str, &str); 3] = [
+    ("angle", "radian"),
+    ("inertiafromgeom", "false"),
+    ("balanceinertia", "false"),
+];
+
+/// `text` with the five XML special characters escaped, for an attribute.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
         }
     }
-    for (a, b) in again.bodies.iter().zip(&model.bodies) {
-        if a.name != b.name || a.inertial != b.inertial {
-            return Err(changed(format!("body '{}'", b.name)));
-        }
+    out
+}
+
+/// `<inertial>` of a body: centre of mass, mass and the tensor about the
+/// centre of mass in body axes (`fullinertia`, which MuJoCo diagonalises).
+fn inertial_element(inertial: &Inertial) -> String {
+    let (c, t) = (inertial.com, inertial.inertia);
+    format!(
+        "<inertial pos=\"{} {} {}\" mass=\"{}\" fullinertia=\"{} {} {} {} {} {}\"/>",
+        c.x,
+        c.y,
+        c.z,
+        inertial.mass,
+        t[(0, 0)],
+        t[(1, 1)],
+        t[(2, 2)],
+        t[(0, 1)],
+        t[(0, 2)],
+        t[(1, 2)]
+    )
+}
+
+/// The MJCF document of `model` itself, which MuJoCo compiles for every
+/// model and plant of an [`ArmModel`]: one body per chain body, nested in
+/// chain order, each at its joint's origin in the previous body's frame
+/// (`pos`, `quat`: f64 values written exactly), with a hinge or slide joint
+/// at the body origin along the joint's axis, the joint's damping, friction
+/// (`frictionloss`) and, when both are finite, its position limits
+/// (`range`), and the merged inertial. The base is a body without a joint.
+/// No geometry is written: contacts and geometry-derived inertia have
+/// nothing to act on. `compiler` settings replace or extend
+/// [`MJCF_COMPILER`]. Any edit of the model ([`ArmModel::edit`]) is therefore
+/// what MuJoCo simulates.
+pub fn model_mjcf(model: &ArmModel, compiler: &[(String, String)]) -> Result<String, MujocoError> {
+    use std::fmt::Write;
+    let mut out = format!(
+        "<mujoco model=\"{}\">{}<worldbody>",
+        escape(model.name()),
+        compiler_element(&MJCF_COMPILER, compiler)?
+    );
+    let bodies = model.bodies();
+    let base = &bodies[0];
+    // Writing to a String cannot fail.
+    let _ = write!(out, "<body name=\"{}\">", escape(&base.name));
+    if base.inertial.mass > 0.0 {
+        out.push_str(&inertial_element(&base.inertial));
     }
-    Ok(())
+    for (joint, body) in model.joints().iter().zip(&bodies[1..]) {
+        let (p, r) = (joint.origin.translation.vector, joint.origin.rotation);
+        let a = joint.axis.as_ref();
+        let _ = write!(
+            out,
+            "<body name=\"{}\" pos=\"{} {} {}\" quat=\"{} {} {} {}\">",
+            escape(&body.name),
+            p.x,
+            p.y,
+            p.z,
+            r.w,
+            r.i,
+            r.j,
+            r.k
+        );
+        let kind = if joint.kind.is_rotational() {
+            "hinge"
+        } else {
+            "slide"
+        };
+        let _ = write!(
+            out,
+            "<joint name=\"{}\" type=\"{kind}\" axis=\"{} {} {}\" damping=\"{}\" frictionloss=\"{}\"",
+            escape(&joint.name),
+            a.x,
+            a.y,
+            a.z,
+            joint.damping,
+            joint.friction
+        );
+        let l = &joint.limits;
+        if l.lower.is_finite() && l.upper.is_finite() {
+            let _ = write!(out, " limited=\"true\" range=\"{} {}\"", l.lower, l.upper);
+        }
+        out.push_str("/>");
+        out.push_str(&inertial_element(&body.inertial));
+    }
+    for _ in 0..bodies.len() {
+        out.push_str("</body>");
+    }
+    out.push_str("</worldbody></mujoco>");
+    Ok(out)
 }
 
 /// A compiled MuJoCo model and its data, with the chain's joints located.
@@ -551,28 +629,41 @@ fn name_at(ptr: *const c_char) -> String {
 }
 
 impl MujocoArm {
-    /// Compiles the URDF text `model` was read from
-    /// ([`ArmModel::description`], so a model read from a string works as one
-    /// read from a file) with MuJoCo, through its virtual file system, with
-    /// the off-chain joints at [`ArmModel::locks`], and locates the chain's
-    /// joints by name.
-    ///
-    /// MuJoCo reads the description, not the model: a model changed after
-    /// it was read (e.g. an audit family's scaled copy) is refused with
-    /// [`MujocoError::Changed`] rather than silently replaced by the arm
-    /// its description gives.
+    /// Compiles `model` itself with MuJoCo: the MJCF of [`model_mjcf`]
+    /// (with [`MujocoOptions::compiler`]), through MuJoCo's virtual file
+    /// system, and locates the chain's joints by name. Every model and plant
+    /// of an arm is built so: what MuJoCo simulates is the model, edits
+    /// included.
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
-        check_unchanged(model)?;
-        let chain: Vec<String> = model.joints.iter().map(|j| j.name.clone()).collect();
+        let document = model_mjcf(model, &options.compiler)?;
+        Self::chain_of(&document, "armcheck.xml", model)
+    }
+
+    /// Compiles the URDF `text` that `model` was read from with MuJoCo's
+    /// own URDF importer ([`mujoco_urdf`]'s copy: geometry removed, the
+    /// off-chain joints fixed at [`ArmModel::locks`], the compiler block),
+    /// and locates the chain's joints by name: the question of `diff
+    /// --engine mujoco`, what MuJoCo makes of the file.
+    pub fn from_urdf(
+        text: &str,
+        model: &ArmModel,
+        options: &MujocoOptions,
+    ) -> Result<Self, MujocoError> {
+        let chain: Vec<String> = model.joints().iter().map(|j| j.name.clone()).collect();
         let document = mujoco_urdf(
-            &model.description,
-            &model.source,
+            text,
+            model.source(),
             &chain,
-            &model.locks,
+            model.locks(),
             &options.compiler,
         )?;
-        let mut arm = Self::compile(&document, &model.source, "armcheck.urdf")?;
-        arm.locate(model.joints.iter().map(|j| (j.name.as_str(), j.kind)))?;
+        Self::chain_of(&document, "armcheck.urdf", model)
+    }
+
+    /// Compiles `document` (named `name`) and locates `model`'s chain in it.
+    fn chain_of(document: &str, name: &str, model: &ArmModel) -> Result<Self, MujocoError> {
+        let mut arm = Self::compile(document, model.source(), name)?;
+        arm.locate(model.joints().iter().map(|j| (j.name.as_str(), j.kind)))?;
         arm.set_arm_gravity(model)?;
         Ok(arm)
     }
@@ -592,7 +683,7 @@ impl MujocoArm {
         arm.locate(
             joints
                 .iter()
-                .zip(&model.joints)
+                .zip(model.joints())
                 .map(|(name, j)| (name.as_str(), j.kind)),
         )?;
         arm.set_arm_gravity(model)?;
@@ -601,7 +692,7 @@ impl MujocoArm {
 
     /// Takes `model`'s gravity (checked finite).
     fn set_arm_gravity(&mut self, model: &ArmModel) -> Result<(), MujocoError> {
-        let g = model.gravity;
+        let g = model.gravity();
         for (what, value) in [("gravity x", g.x), ("gravity y", g.y), ("gravity z", g.z)] {
             if !value.is_finite() {
                 return Err(MujocoError::BadValue { what, value });
@@ -1050,7 +1141,7 @@ pub struct MujocoDynamics {
 }
 
 impl MujocoDynamics {
-    /// Compiles the arm's URDF with MuJoCo for rigid-body queries.
+    /// Compiles the arm ([`MujocoArm::new`]) for rigid-body queries.
     pub fn new(model: &ArmModel, options: &MujocoOptions) -> Result<Self, MujocoError> {
         Ok(Self::from_arm(MujocoArm::new(model, options)?))
     }

@@ -124,12 +124,12 @@ impl RapierArm {
             return Err(EngineError::NoSolverIterations);
         }
         let mut world = PhysicsWorld::new();
-        world.gravity = to_vector(&model.gravity);
+        world.gravity = to_vector(&model.gravity());
         world.integration_parameters.num_solver_iterations = options.solver_iterations;
 
-        let mut bodies = Vec::with_capacity(model.bodies.len());
-        let mut local_coms = Vec::with_capacity(model.bodies.len());
-        for (i, body) in model.bodies.iter().enumerate() {
+        let mut bodies = Vec::with_capacity(model.bodies().len());
+        let mut local_coms = Vec::with_capacity(model.bodies().len());
+        for (i, body) in model.bodies().iter().enumerate() {
             let builder = if i == 0 {
                 RigidBodyBuilder::fixed()
             } else {
@@ -144,7 +144,7 @@ impl RapierArm {
 
         let mut joints = Vec::with_capacity(model.dof());
         let mut handle = None;
-        for (i, joint) in model.joints.iter().enumerate() {
+        for (i, joint) in model.joints().iter().enumerate() {
             let axis = to_vector(&joint.axis);
             let turn = Rotation::from_rotation_arc(Vector::X, axis);
             let (locked, free) = match joint.kind {
@@ -164,8 +164,8 @@ impl RapierArm {
                 .insert(bodies[i], bodies[i + 1], builder.build(), true)
                 .ok_or_else(|| EngineError::JointRejected {
                     joint: joint.name.clone(),
-                    parent: model.bodies[i].name.clone(),
-                    child: model.bodies[i + 1].name.clone(),
+                    parent: model.bodies()[i].name.clone(),
+                    child: model.bodies()[i + 1].name.clone(),
                 })?;
             let link = world
                 .multibody_joints
@@ -180,7 +180,7 @@ impl RapierArm {
             handle = Some(inserted);
         }
         let handle = handle.ok_or_else(|| EngineError::NoMovingJoint {
-            model: model.name.clone(),
+            model: model.name().to_string(),
         })?;
 
         let mut arm = RapierArm {
@@ -192,7 +192,7 @@ impl RapierArm {
             options,
         };
         let damping: Vec<f64> = model
-            .joints
+            .joints()
             .iter()
             .map(|j| {
                 if options.joint_damping {

@@ -387,7 +387,7 @@ fn check_inputs(
                     return Err(IdentifyError::NotFinite {
                         what,
                         sample: s,
-                        joint: model.joints[j].name.clone(),
+                        joint: model.joints()[j].name.clone(),
                         value,
                     });
                 }
@@ -638,7 +638,7 @@ pub fn identify(
                 let value = |f: usize| at(f).map_or(0.0, |i| x_wls[i]);
                 let std = |f: usize| at(f).map_or(f64::NAN, |i| std_rel[i]);
                 FrictionEstimate {
-                    joint: model.joints[j].name.clone(),
+                    joint: model.joints()[j].name.clone(),
                     coulomb: value(0),
                     viscous: value(1),
                     offset: value(2),
@@ -714,7 +714,7 @@ pub fn identify(
             let body = &pi_c[PER_BODY * k..PER_BODY * (k + 1)];
             let (com, inertia) = consistent::com_and_inertia(body);
             LinkEstimate {
-                name: model.bodies[k + 1].name.clone(),
+                name: model.bodies()[k + 1].name.clone(),
                 mass: body[0],
                 com: [com.x, com.y, com.z],
                 inertia: crate::model::rows3(&inertia),
@@ -927,7 +927,7 @@ fn choose_base(
                 (friction_names[f].clone(), f / FRICTION_PER_JOINT)
             };
             names.push(name);
-            let joint = model.joints[joint].name.clone();
+            let joint = model.joints()[joint].name.clone();
             if !joints.contains(&joint) {
                 joints.push(joint);
             }
@@ -1060,7 +1060,7 @@ fn validate(
             let measured = row[p];
             let rigid = |pi: &[f64]| (0..layout.standard()).map(|c| row[c] * pi[c]).sum::<f64>();
             let qd = data[1][(s, j)];
-            let joint = &model.joints[j];
+            let joint = &model.joints()[j];
             let nominal =
                 rigid(&pi0) + joint.damping * qd + joint.friction * smooth_sign(qd, width);
             let fitted: f64 = kept

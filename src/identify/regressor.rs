@@ -74,7 +74,7 @@ pub fn inertia_of(p: &[f64]) -> RigidInertia {
 
 /// π of the arm as its URDF describes it (10 per moving body, root first).
 pub fn standard_vector(model: &ArmModel) -> Vec<f64> {
-    model.bodies[1..]
+    model.bodies()[1..]
         .iter()
         .flat_map(|b| parameters_of(&RigidInertia::from_inertial(&b.inertial)))
         .collect()

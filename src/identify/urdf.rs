@@ -119,27 +119,27 @@ fn child_of<'a, 'input>(
 }
 
 fn body_parameters(model: &ArmModel, k: usize) -> [f64; PER_BODY] {
-    parameters_of(&RigidInertia::from_inertial(&model.bodies[k].inertial))
+    parameters_of(&RigidInertia::from_inertial(&model.bodies()[k].inertial))
 }
 
-/// The URDF of `model` with the chain bodies' parameters `pi` (10 per body,
+/// The URDF `text` that `model` was read from, with the chain bodies' parameters `pi` (10 per body,
 /// body frames) and joint friction `friction` (Coulomb, viscous, offset per
 /// joint; negative Coulomb or viscous values are written as 0, and listed in
 /// the second return value). The variants and the result are loaded with the
 /// model's own tip, gravity and locks.
 pub fn write_urdf(
+    text: &str,
     model: &ArmModel,
     pi: &[f64],
     friction: &[f64],
 ) -> Result<(String, Vec<String>), WriteError> {
     let options = &LoadOptions {
-        tip: Some(model.tip.clone()),
-        gravity: model.gravity,
-        locks: model.locks.clone(),
+        tip: Some(model.tip().to_string()),
+        gravity: model.gravity(),
+        locks: model.locks().to_vec(),
         ..LoadOptions::default()
     };
-    let text: &str = &model.description;
-    let file = model.source.clone();
+    let file = model.source().to_string();
     let doc = roxmltree::Document::parse(text).map_err(|e| WriteError::Xml {
         file: file.clone(),
         message: e.to_string(),
@@ -162,7 +162,7 @@ pub fn write_urdf(
     let mut moving_removals: Vec<Vec<Edit>> = vec![Vec::new(); n];
     let mut kept_apart: Vec<Vec<String>> = vec![Vec::new(); n];
     for k in 1..=n {
-        for link in &model.bodies[k].merged {
+        for link in &model.bodies()[k].merged {
             let Some(inertial) = element("link", link).and_then(|l| child_of(l, "inertial")) else {
                 continue;
             };
@@ -190,7 +190,7 @@ pub fn write_urdf(
         let mut own: Vec<f64> = (0..PER_BODY)
             .map(|i| pi[PER_BODY * (k - 1) + i] - (a[i] - b[i]))
             .collect();
-        let link = &model.bodies[k].name;
+        let link = &model.bodies()[k].name;
         if !is_consistent(&own) {
             // The identified body cannot hold the links kept apart: they lose their inertial too.
             own = pi[PER_BODY * (k - 1)..PER_BODY * k].to_vec();
@@ -227,7 +227,7 @@ pub fn write_urdf(
             }
         }
     }
-    for (j, joint) in model.joints.iter().enumerate() {
+    for (j, joint) in model.joints().iter().enumerate() {
         let mut value = |what: &str, x: f64| {
             if x < 0.0 {
                 notes.push(format!(
@@ -273,7 +273,7 @@ pub fn write_urdf(
             // Shortest round-trip decimals and a few additions: a few ε of the body's largest parameter.
             if (got[i] - want[i]).abs() > 1e-12 * scale.max(1e-300) {
                 return Err(WriteError::RoundTrip {
-                    link: model.bodies[k].name.clone(),
+                    link: model.bodies()[k].name.clone(),
                     index: i,
                     written: got[i],
                     identified: want[i],

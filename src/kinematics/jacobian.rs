@@ -24,7 +24,7 @@ pub fn point_jacobian(
     debug_assert_eq!(jac.ncols(), model.dof());
     let p = (poses[body] * point).coords;
     jac.fill(0.0);
-    for (i, joint) in model.joints.iter().enumerate().take(body) {
+    for (i, joint) in model.joints().iter().enumerate().take(body) {
         // The child frame's origin lies on the axis, and the joint's motion keeps the axis fixed.
         let child = &poses[i + 1];
         let z = child.rotation * joint.axis.into_inner();
@@ -45,7 +45,7 @@ pub fn tool_jacobian(model: &ArmModel, q: &DVector<f64>) -> Matrix6xX<f64> {
     let mut poses = vec![Isometry3::identity(); n + 1];
     body_poses(model, q, &mut poses);
     let mut jac = Matrix6xX::zeros(n);
-    let tool_point = Point3::from(model.tool.translation.vector);
+    let tool_point = Point3::from(model.tool().translation.vector);
     point_jacobian(model, &poses, n, &tool_point, &mut jac);
     jac
 }

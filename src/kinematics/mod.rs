@@ -17,7 +17,7 @@ use crate::model::ArmModel;
 pub fn body_poses(model: &ArmModel, q: &DVector<f64>, poses: &mut [Isometry3<f64>]) {
     debug_assert_eq!(poses.len(), model.dof() + 1);
     poses[0] = Isometry3::identity();
-    for (i, joint) in model.joints.iter().enumerate() {
+    for (i, joint) in model.joints().iter().enumerate() {
         poses[i + 1] = poses[i] * joint.transform(q[i]);
     }
 }
@@ -42,7 +42,7 @@ impl ToolFrame {
         let pose = tool_pose(model, q);
         let p = pose.translation.vector;
         Ok(ToolFrame {
-            tip: model.tip.clone(),
+            tip: model.tip().to_string(),
             q: q.iter().copied().collect(),
             position: [p.x, p.y, p.z],
             rotation: crate::model::rows3(pose.rotation.to_rotation_matrix().matrix()),
@@ -53,8 +53,8 @@ impl ToolFrame {
 /// World pose of the tip (tool) frame.
 pub fn tool_pose(model: &ArmModel, q: &DVector<f64>) -> Isometry3<f64> {
     let mut pose = Isometry3::identity();
-    for (joint, &qi) in model.joints.iter().zip(q.iter()) {
+    for (joint, &qi) in model.joints().iter().zip(q.iter()) {
         pose *= joint.transform(qi);
     }
-    pose * model.tool
+    pose * model.tool()
 }

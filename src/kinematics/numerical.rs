@@ -137,13 +137,13 @@ pub fn solve_ik(
     let mut poses = vec![Isometry3::identity(); n + 1];
     let mut trial_poses = poses.clone();
     let mut jac = Matrix6xX::zeros(n);
-    let tool_point = Point3::from(model.tool.translation.vector);
+    let tool_point = Point3::from(model.tool().translation.vector);
     let error_at = |q: &DVector<f64>, poses: &mut [Isometry3<f64>]| {
         body_poses(model, q, poses);
-        target.error(&(poses[n] * model.tool))
+        target.error(&(poses[n] * model.tool()))
     };
     let clamp = |q: &mut DVector<f64>| {
-        for (qi, joint) in q.iter_mut().zip(&model.joints) {
+        for (qi, joint) in q.iter_mut().zip(model.joints()) {
             *qi = qi.clamp(joint.limits.lower, joint.limits.upper);
         }
     };

@@ -155,7 +155,7 @@ pub(crate) fn resolve(
     let mut per_quantity = Vec::new();
     for quantity in Quantity::ALL {
         let mut cols = Vec::with_capacity(n);
-        for (i, joint) in arm.joints.iter().enumerate() {
+        for (i, joint) in arm.joints().iter().enumerate() {
             let key = format!("{}{}", quantity.key_prefix(), i + 1);
             let mut names = vec![key.clone()];
             names.extend(
@@ -198,7 +198,7 @@ fn velocities(
 ) -> Result<Option<Vec<usize>>, LogError> {
     let names = |with: bool| {
         qd.iter()
-            .zip(&arm.joints)
+            .zip(arm.joints())
             .filter(|(c, _)| c.is_some() == with)
             .map(|(_, j)| j.name.as_str())
             .collect::<Vec<_>>()
@@ -248,7 +248,7 @@ fn check_joints(
             .iter()
             .flat_map(|q| q.suffixes())
             .filter_map(|s| name.strip_suffix(s))
-            .any(|joint| !joint.is_empty() && !arm.joints.iter().any(|j| j.name == joint))
+            .any(|joint| !joint.is_empty() && !arm.joints().iter().any(|j| j.name == joint))
     };
     match header
         .iter()
@@ -261,7 +261,7 @@ fn check_joints(
             name: name.clone(),
             dof: n,
             joints: arm
-                .joints
+                .joints()
                 .iter()
                 .map(|j| j.name.as_str())
                 .collect::<Vec<_>>()

@@ -312,7 +312,7 @@ impl Rows {
         let (mut previous, mut first) = (vec![0.0; width], true);
         let (mut starts, mut gaps, mut steps) = (Vec::new(), Vec::new(), Vec::new());
         let (mut raw_rows, mut dropped_stale, mut gap_pending) = (0, 0, false);
-        let to_radians = |k: usize| options.degrees && arm.joints[k].kind.is_rotational();
+        let to_radians = |k: usize| options.degrees && arm.joints()[k].kind.is_rotational();
         for (line, text) in lines {
             cells.clear();
             cells.extend(fields(text));
@@ -343,7 +343,7 @@ impl Rows {
                         row[1 + n + k] = row[1 + n + k].to_radians();
                     }
                 } else if !options.degrees
-                    && arm.joints[k].kind == JointKind::Revolute
+                    && arm.joints()[k].kind == JointKind::Revolute
                     && row[1 + k].abs() > std::f64::consts::TAU
                 {
                     return Err(LogError::LooksLikeDegrees {
@@ -572,7 +572,7 @@ impl Rows {
                 .collect(),
         };
         Ok(JointLog {
-            joint_names: arm.joints.iter().map(|j| j.name.clone()).collect(),
+            joint_names: arm.joints().iter().map(|j| j.name.clone()).collect(),
             dt,
             t: out.t,
             q: out.q,

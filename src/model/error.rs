@@ -352,6 +352,16 @@ pub enum ModelError {
         /// The quantity that overflowed, naming its joint or link.
         what: String,
     },
+    /// An edit ([`crate::model::ArmModel::edit`]) that leaves no valid arm.
+    #[error("{file}: the edited arm is not valid: {part}: {reason}")]
+    BadEdit {
+        /// The model's source.
+        file: String,
+        /// The joint, body or setting at fault (`joint 'j2'`, `body 'link3'`, `gravity`).
+        part: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A joint vector of the wrong length.
     #[error(transparent)]
     WrongLength(#[from] WrongLength),

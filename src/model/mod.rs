@@ -10,9 +10,11 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
+mod edit;
 mod error;
 mod summary;
 
+pub use edit::ArmEdit;
 pub use error::{ModelError, Place, WrongLength, check_len};
 pub use summary::ArmSummary;
 pub(crate) use summary::rows3;
@@ -205,34 +207,26 @@ impl Default for LoadOptions {
 
 /// A validated serial arm in SI units.
 ///
-/// `bodies[0]` is the fixed base (the root link and what is fixed to it);
-/// `bodies[i + 1]` is carried by `joints[i]`. The default tip is the leaf link
-/// that ends the longest chain of moving joints; when several leaves tie, the
-/// load fails and lists them.
+/// `bodies()[0]` is the fixed base (the root link and what is fixed to it);
+/// `bodies()[i + 1]` is carried by `joints()[i]`. The default tip is the leaf
+/// link that ends the longest chain of moving joints; when several leaves
+/// tie, the load fails and lists them.
+///
+/// The fields are read through accessors of the same names; a changed arm
+/// (scaled links, another gravity) is a new model, made by
+/// [`ArmModel::edit`] and validated again by [`ArmEdit::build`]. The model is
+/// the one description every dynamics model and engine is built from.
 #[derive(Debug, Clone)]
 pub struct ArmModel {
-    /// The robot name in the URDF.
-    pub name: String,
-    /// Where the description came from (a file path or `<string>`).
-    pub source: String,
-    /// Moving joints in chain order, root first.
-    pub joints: Vec<Joint>,
-    /// The base and one body per joint.
-    pub bodies: Vec<Body>,
-    /// The tip link's name.
-    pub tip: String,
-    /// Pose of the tip link frame in the last body's frame.
-    pub tool: Isometry3<f64>,
-    /// Gravity in the root frame (m/s²).
-    pub gravity: Vector3<f64>,
-    /// What was ignored or assumed while loading.
-    pub warnings: Vec<String>,
-    /// Positions of the moving joints off the chain that the load locked
-    /// ([`LoadOptions::locks`]); every other one is at 0.
-    pub locks: Vec<(String, f64)>,
-    /// The URDF text the model was read from, whatever its source (a file or
-    /// a string), for readers that compile the description themselves (MuJoCo).
-    pub description: std::sync::Arc<str>,
+    name: String,
+    source: String,
+    joints: Vec<Joint>,
+    bodies: Vec<Body>,
+    tip: String,
+    tool: Isometry3<f64>,
+    gravity: Vector3<f64>,
+    warnings: Vec<String>,
+    locks: Vec<(String, f64)>,
 }
 
 impl ArmModel {
@@ -265,7 +259,53 @@ impl ArmModel {
             file: source.to_string(),
             message: e.to_string(),
         })?;
-        Builder::new(&robot, &xml, source, options)?.build(text)
+        Builder::new(&robot, &xml, source, options)?.build()
+    }
+
+    /// The robot name in the URDF.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Where the description came from (a file path or the name given with a string).
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Moving joints in chain order, root first.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// The base and one body per joint.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// The tip link's name.
+    pub fn tip(&self) -> &str {
+        &self.tip
+    }
+
+    /// Pose of the tip link frame in the last body's frame.
+    pub fn tool(&self) -> Isometry3<f64> {
+        self.tool
+    }
+
+    /// Gravity in the root frame (m/s²).
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
+    /// What was ignored or assumed while loading.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Positions of the moving joints off the chain that the load locked
+    /// ([`LoadOptions::locks`]); every other one is at 0.
+    pub fn locks(&self) -> &[(String, f64)] {
+        &self.locks
     }
 
     /// Number of moving joints.
@@ -273,11 +313,20 @@ impl ArmModel {
         self.joints.len()
     }
 
-    /// The same arm under another gravity vector.
-    #[must_use]
-    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Self {
-        self.gravity = gravity;
-        self
+    /// An edit of a copy of this arm; [`ArmEdit::build`] validates it again
+    /// and returns the new model:
+    ///
+    /// ```
+    /// # use armcheck::{ArmModel, LoadOptions};
+    /// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+    /// let heavier = arm.edit().body(2, |b| b.inertial.mass *= 2.0).build()?;
+    /// assert_eq!(heavier.bodies()[2].inertial.mass, 2.0 * arm.bodies()[2].inertial.mass);
+    /// assert!(arm.edit().body(2, |b| b.inertial.mass = -1.0).build().is_err());
+    /// # Ok::<(), armcheck::ModelError>(())
+    /// ```
+    #[must_use = "an edit does nothing until build() makes the new model"]
+    pub fn edit(&self) -> ArmEdit {
+        ArmEdit::new(self.clone())
     }
 
     /// Total moving mass (kg), base excluded.
@@ -935,7 +984,7 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
-    fn build(mut self, text: &str) -> Result<ArmModel, ModelError> {
+    fn build(mut self) -> Result<ArmModel, ModelError> {
         let g = self.options.gravity;
         if g.iter().any(|v| !v.is_finite()) {
             return Err(ModelError::BadGravity {
@@ -1035,7 +1084,6 @@ impl<'a> Builder<'a> {
             gravity: self.options.gravity,
             warnings: self.warnings,
             locks: self.options.locks.clone(),
-            description: text.into(),
         })
     }
 

@@ -120,7 +120,7 @@ impl ClosedForm {
             reason,
         };
         let arm = SphericalArm::from_model(model).map_err(|e| does_not_fit(e.reason))?;
-        let gv = model.gravity;
+        let gv = model.gravity();
         if gv.x.abs() + gv.y.abs() > FORM_TOLERANCE * gv.norm().max(1.0) || gv.z > 0.0 {
             return Err(does_not_fit(format!(
                 "gravity {:?} is not vertical and downward",
@@ -128,7 +128,7 @@ impl ClosedForm {
             )));
         }
         let rod = |k: usize| -> Result<RodLink, DynamicsError> {
-            let body = &model.bodies[k];
+            let body = &model.bodies()[k];
             let i = &body.inertial;
             let scale = i.inertia.norm().max(f64::MIN_POSITIVE);
             let off_diagonal =
@@ -158,7 +158,7 @@ impl ClosedForm {
         };
         Ok(ClosedForm {
             arm,
-            i1: model.bodies[1].inertial.inertia_about_origin()[(2, 2)],
+            i1: model.bodies()[1].inertial.inertia_about_origin()[(2, 2)],
             link2: rod(2)?,
             link3: rod(3)?,
             g: -gv.z,

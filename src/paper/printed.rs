@@ -36,9 +36,9 @@ impl PaperPrinted {
             reason: e.reason,
         })?;
         Ok(PaperPrinted {
-            m: [1, 2, 3].map(|k| model.bodies[k].inertial.mass),
+            m: [1, 2, 3].map(|k| model.bodies()[k].inertial.mass),
             a: [arm.a1, arm.a2, arm.a3],
-            g: -model.gravity.z,
+            g: -model.gravity().z,
         })
     }
 

@@ -125,8 +125,7 @@ pub fn eq36(
     tolerance: f64,
 ) -> Result<ComputedItem, ScenarioError> {
     let (abs, rel) = a_error(lin);
-    let mut weightless = model.clone();
-    weightless.gravity = nalgebra::Vector3::zeros();
+    let weightless = model.edit().gravity(nalgebra::Vector3::zeros()).build()?;
     let mut dynamics = setup.model.build(&weightless)?;
     let free = linearize_analytic(&weightless, dynamics.as_mut(), &setup.goal)
         .map_err(ScenarioError::from)?;

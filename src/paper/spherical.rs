@@ -41,19 +41,19 @@ impl SphericalArm {
     /// Recognises the form, or says what does not fit.
     pub fn from_model(model: &ArmModel) -> Result<Self, NotSpherical> {
         let fail = |reason: String| NotSpherical {
-            file: model.source.clone(),
+            file: model.source().to_string(),
             reason,
         };
         if model.dof() != 3 {
             return Err(fail(format!("it has {} moving joints, not 3", model.dof())));
         }
-        if let Some(j) = model.joints.iter().find(|j| !j.kind.is_rotational()) {
+        if let Some(j) = model.joints().iter().find(|j| !j.kind.is_rotational()) {
             return Err(fail(format!("joint '{}' is prismatic", j.name)));
         }
         let zero = DVector::zeros(3);
         let mut poses = [Isometry3::identity(); 4];
         body_poses(model, &zero, &mut poses);
-        let tool = poses[3] * model.tool;
+        let tool = poses[3] * model.tool();
         let arm = SphericalArm {
             a1: poses[2].translation.vector.z,
             a2: (poses[3].translation.vector - poses[2].translation.vector).norm(),
@@ -85,16 +85,16 @@ impl SphericalArm {
                     return Err(fail(format!(
                         "the {} ('{}') is {gap:.3e} from DH frame {} turned by θ{k} at q = {q:?}",
                         names[k],
-                        model.bodies[k].name,
+                        model.bodies()[k].name,
                         k - 1
                     )));
                 }
             }
-            let gap = pose_gap(&(poses[3] * model.tool), &dh[3]);
+            let gap = pose_gap(&(poses[3] * model.tool()), &dh[3]);
             if gap > FORM_TOLERANCE {
                 return Err(fail(format!(
                     "the tip '{}' is {gap:.3e} from DH frame 3 at q = {q:?}",
-                    model.tip
+                    model.tip()
                 )));
             }
         }

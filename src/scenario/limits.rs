@@ -66,7 +66,7 @@ impl LimitMonitor {
     /// A monitor of `model`'s limits for the run of `controller` on `plant`.
     pub fn new(model: &ArmModel, plant: &'static str, controller: &str) -> Self {
         let mut watches = Vec::new();
-        for (joint, j) in model.joints.iter().enumerate() {
+        for (joint, j) in model.joints().iter().enumerate() {
             let l = &j.limits;
             let bounds = [
                 (l.lower, l.upper),
@@ -87,7 +87,7 @@ impl LimitMonitor {
         LimitMonitor {
             plant,
             controller: controller.to_string(),
-            names: model.joints.iter().map(|j| j.name.clone()).collect(),
+            names: model.joints().iter().map(|j| j.name.clone()).collect(),
             watches,
         }
     }

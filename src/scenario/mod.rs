@@ -41,6 +41,9 @@ pub enum ScenarioError {
     /// A dynamics model failed or does not fit.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// An edited arm (the same arm without gravity) that is not valid.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
     /// The controller design failed.
     #[error(transparent)]
     Control(#[from] ControlError),

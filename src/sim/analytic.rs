@@ -28,7 +28,7 @@ impl<D: Dynamics> AnalyticPlant<D> {
         AnalyticPlant {
             dynamics,
             integrator,
-            damping: DVector::from_iterator(n, model.joints.iter().map(|j| j.damping)),
+            damping: DVector::from_iterator(n, model.joints().iter().map(|j| j.damping)),
             state: State::at_rest(DVector::zeros(n)),
             t: 0.0,
             workspace: Workspace::new(n),

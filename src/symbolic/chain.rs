@@ -36,23 +36,23 @@ pub enum Parameterisation {
 
 /// The value of a quantity on the URDF.
 pub(crate) fn quantity_value(model: &ArmModel, q: &Quantity) -> f64 {
-    let offset = |k: usize| match model.joints.get(k) {
+    let offset = |k: usize| match model.joints().get(k) {
         Some(j) => j.origin.translation.vector,
-        None => model.tool.translation.vector,
+        None => model.tool().translation.vector,
     };
     match q {
-        Quantity::Mass(k) => model.bodies[*k].inertial.mass,
-        Quantity::Com(k, a) => model.bodies[*k].inertial.com[*a],
-        Quantity::Inertia(k, r, c) => model.bodies[*k].inertial.inertia[(*r, *c)],
+        Quantity::Mass(k) => model.bodies()[*k].inertial.mass,
+        Quantity::Com(k, a) => model.bodies()[*k].inertial.com[*a],
+        Quantity::Inertia(k, r, c) => model.bodies()[*k].inertial.inertia[(*r, *c)],
         Quantity::Length(k) => offset(*k).norm(),
         Quantity::Offset(k, a) => offset(*k)[*a],
-        Quantity::Gravity => model.gravity.norm(),
+        Quantity::Gravity => model.gravity().norm(),
     }
 }
 
 fn describe(model: &ArmModel, q: &Quantity) -> (String, String, String, String) {
     // (name, latex, binding, meaning)
-    let link = |k: usize| model.bodies[k].name.clone();
+    let link = |k: usize| model.bodies()[k].name.clone();
     match q {
         Quantity::Mass(k) => (
             format!("m{k}"),
@@ -305,7 +305,7 @@ impl ChainPoly {
     ) -> Result<ChainPoly, SymbolicError> {
         let mut qs = Quantities { model, rule, table };
         let mut joints = Vec::new();
-        for (j, joint) in model.joints.iter().enumerate() {
+        for (j, joint) in model.joints().iter().enumerate() {
             let what = format!("joint {}'s origin", joint.name);
             let rotation =
                 qs.rotation(joint.origin.rotation.to_rotation_matrix().matrix(), &what)?;
@@ -364,16 +364,16 @@ impl ChainPoly {
             });
         }
         let tool_rotation = qs.rotation(
-            model.tool.rotation.to_rotation_matrix().matrix(),
+            model.tool().rotation.to_rotation_matrix().matrix(),
             "the tool frame",
         )?;
         let tool_offset = qs.offset(model.dof())?;
-        let g = model.gravity.norm();
+        let g = model.gravity().norm();
         let mut gravity = zero3();
         if g > 0.0 {
             let magnitude = qs.get(Quantity::Gravity)?;
             for (a, e) in gravity.iter_mut().enumerate() {
-                let d = qs.table.direction(model.gravity[a] / g, || {
+                let d = qs.table.direction(model.gravity()[a] / g, || {
                     format!("{} coordinate of the direction of gravity", AXES[a])
                 })?;
                 *e = d.mul(&magnitude)?;

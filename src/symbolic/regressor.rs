@@ -69,7 +69,7 @@ pub struct StandardParameter {
 pub fn standard_parameters(model: &ArmModel) -> Vec<StandardParameter> {
     let mut out = Vec::with_capacity(10 * model.dof());
     for k in 1..=model.dof() {
-        let body = &model.bodies[k];
+        let body = &model.bodies()[k];
         let i = &body.inertial;
         let h = i.com * i.mass;
         let io = i.inertia_about_origin();

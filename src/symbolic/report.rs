@@ -129,9 +129,9 @@ pub struct Derivation {
 /// Joint groups for printing: consecutive revolute joints whose axes stay parallel.
 pub(crate) fn parallel_groups(model: &ArmModel) -> Vec<usize> {
     let mut group = Vec::with_capacity(model.dof());
-    for (j, joint) in model.joints.iter().enumerate() {
+    for (j, joint) in model.joints().iter().enumerate() {
         let joined = j > 0 && {
-            let prev = &model.joints[j - 1];
+            let prev = &model.joints()[j - 1];
             let here = joint.origin.rotation * joint.axis.into_inner();
             prev.kind != JointKind::Prismatic
                 && joint.kind != JointKind::Prismatic
@@ -166,7 +166,7 @@ pub fn derive_terms(
 /// Derives the asked terms of `model`.
 pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivation, SymbolicError> {
     let within = |e: SymbolicError| SymbolicError::In {
-        file: model.source.clone(),
+        file: model.source().to_string(),
         source: Box::new(e),
     };
     let started = Instant::now();
@@ -219,7 +219,7 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
     for (a, x) in terms.position.iter().enumerate() {
         let axis = ["x", "y", "z"][a];
         push(
-            format!("fk[{}].{axis}", model.tip),
+            format!("fk[{}].{axis}", model.tip()),
             format!("p_{{{axis}}}"),
             x,
         )
@@ -228,7 +228,7 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
     for (r, row) in terms.rotation.iter().enumerate() {
         for (c, x) in row.iter().enumerate() {
             push(
-                format!("fk[{}].R[{},{}]", model.tip, r + 1, c + 1),
+                format!("fk[{}].R[{},{}]", model.tip(), r + 1, c + 1),
                 format!("R_{{{},{}}}", r + 1, c + 1),
                 x,
             )
@@ -254,9 +254,9 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
         (None, None)
     };
     Ok(Derivation {
-        urdf: model.source.clone(),
-        robot: model.name.clone(),
-        tip: model.tip.clone(),
+        urdf: model.source().to_string(),
+        robot: model.name().to_string(),
+        tip: model.tip().to_string(),
         dof: n,
         terms: out,
         parameters: chain

@@ -200,3 +200,119 @@ fn check_body(body: &Body, moves: bool) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Unit};
+
+    fn arm() -> ArmModel {
+        ArmModel::from_urdf_str(
+            crate::paper::ARM_URDF,
+            "arm",
+            &crate::model::LoadOptions::default(),
+        )
+        .unwrap()
+    }
+
+    /// The part and reason of a refused edit.
+    fn refused(edit: ArmEdit) -> (String, String) {
+        match edit.build() {
+            Err(ModelError::BadEdit { part, reason, .. }) => (part, reason),
+            other => panic!("expected BadEdit, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn an_edit_is_a_new_model_and_leaves_the_original() {
+        let arm = arm();
+        let m = arm.bodies()[3].inertial.mass;
+        let edited = arm
+            .edit()
+            .body(3, |b| b.inertial.mass *= 3.0)
+            .build()
+            .unwrap();
+        assert_eq!(edited.bodies()[3].inertial.mass, 3.0 * m);
+        assert_eq!(arm.bodies()[3].inertial.mass, m);
+        // Ideal limits are arms: a point mass and a rod with no moment about its axis.
+        let ideal = arm
+            .edit()
+            .body(1, |b| b.inertial.inertia = Matrix3::zeros())
+            .body(2, |b| {
+                b.inertial.inertia = Matrix3::from_diagonal(&Vector3::new(0.0, 1.0, 1.0))
+            })
+            .build();
+        assert!(ideal.is_ok(), "{ideal:?}");
+    }
+
+    #[test]
+    fn every_broken_invariant_is_refused_and_named() {
+        let arm = arm();
+        let cases: Vec<(ArmEdit, &str, &str)> = vec![
+            (arm.edit().body(9, |_| {}), "body 9", "no such part"),
+            (arm.edit().joint(3, |_| {}), "joint 3", "no such part"),
+            (
+                arm.edit().gravity(Vector3::new(0.0, f64::NAN, 0.0)),
+                "gravity",
+                "not finite",
+            ),
+            (
+                arm.edit().body(2, |b| b.inertial.mass = 0.0),
+                "body",
+                "mass 0",
+            ),
+            (
+                arm.edit().body(2, |b| b.inertial.com.x = f64::INFINITY),
+                "body",
+                "centre of mass",
+            ),
+            (
+                arm.edit().body(2, |b| b.inertial.inertia[(0, 1)] += 1e-3),
+                "body",
+                "symmetric",
+            ),
+            (
+                arm.edit().body(2, |b| b.inertial.inertia[(0, 0)] = -1.0),
+                "body",
+                "inertia",
+            ),
+            (
+                arm.edit().joint(1, |j| {
+                    j.axis = Unit::new_unchecked(Vector3::new(0.0, 0.0, 2.0))
+                }),
+                "joint",
+                "unit vector",
+            ),
+            (
+                arm.edit().joint(1, |j| j.damping = -0.1),
+                "joint",
+                "damping",
+            ),
+            (
+                arm.edit().joint(1, |j| j.limits.lower = 4.0),
+                "joint",
+                "not in order",
+            ),
+            (
+                arm.edit().joint(1, |j| j.limits.effort = 0.0),
+                "joint",
+                "effort limit",
+            ),
+            (
+                arm.edit().tool(|t| t.translation.x = f64::NAN),
+                "the tool pose",
+                "not finite",
+            ),
+            (
+                arm.edit()
+                    .joint(1, |j| j.name = arm.joints()[0].name.clone()),
+                "joint",
+                "used twice",
+            ),
+        ];
+        for (edit, part, reason) in cases {
+            let (p, r) = refused(edit);
+            assert!(p.contains(part) && r.contains(reason), "{p}: {r}");
+        }
+    }
+}

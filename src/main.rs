@@ -63,11 +63,16 @@ pub(crate) struct Arm {
 
 impl Arm {
     pub(crate) fn load(&self) -> Result<ArmModel, Failure> {
-        Ok(self.load_with_text()?.1)
+        Ok(ArmModel::from_urdf_file(&self.urdf, &self.options())?)
     }
 
-    /// The URDF text read and the arm loaded from it.
-    pub(crate) fn load_with_text(&self) -> Result<(String, ArmModel), Failure> {
+    /// The URDF file.
+    pub(crate) fn path(&self) -> &std::path::Path {
+        &self.urdf
+    }
+
+    /// How the arm is loaded: tip, locks, gravity, missing inertials.
+    pub(crate) fn options(&self) -> LoadOptions {
         let mut options = LoadOptions {
             tip: self.tip.clone(),
             allow_missing_inertial: self.allow_missing_inertial,
@@ -77,10 +82,7 @@ impl Arm {
         if let Some(g) = self.gravity {
             options.gravity = g;
         }
-        let file = self.urdf.display().to_string();
-        let text = armcheck::model::read_bounded(&self.urdf, &file)?;
-        let arm = ArmModel::from_urdf_str(&text, &file, &options)?;
-        Ok((text, arm))
+        options
     }
 }
 

@@ -141,8 +141,12 @@ fn diff_pair(
     states: &States,
 ) -> diff::DiffReport {
     let options = LoadOptions::default();
+    let urdf = armcheck::model::UrdfDocument::parse(a_text, "a.urdf")
+        .unwrap()
+        .robot()
+        .unwrap();
     let a = Described {
-        text: a_text,
+        urdf: &urdf,
         model,
         options: &options,
     };

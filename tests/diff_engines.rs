@@ -5,6 +5,7 @@ mod common;
 #[cfg(any(feature = "mujoco", feature = "rapier3d-urdf"))]
 mod engines {
     use armcheck::diff::{self, Cause, Described, DiffReport, NameMap, Reading, States};
+    use armcheck::model::UrdfDocument;
     use armcheck::{ArmModel, LoadOptions};
 
     fn shipped(name: &str) -> (String, ArmModel) {
@@ -19,8 +20,9 @@ mod engines {
         let states = States::sample(&model, 6, 14);
         let b = read(&text, &model, &states);
         let options = LoadOptions::default();
+        let urdf = UrdfDocument::parse(&text, name).unwrap().robot().unwrap();
         let a = Described {
-            text: &text,
+            urdf: &urdf,
             model: &model,
             options: &options,
         };
@@ -53,7 +55,8 @@ mod engines {
                 };
                 // Both readers are f64: 1e-9 leaves room for rounding only.
                 let r = run(name, 1e-9, |t, m, s| {
-                    diff::mujoco::read_mujoco(t, m, &options, s).unwrap()
+                    let urdf = UrdfDocument::parse(t, "a.urdf").unwrap().robot().unwrap();
+                    diff::mujoco::read_mujoco(&urdf, m, &options, s).unwrap()
                 });
                 assert!(
                     r.agree,
@@ -76,7 +79,8 @@ mod engines {
             ..MujocoOptions::default()
         };
         let r = run("ur5.urdf", 1e-9, |t, m, s| {
-            diff::mujoco::read_mujoco(t, m, &options, s).unwrap()
+            let urdf = UrdfDocument::parse(t, "a.urdf").unwrap().robot().unwrap();
+            diff::mujoco::read_mujoco(&urdf, m, &options, s).unwrap()
         });
         let d = r.first_divergence.as_ref().unwrap();
         assert_eq!(

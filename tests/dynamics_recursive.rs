@@ -94,7 +94,7 @@ fn recursive_agrees_with_lagrange_euler_on_every_term() {
         let mut le = LagrangeEuler::new(arm);
         let mut worst = [0.0; 5];
         for s in random_states(100 + seed as u64, arm, STATES) {
-            compare(&mut rec, &mut le, &s, &mut worst, &arm.name());
+            compare(&mut rec, &mut le, &s, &mut worst, arm.name());
         }
         eprintln!(
             "{}: worst relative differences M {:.1e}, bias {:.1e}, G {:.1e}, tau {:.1e}, qdd {:.1e}",
@@ -115,7 +115,7 @@ fn closed_form_agrees_with_recursive_on_every_term() {
     let mut closed = ClosedForm::from_model(arm).expect("the paper's arm has the closed form");
     let mut worst = [0.0; 5];
     for s in random_states(300, arm, STATES) {
-        compare(&mut closed, &mut rec, &s, &mut worst, &arm.name());
+        compare(&mut closed, &mut rec, &s, &mut worst, arm.name());
     }
     eprintln!(
         "closed-form vs recursive: worst relative differences M {:.1e}, bias {:.1e}, G {:.1e}, tau {:.1e}, qdd {:.1e}",

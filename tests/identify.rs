@@ -425,7 +425,8 @@ fn the_written_urdf_loads_back_with_the_identified_bodies_and_lints_clean() {
         ..LoadOptions::default()
     };
     let urdf = perturbed_panda_urdf(1.3);
-    let (text, notes) = armcheck::identify::urdf::write_urdf(&urdf, &model, pi, friction).unwrap();
+    let doc = armcheck::model::UrdfDocument::parse(&urdf, "panda.urdf").unwrap();
+    let (text, notes) = armcheck::identify::urdf::write_urdf(&doc, &model, pi, friction).unwrap();
     assert!(notes.iter().all(|n| n.contains("offset")), "{notes:?}");
     let back = ArmModel::from_urdf_str(&text, "out.urdf", &options).unwrap();
     assert_eq!(standard_vector(&back).len(), pi.len());

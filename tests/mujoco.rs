@@ -99,7 +99,11 @@ fn the_copy_for_mujoco_spells_the_compiler_out_and_drops_geometry() {
         ],
         ..MujocoOptions::default()
     };
-    let copy = mujoco_urdf(&text, "ur5.urdf", &[], &[], &options.compiler).unwrap();
+    let urdf = armcheck::model::UrdfDocument::parse(&text, "ur5.urdf")
+        .unwrap()
+        .robot()
+        .unwrap();
+    let copy = mujoco_urdf(&urdf, &[], &[], &options.compiler).unwrap();
     assert!(copy.contains(
         r#"<mujoco><compiler discardvisual="true" inertiafromgeom="false" balanceinertia="true" fusestatic="false"/></mujoco>"#
     ), "{copy}");
@@ -110,7 +114,7 @@ fn the_copy_for_mujoco_spells_the_compiler_out_and_drops_geometry() {
         compiler: vec![("angle".into(), "\"degree".into())],
         ..MujocoOptions::default()
     };
-    assert!(mujoco_urdf(&text, "ur5.urdf", &[], &[], &bad.compiler).is_err());
+    assert!(mujoco_urdf(&urdf, &[], &[], &bad.compiler).is_err());
 }
 
 #[test]

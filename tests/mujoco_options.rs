@@ -9,6 +9,7 @@ mod common;
 use armcheck::dynamics::Dynamics;
 use armcheck::dynamics::recursive::Recursive;
 use armcheck::engine::mujoco::{MujocoArm, MujocoDynamics, MujocoOptions};
+use armcheck::model::UrdfDocument;
 use armcheck::{ArmModel, LoadOptions, models};
 use nalgebra::{DMatrix, DVector};
 
@@ -143,7 +144,11 @@ fn fusestatic_false_keeps_the_fixed_tool_as_its_own_body() {
     let locked = branched(SIDE_LOCK);
     // What MuJoCo's own URDF importer makes of the file (diff --engine mujoco).
     let names = |options: &MujocoOptions| -> Vec<String> {
-        let mut arm = MujocoArm::from_urdf(BRANCHED, &locked, options).unwrap();
+        let urdf = UrdfDocument::parse(BRANCHED, "<branched>")
+            .unwrap()
+            .robot()
+            .unwrap();
+        let mut arm = MujocoArm::from_urdf(&urdf, &locked, options).unwrap();
         let bodies = arm.bodies_at(&[0.0, 0.0]).unwrap();
         bodies.into_iter().map(|b| b.name).collect()
     };

@@ -756,7 +756,7 @@ fn audit_item<'a>(
         diagnoser
             .get_or_insert_with(|| diagnose::Diagnoser::new(model, eq))
             .as_ref()
-            .and_then(|d| d.diagnose(item, &model.tip()))
+            .and_then(|d| d.diagnose(item, model.tip()))
     };
     let (difference, correct) =
         diagnosis.map_or((None, None), |d| (Some(d.difference), Some(d.correct)));

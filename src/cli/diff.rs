@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::Args;
 
 use armcheck::diff::{self, Described, DiffReport, NameMap, States};
+use armcheck::model::{UrdfDocument, UrdfRobot};
 use armcheck::{ArmModel, LoadOptions};
 
 use crate::cli::mujoco::MujocoArgs;
@@ -104,20 +105,22 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         ..LoadOptions::default()
     };
     let file = args.a.display().to_string();
+    // A is parsed once: its checked reading gives the model, the causes' edits and MuJoCo's importer.
     let text = armcheck::model::read_bounded(&args.a, &file)?;
-    let model = ArmModel::from_urdf_str(&text, &file, &options)?;
+    let urdf = UrdfDocument::parse(&text, &file)?.robot()?;
+    let model = ArmModel::from_urdf(&urdf, &options)?;
     let states = States::sample(&model, args.states, args.seed);
     let map = NameMap(args.map.clone());
     map.check(&model)?;
     let b = match (&args.b, args.engine.as_deref()) {
         (Some(path), None) => diff::read_description_file(path, &model, &options, &states, &map)?,
-        (None, Some(engine)) => engine_reading(engine, &text, &model, &states, args)?,
+        (None, Some(engine)) => engine_reading(engine, &text, &urdf, &model, &states, args)?,
         _ => {
             return Err("give either a second file B or --engine, not both and not neither".into());
         }
     };
     let a = Described {
-        text: &text,
+        urdf: &urdf,
         model: &model,
         options: &options,
     };
@@ -142,19 +145,21 @@ fn missing(engine: &str) -> Box<dyn std::error::Error> {
     .into()
 }
 
+/// B read by an engine's own importer from A's text (or its reading `urdf`).
 fn engine_reading(
     engine: &str,
     text: &str,
+    urdf: &UrdfRobot,
     model: &ArmModel,
     states: &States,
     args: &DiffArgs,
 ) -> Result<diff::Reading, Box<dyn std::error::Error>> {
-    let _ = (text, model, states, args);
+    let _ = (text, urdf, model, states, args);
     match engine {
         #[cfg(feature = "mujoco")]
         "mujoco" => {
             let (_, options) = args.mujoco.plant()?;
-            Ok(diff::mujoco::read_mujoco(text, model, &options, states)?)
+            Ok(diff::mujoco::read_mujoco(urdf, model, &options, states)?)
         }
         #[cfg(feature = "rapier3d-urdf")]
         "rapier3d-urdf" => Ok(diff::rapier3d_urdf::read_rapier3d_urdf(

@@ -11,6 +11,7 @@ use armcheck::identify::{
     identify, urdf::write_urdf,
 };
 use armcheck::log::LogReport;
+use armcheck::model::{ArmModel, UrdfDocument};
 
 use crate::cli::log::LogArgs;
 use crate::{Arm, Failure, Output};
@@ -53,7 +54,11 @@ struct Report<'a> {
 
 /// Runs `identify`.
 pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
-    let (text, arm) = args.arm.load_with_text()?;
+    // One reading of the file: the arm, and the document --write-urdf edits.
+    let file = args.arm.path().display().to_string();
+    let text = armcheck::model::read_bounded(args.arm.path(), &file)?;
+    let doc = UrdfDocument::parse(&text, &file)?;
+    let arm = ArmModel::from_urdf(&doc.robot()?, &args.arm.options())?;
     let log = args.log.read(&arm)?;
     let options = Options {
         friction: args.friction == "on",
@@ -66,7 +71,7 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
     let written = match &args.write_urdf {
         Some(path) => {
             let (pi, friction) = &found.consistent_parameters;
-            let (written, n) = write_urdf(&text, &arm, pi, friction)?;
+            let (written, n) = write_urdf(&doc, &arm, pi, friction)?;
             notes = n;
             write_atomically(path, &written)?;
             Some(path.display().to_string())

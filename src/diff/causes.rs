@@ -278,12 +278,10 @@ pub fn reproduces(
         let report = compare(&edited, b, map, tol)?;
         return Ok(agrees_at_i(&edited)? && report.terms.m.max_rel <= tol);
     }
-    let robot = urdf_rs::read_from_string(a.text)
-        .map_err(|e| DiffError::Usage(format!("{}: {e}", a.model.source())))?;
-    for edited in edits(cause, &robot, a.model, reading_a, b, order[i], i) {
+    for edited in edits(cause, a.urdf.robot(), a.model, reading_a, b, order[i], i) {
         let text =
             urdf_rs::write_to_string(&edited).map_err(|e| DiffError::Usage(e.to_string()))?;
-        let Ok(model) = ArmModel::from_urdf_str(&text, &a.model.source(), a.options) else {
+        let Ok(model) = ArmModel::from_urdf_str(&text, a.model.source(), a.options) else {
             continue;
         };
         if model.dof() != a.model.dof() {

@@ -28,7 +28,7 @@ use thiserror::Error;
 use crate::dynamics::recursive::Recursive;
 use crate::dynamics::{Dynamics, DynamicsError};
 use crate::kinematics::body_poses;
-use crate::model::{ArmModel, LoadOptions};
+use crate::model::{ArmModel, LoadOptions, UrdfDocument, UrdfRobot};
 use crate::rng::SplitMix64;
 
 pub use causes::Cause;
@@ -669,8 +669,8 @@ pub fn compare(a: &Reading, b: &Reading, map: &NameMap, tol: f64) -> Result<Diff
 
 /// Where A comes from, so that causes can be applied to it.
 pub struct Described<'a> {
-    /// A's URDF text.
-    pub text: &'a str,
+    /// A's URDF, read once ([`UrdfDocument::robot`]).
+    pub urdf: &'a UrdfRobot,
     /// A's model.
     pub model: &'a ArmModel,
     /// How A was loaded (tip, gravity, locks).
@@ -710,14 +710,10 @@ pub fn diff(
     Ok(report)
 }
 
-/// Whether `text` is an MJCF document (its root element is `<mujoco>`).
-pub(crate) fn is_mjcf(text: &str) -> bool {
-    roxmltree::Document::parse(text).is_ok_and(|d| d.root_element().has_tag_name("mujoco"))
-}
-
 /// Reads the description file `path` as B: a URDF (its chain ends at A's
 /// tip, mapped, with A's locks, mapped), or an MJCF (root `<mujoco>`) through MuJoCo (feature
 /// `mujoco`; without it an MJCF is a [`DiffError::Usage`] naming the feature).
+/// The file is parsed once: its root decides, and a URDF is read from that parse.
 pub fn read_description_file(
     path: &std::path::Path,
     a: &ArmModel,
@@ -727,8 +723,9 @@ pub fn read_description_file(
 ) -> Result<Reading, DiffError> {
     let file = path.display().to_string();
     let text = crate::model::read_bounded(path, &file)?;
-    if !is_mjcf(&text) {
-        return read_urdf_text(&text, &file, a, options, states, map);
+    let doc = UrdfDocument::parse(&text, &file)?;
+    if !doc.xml().root_element().has_tag_name("mujoco") {
+        return read_urdf_b(&doc.robot()?, a, options, states, map);
     }
     #[cfg(feature = "mujoco")]
     {
@@ -743,17 +740,17 @@ pub fn read_description_file(
     }
 }
 
-/// Reads URDF `text` (from `file`) as B (its chain ends at A's tip, mapped).
-fn read_urdf_text(
-    text: &str,
-    file: &str,
+/// Reads the URDF `urdf` as B (its chain ends at A's tip, mapped).
+fn read_urdf_b(
+    urdf: &UrdfRobot,
     a: &ArmModel,
     options: &LoadOptions,
     states: &States,
     map: &NameMap,
 ) -> Result<Reading, DiffError> {
+    let file = urdf.source();
     let mut options_b = LoadOptions {
-        tip: Some(map.to_b(&a.tip())),
+        tip: Some(map.to_b(a.tip())),
         locks: options
             .locks
             .iter()
@@ -762,10 +759,10 @@ fn read_urdf_text(
         ..options.clone()
     };
     // A's tip is B's only when B has a link of that name; else B's default.
-    let model_b = match ArmModel::from_urdf_str(text, file, &options_b) {
+    let model_b = match ArmModel::from_urdf(urdf, &options_b) {
         Err(crate::ModelError::UnknownTip { .. }) => {
             options_b.tip = None;
-            ArmModel::from_urdf_str(text, file, &options_b)?
+            ArmModel::from_urdf(urdf, &options_b)?
         }
         other => other?,
     };

@@ -12,12 +12,12 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use super::{BodyReading, DiffError, JointReading, NameMap, Reading, StateTerms, States};
 use crate::dynamics::Dynamics;
 use crate::engine::mujoco::{MujocoArm, MujocoBody, MujocoDynamics, MujocoOptions};
-use crate::model::{ArmModel, Inertial};
+use crate::model::{ArmModel, Inertial, UrdfRobot};
 
-/// MuJoCo's reading of the URDF `text` that `model` was read from, through
+/// MuJoCo's reading of the URDF `urdf` that `model` was read from, through
 /// MuJoCo's own importer ([`MujocoArm::from_urdf`]), at `states`.
 pub fn read_mujoco(
-    text: &str,
+    urdf: &UrdfRobot,
     model: &ArmModel,
     options: &MujocoOptions,
     states: &States,
@@ -27,7 +27,7 @@ pub fn read_mujoco(
         crate::engine::mujoco::version(),
         model.source()
     );
-    let dynamics = MujocoDynamics::from_arm(MujocoArm::from_urdf(text, model, options)?);
+    let dynamics = MujocoDynamics::from_arm(MujocoArm::from_urdf(urdf, model, options)?);
     read_compiled(dynamics, source, model, &NameMap::default(), states)
 }
 

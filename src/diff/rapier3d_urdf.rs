@@ -155,7 +155,11 @@ impl Loaded {
             let frame = pose(rb.position());
             let local_inertia = props.reconstruct_inertia_matrix();
             let c = props.local_com;
+            // Rebuilt in f32 from a rotation and principal moments, the
+            // tensor is symmetric only to about 1e-7; its symmetric part is
+            // the tensor (an ArmModel holds symmetric tensors, ArmEdit::build).
             let m = Matrix3::from_fn(|i, j| f64::from(local_inertia.col(j)[i]));
+            let m = (m + m.transpose()) / 2.0;
             let part = Inertial {
                 mass: f64::from(props.mass()),
                 com: Vector3::new(f64::from(c.x), f64::from(c.y), f64::from(c.z)),

@@ -67,7 +67,7 @@ use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, UnitQuaternion, Vec
 use thiserror::Error;
 
 use crate::dynamics::{Dynamics, DynamicsError};
-use crate::model::{ArmModel, Inertial, JointKind, pose_to_isometry};
+use crate::model::{ArmModel, Inertial, JointKind, UrdfRobot, pose_to_isometry};
 
 mod ffi {
     use std::ffi::{c_char, c_double, c_int};
@@ -371,22 +371,23 @@ fn compiler_element(
     Ok(format!("<compiler {}/>", attrs.join(" ")))
 }
 
-/// The copy of a URDF that MuJoCo compiles (see the module documentation):
+/// The copy of a URDF (read once, [`UrdfRobot`]) that MuJoCo's importer
+/// compiles (see the module documentation):
 /// geometry removed, moving joints off `chain` fixed at their value in
 /// `locks` (0 when absent), and the `<mujoco><compiler/></mujoco>` block with
 /// the `compiler` settings.
 pub fn mujoco_urdf(
-    text: &str,
-    source: &str,
+    urdf: &UrdfRobot,
     chain: &[String],
     locks: &[(String, f64)],
     compiler: &[(String, String)],
 ) -> Result<String, MujocoError> {
-    let urdf = |message: String| MujocoError::Urdf {
+    let source = urdf.source();
+    let fail = |message: String| MujocoError::Urdf {
         file: source.to_string(),
         message,
     };
-    let mut robot = urdf_rs::read_from_string(text).map_err(|e| urdf(e.to_string()))?;
+    let mut robot = urdf.robot().clone();
     for link in &mut robot.links {
         link.visual.clear();
         link.collision.clear();
@@ -421,11 +422,11 @@ pub fn mujoco_urdf(
         joint.origin.rpy = urdf_rs::Vec3([r, p, y]);
         joint.joint_type = urdf_rs::JointType::Fixed;
     }
-    let written = urdf_rs::write_to_string(&robot).map_err(|e| urdf(e.to_string()))?;
+    let written = urdf_rs::write_to_string(&robot).map_err(|e| fail(e.to_string()))?;
     let open = written
         .find("<robot")
         .and_then(|at| written[at..].find('>').map(|end| at + end + 1))
-        .ok_or_else(|| urdf("urdf-rs wrote no <robot> element".into()))?;
+        .ok_or_else(|| fail("urdf-rs wrote no <robot> element".into()))?;
     let block = format!(
         "<mujoco>{}</mujoco>",
         compiler_element(&DEFAULT_COMPILER, compiler)?
@@ -639,24 +640,18 @@ impl MujocoArm {
         Self::chain_of(&document, "armcheck.xml", model)
     }
 
-    /// Compiles the URDF `text` that `model` was read from with MuJoCo's
+    /// Compiles the URDF `urdf` that `model` was read from with MuJoCo's
     /// own URDF importer ([`mujoco_urdf`]'s copy: geometry removed, the
     /// off-chain joints fixed at [`ArmModel::locks`], the compiler block),
     /// and locates the chain's joints by name: the question of `diff
     /// --engine mujoco`, what MuJoCo makes of the file.
     pub fn from_urdf(
-        text: &str,
+        urdf: &UrdfRobot,
         model: &ArmModel,
         options: &MujocoOptions,
     ) -> Result<Self, MujocoError> {
         let chain: Vec<String> = model.joints().iter().map(|j| j.name.clone()).collect();
-        let document = mujoco_urdf(
-            text,
-            model.source(),
-            &chain,
-            model.locks(),
-            &options.compiler,
-        )?;
+        let document = mujoco_urdf(urdf, &chain, model.locks(), &options.compiler)?;
         Self::chain_of(&document, "armcheck.urdf", model)
     }
 

@@ -19,18 +19,19 @@ use thiserror::Error;
 
 use super::consistent::{com_and_inertia, is_consistent};
 use super::regressor::{PER_BODY, parameters_of};
-use crate::model::{ArmModel, LoadOptions, ModelError};
+use crate::model::{ArmModel, LoadOptions, ModelError, UrdfDocument};
 use crate::spatial::RigidInertia;
 
 /// Why the URDF could not be written.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum WriteError {
-    /// The description does not parse again.
+    /// The document lacks an element the model names (it is not the URDF the model was read from).
     #[error("{file}: {message}")]
     Xml {
         /// The URDF.
         file: String,
-        /// The parser's words.
+        /// What is missing.
         message: String,
     },
     /// A variant or the result does not load.
@@ -122,13 +123,13 @@ fn body_parameters(model: &ArmModel, k: usize) -> [f64; PER_BODY] {
     parameters_of(&RigidInertia::from_inertial(&model.bodies()[k].inertial))
 }
 
-/// The URDF `text` that `model` was read from, with the chain bodies' parameters `pi` (10 per body,
+/// The URDF `doc` that `model` was read from, with the chain bodies' parameters `pi` (10 per body,
 /// body frames) and joint friction `friction` (Coulomb, viscous, offset per
 /// joint; negative Coulomb or viscous values are written as 0, and listed in
 /// the second return value). The variants and the result are loaded with the
 /// model's own tip, gravity and locks.
 pub fn write_urdf(
-    text: &str,
+    doc: &UrdfDocument,
     model: &ArmModel,
     pi: &[f64],
     friction: &[f64],
@@ -140,11 +141,8 @@ pub fn write_urdf(
         ..LoadOptions::default()
     };
     let file = model.source().to_string();
-    let doc = roxmltree::Document::parse(text).map_err(|e| WriteError::Xml {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    let root = doc.root_element();
+    let text = doc.text();
+    let root = doc.xml().root_element();
     let element = |tag: &str, name: &str| {
         root.children().find(|c| {
             c.is_element() && c.tag_name().name() == tag && c.attribute("name") == Some(name)

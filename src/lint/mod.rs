@@ -43,7 +43,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::model::inertia_rule::{self, Flaw, Verdict};
-use crate::model::{Inertial, ModelError};
+use crate::model::{Inertial, ModelError, UrdfDocument};
 use crate::number::sig;
 
 use document::{RawInertial, RawLink, RawRobot};
@@ -319,13 +319,13 @@ pub fn lint_file(path: &Path, options: &LintOptions) -> Result<(LintReport, Stri
     let file = path.display().to_string();
     let text = crate::model::read_bounded(path, &file)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let report = lint_text(&text, &file, &base, options)?;
+    let report = lint_document(&UrdfDocument::parse(&text, &file)?, &base, options)?;
     Ok((report, text))
 }
 
 /// Lints URDF text; `source` names it in errors, relative meshes are looked up in the working folder.
 pub fn lint_str(text: &str, source: &str, options: &LintOptions) -> Result<LintReport, LintError> {
-    lint_text(text, source, Path::new(""), options)
+    lint_document(&UrdfDocument::parse(text, source)?, Path::new(""), options)
 }
 
 /// Writes `report.fixed(text)` to `out` atomically (a temporary file in the
@@ -438,9 +438,10 @@ fn keep_mode_and_owner(file: &std::fs::File, meta: &std::fs::Metadata) -> std::i
     Ok(())
 }
 
-fn lint_text(
-    text: &str,
-    source: &str,
+/// Lints a parsed URDF (the same [`UrdfDocument`] an [`crate::ArmModel`]
+/// can be read from); relative meshes are looked up in `base`.
+pub fn lint_document(
+    doc: &UrdfDocument,
     base: &Path,
     options: &LintOptions,
 ) -> Result<LintReport, LintError> {
@@ -448,23 +449,15 @@ fn lint_text(
     if !(lo > 0.0 && lo < hi && hi.is_finite()) {
         return Err(LintError::BadDensity { lo, hi });
     }
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        let pos = e.pos();
-        ModelError::Xml {
-            file: source.to_string(),
-            line: pos.row,
-            column: pos.col,
-            message: e.to_string(),
-        }
-    })?;
-    let tag = doc.root_element().tag_name().name();
+    let tag = doc.xml().root_element().tag_name().name();
     if tag != "robot" {
         return Err(LintError::NotUrdf {
-            file: source.to_string(),
+            file: doc.source().to_string(),
             tag: tag.to_string(),
         });
     }
-    let robot = document::read(&doc, text);
+    let source = doc.source();
+    let robot = document::read(doc.xml(), doc.text());
     let tree = Tree::new(&robot);
     let scope = match &options.tip {
         None => None,

@@ -160,7 +160,8 @@ fn check_joint(joint: &Joint) -> Result<(), String> {
         ));
     }
     for (what, value) in [("velocity limit", l.velocity), ("effort limit", l.effort)] {
-        if !(value > 0.0) {
+        // NaN is refused too.
+        if value.is_nan() || value <= 0.0 {
             return Err(format!("the {what} {value} is not positive"));
         }
     }
@@ -208,8 +209,8 @@ mod tests {
 
     fn arm() -> ArmModel {
         ArmModel::from_urdf_str(
-            crate::paper::ARM_URDF,
-            "arm",
+            include_str!("../../urdf/spherical_arm.urdf"),
+            "spherical_arm.urdf",
             &crate::model::LoadOptions::default(),
         )
         .unwrap()

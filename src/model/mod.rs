@@ -10,10 +10,13 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
+mod document;
 mod edit;
 mod error;
 mod summary;
 
+use document::XmlFacts;
+pub use document::{UrdfDocument, UrdfRobot};
 pub use edit::ArmEdit;
 pub use error::{ModelError, Place, WrongLength, check_len};
 pub use summary::ArmSummary;
@@ -247,19 +250,13 @@ impl ArmModel {
         source: &str,
         options: &LoadOptions,
     ) -> Result<Self, ModelError> {
-        if text.len() as u64 > MAX_FILE_BYTES {
-            return Err(ModelError::TooLarge {
-                file: source.to_string(),
-                size: text.len() as u64,
-                limit: MAX_FILE_BYTES,
-            });
-        }
-        let xml = scan_xml(text, source)?;
-        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Urdf {
-            file: source.to_string(),
-            message: e.to_string(),
-        })?;
-        Builder::new(&robot, &xml, source, options)?.build()
+        Self::from_urdf(&UrdfDocument::parse(text, source)?.robot()?, options)
+    }
+
+    /// Builds and validates the arm of a checked URDF ([`UrdfDocument::robot`]);
+    /// one reading serves any number of loads (other tips, locks, gravity).
+    pub fn from_urdf(urdf: &UrdfRobot, options: &LoadOptions) -> Result<Self, ModelError> {
+        Builder::new(&urdf.robot, &urdf.facts, &urdf.source, options)?.build()
     }
 
     /// The robot name in the URDF.
@@ -360,163 +357,6 @@ pub fn read_bounded(path: &Path, file: &str) -> Result<String, ModelError> {
             ),
         },
     })
-}
-
-/// What the XML says that urdf-rs does not keep.
-struct XmlFacts {
-    links_with_inertial: HashSet<String>,
-    ignored: Vec<String>,
-    /// Where each `<link>` and `<joint>` starts (the last one of a name),
-    /// keyed `link NAME` or `joint NAME`, and their children that errors
-    /// point at, keyed `link NAME/mass` and so on.
-    places: HashMap<String, (u32, u32)>,
-}
-
-impl XmlFacts {
-    /// Where `kind` (link or joint) `name`'s child element `child` starts,
-    /// or the element itself when it has no such child.
-    fn place(&self, kind: &str, name: &str, child: &str) -> Place {
-        let owner = format!("{kind} {name}");
-        Place(
-            self.places
-                .get(&format!("{owner}/{child}"))
-                .or_else(|| self.places.get(&owner))
-                .copied(),
-        )
-    }
-}
-
-fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        let pos = e.pos();
-        // An undeclared xacro prefix is an XML error; say what the file is.
-        if let Some(at) = text.find("<xacro:") {
-            let line = text[..at].matches('\n').count() + 1;
-            let column = at - text[..at].rfind('\n').map_or(0, |n| n + 1) + 1;
-            return urdf_check::xacro_error(
-                source,
-                u32::try_from(line).unwrap_or(u32::MAX),
-                u32::try_from(column).unwrap_or(u32::MAX),
-                "element <xacro:…>",
-            );
-        }
-        ModelError::Xml {
-            file: source.to_string(),
-            line: pos.row,
-            column: pos.col,
-            message: e.to_string(),
-        }
-    })?;
-    let root = doc.root_element();
-    if root.tag_name().name() != "robot" {
-        return Err(ModelError::Urdf {
-            file: source.to_string(),
-            message: format!(
-                "the top element is <{}>, not <robot>",
-                root.tag_name().name()
-            ),
-        });
-    }
-    urdf_check::check_document(&doc, source)?;
-    let mut facts = XmlFacts {
-        links_with_inertial: HashSet::new(),
-        ignored: Vec::new(),
-        places: HashMap::new(),
-    };
-    let mut counts: Vec<(&str, usize)> = Vec::new();
-    // (key, byte offset, whether a later element of the key replaces it)
-    let mut offsets: Vec<(String, usize, bool)> = Vec::new();
-    for child in root.children().filter(|n| n.is_element()) {
-        let tag = child.tag_name().name();
-        if let ("link" | "joint", Some(name)) = (tag, child.attribute("name")) {
-            offsets.push((format!("{tag} {name}"), child.range().start, true));
-            for sub in child.descendants().filter(|n| n.is_element()) {
-                let key = format!("{tag} {name}/{}", sub.tag_name().name());
-                offsets.push((key, sub.range().start, false));
-            }
-        }
-        match tag {
-            "link" => {
-                if child.children().any(|n| n.has_tag_name("inertial"))
-                    && let Some(name) = child.attribute("name")
-                {
-                    facts.links_with_inertial.insert(name.to_string());
-                }
-                // One line a link, each file once: a visual and a collision
-                // mesh are usually the same file.
-                let mut files: Vec<&str> = Vec::new();
-                for geom in child.descendants().filter(|n| n.has_tag_name("mesh")) {
-                    let file = geom.attribute("filename").unwrap_or("?");
-                    if !files.contains(&file) {
-                        files.push(file);
-                    }
-                }
-                if !files.is_empty() {
-                    facts.ignored.push(format!(
-                        "link '{}': {} '{}' ignored (dynamics uses the inertials only)",
-                        child.attribute("name").unwrap_or("?"),
-                        if files.len() == 1 { "mesh" } else { "meshes" },
-                        files.join("', '")
-                    ));
-                }
-            }
-            "joint" => {
-                let name = child.attribute("name").unwrap_or("?");
-                for sub in ["mimic", "safety_controller", "calibration"] {
-                    if child.children().any(|n| n.has_tag_name(sub)) {
-                        facts
-                            .ignored
-                            .push(format!("joint '{name}': <{sub}> ignored"));
-                    }
-                }
-            }
-            "material" => {}
-            other => match counts.iter_mut().find(|(t, _)| *t == other) {
-                Some((_, n)) => *n += 1,
-                None => counts.push((other, 1)),
-            },
-        }
-    }
-    for (tag, n) in counts {
-        facts
-            .ignored
-            .push(format!("{n} <{tag}> element(s) ignored"));
-    }
-    facts.places = line_columns(text, offsets);
-    Ok(facts)
-}
-
-/// The line and column (from 1, columns in characters) of each key's byte
-/// offset into `text`, in one pass over the text. A key seen twice keeps
-/// its first offset, or its last where the entry says it replaces.
-fn line_columns(
-    text: &str,
-    mut offsets: Vec<(String, usize, bool)>,
-) -> HashMap<String, (u32, u32)> {
-    offsets.sort_by_key(|o| o.1);
-    let mut places = HashMap::new();
-    let (mut line, mut column) = (1u32, 1u32);
-    let mut chars = text.char_indices().peekable();
-    for (key, offset, replaces) in offsets {
-        while let Some(&(i, c)) = chars.peek() {
-            if i >= offset {
-                break;
-            }
-            if c == '\n' {
-                line = line.saturating_add(1);
-                column = 1;
-            } else {
-                column = column.saturating_add(1);
-            }
-            chars.next();
-        }
-        if replaces {
-            places.insert(key, (line, column));
-        } else {
-            places.entry(key).or_insert((line, column));
-        }
-    }
-    places
 }
 
 /// One URDF joint as the tree walk needs it.

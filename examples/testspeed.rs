@@ -159,7 +159,7 @@ impl Bench {
             }
             black_box(&*out);
             black_box(&*m);
-            black_box(&ws.world);
+            black_box(&*ws);
         }
         start.elapsed().as_secs_f64() * 1e9 / calls as f64
     }

@@ -68,6 +68,7 @@ impl fmt::Display for FileKind {
 
 /// Why a file was not read.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ReadError {
     /// The system refused (no such file, no permission, an I/O error).
     #[error("{}: cannot read the file: {source}", path.display())]

@@ -5,11 +5,11 @@
 //! chains of 3 to 48 joints, and the MDH forms against body coordinates on
 //! every shipped arm and on degenerate axes.
 
-use armcheck::dynamics::recursive::{self, Chain, Workspace};
-use armcheck::kinematics::body_poses;
-use armcheck::rng::SplitMix64;
-use armcheck::spatial::sin_cos;
-use armcheck::{ArmModel, LoadOptions};
+use crate::dynamics::recursive::{self, Chain, Workspace};
+use crate::kinematics::body_poses;
+use crate::rng::SplitMix64;
+use crate::spatial::sin_cos;
+use crate::{ArmModel, LoadOptions};
 use nalgebra::{DMatrix, DVector, Isometry3};
 
 /// Distance in units in the last place between two finite doubles of the
@@ -266,7 +266,7 @@ fn forward_kinematics_matches_the_product_of_joint_isometries() {
 
 /// Two revolute joints on one axis, a prismatic joint along it, an axis
 /// parallel to it and one crossing it: every degenerate case of the common
-/// normal that [`armcheck::dynamics::mdh`] handles.
+/// normal that [`crate::dynamics::mdh`] handles.
 const DEGENERATE_AXES_URDF: &str = r#"<?xml version="1.0"?>
 <robot name="degenerate_axes">
   <link name="base"/>

@@ -27,9 +27,12 @@ use thiserror::Error;
 
 pub mod gravity;
 pub mod lagrange_euler;
-pub mod mdh;
+pub(crate) mod mdh;
 mod random_state;
 pub mod recursive;
+
+#[cfg(test)]
+mod kernel_tests;
 
 pub use random_state::RandomState;
 

@@ -73,13 +73,8 @@ impl Chain {
     }
 
     /// Joint `i`: its origin in body `i − 1` and its motion subspace.
-    pub fn joints(&self) -> &[JointMotion] {
+    pub(crate) fn joints(&self) -> &[JointMotion] {
         &self.joints
-    }
-
-    /// Body `i`'s spatial inertia in its own frame.
-    pub fn inertias(&self) -> &[RigidInertia] {
-        &self.inertias
     }
 
     /// Gravity in the base frame (m/s²).
@@ -88,8 +83,9 @@ impl Chain {
     }
 
     /// The chain in modified Denavit–Hartenberg frames, unless its geometry
-    /// does not give them to 1e-12 ([`MdhFrames::new`]).
-    pub fn mdh(&self) -> Option<&MdhFrames> {
+    /// does not give them to 1e-12 ([`MdhFrames::new`]); the kernel tests ask.
+    #[cfg(test)]
+    pub(crate) fn mdh(&self) -> Option<&MdhFrames> {
         self.mdh.as_ref()
     }
 
@@ -103,34 +99,34 @@ impl Chain {
 #[derive(Debug, Clone)]
 pub struct Workspace {
     /// `ⁱX_{i−1}`: parent-to-body transforms.
-    pub x: Vec<Transform>,
+    pub(crate) x: Vec<Transform>,
     /// Body velocities vᵢ.
-    pub v: Vec<Motion>,
+    pub(crate) v: Vec<Motion>,
     /// Body accelerations aᵢ (including the fictitious −g).
-    pub a: Vec<Motion>,
+    pub(crate) a: Vec<Motion>,
     /// Velocity-product accelerations cᵢ = vᵢ × Sᵢ q̇ᵢ (ABA).
-    pub c: Vec<Motion>,
+    pub(crate) c: Vec<Motion>,
     /// Body forces fᵢ (RNEA) and articulated bias forces pᴬᵢ (ABA).
-    pub f: Vec<Force>,
+    pub(crate) f: Vec<Force>,
     /// Articulated-body inertias (ABA).
-    pub articulated: Vec<ArticulatedInertia>,
+    pub(crate) articulated: Vec<ArticulatedInertia>,
     /// Uᵢ = Iᴬᵢ Sᵢ (ABA).
-    pub u: Vec<Force>,
+    pub(crate) u: Vec<Force>,
     /// Dᵢ = Sᵢᵀ Uᵢ (ABA).
-    pub d: Vec<f64>,
+    pub(crate) d: Vec<f64>,
     /// uᵢ = τᵢ − Sᵢᵀ pᴬᵢ (ABA).
-    pub joint_force: Vec<f64>,
+    pub(crate) joint_force: Vec<f64>,
     /// `ⁱX_0`: base-to-body transforms (forward kinematics, CRBA, Coriolis matrix).
-    pub world: Vec<Transform>,
+    pub(crate) world: Vec<Transform>,
     /// Joint subspaces Sᵢ in base coordinates (CRBA, Coriolis matrix).
-    pub s_world: Vec<Motion>,
+    pub(crate) s_world: Vec<Motion>,
     /// Body velocities in base coordinates (Coriolis matrix).
-    pub v_world: Vec<Motion>,
+    pub(crate) v_world: Vec<Motion>,
     /// Body inertias in base coordinates (Coriolis matrix), or composite
     /// inertias (CRBA, in body or base coordinates).
-    pub inertia_world: Vec<RigidInertia>,
+    pub(crate) inertia_world: Vec<RigidInertia>,
     /// Poses of MDH frame i in frame i − 1 (CRBA).
-    pub mdh_steps: Vec<MdhStep>,
+    pub(crate) mdh_steps: Vec<MdhStep>,
 }
 
 impl Workspace {
@@ -312,12 +308,14 @@ pub fn forward_kinematics(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
 /// [`crba_mdh`] wrote both triangles as it went, which made it 5 % faster):
 /// 12 joints 512 against 543–566, 16 joints 783–813 against 787–813; 24
 /// joints, callgrind, 26,330 against 20,598 instructions.
-pub const CRBA_MDH_LOCAL_MAX_DOF: usize = 12;
+pub(crate) const CRBA_MDH_LOCAL_MAX_DOF: usize = 12;
 
 /// The joint-space mass matrix M(q) by the composite-rigid-body algorithm in
-/// MDH frames; both triangles are filled. Short chains take [`crba_mdh`],
-/// long ones [`crba_mdh_base`] (see [`CRBA_MDH_LOCAL_MAX_DOF`]); a chain
-/// without MDH frames takes [`crba_local`] or [`crba_base`].
+/// MDH frames; both triangles are filled. Up to 12 joints it carries force
+/// columns to the parent in each body's frame, beyond in base coordinates;
+/// a chain without MDH frames takes the same two forms in the URDF's body
+/// frames. (The forms are tested against each other and RNEA differences in
+/// the crate's unit tests.)
 pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     if chain.dof() <= CRBA_MDH_LOCAL_MAX_DOF {
         crba_mdh(chain, ws, q, m);
@@ -333,7 +331,12 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix
 /// against. (Moving the block of a subtree's columns to the parent at once
 /// instead, as Pinocchio does, executes about 20 % more instructions on 3 to
 /// 6 joints.)
-pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+pub(crate) fn crba_local(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    m: &mut DMatrix<f64>,
+) {
     let n = chain.dof();
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
     for (i, joint) in chain.joints.iter().enumerate() {
@@ -372,7 +375,7 @@ pub fn crba_local(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut D
 /// Each entry is written to both triangles as it comes (5 % faster than
 /// mirroring the matrix afterwards). Falls back to
 /// [`crba_local`] when the chain has no MDH frames.
-pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+pub(crate) fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let Some(frames) = chain.mdh.as_ref() else {
         return crba_local(chain, ws, q, m);
     };
@@ -429,7 +432,12 @@ pub fn crba_mdh(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMa
 /// the base once, and `Mⱼᵢ = Sⱼᵀ Fᵢ` is then one dot product with the joint
 /// axes in base coordinates, as in [`crba_base`]. Falls back to
 /// [`crba_base`] when the chain has no MDH frames.
-pub fn crba_mdh_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+pub(crate) fn crba_mdh_base(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    m: &mut DMatrix<f64>,
+) {
     let Some(frames) = chain.mdh.as_ref() else {
         return crba_base(chain, ws, q, m);
     };
@@ -469,7 +477,7 @@ pub fn crba_mdh_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mu
 /// plain sum, `Iᶜᵢ = Iᵢ + Iᶜᵢ₊₁`, and an entry of M is one dot product,
 /// `Mⱼᵢ = Sⱼᵀ Iᶜᵢ Sᵢ` for `j ≤ i`: no force is carried from body to body, and
 /// the n²/2 dot products are independent of each other.
-pub fn crba_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
+pub(crate) fn crba_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: &mut DMatrix<f64>) {
     let n = chain.dof();
     debug_assert!(q.len() == n && m.nrows() == n && m.ncols() == n);
     for i in 0..n {

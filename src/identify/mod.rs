@@ -123,6 +123,7 @@ impl Default for Options {
 
 /// Why identification failed.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum IdentifyError {
     /// The data matrices do not have one column per joint and one row per sample.
     #[error("{what} is {rows} × {columns}; expected {samples} samples × {joints} joints")]

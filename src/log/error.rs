@@ -7,6 +7,7 @@ use crate::model::ModelError;
 
 /// Why a joint log was refused. Nothing is written when a log is refused.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum LogError {
     /// The file could not be read (missing, not a file, too large, not UTF-8).
     #[error("{0}")]

@@ -23,6 +23,7 @@ pub const MAX_PRODUCT_PAIRS: usize = 5_000_000;
 
 /// Why a polynomial operation failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum PolyError {
     /// An exact coefficient outgrew 128 bits.
     #[error(transparent)]

@@ -103,7 +103,7 @@ impl States {
     fn new(model: &ArmModel, count: usize) -> Self {
         let mut rng = SplitMix64::new(12345);
         let bounds: Vec<(f64, f64)> = model
-            .joints
+            .joints()
             .iter()
             .map(|j| {
                 if j.kind == JointKind::Continuous || !j.limits.lower.is_finite() {
@@ -159,7 +159,7 @@ impl Bench {
             }
             black_box(&*out);
             black_box(&*m);
-            black_box(&ws.world);
+            black_box(&*ws);
         }
         start.elapsed().as_secs_f64() * 1e9 / calls as f64
     }
@@ -247,7 +247,7 @@ fn run(args: &Args) -> Result<Report, String> {
         fk: next()?,
     };
     Ok(Report {
-        robot: model.name,
+        robot: model.name().to_string(),
         dof: n,
         ncalls,
         nrep,

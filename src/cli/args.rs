@@ -40,6 +40,16 @@ pub(crate) struct Arm {
 impl Arm {
     /// The arm as these arguments read it.
     pub(crate) fn load(&self) -> Result<ArmModel, Failure> {
+        Ok(ArmModel::from_urdf_file(&self.urdf, &self.options())?)
+    }
+
+    /// The URDF file.
+    pub(crate) fn path(&self) -> &std::path::Path {
+        &self.urdf
+    }
+
+    /// How the arm is loaded: tip, locks, gravity, missing inertials.
+    pub(crate) fn options(&self) -> LoadOptions {
         let mut options = LoadOptions {
             tip: self.tip.clone(),
             allow_missing_inertial: self.allow_missing_inertial,
@@ -49,7 +59,7 @@ impl Arm {
         if let Some(g) = self.gravity {
             options.gravity = g;
         }
-        Ok(ArmModel::from_urdf_file(&self.urdf, &options)?)
+        options
     }
 }
 

@@ -12,6 +12,7 @@ use armcheck::identify::{
     identify, urdf::write_urdf,
 };
 use armcheck::log::LogReport;
+use armcheck::model::{ArmModel, UrdfDocument};
 
 use super::Failure;
 use super::args::{Arm, Output, positive};
@@ -56,7 +57,11 @@ struct Report<'a> {
 
 /// Runs `identify`.
 pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
-    let arm = args.arm.load()?;
+    // One reading of the file: the arm, and the document --write-urdf edits.
+    let file = args.arm.path().display().to_string();
+    let text = armcheck::model::read_bounded(args.arm.path(), &file)?;
+    let doc = UrdfDocument::parse(&text, &file)?;
+    let arm = ArmModel::from_urdf(&doc.robot()?, &args.arm.options())?;
     let log = args.log.read(&arm)?;
     let options = Options {
         friction: args.friction == "on",
@@ -69,9 +74,9 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
     let written = match &args.write_urdf {
         Some(path) => {
             let (pi, friction) = &found.consistent_parameters;
-            let (text, n) = write_urdf(&arm, pi, friction)?;
+            let (written, n) = write_urdf(&doc, &arm, pi, friction)?;
             notes = n;
-            write_atomically(path, &text)?;
+            write_atomically(path, &written)?;
             Some(path.display().to_string())
         }
         None => None,

@@ -28,7 +28,7 @@ use thiserror::Error;
 use crate::dynamics::recursive::Recursive;
 use crate::dynamics::{Dynamics, DynamicsError};
 use crate::kinematics::body_poses;
-use crate::model::{ArmModel, LoadOptions};
+use crate::model::{ArmModel, LoadOptions, UrdfDocument, UrdfRobot};
 use crate::rng::SplitMix64;
 
 pub use causes::Cause;
@@ -184,7 +184,7 @@ impl States {
             .map(|_| {
                 let q = DVector::from_iterator(
                     n,
-                    model.joints.iter().map(|j| {
+                    model.joints().iter().map(|j| {
                         let lo = j.limits.lower.max(-std::f64::consts::PI);
                         let hi = j.limits.upper.min(std::f64::consts::PI);
                         rng.uniform(lo, hi)
@@ -195,7 +195,7 @@ impl States {
             })
             .collect();
         States {
-            joints: model.joints.iter().map(|j| j.name.clone()).collect(),
+            joints: model.joints().iter().map(|j| j.name.clone()).collect(),
             states,
         }
     }
@@ -258,16 +258,16 @@ impl NameMap {
     /// joint or link of A: a misspelt map would otherwise be silently unused.
     pub fn check(&self, a: &ArmModel) -> Result<(), DiffError> {
         let names: Vec<&str> = a
-            .joints
+            .joints()
             .iter()
             .map(|j| j.name.as_str())
             .chain(
-                a.bodies
+                a.bodies()
                     .iter()
                     .flat_map(|b| std::iter::once(&b.name).chain(&b.merged))
                     .map(String::as_str),
             )
-            .chain(std::iter::once(a.tip.as_str()))
+            .chain(std::iter::once(a.tip()))
             .collect();
         for (from, to) in &self.0 {
             if from.is_empty() || to.is_empty() {
@@ -281,7 +281,7 @@ impl NameMap {
             if !used {
                 return Err(DiffError::Usage(format!(
                     "--map {from}={to}: A ({}) has no joint or link '{from}'{}",
-                    a.source,
+                    a.source(),
                     if from.contains('*') {
                         " matching the rule"
                     } else {
@@ -303,7 +303,7 @@ pub fn read_urdf(
     let n = model.dof();
     let mut poses = vec![Isometry3::identity(); n + 1];
     body_poses(model, &DVector::zeros(n), &mut poses);
-    let bodies = model.bodies[1..]
+    let bodies = model.bodies()[1..]
         .iter()
         .zip(&poses[1..])
         .map(|(b, pose)| {
@@ -319,7 +319,7 @@ pub fn read_urdf(
         .collect();
     // Joint i's frame at q = 0 is body i's frame.
     let joints = model
-        .joints
+        .joints()
         .iter()
         .zip(&poses[1..])
         .map(|(j, pose)| JointReading {
@@ -348,8 +348,8 @@ pub fn read_urdf(
         terms.push(t);
     }
     Ok(Reading {
-        source: format!("armcheck:{}", model.source),
-        base: model.bodies[0].name.clone(),
+        source: format!("armcheck:{}", model.source()),
+        base: model.bodies()[0].name.clone(),
         bodies,
         joints,
         poses: sampled,
@@ -751,8 +751,8 @@ pub fn compare(a: &Reading, b: &Reading, map: &NameMap, tol: f64) -> Result<Diff
 
 /// Where A comes from, so that causes can be applied to it.
 pub struct Described<'a> {
-    /// A's URDF text.
-    pub text: &'a str,
+    /// A's URDF, read once ([`UrdfDocument::robot`]).
+    pub urdf: &'a UrdfRobot,
     /// A's model.
     pub model: &'a ArmModel,
     /// How A was loaded (tip, gravity, locks).
@@ -794,14 +794,10 @@ pub fn diff(
     Ok(report)
 }
 
-/// Whether `text` is an MJCF document (its root element is `<mujoco>`).
-pub(crate) fn is_mjcf(text: &str) -> bool {
-    roxmltree::Document::parse(text).is_ok_and(|d| d.root_element().has_tag_name("mujoco"))
-}
-
 /// Reads the description file `path` as B: a URDF (its chain ends at A's
 /// tip, mapped, with A's locks, mapped), or an MJCF (root `<mujoco>`) through MuJoCo (feature
 /// `mujoco`; without it an MJCF is a [`DiffError::Usage`] naming the feature).
+/// The file is parsed once: its root decides, and a URDF is read from that parse.
 pub fn read_description_file(
     path: &std::path::Path,
     a: &ArmModel,
@@ -811,8 +807,9 @@ pub fn read_description_file(
 ) -> Result<Reading, DiffError> {
     let file = path.display().to_string();
     let text = crate::model::read_bounded(path, &file)?;
-    if !is_mjcf(&text) {
-        return read_urdf_text(&text, &file, a, options, states, map);
+    let doc = UrdfDocument::parse(&text, &file)?;
+    if !doc.xml().root_element().has_tag_name("mujoco") {
+        return read_urdf_b(&doc.robot()?, a, options, states, map);
     }
     #[cfg(feature = "mujoco")]
     {
@@ -827,17 +824,17 @@ pub fn read_description_file(
     }
 }
 
-/// Reads URDF `text` (from `file`) as B (its chain ends at A's tip, mapped).
-fn read_urdf_text(
-    text: &str,
-    file: &str,
+/// Reads the URDF `urdf` as B (its chain ends at A's tip, mapped).
+fn read_urdf_b(
+    urdf: &UrdfRobot,
     a: &ArmModel,
     options: &LoadOptions,
     states: &States,
     map: &NameMap,
 ) -> Result<Reading, DiffError> {
+    let file = urdf.source();
     let mut options_b = LoadOptions {
-        tip: Some(map.to_b(&a.tip)),
+        tip: Some(map.to_b(a.tip())),
         locks: options
             .locks
             .iter()
@@ -846,14 +843,14 @@ fn read_urdf_text(
         ..options.clone()
     };
     // A's tip is B's only when B has a link of that name; else B's default.
-    let model_b = match ArmModel::from_urdf_str(text, file, &options_b) {
+    let model_b = match ArmModel::from_urdf(urdf, &options_b) {
         Err(crate::ModelError::UnknownTip { .. }) => {
             options_b.tip = None;
-            ArmModel::from_urdf_str(text, file, &options_b)?
+            ArmModel::from_urdf(urdf, &options_b)?
         }
         other => other?,
     };
-    let names: Vec<String> = model_b.joints.iter().map(|j| j.name.clone()).collect();
+    let names: Vec<String> = model_b.joints().iter().map(|j| j.name.clone()).collect();
     let reordered = states.reordered(&names, map).ok_or_else(|| {
         let mapped: Vec<String> = states.joints.iter().map(|n| map.to_b(n)).collect();
         // Two of A's joints mapped onto one name of B: say which, lists once.

@@ -19,18 +19,19 @@ use thiserror::Error;
 
 use super::consistent::{com_and_inertia, is_consistent};
 use super::regressor::{PER_BODY, parameters_of};
-use crate::model::{ArmModel, LoadOptions, ModelError};
+use crate::model::{ArmModel, LoadOptions, ModelError, UrdfDocument};
 use crate::spatial::RigidInertia;
 
 /// Why the URDF could not be written.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum WriteError {
-    /// The description does not parse again.
+    /// The document lacks an element the model names (it is not the URDF the model was read from).
     #[error("{file}: {message}")]
     Xml {
         /// The URDF.
         file: String,
-        /// The parser's words.
+        /// What is missing.
         message: String,
     },
     /// A variant or the result does not load.
@@ -119,32 +120,29 @@ fn child_of<'a, 'input>(
 }
 
 fn body_parameters(model: &ArmModel, k: usize) -> [f64; PER_BODY] {
-    parameters_of(&RigidInertia::from_inertial(&model.bodies[k].inertial))
+    parameters_of(&RigidInertia::from_inertial(&model.bodies()[k].inertial))
 }
 
-/// The URDF of `model` with the chain bodies' parameters `pi` (10 per body,
+/// The URDF `doc` that `model` was read from, with the chain bodies' parameters `pi` (10 per body,
 /// body frames) and joint friction `friction` (Coulomb, viscous, offset per
 /// joint; negative Coulomb or viscous values are written as 0, and listed in
 /// the second return value). The variants and the result are loaded with the
 /// model's own tip, gravity and locks.
 pub fn write_urdf(
+    doc: &UrdfDocument,
     model: &ArmModel,
     pi: &[f64],
     friction: &[f64],
 ) -> Result<(String, Vec<String>), WriteError> {
     let options = &LoadOptions {
-        tip: Some(model.tip.clone()),
-        gravity: model.gravity,
-        locks: model.locks.clone(),
+        tip: Some(model.tip().to_string()),
+        gravity: model.gravity(),
+        locks: model.locks().to_vec(),
         ..LoadOptions::default()
     };
-    let text: &str = &model.description;
-    let file = model.source.clone();
-    let doc = roxmltree::Document::parse(text).map_err(|e| WriteError::Xml {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    let root = doc.root_element();
+    let file = model.source().to_string();
+    let text = doc.text();
+    let root = doc.xml().root_element();
     let element = |tag: &str, name: &str| {
         root.children().find(|c| {
             c.is_element() && c.tag_name().name() == tag && c.attribute("name") == Some(name)
@@ -162,7 +160,7 @@ pub fn write_urdf(
     let mut moving_removals: Vec<Vec<Edit>> = vec![Vec::new(); n];
     let mut kept_apart: Vec<Vec<String>> = vec![Vec::new(); n];
     for k in 1..=n {
-        for link in &model.bodies[k].merged {
+        for link in &model.bodies()[k].merged {
             let Some(inertial) = element("link", link).and_then(|l| child_of(l, "inertial")) else {
                 continue;
             };
@@ -190,7 +188,7 @@ pub fn write_urdf(
         let mut own: Vec<f64> = (0..PER_BODY)
             .map(|i| pi[PER_BODY * (k - 1) + i] - (a[i] - b[i]))
             .collect();
-        let link = &model.bodies[k].name;
+        let link = &model.bodies()[k].name;
         if !is_consistent(&own) {
             // The identified body cannot hold the links kept apart: they lose their inertial too.
             own = pi[PER_BODY * (k - 1)..PER_BODY * k].to_vec();
@@ -227,7 +225,7 @@ pub fn write_urdf(
             }
         }
     }
-    for (j, joint) in model.joints.iter().enumerate() {
+    for (j, joint) in model.joints().iter().enumerate() {
         let mut value = |what: &str, x: f64| {
             if x < 0.0 {
                 notes.push(format!(
@@ -273,7 +271,7 @@ pub fn write_urdf(
             // Shortest round-trip decimals and a few additions: a few ε of the body's largest parameter.
             if (got[i] - want[i]).abs() > 1e-12 * scale.max(1e-300) {
                 return Err(WriteError::RoundTrip {
-                    link: model.bodies[k].name.clone(),
+                    link: model.bodies()[k].name.clone(),
                     index: i,
                     written: got[i],
                     identified: want[i],

@@ -66,7 +66,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 m.overshoot_pct
                     .map_or("none".into(), |p| format!("{} %", sig(p, 3))),
                 sig(m.peak_torque_nm, 3),
-                if arm.joints[j].kind == armcheck::model::JointKind::Prismatic {
+                if arm.joints()[j].kind == armcheck::model::JointKind::Prismatic {
                     "N"
                 } else {
                     "N·m"

@@ -597,7 +597,7 @@ impl<'a> Evaluator<'a> {
                 // Sampled by their own routines before this loop is reached.
                 Term::Ik(_) | Term::Relation => {
                     return Err(AuditError::Derivation {
-                        urdf: self.model.source.clone(),
+                        urdf: self.model.source().to_string(),
                         message: format!("item {} is not sampled as a term", item.id),
                     });
                 }

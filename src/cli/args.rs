@@ -169,11 +169,11 @@ pub(crate) fn units_hint(
     e: impl std::fmt::Display,
 ) -> Failure {
     let reach: f64 = model
-        .joints
+        .joints()
         .iter()
         .map(|j| j.origin.translation.vector.norm())
         .sum::<f64>()
-        + model.tool.translation.vector.norm();
+        + model.tool().translation.vector.norm();
     if p.norm() > 100.0 * reach {
         format!(
             "{what}: {e} (the target is {}× the arm's reach of {} m: positions are in metres; were these millimetres?)",

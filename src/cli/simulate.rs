@@ -223,7 +223,7 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         );
         for r in &runs {
             for (j, m) in r.metrics.joints.iter().enumerate() {
-                let unit = if model.joints[j].kind.is_rotational() {
+                let unit = if model.joints()[j].kind.is_rotational() {
                     "N·m"
                 } else {
                     "N"

@@ -434,7 +434,7 @@ pub struct DiffReport {
     /// divergence, the base's, and B's bodies and joints are compared in
     /// its frame, so that an offset of the whole robot is not repeated at
     /// every body below.
-    pub base: Quantity,
+    pub base: ComparedQuantity,
     /// The first body where they part.
     pub first_divergence: Option<Divergence>,
     /// Every body and quantity where they part, chain order (the first is `first_divergence`).

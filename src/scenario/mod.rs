@@ -799,7 +799,7 @@ pub fn write_runs(
 ) -> Result<Vec<std::path::PathBuf>, WriteError> {
     run_csvs(&out, runs)?;
     let prismatic: Vec<bool> = model
-        .joints
+        .joints()
         .iter()
         .map(|j| j.kind == JointKind::Prismatic)
         .collect();

@@ -1,0 +1,129 @@
+"""armcheck: the dynamics of a robot arm described in URDF, in Pinocchio's words.
+
+>>> import armcheck
+>>> m = armcheck.load("urdf/ur5.urdf")            # doctest: +SKIP
+>>> M = armcheck.crba(m, [0.1, -0.4, 0.9, 0.0, 0.3, 0.2])  # doctest: +SKIP
+
+Every kernel is a free function with Pinocchio's name and argument order
+(the model first, no ``data``) and a method of :class:`Model`. It takes one
+state (vectors of ``nq`` values: any float64 array-like) or a batch
+(``N × nq`` arrays, one row per state), computed on every core with the GIL
+released; a batch's rows are bit-identical to single calls.
+"""
+
+from __future__ import annotations
+
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._armcheck import (
+    Model,
+    get_num_threads,
+    load,
+    loads,
+    model_names,
+    set_num_threads,
+)
+from ._errors import (
+    ArmcheckError,
+    DynamicsError,
+    InternalError,
+    ModelDoesNotFitError,
+    NotFiniteError,
+    SizeError,
+    UnavailableError,
+    UnknownModelError,
+    UrdfError,
+    UrdfReadError,
+)
+
+
+def rnea(model: Model, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> NDArray[np.float64]:
+    """τ = M(q) a + C(q, v) v + G(q) (Pinocchio's ``rnea``)."""
+    return model.rnea(q, v, a)
+
+
+def crba(model: Model, q: ArrayLike) -> NDArray[np.float64]:
+    """The full symmetric mass matrix M(q) (Pinocchio's ``crba``, both triangles)."""
+    return model.crba(q)
+
+
+def aba(model: Model, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:
+    """q̈ = M(q)⁻¹ (τ − C(q, v) v − G(q)) (Pinocchio's ``aba``)."""
+    return model.aba(q, v, tau)
+
+
+def gravity(model: Model, q: ArrayLike) -> NDArray[np.float64]:
+    """G(q) (Pinocchio's ``computeGeneralizedGravity``)."""
+    return model.gravity(q)
+
+
+def nonlinear_effects(model: Model, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    """C(q, v) v + G(q) (Pinocchio's ``nonLinearEffects``)."""
+    return model.nonlinear_effects(q, v)
+
+
+def coriolis_matrix(model: Model, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+    """C(q, v) with C(q, v) v the bias (Pinocchio's ``computeCoriolisMatrix``)."""
+    return model.coriolis_matrix(q, v)
+
+
+def fk(model: Model, q: ArrayLike) -> NDArray[np.float64]:
+    """The tool frame's 4 × 4 pose in the root frame."""
+    return model.fk(q)
+
+
+def jacobian(model: Model, q: ArrayLike) -> NDArray[np.float64]:
+    """The tool frame's 6 × nq geometric Jacobian, ``[linear; angular]`` in world axes."""
+    return model.jacobian(q)
+
+
+def _unpickle(
+    text: str,
+    source: str,
+    tip: Optional[str],
+    lock: Sequence[Tuple[str, float]],
+    gravity: Sequence[float],
+    allow_missing_inertial: bool,
+    model_name: str,
+) -> Model:
+    """A pickled :class:`Model` back (``Model.__reduce__`` names this function)."""
+    arm = loads(
+        text,
+        tip=tip,
+        lock=list(lock),
+        gravity=list(gravity),
+        allow_missing_inertial=allow_missing_inertial,
+        source=source,
+    )
+    return arm.model(model_name)
+
+
+__all__ = [
+    "ArmcheckError",
+    "DynamicsError",
+    "InternalError",
+    "Model",
+    "ModelDoesNotFitError",
+    "NotFiniteError",
+    "SizeError",
+    "UnavailableError",
+    "UnknownModelError",
+    "UrdfError",
+    "UrdfReadError",
+    "aba",
+    "coriolis_matrix",
+    "crba",
+    "fk",
+    "get_num_threads",
+    "gravity",
+    "jacobian",
+    "load",
+    "loads",
+    "model_names",
+    "nonlinear_effects",
+    "rnea",
+    "set_num_threads",
+]

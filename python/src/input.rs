@@ -1,0 +1,102 @@
+//! The arguments of a kernel: any float64 array-like, one state (a vector of
+//! `nq` values) or a batch (`N × nq`, any strides), checked once, up front,
+//! for shape and finiteness, then read in place (no copy of the batch).
+
+use armcheck::model::check_len;
+use numpy::ndarray::{ArrayView2, Axis, Ix1, Ix2};
+use numpy::{AllowTypeChange, PyArrayLikeDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::Failure;
+
+/// The arguments as float64 arrays (lists, tuples, integer arrays are
+/// converted; a float64 array is used as it is), each with its name.
+pub(crate) fn arrays<'py>(
+    args: &[(&'static str, &Bound<'py, PyAny>)],
+) -> PyResult<Vec<(&'static str, PyReadonlyArrayDyn<'py, f64>)>> {
+    args.iter()
+        .map(|&(name, obj)| {
+            let array: PyArrayLikeDyn<'py, f64, AllowTypeChange> = obj.extract()?;
+            let readonly: &PyReadonlyArrayDyn<'py, f64> = &array;
+            Ok((name, readonly.clone()))
+        })
+        .collect()
+}
+
+/// Checked arguments: one row per state, one view per argument.
+pub(crate) struct States<'a> {
+    /// Each argument, `count × nq` (a single state is one row).
+    pub(crate) views: Vec<ArrayView2<'a, f64>>,
+    /// The number of states.
+    pub(crate) count: usize,
+    /// Whether the arguments were 2-D (the result then has a leading axis).
+    pub(crate) batch: bool,
+}
+
+/// Checks `arrays` against a chain of `n` moving joints: all 1-D with `n`
+/// values, or all 2-D with the same number of rows and `n` columns, every
+/// value finite.
+pub(crate) fn states<'a>(
+    arrays: &'a [(&'static str, PyReadonlyArrayDyn<'_, f64>)],
+    n: usize,
+) -> Result<States<'a>, Failure> {
+    let Some((first, first_array)) = arrays.first() else {
+        return Err(Failure::Internal("a kernel without arguments".into()));
+    };
+    let batch = first_array.ndim() == 2;
+    let mut views = Vec::with_capacity(arrays.len());
+    for (name, array) in arrays {
+        let view = array.as_array();
+        let view = match (view.ndim(), batch) {
+            (1, false) => view
+                .into_dimensionality::<Ix1>()
+                .map_err(|e| Failure::Internal(e.to_string()))?
+                .insert_axis(Axis(0)),
+            (2, true) => view
+                .into_dimensionality::<Ix2>()
+                .map_err(|e| Failure::Internal(e.to_string()))?,
+            (1 | 2, _) => {
+                return Err(Failure::Size(format!(
+                    "{name} is {}-D but {first} is {}-D: give every argument as one state (nq values) or every argument as a batch (N × nq)",
+                    view.ndim(),
+                    first_array.ndim()
+                )));
+            }
+            (d, _) => {
+                return Err(Failure::Size(format!(
+                    "{name} has shape {:?} ({d}-D): give one state (nq = {n} values) or a batch (N × {n})",
+                    view.shape()
+                )));
+            }
+        };
+        let rows = views.first().map_or(view.nrows(), ArrayView2::nrows);
+        if view.nrows() != rows {
+            return Err(Failure::Size(format!(
+                "{name} has {} rows but {first} has {rows}: a batch gives every argument one row per state",
+                view.nrows()
+            )));
+        }
+        if batch {
+            check_len(&format!("each row of {name}"), view.ncols(), n)?;
+        } else {
+            check_len(name, view.ncols(), n)?;
+        }
+        if let Some(((row, col), value)) = view.indexed_iter().find(|(_, v)| !v.is_finite()) {
+            let at = if batch {
+                format!("{name}[{row}, {col}]")
+            } else {
+                format!("{name}[{col}]")
+            };
+            return Err(Failure::NotFinite(format!(
+                "{at} is {value}: every input must be a finite number"
+            )));
+        }
+        views.push(view);
+    }
+    let count = views.first().map_or(0, ArrayView2::nrows);
+    Ok(States {
+        views,
+        count,
+        batch,
+    })
+}

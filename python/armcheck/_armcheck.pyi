@@ -5,9 +5,21 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from typing import final
+
+__all__ = [
+    "Model",
+    "load",
+    "loads",
+    "model_names",
+    "set_num_threads",
+    "get_num_threads",
+    "_raise_panic",
+]
 
 _Lock = Union[Mapping[str, float], Sequence[Tuple[str, float]]]
 
+@final
 class Model:
     """A robot arm read from URDF and one dynamics model of it."""
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 from typing import Callable, Dict, List, Tuple
 
 import numpy as np
-import pinocchio as pin
+import pinocchio as pin  # type: ignore[import-untyped]
 import pytest
 from numpy.typing import NDArray
 
@@ -51,7 +51,7 @@ class Peer:
         self.tip = self.model.getFrameId(model.tip)
 
     def q(self, q: Vec) -> Vec:
-        out = pin.neutral(self.model)
+        out: Vec = np.array(pin.neutral(self.model), dtype=np.float64)
         for j, x in zip(self.joints, q):
             joint = self.model.joints[j]
             if joint.nq == 2:
@@ -66,10 +66,12 @@ class Peer:
         return out
 
     def vector(self, x: Vec) -> Vec:
-        return x[self.v_index]
+        out: Vec = x[self.v_index]
+        return out
 
     def matrix(self, m: Vec) -> Vec:
-        return m[np.ix_(self.v_index, self.v_index)]
+        out: Vec = m[np.ix_(self.v_index, self.v_index)]
+        return out
 
 
 def close(ours: Vec, theirs: Vec) -> float:
@@ -160,9 +162,10 @@ def test_other_models_agree_on_the_ur5(
     """The same arm through another of armcheck's models, by name: the
     Lagrange-Euler sums (products of 4 × 4 transforms) and Rapier's
     multibody (which inverts world-frame inertias by cofactors, an error of
-    κ²ε with κ a link's moment ratio) round differently from the recursive
-    algorithms; 1e-10 of the scale bounds both on the UR5 (measured: below
-    1e-13), still six orders below a modelling error."""
+    κ²ε with κ a link's moment ratio, and steps its accelerations) round
+    differently from the recursive algorithms; 1e-10 of the scale bounds
+    both on the UR5 (measured: 3e-16 for Lagrange-Euler, up to 7e-13 for
+    Rapier's τ), still six orders below a modelling error."""
     other = ur5.model(name)
     assert other.model_name == name
     kernels: Dict[str, Callable[[armcheck.Model, Vec, Vec, Vec], Vec]] = {

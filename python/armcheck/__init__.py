@@ -13,13 +13,16 @@ released; a batch's rows are bit-identical to single calls.
 
 from __future__ import annotations
 
-from typing import Optional, Sequence, Tuple
+import json
+import os
+from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._armcheck import (
     Model,
+    _audit,
     get_num_threads,
     load,
     loads,
@@ -28,6 +31,7 @@ from ._armcheck import (
 )
 from ._errors import (
     ArmcheckError,
+    CheckError,
     DynamicsError,
     InternalError,
     ModelDoesNotFitError,
@@ -38,6 +42,7 @@ from ._errors import (
     UrdfError,
     UrdfReadError,
 )
+from ._result import Result
 
 
 def rnea(model: Model, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> NDArray[np.float64]:
@@ -80,6 +85,26 @@ def jacobian(model: Model, q: ArrayLike) -> NDArray[np.float64]:
     return model.jacobian(q)
 
 
+def audit(
+    model: Model,
+    equations: Union[str, "os.PathLike[str]", None] = None,
+    *,
+    tol: float = 1e-6,
+    states: int = 1000,
+    families: int = 12,
+    family_states: int = 100,
+    seed: int = 2024,
+    reference: str = "recursive",
+) -> Result:
+    """Judges each equation of ``equations`` (a TOML file, as ``armcheck audit
+    --equations``; ``None``: the paper's printed equations, which fit the
+    paper's arm) on the model's arm: ``result.items[k]["verdict"]`` is
+    ``holds``, ``holds-if`` or ``wrong``, as ``armcheck audit --json`` says.
+    Runs on every core with the GIL released."""
+    document = _audit(model, equations, tol, states, families, family_states, seed, reference)
+    return Result("audit", json.loads(document))
+
+
 def _unpickle(
     text: str,
     source: str,
@@ -103,10 +128,12 @@ def _unpickle(
 
 __all__ = [
     "ArmcheckError",
+    "CheckError",
     "DynamicsError",
     "InternalError",
     "Model",
     "ModelDoesNotFitError",
+    "Result",
     "NotFiniteError",
     "SizeError",
     "UnavailableError",
@@ -114,6 +141,7 @@ __all__ = [
     "UrdfError",
     "UrdfReadError",
     "aba",
+    "audit",
     "coriolis_matrix",
     "crba",
     "fk",

@@ -14,6 +14,7 @@ __all__ = [
     "model_names",
     "set_num_threads",
     "get_num_threads",
+    "_audit",
     "_raise_panic",
 ]
 
@@ -65,4 +66,14 @@ def loads(
 def model_names() -> List[str]: ...
 def set_num_threads(n: Optional[int] = None) -> None: ...
 def get_num_threads() -> int: ...
+def _audit(
+    model: Model,
+    equations: Union[str, os.PathLike[str], None],
+    tol: float,
+    states: int,
+    families: int,
+    family_states: int,
+    seed: int,
+    reference: str,
+) -> str: ...
 def _raise_panic() -> None: ...

@@ -44,12 +44,17 @@ class UnavailableError(DynamicsError, NotImplementedError):
     """The dynamics model does not give this quantity."""
 
 
+class CheckError(ArmcheckError):
+    """A check refused its input (an equations file, an option)."""
+
+
 class InternalError(ArmcheckError):
     """A bug in armcheck (a Rust panic, caught at the boundary)."""
 
 
 __all__ = [
     "ArmcheckError",
+    "CheckError",
     "DynamicsError",
     "InternalError",
     "ModelDoesNotFitError",

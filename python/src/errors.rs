@@ -23,6 +23,8 @@ pub(crate) enum Failure {
     Size(String),
     /// An input value that is not a finite number.
     NotFinite(String),
+    /// A check refused its input (an equations file, an option).
+    Check(String),
     /// A bug: a Rust panic, or an invariant of the binding broken.
     Internal(String),
     /// A failure at one state of a batch.
@@ -76,6 +78,7 @@ impl Failure {
             ),
             Failure::Size(m) => ("SizeError", m.clone()),
             Failure::NotFinite(m) => ("NotFiniteError", m.clone()),
+            Failure::Check(m) => ("CheckError", m.clone()),
             Failure::Internal(m) => ("InternalError", m.clone()),
             Failure::AtState { state, source } => {
                 let (class, message) = source.class_and_message();

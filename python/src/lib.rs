@@ -12,6 +12,7 @@
 use pyo3::prelude::*;
 
 mod cache;
+mod checks;
 mod errors;
 mod input;
 mod kernels;
@@ -27,6 +28,7 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::model_names, m)?)?;
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::audit, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
     Ok(())
 }

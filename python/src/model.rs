@@ -36,6 +36,11 @@ pub(crate) struct Model {
 }
 
 impl Model {
+    /// The arm.
+    pub(crate) fn arm(&self) -> &ArmModel {
+        &self.arm
+    }
+
     /// `arm` with the model `builder`, built once here so that a model that
     /// does not fit the arm fails now rather than at the first call.
     fn new(

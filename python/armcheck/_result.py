@@ -1,0 +1,63 @@
+"""The result of a check: the CLI's ``--json`` document as an object."""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Dict
+
+
+class Result:
+    """A check's report: its attributes are the keys of the CLI's ``--json``
+    (same names, same values), ``to_dict()`` and ``to_json()`` give the
+    document back, ``str()`` prints it. Pickles as its document."""
+
+    def __init__(self, command: str, document: Dict[str, Any]) -> None:
+        self._command = command
+        self._document = document
+
+    @property
+    def command(self) -> str:
+        """The CLI command whose ``--json`` this is (``audit``, …)."""
+        return self._command
+
+    def __getattr__(self, key: str) -> Any:
+        if key.startswith("_"):
+            raise AttributeError(key)
+        try:
+            return self._document[key]
+        except KeyError:
+            raise AttributeError(
+                f"{self._command} result has no key {key!r}; its keys are {sorted(self._document)}"
+            ) from None
+
+    def __dir__(self) -> list[str]:
+        return sorted(set(super().__dir__()) | set(self._document))
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, Result)
+            and other._command == self._command
+            and other._document == self._document
+        )
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The document (a deep copy)."""
+        copy: Dict[str, Any] = json.loads(self.to_json())
+        return copy
+
+    def to_json(self, indent: int | None = None) -> str:
+        """The document as JSON text, as ``armcheck COMMAND --json`` prints it."""
+        return json.dumps(self._document, indent=indent, ensure_ascii=False)
+
+    def __str__(self) -> str:
+        return self.to_json(indent=2)
+
+    def __repr__(self) -> str:
+        return f"<armcheck.Result of {self._command}: keys {list(self._document)}>"
+
+    def __getstate__(self) -> Dict[str, Any]:
+        return {"command": self._command, "document": self._document}
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self._command = state["command"]
+        self._document = state["document"]

@@ -1,0 +1,58 @@
+"""The checks return what the CLI's ``--json`` prints: same keys, same values."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import armcheck
+
+from conftest import URDF
+
+ROOT = URDF.parent
+CLI = ROOT / "target" / "release" / "armcheck"
+PAPER_ARM = URDF / "spherical_arm.urdf"
+PAPER_EQUATIONS = ROOT / "equations" / "paper.toml"
+
+
+def cli_json(*args: str) -> object:
+    out = subprocess.run(
+        [str(CLI), *args, "--json"], capture_output=True, text=True, check=False
+    ).stdout
+    return json.loads(out)
+
+
+@pytest.mark.skipif(not CLI.exists(), reason="needs the CLI: cargo build --release")
+def test_audit_is_the_cli_json() -> None:
+    result = armcheck.audit(armcheck.load(PAPER_ARM), PAPER_EQUATIONS, states=50)
+    expected = cli_json("audit", str(PAPER_ARM), "--equations", str(PAPER_EQUATIONS), "--states", "50")
+    assert result.to_dict() == expected
+    assert json.loads(result.to_json()) == expected
+    assert result.items == result.to_dict()["items"]
+    verdicts = {item["verdict"] for item in result.items}
+    assert "wrong" in verdicts and "holds" in verdicts  # the paper has misprints
+
+
+def test_audit_defaults_to_the_paper_equations_and_pickles() -> None:
+    result = armcheck.audit(armcheck.load(PAPER_ARM), states=20, families=2, family_states=10)
+    assert result.command == "audit"
+    assert result.equations == "equations/paper.toml"
+    assert len(result.items) > 10
+    back = pickle.loads(pickle.dumps(result))
+    assert back == result and back.items == result.items
+    assert json.loads(str(result)) == result.to_dict()
+    with pytest.raises(AttributeError, match="audit result has no key 'nope'"):
+        result.nope
+
+
+def test_audit_errors_name_the_file(tmp_path: Path) -> None:
+    bad = tmp_path / "mine.toml"
+    bad.write_text('[[item]]\nid = "M11"\nterm = "M[1,1]"\nexpr = "m3*("\n')
+    with pytest.raises(armcheck.CheckError, match=str(bad)):
+        armcheck.audit(armcheck.load(PAPER_ARM), bad, states=10)
+    with pytest.raises(armcheck.UnknownModelError):
+        armcheck.audit(armcheck.load(PAPER_ARM), reference="nope", states=10)

@@ -4,21 +4,25 @@
 
 use armcheck::model::check_len;
 use numpy::ndarray::{ArrayView2, Axis, Ix1, Ix2};
-use numpy::{AllowTypeChange, PyArrayLikeDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::errors::Failure;
 
+/// An argument's name and its array.
+pub(crate) type Arg<'py> = (&'static str, Bound<'py, PyArrayDyn<f64>>);
+
 /// The arguments as float64 arrays (lists, tuples, integer arrays are
 /// converted; a float64 array is used as it is), each with its name.
-pub(crate) fn arrays<'py>(
-    args: &[(&'static str, &Bound<'py, PyAny>)],
-) -> PyResult<Vec<(&'static str, PyReadonlyArrayDyn<'py, f64>)>> {
+pub(crate) fn arrays<'py>(args: &[(&'static str, &Bound<'py, PyAny>)]) -> PyResult<Vec<Arg<'py>>> {
     args.iter()
         .map(|&(name, obj)| {
-            let array: PyArrayLikeDyn<'py, f64, AllowTypeChange> = obj.extract()?;
-            let readonly: &PyReadonlyArrayDyn<'py, f64> = &array;
-            Ok((name, readonly.clone()))
+            if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+                return Ok((name, array.clone()));
+            }
+            let converted: PyArrayLikeDyn<'py, f64, AllowTypeChange> = obj.extract()?;
+            let array: &Bound<'py, PyArrayDyn<f64>> = &converted;
+            Ok((name, array.clone()))
         })
         .collect()
 }
@@ -36,17 +40,19 @@ pub(crate) struct States<'a> {
 /// Checks `arrays` against a chain of `n` moving joints: all 1-D with `n`
 /// values, or all 2-D with the same number of rows and `n` columns, every
 /// value finite.
-pub(crate) fn states<'a>(
-    arrays: &'a [(&'static str, PyReadonlyArrayDyn<'_, f64>)],
-    n: usize,
-) -> Result<States<'a>, Failure> {
+pub(crate) fn states<'a>(arrays: &'a [Arg<'_>], n: usize) -> Result<States<'a>, Failure> {
     let Some((first, first_array)) = arrays.first() else {
         return Err(Failure::Internal("a kernel without arguments".into()));
     };
     let batch = first_array.ndim() == 2;
     let mut views = Vec::with_capacity(arrays.len());
     for (name, array) in arrays {
-        let view = array.as_array();
+        // SAFETY: this module never writes to its inputs (its only writes
+        // go to the result array it creates), so no mutable Rust borrow of
+        // this array exists while the view lives. rust-numpy's dynamic
+        // borrow checking (which costs more than a small kernel) would not
+        // guard against writes from Python either.
+        let view = unsafe { array.as_array() };
         let view = match (view.ndim(), batch) {
             (1, false) => view
                 .into_dimensionality::<Ix1>()

@@ -16,7 +16,7 @@ use crate::cache::with_model;
 use crate::errors::{Failure, guard};
 use crate::input;
 use crate::kernels::Kernel;
-use crate::threads::for_each_state;
+use crate::threads::for_each_piece;
 
 /// Identities of models, never reused (they key the per-thread caches).
 static NEXT_ID: AtomicU64 = AtomicU64::new(0);
@@ -103,15 +103,31 @@ impl Model {
         let slice = unsafe { out.as_slice_mut() }.map_err(|e| {
             Failure::Internal(format!("a new array is not contiguous: {e}")).into_pyerr(py)
         })?;
-        let one = |k: usize, piece: &mut [f64]| {
+        // States `first..` into `piece`, one model lookup for them all.
+        let states_from = |first: usize, piece: &mut [f64]| {
             with_model(self.id, &self.arm, &self.builder, |dynamics, scratch| {
-                Ok(kernel.at(dynamics, &self.arm, scratch, &states, k, piece)?)
+                for (i, one) in piece.chunks_exact_mut(chunk).enumerate() {
+                    let k = first + i;
+                    kernel
+                        .at(dynamics, &self.arm, scratch, &states, k, one)
+                        .map_err(|e| {
+                            if states.batch {
+                                Failure::AtState {
+                                    state: k,
+                                    source: Box::new(e.into()),
+                                }
+                            } else {
+                                e.into()
+                            }
+                        })?;
+                }
+                Ok(())
             })
         };
         let done = if states.batch {
-            py.detach(|| for_each_state(slice, chunk, one))
+            py.detach(|| for_each_piece(slice, chunk, states_from))
         } else {
-            one(0, slice)
+            states_from(0, slice)
         };
         done.map_err(|f| f.into_pyerr(py))?;
         Ok(out)

@@ -64,30 +64,33 @@ pub(crate) fn get_num_threads() -> usize {
     }
 }
 
-/// `f(k, chunk)` for each `chunk`-long piece of `out`, on the threads set;
-/// the failure of the lowest `k` if any fails (the same whatever the
-/// threads).
-pub(crate) fn for_each_state(
+/// States per piece of work: the model is looked up once per piece, and
+/// 10,000 states still make 157 pieces to share among the threads.
+const STATES_PER_PIECE: usize = 64;
+
+/// `f(first, piece)` for each piece of `out` (up to [`STATES_PER_PIECE`]
+/// results of `chunk` values each, the first of them state `first`), on
+/// the threads set; the failure of the piece that starts lowest if any
+/// fails (so, as `f` stops at its first failing state, the lowest failing
+/// state, whatever the threads).
+pub(crate) fn for_each_piece(
     out: &mut [f64],
     chunk: usize,
     f: impl Fn(usize, &mut [f64]) -> Result<(), Failure> + Sync,
 ) -> Result<(), Failure> {
-    let failure = |(k, piece): (usize, &mut [f64])| f(k, piece).err().map(|e| (k, e));
+    let size = chunk * STATES_PER_PIECE;
+    let failure =
+        |(k, piece): (usize, &mut [f64])| f(k * STATES_PER_PIECE, piece).err().map(|e| (k, e));
     let parallel = |out: &mut [f64]| {
-        out.par_chunks_mut(chunk)
+        out.par_chunks_mut(size)
             .enumerate()
             .filter_map(failure)
             .min_by_key(|&(k, _)| k)
     };
     let first = match setting() {
         Threads::All => parallel(out),
-        Threads::Caller => out.chunks_mut(chunk).enumerate().find_map(failure),
+        Threads::Caller => out.chunks_mut(size).enumerate().find_map(failure),
         Threads::Pool(pool) => pool.install(|| parallel(out)),
     };
-    first.map_or(Ok(()), |(state, e)| {
-        Err(Failure::AtState {
-            state,
-            source: Box::new(e),
-        })
-    })
+    first.map_or(Ok(()), |(_, e)| Err(e))
 }

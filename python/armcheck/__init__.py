@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Optional, Sequence, Tuple, Union
+from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,6 +23,8 @@ from numpy.typing import ArrayLike, NDArray
 from ._armcheck import (
     Model,
     _audit,
+    _crosscheck,
+    _lint,
     get_num_threads,
     load,
     loads,
@@ -105,6 +107,43 @@ def audit(
     return Result("audit", json.loads(document))
 
 
+def crosscheck(
+    model: Model,
+    *,
+    states: int = 200,
+    seed: int = 7,
+    tol: float = 1e-9,
+    reference: str = "recursive",
+) -> Result:
+    """Every model armcheck has against ``reference`` at ``states`` random
+    states, term by term, and the closed-loop trajectories, as ``armcheck
+    crosscheck --json`` reports them (``result.terms``, ``result.trajectory``)."""
+    return Result("crosscheck", json.loads(_crosscheck(model, states, seed, tol, reference)))
+
+
+_Path = Union[str, "os.PathLike[str]"]
+
+
+def lint(
+    path: _Path,
+    *,
+    package_path: Union[_Path, Sequence[_Path], None] = None,
+    tip: Optional[str] = None,
+    density: Tuple[float, float] = (100.0, 25_000.0),
+) -> Result:
+    """The linter's findings on the URDF file ``path`` (inertias against the
+    geometry, units, joint conventions), as ``armcheck lint --json`` reports
+    them (``result.findings``, ``result.summary``). ``package_path``: the
+    folders where ``package://`` meshes are found (then ``ROS_PACKAGE_PATH``'s)."""
+    if package_path is None:
+        paths: List[_Path] = []
+    elif isinstance(package_path, (str, os.PathLike)):
+        paths = [package_path]
+    else:
+        paths = list(package_path)
+    return Result("lint", json.loads(_lint(path, paths, tip, density)))
+
+
 def _unpickle(
     text: str,
     source: str,
@@ -126,6 +165,8 @@ def _unpickle(
     return arm.model(model_name)
 
 
+# Every public name (the exceptions as in _errors.__all__, which mypy does
+# not follow through `+=`).
 __all__ = [
     "ArmcheckError",
     "CheckError",
@@ -133,8 +174,8 @@ __all__ = [
     "InternalError",
     "Model",
     "ModelDoesNotFitError",
-    "Result",
     "NotFiniteError",
+    "Result",
     "SizeError",
     "UnavailableError",
     "UnknownModelError",
@@ -144,10 +185,12 @@ __all__ = [
     "audit",
     "coriolis_matrix",
     "crba",
+    "crosscheck",
     "fk",
     "get_num_threads",
     "gravity",
     "jacobian",
+    "lint",
     "load",
     "loads",
     "model_names",

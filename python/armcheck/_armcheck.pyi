@@ -15,6 +15,8 @@ __all__ = [
     "set_num_threads",
     "get_num_threads",
     "_audit",
+    "_crosscheck",
+    "_lint",
     "_raise_panic",
 ]
 
@@ -75,5 +77,12 @@ def _audit(
     family_states: int,
     seed: int,
     reference: str,
+) -> str: ...
+def _crosscheck(model: Model, states: int, seed: int, tol: float, reference: str) -> str: ...
+def _lint(
+    path: Union[str, os.PathLike[str]],
+    package_paths: Sequence[Union[str, os.PathLike[str]]],
+    tip: Optional[str],
+    density: Tuple[float, float],
 ) -> str: ...
 def _raise_panic() -> None: ...

@@ -6,8 +6,11 @@ use std::path::PathBuf;
 
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{AuditOptions, audit as run_audit};
+use armcheck::crosscheck::{TermOptions, crosscheck as run_crosscheck};
+use armcheck::lint::{LintOptions, lint_file};
 use armcheck::{models, paper};
 use pyo3::prelude::*;
+use serde::Serialize;
 
 use crate::errors::{Failure, guard};
 use crate::model::Model;
@@ -47,8 +50,73 @@ pub(crate) fn audit(
             };
             let report =
                 run_audit(arm, &eq, &options).map_err(|e| Failure::Check(e.to_string()))?;
-            serde_json::to_string(&report).map_err(|e| Failure::Internal(e.to_string()))
+            json(&report)
         })
     })
     .map_err(|f| f.into_pyerr(py))
+}
+
+/// Every model of the registry against `reference` at `states` random
+/// states, and the closed-loop trajectories, as JSON text (`armcheck
+/// crosscheck --json`).
+#[pyfunction]
+#[pyo3(name = "_crosscheck", signature = (model, states, seed, tol, reference))]
+pub(crate) fn crosscheck(
+    py: Python<'_>,
+    model: &Model,
+    states: usize,
+    seed: u64,
+    tol: f64,
+    reference: &str,
+) -> PyResult<String> {
+    let arm = model.arm();
+    py.detach(|| {
+        guard(|| {
+            let options = TermOptions {
+                states,
+                seed,
+                tolerance: tol,
+                reference: models::by_name(reference)?,
+            };
+            let report = run_crosscheck(arm, models::ALL, &options)
+                .map_err(|e| Failure::Check(e.to_string()))?;
+            json(&report)
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// The linter's findings on the URDF file `path`, as JSON text (`armcheck
+/// lint --json`); `package_paths` then `ROS_PACKAGE_PATH`'s folders are
+/// searched for `package://` meshes, as the CLI does.
+#[pyfunction]
+#[pyo3(name = "_lint", signature = (path, package_paths, tip, density))]
+pub(crate) fn lint(
+    py: Python<'_>,
+    path: PathBuf,
+    mut package_paths: Vec<PathBuf>,
+    tip: Option<String>,
+    density: (f64, f64),
+) -> PyResult<String> {
+    if let Some(ros) = std::env::var_os("ROS_PACKAGE_PATH") {
+        package_paths.extend(std::env::split_paths(&ros).filter(|p| !p.as_os_str().is_empty()));
+    }
+    let options = LintOptions {
+        tip,
+        package_paths,
+        density,
+    };
+    py.detach(|| {
+        guard(|| {
+            let (report, _) =
+                lint_file(&path, &options).map_err(|e| Failure::Check(e.to_string()))?;
+            json(&report)
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// A report as JSON text.
+fn json(report: &impl Serialize) -> Result<String, Failure> {
+    serde_json::to_string(report).map_err(|e| Failure::Internal(e.to_string()))
 }

@@ -29,6 +29,8 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(threads::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::get_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(checks::audit, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::crosscheck, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::lint, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
     Ok(())
 }

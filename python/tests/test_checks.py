@@ -56,3 +56,25 @@ def test_audit_errors_name_the_file(tmp_path: Path) -> None:
         armcheck.audit(armcheck.load(PAPER_ARM), bad, states=10)
     with pytest.raises(armcheck.UnknownModelError):
         armcheck.audit(armcheck.load(PAPER_ARM), reference="nope", states=10)
+
+
+@pytest.mark.skipif(not CLI.exists(), reason="needs the CLI: cargo build --release")
+def test_crosscheck_is_the_cli_json() -> None:
+    arm = URDF / "planar_2link.urdf"
+    result = armcheck.crosscheck(armcheck.load(arm), states=20)
+    assert result.to_dict() == cli_json("crosscheck", str(arm), "--states", "20")
+    judged = [t for t in result.terms if t["errors"] is not None and t["agrees"] is not None]
+    assert judged and all(t["agrees"] for t in judged)
+
+
+@pytest.mark.skipif(not CLI.exists(), reason="needs the CLI: cargo build --release")
+def test_lint_is_the_cli_json() -> None:
+    arm = URDF / "ur5.urdf"
+    result = armcheck.lint(arm)
+    assert result.to_dict() == cli_json("lint", str(arm))
+    assert {f["code"] for f in result.findings} >= {"joint.no-damping"}
+
+
+def test_lint_names_an_unreadable_file() -> None:
+    with pytest.raises(armcheck.CheckError, match="^/nonexistent.urdf: cannot read"):
+        armcheck.lint("/nonexistent.urdf")

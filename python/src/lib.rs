@@ -2,9 +2,9 @@
 //! (the other half is `python/armcheck/`: the free functions, the
 //! exceptions, the stubs).
 //!
-//! A [`model::Model`] is one arm (an [`armcheck::ArmModel`]) and one
+//! A `Model` (`model.rs`) is one arm (an [`armcheck::ArmModel`]) and one
 //! dynamics model of it from the registry ([`armcheck::models`]). Its
-//! kernels ([`kernels::Kernel`]) take one state (vectors of `nq` values) or
+//! kernels (`kernels.rs`) take one state (vectors of `nq` values) or
 //! a batch (`N × nq` arrays); a batch runs on all cores with rayon, the GIL
 //! released, through the same per-state function as a single call, so the
 //! results are bit-identical.

@@ -24,6 +24,7 @@ from ._armcheck import (
     Model,
     _audit,
     _crosscheck,
+    _derive,
     _lint,
     get_num_threads,
     load,
@@ -144,6 +145,26 @@ def lint(
     return Result("lint", json.loads(_lint(path, paths, tip, density)))
 
 
+def derive(
+    model: Model,
+    *,
+    terms: str = "M,C,G,b",
+    symbols: str = "all",
+    states: int = 100,
+    seed: int = 15,
+    format: Optional[str] = None,
+) -> Result:
+    """The exact closed forms of ``terms`` (a list of M, C, G, b, fk,
+    regressor) with ``symbols`` (all, none, or a list of mass, com, inertia,
+    length, gravity) as symbols, as ``armcheck derive --json`` reports them
+    (``result.terms[k]["expr"]``); ``str(result)`` is what ``armcheck derive
+    [--format toml|latex|markdown]`` prints (``toml`` is an equations file
+    :func:`audit` reads). ``states``, ``seed``: with ``regressor``, the
+    random states over which Y is stacked for the base parameters' rank."""
+    document, text = _derive(model, terms, symbols, states, seed, format)
+    return Result("derive", json.loads(document), text)
+
+
 def _unpickle(
     text: str,
     source: str,
@@ -186,6 +207,7 @@ __all__ = [
     "coriolis_matrix",
     "crba",
     "crosscheck",
+    "derive",
     "fk",
     "get_num_threads",
     "gravity",

@@ -16,6 +16,7 @@ __all__ = [
     "get_num_threads",
     "_audit",
     "_crosscheck",
+    "_derive",
     "_lint",
     "_raise_panic",
 ]
@@ -79,6 +80,9 @@ def _audit(
     reference: str,
 ) -> str: ...
 def _crosscheck(model: Model, states: int, seed: int, tol: float, reference: str) -> str: ...
+def _derive(
+    model: Model, terms: str, symbols: str, states: int, seed: int, format: Optional[str]
+) -> Tuple[str, str]: ...
 def _lint(
     path: Union[str, os.PathLike[str]],
     package_paths: Sequence[Union[str, os.PathLike[str]]],

@@ -3,17 +3,19 @@
 from __future__ import annotations
 
 import json
-from typing import Any, Dict
+from typing import Any, Dict, Optional
 
 
 class Result:
     """A check's report: its attributes are the keys of the CLI's ``--json``
     (same names, same values), ``to_dict()`` and ``to_json()`` give the
-    document back, ``str()`` prints it. Pickles as its document."""
+    document back, ``str()`` is the CLI's text where the library renders it
+    (``derive``), else the document. Pickles as its document and text."""
 
-    def __init__(self, command: str, document: Dict[str, Any]) -> None:
+    def __init__(self, command: str, document: Dict[str, Any], text: Optional[str] = None) -> None:
         self._command = command
         self._document = document
+        self._text = text
 
     @property
     def command(self) -> str:
@@ -38,6 +40,7 @@ class Result:
             isinstance(other, Result)
             and other._command == self._command
             and other._document == self._document
+            and other._text == self._text
         )
 
     def to_dict(self) -> Dict[str, Any]:
@@ -50,14 +53,15 @@ class Result:
         return json.dumps(self._document, indent=indent, ensure_ascii=False)
 
     def __str__(self) -> str:
-        return self.to_json(indent=2)
+        return self._text if self._text is not None else self.to_json(indent=2)
 
     def __repr__(self) -> str:
         return f"<armcheck.Result of {self._command}: keys {list(self._document)}>"
 
     def __getstate__(self) -> Dict[str, Any]:
-        return {"command": self._command, "document": self._document}
+        return {"command": self._command, "document": self._document, "text": self._text}
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
         self._command = state["command"]
         self._document = state["document"]
+        self._text = state["text"]

@@ -8,6 +8,8 @@ use armcheck::audit::equations::Equations;
 use armcheck::audit::{AuditOptions, audit as run_audit};
 use armcheck::crosscheck::{TermOptions, crosscheck as run_crosscheck};
 use armcheck::lint::{LintOptions, lint_file};
+use armcheck::symbolic::params::SymbolChoice;
+use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
 use armcheck::{models, paper};
 use pyo3::prelude::*;
 use serde::Serialize;
@@ -111,6 +113,50 @@ pub(crate) fn lint(
             let (report, _) =
                 lint_file(&path, &options).map_err(|e| Failure::Check(e.to_string()))?;
             json(&report)
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// The exact closed forms of `terms` with `symbols` as symbols, as JSON
+/// text (`armcheck derive --json`) and as the text `armcheck derive
+/// [--format FORMAT]` prints.
+#[pyfunction]
+#[pyo3(name = "_derive", signature = (model, terms, symbols, states, seed, format))]
+pub(crate) fn derive(
+    py: Python<'_>,
+    model: &Model,
+    terms: &str,
+    symbols: &str,
+    states: usize,
+    seed: u64,
+    format: Option<&str>,
+) -> PyResult<(String, String)> {
+    let arm = model.arm();
+    py.detach(|| {
+        guard(|| {
+            let check = |e: armcheck::symbolic::SymbolicError| Failure::Check(e.to_string());
+            let (terms, regressor) = parse_terms(terms).map_err(check)?;
+            let options = DeriveOptions {
+                symbols: SymbolChoice::parse(symbols).map_err(check)?,
+                terms,
+                regressor,
+                base_states: states,
+                base_seed: seed,
+            };
+            let d = derive_arm(arm, &options).map_err(check)?;
+            let text = match format {
+                None => d.text(),
+                Some("toml") => d.toml(),
+                Some("latex") => d.latex(),
+                Some("markdown") => d.markdown(),
+                Some(other) => {
+                    return Err(Failure::Check(format!(
+                        "format is toml, latex or markdown, not '{other}'"
+                    )));
+                }
+            };
+            Ok((json(&d)?, text))
         })
     })
     .map_err(|f| f.into_pyerr(py))

@@ -31,6 +31,7 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(checks::audit, m)?)?;
     m.add_function(wrap_pyfunction!(checks::crosscheck, m)?)?;
     m.add_function(wrap_pyfunction!(checks::lint, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::derive, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
     Ok(())
 }

@@ -78,3 +78,29 @@ def test_lint_is_the_cli_json() -> None:
 def test_lint_names_an_unreadable_file() -> None:
     with pytest.raises(armcheck.CheckError, match="^/nonexistent.urdf: cannot read"):
         armcheck.lint("/nonexistent.urdf")
+
+
+@pytest.mark.skipif(not CLI.exists(), reason="needs the CLI: cargo build --release")
+def test_derive_is_the_cli_json_and_text() -> None:
+    arm = URDF / "planar_2link.urdf"
+    model = armcheck.load(arm)
+    result = armcheck.derive(model, terms="M,G", symbols="mass,length")
+    ours = result.to_dict()
+    theirs = cli_json("derive", str(arm), "--terms", "M,G", "--symbols", "mass,length")
+    assert isinstance(theirs, dict)
+    # The derivation's wall time is the one key that differs run to run.
+    assert ours["stats"].pop("seconds") >= 0 and theirs["stats"].pop("seconds") >= 0
+    assert ours == theirs
+    toml = armcheck.derive(model, terms="M,G", format="toml")
+    printed = subprocess.run(
+        [str(CLI), "derive", str(arm), "--terms", "M,G", "--format", "toml"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    assert str(toml) == printed
+    assert pickle.loads(pickle.dumps(toml)) == toml
+
+
+def test_derive_refuses_an_unknown_format() -> None:
+    model = armcheck.load(URDF / "planar_2link.urdf")
+    with pytest.raises(armcheck.CheckError, match="format is toml, latex or markdown, not 'pdf'"):
+        armcheck.derive(model, format="pdf")

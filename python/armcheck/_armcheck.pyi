@@ -1,0 +1,92 @@
+"""Stubs of the compiled module ``armcheck._armcheck``."""
+
+import os
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from typing import final
+
+__all__ = [
+    "Model",
+    "load",
+    "loads",
+    "model_names",
+    "set_num_threads",
+    "get_num_threads",
+    "_audit",
+    "_crosscheck",
+    "_derive",
+    "_lint",
+    "_raise_panic",
+]
+
+_Lock = Union[Mapping[str, float], Sequence[Tuple[str, float]]]
+
+@final
+class Model:
+    """A robot arm read from URDF and one dynamics model of it."""
+
+    @property
+    def nq(self) -> int: ...
+    @property
+    def nv(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def joint_names(self) -> List[str]: ...
+    @property
+    def tip(self) -> str: ...
+    @property
+    def model_name(self) -> str: ...
+    def info(self) -> Dict[str, Any]: ...
+    def model(self, name: str) -> Model: ...
+    def rnea(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> NDArray[np.float64]: ...
+    def crba(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def aba(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]: ...
+    def gravity(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def nonlinear_effects(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]: ...
+    def coriolis_matrix(self, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]: ...
+    def fk(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def jacobian(self, q: ArrayLike) -> NDArray[np.float64]: ...
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+
+def load(
+    path: Union[str, os.PathLike[str]],
+    tip: Optional[str] = None,
+    lock: Optional[_Lock] = None,
+    gravity: Optional[ArrayLike] = None,
+    allow_missing_inertial: bool = False,
+) -> Model: ...
+def loads(
+    text: str,
+    tip: Optional[str] = None,
+    lock: Optional[_Lock] = None,
+    gravity: Optional[ArrayLike] = None,
+    allow_missing_inertial: bool = False,
+    source: str = "<string>",
+) -> Model: ...
+def model_names() -> List[str]: ...
+def set_num_threads(n: Optional[int] = None) -> None: ...
+def get_num_threads() -> int: ...
+def _audit(
+    model: Model,
+    equations: Union[str, os.PathLike[str], None],
+    tol: float,
+    states: int,
+    families: int,
+    family_states: int,
+    seed: int,
+    reference: str,
+) -> str: ...
+def _crosscheck(model: Model, states: int, seed: int, tol: float, reference: str) -> str: ...
+def _derive(
+    model: Model, terms: str, symbols: str, states: int, seed: int, format: Optional[str]
+) -> Tuple[str, str]: ...
+def _lint(
+    path: Union[str, os.PathLike[str]],
+    package_paths: Sequence[Union[str, os.PathLike[str]]],
+    tip: Optional[str],
+    density: Tuple[float, float],
+) -> str: ...
+def _raise_panic() -> None: ...

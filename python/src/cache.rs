@@ -7,7 +7,8 @@
 use std::cell::RefCell;
 
 use armcheck::ArmModel;
-use armcheck::dynamics::{Dynamics, ModelBuilder};
+use armcheck::dynamics::Dynamics;
+use armcheck::registry::ModelBuilder;
 
 use crate::errors::{Failure, guard};
 use crate::kernels::Scratch;

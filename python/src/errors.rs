@@ -8,6 +8,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use armcheck::ModelError;
 use armcheck::dynamics::DynamicsError;
 use armcheck::model::WrongLength;
+use armcheck::registry::RegistryError;
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
@@ -19,6 +20,8 @@ pub(crate) enum Failure {
     Model(ModelError),
     /// A dynamics model refused (wrong size, not available, unknown name, …).
     Dynamics(DynamicsError),
+    /// No model has the name asked for.
+    Registry(RegistryError),
     /// An argument of the wrong shape or length.
     Size(String),
     /// An input value that is not a finite number.
@@ -48,6 +51,12 @@ impl From<DynamicsError> for Failure {
     }
 }
 
+impl From<RegistryError> for Failure {
+    fn from(e: RegistryError) -> Self {
+        Failure::Registry(e)
+    }
+}
+
 impl From<WrongLength> for Failure {
     fn from(e: WrongLength) -> Self {
         Failure::Size(e.to_string())
@@ -69,13 +78,13 @@ impl Failure {
             Failure::Dynamics(e) => (
                 match e {
                     DynamicsError::WrongLength { .. } => "SizeError",
-                    DynamicsError::Unknown { .. } => "UnknownModelError",
                     DynamicsError::DoesNotFit { .. } => "ModelDoesNotFitError",
                     DynamicsError::Unavailable { .. } => "UnavailableError",
                     _ => "DynamicsError",
                 },
                 e.to_string(),
             ),
+            Failure::Registry(e) => ("UnknownModelError", e.to_string()),
             Failure::Size(m) => ("SizeError", m.clone()),
             Failure::NotFinite(m) => ("NotFiniteError", m.clone()),
             Failure::Check(m) => ("CheckError", m.clone()),

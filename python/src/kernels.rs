@@ -131,7 +131,7 @@ impl Scratch {
             matrix: DMatrix::zeros(n, n),
             jacobian: Matrix6xX::zeros(n),
             poses: vec![Isometry3::identity(); n + 1],
-            tool_point: Point3::from(arm.tool.translation.vector),
+            tool_point: Point3::from(arm.tool().translation.vector),
         }
     }
 }

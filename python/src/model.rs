@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use armcheck::dynamics::{ModelBuilder, RECURSIVE};
 use armcheck::model::{ArmSummary, read_bounded};
+use armcheck::registry::{ModelBuilder, RECURSIVE};
 use armcheck::{ArmModel, LoadOptions, models};
 use nalgebra::Vector3;
 use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLike1, PyArrayMethods};

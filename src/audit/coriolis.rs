@@ -382,7 +382,9 @@ mod tests {
         // with this one's exact C: a new reference checked against it drops
         // it, and one given it anyway falls back to the whole matrix.
         let arm = ur5();
-        let other = Family::random(&arm, &mut SplitMix64::new(3)).apply(&arm).unwrap();
+        let other = Family::random(&arm, &mut SplitMix64::new(3))
+            .apply(&arm)
+            .unwrap();
         let mut reference = Reference::new(&arm).unwrap();
         let at = |r: &Reference| Reference::at(Arc::clone(&r.shape), r.parameters.clone());
         assert!(at(&reference).with_filter(&other).numeric.is_none());

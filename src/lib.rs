@@ -54,7 +54,7 @@
 //!
 //! | layer | module | holds |
 //! |---|---|---|
-//! | input | [`input`] | the one bounded reader of every file read: regular files only, never blocking |
+//! | input | [`input`], [`number`], [`quote`] | the one bounded reader of every file read (regular files only, never blocking); how numbers and quoted user text print |
 //! | model | [`model`] | URDF → [`ArmModel`]: validated, SI, immutable |
 //! | spatial | [`spatial`] | 6D algebra (Featherstone's convention) |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
@@ -102,6 +102,8 @@ mod par;
 pub mod input;
 
 pub mod number;
+
+pub mod quote;
 
 pub mod model;
 

@@ -6,7 +6,7 @@ use std::path::Path;
 
 /// The layers, bottom up; modules in one entry are peers.
 const LAYERS: &[&[&str]] = &[
-    &["rng", "par", "input", "number"],
+    &["rng", "par", "input", "number", "quote"],
     &["model"],
     &["spatial"],
     &["kinematics"],

@@ -187,24 +187,25 @@ impl Binding {
         if text == "gravity" {
             return Ok(Binding::Gravity);
         }
+        let quoted = crate::quote::Shown(text);
         let (head, rest) = text
             .split_once('(')
-            .ok_or_else(|| format!("'{text}' is not a binding"))?;
+            .ok_or_else(|| format!("'{quoted}' is not a binding"))?;
         let (link, field) = rest
             .split_once(')')
-            .ok_or_else(|| format!("'{text}': missing ')'"))?;
+            .ok_or_else(|| format!("'{quoted}': missing ')'"))?;
         let link = link.trim().to_string();
         let field = field.trim().trim_start_matches('.');
         let axis = |c: char| {
             "xyz"
                 .find(c)
-                .ok_or_else(|| format!("'{text}': '{c}' is not x, y or z"))
+                .ok_or_else(|| format!("'{quoted}': '{c}' is not x, y or z"))
         };
         let pair = |f: &str| -> Result<(usize, usize), String> {
             let cs: Vec<char> = f.chars().collect();
             match cs.as_slice() {
                 [a, b] => Ok((axis(*a)?, axis(*b)?)),
-                _ => Err(format!("'{text}': expected an entry such as .zz")),
+                _ => Err(format!("'{quoted}': expected an entry such as .zz")),
             }
         };
         match (head.trim(), field) {
@@ -220,7 +221,7 @@ impl Binding {
             ("inertia", f) => pair(f).map(|(r, c)| Binding::Inertia(link, r, c)),
             ("inertia_origin", f) => pair(f).map(|(r, c)| Binding::InertiaOrigin(link, r, c)),
             _ => Err(format!(
-                "'{text}' is not one of mass(L), length(L), offset(L).x, com(L).x, inertia(L).xy, inertia_origin(L).zz, gravity"
+                "'{quoted}' is not one of mass(L), length(L), offset(L).x, com(L).x, inertia(L).xy, inertia_origin(L).zz, gravity"
             )),
         }
     }
@@ -250,12 +251,18 @@ pub enum Term {
 impl Term {
     fn parse(text: &str) -> Result<Term, String> {
         let t: String = text.chars().filter(|c| !c.is_whitespace()).collect();
+        let quoted = crate::quote::Shown(text);
         let index = |s: &str| -> Result<usize, String> {
             s.parse::<usize>()
                 .ok()
                 .filter(|i| *i >= 1)
                 .map(|i| i - 1)
-                .ok_or_else(|| format!("'{s}' is not a 1-based index in term '{text}'"))
+                .ok_or_else(|| {
+                    format!(
+                        "'{}' is not a 1-based index in term '{quoted}'",
+                        crate::quote::Shown(s)
+                    )
+                })
         };
         let inside = |s: &str, open: &str| -> Option<String> {
             s.strip_prefix(open)?.strip_suffix(']').map(str::to_string)
@@ -270,7 +277,7 @@ impl Term {
             if let Some(ij) = inside(&t, open) {
                 let (i, j) = ij
                     .split_once(',')
-                    .ok_or_else(|| format!("'{text}': {open}i,j] needs two indices"))?;
+                    .ok_or_else(|| format!("'{quoted}': {open}i,j] needs two indices"))?;
                 return Ok(make(index(i)?, index(j)?));
             }
         }
@@ -286,7 +293,7 @@ impl Term {
         if let Some(rest) = t.strip_prefix("fk[") {
             let (link, field) = rest
                 .split_once(']')
-                .ok_or_else(|| format!("'{text}': missing ']'"))?;
+                .ok_or_else(|| format!("'{quoted}': missing ']'"))?;
             let link = link.to_string();
             return match field {
                 ".x" => Ok(Term::Position(link, 0)),
@@ -294,16 +301,16 @@ impl Term {
                 ".z" => Ok(Term::Position(link, 2)),
                 f => {
                     let ij = inside(f, ".R[")
-                        .ok_or_else(|| format!("'{text}': expected .x, .y, .z or .R[i,j]"))?;
+                        .ok_or_else(|| format!("'{quoted}': expected .x, .y, .z or .R[i,j]"))?;
                     let (i, j) = ij
                         .split_once(',')
-                        .ok_or_else(|| format!("'{text}': R needs [i,j]"))?;
+                        .ok_or_else(|| format!("'{quoted}': R needs [i,j]"))?;
                     Ok(Term::Rotation(link, index(i)?, index(j)?))
                 }
             };
         }
         Err(format!(
-            "'{text}' is not a term: M[i,j], C[i,j], b[i], G[i], fk[LINK].x, fk[LINK].R[i,j], ik[j] or relation"
+            "'{quoted}' is not a term: M[i,j], C[i,j], b[i], G[i], fk[LINK].x, fk[LINK].R[i,j], ik[j] or relation"
         ))
     }
 
@@ -453,6 +460,20 @@ pub struct Equations {
     pub items: Vec<Item>,
 }
 
+/// A TOML error as a message: its line and column, then what is wrong,
+/// with no copy of the line (toml's own display repeats the line and a
+/// caret under it, each as long as the line).
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let what = crate::quote::Shown(e.message().trim_end());
+    match e.span() {
+        Some(span) => {
+            let (line, column) = crate::quote::position_at(text, span.start);
+            format!("TOML parse error at line {line}, column {column}: {what}")
+        }
+        None => format!("TOML parse error: {what}"),
+    }
+}
+
 impl Equations {
     /// Reads a file for an arm with `dof` joints.
     pub fn from_file(path: &Path, dof: usize) -> Result<Self, EquationsError> {
@@ -471,7 +492,7 @@ impl Equations {
     pub fn from_str(text: &str, file: &str, dof: usize) -> Result<Self, EquationsError> {
         let spec: FileSpec = toml::from_str(text).map_err(|e| EquationsError::Format {
             file: file.to_string(),
-            message: e.to_string(),
+            message: toml_message(text, &e),
         })?;
         let term_error = |place: String, message: String| EquationsError::Term {
             file: file.to_string(),
@@ -482,20 +503,23 @@ impl Equations {
         for (name, value) in &spec.parameters {
             if is_joint_variable(name) {
                 return Err(term_error(
-                    format!("parameter '{name}'"),
+                    format!("parameter '{}'", crate::quote::Shown(name)),
                     "is named like a joint variable (q1…qn, qd1…qdn): choose another name".into(),
                 ));
             }
             let binding = match value {
                 toml::Value::Float(v) => Binding::Value(*v),
                 toml::Value::Integer(v) => Binding::Value(*v as f64),
-                toml::Value::String(s) => {
-                    Binding::parse(s).map_err(|m| term_error(format!("parameter '{name}'"), m))?
-                }
+                toml::Value::String(s) => Binding::parse(s).map_err(|m| {
+                    term_error(format!("parameter '{}'", crate::quote::Shown(name)), m)
+                })?,
                 other => {
                     return Err(term_error(
-                        format!("parameter '{name}'"),
-                        format!("{other} is neither a number nor a binding string"),
+                        format!("parameter '{}'", crate::quote::Shown(name)),
+                        format!(
+                            "{} is neither a number nor a binding string",
+                            crate::quote::Shown(&other.to_string())
+                        ),
                     ));
                 }
             };
@@ -524,7 +548,14 @@ impl Equations {
             .definition
             .iter()
             .enumerate()
-            .map(|(k, d)| compile(&d.expr, Scope::Ik, k, format!("definition '{}'", d.name)))
+            .map(|(k, d)| {
+                compile(
+                    &d.expr,
+                    Scope::Ik,
+                    k,
+                    format!("definition '{}'", crate::quote::Shown(&d.name)),
+                )
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let ik = match &spec.ik {
             None => None,
@@ -552,7 +583,7 @@ impl Equations {
         let all = layout.definitions.len();
         let mut items = Vec::new();
         for (k, spec_item) in spec.item.iter().enumerate() {
-            let place = format!("item '{}'", spec_item.id);
+            let place = format!("item '{}'", crate::quote::Shown(&spec_item.id));
             if spec.item[..k].iter().any(|i| i.id == spec_item.id) {
                 return Err(term_error(
                     place,
@@ -578,7 +609,7 @@ impl Equations {
                     place,
                     format!(
                         "'{}': R is 3×3, its indices run from 1 to 3",
-                        spec_item.term
+                        crate::quote::Shown(&spec_item.term)
                     ),
                 ));
             }

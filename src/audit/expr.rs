@@ -39,13 +39,11 @@ pub enum ExprError {
         message: String,
     },
     /// The text is longer than [`MAX_LENGTH`].
-    #[error(
-        "an expression of {length} characters (starting '{start}…'); at most {limit} are accepted"
-    )]
+    #[error("an expression of {length} characters ('{start}'); at most {limit} are accepted")]
     TooLong {
         /// The length (characters).
         length: usize,
-        /// The start of the text.
+        /// The text as quoted ([`crate::quote::shown`]).
         start: String,
         /// The limit.
         limit: usize,
@@ -154,7 +152,7 @@ impl Expr {
         if length > MAX_LENGTH {
             return Err(ExprError::TooLong {
                 length,
-                start: text.chars().take(40).collect(),
+                start: crate::quote::shown(text),
                 limit: MAX_LENGTH,
             });
         }
@@ -330,19 +328,10 @@ struct Parser<'a> {
     slot_of: &'a dyn Fn(&str) -> Option<usize>,
 }
 
-/// The text as errors quote it: at most 120 characters.
-fn shown(text: &str) -> String {
-    const SHOWN: usize = 120;
-    match text.char_indices().nth(SHOWN) {
-        Some((cut, _)) => format!("{}…", &text[..cut]),
-        None => text.to_string(),
-    }
-}
-
 impl Parser<'_> {
     fn error(&self, message: &str) -> ExprError {
         ExprError::Syntax {
-            text: shown(self.text),
+            text: crate::quote::shown(self.text),
             position: self.at + 1,
             message: message.to_string(),
         }
@@ -372,7 +361,7 @@ impl Parser<'_> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
             return Err(ExprError::TooDeep {
-                text: shown(self.text),
+                text: crate::quote::shown(self.text),
                 position: self.at + 1,
                 limit: MAX_DEPTH,
             });
@@ -489,7 +478,10 @@ impl Parser<'_> {
         }
         digits.parse().map(Expr::Number).map_err(|_| {
             self.at = start;
-            self.error(&format!("'{digits}' is not a number"))
+            self.error(&format!(
+                "'{}' is not a number",
+                crate::quote::Shown(&digits)
+            ))
         })
     }
 
@@ -529,8 +521,8 @@ impl Parser<'_> {
             None => {
                 self.at = start;
                 Err(ExprError::UnknownName {
-                    text: shown(self.text),
-                    name,
+                    text: crate::quote::shown(self.text),
+                    name: crate::quote::shown(&name),
                 })
             }
         }

@@ -448,15 +448,7 @@ fn lint_text(
     if !(lo > 0.0 && lo < hi && hi.is_finite()) {
         return Err(LintError::BadDensity { lo, hi });
     }
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        let pos = e.pos();
-        ModelError::Xml {
-            file: source.to_string(),
-            line: pos.row,
-            column: pos.col,
-            message: e.to_string(),
-        }
-    })?;
+    let doc = roxmltree::Document::parse(text).map_err(|e| ModelError::xml(source, text, &e))?;
     let tag = doc.root_element().tag_name().name();
     if tag != "robot" {
         return Err(LintError::NotUrdf {

@@ -51,7 +51,7 @@ pub enum ModelError {
         message: String,
     },
     /// Two links share a name.
-    #[error("{file}{at}: link '{link}' is defined twice")]
+    #[error("{file}{at}: link '{}' is defined twice", crate::quote::Shown(link))]
     DuplicateLink {
         /// The file.
         file: String,
@@ -61,7 +61,11 @@ pub enum ModelError {
         link: String,
     },
     /// A joint names a link that does not exist.
-    #[error("{file}{at}: joint '{joint}' names {role} link '{link}', which is not defined")]
+    #[error(
+        "{file}{at}: joint '{}' names {role} link '{}', which is not defined",
+        crate::quote::Shown(joint),
+        crate::quote::Shown(link)
+    )]
     MissingLink {
         /// The file.
         file: String,
@@ -75,7 +79,10 @@ pub enum ModelError {
         link: String,
     },
     /// A link is the child of two joints.
-    #[error("{file}{at}: link '{link}' is the child of several joints: {joints:?}")]
+    #[error(
+        "{file}{at}: link '{}' is the child of several joints: {joints:?}",
+        crate::quote::Shown(link)
+    )]
     SeveralParents {
         /// The file.
         file: String,
@@ -87,7 +94,10 @@ pub enum ModelError {
         joints: Vec<String>,
     },
     /// The joints form a loop.
-    #[error("{file}{at}: the joints form a cycle through link '{link}'")]
+    #[error(
+        "{file}{at}: the joints form a cycle through link '{}'",
+        crate::quote::Shown(link)
+    )]
     Cycle {
         /// The file.
         file: String,
@@ -105,7 +115,7 @@ pub enum ModelError {
         roots: Vec<String>,
     },
     /// `--tip` names no link.
-    #[error("{file}: no link named '{tip}' (--tip)")]
+    #[error("{file}: no link named '{}' (--tip)", crate::quote::Shown(tip))]
     UnknownTip {
         /// The file.
         file: String,
@@ -113,7 +123,7 @@ pub enum ModelError {
         tip: String,
     },
     /// A `--lock` names no joint.
-    #[error("{file}: no joint named '{joint}' (--lock)")]
+    #[error("{file}: no joint named '{}' (--lock)", crate::quote::Shown(joint))]
     UnknownJoint {
         /// The file.
         file: String,
@@ -122,7 +132,9 @@ pub enum ModelError {
     },
     /// A `--lock` names a moving joint of the chain itself.
     #[error(
-        "{file}: --lock names joint '{joint}', which moves on the chain to '{tip}'; only joints off the chain can be locked"
+        "{file}: --lock names joint '{}', which moves on the chain to '{}'; only joints off the chain can be locked",
+        crate::quote::Shown(joint),
+        crate::quote::Shown(tip)
     )]
     LockOnChain {
         /// The file.
@@ -153,7 +165,10 @@ pub enum ModelError {
         file: String,
     },
     /// No moving joint between the root and the tip.
-    #[error("{file}: no moving joint between the root and link '{tip}'")]
+    #[error(
+        "{file}: no moving joint between the root and link '{}'",
+        crate::quote::Shown(tip)
+    )]
     NoMovingJoint {
         /// The file.
         file: String,
@@ -161,7 +176,10 @@ pub enum ModelError {
         tip: String,
     },
     /// A joint axis of zero length.
-    #[error("{file}{at}: joint '{joint}' has a zero-length axis {axis:?}")]
+    #[error(
+        "{file}{at}: joint '{}' has a zero-length axis {axis:?}",
+        crate::quote::Shown(joint)
+    )]
     ZeroAxis {
         /// The file.
         file: String,
@@ -173,7 +191,10 @@ pub enum ModelError {
         axis: [f64; 3],
     },
     /// A moving link without positive mass.
-    #[error("{file}{at}: link '{link}' has mass {mass} kg; a moving link needs a positive mass")]
+    #[error(
+        "{file}{at}: link '{}' has mass {} kg; a moving link needs a positive mass",
+        crate::quote::Shown(link), crate::number::Num(*mass)
+    )]
     BadMass {
         /// The file.
         file: String,
@@ -185,7 +206,7 @@ pub enum ModelError {
         mass: f64,
     },
     /// An inertia tensor that no rigid body has.
-    #[error("{file}{at}: link '{link}': inertia {reason}")]
+    #[error("{file}{at}: link '{}': inertia {reason}", crate::quote::Shown(link))]
     BadInertia {
         /// The file.
         file: String,
@@ -198,7 +219,8 @@ pub enum ModelError {
     },
     /// A floating, planar or spherical joint where a 1-DoF joint is needed.
     #[error(
-        "{file}{at}: joint '{joint}' is {kind}; only revolute, continuous, prismatic and fixed joints are supported"
+        "{file}{at}: joint '{}' is {kind}; only revolute, continuous, prismatic and fixed joints are supported",
+        crate::quote::Shown(joint)
     )]
     UnsupportedJoint {
         /// The file.
@@ -212,7 +234,8 @@ pub enum ModelError {
     },
     /// A moving link with no `<inertial>`.
     #[error(
-        "{file}{at}: link '{link}' moves but has no <inertial> (allow a small default with --allow-missing-inertial)"
+        "{file}{at}: link '{}' moves but has no <inertial> (allow a small default with --allow-missing-inertial)",
+        crate::quote::Shown(link)
     )]
     MissingInertial {
         /// The file.
@@ -223,7 +246,10 @@ pub enum ModelError {
         link: String,
     },
     /// Position limits in the wrong order.
-    #[error("{file}{at}: joint '{joint}' has lower limit {lower} above upper limit {upper}")]
+    #[error(
+        "{file}{at}: joint '{}' has lower limit {} above upper limit {}",
+        crate::quote::Shown(joint), crate::number::Num(*lower), crate::number::Num(*upper)
+    )]
     BadLimits {
         /// The file.
         file: String,
@@ -237,7 +263,10 @@ pub enum ModelError {
         upper: f64,
     },
     /// Negative or non-finite damping or friction.
-    #[error("{file}{at}: joint '{joint}' has {what} {value}; it must be finite and non-negative")]
+    #[error(
+        "{file}{at}: joint '{}' has {what} {}; it must be finite and non-negative",
+        crate::quote::Shown(joint), crate::number::Num(*value)
+    )]
     BadDynamics {
         /// The file.
         file: String,
@@ -314,7 +343,8 @@ pub enum ModelError {
     },
     /// More moving joints on the chain than the models support.
     #[error(
-        "{file}: the chain to '{tip}' has {count} moving joints; at most {limit} are supported (choose a nearer --tip)"
+        "{file}: the chain to '{}' has {count} moving joints; at most {limit} are supported (choose a nearer --tip)",
+        crate::quote::Shown(tip)
     )]
     TooManyJoints {
         /// The file.
@@ -327,7 +357,10 @@ pub enum ModelError {
         limit: usize,
     },
     /// A `--lock` value that is NaN or infinite.
-    #[error("{file}: --lock {joint}={value}: the position must be a finite number")]
+    #[error(
+        "{file}: --lock {joint}={}: the position must be a finite number",
+        crate::number::Num(*value)
+    )]
     BadLock {
         /// The file.
         file: String,
@@ -355,6 +388,33 @@ pub enum ModelError {
     /// A joint vector of the wrong length.
     #[error(transparent)]
     WrongLength(#[from] WrongLength),
+}
+
+impl ModelError {
+    /// The XML error `e` of `text`, read from `file`. roxmltree places an
+    /// unexpected end of the text (a truncated file) and an unclosed root
+    /// at 1:1; those are placed where the text ends, and say so.
+    pub(crate) fn xml(file: &str, text: &str, e: &roxmltree::Error) -> Self {
+        let ((line, column), message) = match e {
+            roxmltree::Error::UnexpectedEndOfStream | roxmltree::Error::UnclosedRootNode => {
+                let end = crate::quote::position_at(text, text.len());
+                (
+                    end,
+                    format!("the file ends inside the document ({e}): is it cut short?"),
+                )
+            }
+            _ => {
+                let pos = e.pos();
+                ((pos.row, pos.col), e.to_string())
+            }
+        };
+        ModelError::Xml {
+            file: file.to_string(),
+            line,
+            column,
+            message,
+        }
+    }
 }
 
 /// A joint vector (or a matrix side) with the wrong number of entries: the one

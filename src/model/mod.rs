@@ -339,24 +339,12 @@ impl XmlFacts {
 
 fn scan_xml(text: &str, source: &str) -> Result<XmlFacts, ModelError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| {
-        let pos = e.pos();
         // An undeclared xacro prefix is an XML error; say what the file is.
         if let Some(at) = text.find("<xacro:") {
-            let line = text[..at].matches('\n').count() + 1;
-            let column = at - text[..at].rfind('\n').map_or(0, |n| n + 1) + 1;
-            return urdf_check::xacro_error(
-                source,
-                u32::try_from(line).unwrap_or(u32::MAX),
-                u32::try_from(column).unwrap_or(u32::MAX),
-                "element <xacro:…>",
-            );
+            let (line, column) = crate::quote::position_at(text, at);
+            return urdf_check::xacro_error(source, line, column, "element <xacro:…>");
         }
-        ModelError::Xml {
-            file: source.to_string(),
-            line: pos.row,
-            column: pos.col,
-            message: e.to_string(),
-        }
+        ModelError::xml(source, text, &e)
     })?;
     let root = doc.root_element();
     if root.tag_name().name() != "robot" {

@@ -127,7 +127,7 @@ fn check_depth_and_xacro(doc: &Document, file: &str) -> Result<(), ModelError> {
                     file,
                     pos.row,
                     pos.col,
-                    &format!("{}=\"{}\"", attr.name(), attr.value()),
+                    &format!("{}=\"{}\"", attr.name(), crate::quote::Shown(attr.value())),
                 ));
             }
         }
@@ -206,8 +206,10 @@ impl Checker<'_, '_> {
         };
         let mut values = [0.0; N];
         let mut count = 0;
-        for token in text.split_whitespace() {
-            let value: f64 = token.parse().map_err(|_| {
+        let (text, full) = (crate::quote::Shown(text), text);
+        for token in full.split_whitespace() {
+            let token = crate::quote::Shown(token);
+            let value: f64 = token.0.parse().map_err(|_| {
                 self.error(
                     node,
                     owner,

@@ -59,6 +59,24 @@ pub enum ControlError {
         /// The configuration (rad or m).
         q: Vec<f64>,
     },
+    /// The arm's weights R = M(q*)⁻² ([`ArmWeights`]) are not positive
+    /// definite in f64: M(q*) is too ill-conditioned (R's condition number
+    /// is its square), which comes from the arm's inertias.
+    #[error(
+        "the arm's LQR weights R = M(q*)⁻² at q = {} are not positive definite in f64: M(q*) has condition number {} (R's is its square); the moving links' masses run from {} kg (link '{}') to {} kg (link '{}')",
+        crate::number::list(q), crate::number::Num(*condition), crate::number::Num(lightest.1),
+        lightest.0, crate::number::Num(heaviest.1), heaviest.0
+    )]
+    IllConditionedMass {
+        /// The configuration (rad or m).
+        q: Vec<f64>,
+        /// The condition number of M(q*).
+        condition: f64,
+        /// The lightest moving link and its mass (kg).
+        lightest: (String, f64),
+        /// The heaviest moving link and its mass (kg).
+        heaviest: (String, f64),
+    },
 }
 
 /// Checks that a vector has `expected` entries.

@@ -46,7 +46,7 @@ pub enum CareError {
         asymmetry: f64,
     },
     /// R has an eigenvalue that is not positive.
-    #[error("R is not positive definite: smallest eigenvalue {min_eigenvalue:e}")]
+    #[error("R is not positive definite: smallest eigenvalue {}", crate::number::Num(*min_eigenvalue))]
     RNotPositiveDefinite {
         /// The smallest eigenvalue.
         min_eigenvalue: f64,
@@ -180,15 +180,8 @@ pub fn solve_care(
     check_size("Q", q, n, n)?;
     check_size("R", r, m, m)?;
     let (q_unit, q_scale) = unit_scaled(q);
-    let (r_unit, r_scale) = unit_scaled(r);
     check_symmetric("Q", &q_unit, q_scale)?;
-    check_symmetric("R", &r_unit, r_scale)?;
-    let r_min = min_eigenvalue(&r_unit)?;
-    if r_min <= symmetric_tolerance(&r_unit) {
-        return Err(CareError::RNotPositiveDefinite {
-            min_eigenvalue: r_min * r_scale,
-        });
-    }
+    check_r(r)?;
     let q_min = min_eigenvalue(&q_unit)?;
     if q_min < -symmetric_tolerance(&q_unit) {
         return Err(CareError::QNotPositiveSemidefinite {
@@ -398,6 +391,20 @@ fn check_finite_result(what: &'static str, x: &DMatrix<f64>) -> Result<(), CareE
 }
 
 /// X / max|Xᵢⱼ| and max|Xᵢⱼ| (X itself and 1 when X is zero).
+/// R as [`solve_care`] needs it: symmetric and positive definite, judged
+/// on R/max|Rᵢⱼ| with the threshold 100 ε ‖·‖_F.
+pub(crate) fn check_r(r: &DMatrix<f64>) -> Result<(), CareError> {
+    let (r_unit, r_scale) = unit_scaled(r);
+    check_symmetric("R", &r_unit, r_scale)?;
+    let r_min = min_eigenvalue(&r_unit)?;
+    if r_min <= symmetric_tolerance(&r_unit) {
+        return Err(CareError::RNotPositiveDefinite {
+            min_eigenvalue: r_min * r_scale,
+        });
+    }
+    Ok(())
+}
+
 fn unit_scaled(x: &DMatrix<f64>) -> (DMatrix<f64>, f64) {
     let largest = x.amax();
     if largest > 0.0 {

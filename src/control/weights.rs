@@ -24,8 +24,9 @@
 
 use nalgebra::DMatrix;
 
-use super::riccati::eigenvalues;
+use super::riccati::{check_r, eigenvalues};
 use super::{ControlError, Linearization, LqrWeights};
+use crate::model::ArmModel;
 
 /// The lowest closed-loop bandwidth (rad/s): the rule's ω where gravity is
 /// slow (the paper's, the planar and the rotated-inertials arms, the
@@ -51,24 +52,33 @@ pub struct ArmWeights {
 }
 
 impl ArmWeights {
-    /// The weights for the arm linearised as `linearization`, whose mass
+    /// The weights for `arm` linearised as `linearization`, whose mass
     /// matrix at the equilibrium is `mass`: Q = diag(ω⁴ I, 2ω² I), the
-    /// damping poles left in place (the cross-check's study).
-    pub fn new(mass: &DMatrix<f64>, linearization: &Linearization) -> Result<Self, ControlError> {
-        Self::choose(mass, linearization, false)
+    /// damping poles left in place (the cross-check's study). R that f64
+    /// cannot hold as positive definite is refused, naming the arm's
+    /// lightest and heaviest moving links
+    /// ([`ControlError::IllConditionedMass`]).
+    pub fn new(
+        arm: &ArmModel,
+        mass: &DMatrix<f64>,
+        linearization: &Linearization,
+    ) -> Result<Self, ControlError> {
+        Self::choose(arm, mass, linearization, false)
     }
 
     /// The same R and ω, with Q raised on damped joints so that the slow
     /// pole of each stays at −ω (the module's **Damping**): the weights of a
     /// move that must settle.
     pub fn against_damping(
+        arm: &ArmModel,
         mass: &DMatrix<f64>,
         linearization: &Linearization,
     ) -> Result<Self, ControlError> {
-        Self::choose(mass, linearization, true)
+        Self::choose(arm, mass, linearization, true)
     }
 
     fn choose(
+        arm: &ArmModel,
         mass: &DMatrix<f64>,
         linearization: &Linearization,
         damping: bool,
@@ -81,6 +91,9 @@ impl ArmWeights {
                 q: linearization.q_eq.iter().copied().collect(),
             }
         })?;
+        if check_r(&weights.r).is_err() {
+            return Err(ill_conditioned(arm, mass, linearization));
+        }
         if damping {
             for i in 0..n {
                 // ∂q̈/∂q̇ = −M⁻¹D: its diagonal is −c.
@@ -94,6 +107,32 @@ impl ArmWeights {
             gravity_rate,
             omega,
         })
+    }
+}
+
+/// Why R = M(q*)⁻² fails: M's condition number, and the moving links whose
+/// masses span the widest range.
+fn ill_conditioned(
+    arm: &ArmModel,
+    mass: &DMatrix<f64>,
+    linearization: &Linearization,
+) -> ControlError {
+    let moments = mass.clone().symmetric_eigenvalues();
+    let condition = moments.max() / moments.min();
+    let by_mass = |a: &&crate::model::Body, b: &&crate::model::Body| {
+        a.inertial.mass.total_cmp(&b.inertial.mass)
+    };
+    let moving = || arm.bodies.iter().skip(1);
+    let named = |b: Option<&crate::model::Body>| {
+        b.map_or((String::new(), f64::NAN), |b| {
+            (b.name.clone(), b.inertial.mass)
+        })
+    };
+    ControlError::IllConditionedMass {
+        q: linearization.q_eq.iter().copied().collect(),
+        condition,
+        lightest: named(moving().min_by(by_mass)),
+        heaviest: named(moving().max_by(by_mass)),
     }
 }
 

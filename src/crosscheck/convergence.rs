@@ -112,7 +112,7 @@ impl ConvergenceMove {
             weights,
             gravity_rate,
             omega,
-        } = ArmWeights::new(&m, &linearization)?;
+        } = ArmWeights::new(model, &m, &linearization)?;
         let lqr = Lqr::design(&linearization, &weights)?;
         let fastest_pole = lqr
             .care()

@@ -257,7 +257,7 @@ impl MoveSetup {
         let mut m = nalgebra::DMatrix::zeros(n, n);
         dynamics.mass_matrix(&self.goal, &mut m)?;
         let linearization = linearize_analytic(model, dynamics.as_mut(), &self.goal)?;
-        let arm = ArmWeights::against_damping(&m, &linearization)?;
+        let arm = ArmWeights::against_damping(model, &m, &linearization)?;
         self.weights = arm.weights;
         self.weight_rule = WeightRule::ArmScaled {
             omega: arm.omega,

@@ -982,6 +982,9 @@ fn crosscheck_command(
     figures: Option<&Path>,
     out: &Output,
 ) -> Result<ExitCode, Failure> {
+    if let Some(dir) = figures {
+        armcheck::sim::output::create_folder(dir)?;
+    }
     let model = arm.load()?;
     let report = crosscheck::crosscheck(&model, registry, &options)?;
     if let Some(dir) = figures {
@@ -1162,7 +1165,13 @@ fn urdf_of(command: &Command) -> Option<&Path> {
 /// Whether `e` is about the output (`--out`, standard output) rather than
 /// the arm: such an error names its own file, not the URDF.
 fn about_output(e: &Failure) -> bool {
-    e.is::<ClosedPipe>() || e.is::<OutputError>() || e.to_string().starts_with(OUTPUT_FAILED)
+    e.is::<ClosedPipe>()
+        || e.is::<OutputError>()
+        || matches!(
+            e.downcast_ref::<armcheck::sim::plot::PlotError>(),
+            Some(armcheck::sim::plot::PlotError::Write { .. })
+        )
+        || e.to_string().starts_with(OUTPUT_FAILED)
 }
 
 /// Runs the command; an error that does not name the URDF is prefixed with it.

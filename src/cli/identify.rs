@@ -68,7 +68,7 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
             let (pi, friction) = &found.consistent_parameters;
             let (text, n) = write_urdf(&arm, pi, friction)?;
             notes = n;
-            write_atomically(path, &text)?;
+            armcheck::sim::output::write_atomic(path, text.as_bytes())?;
             Some(path.display().to_string())
         }
         None => None,
@@ -83,22 +83,6 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
         return crate::say(&(serde_json::to_string_pretty(&report)? + "\n"));
     }
     crate::say(&table(&found, &log.report, written.as_deref(), &notes))
-}
-
-/// Writes `text` to `path` through a temporary file in the same folder, so no partial file is left.
-fn write_atomically(path: &std::path::Path, text: &str) -> Result<(), Failure> {
-    use std::io::Write;
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let mut file = tempfile::NamedTempFile::new_in(dir)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    file.write_all(text.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    file.persist(path)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(())
 }
 
 fn table(

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use super::{CrosscheckReport, TrajectoryAgreement};
-use crate::sim::output::write_atomic;
+use crate::sim::output::{create_folder, write_atomic};
 use crate::sim::plot::PlotError;
 
 /// Gaps below this (rad or m) are drawn at it: below the rounding of an
@@ -49,9 +49,9 @@ fn curve(name: &str, agreement: &TrajectoryAgreement) -> Curve {
 /// closed loops, and returns its path.
 pub fn write_gap_figure(dir: &Path, report: &CrosscheckReport) -> Result<PathBuf, PlotError> {
     let path = dir.join(GAP_FIGURE);
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::Write {
-        path: path.clone(),
-        source,
+    create_folder(dir).map_err(|e| PlotError::Write {
+        path: e.path,
+        source: e.source,
     })?;
     let mut curves = vec![curve("Rapier", &report.trajectory)];
     if let (Some(m), Some(integrator)) = (&report.trajectory_mujoco, report.mujoco_integrator) {

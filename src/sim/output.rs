@@ -37,24 +37,38 @@ fn parent_of(path: &Path) -> &Path {
 }
 
 /// Writes what `fill` writes to `path`: into a temporary file beside it,
-/// persisted onto `path` only when `fill` and the flush succeed.
+/// persisted onto `path` only when `fill` and the flush succeed. The
+/// temporary file is removed on any failure, and on SIGINT, SIGTERM or
+/// SIGHUP while it is being written (see [`remove_unfinished_on_signals`]).
 pub fn write_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), OutputError> {
     let error = OutputError::at(path);
-    let mut file = match tempfile::NamedTempFile::new_in(parent_of(path)) {
-        Ok(f) => f,
-        Err(e) => return Err(error(e)),
+    remove_unfinished_on_signals();
+    let mut file = {
+        let mut unfinished = live();
+        // Not the temporary file's name: the file being written.
+        let file = tempfile::NamedTempFile::new_in(parent_of(path)).map_err(|e| {
+            OutputError::at(path)(std::io::Error::new(e.kind(), e.kind().to_string()))
+        })?;
+        unfinished.push(file.path().to_path_buf());
+        file
     };
     let written = {
         let mut out = std::io::BufWriter::new(file.as_file_mut());
         fill(&mut out).and_then(|()| out.flush())
     };
-    match written {
+    let mut unfinished = live();
+    let temporary = file.path().to_path_buf();
+    // Under the lock, so a signal's removal comes before or after, never
+    // during: a failed persist drops (removes) the file here.
+    let result = match written {
         Ok(()) => file.persist(path).map(|_| ()).map_err(|e| error(e.error)),
         Err(e) => Err(error(e)),
-    }
+    };
+    unfinished.retain(|p| *p != temporary);
+    result
 }
 
 /// Writes `bytes` to `path` atomically (see [`write_with`]).
@@ -62,7 +76,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_with(path, |out| out.write_all(bytes))
 }
 
-/// Staging folders of sets not yet finished, removed by the signal handler.
+/// Temporary files being written and staging folders of sets not yet
+/// finished, removed by the signal handler.
 static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 
 fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
@@ -70,12 +85,14 @@ fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-/// On SIGINT, SIGTERM or SIGHUP, removes every unfinished staging folder and
-/// then ends the process as the signal would have. Installed once, by the
-/// first [`OutputDir::new`]: a thread waits for the signals (signal-hook),
-/// so the removal never runs inside a signal handler; it takes the same lock
-/// as [`OutputDir::finish`], so a set being moved into place is finished first.
-fn remove_staging_on_signals() {
+/// On SIGINT, SIGTERM or SIGHUP, removes every unfinished temporary file and
+/// staging folder and then ends the process as the signal would have.
+/// Installed once, by the first [`write_with`] or [`OutputDir::new`]: a
+/// thread waits for the signals (signal-hook), so the removal never runs
+/// inside a signal handler; it takes the same lock as the final rename of
+/// [`write_with`] and [`OutputDir::finish`], so a file or set being moved
+/// into place is finished first.
+fn remove_unfinished_on_signals() {
     static INSTALLED: std::sync::Once = std::sync::Once::new();
     INSTALLED.call_once(|| {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
@@ -84,9 +101,13 @@ fn remove_staging_on_signals() {
         };
         std::thread::spawn(move || {
             if let Some(signal) = signals.forever().next() {
-                let staged = live();
-                for dir in staged.iter() {
-                    let _ = std::fs::remove_dir_all(dir);
+                let unfinished = live();
+                for path in unfinished.iter() {
+                    if path.is_dir() {
+                        let _ = std::fs::remove_dir_all(path);
+                    } else {
+                        let _ = std::fs::remove_file(path);
+                    }
                 }
                 let _ = signal_hook::low_level::emulate_default_handler(signal);
                 std::process::exit(128 + signal);
@@ -131,6 +152,63 @@ fn refused(path: &Path, why: String) -> OutputError {
     }
 }
 
+/// Whether a folder (or a link to one) is at `path`: `false` when nothing
+/// is; refused, with `need` said, when a file, a device or a dangling
+/// symbolic link is (which the system reports only as "File exists" or
+/// "Not a directory").
+fn folder_at(path: &Path, need: &str) -> Result<bool, OutputError> {
+    use std::io::ErrorKind;
+    let meta = match std::fs::symlink_metadata(path) {
+        // Not a directory: a part above is a file, which the caller's walk
+        // up the path names.
+        Err(e) if matches!(e.kind(), ErrorKind::NotFound | ErrorKind::NotADirectory) => {
+            return Ok(false);
+        }
+        Err(e) => return Err(OutputError::at(path)(e)),
+        Ok(meta) => meta,
+    };
+    let meta = if meta.file_type().is_symlink() {
+        std::fs::metadata(path).map_err(|_| {
+            let to = std::fs::read_link(path).unwrap_or_default();
+            refused(
+                path,
+                format!(
+                    "is a symbolic link to {}, which does not exist; {need}",
+                    to.display()
+                ),
+            )
+        })?
+    } else {
+        meta
+    };
+    if !meta.is_dir() {
+        let kind = if meta.is_file() {
+            "a file".to_string()
+        } else {
+            crate::input::FileKind::of(meta.file_type()).to_string()
+        };
+        return Err(refused(path, format!("is {kind}, not a folder; {need}")));
+    }
+    Ok(true)
+}
+
+/// Creates the folder `dir` and its parents, after checking the path: its
+/// nearest part that exists must be a folder (else the error names that
+/// part and what it is).
+pub fn create_folder(dir: &Path) -> Result<(), OutputError> {
+    for part in dir.ancestors().filter(|p| !p.as_os_str().is_empty()) {
+        let need = if part == dir {
+            "a folder is needed here".to_string()
+        } else {
+            format!("{} cannot be made inside it", dir.display())
+        };
+        if folder_at(part, &need)? {
+            break;
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(OutputError::at(dir))
+}
+
 /// A set of output files staged in a temporary folder and moved into the
 /// target folder by [`OutputDir::finish`]: staged inside the target when it
 /// exists (so every move is a rename within one folder, also when the
@@ -151,48 +229,16 @@ impl OutputDir {
     /// before any work is done, a target that is a file, a device or a
     /// dangling symbolic link; removes stale staging folders of dead runs.
     pub fn new(target: &Path) -> Result<Self, OutputError> {
-        let into_existing = match std::fs::symlink_metadata(target) {
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
-            Err(e) => return Err(OutputError::at(target)(e)),
-            Ok(meta) => {
-                let meta = if meta.file_type().is_symlink() {
-                    std::fs::metadata(target).map_err(|_| {
-                        let to = std::fs::read_link(target).unwrap_or_default();
-                        refused(
-                            target,
-                            format!(
-                                "is a symbolic link to {}, which does not exist; --out takes a folder",
-                                to.display()
-                            ),
-                        )
-                    })?
-                } else {
-                    meta
-                };
-                if !meta.is_dir() {
-                    let kind = crate::input::FileKind::of(meta.file_type());
-                    let kind = if meta.is_file() {
-                        "a file".to_string()
-                    } else {
-                        kind.to_string()
-                    };
-                    return Err(refused(
-                        target,
-                        format!("is {kind}, not a folder; --out takes a folder"),
-                    ));
-                }
-                true
-            }
-        };
+        let into_existing = folder_at(target, "--out takes a folder")?;
         let home = if into_existing {
             target.to_path_buf()
         } else {
             let parent = parent_of(target).to_path_buf();
-            std::fs::create_dir_all(&parent).map_err(OutputError::at(&parent))?;
+            create_folder(&parent)?;
             parent
         };
         remove_stale(&home);
-        remove_staging_on_signals();
+        remove_unfinished_on_signals();
         let mut staged = live();
         let staging = tempfile::Builder::new()
             .prefix(&format!("{STAGING_PREFIX}{}-", std::process::id()))

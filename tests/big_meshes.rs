@@ -10,8 +10,10 @@ use std::time::{Duration, Instant};
 
 /// A UV sphere of radius `r` as binary STL: `rings` × `segments` grid,
 /// 2 · segments · (rings − 1) triangles, consistently oriented (outward);
-/// `open` drops the first triangle.
-fn sphere_stl(path: &Path, rings: usize, segments: usize, r: f32, open: bool) -> usize {
+/// `open` drops the first triangle. Returns the triangle count and the
+/// volume the triangles enclose, Σ det[a b c]/6 over the f32 vertices as
+/// written, summed in f64.
+fn sphere_stl(path: &Path, rings: usize, segments: usize, r: f32, open: bool) -> (usize, f64) {
     let mut v = Vec::new();
     for i in 1..rings {
         let th = std::f32::consts::PI * i as f32 / rings as f32;
@@ -42,6 +44,18 @@ fn sphere_stl(path: &Path, rings: usize, segments: usize, r: f32, open: bool) ->
     if open {
         t.remove(0);
     }
+    let volume: f64 = t
+        .iter()
+        .map(|tri| {
+            let [a, b, c] = tri.map(|k| v[k].map(f64::from));
+            let cross = [
+                b[1] * c[2] - b[2] * c[1],
+                b[2] * c[0] - b[0] * c[2],
+                b[0] * c[1] - b[1] * c[0],
+            ];
+            (a[0] * cross[0] + a[1] * cross[1] + a[2] * cross[2]) / 6.0
+        })
+        .sum();
     let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
     out.write_all(&[0u8; 80]).unwrap();
     out.write_all(&(t.len() as u32).to_le_bytes()).unwrap();
@@ -55,7 +69,7 @@ fn sphere_stl(path: &Path, rings: usize, segments: usize, r: f32, open: bool) ->
         out.write_all(&[0u8; 2]).unwrap();
     }
     out.flush().unwrap();
-    t.len()
+    (t.len(), volume)
 }
 
 /// A chain of `links` links, each with the mesh `mesh` as its collision.
@@ -88,7 +102,7 @@ fn a_million_triangle_open_mesh_is_sampled_and_measured_once() {
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("sphere.stl");
     // 501 rings × 1000 segments: 1,000,000 triangles, one dropped (open).
-    let triangles = sphere_stl(&stl, 501, 1000, 0.05, true);
+    let (triangles, _) = sphere_stl(&stl, 501, 1000, 0.05, true);
     assert_eq!(triangles, 999_999);
     let one = dir.path().join("one.urdf");
     chain_urdf(&one, "sphere.stl", 1);
@@ -143,4 +157,42 @@ fn a_million_triangle_open_mesh_is_sampled_and_measured_once() {
         .map(|l| l["volume"].as_f64().unwrap())
         .collect();
     assert_eq!(volumes, vec![volume; 40]);
+}
+
+#[test]
+fn a_million_triangle_closed_mesh_is_measured_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("sphere.stl");
+    // 501 rings × 1000 segments: 1,000,000 triangles, closed.
+    let (triangles, exact) = sphere_stl(&stl, 501, 1000, 0.05, false);
+    assert_eq!(triangles, 1_000_000);
+    let urdf = dir.path().join("one.urdf");
+    chain_urdf(&urdf, "sphere.stl", 1);
+    let (out, took) = lint(&urdf);
+    // Timing is reported, not asserted (the machine is shared): the
+    // issue's bound is 10 s.
+    eprintln!("closed 1 M-triangle mesh: lint took {took:?}");
+    assert!(matches!(out.status.code(), Some(0 | 4)));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
+    // A closed mesh takes the exact path at any size (its volume integral
+    // is one linear pass): neither a hull nor a sample.
+    let codes: Vec<&str> = report["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|f| f["code"].as_str())
+        .collect();
+    assert!(
+        !codes.contains(&"geometry.mesh-sampled") && !codes.contains(&"geometry.mesh-open"),
+        "{codes:?}"
+    );
+    // Its volume is the polyhedron's own, from the triangles as written:
+    // both sums run over 1 M terms of one sign-consistent size, so their
+    // rounding differs by at most ~1e6 · ε ≈ 2e-10 relative.
+    let volume = report["links"][1]["volume"].as_f64().unwrap();
+    assert!(
+        ((volume - exact) / exact).abs() < 1e-9,
+        "{volume} vs {exact}"
+    );
 }

@@ -2,19 +2,10 @@
 //! exit status and the culprit named in the message (issue 11's regressions).
 
 use std::io::Read;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-fn armcheck(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armcheck"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
-fn text(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
-}
+mod common;
+use common::{armcheck, text};
 
 fn assert_fails(args: &[&str], status: i32, culprit: &str) {
     let out = armcheck(args);
@@ -186,4 +177,121 @@ fn help_shows_numbers_as_written_and_completions_exist() {
     let bash = armcheck(&["completions", "bash"]);
     assert_eq!(bash.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&bash.stdout).contains("_armcheck()"));
+}
+
+#[test]
+fn a_truncated_urdf_is_placed_where_it_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/spherical_arm.urdf"),
+    )
+    .unwrap();
+    // Cut inside an element, then after a whole element (an unclosed root).
+    let inside = whole.match_indices("<inertia ").nth(1).unwrap().0 + 10;
+    let after_link = whole.find("</link>").unwrap() + "</link>".len();
+    for cut in [inside, after_link] {
+        let head = &whole[..cut];
+        let line = head.matches('\n').count() + 1;
+        let start = head.rfind('\n').map_or(0, |n| n + 1);
+        let column = head[start..].chars().count() + 1;
+        let path = dir.path().join("cut.urdf");
+        std::fs::write(&path, head).unwrap();
+        let place =
+            format!("cut.urdf:{line}:{column}: malformed XML: the file ends inside the document");
+        for command in ["info", "lint"] {
+            let out = armcheck(&[command, path.to_str().unwrap()]);
+            let all = text(&out);
+            assert_eq!(out.status.code(), Some(1), "{all}");
+            assert!(all.contains(&place), "'{place}' not in: {all}");
+        }
+    }
+}
+
+#[test]
+fn derive_refuses_an_unknown_format_with_the_accepted_list() {
+    let out = armcheck(&["derive", "urdf/planar_2link.urdf", "--format", "yaml"]);
+    let all = text(&out);
+    assert_ne!(out.status.code(), Some(0), "{all}");
+    assert!(all.contains("toml, latex or markdown, not 'yaml'"), "{all}");
+}
+
+#[test]
+fn an_echoed_value_is_cut_to_an_excerpt() {
+    let dir = tempfile::tempdir().unwrap();
+    // 8 MB values: an unterminated string (toml's own message repeats the
+    // line twice), a parameter binding, an item id, a term.
+    let big = "x".repeat(8 << 20);
+    let cases = [
+        format!("[[item]]\nid = \"a\"\nterm = \"M[1,1]\"\nexpr = \"{big}\n"),
+        format!(
+            "[parameters]\nm1 = \"{big}\"\n[[item]]\nid = \"a\"\nterm = \"M[1,1]\"\nexpr = \"m1\"\n"
+        ),
+        format!("[[item]]\nid = \"{big}\"\nterm = \"M[9,9]\"\nexpr = \"1\"\n"),
+        format!("[[item]]\nid = \"a\"\nterm = \"{big}\"\nexpr = \"1\"\n"),
+    ];
+    for (k, case) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("e{k}.toml"));
+        std::fs::write(&path, case).unwrap();
+        let out = armcheck(&[
+            "audit",
+            "urdf/spherical_arm.urdf",
+            "--equations",
+            path.to_str().unwrap(),
+        ]);
+        let all = text(&out);
+        assert_eq!(out.status.code(), Some(1), "case {k}");
+        // The message names the file and, quoting, at most 120 characters
+        // of the value and its length.
+        assert!(all.len() < 1000, "case {k}: {} bytes", all.len());
+        assert!(all.contains(&format!("e{k}.toml")), "case {k}: {all}");
+        if k > 0 {
+            assert!(
+                all.contains(&format!("{}… (8388608 characters)", "x".repeat(120))),
+                "case {k}: {all}"
+            );
+        }
+    }
+    // A URDF's names are quoted the same way.
+    let name = "n".repeat(1 << 20);
+    let urdf = dir.path().join("name.urdf");
+    std::fs::write(
+        &urdf,
+        format!(
+            r#"<robot name="r"><link name="base"/><link name="a"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link><joint name="j" type="revolute"><parent link="{name}"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
+        ),
+    )
+    .unwrap();
+    let out = armcheck(&["info", urdf.to_str().unwrap()]);
+    let all = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{}", &all[..all.len().min(500)]);
+    assert!(all.len() < 1000, "{} bytes", all.len());
+    assert!(all.contains("(1048576 characters)"), "{all}");
+}
+
+#[test]
+fn arm_weights_that_f64_cannot_hold_name_the_links() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/spherical_arm.urdf"),
+    )
+    .unwrap();
+    // link2's mass (the second <mass>) at 1e308 kg and at 1e100 kg: R =
+    // M(q*)⁻² then has a condition number of order 1e200 or beyond.
+    let second = whole.match_indices("<mass value=\"").nth(1).unwrap().0;
+    let end = second + whole[second..].find("\"/>").unwrap();
+    for mass in ["1e308", "1e100"] {
+        let heavy = format!("{}<mass value=\"{mass}{}", &whole[..second], &whole[end..]);
+        let path = dir.path().join("heavy.urdf");
+        std::fs::write(&path, heavy).unwrap();
+        let out = armcheck(&["crosscheck", path.to_str().unwrap(), "--states", "2"]);
+        let all = text(&out);
+        assert_eq!(out.status.code(), Some(1), "{all}");
+        assert!(
+            all.contains(&format!("to {mass} kg (link 'link2')"))
+                && all.contains("from 2.5 kg (link 'link1')")
+                && all.contains("R = M(q*)⁻²"),
+            "{all}"
+        );
+        assert!(!all.contains("R is not positive definite"), "{all}");
+    }
 }

@@ -5,34 +5,15 @@
 
 use std::os::unix::fs::{FileTypeExt, PermissionsExt};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn armcheck(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armcheck"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
-fn text(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
-}
+mod common;
+use common::{armcheck, names, text};
 
 const INPUT: &str = "urdf/planar_2link.urdf";
 
 fn fix(out: &Path) -> Output {
     armcheck(&["lint", INPUT, "--fix", out.to_str().unwrap()])
-}
-
-/// Nothing in `dir` but `expected` (no temporary file left behind).
-fn only(dir: &Path, expected: &[&str]) {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .collect();
-    names.sort();
-    assert_eq!(names, expected);
 }
 
 fn refused(out: &Path, reason: &str) {
@@ -56,20 +37,17 @@ fn a_read_only_target_is_refused_and_kept() {
         std::fs::metadata(&ro).unwrap().permissions().mode() & 0o777,
         0o444
     );
-    only(dir.path(), &["ro.urdf"]);
+    assert_eq!(
+        names(dir.path()),
+        &["ro.urdf"],
+        "only these (no temporary file left behind)"
+    );
 }
 
 #[test]
 fn devices_fifos_directories_and_dangling_links_are_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let fifo = dir.path().join("pipe");
-    assert!(
-        Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .unwrap()
-            .success()
-    );
+    let fifo = common::fifo(dir.path(), "pipe");
     refused(&fifo, "a FIFO");
     assert!(
         std::fs::symlink_metadata(&fifo)
@@ -93,7 +71,11 @@ fn devices_fifos_directories_and_dangling_links_are_refused() {
     let dangling = dir.path().join("dangling");
     std::os::unix::fs::symlink(dir.path().join("nothing"), &dangling).unwrap();
     refused(&dangling, "a symbolic link to nothing");
-    only(dir.path(), &["dangling", "link-to-pipe", "pipe", "sub"]);
+    assert_eq!(
+        names(dir.path()),
+        &["dangling", "link-to-pipe", "pipe", "sub"],
+        "only these (no temporary file left behind)"
+    );
 }
 
 #[test]
@@ -118,7 +100,11 @@ fn a_symlink_is_written_through_and_the_mode_is_kept() {
         std::fs::metadata(&real).unwrap().permissions().mode() & 0o777,
         0o640
     );
-    only(dir.path(), &["link.urdf", "real.urdf"]);
+    assert_eq!(
+        names(dir.path()),
+        &["link.urdf", "real.urdf"],
+        "only these (no temporary file left behind)"
+    );
 }
 
 #[test]
@@ -130,5 +116,9 @@ fn a_failed_write_names_no_temporary_file() {
     assert_eq!(run.status.code(), Some(1), "{all}");
     assert!(all.contains("cannot create a file in its folder"), "{all}");
     assert!(!all.contains(".armcheck-fix-"), "{all}");
-    only(dir.path(), &[]);
+    assert_eq!(
+        names(dir.path()),
+        Vec::<String>::new(),
+        "only these (no temporary file left behind)"
+    );
 }

@@ -226,24 +226,16 @@ fn joint_names_with_suffixes_and_a_mapping_find_the_columns() {
         ..LogOptions::default()
     };
     let log = read(&text, &options).unwrap();
-    assert_eq!(
-        log.report
-            .columns
-            .iter()
-            .find(|c| c.key == "tau3")
-            .unwrap()
-            .column,
-        "torque_c"
-    );
-    assert_eq!(
-        log.report
-            .columns
-            .iter()
-            .find(|c| c.key == "q2")
-            .unwrap()
-            .column,
-        "panda_joint2_pos"
-    );
+    assert_eq!(column_of(&log, "tau3"), "torque_c");
+    assert_eq!(column_of(&log, "q2"), "panda_joint2_pos");
+}
+
+/// The header name the log's quantity `key` was read from.
+fn column_of<'a>(log: &'a JointLog, key: &str) -> &'a str {
+    let found = log.report.columns.iter().find(|c| c.key == key);
+    &found
+        .unwrap_or_else(|| panic!("no column for {key}"))
+        .column
 }
 
 /// `text` with line `line` (1 is the header) replaced by `f(old)`.

@@ -2,60 +2,11 @@
 //! mesh-loader 0.1.13 panic, abort or overflow the stack, and mesh paths and
 //! scales that were misreported, each run through `armcheck lint`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn armcheck(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armcheck"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
-fn text(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
-}
-
-/// A URDF with one link whose collision is the mesh `filename` at `scale`.
-fn urdf_with_mesh(dir: &Path, filename: &str, scale: &str) -> PathBuf {
-    let path = dir.join("arm.urdf");
-    std::fs::write(
-        &path,
-        format!(
-            r#"<robot name="m">
-  <link name="base"/>
-  <link name="l1">
-    <inertial><mass value="1000"/><inertia ixx="166.67" iyy="166.67" izz="166.67" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><mesh filename="{filename}" scale="{scale}"/></geometry></collision>
-  </link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-</robot>"#
-        ),
-    )
-    .unwrap();
-    path
-}
-
-/// Lints and returns the JSON report; the run must end normally (exit 0 or 4).
-fn lint_json(urdf: &Path, extra: &[&str]) -> serde_json::Value {
-    let mut args = vec!["lint", urdf.to_str().unwrap(), "--json"];
-    args.extend_from_slice(extra);
-    let out = armcheck(&args);
-    let all = text(&out);
-    assert!(matches!(out.status.code(), Some(0 | 4)), "{all}");
-    assert!(!all.contains("panicked"), "{all}");
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {all}"))
-}
+mod common;
+use common::{finding, lint_json, urdf_with_mesh};
 
 fn message_of(report: &serde_json::Value, code: &str) -> String {
-    report["findings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|f| f["code"] == code)
-        .unwrap_or_else(|| panic!("no {code} in {report:#}"))["message"]
+    finding(report, code)["message"]
         .as_str()
         .unwrap()
         .to_string()

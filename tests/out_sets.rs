@@ -6,6 +6,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::{armcheck_within, names, text};
+
 const MOVE: [&str; 4] = ["simulate", "urdf/planar_2link.urdf", "--from", "0,0"];
 
 /// `simulate` of the two-link arm to `to`, written to `out`.
@@ -19,20 +22,6 @@ fn simulate(out: &Path, to: &str, extra: &[&str]) -> Output {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap()
-}
-
-fn text(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
-}
-
-/// Names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut n: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .collect();
-    n.sort();
-    n
 }
 
 fn no_staging(dir: &Path) {
@@ -207,4 +196,84 @@ fn a_signal_mid_run_removes_the_staging_folder() {
             assert!(!out.exists());
         }
     }
+}
+
+/// The child of [`a_signal_mid_write_removes_the_temporary_file`]: with
+/// `ARMCHECK_SLOW_WRITE` set, writes that file through the library's
+/// single-file writer, slowly (4 KiB every 10 ms, for at most 30 s), until
+/// a signal ends it.
+#[test]
+fn slow_single_file_write() {
+    let Some(target) = std::env::var_os("ARMCHECK_SLOW_WRITE") else {
+        return;
+    };
+    let _ = armcheck::sim::output::write_with(Path::new(&target), |out| {
+        for _ in 0..3000 {
+            out.write_all(&[b'x'; 4096])?;
+            out.flush()?;
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        Ok(())
+    });
+}
+
+#[test]
+fn a_signal_mid_write_removes_the_temporary_file() {
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("figure.svg");
+        let mut child = Command::new(std::env::current_exe().unwrap())
+            .args(["--exact", "slow_single_file_write", "--nocapture"])
+            .env("ARMCHECK_SLOW_WRITE", &target)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        let temporary = loop {
+            if let Some(n) = names(dir.path()).pop() {
+                break n;
+            }
+            assert!(child.try_wait().unwrap().is_none(), "the writer ended");
+            assert!(start.elapsed() < Duration::from_secs(30), "nothing written");
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        assert!(temporary.starts_with(".tmp"), "{temporary}");
+        // Mid-write: it has written for a while and goes on for 30 s.
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(dir.path().join(&temporary).metadata().unwrap().len() > 0);
+        // SAFETY: sends a signal to the child this test spawned.
+        assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
+        let status = child.wait().unwrap();
+        assert!(!status.success(), "signal {signal}: {status:?}");
+        assert_eq!(names(dir.path()), Vec::<String>::new(), "signal {signal}");
+    }
+}
+
+#[test]
+fn a_file_in_the_way_of_an_output_folder_is_named_before_the_run() {
+    let top = tempfile::tempdir().unwrap();
+    let file = top.path().join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let (file_s, inside) = (file.to_str().unwrap(), file.join("sub"));
+    let inside_s = inside.to_str().unwrap();
+    let culprit = format!("{file_s}: is a file, not a folder");
+    // Checked first: the URDF of crosscheck and reproduce does not exist,
+    // and the move of simulate would run for 1000 s.
+    let long_move = [&MOVE[..], &["--to", "0.1,0.1", "--duration", "1000"]].concat();
+    for args in [
+        vec!["crosscheck", "no-such.urdf", "--figures", file_s],
+        vec!["crosscheck", "no-such.urdf", "--figures", inside_s],
+        [&long_move[..], &["--out", inside_s]].concat(),
+        vec!["reproduce", "no-such.urdf", "--out", inside_s],
+    ] {
+        let run = armcheck_within(&args, Duration::from_secs(60));
+        let all = text(&run);
+        assert_eq!(run.status.code(), Some(1), "{args:?}: {all}");
+        assert!(all.contains(&culprit), "{args:?}: {all}");
+        assert!(!all.contains("os error"), "{args:?}: {all}");
+        assert!(!all.contains(".urdf:"), "{args:?}: {all}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
+    assert_eq!(names(top.path()), ["plain"]);
 }

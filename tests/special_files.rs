@@ -3,46 +3,10 @@
 //! or an OBJ's material file is refused by name at once, never read or
 //! waited on. Each case runs the binary with a timeout.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-/// Runs armcheck; fails the test if it takes longer than `limit` (a blocked read).
-fn armcheck_within(args: &[&str], limit: Duration) -> Output {
-    let start = Instant::now();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_armcheck"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            break;
-        }
-        if start.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("{args:?} still running after {limit:?}: it blocks or reads without bound");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
-}
-
-fn text(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
-}
-
-/// A FIFO in a fresh temporary folder.
-fn fifo(dir: &Path, name: &str) -> PathBuf {
-    let path = dir.join(name);
-    let made = Command::new("mkfifo").arg(&path).status().unwrap();
-    assert!(made.success());
-    path
-}
+mod common;
+use common::{armcheck_within, fifo, finding, lint_json, text, urdf_with_mesh};
 
 // The reader refuses before opening: 10 s is far more than any refusal takes
 // and far less than "forever" (a blocked open) or a 2 GB read.
@@ -83,41 +47,6 @@ fn dev_zero_and_directories_are_refused_before_a_byte_is_read() {
     }
 }
 
-/// A URDF with one link whose collision is the mesh `filename`.
-fn urdf_with_mesh(dir: &Path, filename: &str) -> PathBuf {
-    let path = dir.join("arm.urdf");
-    std::fs::write(
-        &path,
-        format!(
-            r#"<robot name="m">
-  <link name="base"/>
-  <link name="l1">
-    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><mesh filename="{filename}"/></geometry></collision>
-  </link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-</robot>"#
-        ),
-    )
-    .unwrap();
-    path
-}
-
-fn lint_json(urdf: &Path) -> serde_json::Value {
-    let out = armcheck_within(&["lint", urdf.to_str().unwrap(), "--json"], LIMIT);
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", text(&out)))
-}
-
-fn finding<'a>(report: &'a serde_json::Value, code: &str) -> &'a serde_json::Value {
-    report["findings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|f| f["code"] == code)
-        .unwrap_or_else(|| panic!("no {code} in {report:#}"))
-}
-
 #[test]
 fn special_files_as_meshes_are_named_not_missing() {
     let dir = tempfile::tempdir().unwrap();
@@ -127,8 +56,8 @@ fn special_files_as_meshes_are_named_not_missing() {
         ("/dev/zero", "a character device"),
         ("/tmp", "a directory"),
     ] {
-        let urdf = urdf_with_mesh(dir.path(), mesh);
-        let report = lint_json(&urdf);
+        let urdf = urdf_with_mesh(dir.path(), mesh, "1 1 1");
+        let report = lint_json(&urdf, &[]);
         let f = finding(&report, "geometry.mesh-unreadable");
         let message = f["message"].as_str().unwrap();
         assert!(
@@ -164,8 +93,8 @@ fn an_obj_material_file_that_is_special_is_skipped_with_a_note() {
         ("/dev/zero", "a character device"),
     ] {
         std::fs::write(dir.path().join("cube.obj"), cube_obj(mtl)).unwrap();
-        let urdf = urdf_with_mesh(dir.path(), "cube.obj");
-        let report = lint_json(&urdf);
+        let urdf = urdf_with_mesh(dir.path(), "cube.obj", "1 1 1");
+        let report = lint_json(&urdf, &[]);
         let f = finding(&report, "geometry.mesh-material");
         let message = f["message"].as_str().unwrap();
         assert!(message.contains(what), "{message}");

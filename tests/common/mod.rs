@@ -148,3 +148,131 @@ pub fn in_scratch_dir() {
         std::env::set_current_dir(&dir).unwrap();
     });
 }
+
+// ---- Running the binary, and the files its tests make ----
+
+/// The armcheck binary cargo built for these tests.
+fn binary() -> &'static str {
+    option_env!("CARGO_BIN_EXE_armcheck").expect("the armcheck binary (feature cli)")
+}
+
+/// Runs armcheck with `args` in the repository's folder.
+pub fn armcheck(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(binary())
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+/// Runs armcheck with `args` (stdin empty); fails the test if the run takes
+/// longer than `limit` (a blocked read or an unbounded one).
+pub fn armcheck_within(args: &[&str], limit: std::time::Duration) -> std::process::Output {
+    use std::process::Stdio;
+    let start = std::time::Instant::now();
+    let mut child = std::process::Command::new(binary())
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Drained as it runs, so a chatty child never blocks on a full pipe.
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let stdout = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut out, &mut v).map(|_| v)
+    });
+    let stderr = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut err, &mut v).map(|_| v)
+    });
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?} still running after {limit:?}: it blocks or reads without bound");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    std::process::Output {
+        status,
+        stdout: stdout.join().unwrap().unwrap(),
+        stderr: stderr.join().unwrap().unwrap(),
+    }
+}
+
+/// A run's standard output, then its standard error.
+pub fn text(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr)
+}
+
+/// The names in `dir`, sorted.
+pub fn names(dir: &std::path::Path) -> Vec<String> {
+    let mut n: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    n.sort();
+    n
+}
+
+/// A FIFO `name` made in `dir`.
+pub fn fifo(dir: &std::path::Path, name: &str) -> PathBuf {
+    let path = dir.join(name);
+    let made = std::process::Command::new("mkfifo")
+        .arg(&path)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    path
+}
+
+/// `dir/arm.urdf`: one link, a 1 m cube of water by its inertial (1000 kg,
+/// 166.67 kg·m²), whose collision is the mesh `filename` at `scale`.
+pub fn urdf_with_mesh(dir: &std::path::Path, filename: &str, scale: &str) -> PathBuf {
+    let path = dir.join("arm.urdf");
+    std::fs::write(
+        &path,
+        format!(
+            r#"<robot name="m">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><mass value="1000"/><inertia ixx="166.67" iyy="166.67" izz="166.67" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="{filename}" scale="{scale}"/></geometry></collision>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"#
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// `lint URDF --json` with `extra` options: the run must end normally
+/// (exit 0 or 4, no panic) within 60 s; returns the report.
+pub fn lint_json(urdf: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["lint", urdf.to_str().unwrap(), "--json"];
+    args.extend_from_slice(extra);
+    let out = armcheck_within(&args, std::time::Duration::from_secs(60));
+    let all = text(&out);
+    assert!(matches!(out.status.code(), Some(0 | 4)), "{all}");
+    assert!(!all.contains("panicked"), "{all}");
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {all}"))
+}
+
+/// The finding `code` of a lint report (the test fails without one).
+pub fn finding<'a>(report: &'a serde_json::Value, code: &str) -> &'a serde_json::Value {
+    report["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["code"] == code)
+        .unwrap_or_else(|| panic!("no {code} in {report:#}"))
+}

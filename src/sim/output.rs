@@ -39,7 +39,7 @@ fn parent_of(path: &Path) -> &Path {
 /// Writes what `fill` writes to `path`: into a temporary file beside it,
 /// persisted onto `path` only when `fill` and the flush succeed. The
 /// temporary file is removed on any failure, and on SIGINT, SIGTERM or
-/// SIGHUP while it is being written (see [`remove_unfinished_on_signals`]).
+/// SIGHUP while it is being written (a thread of signal-hook removes it before the process ends).
 pub fn write_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,

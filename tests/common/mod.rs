@@ -153,7 +153,12 @@ pub fn in_scratch_dir() {
 
 /// The armcheck binary cargo built for these tests.
 fn binary() -> &'static str {
-    option_env!("CARGO_BIN_EXE_armcheck").expect("the armcheck binary (feature cli)")
+    // Not `env!`: the test binaries that never run armcheck still build
+    // without the binary's feature.
+    match option_env!("CARGO_BIN_EXE_armcheck") {
+        Some(path) => path,
+        None => panic!("these tests run the armcheck binary: build with feature cli"),
+    }
 }
 
 /// Runs armcheck with `args` in the repository's folder.

@@ -54,7 +54,7 @@
 //!
 //! | layer | module | holds |
 //! |---|---|---|
-//! | base | [`input`], [`number`], [`verdict`], [`rng`] | the one bounded reader of every file read; number formatting; the verdict words; the seeded generator |
+//! | base | [`input`], [`number`], [`quote`], [`verdict`], [`rng`] | the one bounded reader of every file read (regular files only, never blocking); how numbers and quoted user text print; the verdict words; the seeded generator |
 //! | spatial | [`spatial`] | 6D algebra (Featherstone's convention); depends on nothing else of the crate |
 //! | model | [`model`] | URDF → [`ArmModel`]: validated, SI, immutable |
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
@@ -105,6 +105,8 @@ pub mod input;
 pub mod number;
 
 pub mod verdict;
+
+pub mod quote;
 
 pub mod spatial;
 

@@ -47,6 +47,9 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
         ..TermOptions::default()
     };
     let registry = args.mujoco.compiler.models()?;
+    if let Some(dir) = &args.figures {
+        armcheck::sim::output::create_folder(dir)?;
+    }
     let model = args.arm.load()?;
     let report = crosscheck::crosscheck(&model, &registry, &options)?;
     if let Some(dir) = &args.figures {

@@ -76,7 +76,7 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
             let (pi, friction) = &found.consistent_parameters;
             let (written, n) = write_urdf(&doc, &arm, pi, friction)?;
             notes = n;
-            write_atomically(path, &written)?;
+            armcheck::sim::output::write_atomic(path, written.as_bytes())?;
             Some(path.display().to_string())
         }
         None => None,
@@ -93,22 +93,6 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
         say(&table(&found, &log.report, written.as_deref(), &notes))?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Writes `text` to `path` through a temporary file in the same folder, so no partial file is left.
-fn write_atomically(path: &std::path::Path, text: &str) -> Result<(), Failure> {
-    use std::io::Write;
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let mut file = tempfile::NamedTempFile::new_in(dir)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    file.write_all(text.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    file.persist(path)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(())
 }
 
 fn table(

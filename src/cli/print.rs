@@ -61,7 +61,13 @@ pub(crate) fn fmt_vec(v: &[f64]) -> String {
 /// Whether `e` is about the output (`--out`, standard output) rather than
 /// the arm: such an error names its own file, not the URDF.
 fn about_output(e: &Failure) -> bool {
-    e.is::<ClosedPipe>() || e.is::<OutputError>() || e.to_string().starts_with(OUTPUT_FAILED)
+    e.is::<ClosedPipe>()
+        || e.is::<OutputError>()
+        || matches!(
+            e.downcast_ref::<armcheck::sim::plot::PlotError>(),
+            Some(armcheck::sim::plot::PlotError::Write { .. })
+        )
+        || e.to_string().starts_with(OUTPUT_FAILED)
 }
 
 /// `e` of a command that read `urdf`, prefixed with the file unless it

@@ -122,7 +122,7 @@ fn ill_conditioned(
     let by_mass = |a: &&crate::model::Body, b: &&crate::model::Body| {
         a.inertial.mass.total_cmp(&b.inertial.mass)
     };
-    let moving = || arm.bodies.iter().skip(1);
+    let moving = || arm.bodies().iter().skip(1);
     let named = |b: Option<&crate::model::Body>| {
         b.map_or((String::new(), f64::NAN), |b| {
             (b.name.clone(), b.inertial.mass)

@@ -37,7 +37,7 @@ fn the_consistent_fit_explains_the_panda_log_three_times_better_than_the_urdf() 
     .unwrap();
     let r = &found.validation.residual_rms;
     eprintln!(
-        "samples {} (fit {}), rank {}, gap {:?}, condition {:.3e}, {:.3} s, LM {:?}",
+        "samples {} (fit {}), rank {}, gap {:?}, condition {:.3e}, {:.3} s, solve {:?}",
         found.samples,
         found.fit_samples,
         found.rank,

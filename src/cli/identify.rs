@@ -149,7 +149,7 @@ fn table(
         }
     }
     s += &format!(
-        "\nconsistent fit (log-Cholesky, Levenberg–Marquardt, prior {}): {} iterations, {}\n",
+        "\nconsistent fit (barrier method, geometric prior {}): {} Newton steps, {}\n",
         found.consistent_fit.prior,
         found.consistent_fit.iterations,
         if found.consistent_fit.converged {

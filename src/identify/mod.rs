@@ -24,14 +24,21 @@
 //!    the weighted covariance (white, independent noise assumed: filtered,
 //!    oversampled logs have correlated noise, so these are lower bounds), and
 //!    the condition number of the base regressor.
-//! 5. Physically consistent parameters ([`consistent`]): the ten parameters
-//!    of every body in the log-Cholesky form, fitted by Levenberg–Marquardt to
-//!    the weighted data plus `prior` times the squared relative departure from
-//!    the URDF's parameters (mass by the URDF mass m, first moments by m ρ,
-//!    inertias by m ρ², ρ the URDF body's radius of gyration about its frame
-//!    origin). The data term is in units of the noise variance, so `prior = 1`
-//!    weighs a 100 % change of a standard parameter like one standard
-//!    deviation of the fit; the prior alone decides what the log does not see.
+//! 5. Physically consistent parameters ([`consistent`]): every body's
+//!    pseudo-inertia kept positive definite by a barrier (interior-point)
+//!    Newton method over π ([`consistent::ConsistentFit`]), minimising the
+//!    weighted data plus `prior`/2 times the squared geometric distance of each
+//!    body to the URDF's ([`consistent::GeometricPrior`]: the log-Cholesky
+//!    distance of the pseudo-inertias, infinite at the boundary of
+//!    consistency, as in Lee & Park's geometric identification). The data
+//!    term is in units of the noise variance, so `prior = 1` weighs a body
+//!    scaled by e (mass and inertia × 2.7) like one standard deviation of the
+//!    fit: the data decide what they see, the prior what they do not (such as
+//!    link 1's mass on an arm whose first axis is vertical), and no body is
+//!    driven to zero mass. The start is the least squares with a quadratic prior
+//!    (mass by the URDF mass m, first moments by m ρ, inertias by m ρ², ρ the
+//!    URDF body's radius of gyration about its frame origin), moved inside
+//!    the cone where it is not consistent.
 //! 6. Validation on the samples from `validate_from` on, which no fit used.
 //!
 //! # Example
@@ -63,16 +70,19 @@ use thiserror::Error;
 use crate::dynamics::RandomState;
 use crate::dynamics::recursive::{Chain, Workspace, rnea};
 use crate::model::ArmModel;
-use crate::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES, PREFERENCE, pivoted_qr};
+use crate::symbolic::base::{
+    DEFAULT_SEED, DEFAULT_STATES, greedy_columns, pivoted_qr, preference_order,
+};
 use crate::symbolic::regressor::STANDARD;
 
 pub mod consistent;
+pub mod excite;
 pub mod qr;
 pub mod regressor;
 pub mod urdf;
 
 use consistent::{
-    Residual, is_consistent, levenberg_marquardt, nearest_consistent, parameters_of_theta, theta_of,
+    ConsistentFit, GeometricPrior, is_consistent, nearest_consistent, parameters_of_theta, theta_of,
 };
 use regressor::{
     FRICTION_PER_JOINT, PER_BODY, Regressor, friction_columns, smooth_sign, standard_vector,
@@ -87,8 +97,8 @@ pub const DEFAULT_FRICTION_WIDTH: f64 = 0.02;
 pub const DEFAULT_PRIOR: f64 = 1.0;
 /// Default start of the validation part of the log (share of the samples).
 pub const DEFAULT_VALIDATE_FROM: f64 = 0.6;
-/// Levenberg–Marquardt iterations allowed for the consistent fit.
-pub const MAX_ITERATIONS: usize = 1000;
+/// Newton steps allowed for the consistent fit (per start; see [`consistent::ConsistentFit`]).
+pub const MAX_ITERATIONS: usize = 300;
 /// The least noise standard deviation assumed, relative to a joint's torque
 /// RMS: no torque log is good to better than a millionth (a 16-bit sensor
 /// resolves 1.5e-5 of its range). It keeps the weights of an exact
@@ -263,7 +273,7 @@ pub struct Validation {
     pub torque_rms: Vec<f64>,
 }
 
-/// How the Levenberg–Marquardt solve of the consistent fit ended.
+/// How the barrier-method solve of the consistent fit ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConsistentSolve {
     /// The prior weight.
@@ -422,6 +432,14 @@ struct SampleRows {
 }
 
 impl SampleRows {
+    fn new(model: &ArmModel) -> Self {
+        let n = model.dof();
+        SampleRows {
+            regressor: Regressor::new(model),
+            y: DMatrix::zeros(n, PER_BODY * n),
+        }
+    }
+
     fn fill(
         &mut self,
         layout: &Layout,
@@ -499,10 +517,7 @@ pub fn identify(
         .iter()
         .map(|c| DMatrix::zeros(CHUNK, c.len() + 1))
         .collect();
-    let mut rows = SampleRows {
-        regressor: Regressor::new(model),
-        y: DMatrix::zeros(n, PER_BODY * n),
-    };
+    let mut rows = SampleRows::new(model);
     let mut sample_rows = DMatrix::zeros(n, p + 1);
     let mut start = 0;
     while start < split {
@@ -667,48 +682,51 @@ pub fn identify(
         let (ax, b) = (s.columns(0, p).clone_owned(), s.column(p).clone_owned());
         lstsq(ax, &b)
     };
-    let problem = ConsistentProblem {
-        data_a,
-        data_b,
-        layout: &layout,
-        pi0: &pi0,
-        scales: &scales,
-        prior,
+    // The URDF's bodies, each positive definite (a body that is not: its nearest that is).
+    let s_len = layout.standard();
+    let mut urdf_start = DVector::zeros(p);
+    let mut priors = Vec::with_capacity(n);
+    for k in 0..n {
+        let body = &pi0[PER_BODY * k..PER_BODY * (k + 1)];
+        let t = theta_of(body)
+            .or_else(|| theta_of(&nearest_consistent(body)))
+            .unwrap_or([0.0; PER_BODY]);
+        urdf_start
+            .rows_mut(PER_BODY * k, PER_BODY)
+            .copy_from_slice(&parameters_of_theta(&t).0);
+        priors.push(GeometricPrior::new(&t));
+    }
+    let fit = ConsistentFit {
+        a: &data_a,
+        b: &data_b,
+        priors: &priors,
+        weight: prior,
     };
-    let mut x0 = DVector::zeros(p);
+    // The start: the regularised least squares where it is positive definite, else its nearest body that is.
+    let mut x0 = regularised.clone();
     let mut started_consistent = true;
     for k in 0..n {
         let body = &regularised.as_slice()[PER_BODY * k..PER_BODY * (k + 1)];
-        let theta = match theta_of(body).filter(|_| is_consistent(body)) {
-            Some(t) => t,
-            None => {
-                started_consistent = false;
-                theta_of(&nearest_consistent(body))
-                    .or_else(|| theta_of(&pi0[PER_BODY * k..PER_BODY * (k + 1)]))
-                    .unwrap_or([0.0; PER_BODY])
-            }
-        };
-        x0.rows_mut(PER_BODY * k, PER_BODY).copy_from_slice(&theta);
-    }
-    for i in layout.standard()..p {
-        x0[i] = regularised[i];
-    }
-    let mut solved = levenberg_marquardt(&problem, x0.clone(), MAX_ITERATIONS);
-    if !solved.converged {
-        // The problem is convex in π (a quadratic over the PSD cone), not in θ:
-        // a second start at the URDF (friction from the fit), the better end kept.
-        let mut x1 = x0;
-        for k in 0..n {
-            if let Some(t) = theta_of(&nearest_consistent(&pi0[PER_BODY * k..PER_BODY * (k + 1)])) {
-                x1.rows_mut(PER_BODY * k, PER_BODY).copy_from_slice(&t);
-            }
+        if theta_of(body).is_none() || !is_consistent(body) {
+            started_consistent = false;
+            let urdf = &urdf_start.as_slice()[PER_BODY * k..PER_BODY * (k + 1)];
+            let start = inside_toward(urdf, body);
+            x0.rows_mut(PER_BODY * k, PER_BODY).copy_from_slice(&start);
         }
-        let other = levenberg_marquardt(&problem, x1, MAX_ITERATIONS);
+    }
+    let mut solved = fit.solve(x0.clone(), MAX_ITERATIONS);
+    if !solved.converged {
+        // A second start at the URDF (friction from the fit), the better end kept.
+        let mut x1 = x0;
+        x1.rows_mut(0, s_len).copy_from(&urdf_start.rows(0, s_len));
+        let other = fit.solve(x1, MAX_ITERATIONS);
         if other.cost < solved.cost {
             solved = other;
         }
     }
-    let (pi_c, friction_c) = problem.parameters(&solved.x);
+    let pi_c = solved.x.as_slice()[..s_len].to_vec();
+    let mut friction_c = vec![0.0; FRICTION_PER_JOINT * n];
+    friction_c[..p - s_len].copy_from_slice(&solved.x.as_slice()[s_len..]);
     let links = (0..n)
         .map(|k| {
             let body = &pi_c[PER_BODY * k..PER_BODY * (k + 1)];
@@ -821,8 +839,7 @@ fn reference_base(model: &ArmModel) -> Reference {
     let (_, diagonal) = pivoted_qr(a.clone());
     let threshold =
         rows.max(a.ncols()) as f64 * f64::EPSILON * diagonal.first().copied().unwrap_or(0.0);
-    let order = (0..n).flat_map(|b| PREFERENCE.iter().map(move |j| PER_BODY * b + j));
-    let (mut kept, _) = greedy(&a, threshold, order);
+    let (mut kept, _) = greedy_columns(&a, threshold, preference_order(n));
     kept.sort_unstable();
     let dropped: Vec<usize> = (0..a.ncols()).filter(|c| !kept.contains(c)).collect();
     let ab = a.select_columns(&kept);
@@ -863,35 +880,6 @@ fn reference_base(model: &ArmModel) -> Reference {
     Reference { kept, names, exprs }
 }
 
-/// Columns of `a` taken in `order`, kept when their part outside the span of
-/// those kept before is above `threshold`; the kept and the rest, in order.
-fn greedy(
-    a: &DMatrix<f64>,
-    threshold: f64,
-    order: impl Iterator<Item = usize>,
-) -> (Vec<usize>, Vec<usize>) {
-    let mut basis: Vec<DVector<f64>> = Vec::new();
-    let (mut kept, mut rest) = (Vec::new(), Vec::new());
-    for c in order {
-        let mut v: DVector<f64> = a.column(c).into();
-        // Gram–Schmidt twice: one pass loses orthogonality to rounding.
-        for _ in 0..2 {
-            for b in &basis {
-                let d = b.dot(&v);
-                v.axpy(-d, b, 1.0);
-            }
-        }
-        let r = v.norm();
-        if r > threshold {
-            basis.push(v / r);
-            kept.push(c);
-        } else {
-            rest.push(c);
-        }
-    }
-    (kept, rest)
-}
-
 /// Kept columns, their names, their combinations.
 type BaseChoice = (Vec<usize>, Vec<String>, Vec<String>);
 
@@ -914,7 +902,7 @@ fn choose_base(
     let mut candidates = reference.kept.clone();
     candidates.extend(layout.standard()..layout.unknowns());
     let needed = candidates.len();
-    let (_, missing) = greedy(a, threshold, candidates.iter().copied());
+    let (_, missing) = greedy_columns(a, threshold, candidates.iter().copied());
     if !missing.is_empty() {
         let mut names = Vec::new();
         let mut joints = Vec::new();
@@ -964,66 +952,23 @@ fn prior_scales(model: &ArmModel, pi0: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The consistent fit's least-squares problem over (θ per body, friction).
-struct ConsistentProblem<'a> {
-    /// The identifiable part of the weighted data: ‖data_a x − data_b‖² is the weighted residual up to a constant.
-    data_a: DMatrix<f64>,
-    data_b: DVector<f64>,
-    layout: &'a Layout,
-    pi0: &'a [f64],
-    scales: &'a [f64],
-    prior: f64,
-}
-
-impl ConsistentProblem<'_> {
-    fn parameters(&self, x: &DVector<f64>) -> (Vec<f64>, Vec<f64>) {
-        let n = self.layout.n;
-        let mut pi = Vec::with_capacity(PER_BODY * n);
-        for k in 0..n {
-            let (p, _) = parameters_of_theta(&x.as_slice()[PER_BODY * k..PER_BODY * (k + 1)]);
-            pi.extend_from_slice(&p);
+/// The body on the segment from `inside` (positive definite) toward `outside`,
+/// nine tenths of the way to where the segment leaves the cone of positive
+/// definite pseudo-inertias (found by bisection to 2⁻³⁰ of the segment).
+fn inside_toward(inside: &[f64], outside: &[f64]) -> [f64; PER_BODY] {
+    let at = |t: f64| -> [f64; PER_BODY] {
+        std::array::from_fn(|i| inside[i] + t * (outside[i] - inside[i]))
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..30 {
+        let mid = 0.5 * (lo + hi);
+        if theta_of(&at(mid)).is_some() {
+            lo = mid;
+        } else {
+            hi = mid;
         }
-        let mut friction = vec![0.0; FRICTION_PER_JOINT * n];
-        let s = self.layout.standard();
-        friction[..self.layout.unknowns() - s].copy_from_slice(&x.as_slice()[s..]);
-        (pi, friction)
     }
-}
-
-impl Residual for ConsistentProblem<'_> {
-    fn evaluate(&self, x: &DVector<f64>) -> (DVector<f64>, DMatrix<f64>) {
-        let (s, p) = (self.layout.standard(), self.layout.unknowns());
-        let mut value = DVector::zeros(p);
-        let mut dvalue = DMatrix::zeros(p, p);
-        for k in 0..self.layout.n {
-            let (pk, jac) = parameters_of_theta(&x.as_slice()[PER_BODY * k..PER_BODY * (k + 1)]);
-            for i in 0..PER_BODY {
-                value[PER_BODY * k + i] = pk[i];
-                for j in 0..PER_BODY {
-                    dvalue[(PER_BODY * k + i, PER_BODY * k + j)] = jac[i][j];
-                }
-            }
-        }
-        for i in s..p {
-            value[i] = x[i];
-            dvalue[(i, i)] = 1.0;
-        }
-        let k = self.data_a.nrows();
-        let data = &self.data_a * &value - &self.data_b;
-        let data_jac = &self.data_a * &dvalue;
-        let mut r = DVector::zeros(k + s);
-        let mut jac = DMatrix::zeros(k + s, p);
-        r.rows_mut(0, k).copy_from(&data);
-        jac.view_mut((0, 0), (k, p)).copy_from(&data_jac);
-        let w = self.prior.sqrt();
-        for i in 0..s {
-            r[k + i] = w * (value[i] - self.pi0[i]) / self.scales[i];
-            for j in 0..s {
-                jac[(k + i, j)] = w * dvalue[(i, j)] / self.scales[i];
-            }
-        }
-        (r, jac)
-    }
+    at(0.9 * lo)
 }
 
 /// Residual RMS per joint of the URDF, the least-squares and the consistent fits on the samples from `split` on.
@@ -1041,10 +986,7 @@ fn validate(
 ) -> Validation {
     let (n, p) = (layout.n, layout.unknowns());
     let samples = data[0].nrows() - split;
-    let mut rows = SampleRows {
-        regressor: Regressor::new(model),
-        y: DMatrix::zeros(n, PER_BODY * n),
-    };
+    let mut rows = SampleRows::new(model);
     let mut sample_rows = DMatrix::zeros(n, p + 1);
     let pi0 = standard_vector(model);
     let width = if options.friction {

@@ -217,32 +217,39 @@ pub(crate) fn pivoted_qr(mut a: DMatrix<f64>) -> (Vec<usize>, Vec<f64>) {
     (order, diagonal)
 }
 
-/// The columns kept greedily in order of preference: those whose part
-/// outside the span of the columns kept before is above `threshold`.
-fn greedy_columns(a: &DMatrix<f64>, threshold: f64) -> Vec<usize> {
-    let bodies = a.ncols() / 10;
+/// Columns of `a` taken in `order`, kept when their part outside the span of
+/// those kept before is above `threshold`: the kept and the rest, each in `order`.
+/// [`base_parameters`] and [`crate::identify`] choose base columns with it.
+pub(crate) fn greedy_columns(
+    a: &DMatrix<f64>,
+    threshold: f64,
+    order: impl Iterator<Item = usize>,
+) -> (Vec<usize>, Vec<usize>) {
     let mut basis: Vec<DVector<f64>> = Vec::new();
-    let mut kept = Vec::new();
-    for body in 0..bodies {
-        for j in PREFERENCE {
-            let c = 10 * body + j;
-            let mut v: DVector<f64> = a.column(c).into();
-            // Gram–Schmidt twice: one pass loses orthogonality to rounding.
-            for _ in 0..2 {
-                for b in &basis {
-                    let d = b.dot(&v);
-                    v.axpy(-d, b, 1.0);
-                }
-            }
-            let r = v.norm();
-            if r > threshold {
-                basis.push(v / r);
-                kept.push(c);
+    let (mut kept, mut rest) = (Vec::new(), Vec::new());
+    for c in order {
+        let mut v: DVector<f64> = a.column(c).into();
+        // Gram–Schmidt twice: one pass loses orthogonality to rounding.
+        for _ in 0..2 {
+            for b in &basis {
+                let d = b.dot(&v);
+                v.axpy(-d, b, 1.0);
             }
         }
+        let r = v.norm();
+        if r > threshold {
+            basis.push(v / r);
+            kept.push(c);
+        } else {
+            rest.push(c);
+        }
     }
-    kept.sort_unstable();
-    kept
+    (kept, rest)
+}
+
+/// The order of preference over `bodies` bodies: body by body, [`PREFERENCE`] within each.
+pub(crate) fn preference_order(bodies: usize) -> impl Iterator<Item = usize> {
+    (0..bodies).flat_map(|b| PREFERENCE.iter().map(move |j| 10 * b + j))
 }
 
 fn height(r: Rational) -> u128 {
@@ -480,7 +487,8 @@ pub fn base_parameters(
         _ => None,
     };
     let mut note = None;
-    let mut kept = greedy_columns(&a, threshold);
+    let (mut kept, _) = greedy_columns(&a, threshold, preference_order(a.ncols() / 10));
+    kept.sort_unstable();
     if kept.len() != count {
         note = Some(format!(
             "the preferred order gave {} independent columns, not {count}: the pivot order's are kept",

@@ -375,6 +375,8 @@ enum Command {
     LogCheck(cli::log_check::LogCheckArgs),
     /// The inertial parameters and friction a measured torque log supports: base parameters, a physically consistent fit, validation.
     Identify(cli::identify::IdentifyArgs),
+    /// A periodic exciting trajectory for identification within the URDF's limits: a CSV of t, q, q̇, q̈.
+    Excite(cli::excite::ExciteArgs),
 }
 
 /// A finite number greater than zero (an option such as `--dt`).
@@ -1156,6 +1158,7 @@ fn urdf_of(command: &Command) -> Option<&Path> {
         Command::Derive(args) => Some(&args.arm.urdf),
         // Its errors name the file they are about: the URDF or the log.
         Command::LogCheck(_) | Command::Identify(_) => None,
+        Command::Excite(args) => Some(&args.arm.urdf),
     }
 }
 
@@ -1276,6 +1279,7 @@ fn run_command(cli: &Cli) -> Result<ExitCode, Failure> {
         Command::Derive(args) => done(cli::derive::run(args)),
         Command::LogCheck(args) => done(cli::log_check::run(args)),
         Command::Identify(args) => done(cli::identify::run(args)),
+        Command::Excite(args) => done(cli::excite::run(args)),
     }
 }
 
@@ -1292,6 +1296,7 @@ fn wants_json(cli: &Cli) -> bool {
         Command::Derive(args) => args.out.json,
         Command::LogCheck(args) => args.out.json,
         Command::Identify(args) => args.out.json,
+        Command::Excite(args) => args.out.json,
         Command::Reproduce { json, .. } => *json,
         Command::Completions { .. } => false,
         Command::Lint(args) => args.json,

@@ -86,7 +86,7 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<(), Failure> {
 }
 
 /// Writes `text` to `path` through a temporary file in the same folder, so no partial file is left.
-fn write_atomically(path: &std::path::Path, text: &str) -> Result<(), Failure> {
+pub(crate) fn write_atomically(path: &std::path::Path, text: &str) -> Result<(), Failure> {
     use std::io::Write;
     let dir = path
         .parent()

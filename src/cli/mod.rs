@@ -2,6 +2,7 @@
 
 pub mod derive;
 pub mod diff;
+pub mod excite;
 pub mod identify;
 pub mod lint;
 pub mod log;

@@ -1,0 +1,97 @@
+//! `armcheck excite`: a periodic exciting trajectory for identification,
+//! written as a CSV of t, q, q̇, q̈; the numbers are [`armcheck::identify::excite`].
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use armcheck::identify::excite::{
+    DEFAULT_HARMONICS, DEFAULT_ITERATIONS, DEFAULT_MARGIN, DEFAULT_PERIOD, DEFAULT_SAMPLES,
+    ExciteOptions, excite,
+};
+
+use crate::{Arm, Failure, Output};
+
+/// Arguments of `excite`.
+#[derive(Args)]
+pub(crate) struct ExciteArgs {
+    #[command(flatten)]
+    pub(crate) arm: Arm,
+    /// Harmonics of the Fourier series per joint (2 to 50).
+    #[arg(long, default_value_t = DEFAULT_HARMONICS)]
+    harmonics: usize,
+    /// Period (s).
+    #[arg(long, default_value_t = DEFAULT_PERIOD, value_parser = crate::positive)]
+    period: f64,
+    /// Acceleration limits (rad/s²): one per joint, or one for all (default: none).
+    #[arg(long, value_name = "A[,A…]", allow_hyphen_values = true, value_parser = crate::parse_list)]
+    acc_limit: Option<Vec<f64>>,
+    /// Share of every limit kept free, in [0, 1).
+    #[arg(long, default_value_t = DEFAULT_MARGIN, allow_hyphen_values = true)]
+    margin: f64,
+    /// Steps of the evolution strategy.
+    #[arg(long, default_value_t = DEFAULT_ITERATIONS)]
+    iterations: usize,
+    /// Instants per period at which the regressor is stacked.
+    #[arg(long, default_value_t = DEFAULT_SAMPLES)]
+    samples: usize,
+    /// Seed of the random shapes.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Sampling step of the CSV (s).
+    #[arg(long, default_value_t = 0.001, value_parser = crate::positive)]
+    dt: f64,
+    /// Write the trajectory (t, q1…, qd1…, qdd1…) here.
+    #[arg(short = 'o', long = "csv", value_name = "OUT.csv")]
+    csv: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) out: Output,
+}
+
+/// Runs `excite`.
+pub(crate) fn run(args: &ExciteArgs) -> Result<(), Failure> {
+    let arm = args.arm.load()?;
+    let options = ExciteOptions {
+        harmonics: args.harmonics,
+        period: args.period,
+        acceleration: args.acc_limit.clone().unwrap_or_default(),
+        margin: args.margin,
+        iterations: args.iterations,
+        samples: args.samples,
+        seed: args.seed,
+        ..ExciteOptions::default()
+    };
+    let e = excite(&arm, &options)?;
+    if let Some(path) = &args.csv {
+        crate::cli::identify::write_atomically(path, &e.csv(args.dt, 1))?;
+    }
+    if args.out.json {
+        return crate::say(&(serde_json::to_string_pretty(&e)? + "\n"));
+    }
+    let mut s = format!(
+        "{} harmonics, period {} s: condition number {:.4e} (random trajectories of the same limits: median {:.4e}, {:.1}× higher)\n",
+        e.harmonics,
+        e.period,
+        e.condition_number,
+        e.random_condition_number,
+        e.random_condition_number / e.condition_number
+    );
+    for j in &e.joints {
+        s += &format!(
+            "{:<16} q [{:>8.4}, {:>8.4}] of [{:>8.4}, {:>8.4}]  |qd| {:>7.4} of {:>7.4}  |qdd| {:>8.4}  bound by {}\n",
+            j.name,
+            j.reached[0],
+            j.reached[1],
+            j.limits[0],
+            j.limits[1],
+            j.reached[2],
+            j.limits[2],
+            j.reached[3],
+            j.bound_by
+        );
+    }
+    if let Some(path) = &args.csv {
+        s += &format!("wrote {}\n", path.display());
+    }
+    crate::say(&s)
+}

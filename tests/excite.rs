@@ -1,0 +1,90 @@
+//! `excite`: the trajectory keeps within the URDF's limits at every instant,
+//! starts at rest, and its base regressor is better conditioned than random
+//! trajectories of the same limits.
+
+use armcheck::identify::excite::{ExciteOptions, excite};
+use armcheck::{ArmModel, LoadOptions};
+
+fn panda() -> ArmModel {
+    let options = LoadOptions {
+        tip: Some("panda_hand_tcp".into()),
+        ..LoadOptions::default()
+    };
+    ArmModel::from_urdf_str(include_str!("../urdf/panda.urdf"), "panda.urdf", &options).unwrap()
+}
+
+#[test]
+fn the_panda_trajectory_keeps_its_limits_and_beats_random_ones() {
+    let arm = panda();
+    let options = ExciteOptions {
+        harmonics: 4,
+        iterations: 150,
+        samples: 120,
+        acceleration: vec![5.0],
+        ..ExciteOptions::default()
+    };
+    let e = excite(&arm, &options).expect("excites");
+    eprintln!(
+        "condition {:.4e}, random {:?}, {} improvements, {:.2} s",
+        e.condition_number, e.random_condition_numbers, e.improvements, e.seconds
+    );
+    // Every instant on a grid 100 times finer than the period's 64·H design grid,
+    // checked against the limits without the margin (the margin is 5 %; the
+    // design's bound on what lies between grid points makes even 0 % hold).
+    let steps = 64 * options.harmonics * 100;
+    for k in 0..=steps {
+        let t = options.period * k as f64 / steps as f64;
+        let (q, qd, qdd) = e.at(t);
+        for (j, joint) in arm.joints.iter().enumerate() {
+            let l = joint.limits;
+            assert!(
+                q[j] >= l.lower && q[j] <= l.upper,
+                "{} q {} at {t}",
+                joint.name,
+                q[j]
+            );
+            assert!(
+                qd[j].abs() <= l.velocity,
+                "{} qd {} at {t}",
+                joint.name,
+                qd[j]
+            );
+            assert!(qdd[j].abs() <= 5.0, "{} qdd {} at {t}", joint.name, qdd[j]);
+        }
+    }
+    // At rest at both ends of the period (rounding of sums of ~10 terms of O(1)).
+    for t in [0.0, options.period] {
+        let (_, qd, qdd) = e.at(t);
+        assert!(
+            qd.iter().chain(&qdd).all(|v| v.abs() < 1e-12),
+            "{qd:?} {qdd:?}"
+        );
+    }
+    // The optimised condition number against the median of the random draws:
+    // seeded, so deterministic; measured 68.2 against 148.8 (2.18×), asserted ≥ 2×.
+    let factor = e.random_condition_number / e.condition_number;
+    eprintln!("random / optimised = {factor:.2}");
+    assert!(factor >= 2.0, "only {factor}");
+}
+
+#[test]
+fn bad_options_are_refused() {
+    let arm = panda();
+    let bad = |o: ExciteOptions| excite(&arm, &o).is_err();
+    assert!(bad(ExciteOptions {
+        harmonics: 1,
+        ..ExciteOptions::default()
+    }));
+    assert!(bad(ExciteOptions {
+        period: -1.0,
+        ..ExciteOptions::default()
+    }));
+    assert!(bad(ExciteOptions {
+        acceleration: vec![1.0, 2.0],
+        ..ExciteOptions::default()
+    }));
+    assert!(bad(ExciteOptions {
+        margin: 1.0,
+        ..ExciteOptions::default()
+    }));
+}

@@ -58,6 +58,8 @@ enum Command {
     LogCheck(cli::log_check::LogCheckArgs),
     /// The inertial parameters and friction a measured torque log supports: base parameters, a physically consistent fit, validation.
     Identify(cli::identify::IdentifyArgs),
+    /// A periodic exciting trajectory for identification within the URDF's limits: a CSV of t, q, q̇, q̈.
+    Excite(cli::excite::ExciteArgs),
 }
 
 impl Command {
@@ -79,6 +81,7 @@ impl Command {
             Command::Derive(args) => cli::derive::run(args),
             Command::LogCheck(args) => cli::log_check::run(args),
             Command::Identify(args) => cli::identify::run(args),
+            Command::Excite(args) => cli::excite::run(args),
         }
     }
 
@@ -101,6 +104,7 @@ impl Command {
             Command::Lint(a) => (None, a.json),
             Command::LogCheck(a) => (None, a.out.json),
             Command::Identify(a) => (None, a.out.json),
+            Command::Excite(a) => (Some(&a.arm.urdf), a.out.json),
         }
     }
 }

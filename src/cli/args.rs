@@ -244,7 +244,7 @@ pub(crate) fn sample_stride(s: &str) -> Result<usize, String> {
     }
 }
 
-fn parse_list(s: &str) -> Result<Vec<f64>, String> {
+pub(crate) fn parse_list(s: &str) -> Result<Vec<f64>, String> {
     s.split(',')
         .map(|v| {
             let v = v.trim();

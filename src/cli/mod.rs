@@ -11,6 +11,7 @@ pub mod crosscheck;
 pub mod derive;
 pub mod diff;
 pub mod dynamics;
+pub mod excite;
 pub mod fk;
 pub mod identify;
 pub mod ik;

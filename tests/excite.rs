@@ -2,6 +2,8 @@
 //! starts at rest, and its base regressor is better conditioned than random
 //! trajectories of the same limits.
 
+mod common;
+
 use armcheck::identify::excite::{ExciteOptions, excite};
 use armcheck::{ArmModel, LoadOptions};
 
@@ -87,4 +89,52 @@ fn bad_options_are_refused() {
         margin: 1.0,
         ..ExciteOptions::default()
     }));
+}
+
+/// The command line reads every option and writes the CSV it reports: an
+/// acceleration limit per joint or one for all (`--acc-limit` once panicked
+/// in clap on its list type), and a header of t, q, q̇, q̈ with one row per
+/// `--dt` over the period.
+#[test]
+fn the_command_writes_the_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("excite.csv");
+    for limit in ["5", "5,5,5,5,5,5,5"] {
+        let out = common::armcheck(&[
+            "excite",
+            "urdf/panda.urdf",
+            "--tip",
+            "panda_hand",
+            "--harmonics",
+            "2",
+            "--iterations",
+            "5",
+            "--samples",
+            "40",
+            "--period",
+            "2",
+            "--dt",
+            "0.01",
+            "--acc-limit",
+            limit,
+            "-o",
+            csv.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(header.len(), 1 + 3 * 7);
+        assert_eq!(
+            (header[0], header[1], header[8], header[15]),
+            ("t", "q1", "qd1", "qdd1")
+        );
+        // 2 s at 0.01 s: 200 or 201 rows, as the period's end is included or not.
+        let rows = lines.count();
+        assert!((200..=201).contains(&rows), "{rows} rows");
+    }
 }

@@ -139,6 +139,11 @@ impl Joints {
         model.check_len(what, self.0.len())?;
         Ok(DVector::from_vec(self.0.clone()))
     }
+
+    /// The values as given, however many.
+    pub(crate) fn values(&self) -> &[f64] {
+        &self.0
+    }
 }
 
 /// Joint positions given as such, or solved by IK from a tool position (m);
@@ -244,7 +249,7 @@ pub(crate) fn sample_stride(s: &str) -> Result<usize, String> {
     }
 }
 
-pub(crate) fn parse_list(s: &str) -> Result<Vec<f64>, String> {
+fn parse_list(s: &str) -> Result<Vec<f64>, String> {
     s.split(',')
         .map(|v| {
             let v = v.trim();

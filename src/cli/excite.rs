@@ -12,7 +12,7 @@ use armcheck::identify::excite::{
 };
 
 use super::Failure;
-use super::args::{Arm, Output, parse_list, positive};
+use super::args::{Arm, Joints, Output, parse_joints, positive};
 use super::print::say;
 
 /// Arguments of `excite`.
@@ -27,8 +27,8 @@ pub(crate) struct ExciteArgs {
     #[arg(long, default_value_t = DEFAULT_PERIOD, value_parser = positive)]
     period: f64,
     /// Acceleration limits (rad/s²): one per joint, or one for all (default: none).
-    #[arg(long, value_name = "A[,A…]", allow_hyphen_values = true, value_parser = parse_list)]
-    acc_limit: Option<Vec<f64>>,
+    #[arg(long, value_name = "A[,A…]", allow_hyphen_values = true, value_parser = parse_joints)]
+    acc_limit: Option<Joints>,
     /// Share of every limit kept free, in [0, 1).
     #[arg(long, default_value_t = DEFAULT_MARGIN, allow_hyphen_values = true)]
     margin: f64,
@@ -57,7 +57,10 @@ pub(crate) fn run(args: &ExciteArgs) -> Result<ExitCode, Failure> {
     let options = ExciteOptions {
         harmonics: args.harmonics,
         period: args.period,
-        acceleration: args.acc_limit.clone().unwrap_or_default(),
+        acceleration: args
+            .acc_limit
+            .as_ref()
+            .map_or_else(Vec::new, |a| a.values().to_vec()),
         margin: args.margin,
         iterations: args.iterations,
         samples: args.samples,

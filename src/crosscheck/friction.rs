@@ -45,7 +45,7 @@ use {
 #[cfg(feature = "mujoco")]
 pub fn frictional_joints(model: &ArmModel) -> Vec<(String, f64)> {
     model
-        .joints
+        .joints()
         .iter()
         .filter(|j| j.friction > 0.0)
         .map(|j| (j.name.clone(), j.friction))

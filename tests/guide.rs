@@ -244,11 +244,12 @@ fn generate(runner: &mut Runner, spec: &str, whole: bool) -> Result<Option<Strin
         .filter_map(|s| s.strip_prefix("feature "))
         .map(|f| f.trim().to_string())
         .collect();
-    let built = |f: &str| match f {
-        "mujoco" => cfg!(feature = "mujoco"),
-        "rapier3d-urdf" => cfg!(feature = "rapier3d-urdf"),
-        _ => false,
-    };
+    // The optional features and whether this build has each.
+    const OPTIONAL: [(&str, bool); 2] = [
+        ("mujoco", cfg!(feature = "mujoco")),
+        ("rapier3d-urdf", cfg!(feature = "rapier3d-urdf")),
+    ];
+    let built = |f: &str| OPTIONAL.iter().any(|&(name, on)| name == f && on);
     let extras = cfg!(feature = "mujoco") || cfg!(feature = "rapier3d-urdf");
     if (features.is_empty() && extras) || !features.iter().all(|f| built(f)) {
         return Ok(None);

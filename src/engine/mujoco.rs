@@ -507,8 +507,14 @@ pub fn model_mjcf(
     );
     let bodies = model.bodies();
     let base = &bodies[0];
+    // MuJoCo names its world body "world": a base link of that name (the
+    // xArm7's) gets a suffix no other body has.
+    let mut base_name = base.name.clone();
+    while base_name == "world" || bodies[1..].iter().any(|b| b.name == base_name) {
+        base_name.push('_');
+    }
     // Writing to a String cannot fail.
-    let _ = write!(out, "<body name=\"{}\">", escape(&base.name));
+    let _ = write!(out, "<body name=\"{}\">", escape(&base_name));
     if base.inertial.mass > 0.0 {
         out.push_str(&inertial_element(&base.inertial));
     }

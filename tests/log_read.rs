@@ -331,24 +331,28 @@ fn bad_logs_are_refused_with_where_and_what() {
     }
 }
 
-#[test]
-fn a_gap_splits_the_log_and_a_short_stretch_is_dropped() {
-    let good = synthetic(4.0, true, 1.0);
-    // Shift every row after t = 1.5 s by 0.1 s: a gap past the 20 ms bound.
-    let shifted: String = good
-        .lines()
+/// `csv` with every data row after `after` seconds moved `by` seconds later.
+fn shift_after(csv: &str, after: f64, by: f64) -> String {
+    csv.lines()
         .enumerate()
         .map(|(i, l)| {
             let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
             if i > 0 {
                 let t: f64 = f[0].parse().unwrap();
-                if t > 1.5 {
-                    f[0] = format!("{}", t + 0.1);
+                if t > after {
+                    f[0] = format!("{}", t + by);
                 }
             }
             f.join(",") + "\n"
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn a_gap_splits_the_log_and_a_short_stretch_is_dropped() {
+    let good = synthetic(4.0, true, 1.0);
+    // Shift every row after t = 1.5 s by 0.1 s: a gap past the 20 ms bound.
+    let shifted = shift_after(&good, 1.5, 0.1);
     let log = read(&shifted, &LogOptions::default()).unwrap();
     let r = &log.report;
     assert_eq!(r.gaps.len(), 1);
@@ -362,20 +366,7 @@ fn a_gap_splits_the_log_and_a_short_stretch_is_dropped() {
     let k = log.t.iter().position(|&t| t > 2.0).unwrap();
     assert!((log.q[(k, 0)] - motion(0, log.t[k] - 0.1).0).abs() < 1.25e-6);
     // With the gap after 0.3 s, the first 0.3 s is too short for 2 × 0.3 s of trim.
-    let early: String = shifted
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
-            if i > 0 {
-                let t: f64 = f[0].parse().unwrap();
-                if t > 0.3 {
-                    f[0] = format!("{}", t + 0.5);
-                }
-            }
-            f.join(",") + "\n"
-        })
-        .collect();
+    let early = shift_after(&shifted, 0.3, 0.5);
     let log = read(&early, &LogOptions::default()).unwrap();
     assert_eq!(log.report.dropped_segments.len(), 1);
     assert_eq!(log.report.segments.len(), 2);

@@ -150,6 +150,9 @@ pub mod lint;
 
 pub mod paper;
 
+#[cfg(feature = "plot")]
+pub mod output;
+
 pub use model::{ArmModel, LoadOptions, ModelError};
 
 /// The exit status of a program whose work is `result`: success, or the

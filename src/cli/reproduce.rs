@@ -10,7 +10,8 @@ use nalgebra::DVector;
 
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{self, AuditOptions, Verdict};
-use armcheck::paper::{self, experiment, report};
+use armcheck::output::report;
+use armcheck::paper::{self, experiment};
 use armcheck::scenario::{MoveSetup, limit_violations};
 use armcheck::sim::output::OutputDir;
 

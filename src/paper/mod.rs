@@ -2,7 +2,8 @@
 //! articulated manipulator): its arm and models (from [`crate::paper_arm`],
 //! re-exported here: the arm form and its DH table, the closed-form inverse
 //! kinematics (3)–(12), the closed-form and as-printed dynamics models),
-//! Table IV's experiment and the reproduction report.
+//! Table IV's experiment, the printed checks and the trade-off (their
+//! report is [`crate::output::report`]'s).
 //!
 //! The layers below know nothing of the paper's experiment; this module
 //! builds on them.
@@ -11,8 +12,6 @@
 pub mod experiment;
 #[cfg(feature = "runs")]
 pub mod printed_checks;
-#[cfg(feature = "runs")]
-pub mod report;
 #[cfg(feature = "runs")]
 pub mod tradeoff;
 

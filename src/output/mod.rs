@@ -1,0 +1,5 @@
+//! The output layer: everything the runs and checks below write to files,
+//! on top of every other layer (nothing below imports it).
+
+#[cfg(feature = "runs")]
+pub mod report;

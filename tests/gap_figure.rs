@@ -3,7 +3,7 @@
 
 mod common;
 
-use armcheck::crosscheck::gap_figure::{GAP_FIGURE, GAP_FLOOR, write_gap_figure};
+use armcheck::output::gap_figure::{GAP_FIGURE, GAP_FLOOR, write_gap_figure};
 use armcheck::crosscheck::{self, TermOptions};
 use armcheck::sim::plot::PlotError;
 use armcheck::{ArmModel, LoadOptions};

@@ -53,7 +53,7 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
     let model = args.arm.load()?;
     let report = crosscheck::crosscheck(&model, &registry, &options)?;
     if let Some(dir) = &args.figures {
-        crosscheck::gap_figure::write_gap_figure(dir, &report)?;
+        armcheck::output::gap_figure::write_gap_figure(dir, &report)?;
     }
     emit(&args.out, &report, |r| {
         let (terms, trajectory) = (&r.terms, &r.trajectory);

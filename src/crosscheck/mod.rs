@@ -8,7 +8,6 @@
 
 pub mod convergence;
 pub mod friction;
-pub mod gap_figure;
 
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;

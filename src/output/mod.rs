@@ -3,3 +3,5 @@
 
 #[cfg(feature = "runs")]
 pub mod report;
+#[cfg(feature = "runs")]
+pub mod gap_figure;

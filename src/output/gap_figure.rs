@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::{CrosscheckReport, TrajectoryAgreement};
+use crate::crosscheck::{CrosscheckReport, TrajectoryAgreement};
 use crate::sim::output::{create_folder, write_atomic};
 use crate::sim::plot::{PlotError, title_size};
 

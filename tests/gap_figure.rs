@@ -3,8 +3,8 @@
 
 mod common;
 
-use armcheck::output::gap_figure::{GAP_FIGURE, GAP_FLOOR, write_gap_figure};
 use armcheck::crosscheck::{self, TermOptions};
+use armcheck::output::gap_figure::{GAP_FIGURE, GAP_FLOOR, write_gap_figure};
 use armcheck::sim::plot::PlotError;
 use armcheck::{ArmModel, LoadOptions};
 

@@ -8,10 +8,11 @@ use clap::Args;
 use nalgebra::Vector3;
 
 use armcheck::control::PidGains;
+use armcheck::output::runs::write_runs;
 use armcheck::paper::{self, Branch};
 use armcheck::scenario::{
     ControllerKind, Gains, PlantKind, SimulateReport, WeightRule, choose_step, csv_stride,
-    run_moves, write_runs,
+    run_moves,
 };
 use armcheck::sim::output::OutputDir;
 

@@ -2,6 +2,8 @@
 //! on top of every other layer (nothing below imports it).
 
 #[cfg(feature = "runs")]
+pub mod gap_figure;
+#[cfg(feature = "runs")]
 pub mod report;
 #[cfg(feature = "runs")]
-pub mod gap_figure;
+pub mod runs;

@@ -1,6 +1,6 @@
 //! `armcheck log-check`: how far models of the URDF are from a measured
 //! torque log; the numbers are [`armcheck::log::check`], the figures
-//! [`armcheck::sim::log_figure`].
+//! [`armcheck::output::log_figure`].
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -10,7 +10,7 @@ use clap::Args;
 use armcheck::log::JointLog;
 use armcheck::log::check::{LogCheckReport, ModelCheck, check_log};
 use armcheck::registry;
-use armcheck::sim::log_figure::{Curve, plot_log_joint};
+use armcheck::output::log_figure::{Curve, plot_log_joint};
 use armcheck::sim::output::OutputDir;
 
 use super::Failure;

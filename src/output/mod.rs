@@ -3,6 +3,7 @@
 
 #[cfg(feature = "runs")]
 pub mod gap_figure;
+pub mod log_figure;
 #[cfg(feature = "runs")]
 pub mod report;
 #[cfg(feature = "runs")]

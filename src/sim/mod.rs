@@ -12,8 +12,6 @@ pub mod analytic;
 #[cfg(feature = "runs")]
 pub mod csv;
 pub mod integrator;
-#[cfg(feature = "plot")]
-pub mod log_figure;
 #[cfg(feature = "mujoco")]
 mod mujoco;
 #[cfg(any(feature = "plot", feature = "runs"))]

@@ -89,7 +89,7 @@
 //! | `mujoco` | MuJoCo as a model and a plant | the MuJoCo C library |
 //! | `rapier3d-urdf` | `diff --engine rapier3d-urdf` | rapier3d-urdf |
 //! | `lint` | [`lint`] | parry3d-f64, mesh-loader, tempfile |
-//! | `plot` | SVG figures (`sim::plot`, `sim::scatter`) and atomic output | plotters, tempfile |
+//! | `plot` | SVG figures (`output::plot`, `output::scatter`) and atomic output | plotters, tempfile |
 //! | `parallel` | audit items on all cores | rayon |
 //! | `runs` | [`scenario`], [`crosscheck`], the paper's experiment and report, CSV output | `rapier`, `plot`, `parallel` |
 //! | `cli` (default) | the `armcheck` binary | clap, `runs`, `lint` |

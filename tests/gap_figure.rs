@@ -5,7 +5,7 @@ mod common;
 
 use armcheck::crosscheck::{self, TermOptions};
 use armcheck::output::gap_figure::{GAP_FIGURE, GAP_FLOOR, write_gap_figure};
-use armcheck::sim::plot::PlotError;
+use armcheck::output::plot::PlotError;
 use armcheck::{ArmModel, LoadOptions};
 
 fn planar() -> ArmModel {

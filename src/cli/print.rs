@@ -64,8 +64,8 @@ fn about_output(e: &Failure) -> bool {
     e.is::<ClosedPipe>()
         || e.is::<OutputError>()
         || matches!(
-            e.downcast_ref::<armcheck::sim::plot::PlotError>(),
-            Some(armcheck::sim::plot::PlotError::Write { .. })
+            e.downcast_ref::<armcheck::output::plot::PlotError>(),
+            Some(armcheck::output::plot::PlotError::Write { .. })
         )
         || e.to_string().starts_with(OUTPUT_FAILED)
 }

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 
 use crate::crosscheck::{CrosscheckReport, TrajectoryAgreement};
 use crate::sim::output::{create_folder, write_atomic};
-use crate::sim::plot::{PlotError, title_size};
+use crate::output::plot::{PlotError, title_size};
 
 /// Gaps below this (rad or m) are drawn at it: below the rounding of an
 /// angle of order 1 in f64 (ε ≈ 2.2e-16), so no real gap is hidden.

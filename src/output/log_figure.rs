@@ -3,7 +3,7 @@
 //! τ_model against the joint velocity below (Coulomb friction shows there
 //! as a step at zero velocity, viscous friction as a slope).
 //!
-//! Written like [`crate::sim::plot`]'s figures: rendered in memory, then
+//! Written like [`crate::output::plot`]'s figures: rendered in memory, then
 //! written atomically, so an error never leaves a partial SVG.
 
 use std::ops::Range;
@@ -12,7 +12,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::sim::output::write_atomic;
-use crate::sim::plot::PlotError;
+use crate::output::plot::PlotError;
 
 /// Width and height of the figure (px).
 const SIZE: (u32, u32) = (1000, 800);

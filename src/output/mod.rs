@@ -4,7 +4,9 @@
 #[cfg(feature = "runs")]
 pub mod gap_figure;
 pub mod log_figure;
+pub mod plot;
 #[cfg(feature = "runs")]
 pub mod report;
 #[cfg(feature = "runs")]
 pub mod runs;
+pub mod scatter;

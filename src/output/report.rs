@@ -16,8 +16,8 @@ use crate::paper::printed_checks::{LAW_PRINTED, LAW_USED, PrintedChecks};
 use crate::paper::tradeoff::{LQR_SCALE_RANGE, PID_OMEGA_RANGE, SWEEP_POINTS, Tradeoff};
 use crate::scenario::{MetricsTable, PlantKind, Run};
 use crate::sim::output::{OutputDir, OutputError, write_atomic};
-use crate::sim::plot::{PlotError, Series, plot_response, plot_torques};
-use crate::sim::scatter::{Level, PointSet, plot_points};
+use crate::output::plot::{PlotError, Series, plot_response, plot_torques};
+use crate::output::scatter::{Level, PointSet, plot_points};
 
 /// Why the report could not be written.
 #[derive(Debug, Error)]

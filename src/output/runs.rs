@@ -9,7 +9,7 @@ use crate::model::{ArmModel, JointKind};
 use crate::scenario::{MoveSetup, Run};
 use crate::sim::CsvError;
 use crate::sim::output::{OutputDir, OutputError};
-use crate::sim::plot::{PlotError, Series, plot_joint_response, plot_joint_torques};
+use crate::output::plot::{PlotError, Series, plot_joint_response, plot_joint_torques};
 
 /// Why the files of a move could not be written.
 #[derive(Debug, Error)]

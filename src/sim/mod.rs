@@ -16,14 +16,10 @@ pub mod integrator;
 mod mujoco;
 #[cfg(any(feature = "plot", feature = "runs"))]
 pub mod output;
-#[cfg(feature = "plot")]
-pub mod plot;
 #[cfg(feature = "rapier")]
 mod rapier;
 mod recorder;
 pub mod runner;
-#[cfg(feature = "plot")]
-pub mod scatter;
 mod trajectory;
 
 pub use crate::control::{Controller, State};

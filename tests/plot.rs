@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use armcheck::sim::Trajectory;
 use armcheck::output::plot::{PlotError, Series, plot_response, plot_torques};
+use armcheck::sim::Trajectory;
 use nalgebra::DVector;
 
 const GOAL: [f64; 3] = [0.6, -0.4, 1.2];

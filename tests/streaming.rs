@@ -7,9 +7,8 @@ mod common;
 
 use armcheck::control::LqrWeights;
 use armcheck::metrics::{MetricsRecorder, evaluate};
-use armcheck::scenario::{
-    ControllerKind, CsvFolder, MoveSetup, PlantKind, Recording, Run, run_moves,
-};
+use armcheck::output::csv::CsvFolder;
+use armcheck::scenario::{ControllerKind, MoveSetup, PlantKind, Recording, Run, run_moves};
 use armcheck::sim::{
     Controller, FIGURE_STRETCHES, FigureSamples, MAX_RECORDED, Plant, Recorder, SimError, State,
     Trajectory, run, run_into,
@@ -187,10 +186,13 @@ fn csv_streams_every_nth_sample_and_the_last() {
     let every = 7;
     let runs = paper_runs(Recording {
         decimate: false,
-        csv: Some(CsvFolder {
-            dir: dir.path().to_path_buf(),
-            every,
-        }),
+        csv: Some(
+            CsvFolder {
+                dir: dir.path().to_path_buf(),
+                every,
+            }
+            .into(),
+        ),
         progress: None,
     });
     let whole: &Trajectory = &runs[0].trajectory;

@@ -9,10 +9,11 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use armcheck::control::LqrWeights;
 use armcheck::number::{Num, sig};
+use armcheck::output::csv::CsvFolder;
 use armcheck::paper::{self, Branch, position_ik};
 use armcheck::registry;
 use armcheck::registry::ModelBuilder;
-use armcheck::scenario::{CsvFolder, MoveSetup, Recording, WeightRule};
+use armcheck::scenario::{MoveSetup, Recording, WeightRule};
 use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
 
@@ -209,9 +210,12 @@ pub(crate) fn arm_or_paper(urdf: Option<&std::path::Path>) -> Result<ArmModel, F
 pub(crate) fn recording(staged: Option<&OutputDir>, every: usize) -> Recording {
     Recording {
         decimate: true,
-        csv: staged.map(|dir| CsvFolder {
-            dir: dir.staging().to_path_buf(),
-            every,
+        csv: staged.map(|dir| {
+            CsvFolder {
+                dir: dir.staging().to_path_buf(),
+                every,
+            }
+            .into()
         }),
         progress: super::progress::bars(false),
     }

@@ -9,8 +9,8 @@ use clap::Args;
 
 use armcheck::log::JointLog;
 use armcheck::log::check::{LogCheckReport, ModelCheck, check_log};
-use armcheck::registry;
 use armcheck::output::log_figure::{Curve, plot_log_joint};
+use armcheck::registry;
 use armcheck::sim::output::OutputDir;
 
 use super::Failure;

@@ -193,9 +193,7 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         args.every
             .unwrap_or_else(|| csv_stride(runs_in_all, samples, model.dof()))
     });
-    if let (Some(csv), Some(n)) = (setup.recording.csv.as_mut(), every) {
-        csv.every = n;
-    }
+    setup.recording = recording(staged.as_ref(), every.unwrap_or(1));
     let runs = run_moves(&model, &setup, &plants, &controllers)?;
     let files = match staged {
         Some(dir) => write_runs(dir, &model, &setup, &runs)?,

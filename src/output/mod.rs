@@ -2,6 +2,8 @@
 //! on top of every other layer (nothing below imports it).
 
 #[cfg(feature = "runs")]
+pub mod csv;
+#[cfg(feature = "runs")]
 pub mod gap_figure;
 pub mod log_figure;
 pub mod plot;

@@ -5,11 +5,11 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use super::csv::CsvError;
 use crate::model::{ArmModel, JointKind};
-use crate::scenario::{MoveSetup, Run};
-use crate::sim::CsvError;
-use crate::sim::output::{OutputDir, OutputError};
 use crate::output::plot::{PlotError, Series, plot_joint_response, plot_joint_torques};
+use crate::scenario::{MoveSetup, Run};
+use crate::sim::output::{OutputDir, OutputError};
 
 /// Why the files of a move could not be written.
 #[derive(Debug, Error)]

@@ -30,7 +30,9 @@ mod step;
 
 pub use limits::{LimitMonitor, LimitViolation};
 use recording::MoveRecorder;
-pub use recording::{CSV_BUDGET, CsvFolder, ProgressFn, ProgressHook, Recording, csv_stride};
+pub use recording::{
+    CSV_BUDGET, ProgressFn, ProgressHook, Recording, RunStream, StreamHook, StreamRuns, csv_stride,
+};
 pub use step::{STABLE_STEP, StepChoice, choose_step, fastest_pole};
 
 /// Why a closed-loop move could not run.

@@ -1,5 +1,6 @@
 //! What a move's run keeps and writes as it goes: its metrics and limit
-//! watch always, every sample or a figure decimation, a streamed CSV, and
+//! watch always, every sample or a figure decimation, a streamed CSV (through a
+//! [`StreamRuns`] handed down from the output layer), and
 //! progress for whoever shows it. Nothing here grows with the run's length
 //! except a kept-whole trajectory, which is capped at [`MAX_RECORDED`].
 
@@ -11,8 +12,8 @@ use nalgebra::DVector;
 use super::limits::LimitMonitor;
 use crate::metrics::MetricsRecorder;
 use crate::sim::{
-    CsvStream, FigureSamples, MAX_RECORDED, MAX_STEPS, Recorder, SimError, State, Trajectory,
-    runaway_bound, runner::samples,
+    FigureSamples, MAX_RECORDED, MAX_STEPS, Recorder, SimError, State, Trajectory, runaway_bound,
+    runner::samples,
 };
 
 /// A function told a run's label, the samples done and the samples in all.
@@ -29,13 +30,37 @@ impl std::fmt::Debug for ProgressHook {
     }
 }
 
-/// A folder that runs stream their CSV into, as `run_PLANT_CONTROLLER.csv`.
-#[derive(Debug, Clone)]
-pub struct CsvFolder {
-    /// The folder (typically a staged [`OutputDir`](crate::sim::output::OutputDir)).
-    pub dir: PathBuf,
-    /// Write every `every`-th sample (and the last); 1 writes them all.
-    pub every: usize,
+/// A run's samples written as they come (a CSV file, the output layer's
+/// `output::csv::CsvStream`).
+pub trait RunStream: Recorder {
+    /// Flushes what was written; returns the file.
+    fn finish(self: Box<Self>) -> Result<PathBuf, SimError>;
+}
+
+/// Opens the [`RunStream`] of each run of a move. Defined here and
+/// implemented above, by the output layer (`output::csv::CsvFolder`, one
+/// CSV per run in a folder), which hands it down in [`Recording::csv`]: the
+/// runs never import what writes them.
+pub trait StreamRuns: Send + Sync {
+    /// The stream of the run of `plant` under `controller`, `samples`
+    /// samples of `dof` joints.
+    fn open(
+        &self,
+        plant: &str,
+        controller: &str,
+        dof: usize,
+        samples: usize,
+    ) -> Result<Box<dyn RunStream>, SimError>;
+}
+
+/// The [`StreamRuns`] that every run of a move shares.
+#[derive(Clone)]
+pub struct StreamHook(pub Arc<dyn StreamRuns>);
+
+impl std::fmt::Debug for StreamHook {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("StreamHook")
+    }
 }
 
 /// The CSV bytes a move writes with the default stride: about 10 MB in all
@@ -63,8 +88,9 @@ pub struct Recording {
     /// every sample: runs of up to [`MAX_STEPS`] steps in bounded memory.
     /// Without it every sample is kept, for runs of up to [`MAX_RECORDED`].
     pub decimate: bool,
-    /// Stream each run's CSV into this folder as it runs.
-    pub csv: Option<CsvFolder>,
+    /// Stream each run's samples as it runs: a CSV per run, from the output
+    /// layer (`output::csv::CsvFolder`, turned into a hook by `.into()`).
+    pub csv: Option<StreamHook>,
     /// Told as runs advance.
     pub progress: Option<ProgressHook>,
 }
@@ -93,7 +119,7 @@ pub(super) struct MoveRecorder {
     pub(super) metrics: MetricsRecorder,
     pub(super) limits: LimitMonitor,
     kept: Kept,
-    csv: Option<CsvStream>,
+    csv: Option<Box<dyn RunStream>>,
     progress: Option<(ProgressHook, String)>,
     goal: DVector<f64>,
     bound: f64,
@@ -120,12 +146,7 @@ impl MoveRecorder {
     ) -> Result<Self, SimError> {
         let dof = goal.len();
         let csv = match &recording.csv {
-            Some(folder) => Some(CsvStream::create(
-                &folder.dir.join(format!("run_{plant}_{controller}.csv")),
-                dof,
-                folder.every,
-                samples,
-            )?),
+            Some(streams) => Some(streams.0.open(plant, controller, dof, samples)?),
             None => None,
         };
         Ok(MoveRecorder {
@@ -153,7 +174,7 @@ impl MoveRecorder {
             Kept::Every(t) => t,
             Kept::Decimated(d) => d.finish(),
         };
-        let csv = self.csv.map(CsvStream::finish).transpose()?;
+        let csv = self.csv.map(|stream| stream.finish()).transpose()?;
         Ok((Recorded { trajectory, csv }, self.metrics, self.limits))
     }
 }

@@ -9,8 +9,6 @@ use crate::dynamics::DynamicsError;
 use crate::number::{Num, sig};
 
 pub mod analytic;
-#[cfg(feature = "runs")]
-pub mod csv;
 pub mod integrator;
 #[cfg(feature = "mujoco")]
 mod mujoco;
@@ -24,8 +22,6 @@ mod trajectory;
 
 pub use crate::control::{Controller, State};
 pub use analytic::AnalyticPlant;
-#[cfg(feature = "runs")]
-pub use csv::{CsvError, CsvStream};
 pub use integrator::Integrator;
 #[cfg(feature = "mujoco")]
 pub use mujoco::MujocoPlant;

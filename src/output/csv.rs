@@ -1,6 +1,8 @@
 //! CSV of a run: header `t,q1..qn,qd1..qdn,tau1..taun`, one row per sample,
 //! full `f64` precision. A whole [`Trajectory`] is written atomically
-//! ([`Trajectory::write_csv`]); a run in progress is streamed ([`CsvStream`]).
+//! ([`Trajectory::write_csv`]); a run in progress is streamed ([`CsvStream`]),
+//! one file per run of a move in a [`CsvFolder`], which the move's
+//! [`Recording`](crate::scenario::Recording) is handed.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -9,8 +11,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::DVector;
 use thiserror::Error;
 
-use super::output::{OutputError, write_with};
-use super::{Recorder, SimError, State, Trajectory};
+use crate::scenario::{RunStream, StreamHook, StreamRuns};
+use crate::sim::output::{OutputError, write_with};
+use crate::sim::{Recorder, SimError, State, Trajectory};
 
 /// Why a trajectory could not be written.
 #[derive(Debug, Error)]
@@ -59,7 +62,7 @@ impl Trajectory {
 
 /// A CSV written as the run goes: every `every`-th sample (0, every,
 /// 2·every, …) and the last one. Meant for a file in a staged
-/// [`OutputDir`](super::output::OutputDir), which is moved into place only
+/// [`OutputDir`](crate::sim::output::OutputDir), which is moved into place only
 /// when the whole set is written.
 #[derive(Debug)]
 pub struct CsvStream {
@@ -87,12 +90,6 @@ impl CsvStream {
         })
     }
 
-    /// Flushes the file; returns its path.
-    pub fn finish(mut self) -> Result<PathBuf, SimError> {
-        self.out.flush().map_err(|e| self.failed(e))?;
-        Ok(self.path)
-    }
-
     fn failed(&self, e: std::io::Error) -> SimError {
         SimError::Output {
             path: self.path.clone(),
@@ -107,5 +104,45 @@ impl Recorder for CsvStream {
             write_row(&mut self.out, t, &x.q, &x.qd, tau).map_err(|e| self.failed(e))?;
         }
         Ok(())
+    }
+}
+
+impl RunStream for CsvStream {
+    /// Flushes the file; returns its path.
+    fn finish(mut self: Box<Self>) -> Result<PathBuf, SimError> {
+        self.out.flush().map_err(|e| self.failed(e))?;
+        Ok(self.path)
+    }
+}
+
+/// A folder that the runs of a move stream their CSVs into, as
+/// `run_PLANT_CONTROLLER.csv` ([`CsvStream`]); `.into()` makes it the
+/// [`StreamHook`] of a [`Recording`](crate::scenario::Recording).
+#[derive(Debug, Clone)]
+pub struct CsvFolder {
+    /// The folder (typically a staged [`OutputDir`](crate::sim::output::OutputDir)).
+    pub dir: PathBuf,
+    /// Write every `every`-th sample (and the last); 1 writes them all.
+    pub every: usize,
+}
+
+impl StreamRuns for CsvFolder {
+    fn open(
+        &self,
+        plant: &str,
+        controller: &str,
+        dof: usize,
+        samples: usize,
+    ) -> Result<Box<dyn RunStream>, SimError> {
+        let path = self.dir.join(format!("run_{plant}_{controller}.csv"));
+        Ok(Box::new(CsvStream::create(
+            &path, dof, self.every, samples,
+        )?))
+    }
+}
+
+impl From<CsvFolder> for StreamHook {
+    fn from(folder: CsvFolder) -> Self {
+        StreamHook(std::sync::Arc::new(folder))
     }
 }

@@ -207,7 +207,7 @@ fn slow_single_file_write() {
     let Some(target) = std::env::var_os("ARMCHECK_SLOW_WRITE") else {
         return;
     };
-    let _ = armcheck::sim::output::write_with(Path::new(&target), |out| {
+    let _ = armcheck::output::write_with(Path::new(&target), |out| {
         for _ in 0..3000 {
             out.write_all(&[b'x'; 4096])?;
             out.flush()?;

@@ -9,12 +9,12 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use armcheck::control::LqrWeights;
 use armcheck::number::{Num, sig};
+use armcheck::output::OutputDir;
 use armcheck::output::csv::CsvFolder;
 use armcheck::paper::{self, Branch, position_ik};
 use armcheck::registry;
 use armcheck::registry::ModelBuilder;
 use armcheck::scenario::{MoveSetup, Recording, WeightRule};
-use armcheck::sim::output::OutputDir;
 use armcheck::{ArmModel, LoadOptions};
 
 use super::Failure;

@@ -48,7 +48,7 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
     };
     let registry = args.mujoco.compiler.models()?;
     if let Some(dir) = &args.figures {
-        armcheck::sim::output::create_folder(dir)?;
+        armcheck::output::create_folder(dir)?;
     }
     let model = args.arm.load()?;
     let report = crosscheck::crosscheck(&model, &registry, &options)?;

@@ -69,7 +69,7 @@ pub(crate) fn run(args: &ExciteArgs) -> Result<ExitCode, Failure> {
     };
     let e = excite(&arm, &options)?;
     if let Some(path) = &args.csv {
-        armcheck::sim::output::write_atomic(path, e.csv(args.dt, 1).as_bytes())?;
+        armcheck::output::write_atomic(path, e.csv(args.dt, 1).as_bytes())?;
     }
     if args.out.json {
         say(&(serde_json::to_string_pretty(&e)? + "\n"))?;

@@ -76,7 +76,7 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
             let (pi, friction) = &found.consistent_parameters;
             let (written, n) = write_urdf(&doc, &arm, pi, friction)?;
             notes = n;
-            armcheck::sim::output::write_atomic(path, written.as_bytes())?;
+            armcheck::output::write_atomic(path, written.as_bytes())?;
             Some(path.display().to_string())
         }
         None => None,

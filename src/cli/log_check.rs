@@ -9,9 +9,9 @@ use clap::Args;
 
 use armcheck::log::JointLog;
 use armcheck::log::check::{LogCheckReport, ModelCheck, check_log};
+use armcheck::output::OutputDir;
 use armcheck::output::log_figure::{Curve, plot_log_joint};
 use armcheck::registry;
-use armcheck::sim::output::OutputDir;
 
 use super::Failure;
 use super::args::{Arm, Output};

@@ -7,7 +7,7 @@ use serde::Serialize;
 use serde_json::json;
 
 use armcheck::number::Num;
-use armcheck::sim::output::OutputError;
+use armcheck::output::OutputError;
 
 use super::Failure;
 use super::args::Output;

@@ -10,10 +10,10 @@ use nalgebra::DVector;
 
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{self, AuditOptions, Verdict};
+use armcheck::output::OutputDir;
 use armcheck::output::report;
 use armcheck::paper::{self, experiment};
 use armcheck::scenario::{MoveSetup, limit_violations};
-use armcheck::sim::output::OutputDir;
 
 use super::Failure;
 use super::args::{arm_or_paper, positive, recording, sample_stride};

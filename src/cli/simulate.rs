@@ -8,13 +8,13 @@ use clap::Args;
 use nalgebra::Vector3;
 
 use armcheck::control::PidGains;
+use armcheck::output::OutputDir;
 use armcheck::output::runs::write_runs;
 use armcheck::paper::{self, Branch};
 use armcheck::scenario::{
     ControllerKind, Gains, PlantKind, SimulateReport, WeightRule, choose_step, csv_stride,
     run_moves,
 };
-use armcheck::sim::output::OutputDir;
 
 use super::Failure;
 use super::args::{

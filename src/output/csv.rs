@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::DVector;
 use thiserror::Error;
 
+use crate::output::{OutputError, write_with};
 use crate::scenario::{RunStream, StreamHook, StreamRuns};
-use crate::sim::output::{OutputError, write_with};
 use crate::sim::{Recorder, SimError, State, Trajectory};
 
 /// Why a trajectory could not be written.
@@ -62,7 +62,7 @@ impl Trajectory {
 
 /// A CSV written as the run goes: every `every`-th sample (0, every,
 /// 2·every, …) and the last one. Meant for a file in a staged
-/// [`OutputDir`](crate::sim::output::OutputDir), which is moved into place only
+/// [`OutputDir`](crate::output::OutputDir), which is moved into place only
 /// when the whole set is written.
 #[derive(Debug)]
 pub struct CsvStream {
@@ -120,7 +120,7 @@ impl RunStream for CsvStream {
 /// [`StreamHook`] of a [`Recording`](crate::scenario::Recording).
 #[derive(Debug, Clone)]
 pub struct CsvFolder {
-    /// The folder (typically a staged [`OutputDir`](crate::sim::output::OutputDir)).
+    /// The folder (typically a staged [`OutputDir`](crate::output::OutputDir)).
     pub dir: PathBuf,
     /// Write every `every`-th sample (and the last); 1 writes them all.
     pub every: usize,

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 
 use crate::crosscheck::{CrosscheckReport, TrajectoryAgreement};
 use crate::output::plot::{PlotError, title_size};
-use crate::sim::output::{create_folder, write_atomic};
+use crate::output::{create_folder, write_atomic};
 
 /// Gaps below this (rad or m) are drawn at it: below the rounding of an
 /// angle of order 1 in f64 (ε ≈ 2.2e-16), so no real gap is hidden.

@@ -12,7 +12,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::output::plot::PlotError;
-use crate::sim::output::write_atomic;
+use crate::output::write_atomic;
 
 /// Width and height of the figure (px).
 const SIZE: (u32, u32) = (1000, 800);

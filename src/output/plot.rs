@@ -17,8 +17,8 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::output::write_atomic;
 use crate::sim::Trajectory;
-use crate::sim::output::write_atomic;
 
 /// Width and height of every figure (px).
 pub(crate) const FIGURE_SIZE: (u32, u32) = (1000, 700);

@@ -11,13 +11,13 @@ use crate::number::sig;
 use crate::output::plot::{PlotError, Series, plot_response, plot_torques};
 use crate::output::runs::{WriteError, run_csvs};
 use crate::output::scatter::{Level, PointSet, plot_points};
+use crate::output::{OutputDir, OutputError, write_atomic};
 use crate::paper::experiment::{
     CLAIM_READING, CLAIMED_LQR_SETTLING, CLAIMED_PID_SETTLING, PaperExperiment, TABLE_IV_GOAL_Q,
 };
 use crate::paper::printed_checks::{LAW_PRINTED, LAW_USED, PrintedChecks};
 use crate::paper::tradeoff::{LQR_SCALE_RANGE, PID_OMEGA_RANGE, SWEEP_POINTS, Tradeoff};
 use crate::scenario::{MetricsTable, PlantKind, Run};
-use crate::sim::output::{OutputDir, OutputError, write_atomic};
 
 /// Why the report could not be written.
 #[derive(Debug, Error)]

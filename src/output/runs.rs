@@ -8,8 +8,8 @@ use thiserror::Error;
 use super::csv::CsvError;
 use crate::model::{ArmModel, JointKind};
 use crate::output::plot::{PlotError, Series, plot_joint_response, plot_joint_torques};
+use crate::output::{OutputDir, OutputError};
 use crate::scenario::{MoveSetup, Run};
-use crate::sim::output::{OutputDir, OutputError};
 
 /// Why the files of a move could not be written.
 #[derive(Debug, Error)]

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use crate::number::Num;
 use crate::output::plot::{FIGURE_SIZE, PlotError, title_size};
-use crate::sim::output::write_atomic;
+use crate::output::write_atomic;
 
 /// One labelled set of (x, y) points, drawn in order, and the points of the
 /// set that have no y (e.g. runs that never settled), named so the figure

@@ -12,8 +12,6 @@ pub mod analytic;
 pub mod integrator;
 #[cfg(feature = "mujoco")]
 mod mujoco;
-#[cfg(any(feature = "plot", feature = "runs"))]
-pub mod output;
 #[cfg(feature = "rapier")]
 mod rapier;
 mod recorder;

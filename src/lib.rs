@@ -142,7 +142,6 @@ pub mod metrics;
 pub mod scenario;
 
 pub mod audit;
-#[cfg(feature = "runs")]
 pub mod crosscheck;
 pub mod diff;
 #[cfg(feature = "lint")]

@@ -36,3 +36,17 @@ pub(crate) fn map_init<T, S, R>(
         .map(|(k, item)| f(&mut state, k, item))
         .collect()
 }
+
+/// The threads that [`map_init`] spreads its items over (one without
+/// `parallel`).
+#[cfg(feature = "parallel")]
+pub(crate) fn threads() -> usize {
+    rayon::current_num_threads().max(1)
+}
+
+/// The threads that [`map_init`] spreads its items over (one without
+/// `parallel`).
+#[cfg(not(feature = "parallel"))]
+pub(crate) fn threads() -> usize {
+    1
+}

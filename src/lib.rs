@@ -66,11 +66,12 @@
 //! | registry | [`registry`] | model names → `ModelBuilder`s, the lookup and its error, terms of several models |
 //! | log | [`log`] | measured joint logs: CSV → uniform grid, zero-phase filter, differences; the log check |
 //! | control | [`control`] | the `Controller` trait and `State`; linearisation, CARE, LQR, PID |
-//! | sim | [`sim`] | plants, integrators, the closed loop, trajectories; CSV, SVG and file output |
+//! | sim | [`sim`] | plants, integrators, the closed loop, trajectories, recorders |
 //! | metrics | [`metrics`] | settling, overshoot, peak torque, effort, cost |
-//! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics |
+//! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics; what a run streams into (`StreamRuns`, implemented by `output`) |
 //! | checks | [`crosscheck`], [`audit`], [`lint`], [`diff`] | the judgements |
-//! | paper | [`paper`] | the paper's experiment, printed checks, trade-off, report |
+//! | paper | [`paper`] | the paper's experiment, printed checks, trade-off |
+//! | output | [`output`] | atomic files and staged folders, run CSVs, SVG figures, the reproduction report |
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
 //! arguments and prints library values, one file per command in `src/cli/`.
@@ -80,8 +81,8 @@
 //! With `default-features = false` the crate is the model, spatial algebra,
 //! kinematics, every dynamics model but the engines (and the registry of
 //! them), symbolic, sim's analytic plant and loop, control, metrics, audit,
-//! diff and the paper's forms, on nalgebra, roxmltree, urdf-rs, serde,
-//! serde_json, toml and thiserror. Features add:
+//! crosscheck's term comparison, diff and the paper's forms, on nalgebra,
+//! roxmltree, urdf-rs, serde, serde_json, toml and thiserror. Features add:
 //!
 //! | feature | adds | on |
 //! |---|---|---|
@@ -89,9 +90,9 @@
 //! | `mujoco` | MuJoCo as a model and a plant | the MuJoCo C library |
 //! | `rapier3d-urdf` | `diff --engine rapier3d-urdf` | rapier3d-urdf |
 //! | `lint` | [`lint`] | parry3d-f64, mesh-loader, tempfile |
-//! | `plot` | SVG figures (`output::plot`, `output::scatter`) and atomic output | plotters, tempfile |
+//! | `plot` | [`output`]: SVG figures (`output::plot`, `output::scatter`, `output::log_figure`) and atomic files | plotters, tempfile |
 //! | `parallel` | audit items on all cores | rayon |
-//! | `runs` | [`scenario`], [`crosscheck`], the paper's experiment and report, CSV output | `rapier`, `plot`, `parallel` |
+//! | `runs` | [`scenario`], crosscheck's closed loop, the paper's experiment, and in `output` the run CSVs, the gap figure and the report | `rapier`, `plot`, `parallel` |
 //! | `cli` (default) | the `armcheck` binary | clap, `runs`, `lint` |
 
 #![deny(missing_docs)]

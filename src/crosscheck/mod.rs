@@ -274,6 +274,21 @@ fn is_rapier(name: &str) -> bool {
 /// Every model of `models` other than the reference, against it. A model
 /// that does not apply to the arm gets a row saying why; one marked
 /// [`ModelBuilder::unjudged`] is compared but not judged.
+///
+/// # Example
+///
+/// In the lean library too (`default-features = false`):
+///
+/// ```
+/// use armcheck::{ArmModel, LoadOptions, crosscheck, registry};
+///
+/// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+/// let options = crosscheck::TermOptions { states: 20, ..Default::default() };
+/// let rows = crosscheck::compare_terms(&arm, registry::ALL, &options)?;
+/// let le = rows.iter().find(|r| r.model == "lagrange-euler").unwrap();
+/// assert_eq!(le.agrees, Some(true)); // Lagrange–Euler agrees with RNEA/CRBA/ABA
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn compare_terms(
     model: &ArmModel,
     models: &[ModelBuilder],

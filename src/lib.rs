@@ -149,6 +149,9 @@ pub mod diff;
 pub mod lint;
 
 pub mod paper;
+/// One self-contained HTML page of the arm, its inertias, findings and motion.
+#[cfg(feature = "lint")]
+pub mod view;
 
 pub use model::{ArmModel, LoadOptions, ModelError};
 

@@ -52,6 +52,8 @@ enum Command {
     Audit(cli::audit::AuditArgs),
     /// Is this URDF physically right? Inertials against geometry, units, joint conventions.
     Lint(cli::lint::LintArgs),
+    /// One self-contained HTML page of the arm: geometry, centres of mass, inertia boxes, frames.
+    View(cli::view::ViewArgs),
     /// Exact closed forms (M, C, G, b, fk) of a serial arm; `--format toml` is an equations file the audit reads.
     Derive(cli::derive::DeriveArgs),
     /// How far the URDF's models are from a measured torque log: residuals, friction, verdicts, figures.
@@ -78,6 +80,7 @@ impl Command {
             Command::Completions(args) => cli::completions::run(args, &mut Cli::command()),
             Command::Audit(args) => cli::audit::run(args),
             Command::Lint(args) => cli::lint::run(args),
+            Command::View(args) => cli::view::run(args),
             Command::Derive(args) => cli::derive::run(args),
             Command::LogCheck(args) => cli::log_check::run(args),
             Command::Identify(args) => cli::identify::run(args),
@@ -102,6 +105,7 @@ impl Command {
             Command::Reproduce(a) => (None, a.json),
             Command::Completions(_) => (None, false),
             Command::Lint(a) => (None, a.json),
+            Command::View(a) => (Some(&a.arm.urdf), false),
             Command::LogCheck(a) => (None, a.out.json),
             Command::Identify(a) => (None, a.out.json),
             Command::Excite(a) => (Some(&a.arm.urdf), a.out.json),

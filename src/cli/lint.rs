@@ -40,6 +40,9 @@ pub struct LintArgs {
     /// Write a copy with every flagged <inertial> replaced by the geometry-derived one.
     #[arg(long, value_name = "OUT.urdf")]
     fix: Option<PathBuf>,
+    /// Also write one self-contained HTML page: the findings on their links.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     /// Print one JSON document on stdout instead of tables.
     #[arg(long)]
     pub json: bool,
@@ -72,6 +75,12 @@ pub fn run(args: &LintArgs) -> Result<ExitCode, Failure> {
         density: args.density,
     };
     let (report, text) = lint::lint_file(&args.urdf, &options)?;
+    if let Some(html) = &args.html {
+        super::view::write_page(
+            &armcheck::view::lint_page(&args.urdf, &report, &options)?,
+            html,
+        )?;
+    }
     if let Some(out) = &args.fix {
         lint::write_fixed(&report, &text, &args.urdf, out)?;
         let line = format!(

@@ -263,31 +263,36 @@ fn part(
             Ok(Part::primitive(local, Vector3::repeat(r), pose))
         }
         Shape::Mesh { filename, scale } => {
-            if let Some(reason) = outside_package(filename) {
-                return Err(GeometryProblem::RefusedMesh {
-                    filename: filename.clone(),
-                    reason,
-                });
-            }
             // (A `file://` URI says on purpose that the file is on this machine.)
             if Path::new(filename).is_absolute() {
                 remarks.push(MeshRemark::AbsolutePath {
                     filename: filename.clone(),
                 });
             }
-            let file = paths
-                .resolve(filename)
-                .map_err(|reason| GeometryProblem::MissingMesh {
-                    filename: filename.clone(),
-                    reason,
-                })?;
-            let local = cache.get(&file, scale)?;
+            let local = cache.get(&locate(filename, paths)?, scale)?;
             Ok(mesh_part(&local, pose, remarks))
         }
         Shape::Other(tag) => Err(GeometryProblem::Invalid {
             reason: format!("<{tag}> is not a shape lint can measure"),
         }),
     }
+}
+
+/// The file a mesh `filename` names: refused when it climbs out of its
+/// package, missing when nothing is there.
+pub(crate) fn locate(filename: &str, paths: &MeshPaths) -> Result<PathBuf, GeometryProblem> {
+    if let Some(reason) = outside_package(filename) {
+        return Err(GeometryProblem::RefusedMesh {
+            filename: filename.to_string(),
+            reason,
+        });
+    }
+    paths
+        .resolve(filename)
+        .map_err(|reason| GeometryProblem::MissingMesh {
+            filename: filename.to_string(),
+            reason,
+        })
 }
 
 /// Largest material (`.mtl`) file an OBJ may name (bytes).
@@ -501,7 +506,19 @@ impl MeshCache {
     }
 }
 
-fn measure_mesh(file: &Path, scale: &[f64; 3]) -> Result<LocalMesh, GeometryProblem> {
+/// A mesh file's welded triangles, its vertices times `scale` (each checked
+/// finite), and the material files skipped on the way.
+pub(crate) struct ScaledMesh {
+    /// Vertices in the mesh frame (m).
+    pub points: Vec<PVector>,
+    /// Non-degenerate triangles, as indices into `points`.
+    pub triangles: Vec<[u32; 3]>,
+    /// Material files that could not be read.
+    pub remarks: Vec<MeshRemark>,
+}
+
+/// Reads `file` through the mesh loader lint measures with and scales it.
+pub(crate) fn read_scaled(file: &Path, scale: &[f64; 3]) -> Result<ScaledMesh, GeometryProblem> {
     let unreadable = |reason: String| GeometryProblem::UnreadableMesh {
         file: file.to_path_buf(),
         reason,
@@ -509,7 +526,7 @@ fn measure_mesh(file: &Path, scale: &[f64; 3]) -> Result<LocalMesh, GeometryProb
     check_scale(scale)?;
     let mut skipped = Vec::new();
     let scene = load(file, &mut skipped).map_err(unreadable)?;
-    let mut remarks: Vec<MeshRemark> = skipped
+    let remarks: Vec<MeshRemark> = skipped
         .into_iter()
         .map(|reason| MeshRemark::MaterialSkipped {
             file: file.to_path_buf(),
@@ -532,6 +549,23 @@ fn measure_mesh(file: &Path, scale: &[f64; 3]) -> Result<LocalMesh, GeometryProb
         }
         points.push(p);
     }
+    Ok(ScaledMesh {
+        points,
+        triangles,
+        remarks,
+    })
+}
+
+fn measure_mesh(file: &Path, scale: &[f64; 3]) -> Result<LocalMesh, GeometryProblem> {
+    let unreadable = |reason: String| GeometryProblem::UnreadableMesh {
+        file: file.to_path_buf(),
+        reason,
+    };
+    let ScaledMesh {
+        points,
+        triangles,
+        mut remarks,
+    } = read_scaled(file, scale)?;
     let (points, triangles) = if is_closed(&triangles) {
         (points, triangles)
     } else {

@@ -28,7 +28,7 @@
 //! ```
 
 mod collada;
-mod document;
+pub(crate) mod document;
 pub mod geometry;
 pub mod inertia;
 mod joints;

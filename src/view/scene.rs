@@ -1,0 +1,505 @@
+//! The arm as the page draws it: per link its solids (the collision
+//! geometry, or the visual when there is none), its centre of mass and
+//! mass, its equivalent-inertia box, its frame; per body its world pose
+//! from the chain's forward kinematics, at rest and per frame of a motion.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{DVector, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use serde::Serialize;
+
+use super::ViewError;
+use super::mesh::{PageMesh, TRIANGLE_BUDGET, base64};
+use crate::kinematics::body_poses;
+use crate::lint::document::{self, Geometry, RawJoint, RawLink, Shape};
+use crate::lint::geometry::{self, GeometryProblem, MeshCache, MeshPaths};
+use crate::model::{ArmModel, Inertial, UrdfDocument};
+
+/// A pose as `[x, y, z, qx, qy, qz, qw]` (m; unit quaternion).
+pub type Pose = [f64; 7];
+
+fn pose_of(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.coords;
+    [t.x, t.y, t.z, q.x, q.y, q.z, q.w]
+}
+
+/// A primitive or mesh of a link, in its body's frame.
+#[derive(Debug, Clone, Serialize)]
+pub struct Solid {
+    /// `box`, `cylinder` (along its z), `sphere` or `mesh`.
+    pub kind: &'static str,
+    /// Pose in the body frame.
+    pub pose: Pose,
+    /// Box: edge lengths; cylinder: radius, radius, length; sphere: radius ×3; mesh: 1, 1, 1 (scale is applied).
+    pub size: [f64; 3],
+    /// Index into the page's meshes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<usize>,
+}
+
+/// The uniform box of a body's mass and principal moments, in its
+/// principal axes: half-extents a, b, c with I₁ = m(b² + c²)/3, and so on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InertiaBox {
+    /// Centre (the centre of mass), body frame (m).
+    pub centre: [f64; 3],
+    /// The principal axes' rotation in the body frame, `[qx, qy, qz, qw]`.
+    pub rotation: [f64; 4],
+    /// Half-extents along the principal axes (m); 0 where the moments
+    /// break the triangle inequality.
+    pub half: [f64; 3],
+}
+
+impl InertiaBox {
+    /// The box of `inertial` (body frame); `None` for a massless body.
+    pub fn of(inertial: &Inertial) -> Option<InertiaBox> {
+        if inertial.mass <= 0.0 {
+            return None;
+        }
+        let eig = inertial.inertia.symmetric_eigen();
+        let mut axes = eig.eigenvectors;
+        if axes.determinant() < 0.0 {
+            axes.column_mut(2).neg_mut();
+        }
+        let e = eig.eigenvalues;
+        let m = inertial.mass;
+        let half = [0, 1, 2].map(|k| {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            (1.5 * (e[i] + e[j] - e[k]) / m).max(0.0).sqrt()
+        });
+        let r = UnitQuaternion::from_matrix(&axes).coords;
+        Some(InertiaBox {
+            centre: [inertial.com.x, inertial.com.y, inertial.com.z],
+            rotation: [r.x, r.y, r.z, r.w],
+            half,
+        })
+    }
+}
+
+/// One URDF link as drawn.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewLink {
+    /// The link name.
+    pub name: String,
+    /// The chain body it is part of (index into the arm's bodies).
+    pub body: usize,
+    /// The link frame in the body frame.
+    pub frame: Pose,
+    /// Its solids, body frame.
+    pub solids: Vec<Solid>,
+    /// Declared mass (kg), 0 without `<inertial>`.
+    pub mass: f64,
+    /// Declared centre of mass, body frame (m).
+    pub com: [f64; 3],
+    /// Equivalent-inertia box of the declared inertial.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<InertiaBox>,
+    /// Equivalent-inertia box of the geometry at the declared mass and
+    /// uniform density (lint pages only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geometry_inertia: Option<InertiaBox>,
+    /// True when a mesh could not be read and its solids are the
+    /// bounding primitive (the declared equivalent-inertia box).
+    pub bounding: bool,
+}
+
+/// A moving joint: its axis at the origin of the body it carries.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewJoint {
+    /// The joint name.
+    pub name: String,
+    /// The body it carries.
+    pub body: usize,
+    /// Unit axis in that body's frame.
+    pub axis: [f64; 3],
+}
+
+/// Body poses over time, for the time slider.
+#[derive(Debug, Clone, Serialize)]
+pub struct Motion {
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// base64 float32: per sample, per body, a [`Pose`].
+    pub poses: String,
+}
+
+/// One arm in the page (a diff or a motion page has two).
+#[derive(Debug, Clone, Serialize)]
+pub struct ArmScene {
+    /// What this arm is (the file, the reading, the plant).
+    pub label: String,
+    /// Body names, base first.
+    pub bodies: Vec<String>,
+    /// Every URDF link drawn.
+    pub links: Vec<ViewLink>,
+    /// The moving joints.
+    pub joints: Vec<ViewJoint>,
+    /// The tool point: body index and position in its frame.
+    pub tool: (usize, [f64; 3]),
+    /// World pose of each body at the page's configuration.
+    pub poses: Vec<Pose>,
+    /// Drawn as a translucent ghost.
+    pub ghost: bool,
+    /// Body poses over time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motion: Option<Motion>,
+}
+
+/// Builds arms, sharing meshes read once, and collects warnings.
+#[derive(Debug, Default)]
+pub struct SceneBuilder {
+    packages: Vec<PathBuf>,
+    /// Meshes read so far.
+    pub meshes: Vec<PageMesh>,
+    /// What could not be drawn as written (also printed on stderr by the CLI).
+    pub warnings: Vec<String>,
+    read: HashMap<(PathBuf, [u64; 3]), Result<usize, GeometryProblem>>,
+    measured: MeshCache,
+}
+
+impl SceneBuilder {
+    /// A builder looking up `package://` meshes in `packages` (in order).
+    pub fn new(packages: Vec<PathBuf>) -> Self {
+        SceneBuilder {
+            packages,
+            ..SceneBuilder::default()
+        }
+    }
+
+    /// The arm in file `path` as `model` reads it, posed at `q`; with
+    /// `derived`, each link also gets its geometry's equivalent-inertia box.
+    pub fn arm_file(
+        &mut self,
+        path: &Path,
+        model: &ArmModel,
+        q: &DVector<f64>,
+        derived: bool,
+    ) -> Result<ArmScene, ViewError> {
+        let file = path.display().to_string();
+        let text = crate::model::read_bounded(path, &file)?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        self.arm(&text, &file, &base, model, q, derived)
+    }
+
+    /// The arm in URDF `text` (named `source`; relative meshes under `base`).
+    pub fn arm(
+        &mut self,
+        text: &str,
+        source: &str,
+        base: &Path,
+        model: &ArmModel,
+        q: &DVector<f64>,
+        derived: bool,
+    ) -> Result<ArmScene, ViewError> {
+        model.check_len("q", q.len())?;
+        let doc = UrdfDocument::parse(text, source)?;
+        let robot = document::read(doc.xml(), doc.text());
+        let paths = MeshPaths {
+            base: base.to_path_buf(),
+            packages: self.packages.clone(),
+        };
+        let offsets = link_offsets(&robot.links, &robot.joints, model);
+        let mut links = Vec::new();
+        for link in &robot.links {
+            let Some((body, offset)) = offsets.get(link.name.as_str()) else {
+                continue;
+            };
+            links.push(self.link(link, *body, offset, &paths, derived, source));
+        }
+        let joints = model
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| ViewJoint {
+                name: j.name.clone(),
+                body: i + 1,
+                axis: [j.axis.x, j.axis.y, j.axis.z],
+            })
+            .collect();
+        let t = model.tool().translation.vector;
+        let mut scene = ArmScene {
+            label: source.to_string(),
+            bodies: model.bodies().iter().map(|b| b.name.clone()).collect(),
+            links,
+            joints,
+            tool: (model.dof(), [t.x, t.y, t.z]),
+            poses: Vec::new(),
+            ghost: false,
+            motion: None,
+        };
+        scene.poses = poses_at(model, q, "q")?;
+        Ok(scene)
+    }
+
+    fn link(
+        &mut self,
+        link: &RawLink,
+        body: usize,
+        offset: &Isometry3<f64>,
+        paths: &MeshPaths,
+        derived: bool,
+        source: &str,
+    ) -> ViewLink {
+        let declared = declared_inertial(link).transformed(offset);
+        let elements = if link.collisions.is_empty() {
+            &link.visuals
+        } else {
+            &link.collisions
+        };
+        let mut solids = Vec::new();
+        let mut bounding = false;
+        for g in elements {
+            match self.solid(g, offset, paths) {
+                Ok(s) => solids.push(s),
+                Err(why) => {
+                    self.warnings.push(format!(
+                        "{source}: link '{}': {why}; drawn as its bounding primitive",
+                        link.name
+                    ));
+                    bounding = true;
+                }
+            }
+        }
+        if bounding {
+            solids = bounding_primitive(&declared);
+        }
+        let geometry_inertia = if derived && declared.mass > 0.0 {
+            let measured = geometry::measure(elements, paths, &mut self.measured);
+            measured.props.and_then(|p| {
+                InertiaBox::of(
+                    &Inertial {
+                        mass: declared.mass,
+                        com: p.unit.com,
+                        inertia: p.inertia_at(declared.mass),
+                    }
+                    .transformed(offset),
+                )
+            })
+        } else {
+            None
+        };
+        ViewLink {
+            name: link.name.clone(),
+            body,
+            frame: pose_of(offset),
+            solids,
+            mass: declared.mass,
+            com: [declared.com.x, declared.com.y, declared.com.z],
+            inertia: InertiaBox::of(&declared),
+            geometry_inertia,
+            bounding,
+        }
+    }
+
+    /// One geometry element as a solid in the body frame, or why it cannot be drawn.
+    fn solid(
+        &mut self,
+        g: &Geometry,
+        offset: &Isometry3<f64>,
+        paths: &MeshPaths,
+    ) -> Result<Solid, String> {
+        let pose = pose_of(&(offset * g.origin));
+        let (kind, size, mesh) = match &g.shape {
+            Shape::Box(s) => ("box", *s, None),
+            Shape::Cylinder { radius, length } => ("cylinder", [*radius, *radius, *length], None),
+            Shape::Sphere(r) => ("sphere", [*r; 3], None),
+            Shape::Mesh { filename, scale } => {
+                let file = geometry::locate(filename, paths).map_err(|e| describe(&e))?;
+                let key = (file.clone(), scale.map(f64::to_bits));
+                let meshes = &mut self.meshes;
+                let id = self
+                    .read
+                    .entry(key)
+                    .or_insert_with(|| {
+                        let read = geometry::read_scaled(&file, scale)?;
+                        let points: Vec<[f64; 3]> =
+                            read.points.iter().map(|p| [p.x, p.y, p.z]).collect();
+                        meshes.push(PageMesh::new(
+                            file.display().to_string(),
+                            &points,
+                            &read.triangles,
+                            TRIANGLE_BUDGET,
+                        ));
+                        Ok(meshes.len() - 1)
+                    })
+                    .clone()
+                    .map_err(|e| describe(&e))?;
+                ("mesh", [1.0; 3], Some(id))
+            }
+            Shape::Other(tag) => return Err(format!("<{tag}> is not a shape the page draws")),
+        };
+        if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(format!("{kind} size {size:?} is not positive"));
+        }
+        Ok(Solid {
+            kind,
+            pose,
+            size,
+            mesh,
+        })
+    }
+}
+
+/// What a geometry problem says, for a warning.
+fn describe(e: &GeometryProblem) -> String {
+    match e {
+        GeometryProblem::MissingMesh { filename, reason }
+        | GeometryProblem::RefusedMesh { filename, reason } => {
+            format!("mesh '{filename}': {reason}")
+        }
+        GeometryProblem::UnreadableMesh { file, reason } => {
+            format!("mesh {}: {reason}", file.display())
+        }
+        GeometryProblem::Invalid { reason } => reason.clone(),
+    }
+}
+
+/// The solid drawn for a link whose mesh cannot be read: its declared
+/// equivalent-inertia box, or a 2 cm sphere at its centre of mass when it is massless or flat.
+fn bounding_primitive(declared: &Inertial) -> Vec<Solid> {
+    match InertiaBox::of(declared) {
+        Some(b) if b.half.iter().all(|h| *h > 0.0) => {
+            let [x, y, z] = b.centre;
+            let [qx, qy, qz, qw] = b.rotation;
+            vec![Solid {
+                kind: "box",
+                pose: [x, y, z, qx, qy, qz, qw],
+                size: b.half.map(|h| 2.0 * h),
+                mesh: None,
+            }]
+        }
+        _ => {
+            let c = declared.com;
+            vec![Solid {
+                kind: "sphere",
+                pose: [c.x, c.y, c.z, 0.0, 0.0, 0.0, 1.0],
+                size: [0.02; 3],
+                mesh: None,
+            }]
+        }
+    }
+}
+
+/// A link's `<inertial>` in its link frame (zero without one).
+fn declared_inertial(link: &RawLink) -> Inertial {
+    let Some(raw) = &link.inertial else {
+        return Inertial::zero();
+    };
+    let r = raw.rotation().to_rotation_matrix();
+    let inertia = raw.inertia.unwrap_or_else(Matrix3::zeros);
+    Inertial {
+        mass: raw.mass.unwrap_or(0.0),
+        com: raw.com,
+        inertia: r.matrix() * inertia * r.matrix().transpose(),
+    }
+}
+
+/// Each link that hangs from a chain body, with that body's index and the
+/// link frame in the body frame: through fixed joints, and through moving
+/// joints off the chain at their lock position (0 unless locked).
+fn link_offsets(
+    links: &[RawLink],
+    joints: &[RawJoint],
+    model: &ArmModel,
+) -> HashMap<String, (usize, Isometry3<f64>)> {
+    let mut found: HashMap<String, (usize, Isometry3<f64>)> = HashMap::new();
+    for (i, b) in model.bodies().iter().enumerate() {
+        found.insert(b.name.clone(), (i, Isometry3::identity()));
+    }
+    let parent: HashMap<&str, &RawJoint> = joints.iter().map(|j| (j.child.as_str(), j)).collect();
+    for link in links {
+        // Walk up to a known link; at most one step per joint (no cycles).
+        let mut chain = Vec::new();
+        let mut at = link.name.as_str();
+        while !found.contains_key(at) && chain.len() <= joints.len() {
+            let Some(j) = parent.get(at) else { break };
+            chain.push((at, *j));
+            at = j.parent.as_str();
+        }
+        let Some(&(body, mut pose)) = found.get(at) else {
+            continue;
+        };
+        for (name, j) in chain.iter().rev() {
+            pose *= j.origin * joint_motion(j, model);
+            found.insert((*name).to_string(), (body, pose));
+        }
+    }
+    found
+}
+
+/// A joint off the chain at its lock position (or 0).
+fn joint_motion(j: &RawJoint, model: &ArmModel) -> Isometry3<f64> {
+    let q = model
+        .locks()
+        .iter()
+        .find(|(n, _)| *n == j.name)
+        .map_or(0.0, |(_, v)| *v);
+    let axis = Vector3::from(j.axis);
+    match (j.kind.as_str(), Unit::try_new(axis, 1e-12)) {
+        ("prismatic", Some(a)) => Isometry3::from_parts(
+            Translation3::from(a.into_inner() * q),
+            UnitQuaternion::identity(),
+        ),
+        ("revolute" | "continuous", Some(a)) => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&a, q),
+        ),
+        _ => Isometry3::identity(),
+    }
+}
+
+/// World body poses at `q` (`what` names q in the error).
+pub fn poses_at(model: &ArmModel, q: &DVector<f64>, what: &str) -> Result<Vec<Pose>, ViewError> {
+    let mut poses = vec![Isometry3::identity(); model.dof() + 1];
+    body_poses(model, q, &mut poses);
+    let out: Vec<Pose> = poses.iter().map(pose_of).collect();
+    for (i, p) in out.iter().enumerate() {
+        if let Some(v) = p.iter().find(|v| !v.is_finite()) {
+            return Err(ViewError::NotFinite {
+                what: format!("{what}: pose of body {}", model.bodies()[i].name),
+                value: *v,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The motion of `q(t)` samples: body poses from FK at every `stride`-th
+/// sample (so that at most `frames` remain). Every time and position is
+/// checked finite.
+pub fn motion(
+    model: &ArmModel,
+    t: &[f64],
+    q: &[DVector<f64>],
+    frames: usize,
+) -> Result<Motion, ViewError> {
+    let stride = q.len().div_ceil(frames.max(1)).max(1);
+    let mut times = Vec::new();
+    let mut bytes = Vec::new();
+    for (k, (ti, qi)) in t.iter().zip(q).enumerate().step_by(stride) {
+        if !ti.is_finite() {
+            return Err(ViewError::NotFinite {
+                what: format!("time of sample {k}"),
+                value: *ti,
+            });
+        }
+        if let Some(v) = qi.iter().find(|v| !v.is_finite()) {
+            return Err(ViewError::NotFinite {
+                what: format!("q at t = {ti} s"),
+                value: *v,
+            });
+        }
+        times.push(*ti);
+        for p in poses_at(model, qi, &format!("q at t = {ti} s"))? {
+            for c in p {
+                bytes.extend_from_slice(&(c as f32).to_le_bytes());
+            }
+        }
+    }
+    Ok(Motion {
+        t: times,
+        poses: base64(&bytes),
+    })
+}

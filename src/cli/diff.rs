@@ -43,6 +43,9 @@ pub struct DiffArgs {
     pub seed: u64,
     #[command(flatten)]
     pub mujoco: MujocoArgs,
+    /// Also write one self-contained HTML page: both readings' centres of mass and inertia boxes, the bodies that part highlighted.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     /// Print one JSON document on stdout instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -134,6 +137,10 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Failure> {
         options: &options,
     };
     let report = diff::diff(&a, &b, &states, &map, args.tol)?;
+    if let Some(html) = &args.html {
+        let page = armcheck::view::diff_page(&args.a, &model, &b, &report, Vec::new())?;
+        super::view::write_page(&page, html)?;
+    }
     if args.json {
         say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {

@@ -38,6 +38,9 @@ pub(crate) struct ReproduceArgs {
     /// Clamp torques at the URDF's effort limits (the paper does not).
     #[arg(long)]
     saturation: bool,
+    /// Also write one self-contained HTML page: the report beside the Table IV move in 3-D.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     /// Print one JSON document on stdout instead of the summary.
     #[arg(long)]
     pub(crate) json: bool,
@@ -67,6 +70,29 @@ pub(crate) fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
     let e = experiment::paper_experiment(&model, &base)?;
     progress("writing the report");
     let document = report::write_reproduction(staged, &e, &audit_report)?;
+    if let Some(html) = &args.html {
+        let urdf = match &args.urdf {
+            Some(path) => armcheck::view::UrdfText::read(path)?,
+            None => armcheck::view::UrdfText {
+                text: paper::ARM_URDF.to_string(),
+                source: paper::ARM_URDF_NAME.to_string(),
+                base: PathBuf::new(),
+            },
+        };
+        let runs: Vec<(String, &armcheck::sim::Trajectory)> = e
+            .runs
+            .iter()
+            .map(|r| {
+                (
+                    format!("{} {}", r.plant.name(), r.controller),
+                    &r.trajectory,
+                )
+            })
+            .collect();
+        let markdown = std::fs::read_to_string(args.out_dir.join("report.md"))?;
+        let page = armcheck::view::report_page(&urdf, &model, &runs, &markdown)?;
+        super::view::write_page(&page, html)?;
+    }
     if args.json {
         say(&(serde_json::to_string_pretty(&document)? + "\n"))?;
     } else {

@@ -78,6 +78,9 @@ pub(crate) struct SimulateArgs {
     /// Write every N-th sample of each run to its CSV (and the last); 1 writes all (default: the stride that keeps the move's CSVs within about 10 MB).
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = sample_stride)]
     every: Option<usize>,
+    /// Also write one self-contained HTML page: the motion with a time slider, the other runs as ghosts, the plots.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     #[command(flatten)]
     design: Design,
     #[command(flatten)]
@@ -200,6 +203,20 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         Some(dir) => write_runs(dir, &model, &setup, &runs)?,
         None => Vec::new(),
     };
+    if let Some(html) = &args.html {
+        let motions: Vec<(String, &armcheck::sim::Trajectory)> = runs
+            .iter()
+            .map(|r| {
+                (
+                    format!("{} {}", r.plant.name(), r.controller),
+                    &r.trajectory,
+                )
+            })
+            .collect();
+        let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
+        let page = armcheck::view::motion_page(&urdf, &model, &motions, Vec::new())?;
+        super::view::write_page(&page, html)?;
+    }
     let gains = Gains::of_controllers(&model, &setup, &controllers)?;
     let report = SimulateReport::new(&setup, &runs, gains.clone(), step.clone(), every, &files);
     emit(&args.out, &report, |_| {

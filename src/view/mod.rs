@@ -11,11 +11,12 @@
 //! caller writes anything.
 //!
 //! ```
-//! # use armcheck::{ArmModel, LoadOptions, view::{Page, PageKind, SceneBuilder}, nalgebra::DVector};
+//! # use armcheck::{ArmModel, LoadOptions, view::{Page, PageKind, SceneBuilder, UrdfText}, nalgebra::DVector};
 //! let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
 //! let mut scenes = SceneBuilder::new(Vec::new());
 //! let q = DVector::from_vec(vec![0.3, -0.5, 1.2]);
-//! let scene = scenes.arm(armcheck::paper::ARM_URDF, "arm", std::path::Path::new(""), &arm, &q, false)?;
+//! let urdf = UrdfText { text: armcheck::paper::ARM_URDF.into(), source: "arm".into(), base: "".into() };
+//! let scene = scenes.arm(&urdf, &arm, &q, false)?;
 //! let html = Page::new(PageKind::View, "the paper's arm", scenes, vec![scene]).html()?;
 //! assert!(html.starts_with("<!DOCTYPE html>") && !html.contains("http://") && !html.contains("https://"));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -27,9 +28,10 @@ mod pages;
 mod scene;
 
 pub use page::{Camera, DiffBody, Page, PageFinding, PageKind, Plot, Series};
-pub use pages::{MOTION_FRAMES, lint_page, motion_page, view_page};
+pub use pages::{MOTION_FRAMES, diff_page, lint_page, motion_page, report_page, view_page};
 pub use scene::{
-    ArmScene, InertiaBox, Motion, Pose, SceneBuilder, Solid, ViewJoint, ViewLink, motion, poses_at,
+    ArmScene, InertiaBox, Motion, Pose, SceneBuilder, Solid, UrdfText, ViewJoint, ViewLink, motion,
+    poses_at, reading_scene,
 };
 
 use thiserror::Error;

@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::DVector;
 
 use super::ViewError;
-use super::page::{Page, PageFinding, PageKind, Plot, Series};
-use super::scene::{SceneBuilder, motion};
+use super::page::{DiffBody, Page, PageFinding, PageKind, Plot, Series};
+use super::scene::{SceneBuilder, UrdfText, motion, reading_scene};
+use crate::diff::{DiffReport, Reading};
 use crate::lint::{LintOptions, LintReport};
 use crate::model::{ArmModel, LoadOptions};
 use crate::sim::Trajectory;
@@ -26,7 +27,7 @@ pub fn view_page(
     packages: Vec<PathBuf>,
 ) -> Result<Page, ViewError> {
     let mut scenes = SceneBuilder::new(packages);
-    let arm = scenes.arm_file(path, model, q, false)?;
+    let arm = scenes.arm(&UrdfText::read(path)?, model, q, false)?;
     Ok(Page::new(
         PageKind::View,
         &path.display().to_string(),
@@ -50,7 +51,12 @@ pub fn lint_page(
     };
     let model = ArmModel::from_urdf_file(path, &load)?;
     let mut scenes = SceneBuilder::new(options.package_paths.clone());
-    let arm = scenes.arm_file(path, &model, &DVector::zeros(model.dof()), true)?;
+    let arm = scenes.arm(
+        &UrdfText::read(path)?,
+        &model,
+        &DVector::zeros(model.dof()),
+        true,
+    )?;
     let mut page = Page::new(
         PageKind::Lint,
         &format!("lint: {}", path.display()),
@@ -75,11 +81,11 @@ pub fn lint_page(
     Ok(page)
 }
 
-/// `simulate`/`crosscheck --html`: `runs` (label, trajectory) on the arm of
-/// `path`; the first drawn solid, the others as ghosts; plots of the first
-/// run's joint positions and torques.
+/// `simulate --html`: `runs` (label, trajectory) on the arm of `urdf`; the
+/// first drawn solid, the others as ghosts; plots of the first run's joint
+/// positions and torques.
 pub fn motion_page(
-    path: &Path,
+    urdf: &UrdfText,
     model: &ArmModel,
     runs: &[(String, &Trajectory)],
     packages: Vec<PathBuf>,
@@ -92,7 +98,7 @@ pub fn motion_page(
             .first()
             .cloned()
             .unwrap_or_else(|| DVector::zeros(model.dof()));
-        let mut arm = scenes.arm_file(path, model, &start, false)?;
+        let mut arm = scenes.arm(urdf, model, &start, false)?;
         arm.label = label.clone();
         arm.ghost = k > 0;
         arm.motion = Some(motion(model, &run.t, &run.q, MOTION_FRAMES)?);
@@ -100,7 +106,7 @@ pub fn motion_page(
     }
     let mut page = Page::new(
         PageKind::Motion,
-        &format!("motion: {}", path.display()),
+        &format!("motion: {}", urdf.source),
         scenes,
         arms,
     );
@@ -143,4 +149,57 @@ fn plot(
         })
         .collect();
     Plot::new(title, t, series)
+}
+
+/// `diff --html`: A (the URDF of `path`, as `model`) solid, B (`b`, however
+/// it was read) as a ghost of centres of mass and inertia boxes, both at
+/// q = 0; the bodies where they part highlighted, with quantity and cause.
+pub fn diff_page(
+    path: &Path,
+    model: &ArmModel,
+    b: &Reading,
+    report: &DiffReport,
+    packages: Vec<PathBuf>,
+) -> Result<Page, ViewError> {
+    let mut scenes = SceneBuilder::new(packages);
+    let a = scenes.arm(
+        &UrdfText::read(path)?,
+        model,
+        &DVector::zeros(model.dof()),
+        false,
+    )?;
+    let ghost = reading_scene(b)?;
+    let title = format!("diff: {} and {}", report.a, report.b);
+    let mut page = Page::new(PageKind::Diff, &title, scenes, vec![a, ghost]);
+    for d in &report.divergences {
+        let text = format!("{}: {} vs {}", d.quantity, d.a, d.b);
+        let cause = match serde_json::to_value(&d.cause) {
+            Ok(serde_json::Value::String(s)) => s,
+            Ok(v) => v.to_string(),
+            Err(e) => e.to_string(),
+        };
+        match page.diff.iter_mut().find(|x| x.name == d.body) {
+            Some(x) => x.differences.push(text),
+            None => page.diff.push(DiffBody {
+                name: d.body.clone(),
+                differences: vec![text],
+                cause: Some(cause),
+            }),
+        }
+    }
+    Ok(page)
+}
+
+/// `reproduce --html`: the report (its Markdown) beside the move's runs, as
+/// [`motion_page`] draws them.
+pub fn report_page(
+    urdf: &UrdfText,
+    model: &ArmModel,
+    runs: &[(String, &Trajectory)],
+    report: &str,
+) -> Result<Page, ViewError> {
+    let mut page = motion_page(urdf, model, runs, Vec::new())?.with_report(report);
+    page.kind = PageKind::Report;
+    page.title = format!("reproduce: {}", urdf.source);
+    Ok(page)
 }

@@ -147,6 +147,29 @@ pub struct ArmScene {
     pub motion: Option<Motion>,
 }
 
+/// A URDF's text, its name in messages, and the folder its relative meshes are in.
+#[derive(Debug, Clone)]
+pub struct UrdfText {
+    /// The text.
+    pub text: String,
+    /// The file name (or what names the text).
+    pub source: String,
+    /// The folder of relative mesh paths.
+    pub base: PathBuf,
+}
+
+impl UrdfText {
+    /// Reads the URDF file `path` (bounded, as every input).
+    pub fn read(path: &Path) -> Result<UrdfText, ViewError> {
+        let source = path.display().to_string();
+        Ok(UrdfText {
+            text: crate::model::read_bounded(path, &source)?,
+            source,
+            base: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+        })
+    }
+}
+
 /// Builds arms, sharing meshes read once, and collects warnings.
 #[derive(Debug, Default)]
 pub struct SceneBuilder {
@@ -168,36 +191,21 @@ impl SceneBuilder {
         }
     }
 
-    /// The arm in file `path` as `model` reads it, posed at `q`; with
+    /// The arm of `urdf` as `model` reads it, posed at `q`; with
     /// `derived`, each link also gets its geometry's equivalent-inertia box.
-    pub fn arm_file(
-        &mut self,
-        path: &Path,
-        model: &ArmModel,
-        q: &DVector<f64>,
-        derived: bool,
-    ) -> Result<ArmScene, ViewError> {
-        let file = path.display().to_string();
-        let text = crate::model::read_bounded(path, &file)?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        self.arm(&text, &file, &base, model, q, derived)
-    }
-
-    /// The arm in URDF `text` (named `source`; relative meshes under `base`).
     pub fn arm(
         &mut self,
-        text: &str,
-        source: &str,
-        base: &Path,
+        urdf: &UrdfText,
         model: &ArmModel,
         q: &DVector<f64>,
         derived: bool,
     ) -> Result<ArmScene, ViewError> {
         model.check_len("q", q.len())?;
-        let doc = UrdfDocument::parse(text, source)?;
+        let source = urdf.source.as_str();
+        let doc = UrdfDocument::parse(&urdf.text, source)?;
         let robot = document::read(doc.xml(), doc.text());
         let paths = MeshPaths {
-            base: base.to_path_buf(),
+            base: urdf.base.clone(),
             packages: self.packages.clone(),
         };
         let offsets = link_offsets(&robot.links, &robot.joints, model);
@@ -219,18 +227,16 @@ impl SceneBuilder {
             })
             .collect();
         let t = model.tool().translation.vector;
-        let mut scene = ArmScene {
+        Ok(ArmScene {
             label: source.to_string(),
             bodies: model.bodies().iter().map(|b| b.name.clone()).collect(),
             links,
             joints,
             tool: (model.dof(), [t.x, t.y, t.z]),
-            poses: Vec::new(),
+            poses: poses_at(model, q, "q")?,
             ghost: false,
             motion: None,
-        };
-        scene.poses = poses_at(model, q, "q")?;
-        Ok(scene)
+        })
     }
 
     fn link(
@@ -501,5 +507,52 @@ pub fn motion(
     Ok(Motion {
         t: times,
         poses: base64(&bytes),
+    })
+}
+
+/// An arm as another reader built it (a diff's B: an MJCF, an engine's
+/// importer): per body its COM and equivalent-inertia box, no solids, at q = 0.
+pub fn reading_scene(reading: &crate::diff::Reading) -> Result<ArmScene, ViewError> {
+    let mut links = Vec::new();
+    let mut poses = Vec::new();
+    for (k, b) in reading.bodies.iter().enumerate() {
+        let pose = pose_of(&b.pose);
+        let numbers = pose
+            .iter()
+            .chain(b.com.coords.iter())
+            .chain(b.inertia.iter())
+            .chain(std::iter::once(&b.mass));
+        for v in numbers {
+            super::finite(|| format!("{}: body {}", reading.source, b.name), *v)?;
+        }
+        let inverse = b.pose.inverse();
+        let inertial = Inertial {
+            mass: b.mass,
+            com: b.com.coords,
+            inertia: b.inertia,
+        }
+        .transformed(&inverse);
+        links.push(ViewLink {
+            name: b.name.clone(),
+            body: k,
+            frame: pose_of(&Isometry3::identity()),
+            solids: Vec::new(),
+            mass: b.mass,
+            com: [inertial.com.x, inertial.com.y, inertial.com.z],
+            inertia: InertiaBox::of(&inertial),
+            geometry_inertia: None,
+            bounding: false,
+        });
+        poses.push(pose);
+    }
+    Ok(ArmScene {
+        label: reading.source.clone(),
+        bodies: reading.bodies.iter().map(|b| b.name.clone()).collect(),
+        links,
+        joints: Vec::new(),
+        tool: (0, [0.0; 3]),
+        poses,
+        ghost: true,
+        motion: None,
     })
 }

@@ -4,7 +4,6 @@
 // bodies, the time slider and plots, the report. window.armcheck exposes
 // the camera and the controls to tests.
 (function () {
-  const started = performance.now();
   const data = JSON.parse(document.getElementById("armcheck-data").textContent);
   const canvas = document.getElementById("view");
   const side = document.getElementById("side");
@@ -318,7 +317,8 @@
   cursor();
   window.armcheck = {
     ready: true,
-    interactiveMs: performance.now() - started,
+    // From the start of navigation to the first frame drawn with its controls bound.
+    interactiveMs: performance.now(),
     camera,
     setTime,
     select,

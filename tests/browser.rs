@@ -67,13 +67,24 @@ fn ramp(rate: &[f64]) -> Trajectory {
     run
 }
 
+/// The pages whose screenshots docs/guide/view.md shows.
+const GUIDE_PAGES: [&str; 6] = [
+    "view",
+    "lint",
+    "diff",
+    "simulate",
+    "reproduce",
+    "ur5-meshes",
+];
+
 /// Opens `page`, checks it loaded cleanly, and saves its screenshot as
-/// `name` when `ARMCHECK_SCREENSHOTS` is set.
+/// `name` when `ARMCHECK_SCREENSHOTS` is set and the guide shows it.
 fn open_clean(b: &mut Browser, page: &Path, name: &str) -> Tab {
     let tab = b.open(page, WIDTH, HEIGHT);
     let problems = tab.problems(b);
     assert!(problems.is_empty(), "{name}: {problems:#?}");
-    if let Some(dir) = std::env::var_os("ARMCHECK_SCREENSHOTS") {
+    let folder = std::env::var_os("ARMCHECK_SCREENSHOTS").filter(|_| GUIDE_PAGES.contains(&name));
+    if let Some(dir) = folder {
         std::fs::write(
             Path::new(&dir).join(format!("{name}.png")),
             tab.screenshot(b).png,
@@ -326,7 +337,8 @@ fn a_heavier_link_has_a_larger_centre_of_mass_sphere() {
     let shot = tab.screenshot(&mut b);
     let eye: Vec<f64> = (0..3).map(|k| camera["eye"][k].as_f64().unwrap()).collect();
     let mut seen = Vec::new();
-    for name in ["upper_arm_link", "forearm_link"] {
+    // Two spheres that stand apart at q = 0 (the forearm's touches the wrists').
+    for name in ["upper_arm_link", "shoulder_link"] {
         let i = model.bodies().iter().position(|b| b.name == name).unwrap();
         let body = &model.bodies()[i];
         assert!(body.merged.is_empty(), "{name} is one link");

@@ -109,8 +109,8 @@ fn cluster(
                 next
             });
             let s = &mut sums[id as usize];
-            for k in 0..3 {
-                s.0[k] += p[k];
+            for (sum, c) in s.0.iter_mut().zip(p) {
+                *sum += c;
             }
             s.1 += 1.0;
             id
@@ -169,7 +169,7 @@ mod tests {
         }
     }
 
-    /// A UV sphere of `n` × `2n` quads (4n² - 2n·2 + … triangles).
+    /// A UV sphere of `n` × `2n` quads, two triangles each.
     fn sphere(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         let mut p = Vec::new();
         for i in 0..=n {

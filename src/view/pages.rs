@@ -173,7 +173,7 @@ pub fn diff_page(
     let mut page = Page::new(PageKind::Diff, &title, scenes, vec![a, ghost]);
     for d in &report.divergences {
         let text = format!("{}: {} vs {}", d.quantity, d.a, d.b);
-        let cause = match serde_json::to_value(&d.cause) {
+        let cause = match serde_json::to_value(d.cause) {
             Ok(serde_json::Value::String(s)) => s,
             Ok(v) => v.to_string(),
             Err(e) => e.to_string(),

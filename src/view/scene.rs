@@ -556,3 +556,66 @@ pub fn reading_scene(reading: &crate::diff::Reading) -> Result<ArmScene, ViewErr
         motion: None,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_inertia_box_of_a_uniform_box_is_that_box() {
+        // A 0.2 × 0.4 × 0.6 m box of 3 kg turned about (1, 2, 3): I = m/12 (b² + c²), …
+        let (m, size) = (3.0, [0.2, 0.4, 0.6]);
+        let local = Matrix3::from_diagonal(&Vector3::new(
+            m / 12.0 * (size[1] * size[1] + size[2] * size[2]),
+            m / 12.0 * (size[0] * size[0] + size[2] * size[2]),
+            m / 12.0 * (size[0] * size[0] + size[1] * size[1]),
+        ));
+        let turn =
+            UnitQuaternion::from_axis_angle(&Unit::new_normalize(Vector3::new(1.0, 2.0, 3.0)), 0.7);
+        let r = turn.to_rotation_matrix();
+        let inertial = Inertial {
+            mass: m,
+            com: Vector3::new(0.1, -0.2, 0.3),
+            inertia: r.matrix() * local * r.matrix().transpose(),
+        };
+        let b = InertiaBox::of(&inertial).unwrap();
+        let mut half = b.half;
+        half.sort_by(f64::total_cmp);
+        // Eigen-decomposition of a 3×3 to ~1e-15 relative; 1e-12 m leaves room.
+        for (h, want) in half.iter().zip([0.1, 0.2, 0.3]) {
+            assert!((h - want).abs() < 1e-12, "{half:?}");
+        }
+        assert_eq!(b.centre, [0.1, -0.2, 0.3]);
+        // The box's axes are the body's: its longest half-extent lies along the turned z.
+        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            b.rotation[3],
+            b.rotation[0],
+            b.rotation[1],
+            b.rotation[2],
+        ));
+        let k = (0..3)
+            .max_by(|i, j| b.half[*i].total_cmp(&b.half[*j]))
+            .unwrap();
+        let axis = q * Vector3::ith(k, 1.0);
+        assert!((axis.dot(&(turn * Vector3::z())).abs() - 1.0).abs() < 1e-12);
+        assert_eq!(InertiaBox::of(&Inertial::zero()), None);
+    }
+
+    #[test]
+    fn a_motion_with_a_nan_is_refused() {
+        let arm =
+            ArmModel::from_urdf_str(crate::paper::ARM_URDF, "arm", &Default::default()).unwrap();
+        let t = [0.0, 0.1];
+        let q = [
+            DVector::zeros(3),
+            DVector::from_vec(vec![0.0, f64::NAN, 0.0]),
+        ];
+        match motion(&arm, &t, &q, 10) {
+            Err(ViewError::NotFinite { what, value }) => {
+                assert!(what.contains("t = 0.1 s") && value.is_nan(), "{what}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(motion(&arm, &t, &q[..1], 10).is_ok());
+    }
+}

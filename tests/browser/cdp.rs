@@ -228,10 +228,15 @@ impl Tab {
         let mut reader = decoder.read_info().unwrap();
         let mut rgba = vec![0; reader.output_buffer_size().unwrap()];
         let info = reader.next_frame(&mut rgba).unwrap();
-        assert_eq!(info.color_type, png::ColorType::Rgba);
+        let channels = match info.color_type {
+            png::ColorType::Rgba => 4,
+            png::ColorType::Rgb => 3,
+            other => panic!("a screenshot of colour type {other:?}"),
+        };
         Screenshot {
             width: info.width,
             height: info.height,
+            channels,
             rgba,
             png,
         }
@@ -281,6 +286,8 @@ impl Tab {
 pub struct Screenshot {
     pub width: u32,
     pub height: u32,
+    /// Bytes per pixel: 3 (RGB) or 4 (RGBA).
+    channels: usize,
     rgba: Vec<u8>,
     /// The PNG as the browser sent it.
     pub png: Vec<u8>,
@@ -289,7 +296,7 @@ pub struct Screenshot {
 impl Screenshot {
     /// Red, green, blue at pixel (x, y).
     pub fn at(&self, x: u32, y: u32) -> [u8; 3] {
-        let i = ((y * self.width + x) * 4) as usize;
+        let i = (y * self.width + x) as usize * self.channels;
         [self.rgba[i], self.rgba[i + 1], self.rgba[i + 2]]
     }
 }

@@ -11,7 +11,7 @@ mod cdp;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::Mutex;
+use std::sync::{Mutex, MutexGuard};
 
 use armcheck::kinematics::{body_poses, tool_pose};
 use armcheck::nalgebra::{DVector, Isometry3, Point3};
@@ -29,6 +29,19 @@ static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// The browser, one test at a time (`None`: skipped, said why).
+fn start(test: &str) -> Option<(MutexGuard<'static, ()>, Browser)> {
+    let one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    browser_or_skip(test).map(|b| (one, b))
+}
+
+/// World body poses at q = 0.
+fn poses_at_zero(model: &ArmModel) -> Vec<Isometry3<f64>> {
+    let mut poses = vec![Isometry3::identity(); model.dof() + 1];
+    body_poses(model, &DVector::zeros(model.dof()), &mut poses);
+    poses
 }
 
 /// Runs the binary; panics unless it exits with `status`.
@@ -106,8 +119,7 @@ fn world(pose: &Isometry3<f64>, p: &armcheck::nalgebra::Vector3<f64>) -> [f64; 3
 
 #[test]
 fn every_page_kind_loads_offline_without_errors() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(mut b) = browser_or_skip("every_page_kind_loads_offline_without_errors") else {
+    let Some((_one, mut b)) = start("every_page_kind_loads_offline_without_errors") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
@@ -183,9 +195,8 @@ fn is_red([r, g, b]: [u8; 3]) -> bool {
 
 #[test]
 fn a_planted_lint_error_is_red_where_its_centre_of_mass_projects() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(mut b) =
-        browser_or_skip("a_planted_lint_error_is_red_where_its_centre_of_mass_projects")
+    let Some((_one, mut b)) =
+        start("a_planted_lint_error_is_red_where_its_centre_of_mass_projects")
     else {
         return;
     };
@@ -212,8 +223,7 @@ fn a_planted_lint_error_is_red_where_its_centre_of_mass_projects() {
         .position(|b| b.name == "upper_arm")
         .unwrap();
     assert!(model.bodies()[i].merged.is_empty());
-    let mut poses = vec![Isometry3::identity(); model.dof() + 1];
-    body_poses(&model, &DVector::zeros(model.dof()), &mut poses);
+    let poses = poses_at_zero(&model);
     let com = world(&poses[i], &model.bodies()[i].inertial.com);
     let mut seen = Vec::new();
     for page in [&lint, &plain] {
@@ -252,9 +262,8 @@ fn tip_centroid(shot: &Screenshot, canvas_width: u32) -> (f64, f64) {
 
 #[test]
 fn the_time_slider_moves_the_tool_tip_where_forward_kinematics_says() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(mut b) =
-        browser_or_skip("the_time_slider_moves_the_tool_tip_where_forward_kinematics_says")
+    let Some((_one, mut b)) =
+        start("the_time_slider_moves_the_tool_tip_where_forward_kinematics_says")
     else {
         return;
     };
@@ -321,16 +330,14 @@ fn disc_radius(shot: &Screenshot, (x, y): (f64, f64)) -> f64 {
 
 #[test]
 fn a_heavier_link_has_a_larger_centre_of_mass_sphere() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let Some(mut b) = browser_or_skip("a_heavier_link_has_a_larger_centre_of_mass_sphere") else {
+    let Some((_one, mut b)) = start("a_heavier_link_has_a_larger_centre_of_mass_sphere") else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
     let page = dir.path().join("ur5.html");
     armcheck(&["view", "urdf/ur5.urdf", "-o", &page.display().to_string()]);
     let model = ArmModel::from_urdf_file(repo("urdf/ur5.urdf"), &LoadOptions::default()).unwrap();
-    let mut poses = vec![Isometry3::identity(); model.dof() + 1];
-    body_poses(&model, &DVector::zeros(model.dof()), &mut poses);
+    let poses = poses_at_zero(&model);
     let tab = open_clean(&mut b, &page, "com-spheres");
     show(&mut b, &tab, "{geometry: false, grid: false, axes: false}");
     let camera = tab.eval(&mut b, "armcheck.camera()");
@@ -390,7 +397,6 @@ fn erd_ur5() -> Option<(PathBuf, PathBuf)> {
 
 #[test]
 fn the_ur5_page_with_its_meshes_is_under_3_mb_and_loads_cleanly() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some((urdf, share)) = erd_ur5() else {
         return;
     };
@@ -413,8 +419,7 @@ fn the_ur5_page_with_its_meshes_is_under_3_mb_and_loads_cleanly() {
         !html.contains("drawn as its bounding primitive"),
         "a mesh was not read"
     );
-    let Some(mut b) =
-        browser_or_skip("the_ur5_page_with_its_meshes_is_under_3_mb_and_loads_cleanly")
+    let Some((_one, mut b)) = start("the_ur5_page_with_its_meshes_is_under_3_mb_and_loads_cleanly")
     else {
         return;
     };

@@ -6,8 +6,8 @@
 //!
 //! The page loads nothing: its Content-Security-Policy forbids every
 //! request, the scene is JSON in the page, meshes are base64 float32
-//! decimated to [`mesh::TRIANGLE_BUDGET`] triangles. Building a page
-//! refuses any non-finite number ([`ViewError::NotFinite`]) before the
+//! decimated to [`crate::view::mesh::TRIANGLE_BUDGET`] triangles. Building a page
+//! refuses any non-finite number ([`crate::view::ViewError::NotFinite`]) before the
 //! caller writes anything.
 //!
 //! ```

@@ -24,6 +24,7 @@ const LAYERS: &[&[&str]] = &[
     &["crosscheck", "audit", "lint", "diff"],
     &["paper"],
     &["output"],
+    &["view"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {

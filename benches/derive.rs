@@ -5,7 +5,9 @@
 //! (`derive --terms regressor`) and its base parameters on the same arms;
 //! and the audit of the UR3's derived equations (`derive --format toml`, then
 //! `audit --equations`: 69 items) at 100 states (wall time: the items run
-//! on all cores with the feature `parallel`).
+//! on all cores with the feature `parallel`); and `derive_arm` whole, printing
+//! included, as `stats.seconds` times it: the UR5's M, C, G and the Panda's
+//! regressor and base parameters.
 
 use armcheck::symbolic::base::{DEFAULT_SEED, DEFAULT_STATES, base_parameters};
 use armcheck::symbolic::chain::{ChainPoly, Parameterisation};
@@ -81,6 +83,72 @@ fn regressors(c: &mut Criterion) {
     }
 }
 
+/// What `armcheck derive` times as `stats.seconds`, printing included: the
+/// UR5's M, C, G with every parameter a symbol (the default), and the
+/// Panda's regressor and base parameters (`--terms regressor`, tip
+/// `panda_hand`), the whole derivation and each of its two parts.
+fn whole_derivations(c: &mut Criterion) {
+    use armcheck::symbolic::report::{DeriveOptions, derive_arm};
+    let load = |arm: &str, tip: Option<&str>| {
+        let path = format!("{}/urdf/{arm}.urdf", env!("CARGO_MANIFEST_DIR"));
+        let options = LoadOptions {
+            tip: tip.map(str::to_string),
+            ..LoadOptions::default()
+        };
+        ArmModel::from_urdf_file(&path, &options).unwrap()
+    };
+    let mut group = c.benchmark_group("derive_arm");
+    group.sample_size(10);
+    let ur5 = load("ur5", None);
+    let mcg = DeriveOptions {
+        terms: TermSet {
+            mass: true,
+            coriolis: true,
+            gravity: true,
+            ..TermSet::default()
+        },
+        ..DeriveOptions::default()
+    };
+    group.bench_function("UR5 M, C, G, printed", |b| {
+        b.iter(|| derive_arm(black_box(&ur5), &mcg).unwrap())
+    });
+    let panda = load("panda", Some("panda_hand"));
+    let regressor_only = DeriveOptions {
+        terms: TermSet::default(),
+        regressor: true,
+        ..DeriveOptions::default()
+    };
+    group.bench_function("Panda regressor and base parameters, printed", |b| {
+        b.iter(|| derive_arm(black_box(&panda), &regressor_only).unwrap())
+    });
+    let rule = Parameterisation::Symbols(SymbolChoice::all());
+    group.bench_function("Panda regressor", |b| {
+        b.iter(|| {
+            let chain =
+                ChainPoly::build(black_box(&panda), &rule, ParameterTable::default()).unwrap();
+            regressor(&chain).unwrap()
+        })
+    });
+    let numeric = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+    let chain = ChainPoly::build(&panda, &numeric, ParameterTable::default()).unwrap();
+    let y = regressor(&chain).unwrap();
+    let pi = standard_parameters(&panda);
+    group.bench_function("Panda base parameters", |b| {
+        b.iter(|| {
+            base_parameters(
+                black_box(&panda),
+                &y,
+                &chain.table,
+                &pi,
+                DEFAULT_STATES,
+                DEFAULT_SEED,
+            )
+            .unwrap()
+        })
+    });
+    group.finish();
+}
+
 /// The UR3's 69 derived items audited at 100 states per item (and 12 random
 /// arms of 100 states each): the per-state cost of the audit.
 fn audit_derived(c: &mut Criterion) {
@@ -104,5 +172,11 @@ fn audit_derived(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, derive, regressors, audit_derived);
+criterion_group!(
+    benches,
+    derive,
+    regressors,
+    whole_derivations,
+    audit_derived
+);
 criterion_main!(benches);

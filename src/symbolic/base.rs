@@ -25,6 +25,7 @@
 //!    in floating point and the result says so.
 
 use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
 
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
@@ -33,7 +34,7 @@ use crate::dynamics::RandomState;
 
 use super::SymbolicError;
 use super::params::ParameterTable;
-use super::poly::{Mono, Poly, PolyError, Var, VarKind, kind_of};
+use super::poly::{Mono, MonoHasher, Poly, PolyError, Var, VarKind, kind_of};
 use super::rational::Rational;
 use super::regressor::{MAX_DOF, StandardParameter};
 
@@ -271,7 +272,8 @@ fn exact_k(
     dropped: &[usize],
 ) -> Result<Vec<Vec<Rational>>, String> {
     let (r, width) = (kept.len(), kept.len() + dropped.len());
-    let mut rows: HashMap<(usize, Mono), Vec<Rational>> = HashMap::new();
+    let mut rows: HashMap<(usize, Mono), Vec<Rational>, BuildHasherDefault<MonoHasher>> =
+        HashMap::default();
     for (slot, &c) in kept.iter().chain(dropped).enumerate() {
         for (i, row) in y.iter().enumerate() {
             for (mono, coef) in row[c].terms() {
@@ -283,16 +285,15 @@ fn exact_k(
             }
         }
     }
-    let mut rows: Vec<((usize, Mono), Vec<Rational>)> = rows.into_iter().collect();
-    let unknowns = |v: &[Rational]| v[..r].iter().filter(|x| !x.is_zero()).count();
-    rows.sort_by(|a, b| {
-        unknowns(&a.1)
-            .cmp(&unknowns(&b.1))
-            .then_with(|| a.0.cmp(&b.0))
-    });
+    // Each row with its number of unknowns, counted once: by fewest, then by (row, monomial).
+    let mut rows: Vec<(usize, (usize, Mono), Vec<Rational>)> = rows
+        .into_iter()
+        .map(|(key, v)| (v[..r].iter().filter(|x| !x.is_zero()).count(), key, v))
+        .collect();
+    rows.sort_unstable_by(|a, b| (a.0, &a.1).cmp(&(b.0, &b.1)));
     // Reduced row echelon form on the kept part; (pivot column, row).
     let mut basis: Vec<(usize, Vec<Rational>)> = Vec::with_capacity(r);
-    for (_, mut v) in rows {
+    for (_, _, mut v) in rows {
         if basis.len() == r {
             break;
         }

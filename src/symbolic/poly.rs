@@ -11,6 +11,8 @@
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
+use smallvec::SmallVec;
+
 use super::coef::Coef;
 use super::rational::{Overflow, Rational};
 
@@ -104,8 +106,14 @@ pub(crate) fn kind_of(v: Var) -> (VarKind, usize) {
 /// Largest index a variable can carry (joints or parameters).
 pub const MAX_INDEX: usize = INDEX_MASK as usize;
 
+/// Variables a monomial holds without a heap allocation of its own.
+const INLINE_VARIABLES: usize = 12;
+
 /// A product of variables, sorted, a variable repeated as often as its power.
-pub type Mono = Vec<Var>;
+/// Up to [`INLINE_VARIABLES`] of them are held in place (a longer one goes
+/// to the heap), so that making, copying and dropping a monomial costs no
+/// allocation; it hashes and compares as the slice of its variables.
+pub type Mono = SmallVec<[Var; INLINE_VARIABLES]>;
 
 /// A small fast hasher for monomials (the FxHash mix).
 #[derive(Default, Clone, Copy)]
@@ -147,10 +155,14 @@ fn room(terms: &Monomials) -> Result<(), PolyError> {
     Ok(())
 }
 
-/// Heap and table bytes of a set of terms (an estimate: the table's slots and each monomial's buffer).
+/// Heap and table bytes of a set of terms (an estimate: the table's slots and the buffers of monomials too long to be held in place).
 fn bytes_of(terms: &Monomials) -> usize {
     let slot = std::mem::size_of::<(Mono, Coef)>() + 1;
-    let variables: usize = terms.keys().map(|m| m.capacity()).sum();
+    let variables: usize = terms
+        .keys()
+        .filter(|m| m.spilled())
+        .map(|m| m.capacity())
+        .sum();
     terms.capacity() * slot + variables * std::mem::size_of::<Var>()
 }
 
@@ -188,7 +200,7 @@ fn accumulate_ref(terms: &mut Monomials, mono: &[Var], coef: Coef) -> Result<(),
         }
         None => {
             room(terms)?;
-            terms.insert(mono.to_vec(), coef);
+            terms.insert(Mono::from_slice(mono), coef);
         }
     }
     Ok(())
@@ -212,13 +224,13 @@ fn accumulate_reduced(terms: &mut Monomials, mono: Mono, coef: Coef) -> Result<(
     rest.drain(at..at + 2);
     let mut with_c2 = rest.clone();
     let insert = with_c2.partition_point(|v| *v < c);
-    with_c2.splice(insert..insert, [c, c]);
+    with_c2.insert_many(insert, [c, c]);
     accumulate_reduced(terms, rest, coef)?;
     accumulate_reduced(terms, with_c2, coef.neg()?)
 }
 
 fn merge(a: &[Var], b: &[Var]) -> Mono {
-    let mut out = Vec::with_capacity(a.len() + b.len());
+    let mut out = Mono::with_capacity(a.len() + b.len());
     let (mut i, mut j) = (0, 0);
     while i < a.len() && j < b.len() {
         if a[i] <= b[j] {
@@ -247,7 +259,7 @@ impl Poly {
         let c = c.into();
         let mut p = Poly::zero();
         if !c.is_zero() {
-            p.terms.insert(Vec::new(), c);
+            p.terms.insert(Mono::new(), c);
         }
         p
     }
@@ -260,7 +272,7 @@ impl Poly {
     /// A single variable.
     pub fn var(v: Var) -> Poly {
         let mut p = Poly::zero();
-        p.terms.insert(vec![v], Coef::ONE);
+        p.terms.insert(smallvec::smallvec![v], Coef::ONE);
         p
     }
 
@@ -288,7 +300,7 @@ impl Poly {
     pub fn as_constant(&self) -> Option<Rational> {
         match self.terms.len() {
             0 => Some(Rational::ZERO),
-            1 => self.terms.get(&Vec::new()).and_then(|c| c.exact()),
+            1 => self.terms.get::<[Var]>(&[]).and_then(|c| c.exact()),
             _ => None,
         }
     }
@@ -318,6 +330,11 @@ impl Poly {
             accumulate_reduced(&mut p.terms, m, c)?;
         }
         Ok(p)
+    }
+
+    /// self += coef · mono, `mono` sorted and holding no sᵢ more than once.
+    pub fn add_term(&mut self, mono: &[Var], coef: Coef) -> Result<(), PolyError> {
+        accumulate_ref(&mut self.terms, mono, coef)
     }
 
     /// self += other.
@@ -479,7 +496,7 @@ impl Poly {
     pub fn substitute(&self, value: &dyn Fn(Var) -> Option<Poly>) -> Result<Poly, PolyError> {
         let mut out = Poly::zero();
         for (m, c) in &self.terms {
-            let mut kept = Vec::new();
+            let mut kept = Mono::new();
             let mut factor = Poly::constant(*c);
             for v in m {
                 match value(*v) {
@@ -535,7 +552,7 @@ impl Compiled {
             let mut merged: Vec<(Mono, Vec<(Mono, Coef)>)> = Vec::new();
             let mut index: HashMap<Mono, usize> = HashMap::new();
             for (mono, coef) in p.terms() {
-                let (kept, other): (Mono, Mono) = mono.iter().partition(|v| keep(**v));
+                let (kept, other): (Mono, Mono) = mono.iter().copied().partition(|v| keep(*v));
                 match index.get(&kept) {
                     Some(i) => merged[*i].1.push((other, coef)),
                     None => {

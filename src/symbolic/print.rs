@@ -8,14 +8,14 @@
 //! the trigonometric polynomials, so the printed form is as canonical as the
 //! polynomial.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use super::coef::Coef;
 use super::poly::{Mono, Poly, PolyError, Var, VarKind, kind_of};
 use super::rational::{Overflow, Rational};
 
 /// One trigonometric factor: cos or sin of Σ nⱼ qⱼ.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Harmonic {
     /// (joint, nⱼ), sorted by joint, nⱼ ≠ 0, the first nⱼ positive.
     pub angle: Vec<(usize, i32)>,
@@ -42,6 +42,37 @@ pub struct Printer {
 
 /// cos/sin of Σ nⱼ qⱼ, as a sparse map joint → nⱼ plus the kind.
 type Wave = (BTreeMap<usize, i32>, bool);
+
+/// The harmonic products of one cos/sin part: (index of the product, the factor of each group).
+type Expansion = Vec<(usize, Vec<Coef>)>;
+
+/// What printing the terms of one arm shares: the harmonic products met
+/// (each with its factors' text and LaTeX once asked) and the expansion of
+/// each cos/sin part met.
+#[derive(Debug, Default)]
+pub struct Expansions {
+    /// The harmonic products met, by index.
+    keys: Vec<TrigKey>,
+    /// The index of each.
+    index: HashMap<TrigKey, usize>,
+    /// Each product's harmonics as text and as LaTeX, once asked.
+    texts: HashMap<(usize, bool), Vec<String>>,
+    /// The expansion of each cos/sin part met.
+    parts: HashMap<Mono, Expansion>,
+}
+
+impl Expansions {
+    /// The harmonics of product `key` as factors, in LaTeX or text.
+    fn texts(&mut self, key: usize, latex: bool) -> &[String] {
+        let keys = &self.keys;
+        self.texts.entry((key, latex)).or_insert_with(|| {
+            keys[key]
+                .iter()
+                .map(|h| Printer::harmonic_text(h, latex))
+                .collect()
+        })
+    }
+}
 
 fn normalise(mut wave: Wave, coef: Coef) -> Result<Option<(Wave, Coef)>, Overflow> {
     wave.0.retain(|_, n| *n != 0);
@@ -105,46 +136,96 @@ impl Printer {
     /// The Fourier form of `p`: each monomial's cos/sin factors rewritten as
     /// harmonics per group of parallel joints.
     pub fn fourier(&self, p: &Poly) -> Result<Fourier, PolyError> {
-        let mut out = Fourier::new();
+        let mut expansions = Expansions::default();
+        let parts = self.fourier_in(p, &mut expansions)?;
+        Ok(parts
+            .into_iter()
+            .map(|(key, p)| (expansions.keys[key].clone(), p))
+            .collect())
+    }
+
+    /// The Fourier form of `p` with the harmonic products as indices into
+    /// `expansions`, in the order of the products. Many monomials share
+    /// their cos/sin part (the variables before all others in a monomial's
+    /// order), within a polynomial and across the terms of one arm, so each
+    /// distinct part is expanded once into `expansions`; every coefficient is
+    /// still summed in the order of [`Poly::terms`], so that float
+    /// coefficients round the same whichever way the expansion is found.
+    fn fourier_in(
+        &self,
+        p: &Poly,
+        expansions: &mut Expansions,
+    ) -> Result<Vec<(usize, Poly)>, PolyError> {
+        let mut sums: HashMap<usize, Poly> = HashMap::new();
         for (mono, coef) in p.terms() {
-            let (trig, rest): (Mono, Mono) = mono
-                .iter()
-                .partition(|v| matches!(kind_of(**v).0, VarKind::Cos | VarKind::Sin));
-            // Per group: the sum of waves of its factors.
-            let mut per_group: BTreeMap<usize, Vec<(Wave, Coef)>> = BTreeMap::new();
-            for v in trig {
-                let (kind, j) = kind_of(v);
-                let g = per_group
-                    .entry(self.group_of(j))
-                    .or_insert_with(|| vec![((BTreeMap::new(), false), Coef::ONE)]);
-                *g = times(std::mem::take(g), j, kind == VarKind::Sin)?;
+            let split =
+                mono.partition_point(|v| matches!(kind_of(*v).0, VarKind::Cos | VarKind::Sin));
+            let (trig, rest) = mono.split_at(split);
+            if !expansions.parts.contains_key(trig) {
+                let expansion = self.expand(trig, &mut expansions.keys, &mut expansions.index)?;
+                expansions.parts.insert(Mono::from_slice(trig), expansion);
             }
-            // The product over groups: every choice of one wave per group.
-            let mut products: Vec<(TrigKey, Coef)> = vec![(Vec::new(), coef)];
-            for waves in per_group.into_values() {
-                let mut next = Vec::new();
-                for (key, k) in &products {
-                    for ((angle, sin), c) in &waves {
-                        let mut key = key.clone();
-                        if !angle.is_empty() {
-                            key.push(Harmonic {
-                                angle: angle.iter().map(|(j, n)| (*j, *n)).collect(),
-                                sin: *sin,
-                            });
-                        }
-                        next.push((key, k.mul(*c)?));
-                    }
+            for (key, factors) in &expansions.parts[trig] {
+                let mut k = coef;
+                for c in factors {
+                    k = k.mul(*c)?;
                 }
-                products = next;
-            }
-            for (key, k) in products {
-                let term = Poly::from_terms([(rest.clone(), k)])?;
-                let slot = out.entry(key).or_default();
-                slot.add_assign(&term)?;
+                sums.entry(*key).or_default().add_term(rest, k)?;
             }
         }
-        out.retain(|_, p| !p.is_zero());
+        let mut out: Vec<(usize, Poly)> = sums.into_iter().filter(|(_, p)| !p.is_zero()).collect();
+        out.sort_unstable_by(|a, b| expansions.keys[a.0].cmp(&expansions.keys[b.0]));
         Ok(out)
+    }
+
+    /// The harmonic products of one monomial's cos/sin part, each with the
+    /// factor its group's wave contributes, in the order of the groups; a
+    /// product not met before gets its index in `keys`.
+    fn expand(
+        &self,
+        trig: &[Var],
+        keys: &mut Vec<TrigKey>,
+        index: &mut HashMap<TrigKey, usize>,
+    ) -> Result<Expansion, PolyError> {
+        // Per group: the sum of waves of its factors.
+        let mut per_group: BTreeMap<usize, Vec<(Wave, Coef)>> = BTreeMap::new();
+        for v in trig {
+            let (kind, j) = kind_of(*v);
+            let g = per_group
+                .entry(self.group_of(j))
+                .or_insert_with(|| vec![((BTreeMap::new(), false), Coef::ONE)]);
+            *g = times(std::mem::take(g), j, kind == VarKind::Sin)?;
+        }
+        // The product over groups: every choice of one wave per group.
+        let mut products: Vec<(TrigKey, Vec<Coef>)> = vec![(Vec::new(), Vec::new())];
+        for waves in per_group.into_values() {
+            let mut next = Vec::with_capacity(products.len() * waves.len());
+            for (key, factors) in &products {
+                for ((angle, sin), c) in &waves {
+                    let mut key = key.clone();
+                    if !angle.is_empty() {
+                        key.push(Harmonic {
+                            angle: angle.iter().map(|(j, n)| (*j, *n)).collect(),
+                            sin: *sin,
+                        });
+                    }
+                    let mut factors = factors.clone();
+                    factors.push(*c);
+                    next.push((key, factors));
+                }
+            }
+            products = next;
+        }
+        Ok(products
+            .into_iter()
+            .map(|(key, factors)| {
+                let at = *index.entry(key).or_insert_with_key(|key| {
+                    keys.push(key.clone());
+                    keys.len() - 1
+                });
+                (at, factors)
+            })
+            .collect())
     }
 
     fn var_text(&self, v: Var, latex: bool) -> String {
@@ -235,21 +316,39 @@ impl Printer {
 
     /// `p` in the equations language (`0` for the zero polynomial).
     pub fn text(&self, p: &Poly) -> Result<String, PolyError> {
-        self.render(p, false)
+        let mut expansions = Expansions::default();
+        let parts = self.fourier_in(p, &mut expansions)?;
+        Ok(self.render(&parts, &mut expansions, false))
     }
 
     /// `p` in LaTeX.
     pub fn latex(&self, p: &Poly) -> Result<String, PolyError> {
-        self.render(p, true)
+        let mut expansions = Expansions::default();
+        let parts = self.fourier_in(p, &mut expansions)?;
+        Ok(self.render(&parts, &mut expansions, true))
     }
 
-    fn render(&self, p: &Poly, latex: bool) -> Result<String, PolyError> {
-        let fourier = self.fourier(p)?;
+    /// `p` in the equations language and in LaTeX, from one Fourier form;
+    /// `expansions` keeps what one arm's terms share (pass the same one for
+    /// all of them).
+    pub fn text_and_latex(
+        &self,
+        p: &Poly,
+        expansions: &mut Expansions,
+    ) -> Result<(String, String), PolyError> {
+        let parts = self.fourier_in(p, expansions)?;
+        Ok((
+            self.render(&parts, expansions, false),
+            self.render(&parts, expansions, true),
+        ))
+    }
+
+    fn render(&self, parts: &[(usize, Poly)], expansions: &mut Expansions, latex: bool) -> String {
         let mut out = String::new();
-        for (key, coef) in &fourier {
-            let trig: Vec<String> = key.iter().map(|h| Self::harmonic_text(h, latex)).collect();
+        for (key, coef) in parts {
+            let trig = expansions.texts(*key, latex).to_vec();
             let terms = coef.sorted_terms();
-            if key.is_empty() {
+            if trig.is_empty() {
                 // The constant harmonic: its monomials stand on their own.
                 self.push_sum(&mut out, &terms, latex);
                 continue;
@@ -271,7 +370,7 @@ impl Printer {
             };
             push_signed(&mut out, negative, &body);
         }
-        Ok(if out.is_empty() { "0".to_string() } else { out })
+        if out.is_empty() { "0".to_string() } else { out }
     }
 
     fn sum(&self, terms: &[(&Mono, Coef)], latex: bool) -> String {

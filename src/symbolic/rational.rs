@@ -22,13 +22,37 @@ pub struct Rational {
     den: i128,
 }
 
-fn gcd(mut a: i128, mut b: i128) -> i128 {
-    a = a.abs();
-    b = b.abs();
-    while b != 0 {
-        (a, b) = (b, a % b);
+/// gcd(|a|, |b|), by Stein's binary algorithm: shifts and subtractions,
+/// none of the 128-bit divisions of Euclid's, which dominated the exact
+/// arithmetic of the derivations. Only gcd(i128::MIN, 0) and
+/// gcd(i128::MIN, i128::MIN), 2¹²⁷, do not fit and come out as i128::MIN,
+/// below 1 (the callers take max(1)).
+fn gcd(a: i128, b: i128) -> i128 {
+    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
+    if a == 0 || b == 0 {
+        return (a | b) as i128;
     }
-    a
+    let shift = (a | b).trailing_zeros();
+    a >>= a.trailing_zeros();
+    loop {
+        b >>= b.trailing_zeros();
+        if a > b {
+            std::mem::swap(&mut a, &mut b);
+        }
+        b -= a;
+        if b == 0 {
+            return (a << shift) as i128;
+        }
+    }
+}
+
+/// a / g for a divisor g ≥ 1, on 64 bits when a fits (most coefficients
+/// do): a 128-bit division is a call several times slower.
+fn div(a: i128, g: i128) -> i128 {
+    match (i64::try_from(a), i64::try_from(g)) {
+        (Ok(a), Ok(g)) => i128::from(a / g),
+        _ => a / g,
+    }
 }
 
 // add/sub/mul/neg return Result (overflow is an error), so they cannot be the std operator traits.
@@ -50,7 +74,7 @@ impl Rational {
             return Err(Overflow);
         }
         let g = gcd(num, den).max(1);
-        let (mut num, mut den) = (num / g, den / g);
+        let (mut num, mut den) = (div(num, g), div(den, g));
         if den < 0 {
             num = num.checked_neg().ok_or(Overflow)?;
             den = den.checked_neg().ok_or(Overflow)?;
@@ -94,7 +118,7 @@ impl Rational {
             };
         }
         let g = gcd(self.den, other.den);
-        let (da, db) = (self.den / g, other.den / g);
+        let (da, db) = (div(self.den, g), div(other.den, g));
         let num = self
             .num
             .checked_mul(db)
@@ -128,11 +152,11 @@ impl Rational {
         // Cross-cancel first so that the products stay small.
         let g1 = gcd(self.num, other.den).max(1);
         let g2 = gcd(other.num, self.den).max(1);
-        let num = (self.num / g1)
-            .checked_mul(other.num / g2)
+        let num = div(self.num, g1)
+            .checked_mul(div(other.num, g2))
             .ok_or(Overflow)?;
-        let den = (self.den / g2)
-            .checked_mul(other.den / g1)
+        let den = div(self.den, g2)
+            .checked_mul(div(other.den, g1))
             .ok_or(Overflow)?;
         Ok(Rational { num, den })
     }
@@ -254,6 +278,47 @@ mod tests {
         assert_eq!(r(3, 4).sub(r(3, 4)).unwrap(), Rational::ZERO);
         assert_eq!(r(-5, 7).recip().unwrap(), r(-7, 5));
         assert_eq!(Rational::ZERO.recip(), Err(Overflow));
+    }
+
+    /// Stein's gcd and the 64-bit division against Euclid's algorithm and
+    /// plain 128-bit division, on both sides of the 64-bit boundary.
+    #[test]
+    fn binary_gcd_and_short_division_agree_with_euclid() {
+        fn euclid(mut a: u128, mut b: u128) -> u128 {
+            while b != 0 {
+                (a, b) = (b, a % b);
+            }
+            a
+        }
+        let values: [i128; 12] = [
+            0,
+            1,
+            -6,
+            12,
+            2717 * 64,
+            -(1 << 40) * 3 * 7,
+            i64::MAX as i128,
+            i64::MIN as i128,
+            (i64::MAX as i128 + 1) * 10,
+            -(1i128 << 100) * 45,
+            i128::MAX,
+            i128::MIN + 1,
+        ];
+        for a in values {
+            for b in values {
+                let g = gcd(a, b);
+                assert_eq!(
+                    g as u128,
+                    euclid(a.unsigned_abs(), b.unsigned_abs()),
+                    "{a} {b}"
+                );
+                if g > 0 {
+                    assert_eq!(div(a, g), a / g, "{a} / {g}");
+                }
+            }
+        }
+        // 2¹²⁷ does not fit: below 1, as the callers expect.
+        assert_eq!(gcd(i128::MIN, 0), i128::MIN);
     }
 
     #[test]

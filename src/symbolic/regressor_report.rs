@@ -11,7 +11,7 @@ use super::SymbolicError;
 use super::base::{BaseParameters, base_parameters};
 use super::chain::{ChainPoly, Parameterisation};
 use super::params::{ParameterTable, SymbolChoice, SymbolKind};
-use super::print::Printer;
+use super::print::{Expansions, Printer};
 use super::regressor::{StandardParameter, regressor, standard_parameters};
 use super::report::{Derivation, DeriveOptions, mark_used, toml_string};
 
@@ -74,6 +74,7 @@ pub(super) fn regressor_and_base(
     let pi = standard_parameters(model);
     let mut items = Vec::new();
     let mut monomials = 0;
+    let mut expansions = Expansions::default();
     for (i, row) in y.iter().enumerate() {
         for (k, e) in row.iter().enumerate() {
             if e.is_zero() {
@@ -81,12 +82,13 @@ pub(super) fn regressor_and_base(
             }
             monomials += e.len();
             let term = format!("Y[{},{}]", i + 1, k + 1);
+            let (expr, latex) = p.text_and_latex(e, &mut expansions)?;
             items.push(RegressorItem {
                 id: term.clone(),
                 term,
                 parameter: pi[k].name.clone(),
-                expr: p.text(e)?,
-                latex: p.latex(e)?,
+                expr,
+                latex,
             });
         }
     }

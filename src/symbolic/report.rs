@@ -14,7 +14,7 @@ use super::chain::{ChainPoly, Parameterisation};
 use super::derive::{DerivedTerms, TermSet, derive};
 use super::params::{Parameter, ParameterTable, SymbolChoice};
 use super::poly::{Poly, VarKind, kind_of};
-use super::print::Printer;
+use super::print::{Expansions, Printer};
 use super::regressor_report::{RegressorReport, regressor_and_base};
 
 /// What `derive` is asked for.
@@ -176,12 +176,14 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
         derive_terms(model, &rule, ParameterTable::default(), options.terms).map_err(within)?;
     let p = printer(model, &chain.table);
     let mut out = Vec::new();
+    let mut expansions = Expansions::default();
     let mut push = |term: String, lhs: String, poly: &Poly| -> Result<(), SymbolicError> {
+        let (expr, latex) = p.text_and_latex(poly, &mut expansions)?;
         out.push(DerivedTerm {
             id: term.clone(),
             term,
-            expr: p.text(poly)?,
-            latex: p.latex(poly)?,
+            expr,
+            latex,
             lhs,
             monomials: poly.len(),
         });

@@ -2,7 +2,8 @@
 //! --terms M,C,G`) on the paper's arm, the PUMA 560 and the UR5, with numeric
 //! geometry (`--symbols none`) and with symbolic masses (`--symbols mass`),
 //! the two settings of benches/sympy_derive.py; and the regressor Y
-//! (`derive --terms regressor`) and its base parameters on the same arms;
+//! (`derive --terms regressor`) and its base parameters on the same arms and
+//! the Panda;
 //! and the audit of the UR3's derived equations (`derive --format toml`, then
 //! `audit --equations`: 69 items) at 100 states (wall time: the items run
 //! on all cores with the feature `parallel`); and `derive_arm` whole, printing
@@ -44,11 +45,21 @@ fn derive(c: &mut Criterion) {
 }
 
 /// Y with numeric geometry and with symbolic lengths and gravity (`--symbols all`), and
-/// the base parameters from the numeric Y (100 states, pivoted QR, exact K).
+/// the base parameters from the numeric Y (100 states, pivoted QR, exact K);
+/// the paper's arm, the PUMA 560, the UR5 and the Panda (tip `panda_hand`).
 fn regressors(c: &mut Criterion) {
-    for arm in ["spherical_arm", "puma560", "ur5"] {
+    for (arm, tip) in [
+        ("spherical_arm", None),
+        ("puma560", None),
+        ("ur5", None),
+        ("panda", Some("panda_hand")),
+    ] {
         let path = format!("{}/urdf/{arm}.urdf", env!("CARGO_MANIFEST_DIR"));
-        let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
+        let options = LoadOptions {
+            tip: tip.map(str::to_string),
+            ..LoadOptions::default()
+        };
+        let model = ArmModel::from_urdf_file(&path, &options).unwrap();
         for (label, symbols) in [
             ("numeric", SymbolChoice(Vec::new())),
             ("symbolic geometry", SymbolChoice::all()),
@@ -86,7 +97,7 @@ fn regressors(c: &mut Criterion) {
 /// What `armcheck derive` times as `stats.seconds`, printing included: the
 /// UR5's M, C, G with every parameter a symbol (the default), and the
 /// Panda's regressor and base parameters (`--terms regressor`, tip
-/// `panda_hand`), the whole derivation and each of its two parts.
+/// `panda_hand`); its two parts are in [`regressors`].
 fn whole_derivations(c: &mut Criterion) {
     use armcheck::symbolic::report::{DeriveOptions, derive_arm};
     let load = |arm: &str, tip: Option<&str>| {
@@ -120,31 +131,6 @@ fn whole_derivations(c: &mut Criterion) {
     };
     group.bench_function("Panda regressor and base parameters, printed", |b| {
         b.iter(|| derive_arm(black_box(&panda), &regressor_only).unwrap())
-    });
-    let rule = Parameterisation::Symbols(SymbolChoice::all());
-    group.bench_function("Panda regressor", |b| {
-        b.iter(|| {
-            let chain =
-                ChainPoly::build(black_box(&panda), &rule, ParameterTable::default()).unwrap();
-            regressor(&chain).unwrap()
-        })
-    });
-    let numeric = Parameterisation::Symbols(SymbolChoice(Vec::new()));
-    let chain = ChainPoly::build(&panda, &numeric, ParameterTable::default()).unwrap();
-    let y = regressor(&chain).unwrap();
-    let pi = standard_parameters(&panda);
-    group.bench_function("Panda base parameters", |b| {
-        b.iter(|| {
-            base_parameters(
-                black_box(&panda),
-                &y,
-                &chain.table,
-                &pi,
-                DEFAULT_STATES,
-                DEFAULT_SEED,
-            )
-            .unwrap()
-        })
     });
     group.finish();
 }

@@ -407,7 +407,9 @@ fn christoffel(
             let mut cij = Poly::zero();
             for k in 0..n {
                 let add = |cij: &mut Poly| -> Result<(), PolyError> {
-                    let gamma = d[k][i][j].add(&d[j][i][k])?.sub(&d[i][j][k])?;
+                    // d_kij + d_jik − d_ijk in one copy (the same sums, in the same order, as add then sub).
+                    let mut gamma = d[k][i][j].add(&d[j][i][k])?;
+                    gamma.add_scaled(&d[i][j][k], Rational::integer(-1))?;
                     if !gamma.is_zero() {
                         cij.add_scaled(&gamma.mul_var(var(VarKind::Qd, k))?, half)?;
                     }

@@ -110,7 +110,7 @@ pub const MAX_INDEX: usize = INDEX_MASK as usize;
 const INLINE_VARIABLES: usize = 12;
 
 /// A product of variables, sorted, a variable repeated as often as its power.
-/// Up to [`INLINE_VARIABLES`] of them are held in place (a longer one goes
+/// Up to 12 of them are held in place (a longer one goes
 /// to the heap), so that making, copying and dropping a monomial costs no
 /// allocation; it hashes and compares as the slice of its variables.
 pub type Mono = SmallVec<[Var; INLINE_VARIABLES]>;

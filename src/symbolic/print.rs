@@ -512,6 +512,32 @@ mod tests {
         assert_ne!(cos2, sq(&c(0)));
     }
 
+    /// One Expansions shared by several terms (as derive shares it across an
+    /// arm's) prints each as it prints alone: a cached expansion or
+    /// harmonic text of one term never leaks into another.
+    #[test]
+    fn shared_expansions_print_each_term_as_alone() {
+        let p = Printer {
+            group: vec![0, 1, 1],
+            ..Printer::default()
+        };
+        let (re, im) = harmonic_poly(&[(1, 2), (2, -1)]).unwrap();
+        let terms = [
+            re.clone(),
+            c(0).mul(&im).unwrap(),
+            im.add(&re.scale(Rational::integer(3)).unwrap()).unwrap(),
+            Poly::zero(),
+            s(1).mul(&s(2)).unwrap().mul(&c(0)).unwrap(),
+            re,
+        ];
+        let mut shared = Expansions::default();
+        for t in &terms {
+            let alone = (p.text(t).unwrap(), p.latex(t).unwrap());
+            assert_eq!(p.text_and_latex(t, &mut shared).unwrap(), alone);
+        }
+        assert_eq!(p.text(&terms[1]).unwrap(), "cos(q1)*sin(2*q2 - q3)");
+    }
+
     #[test]
     fn angle_sums_and_double_angles_are_recognised() {
         let p = Printer {

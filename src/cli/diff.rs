@@ -6,9 +6,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use armcheck::diff::{self, Described, DiffReport, NameMap, States};
-use armcheck::model::{UrdfDocument, UrdfRobot};
-use armcheck::{ArmModel, LoadOptions};
+use armcheck::diff::{self, Against, DiffOptions, DiffReport, NameMap};
 
 use super::Failure;
 use super::mujoco::MujocoArgs;
@@ -109,31 +107,21 @@ pub fn run(args: &DiffArgs) -> Result<ExitCode, Failure> {
     if args.states == 0 || args.states > 100_000 {
         return Err(format!("--states {} is not in 1..=100000", args.states).into());
     }
-    let options = LoadOptions {
+    let options = DiffOptions {
         tip: args.tip.clone(),
-        ..LoadOptions::default()
+        map: NameMap(args.map.clone()),
+        states: args.states,
+        seed: args.seed,
+        tol: args.tol,
     };
-    let file = args.a.display().to_string();
-    // A is parsed once: its checked reading gives the model, the causes' edits and MuJoCo's importer.
-    let text = armcheck::model::read_bounded(&args.a, &file)?;
-    let urdf = UrdfDocument::parse(&text, &file)?.robot()?;
-    let model = ArmModel::from_urdf(&urdf, &options)?;
-    let states = States::sample(&model, args.states, args.seed);
-    let map = NameMap(args.map.clone());
-    map.check(&model)?;
-    let b = match (&args.b, args.engine.as_deref()) {
-        (Some(path), None) => diff::read_description_file(path, &model, &options, &states, &map)?,
-        (None, Some(engine)) => engine_reading(engine, &text, &urdf, &model, &states, args)?,
+    let against = match (&args.b, args.engine.as_deref()) {
+        (Some(path), None) => Against::File(path),
+        (None, Some(engine)) => engine_reading(engine, args)?,
         _ => {
             return Err("give either a second file B or --engine, not both and not neither".into());
         }
     };
-    let a = Described {
-        urdf: &urdf,
-        model: &model,
-        options: &options,
-    };
-    let report = diff::diff(&a, &b, &states, &map, args.tol)?;
+    let report = diff::diff_file(&args.a, &against, &options)?;
     if args.json {
         say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {
@@ -154,26 +142,17 @@ fn missing(engine: &str) -> Failure {
     .into()
 }
 
-/// B read by an engine's own importer from A's text (or its reading `urdf`).
-fn engine_reading(
-    engine: &str,
-    text: &str,
-    urdf: &UrdfRobot,
-    model: &ArmModel,
-    states: &States,
-    args: &DiffArgs,
-) -> Result<diff::Reading, Failure> {
-    let _ = (text, urdf, model, states, args);
+/// B read by an engine's own importer from A.
+fn engine_reading<'a>(engine: &str, args: &DiffArgs) -> Result<Against<'a>, Failure> {
+    let _ = args;
     match engine {
         #[cfg(feature = "mujoco")]
         "mujoco" => {
             let (_, options) = args.mujoco.plant()?;
-            Ok(diff::mujoco::read_mujoco(urdf, model, &options, states)?)
+            Ok(Against::Mujoco(options))
         }
         #[cfg(feature = "rapier3d-urdf")]
-        "rapier3d-urdf" => Ok(diff::rapier3d_urdf::read_rapier3d_urdf(
-            text, model, states,
-        )?),
+        "rapier3d-urdf" => Ok(Against::Rapier3dUrdf),
         #[cfg(not(feature = "mujoco"))]
         "mujoco" => Err(missing(engine)),
         #[cfg(not(feature = "rapier3d-urdf"))]

@@ -871,3 +871,78 @@ fn read_urdf_b(
     })?;
     read_urdf(&model_b, &reordered)
 }
+
+/// What A is compared with: B's reading.
+pub enum Against<'a> {
+    /// A second description file, read by [`read_description_file`].
+    File(&'a std::path::Path),
+    /// MuJoCo's importer reading A's URDF, with these plant options.
+    #[cfg(feature = "mujoco")]
+    Mujoco(crate::engine::mujoco::MujocoOptions),
+    /// rapier3d-urdf's importer reading A's URDF text.
+    #[cfg(feature = "rapier3d-urdf")]
+    Rapier3dUrdf,
+}
+
+/// How [`diff_file`] reads A and samples the states.
+#[derive(Debug, Clone)]
+pub struct DiffOptions {
+    /// Tip link of A's chain (B's is its mapped name).
+    pub tip: Option<String>,
+    /// A's names and their names in B.
+    pub map: NameMap,
+    /// Sampled states for poses and terms, 1..=100000.
+    pub states: usize,
+    /// Seed of the sampled states.
+    pub seed: u64,
+    /// Tolerance (see [`compare`]), positive.
+    pub tol: f64,
+}
+
+/// Largest [`DiffOptions::states`].
+pub const MAX_STATES: usize = 100_000;
+
+/// `armcheck diff`: reads the URDF file `a` once (its checked reading gives
+/// the model, the causes' edits and an engine's importer), reads B as
+/// `against` says, and compares them ([`diff`]).
+pub fn diff_file(
+    a: &std::path::Path,
+    against: &Against,
+    options: &DiffOptions,
+) -> Result<DiffReport, DiffError> {
+    if !(options.tol > 0.0 && options.tol.is_finite()) {
+        return Err(DiffError::Usage(format!(
+            "tolerance {} is not a positive number",
+            options.tol
+        )));
+    }
+    if options.states == 0 || options.states > MAX_STATES {
+        return Err(DiffError::Usage(format!(
+            "states {} is not in 1..={MAX_STATES}",
+            options.states
+        )));
+    }
+    let load = LoadOptions {
+        tip: options.tip.clone(),
+        ..LoadOptions::default()
+    };
+    let file = a.display().to_string();
+    let text = crate::model::read_bounded(a, &file)?;
+    let urdf = UrdfDocument::parse(&text, &file)?.robot()?;
+    let model = ArmModel::from_urdf(&urdf, &load)?;
+    let states = States::sample(&model, options.states, options.seed);
+    options.map.check(&model)?;
+    let b = match against {
+        Against::File(path) => read_description_file(path, &model, &load, &states, &options.map)?,
+        #[cfg(feature = "mujoco")]
+        Against::Mujoco(plant) => mujoco::read_mujoco(&urdf, &model, plant, &states)?,
+        #[cfg(feature = "rapier3d-urdf")]
+        Against::Rapier3dUrdf => rapier3d_urdf::read_rapier3d_urdf(&text, &model, &states)?,
+    };
+    let a = Described {
+        urdf: &urdf,
+        model: &model,
+        options: &load,
+    };
+    diff(&a, &b, &states, &options.map, options.tol)
+}

@@ -5,13 +5,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use serde::Serialize;
 
-use armcheck::identify::{
-    DEFAULT_FRICTION_WIDTH, DEFAULT_PRIOR, DEFAULT_VALIDATE_FROM, Identification, Options,
-    identify, urdf::write_urdf,
-};
-use armcheck::log::LogReport;
+use armcheck::identify::report::{IdentifyReport, identify_log};
+use armcheck::identify::{DEFAULT_FRICTION_WIDTH, DEFAULT_PRIOR, DEFAULT_VALIDATE_FROM, Options};
 use armcheck::model::{ArmModel, UrdfDocument};
 
 use super::Failure;
@@ -45,16 +41,6 @@ pub(crate) struct IdentifyArgs {
     pub(crate) out: Output,
 }
 
-/// The JSON document: the identification, the reader's report, the URDF written.
-#[derive(Serialize)]
-struct Report<'a> {
-    #[serde(flatten)]
-    found: &'a Identification,
-    log: &'a LogReport,
-    urdf_written: Option<String>,
-    urdf_notes: Vec<String>,
-}
-
 /// Runs `identify`.
 pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
     // One reading of the file: the arm, and the document --write-urdf edits.
@@ -62,45 +48,35 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
     let text = armcheck::model::read_bounded(args.arm.path(), &file)?;
     let doc = UrdfDocument::parse(&text, &file)?;
     let arm = ArmModel::from_urdf(&doc.robot()?, &args.arm.options())?;
-    let log = args.log.read(&arm)?;
     let options = Options {
         friction: args.friction == "on",
         friction_width: args.friction_width,
         prior: args.prior,
         validate_from: args.validate_from,
     };
-    let found = identify(&arm, &log.q, &log.qd, &log.qdd, &log.tau, &options)?;
-    let mut notes = Vec::new();
-    let written = match &args.write_urdf {
-        Some(path) => {
-            let (pi, friction) = &found.consistent_parameters;
-            let (written, n) = write_urdf(&doc, &arm, pi, friction)?;
-            notes = n;
-            armcheck::sim::output::write_atomic(path, written.as_bytes())?;
-            Some(path.display().to_string())
-        }
-        None => None,
-    };
+    let (mut report, fitted) = identify_log(
+        &doc,
+        &arm,
+        args.log.path(),
+        &args.log.options(),
+        &options,
+        args.write_urdf.is_some(),
+    )?;
+    if let (Some(path), Some(text)) = (&args.write_urdf, fitted) {
+        armcheck::sim::output::write_atomic(path, text.as_bytes())?;
+        report.urdf_written = Some(path.display().to_string());
+    }
     if args.out.json {
-        let report = Report {
-            found: &found,
-            log: &log.report,
-            urdf_written: written,
-            urdf_notes: notes,
-        };
         say(&(serde_json::to_string_pretty(&report)? + "\n"))?;
     } else {
-        say(&table(&found, &log.report, written.as_deref(), &notes))?;
+        say(&table(&report))?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn table(
-    found: &Identification,
-    log: &LogReport,
-    written: Option<&str>,
-    notes: &[String],
-) -> String {
+fn table(report: &IdentifyReport) -> String {
+    let (found, log) = (&report.found, &report.log);
+    let (written, notes) = (report.urdf_written.as_deref(), &report.urdf_notes);
     let mut s = format!(
         "{}: {} samples ({} fitted, {} validated from {}), resampled at {:.4} ms, filtered at {} Hz\n",
         log.file,

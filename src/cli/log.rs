@@ -43,6 +43,11 @@ impl LogArgs {
         }
     }
 
+    /// The log's path.
+    pub(crate) fn path(&self) -> &std::path::Path {
+        &self.log
+    }
+
     /// Reads the log for the chain of `arm`.
     pub(crate) fn read(&self, arm: &ArmModel) -> Result<JointLog, Failure> {
         Ok(read_log(&self.log, arm, &self.options())?)

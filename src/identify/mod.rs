@@ -79,6 +79,7 @@ pub mod consistent;
 pub mod excite;
 pub mod qr;
 pub mod regressor;
+pub mod report;
 pub mod urdf;
 
 use consistent::{

@@ -252,6 +252,14 @@ pub fn by_name(name: &str) -> Result<ModelBuilder, RegistryError> {
     by_name_in(ALL, name)
 }
 
+/// The model called `name`, or every model of [`ALL`] for `all`.
+pub fn by_name_or_all(name: &str) -> Result<Vec<ModelBuilder>, RegistryError> {
+    match name {
+        "all" => Ok(ALL.to_vec()),
+        name => Ok(vec![by_name(name)?]),
+    }
+}
+
 /// The model called `name` among `models`.
 pub fn by_name_in(models: &[ModelBuilder], name: &str) -> Result<ModelBuilder, RegistryError> {
     models

@@ -38,11 +38,7 @@ pub(crate) struct LogCheckArgs {
 /// Runs `log-check`: exit 0 whenever it ran (verdicts are data).
 pub(crate) fn run(args: &LogCheckArgs) -> Result<ExitCode, Failure> {
     let arm = args.arm.load()?;
-    let registry = if args.model == "all" {
-        registry::ALL.to_vec()
-    } else {
-        vec![registry::by_name(&args.model)?]
-    };
+    let registry = registry::by_name_or_all(&args.model)?;
     // Refuse an unusable --out before the work.
     let out_dir = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
     let log = args.log.read(&arm)?;

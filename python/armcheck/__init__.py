@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,7 +25,10 @@ from ._armcheck import (
     _audit,
     _crosscheck,
     _derive,
+    _diff,
+    _identify,
     _lint,
+    _log_check,
     get_num_threads,
     load,
     loads,
@@ -165,6 +168,122 @@ def derive(
     return Result("derive", json.loads(document), text)
 
 
+_Pairs = Union[Mapping[str, str], Sequence[Tuple[str, str]], None]
+
+
+def _pairs(pairs: _Pairs) -> List[Tuple[str, str]]:
+    """``{"a": "b"}`` or ``[("a", "b")]`` as a list of pairs."""
+    if pairs is None:
+        return []
+    if isinstance(pairs, Mapping):
+        return list(pairs.items())
+    return [(a, b) for a, b in pairs]
+
+
+def diff(
+    a: _Path,
+    b: Optional[_Path] = None,
+    *,
+    engine: Optional[str] = None,
+    tip: Optional[str] = None,
+    map: _Pairs = None,
+    states: int = 20,
+    tol: float = 1e-6,
+    seed: int = 14,
+) -> Result:
+    """Two readings of one robot, body by body, as ``armcheck diff A B
+    --json`` reports them: ``result.agree``, ``result.first_divergence``
+    (the first body where they part, the quantity and its likely cause,
+    each cause tested by applying it to A), ``result.terms`` (M, G, b at
+    ``states`` random states). ``a`` is a URDF file, ``b`` a second URDF;
+    ``map``: names in A and their names in B (``{"shoulder": "joint1"}``,
+    or a rule ``{"panda_*": "fr3_*"}``). The engines' readers (``engine``,
+    MJCF files) are cargo features of the CLI, not in the wheel."""
+    document = _diff(a, b, engine, tip, _pairs(map), states, tol, seed)
+    return Result("diff", json.loads(document))
+
+
+class _LogRead(TypedDict):
+    columns: List[Tuple[str, str]]
+    degrees: bool
+    cutoff: float
+    max_gap: float
+
+
+def _log_read(columns: _Pairs, degrees: bool, cutoff: float, max_gap: float) -> _LogRead:
+    return {"columns": _pairs(columns), "degrees": degrees, "cutoff": cutoff, "max_gap": max_gap}
+
+
+def log_check(
+    model: Model,
+    log: _Path,
+    *,
+    models: str = "all",
+    columns: _Pairs = None,
+    degrees: bool = False,
+    cutoff: float = 10.0,
+    max_gap: float = 0.02,
+) -> Result:
+    """How far the dynamics models of the arm are from a measured torque log
+    (a CSV with t, q1…, optionally qd1…, tau1…, or the URDF's joint names),
+    as ``armcheck log-check --json`` reports it: ``result.models[name]``
+    per joint the residual, the friction fit and the verdict. ``models``: a
+    model name or ``all``; ``columns``: other column names (``{"t":
+    "time"}``); ``cutoff`` (Hz) and ``max_gap`` (s) as ``--cutoff`` and
+    ``--max-gap``. Besides the document, ``result.t``, ``result.tau``
+    (measured, samples × nq) and ``result.predicted[name]`` (each model
+    that ran) are numpy arrays."""
+    document, t, tau, predicted = _log_check(
+        model, log, **_log_read(columns, degrees, cutoff, max_gap), models=models
+    )
+    n = model.nq
+    arrays: Dict[str, Any] = {
+        "t": np.array(t),
+        "tau": np.array(tau).reshape(-1, n),
+        "predicted": {name: np.array(p).reshape(-1, n) for name, p in predicted},
+    }
+    return Result("log-check", json.loads(document), arrays=arrays)
+
+
+def identify(
+    model: Model,
+    log: _Path,
+    *,
+    friction: bool = True,
+    friction_width: float = 0.02,
+    prior: float = 1.0,
+    validate_from: float = 0.6,
+    write_urdf: Optional[_Path] = None,
+    columns: _Pairs = None,
+    degrees: bool = False,
+    cutoff: float = 10.0,
+    max_gap: float = 0.02,
+) -> Result:
+    """The inertial parameters and joint friction a measured torque log
+    supports, as ``armcheck identify --json`` reports them:
+    ``result.base_parameters``, ``result.friction``, the physically
+    consistent fit (``result.links``), the validation on the log from
+    ``validate_from`` on. ``write_urdf``: write the URDF with the
+    consistent fit there (``result.urdf_written``, ``result.urdf_notes``).
+    The log is read as by :func:`log_check`."""
+    document, text = _identify(
+        model,
+        log,
+        **_log_read(columns, degrees, cutoff, max_gap),
+        friction=friction,
+        friction_width=friction_width,
+        prior=prior,
+        validate_from=validate_from,
+        fitted=write_urdf is not None,
+    )
+    found = json.loads(document)
+    if write_urdf is not None and text is not None:
+        with open(write_urdf, "w", encoding="utf-8") as out:
+            out.write(text)
+        found["urdf_written"] = os.fspath(write_urdf)
+    return Result("identify", found)
+
+
 def _unpickle(
     text: str,
     source: str,
@@ -208,13 +327,16 @@ __all__ = [
     "crba",
     "crosscheck",
     "derive",
+    "diff",
     "fk",
     "get_num_threads",
     "gravity",
+    "identify",
     "jacobian",
     "lint",
     "load",
     "loads",
+    "log_check",
     "model_names",
     "nonlinear_effects",
     "rnea",

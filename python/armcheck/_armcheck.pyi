@@ -18,6 +18,9 @@ __all__ = [
     "_crosscheck",
     "_derive",
     "_lint",
+    "_diff",
+    "_log_check",
+    "_identify",
     "_raise_panic",
 ]
 
@@ -89,4 +92,36 @@ def _lint(
     tip: Optional[str],
     density: Tuple[float, float],
 ) -> str: ...
+def _diff(
+    a: Union[str, os.PathLike[str]],
+    b: Union[str, os.PathLike[str], None],
+    engine: Optional[str],
+    tip: Optional[str],
+    map: Sequence[Tuple[str, str]],
+    states: int,
+    tol: float,
+    seed: int,
+) -> str: ...
+def _log_check(
+    model: Model,
+    log: Union[str, os.PathLike[str]],
+    columns: Sequence[Tuple[str, str]],
+    degrees: bool,
+    cutoff: float,
+    max_gap: float,
+    models: str,
+) -> Tuple[str, List[float], List[float], List[Tuple[str, List[float]]]]: ...
+def _identify(
+    model: Model,
+    log: Union[str, os.PathLike[str]],
+    columns: Sequence[Tuple[str, str]],
+    degrees: bool,
+    cutoff: float,
+    max_gap: float,
+    friction: bool,
+    friction_width: float,
+    prior: float,
+    validate_from: float,
+    fitted: bool,
+) -> Tuple[str, Optional[str]]: ...
 def _raise_panic() -> None: ...

@@ -7,10 +7,18 @@ use std::path::PathBuf;
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{AuditOptions, audit as run_audit};
 use armcheck::crosscheck::{TermOptions, crosscheck as run_crosscheck};
+use armcheck::diff::{Against, DiffError, DiffOptions, NameMap, diff_file};
+use armcheck::identify::Options;
+use armcheck::identify::report::identify_log;
 use armcheck::lint::{LintOptions, lint_file};
+use armcheck::log::check::{ModelCheck, check_log};
+use armcheck::log::{LogOptions, read_log};
+use armcheck::model::UrdfDocument;
+use armcheck::registry;
 use armcheck::symbolic::params::SymbolChoice;
 use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
 use armcheck::{models, paper};
+use nalgebra::DMatrix;
 use pyo3::prelude::*;
 use serde::Serialize;
 
@@ -157,6 +165,158 @@ pub(crate) fn derive(
                 }
             };
             Ok((json(&d)?, text))
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// `a` against the URDF or MJCF file `b`, body by body, as JSON text
+/// (`armcheck diff A B --json`). The engines' own readers (`--engine`) are
+/// not in the wheel: `engine` names one to be told so.
+#[pyfunction]
+#[pyo3(name = "_diff", signature = (a, b, engine, tip, map, states, tol, seed))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn diff(
+    py: Python<'_>,
+    a: PathBuf,
+    b: Option<PathBuf>,
+    engine: Option<String>,
+    tip: Option<String>,
+    map: Vec<(String, String)>,
+    states: usize,
+    tol: f64,
+    seed: u64,
+) -> PyResult<String> {
+    py.detach(|| {
+        guard(|| {
+            let against = match (&b, engine) {
+                (Some(path), None) => Against::File(path),
+                (None, Some(engine)) => {
+                    return Err(Failure::Check(format!(
+                        "engine '{engine}': the wheel reads no engine's importer (mujoco and rapier3d-urdf are cargo features of the CLI); give a second file b"
+                    )));
+                }
+                _ => {
+                    return Err(Failure::Check(
+                        "give either a second file b or engine, not both and not neither".into(),
+                    ));
+                }
+            };
+            let options = DiffOptions {
+                tip,
+                map: NameMap(map),
+                states,
+                seed,
+                tol,
+            };
+            let report = diff_file(&a, &against, &options).map_err(|e| match e {
+                DiffError::Model(e) => Failure::Model(e),
+                other => Failure::Check(other.to_string()),
+            })?;
+            json(&report)
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// How a log is read (the CLI's `LogArgs`).
+fn log_options(
+    columns: Vec<(String, String)>,
+    degrees: bool,
+    cutoff: f64,
+    max_gap: f64,
+) -> LogOptions {
+    LogOptions {
+        columns,
+        degrees,
+        cutoff_hz: Some(cutoff),
+        max_gap_s: max_gap,
+        ..LogOptions::default()
+    }
+}
+
+/// `reference` (a model name, or `all`) along the CSV log `log` of
+/// `model`'s arm, as JSON text (`armcheck log-check --json`), and per model
+/// that ran its predicted torques (samples × nq, row-major) with the log's
+/// times and measured torques.
+#[pyfunction]
+#[pyo3(name = "_log_check", signature = (model, log, columns, degrees, cutoff, max_gap, models))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub(crate) fn log_check(
+    py: Python<'_>,
+    model: &Model,
+    log: PathBuf,
+    columns: Vec<(String, String)>,
+    degrees: bool,
+    cutoff: f64,
+    max_gap: f64,
+    models: &str,
+) -> PyResult<(String, Vec<f64>, Vec<f64>, Vec<(String, Vec<f64>)>)> {
+    let arm = model.arm();
+    let options = log_options(columns, degrees, cutoff, max_gap);
+    py.detach(|| {
+        guard(|| {
+            let registry = registry::by_name_or_all(models)?;
+            let log = read_log(&log, arm, &options).map_err(|e| Failure::Check(e.to_string()))?;
+            let report = check_log(arm, &log, &registry);
+            let predicted = report
+                .models
+                .iter()
+                .filter_map(|(name, check)| match check {
+                    ModelCheck::Ran { predicted, .. } => Some((name.clone(), row_major(predicted))),
+                    ModelCheck::Unavailable { .. } => None,
+                })
+                .collect();
+            Ok((
+                json(&report)?,
+                log.t.clone(),
+                row_major(&log.tau),
+                predicted,
+            ))
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// `m`'s entries row by row.
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    m.transpose().as_slice().to_vec()
+}
+
+/// The inertial parameters and friction the CSV log `log` supports for
+/// `model`'s arm, as JSON text (`armcheck identify --json`), and with
+/// `fitted` the URDF with the consistent fit.
+#[pyfunction]
+#[pyo3(name = "_identify", signature = (model, log, columns, degrees, cutoff, max_gap, friction, friction_width, prior, validate_from, fitted))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn identify(
+    py: Python<'_>,
+    model: &Model,
+    log: PathBuf,
+    columns: Vec<(String, String)>,
+    degrees: bool,
+    cutoff: f64,
+    max_gap: f64,
+    friction: bool,
+    friction_width: f64,
+    prior: f64,
+    validate_from: f64,
+    fitted: bool,
+) -> PyResult<(String, Option<String>)> {
+    let arm = model.arm();
+    let log_options = log_options(columns, degrees, cutoff, max_gap);
+    let options = Options {
+        friction,
+        friction_width,
+        prior,
+        validate_from,
+    };
+    py.detach(|| {
+        guard(|| {
+            let doc = UrdfDocument::parse(model.text(), arm.source())?;
+            let (report, text) = identify_log(&doc, arm, &log, &log_options, &options, fitted)
+                .map_err(|e| Failure::Check(e.to_string()))?;
+            Ok((json(&report)?, text))
         })
     })
     .map_err(|f| f.into_pyerr(py))

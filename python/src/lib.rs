@@ -32,6 +32,9 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(checks::crosscheck, m)?)?;
     m.add_function(wrap_pyfunction!(checks::lint, m)?)?;
     m.add_function(wrap_pyfunction!(checks::derive, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::diff, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::log_check, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::identify, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
     Ok(())
 }

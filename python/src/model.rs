@@ -41,6 +41,11 @@ impl Model {
         &self.arm
     }
 
+    /// The URDF text the arm was read from.
+    pub(crate) fn text(&self) -> &str {
+        &self.text
+    }
+
     /// `arm` with the model `builder`, built once here so that a model that
     /// does not fit the arm fails now rather than at the first call.
     fn new(

@@ -6,16 +6,15 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use nalgebra::DVector;
 
-use armcheck::audit::equations::Equations;
-use armcheck::audit::{self, AuditOptions, Verdict};
-use armcheck::paper::{self, experiment, report};
-use armcheck::scenario::{MoveSetup, limit_violations};
+use armcheck::audit::Verdict;
+use armcheck::paper::report;
+use armcheck::paper::reproduce::{ReproduceOptions, Reproduction, reproduce};
+use armcheck::scenario::limit_violations;
 use armcheck::sim::output::OutputDir;
 
 use super::Failure;
-use super::args::{arm_or_paper, positive, recording, sample_stride};
+use super::args::{arm_or_paper, positive, sample_stride};
 use super::print::say;
 
 /// Arguments of `reproduce`.
@@ -54,19 +53,18 @@ pub(crate) fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
     progress("loading the paper's arm and auditing its printed equations");
     let staged = OutputDir::new(&args.out_dir)?;
     let model = arm_or_paper(args.urdf.as_deref())?;
-    // Refuse any other form before anything is computed.
-    paper::SphericalArm::from_model(&model)?;
-    let eq = Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?;
-    let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
-    progress("LQR and PID on the analytic and Rapier plants");
-    let mut base = MoveSetup::new(DVector::zeros(3), DVector::zeros(3));
-    base.dt = args.dt;
-    base.duration = args.duration;
-    base.saturation = args.saturation;
-    base.recording = recording(Some(&staged), args.every);
-    let e = experiment::paper_experiment(&model, &base)?;
-    progress("writing the report");
-    let document = report::write_reproduction(staged, &e, &audit_report)?;
+    let options = ReproduceOptions {
+        dt: args.dt,
+        duration: args.duration,
+        saturation: args.saturation,
+        every: args.every,
+        progress: super::progress::bars(false),
+    };
+    let Reproduction {
+        document,
+        experiment: e,
+        audit: audit_report,
+    } = reproduce(&model, staged, &options, &progress)?;
     if args.json {
         say(&(serde_json::to_string_pretty(&document)? + "\n"))?;
     } else {

@@ -14,6 +14,8 @@ pub mod printed_checks;
 #[cfg(feature = "runs")]
 pub mod report;
 #[cfg(feature = "runs")]
+pub mod reproduce;
+#[cfg(feature = "runs")]
 pub mod tradeoff;
 
 pub use crate::paper_arm::*;

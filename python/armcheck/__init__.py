@@ -29,6 +29,7 @@ from ._armcheck import (
     _identify,
     _lint,
     _log_check,
+    _reproduce,
     get_num_threads,
     load,
     loads,
@@ -284,6 +285,25 @@ def identify(
     return Result("identify", found)
 
 
+def reproduce(
+    model: Optional[Model] = None,
+    *,
+    out: _Path = "out/reproduce",
+    dt: float = 1e-4,
+    duration: float = 3.0,
+    saturation: bool = False,
+    every: int = 1,
+) -> Result:
+    """The paper's whole experiment, as ``armcheck reproduce --json``
+    reports it: its printed equations audited on the arm, LQR against the
+    printed K, LQR and PID on the analytic and Rapier plants, with the
+    report (``report.md``), the runs' CSVs (every ``every``-th sample) and
+    the figures written into ``out`` (``result.files``). ``model``: an arm
+    of the paper's form (three revolute joints with Table II's structure;
+    ``None``: the shipped arm). Runs with the GIL released."""
+    return Result("reproduce", json.loads(_reproduce(model, out, dt, duration, saturation, every)))
+
+
 def _unpickle(
     text: str,
     source: str,
@@ -339,6 +359,7 @@ __all__ = [
     "log_check",
     "model_names",
     "nonlinear_effects",
+    "reproduce",
     "rnea",
     "set_num_threads",
 ]

@@ -21,6 +21,7 @@ __all__ = [
     "_diff",
     "_log_check",
     "_identify",
+    "_reproduce",
     "_raise_panic",
 ]
 
@@ -124,4 +125,12 @@ def _identify(
     validate_from: float,
     fitted: bool,
 ) -> Tuple[str, Optional[str]]: ...
+def _reproduce(
+    model: Optional[Model],
+    out: Union[str, os.PathLike[str]],
+    dt: float,
+    duration: float,
+    saturation: bool,
+    every: int,
+) -> str: ...
 def _raise_panic() -> None: ...

@@ -14,9 +14,12 @@ use armcheck::lint::{LintOptions, lint_file};
 use armcheck::log::check::{ModelCheck, check_log};
 use armcheck::log::{LogOptions, read_log};
 use armcheck::model::UrdfDocument;
+use armcheck::paper::reproduce::{ReproduceOptions, reproduce as run_reproduce};
 use armcheck::registry;
+use armcheck::sim::output::OutputDir;
 use armcheck::symbolic::params::SymbolChoice;
 use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
+use armcheck::{ArmModel, LoadOptions};
 use armcheck::{models, paper};
 use nalgebra::DMatrix;
 use pyo3::prelude::*;
@@ -317,6 +320,63 @@ pub(crate) fn identify(
             let (report, text) = identify_log(&doc, arm, &log, &log_options, &options, fitted)
                 .map_err(|e| Failure::Check(e.to_string()))?;
             Ok((json(&report)?, text))
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// The paper's whole experiment on `model`'s arm (`None`: the paper's
+/// shipped arm) with its report, runs and figures written into `out`, as
+/// JSON text (`armcheck reproduce --json`).
+#[pyfunction]
+#[pyo3(name = "_reproduce", signature = (model, out, dt, duration, saturation, every))]
+pub(crate) fn reproduce(
+    py: Python<'_>,
+    model: Option<&Model>,
+    out: PathBuf,
+    dt: f64,
+    duration: f64,
+    saturation: bool,
+    every: usize,
+) -> PyResult<String> {
+    let arm = model.map(Model::arm);
+    py.detach(|| {
+        guard(|| {
+            for (name, value) in [("dt", dt), ("duration", duration)] {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(Failure::Check(format!(
+                        "{name} = {value} must be positive and finite"
+                    )));
+                }
+            }
+            if every == 0 {
+                return Err(Failure::Check(
+                    "every = 0: write every N-th sample, N >= 1".into(),
+                ));
+            }
+            let shipped;
+            let arm = match arm {
+                Some(arm) => arm,
+                None => {
+                    shipped = ArmModel::from_urdf_str(
+                        paper::ARM_URDF,
+                        paper::ARM_URDF_NAME,
+                        &LoadOptions::default(),
+                    )?;
+                    &shipped
+                }
+            };
+            let staged = OutputDir::new(&out).map_err(|e| Failure::Check(e.to_string()))?;
+            let options = ReproduceOptions {
+                dt,
+                duration,
+                saturation,
+                every,
+                progress: None,
+            };
+            let done = run_reproduce(arm, staged, &options, &|_| {})
+                .map_err(|e| Failure::Check(e.to_string()))?;
+            json(&done.document)
         })
     })
     .map_err(|f| f.into_pyerr(py))

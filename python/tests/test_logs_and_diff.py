@@ -138,3 +138,39 @@ def test_identify_refuses_a_bad_option(tmp_path: Path) -> None:
     panda = armcheck.load(PANDA, tip="panda_hand_tcp")
     with pytest.raises(armcheck.CheckError, match=r"^validate-from = 1.5: a share of the log in \(0, 1\]$"):
         armcheck.identify(panda, short_log(tmp_path), validate_from=1.5)
+
+
+def with_folder(document: Dict[str, Any], folder: Path) -> Dict[str, Any]:
+    """`document` with `folder` (where it wrote) as OUT in its file list."""
+    document["files"] = [f.replace(str(folder), "OUT") for f in document["files"]]
+    return document
+
+
+@needs_cli
+def test_reproduce_is_the_cli_json_and_writes_the_same_report(tmp_path: Path) -> None:
+    ours, theirs = tmp_path / "py", tmp_path / "cli"
+    # Short runs: every part of the experiment, quickly (at dt = 1e-3 the
+    # paper's gains make the plant run away).
+    def short(out: Path, arm: "armcheck.Model | None" = None) -> armcheck.Result:
+        return armcheck.reproduce(arm, out=out, dt=1e-4, duration=0.05, every=10)
+
+    result = short(ours)
+    expected = cli_json(
+        "reproduce", "--out", str(theirs), "--dt", "1e-4", "--duration", "0.05", "--every", "10"
+    )
+    assert with_folder(result.to_dict(), ours) == with_folder(expected, theirs)
+    assert (ours / "report.md").read_text() == (theirs / "report.md").read_text()
+    assert sorted(p.name for p in ours.iterdir()) == sorted(p.name for p in theirs.iterdir())
+    # The shipped arm is what reproduce runs on by default.
+    arm = armcheck.load(URDF / "spherical_arm.urdf")
+    again = short(tmp_path / "again", arm)
+    assert with_folder(again.to_dict(), tmp_path / "again")["lqr"] == result.lqr
+
+
+def test_reproduce_refuses_an_arm_of_another_form_and_bad_options(tmp_path: Path) -> None:
+    with pytest.raises(armcheck.CheckError, match="3"):
+        armcheck.reproduce(armcheck.load(URDF / "ur5.urdf"), out=tmp_path / "ur5")
+    with pytest.raises(armcheck.CheckError, match="^dt = -1 must be positive and finite$"):
+        armcheck.reproduce(out=tmp_path / "x", dt=-1.0)
+    with pytest.raises(armcheck.CheckError, match="^every = 0"):
+        armcheck.reproduce(out=tmp_path / "x", every=0)

@@ -1,10 +1,12 @@
 //! The arguments of a kernel: any float64 array-like, one state (a vector of
 //! `nq` values) or a batch (`N × nq`, any strides), checked once, up front,
 //! for shape and finiteness, then read in place (no copy of the batch).
+//! The views are taken with the GIL ([`views`]); the checks need none
+//! ([`states`]), so that a batch's pass over all its values runs detached.
 
 use armcheck::model::check_len;
-use numpy::ndarray::{ArrayView2, Axis, Ix1, Ix2};
-use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::ndarray::{ArrayView2, ArrayViewD, Axis, Ix1, Ix2};
+use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods};
 use pyo3::prelude::*;
 
 use crate::errors::Failure;
@@ -27,6 +29,24 @@ pub(crate) fn arrays<'py>(args: &[(&'static str, &Bound<'py, PyAny>)]) -> PyResu
         .collect()
 }
 
+/// An argument's name and its view, read in place.
+pub(crate) type View<'a> = (&'static str, ArrayViewD<'a, f64>);
+
+/// Each argument's view.
+pub(crate) fn views<'a>(arrays: &'a [Arg<'_>]) -> Vec<View<'a>> {
+    arrays
+        .iter()
+        .map(|(name, array)| {
+            // SAFETY: this module never writes to its inputs (its only writes
+            // go to the result array it creates), so no mutable Rust borrow of
+            // this array exists while the view lives. rust-numpy's dynamic
+            // borrow checking (which costs more than a small kernel) would not
+            // guard against writes from Python either.
+            (*name, unsafe { array.as_array() })
+        })
+        .collect()
+}
+
 /// Checked arguments: one row per state, one view per argument.
 pub(crate) struct States<'a> {
     /// Each argument, `count × nq` (a single state is one row).
@@ -37,22 +57,21 @@ pub(crate) struct States<'a> {
     pub(crate) batch: bool,
 }
 
+/// Whether the arguments are a batch (2-D), as [`states`] decides.
+pub(crate) fn is_batch(arrays: &[View<'_>]) -> bool {
+    arrays.first().is_some_and(|(_, view)| view.ndim() == 2)
+}
+
 /// Checks `arrays` against a chain of `n` moving joints: all 1-D with `n`
 /// values, or all 2-D with the same number of rows and `n` columns, every
 /// value finite.
-pub(crate) fn states<'a>(arrays: &'a [Arg<'_>], n: usize) -> Result<States<'a>, Failure> {
-    let Some((first, first_array)) = arrays.first() else {
+pub(crate) fn states(arrays: Vec<View<'_>>, n: usize) -> Result<States<'_>, Failure> {
+    let batch = is_batch(&arrays);
+    let Some((first, first_ndim)) = arrays.first().map(|(name, view)| (*name, view.ndim())) else {
         return Err(Failure::Internal("a kernel without arguments".into()));
     };
-    let batch = first_array.ndim() == 2;
     let mut views = Vec::with_capacity(arrays.len());
-    for (name, array) in arrays {
-        // SAFETY: this module never writes to its inputs (its only writes
-        // go to the result array it creates), so no mutable Rust borrow of
-        // this array exists while the view lives. rust-numpy's dynamic
-        // borrow checking (which costs more than a small kernel) would not
-        // guard against writes from Python either.
-        let view = unsafe { array.as_array() };
+    for (name, view) in arrays {
         let view = match (view.ndim(), batch) {
             (1, false) => view
                 .into_dimensionality::<Ix1>()
@@ -65,7 +84,7 @@ pub(crate) fn states<'a>(arrays: &'a [Arg<'_>], n: usize) -> Result<States<'a>, 
                 return Err(Failure::Size(format!(
                     "{name} is {}-D but {first} is {}-D: give every argument as one state (nq values) or every argument as a batch (N × nq)",
                     view.ndim(),
-                    first_array.ndim()
+                    first_ndim
                 )));
             }
             (d, _) => {
@@ -87,7 +106,13 @@ pub(crate) fn states<'a>(arrays: &'a [Arg<'_>], n: usize) -> Result<States<'a>, 
         } else {
             check_len(name, view.ncols(), n)?;
         }
-        if let Some(((row, col), value)) = view.indexed_iter().find(|(_, v)| !v.is_finite()) {
+        // The fast pass finds whether; the indexed one, rarely run, where.
+        let found = if view.iter().all(|v| v.is_finite()) {
+            None
+        } else {
+            view.indexed_iter().find(|(_, v)| !v.is_finite())
+        };
+        if let Some(((row, col), value)) = found {
             let at = if batch {
                 format!("{name}[{row}, {col}]")
             } else {

@@ -93,7 +93,14 @@ impl Model {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let arrays = input::arrays(args)?;
         let n = self.arm.dof();
-        let states = input::states(&arrays, n).map_err(|f| f.into_pyerr(py))?;
+        let views = input::views(&arrays);
+        // A batch's checks read every value: detached, as its kernels.
+        let states = if input::is_batch(&views) {
+            py.detach(|| input::states(views, n))
+        } else {
+            input::states(views, n)
+        }
+        .map_err(|f| f.into_pyerr(py))?;
         let per_state = kernel.shape(n);
         let chunk: usize = per_state.iter().product();
         let mut dims = if states.batch {

@@ -6,17 +6,16 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use nalgebra::DVector;
 
-use armcheck::audit::equations::Equations;
-use armcheck::audit::{self, AuditOptions, Verdict};
+use armcheck::audit::Verdict;
 use armcheck::output::OutputDir;
 use armcheck::output::report;
-use armcheck::paper::{self, experiment};
-use armcheck::scenario::{MoveSetup, limit_violations};
+use armcheck::output::reproduce::{ReproduceOptions, Reproduction, reproduce};
+use armcheck::paper;
+use armcheck::scenario::limit_violations;
 
 use super::Failure;
-use super::args::{arm_or_paper, positive, recording, sample_stride};
+use super::args::{arm_or_paper, positive, sample_stride};
 use super::print::say;
 
 /// Arguments of `reproduce`.
@@ -58,19 +57,18 @@ pub(crate) fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
     progress("loading the paper's arm and auditing its printed equations");
     let staged = OutputDir::new(&args.out_dir)?;
     let model = arm_or_paper(args.urdf.as_deref())?;
-    // Refuse any other form before anything is computed.
-    paper::SphericalArm::from_model(&model)?;
-    let eq = Equations::from_str(paper::EQUATIONS, paper::EQUATIONS_NAME, model.dof())?;
-    let audit_report = audit::audit(&model, &eq, &AuditOptions::default())?;
-    progress("LQR and PID on the analytic and Rapier plants");
-    let mut base = MoveSetup::new(DVector::zeros(3), DVector::zeros(3));
-    base.dt = args.dt;
-    base.duration = args.duration;
-    base.saturation = args.saturation;
-    base.recording = recording(Some(&staged), args.every);
-    let e = experiment::paper_experiment(&model, &base)?;
-    progress("writing the report");
-    let document = report::write_reproduction(staged, &e, &audit_report)?;
+    let options = ReproduceOptions {
+        dt: args.dt,
+        duration: args.duration,
+        saturation: args.saturation,
+        every: args.every,
+        progress: super::progress::bars(false),
+    };
+    let Reproduction {
+        document,
+        experiment: e,
+        audit: audit_report,
+    } = reproduce(&model, staged, &options, &progress)?;
     if let Some(html) = &args.html {
         let urdf = match &args.urdf {
             Some(path) => armcheck::view::UrdfText::read(path)?,

@@ -17,6 +17,8 @@ pub mod plot;
 #[cfg(feature = "runs")]
 pub mod report;
 #[cfg(feature = "runs")]
+pub mod reproduce;
+#[cfg(feature = "runs")]
 pub mod runs;
 pub mod scatter;
 

@@ -71,6 +71,7 @@
 //! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics |
 //! | checks | [`crosscheck`], [`audit`], [`lint`], [`diff`] | the judgements |
 //! | paper | [`paper`] | the paper's experiment, printed checks, trade-off, report |
+//! | survey | [`survey`] | a corpus of descriptions, each checked in a child process under a budget; shards, rows, the merged table (features `runs` and `lint`) |
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
 //! arguments and prints library values, one file per command in `src/cli/`.
@@ -149,6 +150,9 @@ pub mod diff;
 pub mod lint;
 
 pub mod paper;
+
+#[cfg(all(feature = "runs", feature = "lint"))]
+pub mod survey;
 
 pub use model::{ArmModel, LoadOptions, ModelError};
 

@@ -60,6 +60,11 @@ enum Command {
     Identify(cli::identify::IdentifyArgs),
     /// A periodic exciting trajectory for identification within the URDF's limits: a CSV of t, q, q̇, q̈.
     Excite(cli::excite::ExciteArgs),
+    /// A corpus of URDFs, each loaded, linted, crosschecked (and read by MuJoCo) in a child process under a budget: one JSON line each; `survey merge` joins shards into a table.
+    Survey(cli::survey::SurveyArgs),
+    /// One description of a survey (the child process `survey` starts).
+    #[command(name = "survey-one", hide = true)]
+    SurveyOne(cli::survey::SurveyOneArgs),
 }
 
 impl Command {
@@ -82,6 +87,8 @@ impl Command {
             Command::LogCheck(args) => cli::log_check::run(args),
             Command::Identify(args) => cli::identify::run(args),
             Command::Excite(args) => cli::excite::run(args),
+            Command::Survey(args) => cli::survey::run(args),
+            Command::SurveyOne(args) => cli::survey::run_one(args),
         }
     }
 
@@ -105,6 +112,8 @@ impl Command {
             Command::LogCheck(a) => (None, a.out.json),
             Command::Identify(a) => (None, a.out.json),
             Command::Excite(a) => (Some(&a.arm.urdf), a.out.json),
+            Command::Survey(a) => (None, a.json),
+            Command::SurveyOne(_) => (None, true),
         }
     }
 }

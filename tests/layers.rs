@@ -23,6 +23,7 @@ const LAYERS: &[&[&str]] = &[
     &["scenario"],
     &["crosscheck", "audit", "lint", "diff"],
     &["paper"],
+    &["survey"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,6 +26,10 @@ from ._armcheck import (
     _crosscheck,
     _derive,
     _lint,
+    _survey_corpus,
+    _survey_one,
+    _survey_options,
+    _survey_timed_out,
     get_num_threads,
     load,
     loads,
@@ -136,13 +140,7 @@ def lint(
     geometry, units, joint conventions), as ``armcheck lint --json`` reports
     them (``result.findings``, ``result.summary``). ``package_path``: the
     folders where ``package://`` meshes are found (then ``ROS_PACKAGE_PATH``'s)."""
-    if package_path is None:
-        paths: List[_Path] = []
-    elif isinstance(package_path, (str, os.PathLike)):
-        paths = [package_path]
-    else:
-        paths = list(package_path)
-    return Result("lint", json.loads(_lint(path, paths, tip, density)))
+    return Result("lint", json.loads(_lint(path, _paths(package_path), tip, density)))
 
 
 def derive(
@@ -163,6 +161,54 @@ def derive(
     random states over which Y is stacked for the base parameters' rank."""
     document, text = _derive(model, terms, symbols, states, seed, format)
     return Result("derive", json.loads(document), text)
+
+
+def _paths(package_path: Union[_Path, Sequence[_Path], None]) -> List[_Path]:
+    if package_path is None:
+        return []
+    if isinstance(package_path, (str, os.PathLike)):
+        return [package_path]
+    return list(package_path)
+
+
+def survey_corpus(paths: Sequence[_Path]) -> List[Dict[str, Any]]:
+    """The descriptions (``.urdf`` files) under ``paths`` in the order of
+    ``armcheck survey`` (each path's files sorted by their path relative to
+    it): dicts with ``path``, ``file``, ``index`` and ``total``."""
+    found: List[Dict[str, Any]] = json.loads(_survey_corpus(list(paths)))
+    return found
+
+
+def survey_options(
+    *,
+    package_path: Union[_Path, Sequence[_Path], None] = None,
+    budget: Optional[float] = None,
+    memory_mib: Optional[int] = None,
+) -> Dict[str, Any]:
+    """The options every row of a survey records (``armcheck survey``'s
+    ``--package-path``, ``--budget``, ``--memory``; ``None``: its defaults)."""
+    options: Dict[str, Any] = json.loads(_survey_options(_paths(package_path), budget, memory_mib))
+    return options
+
+
+def survey_one(description: Dict[str, Any], options: Dict[str, Any]) -> Dict[str, Any]:
+    """One description's row, as ``armcheck survey`` writes it (load, lint,
+    crosscheck, base parameters), computed in this process with the GIL
+    released: the budget and memory cap are the caller's to enforce (a Ray
+    task is cancelled, see ``examples/ray_survey.py``); a panic is the row's
+    failure."""
+    row: Dict[str, Any] = json.loads(_survey_one(json.dumps(description), json.dumps(options)))
+    return row
+
+
+def survey_timed_out(
+    description: Dict[str, Any], options: Dict[str, Any], seconds: float
+) -> Dict[str, Any]:
+    """The row ``armcheck survey`` writes for a description whose budget ran out."""
+    row: Dict[str, Any] = json.loads(
+        _survey_timed_out(json.dumps(description), json.dumps(options), seconds)
+    )
+    return row
 
 
 def _unpickle(
@@ -219,4 +265,8 @@ __all__ = [
     "nonlinear_effects",
     "rnea",
     "set_num_threads",
+    "survey_corpus",
+    "survey_one",
+    "survey_options",
+    "survey_timed_out",
 ]

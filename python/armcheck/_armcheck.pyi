@@ -19,6 +19,10 @@ __all__ = [
     "_derive",
     "_lint",
     "_raise_panic",
+    "_survey_options",
+    "_survey_corpus",
+    "_survey_one",
+    "_survey_timed_out",
 ]
 
 _Lock = Union[Mapping[str, float], Sequence[Tuple[str, float]]]
@@ -90,3 +94,11 @@ def _lint(
     density: Tuple[float, float],
 ) -> str: ...
 def _raise_panic() -> None: ...
+def _survey_options(
+    package_paths: Sequence[Union[str, os.PathLike[str]]],
+    budget: Optional[float],
+    memory_mib: Optional[int],
+) -> str: ...
+def _survey_corpus(paths: Sequence[Union[str, os.PathLike[str]]]) -> str: ...
+def _survey_one(description: str, options: str) -> str: ...
+def _survey_timed_out(description: str, options: str, seconds: float) -> str: ...

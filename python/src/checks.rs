@@ -96,16 +96,13 @@ pub(crate) fn crosscheck(
 pub(crate) fn lint(
     py: Python<'_>,
     path: PathBuf,
-    mut package_paths: Vec<PathBuf>,
+    package_paths: Vec<PathBuf>,
     tip: Option<String>,
     density: (f64, f64),
 ) -> PyResult<String> {
-    if let Some(ros) = std::env::var_os("ROS_PACKAGE_PATH") {
-        package_paths.extend(std::env::split_paths(&ros).filter(|p| !p.as_os_str().is_empty()));
-    }
     let options = LintOptions {
         tip,
-        package_paths,
+        package_paths: armcheck::lint::package_search_path(&package_paths),
         density,
     };
     py.detach(|| {
@@ -163,6 +160,6 @@ pub(crate) fn derive(
 }
 
 /// A report as JSON text.
-fn json(report: &impl Serialize) -> Result<String, Failure> {
+pub(crate) fn json(report: &impl Serialize) -> Result<String, Failure> {
     serde_json::to_string(report).map_err(|e| Failure::Internal(e.to_string()))
 }

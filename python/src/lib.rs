@@ -17,6 +17,7 @@ mod errors;
 mod input;
 mod kernels;
 mod model;
+mod survey;
 mod threads;
 
 /// The module `armcheck._armcheck`.
@@ -33,5 +34,9 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(checks::lint, m)?)?;
     m.add_function(wrap_pyfunction!(checks::derive, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::options, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::corpus, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::one, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::timed_out, m)?)?;
     Ok(())
 }

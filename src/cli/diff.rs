@@ -32,14 +32,14 @@ pub struct DiffArgs {
     #[arg(long = "map", value_name = "NAME_A=NAME_B", value_parser = parse_pair)]
     pub map: Vec<(String, String)>,
     /// Sampled states for poses and terms.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = diff::DEFAULT_STATES)]
     pub states: usize,
     /// Tolerance: m and rad for poses, axes and centres of mass; relative for
     /// mass, inertia, limits and the terms; absolute for damping, friction, armature.
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = diff::DEFAULT_TOL)]
     pub tol: f64,
     /// Seed of the sampled states.
-    #[arg(long, default_value_t = 14)]
+    #[arg(long, default_value_t = diff::DEFAULT_SEED)]
     pub seed: u64,
     #[command(flatten)]
     pub mujoco: MujocoArgs,

@@ -62,13 +62,9 @@ fn parse_range(s: &str) -> Result<(f64, f64), String> {
 
 /// Runs the command: exit 0 clean, 4 on errors (or warnings with `--deny warnings`).
 pub fn run(args: &LintArgs) -> Result<ExitCode, Failure> {
-    let mut package_paths = args.package_paths.clone();
-    if let Some(ros) = std::env::var_os("ROS_PACKAGE_PATH") {
-        package_paths.extend(std::env::split_paths(&ros).filter(|p| !p.as_os_str().is_empty()));
-    }
     let options = LintOptions {
         tip: args.tip.clone(),
-        package_paths,
+        package_paths: lint::package_search_path(&args.package_paths),
         density: args.density,
     };
     let (report, text) = lint::lint_file(&args.urdf, &options)?;

@@ -25,6 +25,7 @@ pub mod print;
 pub mod progress;
 pub mod reproduce;
 pub mod simulate;
+pub mod survey;
 
 /// The error of a command: printed as `armcheck: error: …`, status 1.
 pub(crate) type Failure = Box<dyn std::error::Error>;

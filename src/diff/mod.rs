@@ -759,6 +759,13 @@ pub struct Described<'a> {
     pub options: &'a LoadOptions,
 }
 
+/// `diff`'s default number of sampled states.
+pub const DEFAULT_STATES: usize = 20;
+/// `diff`'s default seed of the sampled states.
+pub const DEFAULT_SEED: u64 = 14;
+/// `diff`'s default tolerance (m and rad; relative for masses, inertias, limits, terms).
+pub const DEFAULT_TOL: f64 = 1e-6;
+
 /// Compares A (a URDF, with its text) with B's reading and classifies the
 /// first divergence by testing each candidate cause on A.
 pub fn diff(

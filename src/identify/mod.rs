@@ -812,6 +812,20 @@ fn lstsq(a: DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
         .unwrap_or_else(|_| DVector::zeros(columns))
 }
 
+/// The names of the arm's base parameters (`m2`, `ZZ1R`, …), chosen as
+/// `derive --terms regressor` and [`identify`] choose them; their number is
+/// the rank of the inertial regressor.
+///
+/// ```
+/// use armcheck::{ArmModel, LoadOptions};
+/// let arm = ArmModel::from_urdf_str(armcheck::paper::ARM_URDF, "arm", &LoadOptions::default())?;
+/// assert!(armcheck::identify::base_parameter_names(&arm).len() < 10 * arm.dof());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn base_parameter_names(model: &ArmModel) -> Vec<String> {
+    reference_base(model).names
+}
+
 /// The arm's base parameters as `derive --terms regressor` chooses them
 /// ([`crate::symbolic::base`]): Y stacked over the same random states, the same
 /// rank rule, the same greedy choice of columns in the same order of preference;

@@ -257,6 +257,16 @@ impl Default for LintOptions {
     }
 }
 
+/// The folders `package://` meshes are searched in: `given` (the
+/// `--package-path` folders), then those of `ROS_PACKAGE_PATH`.
+pub fn package_search_path(given: &[PathBuf]) -> Vec<PathBuf> {
+    let mut paths = given.to_vec();
+    if let Some(ros) = std::env::var_os("ROS_PACKAGE_PATH") {
+        paths.extend(std::env::split_paths(&ros).filter(|p| !p.as_os_str().is_empty()));
+    }
+    paths
+}
+
 /// Why a file could not be linted at all (exit status 1).
 #[derive(Debug, Error)]
 #[non_exhaustive]

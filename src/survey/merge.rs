@@ -130,7 +130,14 @@ fn shorten(s: &str) -> String {
 /// The first thing wrong in a row.
 fn first_finding(row: &Row) -> Option<String> {
     if row.status != Status::Ok {
-        return row.message.as_deref().map(shorten);
+        // The message names the file as found; the table names it as `file`.
+        let found = row.path.display().to_string();
+        return row.message.as_deref().map(|m| {
+            shorten(
+                m.strip_prefix(&found)
+                    .map_or(m, |m| m.trim_start_matches(':')),
+            )
+        });
     }
     let report = |c: &Option<Check>| c.as_ref().and_then(|c| c.report.clone());
     if let Some(f) = report(&row.checks.lint).and_then(|r| {

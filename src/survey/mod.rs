@@ -124,9 +124,12 @@ pub enum SurveyError {
 }
 
 /// The default wall-time budget of one description, seconds: the slowest
-/// description of example-robot-data takes about a tenth of it alone on this
-/// machine's kind (docs/survey/example-robot-data.md).
-pub const DEFAULT_BUDGET: f64 = 60.0;
+/// description of example-robot-data (`tiago_no_hand.urdf`, whose
+/// crosscheck steps its closed loop at 10 µs and below for a pole of
+/// 2.5e5 /s) took 102 s of wall time, 15 s of CPU, alone on the shared
+/// 2-core machine at load 15; three times that leaves room for a busier
+/// machine, and a true hang costs five minutes of one worker.
+pub const DEFAULT_BUDGET: f64 = 300.0;
 
 /// The default memory cap of one description's process, MiB (address space).
 pub const DEFAULT_MEMORY_MIB: u64 = 4096;

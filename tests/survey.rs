@@ -16,7 +16,7 @@ use serde_json::Value;
 /// 0.3 s each alone, a few seconds on the loaded 2-core machine; the
 /// 1,000-joint chain cannot finish (its Lagrange–Euler terms alone cost
 /// O(n⁴), about 10¹² operations, a state, at 200 states).
-const BUDGET: f64 = 30.0;
+const BUDGET: f64 = 15.0;
 
 /// How long after the budget a killed child's row may come: the poll
 /// interval (10 ms), the kill and the reaping, on a loaded machine.

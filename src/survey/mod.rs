@@ -185,9 +185,10 @@ impl std::fmt::Display for Status {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Check {
     /// `clean`, `warnings`, `errors` (lint); `agrees`, `disagrees`
-    /// (crosscheck, diff); `counted` (base parameters); `failed`; `skipped`.
+    /// (crosscheck, diff); `refused` (MuJoCo's importer refused the file);
+    /// `counted` (base parameters); `failed`.
     pub verdict: String,
-    /// Why it failed or was skipped.
+    /// Why it failed or was refused.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
     /// The check's report.
@@ -455,6 +456,12 @@ fn diff_mujoco(urdf: &UrdfRobot, model: &ArmModel, load: &LoadOptions) -> Option
     });
     Some(match report {
         Ok(r) => Check::done(if r.agree { "agrees" } else { "disagrees" }, to_value(&r)),
+        // MuJoCo's importer refusing what armcheck loads is a finding of the
+        // comparison, not a failure to make it.
+        Err(diff::DiffError::Mujoco(crate::engine::mujoco::MujocoError::Compile {
+            message,
+            ..
+        })) => Check::not_run("refused", message),
         Err(e) => Check::not_run("failed", e.to_string()),
     })
 }

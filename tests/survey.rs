@@ -222,22 +222,19 @@ fn shards_of_the_slurm_array_cover_the_corpus_once_and_merge() {
     // holds no result, only its message).
     assert_eq!(comparable(union), comparable(whole));
 
-    let shard = |k: usize| {
-        dir.join(format!("rows/shard-{k}-of-{n}.jsonl"))
-            .to_str()
-            .unwrap()
-            .to_string()
+    // `survey merge` of the shards `ks` into `out`.
+    let merge = |ks: &[usize], out: &Path| {
+        let files: Vec<String> = ks
+            .iter()
+            .map(|k| format!("{}/rows/shard-{k}-of-{n}.jsonl", dir.display()))
+            .collect();
+        let mut args = vec!["survey", "merge"];
+        args.extend(files.iter().map(String::as_str));
+        args.extend(["-o", out.to_str().unwrap()]);
+        armcheck(&args)
     };
     let md = dir.join("survey.md");
-    ok(&armcheck(&[
-        "survey",
-        "merge",
-        &shard(1),
-        &shard(2),
-        &shard(3),
-        "-o",
-        md.to_str().unwrap(),
-    ]));
+    ok(&merge(&[1, 2, 3], &md));
     let table = std::fs::read_to_string(&md).unwrap();
     for file in FILES {
         assert_eq!(table.matches(&format!("| {file} |")).count(), 1, "{table}");
@@ -248,43 +245,21 @@ fn shards_of_the_slurm_array_cover_the_corpus_once_and_merge() {
         "{table}"
     );
     assert!(
-        table.contains("lint errors mass.units (link cube)"),
+        table.contains("lint error mass.units (link cube)"),
         "{table}"
     );
     let json = dir.join("survey.json");
-    ok(&armcheck(&[
-        "survey",
-        "merge",
-        &shard(1),
-        &shard(2),
-        &shard(3),
-        "-o",
-        json.to_str().unwrap(),
-    ]));
+    ok(&merge(&[1, 2, 3], &json));
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(summary["lines"].as_array().unwrap().len(), 4);
     assert_eq!(summary["gaps"], serde_json::json!([]));
 
     // A shard given twice is refused; a missing shard's descriptions are named.
-    let twice = armcheck(&[
-        "survey",
-        "merge",
-        &shard(1),
-        &shard(1),
-        "-o",
-        md.to_str().unwrap(),
-    ]);
+    let twice = merge(&[1, 1], &md);
     assert_eq!(twice.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&twice.stderr).contains("has two rows"));
     let partial = dir.join("partial.md");
-    let err = ok(&armcheck(&[
-        "survey",
-        "merge",
-        &shard(1),
-        &shard(3),
-        "-o",
-        partial.to_str().unwrap(),
-    ]));
+    let err = ok(&merge(&[1, 3], &partial));
     assert!(err.contains("1 of 4 descriptions have no row"), "{err}");
     let table = std::fs::read_to_string(&partial).unwrap();
     assert!(
@@ -312,39 +287,35 @@ fn resume_keeps_the_rows_written_and_surveys_the_rest() {
     let (resumed, _) = survey(&dir, "rows.jsonl", &["--resume"]);
     assert!(start.elapsed() < Duration::from_secs_f64(3.0 * BUDGET));
     assert_eq!(resumed.len(), 3, "each description once");
+    let text = std::fs::read_to_string(&out).unwrap();
     assert_eq!(
-        serde_json::to_string(&resumed[0]).unwrap(),
-        kept,
+        text.lines().next(),
+        Some(kept.as_str()),
         "the kept row is not redone"
     );
     assert_eq!(comparable(resumed), comparable(first));
     // Nothing left: a second resume surveys nothing.
-    let json = armcheck(&[
-        "survey",
-        dir.join("corpus").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--budget",
-        &BUDGET.to_string(),
-        "--resume",
-        "--json",
-    ]);
-    ok(&json);
-    let v: Value = serde_json::from_slice(&json.stdout).unwrap();
+    let resume = |budget: &str| {
+        armcheck(&[
+            "survey",
+            dir.join("corpus").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--budget",
+            budget,
+            "--resume",
+            "--json",
+        ])
+    };
+    let again = resume(&BUDGET.to_string());
+    ok(&again);
+    let v: Value = serde_json::from_slice(&again.stdout).unwrap();
     assert_eq!(
         (v["skipped"].as_u64(), v["surveyed"].as_u64()),
         (Some(3), Some(0))
     );
     // Other options than the rows': refused.
-    let other = armcheck(&[
-        "survey",
-        dir.join("corpus").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--budget",
-        "7",
-        "--resume",
-    ]);
+    let other = resume("7");
     assert_eq!(other.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&other.stderr).contains("other options"));
 }
@@ -362,6 +333,7 @@ fn a_child_over_its_memory_cap_is_that_rows_failure() {
         assert_eq!(r["status"], "failed", "{r}");
         assert_eq!(r["options"]["memory_mib"], 16);
         let why = r["message"].as_str().unwrap();
+        // A failed allocation aborts the child; a thread that cannot start panics in it.
         assert!(why.contains("memory cap of 16 MiB"), "{why}");
     }
 }

@@ -34,9 +34,9 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(checks::lint, m)?)?;
     m.add_function(wrap_pyfunction!(checks::derive, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
-    m.add_function(wrap_pyfunction!(survey::options, m)?)?;
-    m.add_function(wrap_pyfunction!(survey::corpus, m)?)?;
-    m.add_function(wrap_pyfunction!(survey::one, m)?)?;
-    m.add_function(wrap_pyfunction!(survey::timed_out, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_options, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_corpus, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_one, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_timed_out, m)?)?;
     Ok(())
 }

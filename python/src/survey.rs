@@ -16,7 +16,7 @@ use crate::errors::{Failure, guard};
 /// The options of a survey, as JSON text (what each row records).
 #[pyfunction]
 #[pyo3(name = "_survey_options", signature = (package_paths, budget, memory_mib))]
-pub(crate) fn options(
+pub(crate) fn survey_options(
     py: Python<'_>,
     package_paths: Vec<PathBuf>,
     budget: Option<f64>,
@@ -38,7 +38,7 @@ pub(crate) fn options(
 /// The descriptions under `paths` in the survey's order, as JSON text (a list).
 #[pyfunction]
 #[pyo3(name = "_survey_corpus")]
-pub(crate) fn corpus(py: Python<'_>, paths: Vec<PathBuf>) -> PyResult<String> {
+pub(crate) fn survey_corpus(py: Python<'_>, paths: Vec<PathBuf>) -> PyResult<String> {
     guard(|| {
         let found = corpus::discover(&paths).map_err(|e| Failure::Check(e.to_string()))?;
         json(&found)
@@ -50,7 +50,7 @@ pub(crate) fn corpus(py: Python<'_>, paths: Vec<PathBuf>) -> PyResult<String> {
 /// with `options` (JSON text of `_survey_options`), as JSON text.
 #[pyfunction]
 #[pyo3(name = "_survey_one")]
-pub(crate) fn one(py: Python<'_>, description: &str, options: &str) -> PyResult<String> {
+pub(crate) fn survey_one(py: Python<'_>, description: &str, options: &str) -> PyResult<String> {
     let (d, options) = parse(description, options).map_err(|f| f.into_pyerr(py))?;
     py.detach(|| guard(|| json(&survey::survey_one(&d, &options))))
         .map_err(|f| f.into_pyerr(py))
@@ -59,7 +59,7 @@ pub(crate) fn one(py: Python<'_>, description: &str, options: &str) -> PyResult<
 /// The row of a description whose budget ran out after `seconds`, as JSON text.
 #[pyfunction]
 #[pyo3(name = "_survey_timed_out")]
-pub(crate) fn timed_out(
+pub(crate) fn survey_timed_out(
     py: Python<'_>,
     description: &str,
     options: &str,

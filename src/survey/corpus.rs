@@ -45,16 +45,14 @@ fn walk(root: &Path, dir: &Path, found: &mut BTreeMap<String, PathBuf>) -> Resul
         let kind = entry.file_type().map_err(read)?;
         if kind.is_dir() {
             walk(root, &path, found)?;
-        } else if !kind.is_symlink() || path.is_file() {
-            if is_description(&path) {
-                let relative = path.strip_prefix(root).unwrap_or(&path);
-                let key = relative
-                    .components()
-                    .map(|c| c.as_os_str().to_string_lossy())
-                    .collect::<Vec<_>>()
-                    .join("/");
-                found.insert(key, path);
-            }
+        } else if (!kind.is_symlink() || path.is_file()) && is_description(&path) {
+            let relative = path.strip_prefix(root).unwrap_or(&path);
+            let key = relative
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy())
+                .collect::<Vec<_>>()
+                .join("/");
+            found.insert(key, path);
         }
     }
     Ok(())

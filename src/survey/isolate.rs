@@ -46,7 +46,17 @@ pub fn child_row(description: &str, options: &str) -> Result<Row, SurveyError> {
     let options: SurveyOptions =
         serde_json::from_str(options).map_err(|e| SurveyError::Child(format!("options: {e}")))?;
     cap_memory(options.memory_mib)?;
-    Ok(survey_one(&d, &options))
+    let mut row = survey_one(&d, &options);
+    if let (Status::Failed, Some(m)) = (row.status, &mut row.message)
+        && m.starts_with("panic:")
+    {
+        // Under the cap a failed allocation aborts, a thread that cannot start panics.
+        m.push_str(&format!(
+            " (under the memory cap of {} MiB: a thread that cannot start panics)",
+            options.memory_mib
+        ));
+    }
+    Ok(row)
 }
 
 /// Caps this process's address space at `mib` MiB.

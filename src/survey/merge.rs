@@ -132,12 +132,10 @@ fn first_finding(row: &Row) -> Option<String> {
     if row.status != Status::Ok {
         // The message names the file as found; the table names it as `file`.
         let found = row.path.display().to_string();
-        return row.message.as_deref().map(|m| {
-            shorten(
-                m.strip_prefix(&found)
-                    .map_or(m, |m| m.trim_start_matches(':')),
-            )
-        });
+        return row
+            .message
+            .as_deref()
+            .map(|m| shorten(&m.replacen(&found, &row.file, 1)));
     }
     let report = |c: &Option<Check>| c.as_ref().and_then(|c| c.report.clone());
     if let Some(f) = report(&row.checks.lint).and_then(|r| {
@@ -148,10 +146,11 @@ fn first_finding(row: &Row) -> Option<String> {
             .cloned()
     }) {
         let text = |k: &str| f.get(k).and_then(Value::as_str).unwrap_or("");
-        let subject = [text("link"), text("joint")]
-            .into_iter()
-            .find(|s| !s.is_empty())
-            .unwrap_or("file");
+        let subject = match (text("link"), text("joint")) {
+            ("", "") => "file".to_string(),
+            ("", joint) => format!("joint {joint}"),
+            (link, _) => format!("link {link}"),
+        };
         return Some(shorten(&format!(
             "lint {} {} ({subject}): {}",
             text("severity"),

@@ -5,7 +5,8 @@
 
 The corpus, its order and every row are the CLI's (``armcheck.survey_corpus``,
 ``armcheck.survey_one``): the rows equal ``armcheck survey``'s, row for row,
-but for ``seconds`` (``--compare CLI_ROWS.jsonl`` checks it). The budget is
+but for ``seconds`` (``--compare CLI_ROWS.jsonl`` checks it: every value
+exactly, but floats to a relative 1e-14, see :data:`LAST_BITS`). The budget is
 kept here: a task still running at its budget is cancelled (its worker
 process killed) and gets the CLI's timed-out row. The memory cap is not set
 (Ray's workers map more address space than a cap would allow; Ray's own
@@ -72,6 +73,24 @@ def without_timings(row: Dict[str, Any]) -> Dict[str, Any]:
     return {k: v for k, v in row.items() if k != "seconds"}
 
 
+# Two numbers are the same when they differ by at most this relative amount:
+# the CLI binary and the Python extension are two compilations of the library,
+# and their crosscheck errors (numbers near 1e-16) were seen to differ in the
+# last bit, 1 or 2 units in the last place; every other value is compared exactly.
+LAST_BITS = 1e-14
+
+
+def same(a: Any, b: Any) -> bool:
+    """Whether two JSON values are equal, floats to :data:`LAST_BITS`."""
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or abs(a - b) <= LAST_BITS * max(abs(a), abs(b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    return type(a) is type(b) and a == b
+
+
 def compare(rows: List[Dict[str, Any]], cli_rows_path: str) -> List[str]:
     """Where ``rows`` differ from the CLI's rows file (empty: equal)."""
     with open(cli_rows_path, encoding="utf-8") as f:
@@ -83,7 +102,7 @@ def compare(rows: List[Dict[str, Any]], cli_rows_path: str) -> List[str]:
     return [
         f"row {a['index']} ({a['file']}) differs"
         for a, b in zip(rows, cli)
-        if without_timings(a) != without_timings(b)
+        if not same(without_timings(a), without_timings(b))
     ]
 
 
@@ -100,10 +119,13 @@ def main() -> int:
 
     corpus = armcheck.survey_corpus(args.paths)
     options = armcheck.survey_options(package_path=args.package_path, budget=args.budget)
+    # One thread a task, as the CLI's children run: the last bits of a
+    # crosscheck's errors depend on how its states are split among threads.
+    one_thread = {"env_vars": {"RAYON_NUM_THREADS": "1"}}
     if args.address:
-        ray.init(address=args.address)
+        ray.init(address=args.address, runtime_env=one_thread)
     else:
-        ray.init(num_cpus=args.num_cpus, include_dashboard=False)
+        ray.init(num_cpus=args.num_cpus, include_dashboard=False, runtime_env=one_thread)
     workers = int(ray.cluster_resources().get("CPU", args.num_cpus))
     rows = survey(corpus, options, workers)
     with open(args.out, "w", encoding="utf-8") as f:

@@ -2,7 +2,7 @@
 //! item 6): `tests/fixtures/survey/` holds a good arm, an arm whose mass is
 //! written in grams (a lint error; it loads) and an arm with a moving link
 //! without `<inertial>` (refused); each test adds, in its own folder, a
-//! chain of 1,000 joints that no budget of seconds lets finish (a stand-in
+//! chain of 300 joints that no budget of seconds lets finish (a stand-in
 //! for a hang). The rows, the budget, the shards through the Slurm script,
 //! resume and merge are each run through the binary.
 
@@ -14,8 +14,10 @@ use serde_json::Value;
 
 /// The budget of the tests' surveys, seconds: the three small arms take
 /// 0.3 s each alone, a few seconds on the loaded 2-core machine; the
-/// 1,000-joint chain cannot finish (its Lagrange–Euler terms alone cost
-/// O(n⁴), about 10¹² operations, a state, at 200 states).
+/// 300-joint chain cannot finish (its Lagrange–Euler terms alone cost
+/// O(n⁴), about 10¹⁰ operations, a state, at 200 states). A 1,000-joint
+/// chain is no hang: within 10 s it asks for 8 GB (n³ values) and meets the
+/// memory cap, a failed row.
 const BUDGET: f64 = 15.0;
 
 /// How long after the budget a killed child's row may come: the poll
@@ -65,7 +67,7 @@ fn corpus(name: &str) -> PathBuf {
         std::fs::copy(fixtures.join(file), dir.join("corpus").join(file)).unwrap();
     }
     std::fs::create_dir_all(dir.join("corpus/huge")).unwrap();
-    std::fs::write(dir.join("corpus/huge/chain.urdf"), chain(1000)).unwrap();
+    std::fs::write(dir.join("corpus/huge/chain.urdf"), chain(300)).unwrap();
     dir
 }
 

@@ -72,6 +72,7 @@
 //! | checks | [`crosscheck`], [`audit`], [`lint`], [`diff`] | the judgements |
 //! | paper | [`paper`] | the paper's experiment, printed checks, trade-off |
 //! | output | [`output`] | atomic files and staged folders, run CSVs, SVG figures, the reproduction report |
+//! | survey | [`survey`] | a corpus of descriptions, each checked in a child process under a budget; shards, rows, the merged table (features `runs` and `lint`) |
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
 //! arguments and prints library values, one file per command in `src/cli/`.
@@ -155,6 +156,9 @@ pub mod view;
 
 #[cfg(feature = "plot")]
 pub mod output;
+
+#[cfg(all(feature = "runs", feature = "lint"))]
+pub mod survey;
 
 pub use model::{ArmModel, LoadOptions, ModelError};
 

@@ -24,7 +24,7 @@ const LAYERS: &[&[&str]] = &[
     &["crosscheck", "audit", "lint", "diff"],
     &["paper"],
     &["output"],
-    &["view"],
+    &["view", "survey"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {

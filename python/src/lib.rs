@@ -17,6 +17,7 @@ mod errors;
 mod input;
 mod kernels;
 mod model;
+mod survey;
 mod threads;
 
 /// The module `armcheck._armcheck`.
@@ -37,5 +38,9 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(checks::identify, m)?)?;
     m.add_function(wrap_pyfunction!(checks::reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_options, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_corpus, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_one, m)?)?;
+    m.add_function(wrap_pyfunction!(survey::survey_timed_out, m)?)?;
     Ok(())
 }

@@ -3,8 +3,8 @@
 //! loop on a textbook two-link arm and on the paper's arm.
 
 use armcheck::control::{
-    Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning, TorqueLimits, linearize_analytic,
-    linearize_numeric,
+    Linearization, Lqr, LqrWeights, Pid, PidGains, PidRule, PidTuning, TorqueLimits,
+    linearize_analytic, linearize_numeric,
 };
 use armcheck::dynamics::gravity::{gravity_from_kinematics, gravity_jacobian};
 use armcheck::dynamics::recursive::Recursive;
@@ -453,24 +453,74 @@ fn pid_default_gains_follow_the_tuning_rule() {
     let mut arm = ARM;
     let goal = dvector![0.6, -0.4];
     let tuning = PidTuning::default();
-    let gains = PidGains::tuned(&mut arm, &goal, &tuning).unwrap();
+    assert_eq!(tuning.rule, PidRule::Decoupled);
     let m = arm.mass(&goal);
     let w = tuning.omega;
+    // Both rules, entry by entry, to rounding (entries of order 1 to 100).
+    let decoupled = PidGains::tuned(&mut arm, &goal, &tuning).unwrap();
+    let per_joint = PidGains::tuned(
+        &mut arm,
+        &goal,
+        &PidTuning {
+            rule: PidRule::PerJoint,
+            ..tuning
+        },
+    )
+    .unwrap();
+    // The two-link arm couples its joints: the rules differ off the diagonal.
+    assert!(m[(0, 1)].abs() > 1e-3, "{m}");
     for i in 0..2 {
-        assert!((gains.kp[i] - m[(i, i)] * w * w).abs() < 1e-12);
-        assert!((gains.kd[i] - 2.0 * tuning.zeta * m[(i, i)] * w).abs() < 1e-12);
-        assert!((gains.ki[i] - gains.kp[i] * w / tuning.integral_ratio).abs() < 1e-12);
+        for j in 0..2 {
+            assert!((decoupled.kp[(i, j)] - m[(i, j)] * w * w).abs() < 1e-12);
+            assert!((decoupled.kd[(i, j)] - 2.0 * tuning.zeta * m[(i, j)] * w).abs() < 1e-12);
+            let diagonal = if i == j { m[(i, i)] } else { 0.0 };
+            assert!((per_joint.kp[(i, j)] - diagonal * w * w).abs() < 1e-12);
+            assert!((per_joint.kd[(i, j)] - 2.0 * tuning.zeta * diagonal * w).abs() < 1e-12);
+            for g in [&decoupled, &per_joint] {
+                assert!((g.ki[(i, j)] - g.kp[(i, j)] * w / tuning.integral_ratio).abs() < 1e-12);
+            }
+        }
+    }
+}
+
+/// The decoupled rule gives every mode of the closed loop the one joint's
+/// poles, the roots of s³ + 16 s² + 100 s + 100 (ω = 10, ζ = 0.8, ratio
+/// 10): −1.2 and −7.4 ± 5.2i /s (to 1e-3, the roots' printed digits),
+/// twice over on the two-link arm, its coupling and its URDF damping
+/// (0.3 and 0.1 N·m·s/rad) included.
+#[test]
+fn the_decoupled_pid_rule_puts_every_mode_at_the_one_joint_poles() {
+    let model = two_link_model();
+    let mut arm = ARM;
+    let goal = dvector![0.6, -0.4];
+    let lin = linearize_analytic(&model, &mut arm, &goal).unwrap();
+    let m = arm.mass(&goal);
+    let m = DMatrix::from_fn(2, 2, |i, j| m[(i, j)]);
+    let damping = dvector![0.3, 0.1];
+    let gains = PidGains::from_inertia_and_damping(&m, &damping, &PidTuning::default());
+    let mut poles = gains.closed_loop_poles(&lin, true).unwrap();
+    poles.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    // The cubic's roots, by Newton from the printed values.
+    let cubic = |s: nalgebra::Complex<f64>| s * s * s + 16.0 * s * s + 100.0 * s + 100.0;
+    for p in &poles {
+        assert!(cubic(*p).norm() < 1e-8, "{p} is no root: {poles:?}");
+    }
+    let real = poles.iter().filter(|p| p.im.abs() < 1e-9).count();
+    assert_eq!(real, 2, "{poles:?}");
+    for p in &poles {
+        let expected = if p.im.abs() < 1e-9 {
+            nalgebra::Complex::new(-1.2, 0.0)
+        } else {
+            nalgebra::Complex::new(-7.4, 5.2 * p.im.signum())
+        };
+        assert!((p - expected).norm() < 0.05, "{p} vs {expected}");
     }
 }
 
 #[test]
 fn pid_integrates_errors_freezes_when_saturated_and_resets() {
     let goal = dvector![1.0];
-    let gains = PidGains {
-        kp: dvector![2.0],
-        ki: dvector![3.0],
-        kd: dvector![0.5],
-    };
+    let gains = PidGains::per_joint(&dvector![2.0], &dvector![3.0], &dvector![0.5]).unwrap();
     let mut pid = Pid::new(goal.clone(), gains.clone()).unwrap();
     let mut tau = DVector::zeros(1);
     let x = State {
@@ -487,7 +537,7 @@ fn pid_integrates_errors_freezes_when_saturated_and_resets() {
     pid.torque(5.0, &x, &mut tau);
     assert!((tau[0] - 0.9).abs() < 1e-15);
     // Saturated at 0.5 (the unclamped output is 0.9 and more): the error keeps pushing outward, so the integral stays 0.
-    let mut sat = Pid::new(goal, gains)
+    let mut sat = Pid::new(goal, gains.clone())
         .unwrap()
         .with_saturation(TorqueLimits::new(dvector![0.5]).unwrap())
         .unwrap();
@@ -511,17 +561,14 @@ fn pid_integrates_errors_freezes_when_saturated_and_resets() {
         "{}",
         tau[0]
     );
-    assert!(
-        Pid::new(
-            dvector![0.0],
-            PidGains {
-                kp: dvector![-1.0],
-                ki: dvector![0.0],
-                kd: dvector![0.0]
-            }
-        )
-        .is_err()
-    );
+    assert!(PidGains::per_joint(&dvector![-1.0], &dvector![0.0], &dvector![0.0]).is_err());
+    // A gain matrix of the wrong size, or with a NaN, is refused.
+    let nan = PidGains {
+        kp: DMatrix::from_element(1, 1, f64::NAN),
+        ..gains.clone()
+    };
+    assert!(Pid::new(dvector![0.0], nan).is_err());
+    assert!(Pid::new(dvector![0.0, 0.0], gains).is_err());
 }
 
 #[test]

@@ -84,29 +84,11 @@ fn short_move(model: &ArmModel) -> (String, String) {
     (from.join(","), to.join(","))
 }
 
-/// Arms whose PID run is not required to settle, and why.
-///
-/// The 48-joint random chain: a per-joint PID tunes each joint alone, and no
-/// diagonal choice of the joints' inertias m_i serves this chain, whose
-/// D^{-1/2} M D^{-1/2} (D = diag M at its goal) has a condition number of
-/// 2.3e4 (numbers from its closed-loop matrix at ω = 10, ζ = 0.8, ratio 10):
-/// m_i = M_ii leaves the slowest mode decaying at 0.13 /s (22 % of the step
-/// left after 3 s) with the fastest pole at 2.9e4 /s; the row sums
-/// Σ_j |M_ij| lift the slowest to 1.2 /s but the fastest to 3.2e5 /s
-/// (dt 1.6e-6 s, 1.9e6 steps a run); the apparent inertias 1/(M⁻¹)_ii put
-/// it at 48 /s but the integral then destabilises the slowest mode. Its LQR,
-/// which prices the coupling through R = M⁻², settles in 0.04 s. What is
-/// needed is a PID that decouples the chain through M(goal); that stays open.
-const PID_DOES_NOT_SETTLE: &[&str] = &["urdf/chain48.urdf"];
-
 /// Every moving joint of every run settles within the run.
 fn assert_settles(arm: &str, v: &Value) {
     let duration = v["duration"].as_f64().unwrap();
     for plant in ["analytic", "rapier"] {
         for controller in ["lqr", "pid"] {
-            if controller == "pid" && PID_DOES_NOT_SETTLE.contains(&arm) {
-                continue;
-            }
             let joints = v["metrics"][plant][controller]["joints"]
                 .as_array()
                 .unwrap_or_else(|| panic!("{arm}: no {plant}/{controller} run: {v}"));
@@ -136,11 +118,6 @@ fn simulate_with_defaults(arm: &str, tip: Option<&str>) -> Result<Value, String>
     .map_err(|e| e.to_string())?;
     let (from, to) = short_move(&model);
     let mut args = vec!["simulate", arm, "--from", &from, "--to", &to, "--json"];
-    if PID_DOES_NOT_SETTLE.contains(&arm) {
-        // Its PID's fastest coupled mode (2.9e4 /s) would take the step down
-        // to 1.7e-5 s, and the run is not judged: only the LQR runs.
-        args.extend(["--controller", "lqr"]);
-    }
     if let Some(t) = tip {
         args.extend(["--tip", t]);
     }
@@ -286,9 +263,13 @@ fn stiff_given_weights_shorten_the_step_or_say_which_weights_to_try() {
 }
 
 /// The xArm7's damping (d/M up to 1.5e4 /s on its wrist) overwhelmed the
-/// fixed Kp = M ω² (joints 1, 2 never settled in 3 s); the rule now counts
-/// it in. A joint asked not to move is "no move", and a PID-only run prints
-/// no LQR gain.
+/// fixed Kp = M ω² (joints 1, 2 never settled in 3 s); the rules now count
+/// it in. The default, decoupled rule cancels it: Kd + D = 2ζω M(goal) and
+/// Kp = ω² M(goal), entry by entry, so that every joint alone reads ω and
+/// ζ. The per-joint rule (`--pid-rule per-joint`, the old default) gives
+/// the joints whose damping exceeds 2ζ M_ii ω Kd = 0 and Kp = d ω / (2ζ).
+/// A joint asked not to move is "no move", and a PID-only run prints no
+/// LQR gain.
 #[test]
 fn the_pid_rule_counts_the_urdf_damping_in() {
     let args = [
@@ -308,23 +289,127 @@ fn the_pid_rule_counts_the_urdf_damping_in() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(!text.contains("LQR"), "{text}");
     assert!(!text.contains("never"), "{text}");
+    assert!(text.contains("decoupled rule"), "{text}");
     assert_eq!(text.matches("no move").count(), 5, "{text}");
     let mut json_args = args.to_vec();
     json_args.push("--json");
     let v = json(&json_args);
-    assert_eq!(v["gains"]["k"], Value::Array(Vec::new()));
+    let gains = &v["gains"];
+    assert_eq!(gains["k"], Value::Array(Vec::new()));
     assert!(v["weights"].is_null());
-    // Joint 1: M11 = 0.138 kg·m² at this goal, d = 10 N·m·s > 2ζM ω = 2.2:
-    // Kd = 0, Kp = d ω / (2ζ) = 10 · 10 / 1.6 = 62.5 exactly.
-    assert_eq!(v["gains"]["kp"][0], 62.5);
-    assert_eq!(v["gains"]["kd"][0], 0.0);
-    let damped: Vec<u64> = v["gains"]["pid_damped_joints"]
+    assert_eq!(gains["pid_rule"], "decoupled");
+    let matrix = |key: &str| -> Vec<Vec<f64>> {
+        gains[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
+            .collect()
+    };
+    let (kp, ki, kd) = (
+        matrix("kp_matrix"),
+        matrix("ki_matrix"),
+        matrix("kd_matrix"),
+    );
+    // The xArm7's URDF damping per joint (its <dynamics damping>).
+    let info: Value = json(&["info", "tests/fixtures/erd/xarm7.urdf", "--json"]);
+    let d: Vec<f64> = info["joints"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|j| j.as_u64().unwrap())
+        .map(|j| j["damping"].as_f64().unwrap())
         .collect();
-    assert_eq!(damped, [1, 2, 3, 5, 6, 7]);
+    assert_eq!(d[0], 10.0);
+    let (w, z) = (10.0, 0.8);
+    for i in 0..7 {
+        // The old keys are the matrices' diagonals.
+        assert_eq!(gains["kp"][i].as_f64().unwrap(), kp[i][i]);
+        assert_eq!(gains["kd"][i].as_f64().unwrap(), kd[i][i]);
+        for j in 0..7 {
+            // Kp = ω² M and Kd + D = 2ζω M: (Kd + D) ω / (2ζ) = Kp, and
+            // Ki = Kp ω / 10, to rounding of entries up to 1.6e2.
+            let damped = kd[i][j] + if i == j { d[i] } else { 0.0 };
+            assert!(
+                (damped * w / (2.0 * z) - kp[i][j]).abs() < 1e-12 * 200.0,
+                "{i},{j}"
+            );
+            assert!(
+                (ki[i][j] - kp[i][j] * w / 10.0).abs() < 1e-12 * 200.0,
+                "{i},{j}"
+            );
+        }
+        assert!((gains["pid_joint_omega"][i].as_f64().unwrap() - w).abs() < 1e-12);
+        assert!((gains["pid_joint_zeta"][i].as_f64().unwrap() - z).abs() < 1e-12);
+    }
+    // M couples joints 1 and 2 here: the gains are not diagonal.
+    assert!(kp[0][1].abs() > 1e-3, "{:?}", kp[0]);
+    // Joint 1: M11 = 0.138 kg·m² at this goal, d = 10 N·m·s > 2ζ M11 ω = 2.2:
+    // the decoupled rule cancels the excess, Kd_11 < 0.
+    assert!(kd[0][0] < 0.0);
+    let damped_joints = |v: &Value| -> Vec<u64> {
+        v["gains"]["pid_damped_joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j.as_u64().unwrap())
+            .collect()
+    };
+    assert_eq!(damped_joints(&v), [1, 2, 3, 5, 6, 7]);
+    // The per-joint rule: Kd = 0, Kp = d ω / (2ζ) = 10 · 10 / 1.6 = 62.5 exactly.
+    json_args.extend(["--pid-rule", "per-joint"]);
+    let v = json(&json_args);
+    assert_eq!(v["gains"]["pid_rule"], "per-joint");
+    assert_eq!(v["gains"]["kp"][0], 62.5);
+    assert_eq!(v["gains"]["kd"][0], 0.0);
+    assert_eq!(v["gains"]["kp_matrix"][0][1], 0.0);
+    assert_eq!(damped_joints(&v), [1, 2, 3, 5, 6, 7]);
+    // Both rules settle every moving joint.
+    for v in [
+        &v,
+        &json(&args.iter().copied().chain(["--json"]).collect::<Vec<_>>()),
+    ] {
+        for j in v["metrics"]["analytic"]["pid"]["joints"]
+            .as_array()
+            .unwrap()
+        {
+            if j["step"].as_f64().unwrap() != 0.0 {
+                assert!(j["settling_time_s"].as_f64().is_some(), "{j}");
+            }
+        }
+    }
+}
+
+/// A PID rule cannot go with given gains.
+#[test]
+fn the_pid_rule_cannot_go_with_given_gains() {
+    let out = armcheck(&[
+        "simulate",
+        "urdf/planar_2link.urdf",
+        "--from",
+        "0,0",
+        "--to",
+        "0.1,0.1",
+        "--kp",
+        "1,1",
+        "--ki",
+        "1,1",
+        "--kd",
+        "1,1",
+        "--pid-rule",
+        "per-joint",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("--pid-rule shapes the PID rule"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// A default run with files writes at most about 10 MB of CSV in all.

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::Args;
 use nalgebra::Vector3;
 
-use armcheck::control::PidGains;
+use armcheck::control::{PidGains, PidRule};
 use armcheck::paper::{self, Branch};
 use armcheck::scenario::{
     ControllerKind, Gains, PlantKind, SimulateReport, WeightRule, choose_step, csv_stride,
@@ -72,6 +72,11 @@ pub(crate) struct SimulateArgs {
     /// Damping ratio ζ of the PID tuning rule (default 0.8).
     #[arg(long)]
     pid_zeta: Option<f64>,
+    /// The PID tuning rule's shape: `decoupled` (default; Kp = ω² M(goal),
+    /// Kd = 2ζω M(goal) − D, every mode the same poles) or `per-joint`
+    /// (each joint alone with M_ii, as `reproduce` does).
+    #[arg(long, value_parser = ["decoupled", "per-joint"])]
+    pid_rule: Option<String>,
     /// Write CSV runs and SVG figures here (streamed as the runs go).
     #[arg(long = "out", value_name = "DIR")]
     out_dir: Option<PathBuf>,
@@ -122,11 +127,11 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
     setup.dt = args.dt;
     setup.duration = args.duration;
     setup.pid_gains = match (&args.kp, &args.ki, &args.kd) {
-        (Some(p), Some(i), Some(d)) => Some(PidGains {
-            kp: p.vector(&model, "--kp")?,
-            ki: i.vector(&model, "--ki")?,
-            kd: d.vector(&model, "--kd")?,
-        }),
+        (Some(p), Some(i), Some(d)) => Some(PidGains::per_joint(
+            &p.vector(&model, "--kp")?,
+            &i.vector(&model, "--ki")?,
+            &d.vector(&model, "--kd")?,
+        )?),
         (None, None, None) => None,
         _ => return Err("give all of --kp, --ki and --kd, or none".into()),
     };
@@ -145,6 +150,18 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
                 .into());
             }
         }
+    }
+    if let Some(rule) = &args.pid_rule {
+        if setup.pid_gains.is_some() {
+            return Err(
+                "--pid-rule shapes the PID rule; it cannot go with --kp, --ki, --kd".into(),
+            );
+        }
+        setup.pid_tuning.rule = if rule == "per-joint" {
+            PidRule::PerJoint
+        } else {
+            PidRule::Decoupled
+        };
     }
     if let Some(w) = args.pid_omega {
         setup.pid_tuning.omega = w;

@@ -17,7 +17,7 @@ pub mod weights;
 
 pub use linearize::{Linearization, linearize_analytic, linearize_numeric};
 pub use lqr::{Lqr, LqrWeights};
-pub use pid::{Pid, PidGains, PidTuning};
+pub use pid::{Pid, PidGains, PidRule, PidTuning};
 pub use riccati::{CareError, CareSolution, solve_care};
 pub use weights::ArmWeights;
 

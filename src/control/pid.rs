@@ -1,15 +1,19 @@
-//! Independent PID loops, one per joint:
+//! PID loops toward a fixed goal:
 //!
 //! ```text
-//! τ_i = G_i(q) + Kp_i e_i + Ki_i ∫ e_i dt − Kd_i q̇_i,   e = q* − q,
+//! τ = G(q) + Kp e + Ki ∫ e dt − Kd q̇,   e = q* − q,
 //! ```
 //!
-//! with the derivative on the measurement (no kick when the goal steps), the
-//! gravity term optional, and the output optionally clamped.
+//! with n × n gain matrices: diagonal for independent loops, one per joint
+//! (given gains, and the rule [`PidRule::PerJoint`]), or full when the rule
+//! decouples the joints through M(q*) ([`PidRule::Decoupled`]). The derivative
+//! acts on the measurement (no kick when the goal steps), the gravity term is
+//! optional, and the output optionally clamped.
 //!
 //! Anti-windup is conditional integration (clamping): while a joint's output
-//! is clamped, its integral is frozen if the error would push the output
-//! further into the limit. Without saturation the integral always runs.
+//! is clamped, its integral is frozen if the integral's push (Ki e)_i would
+//! drive the output further into the limit. Without saturation the integral
+//! always runs.
 
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -18,27 +22,52 @@ use super::{ControlError, Linearization, TorqueLimits, check_len};
 use super::{Controller, State};
 use crate::dynamics::Dynamics;
 
-/// Per-joint gains.
+/// The gains (n × n): τ = G + Kp e + Ki ∫e − Kd q̇.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PidGains {
     /// Proportional gains (N·m/rad).
-    pub kp: DVector<f64>,
+    pub kp: DMatrix<f64>,
     /// Integral gains (N·m/(rad·s)).
-    pub ki: DVector<f64>,
+    pub ki: DMatrix<f64>,
     /// Derivative gains on −q̇ (N·m·s/rad).
-    pub kd: DVector<f64>,
+    pub kd: DMatrix<f64>,
 }
 
-/// The default tuning rule: every joint, taken alone with its inertia
-/// M_ii(q*) and its URDF damping d_i, gets the closed loop
-/// M_ii s³ + (Kd + d_i) s² + Kp s + Ki with
-/// Kp = M_ii ω², Kd = 2ζ M_ii ω − d_i, Ki = Kp ω / integral_ratio, i.e. a
-/// second-order pair of natural frequency ω and damping ζ (the URDF's
-/// damping counted in) plus an integral corner integral_ratio times slower.
-/// A joint whose own damping exceeds 2ζ M_ii ω (the xArm7's wrist: d/M =
-/// 1.5e4 /s) gets Kd = 0 and Kp = d_i ω / (2ζ) instead, the same ratio of
-/// stiffness to damping: its slow pole stays near −ω/(2ζ) rather than
-/// −M_ii ω²/d_i (a time constant of 150 s there under Kp = M_ii ω²).
+/// How the tuning rule shapes the gains from M(q*) and the URDF damping D.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PidRule {
+    /// Computed-torque gains, the joints decoupled through M(q*):
+    /// Kp = ω² M, Kd = 2ζω M − D, Ki = Kp ω / integral_ratio. About the goal,
+    /// with gravity cancelled, M q̈ + D q̇ = τ − G becomes
+    /// q̈ = ω² e + (ω³/ratio) ∫e − 2ζω q̇ for every joint at once: every mode
+    /// of the arm gets the one joint's poles, whatever M's coupling (the
+    /// 48-joint random chain's D^{-1/2} M D^{-1/2} has a condition number of
+    /// 2.3e4, which no diagonal rule serves) and whatever the damping (it is
+    /// cancelled, not fought: the xArm7's d/M = 1.5e4 /s on its wrist).
+    #[default]
+    Decoupled,
+    /// Independent joints, each taken alone with its inertia M_ii(q*) and
+    /// damping d_i: Kp = M_ii ω², Kd = 2ζ M_ii ω − d_i, Ki = Kp ω / ratio; a
+    /// joint whose own damping exceeds 2ζ M_ii ω gets Kd = 0 and
+    /// Kp = d_i ω / (2ζ) instead, the same ratio of stiffness to damping. The
+    /// paper's PID ("three feedback loops" for 3 DoF) and the one of
+    /// `reproduce`.
+    PerJoint,
+}
+
+impl PidRule {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            PidRule::Decoupled => "decoupled",
+            PidRule::PerJoint => "per-joint",
+        }
+    }
+}
+
+/// The default tuning rule: a second-order pair of natural frequency ω and
+/// damping ζ (the URDF's damping counted in) plus an integral corner
+/// integral_ratio times slower, per joint or per mode as `rule` says.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidTuning {
     /// Target natural frequency ω (rad/s).
@@ -47,41 +76,87 @@ pub struct PidTuning {
     pub zeta: f64,
     /// How much slower than ω the integral acts (Ki = Kp ω / ratio).
     pub integral_ratio: f64,
+    /// Per joint, or decoupled through M(q*).
+    pub rule: PidRule,
 }
 
 impl Default for PidTuning {
-    /// ω = 10 rad/s, ζ = 0.8, ratio 10. For one joint alone (the loop
-    /// s³ + 16 s² + 100 s + 100, roots −1.2 and −7.4 ± 5.2i /s) the step
-    /// response overshoots by about 16 % (the integral zero at −1 /s lifts it
-    /// above the 1.5 % of the bare ζ = 0.8 pair) and enters the 2 % band after
-    /// about 2.2 s, close to the 1.8–2.1 s of the paper's PID.
+    /// ω = 10 rad/s, ζ = 0.8, ratio 10, decoupled. For one joint alone, or
+    /// each mode under the decoupled rule (the loop s³ + 16 s² + 100 s + 100,
+    /// roots −1.2 and −7.4 ± 5.2i /s) the step response overshoots by about
+    /// 16 % (the integral zero at −1 /s lifts it above the 1.5 % of the bare
+    /// ζ = 0.8 pair) and enters the 2 % band after about 2.2 s, close to the
+    /// 1.8–2.1 s of the paper's PID.
     fn default() -> Self {
         PidTuning {
             omega: 10.0,
             zeta: 0.8,
             integral_ratio: 10.0,
+            rule: PidRule::Decoupled,
         }
     }
 }
 
 impl PidGains {
-    /// Gains by `tuning` from the diagonal of M(q*), without damping.
+    /// Independent loops with the given per-joint gains, each finite and ≥ 0.
+    pub fn per_joint(
+        kp: &DVector<f64>,
+        ki: &DVector<f64>,
+        kd: &DVector<f64>,
+    ) -> Result<Self, ControlError> {
+        for (what, gains) in [
+            ("the PID gain Kp", kp),
+            ("the PID gain Ki", ki),
+            ("the PID gain Kd", kd),
+        ] {
+            check_len(what, gains, kp.len())?;
+            if let Some((joint, &value)) = gains
+                .iter()
+                .enumerate()
+                .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
+            {
+                return Err(ControlError::BadValue { what, joint, value });
+            }
+        }
+        Ok(PidGains {
+            kp: DMatrix::from_diagonal(kp),
+            ki: DMatrix::from_diagonal(ki),
+            kd: DMatrix::from_diagonal(kd),
+        })
+    }
+
+    /// Gains by `tuning` from M(q*), without damping.
     pub fn from_inertia(mass_matrix: &DMatrix<f64>, tuning: &PidTuning) -> Self {
         Self::from_inertia_and_damping(mass_matrix, &DVector::zeros(mass_matrix.nrows()), tuning)
     }
 
-    /// Gains by `tuning` from the diagonal of M(q*) and the joints' damping.
+    /// Gains by `tuning` from M(q*) and the joints' damping.
     pub fn from_inertia_and_damping(
         mass_matrix: &DMatrix<f64>,
         damping: &DVector<f64>,
         tuning: &PidTuning,
     ) -> Self {
-        let m = mass_matrix.diagonal();
         let (w, z) = (tuning.omega, tuning.zeta);
-        let kp = m.zip_map(damping, |m, d| (m * w * w).max(d * w / (2.0 * z)));
+        let (kp, kd) = match tuning.rule {
+            PidRule::Decoupled => (
+                mass_matrix * (w * w),
+                mass_matrix * (2.0 * z * w) - DMatrix::from_diagonal(damping),
+            ),
+            PidRule::PerJoint => {
+                let m = mass_matrix.diagonal();
+                (
+                    DMatrix::from_diagonal(
+                        &m.zip_map(damping, |m, d| (m * w * w).max(d * w / (2.0 * z))),
+                    ),
+                    DMatrix::from_diagonal(
+                        &m.zip_map(damping, |m, d| (2.0 * z * m * w - d).max(0.0)),
+                    ),
+                )
+            }
+        };
         PidGains {
             ki: &kp * (w / tuning.integral_ratio),
-            kd: m.zip_map(damping, |m, d| (2.0 * z * m * w - d).max(0.0)),
+            kd,
             kp,
         }
     }
@@ -113,20 +188,22 @@ impl PidGains {
         Ok(Self::from_inertia_and_damping(&m, damping, tuning))
     }
 
-    /// Each joint's loop taken alone, M_ii s² + (Kd + d_i) s + Kp: its
-    /// natural frequency √(Kp/M_ii) (rad/s) and damping ratio
-    /// (Kd + d_i)/(2√(Kp M_ii)).
+    /// Each joint's loop taken alone, M_ii s² + (Kd_ii + d_i) s + Kp_ii: its
+    /// natural frequency √(Kp_ii/M_ii) (rad/s) and damping ratio
+    /// (Kd_ii + d_i)/(2√(Kp_ii M_ii)). Under the decoupled rule every joint
+    /// reads ω and ζ.
     pub fn joint_loops(
         &self,
         mass_matrix: &DMatrix<f64>,
         damping: &DVector<f64>,
     ) -> (DVector<f64>, DVector<f64>) {
         let m = mass_matrix.diagonal();
-        let omega = self.kp.zip_map(&m, |kp, m| (kp / m).sqrt());
-        let c = self.kd.zip_map(damping, |kd, d| kd + d);
+        let (kp, kd) = (self.kp.diagonal(), self.kd.diagonal());
+        let omega = kp.zip_map(&m, |kp, m| (kp / m).sqrt());
+        let c = kd.zip_map(damping, |kd, d| kd + d);
         let zeta = DVector::from_iterator(
             m.len(),
-            (0..m.len()).map(|i| c[i] / (2.0 * (self.kp[i] * m[i]).sqrt())),
+            (0..m.len()).map(|i| c[i] / (2.0 * (kp[i] * m[i]).sqrt())),
         );
         (omega, zeta)
     }
@@ -137,20 +214,27 @@ impl PidGains {
             ("the PID gain Ki", &self.ki),
             ("the PID gain Kd", &self.kd),
         ] {
-            check_len(what, gains, n)?;
-            if let Some((joint, &value)) = gains
-                .iter()
-                .enumerate()
-                .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
-            {
-                return Err(ControlError::BadValue { what, joint, value });
+            if gains.shape() != (n, n) {
+                return Err(ControlError::WrongSize {
+                    what,
+                    expected: format!("{n} × {n}"),
+                    got: format!("{} × {}", gains.nrows(), gains.ncols()),
+                });
+            }
+            if let Some((k, &value)) = gains.iter().enumerate().find(|(_, g)| !g.is_finite()) {
+                return Err(ControlError::BadValue {
+                    what,
+                    // Column-major: the row is the joint whose torque it feeds.
+                    joint: k % n,
+                    value,
+                });
             }
         }
         Ok(())
     }
 }
 
-/// A per-joint PID controller toward a fixed goal.
+/// A PID controller toward a fixed goal.
 pub struct Pid {
     goal: DVector<f64>,
     gains: PidGains,
@@ -162,6 +246,14 @@ pub struct Pid {
     last_t: Option<f64>,
     /// Scratch: G(q).
     g: DVector<f64>,
+    /// Scratch: e, then ∫e + e dt.
+    e: DVector<f64>,
+    /// Scratch: G + Kp e − Kd q̇.
+    without_integral: DVector<f64>,
+    /// Scratch: Ki e, the integral's push.
+    push: DVector<f64>,
+    /// Scratch: the unclamped output.
+    raw: DVector<f64>,
     /// Calls in which G(q) failed and the previous value was kept.
     gravity_failures: usize,
 }
@@ -179,6 +271,10 @@ impl Pid {
             integral: DVector::zeros(n),
             last_t: None,
             g: DVector::zeros(n),
+            e: DVector::zeros(n),
+            without_integral: DVector::zeros(n),
+            push: DVector::zeros(n),
+            raw: DVector::zeros(n),
             gravity_failures: 0,
         })
     }
@@ -257,26 +353,40 @@ impl Controller for Pid {
             self.gravity_failures += 1;
         }
         let PidGains { kp, ki, kd } = &self.gains;
-        for i in 0..self.goal.len() {
-            let e = self.goal[i] - x.q[i];
-            let feedforward = if self.gravity.is_some() {
-                self.g[i]
-            } else {
-                0.0
-            };
-            let without_integral = feedforward + kp[i] * e - kd[i] * x.qd[i];
-            let candidate = self.integral[i] + e * dt;
-            let raw = without_integral + ki[i] * candidate;
+        let n = self.goal.len();
+        self.e.copy_from(&self.goal);
+        self.e -= &x.q;
+        if self.gravity.is_some() {
+            self.without_integral.copy_from(&self.g);
+        } else {
+            self.without_integral.fill(0.0);
+        }
+        self.without_integral.gemv(1.0, kp, &self.e, 1.0);
+        self.without_integral.gemv(-1.0, kd, &x.qd, 1.0);
+        self.push.gemv(1.0, ki, &self.e, 0.0);
+        // e becomes the candidate integral ∫e + e dt.
+        self.e *= dt;
+        self.e += &self.integral;
+        self.raw.copy_from(&self.without_integral);
+        self.raw.gemv(1.0, ki, &self.e, 1.0);
+        for i in 0..n {
             let limit = self
                 .limits
                 .as_ref()
                 .map_or(f64::INFINITY, |l| l.limits()[i]);
-            // Conditional integration: freeze ∫e when clamped and e pushes further out.
-            let winding_up = raw.abs() > limit && e * raw.signum() > 0.0;
+            // Conditional integration: freeze ∫e_i when clamped and the
+            // integral's push drives the output further out.
+            let winding_up = self.raw[i].abs() > limit && self.push[i] * self.raw[i].signum() > 0.0;
             if !winding_up {
-                self.integral[i] = candidate;
+                self.integral[i] = self.e[i];
             }
-            tau[i] = (without_integral + ki[i] * self.integral[i]).clamp(-limit, limit);
+        }
+        tau.copy_from(&self.without_integral);
+        tau.gemv(1.0, ki, &self.integral, 1.0);
+        if let Some(limits) = self.limits.as_ref() {
+            for (t, &l) in tau.iter_mut().zip(limits.limits().iter()) {
+                *t = t.clamp(-l, l);
+            }
         }
     }
 
@@ -302,10 +412,9 @@ impl PidGains {
         let mut closed = DMatrix::zeros(3 * n, 3 * n);
         closed.view_mut((0, n), (n, n)).fill_diagonal(-1.0);
         closed.view_mut((n, 2 * n), (n, n)).fill_diagonal(1.0);
-        let diag = |g: &DVector<f64>| DMatrix::from_diagonal(g);
         closed
             .view_mut((2 * n, 0), (n, n))
-            .copy_from(&(m_inv * diag(&self.ki)));
+            .copy_from(&(m_inv * &self.ki));
         let stiffness = if gravity_compensation {
             DMatrix::zeros(n, n)
         } else {
@@ -313,10 +422,10 @@ impl PidGains {
         };
         closed
             .view_mut((2 * n, n), (n, n))
-            .copy_from(&(stiffness - m_inv * diag(&self.kp)));
+            .copy_from(&(stiffness - m_inv * &self.kp));
         closed
             .view_mut((2 * n, 2 * n), (n, n))
-            .copy_from(&(a.view((n, n), (n, n)) - m_inv * diag(&self.kd)));
+            .copy_from(&(a.view((n, n), (n, n)) - m_inv * &self.kd));
         Ok(eigenvalues(
             &closed,
             "eigenvalues of the PID's closed loop",

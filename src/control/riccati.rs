@@ -154,6 +154,10 @@ const MAX_NEWTON_STEPS: usize = 5;
 /// of this size need a few dozen.
 const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
 
+/// The deflation tolerance [`eigenvalues`] falls back to when ε does not
+/// converge (clustered eigenvalues).
+const CLUSTER_TOLERANCE: f64 = 1e-12;
+
 /// Solves AᵀS + SA − S B R⁻¹ Bᵀ S + Q = 0 for the stabilising S.
 ///
 /// Sizes: A n×n, B n×m, Q n×n (symmetric PSD), R m×m (symmetric PD), with
@@ -472,12 +476,21 @@ pub(crate) fn eigenvalues(
     what: &'static str,
 ) -> Result<Vec<Complex<f64>>, CareError> {
     check_finite_result(what, x)?;
-    let schur = Schur::try_new(x.clone(), f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS).ok_or(
-        CareError::DecompositionFailed {
+    // nalgebra's QR iteration deflates a subdiagonal entry once it is below
+    // tol × (|h_kk| + |h_k+1,k+1|). At tol = ε a matrix with many equal
+    // eigenvalues may never get there: the decoupled PID's closed loop on the
+    // 48-joint chain (each of the cubic's three roots 48 times) fails in
+    // 10,000 iterations at ε and at 1e-14, and converges in under 10 ms at 1e-12
+    // with its |λ| from 1.21998 to 9.05366 /s (the cubic's roots, 1.2 and
+    // |−7.4 ± 5.2i|, to their printed digits). So 1e-12 is tried when ε
+    // fails: an eigenvalue then moves by about 1e-12 of the matrix's scale.
+    let schur = [f64::EPSILON, CLUSTER_TOLERANCE]
+        .into_iter()
+        .find_map(|tol| Schur::try_new(x.clone(), tol, MAX_DECOMPOSITION_ITERATIONS))
+        .ok_or(CareError::DecompositionFailed {
             what,
             iterations: MAX_DECOMPOSITION_ITERATIONS,
-        },
-    )?;
+        })?;
     let mut values: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     values.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     Ok(values)

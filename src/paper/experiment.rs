@@ -8,7 +8,7 @@ use thiserror::Error;
 
 use crate::audit::AuditOptions;
 use crate::audit::Verdict;
-use crate::control::{Lqr, linearize_analytic, lqr::StateFeedback};
+use crate::control::{Lqr, PidRule, PidTuning, linearize_analytic, lqr::StateFeedback};
 use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
 use crate::number::Num;
@@ -408,9 +408,15 @@ pub fn paper_experiment(
     let arm = SphericalArm::from_model(model)?;
     let start = table_iv_point(&arm, TABLE_IV_START, TABLE_IV_START_Q)?;
     let goal = table_iv_point(&arm, TABLE_IV_GOAL, TABLE_IV_GOAL_Q)?;
+    // The paper's PID is one loop per joint ("three feedback loops" for its
+    // 3 DoF): the per-joint rule, whatever the base's.
     let setup = MoveSetup {
         start: DVector::from_vec(start.q.clone()),
         goal: DVector::from_vec(goal.q.clone()),
+        pid_tuning: PidTuning {
+            rule: PidRule::PerJoint,
+            ..base.pid_tuning
+        },
         ..base.clone()
     };
     let design = design_lqr(model, &setup)?;

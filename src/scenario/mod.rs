@@ -11,7 +11,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::control::{
-    ArmWeights, ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidTuning,
+    ArmWeights, ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidRule, PidTuning,
     TorqueLimits, linearize::damping, linearize_analytic,
 };
 use crate::dynamics::DynamicsError;
@@ -543,18 +543,28 @@ impl LqrReport {
     }
 }
 
-/// The gains a move's controllers use: the LQR's K and the PID's Kp, Ki, Kd
-/// per joint, with the tuning rule's ω and ζ when the rule made them.
+/// The gains a move's controllers use: the LQR's K and the PID's Kp, Ki, Kd,
+/// with the tuning rule's ω and ζ when the rule made them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Gains {
     /// The LQR gain K (n × 2n), rows.
     pub k: Vec<Vec<f64>>,
-    /// The PID's proportional gains per joint.
+    /// The diagonal of the PID's Kp: each joint's own proportional gain.
     pub kp: Vec<f64>,
-    /// The PID's integral gains per joint.
+    /// The diagonal of the PID's Ki.
     pub ki: Vec<f64>,
-    /// The PID's derivative gains per joint.
+    /// The diagonal of the PID's Kd.
     pub kd: Vec<f64>,
+    /// The PID's Kp (n × n), rows: diagonal for given gains and the
+    /// per-joint rule, full under the decoupled rule.
+    pub kp_matrix: Vec<Vec<f64>>,
+    /// The PID's Ki (n × n), rows.
+    pub ki_matrix: Vec<Vec<f64>>,
+    /// The PID's Kd (n × n), rows.
+    pub kd_matrix: Vec<Vec<f64>>,
+    /// Where the PID's gains come from: `decoupled` or `per-joint` (the
+    /// tuning rule's shape, [`PidRule`]) or `given`; None without a PID.
+    pub pid_rule: Option<&'static str>,
     /// The tuning rule's ω (rad/s); None when the gains were given.
     pub pid_omega: Option<f64>,
     /// The tuning rule's ζ; None when the gains were given.
@@ -565,7 +575,8 @@ pub struct Gains {
     /// The same loops' damping ratios.
     pub pid_joint_zeta: Vec<f64>,
     /// The joints (numbered from 1) whose URDF damping exceeds the rule's
-    /// 2ζ M_ii ω, so that the rule gave them Kd = 0, Kp = d ω / (2ζ).
+    /// 2ζ M_ii ω: the per-joint rule gave them Kd = 0, Kp = d ω / (2ζ); the
+    /// decoupled rule cancels the excess (Kd_ii < 0 there).
     pub pid_damped_joints: Vec<usize>,
 }
 
@@ -588,13 +599,14 @@ impl Gains {
             Vec::new()
         };
         let runs_pid = controllers.contains(&ControllerKind::Pid);
+        let none = nalgebra::DMatrix::zeros(0, 0);
         let g = if runs_pid {
             pid_gains(model, setup)?
         } else {
             PidGains {
-                kp: DVector::zeros(0),
-                ki: DVector::zeros(0),
-                kd: DVector::zeros(0),
+                kp: none.clone(),
+                ki: none.clone(),
+                kd: none,
             }
         };
         let rule = runs_pid && setup.pid_gains.is_none();
@@ -617,11 +629,20 @@ impl Gains {
                     .collect();
             }
         }
+        let diagonal = |m: &nalgebra::DMatrix<f64>| m.diagonal().iter().copied().collect();
         Ok(Gains {
             k,
-            kp: g.kp.iter().copied().collect(),
-            ki: g.ki.iter().copied().collect(),
-            kd: g.kd.iter().copied().collect(),
+            kp: diagonal(&g.kp),
+            ki: diagonal(&g.ki),
+            kd: diagonal(&g.kd),
+            kp_matrix: rows(&g.kp),
+            ki_matrix: rows(&g.ki),
+            kd_matrix: rows(&g.kd),
+            pid_rule: runs_pid.then_some(if rule {
+                setup.pid_tuning.rule.name()
+            } else {
+                "given"
+            }),
             pid_omega: rule.then_some(setup.pid_tuning.omega),
             pid_zeta: rule.then_some(setup.pid_tuning.zeta),
             pid_joint_omega: omega,
@@ -647,11 +668,20 @@ impl Gains {
             }
         }
         if !self.kp.is_empty() {
+            let decoupled = self.pid_rule == Some(PidRule::Decoupled.name());
             t += &format!(
-                "PID{}: Kp [{}], Ki [{}], Kd [{}]\n",
+                "PID{}: {}Kp [{}], Ki [{}], Kd [{}]\n",
                 match (self.pid_omega, self.pid_zeta) {
+                    (Some(w), Some(z)) if decoupled => format!(
+                        " (decoupled rule Kp = ω² M(goal), Kd = 2ζω M(goal) − D, Ki = Kp ω / ratio; ω = {w} rad/s, ζ = {z})"
+                    ),
                     (Some(w), Some(z)) => format!(" (rule ω = {w} rad/s, ζ = {z})"),
                     _ => " (given)".to_string(),
+                },
+                if decoupled {
+                    "diagonals (the full matrices are gains.kp_matrix, ki_matrix, kd_matrix in --json) "
+                } else {
+                    ""
                 },
                 row(&self.kp),
                 row(&self.ki),
@@ -660,8 +690,13 @@ impl Gains {
         }
         if !self.pid_damped_joints.is_empty() {
             t += &format!(
-                "PID joints {:?}: their URDF damping exceeds 2ζ M ω, so Kd = 0 and Kp = d ω / (2ζ); each joint alone: ω [{}] rad/s, ζ [{}]\n",
+                "PID joints {:?}: their URDF damping exceeds 2ζ M ω, so {}; each joint alone: ω [{}] rad/s, ζ [{}]\n",
                 self.pid_damped_joints,
+                if self.pid_rule == Some(PidRule::Decoupled.name()) {
+                    "Kd cancels the excess (Kd_ii < 0)"
+                } else {
+                    "Kd = 0 and Kp = d ω / (2ζ)"
+                },
                 row(&self.pid_joint_omega),
                 row(&self.pid_joint_zeta)
             );

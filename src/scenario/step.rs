@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::{ControllerKind, MoveSetup, ScenarioError, WeightRule, design_lqr, pid_gains};
-use crate::control::{Lqr, LqrWeights, PidGains, PidTuning, linearize_analytic};
+use crate::control::{Lqr, LqrWeights, PidGains, PidRule, PidTuning, linearize_analytic};
 use crate::model::ArmModel;
 use crate::sim::{MAX_STEPS, SimError, runner::samples};
 
@@ -175,13 +175,24 @@ fn suggestion(
                 },
             )?;
             let pole = pid_pole(model, setup, &rule)?;
-            let PidTuning { omega, zeta, .. } = setup.pid_tuning;
-            Some(format!(
-                "The tuning rule's gains (drop --kp, --ki and --kd; ω = {omega} rad/s, ζ = {zeta}), --kp {} --ki {} --kd {}, put it at {pole:.3e} /s",
-                list(rule.kp.iter().copied()),
-                list(rule.ki.iter().copied()),
-                list(rule.kd.iter().copied())
-            ))
+            let PidTuning {
+                omega,
+                zeta,
+                rule: shape,
+                ..
+            } = setup.pid_tuning;
+            let diagonal = |m: &nalgebra::DMatrix<f64>| list(m.diagonal().iter().copied());
+            Some(match shape {
+                PidRule::PerJoint => format!(
+                    "The tuning rule's gains (drop --kp, --ki and --kd; ω = {omega} rad/s, ζ = {zeta}), --kp {} --ki {} --kd {}, put it at {pole:.3e} /s",
+                    diagonal(&rule.kp),
+                    diagonal(&rule.ki),
+                    diagonal(&rule.kd)
+                ),
+                PidRule::Decoupled => format!(
+                    "The tuning rule's gains (drop --kp, --ki and --kd: decoupled through M(goal), ω = {omega} rad/s, ζ = {zeta}) put it at {pole:.3e} /s"
+                ),
+            })
         }
     };
     let fastest = fastest_pole(model, setup, controller)?;

@@ -74,10 +74,21 @@ fn formats_and_bad_words() {
 
 /// `derive URDF --format toml`, then `audit URDF --equations` of it at `states`: the audit's JSON.
 fn audit_derived(urdf: &str, states: &str) -> Value {
-    let dir = std::env::temp_dir().join(format!("armcheck-derive-{}-{states}", std::process::id()));
+    audit_derived_with(urdf, states, &[])
+}
+
+/// [`audit_derived`] with more `derive` options.
+fn audit_derived_with(urdf: &str, states: &str, derive: &[&str]) -> Value {
+    let dir = std::env::temp_dir().join(format!(
+        "armcheck-derive-{}-{states}-{}",
+        std::process::id(),
+        derive.join("")
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("mine.toml");
-    std::fs::write(&file, stdout(&["derive", urdf, "--format", "toml"])).unwrap();
+    let mut args = vec!["derive", urdf, "--format", "toml"];
+    args.extend(derive);
+    std::fs::write(&file, stdout(&args)).unwrap();
     let out = stdout(&[
         "audit",
         urdf,
@@ -369,6 +380,31 @@ fn so100_without_symbols_has_float_coefficients_and_no_constants() {
         terms[0]["expr"]
     );
     assert!(v["stats"]["seconds"].as_f64().unwrap() > 0.0);
+}
+
+/// Issue 22 item 4: SO-100's equations derived with `--symbols none` audit
+/// to `holds`, its 36 C items included. With every quantity a symbol its
+/// rotations (rpy 1.57079, −1.8) are named constants and the audit's
+/// Christoffel reference passed the size bound ("cannot derive the
+/// Christoffel matrix: the composite inertia of body 1: 50001 monomials");
+/// it is now derived over numbers.
+#[test]
+fn so100_derived_without_symbols_audits_c_items_included() {
+    let v = audit_derived_with(
+        "tests/fixtures/erd/so100.urdf",
+        "20",
+        &["--symbols", "none"],
+    );
+    let items = v["items"].as_array().unwrap();
+    assert_eq!(items.len(), 69);
+    let c = items
+        .iter()
+        .filter(|i| i["id"].as_str().unwrap().starts_with("C["))
+        .count();
+    assert_eq!(c, 36);
+    for i in items {
+        assert_eq!(i["verdict"], "holds", "{i}");
+    }
 }
 
 /// Issue 22 item 5: the UR3's derived equations audit to `holds`, and

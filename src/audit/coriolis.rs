@@ -2,7 +2,9 @@
 //! matrix, judged as what it is.
 //!
 //! Each entry is first measured against the Christoffel matrix derived
-//! exactly ([`crate::symbolic`]). When every entry holds, the matrix is
+//! exactly ([`crate::symbolic`]; over numbers, with float coefficients that
+//! carry their rounding bounds, on an arm whose symbolic terms pass the size
+//! bounds). When every entry holds, the matrix is
 //! Christoffel's. Otherwise the whole matrix is checked at the URDF's
 //! parameters, over the audit's random states: C q̇ = b (the reference
 //! model's bias) and Ṁ − 2C skew-symmetric (Ṁ = Σₖ ∂M/∂qₖ q̇ₖ from the exact
@@ -19,6 +21,7 @@ use crate::model::{ArmModel, JointKind};
 use crate::rng::SplitMix64;
 use std::sync::Arc;
 
+use crate::symbolic::SymbolicError;
 use crate::symbolic::chain::{ChainPoly, Parameterisation};
 use crate::symbolic::derive::TermSet;
 use crate::symbolic::params::{ParameterTable, SymbolChoice};
@@ -71,6 +74,15 @@ const FILTER_MARGIN: f64 = 1e-9;
 /// States at which a new [`Reference`] checks the numeric C against the exact one.
 const FILTER_CHECKS: usize = 4;
 
+/// True when `e` is a derivation past its size bounds.
+fn too_large(e: &SymbolicError) -> bool {
+    match e {
+        SymbolicError::TooLarge { .. } => true,
+        SymbolicError::In { source, .. } => too_large(source),
+        _ => false,
+    }
+}
+
 /// Every quantity a symbol, so that coefficients stay small and the terms serve any values.
 fn rule() -> Parameterisation {
     Parameterisation::Symbols(SymbolChoice::all())
@@ -88,8 +100,22 @@ impl Reference {
             coriolis: true,
             ..TermSet::default()
         };
-        let (chain, terms) =
-            derive_terms(model, &rule(), ParameterTable::default(), set).map_err(failed)?;
+        // Every quantity a symbol first; an arm whose rotations are not
+        // multiples of π/2 (SO-100's rpy 1.57079, −1.8) fills its terms with
+        // products of named constants past the size bound, and is derived
+        // over numbers instead (float coefficients, each with its rounding
+        // bound: the reference is then its own arm's only, not reused by
+        // [`Reference::for_arm`]).
+        let (chain, terms) = match derive_terms(model, &rule(), ParameterTable::default(), set) {
+            Err(e) if too_large(&e) => derive_terms(
+                model,
+                &Parameterisation::Symbols(SymbolChoice(Vec::new())),
+                ParameterTable::default(),
+                set,
+            ),
+            derived => derived,
+        }
+        .map_err(failed)?;
         let mut d = Vec::new();
         for (k, joint) in model.joints().iter().enumerate() {
             let prismatic = joint.kind == JointKind::Prismatic;

@@ -39,6 +39,8 @@ struct Shape {
     coefficients: Compiled,
     /// ∂M_ij/∂q_k at index (k n + i) n + j, flattened.
     d: Compiled,
+    /// Derived over numbers (the arm's own values), not over symbols.
+    over_numbers: bool,
 }
 
 /// The exact Christoffel C and ∂M/∂q of one arm, at its parameter values.
@@ -89,8 +91,15 @@ fn rule() -> Parameterisation {
 }
 
 impl Reference {
-    /// Derives them for `model` (every quantity a symbol, so coefficients stay small).
+    /// Derives them for `model` (every quantity a symbol, so coefficients
+    /// stay small, or over numbers past the size bound).
     pub fn new(model: &ArmModel) -> Result<Self, AuditError> {
+        Self::derive(model, true)
+    }
+
+    /// Derives them for `model`: over symbols first when `symbols_first`,
+    /// else (or past the size bound) over numbers.
+    fn derive(model: &ArmModel, symbols_first: bool) -> Result<Self, AuditError> {
         let failed = |e: crate::symbolic::SymbolicError| AuditError::Derivation {
             urdf: model.source().to_string(),
             message: e.to_string(),
@@ -104,16 +113,24 @@ impl Reference {
         // multiples of π/2 (SO-100's rpy 1.57079, −1.8) fills its terms with
         // products of named constants past the size bound, and is derived
         // over numbers instead (float coefficients, each with its rounding
-        // bound: the reference is then its own arm's only, not reused by
-        // [`Reference::for_arm`]).
-        let (chain, terms) = match derive_terms(model, &rule(), ParameterTable::default(), set) {
-            Err(e) if too_large(&e) => derive_terms(
+        // bound: the reference is then its own arm's only, and
+        // [`Reference::for_arm`] derives each random arm's over numbers too).
+        let over_numbers = || {
+            derive_terms(
                 model,
                 &Parameterisation::Symbols(SymbolChoice(Vec::new())),
                 ParameterTable::default(),
                 set,
-            ),
-            derived => derived,
+            )
+            .map(|derived| (derived, true))
+        };
+        let ((chain, terms), over_numbers) = if symbols_first {
+            match derive_terms(model, &rule(), ParameterTable::default(), set) {
+                Err(e) if too_large(&e) => over_numbers(),
+                derived => derived.map(|derived| (derived, false)),
+            }
+        } else {
+            over_numbers()
         }
         .map_err(failed)?;
         let mut d = Vec::new();
@@ -134,6 +151,7 @@ impl Reference {
             coefficients: Compiled::new(&coefficients),
             d: Compiled::new(&d),
             chain,
+            over_numbers,
         });
         Ok(Reference::at(shape, parameters).with_filter(model))
     }
@@ -180,8 +198,12 @@ impl Reference {
 
     /// The same for another arm: when its chain has the same shape (the
     /// random arms of [`super::family`] do), the terms are reused at its
-    /// values; otherwise they are derived anew.
+    /// values; otherwise they are derived anew (over numbers at once when
+    /// this arm's had to be).
     pub fn for_arm(&self, model: &ArmModel) -> Result<Self, AuditError> {
+        if self.shape.over_numbers {
+            return Self::derive(model, false);
+        }
         let chain = ChainPoly::build(model, &rule(), ParameterTable::default()).map_err(|e| {
             AuditError::Derivation {
                 urdf: model.source().to_string(),

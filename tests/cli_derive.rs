@@ -382,12 +382,14 @@ fn so100_without_symbols_has_float_coefficients_and_no_constants() {
     assert!(v["stats"]["seconds"].as_f64().unwrap() > 0.0);
 }
 
-/// Issue 22 item 4: SO-100's equations derived with `--symbols none` audit
-/// to `holds`, its 36 C items included. With every quantity a symbol its
+/// Issue 22 item 4: SO-100's equations derived with `--symbols none` can be
+/// audited, its 36 C items included. With every quantity a symbol its
 /// rotations (rpy 1.57079, −1.8) are named constants and the audit's
 /// Christoffel reference passed the size bound ("cannot derive the
 /// Christoffel matrix: the composite inertia of body 1: 50001 monomials");
-/// it is now derived over numbers.
+/// it is now derived over numbers. The C items hold; M, G and b, derived
+/// over SO-100's own numbers, hold at its values and not on the random arms
+/// of the same shape: `holds-if`.
 #[test]
 fn so100_derived_without_symbols_audits_c_items_included() {
     let v = audit_derived_with(
@@ -403,7 +405,12 @@ fn so100_derived_without_symbols_audits_c_items_included() {
         .count();
     assert_eq!(c, 36);
     for i in items {
-        assert_eq!(i["verdict"], "holds", "{i}");
+        let expected = if i["id"].as_str().unwrap().starts_with("C[") {
+            "holds"
+        } else {
+            "holds-if"
+        };
+        assert_eq!(i["verdict"], expected, "{i}");
     }
 }
 

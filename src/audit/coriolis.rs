@@ -2,7 +2,9 @@
 //! matrix, judged as what it is.
 //!
 //! Each entry is first measured against the Christoffel matrix derived
-//! exactly ([`crate::symbolic`]). When every entry holds, the matrix is
+//! exactly ([`crate::symbolic`]; over numbers, with float coefficients that
+//! carry their rounding bounds, on an arm whose symbolic terms pass the size
+//! bounds). When every entry holds, the matrix is
 //! Christoffel's. Otherwise the whole matrix is checked at the URDF's
 //! parameters, over the audit's random states: C q̇ = b (the reference
 //! model's bias) and Ṁ − 2C skew-symmetric (Ṁ = Σₖ ∂M/∂qₖ q̇ₖ from the exact
@@ -19,6 +21,7 @@ use crate::model::{ArmModel, JointKind};
 use crate::rng::SplitMix64;
 use std::sync::Arc;
 
+use crate::symbolic::SymbolicError;
 use crate::symbolic::chain::{ChainPoly, Parameterisation};
 use crate::symbolic::derive::TermSet;
 use crate::symbolic::params::{ParameterTable, SymbolChoice};
@@ -36,6 +39,8 @@ struct Shape {
     coefficients: Compiled,
     /// ∂M_ij/∂q_k at index (k n + i) n + j, flattened.
     d: Compiled,
+    /// Derived over numbers (the arm's own values), not over symbols.
+    over_numbers: bool,
 }
 
 /// The exact Christoffel C and ∂M/∂q of one arm, at its parameter values.
@@ -71,14 +76,30 @@ const FILTER_MARGIN: f64 = 1e-9;
 /// States at which a new [`Reference`] checks the numeric C against the exact one.
 const FILTER_CHECKS: usize = 4;
 
+/// True when `e` is a derivation past its size bounds.
+fn too_large(e: &SymbolicError) -> bool {
+    match e {
+        SymbolicError::TooLarge { .. } => true,
+        SymbolicError::In { source, .. } => too_large(source),
+        _ => false,
+    }
+}
+
 /// Every quantity a symbol, so that coefficients stay small and the terms serve any values.
 fn rule() -> Parameterisation {
     Parameterisation::Symbols(SymbolChoice::all())
 }
 
 impl Reference {
-    /// Derives them for `model` (every quantity a symbol, so coefficients stay small).
+    /// Derives them for `model` (every quantity a symbol, so coefficients
+    /// stay small, or over numbers past the size bound).
     pub fn new(model: &ArmModel) -> Result<Self, AuditError> {
+        Self::derive(model, true)
+    }
+
+    /// Derives them for `model`: over symbols first when `symbols_first`,
+    /// else (or past the size bound) over numbers.
+    fn derive(model: &ArmModel, symbols_first: bool) -> Result<Self, AuditError> {
         let failed = |e: crate::symbolic::SymbolicError| AuditError::Derivation {
             urdf: model.source().to_string(),
             message: e.to_string(),
@@ -88,8 +109,30 @@ impl Reference {
             coriolis: true,
             ..TermSet::default()
         };
-        let (chain, terms) =
-            derive_terms(model, &rule(), ParameterTable::default(), set).map_err(failed)?;
+        // Every quantity a symbol first; an arm whose rotations are not
+        // multiples of π/2 (SO-100's rpy 1.57079, −1.8) fills its terms with
+        // products of named constants past the size bound, and is derived
+        // over numbers instead (float coefficients, each with its rounding
+        // bound: the reference is then its own arm's only, and
+        // [`Reference::for_arm`] derives each random arm's over numbers too).
+        let over_numbers = || {
+            derive_terms(
+                model,
+                &Parameterisation::Symbols(SymbolChoice(Vec::new())),
+                ParameterTable::default(),
+                set,
+            )
+            .map(|derived| (derived, true))
+        };
+        let ((chain, terms), over_numbers) = if symbols_first {
+            match derive_terms(model, &rule(), ParameterTable::default(), set) {
+                Err(e) if too_large(&e) => over_numbers(),
+                derived => derived.map(|derived| (derived, false)),
+            }
+        } else {
+            over_numbers()
+        }
+        .map_err(failed)?;
         let mut d = Vec::new();
         for (k, joint) in model.joints().iter().enumerate() {
             let prismatic = joint.kind == JointKind::Prismatic;
@@ -108,6 +151,7 @@ impl Reference {
             coefficients: Compiled::new(&coefficients),
             d: Compiled::new(&d),
             chain,
+            over_numbers,
         });
         Ok(Reference::at(shape, parameters).with_filter(model))
     }
@@ -154,8 +198,12 @@ impl Reference {
 
     /// The same for another arm: when its chain has the same shape (the
     /// random arms of [`super::family`] do), the terms are reused at its
-    /// values; otherwise they are derived anew.
+    /// values; otherwise they are derived anew (over numbers at once when
+    /// this arm's had to be).
     pub fn for_arm(&self, model: &ArmModel) -> Result<Self, AuditError> {
+        if self.shape.over_numbers {
+            return Self::derive(model, false);
+        }
         let chain = ChainPoly::build(model, &rule(), ParameterTable::default()).map_err(|e| {
             AuditError::Derivation {
                 urdf: model.source().to_string(),

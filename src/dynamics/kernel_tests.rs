@@ -68,7 +68,7 @@ fn sin_cos_is_within_two_ulps_of_the_c_library() {
 /// branch on: revolute axes along ±x, ±y, ±z and skew, one prismatic joint
 /// in four, rotated joint origins and full inertia tensors off the centre of
 /// mass.
-fn random_chain(n: usize, seed: u64) -> ArmModel {
+pub(super) fn random_chain(n: usize, seed: u64) -> ArmModel {
     let mut rng = SplitMix64::new(seed);
     let mut u = |lo: f64, hi: f64| rng.uniform(lo, hi);
     let mut urdf =
@@ -113,17 +113,17 @@ fn random_chain(n: usize, seed: u64) -> ArmModel {
 }
 
 /// The chain sizes of the issue: 3, 6, 12, 24 and 48 joints.
-const SIZES: [usize; 5] = [3, 6, 12, 24, 48];
+pub(super) const SIZES: [usize; 5] = [3, 6, 12, 24, 48];
 
 /// Random states per chain.
 const STATES: usize = 50;
 
-fn random_vector(rng: &mut SplitMix64, n: usize, lo: f64, hi: f64) -> DVector<f64> {
+pub(super) fn random_vector(rng: &mut SplitMix64, n: usize, lo: f64, hi: f64) -> DVector<f64> {
     DVector::from_fn(n, |_, _| rng.uniform(lo, hi))
 }
 
 /// Largest |entry| of a matrix.
-fn max_abs(m: &DMatrix<f64>) -> f64 {
+pub(super) fn max_abs(m: &DMatrix<f64>) -> f64 {
     m.iter().fold(0.0, |a, x| a.max(x.abs()))
 }
 
@@ -283,13 +283,8 @@ const DEGENERATE_AXES_URDF: &str = r#"<?xml version="1.0"?>
 </robot>
 "#;
 
-#[test]
-fn crba_in_mdh_frames_equals_body_coordinates_on_every_shipped_arm() {
-    // The two forms share no transform: crba_local carries forces through
-    // the URDF's frames, crba_mdh through frames it builds from the axes. On
-    // O(1) arms they agree to the rounding of ~10 n transforms (1e-15
-    // relative); 1e-12 leaves three orders of margin, and a frame off by one
-    // URDF digit (1e-6) would be caught.
+/// Every arm in `urdf/` (the Panda up to its tool centre point).
+pub(super) fn shipped_arms() -> Vec<ArmModel> {
     let dir: std::path::PathBuf = [env!("CARGO_MANIFEST_DIR"), "urdf"].iter().collect();
     let mut arms = Vec::new();
     for entry in std::fs::read_dir(&dir).expect("urdf/ is readable") {
@@ -302,6 +297,17 @@ fn crba_in_mdh_frames_equals_body_coordinates_on_every_shipped_arm() {
         };
         arms.push(ArmModel::from_urdf_file(&path, &options).expect("shipped URDF loads"));
     }
+    arms
+}
+
+#[test]
+fn crba_in_mdh_frames_equals_body_coordinates_on_every_shipped_arm() {
+    // The two forms share no transform: crba_local carries forces through
+    // the URDF's frames, crba_mdh through frames it builds from the axes. On
+    // O(1) arms they agree to the rounding of ~10 n transforms (1e-15
+    // relative); 1e-12 leaves three orders of margin, and a frame off by one
+    // URDF digit (1e-6) would be caught.
+    let mut arms = shipped_arms();
     arms.push(
         ArmModel::from_urdf_str(
             DEGENERATE_AXES_URDF,

@@ -25,12 +25,15 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
+pub mod derivatives;
 pub mod gravity;
 pub mod lagrange_euler;
 pub(crate) mod mdh;
 mod random_state;
 pub mod recursive;
 
+#[cfg(test)]
+mod derivative_tests;
 #[cfg(test)]
 mod kernel_tests;
 
@@ -214,6 +217,77 @@ pub trait Dynamics {
         })
     }
 
+    /// ∂τ/∂q into `dtau_dq` and ∂τ/∂q̇ into `dtau_dqd` of inverse dynamics at
+    /// `state` = (q, q̇, q̈) (sizes already checked). The default differences
+    /// the model's own inverse dynamics centrally, coordinate by coordinate,
+    /// with G's step h = ∛ε·max(1, |x_j|) (truncation and rounding both about
+    /// ε^(2/3) ≈ 4e-11 of τ's scale; in q̇, where τ is quadratic, the
+    /// difference has no truncation error at all); models with an analytic
+    /// form override it.
+    fn rnea_derivatives_unchecked(
+        &mut self,
+        state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        dtau_dq: &mut DMatrix<f64>,
+        dtau_dqd: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        let (q, qd, qdd) = state;
+        central_jacobian(
+            |x, tau| self.inverse_dynamics_unchecked(x, qd, qdd, tau),
+            q,
+            dtau_dq,
+        )?;
+        central_jacobian(
+            |x, tau| self.inverse_dynamics_unchecked(q, x, qdd, tau),
+            qd,
+            dtau_dqd,
+        )
+    }
+
+    /// ∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ = M⁻¹ of forward dynamics at `state` =
+    /// (q, q̇, τ) into `outputs` in that order (sizes already checked). The
+    /// default differences the model's own forward dynamics centrally as
+    /// [`rnea_derivatives_unchecked`](Dynamics::rnea_derivatives_unchecked)
+    /// does, and takes M⁻¹ from
+    /// [`minverse_unchecked`](Dynamics::minverse_unchecked).
+    fn aba_derivatives_unchecked(
+        &mut self,
+        state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DMatrix<f64>),
+    ) -> Result<(), DynamicsError> {
+        let (q, qd, tau) = state;
+        let (dqdd_dq, dqdd_dqd, minv) = outputs;
+        central_jacobian(
+            |x, qdd| self.forward_dynamics_unchecked(x, qd, tau, qdd),
+            q,
+            dqdd_dq,
+        )?;
+        central_jacobian(
+            |x, qdd| self.forward_dynamics_unchecked(q, x, tau, qdd),
+            qd,
+            dqdd_dqd,
+        )?;
+        self.minverse_unchecked(q, minv)
+    }
+
+    /// M(q)⁻¹ into `minv` (sizes already checked). The default inverts the
+    /// model's own M by Cholesky.
+    fn minverse_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        minv: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.mass_matrix_unchecked(q, minv)?;
+        let cholesky =
+            minv.clone()
+                .cholesky()
+                .ok_or_else(|| DynamicsError::NotPositiveDefinite {
+                    model: self.name(),
+                    q: q.iter().copied().collect(),
+                })?;
+        minv.copy_from(&cholesky.inverse());
+        Ok(())
+    }
+
     /// The joint-space mass matrix M(q).
     fn mass_matrix(&mut self, q: &DVector<f64>, m: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
         self.check(&[("q", q.len())])?;
@@ -297,6 +371,47 @@ pub trait Dynamics {
         self.check(&[("q", q.len()), ("q̇", qd.len())])?;
         self.check_square("the Coriolis matrix output", c)?;
         self.coriolis_matrix_unchecked(q, qd, c)
+    }
+
+    /// The derivatives of inverse dynamics τ(q, q̇, q̈): ∂τ/∂q and ∂τ/∂q̇
+    /// (∂τ/∂q̈ is M).
+    fn rnea_derivatives(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        dtau_dq: &mut DMatrix<f64>,
+        dtau_dqd: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check(&[("q", q.len()), ("q̇", qd.len()), ("q̈", qdd.len())])?;
+        self.check_square("the ∂τ/∂q output", dtau_dq)?;
+        self.check_square("the ∂τ/∂q̇ output", dtau_dqd)?;
+        self.rnea_derivatives_unchecked((q, qd, qdd), dtau_dq, dtau_dqd)
+    }
+
+    /// The derivatives of forward dynamics q̈(q, q̇, τ): ∂q̈/∂q, ∂q̈/∂q̇ and
+    /// ∂q̈/∂τ = M⁻¹.
+    fn aba_derivatives(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        dqdd_dq: &mut DMatrix<f64>,
+        dqdd_dqd: &mut DMatrix<f64>,
+        minv: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.check(&[("q", q.len()), ("q̇", qd.len()), ("τ", tau.len())])?;
+        self.check_square("the ∂q̈/∂q output", dqdd_dq)?;
+        self.check_square("the ∂q̈/∂q̇ output", dqdd_dqd)?;
+        self.check_square("the M⁻¹ output", minv)?;
+        self.aba_derivatives_unchecked((q, qd, tau), (dqdd_dq, dqdd_dqd, minv))
+    }
+
+    /// The inverse mass matrix M(q)⁻¹.
+    fn minverse(&mut self, q: &DVector<f64>, minv: &mut DMatrix<f64>) -> Result<(), DynamicsError> {
+        self.check(&[("q", q.len())])?;
+        self.check_square("the M⁻¹ output", minv)?;
+        self.minverse_unchecked(q, minv)
     }
 
     /// Checks that each named argument has one entry per moving joint.
@@ -418,6 +533,31 @@ impl Dynamics for Box<dyn Dynamics> {
         c: &mut DMatrix<f64>,
     ) -> Result<(), DynamicsError> {
         (**self).coriolis_matrix_unchecked(q, qd, c)
+    }
+
+    fn rnea_derivatives_unchecked(
+        &mut self,
+        state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        dtau_dq: &mut DMatrix<f64>,
+        dtau_dqd: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).rnea_derivatives_unchecked(state, dtau_dq, dtau_dqd)
+    }
+
+    fn aba_derivatives_unchecked(
+        &mut self,
+        state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DMatrix<f64>),
+    ) -> Result<(), DynamicsError> {
+        (**self).aba_derivatives_unchecked(state, outputs)
+    }
+
+    fn minverse_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        minv: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        (**self).minverse_unchecked(q, minv)
     }
 }
 

@@ -19,6 +19,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
+use crate::dynamics::derivatives::{self, DerivativesWorkspace};
 use crate::dynamics::gravity::gravity_jacobian;
 use crate::dynamics::mdh::{MdhFrames, MdhStep};
 use crate::dynamics::{Dynamics, DynamicsError};
@@ -90,7 +91,7 @@ impl Chain {
     }
 
     /// The base acceleration that stands for gravity: `a₀ = [0; −g]`.
-    fn gravity_acceleration(&self) -> Motion {
+    pub(crate) fn gravity_acceleration(&self) -> Motion {
         Motion::new(Vector3::zeros(), -self.gravity)
     }
 }
@@ -495,7 +496,7 @@ pub(crate) fn crba_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: 
 /// Body `i` in base coordinates: its pose `ws.world[i] = ⁱX_0` (from
 /// `ws.world[i − 1]`), its joint axis `ws.s_world[i]` and its inertia
 /// `ws.inertia_world[i]`.
-fn to_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, i: usize) {
+pub(crate) fn to_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, i: usize) {
     let joint = &chain.joints[i];
     let x = joint.transform(q[i]);
     let world = if i == 0 {
@@ -615,6 +616,7 @@ pub struct Recursive {
     chain: Arc<Chain>,
     model: Arc<ArmModel>,
     ws: Workspace,
+    derivatives: DerivativesWorkspace,
 }
 
 impl Recursive {
@@ -625,10 +627,12 @@ impl Recursive {
     pub fn new(model: &ArmModel) -> Self {
         let chain = Chain::new(model);
         let ws = Workspace::new(&chain);
+        let derivatives = DerivativesWorkspace::new(&chain);
         Recursive {
             chain: Arc::new(chain),
             model: Arc::new(model.clone()),
             ws,
+            derivatives,
         }
     }
 
@@ -715,6 +719,50 @@ impl Dynamics for Recursive {
         c: &mut DMatrix<f64>,
     ) -> Result<(), DynamicsError> {
         coriolis_matrix(&self.chain, &mut self.ws, q, qd, c);
+        Ok(())
+    }
+
+    /// Analytic ([`derivatives::rnea_derivatives`]).
+    fn rnea_derivatives_unchecked(
+        &mut self,
+        state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        dtau_dq: &mut DMatrix<f64>,
+        dtau_dqd: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        derivatives::rnea_derivatives(
+            &self.chain,
+            &mut self.ws,
+            &mut self.derivatives,
+            state,
+            dtau_dq,
+            dtau_dqd,
+        );
+        Ok(())
+    }
+
+    /// Analytic ([`derivatives::aba_derivatives`]).
+    fn aba_derivatives_unchecked(
+        &mut self,
+        state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DMatrix<f64>),
+    ) -> Result<(), DynamicsError> {
+        derivatives::aba_derivatives(
+            &self.chain,
+            &mut self.ws,
+            &mut self.derivatives,
+            state,
+            outputs,
+        );
+        Ok(())
+    }
+
+    /// In O(n²) ([`derivatives::minverse`]).
+    fn minverse_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        minv: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        derivatives::minverse(&self.chain, &mut self.ws, &mut self.derivatives, q, minv);
         Ok(())
     }
 }

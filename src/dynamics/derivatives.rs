@@ -1,0 +1,303 @@
+//! Analytical derivatives of the recursive algorithms (Carpentier &
+//! Mansard, "Analytical Derivatives of Rigid Body Dynamics Algorithms", RSS
+//! 2018), for serial chains, in base coordinates: ∂τ/∂q and ∂τ/∂q̇ of RNEA,
+//! M⁻¹ by an articulated-body pass over the unit torques (Carpentier's
+//! `computeMinverse`), and ∂q̈/∂q, ∂q̈/∂q̇ of ABA as −M⁻¹ ∂τ/∂(q, q̇) at the
+//! ABA acceleration.
+//!
+//! # RNEA
+//!
+//! With every quantity in base coordinates, Sᵢ is joint i's axis, and
+//! `vᵢ = vᵢ₋₁ + Sᵢ q̇ᵢ`, `aᵢ = aᵢ₋₁ + (vᵢ × Sᵢ) q̇ᵢ + Sᵢ q̈ᵢ` (`a₋₁ = −g`),
+//! `fᵢ = Iᵢ aᵢ + vᵢ ×* Iᵢ vᵢ`, `Fᵢ = Σ_{k≥i} f_k`, `τᵢ = Sᵢᵀ Fᵢ`.
+//! Moving q_j turns (or slides) bodies j..n rigidly about S_j, so
+//! `∂S_k/∂q_j = S_j × S_k` and `∂I_k/∂q_j = S_j ×* I_k − I_k S_j ×` for
+//! k ≥ j, which gives, with `βⱼ = Sⱼ × vⱼ₋₁`,
+//! `αⱼ = −Sⱼ × aⱼ₋₁ + βⱼ × vⱼ₋₁`, `γⱼ = −2 βⱼ`,
+//! the composites `Iᶜᵢ = Σ_{k≥i} I_k`, `Bᶜᵢ = Σ_{k≥i} B_k` with
+//! `B_k x = I_k (v_k × x) − v_k ×* I_k x − x ×* I_k v_k`,
+//! and `Pᵢ = Iᶜᵢ Sᵢ`, `Qᵢ = Bᶜᵢᵀ Sᵢ`:
+//!
+//! ```text
+//! i ≥ j:  ∂τᵢ/∂q_j = Pᵢ·αⱼ + Qᵢ·βⱼ          ∂τᵢ/∂q̇_j = Pᵢ·γⱼ − Qᵢ·Sⱼ
+//! i < j:  ∂τᵢ/∂q_j = Sᵢ·(Sⱼ ×* Fⱼ + Iᶜⱼ αⱼ + Bᶜⱼ βⱼ)
+//!         ∂τᵢ/∂q̇_j = Sᵢ·(Iᶜⱼ γⱼ − Bᶜⱼ Sⱼ)
+//! ```
+//!
+//! (for i ≥ j the rigid part `Sⱼ ×* Fᵢ` cancels against ∂Sᵢ/∂q_j). Each
+//! entry is then two or four 6-vector dot products: about 33 n² flops for
+//! the pair terms, besides O(n) work per body.
+//!
+//! # M⁻¹
+//!
+//! ABA run on all n unit torques at once, without velocity or gravity, in
+//! base coordinates (so that no force or acceleration is transformed):
+//! from the tip, `Uᵢ = Iᴬᵢ Sᵢ`, `Dᵢ = Sᵢᵀ Uᵢ`, row i of M⁻¹ (columns c ≥ i)
+//! `= (δᵢ_c − Sᵢᵀ pᵢ[c]) / Dᵢ`, `pᵢ₋₁[c] = pᵢ[c] + Uᵢ M⁻¹ᵢ_c`,
+//! `Iᴬᵢ₋₁ = Iᵢ₋₁ + Iᴬᵢ − Uᵢ Uᵢᵀ / Dᵢ`; then from the base,
+//! `M⁻¹ᵢ_c −= Uᵢᵀ aᵢ₋₁[c] / Dᵢ`, `aᵢ[c] = aᵢ₋₁[c] + Sᵢ M⁻¹ᵢ_c`. Only the
+//! upper triangle is computed (about 24 n² flops), then mirrored.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+
+use crate::dynamics::recursive::{self, Chain, Workspace};
+use crate::spatial::{Force, Motion, RigidInertia};
+
+/// Scratch space for the derivatives, one entry per body (besides the
+/// [`Workspace`] the base-coordinate poses go to).
+#[derive(Debug, Clone)]
+pub struct DerivativesWorkspace {
+    /// Body velocities vᵢ and accelerations aᵢ in base coordinates.
+    v: Vec<Motion>,
+    a: Vec<Motion>,
+    /// Composite forces Fᵢ.
+    f: Vec<Force>,
+    /// αⱼ, βⱼ, γⱼ of the module documentation.
+    alpha: Vec<Motion>,
+    beta: Vec<Motion>,
+    gamma: Vec<Motion>,
+    /// Pᵢ = Iᶜᵢ Sᵢ and Qᵢ = Bᶜᵢᵀ Sᵢ.
+    p: Vec<Force>,
+    q: Vec<Force>,
+    /// The columns above the diagonal: Sⱼ ×* Fⱼ + Iᶜⱼ αⱼ + Bᶜⱼ βⱼ and
+    /// Iᶜⱼ γⱼ − Bᶜⱼ Sⱼ.
+    w: Vec<Force>,
+    z: Vec<Force>,
+    /// Uᵢ and Dᵢ of the M⁻¹ pass.
+    u: Vec<Vector6<f64>>,
+    d: Vec<f64>,
+    /// One 6-vector per column of M⁻¹: the bias forces pᵢ[c] from the tip,
+    /// then the accelerations aᵢ[c] from the base.
+    columns: Vec<Vector6<f64>>,
+    /// The ABA acceleration and ∂τ/∂(q, q̇) at it (ABA derivatives).
+    qdd: DVector<f64>,
+    dtau_dq: DMatrix<f64>,
+    dtau_dqd: DMatrix<f64>,
+}
+
+impl DerivativesWorkspace {
+    /// Scratch space sized for `chain`.
+    pub fn new(chain: &Chain) -> Self {
+        let n = chain.dof();
+        DerivativesWorkspace {
+            v: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
+            f: vec![Force::zero(); n],
+            alpha: vec![Motion::zero(); n],
+            beta: vec![Motion::zero(); n],
+            gamma: vec![Motion::zero(); n],
+            p: vec![Force::zero(); n],
+            q: vec![Force::zero(); n],
+            w: vec![Force::zero(); n],
+            z: vec![Force::zero(); n],
+            u: vec![Vector6::zeros(); n],
+            d: vec![0.0; n],
+            columns: vec![Vector6::zeros(); n],
+            qdd: DVector::zeros(n),
+            dtau_dq: DMatrix::zeros(n, n),
+            dtau_dqd: DMatrix::zeros(n, n),
+        }
+    }
+}
+
+/// `[ang; lin]` of a motion.
+#[inline]
+fn motion6(m: &Motion) -> Vector6<f64> {
+    Vector6::new(m.ang.x, m.ang.y, m.ang.z, m.lin.x, m.lin.y, m.lin.z)
+}
+
+/// The force `[ang; lin]`.
+#[inline]
+fn force(x: &Vector6<f64>) -> Force {
+    Force::new(x.fixed_rows::<3>(0).into(), x.fixed_rows::<3>(3).into())
+}
+
+/// The 6 × 6 matrix of a rigid inertia acting on `[ω; v]`.
+fn inertia_matrix(inertia: &RigidInertia) -> Matrix6<f64> {
+    let mut out = Matrix6::zeros();
+    for k in 0..6 {
+        let mut e = Vector6::zeros();
+        e[k] = 1.0;
+        let column = inertia.apply(&Motion::new(
+            e.fixed_rows::<3>(0).into(),
+            e.fixed_rows::<3>(3).into(),
+        ));
+        out.set_column(k, &force6(&column));
+    }
+    out
+}
+
+/// `[ang; lin]` of a force.
+#[inline]
+fn force6(f: &Force) -> Vector6<f64> {
+    Vector6::new(f.ang.x, f.ang.y, f.ang.z, f.lin.x, f.lin.y, f.lin.z)
+}
+
+/// `B x = I (v × x) − v ×* I x − x ×* I v` as a 6 × 6 matrix, added to `out`.
+fn add_velocity_coupling(inertia: &RigidInertia, v: &Motion, out: &mut Matrix6<f64>) {
+    let momentum = inertia.apply(v);
+    for k in 0..6 {
+        let mut e = Vector6::zeros();
+        e[k] = 1.0;
+        let x = Motion::new(e.fixed_rows::<3>(0).into(), e.fixed_rows::<3>(3).into());
+        let column = inertia.apply(&v.cross_motion(&x))
+            - v.cross_force(&inertia.apply(&x))
+            - x.cross_force(&momentum);
+        let mut target = out.column_mut(k);
+        target += force6(&column);
+    }
+}
+
+/// ∂τ/∂q into `dtau_dq` and ∂τ/∂q̇ into `dtau_dqd` of RNEA at (q, q̇, q̈).
+pub fn rnea_derivatives(
+    chain: &Chain,
+    ws: &mut Workspace,
+    dws: &mut DerivativesWorkspace,
+    state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+    dtau_dq: &mut DMatrix<f64>,
+    dtau_dqd: &mut DMatrix<f64>,
+) {
+    let (q, qd, qdd) = state;
+    let n = chain.dof();
+    debug_assert!(q.len() == n && qd.len() == n && qdd.len() == n);
+    debug_assert!(dtau_dq.shape() == (n, n) && dtau_dqd.shape() == (n, n));
+    // Base to tip: poses, axes and inertias in base coordinates, v, a, f.
+    let mut v_parent = Motion::zero();
+    let mut a_parent = chain.gravity_acceleration();
+    for i in 0..n {
+        recursive::to_base(chain, ws, q, i);
+        let s = ws.s_world[i];
+        let inertia = &ws.inertia_world[i];
+        let v = v_parent + s * qd[i];
+        let a = a_parent + v.cross_motion(&s) * qd[i] + s * qdd[i];
+        let beta = s.cross_motion(&v_parent);
+        dws.beta[i] = beta;
+        dws.alpha[i] = beta.cross_motion(&v_parent) - s.cross_motion(&a_parent);
+        dws.gamma[i] = beta * -2.0;
+        dws.f[i] = inertia.apply(&a) + v.cross_force(&inertia.apply(&v));
+        dws.v[i] = v;
+        dws.a[i] = a;
+        v_parent = v;
+        a_parent = a;
+    }
+    // Tip to base: composites and the per-joint vectors.
+    let mut composite = Matrix6::zeros();
+    let mut coupling = Matrix6::zeros();
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            let child = dws.f[i + 1];
+            dws.f[i] += child;
+        }
+        composite += inertia_matrix(&ws.inertia_world[i]);
+        add_velocity_coupling(&ws.inertia_world[i], &dws.v[i], &mut coupling);
+        let s = motion6(&ws.s_world[i]);
+        dws.p[i] = force(&(composite * s));
+        dws.q[i] = force(&(coupling.tr_mul(&s)));
+        let (alpha, beta, gamma) = (
+            motion6(&dws.alpha[i]),
+            motion6(&dws.beta[i]),
+            motion6(&dws.gamma[i]),
+        );
+        dws.w[i] =
+            ws.s_world[i].cross_force(&dws.f[i]) + force(&(composite * alpha + coupling * beta));
+        dws.z[i] = force(&(composite * gamma - coupling * s));
+    }
+    // The pair terms, column by column.
+    for j in 0..n {
+        let (alpha, beta, gamma, sj) = (dws.alpha[j], dws.beta[j], dws.gamma[j], ws.s_world[j]);
+        let (wj, zj) = (dws.w[j], dws.z[j]);
+        let dq = &mut dtau_dq.as_mut_slice()[j * n..(j + 1) * n];
+        let dqd = &mut dtau_dqd.as_mut_slice()[j * n..(j + 1) * n];
+        let (dq_above, dq_below) = dq.split_at_mut(j);
+        let (dqd_above, dqd_below) = dqd.split_at_mut(j);
+        for ((s, out_q), out_qd) in ws.s_world[..j].iter().zip(dq_above).zip(dqd_above) {
+            *out_q = s.dot(&wj);
+            *out_qd = s.dot(&zj);
+        }
+        for (((p, qi), out_q), out_qd) in dws.p[j..]
+            .iter()
+            .zip(&dws.q[j..])
+            .zip(dq_below)
+            .zip(dqd_below)
+        {
+            *out_q = alpha.dot(p) + beta.dot(qi);
+            *out_qd = gamma.dot(p) - sj.dot(qi);
+        }
+    }
+}
+
+/// M⁻¹(q) into `minv` (both triangles), in O(n²).
+pub fn minverse(
+    chain: &Chain,
+    ws: &mut Workspace,
+    dws: &mut DerivativesWorkspace,
+    q: &DVector<f64>,
+    minv: &mut DMatrix<f64>,
+) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && minv.shape() == (n, n));
+    for i in 0..n {
+        recursive::to_base(chain, ws, q, i);
+    }
+    // Tip to base.
+    let mut articulated = Matrix6::zeros();
+    for column in &mut dws.columns {
+        column.fill(0.0);
+    }
+    for i in (0..n).rev() {
+        articulated += inertia_matrix(&ws.inertia_world[i]);
+        let s = motion6(&ws.s_world[i]);
+        let u = articulated * s;
+        let d = s.dot(&u);
+        let row_scale = 1.0 / d;
+        minv[(i, i)] = row_scale;
+        for c in i + 1..n {
+            minv[(i, c)] = -s.dot(&dws.columns[c]) * row_scale;
+        }
+        for c in i..n {
+            let m = minv[(i, c)];
+            dws.columns[c] += u * m;
+        }
+        articulated -= u * u.transpose() * row_scale;
+        dws.u[i] = u;
+        dws.d[i] = d;
+    }
+    // Base to tip.
+    for column in &mut dws.columns {
+        column.fill(0.0);
+    }
+    for i in 0..n {
+        let s = motion6(&ws.s_world[i]);
+        let (u, row_scale) = (dws.u[i], 1.0 / dws.d[i]);
+        for c in i..n {
+            let m = minv[(i, c)] - u.dot(&dws.columns[c]) * row_scale;
+            minv[(i, c)] = m;
+            dws.columns[c] += s * m;
+        }
+    }
+    minv.fill_lower_triangle_with_upper_triangle();
+}
+
+/// ∂q̈/∂q into `dqdd_dq`, ∂q̈/∂q̇ into `dqdd_dqd` and ∂q̈/∂τ = M⁻¹ into
+/// `minv` of ABA at (q, q̇, τ): `−M⁻¹ ∂τ/∂(q, q̇)` at q̈ = ABA(q, q̇, τ).
+pub fn aba_derivatives(
+    chain: &Chain,
+    ws: &mut Workspace,
+    dws: &mut DerivativesWorkspace,
+    state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+    outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DMatrix<f64>),
+) {
+    let (q, qd, tau) = state;
+    let (dqdd_dq, dqdd_dqd, minv) = outputs;
+    let mut qdd = std::mem::take(&mut dws.qdd);
+    let mut dtau_dq = std::mem::take(&mut dws.dtau_dq);
+    let mut dtau_dqd = std::mem::take(&mut dws.dtau_dqd);
+    recursive::aba(chain, ws, q, qd, tau, &mut qdd);
+    rnea_derivatives(chain, ws, dws, (q, qd, &qdd), &mut dtau_dq, &mut dtau_dqd);
+    minverse(chain, ws, dws, q, minv);
+    dqdd_dq.gemm(-1.0, minv, &dtau_dq, 0.0);
+    dqdd_dqd.gemm(-1.0, minv, &dtau_dqd, 0.0);
+    dws.qdd = qdd;
+    dws.dtau_dq = dtau_dq;
+    dws.dtau_dqd = dtau_dqd;
+}

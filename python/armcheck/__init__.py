@@ -63,6 +63,31 @@ def aba(model: Model, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> NDArray[np.
     return model.aba(q, v, tau)
 
 
+def rnea_derivatives(
+    model: Model, q: ArrayLike, v: ArrayLike, a: ArrayLike
+) -> Tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """∂τ/∂q and ∂τ/∂v of ``rnea(model, q, v, a)`` (Pinocchio's
+    ``computeRNEADerivatives``; ∂τ/∂a is ``crba``). For a batch of states,
+    each has the batch as its first axis."""
+    d = model.rnea_derivatives(q, v, a)
+    return d[..., 0, :, :], d[..., 1, :, :]
+
+
+def aba_derivatives(
+    model: Model, q: ArrayLike, v: ArrayLike, tau: ArrayLike
+) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """∂q̈/∂q, ∂q̈/∂v and ∂q̈/∂τ = M⁻¹ of ``aba(model, q, v, tau)``
+    (Pinocchio's ``computeABADerivatives``). For a batch of states, each has
+    the batch as its first axis."""
+    d = model.aba_derivatives(q, v, tau)
+    return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
+
+
+def minverse(model: Model, q: ArrayLike) -> NDArray[np.float64]:
+    """M(q)⁻¹, both triangles (Pinocchio's ``computeMinverse`` fills the upper one)."""
+    return model.minverse(q)
+
+
 def gravity(model: Model, q: ArrayLike) -> NDArray[np.float64]:
     """G(q) (Pinocchio's ``computeGeneralizedGravity``)."""
     return model.gravity(q)
@@ -203,6 +228,7 @@ __all__ = [
     "UrdfError",
     "UrdfReadError",
     "aba",
+    "aba_derivatives",
     "audit",
     "coriolis_matrix",
     "crba",
@@ -215,8 +241,10 @@ __all__ = [
     "lint",
     "load",
     "loads",
+    "minverse",
     "model_names",
     "nonlinear_effects",
     "rnea",
+    "rnea_derivatives",
     "set_num_threads",
 ]

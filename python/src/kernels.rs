@@ -24,6 +24,14 @@ pub(crate) enum Kernel {
     NonlinearEffects,
     /// C(q, v) with C v the bias (Pinocchio's `computeCoriolisMatrix`).
     CoriolisMatrix,
+    /// ∂τ/∂q and ∂τ/∂v of RNEA(q, v, a), stacked 2 × nq × nq (Pinocchio's
+    /// `computeRNEADerivatives`).
+    RneaDerivatives,
+    /// ∂q̈/∂q, ∂q̈/∂v and ∂q̈/∂τ = M⁻¹ of ABA(q, v, τ), stacked 3 × nq × nq
+    /// (Pinocchio's `computeABADerivatives`).
+    AbaDerivatives,
+    /// M(q)⁻¹, full and symmetric (Pinocchio's `computeMinverse`).
+    Minverse,
     /// The tool frame's pose, 4 × 4 homogeneous.
     Fk,
     /// The tool frame's geometric Jacobian, 6 × nq, `[linear; angular]` in world axes.
@@ -35,7 +43,9 @@ impl Kernel {
     pub(crate) fn shape(self, n: usize) -> Vec<usize> {
         match self {
             Kernel::Rnea | Kernel::Aba | Kernel::Gravity | Kernel::NonlinearEffects => vec![n],
-            Kernel::Crba | Kernel::CoriolisMatrix => vec![n, n],
+            Kernel::Crba | Kernel::CoriolisMatrix | Kernel::Minverse => vec![n, n],
+            Kernel::RneaDerivatives => vec![2, n, n],
+            Kernel::AbaDerivatives => vec![3, n, n],
             Kernel::Fk => vec![4, 4],
             Kernel::Jacobian => vec![6, n],
         }
@@ -85,6 +95,28 @@ impl Kernel {
                 dynamics.coriolis_matrix_unchecked(x0, x1, &mut s.matrix)?;
                 rows_into(&s.matrix, out);
             }
+            Kernel::RneaDerivatives => {
+                let [first, second, _] = &mut s.matrices;
+                dynamics.rnea_derivatives_unchecked((x0, x1, x2), first, second)?;
+                let (a, b) = out.split_at_mut(first.len());
+                rows_into(first, a);
+                rows_into(second, b);
+            }
+            Kernel::AbaDerivatives => {
+                let [first, second, third] = &mut s.matrices;
+                dynamics.aba_derivatives_unchecked((x0, x1, x2), (first, second, third))?;
+                for (m, piece) in s
+                    .matrices
+                    .iter()
+                    .zip(out.chunks_exact_mut(x0.len() * x0.len()))
+                {
+                    rows_into(m, piece);
+                }
+            }
+            Kernel::Minverse => {
+                dynamics.minverse_unchecked(x0, &mut s.matrix)?;
+                rows_into(&s.matrix, out);
+            }
             Kernel::Fk => rows_into(&tool_pose(arm, x0).to_homogeneous(), out),
             Kernel::Jacobian => {
                 body_poses(arm, x0, &mut s.poses);
@@ -115,6 +147,8 @@ pub(crate) struct Scratch {
     x: [DVector<f64>; 3],
     vector: DVector<f64>,
     matrix: DMatrix<f64>,
+    /// The derivative kernels' matrices.
+    matrices: [DMatrix<f64>; 3],
     jacobian: Matrix6xX<f64>,
     poses: Vec<Isometry3<f64>>,
     /// The tool frame's origin in the last body's frame.
@@ -129,6 +163,7 @@ impl Scratch {
             x: std::array::from_fn(|_| DVector::zeros(n)),
             vector: DVector::zeros(n),
             matrix: DMatrix::zeros(n, n),
+            matrices: std::array::from_fn(|_| DMatrix::zeros(n, n)),
             jacobian: Matrix6xX::zeros(n),
             poses: vec![Isometry3::identity(); n + 1],
             tool_point: Point3::from(arm.tool().translation.vector),

@@ -254,6 +254,48 @@ impl Model {
         self.call(py, Kernel::CoriolisMatrix, &[("q", q), ("v", v)])
     }
 
+    /// ∂τ/∂q and ∂τ/∂v of RNEA(q, v, a), stacked 2 × nq × nq (one state) or
+    /// batch × 2 × nq × nq (Pinocchio's `computeRNEADerivatives`; ∂τ/∂a is
+    /// `crba(q)`). Analytic in the recursive model, central differences of
+    /// `rnea` in the others.
+    fn rnea_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        a: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.call(py, Kernel::RneaDerivatives, &[("q", q), ("v", v), ("a", a)])
+    }
+
+    /// ∂q̈/∂q, ∂q̈/∂v and ∂q̈/∂τ = M⁻¹ of ABA(q, v, τ), stacked 3 × nq × nq
+    /// (one state) or batch × 3 × nq × nq (Pinocchio's
+    /// `computeABADerivatives`). Analytic in the recursive model, central
+    /// differences of `aba` in the others.
+    fn aba_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.call(
+            py,
+            Kernel::AbaDerivatives,
+            &[("q", q), ("v", v), ("tau", tau)],
+        )
+    }
+
+    /// M(q)⁻¹, full and symmetric (Pinocchio's `computeMinverse`, which
+    /// fills the upper triangle only); O(n²) in the recursive model.
+    fn minverse<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.call(py, Kernel::Minverse, &[("q", q)])
+    }
+
     /// The tool frame's pose in the root frame, 4 × 4 homogeneous.
     fn fk<'py>(
         &self,

@@ -177,3 +177,66 @@ def test_other_models_agree_on_the_ur5(
     for q, v, a in random_states(ur5, rng)[:20]:
         for kernel, f in kernels.items():
             assert close(f(other, q, v, a), f(ur5, q, v, a)) <= 1e-10, kernel
+
+
+def upper_to_full(m: Vec) -> Vec:
+    """Pinocchio's M⁻¹ has its upper triangle only."""
+    out: Vec = np.triu(m) + np.triu(m, 1).T
+    return out
+
+
+def test_derivatives_agree_with_pinocchio(arm: Arm, rng: np.random.Generator) -> None:
+    """∂τ/∂(q, v) of RNEA, ∂q̈/∂(q, v, τ) of ABA and M⁻¹ against
+    Pinocchio's computeRNEADerivatives, computeABADerivatives and
+    computeMinverse (Carpentier & Mansard's algorithms; armcheck's are its
+    own, in base coordinates). The RNEA derivatives are sums over the chain
+    like RNEA itself, rounded to a few n ε of their scale: held to 1e-10 of
+    it, two orders above what was measured and six below a wrong term.
+    M⁻¹ and the ABA derivatives (−M⁻¹ ∂τ) carry κ(M) as ABA does: held to
+    max(1e-10, n ε κ(M)). With fingers locked (the Panda to its hand)
+    Pinocchio's model has more joints: its ∂τ/∂(q, v) of the arm's joints,
+    at the fingers' rest, are still ours, but its M⁻¹ is of a larger M."""
+    model = armcheck.load(arm.path, tip=arm.tip)
+    peer = Peer(arm, model)
+    pm, pd = peer.model, peer.data
+    worst: Dict[str, float] = {}
+    tol = 1e-10
+
+    def check(name: str, ours: Vec, theirs: Vec, tol: float = tol) -> None:
+        worst[name] = max(worst.get(name, 0.0), close(ours, theirs) / tol)
+
+    for q, v, a in random_states(model, rng)[:20]:
+        pq, pv, pa = peer.q(q), peer.v(v), peer.v(a)
+        dq, dv = armcheck.rnea_derivatives(model, q, v, a)
+        theirs = pin.computeRNEADerivatives(pm, pd, pq, pv, pa)
+        check("dtau_dq", dq, peer.matrix(theirs[0]))
+        check("dtau_dv", dv, peer.matrix(theirs[1]))
+        if pm.nv != model.nv:
+            continue
+        kappa = float(np.linalg.cond(armcheck.crba(model, q)))
+        aba_tol = max(tol, model.nq * EPS * kappa)
+        tau = armcheck.rnea(model, q, v, a)
+        ddq_dq, ddq_dv, minv = armcheck.aba_derivatives(model, q, v, tau)
+        theirs = pin.computeABADerivatives(pm, pd, pq, pv, peer.v(tau))
+        check("ddq_dq", ddq_dq, theirs[0], aba_tol)
+        check("ddq_dv", ddq_dv, theirs[1], aba_tol)
+        check("ddq_dtau", minv, upper_to_full(theirs[2]), aba_tol)
+        ours = armcheck.minverse(model, q)
+        check("minverse", ours, upper_to_full(pin.computeMinverse(pm, pd, pq)), aba_tol)
+        check("minverse symmetric", ours, ours.T, aba_tol)
+    bad = {k: w for k, w in worst.items() if not w <= 1.0}
+    assert not bad, f"{arm.id}: worst differences in units of the tolerance {worst}"
+
+
+def test_batched_derivatives_are_the_single_ones(ur5: armcheck.Model, rng: np.random.Generator) -> None:
+    """A batch of states gives, per row, the one-state results bit for bit."""
+    states = random_states(ur5, rng)[:5]
+    q, v, a = (np.array([s[i] for s in states]) for i in range(3))
+    dq, dv = armcheck.rnea_derivatives(ur5, q, v, a)
+    assert dq.shape == (5, 6, 6) and dv.shape == (5, 6, 6)
+    for k in range(5):
+        one_dq, one_dv = armcheck.rnea_derivatives(ur5, q[k], v[k], a[k])
+        assert np.array_equal(dq[k], one_dq) and np.array_equal(dv[k], one_dv)
+    minv = armcheck.minverse(ur5, q)
+    assert minv.shape == (5, 6, 6)
+    assert np.array_equal(minv[2], armcheck.minverse(ur5, q[2]))

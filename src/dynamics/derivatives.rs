@@ -24,9 +24,18 @@
 //!         ∂τᵢ/∂q̇_j = Sᵢ·(Iᶜⱼ γⱼ − Bᶜⱼ Sⱼ)
 //! ```
 //!
-//! (for i ≥ j the rigid part `Sⱼ ×* Fᵢ` cancels against ∂Sᵢ/∂q_j). Each
-//! entry is then two or four 6-vector dot products: about 33 n² flops for
-//! the pair terms, besides O(n) work per body.
+//! (for i ≥ j the rigid part `Sⱼ ×* Fᵢ` cancels against ∂Sᵢ/∂q_j).
+//!
+//! B reads only the angular part of x: with `I = [Ī, [c]×; −[c]×, m]`,
+//! `v = [ω; u]` and momentum `I v = [k; p]`, expanding the three products
+//! (and `[a]×[b]× − [b]×[a]× = [a × b]×`, `p = m u − c × ω`) leaves
+//! `B [ξ; η] = [A ξ; 2 p × ξ]` with
+//! `A = Ī[ω]× − [ω]×Ī + [c]×[u]× + [u]×[c]× + [k]×`, whose first four terms
+//! are the symmetric `X + Xᵀ + u cᵀ + c uᵀ − 2 (c·u) 1`, `X = Ī [ω]×`. So
+//! Bᶜ is a symmetric 3 × 3 sum and the subtree's momentum, `Qᵢ` has no
+//! linear part, and each entry of ∂τ is two or four dot products of 6- and
+//! 3-vectors: about 27 n² flops for the pair terms, besides some 600 flops
+//! per body.
 //!
 //! # M⁻¹
 //!
@@ -38,10 +47,10 @@
 //! `M⁻¹ᵢ_c −= Uᵢᵀ aᵢ₋₁[c] / Dᵢ`, `aᵢ[c] = aᵢ₋₁[c] + Sᵢ M⁻¹ᵢ_c`. Only the
 //! upper triangle is computed (about 24 n² flops), then mirrored.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::dynamics::recursive::{self, Chain, Workspace};
-use crate::spatial::{Force, Motion, RigidInertia};
+use crate::spatial::{Force, Motion, RigidInertia, skew};
 
 /// Scratch space for the derivatives, one entry per body (besides the
 /// [`Workspace`] the base-coordinate poses go to).
@@ -50,15 +59,17 @@ pub struct DerivativesWorkspace {
     /// Body velocities vᵢ and accelerations aᵢ in base coordinates.
     v: Vec<Motion>,
     a: Vec<Motion>,
+    /// Body momenta Iᵢ vᵢ.
+    momentum: Vec<Force>,
     /// Composite forces Fᵢ.
     f: Vec<Force>,
     /// αⱼ, βⱼ, γⱼ of the module documentation.
     alpha: Vec<Motion>,
     beta: Vec<Motion>,
     gamma: Vec<Motion>,
-    /// Pᵢ = Iᶜᵢ Sᵢ and Qᵢ = Bᶜᵢᵀ Sᵢ.
+    /// Pᵢ = Iᶜᵢ Sᵢ and the angular part of Qᵢ = Bᶜᵢᵀ Sᵢ.
     p: Vec<Force>,
-    q: Vec<Force>,
+    q: Vec<Vector3<f64>>,
     /// The columns above the diagonal: Sⱼ ×* Fⱼ + Iᶜⱼ αⱼ + Bᶜⱼ βⱼ and
     /// Iᶜⱼ γⱼ − Bᶜⱼ Sⱼ.
     w: Vec<Force>,
@@ -82,12 +93,13 @@ impl DerivativesWorkspace {
         DerivativesWorkspace {
             v: vec![Motion::zero(); n],
             a: vec![Motion::zero(); n],
+            momentum: vec![Force::zero(); n],
             f: vec![Force::zero(); n],
             alpha: vec![Motion::zero(); n],
             beta: vec![Motion::zero(); n],
             gamma: vec![Motion::zero(); n],
             p: vec![Force::zero(); n],
-            q: vec![Force::zero(); n],
+            q: vec![Vector3::zeros(); n],
             w: vec![Force::zero(); n],
             z: vec![Force::zero(); n],
             u: vec![Vector6::zeros(); n],
@@ -106,46 +118,28 @@ fn motion6(m: &Motion) -> Vector6<f64> {
     Vector6::new(m.ang.x, m.ang.y, m.ang.z, m.lin.x, m.lin.y, m.lin.z)
 }
 
-/// The force `[ang; lin]`.
-#[inline]
-fn force(x: &Vector6<f64>) -> Force {
-    Force::new(x.fixed_rows::<3>(0).into(), x.fixed_rows::<3>(3).into())
-}
-
-/// The 6 × 6 matrix of a rigid inertia acting on `[ω; v]`.
+/// The 6 × 6 matrix of a rigid inertia acting on `[ω; v]`:
+/// `[Ī, [c]×; −[c]×, m 1]`.
 fn inertia_matrix(inertia: &RigidInertia) -> Matrix6<f64> {
+    let c = skew(&inertia.first_moment);
     let mut out = Matrix6::zeros();
-    for k in 0..6 {
-        let mut e = Vector6::zeros();
-        e[k] = 1.0;
-        let column = inertia.apply(&Motion::new(
-            e.fixed_rows::<3>(0).into(),
-            e.fixed_rows::<3>(3).into(),
-        ));
-        out.set_column(k, &force6(&column));
-    }
+    out.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&inertia.rotational);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&c);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-c));
+    out.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(Matrix3::identity() * inertia.mass));
     out
 }
 
-/// `[ang; lin]` of a force.
+/// The symmetric part of the angular block A of `B x = I (v × x) − v ×* I x
+/// − x ×* I v`: `X + Xᵀ + u cᵀ + c uᵀ − 2 (c·u) 1`, `X = Ī [ω]×`.
 #[inline]
-fn force6(f: &Force) -> Vector6<f64> {
-    Vector6::new(f.ang.x, f.ang.y, f.ang.z, f.lin.x, f.lin.y, f.lin.z)
-}
-
-/// `B x = I (v × x) − v ×* I x − x ×* I v` as a 6 × 6 matrix, added to `out`.
-fn add_velocity_coupling(inertia: &RigidInertia, v: &Motion, out: &mut Matrix6<f64>) {
-    let momentum = inertia.apply(v);
-    for k in 0..6 {
-        let mut e = Vector6::zeros();
-        e[k] = 1.0;
-        let x = Motion::new(e.fixed_rows::<3>(0).into(), e.fixed_rows::<3>(3).into());
-        let column = inertia.apply(&v.cross_motion(&x))
-            - v.cross_force(&inertia.apply(&x))
-            - x.cross_force(&momentum);
-        let mut target = out.column_mut(k);
-        target += force6(&column);
-    }
+fn coupling_symmetric(inertia: &RigidInertia, v: &Motion) -> Matrix3<f64> {
+    let x = inertia.rotational * skew(&v.ang);
+    let (c, u) = (&inertia.first_moment, &v.lin);
+    let outer = u * c.transpose();
+    x + x.transpose() + outer + outer.transpose() - Matrix3::identity() * (2.0 * c.dot(u))
 }
 
 /// ∂τ/∂q into `dtau_dq` and ∂τ/∂q̇ into `dtau_dqd` of RNEA at (q, q̇, q̈).
@@ -174,33 +168,39 @@ pub fn rnea_derivatives(
         dws.beta[i] = beta;
         dws.alpha[i] = beta.cross_motion(&v_parent) - s.cross_motion(&a_parent);
         dws.gamma[i] = beta * -2.0;
-        dws.f[i] = inertia.apply(&a) + v.cross_force(&inertia.apply(&v));
+        let momentum = inertia.apply(&v);
+        dws.f[i] = inertia.apply(&a) + v.cross_force(&momentum);
+        dws.momentum[i] = momentum;
         dws.v[i] = v;
         dws.a[i] = a;
         v_parent = v;
         a_parent = a;
     }
-    // Tip to base: composites and the per-joint vectors.
-    let mut composite = Matrix6::zeros();
-    let mut coupling = Matrix6::zeros();
+    // Tip to base: composites and the per-joint vectors. Bᶜ is kept as
+    // its angular block's symmetric part and the subtree's momentum [k; p]:
+    // Bᶜ [ξ; η] = [(sym + [k]×) ξ; 2 p × ξ].
+    let Some(&tip) = ws.inertia_world.last() else {
+        return;
+    };
+    let mut composite = tip;
+    let mut sym = Matrix3::zeros();
+    let mut momentum = Force::zero();
     for i in (0..n).rev() {
         if i + 1 < n {
             let child = dws.f[i + 1];
             dws.f[i] += child;
+            composite += ws.inertia_world[i];
         }
-        composite += inertia_matrix(&ws.inertia_world[i]);
-        add_velocity_coupling(&ws.inertia_world[i], &dws.v[i], &mut coupling);
-        let s = motion6(&ws.s_world[i]);
-        dws.p[i] = force(&(composite * s));
-        dws.q[i] = force(&(coupling.tr_mul(&s)));
-        let (alpha, beta, gamma) = (
-            motion6(&dws.alpha[i]),
-            motion6(&dws.beta[i]),
-            motion6(&dws.gamma[i]),
-        );
+        sym += coupling_symmetric(&ws.inertia_world[i], &dws.v[i]);
+        momentum += dws.momentum[i];
+        let (k, p2) = (momentum.ang, momentum.lin * 2.0);
+        let coupling = |x: &Motion| Force::new(sym * x.ang + k.cross(&x.ang), p2.cross(&x.ang));
+        let s = ws.s_world[i];
+        dws.p[i] = composite.apply(&s);
+        dws.q[i] = sym * s.ang - k.cross(&s.ang) - p2.cross(&s.lin);
         dws.w[i] =
-            ws.s_world[i].cross_force(&dws.f[i]) + force(&(composite * alpha + coupling * beta));
-        dws.z[i] = force(&(composite * gamma - coupling * s));
+            s.cross_force(&dws.f[i]) + composite.apply(&dws.alpha[i]) + coupling(&dws.beta[i]);
+        dws.z[i] = composite.apply(&dws.gamma[i]) - coupling(&s);
     }
     // The pair terms, column by column.
     for j in 0..n {
@@ -220,8 +220,8 @@ pub fn rnea_derivatives(
             .zip(dq_below)
             .zip(dqd_below)
         {
-            *out_q = alpha.dot(p) + beta.dot(qi);
-            *out_qd = gamma.dot(p) - sj.dot(qi);
+            *out_q = alpha.dot(p) + beta.ang.dot(qi);
+            *out_qd = gamma.dot(p) - sj.ang.dot(qi);
         }
     }
 }

@@ -295,9 +295,38 @@ pub fn aba_derivatives(
     recursive::aba(chain, ws, q, qd, tau, &mut qdd);
     rnea_derivatives(chain, ws, dws, (q, qd, &qdd), &mut dtau_dq, &mut dtau_dqd);
     minverse(chain, ws, dws, q, minv);
-    dqdd_dq.gemm(-1.0, minv, &dtau_dq, 0.0);
-    dqdd_dqd.gemm(-1.0, minv, &dtau_dqd, 0.0);
+    minus_products(minv, (&dtau_dq, &dtau_dqd), (dqdd_dq, dqdd_dqd));
     dws.qdd = qdd;
     dws.dtau_dq = dtau_dq;
     dws.dtau_dqd = dtau_dqd;
+}
+
+/// `out.0 = −A B.0` and `out.1 = −A B.1` for n × n matrices, column by
+/// column as sums of A's columns (contiguous, so the inner loop vectorises),
+/// both products in one sweep over A. Written out because nalgebra's `gemm`
+/// hands matrices above 4 columns to `matrixmultiply`, which allocates its
+/// packing buffers on every call.
+fn minus_products(
+    a: &DMatrix<f64>,
+    b: (&DMatrix<f64>, &DMatrix<f64>),
+    out: (&mut DMatrix<f64>, &mut DMatrix<f64>),
+) {
+    let n = a.nrows();
+    if n == 0 {
+        return;
+    }
+    let (a, b0, b1) = (a.as_slice(), b.0.as_slice(), b.1.as_slice());
+    let (out0, out1) = (out.0.as_mut_slice(), out.1.as_mut_slice());
+    for j in 0..n {
+        let (o0, o1) = (&mut out0[j * n..(j + 1) * n], &mut out1[j * n..(j + 1) * n]);
+        o0.fill(0.0);
+        o1.fill(0.0);
+        for (k, column) in a.chunks_exact(n).enumerate() {
+            let (c0, c1) = (b0[j * n + k], b1[j * n + k]);
+            for ((x0, x1), m) in o0.iter_mut().zip(o1.iter_mut()).zip(column) {
+                *x0 -= c0 * m;
+                *x1 -= c1 * m;
+            }
+        }
+    }
 }

@@ -80,8 +80,10 @@ pub struct DerivativesWorkspace {
     /// One 6-vector per column of M⁻¹: the bias forces pᵢ[c] from the tip,
     /// then the accelerations aᵢ[c] from the base.
     columns: Vec<Vector6<f64>>,
-    /// The ABA acceleration and ∂τ/∂(q, q̇) at it (ABA derivatives).
+    /// The ABA acceleration, τ − C q̇ − G, and ∂τ/∂(q, q̇) at it (ABA
+    /// derivatives).
     qdd: DVector<f64>,
+    rhs: DVector<f64>,
     dtau_dq: DMatrix<f64>,
     dtau_dqd: DMatrix<f64>,
 }
@@ -106,6 +108,7 @@ impl DerivativesWorkspace {
             d: vec![0.0; n],
             columns: vec![Vector6::zeros(); n],
             qdd: DVector::zeros(n),
+            rhs: DVector::zeros(n),
             dtau_dq: DMatrix::zeros(n, n),
             dtau_dqd: DMatrix::zeros(n, n),
         }
@@ -155,11 +158,28 @@ pub fn rnea_derivatives(
     let n = chain.dof();
     debug_assert!(q.len() == n && qd.len() == n && qdd.len() == n);
     debug_assert!(dtau_dq.shape() == (n, n) && dtau_dqd.shape() == (n, n));
-    // Base to tip: poses, axes and inertias in base coordinates, v, a, f.
+    for i in 0..n {
+        recursive::to_base(chain, ws, q, i);
+    }
+    rnea_derivatives_in_base(chain, ws, dws, (qd, qdd), (dtau_dq, dtau_dqd));
+}
+
+/// [`rnea_derivatives`] with the poses, axes and inertias in base
+/// coordinates already in `ws` ([`recursive::to_base`]).
+fn rnea_derivatives_in_base(
+    chain: &Chain,
+    ws: &Workspace,
+    dws: &mut DerivativesWorkspace,
+    state: (&DVector<f64>, &DVector<f64>),
+    outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>),
+) {
+    let (qd, qdd) = state;
+    let (dtau_dq, dtau_dqd) = outputs;
+    let n = chain.dof();
+    // Base to tip: v, a, f.
     let mut v_parent = Motion::zero();
     let mut a_parent = chain.gravity_acceleration();
     for i in 0..n {
-        recursive::to_base(chain, ws, q, i);
         let s = ws.s_world[i];
         let inertia = &ws.inertia_world[i];
         let v = v_parent + s * qd[i];
@@ -239,6 +259,13 @@ pub fn minverse(
     for i in 0..n {
         recursive::to_base(chain, ws, q, i);
     }
+    minverse_in_base(ws, dws, minv);
+}
+
+/// [`minverse`] with the axes and inertias in base coordinates already in
+/// `ws` ([`recursive::to_base`]).
+fn minverse_in_base(ws: &Workspace, dws: &mut DerivativesWorkspace, minv: &mut DMatrix<f64>) {
+    let n = minv.nrows();
     // Tip to base.
     let mut articulated = Matrix6::zeros();
     for column in &mut dws.columns {
@@ -280,6 +307,9 @@ pub fn minverse(
 
 /// ∂q̈/∂q into `dqdd_dq`, ∂q̈/∂q̇ into `dqdd_dqd` and ∂q̈/∂τ = M⁻¹ into
 /// `minv` of ABA at (q, q̇, τ): `−M⁻¹ ∂τ/∂(q, q̇)` at q̈ = ABA(q, q̇, τ).
+/// One pass to base coordinates serves all: M⁻¹ first, then q̈ = M⁻¹ (τ −
+/// C q̇ − G) from the nonlinear effects in base coordinates (ABA's value
+/// to rounding), then ∂τ at q̈.
 pub fn aba_derivatives(
     chain: &Chain,
     ws: &mut Workspace,
@@ -289,16 +319,60 @@ pub fn aba_derivatives(
 ) {
     let (q, qd, tau) = state;
     let (dqdd_dq, dqdd_dqd, minv) = outputs;
+    let n = chain.dof();
+    debug_assert!(q.len() == n && qd.len() == n && tau.len() == n);
+    for i in 0..n {
+        recursive::to_base(chain, ws, q, i);
+    }
+    minverse_in_base(ws, dws, minv);
     let mut qdd = std::mem::take(&mut dws.qdd);
     let mut dtau_dq = std::mem::take(&mut dws.dtau_dq);
     let mut dtau_dqd = std::mem::take(&mut dws.dtau_dqd);
-    recursive::aba(chain, ws, q, qd, tau, &mut qdd);
-    rnea_derivatives(chain, ws, dws, (q, qd, &qdd), &mut dtau_dq, &mut dtau_dqd);
-    minverse(chain, ws, dws, q, minv);
+    // τ − C q̇ − G into qdd, then q̈ = M⁻¹ of it, column by column.
+    nonlinear_effects_in_base(chain, ws, dws, qd, &mut qdd);
+    for (x, t) in qdd.iter_mut().zip(tau.iter()) {
+        *x = t - *x;
+    }
+    let rhs = &mut dws.rhs;
+    rhs.copy_from(&qdd);
+    qdd.fill(0.0);
+    for (column, r) in minv.as_slice().chunks_exact(n.max(1)).zip(rhs.iter()) {
+        for (x, m) in qdd.iter_mut().zip(column) {
+            *x += m * r;
+        }
+    }
+    rnea_derivatives_in_base(chain, ws, dws, (qd, &qdd), (&mut dtau_dq, &mut dtau_dqd));
     minus_products(minv, (&dtau_dq, &dtau_dqd), (dqdd_dq, dqdd_dqd));
     dws.qdd = qdd;
     dws.dtau_dq = dtau_dq;
     dws.dtau_dqd = dtau_dqd;
+}
+
+/// C(q, q̇) q̇ + G(q) into `out` by RNEA in base coordinates (poses, axes
+/// and inertias already in `ws`), q̈ = 0; `dws.v`, `dws.a`, `dws.f` are
+/// scratch.
+fn nonlinear_effects_in_base(
+    chain: &Chain,
+    ws: &Workspace,
+    dws: &mut DerivativesWorkspace,
+    qd: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    let n = chain.dof();
+    let mut v = Motion::zero();
+    let mut a = chain.gravity_acceleration();
+    for i in 0..n {
+        let s = ws.s_world[i];
+        let inertia = &ws.inertia_world[i];
+        v += s * qd[i];
+        a += v.cross_motion(&s) * qd[i];
+        dws.f[i] = inertia.apply(&a) + v.cross_force(&inertia.apply(&v));
+    }
+    let mut total = Force::zero();
+    for i in (0..n).rev() {
+        total += dws.f[i];
+        out[i] = ws.s_world[i].dot(&total);
+    }
 }
 
 /// `out.0 = −A B.0` and `out.1 = −A B.1` for n × n matrices, column by

@@ -17,17 +17,22 @@
 //! NCALLS and NREP come from `--calls`/`--reps`, else from the environment
 //! variables of the same names (the anchors harness exports them), else
 //! 100000 and 5. `--json` prints
-//! `{"robot", "dof", "ncalls", "nrep", "ops": {"rnea": {"median_ns", "min_ns"}, "crba", "aba", "gravity", "bias", "fk"}}`.
+//! `{"robot", "dof", "ncalls", "nrep", "ops": {"rnea": {"median_ns", "min_ns"}, "crba", "aba", "gravity", "bias", "fk",
+//! "rnea_derivatives", "aba_derivatives", "minverse"}}`.
 //!
 //! The ops and what they compute (Pinocchio's name in brackets): `rnea`
 //! τ(q, q̇, q̈) [rnea]; `crba` M(q), both triangles [crba, upper triangle];
 //! `aba` q̈(q, q̇, τ) [aba]; `gravity` G(q) [computeGeneralizedGravity];
 //! `bias` C(q, q̇) q̇ + G(q) [nonLinearEffects]; `fk` the base-to-body transform
-//! of every body [forwardKinematics + updateFramePlacements].
+//! of every body [forwardKinematics + updateFramePlacements];
+//! `rnea_derivatives` ∂τ/∂q, ∂τ/∂q̇ [computeRNEADerivatives, which gives ∂τ/∂q̈ = M
+//! too]; `aba_derivatives` ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹ [computeABADerivatives];
+//! `minverse` M⁻¹, both triangles [computeMinverse, upper triangle].
 
 use std::hint::black_box;
 use std::time::Instant;
 
+use armcheck::dynamics::derivatives::{self, DerivativesWorkspace};
 use armcheck::dynamics::recursive::{self, Chain, Workspace};
 use armcheck::model::JointKind;
 use armcheck::rng::SplitMix64;
@@ -79,6 +84,9 @@ struct Ops {
     gravity: Timing,
     bias: Timing,
     fk: Timing,
+    rnea_derivatives: Timing,
+    aba_derivatives: Timing,
+    minverse: Timing,
 }
 
 /// What `--json` prints.
@@ -136,17 +144,39 @@ impl States {
 struct Bench {
     chain: Chain,
     ws: Workspace,
+    dws: DerivativesWorkspace,
     out: DVector<f64>,
     m: DMatrix<f64>,
+    /// The derivatives' two further outputs.
+    m2: DMatrix<f64>,
+    m3: DMatrix<f64>,
 }
 
 /// The ops, in report order.
-const OPS: [&str; 6] = ["rnea", "crba", "aba", "gravity", "bias", "fk"];
+const OPS: [&str; 9] = [
+    "rnea",
+    "crba",
+    "aba",
+    "gravity",
+    "bias",
+    "fk",
+    "rnea_derivatives",
+    "aba_derivatives",
+    "minverse",
+];
 
 impl Bench {
     /// Runs op `op` on states 0..calls and returns ns per call.
     fn block(&mut self, op: usize, s: &States, calls: usize) -> f64 {
-        let Bench { chain, ws, out, m } = self;
+        let Bench {
+            chain,
+            ws,
+            dws,
+            out,
+            m,
+            m2,
+            m3,
+        } = self;
         let start = Instant::now();
         for i in 0..calls {
             match op {
@@ -155,10 +185,28 @@ impl Bench {
                 2 => recursive::aba(chain, ws, &s.q[i], &s.v[i], &s.tau[i], out),
                 3 => recursive::gravity(chain, ws, &s.q[i], out),
                 4 => recursive::nonlinear_effects(chain, ws, &s.q[i], &s.v[i], out),
-                _ => recursive::forward_kinematics(chain, ws, &s.q[i]),
+                5 => recursive::forward_kinematics(chain, ws, &s.q[i]),
+                6 => derivatives::rnea_derivatives(
+                    chain,
+                    ws,
+                    dws,
+                    (&s.q[i], &s.v[i], &s.a[i]),
+                    m,
+                    m2,
+                ),
+                7 => derivatives::aba_derivatives(
+                    chain,
+                    ws,
+                    dws,
+                    (&s.q[i], &s.v[i], &s.tau[i]),
+                    (m, m2, m3),
+                ),
+                _ => derivatives::minverse(chain, ws, dws, &s.q[i], m),
             }
             black_box(&*out);
             black_box(&*m);
+            black_box(&*m2);
+            black_box(&*m3);
             black_box(&*ws);
         }
         start.elapsed().as_secs_f64() * 1e9 / calls as f64
@@ -218,11 +266,15 @@ fn run(args: &Args) -> Result<Report, String> {
     let states = States::new(&model, ncalls);
     let chain = Chain::new(&model);
     let ws = Workspace::new(&chain);
+    let dws = DerivativesWorkspace::new(&chain);
     let mut bench = Bench {
         chain,
         ws,
+        dws,
         out: DVector::zeros(n),
         m: DMatrix::zeros(n, n),
+        m2: DMatrix::zeros(n, n),
+        m3: DMatrix::zeros(n, n),
     };
     for op in 0..OPS.len() {
         bench.block(op, &states, ncalls.min(WARM_UP_CALLS));
@@ -245,6 +297,9 @@ fn run(args: &Args) -> Result<Report, String> {
         gravity: next()?,
         bias: next()?,
         fk: next()?,
+        rnea_derivatives: next()?,
+        aba_derivatives: next()?,
+        minverse: next()?,
     };
     Ok(Report {
         robot: model.name().to_string(),

@@ -278,14 +278,112 @@ pub struct Terms {
     pub bias: Vec<f64>,
     /// G(q).
     pub gravity: Vec<f64>,
+    /// The derivatives of inverse and forward dynamics, when asked for
+    /// (boxed: most reports have none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub derivatives: Option<Box<Derivatives>>,
 }
 
-impl Terms {
-    /// Evaluates a model at (q, q̇).
+/// Where along the dynamics the derivatives are taken: at a given
+/// acceleration q̈ (τ from inverse dynamics) or a given torque τ (q̈ from
+/// forward dynamics).
+#[derive(Debug, Clone, PartialEq)]
+pub enum DerivativesAt {
+    /// At q̈.
+    Acceleration(DVector<f64>),
+    /// At τ.
+    Torque(DVector<f64>),
+}
+
+/// The derivatives of τ(q, q̇, q̈) and q̈(q, q̇, τ) at one state, matrices
+/// by rows.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Derivatives {
+    /// The acceleration of the state.
+    pub qdd: Vec<f64>,
+    /// The torque of the state (τ = RNEA(q, q̇, q̈)).
+    pub tau: Vec<f64>,
+    /// ∂τ/∂q.
+    pub dtau_dq: Vec<Vec<f64>>,
+    /// ∂τ/∂q̇.
+    pub dtau_dqd: Vec<Vec<f64>>,
+    /// ∂q̈/∂q.
+    pub dqdd_dq: Vec<Vec<f64>>,
+    /// ∂q̈/∂q̇.
+    pub dqdd_dqd: Vec<Vec<f64>>,
+    /// ∂q̈/∂τ = M⁻¹.
+    #[serde(rename = "Minv")]
+    pub minv: Vec<Vec<f64>>,
+}
+
+/// A matrix by rows.
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+impl Derivatives {
+    /// The derivatives of `dynamics` at (q, q̇) and `at`.
     pub fn evaluate(
         dynamics: &mut dyn Dynamics,
         q: &DVector<f64>,
         qd: &DVector<f64>,
+        at: &DerivativesAt,
+    ) -> Result<Self, DynamicsError> {
+        let n = dynamics.dof();
+        let (qdd, tau) = match at {
+            DerivativesAt::Acceleration(qdd) => {
+                let mut tau = DVector::zeros(n);
+                dynamics.inverse_dynamics(q, qd, qdd, &mut tau)?;
+                (qdd.clone(), tau)
+            }
+            DerivativesAt::Torque(tau) => {
+                let mut qdd = DVector::zeros(n);
+                dynamics.forward_dynamics(q, qd, tau, &mut qdd)?;
+                (qdd, tau.clone())
+            }
+        };
+        let zero = || DMatrix::zeros(n, n);
+        let (mut dtau_dq, mut dtau_dqd) = (zero(), zero());
+        let (mut dqdd_dq, mut dqdd_dqd, mut minv) = (zero(), zero(), zero());
+        dynamics.rnea_derivatives(q, qd, &qdd, &mut dtau_dq, &mut dtau_dqd)?;
+        dynamics.aba_derivatives(q, qd, &tau, &mut dqdd_dq, &mut dqdd_dqd, &mut minv)?;
+        let all = [&dtau_dq, &dtau_dqd, &dqdd_dq, &dqdd_dqd, &minv];
+        if !all.iter().all(|m| m.iter().all(|v| v.is_finite()))
+            || !qdd.iter().chain(tau.iter()).all(|v| v.is_finite())
+        {
+            return Err(DynamicsError::NotFinite {
+                model: dynamics.name(),
+                term: "the derivatives",
+                input: format!(
+                    "q = [{}], q̇ = [{}], q̈ = [{}], τ = [{}]",
+                    list(q.as_slice()),
+                    list(qd.as_slice()),
+                    list(qdd.as_slice()),
+                    list(tau.as_slice())
+                )
+                .into(),
+            });
+        }
+        Ok(Derivatives {
+            qdd: qdd.iter().copied().collect(),
+            tau: tau.iter().copied().collect(),
+            dtau_dq: rows(&dtau_dq),
+            dtau_dqd: rows(&dtau_dqd),
+            dqdd_dq: rows(&dqdd_dq),
+            dqdd_dqd: rows(&dqdd_dqd),
+            minv: rows(&minv),
+        })
+    }
+}
+
+impl Terms {
+    /// Evaluates a model at (q, q̇), and its derivatives when `derivatives`
+    /// says where.
+    pub fn evaluate(
+        dynamics: &mut dyn Dynamics,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        derivatives: Option<&DerivativesAt>,
     ) -> Result<Self, DynamicsError> {
         let n = dynamics.dof();
         let mut m = DMatrix::zeros(n, n);
@@ -325,10 +423,14 @@ impl Terms {
         if !g.iter().all(|v| v.is_finite()) {
             return Err(not_finite("gravity G(q)"));
         }
+        let derivatives = derivatives
+            .map(|at| Derivatives::evaluate(dynamics, q, qd, at).map(Box::new))
+            .transpose()?;
         Ok(Terms {
-            m: m.row_iter().map(|r| r.iter().copied().collect()).collect(),
+            m: rows(&m),
             bias: b.iter().copied().collect(),
             gravity: g.iter().copied().collect(),
+            derivatives,
         })
     }
 }
@@ -370,7 +472,8 @@ fn as_map<S: serde::Serializer>(entries: &[(String, ModelTerms)], s: S) -> Resul
     map.end()
 }
 
-/// Evaluates `models` at (q, q̇). With `skip_unavailable`, a model that does
+/// Evaluates `models` at (q, q̇), with their derivatives where `derivatives`
+/// says ([`DerivativesAt`]). With `skip_unavailable`, a model that does
 /// not apply gets a [`ModelTerms::Unavailable`] entry; otherwise its error is
 /// returned.
 pub fn evaluate_terms(
@@ -378,13 +481,14 @@ pub fn evaluate_terms(
     models: &[ModelBuilder],
     q: &DVector<f64>,
     qd: &DVector<f64>,
+    derivatives: Option<&DerivativesAt>,
     skip_unavailable: bool,
 ) -> Result<DynamicsReport, DynamicsError> {
     let mut out = Vec::new();
     for builder in models {
         let entry = match builder
             .build(arm)
-            .and_then(|mut d| Terms::evaluate(d.as_mut(), q, qd))
+            .and_then(|mut d| Terms::evaluate(d.as_mut(), q, qd, derivatives))
         {
             Ok(terms) => ModelTerms::Terms(terms),
             // A result beyond f64 is the input's fault, not the model's: an error.

@@ -102,6 +102,100 @@ fn dynamics_reports_every_model() {
     assert!(cf["reason"].as_str().unwrap().contains("6 moving joints"));
 }
 
+/// A JSON n × n array of rows.
+fn rows(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+/// Largest |a − b| over two matrices, relative to b's largest entry.
+fn gap(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    let scale = b.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let diff = a
+        .iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    diff / scale
+}
+
+#[test]
+fn dynamics_derivatives_of_every_model_agree_and_keep_the_old_keys() {
+    let state = ["--q", "-0.3,0.5,1.2", "--qd", "1,-1,0.5"];
+    let mut args = vec!["dynamics", ARM];
+    args.extend(state);
+    args.extend(["--qdd", "0.2,-0.4,1", "--derivatives", "--model", "all"]);
+    let v = json(&args);
+    let models = v["models"].as_object().unwrap();
+    let reference = &models["recursive"]["derivatives"];
+    let keys = ["dtau_dq", "dtau_dqd", "dqdd_dq", "dqdd_dqd", "Minv"];
+    // The analytic derivatives against the other analytic models' central
+    // differences (errors about 4e-11 of the scale, 1e-6 leaves margin).
+    // Rapier's are there too, but its terms' rounding on this arm's ideal
+    // rods (κ²ε ≈ 5e-3, its q̈ off by 3e-5) divided by the step is no
+    // derivative: they are not compared.
+    for name in ["closed-form", "lagrange-euler", "rapier"] {
+        let m = &models[name];
+        assert_eq!(
+            m["M"].as_array().unwrap().len(),
+            3,
+            "{name}: the old keys stay"
+        );
+        for key in keys {
+            let got = rows(&m["derivatives"][key]);
+            if name != "rapier" {
+                let g = gap(&got, &rows(&reference[key]));
+                assert!(g <= 1e-6, "{name}: {key} off by {g:e}");
+            }
+        }
+    }
+    // M⁻¹ M = 1.
+    let (minv, mass) = (rows(&reference["Minv"]), rows(&models["recursive"]["M"]));
+    for i in 0..3 {
+        for j in 0..3 {
+            let x: f64 = (0..3).map(|k| minv[i][k] * mass[k][j]).sum();
+            assert!(
+                (x - f64::from(u8::from(i == j))).abs() < 1e-9,
+                "M⁻¹M[{i}][{j}] = {x}"
+            );
+        }
+    }
+    // At the torque the acceleration gave, --tau lands on the same state.
+    let tau: Vec<String> = reference["tau"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap().to_string())
+        .collect();
+    let tau = tau.join(",");
+    let mut args = vec!["dynamics", ARM];
+    args.extend(state);
+    args.extend(["--tau", &tau, "--derivatives", "--model", "recursive"]);
+    let by_tau = json(&args);
+    let d = &by_tau["models"]["recursive"]["derivatives"];
+    for (a, b) in d["qdd"].as_array().unwrap().iter().zip([0.2, -0.4, 1.0]) {
+        assert!((a.as_f64().unwrap() - b).abs() < 1e-9, "q̈ {a} against {b}");
+    }
+    assert!(gap(&rows(&d["dqdd_dq"]), &rows(&reference["dqdd_dq"])) < 1e-9);
+    // Without --derivatives there is no derivatives key.
+    let mut args = vec!["dynamics", ARM];
+    args.extend(state);
+    assert!(
+        json(&args)["models"]["recursive"]
+            .get("derivatives")
+            .is_none()
+    );
+}
+
 #[test]
 fn errors_exit_non_zero_and_name_the_culprit() {
     let out = armcheck(&["fk", ARM, "--q", "0.1,0.2"]);

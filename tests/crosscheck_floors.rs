@@ -79,7 +79,7 @@ fn lagrange_euler_is_skipped_with_a_reason_on_long_chains() {
     urdf += "</robot>";
     let arm = ArmModel::from_urdf_str(&urdf, "chain.urdf", &LoadOptions::default()).unwrap();
     let q = nalgebra::DVector::from_element(n, 0.1);
-    let report = models::evaluate_terms(&arm, models::ALL, &q, &q, true).unwrap();
+    let report = models::evaluate_terms(&arm, models::ALL, &q, &q, None, true).unwrap();
     let le = report
         .models
         .iter()

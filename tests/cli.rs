@@ -160,9 +160,9 @@ fn dynamics_derivatives_of_every_model_agree_and_keep_the_old_keys() {
     }
     // M⁻¹ M = 1.
     let (minv, mass) = (rows(&reference["Minv"]), rows(&models["recursive"]["M"]));
-    for i in 0..3 {
+    for (i, row) in minv.iter().enumerate() {
         for j in 0..3 {
-            let x: f64 = (0..3).map(|k| minv[i][k] * mass[k][j]).sum();
+            let x: f64 = row.iter().zip(&mass).map(|(a, m)| a * m[j]).sum();
             assert!(
                 (x - f64::from(u8::from(i == j))).abs() < 1e-9,
                 "M⁻¹M[{i}][{j}] = {x}"

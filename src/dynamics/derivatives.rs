@@ -1,0 +1,406 @@
+//! Analytical derivatives of the recursive algorithms (Carpentier &
+//! Mansard, "Analytical Derivatives of Rigid Body Dynamics Algorithms", RSS
+//! 2018), for serial chains, in base coordinates: ∂τ/∂q and ∂τ/∂q̇ of RNEA,
+//! M⁻¹ by an articulated-body pass over the unit torques (Carpentier's
+//! `computeMinverse`), and ∂q̈/∂q, ∂q̈/∂q̇ of ABA as −M⁻¹ ∂τ/∂(q, q̇) at the
+//! ABA acceleration.
+//!
+//! # RNEA
+//!
+//! With every quantity in base coordinates, Sᵢ is joint i's axis, and
+//! `vᵢ = vᵢ₋₁ + Sᵢ q̇ᵢ`, `aᵢ = aᵢ₋₁ + (vᵢ × Sᵢ) q̇ᵢ + Sᵢ q̈ᵢ` (`a₋₁ = −g`),
+//! `fᵢ = Iᵢ aᵢ + vᵢ ×* Iᵢ vᵢ`, `Fᵢ = Σ_{k≥i} f_k`, `τᵢ = Sᵢᵀ Fᵢ`.
+//! Moving q_j turns (or slides) bodies j..n rigidly about S_j, so
+//! `∂S_k/∂q_j = S_j × S_k` and `∂I_k/∂q_j = S_j ×* I_k − I_k S_j ×` for
+//! k ≥ j, which gives, with `βⱼ = Sⱼ × vⱼ₋₁`,
+//! `αⱼ = −Sⱼ × aⱼ₋₁ + βⱼ × vⱼ₋₁`, `γⱼ = −2 βⱼ`,
+//! the composites `Iᶜᵢ = Σ_{k≥i} I_k`, `Bᶜᵢ = Σ_{k≥i} B_k` with
+//! `B_k x = I_k (v_k × x) − v_k ×* I_k x − x ×* I_k v_k`,
+//! and `Pᵢ = Iᶜᵢ Sᵢ`, `Qᵢ = Bᶜᵢᵀ Sᵢ`:
+//!
+//! ```text
+//! i ≥ j:  ∂τᵢ/∂q_j = Pᵢ·αⱼ + Qᵢ·βⱼ          ∂τᵢ/∂q̇_j = Pᵢ·γⱼ − Qᵢ·Sⱼ
+//! i < j:  ∂τᵢ/∂q_j = Sᵢ·(Sⱼ ×* Fⱼ + Iᶜⱼ αⱼ + Bᶜⱼ βⱼ)
+//!         ∂τᵢ/∂q̇_j = Sᵢ·(Iᶜⱼ γⱼ − Bᶜⱼ Sⱼ)
+//! ```
+//!
+//! (for i ≥ j the rigid part `Sⱼ ×* Fᵢ` cancels against ∂Sᵢ/∂q_j).
+//!
+//! B reads only the angular part of x: with `I = [Ī, [c]×; −[c]×, m]`,
+//! `v = [ω; u]` and momentum `I v = [k; p]`, expanding the three products
+//! (and `[a]×[b]× − [b]×[a]× = [a × b]×`, `p = m u − c × ω`) leaves
+//! `B [ξ; η] = [A ξ; 2 p × ξ]` with
+//! `A = Ī[ω]× − [ω]×Ī + [c]×[u]× + [u]×[c]× + [k]×`, whose first four terms
+//! are the symmetric `X + Xᵀ + u cᵀ + c uᵀ − 2 (c·u) 1`, `X = Ī [ω]×`. So
+//! Bᶜ is a symmetric 3 × 3 sum and the subtree's momentum, `Qᵢ` has no
+//! linear part, and each entry of ∂τ is two or four dot products of 6- and
+//! 3-vectors: about 27 n² flops for the pair terms, besides some 600 flops
+//! per body.
+//!
+//! # M⁻¹
+//!
+//! ABA run on all n unit torques at once, without velocity or gravity, in
+//! base coordinates (so that no force or acceleration is transformed):
+//! from the tip, `Uᵢ = Iᴬᵢ Sᵢ`, `Dᵢ = Sᵢᵀ Uᵢ`, row i of M⁻¹ (columns c ≥ i)
+//! `= (δᵢ_c − Sᵢᵀ pᵢ[c]) / Dᵢ`, `pᵢ₋₁[c] = pᵢ[c] + Uᵢ M⁻¹ᵢ_c`,
+//! `Iᴬᵢ₋₁ = Iᵢ₋₁ + Iᴬᵢ − Uᵢ Uᵢᵀ / Dᵢ`; then from the base,
+//! `M⁻¹ᵢ_c −= Uᵢᵀ aᵢ₋₁[c] / Dᵢ`, `aᵢ[c] = aᵢ₋₁[c] + Sᵢ M⁻¹ᵢ_c`. Only the
+//! upper triangle is computed (about 24 n² flops), then mirrored.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+
+use crate::dynamics::recursive::{self, Chain, Workspace};
+use crate::spatial::{Force, Motion, RigidInertia, skew};
+
+/// Scratch space for the derivatives, one entry per body (besides the
+/// [`Workspace`] the base-coordinate poses go to).
+#[derive(Debug, Clone)]
+pub struct DerivativesWorkspace {
+    /// Body velocities vᵢ and accelerations aᵢ in base coordinates.
+    v: Vec<Motion>,
+    a: Vec<Motion>,
+    /// Body momenta Iᵢ vᵢ.
+    momentum: Vec<Force>,
+    /// Composite forces Fᵢ.
+    f: Vec<Force>,
+    /// αⱼ, βⱼ, γⱼ of the module documentation.
+    alpha: Vec<Motion>,
+    beta: Vec<Motion>,
+    gamma: Vec<Motion>,
+    /// Pᵢ = Iᶜᵢ Sᵢ and the angular part of Qᵢ = Bᶜᵢᵀ Sᵢ.
+    p: Vec<Force>,
+    q: Vec<Vector3<f64>>,
+    /// The columns above the diagonal: Sⱼ ×* Fⱼ + Iᶜⱼ αⱼ + Bᶜⱼ βⱼ and
+    /// Iᶜⱼ γⱼ − Bᶜⱼ Sⱼ.
+    w: Vec<Force>,
+    z: Vec<Force>,
+    /// Uᵢ and Dᵢ of the M⁻¹ pass.
+    u: Vec<Vector6<f64>>,
+    d: Vec<f64>,
+    /// One 6-vector per column of M⁻¹: the bias forces pᵢ[c] from the tip,
+    /// then the accelerations aᵢ[c] from the base.
+    columns: Vec<Vector6<f64>>,
+    /// The ABA acceleration, τ − C q̇ − G, and ∂τ/∂(q, q̇) at it (ABA
+    /// derivatives).
+    qdd: DVector<f64>,
+    rhs: DVector<f64>,
+    dtau_dq: DMatrix<f64>,
+    dtau_dqd: DMatrix<f64>,
+}
+
+impl DerivativesWorkspace {
+    /// Scratch space sized for `chain`.
+    pub fn new(chain: &Chain) -> Self {
+        let n = chain.dof();
+        DerivativesWorkspace {
+            v: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
+            momentum: vec![Force::zero(); n],
+            f: vec![Force::zero(); n],
+            alpha: vec![Motion::zero(); n],
+            beta: vec![Motion::zero(); n],
+            gamma: vec![Motion::zero(); n],
+            p: vec![Force::zero(); n],
+            q: vec![Vector3::zeros(); n],
+            w: vec![Force::zero(); n],
+            z: vec![Force::zero(); n],
+            u: vec![Vector6::zeros(); n],
+            d: vec![0.0; n],
+            columns: vec![Vector6::zeros(); n],
+            qdd: DVector::zeros(n),
+            rhs: DVector::zeros(n),
+            dtau_dq: DMatrix::zeros(n, n),
+            dtau_dqd: DMatrix::zeros(n, n),
+        }
+    }
+}
+
+/// `[ang; lin]` of a motion.
+#[inline]
+fn motion6(m: &Motion) -> Vector6<f64> {
+    Vector6::new(m.ang.x, m.ang.y, m.ang.z, m.lin.x, m.lin.y, m.lin.z)
+}
+
+/// The 6 × 6 matrix of a rigid inertia acting on `[ω; v]`:
+/// `[Ī, [c]×; −[c]×, m 1]`.
+fn inertia_matrix(inertia: &RigidInertia) -> Matrix6<f64> {
+    let c = skew(&inertia.first_moment);
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&inertia.rotational);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&c);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-c));
+    out.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(Matrix3::identity() * inertia.mass));
+    out
+}
+
+/// The symmetric part of the angular block A of `B x = I (v × x) − v ×* I x
+/// − x ×* I v`: `X + Xᵀ + u cᵀ + c uᵀ − 2 (c·u) 1`, `X = Ī [ω]×`.
+#[inline]
+fn coupling_symmetric(inertia: &RigidInertia, v: &Motion) -> Matrix3<f64> {
+    let x = inertia.rotational * skew(&v.ang);
+    let (c, u) = (&inertia.first_moment, &v.lin);
+    let outer = u * c.transpose();
+    x + x.transpose() + outer + outer.transpose() - Matrix3::identity() * (2.0 * c.dot(u))
+}
+
+/// ∂τ/∂q into `dtau_dq` and ∂τ/∂q̇ into `dtau_dqd` of RNEA at (q, q̇, q̈).
+pub fn rnea_derivatives(
+    chain: &Chain,
+    ws: &mut Workspace,
+    dws: &mut DerivativesWorkspace,
+    state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+    dtau_dq: &mut DMatrix<f64>,
+    dtau_dqd: &mut DMatrix<f64>,
+) {
+    let (q, qd, qdd) = state;
+    let n = chain.dof();
+    debug_assert!(q.len() == n && qd.len() == n && qdd.len() == n);
+    debug_assert!(dtau_dq.shape() == (n, n) && dtau_dqd.shape() == (n, n));
+    for i in 0..n {
+        recursive::to_base(chain, ws, q, i);
+    }
+    rnea_derivatives_in_base(chain, ws, dws, (qd, qdd), (dtau_dq, dtau_dqd));
+}
+
+/// [`rnea_derivatives`] with the poses, axes and inertias in base
+/// coordinates already in `ws` ([`recursive::to_base`]).
+fn rnea_derivatives_in_base(
+    chain: &Chain,
+    ws: &Workspace,
+    dws: &mut DerivativesWorkspace,
+    state: (&DVector<f64>, &DVector<f64>),
+    outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>),
+) {
+    let (qd, qdd) = state;
+    let (dtau_dq, dtau_dqd) = outputs;
+    let n = chain.dof();
+    // Base to tip: v, a, f.
+    let mut v_parent = Motion::zero();
+    let mut a_parent = chain.gravity_acceleration();
+    for i in 0..n {
+        let s = ws.s_world[i];
+        let inertia = &ws.inertia_world[i];
+        let v = v_parent + s * qd[i];
+        let a = a_parent + v.cross_motion(&s) * qd[i] + s * qdd[i];
+        let beta = s.cross_motion(&v_parent);
+        dws.beta[i] = beta;
+        dws.alpha[i] = beta.cross_motion(&v_parent) - s.cross_motion(&a_parent);
+        dws.gamma[i] = beta * -2.0;
+        let momentum = inertia.apply(&v);
+        dws.f[i] = inertia.apply(&a) + v.cross_force(&momentum);
+        dws.momentum[i] = momentum;
+        dws.v[i] = v;
+        dws.a[i] = a;
+        v_parent = v;
+        a_parent = a;
+    }
+    // Tip to base: composites and the per-joint vectors. Bᶜ is kept as
+    // its angular block's symmetric part and the subtree's momentum [k; p]:
+    // Bᶜ [ξ; η] = [(sym + [k]×) ξ; 2 p × ξ].
+    let Some(&tip) = ws.inertia_world.last() else {
+        return;
+    };
+    let mut composite = tip;
+    let mut sym = Matrix3::zeros();
+    let mut momentum = Force::zero();
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            let child = dws.f[i + 1];
+            dws.f[i] += child;
+            composite += ws.inertia_world[i];
+        }
+        sym += coupling_symmetric(&ws.inertia_world[i], &dws.v[i]);
+        momentum += dws.momentum[i];
+        let (k, p2) = (momentum.ang, momentum.lin * 2.0);
+        let coupling = |x: &Motion| Force::new(sym * x.ang + k.cross(&x.ang), p2.cross(&x.ang));
+        let s = ws.s_world[i];
+        dws.p[i] = composite.apply(&s);
+        dws.q[i] = sym * s.ang - k.cross(&s.ang) - p2.cross(&s.lin);
+        dws.w[i] =
+            s.cross_force(&dws.f[i]) + composite.apply(&dws.alpha[i]) + coupling(&dws.beta[i]);
+        dws.z[i] = composite.apply(&dws.gamma[i]) - coupling(&s);
+    }
+    // The pair terms, column by column.
+    for j in 0..n {
+        let (alpha, beta, gamma, sj) = (dws.alpha[j], dws.beta[j], dws.gamma[j], ws.s_world[j]);
+        let (wj, zj) = (dws.w[j], dws.z[j]);
+        let dq = &mut dtau_dq.as_mut_slice()[j * n..(j + 1) * n];
+        let dqd = &mut dtau_dqd.as_mut_slice()[j * n..(j + 1) * n];
+        let (dq_above, dq_below) = dq.split_at_mut(j);
+        let (dqd_above, dqd_below) = dqd.split_at_mut(j);
+        for ((s, out_q), out_qd) in ws.s_world[..j].iter().zip(dq_above).zip(dqd_above) {
+            *out_q = s.dot(&wj);
+            *out_qd = s.dot(&zj);
+        }
+        for (((p, qi), out_q), out_qd) in dws.p[j..]
+            .iter()
+            .zip(&dws.q[j..])
+            .zip(dq_below)
+            .zip(dqd_below)
+        {
+            *out_q = alpha.dot(p) + beta.ang.dot(qi);
+            *out_qd = gamma.dot(p) - sj.ang.dot(qi);
+        }
+    }
+}
+
+/// M⁻¹(q) into `minv` (both triangles), in O(n²).
+pub fn minverse(
+    chain: &Chain,
+    ws: &mut Workspace,
+    dws: &mut DerivativesWorkspace,
+    q: &DVector<f64>,
+    minv: &mut DMatrix<f64>,
+) {
+    let n = chain.dof();
+    debug_assert!(q.len() == n && minv.shape() == (n, n));
+    for i in 0..n {
+        recursive::to_base(chain, ws, q, i);
+    }
+    minverse_in_base(ws, dws, minv);
+}
+
+/// [`minverse`] with the axes and inertias in base coordinates already in
+/// `ws` ([`recursive::to_base`]).
+fn minverse_in_base(ws: &Workspace, dws: &mut DerivativesWorkspace, minv: &mut DMatrix<f64>) {
+    let n = minv.nrows();
+    // Tip to base.
+    let mut articulated = Matrix6::zeros();
+    for column in &mut dws.columns {
+        column.fill(0.0);
+    }
+    for i in (0..n).rev() {
+        articulated += inertia_matrix(&ws.inertia_world[i]);
+        let s = motion6(&ws.s_world[i]);
+        let u = articulated * s;
+        let d = s.dot(&u);
+        let row_scale = 1.0 / d;
+        minv[(i, i)] = row_scale;
+        for c in i + 1..n {
+            minv[(i, c)] = -s.dot(&dws.columns[c]) * row_scale;
+        }
+        for c in i..n {
+            let m = minv[(i, c)];
+            dws.columns[c] += u * m;
+        }
+        articulated -= u * u.transpose() * row_scale;
+        dws.u[i] = u;
+        dws.d[i] = d;
+    }
+    // Base to tip.
+    for column in &mut dws.columns {
+        column.fill(0.0);
+    }
+    for i in 0..n {
+        let s = motion6(&ws.s_world[i]);
+        let (u, row_scale) = (dws.u[i], 1.0 / dws.d[i]);
+        for c in i..n {
+            let m = minv[(i, c)] - u.dot(&dws.columns[c]) * row_scale;
+            minv[(i, c)] = m;
+            dws.columns[c] += s * m;
+        }
+    }
+    minv.fill_lower_triangle_with_upper_triangle();
+}
+
+/// ∂q̈/∂q into `dqdd_dq`, ∂q̈/∂q̇ into `dqdd_dqd` and ∂q̈/∂τ = M⁻¹ into
+/// `minv` of ABA at (q, q̇, τ): `−M⁻¹ ∂τ/∂(q, q̇)` at q̈ = ABA(q, q̇, τ).
+/// One pass to base coordinates serves all: M⁻¹ first, then q̈ = M⁻¹ (τ −
+/// C q̇ − G) from the nonlinear effects in base coordinates (ABA's value
+/// to rounding), then ∂τ at q̈.
+pub fn aba_derivatives(
+    chain: &Chain,
+    ws: &mut Workspace,
+    dws: &mut DerivativesWorkspace,
+    state: (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+    outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DMatrix<f64>),
+) {
+    let (q, qd, tau) = state;
+    let (dqdd_dq, dqdd_dqd, minv) = outputs;
+    let n = chain.dof();
+    debug_assert!(q.len() == n && qd.len() == n && tau.len() == n);
+    for i in 0..n {
+        recursive::to_base(chain, ws, q, i);
+    }
+    minverse_in_base(ws, dws, minv);
+    let mut qdd = std::mem::take(&mut dws.qdd);
+    let mut dtau_dq = std::mem::take(&mut dws.dtau_dq);
+    let mut dtau_dqd = std::mem::take(&mut dws.dtau_dqd);
+    // τ − C q̇ − G into qdd, then q̈ = M⁻¹ of it, column by column.
+    nonlinear_effects_in_base(chain, ws, dws, qd, &mut qdd);
+    for (x, t) in qdd.iter_mut().zip(tau.iter()) {
+        *x = t - *x;
+    }
+    let rhs = &mut dws.rhs;
+    rhs.copy_from(&qdd);
+    qdd.fill(0.0);
+    for (column, r) in minv.as_slice().chunks_exact(n.max(1)).zip(rhs.iter()) {
+        for (x, m) in qdd.iter_mut().zip(column) {
+            *x += m * r;
+        }
+    }
+    rnea_derivatives_in_base(chain, ws, dws, (qd, &qdd), (&mut dtau_dq, &mut dtau_dqd));
+    minus_products(minv, (&dtau_dq, &dtau_dqd), (dqdd_dq, dqdd_dqd));
+    dws.qdd = qdd;
+    dws.dtau_dq = dtau_dq;
+    dws.dtau_dqd = dtau_dqd;
+}
+
+/// C(q, q̇) q̇ + G(q) into `out` by RNEA in base coordinates (poses, axes
+/// and inertias already in `ws`), q̈ = 0; `dws.v`, `dws.a`, `dws.f` are
+/// scratch.
+fn nonlinear_effects_in_base(
+    chain: &Chain,
+    ws: &Workspace,
+    dws: &mut DerivativesWorkspace,
+    qd: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    let n = chain.dof();
+    let mut v = Motion::zero();
+    let mut a = chain.gravity_acceleration();
+    for i in 0..n {
+        let s = ws.s_world[i];
+        let inertia = &ws.inertia_world[i];
+        v += s * qd[i];
+        a += v.cross_motion(&s) * qd[i];
+        dws.f[i] = inertia.apply(&a) + v.cross_force(&inertia.apply(&v));
+    }
+    let mut total = Force::zero();
+    for i in (0..n).rev() {
+        total += dws.f[i];
+        out[i] = ws.s_world[i].dot(&total);
+    }
+}
+
+/// `out.0 = −A B.0` and `out.1 = −A B.1` for n × n matrices, column by
+/// column as sums of A's columns (contiguous, so the inner loop vectorises),
+/// both products in one sweep over A. Written out because nalgebra's `gemm`
+/// hands matrices above 4 columns to `matrixmultiply`, which allocates its
+/// packing buffers on every call.
+fn minus_products(
+    a: &DMatrix<f64>,
+    b: (&DMatrix<f64>, &DMatrix<f64>),
+    out: (&mut DMatrix<f64>, &mut DMatrix<f64>),
+) {
+    let n = a.nrows();
+    if n == 0 {
+        return;
+    }
+    let (a, b0, b1) = (a.as_slice(), b.0.as_slice(), b.1.as_slice());
+    let (out0, out1) = (out.0.as_mut_slice(), out.1.as_mut_slice());
+    for j in 0..n {
+        let (o0, o1) = (&mut out0[j * n..(j + 1) * n], &mut out1[j * n..(j + 1) * n]);
+        o0.fill(0.0);
+        o1.fill(0.0);
+        for (k, column) in a.chunks_exact(n).enumerate() {
+            let (c0, c1) = (b0[j * n + k], b1[j * n + k]);
+            for ((x0, x1), m) in o0.iter_mut().zip(o1.iter_mut()).zip(column) {
+                *x0 -= c0 * m;
+                *x1 -= c1 * m;
+            }
+        }
+    }
+}

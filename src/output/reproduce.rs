@@ -80,11 +80,13 @@ pub fn reproduce(
     base.saturation = options.saturation;
     base.recording = Recording {
         decimate: true,
-        csv: Some(CsvFolder {
-            dir: staged.staging().to_path_buf(),
-            every: options.every,
-        }
-        .into()),
+        csv: Some(
+            CsvFolder {
+                dir: staged.staging().to_path_buf(),
+                every: options.every,
+            }
+            .into(),
+        ),
         progress: options.progress.clone(),
     };
     let experiment = paper_experiment(model, &base)?;

@@ -358,20 +358,24 @@ fn the_consistent_fit_is_the_least_squares_fit_when_that_is_consistent() {
     let ls = &found.least_squares_parameters;
     let mut worst = 0.0f64;
     for (i, (a, b)) in pi_c.iter().zip(ls).enumerate() {
-        // Both are the truth, each to the precision of its solve, relative to
-        // the body's scale (its largest parameter: entries that are 0, such as
-        // link 1's MZ, are only known to rounding of it). What the data do not
-        // see (link 1's mass, say) only the prior sets, and its curvature is
-        // about 1e-14 of the data's (weights at the noise floor, 1e-6 of the
-        // torque, against prior weight 1): each solve resolves it to about
-        // 1e-8 of the body (measured: least squares 3.3e-9, the consistent fit
-        // 4.3e-8, both on link 1's mass), so 1e-7.
+        // Both are the truth, relative to the body's scale (its largest
+        // parameter: entries that are 0, such as link 1's MZ, are only known to
+        // rounding of it). The truth is the exact minimiser of the consistent
+        // fit's objective (no data residual, the prior at its centre), and the
+        // solve starts at the least squares: it stops at once if Newton's
+        // decrement there is within its tolerance (λ² ≤ 1e-12·(1 + F)), and
+        // otherwise moves toward the same point. 1e-9 is the least-squares
+        // solve's own precision on what only the prior sets (link 1's mass,
+        // measured 3.3e-9 of the truth earlier); measured: 0, one step, λ² = 5.7e-14.
         let body = &ls[10 * (i / 10)..10 * (i / 10) + 10];
         let scale = body.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         worst = worst.max((a - b).abs() / scale);
-        assert!((a - b).abs() <= 1e-7 * scale, "π[{i}]: {a} vs {b}");
+        assert!((a - b).abs() <= 1e-9 * scale, "π[{i}]: {a} vs {b}");
     }
-    eprintln!("largest difference, relative to its body: {worst:.2e}");
+    eprintln!(
+        "largest difference, relative to its body: {worst:.2e}; solve {:?}",
+        found.consistent_fit
+    );
 }
 
 #[test]
@@ -397,7 +401,6 @@ fn an_inconsistent_least_squares_fit_is_made_consistent() {
 }
 
 #[test]
-#[ignore = "known shortfall: with a prior of 1e-6 the barrier method's damped Newton steps keep stopping at the cone's boundary (line search t = 1/16) and it does not converge within 20,000 steps; consistency holds by construction (the test above)"]
 fn the_consistent_fit_converges_with_almost_no_prior() {
     let log = simulate(&panda(), 4.0, 2.0, 3);
     let options = Options {

@@ -143,14 +143,15 @@ fn table(
         }
     }
     s += &format!(
-        "\nconsistent fit (barrier method, geometric prior {}): {} Newton steps, {}\n",
+        "\nconsistent fit (barrier method, geometric prior {}): {} Newton steps, {} (gap {:.1e})\n",
         found.consistent_fit.prior,
         found.consistent_fit.iterations,
         if found.consistent_fit.converged {
             "converged"
         } else {
             "not converged"
-        }
+        },
+        found.consistent_fit.gap
     );
     for l in &found.links {
         s += &format!(

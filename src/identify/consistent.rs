@@ -1,23 +1,20 @@
-//! Physically consistent inertial parameters by the log-Cholesky
-//! parametrisation (Rucker & Wensing, "Smooth parameterization of rigid-body
-//! inertia", IEEE RA-L 7(2), 2022).
+//! Physically consistent inertial parameters: a convex fit over the
+//! pseudo-inertias.
 //!
 //! A body's ten parameters are consistent when its pseudo-inertia
 //! `J = [Σ h; hᵀ m]` (`Σ = ½ tr(Ī) 1 − Ī`, the second moment ∫ r rᵀ dm) is
 //! positive semidefinite: then m ≥ 0 and the principal moments obey the
-//! triangle inequalities. Writing `J = U Uᵀ` with
-//!
-//! ```text
-//! U = e^α [e^d1 s12 s13 t1; 0 e^d2 s23 t2; 0 0 e^d3 t3; 0 0 0 1]
-//! ```
-//!
-//! maps every θ = (α, d1, d2, d3, s12, s23, s13, t1, t2, t3) ∈ ℝ¹⁰ to a
-//! positive definite J (m = e^{2α} > 0), and every positive definite J to
-//! exactly one θ. θ gives the [`GeometricPrior`] its coordinates; the fit
-//! itself ([`ConsistentFit`]) is a barrier method over π, which keeps every
-//! iterate positive definite.
+//! triangle inequalities (Wensing, Kim & Slotine, IEEE RA-L 3(1), 2018).
+//! J is linear in the parameters, so the set of consistent bodies is a
+//! convex cone, and the fit ([`ConsistentFit`]) is a convex problem: the
+//! data are quadratic, the [`GeometricPrior`] (the log-determinant
+//! divergence, as in Lee, Wensing & Park, "Geometric robot dynamic
+//! identification: a convex programming approach", IEEE T-RO 36(2), 2020)
+//! is convex in J and infinite at the cone's boundary. Its one minimiser is
+//! found by a barrier (interior-point) Newton method that keeps every
+//! iterate strictly inside the cone.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, Matrix4, SMatrix, SVector, Vector3};
+use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, Matrix4, Vector3};
 
 use super::regressor::{PER_BODY, inertia_of, parameters_of};
 use crate::spatial::RigidInertia;
@@ -62,157 +59,9 @@ pub fn is_consistent(p: &[f64]) -> bool {
     p[0] > 0.0 && consistency_margin(p) >= -1e-12
 }
 
-/// U of θ.
-fn upper(t: &[f64]) -> Matrix4<f64> {
-    let e = t[0].exp();
-    Matrix4::new(
-        t[1].exp(),
-        t[4],
-        t[6],
-        t[7],
-        0.0,
-        t[2].exp(),
-        t[5],
-        t[8],
-        0.0,
-        0.0,
-        t[3].exp(),
-        t[9],
-        0.0,
-        0.0,
-        0.0,
-        1.0,
-    ) * e
-}
-
-/// The standard parameters of θ, and their 10 × 10 Jacobian ∂π/∂θ.
-pub fn parameters_of_theta(t: &[f64]) -> ([f64; PER_BODY], [[f64; PER_BODY]; PER_BODY]) {
-    let u = upper(t);
-    let p = parameters_of_pseudo(&(u * u.transpose()));
-    let mut jac = [[0.0; PER_BODY]; PER_BODY];
-    for (k, du) in upper_derivatives(t, &u).iter().enumerate() {
-        let dj = du * u.transpose() + u * du.transpose();
-        let dp = parameters_of_pseudo(&dj);
-        for (i, x) in dp.iter().enumerate() {
-            jac[i][k] = *x;
-        }
-    }
-    (p, jac)
-}
-
-/// The geometric prior of one body: the log-Cholesky distance (Lin, "Riemannian
-/// geometry of symmetric positive definite matrices via Cholesky
-/// decomposition", SIAM J. Matrix Anal. Appl. 40(4), 2019) of the body's
-/// pseudo-inertia J to the reference's J₀, measured in J₀'s own frame.
-///
-/// With J₀ = U₀U₀ᵀ and J = UUᵀ (U of θ), `W = U₀⁻¹U` is the triangular
-/// factor of `U₀⁻¹ J U₀⁻ᵀ`, which is the identity at J = J₀; the squared
-/// distance is `Σᵢ ln² Wᵢᵢ + Σᵢ<ⱼ Wᵢⱼ²`, dimensionless, and a uniform scaling
-/// J = c J₀ (mass and inertia times c) lies at |ln c|. Like the affine-invariant
-/// distance of Lee & Park's geometric identification (IEEE RA-L 3(4), 2018) it
-/// grows without bound toward the boundary of physical consistency (a mass
-/// or a principal second moment going to 0), so a body the data do not see
-/// stays near its reference instead of drifting to that boundary; unlike it,
-/// it is a sum of squares in θ with `ln Wᵢᵢ` linear in θ, so
-/// it is a sum of squares in θ with a closed-form Jacobian.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GeometricPrior {
-    u0_inverse: Matrix4<f64>,
-    log_diagonal0: [f64; 4],
-}
-
-impl GeometricPrior {
-    /// The prior toward the body of θ₀.
-    pub fn new(theta0: &[f64]) -> Self {
-        let u0 = upper(theta0);
-        // U₀ is triangular with a positive diagonal: always invertible.
-        let u0_inverse = u0.try_inverse().unwrap_or_else(Matrix4::identity);
-        GeometricPrior {
-            u0_inverse,
-            log_diagonal0: log_diagonal(theta0),
-        }
-    }
-
-    /// The ten residuals at θ (`ln Wᵢᵢ`, then `Wᵢⱼ`, i < j) and their Jacobian in θ.
-    pub fn residuals(&self, t: &[f64]) -> ([f64; PER_BODY], [[f64; PER_BODY]; PER_BODY]) {
-        let mut r = [0.0; PER_BODY];
-        let mut jac = [[0.0; PER_BODY]; PER_BODY];
-        let logs = log_diagonal(t);
-        for i in 0..4 {
-            r[i] = logs[i] - self.log_diagonal0[i];
-            // ln Uᵢᵢ = α + dᵢ (i < 3), ln U₄₄ = α.
-            jac[i][0] = 1.0;
-            if i < 3 {
-                jac[i][1 + i] = 1.0;
-            }
-        }
-        let u = upper(t);
-        let w = self.u0_inverse * u;
-        for (k, &(a, b)) in PLACES[3..].iter().enumerate() {
-            r[4 + k] = w[(a, b)];
-        }
-        for (m, du) in upper_derivatives(t, &u).iter().enumerate() {
-            let dw = self.u0_inverse * du;
-            for (k, &(a, b)) in PLACES[3..].iter().enumerate() {
-                jac[4 + k][m] = dw[(a, b)];
-            }
-        }
-        (r, jac)
-    }
-}
-
-/// ln of U's diagonal at θ.
-fn log_diagonal(t: &[f64]) -> [f64; 4] {
-    [t[0] + t[1], t[0] + t[2], t[0] + t[3], t[0]]
-}
-
-/// ∂U/∂θₖ for the ten k.
-fn upper_derivatives(t: &[f64], u: &Matrix4<f64>) -> [Matrix4<f64>; PER_BODY] {
-    let e = t[0].exp();
-    let mut out = [Matrix4::zeros(); PER_BODY];
-    // α scales all of U.
-    out[0] = *u;
-    // The diagonal entries are e^α e^d, the others e^α times θ.
-    for (k, &(r, c)) in PLACES.iter().enumerate() {
-        out[k + 1][(r, c)] = if k < 3 { u[(r, c)] } else { e };
-    }
-    out
-}
-
-/// (row, column) of U that θₖ moves, for k ≥ 1: the diagonal (θ₁ … θ₃), then the strictly upper entries.
-const PLACES: [(usize, usize); 9] = [
-    (0, 0),
-    (1, 1),
-    (2, 2),
-    (0, 1),
-    (1, 2),
-    (0, 2),
-    (0, 3),
-    (1, 3),
-    (2, 3),
-];
-
-/// θ of ten parameters whose pseudo-inertia is positive definite, else `None`.
-pub fn theta_of(p: &[f64]) -> Option<[f64; PER_BODY]> {
-    // J = U Uᵀ with U upper: the Cholesky factor of J with rows and columns reversed.
-    let j = pseudo_inertia(p);
-    let flip = Matrix4::from_fn(|r, c| j[(3 - r, 3 - c)]);
-    let l = Cholesky::new(flip)?.unpack();
-    let u = Matrix4::from_fn(|r, c| l[(3 - r, 3 - c)]);
-    let e = u[(3, 3)];
-    let t = [
-        e.ln(),
-        (u[(0, 0)] / e).ln(),
-        (u[(1, 1)] / e).ln(),
-        (u[(2, 2)] / e).ln(),
-        u[(0, 1)] / e,
-        u[(1, 2)] / e,
-        u[(0, 2)] / e,
-        u[(0, 3)] / e,
-        u[(1, 3)] / e,
-        u[(2, 3)] / e,
-    ];
-    t.iter().all(|x| x.is_finite()).then_some(t)
+/// Whether ten parameters have a positive definite pseudo-inertia (its Cholesky factor exists).
+pub fn positive_definite(p: &[f64]) -> bool {
+    Cholesky::new(pseudo_inertia(p)).is_some()
 }
 
 /// The nearest consistent body to ten parameters, for a starting point: J's
@@ -226,42 +75,128 @@ pub fn nearest_consistent(p: &[f64]) -> [f64; PER_BODY] {
     parameters_of_pseudo(&(0.5 * (j + j.transpose())))
 }
 
+/// The geometric prior of one body: the log-determinant divergence of its
+/// pseudo-inertia J from the reference's J₀,
+///
+/// ```text
+/// D(J ‖ J₀) = tr(J₀⁻¹ J) − ln det(J₀⁻¹ J) − 4,
+/// ```
+///
+/// the Bregman divergence of −ln det (Lee, Wensing & Park, T-RO 2020). It is
+/// ≥ 0 and 0 only at J = J₀, convex in J (so in π), invariant under a change
+/// of the body's frame (J ↦ T J Tᵀ for both), and it grows without bound
+/// toward the boundary of physical consistency (a mass or a principal second
+/// moment going to 0): a body the data do not see stays at its reference
+/// instead of drifting to that boundary. To second order it is half the
+/// squared affine-invariant distance of Lee & Park (IEEE RA-L 3(4), 2018);
+/// a uniform scaling J = c J₀ (mass and inertia times c) lies at 4(c − 1 − ln c).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeometricPrior {
+    /// The reference body's ten parameters.
+    body: [f64; PER_BODY],
+    /// J₀⁻¹.
+    inverse: Matrix4<f64>,
+    /// ln det J₀.
+    log_det: f64,
+}
+
+impl GeometricPrior {
+    /// The prior toward the body of ten parameters, `None` if its pseudo-inertia is not positive definite.
+    pub fn new(p: &[f64]) -> Option<Self> {
+        let chol = Cholesky::new(pseudo_inertia(p))?;
+        Some(GeometricPrior {
+            body: std::array::from_fn(|i| p[i]),
+            inverse: chol.inverse(),
+            log_det: log_det(&chol),
+        })
+    }
+
+    /// The prior toward a URDF body: the body itself when its pseudo-inertia
+    /// is positive definite, else its [`nearest_consistent`] one, else (a
+    /// massless body) 1 kg at the origin with second moments ½ kg·m²
+    /// (J₀ = diag(½, ½, ½, 1)).
+    pub fn toward(p: &[f64]) -> Self {
+        Self::new(p)
+            .or_else(|| Self::new(&nearest_consistent(p)))
+            .unwrap_or_else(|| GeometricPrior {
+                body: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0],
+                inverse: Matrix4::from_diagonal(&nalgebra::Vector4::new(2.0, 2.0, 2.0, 1.0)),
+                log_det: 3.0 * 0.5f64.ln(),
+            })
+    }
+
+    /// The reference body's ten parameters.
+    pub fn body(&self) -> &[f64; PER_BODY] {
+        &self.body
+    }
+
+    /// D(J ‖ J₀) of ten parameters, `None` if their pseudo-inertia is not positive definite.
+    pub fn divergence(&self, p: &[f64]) -> Option<f64> {
+        let j = pseudo_inertia(p);
+        let chol = Cholesky::new(j)?;
+        Some((self.inverse * j).trace() - (log_det(&chol) - self.log_det) - 4.0)
+    }
+}
+
+/// ln det J from J's Cholesky factor.
+fn log_det(chol: &Cholesky<f64, nalgebra::Const<4>>) -> f64 {
+    2.0 * (0..4).map(|i| chol.l_dirty()[(i, i)].ln()).sum::<f64>()
+}
+
 /// How the consistent fit's solve ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solve {
     /// The minimiser.
     pub x: DVector<f64>,
-    /// The objective there (without the barrier).
+    /// The objective F_w there (F_w′ of the stage reached, if it stopped before the last).
     pub cost: f64,
-    /// Newton steps taken.
+    /// Newton steps taken, over all stages.
     pub iterations: usize,
-    /// True when the last stage ended at its tolerance or at rounding (not at the step cap).
+    /// A bound on F(x) − min F: the last stage's Newton decrement λ², which
+    /// bounds it once λ² ≤ μ/4 (μ = w/4; F/μ is self-concordant).
+    pub gap: f64,
+    /// True when the last stage ended with `gap` ≤ [`GAP_TOLERANCE`]·(1 + F) and ≤ μ/4.
     pub converged: bool,
 }
+
+/// The relative tolerance of the consistent fit: the solve has converged
+/// when its [`Solve::gap`] is at most this times 1 + F (F in units of the
+/// noise variance, χ²/2). Newton's decrement falls quadratically to rounding
+/// (about 1e-16 of F): 1e-12 leaves a margin of four digits, and it moves the
+/// answer by at most √(2·1e-12) = 1.4e-6 standard deviations of the data.
+pub const GAP_TOLERANCE: f64 = 1e-12;
+
+/// The least prior weight the fit uses: `--prior 0` (no prior) is solved as
+/// this weight, whose pull is 1e-12 of a χ² unit per body scaled by e.
+pub const LEAST_WEIGHT: f64 = 1e-12;
 
 /// The consistent fit: over x = (π, the rest), with π ten standard
 /// parameters a body, minimise
 ///
 /// ```text
-/// F(x) = ½‖A x − b‖² + ½ w Σ_k d²(J_k, J⁰_k)
+/// F_w(x) = ½‖A x − b‖² + ¼ w Σ_k D(J_k ‖ J⁰_k)
 /// ```
 ///
-/// (the weighted data, linear in x, and the [`GeometricPrior`] of every body)
-/// subject to every pseudo-inertia J_k(π) ≻ 0.
+/// (the weighted data, linear in x, and the [`GeometricPrior`] of every body;
+/// the ¼ makes a uniform scaling by c cost ½ w ln² c to second order).
+/// F_w is convex, strictly in π, infinite outside the cone of positive
+/// definite pseudo-inertias, and its one minimiser is inside it.
 ///
-/// Solved by a barrier (interior-point) method: Newton steps on
-/// `F − μ Σ_k ln det J_k` for μ from [`Self::first_barrier`] down by tens to [`Self::final_barrier`],
-/// with the data's Hessian AᵀA exact, the barrier's exact
-/// (`tr(J⁻¹ E_i J⁻¹ E_j)`, E_i = ∂J/∂π_i), the prior's by Gauss–Newton, and
-/// a backtracking line search that keeps every J_k positive definite (its
-/// Cholesky factor exists) and lowers the objective (Armijo, 10⁻⁴). A stage
-/// ends when Newton's decrement is below 10⁻¹³ of the objective, or when
-/// rounding stops it falling (three full steps that do not halve its best). Every
-/// iterate, the answer included, is therefore physically consistent. The
-/// data are quadratic in π, so Newton's model of them is exact however stiff
-/// they are; a parametrisation such as θ (log-Cholesky) makes the same data
-/// a curved valley, where Levenberg–Marquardt crawled (1,000 steps, residuals
-/// of 1e-2 N·m left on an exact log).
+/// Solved by path following on the weight, an interior-point method whose
+/// barrier is the prior's own −¼w ln det J_k: damped Newton steps on F_w′
+/// for w′ from [`Self::first_weight`] (where the prior dominates and the
+/// start is near the minimiser) down by tens to w. F_w′/μ (μ = w′/4) is
+/// self-concordant (a convex quadratic and linear terms plus the
+/// logarithmic barrier of the cone), so damped Newton converges from any
+/// interior start, quadratically in the end, and its decrement
+/// λ² = gᵀH⁻¹g bounds F_w′ − min F_w′ once λ² ≤ μ/4. The Hessian is exact
+/// (AᵀA and the barrier's μ tr(J⁻¹E_iJ⁻¹E_j), E_i = ∂J/∂π_i); the step solves
+/// the least-squares form of Newton's equations by SVD (see `newton`), whose
+/// condition is the square root of H's (the weights of an exact log make
+/// H's 1e14 and more). Each step goes at most 0.99 of the way to the cone's
+/// boundary and backtracks (Armijo 10⁻⁴) until F_w′ falls. An intermediate
+/// stage ends at λ² ≤ μ/4, the last at `gap` ≤ [`GAP_TOLERANCE`]·(1 + F),
+/// or when rounding stops the decrement falling.
 pub struct ConsistentFit<'a> {
     /// The data's matrix (k × unknowns).
     pub a: &'a DMatrix<f64>,
@@ -282,159 +217,210 @@ fn pseudo_units() -> [Matrix4<f64>; PER_BODY] {
     })
 }
 
+/// F_w′'s pieces at one point.
+struct Point {
+    /// F_w′.
+    value: f64,
+    /// The data residual A x − b.
+    residual: DVector<f64>,
+    /// The bodies' Cholesky factors of J.
+    factors: Vec<Cholesky<f64, nalgebra::Const<4>>>,
+}
+
 impl ConsistentFit<'_> {
-    /// The barrier weight of the first stage: the prior's weight (at least
-    /// 10⁻¹²). Where the data are flat the prior decides, and a barrier much
-    /// stronger than it would first pull those directions to the cone's centre,
-    /// to be walked back by many damped steps as μ falls through w.
-    pub fn first_barrier(&self) -> f64 {
-        self.weight.max(1e-12)
+    /// The prior weight used: w, at least [`LEAST_WEIGHT`].
+    pub fn final_weight(&self) -> f64 {
+        self.weight.max(LEAST_WEIGHT)
     }
 
-    /// The barrier weight of the last stage: 10⁻¹⁰ of the first, so the
-    /// barrier moves the answer by far less than the prior does.
-    pub fn final_barrier(&self) -> f64 {
-        1e-10 * self.first_barrier()
+    /// The barrier weight of the first stage from `x0`: the data's cost
+    /// ½‖A x₀ − b‖² per unit of the barrier's parameter ν = 4 · bodies, so
+    /// the barrier holds the start's bodies inside the cone against the data's
+    /// pull, and at least the last stage's w/4.
+    pub fn first_barrier(&self, x0: &DVector<f64>) -> f64 {
+        let data = 0.5 * (self.a * x0 - self.b).norm_squared();
+        let nu = 4.0 * self.priors.len().max(1) as f64;
+        (data / nu).max(0.25 * self.final_weight())
     }
 
-    /// F(x) and, with `derivatives`, its gradient and (Gauss–Newton) Hessian,
-    /// with μ times the barrier added; `None` outside the cone.
-    fn model(
-        &self,
-        x: &DVector<f64>,
-        mu: f64,
-        derivatives: bool,
-    ) -> Option<(f64, f64, DVector<f64>, DMatrix<f64>)> {
-        let p = x.len();
-        let units = pseudo_units();
+    /// Φ_μ at x; `None` outside the cone.
+    fn point(&self, x: &DVector<f64>, mu: f64) -> Option<Point> {
+        let c = 0.25 * self.final_weight();
         let residual = self.a * x - self.b;
-        let mut cost = 0.5 * residual.norm_squared();
-        let mut barrier = 0.0;
-        let (mut g, mut h) = if derivatives {
-            (self.a.tr_mul(&residual), self.a.tr_mul(self.a))
-        } else {
-            (DVector::zeros(0), DMatrix::zeros(0, 0))
-        };
+        let mut value = 0.5 * residual.norm_squared();
+        let mut factors = Vec::with_capacity(self.priors.len());
         for (k, prior) in self.priors.iter().enumerate() {
-            let at = PER_BODY * k;
-            let body = &x.as_slice()[at..at + PER_BODY];
-            let theta = theta_of(body)?;
-            let j = pseudo_inertia(body);
+            let j = pseudo_inertia(&x.as_slice()[PER_BODY * k..PER_BODY * (k + 1)]);
             let chol = Cholesky::new(j)?;
-            barrier -= 2.0 * (0..4).map(|i| chol.l_dirty()[(i, i)].ln()).sum::<f64>();
-            let (r, dr) = prior.residuals(&theta);
-            cost += 0.5 * self.weight * r.iter().map(|v| v * v).sum::<f64>();
-            if !derivatives {
-                continue;
-            }
-            // The prior's Jacobian in π: ∂r/∂θ (∂π/∂θ)⁻¹.
-            let (_, dp) = parameters_of_theta(&theta);
-            let dp = SMatrix::<f64, PER_BODY, PER_BODY>::from_fn(|i, c| dp[i][c]);
-            let dr = SMatrix::<f64, PER_BODY, PER_BODY>::from_fn(|i, c| dr[i][c]);
-            let d = dr * dp.try_inverse()?;
-            let r = SVector::<f64, PER_BODY>::from_column_slice(&r);
-            let gp = d.transpose() * r * self.weight;
-            let hp = d.transpose() * d * self.weight;
-            // The barrier: ∂(−ln det J)/∂π_i = −tr(J⁻¹E_i), ∂² = tr(J⁻¹E_i J⁻¹E_j).
-            let inverse = chol.inverse();
-            let m: [Matrix4<f64>; PER_BODY] = std::array::from_fn(|i| inverse * units[i]);
-            for i in 0..PER_BODY {
-                g[at + i] += gp[i] - mu * m[i].trace();
-                for c in 0..PER_BODY {
-                    h[(at + i, at + c)] += hp[(i, c)] + mu * (m[i] * m[c]).trace();
+            value += c * ((prior.inverse * j).trace() + prior.log_det - 4.0) - mu * log_det(&chol);
+            factors.push(chol);
+        }
+        value.is_finite().then_some(Point {
+            value,
+            residual,
+            factors,
+        })
+    }
+
+    /// The Newton step of F_w′ at `at`, and its decrement λ² = −gᵀs.
+    ///
+    /// With J = LLᵀ, S_i = L⁻¹E_iL⁻ᵀ and μ = w′/4, the prior's Hessian
+    /// μ tr(J⁻¹E_iJ⁻¹E_j) is μ⟨S_i, S_j⟩ (Frobenius), and its gradient
+    /// μ tr((J₀⁻¹ − J⁻¹)E_i) is μ⟨P − 1, S_i⟩ with P = LᵀJ₀⁻¹L. Newton's
+    /// equations are then the normal equations of the least squares
+    /// `[A; √μ S] s ≈ [b − A x; √μ (1 − P)]` (a body's sixteen rows, one per
+    /// entry of the 4 × 4 matrices), solved without forming the Hessian, with
+    /// the columns scaled to unit norm (the data see some directions 1e9 times
+    /// more sharply than the prior sees others, and a cut of the singular values
+    /// relative to the largest would drop the latter).
+    fn newton(&self, x: &DVector<f64>, at: &Point, mu: f64) -> Option<(DVector<f64>, f64)> {
+        const ENTRIES: usize = 16;
+        let (k, p) = (self.a.nrows(), x.len());
+        let units = pseudo_units();
+        let c = 0.25 * self.final_weight();
+        let root = mu.sqrt();
+        let rows = k + ENTRIES * self.priors.len();
+        let mut m = DMatrix::zeros(rows, p);
+        let mut rhs = DVector::zeros(rows);
+        m.rows_mut(0, k).copy_from(self.a);
+        rhs.rows_mut(0, k).copy_from(&(-&at.residual));
+        let mut g = self.a.tr_mul(&at.residual);
+        for (body, (prior, chol)) in self.priors.iter().zip(&at.factors).enumerate() {
+            let l = chol.l_dirty().lower_triangle();
+            let l_inverse = l.try_inverse()?;
+            let target =
+                Matrix4::identity() * root - l.transpose() * prior.inverse * l * (c / root);
+            let (row, column) = (k + ENTRIES * body, PER_BODY * body);
+            for (i, unit) in units.iter().enumerate() {
+                let s = l_inverse * unit * l_inverse.transpose();
+                for e in 0..ENTRIES {
+                    m[(row + e, column + i)] = root * s[e];
                 }
+                g[column + i] -= root * s.dot(&target);
+            }
+            for e in 0..ENTRIES {
+                rhs[row + e] = target[e];
             }
         }
-        debug_assert!(!derivatives || g.len() == p);
-        Some((cost, barrier, g, h))
+        let norms: Vec<f64> = (0..p)
+            .map(|i| match m.column(i).norm() {
+                n if n > 0.0 => n,
+                _ => 1.0,
+            })
+            .collect();
+        for (i, n) in norms.iter().enumerate() {
+            m.column_mut(i).unscale_mut(*n);
+        }
+        let svd = m.svd(true, true);
+        let eps = rows.max(p) as f64 * f64::EPSILON * svd.singular_values.max();
+        let mut step = svd.solve(&rhs, eps).ok()?;
+        for (s, n) in step.iter_mut().zip(&norms) {
+            *s /= n;
+        }
+        let decrement = -g.dot(&step);
+        (step.iter().all(|v| v.is_finite()) && decrement.is_finite()).then_some((step, decrement))
+    }
+
+    /// The longest step along `step` that keeps every J ≻ 0, times 0.99, at most 1.
+    fn fraction_to_boundary(&self, at: &Point, step: &DVector<f64>) -> f64 {
+        let mut t: f64 = 1.0;
+        for (k, chol) in at.factors.iter().enumerate() {
+            let dj = pseudo_inertia(&step.as_slice()[PER_BODY * k..PER_BODY * (k + 1)]);
+            // J + t ΔJ ≻ 0 ⇔ 1 + t L⁻¹ΔJL⁻ᵀ ≻ 0.
+            let l = chol.l_dirty();
+            let Some(half) = l.solve_lower_triangular(&dj) else {
+                return 0.0;
+            };
+            let Some(s) = l.solve_lower_triangular(&half.transpose()) else {
+                return 0.0;
+            };
+            let least = (0.5 * (s + s.transpose())).symmetric_eigenvalues().min();
+            if least < 0.0 {
+                t = t.min(-0.99 / least);
+            }
+        }
+        t
     }
 
     /// The minimiser from a strictly consistent `x0`, in at most `max_iterations` Newton steps.
     pub fn solve(&self, x0: DVector<f64>, max_iterations: usize) -> Solve {
+        let last = 0.25 * self.final_weight();
+        let mut mu = self.first_barrier(&x0);
         let mut x = x0;
         let mut iterations = 0;
-        let mut mu = self.first_barrier();
-        let last = self.final_barrier();
-        let mut converged = false;
-        let Some((mut cost, _, _, _)) = self.model(&x, mu, false) else {
+        let mut gap = f64::INFINITY;
+        let Some(mut at) = self.point(&x, mu) else {
             return Solve {
                 cost: f64::INFINITY,
                 x,
                 iterations,
-                converged,
+                gap,
+                converged: false,
             };
         };
+        let tolerance = |value: f64| (GAP_TOLERANCE * (1.0 + value.abs())).min(0.25 * last);
         'stages: loop {
-            // Newton's decrement falls quadratically until rounding holds it: a
-            // stage ends at the tolerance, or after three full steps without halving its best.
-            let (mut best, mut stalled, mut full) = (f64::INFINITY, 0, false);
+            let final_stage = mu <= last;
+            // The least decrement of the stage, and the full steps since it last fell by half.
+            let (mut best, mut stalled) = (f64::INFINITY, 0);
             loop {
                 if iterations >= max_iterations {
                     break 'stages;
                 }
-                let Some((c, barrier, g, mut h)) = self.model(&x, mu, true) else {
+                let Some((step, decrement)) = self.newton(&x, &at, mu) else {
                     break 'stages;
                 };
-                let value = c + mu * barrier;
-                // The barrier's Hessian is positive definite in π (J is a bijective
-                // linear map of π), so h is; should rounding say otherwise, each
-                // diagonal entry is raised by 1e-12 of itself.
-                let newton = match h.clone().cholesky() {
-                    Some(c) => c,
-                    None => {
-                        for i in 0..h.nrows() {
-                            h[(i, i)] *= 1.0 + 1e-12;
-                        }
-                        match h.cholesky() {
-                            Some(c) => c,
-                            None => break 'stages,
-                        }
-                    }
-                };
-                let step = -newton.solve(&g);
-                let decrement = -g.dot(&step);
                 iterations += 1;
-                if decrement <= 1e-13 * (1.0 + value.abs()) {
+                if final_stage {
+                    gap = decrement.max(0.0);
+                    if gap <= tolerance(at.value) {
+                        break 'stages;
+                    }
+                } else if decrement <= 0.25 * mu {
                     break;
                 }
-                if decrement > 0.5 * best && full {
-                    stalled += 1;
-                    if stalled == 3 {
-                        break;
-                    }
-                } else if decrement <= 0.5 * best {
-                    (best, stalled) = (decrement, 0);
-                }
-                let mut t = 1.0;
+                let mut t = self.fraction_to_boundary(&at, &step);
+                let full = t == 1.0;
                 let mut moved = false;
                 for _ in 0..60 {
                     let trial = &x + &step * t;
-                    if let Some((ct, bt, _, _)) = self.model(&trial, mu, false)
-                        && ct + mu * bt <= value - 1e-4 * t * decrement
+                    if let Some(p) = self.point(&trial, mu)
+                        && p.value <= at.value - 1e-4 * t * decrement
                     {
-                        x = trial;
-                        cost = ct;
-                        moved = true;
-                        full = t == 1.0;
+                        (x, at, moved) = (trial, p, true);
                         break;
                     }
                     t *= 0.5;
                 }
-                if !moved {
-                    // No decrease along the Newton direction: the minimum to rounding.
+                // Rounding: no decrease along the Newton direction, or, in Newton's
+                // quadratic region (λ² ≤ μ/4, where a full step squares λ²/μ),
+                // three full steps in a row that do not halve the least decrement.
+                // (Outside it the decrement may stay level for many steps: a body
+                // far inside the cone, its J doubling every step toward the centre.)
+                if decrement <= 0.5 * best {
+                    (best, stalled) = (decrement, 0);
+                } else if full && decrement <= 0.25 * mu {
+                    stalled += 1;
+                }
+                if !moved || stalled == 3 {
+                    if final_stage {
+                        break 'stages;
+                    }
                     break;
                 }
             }
-            if mu <= last {
-                converged = true;
-                break;
-            }
             mu = (mu * 0.1).max(last);
+            match self.point(&x, mu) {
+                Some(p) => at = p,
+                None => break,
+            }
         }
+        let converged = gap <= tolerance(at.value);
         Solve {
             x,
-            cost,
+            cost: at.value,
             iterations,
+            gap,
             converged,
         }
     }
@@ -456,73 +442,68 @@ pub fn com_and_inertia(p: &[f64]) -> (Vector3<f64>, Matrix3<f64>) {
 mod tests {
     use super::*;
 
+    /// A box-like body off its centre: m 2, c (0.1, −0.05, 0.2).
+    const BODY: [f64; PER_BODY] = [2.0, 0.2, -0.1, 0.4, 0.2, 0.01, -0.02, 0.25, 0.03, 0.1];
+
     #[test]
-    fn theta_round_trips_and_its_jacobian_matches_differences() {
-        // A box-like body off its centre: m 2, c (0.1, −0.05, 0.2).
-        let p0 = [2.0, 0.2, -0.1, 0.4, 0.2, 0.01, -0.02, 0.25, 0.03, 0.1];
-        assert!(is_consistent(&p0));
-        let t = theta_of(&p0).expect("positive definite");
-        let (p, jac) = parameters_of_theta(&t);
-        for (a, b) in p.iter().zip(&p0) {
-            assert!((a - b).abs() < 1e-14, "{a} vs {b}");
-        }
-        // Central differences with h = 1e-6: truncation h²·|π'''| ≈ 1e-12, rounding ε/h ≈ 1e-10.
-        for k in 0..PER_BODY {
-            let (mut tp, mut tm) = (t, t);
-            tp[k] += 1e-6;
-            tm[k] -= 1e-6;
-            let (pp, _) = parameters_of_theta(&tp);
-            let (pm, _) = parameters_of_theta(&tm);
-            for i in 0..PER_BODY {
-                let fd = (pp[i] - pm[i]) / 2e-6;
-                assert!(
-                    (fd - jac[i][k]).abs() < 1e-8,
-                    "∂π{i}/∂θ{k}: {fd} vs {}",
-                    jac[i][k]
-                );
-            }
+    fn the_geometric_prior_is_zero_at_its_body_and_prices_a_scaling_by_c_minus_one_minus_ln_c() {
+        assert!(is_consistent(&BODY) && positive_definite(&BODY));
+        let prior = GeometricPrior::new(&BODY).expect("positive definite");
+        // Rounding of a 4 × 4 inverse and Cholesky factor of a body of scale 1: 1e-14.
+        assert!(prior.divergence(&BODY).expect("inside").abs() < 1e-14);
+        for c in [0.1, 0.5, 3.0, std::f64::consts::E] {
+            let scaled: Vec<f64> = BODY.iter().map(|x| c * x).collect();
+            let d = prior.divergence(&scaled).expect("inside");
+            let exact = 4.0 * (c - 1.0 - f64::ln(c));
+            assert!((d - exact).abs() < 1e-13, "c {c}: {d} vs {exact}");
         }
     }
 
     #[test]
-    fn the_geometric_prior_measures_a_scaling_by_its_log_and_its_jacobian_matches_differences() {
-        let p0 = [2.0, 0.2, -0.1, 0.4, 0.2, 0.01, -0.02, 0.25, 0.03, 0.1];
-        let t0 = theta_of(&p0).expect("positive definite");
-        let prior = GeometricPrior::new(&t0);
-        let (r, _) = prior.residuals(&t0);
-        assert!(r.iter().all(|x| x.abs() < 1e-14), "{r:?}");
-        // J = 3 J₀: W = √3 I, so the distance is |ln 3| (rounding of the Cholesky factor: 1e-14).
-        let scaled: Vec<f64> = p0.iter().map(|x| 3.0 * x).collect();
-        let (r, _) = prior.residuals(&theta_of(&scaled).expect("positive definite"));
-        let d = r.iter().map(|x| x * x).sum::<f64>().sqrt();
-        assert!((d - 3f64.ln()).abs() < 1e-13, "{d}");
-        // Away from J₀, central differences with h = 1e-6 (truncation 1e-12, rounding 1e-10).
-        let t: Vec<f64> = t0
-            .iter()
-            .enumerate()
-            .map(|(i, x)| x + 0.1 * (i as f64 - 4.0))
-            .collect();
-        let (_, jac) = prior.residuals(&t);
-        for k in 0..PER_BODY {
-            let (mut tp, mut tm) = (t.clone(), t.clone());
-            tp[k] += 1e-6;
-            tm[k] -= 1e-6;
-            let (rp, _) = prior.residuals(&tp);
-            let (rm, _) = prior.residuals(&tm);
-            for i in 0..PER_BODY {
-                let fd = (rp[i] - rm[i]) / 2e-6;
-                assert!(
-                    (fd - jac[i][k]).abs() < 1e-8,
-                    "∂r{i}/∂θ{k}: {fd} vs {}",
-                    jac[i][k]
-                );
+    fn with_no_data_the_fit_is_the_prior_and_with_exact_data_it_is_the_data() {
+        let prior = [GeometricPrior::new(&BODY).expect("positive definite")];
+        // No data: F = ¼ w D, whose one minimiser is the reference body.
+        let (a, b) = (DMatrix::zeros(0, PER_BODY), DVector::zeros(0));
+        let start = DVector::from_fn(PER_BODY, |i, _| {
+            if i == 0 || i == 4 || i == 7 || i == 9 {
+                1.0
+            } else {
+                0.0
             }
+        });
+        let fit = ConsistentFit {
+            a: &a,
+            b: &b,
+            priors: &prior,
+            weight: 1.0,
+        };
+        let solved = fit.solve(start.clone(), 100);
+        assert!(solved.converged, "{solved:?}");
+        // The stop, λ² ≤ 1e-12, bounds ½ eᵀHe ≤ 1e-12 for the error e; H = ¼ tr(J⁻¹EᵢJ⁻¹Eⱼ)
+        // has curvature ≥ ¼ / λ_max(J)² ≈ 0.057 (λ_max(J) ≈ 2.1, the mass), so |e| ≤ 6e-6.
+        // (Measured 1.6e-10: the last step is quadratic.)
+        for (x, y) in solved.x.iter().zip(&BODY) {
+            assert!((x - y).abs() < 6e-6, "{x} vs {y}");
         }
-        // Toward the boundary (the mass to 0 with the rest fixed in θ) the distance grows without bound.
-        let mut far = t0;
-        far[0] -= 20.0;
-        let (r, _) = prior.residuals(&far);
-        assert!(r[3].abs() >= 20.0 - 1e-12, "{r:?}");
+        // Data that fix every parameter at a consistent body other than the prior's, with the
+        // prior almost off: the fit is that body, to the prior's pull w/4·|∇D|/|A|², with
+        // |∇D| = |J₀⁻¹ − J⁻¹| ≈ 20 here: 5e-10.
+        let target = [1.0, 0.05, 0.0, 0.0, 0.1, 0.0, 0.0, 0.1, 0.0, 0.1];
+        assert!(is_consistent(&target));
+        let a = DMatrix::identity(PER_BODY, PER_BODY);
+        let b = DVector::from_column_slice(&target);
+        let fit = ConsistentFit {
+            a: &a,
+            b: &b,
+            priors: &prior,
+            weight: 1e-10,
+        };
+        let solved = fit.solve(start, 200);
+        assert!(solved.converged, "{solved:?}");
+        // The stop adds √(2·1e-12) = 1.4e-6 in the data's metric (|A| = 1) at most.
+        for (x, y) in solved.x.iter().zip(&target) {
+            assert!((x - y).abs() < 1.5e-6, "{x} vs {y}");
+        }
     }
 
     #[test]
@@ -530,7 +511,7 @@ mod tests {
         // Principal moments about the centre 1, 1, 3 at the origin: 3 > 1 + 1.
         let p = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 3.0];
         assert!(!is_consistent(&p));
-        assert!(theta_of(&p).is_none());
+        assert!(!positive_definite(&p));
         assert!(is_consistent(&nearest_consistent(&p)));
     }
 }

@@ -27,18 +27,18 @@
 //! 5. Physically consistent parameters ([`consistent`]): every body's
 //!    pseudo-inertia kept positive definite by a barrier (interior-point)
 //!    Newton method over π ([`consistent::ConsistentFit`]), minimising the
-//!    weighted data plus `prior`/2 times the squared geometric distance of each
-//!    body to the URDF's ([`consistent::GeometricPrior`]: the log-Cholesky
-//!    distance of the pseudo-inertias, infinite at the boundary of
-//!    consistency, as in Lee & Park's geometric identification). The data
-//!    term is in units of the noise variance, so `prior = 1` weighs a body
-//!    scaled by e (mass and inertia × 2.7) like one standard deviation of the
-//!    fit: the data decide what they see, the prior what they do not (such as
-//!    link 1's mass on an arm whose first axis is vertical), and no body is
-//!    driven to zero mass. The start is the least squares with a quadratic prior
-//!    (mass by the URDF mass m, first moments by m ρ, inertias by m ρ², ρ the
-//!    URDF body's radius of gyration about its frame origin), moved inside
-//!    the cone where it is not consistent.
+//!    weighted data plus `prior`/4 times each body's log-determinant
+//!    divergence from the URDF's ([`consistent::GeometricPrior`], as in Lee,
+//!    Wensing & Park's convex geometric identification): convex, infinite at
+//!    the boundary of consistency, so the problem has one minimiser inside
+//!    the cone. The data term is in units of the noise variance, so
+//!    `prior = 1` weighs a body scaled by c like ½ ln² c (near c = 1) of the
+//!    fit's χ²/2: the data decide what they see, the prior what they do not
+//!    (such as link 1's mass on an arm whose first axis is vertical), and no
+//!    body is driven to zero mass. The start is the least squares with a
+//!    quadratic prior (mass by the URDF mass m, first moments by m ρ,
+//!    inertias by m ρ², ρ the URDF body's radius of gyration about its frame
+//!    origin), with the URDF's body where that is not consistent.
 //! 6. Validation on the samples from `validate_from` on, which no fit used.
 //!
 //! # Example
@@ -81,9 +81,7 @@ pub mod qr;
 pub mod regressor;
 pub mod urdf;
 
-use consistent::{
-    ConsistentFit, GeometricPrior, is_consistent, nearest_consistent, parameters_of_theta, theta_of,
-};
+use consistent::{ConsistentFit, GeometricPrior, is_consistent, positive_definite};
 use regressor::{
     FRICTION_PER_JOINT, PER_BODY, Regressor, friction_columns, smooth_sign, standard_vector,
 };
@@ -281,9 +279,11 @@ pub struct ConsistentSolve {
     pub prior: f64,
     /// Iterations.
     pub iterations: usize,
-    /// Whether it converged.
+    /// Whether it converged ([`consistent::Solve::converged`]).
     pub converged: bool,
-    /// Whether it started from the least-squares fit (consistent already) or a projection of it.
+    /// The bound on how far its objective is above the minimum ([`consistent::Solve::gap`]).
+    pub gap: f64,
+    /// Whether it started from the least-squares fit (consistent already), or, for the bodies that are not, from the URDF's.
     pub started_consistent: bool,
 }
 
@@ -683,48 +683,30 @@ pub fn identify(
         let (ax, b) = (s.columns(0, p).clone_owned(), s.column(p).clone_owned());
         lstsq(ax, &b)
     };
-    // The URDF's bodies, each positive definite (a body that is not: its nearest that is).
+    // The prior toward the URDF's bodies ([`GeometricPrior::toward`]).
     let s_len = layout.standard();
-    let mut urdf_start = DVector::zeros(p);
-    let mut priors = Vec::with_capacity(n);
-    for k in 0..n {
-        let body = &pi0[PER_BODY * k..PER_BODY * (k + 1)];
-        let t = theta_of(body)
-            .or_else(|| theta_of(&nearest_consistent(body)))
-            .unwrap_or([0.0; PER_BODY]);
-        urdf_start
-            .rows_mut(PER_BODY * k, PER_BODY)
-            .copy_from_slice(&parameters_of_theta(&t).0);
-        priors.push(GeometricPrior::new(&t));
-    }
+    let priors: Vec<GeometricPrior> = (0..n)
+        .map(|k| GeometricPrior::toward(&pi0[PER_BODY * k..PER_BODY * (k + 1)]))
+        .collect();
     let fit = ConsistentFit {
         a: &data_a,
         b: &data_b,
         priors: &priors,
         weight: prior,
     };
-    // The start: the regularised least squares where it is positive definite, else its nearest body that is.
+    // The start: the regularised least squares where it is consistent, else
+    // the URDF's body (the prior's centre, where the first stage's prior holds it).
     let mut x0 = regularised.clone();
     let mut started_consistent = true;
     for k in 0..n {
         let body = &regularised.as_slice()[PER_BODY * k..PER_BODY * (k + 1)];
-        if theta_of(body).is_none() || !is_consistent(body) {
+        if !positive_definite(body) || !is_consistent(body) {
             started_consistent = false;
-            let urdf = &urdf_start.as_slice()[PER_BODY * k..PER_BODY * (k + 1)];
-            let start = inside_toward(urdf, body);
-            x0.rows_mut(PER_BODY * k, PER_BODY).copy_from_slice(&start);
+            x0.rows_mut(PER_BODY * k, PER_BODY)
+                .copy_from_slice(priors[k].body());
         }
     }
-    let mut solved = fit.solve(x0.clone(), MAX_ITERATIONS);
-    if !solved.converged {
-        // A second start at the URDF (friction from the fit), the better end kept.
-        let mut x1 = x0;
-        x1.rows_mut(0, s_len).copy_from(&urdf_start.rows(0, s_len));
-        let other = fit.solve(x1, MAX_ITERATIONS);
-        if other.cost < solved.cost {
-            solved = other;
-        }
-    }
+    let solved = fit.solve(x0, MAX_ITERATIONS);
     let pi_c = solved.x.as_slice()[..s_len].to_vec();
     let mut friction_c = vec![0.0; FRICTION_PER_JOINT * n];
     friction_c[..p - s_len].copy_from_slice(&solved.x.as_slice()[s_len..]);
@@ -769,7 +751,7 @@ pub fn identify(
         friction,
         friction_width: width,
         links,
-        consistent_fit: ConsistentSolve { prior, iterations: solved.iterations, converged: solved.converged, started_consistent },
+        consistent_fit: ConsistentSolve { prior, iterations: solved.iterations, converged: solved.converged, gap: solved.gap, started_consistent },
         validation,
         seconds: started.elapsed().as_secs_f64(),
         consistent_parameters: (pi_c, friction_c),
@@ -951,25 +933,6 @@ fn prior_scales(model: &ArmModel, pi0: &[f64]) -> Vec<f64> {
             s
         })
         .collect()
-}
-
-/// The body on the segment from `inside` (positive definite) toward `outside`,
-/// nine tenths of the way to where the segment leaves the cone of positive
-/// definite pseudo-inertias (found by bisection to 2⁻³⁰ of the segment).
-fn inside_toward(inside: &[f64], outside: &[f64]) -> [f64; PER_BODY] {
-    let at = |t: f64| -> [f64; PER_BODY] {
-        std::array::from_fn(|i| inside[i] + t * (outside[i] - inside[i]))
-    };
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..30 {
-        let mid = 0.5 * (lo + hi);
-        if theta_of(&at(mid)).is_some() {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    at(0.9 * lo)
 }
 
 /// Residual RMS per joint of the URDF, the least-squares and the consistent fits on the samples from `split` on.

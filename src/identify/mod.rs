@@ -698,12 +698,12 @@ pub fn identify(
     // the URDF's body (the prior's centre, where the first stage's prior holds it).
     let mut x0 = regularised.clone();
     let mut started_consistent = true;
-    for k in 0..n {
+    for (k, prior) in priors.iter().enumerate() {
         let body = &regularised.as_slice()[PER_BODY * k..PER_BODY * (k + 1)];
         if !positive_definite(body) || !is_consistent(body) {
             started_consistent = false;
             x0.rows_mut(PER_BODY * k, PER_BODY)
-                .copy_from_slice(priors[k].body());
+                .copy_from_slice(prior.body());
         }
     }
     let solved = fit.solve(x0, MAX_ITERATIONS);

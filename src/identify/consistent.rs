@@ -148,7 +148,7 @@ fn log_det(chol: &Cholesky<f64, nalgebra::Const<4>>) -> f64 {
 pub struct Solve {
     /// The minimiser.
     pub x: DVector<f64>,
-    /// The objective F_w there (F_w′ of the stage reached, if it stopped before the last).
+    /// The objective F_w there (Φ_μ of the stage reached, if it stopped before the last).
     pub cost: f64,
     /// Newton steps taken, over all stages.
     pub iterations: usize,
@@ -182,19 +182,23 @@ pub const LEAST_WEIGHT: f64 = 1e-12;
 /// F_w is convex, strictly in π, infinite outside the cone of positive
 /// definite pseudo-inertias, and its one minimiser is inside it.
 ///
-/// Solved by path following on the weight, an interior-point method whose
-/// barrier is the prior's own −¼w ln det J_k: damped Newton steps on F_w′
-/// for w′ from [`Self::first_weight`] (where the prior dominates and the
-/// start is near the minimiser) down by tens to w. F_w′/μ (μ = w′/4) is
-/// self-concordant (a convex quadratic and linear terms plus the
-/// logarithmic barrier of the cone), so damped Newton converges from any
+/// Solved by a path-following barrier method: damped Newton steps on
+///
+/// ```text
+/// Φ_μ(x) = ½‖A x − b‖² + Σ_k (¼ w (tr(J⁰_k⁻¹ J_k) + ln det J⁰_k − 4) − μ ln det J_k)
+/// ```
+///
+/// for μ from [`Self::first_barrier`] down by tens to w/4, where Φ_μ is F_w
+/// (the prior's own −ln det is the barrier). Φ_μ/μ is self-concordant (a
+/// convex quadratic and linear terms plus the logarithmic barrier of the
+/// cone, parameter ν = 4 per body), so damped Newton converges from any
 /// interior start, quadratically in the end, and its decrement
-/// λ² = gᵀH⁻¹g bounds F_w′ − min F_w′ once λ² ≤ μ/4. The Hessian is exact
+/// λ² = gᵀH⁻¹g bounds Φ_μ − min Φ_μ once λ² ≤ μ/4. The Hessian is exact
 /// (AᵀA and the barrier's μ tr(J⁻¹E_iJ⁻¹E_j), E_i = ∂J/∂π_i); the step solves
 /// the least-squares form of Newton's equations by SVD (see `newton`), whose
 /// condition is the square root of H's (the weights of an exact log make
 /// H's 1e14 and more). Each step goes at most 0.99 of the way to the cone's
-/// boundary and backtracks (Armijo 10⁻⁴) until F_w′ falls. An intermediate
+/// boundary and backtracks (Armijo 10⁻⁴) until Φ_μ falls. An intermediate
 /// stage ends at λ² ≤ μ/4, the last at `gap` ≤ [`GAP_TOLERANCE`]·(1 + F),
 /// or when rounding stops the decrement falling.
 pub struct ConsistentFit<'a> {
@@ -217,9 +221,9 @@ fn pseudo_units() -> [Matrix4<f64>; PER_BODY] {
     })
 }
 
-/// F_w′'s pieces at one point.
+/// Φ_μ's pieces at one point.
 struct Point {
-    /// F_w′.
+    /// Φ_μ.
     value: f64,
     /// The data residual A x − b.
     residual: DVector<f64>,
@@ -262,13 +266,13 @@ impl ConsistentFit<'_> {
         })
     }
 
-    /// The Newton step of F_w′ at `at`, and its decrement λ² = −gᵀs.
+    /// The Newton step of Φ_μ at `at`, and its decrement λ² = −gᵀs.
     ///
-    /// With J = LLᵀ, S_i = L⁻¹E_iL⁻ᵀ and μ = w′/4, the prior's Hessian
-    /// μ tr(J⁻¹E_iJ⁻¹E_j) is μ⟨S_i, S_j⟩ (Frobenius), and its gradient
-    /// μ tr((J₀⁻¹ − J⁻¹)E_i) is μ⟨P − 1, S_i⟩ with P = LᵀJ₀⁻¹L. Newton's
+    /// With J = LLᵀ, S_i = L⁻¹E_iL⁻ᵀ and c = w/4, the barrier's Hessian
+    /// μ tr(J⁻¹E_iJ⁻¹E_j) is μ⟨S_i, S_j⟩ (Frobenius), and the gradient of
+    /// c tr(J₀⁻¹J) − μ ln det J is ⟨c P − μ 1, S_i⟩ with P = LᵀJ₀⁻¹L. Newton's
     /// equations are then the normal equations of the least squares
-    /// `[A; √μ S] s ≈ [b − A x; √μ (1 − P)]` (a body's sixteen rows, one per
+    /// `[A; √μ S] s ≈ [b − A x; √μ 1 − c P/√μ]` (a body's sixteen rows, one per
     /// entry of the 4 × 4 matrices), solved without forming the Hessian, with
     /// the columns scaled to unit norm (the data see some directions 1e9 times
     /// more sharply than the prior sees others, and a cut of the singular values

@@ -240,11 +240,14 @@ impl ConsistentFit<'_> {
     /// The barrier weight of the first stage from `x0`: the data's cost
     /// ½‖A x₀ − b‖² per unit of the barrier's parameter ν = 4 · bodies, so
     /// the barrier holds the start's bodies inside the cone against the data's
-    /// pull, and at least the last stage's w/4.
+    /// pull, and at least the last stage's w/4; at most 1,000 times the
+    /// larger of w/4 and ¼ (a barrier far stronger than the prior's trace term
+    /// first grows every body by their ratio, one doubling a step).
     pub fn first_barrier(&self, x0: &DVector<f64>) -> f64 {
         let data = 0.5 * (self.a * x0 - self.b).norm_squared();
         let nu = 4.0 * self.priors.len().max(1) as f64;
-        (data / nu).max(0.25 * self.final_weight())
+        let c = 0.25 * self.final_weight();
+        (data / nu).min(1e3 * c.max(0.25)).max(c)
     }
 
     /// Φ_μ at x; `None` outside the cone.

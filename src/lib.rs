@@ -60,11 +60,11 @@
 //! | kinematics | [`kinematics`] | chain FK, Jacobian, DH frames, numerical IK |
 //! | dynamics | [`dynamics`] | the `Dynamics` trait; `recursive`, `lagrange_euler` |
 //! | symbolic | [`symbolic`] | exact trig-polynomial algebra; derived M, C, G, regressor, base parameters |
-//! | identify | [`identify`] | inertial parameters and friction from a measured torque log |
 //! | engine | [`engine`] | the Rapier multibody (and MuJoCo): models and plants |
 //! | paper's arm | [`paper_arm`] | the paper's arm form, closed-form IK, closed-form and printed models |
 //! | registry | [`registry`] | model names → `ModelBuilder`s, the lookup and its error, terms of several models |
 //! | log | [`log`] | measured joint logs: CSV → uniform grid, zero-phase filter, differences; the log check |
+//! | identify | [`identify`] | inertial parameters and friction from a measured torque log |
 //! | control | [`control`] | the `Controller` trait and `State`; linearisation, CARE, LQR, PID |
 //! | sim | [`sim`] | plants, integrators, the closed loop, trajectories, recorders |
 //! | metrics | [`metrics`] | settling, overshoot, peak torque, effort, cost |
@@ -72,7 +72,7 @@
 //! | checks | [`crosscheck`], [`audit`], [`lint`], [`diff`] | the judgements |
 //! | paper | [`paper`] | the paper's experiment, printed checks, trade-off |
 //! | output | [`output`] | atomic files and staged folders, run CSVs, SVG figures, the reproduction report |
-//! | survey | [`survey`] | a corpus of descriptions, each checked in a child process under a budget; shards, rows, the merged table (features `runs` and `lint`) |
+//! | view, survey | [`view`], [`survey`] | one self-contained HTML page of the arm (feature `lint`); a corpus of descriptions, each checked in a child process under a budget; shards, rows, the merged table (features `runs` and `lint`) |
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses
 //! arguments and prints library values, one file per command in `src/cli/`.

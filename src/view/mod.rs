@@ -18,7 +18,10 @@
 //! let urdf = UrdfText { text: armcheck::paper::ARM_URDF.into(), source: "arm".into(), base: "".into() };
 //! let scene = scenes.arm(&urdf, &arm, &q, false)?;
 //! let html = Page::new(PageKind::View, "the paper's arm", scenes, vec![scene]).html()?;
-//! assert!(html.starts_with("<!DOCTYPE html>") && !html.contains("http://") && !html.contains("https://"));
+//! // Every request is forbidden; the one URI in the page is SVG's namespace, an identifier.
+//! assert!(html.starts_with("<!DOCTYPE html>") && html.contains("default-src 'none'"));
+//! let rest = html.replace("http://www.w3.org/2000/svg", "");
+//! assert!(!rest.contains("http://") && !rest.contains("https://"));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

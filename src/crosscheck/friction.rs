@@ -38,6 +38,7 @@ use {
     crate::control::Lqr,
     crate::model::ArmModel,
     crate::scenario::{ControllerKind, MoveSetup, PlantKind, ScenarioError, run_move},
+    crate::sim::Trajectory,
     nalgebra::DVector,
 };
 
@@ -52,13 +53,13 @@ pub fn frictional_joints(model: &ArmModel) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// Runs the study's LQR move once on MuJoCo's plant with the URDF's friction
-/// (`plant_setup`'s other options as they are) and once on the analytic
-/// plant, at `setup.dt`, and compares them. `without_friction` is the
-/// study's gap at that step.
+/// Runs the study's LQR move on MuJoCo's plant with the URDF's friction
+/// (`setup`'s other options as they are), at `setup.dt`, and compares it
+/// with `analytic`, the study's analytic run at that step.
+/// `without_friction` is the study's gap at that step.
 #[cfg(feature = "mujoco")]
 pub fn friction_effect(
-    model: &ArmModel,
+    analytic: &Trajectory,
     plant_model: &ArmModel,
     plant: PlantKind,
     setup: &MoveSetup,
@@ -70,16 +71,8 @@ pub fn friction_effect(
     let mut with = setup.clone();
     with.mujoco.friction = true;
     let label = ControllerKind::Lqr.name();
-    let a = run_move(
-        model,
-        setup,
-        PlantKind::Analytic,
-        label,
-        &mut lqr.clone(),
-        u_eq,
-    )?;
     let m = run_move(plant_model, &with, plant, label, &mut lqr.clone(), u_eq)?;
-    let final_joint_error = match (a.trajectory.q.last(), m.trajectory.q.last()) {
+    let final_joint_error = match (analytic.q.last(), m.trajectory.q.last()) {
         (Some(qa), Some(qm)) => (qa - qm).amax(),
         _ => 0.0,
     };
@@ -87,7 +80,7 @@ pub fn friction_effect(
         joints,
         coulomb,
         dt: setup.dt,
-        max_joint_error: a.trajectory.max_position_gap(&m.trajectory),
+        max_joint_error: analytic.max_position_gap(&m.trajectory),
         final_joint_error,
         without_friction,
     })

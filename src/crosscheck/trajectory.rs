@@ -87,99 +87,189 @@ pub fn compare_plant_of(
     plant: PlantKind,
     options: &TermOptions,
 ) -> Result<TrajectoryAgreement, ScenarioError> {
+    let mut studies = compare_plants_of(model, plant_model, &[plant], options)?;
+    Ok(studies.remove(0))
+}
+
+/// One plant's runs at one dt against the analytic run at that dt: the
+/// largest gap, the gap series (smallest dt only) and, where MuJoCo's
+/// friction is measured apart, its effect (smallest dt only).
+type PlantRun = (
+    f64,
+    Vec<(f64, f64)>,
+    Option<Result<friction::FrictionEffect, ScenarioError>>,
+);
+
+/// [`compare_plant_of`] for several plants at once: one study per plant, in
+/// the order of `plants` (at least one). The analytic plant's run at each dt, which every
+/// study compares with, is made once and shared (it does not depend on the
+/// plant under test; on TIAGo without its hand, whose damping pole of
+/// 2.5e5 /s asks for 600,000 RK4 steps a study, it was three quarters of
+/// the analytic work); the results are those of one study at a time, bit
+/// for bit.
+pub fn compare_plants_of(
+    model: &ArmModel,
+    plant_model: &ArmModel,
+    plants: &[PlantKind],
+    options: &TermOptions,
+) -> Result<Vec<TrajectoryAgreement>, ScenarioError> {
     #[cfg(not(feature = "mujoco"))]
     let _ = options;
     crate::model::check_len("the plant arm's joints", plant_model.dof(), model.dof())
         .map_err(crate::control::ControlError::from)?;
     let study = ConvergenceMove::new(model)?;
-    #[allow(unused_mut)]
-    let mut setup = study.setup.clone();
-    // MuJoCo's Coulomb friction, which the analytic plant lacks, is left
-    // out of the study and measured on its own (module `friction`).
-    #[cfg(feature = "mujoco")]
-    let friction_apart = matches!(plant, PlantKind::Mujoco(_))
-        && options.mujoco.friction
-        && !friction::frictional_joints(plant_model).is_empty();
-    #[cfg(feature = "mujoco")]
-    {
-        setup.mujoco = options.mujoco.clone();
-        setup.mujoco.friction &= !friction_apart;
-    }
+    // Each plant's setup. MuJoCo's Coulomb friction, which the analytic
+    // plant lacks, is left out of its study and measured on its own
+    // (module `friction`); the analytic plant reads none of this.
+    let setups: Vec<(MoveSetup, bool)> = plants
+        .iter()
+        .map(|&plant| {
+            #[allow(unused_mut)]
+            let mut setup = study.setup.clone();
+            #[cfg(feature = "mujoco")]
+            {
+                let friction_apart = matches!(plant, PlantKind::Mujoco(_))
+                    && options.mujoco.friction
+                    && !friction::frictional_joints(plant_model).is_empty();
+                setup.mujoco = options.mujoco.clone();
+                setup.mujoco.friction &= !friction_apart;
+                (setup, friction_apart)
+            }
+            #[cfg(not(feature = "mujoco"))]
+            {
+                let _ = plant;
+                (setup, false)
+            }
+        })
+        .collect();
     let design = &study.design;
     let u_eq = design.linearization.u_eq.clone();
     let steps = study.dt.clone();
-    // Each dt's pair of runs is independent: in parallel, in order. The
-    // smallest dt's gap is kept as a series for the figure.
-    let runs: Vec<(f64, Vec<(f64, f64)>)> = steps
+    let last = steps.len() - 1;
+    let label = ControllerKind::Lqr.name();
+    // Each dt's runs are independent: in parallel, in order. The smallest
+    // dt's gaps are kept as series for the figures.
+    let runs: Vec<Result<Vec<Result<PlantRun, ScenarioError>>, ScenarioError>> = steps
         .par_iter()
         .enumerate()
         .map(|(k, &dt)| {
-            let setup = MoveSetup {
+            let with_dt = |setup: &MoveSetup| MoveSetup {
                 dt,
                 ..setup.clone()
             };
-            let label = ControllerKind::Lqr.name();
-            let mut lqr = design.lqr.clone();
-            let a = run_move(model, &setup, PlantKind::Analytic, label, &mut lqr, &u_eq)?;
-            let r = run_move(plant_model, &setup, plant, label, &mut lqr, &u_eq)?;
-            let gap = if k + 1 == steps.len() {
-                a.trajectory
-                    .t
-                    .iter()
-                    .zip(a.trajectory.q.iter().zip(&r.trajectory.q))
-                    .map(|(t, (qa, qr))| (*t, (qa - qr).amax()))
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            Ok((a.trajectory.max_position_gap(&r.trajectory), gap))
-        })
-        .collect::<Vec<Result<_, ScenarioError>>>()
-        .into_iter()
-        .collect::<Result<_, _>>()?;
-    let errors: Vec<f64> = runs.iter().map(|r| r.0).collect();
-    let gap = runs.into_iter().last().map(|r| r.1).unwrap_or_default();
-    let observed_order = log_log_slope(&steps, &errors);
-    let last = errors.len() - 1;
-    let converges = match plant.expected_order() {
-        Some(p) => (p - 0.2..=p + 0.2).contains(&observed_order),
-        None => errors.iter().all(|e| *e < ROUNDING_GAP),
-    };
-    #[cfg(feature = "mujoco")]
-    let friction = friction_apart
-        .then(|| {
-            let setup = MoveSetup {
-                dt: steps[last],
-                ..setup.clone()
-            };
-            friction::friction_effect(
+            let a = run_move(
                 model,
-                plant_model,
-                plant,
-                &setup,
-                &design.lqr,
+                &with_dt(&study.setup),
+                PlantKind::Analytic,
+                label,
+                &mut design.lqr.clone(),
                 &u_eq,
-                errors[last],
-            )
+            )?;
+            Ok(plants
+                .iter()
+                .zip(&setups)
+                .map(|(&plant, (setup, friction_apart))| {
+                    let setup = with_dt(setup);
+                    let r = run_move(
+                        plant_model,
+                        &setup,
+                        plant,
+                        label,
+                        &mut design.lqr.clone(),
+                        &u_eq,
+                    )?;
+                    let error = a.trajectory.max_position_gap(&r.trajectory);
+                    if k != last {
+                        return Ok((error, Vec::new(), None));
+                    }
+                    let gap = a
+                        .trajectory
+                        .t
+                        .iter()
+                        .zip(a.trajectory.q.iter().zip(&r.trajectory.q))
+                        .map(|(t, (qa, qr))| (*t, (qa - qr).amax()))
+                        .collect();
+                    drop(r);
+                    #[cfg(feature = "mujoco")]
+                    let friction = friction_apart.then(|| {
+                        friction::friction_effect(
+                            &a.trajectory,
+                            plant_model,
+                            plant,
+                            &setup,
+                            &design.lqr,
+                            &u_eq,
+                            error,
+                        )
+                    });
+                    #[cfg(not(feature = "mujoco"))]
+                    let friction = {
+                        let _ = friction_apart;
+                        None
+                    };
+                    Ok((error, gap, friction))
+                })
+                .collect())
         })
-        .transpose()?;
-    #[cfg(not(feature = "mujoco"))]
-    let friction = None;
-    Ok(TrajectoryAgreement {
-        start: setup.start.iter().copied().collect(),
-        goal: setup.goal.iter().copied().collect(),
-        omega: study.omega,
-        gravity_rate: study.gravity_rate,
-        fastest_pole: study.fastest_pole,
-        duration: setup.duration,
-        error_constant: errors[last] / steps[last],
-        dt: steps,
-        max_joint_error: errors,
-        converges,
-        observed_order,
-        friction,
-        gap,
-    })
+        .collect();
+    // Each plant's runs by dt; the first error of a plant's study, in dt
+    // order (the analytic run's first), as one study at a time reports it,
+    // and the friction run's after the study's.
+    let mut by_plant: Vec<Vec<Result<PlantRun, ScenarioError>>> =
+        plants.iter().map(|_| Vec::new()).collect();
+    let mut analytic_error = None;
+    for run in runs {
+        match run {
+            Ok(per_plant) => {
+                for (runs, r) in by_plant.iter_mut().zip(per_plant) {
+                    runs.push(r);
+                }
+            }
+            Err(e) => {
+                analytic_error.get_or_insert(e);
+                break;
+            }
+        }
+    }
+    let mut studies = Vec::with_capacity(plants.len());
+    for (p, (&plant, runs)) in plants.iter().zip(by_plant).enumerate() {
+        // dts up to the analytic failure (if any) are this plant's to fail first.
+        let mut errors = Vec::with_capacity(steps.len());
+        let (mut gap, mut friction) = (Vec::new(), None);
+        for (k, run) in runs.into_iter().enumerate() {
+            let (error, series, effect) = run?;
+            errors.push(error);
+            if k == last {
+                (gap, friction) = (series, effect);
+            }
+        }
+        if let Some(e) = analytic_error.take() {
+            return Err(e);
+        }
+        let friction = friction.transpose()?;
+        let observed_order = log_log_slope(&steps, &errors);
+        let converges = match plant.expected_order() {
+            Some(order) => (order - 0.2..=order + 0.2).contains(&observed_order),
+            None => errors.iter().all(|e| *e < ROUNDING_GAP),
+        };
+        let setup = &setups[p].0;
+        studies.push(TrajectoryAgreement {
+            start: setup.start.iter().copied().collect(),
+            goal: setup.goal.iter().copied().collect(),
+            omega: study.omega,
+            gravity_rate: study.gravity_rate,
+            fastest_pole: study.fastest_pole,
+            duration: setup.duration,
+            error_constant: errors[last] / steps[last],
+            dt: steps.clone(),
+            max_joint_error: errors,
+            converges,
+            observed_order,
+            friction,
+            gap,
+        });
+    }
+    Ok(studies)
 }
 
 /// Least-squares slope of log y against log x.
@@ -239,17 +329,21 @@ pub fn crosscheck(
 ) -> Result<CrosscheckReport, ScenarioError> {
     // The term comparison and the convergence study are independent: side
     // by side, so that one fills the core the other leaves idle.
-    let (terms, trajectory) = rayon::join(
-        || compare_terms(model, models, options),
-        || compare_trajectories(model),
-    );
-    let (terms, trajectory) = (terms?, trajectory?);
-    #[cfg(feature = "mujoco")]
-    let trajectory_mujoco = Some(compare_plant_trajectories(
-        model,
+    // Rapier's study and MuJoCo's share the analytic runs.
+    let plants = [
+        PlantKind::Rapier,
+        #[cfg(feature = "mujoco")]
         PlantKind::Mujoco(options.mujoco.integrator),
-        options,
-    )?);
+    ];
+    let (terms, studies) = rayon::join(
+        || compare_terms(model, models, options),
+        || compare_plants_of(model, model, &plants, options),
+    );
+    // One study per plant, in the plants' order.
+    let (terms, mut studies) = (terms?, studies?);
+    #[cfg(feature = "mujoco")]
+    let trajectory_mujoco = studies.pop();
+    let trajectory = studies.remove(0);
     #[cfg(feature = "mujoco")]
     let mujoco_integrator = Some(options.mujoco.integrator.name());
     #[cfg(not(feature = "mujoco"))]

@@ -18,7 +18,7 @@ mod trajectory;
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::dynamics::{Dynamics, DynamicsError, RandomState};
+use crate::dynamics::{Dynamics, DynamicsError, RandomState, recursive};
 use crate::model::ArmModel;
 use crate::par;
 use crate::registry::{ModelBuilder, RECURSIVE};
@@ -162,16 +162,21 @@ fn block_states(dof: usize) -> usize {
 }
 
 /// The gaps of `candidate` against `reference` over `states`, each model
-/// built afresh (one workspace per thread).
+/// built afresh (one workspace per thread), and the largest gravity torque over every direction of gravity
+/// ([`recursive::gravity_bound`]) seen at those states.
 fn gaps_over(
     model: &ArmModel,
     candidate: &ModelBuilder,
     reference: &ModelBuilder,
     states: &[RandomState],
-) -> Result<[Gap; 5], DynamicsError> {
+) -> Result<([Gap; 5], f64), DynamicsError> {
     let n = model.dof();
     let (mut c, mut r) = (candidate.build(model)?, reference.build(model)?);
     let (mut a, mut b) = (Outputs::new(n), Outputs::new(n));
+    let chain = recursive::Chain::new(model);
+    let mut ws = recursive::Workspace::new(&chain);
+    let (mut bound, mut scratch) = (DVector::zeros(n), DVector::zeros(n));
+    let mut gravity_bound = 0.0f64;
     let mut gaps = [Gap::default(); 5];
     for s in states {
         a.evaluate(c.as_mut(), s)?;
@@ -181,8 +186,10 @@ fn gaps_over(
         gaps[2].add(a.g.as_slice(), b.g.as_slice());
         gaps[3].add(a.tau.as_slice(), b.tau.as_slice());
         gaps[4].add(a.qdd.as_slice(), b.qdd.as_slice());
+        recursive::gravity_bound(&chain, &mut ws, &s.q, &mut bound, &mut scratch);
+        gravity_bound = gravity_bound.max(bound.amax());
     }
-    Ok(gaps)
+    Ok((gaps, gravity_bound))
 }
 
 /// Compares one model with the reference at the same states. The states
@@ -196,6 +203,7 @@ fn compare(
     options: &TermOptions,
 ) -> Result<TermErrors, DynamicsError> {
     let mut gaps = [Gap::default(); 5];
+    let mut gravity_bound = 0.0f64;
     let mut rng = SplitMix64::new(options.seed);
     let threads = par::threads();
     let mut left = options.states;
@@ -211,7 +219,9 @@ fn compare(
             |(), _, states| gaps_over(model, candidate, reference, states),
         );
         for part in parts {
-            for (total, gap) in gaps.iter_mut().zip(part?) {
+            let (part, bound) = part?;
+            gravity_bound = gravity_bound.max(bound);
+            for (total, gap) in gaps.iter_mut().zip(part) {
                 total.diff = total.diff.max(gap.diff);
                 total.scale = total.scale.max(gap.scale);
             }
@@ -222,10 +232,14 @@ fn compare(
     // scale, floored as the audit floors a zero entry.
     let torques = gaps[1].scale.max(gaps[2].scale).max(gaps[3].scale);
     let neighbours = NEIGHBOUR_FLOOR * torques;
+    // G of an arm whose axes are parallel to gravity (a planar arm lying
+    // flat, example-robot-data's TwoDofs) is zero, but its rounding is
+    // that of its links' weights: judged against a fraction of them.
+    let weights = GRAVITY_BOUND_FLOOR * gravity_bound;
     Ok(TermErrors {
         mass: gaps[0].relative(0.0),
         bias: gaps[1].relative(neighbours),
-        gravity: gaps[2].relative(neighbours),
+        gravity: gaps[2].relative(neighbours.max(weights)),
         inverse_dynamics: gaps[3].relative(neighbours),
         forward_dynamics: gaps[4].relative(0.0),
     })
@@ -234,6 +248,21 @@ fn compare(
 /// The fraction of the largest torque scale (of b, G and τ) below which a
 /// torque term's own scale is floored, as the audit floors a zero entry.
 pub const NEIGHBOUR_FLOOR: f64 = 1e-6;
+
+/// The fraction of the largest gravity torque over every direction of
+/// gravity ([`recursive::gravity_bound`], the links' weights times their
+/// levers) below which G's own scale is floored. G is that small only on an
+/// arm whose axes are within about a milliradian of parallel to gravity;
+/// there rounding is about 1e-16 of the weights' torques (TwoDofs:
+/// Rapier's G is 3.6e-16 N·m off where the others' is exactly 0, against a
+/// bound of 1.4 N·m: 2.5e-13 of the floor), while a wrong mass, lever or
+/// axis tilt of more than 1e-12 of them (the default tolerance, 1e-9, of
+/// the floor) still shows. Against the neighbours' floor alone (1e-6 of
+/// b's and τ's scale, 0.14 N·m there) the same rounding read 2.5e-9, a
+/// disagreement. On an arm
+/// that gravity turns, G's scale is far above the floor, which then plays
+/// no part.
+pub const GRAVITY_BOUND_FLOOR: f64 = 1e-3;
 
 /// The largest tolerance the Rapier floor may set: past it, an error is
 /// never called agreement, however badly a link is conditioned.

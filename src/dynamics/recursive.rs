@@ -256,11 +256,48 @@ fn backward_forces(chain: &Chain, ws: &mut Workspace, tau: &mut DVector<f64>) {
 /// 60 flops a joint besides its transform, against about 135 for RNEA's general
 /// forward and backward steps.
 pub fn gravity(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, g: &mut DVector<f64>) {
+    gravity_of(chain, ws, q, chain.gravity, g);
+}
+
+/// The largest |G_i(q)| over every direction of a gravity of the chain's
+/// magnitude, joint by joint, into `bound` (`scratch`: one more vector of
+/// n). G is linear in the gravity vector, G_i = g·w_i(q), so over the
+/// directions of one magnitude its largest is |g| |w_i(q)| =
+/// √(Σ_k G_i(|g| e_k)²): three passes of [`gravity`]. On an arm whose axes
+/// are all parallel to gravity (G ≡ 0) it is the torque its links' weights
+/// would make with gravity turned sideways, the size of what G's rounding
+/// comes from.
+pub fn gravity_bound(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    bound: &mut DVector<f64>,
+    scratch: &mut DVector<f64>,
+) {
+    let magnitude = chain.gravity.norm();
+    bound.fill(0.0);
+    for axis in 0..3 {
+        let mut g = Vector3::zeros();
+        g[axis] = magnitude;
+        gravity_of(chain, ws, q, g, scratch);
+        bound.zip_apply(scratch, |b, s| *b += s * s);
+    }
+    bound.apply(|b| *b = b.sqrt());
+}
+
+/// [`gravity`] under the gravity vector `gravity` (base frame) instead of the chain's.
+fn gravity_of(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &DVector<f64>,
+    gravity: Vector3<f64>,
+    g: &mut DVector<f64>,
+) {
     let n = chain.dof();
     debug_assert!(q.len() == n && g.len() == n);
     // ws.a[i].lin = aᵢ; ws.f[i].ang = hᵢ × aᵢ, then the moment about body
     // i's origin of the forces on bodies i..n.
-    let mut a = -chain.gravity;
+    let mut a = -gravity;
     for i in 0..n {
         let x = chain.joints[i].transform(q[i]);
         a = x.rot * a;

@@ -126,6 +126,7 @@ fn plant(cause: Cause, p: usize) -> TestArm {
         Cause::DampingDefault => part.damping = diff::causes::RAPIER_DEFAULT_DAMPING,
         Cause::DampingChanged => part.damping = 0.0,
         Cause::Armature | Cause::Unknown => unreachable!("planted through the reading"),
+        Cause::MasslessInertiaDropped => unreachable!("planted on a massless link: its own test"),
     }
     b
 }
@@ -221,6 +222,52 @@ fn another_mass_com_or_inertia_is_listed_with_cause_unknown() {
             .iter()
             .filter(|d| d.body == "link4" && d.quantity == "com")
             .all(|d| d.cause == Cause::Unknown)
+    );
+}
+
+#[test]
+fn a_massless_links_inertia_dropped_by_b_is_named() {
+    // bolt's FL_FOOT (example-robot-data): mass 0 and a nonzero inertia on a
+    // fixed link. armcheck adds its rotational inertia to the body it is
+    // merged into, as the URDF writes it; MuJoCo's importer drops it. Here
+    // the payload of link2 is made massless, and B is A without its inertia.
+    let payload = r#"<mass value="0.8"/><inertia ixx="0.003" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/>"#;
+    let a_text = TestArm::new().urdf();
+    assert!(a_text.contains(payload));
+    let a_text = a_text.replace(
+        payload,
+        r#"<mass value="0"/><inertia ixx="0.003" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/>"#,
+    );
+    let b_text = a_text.replace(
+        r#"<mass value="0"/><inertia ixx="0.003" iyy="0.002" izz="0.001" ixy="0" ixz="0" iyz="0"/>"#,
+        r#"<mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>"#,
+    );
+    let a = load(&a_text, "A");
+    let states = States::sample(&a, 8, 3);
+    let b = read_urdf(&load(&b_text, "B"), &states.states).unwrap();
+    let report = diff_pair(&a_text, &b, &a, &states);
+    let d = report.first_divergence.as_ref().unwrap();
+    assert_eq!(
+        (d.body.as_str(), d.quantity, d.cause),
+        ("link2", "inertia", Cause::MasslessInertiaDropped),
+        "tried {:?}",
+        d.tried
+    );
+    assert_eq!(report.divergences.len(), 1, "{:?}", report.divergences);
+    // A massive link's inertia is another matter: B without the payload's
+    // inertia at its 0.8 kg is not this cause (nor any other).
+    let massive = TestArm::new().urdf();
+    let b_text = massive.replace(
+        payload,
+        r#"<mass value="0.8"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>"#,
+    );
+    let a = load(&massive, "A");
+    let b = read_urdf(&load(&b_text, "B"), &states.states).unwrap();
+    let report = diff_pair(&massive, &b, &a, &states);
+    let d = report.first_divergence.as_ref().unwrap();
+    assert_eq!(
+        (d.body.as_str(), d.quantity, d.cause),
+        ("link2", "inertia", Cause::Unknown)
     );
 }
 

@@ -20,6 +20,10 @@ pub enum Cause {
     AxisSign,
     /// The joint's zero moved by a constant angle (or length).
     JointZeroOffset,
+    /// A link of mass 0 with a nonzero inertia, merged into this body: A adds
+    /// its rotational inertia, as the URDF writes it; B drops it (MuJoCo's
+    /// importer does, on bolt's feet).
+    MasslessInertiaDropped,
     /// A fixed joint merged (or an empty fixed link squeezed out) without its
     /// rotation, or without its whole origin.
     FixedJointMerge,
@@ -52,7 +56,11 @@ impl Cause {
             "armature" => &[Armature],
             "pose" => &[RpyConvention, JointZeroOffset, FixedJointMerge],
             "com" => &[FixedJointMerge],
-            "inertia" => &[InertialRotationDropped, FixedJointMerge],
+            "inertia" => &[
+                InertialRotationDropped,
+                MasslessInertiaDropped,
+                FixedJointMerge,
+            ],
             "pose-at-q" => &[AxisSign, JointZeroOffset, RpyConvention],
             _ => &[],
         }
@@ -151,6 +159,21 @@ fn edits(
                     let rpy = &mut r.links[l].inertial.origin.rpy;
                     changed |= rpy.iter().any(|v| *v != 0.0);
                     *rpy = urdf_rs::Vec3([0.0; 3]);
+                }
+            }
+            changed
+        }),
+        Cause::MasslessInertiaDropped => one(&|r| {
+            let mut changed = false;
+            for name in std::iter::once(&body.name).chain(&body.merged) {
+                if let Some(l) = link_index(r, name) {
+                    let inertial = &mut r.links[l].inertial;
+                    let i = &mut inertial.inertia;
+                    let inertia = [i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz];
+                    if inertial.mass.value == 0.0 && inertia.iter().any(|v| *v != 0.0) {
+                        *i = urdf_rs::Inertia::default();
+                        changed = true;
+                    }
                 }
             }
             changed

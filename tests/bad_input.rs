@@ -95,6 +95,47 @@ fn a_missing_mass_or_inertia_is_named() {
 }
 
 #[test]
+fn a_texture_without_filename_is_no_image_as_urdfdom_reads_it() {
+    // icub, icub_reduced and romeo_laas_small of example-robot-data write
+    // `<material name="…"><texture /></material>`, in a link's visual and at
+    // the top; urdf-rs needs the filename, urdfdom (and so Pinocchio) take
+    // it as no image. Both places load, with one warning naming the count.
+    let visual = r#"<link name="a"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+      <visual><geometry><box size="0.1 0.1 0.1"/></geometry><material name="skin"><texture /></material></visual></link>"#;
+    let mut parts = good_parts();
+    let a = parts
+        .iter()
+        .position(|p| p.starts_with(r#"<link name="a">"#))
+        .unwrap();
+    parts[a] = visual.to_string();
+    parts.push(r#"<material name="top"><texture/></material>"#.to_string());
+    let text = robot(&parts);
+    let bare = load(&text).unwrap();
+    let plain = load(&robot(&good_parts())).unwrap();
+    assert_eq!(bare.dof(), 2);
+    assert_eq!(bare.bodies()[1].inertial, plain.bodies()[1].inertial);
+    let said: Vec<&String> = bare
+        .warnings()
+        .iter()
+        .filter(|w| w.contains("<texture>"))
+        .collect();
+    assert_eq!(
+        said,
+        ["2 <texture> element(s) without a filename: read as no image, as urdfdom reads them"]
+    );
+    // A texture with its filename is read as before, and says nothing.
+    let named = text.replace("<texture />", r#"<texture filename="skin.png"/>"#);
+    let named = named.replace("<texture/>", r#"<texture filename="top.png"/>"#);
+    assert!(
+        load(&named)
+            .unwrap()
+            .warnings()
+            .iter()
+            .all(|w| !w.contains("<texture>"))
+    );
+}
+
+#[test]
 fn a_duplicate_element_is_named_with_both_places() {
     let text = edited(
         r#"<origin xyz="0 0 0.1" rpy="0 0 0"/>"#,

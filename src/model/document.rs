@@ -84,8 +84,14 @@ impl<'t> UrdfDocument<'t> {
     /// urdf-rs reads has the shape it expects (else the first offence, with
     /// its line and column), read by urdf-rs.
     pub fn robot(&self) -> Result<UrdfRobot, ModelError> {
-        let facts = scan_xml(&self.xml, self.text, &self.source)?;
-        let robot = urdf_rs::read_from_string(self.text).map_err(|e| ModelError::Urdf {
+        let mut facts = scan_xml(&self.xml, self.text, &self.source)?;
+        let (text, bare) = urdf_check::texture_filenames(&self.xml, self.text);
+        if bare > 0 {
+            facts.ignored.push(format!(
+                "{bare} <texture> element(s) without a filename: read as no image, as urdfdom reads them"
+            ));
+        }
+        let robot = urdf_rs::read_from_string(&text).map_err(|e| ModelError::Urdf {
             file: self.source.clone(),
             message: e.to_string(),
         })?;

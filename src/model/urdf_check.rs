@@ -360,9 +360,10 @@ impl Checker<'_, '_> {
             self.required(color, "rgba", owner)?;
             self.numbers::<4>(color, "rgba", owner)?;
         }
-        if let Some(texture) = self.at_most_one(material, "texture", owner)? {
-            self.required(texture, "filename", owner)?;
-        }
+        // A `<texture/>` without a filename is no image: urdfdom and
+        // Pinocchio read the material without one (the reader fills the
+        // attribute in for urdf-rs, [`texture_filenames`]).
+        self.at_most_one(material, "texture", owner)?;
         Ok(())
     }
 
@@ -439,4 +440,33 @@ impl Checker<'_, '_> {
         }
         Ok(())
     }
+}
+
+/// `text` with `filename=""` written into each `<texture>` that has no
+/// `filename` (urdf-rs requires the attribute; URDF's readers, urdfdom and
+/// so Pinocchio, take such a texture as no image), and how many there were.
+/// The text is borrowed when there are none.
+pub(super) fn texture_filenames<'t>(
+    doc: &Document,
+    text: &'t str,
+) -> (std::borrow::Cow<'t, str>, usize) {
+    const OPEN: &str = "<texture";
+    let at: Vec<usize> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("texture") && n.attribute("filename").is_none())
+        .map(|n| n.range().start + OPEN.len())
+        .filter(|&end| text.get(end - OPEN.len()..end) == Some(OPEN))
+        .collect();
+    if at.is_empty() {
+        return (std::borrow::Cow::Borrowed(text), 0);
+    }
+    let mut filled = String::with_capacity(text.len() + at.len() * 12);
+    let mut from = 0;
+    for &end in &at {
+        filled.push_str(&text[from..end]);
+        filled.push_str(" filename=\"\"");
+        from = end;
+    }
+    filled.push_str(&text[from..]);
+    (std::borrow::Cow::Owned(filled), at.len())
 }

@@ -339,3 +339,46 @@ fn a_child_over_its_memory_cap_is_that_rows_failure() {
         assert!(why.contains("memory cap of 16 MiB"), "{why}");
     }
 }
+
+#[test]
+fn a_panic_in_one_description_is_that_rows_failure_and_the_survey_goes_on() {
+    // No input panics today (each that did is a regression test of issue
+    // 11); the survey's test hook plants one in the child of one
+    // description, after its lint.
+    let dir = corpus("panic");
+    std::fs::remove_file(dir.join("corpus/huge/chain.urdf")).unwrap();
+    let budget = BUDGET.to_string();
+    let out = dir.join("rows.jsonl");
+    let run = Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args([
+            "survey",
+            dir.join("corpus").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--budget",
+            &budget,
+        ])
+        .env(armcheck::survey::PANIC_HOOK, "arms/grams.urdf")
+        .output()
+        .unwrap();
+    ok(&run);
+    let rows = rows(&out);
+    assert_eq!(rows.len(), 3);
+    let panicked = by_file(&rows, "arms/grams.urdf");
+    assert_eq!(panicked["status"], "failed", "{panicked}");
+    let why = panicked["message"].as_str().unwrap();
+    assert!(
+        why.starts_with("panic: planted by ARMCHECK_SURVEY_PANIC for 'arms/grams.urdf'"),
+        "{why}"
+    );
+    // What ran before the panic is kept; nothing after it ran.
+    assert_eq!(panicked["checks"]["lint"]["verdict"], "errors");
+    assert!(panicked["checks"].get("crosscheck").is_none());
+    assert!(panicked.get("info").is_none());
+    // The others are surveyed as without the hook.
+    assert_eq!(by_file(&rows, "arms/planar_2link.urdf")["status"], "ok");
+    assert_eq!(
+        by_file(&rows, "refused/no_inertial.urdf")["status"],
+        "refused"
+    );
+}

@@ -131,6 +131,14 @@ pub enum SurveyError {
 /// machine, and a true hang costs five minutes of one worker.
 pub const DEFAULT_BUDGET: f64 = 300.0;
 
+/// A test hook: when this environment variable names a description (its
+/// `file`, relative to the searched path), that description's survey panics
+/// right after its lint, so that a test can see a panic caught at the
+/// boundary ([`survey_one`]) become the row's failure while the survey goes
+/// on. It is read in every build (the tests drive the release binary, whose
+/// children inherit the environment); unset, it does nothing.
+pub const PANIC_HOOK: &str = "ARMCHECK_SURVEY_PANIC";
+
 /// The default memory cap of one description's process, MiB (address space).
 pub const DEFAULT_MEMORY_MIB: u64 = 4096;
 
@@ -380,6 +388,9 @@ fn checks(d: &Description, options: &SurveyOptions, row: &mut Row) -> Result<(),
         }
         Err(e) => Check::not_run("failed", e.to_string()),
     });
+    if std::env::var_os(PANIC_HOOK).is_some_and(|f| f == d.file.as_str()) {
+        panic!("planted by {PANIC_HOOK} for '{}'", d.file);
+    }
     let urdf = doc.robot().map_err(|e| e.to_string())?;
     let (model, load, tips) = load(&urdf).map_err(|e| e.to_string())?;
     let mut info = to_value(&crate::model::ArmSummary::new(&model));

@@ -127,7 +127,8 @@ pub enum SurveyError {
 /// description of example-robot-data (`tiago_no_hand.urdf`, whose
 /// crosscheck steps its closed loop at 10 µs and below for a pole of
 /// 2.5e5 /s) took 102 s of wall time, 15 s of CPU, alone on the shared
-/// 2-core machine at load 15; three times that leaves room for a busier
+/// 2-core machine at load 15 (9.9 s of CPU since its studies share the
+/// analytic reference); three times that leaves room for a busier
 /// machine, and a true hang costs five minutes of one worker.
 pub const DEFAULT_BUDGET: f64 = 300.0;
 

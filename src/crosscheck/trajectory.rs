@@ -101,12 +101,13 @@ type PlantRun = (
 );
 
 /// [`compare_plant_of`] for several plants at once: one study per plant, in
-/// the order of `plants` (at least one). The analytic plant's run at each dt, which every
-/// study compares with, is made once and shared (it does not depend on the
-/// plant under test; on TIAGo without its hand, whose damping pole of
-/// 2.5e5 /s asks for 600,000 RK4 steps a study, it was three quarters of
-/// the analytic work); the results are those of one study at a time, bit
-/// for bit.
+/// the order of `plants` (at least one). The analytic plant's run at each
+/// dt, which every study compares with (and MuJoCo's friction run at the
+/// smallest), is made once and shared: it does not depend on the plant
+/// under test. On TIAGo without its hand, whose damping pole of 2.5e5 /s
+/// asks for 600,000 RK4 steps a study, Rapier's study, MuJoCo's and the
+/// friction run took 1.5 million for these 600,000. The results are those
+/// of one study at a time, bit for bit.
 pub fn compare_plants_of(
     model: &ArmModel,
     plant_model: &ArmModel,

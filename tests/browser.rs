@@ -81,13 +81,24 @@ fn ramp(rate: &[f64]) -> Trajectory {
 }
 
 /// The pages whose screenshots docs/guide/view.md shows.
-const GUIDE_PAGES: [&str; 6] = [
+const GUIDE_PAGES: [&str; 9] = [
     "view",
     "lint",
     "diff",
     "simulate",
+    "crosscheck",
     "reproduce",
+    "log-check",
+    "identify",
     "ur5-meshes",
+];
+
+/// The Panda log of `docs/guide/log-check.md`, with its arm's tip.
+const PANDA: [&str; 4] = [
+    "urdf/panda.urdf",
+    "tests/fixtures/panda_gaz2019/exciting_traj_1.csv",
+    "--tip",
+    "panda_hand",
 ];
 
 /// Opens `page`, checks it loaded cleanly, and saves its screenshot as
@@ -164,6 +175,18 @@ fn every_page_kind_loads_offline_without_errors() {
         "--html",
         &file("simulate.html"),
     ]);
+    armcheck(&[
+        "crosscheck",
+        "urdf/spherical_arm.urdf",
+        "--states",
+        "20",
+        "--html",
+        &file("crosscheck.html"),
+    ]);
+    let log_check = ["log-check", PANDA[0], PANDA[1], PANDA[2], PANDA[3]];
+    armcheck(&[&log_check[..], &["--html", &file("log-check.html")]].concat());
+    let identify = ["identify", PANDA[0], PANDA[1], PANDA[2], PANDA[3]];
+    armcheck(&[&identify[..], &["--html", &file("identify.html")]].concat());
     // The report page of the committed report, beside a move of the paper's arm.
     let path = repo("urdf/spherical_arm.urdf");
     let model = ArmModel::from_urdf_file(&path, &LoadOptions::default()).unwrap();
@@ -172,7 +195,16 @@ fn every_page_kind_loads_offline_without_errors() {
     let urdf = UrdfText::read(&path).unwrap();
     let page = report_page(&urdf, &model, &[("ramp".to_string(), &run)], &report).unwrap();
     std::fs::write(dir.path().join("reproduce.html"), page.html().unwrap()).unwrap();
-    for name in ["view", "lint", "diff", "simulate", "reproduce"] {
+    for name in [
+        "view",
+        "lint",
+        "diff",
+        "simulate",
+        "crosscheck",
+        "reproduce",
+        "log-check",
+        "identify",
+    ] {
         let tab = open_clean(&mut b, &dir.path().join(format!("{name}.html")), name);
         // A click on the first finding (lint) or a slider move (simulate) raises nothing either.
         tab.eval(
@@ -260,6 +292,44 @@ fn tip_centroid(shot: &Screenshot, canvas_width: u32) -> (f64, f64) {
     (sx / n, sy / n)
 }
 
+/// On the motion page `file` of `model`, the slider at each of `at`'s
+/// times puts the tool-tip marker's pixels where FK of its q projects.
+fn tip_follows_the_slider(
+    b: &mut Browser,
+    file: &Path,
+    model: &ArmModel,
+    at: &[(f64, DVector<f64>)],
+) {
+    let tab = open_clean(b, file, "motion-pixel");
+    show(
+        b,
+        &tab,
+        "{geometry: false, com: false, inertia: false, grid: false, axes: false, ghost: false}",
+    );
+    let mut seen_at = Vec::new();
+    for (t, q) in at {
+        tab.eval(b, &format!("armcheck.setTime({t}); armcheck.drawn()"));
+        let camera = tab.eval(b, "armcheck.camera()");
+        let tip = tool_pose(model, q).translation.vector;
+        let expected = project(&camera, [tip.x, tip.y, tip.z]);
+        let width = camera["width"].as_f64().unwrap() as u32;
+        let seen = tip_centroid(&tab.screenshot(b), width);
+        // The marker is a sphere of radius 1.2 % of the eye distance (about
+        // 8 px here); its image's centroid is its centre's projection to
+        // well within a pixel at this field of view, plus rasterisation: 1.5 px.
+        let miss = ((seen.0 - expected.0).powi(2) + (seen.1 - expected.1).powi(2)).sqrt();
+        assert!(
+            miss < 1.5,
+            "t = {t} s: tip at {seen:?}, FK says {expected:?}"
+        );
+        seen_at.push(seen);
+    }
+    // And the slider did move it (the check above could not pass twice by luck).
+    let (first, last) = (seen_at[0], seen_at[seen_at.len() - 1]);
+    let moved = ((first.0 - last.0).powi(2) + (first.1 - last.1).powi(2)).sqrt();
+    assert!(moved > 20.0, "the tip moved {moved} px");
+}
+
 #[test]
 fn the_time_slider_moves_the_tool_tip_where_forward_kinematics_says() {
     let Some((_one, mut b)) =
@@ -275,37 +345,73 @@ fn the_time_slider_moves_the_tool_tip_where_forward_kinematics_says() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("motion.html");
     std::fs::write(&file, page.html().unwrap()).unwrap();
-    let tab = open_clean(&mut b, &file, "motion-pixel");
-    show(
-        &mut b,
-        &tab,
-        "{geometry: false, com: false, grid: false, axes: false}",
-    );
-    let mut at = Vec::new();
-    for k in [20usize, 90] {
-        tab.eval(
-            &mut b,
-            &format!("armcheck.setTime({}); armcheck.drawn()", run.t[k]),
-        );
-        let camera = tab.eval(&mut b, "armcheck.camera()");
-        let tip = tool_pose(&model, &run.q[k]).translation.vector;
-        let expected = project(&camera, [tip.x, tip.y, tip.z]);
-        let width = camera["width"].as_f64().unwrap() as u32;
-        let seen = tip_centroid(&tab.screenshot(&mut b), width);
-        // The marker is a sphere of radius 1.2 % of the eye distance (about
-        // 8 px here); its image's centroid is its centre's projection to
-        // well within a pixel at this field of view, plus rasterisation: 1.5 px.
-        let miss = ((seen.0 - expected.0).powi(2) + (seen.1 - expected.1).powi(2)).sqrt();
-        assert!(
-            miss < 1.5,
-            "t = {} s: tip at {seen:?}, FK says {expected:?}",
-            run.t[k]
-        );
-        at.push(seen);
-    }
-    // And the slider did move it (the check above could not pass twice by luck).
-    let moved = ((at[0].0 - at[1].0).powi(2) + (at[0].1 - at[1].1).powi(2)).sqrt();
-    assert!(moved > 20.0, "the tip moved {moved} px");
+    let at: Vec<_> = [20usize, 90].map(|k| (run.t[k], run.q[k].clone())).into();
+    tip_follows_the_slider(&mut b, &file, &model, &at);
+}
+
+#[test]
+fn the_crosscheck_pages_slider_moves_the_tool_tip_where_forward_kinematics_says() {
+    let Some((_one, mut b)) =
+        start("the_crosscheck_pages_slider_moves_the_tool_tip_where_forward_kinematics_says")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("crosscheck.html");
+    let urdf = "urdf/spherical_arm.urdf";
+    let html = file.display().to_string();
+    armcheck(&["crosscheck", urdf, "--states", "20", "--html", &html]);
+    // The page's solid arm is the analytic plant's finest-dt run, which the
+    // study here repeats (it is deterministic).
+    let model = ArmModel::from_urdf_file(repo(urdf), &LoadOptions::default()).unwrap();
+    let study = armcheck::crosscheck::compare_trajectories(&model).unwrap();
+    let run = &study.finest.0;
+    assert!(run.len() > 100 && run.len() <= armcheck::crosscheck::KEPT_SAMPLES);
+    // The start (0.2 rad below the goal on each joint) and a third of the way
+    // in, where (1 + ωt) e^{−ωt} says 85 % of the move is done.
+    let at: Vec<_> = [0, run.len() / 3]
+        .map(|k| (run.t[k], run.q[k].clone()))
+        .into();
+    tip_follows_the_slider(&mut b, &file, &model, &at);
+}
+
+#[test]
+fn the_log_pages_slider_poses_the_arm_at_the_measured_q() {
+    let Some((_one, mut b)) = start("the_log_pages_slider_poses_the_arm_at_the_measured_q") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("log-check.html");
+    let html = file.display().to_string();
+    armcheck(&[
+        "log-check",
+        PANDA[0],
+        PANDA[1],
+        PANDA[2],
+        PANDA[3],
+        "--html",
+        &html,
+    ]);
+    let options = LoadOptions {
+        tip: Some(PANDA[3].into()),
+        ..LoadOptions::default()
+    };
+    let model = ArmModel::from_urdf_file(repo(PANDA[0]), &options).unwrap();
+    let log = armcheck::log::read_log(
+        &repo(PANDA[1]),
+        &model,
+        &armcheck::log::LogOptions::default(),
+    )
+    .unwrap();
+    // The page keeps every stride-th sample (at most MOTION_FRAMES): pick kept ones.
+    let stride = log.t.len().div_ceil(armcheck::view::MOTION_FRAMES);
+    let at: Vec<_> = [100 * stride, 700 * stride]
+        .map(|k| {
+            let q = DVector::from_iterator(model.dof(), log.q.row(k).iter().copied());
+            (log.t[k], q)
+        })
+        .into();
+    tip_follows_the_slider(&mut b, &file, &model, &at);
 }
 
 /// Pixels of a centre-of-mass sphere (blue (0.1, 0.3, 0.85), shaded).

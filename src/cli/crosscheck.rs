@@ -32,6 +32,9 @@ pub(crate) struct CrosscheckArgs {
     /// Write the figure of the closed-loop gap to the analytic plant here (SVG).
     #[arg(long = "figures", value_name = "DIR")]
     figures: Option<PathBuf>,
+    /// Also write one self-contained HTML page: the study's move at its finest dt played with a time slider, the analytic plant solid, the others as ghosts, the plots.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) out: Output,
 }
@@ -52,8 +55,19 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
     }
     let model = args.arm.load()?;
     let report = crosscheck::crosscheck(&model, &registry, &options)?;
+    // The page is built (every number checked finite) before any file is written.
+    let page = match &args.html {
+        Some(_) => {
+            let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
+            Some(armcheck::view::crosscheck_page(&urdf, &model, &report)?)
+        }
+        None => None,
+    };
     if let Some(dir) = &args.figures {
         armcheck::output::gap_figure::write_gap_figure(dir, &report)?;
+    }
+    if let (Some(page), Some(html)) = (&page, &args.html) {
+        super::view::write_page(page, html)?;
     }
     emit(&args.out, &report, |r| {
         let (terms, trajectory) = (&r.terms, &r.trajectory);

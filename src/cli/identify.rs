@@ -37,6 +37,9 @@ pub(crate) struct IdentifyArgs {
     /// Write the URDF with the consistent fit's inertials and <dynamics damping friction> here.
     #[arg(long, value_name = "OUT.urdf")]
     write_urdf: Option<PathBuf>,
+    /// Also write one self-contained HTML page: the arm along the log (time slider), the fit's bodies beside the URDF's, per joint the measured and the three fits' torques on the validation part, the residuals.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) out: Output,
 }
@@ -62,9 +65,34 @@ pub(crate) fn run(args: &IdentifyArgs) -> Result<ExitCode, Failure> {
         &options,
         args.write_urdf.is_some(),
     )?;
+    // The page is built (every number checked finite) before any file is written.
+    let page = match &args.html {
+        Some(_) => {
+            let urdf = armcheck::view::UrdfText {
+                text: text.clone(),
+                source: file.clone(),
+                base: args
+                    .arm
+                    .path()
+                    .parent()
+                    .map(std::path::Path::to_path_buf)
+                    .unwrap_or_default(),
+            };
+            Some(armcheck::view::identify_page(
+                &urdf,
+                &arm,
+                &report,
+                Vec::new(),
+            )?)
+        }
+        None => None,
+    };
     if let (Some(path), Some(text)) = (&args.write_urdf, fitted) {
         armcheck::output::write_atomic(path, text.as_bytes())?;
         report.urdf_written = Some(path.display().to_string());
+    }
+    if let (Some(page), Some(html)) = (&page, &args.html) {
+        super::view::write_page(page, html)?;
     }
     if args.out.json {
         say(&(serde_json::to_string_pretty(&report)? + "\n"))?;

@@ -31,6 +31,9 @@ pub(crate) struct LogCheckArgs {
     /// Write one figure per joint here (SVG): torques against time, residual against velocity.
     #[arg(long = "out", value_name = "DIR")]
     out_dir: Option<PathBuf>,
+    /// Also write one self-contained HTML page: the arm along the log (time slider), per joint the measured and model torques, the verdicts.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) out: Output,
 }
@@ -43,6 +46,20 @@ pub(crate) fn run(args: &LogCheckArgs) -> Result<ExitCode, Failure> {
     let out_dir = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
     let log = args.log.read(&arm)?;
     let report = check_log(&arm, &log, &registry);
+    // The page is built (every number checked finite) before any file is written.
+    let page = match &args.html {
+        Some(_) => {
+            let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
+            Some(armcheck::view::log_check_page(
+                &urdf,
+                &arm,
+                &log,
+                &report,
+                Vec::new(),
+            )?)
+        }
+        None => None,
+    };
     if let Some(dir) = out_dir {
         write_figures(&dir, &log, &report)?;
         let files = dir.finish()?;
@@ -52,6 +69,9 @@ pub(crate) fn run(args: &LogCheckArgs) -> Result<ExitCode, Failure> {
         } else {
             say(&(line + "\n"))?;
         }
+    }
+    if let (Some(page), Some(html)) = (&page, &args.html) {
+        super::view::write_page(page, html)?;
     }
     if args.out.json {
         say(&(serde_json::to_string_pretty(&report)? + "\n"))?;

@@ -11,6 +11,11 @@ use super::{ModelAgreement, TermOptions, compare_terms};
 use crate::model::ArmModel;
 use crate::registry::ModelBuilder;
 use crate::scenario::{ControllerKind, MoveSetup, PlantKind, ScenarioError, run_move};
+use crate::sim::Trajectory;
+
+/// Most samples kept of each finest-dt run ([`TrajectoryAgreement::finest`]):
+/// a page's motion and plots need no more.
+pub const KEPT_SAMPLES: usize = 1_200;
 
 /// Closed-loop agreement of the analytic and Rapier plants.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -46,6 +51,11 @@ pub struct TrajectoryAgreement {
     /// every sample, for the gap figure (not in the JSON).
     #[serde(skip)]
     pub gap: Vec<(f64, f64)>,
+    /// At the smallest dt: the analytic plant's run and the plant's under
+    /// test, each decimated to at most [`KEPT_SAMPLES`] samples, for the
+    /// page (not in the JSON).
+    #[serde(skip)]
+    pub finest: (Trajectory, Trajectory),
 }
 
 /// Largest closed-loop gap (rad or m) between two plants that integrate the
@@ -109,8 +119,9 @@ pub fn compare_plant_of(
     let u_eq = design.linearization.u_eq.clone();
     let steps = study.dt.clone();
     // Each dt's pair of runs is independent: in parallel, in order. The
-    // smallest dt's gap is kept as a series for the figure.
-    let runs: Vec<(f64, Vec<(f64, f64)>)> = steps
+    // smallest dt's gap and runs are kept for the figure and the page.
+    type Kept = (f64, Vec<(f64, f64)>, Option<(Trajectory, Trajectory)>);
+    let runs: Vec<Kept> = steps
         .par_iter()
         .enumerate()
         .map(|(k, &dt)| {
@@ -122,23 +133,32 @@ pub fn compare_plant_of(
             let mut lqr = design.lqr.clone();
             let a = run_move(model, &setup, PlantKind::Analytic, label, &mut lqr, &u_eq)?;
             let r = run_move(plant_model, &setup, plant, label, &mut lqr, &u_eq)?;
-            let gap = if k + 1 == steps.len() {
-                a.trajectory
-                    .t
-                    .iter()
-                    .zip(a.trajectory.q.iter().zip(&r.trajectory.q))
-                    .map(|(t, (qa, qr))| (*t, (qa - qr).amax()))
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            Ok((a.trajectory.max_position_gap(&r.trajectory), gap))
+            let error = a.trajectory.max_position_gap(&r.trajectory);
+            if k + 1 < steps.len() {
+                return Ok((error, Vec::new(), None));
+            }
+            let gap = a
+                .trajectory
+                .t
+                .iter()
+                .zip(a.trajectory.q.iter().zip(&r.trajectory.q))
+                .map(|(t, (qa, qr))| (*t, (qa - qr).amax()))
+                .collect();
+            let kept = (
+                a.trajectory.decimated(KEPT_SAMPLES),
+                r.trajectory.decimated(KEPT_SAMPLES),
+            );
+            Ok((error, gap, Some(kept)))
         })
         .collect::<Vec<Result<_, ScenarioError>>>()
         .into_iter()
         .collect::<Result<_, _>>()?;
     let errors: Vec<f64> = runs.iter().map(|r| r.0).collect();
-    let gap = runs.into_iter().last().map(|r| r.1).unwrap_or_default();
+    let (gap, finest) = runs
+        .into_iter()
+        .last()
+        .map(|r| (r.1, r.2.unwrap_or_default()))
+        .unwrap_or_default();
     let observed_order = log_log_slope(&steps, &errors);
     let last = errors.len() - 1;
     let converges = match plant.expected_order() {
@@ -179,6 +199,7 @@ pub fn compare_plant_of(
         observed_order,
         friction,
         gap,
+        finest,
     })
 }
 

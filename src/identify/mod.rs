@@ -271,6 +271,21 @@ pub struct Validation {
     pub residual_rms: ResidualRms,
     /// RMS of the measured torque per joint there.
     pub torque_rms: Vec<f64>,
+    /// The three parameter sets' torques on the validation samples
+    /// (samples × joints each), for a page (not in the JSON).
+    #[serde(skip)]
+    pub predicted: Predicted,
+}
+
+/// Torques predicted on the validation samples (samples × joints).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Predicted {
+    /// By the URDF.
+    pub nominal: DMatrix<f64>,
+    /// By the least-squares fit.
+    pub least_squares: DMatrix<f64>,
+    /// By the physically consistent fit.
+    pub consistent: DMatrix<f64>,
 }
 
 /// How the barrier-method solve of the consistent fit ended.
@@ -974,6 +989,11 @@ fn validate(
         DEFAULT_FRICTION_WIDTH
     };
     let mut sums = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut predicted = Predicted {
+        nominal: DMatrix::zeros(samples, n),
+        least_squares: DMatrix::zeros(samples, n),
+        consistent: DMatrix::zeros(samples, n),
+    };
     for s in split..data[0].nrows() {
         rows.fill(layout, width, s, data, &mut sample_rows);
         for j in 0..n {
@@ -992,6 +1012,9 @@ fn validate(
             let f = friction_columns(qd, width);
             let fc = &friction_c[FRICTION_PER_JOINT * j..FRICTION_PER_JOINT * (j + 1)];
             let consistent = rigid(pi_c) + f[0] * fc[0] + f[1] * fc[1] + f[2] * fc[2];
+            predicted.nominal[(s - split, j)] = nominal;
+            predicted.least_squares[(s - split, j)] = fitted;
+            predicted.consistent[(s - split, j)] = consistent;
             for (sum, pred) in sums.iter_mut().zip([nominal, fitted, consistent, 0.0]) {
                 sum[j] += (measured - pred).powi(2);
             }
@@ -1012,5 +1035,6 @@ fn validate(
             consistent: rms(&sums[2]),
         },
         torque_rms: rms(&sums[3]),
+        predicted,
     }
 }

@@ -8,7 +8,7 @@ use thiserror::Error;
 
 use super::urdf::{WriteError, write_urdf};
 use super::{Identification, IdentifyError, Options, identify};
-use crate::log::{LogError, LogOptions, LogReport, read_log};
+use crate::log::{JointLog, LogError, LogOptions, LogReport, read_log};
 use crate::model::{ArmModel, UrdfDocument};
 
 /// The document `armcheck identify --json` prints.
@@ -23,6 +23,9 @@ pub struct IdentifyReport {
     pub urdf_written: Option<String>,
     /// What writing that URDF had to say (links kept apart, …).
     pub urdf_notes: Vec<String>,
+    /// The log as read (resampled, filtered), for a page (not in the JSON).
+    #[serde(skip)]
+    pub joint_log: JointLog,
 }
 
 /// Why [`identify_log`] failed.
@@ -63,9 +66,10 @@ pub fn identify_log(
     };
     let report = IdentifyReport {
         found,
-        log: log.report,
+        log: log.report.clone(),
         urdf_written: None,
         urdf_notes,
+        joint_log: log,
     };
     Ok((report, text))
 }

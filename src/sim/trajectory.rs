@@ -41,6 +41,20 @@ impl Trajectory {
             .fold(0.0, f64::max)
     }
 
+    /// Every `stride`-th sample, the stride chosen so that at most `most`
+    /// remain (and at least one per stride: all of a short run).
+    #[must_use]
+    pub fn decimated(&self, most: usize) -> Trajectory {
+        let stride = self.len().div_ceil(most.max(1)).max(1);
+        let pick = |v: &Vec<DVector<f64>>| v.iter().step_by(stride).cloned().collect();
+        Trajectory {
+            t: self.t.iter().step_by(stride).copied().collect(),
+            q: pick(&self.q),
+            qd: pick(&self.qd),
+            tau: pick(&self.tau),
+        }
+    }
+
     /// True when nothing was recorded.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()

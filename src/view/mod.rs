@@ -28,7 +28,10 @@ mod pages;
 mod scene;
 
 pub use page::{Camera, DiffBody, Page, PageFinding, PageKind, Plot, Series};
-pub use pages::{MOTION_FRAMES, diff_page, lint_page, motion_page, report_page, view_page};
+pub use pages::{
+    MOTION_FRAMES, crosscheck_page, diff_page, identify_page, lint_page, log_check_page,
+    motion_page, report_page, view_page,
+};
 pub use scene::{
     ArmScene, InertiaBox, Motion, Pose, SceneBuilder, Solid, UrdfText, ViewJoint, ViewLink, motion,
     poses_at, reading_scene,

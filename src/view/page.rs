@@ -30,6 +30,10 @@ pub enum PageKind {
     Motion,
     /// `reproduce --html`: the report, and the move in 3-D.
     Report,
+    /// `log-check --html`: the arm along a measured log, measured and model torques.
+    Log,
+    /// `identify --html`: the log, the fits' torques and the fit's bodies beside the URDF's.
+    Identify,
 }
 
 /// The initial view: looking at `target` from `distance` along the
@@ -56,7 +60,8 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// The camera that shows the first arm whole at rest.
+    /// The camera that shows the first arm whole at rest, and the body
+    /// origins of its motion throughout.
     fn framing(arm: Option<&ArmScene>) -> Camera {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
@@ -80,6 +85,13 @@ impl Camera {
                     s.size.iter().fold(0.0, |a: f64, b| a.max(*b))
                 };
                 add([s.pose[0], s.pose[1], s.pose[2]], r);
+            }
+        }
+        // A motion's whole reach, not only its first pose.
+        if let Some(m) = arm.and_then(|a| a.motion.as_ref()) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(m.reach.0[k]);
+                hi[k] = hi[k].max(m.reach.1[k]);
             }
         }
         let (target, radius) = if lo[0].is_finite() {

@@ -123,6 +123,10 @@ pub struct Motion {
     pub t: Vec<f64>,
     /// base64 float32: per sample, per body, a [`Pose`].
     pub poses: String,
+    /// The box (lowest, highest corner; world, m) of the body origins and
+    /// the tool point over the samples, which the initial camera frames (not in the page).
+    #[serde(skip)]
+    pub reach: ([f64; 3], [f64; 3]),
 }
 
 /// One arm in the page (a diff or a motion page has two).
@@ -484,6 +488,7 @@ pub fn motion(
     let stride = q.len().div_ceil(frames.max(1)).max(1);
     let mut times = Vec::new();
     let mut bytes = Vec::new();
+    let mut reach = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for (k, (ti, qi)) in t.iter().zip(q).enumerate().step_by(stride) {
         if !ti.is_finite() {
             return Err(ViewError::NotFinite {
@@ -498,7 +503,16 @@ pub fn motion(
             });
         }
         times.push(*ti);
+        let tool = crate::kinematics::tool_pose(model, qi).translation.vector;
+        let mut add = |p: [f64; 3]| {
+            for k in 0..3 {
+                reach.0[k] = reach.0[k].min(p[k]);
+                reach.1[k] = reach.1[k].max(p[k]);
+            }
+        };
+        add([tool.x, tool.y, tool.z]);
         for p in poses_at(model, qi, &format!("q at t = {ti} s"))? {
+            add([p[0], p[1], p[2]]);
             for c in p {
                 bytes.extend_from_slice(&(c as f32).to_le_bytes());
             }
@@ -507,6 +521,7 @@ pub fn motion(
     Ok(Motion {
         t: times,
         poses: base64(&bytes),
+        reach,
     })
 }
 

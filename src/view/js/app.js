@@ -20,7 +20,7 @@
   };
   const kind = data.kind;
   const state = {
-    geometry: true, com: true, inertia: kind === "diff", frames: false, axes: true, grid: true, ghost: true,
+    geometry: true, com: true, inertia: kind === "diff" || kind === "identify", frames: false, axes: true, grid: true, ghost: true,
     time: 0, playing: false, selected: -1,
   };
   const cam = Object.assign({}, data.camera);
@@ -126,7 +126,7 @@
           lines.push(...V3.sub(o, e), 0.1, 0.1, 0.1, ...V3.add(o, e), 0.1, 0.1, 0.1);
         }
       }
-      if (kind === "motion" || kind === "report") {
+      if (times.length) {
         const tip = M4.point(M4.pose(body[arm.tool[0]]), arm.tool[1]);
         const r = 0.012 * data.camera.distance;
         items.push({ geo: R.unit.sphere, model: M4.pose([...tip, 0, 0, 0, 1], [r, r, r]), color: [...COLOUR.tool, arm.ghost ? 0.3 : 1], overlay: !arm.ghost });
@@ -291,15 +291,18 @@
     add("text", { x: 2, y: 14, "font-size": 9 }, hi.toPrecision(3));
     add("text", { x: 2, y: H - 15, "font-size": 9 }, lo.toPrecision(3));
     add("text", { x: W - 40, y: H - 3, "font-size": 9 }, `${t1.toPrecision(3)} s`);
+    let name = P + 4;
     plot.series.forEach((s, k) => {
       const pts = s.values.map((v, i) => `${x(plot.t[i]).toFixed(1)},${y(v).toFixed(1)}`).join(" ");
       add("polyline", { points: pts, fill: "none", stroke: palette[k % palette.length], "stroke-width": 1.2 });
-      add("text", { x: P + 4 + 60 * k, y: 8, "font-size": 9, fill: palette[k % palette.length] }, s.name);
+      add("text", { x: name, y: 8, "font-size": 9, fill: palette[k % palette.length] }, s.name);
+      name += 5.5 * s.name.length + 10; // 9 px sans: about 5.5 px a character
     });
     const line = add("line", { y1: 10, y2: H - 15, stroke: "#000", "stroke-dasharray": "3 2", class: "cursor" });
     cursors.push(() => {
-      line.setAttribute("x1", x(state.time));
-      line.setAttribute("x2", x(state.time));
+      const at = x(Math.max(t0, Math.min(t1, state.time)));
+      line.setAttribute("x1", at);
+      line.setAttribute("x2", at);
     });
     side.append(el("h3", {}, plot.title), svg);
   }

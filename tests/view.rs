@@ -173,3 +173,89 @@ fn a_non_finite_q_or_a_folder_that_is_not_there_writes_nothing() {
     // Nothing left behind: not the page, not a temporary file.
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+/// `crosscheck --html` prints the same document as without it, and its page
+/// plays the study's finest runs: analytic solid, Rapier as a ghost.
+#[test]
+fn crosscheck_html_changes_no_printed_number_and_plays_the_finest_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("c.html");
+    let plain = ["crosscheck", "urdf/spherical_arm.urdf", "--states", "20"];
+    let json = armcheck(&[&plain[..], &["--json"]].concat());
+    let with_page = armcheck(&[&plain[..], &["--json", "--html", page.to_str().unwrap()]].concat());
+    assert!(json.status.success() && with_page.status.success());
+    assert_eq!(json.stdout, with_page.stdout);
+    let report: Value = serde_json::from_slice(&json.stdout).unwrap();
+    let scene = scene(&page);
+    let arms = scene["arms"].as_array().unwrap();
+    let labels: Vec<(&str, bool)> = arms
+        .iter()
+        .map(|a| (a["label"].as_str().unwrap(), a["ghost"].as_bool().unwrap()))
+        .collect();
+    assert_eq!(labels, [("analytic lqr", false), ("rapier lqr", true)]);
+    // Each run's kept samples span the study's whole run (no sample past it).
+    let duration = report["trajectory"]["duration"].as_f64().unwrap();
+    for arm in arms {
+        let t = arm["motion"]["t"].as_array().unwrap();
+        assert!(t.len() > 100 && t.len() <= armcheck::crosscheck::KEPT_SAMPLES);
+        let last = t[t.len() - 1].as_f64().unwrap();
+        // Decimation keeps every stride-th sample of 2,001 (stride 2): the last is one.
+        assert!((last - duration).abs() < 1e-9, "{last} vs {duration}");
+    }
+}
+
+/// `identify --html`: the ghost is the consistent fit, body by body, with
+/// the masses and centres of mass of `identify --json`; one torque plot per
+/// joint with the measured and the three fits' curves.
+#[test]
+fn the_identify_page_shows_the_fit_the_report_prints() {
+    let dir = tempfile::tempdir().unwrap();
+    let page = dir.path().join("i.html");
+    let out = armcheck(&[
+        "identify",
+        "urdf/panda.urdf",
+        "tests/fixtures/panda_gaz2019/exciting_traj_1.csv",
+        "--tip",
+        "panda_hand",
+        "--json",
+        "--html",
+        page.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let scene = scene(&page);
+    assert_eq!(scene["kind"], "identify");
+    let fit = &scene["arms"][1];
+    assert_eq!(fit["ghost"], true);
+    let links = report["links"].as_array().unwrap();
+    assert_eq!(fit["links"].as_array().unwrap().len(), links.len());
+    for (drawn, found) in fit["links"].as_array().unwrap().iter().zip(links) {
+        assert_eq!(drawn["name"], found["name"]);
+        assert_eq!(drawn["mass"], found["mass"]);
+        assert_eq!(drawn["com"], found["com"]);
+    }
+    let plots = scene["plots"].as_array().unwrap();
+    assert_eq!(plots.len(), 7);
+    for p in plots {
+        let names: Vec<&str> = p["series"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(
+            names,
+            ["measured", "nominal (URDF)", "least squares", "consistent"]
+        );
+        for s in p["series"].as_array().unwrap() {
+            assert_eq!(
+                s["values"].as_array().unwrap().len(),
+                p["t"].as_array().unwrap().len()
+            );
+        }
+    }
+}

@@ -505,9 +505,9 @@ pub fn motion(
         times.push(*ti);
         let tool = crate::kinematics::tool_pose(model, qi).translation.vector;
         let mut add = |p: [f64; 3]| {
-            for k in 0..3 {
-                reach.0[k] = reach.0[k].min(p[k]);
-                reach.1[k] = reach.1[k].max(p[k]);
+            for (k, v) in p.iter().enumerate() {
+                reach.0[k] = reach.0[k].min(*v);
+                reach.1[k] = reach.1[k].max(*v);
             }
         };
         add([tool.x, tool.y, tool.z]);

@@ -4,15 +4,24 @@
 // bodies, the time slider and plots, the report. window.armcheck exposes
 // the camera and the controls to tests.
 (function () {
+  // Milliseconds from navigation start at each stage of the load (for benches/view.rs).
+  const stages = { script: performance.now() };
   const data = JSON.parse(document.getElementById("armcheck-data").textContent);
+  stages.parsed = performance.now();
   const canvas = document.getElementById("view");
   const side = document.getElementById("side");
-  const R = new Renderer(canvas);
-  const bytes = (b64) => Uint8Array.from(atob(b64), (c) => c.charCodeAt(0)).buffer;
+  const R = new Renderer(canvas, stages);
+  const bytes = (b64) => {
+    const s = atob(b64);
+    const out = new Uint8Array(s.length);
+    for (let i = 0; i < s.length; i++) out[i] = s.charCodeAt(i);
+    return out.buffer;
+  };
   const meshes = data.meshes.map((m) => R.mesh(new Float32Array(bytes(m.vertices)), new Uint32Array(bytes(m.indices))));
   for (const arm of data.arms) {
     if (arm.motion) arm.motion.frames = new Float32Array(bytes(arm.motion.poses));
   }
+  stages.meshes = performance.now();
   const COLOUR = {
     link: [0.7, 0.73, 0.78], error: [0.86, 0.1, 0.08], warning: [0.96, 0.62, 0.08], note: [0.7, 0.73, 0.78],
     com: [0.1, 0.3, 0.85], inertia: [0.15, 0.65, 0.35], geometry: [0.6, 0.3, 0.8], tool: [1, 0, 1],
@@ -316,12 +325,15 @@
   }
 
   window.addEventListener("resize", redraw);
+  stages.panel = performance.now();
   frame();
   cursor();
+  stages.frame = performance.now();
   window.armcheck = {
     ready: true,
     // From the start of navigation to the first frame drawn with its controls bound.
     interactiveMs: performance.now(),
+    stages,
     camera,
     setTime,
     select,

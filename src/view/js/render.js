@@ -72,7 +72,7 @@ const Q = {
 };
 
 const SHADED_VS = `#version 300 es
-in vec3 p; in vec3 n;
+layout(location = 0) in vec3 p; layout(location = 1) in vec3 n;
 uniform mat4 vp; uniform mat4 model;
 out vec3 wn;
 void main() { wn = mat3(model) * n; gl_Position = vp * model * vec4(p, 1.0); }`;
@@ -84,7 +84,7 @@ void main() {
   o = vec4(color.rgb * l, color.a);
 }`;
 const LINE_VS = `#version 300 es
-in vec3 p; in vec3 c; uniform mat4 vp; out vec3 vc;
+layout(location = 0) in vec3 p; layout(location = 1) in vec3 c; uniform mat4 vp; out vec3 vc;
 void main() { vc = c; gl_Position = vp * vec4(p, 1.0); }`;
 const LINE_FS = `#version 300 es
 precision highp float;
@@ -92,47 +92,49 @@ in vec3 vc; out vec4 o;
 void main() { o = vec4(vc, 1.0); }`;
 
 class Renderer {
-  constructor(canvas) {
+  // `stages` gets the times (ms) at which the context and the programs were made.
+  constructor(canvas, stages) {
     const gl = canvas.getContext("webgl2", { antialias: true, preserveDrawingBuffer: true });
     if (!gl) throw new Error("this browser has no WebGL2");
+    stages.context = performance.now();
     this.gl = gl;
     this.canvas = canvas;
     this.shaded = this.program(SHADED_VS, SHADED_FS);
     this.lines = this.program(LINE_VS, LINE_FS);
+    stages.programs = performance.now();
     this.lineBuffer = gl.createBuffer();
     this.lineVao = gl.createVertexArray();
     gl.bindVertexArray(this.lineVao);
     gl.bindBuffer(gl.ARRAY_BUFFER, this.lineBuffer);
-    this.attributes(this.lines, [["p", 3], ["c", 3]]);
+    this.attributes();
     this.unit = { box: this.box(), cylinder: this.cylinder(24), sphere: this.sphere(12, 24) };
   }
 
+  // One status query, after linking (each query waits for the GPU process).
   program(vs, fs) {
     const gl = this.gl;
     const p = gl.createProgram();
-    for (const [kind, src] of [[gl.VERTEX_SHADER, vs], [gl.FRAGMENT_SHADER, fs]]) {
+    const shaders = [[gl.VERTEX_SHADER, vs], [gl.FRAGMENT_SHADER, fs]].map(([kind, src]) => {
       const s = gl.createShader(kind);
       gl.shaderSource(s, src);
       gl.compileShader(s);
-      if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error(gl.getShaderInfoLog(s));
       gl.attachShader(p, s);
-    }
+      return s;
+    });
     gl.linkProgram(p);
-    if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(p));
+    if (!gl.getProgramParameter(p, gl.LINK_STATUS)) {
+      throw new Error(shaders.map((s) => gl.getShaderInfoLog(s)).join("\n") + gl.getProgramInfoLog(p));
+    }
     const u = (name) => gl.getUniformLocation(p, name);
     return { p, vp: u("vp"), model: u("model"), color: u("color") };
   }
 
-  // Interleaved float attributes of the bound buffer.
-  attributes(prog, layout) {
+  // The bound buffer as both programs read it: locations 0 and 1, three floats each, interleaved.
+  attributes() {
     const gl = this.gl;
-    const stride = layout.reduce((s, [, n]) => s + n, 0) * 4;
-    let offset = 0;
-    for (const [name, n] of layout) {
-      const at = gl.getAttribLocation(prog.p, name);
+    for (const at of [0, 1]) {
       gl.enableVertexAttribArray(at);
-      gl.vertexAttribPointer(at, n, gl.FLOAT, false, stride, offset);
-      offset += n * 4;
+      gl.vertexAttribPointer(at, 3, gl.FLOAT, false, 24, 12 * at);
     }
   }
 
@@ -141,18 +143,21 @@ class Renderer {
     const gl = this.gl;
     const out = new Float32Array(indices.length * 6);
     for (let t = 0; t < indices.length; t += 3) {
-      const v = [0, 1, 2].map((k) => {
+      for (let k = 0; k < 3; k++) {
         const i = indices[t + k] * 3;
-        return [vertices[i], vertices[i + 1], vertices[i + 2]];
-      });
-      const n = V3.norm(V3.cross(V3.sub(v[1], v[0]), V3.sub(v[2], v[0])));
-      for (let k = 0; k < 3; k++) out.set([...v[k], ...n], (t + k) * 6);
+        for (let c = 0; c < 3; c++) out[(t + k) * 6 + c] = vertices[i + c];
+      }
+      const o = t * 6;
+      const n = V3.norm(V3.cross(
+        [out[o + 6] - out[o], out[o + 7] - out[o + 1], out[o + 8] - out[o + 2]],
+        [out[o + 12] - out[o], out[o + 13] - out[o + 1], out[o + 14] - out[o + 2]]));
+      for (let k = 0; k < 3; k++) out.set(n, o + 6 * k + 3);
     }
     const vao = gl.createVertexArray();
     gl.bindVertexArray(vao);
     gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
     gl.bufferData(gl.ARRAY_BUFFER, out, gl.STATIC_DRAW);
-    this.attributes(this.shaded, [["p", 3], ["n", 3]]);
+    this.attributes();
     return { vao, count: indices.length };
   }
 

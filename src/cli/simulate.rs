@@ -215,23 +215,34 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
     });
     setup.recording = recording(staged.as_ref(), every.unwrap_or(1));
     let runs = run_moves(&model, &setup, &plants, &controllers)?;
+    // The page is built (every number checked finite) before any file is written.
+    let page = match &args.html {
+        Some(_) => {
+            let motions: Vec<(String, &armcheck::sim::Trajectory)> = runs
+                .iter()
+                .map(|r| {
+                    (
+                        format!("{} {}", r.plant.name(), r.controller),
+                        &r.trajectory,
+                    )
+                })
+                .collect();
+            let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
+            Some(armcheck::view::motion_page(
+                &urdf,
+                &model,
+                &motions,
+                Vec::new(),
+            )?)
+        }
+        None => None,
+    };
     let files = match staged {
         Some(dir) => write_runs(dir, &model, &setup, &runs)?,
         None => Vec::new(),
     };
-    if let Some(html) = &args.html {
-        let motions: Vec<(String, &armcheck::sim::Trajectory)> = runs
-            .iter()
-            .map(|r| {
-                (
-                    format!("{} {}", r.plant.name(), r.controller),
-                    &r.trajectory,
-                )
-            })
-            .collect();
-        let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
-        let page = armcheck::view::motion_page(&urdf, &model, &motions, Vec::new())?;
-        super::view::write_page(&page, html)?;
+    if let (Some(page), Some(html)) = (&page, &args.html) {
+        super::view::write_page(page, html)?;
     }
     let gains = Gains::of_controllers(&model, &setup, &controllers)?;
     let report = SimulateReport::new(&setup, &runs, gains.clone(), step.clone(), every, &files);

@@ -11,6 +11,11 @@ use super::{ModelAgreement, TermOptions, compare_terms};
 use crate::model::ArmModel;
 use crate::registry::ModelBuilder;
 use crate::scenario::{ControllerKind, MoveSetup, PlantKind, ScenarioError, run_move};
+use crate::sim::Trajectory;
+
+/// Most samples kept of each finest-dt run ([`TrajectoryAgreement::finest`]):
+/// a page's motion and plots need no more.
+pub const KEPT_SAMPLES: usize = 1_200;
 
 /// Closed-loop agreement of the analytic and Rapier plants.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -46,6 +51,11 @@ pub struct TrajectoryAgreement {
     /// every sample, for the gap figure (not in the JSON).
     #[serde(skip)]
     pub gap: Vec<(f64, f64)>,
+    /// At the smallest dt: the analytic plant's run and the plant's under
+    /// test, each decimated to at most [`KEPT_SAMPLES`] samples, for the
+    /// page (not in the JSON).
+    #[serde(skip)]
+    pub finest: (Trajectory, Trajectory),
 }
 
 /// Largest closed-loop gap (rad or m) between two plants that integrate the
@@ -92,11 +102,13 @@ pub fn compare_plant_of(
 }
 
 /// One plant's runs at one dt against the analytic run at that dt: the
-/// largest gap, the gap series (smallest dt only) and, where MuJoCo's
-/// friction is measured apart, its effect (smallest dt only).
+/// largest gap, the gap series and both runs decimated (smallest dt only)
+/// and, where MuJoCo's friction is measured apart, its effect (smallest dt
+/// only).
 type PlantRun = (
     f64,
     Vec<(f64, f64)>,
+    Option<(Trajectory, Trajectory)>,
     Option<Result<friction::FrictionEffect, ScenarioError>>,
 );
 
@@ -149,7 +161,7 @@ pub fn compare_plants_of(
     let last = steps.len() - 1;
     let label = ControllerKind::Lqr.name();
     // Each dt's runs are independent: in parallel, in order. The smallest
-    // dt's gaps are kept as series for the figures.
+    // dt's gaps and runs are kept for the figures and the page.
     let runs: Vec<Result<Vec<Result<PlantRun, ScenarioError>>, ScenarioError>> = steps
         .par_iter()
         .enumerate()
@@ -181,7 +193,7 @@ pub fn compare_plants_of(
                     )?;
                     let error = a.trajectory.max_position_gap(&r.trajectory);
                     if k != last {
-                        return Ok((error, Vec::new(), None));
+                        return Ok((error, Vec::new(), None, None));
                     }
                     let gap = a
                         .trajectory
@@ -190,6 +202,10 @@ pub fn compare_plants_of(
                         .zip(a.trajectory.q.iter().zip(&r.trajectory.q))
                         .map(|(t, (qa, qr))| (*t, (qa - qr).amax()))
                         .collect();
+                    let kept = (
+                        a.trajectory.decimated(KEPT_SAMPLES),
+                        r.trajectory.decimated(KEPT_SAMPLES),
+                    );
                     drop(r);
                     #[cfg(feature = "mujoco")]
                     let friction = friction_apart.then(|| {
@@ -208,7 +224,7 @@ pub fn compare_plants_of(
                         let _ = friction_apart;
                         None
                     };
-                    Ok((error, gap, friction))
+                    Ok((error, gap, Some(kept), friction))
                 })
                 .collect())
         })
@@ -236,12 +252,12 @@ pub fn compare_plants_of(
     for (p, (&plant, runs)) in plants.iter().zip(by_plant).enumerate() {
         // dts up to the analytic failure (if any) are this plant's to fail first.
         let mut errors = Vec::with_capacity(steps.len());
-        let (mut gap, mut friction) = (Vec::new(), None);
+        let (mut gap, mut finest, mut friction) = (Vec::new(), None, None);
         for (k, run) in runs.into_iter().enumerate() {
-            let (error, series, effect) = run?;
+            let (error, series, kept, effect) = run?;
             errors.push(error);
             if k == last {
-                (gap, friction) = (series, effect);
+                (gap, finest, friction) = (series, kept, effect);
             }
         }
         if let Some(e) = analytic_error.take() {
@@ -268,6 +284,7 @@ pub fn compare_plants_of(
             observed_order,
             friction,
             gap,
+            finest: finest.unwrap_or_default(),
         });
     }
     Ok(studies)

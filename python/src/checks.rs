@@ -60,6 +60,7 @@ pub(crate) fn audit(
                 family_states,
                 seed,
                 reference: models::by_name(reference)?,
+                about: None,
             };
             let report =
                 run_audit(arm, &eq, &options).map_err(|e| Failure::Check(e.to_string()))?;
@@ -90,6 +91,7 @@ pub(crate) fn crosscheck(
                 seed,
                 tolerance: tol,
                 reference: models::by_name(reference)?,
+                about: None,
             };
             let report = run_crosscheck(arm, models::ALL, &options)
                 .map_err(|e| Failure::Check(e.to_string()))?;

@@ -141,6 +141,27 @@ impl Joints {
         Ok(DVector::from_vec(self.0.clone()))
     }
 
+    /// A state (q, q̇): 2n values, positions then velocities (`what` names
+    /// the option in the error).
+    pub(crate) fn state(
+        &self,
+        model: &ArmModel,
+        what: &str,
+    ) -> Result<(DVector<f64>, DVector<f64>), Failure> {
+        let n = model.dof();
+        if self.0.len() != 2 * n {
+            return Err(format!(
+                "{what} has {} values; 2 × {n} are needed (positions, then velocities)",
+                self.0.len()
+            )
+            .into());
+        }
+        Ok((
+            DVector::from_column_slice(&self.0[..n]),
+            DVector::from_column_slice(&self.0[n..]),
+        ))
+    }
+
     /// The values as given, however many.
     pub(crate) fn values(&self) -> &[f64] {
         &self.0

@@ -9,9 +9,9 @@ use clap::Args;
 use armcheck::crosscheck::{self, TermOptions};
 
 use super::Failure;
-use super::args::{Arm, Output, positive, state_count};
+use super::args::{Arm, Joints, Output, parse_joints, positive, state_count};
 use super::mujoco::MujocoArgs;
-use super::print::emit;
+use super::print::{emit, fmt_vec};
 
 /// Arguments of `crosscheck`.
 #[derive(Args)]
@@ -27,6 +27,9 @@ pub(crate) struct CrosscheckArgs {
     /// Relative tolerance of the terms.
     #[arg(long = "tol", default_value = "1e-9", allow_hyphen_values = true, value_parser = positive)]
     tolerance: f64,
+    /// Linearise the closed loop's LQR about this state, at rest or moving (its move goes to these positions): 2n values, positions then velocities.
+    #[arg(long, value_name = "Q,QD", allow_hyphen_values = true, value_parser = parse_joints)]
+    about: Option<Joints>,
     #[command(flatten)]
     mujoco: MujocoArgs,
     /// Write the figure of the closed-loop gap to the analytic plant here (SVG).
@@ -38,7 +41,7 @@ pub(crate) struct CrosscheckArgs {
 
 /// Runs `crosscheck`; exit status 3 when a model disagrees.
 pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
-    let options = TermOptions {
+    let mut options = TermOptions {
         states: args.states,
         seed: args.seed,
         tolerance: args.tolerance,
@@ -51,6 +54,11 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
         armcheck::output::create_folder(dir)?;
     }
     let model = args.arm.load()?;
+    options.about = args
+        .about
+        .as_ref()
+        .map(|s| s.state(&model, "--about"))
+        .transpose()?;
     let report = crosscheck::crosscheck(&model, &registry, &options)?;
     if let Some(dir) = &args.figures {
         armcheck::output::gap_figure::write_gap_figure(dir, &report)?;
@@ -91,6 +99,41 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
                         row.tolerance
                     );
                 }
+            }
+        }
+        if let Some(qd) = &trajectory.about_qd {
+            t += &format!(
+                "\nthe LQR linearised about q = [{}], q̇ = [{}]",
+                fmt_vec(&trajectory.goal),
+                fmt_vec(qd)
+            );
+        }
+        let judged: Vec<String> = terms
+            .iter()
+            .filter_map(|row| {
+                let e = row.errors.as_ref()?.derivatives?;
+                let mark = if !row.derivatives_judged {
+                    " not judged: the differences' floor is above the cap"
+                } else if e > row.derivative_tolerance {
+                    " DISAGREES"
+                } else {
+                    ""
+                };
+                Some(format!(
+                    "{} {:.1e} (tolerance {:.1e}, {}){mark}",
+                    row.model,
+                    e,
+                    row.derivative_tolerance,
+                    row.derivatives_by.unwrap_or("")
+                ))
+            })
+            .collect();
+        if let Some(states) = terms.iter().map(|r| r.derivative_states).max() {
+            if !judged.is_empty() {
+                t += &format!(
+                    "derivatives (∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at {states} of the states: {}\n",
+                    judged.join("; ")
+                );
             }
         }
         t += &format!(

@@ -38,6 +38,9 @@ struct Goal {
     /// Goal joint positions (rad, or m for prismatic joints).
     #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
     goal_q: Option<Joints>,
+    /// Linearise about this state, at rest or moving, from the model's derivatives: 2n values, positions then velocities.
+    #[arg(long, value_name = "Q,QD", allow_hyphen_values = true, value_parser = parse_joints)]
+    about: Option<Joints>,
 }
 
 /// Runs `lqr`.
@@ -45,19 +48,33 @@ pub(crate) fn run(args: &LqrArgs) -> Result<ExitCode, Failure> {
     let registry = args.mujoco.models()?;
     let model = args.arm.load()?;
     let goal = &args.goal;
-    let q = joints_or_ik(
-        &model,
-        goal.goal_q.as_ref(),
-        goal.goal.as_ref(),
-        Branch::ElbowDown,
-        "--goal",
-    )?;
-    let setup = args.design.setup(&model, q.clone(), q, &registry)?;
+    let about = goal
+        .about
+        .as_ref()
+        .map(|s| s.state(&model, "--about"))
+        .transpose()?;
+    let q = match &about {
+        Some((q, _)) => q.clone(),
+        None => joints_or_ik(
+            &model,
+            goal.goal_q.as_ref(),
+            goal.goal.as_ref(),
+            Branch::ElbowDown,
+            "--goal",
+        )?,
+    };
+    let mut setup = args.design.setup(&model, q.clone(), q, &registry)?;
+    setup.about_qd = about.map(|(_, qd)| qd);
     let d = design_lqr(&model, &setup)?;
     let report = LqrReport::new(&setup, &d);
     emit(&args.out, &report, |r| {
+        let moving = if args.goal.about.is_some() {
+            format!(", q̇* = [{}]", fmt_vec(&r.about_qd))
+        } else {
+            String::new()
+        };
         let mut t = format!(
-            "LQR about q* = [{}] ({} model)\nK =\n",
+            "LQR about q* = [{}]{moving} ({} model)\nK =\n",
             fmt_vec(&r.goal_q),
             r.model
         );

@@ -1,11 +1,13 @@
-//! Linearisation of an arm about an equilibrium at rest.
+//! Linearisation of an arm about an equilibrium at rest, or about any state.
 //!
 //! The plant is M(q) q̈ + b(q, q̇) + G(q) = τ − D q̇, with D the diagonal of the
 //! URDF joint damping (`<dynamics damping>`, 0 when absent), state x = [q; q̇]
-//! and input u = τ. About x* = [q*; 0], u* = G(q*):
+//! and input u = τ. About x* = [q*; 0], u* = G(q*) (an equilibrium), or
+//! about x* = [q₀; q̇₀], u* = RNEA(q₀, q̇₀, 0) + D q̇₀, where q̈ = 0
+//! ([`linearize_about`]):
 //!
 //! ```text
-//! ẋ ≈ A (x − x*) + B (u − u*),   A = [[0, I], [∂q̈/∂q, ∂q̈/∂q̇]],   B = [[0], [M⁻¹]].
+//! ẋ ≈ A (x − x*) + B (u − u*) + [q̇₀; 0],   A = [[0, I], [∂q̈/∂q, ∂q̈/∂q̇]],   B = [[0], [M⁻¹]].
 //! ```
 
 use nalgebra::{DMatrix, DVector};
@@ -14,12 +16,16 @@ use super::{ControlError, check_len};
 use crate::dynamics::Dynamics;
 use crate::model::ArmModel;
 
-/// A linear model ẋ = A (x − x*) + B (u − u*) about x* = [q_eq; 0], u* = u_eq.
+/// A linear model ẋ = A (x − x*) + B (u − u*) + [q̇_eq; 0] about
+/// x* = [q_eq; q̇_eq], u* = u_eq (q̇_eq = 0 at an equilibrium).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linearization {
-    /// Joint positions of the equilibrium.
+    /// Joint positions of the equilibrium (or of the state linearised about).
     pub q_eq: DVector<f64>,
-    /// Equilibrium torques u* = G(q*).
+    /// Joint velocities of the state linearised about: zero at an equilibrium.
+    pub qd_eq: DVector<f64>,
+    /// Torques u* that hold q̈ = 0 there: G(q*) at an equilibrium,
+    /// RNEA(q₀, q̇₀, 0) + D q̇₀ about a moving state.
     pub u_eq: DVector<f64>,
     /// State matrix (2n × 2n).
     pub a: DMatrix<f64>,
@@ -35,7 +41,7 @@ impl Linearization {
 
     /// Assembles A and B from the lower blocks ∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ.
     fn from_blocks(
-        q_eq: DVector<f64>,
+        (q_eq, qd_eq): (DVector<f64>, DVector<f64>),
         u_eq: DVector<f64>,
         dqdd_dq: &DMatrix<f64>,
         dqdd_dqd: &DMatrix<f64>,
@@ -48,7 +54,13 @@ impl Linearization {
         a.view_mut((n, n), (n, n)).copy_from(dqdd_dqd);
         let mut b = DMatrix::zeros(2 * n, n);
         b.view_mut((n, 0), (n, n)).copy_from(dqdd_du);
-        Linearization { q_eq, u_eq, a, b }
+        Linearization {
+            q_eq,
+            qd_eq,
+            u_eq,
+            a,
+            b,
+        }
     }
 }
 
@@ -124,7 +136,7 @@ pub fn linearize_numeric(
     }
     let [dq, dqd, du] = blocks;
     Ok(Linearization::from_blocks(
-        q_eq.clone(),
+        (q_eq.clone(), zero),
         u_eq,
         &dq,
         &dqd,
@@ -157,8 +169,49 @@ pub fn linearize_analytic(
     let dq = -&m_inv * dg;
     let dqd = -&m_inv * DMatrix::from_diagonal(&damping(model));
     Ok(Linearization::from_blocks(
-        q_eq.clone(),
+        (q_eq.clone(), DVector::zeros(n)),
         u_eq,
+        &dq,
+        &dqd,
+        &m_inv,
+    ))
+}
+
+/// Linearises about any state (q₀, q̇₀), at rest or moving, from the model's
+/// derivatives of forward dynamics ([`Dynamics::aba_derivatives`]: analytic
+/// in `recursive`, central differences in the models without an analytic
+/// form). The torque is u* = τ₀ + D q̇₀ with τ₀ = RNEA(q₀, q̇₀, 0), so that
+/// q̈ = 0 at x* (the damping −D q̇ is part of the plant, not of the model);
+/// then ∂q̈/∂q and ∂q̈/∂q̇ are forward dynamics' at (q₀, q̇₀, τ₀), the latter
+/// less M⁻¹ D (the damping torque's own −D), and ∂q̈/∂τ = M⁻¹. At q̇₀ = 0 this
+/// is [`linearize_analytic`]'s model by another route (∂q̈/∂q = −M⁻¹ ∂τ/∂q with
+/// ∂τ/∂q = ∂G/∂q at rest), equal to it up to rounding.
+pub fn linearize_about(
+    model: &ArmModel,
+    dynamics: &mut dyn Dynamics,
+    q0: &DVector<f64>,
+    qd0: &DVector<f64>,
+) -> Result<Linearization, ControlError> {
+    let n = model.dof();
+    check_len("the velocities linearised about", qd0, n)?;
+    // Checks q₀ and the model's size as at an equilibrium.
+    equilibrium_torque(model, dynamics, q0)?;
+    let mut tau0 = DVector::zeros(n);
+    dynamics.inverse_dynamics(q0, qd0, &DVector::zeros(n), &mut tau0)?;
+    let (mut dq, mut dqd, mut m_inv) = (
+        DMatrix::zeros(n, n),
+        DMatrix::zeros(n, n),
+        DMatrix::zeros(n, n),
+    );
+    dynamics.aba_derivatives(q0, qd0, &tau0, &mut dq, &mut dqd, &mut m_inv)?;
+    let d = damping(model);
+    for (j, dj) in d.iter().enumerate() {
+        dqd.column_mut(j).axpy(-dj, &m_inv.column(j), 1.0);
+    }
+    let u0 = tau0 + d.component_mul(qd0);
+    Ok(Linearization::from_blocks(
+        (q0.clone(), qd0.clone()),
+        u0,
         &dq,
         &dqd,
         &m_inv,

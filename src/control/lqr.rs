@@ -1,5 +1,5 @@
-//! The linear-quadratic regulator about an equilibrium:
-//! u = u* − K (x − x*), K = R⁻¹ Bᵀ S from the CARE.
+//! The linear-quadratic regulator about an equilibrium (or any state
+//! linearised about): u = u* − K (x − x*), K = R⁻¹ Bᵀ S from the CARE.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -49,11 +49,13 @@ impl LqrWeights {
     }
 }
 
-/// A state-feedback law u = u* − K (x − x*) about x* = [q*; 0], optionally
-/// clamped: the LQR's, or any printed gain to be tried on an arm.
+/// A state-feedback law u = u* − K (x − x*) about x* = [q*; q̇*] (q̇* = 0
+/// unless [`with_velocity`](StateFeedback::with_velocity) says otherwise),
+/// optionally clamped: the LQR's, or any printed gain to be tried on an arm.
 #[derive(Debug, Clone)]
 pub struct StateFeedback {
     q_eq: DVector<f64>,
+    qd_eq: DVector<f64>,
     u_eq: DVector<f64>,
     k: DMatrix<f64>,
     limits: Option<TorqueLimits>,
@@ -78,12 +80,21 @@ impl StateFeedback {
             });
         }
         Ok(StateFeedback {
+            qd_eq: DVector::zeros(n),
             q_eq,
             u_eq,
             k,
             limits: None,
             error: DVector::zeros(2 * n),
         })
+    }
+
+    /// The same law about the velocities `qd_eq` (a state linearised about
+    /// while moving) instead of rest.
+    pub fn with_velocity(mut self, qd_eq: DVector<f64>) -> Result<Self, ControlError> {
+        check_len("q̇*", &qd_eq, self.q_eq.len())?;
+        self.qd_eq = qd_eq;
+        Ok(self)
     }
 
     /// The same law with its torques clamped to `limits`.
@@ -125,6 +136,7 @@ impl Controller for StateFeedback {
         self.error.rows_mut(0, n).copy_from(&x.q);
         self.error.rows_mut(0, n).axpy(-1.0, &self.q_eq, 1.0);
         self.error.rows_mut(n, n).copy_from(&x.qd);
+        self.error.rows_mut(n, n).axpy(-1.0, &self.qd_eq, 1.0);
         tau.copy_from(&self.u_eq);
         tau.gemv(-1.0, &self.k, &self.error, 1.0);
         if let Some(limits) = &self.limits {
@@ -161,7 +173,8 @@ impl Lqr {
             linearization.q_eq.clone(),
             linearization.u_eq.clone(),
             care.k.clone(),
-        )?;
+        )?
+        .with_velocity(linearization.qd_eq.clone())?;
         Ok(Lqr { feedback, care })
     }
 

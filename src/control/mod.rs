@@ -15,7 +15,7 @@ pub mod pid;
 pub mod riccati;
 pub mod weights;
 
-pub use linearize::{Linearization, linearize_analytic, linearize_numeric};
+pub use linearize::{Linearization, linearize_about, linearize_analytic, linearize_numeric};
 pub use lqr::{Lqr, LqrWeights};
 pub use pid::{Pid, PidGains, PidRule, PidTuning};
 pub use riccati::{CareError, CareSolution, solve_care};

@@ -25,7 +25,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::control::{ArmWeights, Lqr, linearize_analytic};
+use crate::control::{ArmWeights, Lqr, linearize_about, linearize_analytic};
 use crate::dynamics::Dynamics;
 use crate::model::{ArmModel, JointKind};
 use crate::registry::RECURSIVE;
@@ -85,14 +85,31 @@ impl ConvergenceMove {
     /// The move of `model`'s convergence study: goal in the middle of the
     /// joint ranges (0 where unlimited), the rest as the module says.
     pub fn new(model: &ArmModel) -> Result<Self, ScenarioError> {
+        Self::about(model, None)
+    }
+
+    /// The move of [`new`](Self::new), or with `about` = (q₀, q̇₀) the move
+    /// to q₀ whose LQR is linearised about the state (q₀, q̇₀), at rest or
+    /// moving, from the derivatives of forward dynamics ([`linearize_about`]).
+    pub fn about(
+        model: &ArmModel,
+        about: Option<(&DVector<f64>, &DVector<f64>)>,
+    ) -> Result<Self, ScenarioError> {
         let n = model.dof();
-        let goal = DVector::from_iterator(
-            n,
-            model.joints().iter().map(|j| {
-                let mid = 0.5 * (j.limits.lower + j.limits.upper);
-                if mid.is_finite() { mid } else { 0.0 }
-            }),
-        );
+        let goal = match about {
+            Some((q0, _)) => {
+                crate::model::check_len("the state's positions", q0.len(), n)
+                    .map_err(crate::control::ControlError::from)?;
+                q0.clone()
+            }
+            None => DVector::from_iterator(
+                n,
+                model.joints().iter().map(|j| {
+                    let mid = 0.5 * (j.limits.lower + j.limits.upper);
+                    if mid.is_finite() { mid } else { 0.0 }
+                }),
+            ),
+        };
         let scale = (OFFSET_JOINTS / n.max(1) as f64).min(1.0);
         let offset = DVector::from_iterator(
             n,
@@ -108,7 +125,10 @@ impl ConvergenceMove {
         let mut dynamics = RECURSIVE.build(model)?;
         let mut m = DMatrix::zeros(n, n);
         dynamics.mass_matrix(&goal, &mut m)?;
-        let linearization = linearize_analytic(model, dynamics.as_mut(), &goal)?;
+        let linearization = match about {
+            None => linearize_analytic(model, dynamics.as_mut(), &goal)?,
+            Some((_, qd0)) => linearize_about(model, dynamics.as_mut(), &goal, qd0)?,
+        };
         let ArmWeights {
             weights,
             gravity_rate,
@@ -123,6 +143,7 @@ impl ConvergenceMove {
             .fold(0.0, f64::max);
         let largest = (DT_OMEGA / omega).min(STABILITY / fastest_pole);
         let mut setup = MoveSetup::new(&goal - offset, goal);
+        setup.about_qd = about.map(|(_, qd0)| qd0.clone());
         setup.weights = weights;
         setup.duration = TIME_CONSTANTS / omega;
         Ok(ConvergenceMove {

@@ -19,6 +19,10 @@ pub struct TrajectoryAgreement {
     pub start: Vec<f64>,
     /// See `start`.
     pub goal: Vec<f64>,
+    /// With `--about Q,QD`: the velocities of the state (goal, q̇₀) the LQR
+    /// is linearised about (absent: the equilibrium at the goal).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub about_qd: Option<Vec<f64>>,
     /// The LQR's target natural frequency ω (rad/s): max(10, 2 ω_g).
     pub omega: f64,
     /// The fastest open-loop gravity mode ω_g about the goal (1/s).
@@ -87,11 +91,9 @@ pub fn compare_plant_of(
     plant: PlantKind,
     options: &TermOptions,
 ) -> Result<TrajectoryAgreement, ScenarioError> {
-    #[cfg(not(feature = "mujoco"))]
-    let _ = options;
     crate::model::check_len("the plant arm's joints", plant_model.dof(), model.dof())
         .map_err(crate::control::ControlError::from)?;
-    let study = ConvergenceMove::new(model)?;
+    let study = ConvergenceMove::about(model, options.about.as_ref().map(|(q0, qd0)| (q0, qd0)))?;
     #[allow(unused_mut)]
     let mut setup = study.setup.clone();
     // MuJoCo's Coulomb friction, which the analytic plant lacks, is left
@@ -168,6 +170,10 @@ pub fn compare_plant_of(
     Ok(TrajectoryAgreement {
         start: setup.start.iter().copied().collect(),
         goal: setup.goal.iter().copied().collect(),
+        about_qd: setup
+            .about_qd
+            .as_ref()
+            .map(|qd| qd.iter().copied().collect()),
         omega: study.omega,
         gravity_rate: study.gravity_rate,
         fastest_pole: study.fastest_pole,
@@ -241,7 +247,7 @@ pub fn crosscheck(
     // by side, so that one fills the core the other leaves idle.
     let (terms, trajectory) = rayon::join(
         || compare_terms(model, models, options),
-        || compare_trajectories(model),
+        || compare_plant_trajectories(model, PlantKind::Rapier, options),
     );
     let (terms, trajectory) = (terms?, trajectory?);
     #[cfg(feature = "mujoco")]

@@ -269,6 +269,14 @@ pub trait Dynamics {
         self.minverse_unchecked(q, minv)
     }
 
+    /// Whether the model's derivatives of inverse and forward dynamics are
+    /// the central differences of the defaults (true unless it overrides
+    /// them with an analytic form): the cross-check then holds them to the
+    /// differences' accuracy floor.
+    fn derivatives_by_differences(&self) -> bool {
+        true
+    }
+
     /// M(q)⁻¹ into `minv` (sizes already checked). The default inverts the
     /// model's own M by Cholesky.
     fn minverse_unchecked(
@@ -550,6 +558,10 @@ impl Dynamics for Box<dyn Dynamics> {
         outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DMatrix<f64>),
     ) -> Result<(), DynamicsError> {
         (**self).aba_derivatives_unchecked(state, outputs)
+    }
+
+    fn derivatives_by_differences(&self) -> bool {
+        (**self).derivatives_by_differences()
     }
 
     fn minverse_unchecked(

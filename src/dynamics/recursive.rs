@@ -722,6 +722,11 @@ impl Dynamics for Recursive {
         Ok(())
     }
 
+    /// Analytic, as are those of forward dynamics.
+    fn derivatives_by_differences(&self) -> bool {
+        false
+    }
+
     /// Analytic ([`derivatives::rnea_derivatives`]).
     fn rnea_derivatives_unchecked(
         &mut self,

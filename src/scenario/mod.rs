@@ -12,7 +12,7 @@ use thiserror::Error;
 
 use crate::control::{
     ArmWeights, ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidRule, PidTuning,
-    TorqueLimits, linearize::damping, linearize_analytic,
+    TorqueLimits, linearize::damping, linearize_about, linearize_analytic,
 };
 use crate::dynamics::DynamicsError;
 use crate::engine::{EngineError, EngineOptions};
@@ -200,6 +200,10 @@ pub struct MoveSetup {
     pub start: DVector<f64>,
     /// Goal, at rest.
     pub goal: DVector<f64>,
+    /// The LQR linearised about (goal, these velocities) by the model's
+    /// derivatives ([`linearize_about`]) instead of about the equilibrium at
+    /// the goal; `None`, the default, is the equilibrium.
+    pub about_qd: Option<DVector<f64>>,
     /// The dynamics model for the design and the analytic plant.
     pub model: ModelBuilder,
     /// LQR weights.
@@ -236,6 +240,7 @@ impl MoveSetup {
         MoveSetup {
             start,
             goal,
+            about_qd: None,
             model: RECURSIVE,
             weights: LqrWeights::default_for(n),
             weight_rule: WeightRule::Paper,
@@ -273,16 +278,20 @@ impl MoveSetup {
 
 /// The LQR about the goal and the linearisation it came from.
 pub struct LqrDesign {
-    /// The linearisation about (goal, 0, G(goal)).
+    /// The linearisation about (goal, 0, G(goal)), or about (goal, q̇₀).
     pub linearization: Linearization,
     /// The regulator.
     pub lqr: Lqr,
 }
 
-/// Linearises `setup.model_name` about the goal and solves the CARE.
+/// Linearises `setup.model_name` about the goal (at rest, or moving at
+/// `setup.about_qd`) and solves the CARE.
 pub fn design_lqr(model: &ArmModel, setup: &MoveSetup) -> Result<LqrDesign, ScenarioError> {
     let mut dynamics = setup.model.build(model)?;
-    let linearization = linearize_analytic(model, dynamics.as_mut(), &setup.goal)?;
+    let linearization = match &setup.about_qd {
+        None => linearize_analytic(model, dynamics.as_mut(), &setup.goal)?,
+        Some(qd) => linearize_about(model, dynamics.as_mut(), &setup.goal, qd)?,
+    };
     let mut lqr = Lqr::design(&linearization, &setup.weights)?;
     if setup.saturation {
         lqr = lqr.with_saturation(TorqueLimits::from_model(model))?;
@@ -493,7 +502,10 @@ fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
 pub struct LqrReport {
     /// The goal (equilibrium) joint positions.
     pub goal_q: Vec<f64>,
-    /// u* = G(q*).
+    /// The joint velocities linearised about: zeros at an equilibrium
+    /// (`--about Q,QD` sets them).
+    pub about_qd: Vec<f64>,
+    /// u* = G(q*), or RNEA(q₀, q̇₀, 0) + D q̇₀ about a moving state.
     pub u_eq: Vec<f64>,
     /// The dynamics model linearised.
     pub model: &'static str,
@@ -528,6 +540,7 @@ impl LqrReport {
         let care = design.lqr.care();
         LqrReport {
             goal_q: setup.goal.iter().copied().collect(),
+            about_qd: design.linearization.qd_eq.iter().copied().collect(),
             u_eq: design.linearization.u_eq.iter().copied().collect(),
             model: setup.model.name(),
             q_diag: setup.weights.q.diagonal().iter().copied().collect(),

@@ -295,6 +295,11 @@ fn gaps_over(
 ) -> Result<Gaps, DynamicsError> {
     let n = model.dof();
     let (mut c, mut r) = (candidate.build(model)?, reference.build(model)?);
+    // The derivatives on models of their own: an engine's values may depend
+    // on the states it was queried at before (Rapier's at rounding level,
+    // 1e-6 on the paper's rods), and the values stay as they were without
+    // the derivatives.
+    let (mut dc, mut dr) = (candidate.build(model)?, reference.build(model)?);
     let (mut a, mut b) = (Outputs::new(n), Outputs::new(n));
     let mut gaps = Gaps::default();
     for (k, s) in states.iter().enumerate() {
@@ -307,8 +312,8 @@ fn gaps_over(
         g[3].add(a.tau.as_slice(), b.tau.as_slice());
         g[4].add(a.qdd.as_slice(), b.qdd.as_slice());
         if candidate.judged() && (first + k) % stride == 0 {
-            a.differentiate(c.as_mut(), s)?;
-            b.differentiate(r.as_mut(), s)?;
+            a.differentiate(dc.as_mut(), s)?;
+            b.differentiate(dr.as_mut(), s)?;
             for (gap, (x, y)) in g[VALUES..]
                 .iter_mut()
                 .zip(a.derivatives.iter().zip(&b.derivatives))

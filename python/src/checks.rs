@@ -60,7 +60,6 @@ pub(crate) fn audit(
                 family_states,
                 seed,
                 reference: models::by_name(reference)?,
-                about: None,
             };
             let report =
                 run_audit(arm, &eq, &options).map_err(|e| Failure::Check(e.to_string()))?;

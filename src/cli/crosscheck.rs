@@ -128,13 +128,13 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
                 ))
             })
             .collect();
-        if let Some(states) = terms.iter().map(|r| r.derivative_states).max() {
-            if !judged.is_empty() {
-                t += &format!(
-                    "derivatives (∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at {states} of the states: {}\n",
-                    judged.join("; ")
-                );
-            }
+        if let Some(states) = terms.iter().map(|r| r.derivative_states).max()
+            && !judged.is_empty()
+        {
+            t += &format!(
+                "derivatives (∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at {states} of the states: {}\n",
+                judged.join("; ")
+            );
         }
         t += &format!(
             "\nclosed loop (LQR, ω = {:.1} rad/s: max(10, 2 × gravity rate {:.1} /s); fastest pole {:.3e} /s), analytic vs Rapier over {:.3} s:\n",

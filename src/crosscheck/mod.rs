@@ -259,8 +259,10 @@ fn block_states(dof: usize) -> usize {
 }
 
 /// The fewest states the derivatives are compared at (all of them when
-/// there are fewer).
-pub const MIN_DERIVATIVE_STATES: usize = 8;
+/// there are fewer): a wrong derivative shows at almost every state, and on
+/// the 48-joint chain each state costs Rapier 384 engine queries (at 8
+/// states the cross-check took 13 s instead of 8).
+pub const MIN_DERIVATIVE_STATES: usize = 4;
 
 /// The stride through the states at which the derivatives are compared: a
 /// model without analytic derivatives differences its inverse and forward

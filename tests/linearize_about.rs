@@ -283,3 +283,27 @@ fn crosschecks_closed_loop_linearised_about_a_moving_state_still_converges_at_or
         compare_plant_trajectories(&arm, PlantKind::Rapier, &TermOptions::default()).unwrap();
     assert_eq!(rest.about_qd, None);
 }
+
+#[test]
+fn crosscheck_about_reports_the_state_and_refuses_a_wrong_length() {
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/planar_2link.urdf");
+    let v = armcheck_json(&[
+        "crosscheck",
+        urdf,
+        "--states",
+        "20",
+        "--about",
+        "0.3,-0.4,0.6,-0.2",
+    ]);
+    assert_eq!(v["trajectory"]["goal"], serde_json::json!([0.3, -0.4]));
+    assert_eq!(v["trajectory"]["about_qd"], serde_json::json!([0.6, -0.2]));
+    assert_eq!(v["agree"], true);
+    let plain = armcheck_json(&["crosscheck", urdf, "--states", "20"]);
+    assert!(plain["trajectory"].get("about_qd").is_none());
+    let out = Command::new(env!("CARGO_BIN_EXE_armcheck"))
+        .args(["crosscheck", urdf, "--about", "0.3"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("2 × 2 are needed"));
+}

@@ -101,13 +101,6 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
                 }
             }
         }
-        if let Some(qd) = &trajectory.about_qd {
-            t += &format!(
-                "\nthe LQR linearised about q = [{}], q̇ = [{}]",
-                fmt_vec(&trajectory.goal),
-                fmt_vec(qd)
-            );
-        }
         let judged: Vec<String> = terms
             .iter()
             .filter_map(|row| {
@@ -134,6 +127,13 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
             t += &format!(
                 "derivatives (∂τ/∂q, ∂τ/∂q̇, ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹) at {states} of the states: {}\n",
                 judged.join("; ")
+            );
+        }
+        if let Some(qd) = &trajectory.about_qd {
+            t += &format!(
+                "\nthe LQR linearised about q = [{}], q̇ = [{}]",
+                fmt_vec(&trajectory.goal),
+                fmt_vec(qd)
             );
         }
         t += &format!(

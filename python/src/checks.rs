@@ -90,6 +90,7 @@ pub(crate) fn crosscheck(
                 seed,
                 tolerance: tol,
                 reference: models::by_name(reference)?,
+                about: None,
             };
             let report = run_crosscheck(arm, models::ALL, &options)
                 .map_err(|e| Failure::Check(e.to_string()))?;

@@ -414,6 +414,41 @@ fn so100_derived_without_symbols_audits_c_items_included() {
     }
 }
 
+/// Issue 22 item 4: SO-100 with every quantity a symbol (the default) passed
+/// the size bound at its first composite inertia, within a second, because
+/// its rotations (rpy 1.57079, −1.8) were named constants k1…k12 whose
+/// orthonormality the algebra could not see. Rotation entries off multiples
+/// of π/2 are float coefficients under every `--symbols` now: M, C and G
+/// derive with the masses, centres of mass, inertias, lengths and gravity as
+/// symbols and no constant, and audit to `holds` on random arms of the
+/// same shape.
+#[test]
+fn so100_with_every_symbol_derives_and_audits() {
+    let args = ["--terms", "M,C,G"];
+    let v: Value = serde_json::from_str(&stdout(&[
+        "derive",
+        "tests/fixtures/erd/so100.urdf",
+        "--terms",
+        "M,C,G",
+        "--json",
+    ]))
+    .unwrap();
+    let parameters = v["parameters"].as_object().unwrap();
+    assert!(parameters.contains_key("m1") && parameters.contains_key("m6"));
+    assert!(
+        parameters.values().all(|p| !p["binding"].is_null()),
+        "a named constant: {parameters:?}"
+    );
+    // 21 M, 36 C, 6 G.
+    assert_eq!(v["terms"].as_array().unwrap().len(), 63);
+    let audit = audit_derived_with("tests/fixtures/erd/so100.urdf", "20", &args);
+    let items = audit["items"].as_array().unwrap();
+    assert_eq!(items.len(), 63);
+    for i in items {
+        assert_eq!(i["verdict"], "holds", "{i}");
+    }
+}
+
 /// Issue 22 item 5: the UR3's derived equations audit to `holds`, and
 /// `--states` sets the work (20 states here).
 #[test]

@@ -357,3 +357,82 @@ fn angles_off_the_right_angles_become_float_coefficients_without_symbols() {
     // gap stays at rounding level, as for the exact terms above.
     assert!(gap < 1e-12, "relative gap {gap:e}");
 }
+
+fn erd(name: &str) -> ArmModel {
+    let path: std::path::PathBuf = [env!("CARGO_MANIFEST_DIR"), "tests/fixtures/erd", name]
+        .iter()
+        .collect();
+    ArmModel::from_urdf_file(&path, &Default::default()).unwrap()
+}
+
+/// SO-100 with every quantity a symbol (issue 22 item 4): its rotation
+/// entries off multiples of π/2 are float coefficients under every
+/// `--symbols` choice, not named constants (with constants k1…k12 the first
+/// composite inertia passed the 50,000-monomial bound under any choice but
+/// `none`), so the masses, centres of mass, inertias, lengths and gravity
+/// are symbols and the terms are those of the recursive model.
+#[test]
+fn rotations_off_the_right_angles_are_floats_whatever_the_symbols() {
+    let arm = erd("so100.urdf");
+    let rule = Parameterisation::Symbols(SymbolChoice::parse("all").unwrap());
+    let set = TermSet {
+        mass: true,
+        coriolis: true,
+        gravity: true,
+        bias: false,
+        fk: false,
+    };
+    let (chain, terms) = derive_terms(&arm, &rule, ParameterTable::default(), set).unwrap();
+    let unbound: Vec<_> = chain
+        .table
+        .list
+        .iter()
+        .filter(|p| p.binding.is_none())
+        .map(|p| &p.name)
+        .collect();
+    assert!(unbound.is_empty(), "named constants: {unbound:?}");
+    assert!(chain.table.list.iter().any(|p| p.name == "m1"));
+    assert!(terms.mass[0][0].has_floats());
+    let gap = worst_gap(&arm, &chain.table, &terms);
+    // Float coefficients within their running bounds, as under `none` above.
+    assert!(gap < 1e-12, "relative gap {gap:e}");
+}
+
+/// Why the xArm7's C is past the bound where its M is not (issue 22 item 4):
+/// C₁₁ = ½ Σₖ ∂M₁₁/∂qₖ q̇ₖ (the other two Christoffel parts cancel for
+/// i = j = 1), and the monomials of different k hold different q̇ₖ, so
+/// C₁₁'s canonical form has exactly Σₖ |∂M₁₁/∂qₖ| monomials: nothing
+/// cancels and no intermediate outgrows the result. That sum is past
+/// `MAX_MONOMIALS` while M₁₁ is below it, so C[1,1] is refused by its own
+/// size, not by the way it is summed.
+#[test]
+fn xarm7_christoffel_is_past_the_bound_by_its_own_size() {
+    use armcheck::symbolic::SymbolicError;
+    use armcheck::symbolic::poly::MAX_MONOMIALS;
+    let arm = erd("xarm7.urdf");
+    let rule = Parameterisation::Symbols(SymbolChoice(Vec::new()));
+    let mass_only = TermSet {
+        mass: true,
+        ..TermSet::default()
+    };
+    let (_, terms) = derive_terms(&arm, &rule, ParameterTable::default(), mass_only).unwrap();
+    let m11 = &terms.mass[0][0];
+    let parts: Vec<usize> = (0..arm.dof())
+        .map(|k| m11.derivative(k, false).unwrap().len())
+        .collect();
+    let c11: usize = parts.iter().sum();
+    eprintln!(
+        "xArm7 M[1,1] {} monomials; dM11/dqk {parts:?}; C[1,1] {c11}",
+        m11.len()
+    );
+    assert!(m11.len() < MAX_MONOMIALS && c11 > MAX_MONOMIALS);
+    let coriolis = TermSet {
+        coriolis: true,
+        ..TermSet::default()
+    };
+    let err = derive_terms(&arm, &rule, ParameterTable::default(), coriolis).unwrap_err();
+    assert!(
+        matches!(&err, SymbolicError::TooLarge { term, .. } if term == "C[1,1]"),
+        "{err}"
+    );
+}

@@ -514,7 +514,7 @@ pub fn base_parameters(
             let why = format!(
                 "coefficients are least-squares floats: {why}{}",
                 if constants {
-                    " (the geometry holds named constants, rotations that are not multiples of π/2)"
+                    " (the geometry holds named constants, numbers without a small exact form)"
                 } else {
                     ""
                 }

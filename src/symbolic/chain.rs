@@ -37,6 +37,8 @@ pub enum Parameterisation {
 impl Parameterisation {
     /// How numbers without a small exact form enter: floats where nothing is
     /// a symbol (the terms are numbers then anyway), else named constants.
+    /// Rotation and axis entries are floats under every rule (see
+    /// [`ParameterTable::direction`]).
     pub fn inexact(&self) -> Inexact {
         match self {
             Parameterisation::Symbols(choice) if choice.0.is_empty() => Inexact::Float,
@@ -243,14 +245,17 @@ impl Quantities<'_> {
         ])
     }
 
-    /// A rotation or axis entry (see [`ParameterTable::direction`]).
+    /// A rotation or axis entry (see [`ParameterTable::direction`]): one
+    /// off 0 and ±1 is a float coefficient whatever the symbols, since a
+    /// named constant would hide the rotation's orthonormality from the
+    /// algebra (SO-100 under any `--symbols` but `none` passed the size bound
+    /// at its first composite inertia with its rotations as constants).
     fn direction(
         &mut self,
         value: f64,
         meaning: impl FnOnce() -> String,
     ) -> Result<Poly, SymbolicError> {
-        let how = self.rule.inexact();
-        self.table.direction(value, meaning, how)
+        self.table.direction(value, meaning, Inexact::Float)
     }
 
     fn rotation(&mut self, r: &nalgebra::Matrix3<f64>, what: &str) -> Result<M3, SymbolicError> {

@@ -51,7 +51,9 @@ pub enum SymbolicError {
     Overflow(#[from] Overflow),
     /// A term outgrew the size bounds ([`poly::MAX_MONOMIALS`],
     /// [`poly::MAX_PRODUCT_PAIRS`], [`derive::MAX_HELD_MONOMIALS`], [`derive::MAX_HELD_BYTES`]).
-    #[error("{term}: {size}; derive fewer terms (--terms) or a shorter chain (--tip)")]
+    #[error(
+        "{term}: {size}; derive fewer terms (--terms), a shorter chain (--tip) or with fewer symbols (--symbols none, or a subset such as mass)"
+    )]
     TooLarge {
         /// The term being derived (empty until the derivation names it).
         term: String,

@@ -7,13 +7,14 @@
 //! which for a value read from a URDF literal of up to 17 significant digits
 //! is that literal (a number needing more than 12 decimal places becomes a
 //! named constant, see [`MAX_EXACT_DENOMINATOR`]). A rotation entry within a few ulps of 0 or ±1 (an angle
-//! that is a multiple of π/2) is that integer; any other rotation entry, and
-//! any number whose exact value does not fit in 128 bits, becomes a named
-//! numeric constant `k1, k2, …` that the output lists, or, where nothing is a
-//! symbol (`--symbols none`, [`Inexact::Float`]), a float coefficient (see
-//! [`super::coef`]): named constants would hide the relations between them
+//! that is a multiple of π/2) is that integer; any other rotation entry is a
+//! float coefficient ([`Inexact::Float`], see [`super::coef`]) whatever the
+//! symbols: named constants would hide the relations between them
 //! (k₁² + k₂² = 1 for a rotation's cos and sin) from the algebra, and every
-//! product of them would stay a monomial of its own.
+//! product of them would stay a monomial of its own. Any other number whose
+//! exact value does not fit becomes a named numeric constant `k1, k2, …`
+//! that the output lists, or, where nothing is a symbol (`--symbols none`),
+//! a float coefficient.
 
 use std::collections::BTreeMap;
 

@@ -320,29 +320,43 @@ fn chain_urdf(name: &str, n: usize, rpy: &str, axes: [&str; 2]) -> std::path::Pa
 /// Arms whose closed forms outgrow the size bounds (issue 23 item 4: these
 /// aborted on allocation at 4 GB, or ran past 90 s) end with an error naming
 /// the term and the size reached, deterministically: the bound is on
-/// monomials, not on time.
+/// monomials, not on time. With rotations off multiples of π/2 as float
+/// coefficients (issue 22 item 4) the 3-joint skew arm derives, which as
+/// named constants passed the bound at its first composite inertia, and the
+/// 6-joint rpy arm gets past its composite inertias and M to stop at the
+/// bound on what one derivation holds; chain48's forward kinematics reach
+/// joint 11 (joint 8 with constants).
 #[test]
 fn terms_past_the_size_bound_end_with_an_error_naming_them() {
     let rpy = chain_urdf("rpy6", 6, "0.3 -0.7 1.1", ["1 0 0", "0 1 0"]);
     let skew = chain_urdf("skewrpy3", 3, "0.3 -0.7 1.1", ["0.6 0 0.8", "0 0.8 0.6"]);
-    let cases: [(&[&str], &str); 3] = [
-        (&[rpy.to_str().unwrap()], "the composite inertia of body 2"),
-        (&[skew.to_str().unwrap()], "the composite inertia of body 1"),
+    let v: Value =
+        serde_json::from_str(&stdout(&["derive", skew.to_str().unwrap(), "--json"])).unwrap();
+    // 6 M, 9 C, 3 b, 3 G.
+    assert_eq!(v["terms"].as_array().unwrap().len(), 21);
+    let per_polynomial = "monomials reached (about ";
+    let cases: [(&[&str], &str, &str); 2] = [
+        (
+            &[rpy.to_str().unwrap()],
+            "∂M[1,1]/∂q2: the polynomials derived so far hold ",
+            "past the bound of 1000000 monomials or 268435456 bytes for one derivation",
+        ),
         (
             &["urdf/chain48.urdf", "--terms", "fk"],
-            "the forward kinematics through joint 8",
+            "the forward kinematics through joint 11: 50001 ",
+            "past the bound of 50000 monomials per polynomial",
         ),
     ];
-    for (args, term) in cases {
+    for (k, (args, term, bound)) in cases.into_iter().enumerate() {
         let started = std::time::Instant::now();
         let out = armcheck(&[&["derive"], args].concat());
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
         assert!(
-            err.contains(&format!(": {term}: 50001 monomials reached (about "))
-                && err.contains("past the bound of 50000 monomials per polynomial"),
+            err.contains(&format!(": {term}")) && err.contains(bound),
             "{args:?}: {err}"
         );
+        assert_eq!(err.contains(per_polynomial), k == 1, "{err}");
         // Generous for a shared 2-core machine; measured well under it.
         assert!(started.elapsed().as_secs() < 60, "{args:?}");
     }
@@ -384,10 +398,10 @@ fn so100_without_symbols_has_float_coefficients_and_no_constants() {
 
 /// Issue 22 item 4: SO-100's equations derived with `--symbols none` can be
 /// audited, its 36 C items included. With every quantity a symbol its
-/// rotations (rpy 1.57079, −1.8) are named constants and the audit's
+/// rotations (rpy 1.57079, −1.8) were named constants and the audit's
 /// Christoffel reference passed the size bound ("cannot derive the
 /// Christoffel matrix: the composite inertia of body 1: 50001 monomials");
-/// it is now derived over numbers. The C items hold; M, G and b, derived
+/// they are float coefficients now. The C items hold; M, G and b, derived
 /// over SO-100's own numbers, hold at its values and not on the random arms
 /// of the same shape: `holds-if`.
 #[test]

@@ -370,19 +370,13 @@ fn erd(name: &str) -> ArmModel {
 /// `--symbols` choice, not named constants (with constants k1…k12 the first
 /// composite inertia passed the 50,000-monomial bound under any choice but
 /// `none`), so the masses, centres of mass, inertias, lengths and gravity
-/// are symbols and the terms are those of the recursive model.
+/// are symbols and M, C, b, G and the tool's pose are those of the
+/// recursive model.
 #[test]
 fn rotations_off_the_right_angles_are_floats_whatever_the_symbols() {
     let arm = erd("so100.urdf");
     let rule = Parameterisation::Symbols(SymbolChoice::parse("all").unwrap());
-    let set = TermSet {
-        mass: true,
-        coriolis: true,
-        gravity: true,
-        bias: false,
-        fk: false,
-    };
-    let (chain, terms) = derive_terms(&arm, &rule, ParameterTable::default(), set).unwrap();
+    let (chain, terms) = derive_terms(&arm, &rule, ParameterTable::default(), EVERYTHING).unwrap();
     let unbound: Vec<_> = chain
         .table
         .list

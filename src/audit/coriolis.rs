@@ -109,9 +109,9 @@ impl Reference {
             coriolis: true,
             ..TermSet::default()
         };
-        // Every quantity a symbol first; an arm whose rotations are not
-        // multiples of π/2 (SO-100's rpy 1.57079, −1.8) fills its terms with
-        // products of named constants past the size bound, and is derived
+        // Every quantity a symbol first; an arm whose terms pass the size
+        // bound that way (SO-101's C[1,1]: rotations off multiples of π/2
+        // make dense float coefficients) is derived
         // over numbers instead (float coefficients, each with its rounding
         // bound: the reference is then its own arm's only, and
         // [`Reference::for_arm`] derives each random arm's over numbers too).

@@ -20,8 +20,8 @@
 //!    rationals) on the rows of fewest unknowns finds r independent rows and
 //!    K; then Y_B K = Y_D is checked as a polynomial identity, row by row, so
 //!    an exact K is proven, not only fitted. Where that fails (a coefficient
-//!    outgrows 128 bits, or the combinations involve a named constant of a
-//!    rotation that is not a multiple of π/2), K is the least-squares solution
+//!    outgrows 128 bits, or the combinations involve a float coefficient of
+//!    a rotation that is not a multiple of π/2), K is the least-squares solution
 //!    in floating point and the result says so.
 
 use std::collections::HashMap;

@@ -9,6 +9,7 @@
 //! exactly when their canonical forms are equal, and `==` tells.
 
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use smallvec::SmallVec;
@@ -166,28 +167,39 @@ fn bytes_of(terms: &Monomials) -> usize {
     terms.capacity() * slot + variables * std::mem::size_of::<Var>()
 }
 
-/// Adds `coef · mono` into `terms`, dropping a coefficient that cancels.
+/// Adds `coef · mono` into `terms`, dropping a coefficient that cancels:
+/// one hash and one probe (the table's entry), which places a new
+/// monomial in the slot a lookup then an insert would, so the table's order
+/// is theirs.
 fn accumulate(terms: &mut Monomials, mono: Mono, coef: Coef) -> Result<(), PolyError> {
     if coef.is_zero() {
         return Ok(());
     }
-    match terms.get_mut(&mono) {
-        Some(c) => {
-            *c = c.add(coef)?;
+    if terms.len() >= MAX_MONOMIALS && !terms.contains_key(&mono) {
+        return room(terms);
+    }
+    match terms.entry(mono) {
+        Entry::Occupied(mut e) => {
+            let c = e.get().add(coef)?;
             if c.is_zero() {
-                terms.remove(&mono);
+                e.remove();
+            } else {
+                *e.get_mut() = c;
             }
         }
-        None => {
-            room(terms)?;
-            terms.insert(mono, coef);
+        Entry::Vacant(e) => {
+            e.insert(coef);
         }
     }
     Ok(())
 }
 
-/// `accumulate` for a borrowed monomial: copies it only when it is new.
+/// `accumulate` for a borrowed monomial: one held in place is copied (no
+/// allocation) and accumulated; a longer one is copied only when it is new.
 fn accumulate_ref(terms: &mut Monomials, mono: &[Var], coef: Coef) -> Result<(), PolyError> {
+    if mono.len() <= INLINE_VARIABLES {
+        return accumulate(terms, Mono::from_slice(mono), coef);
+    }
     if coef.is_zero() {
         return Ok(());
     }

@@ -9,9 +9,10 @@
 //! polynomial.
 
 use std::collections::{BTreeMap, HashMap};
+use std::hash::BuildHasherDefault;
 
 use super::coef::Coef;
-use super::poly::{Mono, Poly, PolyError, Var, VarKind, kind_of};
+use super::poly::{Mono, MonoHasher, Poly, PolyError, Var, VarKind, kind_of};
 use super::rational::{Overflow, Rational};
 
 /// One trigonometric factor: cos or sin of Σ nⱼ qⱼ.
@@ -40,11 +41,50 @@ pub struct Printer {
     pub group: Vec<usize>,
 }
 
+/// One harmonic product's coefficient in the Fourier form: its monomials in
+/// the other variables and their coefficients, distinct and sorted as
+/// [`Poly::sorted_terms`] sorts them (the order they print in).
+type Part = Vec<(Mono, Coef)>;
+
+/// Sums the alike monomials of `terms` and sorts them as [`Poly::sorted_terms`]
+/// does, with the sums of [`Poly::add_term`] called on each in turn: a stable
+/// sort keeps alike monomials in the order they came, each sum runs in that
+/// order, a zero coefficient adds nothing and a sum that cancels drops its
+/// monomial until the next one alike comes. The result is that polynomial's
+/// sorted terms, bit for bit, without its hash table.
+fn collapse(terms: &mut Part) -> Result<(), PolyError> {
+    terms.sort_by(|a, b| a.0.len().cmp(&b.0.len()).then_with(|| a.0.cmp(&b.0)));
+    let mut out: Part = Vec::with_capacity(terms.len());
+    for (m, c) in terms.drain(..) {
+        if c.is_zero() {
+            continue;
+        }
+        match out.last_mut() {
+            Some((last, sum)) if *last == m => {
+                let total = sum.add(c)?;
+                if total.is_zero() {
+                    out.pop();
+                } else {
+                    *sum = total;
+                }
+            }
+            _ => out.push((m, c)),
+        }
+    }
+    *terms = out;
+    Ok(())
+}
+
 /// cos/sin of Σ nⱼ qⱼ, as a sparse map joint → nⱼ plus the kind.
 type Wave = (BTreeMap<usize, i32>, bool);
 
 /// The harmonic products of one cos/sin part: (index of the product, the factor of each group).
-type Expansion = Vec<(usize, Vec<Coef>)>;
+/// With each product, its factors multiplied out (exact, as the factors
+/// are; `None` had it overflowed).
+type Expansion = Vec<(usize, Vec<Coef>, Option<Coef>)>;
+
+/// A map only looked up (never iterated), with the monomials' fast hash.
+type Lookup<K, V> = HashMap<K, V, BuildHasherDefault<MonoHasher>>;
 
 /// What printing the terms of one arm shares: the harmonic products met
 /// (each with its factors' text and LaTeX once asked) and the expansion of
@@ -54,11 +94,11 @@ pub struct Expansions {
     /// The harmonic products met, by index.
     keys: Vec<TrigKey>,
     /// The index of each.
-    index: HashMap<TrigKey, usize>,
+    index: Lookup<TrigKey, usize>,
     /// Each product's harmonics as text and as LaTeX, once asked.
-    texts: HashMap<(usize, bool), Vec<String>>,
+    texts: Lookup<(usize, bool), Vec<String>>,
     /// The expansion of each cos/sin part met.
-    parts: HashMap<Mono, Expansion>,
+    parts: Lookup<Mono, Expansion>,
 }
 
 impl Expansions {
@@ -138,14 +178,20 @@ impl Printer {
     pub fn fourier(&self, p: &Poly) -> Result<Fourier, PolyError> {
         let mut expansions = Expansions::default();
         let parts = self.fourier_in(p, &mut expansions)?;
-        Ok(parts
-            .into_iter()
-            .map(|(key, p)| (expansions.keys[key].clone(), p))
-            .collect())
+        let mut out = Fourier::new();
+        for (key, part) in parts {
+            let mut p = Poly::zero();
+            for (m, c) in &part {
+                p.add_term(m, *c)?;
+            }
+            out.insert(expansions.keys[key].clone(), p);
+        }
+        Ok(out)
     }
 
     /// The Fourier form of `p` with the harmonic products as indices into
-    /// `expansions`, in the order of the products. Many monomials share
+    /// `expansions`, in the order of the products, each product's
+    /// coefficient as its [`Part`]. Many monomials share
     /// their cos/sin part (the variables before all others in a monomial's
     /// order), within a polynomial and across the terms of one arm, so each
     /// distinct part is expanded once into `expansions`; every coefficient is
@@ -155,8 +201,10 @@ impl Printer {
         &self,
         p: &Poly,
         expansions: &mut Expansions,
-    ) -> Result<Vec<(usize, Poly)>, PolyError> {
-        let mut sums: HashMap<usize, Poly> = HashMap::new();
+    ) -> Result<Vec<(usize, Part)>, PolyError> {
+        // The contributions to each product met, in the order met (sorted below).
+        let mut sums: Vec<(usize, Part)> = Vec::new();
+        let mut at: Lookup<usize, usize> = Lookup::default();
         for (mono, coef) in p.terms() {
             let split =
                 mono.partition_point(|v| matches!(kind_of(*v).0, VarKind::Cos | VarKind::Sin));
@@ -165,17 +213,34 @@ impl Printer {
                 let expansion = self.expand(trig, &mut expansions.keys, &mut expansions.index)?;
                 expansions.parts.insert(Mono::from_slice(trig), expansion);
             }
-            for (key, factors) in &expansions.parts[trig] {
-                let mut k = coef;
-                for c in factors {
-                    k = k.mul(*c)?;
-                }
-                sums.entry(*key).or_default().add_term(rest, k)?;
+            for (key, factors, whole) in &expansions.parts[trig] {
+                // An exact coefficient times the exact factors is one
+                // rational whichever way it is multiplied: once, by their
+                // product; a float is multiplied factor by factor, so that
+                // it rounds as it always did.
+                let k = match (coef, whole) {
+                    (Coef::Exact(_), Some(w @ Coef::Exact(_))) => coef.mul(*w)?,
+                    _ => {
+                        let mut k = coef;
+                        for c in factors {
+                            k = k.mul(*c)?;
+                        }
+                        k
+                    }
+                };
+                let slot = *at.entry(*key).or_insert_with(|| {
+                    sums.push((*key, Part::new()));
+                    sums.len() - 1
+                });
+                sums[slot].1.push((Mono::from_slice(rest), k));
             }
         }
-        let mut out: Vec<(usize, Poly)> = sums.into_iter().filter(|(_, p)| !p.is_zero()).collect();
-        out.sort_unstable_by(|a, b| expansions.keys[a.0].cmp(&expansions.keys[b.0]));
-        Ok(out)
+        for (_, part) in &mut sums {
+            collapse(part)?;
+        }
+        sums.retain(|(_, part)| !part.is_empty());
+        sums.sort_unstable_by(|a, b| expansions.keys[a.0].cmp(&expansions.keys[b.0]));
+        Ok(sums)
     }
 
     /// The harmonic products of one monomial's cos/sin part, each with the
@@ -185,7 +250,7 @@ impl Printer {
         &self,
         trig: &[Var],
         keys: &mut Vec<TrigKey>,
-        index: &mut HashMap<TrigKey, usize>,
+        index: &mut Lookup<TrigKey, usize>,
     ) -> Result<Expansion, PolyError> {
         // Per group: the sum of waves of its factors.
         let mut per_group: BTreeMap<usize, Vec<(Wave, Coef)>> = BTreeMap::new();
@@ -223,7 +288,8 @@ impl Printer {
                     keys.push(key.clone());
                     keys.len() - 1
                 });
-                (at, factors)
+                let whole = factors.iter().try_fold(Coef::ONE, |k, c| k.mul(*c)).ok();
+                (at, factors, whole)
             })
             .collect())
     }
@@ -343,23 +409,23 @@ impl Printer {
         ))
     }
 
-    fn render(&self, parts: &[(usize, Poly)], expansions: &mut Expansions, latex: bool) -> String {
+    fn render(&self, parts: &[(usize, Part)], expansions: &mut Expansions, latex: bool) -> String {
         let mut out = String::new();
-        for (key, coef) in parts {
+        for (key, terms) in parts {
             let trig = expansions.texts(*key, latex).to_vec();
-            let terms = coef.sorted_terms();
             if trig.is_empty() {
                 // The constant harmonic: its monomials stand on their own.
-                self.push_sum(&mut out, &terms, latex);
+                self.push_sum(&mut out, terms, latex);
                 continue;
             }
             let (negative, body) = if terms.len() == 1 {
-                let (m, c) = terms[0];
+                let (m, c) = &terms[0];
+                let (m, c) = (m, *c);
                 let mut fs = self.factors(m, latex);
                 fs.extend(trig);
                 (c.is_negative(), self.product(c, fs, latex))
             } else {
-                let inner = self.sum(&terms, latex);
+                let inner = self.sum(terms, latex);
                 let mut fs = vec![if latex {
                     format!("\\left({inner}\\right)")
                 } else {
@@ -373,14 +439,14 @@ impl Printer {
         if out.is_empty() { "0".to_string() } else { out }
     }
 
-    fn sum(&self, terms: &[(&Mono, Coef)], latex: bool) -> String {
+    fn sum(&self, terms: &[(Mono, Coef)], latex: bool) -> String {
         let mut out = String::new();
         self.push_sum(&mut out, terms, latex);
         out
     }
 
     /// Appends ± each monomial to `out`.
-    fn push_sum(&self, out: &mut String, terms: &[(&Mono, Coef)], latex: bool) {
+    fn push_sum(&self, out: &mut String, terms: &[(Mono, Coef)], latex: bool) {
         for (m, c) in terms {
             let body = self.product(*c, self.factors(m, latex), latex);
             push_signed(out, c.is_negative(), &body);

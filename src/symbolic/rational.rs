@@ -32,6 +32,12 @@ fn gcd(a: i128, b: i128) -> i128 {
     if a == 0 || b == 0 {
         return (a | b) as i128;
     }
+    if a == 1 || b == 1 {
+        return 1;
+    }
+    if let (Ok(a), Ok(b)) = (u64::try_from(a), u64::try_from(b)) {
+        return i128::from(gcd64(a, b));
+    }
     let shift = (a | b).trailing_zeros();
     a >>= a.trailing_zeros();
     loop {
@@ -42,6 +48,23 @@ fn gcd(a: i128, b: i128) -> i128 {
         b -= a;
         if b == 0 {
             return (a << shift) as i128;
+        }
+    }
+}
+
+/// [`gcd`] of two nonzero numbers on 64 bits (most coefficients fit): the
+/// same binary algorithm on registers half as wide.
+fn gcd64(mut a: u64, mut b: u64) -> u64 {
+    let shift = (a | b).trailing_zeros();
+    a >>= a.trailing_zeros();
+    loop {
+        b >>= b.trailing_zeros();
+        if a > b {
+            std::mem::swap(&mut a, &mut b);
+        }
+        b -= a;
+        if b == 0 {
+            return a << shift;
         }
     }
 }
@@ -143,6 +166,12 @@ impl Rational {
 
     /// self × other.
     pub fn mul(self, other: Rational) -> Result<Rational, Overflow> {
+        if other == Rational::ONE {
+            return Ok(self);
+        }
+        if self == Rational::ONE {
+            return Ok(other);
+        }
         if self.den == 1 && other.den == 1 {
             return Ok(Rational {
                 num: self.num.checked_mul(other.num).ok_or(Overflow)?,

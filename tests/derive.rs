@@ -393,8 +393,8 @@ fn rotations_off_the_right_angles_are_floats_whatever_the_symbols() {
 }
 
 /// Why the xArm7's C is past the bound where its M is not (issue 22 item 4):
-/// C₁₁ = ½ Σₖ ∂M₁₁/∂qₖ q̇ₖ (the other two Christoffel parts cancel for
-/// i = j = 1), and the monomials of different k hold different q̇ₖ, so
+/// C₁₁ = ½ Σₖ ∂M₁₁/∂qₖ q̇ₖ (the other two Christoffel parts are ±∂M₁ₖ/∂q₁,
+/// 0 as M does not depend on q₁), and the monomials of different k hold different q̇ₖ, so
 /// C₁₁'s canonical form has exactly Σₖ |∂M₁₁/∂qₖ| monomials: nothing
 /// cancels and no intermediate outgrows the result. That sum is past
 /// `MAX_MONOMIALS` while M₁₁ is below it, so C[1,1] is refused by its own

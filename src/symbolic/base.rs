@@ -20,8 +20,8 @@
 //!    rationals) on the rows of fewest unknowns finds r independent rows and
 //!    K; then Y_B K = Y_D is checked as a polynomial identity, row by row, so
 //!    an exact K is proven, not only fitted. Where that fails (a coefficient
-//!    outgrows 128 bits, or the combinations involve a named constant of a
-//!    rotation that is not a multiple of π/2), K is the least-squares solution
+//!    outgrows 128 bits, or the combinations involve a float coefficient of
+//!    a rotation that is not a multiple of π/2), K is the least-squares solution
 //!    in floating point and the result says so.
 
 use std::collections::HashMap;
@@ -514,7 +514,7 @@ pub fn base_parameters(
             let why = format!(
                 "coefficients are least-squares floats: {why}{}",
                 if constants {
-                    " (the geometry holds named constants, rotations that are not multiples of π/2)"
+                    " (the geometry holds named constants, numbers without a small exact form)"
                 } else {
                     ""
                 }

@@ -8,6 +8,7 @@ use thiserror::Error;
 use crate::dynamics::DynamicsError;
 use crate::model::ArmModel;
 
+pub mod computed_torque;
 pub mod linearize;
 pub mod lqr;
 pub mod lyapunov;
@@ -15,6 +16,7 @@ pub mod pid;
 pub mod riccati;
 pub mod weights;
 
+pub use computed_torque::{ComputedTorque, Hold, Reference};
 pub use linearize::{Linearization, linearize_analytic, linearize_numeric};
 pub use lqr::{Lqr, LqrWeights};
 pub use pid::{Pid, PidGains, PidRule, PidTuning};

@@ -44,8 +44,20 @@ pub enum PidRule {
     /// 48-joint random chain's D^{-1/2} M D^{-1/2} has a condition number of
     /// 2.3e4, which no diagonal rule serves) and whatever the damping (it is
     /// cancelled, not fought: the xArm7's d/M = 1.5e4 /s on its wrist).
-    #[default]
+    /// Away from the goal the arm is M(q) q̈ + C(q, q̇) q̇ = M(q*) v, not
+    /// q̈ = v, and the modes move with it:
+    /// on TIAGo the light wrist joint 6 overshoots by 40 % (not 16 %) and
+    /// settles at 3.02 s (not 2.2 s). [`PidRule::ComputedTorque`] keeps them.
     Decoupled,
+    /// The decoupled rule's gains scheduled with the arm's inertia as it
+    /// moves: [`super::ComputedTorque`], τ = ID(q, q̇, ω² e + (ω³/ratio) ∫e
+    /// − 2ζω q̇) + D q̇. With the model the plant's, every joint's error
+    /// follows the one joint's poles at every configuration, so the
+    /// designed settling time holds along the whole move. The gains it
+    /// reports (Kp, Ki, Kd) are its torque gains about the goal at rest,
+    /// the decoupled rule's. The default.
+    #[default]
+    ComputedTorque,
     /// Independent joints, each taken alone with its inertia M_ii(q*) and
     /// damping d_i: Kp = M_ii ω², Kd = 2ζ M_ii ω − d_i, Ki = Kp ω / ratio; a
     /// joint whose own damping exceeds 2ζ M_ii ω gets Kd = 0 and
@@ -60,6 +72,7 @@ impl PidRule {
     pub fn name(self) -> &'static str {
         match self {
             PidRule::Decoupled => "decoupled",
+            PidRule::ComputedTorque => "computed-torque",
             PidRule::PerJoint => "per-joint",
         }
     }
@@ -81,7 +94,7 @@ pub struct PidTuning {
 }
 
 impl Default for PidTuning {
-    /// ω = 10 rad/s, ζ = 0.8, ratio 10, decoupled. For one joint alone, or
+    /// ω = 10 rad/s, ζ = 0.8, ratio 10, computed torque. For one joint alone, or
     /// each mode under the decoupled rule (the loop s³ + 16 s² + 100 s + 100,
     /// roots −1.2 and −7.4 ± 5.2i /s) the step response overshoots by about
     /// 16 % (the integral zero at −1 /s lifts it above the 1.5 % of the bare
@@ -92,7 +105,7 @@ impl Default for PidTuning {
             omega: 10.0,
             zeta: 0.8,
             integral_ratio: 10.0,
-            rule: PidRule::Decoupled,
+            rule: PidRule::ComputedTorque,
         }
     }
 }
@@ -138,7 +151,7 @@ impl PidGains {
     ) -> Self {
         let (w, z) = (tuning.omega, tuning.zeta);
         let (kp, kd) = match tuning.rule {
-            PidRule::Decoupled => (
+            PidRule::Decoupled | PidRule::ComputedTorque => (
                 mass_matrix * (w * w),
                 mass_matrix * (2.0 * z * w) - DMatrix::from_diagonal(damping),
             ),

@@ -154,7 +154,7 @@ fn run_job(
                 &tuned,
                 plant,
                 "pid",
-                &mut controller,
+                controller.as_mut(),
                 &design.linearization.u_eq,
             )?;
             Ok((false, TradeoffPoint::of(w, &run)))

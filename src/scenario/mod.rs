@@ -11,8 +11,8 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::control::{
-    ArmWeights, ControlError, Linearization, Lqr, LqrWeights, Pid, PidGains, PidRule, PidTuning,
-    TorqueLimits, linearize::damping, linearize_analytic,
+    ArmWeights, ComputedTorque, ControlError, Hold, Linearization, Lqr, LqrWeights, Pid, PidGains,
+    PidRule, PidTuning, TorqueLimits, linearize::damping, linearize_analytic,
 };
 use crate::dynamics::DynamicsError;
 use crate::engine::{EngineError, EngineOptions};
@@ -304,8 +304,23 @@ pub fn pid_gains(model: &ArmModel, setup: &MoveSetup) -> Result<PidGains, Scenar
     })
 }
 
-/// The PID of the setup: its gains, or the tuning rule on M(goal).
-pub fn pid(model: &ArmModel, setup: &MoveSetup) -> Result<Pid, ScenarioError> {
+/// The PID of the setup: its gains, or the tuning rule on M(goal); under
+/// the rule [`PidRule::ComputedTorque`] (the default when no gains are
+/// given) the [`ComputedTorque`] law toward the goal, which cancels gravity
+/// (and the rest of the dynamics) whatever `gravity_compensation` says.
+pub fn pid(model: &ArmModel, setup: &MoveSetup) -> Result<Box<dyn Controller>, ScenarioError> {
+    if setup.pid_gains.is_none() && setup.pid_tuning.rule == PidRule::ComputedTorque {
+        let mut law = ComputedTorque::new(
+            Hold(setup.goal.clone()),
+            setup.model.build(model)?,
+            damping(model),
+            &setup.pid_tuning,
+        )?;
+        if setup.saturation {
+            law = law.with_saturation(TorqueLimits::from_model(model))?;
+        }
+        return Ok(Box::new(law));
+    }
     let mut pid = Pid::new(setup.goal.clone(), pid_gains(model, setup)?)?;
     if setup.gravity_compensation {
         pid = pid.with_gravity_compensation(setup.model.build(model)?)?;
@@ -313,7 +328,7 @@ pub fn pid(model: &ArmModel, setup: &MoveSetup) -> Result<Pid, ScenarioError> {
     if setup.saturation {
         pid = pid.with_saturation(TorqueLimits::from_model(model))?;
     }
-    Ok(pid)
+    Ok(Box::new(pid))
 }
 
 /// A plant of the given kind for the arm.
@@ -440,7 +455,14 @@ pub fn run_moves(
             };
             let result = match lqr.as_mut() {
                 Some(lqr) => run_move(model, setup, p, c.name(), lqr, &u_eq),
-                None => run_move(model, setup, p, c.name(), &mut pid(model, setup)?, &u_eq),
+                None => run_move(
+                    model,
+                    setup,
+                    p,
+                    c.name(),
+                    pid(model, setup)?.as_mut(),
+                    &u_eq,
+                ),
             };
             result.map_err(|e| match e {
                 ScenarioError::Sim(
@@ -668,10 +690,14 @@ impl Gains {
             }
         }
         if !self.kp.is_empty() {
-            let decoupled = self.pid_rule == Some(PidRule::Decoupled.name());
+            let scheduled = self.pid_rule == Some(PidRule::ComputedTorque.name());
+            let decoupled = scheduled || self.pid_rule == Some(PidRule::Decoupled.name());
             t += &format!(
                 "PID{}: {}Kp [{}], Ki [{}], Kd [{}]\n",
                 match (self.pid_omega, self.pid_zeta) {
+                    (Some(w), Some(z)) if scheduled => format!(
+                        " (computed torque τ = ID(q, q̇, ω² e + ω³/ratio ∫e − 2ζω q̇) + D q̇: the decoupled gains scheduled with M(q); at the goal Kp = ω² M(goal), Kd = 2ζω M(goal) − D, Ki = Kp ω / ratio; ω = {w} rad/s, ζ = {z})"
+                    ),
                     (Some(w), Some(z)) if decoupled => format!(
                         " (decoupled rule Kp = ω² M(goal), Kd = 2ζω M(goal) − D, Ki = Kp ω / ratio; ω = {w} rad/s, ζ = {z})"
                     ),
@@ -692,7 +718,7 @@ impl Gains {
             t += &format!(
                 "PID joints {:?}: their URDF damping exceeds 2ζ M ω, so {}; each joint alone: ω [{}] rad/s, ζ [{}]\n",
                 self.pid_damped_joints,
-                if self.pid_rule == Some(PidRule::Decoupled.name()) {
+                if self.pid_rule != Some(PidRule::PerJoint.name()) {
                     "Kd cancels the excess (Kd_ii < 0)"
                 } else {
                     "Kd = 0 and Kp = d ω / (2ζ)"

@@ -189,7 +189,7 @@ fn suggestion(
                     diagonal(&rule.ki),
                     diagonal(&rule.kd)
                 ),
-                PidRule::Decoupled => format!(
+                PidRule::Decoupled | PidRule::ComputedTorque => format!(
                     "The tuning rule's gains (drop --kp, --ki and --kd: decoupled through M(goal), ω = {omega} rad/s, ζ = {zeta}) put it at {pole:.3e} /s"
                 ),
             })

@@ -44,6 +44,10 @@ pub(crate) struct ExciteArgs {
     /// Sampling step of the CSV (s).
     #[arg(long, default_value_t = 0.001, value_parser = positive)]
     dt: f64,
+    /// Periods written to the CSV (the trajectory repeats; identify fits
+    /// the first 60 % of a log and validates on the rest by default).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    periods: u32,
     /// Write the trajectory (t, q1…, qd1…, qdd1…) here.
     #[arg(short = 'o', long = "csv", value_name = "OUT.csv")]
     csv: Option<PathBuf>,
@@ -67,9 +71,20 @@ pub(crate) fn run(args: &ExciteArgs) -> Result<ExitCode, Failure> {
         seed: args.seed,
         ..ExciteOptions::default()
     };
+    let rows = f64::from(args.periods) * args.period / args.dt;
+    if args.csv.is_some() && rows > armcheck::log::MAX_SAMPLES as f64 {
+        return Err(format!(
+            "--periods {} of {} s at --dt {} s make {rows:.0} rows, more than a log may hold ({})",
+            args.periods,
+            args.period,
+            args.dt,
+            armcheck::log::MAX_SAMPLES
+        )
+        .into());
+    }
     let e = excite(&arm, &options)?;
     if let Some(path) = &args.csv {
-        armcheck::output::write_atomic(path, e.csv(args.dt, 1).as_bytes())?;
+        armcheck::output::write_atomic(path, e.csv(args.dt, args.periods as usize).as_bytes())?;
     }
     if args.out.json {
         say(&(serde_json::to_string_pretty(&e)? + "\n"))?;

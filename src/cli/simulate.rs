@@ -11,6 +11,7 @@ use armcheck::control::{PidGains, PidRule};
 use armcheck::output::OutputDir;
 use armcheck::output::runs::write_runs;
 use armcheck::paper::{self, Branch};
+use armcheck::scenario::follow::{FollowError, FollowReport, ReferenceTrajectory, run_follow};
 use armcheck::scenario::{
     ControllerKind, Gains, PlantKind, SimulateReport, WeightRule, choose_step, csv_stride,
     run_moves,
@@ -30,10 +31,10 @@ pub(crate) struct SimulateArgs {
     #[command(flatten)]
     pub(crate) arm: Arm,
     /// Start joint positions, at rest (rad, or m for prismatic joints).
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "from_xyz", conflicts_with = "from_xyz")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present_any = ["from_xyz", "follow"], conflicts_with = "from_xyz")]
     from: Option<Joints>,
     /// Goal joint positions (rad, or m for prismatic joints).
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present = "to_xyz", conflicts_with = "to_xyz")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_joints, required_unless_present_any = ["to_xyz", "follow"], conflicts_with = "to_xyz")]
     to: Option<Joints>,
     /// Start tool position in the root frame, in metres, solved by IK.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
@@ -41,6 +42,13 @@ pub(crate) struct SimulateArgs {
     /// Goal tool position in the root frame, in metres, solved by IK.
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = parse_vec3)]
     to_xyz: Option<Vector3<f64>>,
+    /// Instead of a move, follow this reference (a CSV of t, q1…, qd1…, qdd1…,
+    /// as `armcheck excite --csv` writes it) by computed torque,
+    /// τ = ID(q, q̇, q̈_r + ω² e + ω³/10 ∫e + 2ζω ė) + D q̇, from its first state;
+    /// reports the tracking error per joint, and with --out writes
+    /// run_PLANT_follow.csv (t, q, qd, tau: what log-check and identify read).
+    #[arg(long, value_name = "REF.csv", conflicts_with_all = ["from", "to", "from_xyz", "to_xyz", "kp", "ki", "kd", "pid_rule", "html"])]
+    follow: Option<PathBuf>,
     /// Elbow branch of the IK of --from-xyz and --to-xyz (the paper's arm).
     #[arg(long, default_value = "elbow-down")]
     branch: Branch,
@@ -55,9 +63,9 @@ pub(crate) struct SimulateArgs {
     /// Time step of both plants (s).
     #[arg(long, default_value = "1e-4", allow_hyphen_values = true, value_parser = positive)]
     dt: f64,
-    /// Length of the run (s).
-    #[arg(long, default_value = "3", allow_hyphen_values = true, value_parser = positive)]
-    duration: f64,
+    /// Length of the run (s) [default: 3; with --follow the reference's length].
+    #[arg(long, allow_hyphen_values = true, value_parser = positive)]
+    duration: Option<f64>,
     /// PID gains per joint (default: the tuning rule on M(goal)); all three or none.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_joints)]
     kp: Option<Joints>,
@@ -73,10 +81,12 @@ pub(crate) struct SimulateArgs {
     /// Damping ratio ζ of the PID tuning rule (default 0.8).
     #[arg(long)]
     pid_zeta: Option<f64>,
-    /// The PID tuning rule's shape: `decoupled` (default; Kp = ω² M(goal),
-    /// Kd = 2ζω M(goal) − D, every mode the same poles) or `per-joint`
-    /// (each joint alone with M_ii, as `reproduce` does).
-    #[arg(long, value_parser = ["decoupled", "per-joint"])]
+    /// The PID tuning rule's shape: `computed-torque` (default; the
+    /// decoupled gains scheduled with M(q): τ = ID(q, q̇, ω² e + ω³/10 ∫e −
+    /// 2ζω q̇) + D q̇, the same poles at every configuration), `decoupled`
+    /// (Kp = ω² M(goal), Kd = 2ζω M(goal) − D, every mode the same poles about
+    /// the goal) or `per-joint` (each joint alone with M_ii, as `reproduce` does).
+    #[arg(long, value_parser = ["computed-torque", "decoupled", "per-joint"])]
     pid_rule: Option<String>,
     /// Write CSV runs and SVG figures here (streamed as the runs go).
     #[arg(long = "out", value_name = "DIR")]
@@ -107,8 +117,134 @@ fn kinds<T: Copy>(word: &str, what: &str, all: [(&str, T); 2]) -> Result<Vec<T>,
     }
 }
 
+/// The plants `--plant` names.
+fn plant_kinds(args: &SimulateArgs) -> Result<(Vec<PlantKind>, Option<MujocoSetup>), Failure> {
+    if args.plant == "mujoco" {
+        #[cfg(feature = "mujoco")]
+        {
+            let (kind, options) = args.mujoco.plant()?;
+            Ok((vec![kind], Some(options)))
+        }
+        #[cfg(not(feature = "mujoco"))]
+        {
+            let Err(e) = args.mujoco.plant();
+            Err(e.into())
+        }
+    } else {
+        Ok((
+            kinds(
+                &args.plant,
+                "plant",
+                [
+                    ("analytic", PlantKind::Analytic),
+                    ("rapier", PlantKind::Rapier),
+                ],
+            )?,
+            None,
+        ))
+    }
+}
+
+#[cfg(feature = "mujoco")]
+type MujocoSetup = armcheck::engine::mujoco::MujocoOptions;
+#[cfg(not(feature = "mujoco"))]
+type MujocoSetup = ();
+
+/// `--pid-omega`, `--pid-zeta` into the setup's tuning, each checked.
+fn tuning(args: &SimulateArgs, setup: &mut armcheck::scenario::MoveSetup) -> Result<(), Failure> {
+    for (flag, value) in [
+        ("--pid-omega", args.pid_omega),
+        ("--pid-zeta", args.pid_zeta),
+    ] {
+        if let Some(v) = value {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{flag} {v}: must be a positive finite number").into());
+            }
+            if setup.pid_gains.is_some() {
+                return Err(format!(
+                    "{flag} tunes the PID rule; it cannot go with --kp, --ki, --kd"
+                )
+                .into());
+            }
+        }
+    }
+    if let Some(w) = args.pid_omega {
+        setup.pid_tuning.omega = w;
+    }
+    if let Some(z) = args.pid_zeta {
+        setup.pid_tuning.zeta = z;
+    }
+    Ok(())
+}
+
+/// Runs `simulate --follow`.
+fn follow(args: &SimulateArgs, path: &std::path::Path) -> Result<ExitCode, Failure> {
+    let model = args.arm.load()?;
+    let reference = ReferenceTrajectory::read(path, &model)?;
+    if args.controller != "both" && args.controller != "pid" {
+        return Err(format!(
+            "--follow tracks the reference by computed torque (a PID on the acceleration); --controller {} does not apply",
+            args.controller
+        )
+        .into());
+    }
+    let last = reference.t.len() - 1;
+    let mut setup = args.design.setup(
+        &model,
+        reference.start().q,
+        reference.q.row(last).transpose(),
+        &args.mujoco.compiler.models()?,
+    )?;
+    tuning(args, &mut setup)?;
+    setup.dt = args.dt;
+    setup.duration = match args.duration {
+        Some(d) if d > reference.span() * (1.0 + 1e-12) => {
+            return Err(FollowError::TooLong {
+                file: reference.file.clone(),
+                span: reference.span(),
+                duration: d,
+            }
+            .into());
+        }
+        Some(d) => d,
+        None => reference.span(),
+    };
+    let (plants, mujoco) = plant_kinds(args)?;
+    #[cfg(feature = "mujoco")]
+    if let Some(options) = mujoco {
+        setup.mujoco = options;
+    }
+    #[cfg(not(feature = "mujoco"))]
+    let _ = mujoco;
+    let staged = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
+    let samples = armcheck::sim::runner::samples(
+        setup.dt,
+        setup.duration,
+        armcheck::sim::MAX_STEPS,
+        "the run's time",
+    )?;
+    let every = args
+        .every
+        .unwrap_or_else(|| csv_stride(plants.len(), samples, model.dof()));
+    let runs = run_follow(&model, &setup, &reference, &plants, every)?;
+    let mut files = Vec::new();
+    if let Some(dir) = staged {
+        for r in &runs {
+            r.trajectory
+                .write_csv(dir.file(&format!("run_{}_follow.csv", r.plant.name())))?;
+        }
+        files = dir.finish()?;
+    }
+    let report = FollowReport::new(&setup, &reference, &runs, every, &files);
+    emit(&args.out, &report, |_| report.text())?;
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `simulate`.
 pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
+    if let Some(path) = &args.follow {
+        return follow(args, path);
+    }
     let model = args.arm.load()?;
     let mut setup = args.design.setup(
         &model,
@@ -129,7 +265,7 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         &args.mujoco.compiler.models()?,
     )?;
     setup.dt = args.dt;
-    setup.duration = args.duration;
+    setup.duration = args.duration.unwrap_or(3.0);
     setup.pid_gains = match (&args.kp, &args.ki, &args.kd) {
         (Some(p), Some(i), Some(d)) => Some(PidGains::per_joint(
             &p.vector(&model, "--kp")?,
@@ -139,62 +275,26 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         (None, None, None) => None,
         _ => return Err("give all of --kp, --ki and --kd, or none".into()),
     };
-    for (flag, value) in [
-        ("--pid-omega", args.pid_omega),
-        ("--pid-zeta", args.pid_zeta),
-    ] {
-        if let Some(v) = value {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{flag} {v}: must be a positive finite number").into());
-            }
-            if setup.pid_gains.is_some() {
-                return Err(format!(
-                    "{flag} tunes the PID rule; it cannot go with --kp, --ki, --kd"
-                )
-                .into());
-            }
-        }
-    }
+    tuning(args, &mut setup)?;
     if let Some(rule) = &args.pid_rule {
         if setup.pid_gains.is_some() {
             return Err(
                 "--pid-rule shapes the PID rule; it cannot go with --kp, --ki, --kd".into(),
             );
         }
-        setup.pid_tuning.rule = if rule == "per-joint" {
-            PidRule::PerJoint
-        } else {
-            PidRule::Decoupled
+        setup.pid_tuning.rule = match rule.as_str() {
+            "per-joint" => PidRule::PerJoint,
+            "decoupled" => PidRule::Decoupled,
+            _ => PidRule::ComputedTorque,
         };
     }
-    if let Some(w) = args.pid_omega {
-        setup.pid_tuning.omega = w;
+    let (plants, mujoco) = plant_kinds(args)?;
+    #[cfg(feature = "mujoco")]
+    if let Some(options) = mujoco {
+        setup.mujoco = options;
     }
-    if let Some(z) = args.pid_zeta {
-        setup.pid_tuning.zeta = z;
-    }
-    let plants = if args.plant == "mujoco" {
-        #[cfg(feature = "mujoco")]
-        {
-            let (kind, options) = args.mujoco.plant()?;
-            setup.mujoco = options;
-            vec![kind]
-        }
-        #[cfg(not(feature = "mujoco"))]
-        {
-            let Err(e) = args.mujoco.plant();
-            return Err(e.into());
-        }
-    } else {
-        kinds(
-            &args.plant,
-            "plant",
-            [
-                ("analytic", PlantKind::Analytic),
-                ("rapier", PlantKind::Rapier),
-            ],
-        )?
-    };
+    #[cfg(not(feature = "mujoco"))]
+    let _ = mujoco;
     let controllers = kinds(
         &args.controller,
         "controller",

@@ -24,6 +24,7 @@ use crate::sim::{
     run_into,
 };
 
+pub mod follow;
 mod limits;
 mod recording;
 mod step;

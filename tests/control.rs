@@ -453,7 +453,9 @@ fn pid_default_gains_follow_the_tuning_rule() {
     let mut arm = ARM;
     let goal = dvector![0.6, -0.4];
     let tuning = PidTuning::default();
-    assert_eq!(tuning.rule, PidRule::Decoupled);
+    // The default rule schedules the decoupled gains with M(q); its gains
+    // at the goal are the decoupled rule's.
+    assert_eq!(tuning.rule, PidRule::ComputedTorque);
     let m = arm.mass(&goal);
     let w = tuning.omega;
     // Both rules, entry by entry, to rounding (entries of order 1 to 100).

@@ -84,19 +84,6 @@ fn short_move(model: &ArmModel) -> (String, String) {
     (from.join(","), to.join(","))
 }
 
-/// Arms whose runs are given longer than the default 3 s, and why.
-///
-/// TIAGo under the decoupled PID: its light wrist joints 6 and 8
-/// (M_66 = 0.038 kg·m², where the URDF damping of 1 N·m·s exceeds
-/// 2ζω M_66, so the rule cancels it) overshoot by 40 % and 73 % where every
-/// other joint does by 15–17 %, and joint 6 settles at 3.02 s in a 6 s run
-/// (its overshoot is 37 % at dt = 2e-5 s too: not the step). The gains decouple
-/// the joints through M(goal); along the move M(q) differs, and through
-/// the coupling to the heavy joints that difference reaches the light
-/// ones. A PID scaled by M(q) as it runs (computed torque along the move)
-/// would remove it; that stays open.
-const LONGER_RUNS: &[(&str, &str)] = &[("tests/fixtures/erd/tiago.urdf", "6")];
-
 /// Every moving joint of every run settles within the run.
 fn assert_settles(arm: &str, v: &Value) {
     let duration = v["duration"].as_f64().unwrap();
@@ -131,9 +118,6 @@ fn simulate_with_defaults(arm: &str, tip: Option<&str>) -> Result<Value, String>
     .map_err(|e| e.to_string())?;
     let (from, to) = short_move(&model);
     let mut args = vec!["simulate", arm, "--from", &from, "--to", &to, "--json"];
-    if let Some((_, duration)) = LONGER_RUNS.iter().find(|(a, _)| *a == arm) {
-        args.extend(["--duration", duration]);
-    }
     if let Some(t) = tip {
         args.extend(["--tip", t]);
     }
@@ -280,7 +264,8 @@ fn stiff_given_weights_shorten_the_step_or_say_which_weights_to_try() {
 
 /// The xArm7's damping (d/M up to 1.5e4 /s on its wrist) overwhelmed the
 /// fixed Kp = M ω² (joints 1, 2 never settled in 3 s); the rules now count
-/// it in. The default, decoupled rule cancels it: Kd + D = 2ζω M(goal) and
+/// it in. The default rule (computed torque, whose gains at the goal are the
+/// decoupled rule's) cancels it: Kd + D = 2ζω M(goal) and
 /// Kp = ω² M(goal), entry by entry, so that every joint alone reads ω and
 /// ζ. The per-joint rule (`--pid-rule per-joint`, the old default) gives
 /// the joints whose damping exceeds 2ζ M_ii ω Kd = 0 and Kp = d ω / (2ζ).
@@ -305,7 +290,7 @@ fn the_pid_rule_counts_the_urdf_damping_in() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(!text.contains("LQR"), "{text}");
     assert!(!text.contains("never"), "{text}");
-    assert!(text.contains("decoupled rule"), "{text}");
+    assert!(text.contains("computed torque"), "{text}");
     assert_eq!(text.matches("no move").count(), 5, "{text}");
     let mut json_args = args.to_vec();
     json_args.push("--json");
@@ -313,7 +298,7 @@ fn the_pid_rule_counts_the_urdf_damping_in() {
     let gains = &v["gains"];
     assert_eq!(gains["k"], Value::Array(Vec::new()));
     assert!(v["weights"].is_null());
-    assert_eq!(gains["pid_rule"], "decoupled");
+    assert_eq!(gains["pid_rule"], "computed-torque");
     let matrix = |key: &str| -> Vec<Vec<f64>> {
         gains[key]
             .as_array()
@@ -524,4 +509,57 @@ fn simulate_writes_the_torque_figure_and_puts_prismatic_joints_on_their_own_axes
         // The legend names the slide d2 and f2.
         assert!(response.contains("d2 analytic") && torques.contains("f2 rapier"));
     }
+}
+
+/// TIAGo's short move of `every_arm_settles`, PID only, on the analytic
+/// plant, under `rule`: each joint's (settling time, overshoot %).
+fn tiago_pid(rule: &str) -> Vec<(f64, f64)> {
+    let arm = "tests/fixtures/erd/tiago.urdf";
+    let model = ArmModel::from_urdf_file(
+        arm,
+        &LoadOptions {
+            tip: Some("arm_tool_link".into()),
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap();
+    let (from, to) = short_move(&model);
+    let v = json(&[
+        "simulate", arm, "--tip", "arm_tool_link", "--from", &from, "--to", &to,
+        "--controller", "pid", "--plant", "analytic", "--pid-rule", rule, "--json",
+    ]);
+    v["metrics"]["analytic"]["pid"]["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| {
+            (
+                j["settling_time_s"].as_f64().unwrap_or(f64::INFINITY),
+                j["overshoot_pct"].as_f64().unwrap_or(f64::NAN),
+            )
+        })
+        .collect()
+}
+
+/// Issue 22 item 2. Under gains fixed at M(goal) (`--pid-rule decoupled`)
+/// TIAGo's light wrist joints 6 and 8 overshoot by 40 % and 73 % and
+/// joint 6 settles at 3.02 s, past the default 3 s run: away from the goal
+/// the arm is M(q) q̈ + C q̇ = M(goal) v, not q̈ = v. The default rule
+/// schedules the same gains with M(q) (computed torque), and every joint
+/// then has the one designed loop s³ + 16 s² + 100 s + 100: measured 2.148 to
+/// 2.151 s and 15.57 to 15.63 % on all eight joints (the design's 2.2 s and
+/// 16 %, to the 2 % band's discreteness).
+#[test]
+fn tiagos_wrist_settles_as_designed_under_the_default_pid() {
+    let scheduled = tiago_pid("computed-torque");
+    for (j, (settle, overshoot)) in scheduled.iter().enumerate() {
+        // Every joint within 1 % of the others' 2.15 s and 16 %: the loop is
+        // the same linear one on every joint; a joint whose modes moved (as
+        // joint 6's under the fixed gains) misses by 40 % or more.
+        assert!((settle - 2.15).abs() < 0.02, "joint {}: {settle} s", j + 1);
+        assert!((overshoot - 15.6).abs() < 0.2, "joint {}: {overshoot} %", j + 1);
+    }
+    let fixed = tiago_pid("decoupled");
+    assert!(fixed[5].0 > 3.0, "joint 6 under M(goal) gains: {:?}", fixed[5]);
+    assert!(fixed[5].1 > 35.0 && fixed[7].1 > 70.0, "{fixed:?}");
 }

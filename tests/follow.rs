@@ -65,10 +65,26 @@ fn damped_panda(dir: &Path) -> PathBuf {
 fn excitation(dir: &Path, urdf: &Path) -> PathBuf {
     let csv = dir.join("excite.csv");
     let out = armcheck(&[
-        "excite", s(urdf), "--tip", "panda_hand", "--period", "2", "--harmonics", "3",
-        "--iterations", "100", "--periods", "4", "--csv", s(&csv),
+        "excite",
+        s(urdf),
+        "--tip",
+        "panda_hand",
+        "--period",
+        "2",
+        "--harmonics",
+        "3",
+        "--iterations",
+        "100",
+        "--periods",
+        "4",
+        "--csv",
+        s(&csv),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     csv
 }
 
@@ -93,14 +109,34 @@ fn round(dir: &Path, urdf: &Path, csv: &Path, dt: f64) -> Round {
     let out = dir.join(format!("run-{dt}"));
     let dt = format!("{dt}");
     let v = json(&[
-        "simulate", s(urdf), "--tip", "panda_hand", "--follow", s(csv), "--plant", "analytic",
-        "--dt", &dt, "--every", &every, "--out", s(&out), "--json",
+        "simulate",
+        s(urdf),
+        "--tip",
+        "panda_hand",
+        "--follow",
+        s(csv),
+        "--plant",
+        "analytic",
+        "--dt",
+        &dt,
+        "--every",
+        &every,
+        "--out",
+        s(&out),
+        "--json",
     ]);
     assert_eq!(v["controller"]["law"], "computed-torque");
     let tracking_rms = v["tracking"]["analytic"]["worst_rms"].as_f64().unwrap();
     let log = out.join("run_analytic_follow.csv");
     assert!(log.is_file());
-    let id = json(&["identify", s(urdf), "--tip", "panda_hand", s(&log), "--json"]);
+    let id = json(&[
+        "identify",
+        s(urdf),
+        "--tip",
+        "panda_hand",
+        s(&log),
+        "--json",
+    ]);
     // The truth is the URDF: each base parameter's `urdf` value is its
     // combination of the URDF's inertials (tests/identify.rs holds those
     // combinations against derive's).
@@ -114,7 +150,10 @@ fn round(dir: &Path, urdf: &Path, csv: &Path, dt: f64) -> Round {
         .map(|b| {
             let (got, want) = (b["value"].as_f64().unwrap(), b["urdf"].as_f64().unwrap());
             let scale = want.abs().max(1e-3 * largest);
-            ((got - want).abs() / scale, b["name"].as_str().unwrap().to_string())
+            (
+                (got - want).abs() / scale,
+                b["name"].as_str().unwrap().to_string(),
+            )
         })
         .collect();
     errors.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -201,7 +240,11 @@ fn an_excitation_followed_and_logged_identifies_the_arm_back() {
     // The damping, found as viscous friction: measured within 9.1e-4
     // N·m·s/rad (joint 2) of the URDF's, 0.2 % of it.
     for (j, (v, d)) in fine.viscous.iter().zip(DAMPING).enumerate() {
-        assert!((v - d).abs() < 2e-3, "joint {}: viscous {v}, damping {d}", j + 1);
+        assert!(
+            (v - d).abs() < 2e-3,
+            "joint {}: viscous {v}, damping {d}",
+            j + 1
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -215,11 +258,33 @@ fn both_plants_follow_at_the_default_step() {
     let urdf = PathBuf::from("urdf/panda.urdf");
     let csv = dir.join("excite.csv");
     let out = armcheck(&[
-        "excite", "urdf/panda.urdf", "--tip", "panda_hand", "--period", "1", "--harmonics", "2",
-        "--iterations", "20", "--csv", s(&csv),
+        "excite",
+        "urdf/panda.urdf",
+        "--tip",
+        "panda_hand",
+        "--period",
+        "1",
+        "--harmonics",
+        "2",
+        "--iterations",
+        "20",
+        "--csv",
+        s(&csv),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v = json(&["simulate", s(&urdf), "--tip", "panda_hand", "--follow", s(&csv), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json(&[
+        "simulate",
+        s(&urdf),
+        "--tip",
+        "panda_hand",
+        "--follow",
+        s(&csv),
+        "--json",
+    ]);
     assert_eq!(v["duration"].as_f64(), Some(1.0));
     for plant in ["analytic", "rapier"] {
         let t = &v["tracking"][plant];
@@ -239,8 +304,20 @@ fn a_reference_that_does_not_fit_is_refused_and_nothing_is_written() {
     let dir = scratch("errors");
     let csv = dir.join("panda.csv");
     let out = armcheck(&[
-        "excite", "urdf/panda.urdf", "--tip", "panda_hand", "--period", "1", "--harmonics", "2",
-        "--iterations", "5", "--dt", "0.01", "--csv", s(&csv),
+        "excite",
+        "urdf/panda.urdf",
+        "--tip",
+        "panda_hand",
+        "--period",
+        "1",
+        "--harmonics",
+        "2",
+        "--iterations",
+        "5",
+        "--dt",
+        "0.01",
+        "--csv",
+        s(&csv),
     ]);
     assert!(out.status.success());
     let refused = |urdf: &str, file: &Path, extra: &[&str], words: &[&str]| {
@@ -260,7 +337,12 @@ fn a_reference_that_does_not_fit_is_refused_and_nothing_is_written() {
         "urdf/ur5.urdf",
         &csv,
         &[],
-        &["column 8 `q7`", "joint 7", "6 moving joints", "shoulder_pan_joint"],
+        &[
+            "column 8 `q7`",
+            "joint 7",
+            "6 moving joints",
+            "shoulder_pan_joint",
+        ],
     );
     // A 6-joint reference on the Panda: no q7.
     let text = std::fs::read_to_string(&csv).unwrap();

@@ -525,8 +525,21 @@ fn tiago_pid(rule: &str) -> Vec<(f64, f64)> {
     .unwrap();
     let (from, to) = short_move(&model);
     let v = json(&[
-        "simulate", arm, "--tip", "arm_tool_link", "--from", &from, "--to", &to,
-        "--controller", "pid", "--plant", "analytic", "--pid-rule", rule, "--json",
+        "simulate",
+        arm,
+        "--tip",
+        "arm_tool_link",
+        "--from",
+        &from,
+        "--to",
+        &to,
+        "--controller",
+        "pid",
+        "--plant",
+        "analytic",
+        "--pid-rule",
+        rule,
+        "--json",
     ]);
     v["metrics"]["analytic"]["pid"]["joints"]
         .as_array()
@@ -557,9 +570,17 @@ fn tiagos_wrist_settles_as_designed_under_the_default_pid() {
         // the same linear one on every joint; a joint whose modes moved (as
         // joint 6's under the fixed gains) misses by 40 % or more.
         assert!((settle - 2.15).abs() < 0.02, "joint {}: {settle} s", j + 1);
-        assert!((overshoot - 15.6).abs() < 0.2, "joint {}: {overshoot} %", j + 1);
+        assert!(
+            (overshoot - 15.6).abs() < 0.2,
+            "joint {}: {overshoot} %",
+            j + 1
+        );
     }
     let fixed = tiago_pid("decoupled");
-    assert!(fixed[5].0 > 3.0, "joint 6 under M(goal) gains: {:?}", fixed[5]);
+    assert!(
+        fixed[5].0 > 3.0,
+        "joint 6 under M(goal) gains: {:?}",
+        fixed[5]
+    );
     assert!(fixed[5].1 > 35.0 && fixed[7].1 > 70.0, "{fixed:?}");
 }

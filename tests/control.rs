@@ -3,8 +3,8 @@
 //! loop on a textbook two-link arm and on the paper's arm.
 
 use armcheck::control::{
-    Linearization, Lqr, LqrWeights, Pid, PidGains, PidRule, PidTuning, TorqueLimits,
-    linearize_analytic, linearize_numeric,
+    ComputedTorque, Hold, Linearization, Lqr, LqrWeights, Pid, PidGains, PidRule, PidTuning,
+    TorqueLimits, linearize_analytic, linearize_numeric,
 };
 use armcheck::dynamics::gravity::{gravity_from_kinematics, gravity_jacobian};
 use armcheck::dynamics::recursive::Recursive;
@@ -790,4 +790,101 @@ fn closed_form_gravity_stiffness_is_the_derivative_of_its_gravity() {
             }
         }
     }
+}
+
+/// Computed torque on the damped two-link arm: its output is the inverse
+/// dynamics of the commanded acceleration plus the damping, the closed loop
+/// on the analytic plant is the one linear loop on both joints (their
+/// errors stay proportional, a move of 1 rad on each, where M(q) changes by
+/// 40 %), and saturated, its integral does not wind up.
+#[test]
+fn computed_torque_linearises_the_arm_and_does_not_wind_up() {
+    let model = two_link_model();
+    let tuning = PidTuning::default();
+    let (w, z) = (tuning.omega, tuning.zeta);
+    let d = dvector![0.3, 0.1];
+    let goal = dvector![0.6, -0.4];
+    let law = |limits: Option<DVector<f64>>| {
+        let c = ComputedTorque::new(
+            Hold(goal.clone()),
+            Box::new(Recursive::new(&model)),
+            d.clone(),
+            &tuning,
+        )
+        .unwrap();
+        match limits {
+            Some(l) => c.with_saturation(TorqueLimits::new(l).unwrap()).unwrap(),
+            None => c,
+        }
+    };
+    let x = State {
+        q: dvector![0.1, 0.2],
+        qd: dvector![0.3, -0.5],
+    };
+    let mut c = law(None);
+    let mut tau = DVector::zeros(2);
+    c.torque(0.0, &x, &mut tau);
+    let v = (&goal - &x.q) * (w * w) - &x.qd * (2.0 * z * w);
+    let mut want = DVector::zeros(2);
+    Recursive::new(&model)
+        .inverse_dynamics(&x.q, &x.qd, &v, &mut want)
+        .unwrap();
+    want += d.component_mul(&x.qd);
+    assert!((&tau - &want).amax() < 1e-12, "{tau} vs {want}");
+
+    // Closed loop from rest 1 rad away on both joints: e2 − e1 stays 0 but
+    // for the zero-order hold (the torque is held over a step while M(q)
+    // moves), which is first order in dt.
+    let start = &goal - dvector![1.0, 1.0];
+    let gap = |c: &mut dyn Controller, dt: f64| {
+        let mut plant = AnalyticPlant::new(&model, Recursive::new(&model), Integrator::Rk4);
+        let r = run(&mut plant, c, &State::at_rest(start.clone()), dt, 4.0).unwrap();
+        let last = &goal - r.q.last().unwrap();
+        assert!(last.amax() < 0.02, "{last}");
+        r.q.iter()
+            .map(|q| ((&goal - q)[1] - (&goal - q)[0]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (gap(&mut law(None), 1e-3), gap(&mut law(None), 5e-4));
+    // The same gains held at M(goal) (the decoupled rule): the loop is
+    // linear only about the goal.
+    let mut dynamics = Recursive::new(&model);
+    let fixed = PidGains::tuned_with_damping(
+        &mut dynamics,
+        &goal,
+        &d,
+        &PidTuning {
+            rule: PidRule::Decoupled,
+            ..tuning
+        },
+    )
+    .unwrap();
+    let mut fixed = Pid::new(goal.clone(), fixed)
+        .unwrap()
+        .with_gravity_compensation(Box::new(Recursive::new(&model)))
+        .unwrap();
+    let decoupled = gap(&mut fixed, 1e-3);
+    eprintln!(
+        "e2 − e1 at most {coarse:.3e} (dt 1 ms), {fine:.3e} (0.5 ms); gains fixed at M(goal): {decoupled:.3e}"
+    );
+    // Measured 3.38e-3 and 1.69e-3: first order in dt, the hold's.
+    assert!((1.9..2.1).contains(&(coarse / fine)), "{coarse} / {fine}");
+    assert!(coarse < 4e-3, "{coarse}");
+    assert!(decoupled > 10.0 * coarse, "{decoupled} vs {coarse}");
+
+    // Saturated far from the goal: clamped at the limit, the integral frozen,
+    // so that at the goal at rest the output is G(goal), as with no history.
+    let mut g = DVector::zeros(2);
+    Recursive::new(&model).gravity(&goal, &mut g).unwrap();
+    // Limits just above |G(goal)| (6.2 and 1.15 N·m), below what the law
+    // asks 2 rad away (at least 7.2 and 1.6 N·m).
+    let limit = g.abs().add_scalar(0.2);
+    let mut c = law(Some(limit.clone()));
+    let far = State::at_rest(&goal - dvector![2.0, 2.0]);
+    for k in 0..100 {
+        c.torque(0.1 * k as f64, &far, &mut tau);
+        assert_eq!(tau, limit, "call {k}: {tau}");
+    }
+    c.torque(10.0, &State::at_rest(goal.clone()), &mut tau);
+    assert!((&tau - &g).amax() < 1e-12, "{tau} vs G {g}");
 }

@@ -16,7 +16,7 @@
 //!
 //! The reference is a [`Reference`]: a fixed goal at rest ([`Hold`]; then
 //! the law is the default PID toward it) or a sampled trajectory
-//! ([`crate::scenario::follow::ReferenceTrajectory`]). Saturation, when
+//! (the file `simulate --follow` reads). Saturation, when
 //! given, clamps the output, with the integral frozen on a clamped joint
 //! whose integral's push (M(q) Ki e)_i drives it further out.
 

@@ -434,7 +434,7 @@ impl Recorder for TrackingRecorder {
                 self.max_at[j] = t;
             }
         }
-        if k % self.every == 0 || k + 1 == self.samples {
+        if k.is_multiple_of(self.every) || k + 1 == self.samples {
             self.kept.record(k, t, x, tau)?;
         }
         Ok(())

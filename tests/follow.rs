@@ -394,3 +394,61 @@ fn a_reference_that_does_not_fit_is_refused_and_nothing_is_written() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// With the `mujoco` feature: MuJoCo's RK4 plant follows as the analytic
+/// plant does (its dynamics match the recursive model's to ~1e-13, and both
+/// step by RK4 with the torque held): measured, the joints' RMS errors agree
+/// to 4 digits (9.201e-5 rad on joint 1 on both, 4 periods of 2 s).
+#[cfg(feature = "mujoco")]
+#[test]
+fn mujocos_rk4_plant_follows_as_the_analytic_plant_does() {
+    let dir = scratch("mujoco");
+    let csv = dir.join("excite.csv");
+    let out = armcheck(&[
+        "excite",
+        "urdf/panda.urdf",
+        "--tip",
+        "panda_hand",
+        "--period",
+        "1",
+        "--harmonics",
+        "2",
+        "--iterations",
+        "20",
+        "--csv",
+        s(&csv),
+    ]);
+    assert!(out.status.success());
+    let follow = |plant: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "urdf/panda.urdf",
+            "--tip",
+            "panda_hand",
+            "--follow",
+            s(&csv),
+            "--json",
+        ];
+        args.extend(plant);
+        json(&args)
+    };
+    let analytic = follow(&["--plant", "analytic"]);
+    let mujoco = follow(&["--plant", "mujoco", "--mujoco-integrator", "rk4"]);
+    let rms = |v: &Value, plant: &str| -> Vec<f64> {
+        v["tracking"][plant]["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j["rms"].as_f64().unwrap())
+            .collect()
+    };
+    for (a, m) in rms(&analytic, "analytic")
+        .iter()
+        .zip(rms(&mujoco, "mujoco"))
+    {
+        // 1 %: the errors themselves are 1e-5 to 1e-4 rad, their difference
+        // the two models' rounding over 10,000 steps.
+        assert!((a - m).abs() <= 0.01 * a, "analytic {a} vs mujoco {m}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

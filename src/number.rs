@@ -75,6 +75,12 @@ pub fn list(values: &[f64]) -> String {
     parts.join(", ")
 }
 
+/// A row of numbers, each right-aligned in 12 columns ([`Num`]).
+pub fn columns(values: &[f64]) -> String {
+    let parts: Vec<String> = values.iter().map(|x| format!("{:>12}", Num(*x))).collect();
+    parts.join(" ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,20 +1,17 @@
 //! The arguments several commands share (the arm, `--json`, joint vectors,
 //! the LQR design), their value parsers, and what they turn into (a model,
-//! joint positions, a move's setup and recording).
+//! joint positions, a move's setup).
 
 use std::path::PathBuf;
 
 use clap::Args;
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
 
-use armcheck::control::LqrWeights;
 use armcheck::number::{Num, sig};
-use armcheck::output::OutputDir;
-use armcheck::output::csv::CsvFolder;
+use armcheck::output::simulate::DesignOptions;
 use armcheck::paper::{self, Branch, position_ik};
-use armcheck::registry;
 use armcheck::registry::ModelBuilder;
-use armcheck::scenario::{MoveSetup, Recording, WeightRule};
+use armcheck::scenario::MoveSetup;
 use armcheck::{ArmModel, LoadOptions};
 
 use super::Failure;
@@ -90,25 +87,6 @@ pub(crate) struct Design {
 }
 
 impl Design {
-    fn weights(&self, n: usize) -> Result<LqrWeights, Failure> {
-        let mut w = match &self.q_diag {
-            None => LqrWeights::default_for(n),
-            Some(v) if v.0.len() == 2 * n => LqrWeights::diagonal(&v.0, &vec![1.0; n]),
-            Some(v) => {
-                return Err(
-                    format!("--q-diag has {} values; 2 × {n} are needed", v.0.len()).into(),
-                );
-            }
-        };
-        if let Some(r) = &self.r_diag {
-            if r.0.len() != n {
-                return Err(format!("--r-diag has {} values; {n} are needed", r.0.len()).into());
-            }
-            w.r = DMatrix::from_diagonal(&DVector::from_vec(r.0.clone()));
-        }
-        Ok(w)
-    }
-
     /// The move's setup, its model found among `registry` (the registry
     /// with MuJoCo read as `--mujoco-compiler` says).
     pub(crate) fn setup(
@@ -118,14 +96,15 @@ impl Design {
         goal: DVector<f64>,
         registry: &[ModelBuilder],
     ) -> Result<MoveSetup, Failure> {
-        let mut setup = MoveSetup::new(start, goal);
-        setup.weights = self.weights(model.dof())?;
-        if self.q_diag.is_some() || self.r_diag.is_some() {
-            setup.weight_rule = WeightRule::Given;
-        }
-        setup.model = registry::by_name_in(registry, &self.model)?;
-        setup.saturation = self.saturation;
-        Ok(setup)
+        let options = DesignOptions {
+            q_diag: self.q_diag.as_ref().map(|v| v.0.clone()),
+            r_diag: self.r_diag.as_ref().map(|v| v.0.clone()),
+            model: self.model.clone(),
+            saturation: self.saturation,
+        };
+        options
+            .setup(model, start, goal, registry)
+            .map_err(|e| e.into_source() as Failure)
     }
 }
 
@@ -203,22 +182,6 @@ pub(crate) fn arm_or_paper(urdf: Option<&std::path::Path>) -> Result<ArmModel, F
             &LoadOptions::default(),
         )?,
     })
-}
-
-/// How `simulate` and `reproduce` record their runs: streamed into `staged`
-/// (every `every`-th sample), figures decimated, progress bars on a terminal.
-pub(crate) fn recording(staged: Option<&OutputDir>, every: usize) -> Recording {
-    Recording {
-        decimate: true,
-        csv: staged.map(|dir| {
-            CsvFolder {
-                dir: dir.staging().to_path_buf(),
-                every,
-            }
-            .into()
-        }),
-        progress: super::progress::bars(false),
-    }
 }
 
 /// A finite number greater than zero (an option such as `--dt`).

@@ -6,7 +6,6 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::json;
 
-use armcheck::number::Num;
 use armcheck::output::OutputError;
 
 use super::Failure;
@@ -53,10 +52,7 @@ impl std::fmt::Display for ClosedPipe {
 impl std::error::Error for ClosedPipe {}
 
 /// A row of numbers, each right-aligned in 12 columns.
-pub(crate) fn fmt_vec(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| format!("{:>12}", Num(*x))).collect();
-    parts.join(" ")
-}
+pub(crate) use armcheck::number::columns as fmt_vec;
 
 /// Whether `e` is about the output (`--out`, standard output) rather than
 /// the arm: such an error names its own file, not the URDF.

@@ -7,22 +7,18 @@ use std::process::ExitCode;
 use clap::Args;
 use nalgebra::Vector3;
 
-use armcheck::control::{PidGains, PidRule};
-use armcheck::output::OutputDir;
-use armcheck::output::runs::write_runs;
-use armcheck::paper::{self, Branch};
-use armcheck::scenario::{
-    ControllerKind, Gains, PlantKind, SimulateReport, WeightRule, choose_step, csv_stride,
-    run_moves,
+use armcheck::control::PidRule;
+use armcheck::output::simulate::{
+    PidOptions, SimulateError, SimulateOptions, controller_kinds, plant_kinds, simulate,
 };
+use armcheck::paper::Branch;
 
 use super::Failure;
 use super::args::{
-    Arm, Design, Joints, Output, joints_or_ik, parse_joints, parse_vec3, positive, recording,
-    sample_stride,
+    Arm, Design, Joints, Output, joints_or_ik, parse_joints, parse_vec3, positive, sample_stride,
 };
 use super::mujoco::MujocoArgs;
-use super::print::{emit, fmt_vec};
+use super::print::emit;
 
 /// Arguments of `simulate`.
 #[derive(Args)]
@@ -93,24 +89,10 @@ pub(crate) struct SimulateArgs {
     pub(crate) out: Output,
 }
 
-/// `word` as a list of kinds: one of `all`'s names, or `both`.
-fn kinds<T: Copy>(word: &str, what: &str, all: [(&str, T); 2]) -> Result<Vec<T>, Failure> {
-    match word {
-        "both" => Ok(all.iter().map(|(_, k)| *k).collect()),
-        w => all
-            .iter()
-            .find(|(n, _)| *n == w)
-            .map(|(_, k)| vec![*k])
-            .ok_or_else(|| {
-                format!("--{what} is {}, {} or both, not '{w}'", all[0].0, all[1].0).into()
-            }),
-    }
-}
-
 /// Runs `simulate`.
 pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
     let model = args.arm.load()?;
-    let mut setup = args.design.setup(
+    let setup = args.design.setup(
         &model,
         joints_or_ik(
             &model,
@@ -128,56 +110,37 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         )?,
         &args.mujoco.compiler.models()?,
     )?;
-    setup.dt = args.dt;
-    setup.duration = args.duration;
-    setup.pid_gains = match (&args.kp, &args.ki, &args.kd) {
-        (Some(p), Some(i), Some(d)) => Some(PidGains::per_joint(
-            &p.vector(&model, "--kp")?,
-            &i.vector(&model, "--ki")?,
-            &d.vector(&model, "--kd")?,
-        )?),
-        (None, None, None) => None,
-        _ => return Err("give all of --kp, --ki and --kd, or none".into()),
+    let mut options = SimulateOptions {
+        plants: Vec::new(),
+        controllers: Vec::new(),
+        dt: args.dt,
+        duration: args.duration,
+        pid: PidOptions {
+            kp: args.kp.as_ref().map(|v| v.values().to_vec()),
+            ki: args.ki.as_ref().map(|v| v.values().to_vec()),
+            kd: args.kd.as_ref().map(|v| v.values().to_vec()),
+            omega: args.pid_omega,
+            zeta: args.pid_zeta,
+            rule: args.pid_rule.as_deref().map(|rule| {
+                if rule == "per-joint" {
+                    PidRule::PerJoint
+                } else {
+                    PidRule::Decoupled
+                }
+            }),
+        },
+        #[cfg(feature = "mujoco")]
+        mujoco: Default::default(),
+        out_dir: args.out_dir.clone(),
+        every: args.every,
+        decimate: true,
+        progress: super::progress::bars(false),
     };
-    for (flag, value) in [
-        ("--pid-omega", args.pid_omega),
-        ("--pid-zeta", args.pid_zeta),
-    ] {
-        if let Some(v) = value {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{flag} {v}: must be a positive finite number").into());
-            }
-            if setup.pid_gains.is_some() {
-                return Err(format!(
-                    "{flag} tunes the PID rule; it cannot go with --kp, --ki, --kd"
-                )
-                .into());
-            }
-        }
-    }
-    if let Some(rule) = &args.pid_rule {
-        if setup.pid_gains.is_some() {
-            return Err(
-                "--pid-rule shapes the PID rule; it cannot go with --kp, --ki, --kd".into(),
-            );
-        }
-        setup.pid_tuning.rule = if rule == "per-joint" {
-            PidRule::PerJoint
-        } else {
-            PidRule::Decoupled
-        };
-    }
-    if let Some(w) = args.pid_omega {
-        setup.pid_tuning.omega = w;
-    }
-    if let Some(z) = args.pid_zeta {
-        setup.pid_tuning.zeta = z;
-    }
-    let plants = if args.plant == "mujoco" {
+    options.plants = if args.plant == "mujoco" {
         #[cfg(feature = "mujoco")]
         {
-            let (kind, options) = args.mujoco.plant()?;
-            setup.mujoco = options;
+            let (kind, mujoco) = args.mujoco.plant()?;
+            options.mujoco = mujoco;
             vec![kind]
         }
         #[cfg(not(feature = "mujoco"))]
@@ -186,41 +149,13 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
             return Err(e.into());
         }
     } else {
-        kinds(
-            &args.plant,
-            "plant",
-            [
-                ("analytic", PlantKind::Analytic),
-                ("rapier", PlantKind::Rapier),
-            ],
-        )?
+        plant_kinds(&args.plant).map_err(source)?
     };
-    let controllers = kinds(
-        &args.controller,
-        "controller",
-        [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
-    )?;
-    if setup.weight_rule == WeightRule::Paper {
-        paper::default_weights(&model, &mut setup)?;
-    }
-    let step = choose_step(&model, &setup, &controllers)?;
-    setup.dt = step.dt;
-    let staged = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
-    setup.recording = recording(staged.as_ref(), 1);
-    let samples = setup.recording.samples(setup.dt, setup.duration)?;
-    let runs_in_all = plants.len() * controllers.len();
-    let every = staged.as_ref().map(|_| {
-        args.every
-            .unwrap_or_else(|| csv_stride(runs_in_all, samples, model.dof()))
-    });
-    setup.recording = recording(staged.as_ref(), every.unwrap_or(1));
-    let runs = run_moves(&model, &setup, &plants, &controllers)?;
-    let files = match staged {
-        Some(dir) => write_runs(dir, &model, &setup, &runs)?,
-        None => Vec::new(),
-    };
+    options.controllers = controller_kinds(&args.controller).map_err(source)?;
+    let done = simulate(&model, setup, &options).map_err(source)?;
     if let Some(html) = &args.html {
-        let motions: Vec<(String, &armcheck::sim::Trajectory)> = runs
+        let motions: Vec<(String, &armcheck::sim::Trajectory)> = done
+            .runs
             .iter()
             .map(|r| {
                 (
@@ -233,57 +168,11 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         let page = armcheck::view::motion_page(&urdf, &model, &motions, Vec::new())?;
         super::view::write_page(&page, html)?;
     }
-    let gains = Gains::of_controllers(&model, &setup, &controllers)?;
-    let report = SimulateReport::new(&setup, &runs, gains.clone(), step.clone(), every, &files);
-    emit(&args.out, &report, |_| {
-        let mut t = format!(
-            "move [{}] → [{}], dt {} s, {} s\n",
-            fmt_vec(setup.start.as_slice()),
-            fmt_vec(setup.goal.as_slice()),
-            setup.dt,
-            setup.duration
-        );
-        if report.weights.is_some() {
-            t += &format!("LQR weights: {}\n", setup.weight_rule.text());
-        }
-        t += &format!("{}\n", step.text());
-        if let Some(n) = every {
-            t += &format!("CSV: every {n}-th sample of each run (and the last)\n");
-        }
-        t += &format!(
-            "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14}\n",
-            "plant", "ctrl", "joint", "settling s", "overshoot %", "peak τ or f"
-        );
-        for r in &runs {
-            for (j, m) in r.metrics.joints.iter().enumerate() {
-                let unit = if model.joints()[j].kind.is_rotational() {
-                    "N·m"
-                } else {
-                    "N"
-                };
-                t += &format!(
-                    "{:<9} {:<5} {:>6} {:>12} {:>12} {:>10.3} {unit}\n",
-                    r.plant.name(),
-                    r.controller,
-                    j + 1,
-                    match m.settling_time_s {
-                        Some(v) => format!("{v:.3}"),
-                        None if m.step == 0.0 => "no move".into(),
-                        None => "never".into(),
-                    },
-                    m.overshoot_pct.map_or("—".into(), |v| format!("{v:.2}")),
-                    m.peak_torque_nm
-                );
-            }
-        }
-        for v in &report.limit_violations {
-            t += &format!("{}\n", v.text());
-        }
-        t += &gains.text();
-        for f in &files {
-            t += &format!("wrote {}\n", f.display());
-        }
-        t
-    })?;
+    emit(&args.out, &done.report(), |_| done.text(&model))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A library error as its cause, so the printing tells output errors apart.
+fn source(e: SimulateError) -> Failure {
+    e.into_source()
 }

@@ -21,6 +21,8 @@ pub mod reproduce;
 #[cfg(feature = "runs")]
 pub mod runs;
 pub mod scatter;
+#[cfg(feature = "runs")]
+pub mod simulate;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -30,6 +30,7 @@ from ._armcheck import (
     _lint,
     _log_check,
     _reproduce,
+    _simulate,
     _survey_corpus,
     _survey_one,
     _survey_options,
@@ -43,6 +44,7 @@ from ._armcheck import (
 from ._errors import (
     ArmcheckError,
     CheckError,
+    ControlError,
     DynamicsError,
     InternalError,
     ModelDoesNotFitError,
@@ -327,6 +329,95 @@ def reproduce(
     return Result("reproduce", json.loads(_reproduce(model, out, dt, duration, saturation, every)))
 
 
+def _vector(name: str, values: ArrayLike) -> List[float]:
+    """A joint vector given as any float64 array-like, as a list; refused
+    unless one-dimensional."""
+    a = np.asarray(values, dtype=np.float64)
+    if a.ndim != 1:
+        raise SizeError(f"{name} must be a vector, not an array of shape {a.shape}")
+    listed: List[float] = a.tolist()
+    return listed
+
+
+def _joints(name: str, values: Optional[ArrayLike]) -> Optional[List[float]]:
+    """:func:`_vector`, ``None`` staying ``None``."""
+    return None if values is None else _vector(name, values)
+
+
+def simulate(
+    model: Model,
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    controller: str = "both",
+    plant: str = "both",
+    dt: float = 1e-4,
+    duration: float = 3.0,
+    kp: Optional[ArrayLike] = None,
+    ki: Optional[ArrayLike] = None,
+    kd: Optional[ArrayLike] = None,
+    pid_omega: Optional[float] = None,
+    pid_zeta: Optional[float] = None,
+    pid_rule: Optional[str] = None,
+    q_diag: Optional[ArrayLike] = None,
+    r_diag: Optional[ArrayLike] = None,
+    saturation: bool = False,
+    out: Optional[_Path] = None,
+    every: Optional[int] = None,
+    every_sample: bool = False,
+) -> Result:
+    """A closed-loop point-to-point move from rest at ``start`` to ``goal``
+    (joint positions), as ``armcheck simulate --json`` reports it:
+    ``result.metrics[plant][controller]`` (settling, overshoot, peak
+    torque, effort, cost J per joint), ``result.gains``, ``result.step``
+    (the time step chosen), ``result.limit_violations``; ``str(result)`` is
+    the command's text. The keywords are the command's options:
+    ``controller`` (``lqr``, ``pid`` or ``both``), ``plant`` (``analytic``,
+    ``rapier`` or ``both``), ``dt``, ``duration``, the PID's gains ``kp``,
+    ``ki``, ``kd`` (all three or none) or its tuning rule ``pid_omega``,
+    ``pid_zeta``, ``pid_rule`` (``decoupled`` or ``per-joint``), the LQR
+    weights ``q_diag`` (2·nq values) and ``r_diag`` (nq), ``saturation``,
+    and ``out`` (a folder for the runs' CSVs, every ``every``-th sample,
+    and figures). The linearisation and the analytic plant use the model's
+    dynamics model (``m.model("lagrange-euler")`` is ``--model
+    lagrange-euler``). ``result.trajectories[plant][controller]`` holds
+    each run's samples as numpy arrays ``t``, ``q``, ``qd``, ``tau``
+    (samples × nq): the command's figure decimation (every peak and trough
+    of q and τ, the first and the last sample) unless ``every_sample``
+    (then every step, up to 10⁶ of them). Runs with the GIL released."""
+    document, text, runs = _simulate(
+        model,
+        _vector("start", start),
+        _vector("goal", goal),
+        controller,
+        plant,
+        dt,
+        duration,
+        _joints("kp", kp),
+        _joints("ki", ki),
+        _joints("kd", kd),
+        pid_omega,
+        pid_zeta,
+        pid_rule,
+        _joints("q_diag", q_diag),
+        _joints("r_diag", r_diag),
+        saturation,
+        out,
+        every,
+        every_sample,
+    )
+    n = model.nq
+    trajectories: Dict[str, Dict[str, Dict[str, NDArray[np.float64]]]] = {}
+    for plant_name, controller_name, t, q, qd, tau in runs:
+        trajectories.setdefault(plant_name, {})[controller_name] = {
+            "t": np.array(t),
+            "q": np.array(q).reshape(-1, n),
+            "qd": np.array(qd).reshape(-1, n),
+            "tau": np.array(tau).reshape(-1, n),
+        }
+    return Result("simulate", json.loads(document), text, {"trajectories": trajectories})
+
+
 def _paths(package_path: Union[_Path, Sequence[_Path], None]) -> List[_Path]:
     if package_path is None:
         return []
@@ -401,6 +492,7 @@ def _unpickle(
 __all__ = [
     "ArmcheckError",
     "CheckError",
+    "ControlError",
     "DynamicsError",
     "InternalError",
     "Model",
@@ -436,6 +528,7 @@ __all__ = [
     "rnea",
     "rnea_derivatives",
     "set_num_threads",
+    "simulate",
     "survey_corpus",
     "survey_one",
     "survey_options",

@@ -22,6 +22,7 @@ __all__ = [
     "_log_check",
     "_identify",
     "_reproduce",
+    "_simulate",
     "_raise_panic",
     "_survey_options",
     "_survey_corpus",
@@ -140,6 +141,27 @@ def _reproduce(
     saturation: bool,
     every: int,
 ) -> str: ...
+def _simulate(
+    model: Model,
+    start: List[float],
+    goal: List[float],
+    controller: str,
+    plant: str,
+    dt: float,
+    duration: float,
+    kp: Optional[List[float]],
+    ki: Optional[List[float]],
+    kd: Optional[List[float]],
+    pid_omega: Optional[float],
+    pid_zeta: Optional[float],
+    pid_rule: Optional[str],
+    q_diag: Optional[List[float]],
+    r_diag: Optional[List[float]],
+    saturation: bool,
+    out: Union[str, os.PathLike[str], None],
+    every: Optional[int],
+    every_sample: bool,
+) -> Tuple[str, str, List[Tuple[str, str, List[float], List[float], List[float], List[float]]]]: ...
 def _raise_panic() -> None: ...
 def _survey_options(
     package_paths: Sequence[Union[str, os.PathLike[str]]],

@@ -48,6 +48,11 @@ class CheckError(ArmcheckError):
     """A check refused its input (an equations file, an option)."""
 
 
+class ControlError(CheckError):
+    """A controller could not be designed (e.g. an uncontrollable
+    linearisation), or its closed loop failed (diverged, too stiff)."""
+
+
 class InternalError(ArmcheckError):
     """A bug in armcheck (a Rust panic, caught at the boundary)."""
 
@@ -55,6 +60,7 @@ class InternalError(ArmcheckError):
 __all__ = [
     "ArmcheckError",
     "CheckError",
+    "ControlError",
     "DynamicsError",
     "InternalError",
     "ModelDoesNotFitError",

@@ -12,8 +12,8 @@ class Result:
     """A check's report: its attributes are the keys of the CLI's ``--json``
     (same names, same values), ``to_dict()`` and ``to_json()`` give the
     document back, ``str()`` is the CLI's text where the library renders it
-    (``derive``), else the document. Some checks add numpy arrays the
-    document leaves out (``log_check``'s ``predicted``): attributes too, not
+    (``derive``, ``simulate``), else the document. Some checks add numpy arrays the
+    document leaves out (``log_check``'s ``predicted``, ``simulate``'s ``trajectories``): attributes too, not
     in ``to_dict()``. Pickles as its document, text and arrays."""
 
     def __init__(

@@ -29,7 +29,7 @@ import ray  # type: ignore[import-not-found, import-untyped, unused-ignore]
 import armcheck
 
 
-@ray.remote(max_retries=0)  # type: ignore[misc, unused-ignore]
+@ray.remote(max_retries=0)  # type: ignore[misc, untyped-decorator, unused-ignore]
 def survey_task(description: Dict[str, Any], options: Dict[str, Any]) -> Dict[str, Any]:
     """One description's row (a Ray task)."""
     return armcheck.survey_one(description, options)

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use armcheck::audit::equations::Equations;
 use armcheck::audit::{AuditOptions, audit as run_audit};
+use armcheck::control::PidRule;
 use armcheck::crosscheck::{TermOptions, crosscheck as run_crosscheck};
 use armcheck::diff::{Against, DiffError, DiffOptions, NameMap, diff_file};
 use armcheck::identify::Options;
@@ -16,12 +17,17 @@ use armcheck::log::{LogOptions, read_log};
 use armcheck::model::UrdfDocument;
 use armcheck::output::OutputDir;
 use armcheck::output::reproduce::{ReproduceOptions, reproduce as run_reproduce};
+use armcheck::output::simulate::{
+    DesignOptions, PidOptions, SimulateError, SimulateOptions, controller_kinds, plant_kinds,
+    simulate as run_simulate,
+};
 use armcheck::registry;
+use armcheck::scenario::ScenarioError;
 use armcheck::symbolic::params::SymbolChoice;
 use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
 use armcheck::{ArmModel, LoadOptions};
 use armcheck::{models, paper};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use pyo3::prelude::*;
 use serde::Serialize;
 
@@ -339,18 +345,7 @@ pub(crate) fn reproduce(
     let arm = model.map(Model::arm);
     py.detach(|| {
         guard(|| {
-            for (name, value) in [("dt", dt), ("duration", duration)] {
-                if !(value.is_finite() && value > 0.0) {
-                    return Err(Failure::Check(format!(
-                        "{name} = {value} must be positive and finite"
-                    )));
-                }
-            }
-            if every == 0 {
-                return Err(Failure::Check(
-                    "every = 0: write every N-th sample, N >= 1".into(),
-                ));
-            }
+            run_length(dt, duration, Some(every))?;
             let shipped;
             let arm = match arm {
                 Some(arm) => arm,
@@ -377,6 +372,145 @@ pub(crate) fn reproduce(
         })
     })
     .map_err(|f| f.into_pyerr(py))
+}
+
+/// `dt` and `duration` positive and finite, `every` (a CSV stride) at least 1.
+fn run_length(dt: f64, duration: f64, every: Option<usize>) -> Result<(), Failure> {
+    for (name, value) in [("dt", dt), ("duration", duration)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(Failure::Check(format!(
+                "{name} = {value} must be positive and finite"
+            )));
+        }
+    }
+    if every == Some(0) {
+        return Err(Failure::Check(
+            "every = 0: write every N-th sample, N >= 1".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// One run's kept samples: its plant, controller, and t, q, q̇, τ (samples
+/// × nq, row-major).
+pub(crate) type RunSamples = (String, String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// A closed-loop move of `model`'s arm under its dynamics model, as JSON
+/// text (`armcheck simulate --json`), its text, and each run's kept samples.
+#[pyfunction]
+#[pyo3(name = "_simulate", signature = (model, start, goal, controller, plant, dt, duration, kp, ki, kd, pid_omega, pid_zeta, pid_rule, q_diag, r_diag, saturation, out, every, every_sample))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn simulate(
+    py: Python<'_>,
+    model: &Model,
+    start: Vec<f64>,
+    goal: Vec<f64>,
+    controller: &str,
+    plant: &str,
+    dt: f64,
+    duration: f64,
+    kp: Option<Vec<f64>>,
+    ki: Option<Vec<f64>>,
+    kd: Option<Vec<f64>>,
+    pid_omega: Option<f64>,
+    pid_zeta: Option<f64>,
+    pid_rule: Option<&str>,
+    q_diag: Option<Vec<f64>>,
+    r_diag: Option<Vec<f64>>,
+    saturation: bool,
+    out: Option<PathBuf>,
+    every: Option<usize>,
+    every_sample: bool,
+) -> PyResult<(String, String, Vec<RunSamples>)> {
+    let arm = model.arm();
+    let builder = model.builder();
+    py.detach(|| {
+        guard(|| {
+            run_length(dt, duration, every)?;
+            arm.check_len("start", start.len())?;
+            arm.check_len("goal", goal.len())?;
+            let rule = match pid_rule {
+                None => None,
+                Some("decoupled") => Some(PidRule::Decoupled),
+                Some("per-joint") => Some(PidRule::PerJoint),
+                Some(other) => {
+                    return Err(Failure::Check(format!(
+                        "pid_rule is 'decoupled' or 'per-joint', not '{other}'"
+                    )));
+                }
+            };
+            let design = DesignOptions {
+                q_diag,
+                r_diag,
+                model: builder.name().to_string(),
+                saturation,
+            };
+            let setup = design
+                .setup(
+                    arm,
+                    DVector::from_vec(start),
+                    DVector::from_vec(goal),
+                    std::slice::from_ref(builder),
+                )
+                .map_err(simulate_failure)?;
+            let options = SimulateOptions {
+                plants: plant_kinds(plant).map_err(simulate_failure)?,
+                controllers: controller_kinds(controller).map_err(simulate_failure)?,
+                dt,
+                duration,
+                pid: PidOptions {
+                    kp,
+                    ki,
+                    kd,
+                    omega: pid_omega,
+                    zeta: pid_zeta,
+                    rule,
+                },
+                out_dir: out,
+                every,
+                decimate: !every_sample,
+                progress: None,
+            };
+            let done = run_simulate(arm, setup, &options).map_err(simulate_failure)?;
+            let runs = done
+                .runs
+                .iter()
+                .map(|r| {
+                    let flat = |rows: &[DVector<f64>]| -> Vec<f64> {
+                        rows.iter().flat_map(|v| v.iter().copied()).collect()
+                    };
+                    (
+                        r.plant.name().to_string(),
+                        r.controller.clone(),
+                        r.trajectory.t.clone(),
+                        flat(&r.trajectory.q),
+                        flat(&r.trajectory.qd),
+                        flat(&r.trajectory.tau),
+                    )
+                })
+                .collect();
+            Ok((json(&done.report())?, done.text(arm), runs))
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// A failed move as the exception that fits: a wrong length is a
+/// `SizeError`, an unknown model an `UnknownModelError`, a design or run
+/// that fails a `ControlError`, anything else a `CheckError`.
+fn simulate_failure(e: SimulateError) -> Failure {
+    match e {
+        SimulateError::Length(e) => e.into(),
+        SimulateError::Registry(e) => e.into(),
+        SimulateError::Scenario(ScenarioError::Dynamics(e)) => e.into(),
+        SimulateError::Control(_)
+        | SimulateError::Scenario(
+            ScenarioError::Control(_)
+            | ScenarioError::Diverged { .. }
+            | ScenarioError::TooStiff { .. },
+        ) => Failure::Control(e.to_string()),
+        other => Failure::Check(other.to_string()),
+    }
 }
 
 /// A report as JSON text.

@@ -28,6 +28,8 @@ pub(crate) enum Failure {
     NotFinite(String),
     /// A check refused its input (an equations file, an option).
     Check(String),
+    /// A controller could not be designed, or its closed loop failed.
+    Control(String),
     /// A bug: a Rust panic, or an invariant of the binding broken.
     Internal(String),
     /// A failure at one state of a batch.
@@ -88,6 +90,7 @@ impl Failure {
             Failure::Size(m) => ("SizeError", m.clone()),
             Failure::NotFinite(m) => ("NotFiniteError", m.clone()),
             Failure::Check(m) => ("CheckError", m.clone()),
+            Failure::Control(m) => ("ControlError", m.clone()),
             Failure::Internal(m) => ("InternalError", m.clone()),
             Failure::AtState { state, source } => {
                 let (class, message) = source.class_and_message();

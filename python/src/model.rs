@@ -46,6 +46,11 @@ impl Model {
         &self.text
     }
 
+    /// The dynamics model.
+    pub(crate) fn builder(&self) -> &ModelBuilder {
+        &self.builder
+    }
+
     /// `arm` with the model `builder`, built once here so that a model that
     /// does not fit the arm fails now rather than at the first call.
     fn new(

@@ -1,0 +1,166 @@
+"""``simulate`` returns what the CLI's ``simulate --json`` prints for the
+same inputs (same keys, same values), its text is the CLI's, and its
+trajectories are the runs' samples."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import subprocess
+from pathlib import Path
+from typing import Any, Dict, List
+
+import numpy as np
+import pytest
+
+import armcheck
+
+from conftest import URDF
+
+ROOT = URDF.parent
+CLI = ROOT / "target" / "release" / "armcheck"
+PLANAR = URDF / "planar_2link.urdf"
+PAPER_ARM = URDF / "spherical_arm.urdf"
+
+needs_cli = pytest.mark.skipif(not CLI.exists(), reason="needs the CLI: cargo build --release")
+
+
+def cli(*args: str) -> str:
+    return subprocess.run(
+        [str(CLI), "simulate", *args], capture_output=True, text=True, check=True
+    ).stdout
+
+
+def files_as(document: Dict[str, Any], folder: Path) -> Dict[str, Any]:
+    """`document` with `folder` (where it wrote) as OUT in its file list."""
+    document["files"] = [f.replace(str(folder), "OUT") for f in document["files"]]
+    return document
+
+
+@needs_cli
+def test_simulate_is_the_cli_json_and_text() -> None:
+    """The defaults (both controllers on both plants), on the paper's arm
+    (the paper's weights) and on the planar arm (the arm's own weights)."""
+    for path, start, goal in [
+        (PAPER_ARM, [0.0, 0.0, 0.0], [0.5, 0.5, 0.5]),
+        (PLANAR, [0.0, 0.0], [0.4, -0.3]),
+    ]:
+        args = [str(path), "--from", ",".join(map(str, start)), "--to", ",".join(map(str, goal))]
+        args += ["--duration", "0.5"]
+        result = armcheck.simulate(armcheck.load(path), start, goal, duration=0.5)
+        assert result.command == "simulate"
+        assert result.to_dict() == json.loads(cli(*args, "--json"))
+        assert str(result) == cli(*args)
+        assert set(result.metrics) == {"analytic", "rapier"}
+        assert set(result.metrics["analytic"]) == {"lqr", "pid"}
+
+
+@needs_cli
+def test_simulate_options_are_the_cli_options(tmp_path: Path) -> None:
+    """Each keyword is its option: the PID's gains, its tuning rule, the
+    LQR weights with saturation on one plant, the files written."""
+    m = armcheck.load(PLANAR)
+    base = [str(PLANAR), "--from", "0,0", "--to", "0.4,-0.3"]
+    cases: List[Any] = [
+        (
+            dict(kp=[50, 40], ki=[1, 1], kd=[10, 8], duration=1.0),
+            ["--kp", "50,40", "--ki", "1,1", "--kd", "10,8", "--duration", "1"],
+        ),
+        (
+            dict(controller="pid", plant="analytic", pid_omega=5.0, pid_zeta=0.9, pid_rule="per-joint"),
+            ["--controller", "pid", "--plant", "analytic", "--pid-omega", "5", "--pid-zeta", "0.9"]
+            + ["--pid-rule", "per-joint"],
+        ),
+        (
+            dict(controller="lqr", plant="rapier", q_diag=[100, 100, 1, 1], r_diag=[1, 2], saturation=True),
+            ["--controller", "lqr", "--plant", "rapier", "--q-diag", "100,100,1,1", "--r-diag", "1,2"]
+            + ["--saturation"],
+        ),
+        (dict(dt=1e-3, duration=0.5), ["--dt", "1e-3", "--duration", "0.5"]),
+    ]
+    for kwargs, flags in cases:
+        result = armcheck.simulate(m, [0, 0], [0.4, -0.3], **kwargs)
+        assert result.to_dict() == json.loads(cli(*base, *flags, "--json")), flags
+    ours, theirs = tmp_path / "py", tmp_path / "cli"
+    result = armcheck.simulate(m, [0, 0], [0.4, -0.3], duration=0.5, out=ours, every=10)
+    expected = json.loads(cli(*base, "--duration", "0.5", "--out", str(theirs), "--every", "10", "--json"))
+    assert files_as(result.to_dict(), ours) == files_as(expected, theirs)
+    assert result.every == 10
+    assert sorted(p.name for p in ours.iterdir()) == sorted(p.name for p in theirs.iterdir())
+    for name in ("run_analytic_lqr.csv", "pid_response.svg"):
+        assert (ours / name).read_bytes() == (theirs / name).read_bytes()
+
+
+@needs_cli
+def test_the_model_is_the_design_model() -> None:
+    """The model's dynamics model designs the LQR and drives the analytic
+    plant: ``m.model("lagrange-euler")`` is ``--model lagrange-euler``."""
+    m = armcheck.load(PAPER_ARM).model("lagrange-euler")
+    result = armcheck.simulate(m, [0.1, 0.2, 0.3], [0.5, 0.5, 0.5], duration=0.3, plant="analytic")
+    args = [str(PAPER_ARM), "--from", "0.1,0.2,0.3", "--to", "0.5,0.5,0.5", "--duration", "0.3"]
+    args += ["--plant", "analytic"]
+    assert result.to_dict() == json.loads(cli(*args, "--model", "lagrange-euler", "--json"))
+    assert result.to_dict() != json.loads(cli(*args, "--json"))
+
+
+def test_trajectories_are_the_runs_samples() -> None:
+    """Every sample (``every_sample``): t from 0 to the duration at the
+    chosen step, q from the start towards the goal, the torque's peak the
+    document's; the figure decimation keeps a subset of those samples,
+    the peak among them (it keeps every extreme)."""
+    m = armcheck.load(PLANAR)
+    start, goal = np.array([0.0, 0.0]), np.array([0.4, -0.3])
+    every = armcheck.simulate(m, start, goal, duration=0.5, every_sample=True)
+    decimated = armcheck.simulate(m, start, goal, duration=0.5)
+    assert every.to_dict() == decimated.to_dict()
+    for plant in ("analytic", "rapier"):
+        for controller in ("lqr", "pid"):
+            run = every.trajectories[plant][controller]
+            dt = every.step["dt"]
+            steps = round(0.5 / dt)
+            assert run["t"].shape == (steps + 1,)
+            assert run["q"].shape == run["qd"].shape == run["tau"].shape == (steps + 1, 2)
+            # t is k·dt, summed or multiplied: within a few ulps of 0.5.
+            assert run["t"][0] == 0.0 and abs(run["t"][-1] - 0.5) < 1e-12
+            assert np.array_equal(run["q"][0], start) and np.array_equal(run["qd"][0], [0, 0])
+            peaks = np.abs(run["tau"]).max(axis=0)
+            metrics = every.metrics[plant][controller]["joints"]
+            assert list(peaks) == [j["peak_torque_nm"] for j in metrics]
+            kept = decimated.trajectories[plant][controller]
+            assert len(kept["t"]) < len(run["t"])
+            rows = np.searchsorted(run["t"], kept["t"])
+            assert np.array_equal(run["t"][rows], kept["t"])
+            assert np.array_equal(run["q"][rows], kept["q"])
+            assert np.array_equal(run["tau"][rows], kept["tau"])
+            assert list(np.abs(kept["tau"]).max(axis=0)) == list(peaks)
+    back = pickle.loads(pickle.dumps(decimated))
+    assert back == decimated and str(back) == str(decimated)
+
+
+def test_simulate_refuses_bad_options(tmp_path: Path) -> None:
+    m = armcheck.load(PLANAR)
+    with pytest.raises(armcheck.SizeError, match="start"):
+        armcheck.simulate(m, [0, 0, 0], [0.4, -0.3])
+    with pytest.raises(armcheck.SizeError, match="goal must be a vector"):
+        armcheck.simulate(m, [0, 0], [[0.4, -0.3]])
+    with pytest.raises(armcheck.CheckError, match="^--controller is lqr, pid or both, not 'mpc'$"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], controller="mpc")
+    with pytest.raises(armcheck.CheckError, match="^--plant is analytic, rapier or both, not 'mujoco'$"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], plant="mujoco")
+    with pytest.raises(armcheck.CheckError, match="^give all of --kp, --ki and --kd, or none$"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, 1])
+    with pytest.raises(armcheck.CheckError, match="^--pid-omega tunes the PID rule"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, 1], ki=[1, 1], kd=[1, 1], pid_omega=3.0)
+    with pytest.raises(armcheck.CheckError, match="^pid_rule is 'decoupled' or 'per-joint'"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], pid_rule="pole-placement")
+    with pytest.raises(armcheck.CheckError, match="^--q-diag has 3 values; 2 × 2 are needed$"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], q_diag=[1, 2, 3])
+    with pytest.raises(armcheck.CheckError, match="^dt = 0 must be positive and finite$"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], dt=0.0)
+    with pytest.raises(armcheck.CheckError, match="^every = 0"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], out=tmp_path / "x", every=0)
+    with pytest.raises(armcheck.SizeError, match="--kp"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, 1, 1], ki=[1, 1], kd=[1, 1])
+    with pytest.raises(armcheck.ControlError, match="Kp"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, -1], ki=[1, 1], kd=[1, 1])
+    assert issubclass(armcheck.ControlError, armcheck.CheckError)

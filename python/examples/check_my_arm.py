@@ -45,6 +45,14 @@ elapsed = time.perf_counter() - started
 loop = np.stack([armcheck.rnea(m, qs[k], vs[k], as_[k]) for k in range(100)])
 print(f"10,000 states in {elapsed * 1e3:.1f} ms; first 100 equal to a loop: {np.array_equal(taus[:100], loop)}")
 
+# %% A closed-loop move under LQR, as `armcheck simulate --json` reports it.
+move = armcheck.simulate(m, np.zeros(m.nq), np.full(m.nq, 0.2), controller="lqr", plant="analytic", duration=1.0)
+joints = move.metrics["analytic"]["lqr"]["joints"]
+settling = [j["settling_time_s"] for j in joints]
+print("settling times (s):", [None if s is None else round(s, 3) for s in settling])
+run = move.trajectories["analytic"]["lqr"]
+print(f"q at t = {run['t'][-1]:.1f} s:", np.round(run["q"][-1], 4))
+
 # %% Errors name the culprit, in classes Python expects.
 try:
     armcheck.crba(m, np.zeros(m.nq + 1))

@@ -17,6 +17,17 @@ to reuse. Two NumPy references write as much as ``crba`` (both release
 the GIL in their loops): ``np.add`` into a fresh array of that size, and
 into one array allocated once per thread. Tries are interleaved (a slow spell of the shared machine hits
 one try of every op); the minimum and the median over the tries are printed.
+
+Two more rows put the batch's own parallelism beside it (``crba`` on
+chain48, the default ``set_num_threads(None)``: rayon's pool, one worker per
+core): one batch on the pool over the same batch on the calling thread
+(what the pool gives one caller: 0.5 on two free cores; row "pool /
+caller"), and two Python threads each running a pooled batch over the two
+pooled batches in a row (row "2 threads on pool").
+The two threads then share the pool's two workers, so that last ratio is 1
+at best: on two cores, two threads × a pooled batch cannot beat the pooled
+batches one after the other, and it is the first ratio, not the threads,
+that says whether a batch uses both cores.
 """
 
 from __future__ import annotations
@@ -51,6 +62,18 @@ def two_threads_over_serial(work: Callable[[], object]) -> float:
     return (time.perf_counter() - started) / serial
 
 
+def pool_over_caller(work: Callable[[], object]) -> float:
+    """The wall time of `work` on rayon's pool over on the calling thread."""
+    armcheck.set_num_threads(1)
+    started = time.perf_counter()
+    work()
+    alone = time.perf_counter() - started
+    armcheck.set_num_threads(None)
+    started = time.perf_counter()
+    work()
+    return (time.perf_counter() - started) / alone
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--tries", type=int, default=7)
@@ -78,19 +101,33 @@ def main() -> None:
         "numpy add, fresh out": lambda: np.add(ones, 1.0),
         "numpy add, reused out": add_into_reused,
     }
-    armcheck.set_num_threads(1)
+
+    def on_caller(f: Callable[[], object]) -> Callable[[], float]:
+        def ratio() -> float:
+            armcheck.set_num_threads(1)
+            return two_threads_over_serial(f)
+
+        return ratio
+
+    def on_pool() -> float:
+        armcheck.set_num_threads(None)
+        return two_threads_over_serial(lambda: chain.crba(q))
+
+    rows: Dict[str, Callable[[], float]] = {name: on_caller(f) for name, f in ops.items()}
+    rows["crba chain48, pool / caller"] = lambda: pool_over_caller(lambda: chain.crba(q))
+    rows["crba chain48, 2 threads on pool"] = on_pool
     try:
-        for f in ops.values():  # warm up: every thread's model cache
-            two_threads_over_serial(f)
-        ratios: Dict[str, List[float]] = {k: [] for k in ops}
+        for row in rows.values():  # warm up: every thread's model cache
+            row()
+        ratios: Dict[str, List[float]] = {k: [] for k in rows}
         for _ in range(args.tries):
-            for name, f in ops.items():
-                ratios[name].append(two_threads_over_serial(f))
+            for name, row in rows.items():
+                ratios[name].append(row())
     finally:
         armcheck.set_num_threads(None)
-    print(f"two threads / serial, {args.states} states, {args.tries} tries (min / median)")
+    print(f"wall-time ratios (two threads / serial unless named), {args.states} states, {args.tries} tries (min / median)")
     for name, r in ratios.items():
-        print(f"  {name:<26} {min(r):5.2f} / {statistics.median(r):5.2f}")
+        print(f"  {name:<32} {min(r):5.2f} / {statistics.median(r):5.2f}")
 
 
 if __name__ == "__main__":

@@ -71,7 +71,7 @@
 //! | scenario | [`scenario`] | point-to-point moves: plants × controllers, runs, metrics; what a run streams into (`StreamRuns`, implemented by `output`) |
 //! | checks | [`crosscheck`], [`audit`], [`lint`], [`diff`] | the judgements |
 //! | paper | [`paper`] | the paper's experiment, printed checks, trade-off |
-//! | output | [`output`] | atomic files and staged folders, run CSVs, SVG figures, the reproduction report |
+//! | output | [`output`] | atomic files and staged folders, run CSVs, SVG figures, the reproduction report; `reproduce` and `simulate` in one call |
 //! | view, survey | [`view`], [`survey`] | one self-contained HTML page of the arm (feature `lint`); a corpus of descriptions, each checked in a child process under a budget; shards, rows, the merged table (features `runs` and `lint`) |
 //!
 //! The `armcheck` binary (feature `cli`, on by default) sits on top: it parses

@@ -1,7 +1,9 @@
 //! The output layer: everything the runs and checks below write to files,
 //! on top of every other layer (nothing below imports it): the runs' CSVs
 //! ([`csv`], [`runs`]), the SVG figures ([`plot`], [`scatter`],
-//! [`log_figure`], [`gap_figure`]) and the reproduction report ([`report`]).
+//! [`log_figure`], [`gap_figure`]), the reproduction report ([`report`]),
+//! and two commands in one call each, for the CLI and the Python package:
+//! `reproduce` ([`reproduce`]) and `simulate` ([`simulate`]).
 //!
 //! Its files are never half-written: one file at a time through a
 //! temporary file persisted onto its name ([`write_atomic`]), and a set of

@@ -346,9 +346,12 @@ def _joints(name: str, values: Optional[ArrayLike]) -> Optional[List[float]]:
 
 def simulate(
     model: Model,
-    start: ArrayLike,
-    goal: ArrayLike,
+    start: Optional[ArrayLike] = None,
+    goal: Optional[ArrayLike] = None,
     *,
+    from_xyz: Optional[ArrayLike] = None,
+    to_xyz: Optional[ArrayLike] = None,
+    branch: str = "elbow-down",
     controller: str = "both",
     plant: str = "both",
     dt: float = 1e-4,
@@ -367,7 +370,9 @@ def simulate(
     every_sample: bool = False,
 ) -> Result:
     """A closed-loop point-to-point move from rest at ``start`` to ``goal``
-    (joint positions), as ``armcheck simulate --json`` reports it:
+    (joint positions, or tool positions ``from_xyz``, ``to_xyz`` in metres
+    solved by IK, ``branch`` the elbow's on the paper's arm), as
+    ``armcheck simulate --json`` reports it:
     ``result.metrics[plant][controller]`` (settling, overshoot, peak
     torque, effort, cost J per joint), ``result.gains``, ``result.step``
     (the time step chosen), ``result.limit_violations``; ``str(result)`` is
@@ -387,8 +392,11 @@ def simulate(
     (then every step, up to 10⁶ of them). Runs with the GIL released."""
     document, text, runs = _simulate(
         model,
-        _vector("start", start),
-        _vector("goal", goal),
+        _joints("start", start),
+        _joints("goal", goal),
+        _joints("from_xyz", from_xyz),
+        _joints("to_xyz", to_xyz),
+        branch,
         controller,
         plant,
         dt,

@@ -143,8 +143,11 @@ def _reproduce(
 ) -> str: ...
 def _simulate(
     model: Model,
-    start: List[float],
-    goal: List[float],
+    start: Optional[List[float]],
+    goal: Optional[List[float]],
+    from_xyz: Optional[List[float]],
+    to_xyz: Optional[List[float]],
+    branch: str,
     controller: str,
     plant: str,
     dt: float,

@@ -21,13 +21,14 @@ use armcheck::output::simulate::{
     DesignOptions, PidOptions, SimulateError, SimulateOptions, controller_kinds, plant_kinds,
     simulate as run_simulate,
 };
+use armcheck::paper::{Branch, UnknownBranch};
 use armcheck::registry;
 use armcheck::scenario::ScenarioError;
 use armcheck::symbolic::params::SymbolChoice;
 use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
 use armcheck::{ArmModel, LoadOptions};
 use armcheck::{models, paper};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector3};
 use pyo3::prelude::*;
 use serde::Serialize;
 
@@ -398,13 +399,16 @@ pub(crate) type RunSamples = (String, String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<
 /// A closed-loop move of `model`'s arm under its dynamics model, as JSON
 /// text (`armcheck simulate --json`), its text, and each run's kept samples.
 #[pyfunction]
-#[pyo3(name = "_simulate", signature = (model, start, goal, controller, plant, dt, duration, kp, ki, kd, pid_omega, pid_zeta, pid_rule, q_diag, r_diag, saturation, out, every, every_sample))]
+#[pyo3(name = "_simulate", signature = (model, start, goal, from_xyz, to_xyz, branch, controller, plant, dt, duration, kp, ki, kd, pid_omega, pid_zeta, pid_rule, q_diag, r_diag, saturation, out, every, every_sample))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate(
     py: Python<'_>,
     model: &Model,
-    start: Vec<f64>,
-    goal: Vec<f64>,
+    start: Option<Vec<f64>>,
+    goal: Option<Vec<f64>>,
+    from_xyz: Option<Vec<f64>>,
+    to_xyz: Option<Vec<f64>>,
+    branch: &str,
     controller: &str,
     plant: &str,
     dt: f64,
@@ -427,8 +431,11 @@ pub(crate) fn simulate(
     py.detach(|| {
         guard(|| {
             run_length(dt, duration, every)?;
-            arm.check_len("start", start.len())?;
-            arm.check_len("goal", goal.len())?;
+            let branch: Branch = branch
+                .parse()
+                .map_err(|e: UnknownBranch| Failure::Check(e.to_string()))?;
+            let start = joints_or_ik(arm, start, from_xyz, branch, ("start", "from_xyz"))?;
+            let goal = joints_or_ik(arm, goal, to_xyz, branch, ("goal", "to_xyz"))?;
             let rule = match pid_rule {
                 None => None,
                 Some("decoupled") => Some(PidRule::Decoupled),
@@ -446,12 +453,7 @@ pub(crate) fn simulate(
                 saturation,
             };
             let setup = design
-                .setup(
-                    arm,
-                    DVector::from_vec(start),
-                    DVector::from_vec(goal),
-                    std::slice::from_ref(builder),
-                )
+                .setup(arm, start, goal, std::slice::from_ref(builder))
                 .map_err(simulate_failure)?;
             let options = SimulateOptions {
                 plants: plant_kinds(plant).map_err(simulate_failure)?,
@@ -493,6 +495,36 @@ pub(crate) fn simulate(
         })
     })
     .map_err(|f| f.into_pyerr(py))
+}
+
+/// Joint positions given as such (`names.0`), or solved by IK from a tool
+/// position in metres (`names.1`), as `--from` or `--from-xyz`.
+fn joints_or_ik(
+    arm: &ArmModel,
+    q: Option<Vec<f64>>,
+    xyz: Option<Vec<f64>>,
+    branch: Branch,
+    names: (&str, &str),
+) -> Result<DVector<f64>, Failure> {
+    let (joints, position) = names;
+    match (q, xyz) {
+        (Some(_), Some(_)) => Err(Failure::Check(format!(
+            "give {joints} or {position}, not both"
+        ))),
+        (Some(q), None) => {
+            arm.check_len(joints, q.len())?;
+            Ok(DVector::from_vec(q))
+        }
+        (None, Some(p)) => match p.as_slice() {
+            &[x, y, z] => paper::joints_at(arm, &Vector3::new(x, y, z), branch, position)
+                .map_err(Failure::Check),
+            other => Err(Failure::Size(format!(
+                "{position} has {} values; 3 are needed (x, y, z in metres)",
+                other.len()
+            ))),
+        },
+        (None, None) => Err(Failure::Check(format!("give {joints} or {position}"))),
+    }
 }
 
 /// A failed move as the exception that fits: a wrong length is a

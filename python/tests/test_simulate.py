@@ -103,6 +103,24 @@ def test_the_model_is_the_design_model() -> None:
     assert result.to_dict() != json.loads(cli(*args, "--json"))
 
 
+@needs_cli
+def test_tool_positions_are_solved_as_the_cli_solves_them() -> None:
+    """``from_xyz``/``to_xyz`` and ``branch`` are ``--from-xyz``/``--to-xyz``
+    and ``--branch``: the paper's arm by its closed form, the planar arm by
+    damped least squares."""
+    arm = armcheck.load(PAPER_ARM)
+    result = armcheck.simulate(
+        arm, [0.0, 0.0, 0.0], to_xyz=[0.1, 0.1, 0.2], branch="elbow-up", duration=0.3, controller="lqr"
+    )
+    args = [str(PAPER_ARM), "--from", "0,0,0", "--to-xyz", "0.1,0.1,0.2", "--branch", "elbow-up"]
+    args += ["--duration", "0.3", "--controller", "lqr"]
+    assert result.to_dict() == json.loads(cli(*args, "--json"))
+    planar = armcheck.load(PLANAR)
+    result = armcheck.simulate(planar, from_xyz=[0.5, 0.0, 0.3], goal=[0.4, -0.3], duration=0.3)
+    args = [str(PLANAR), "--from-xyz", "0.5,0,0.3", "--to", "0.4,-0.3", "--duration", "0.3"]
+    assert result.to_dict() == json.loads(cli(*args, "--json"))
+
+
 def test_trajectories_are_the_runs_samples() -> None:
     """Every sample (``every_sample``): t from 0 to the duration at the
     chosen step, q from the start towards the goal, the torque's peak the
@@ -164,3 +182,14 @@ def test_simulate_refuses_bad_options(tmp_path: Path) -> None:
     with pytest.raises(armcheck.ControlError, match="Kp"):
         armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, -1], ki=[1, 1], kd=[1, 1])
     assert issubclass(armcheck.ControlError, armcheck.CheckError)
+    with pytest.raises(armcheck.CheckError, match="^give start or from_xyz$"):
+        armcheck.simulate(m, goal=[0.4, -0.3])
+    with pytest.raises(armcheck.CheckError, match="^give goal or to_xyz, not both$"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], to_xyz=[0.1, 0.1, 0.0])
+    with pytest.raises(armcheck.SizeError, match=r"^to_xyz has 2 values; 3 are needed"):
+        armcheck.simulate(m, [0, 0], to_xyz=[0.1, 0.1])
+    with pytest.raises(armcheck.CheckError, match="^unknown branch 'elbow-left'"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], branch="elbow-left")
+    # The CLI's hint about units: a target 100× beyond the reach (here 1 m).
+    with pytest.raises(armcheck.CheckError, match=r"^to_xyz: .*were these millimetres\?\)$"):
+        armcheck.simulate(m, [0, 0], to_xyz=[500.0, 300.0, 0.0])

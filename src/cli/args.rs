@@ -7,9 +7,8 @@ use std::path::PathBuf;
 use clap::Args;
 use nalgebra::{DVector, Vector3};
 
-use armcheck::number::{Num, sig};
 use armcheck::output::simulate::DesignOptions;
-use armcheck::paper::{self, Branch, position_ik};
+use armcheck::paper::{self, Branch};
 use armcheck::registry::ModelBuilder;
 use armcheck::scenario::MoveSetup;
 use armcheck::{ArmModel, LoadOptions};
@@ -137,38 +136,19 @@ pub(crate) fn joints_or_ik(
 ) -> Result<DVector<f64>, Failure> {
     match (q, xyz) {
         (Some(q), _) => q.vector(model, what),
-        (None, Some(p)) => match position_ik(model, p, branch, None) {
-            Ok(ik) => Ok(DVector::from_vec(ik.q)),
-            Err(e) => Err(units_hint(model, p, what, e)),
-        },
+        (None, Some(p)) => Ok(paper::joints_at(model, p, branch, what)?),
         (None, None) => Err(format!("give {what} or {what}-xyz").into()),
     }
 }
 
-/// A failed IK of `p` as an error naming `what`; a target 100× or more
-/// beyond the arm's reach asks whether the numbers were millimetres.
+/// A failed IK of `p` as an error naming `what` ([`paper::units_hint`]).
 pub(crate) fn units_hint(
     model: &ArmModel,
     p: &Vector3<f64>,
     what: &str,
     e: impl std::fmt::Display,
 ) -> Failure {
-    let reach: f64 = model
-        .joints()
-        .iter()
-        .map(|j| j.origin.translation.vector.norm())
-        .sum::<f64>()
-        + model.tool().translation.vector.norm();
-    if p.norm() > 100.0 * reach {
-        format!(
-            "{what}: {e} (the target is {}× the arm's reach of {} m: positions are in metres; were these millimetres?)",
-            sig(p.norm() / reach, 3),
-            Num(reach)
-        )
-        .into()
-    } else {
-        format!("{what}: {e}").into()
-    }
+    paper::units_hint(model, p, what, e).into()
 }
 
 /// The arm of a command whose URDF is optional: the file, or the paper's

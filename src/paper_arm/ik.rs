@@ -26,7 +26,7 @@ use std::str::FromStr;
 use nalgebra::Vector3;
 use thiserror::Error;
 
-use crate::number::{Num, list};
+use crate::number::{Num, list, sig};
 use crate::paper_arm::spherical::SphericalArm;
 
 /// Which of the two forward-facing solutions to take.
@@ -248,4 +248,44 @@ pub fn position_ik(
         q: q.iter().copied().collect(),
         position_error: (reached - target).norm(),
     })
+}
+
+/// The error `e` of a position target `p` named `what` (`--to`, …): a
+/// target 100× or more beyond the arm's reach asks whether the numbers were
+/// millimetres.
+pub fn units_hint(
+    model: &crate::ArmModel,
+    p: &Vector3<f64>,
+    what: &str,
+    e: impl fmt::Display,
+) -> String {
+    let reach: f64 = model
+        .joints()
+        .iter()
+        .map(|j| j.origin.translation.vector.norm())
+        .sum::<f64>()
+        + model.tool().translation.vector.norm();
+    if p.norm() > 100.0 * reach {
+        format!(
+            "{what}: {e} (the target is {}× the arm's reach of {} m: positions are in metres; were these millimetres?)",
+            sig(p.norm() / reach, 3),
+            Num(reach)
+        )
+    } else {
+        format!("{what}: {e}")
+    }
+}
+
+/// Joint positions that put the tool at `p` ([`position_ik`] from zeros
+/// with `branch`); a failure is named `what`, with [`units_hint`]'s hint.
+pub fn joints_at(
+    model: &crate::ArmModel,
+    p: &Vector3<f64>,
+    branch: Branch,
+    what: &str,
+) -> Result<nalgebra::DVector<f64>, String> {
+    match position_ik(model, p, branch, None) {
+        Ok(ik) => Ok(nalgebra::DVector::from_vec(ik.q)),
+        Err(e) => Err(units_hint(model, p, what, e)),
+    }
 }

@@ -15,8 +15,8 @@ pub(crate) mod three_dof;
 
 pub use closed_form::ClosedForm;
 pub use ik::{
-    Branch, PositionIk, PositionIkError, Reach, UnknownBranch, Unreachable, position_ik,
-    spherical_ik, spherical_ik_all,
+    Branch, PositionIk, PositionIkError, Reach, UnknownBranch, Unreachable, joints_at, position_ik,
+    spherical_ik, spherical_ik_all, units_hint,
 };
 pub use printed::PaperPrinted;
 pub use spherical::{NotSpherical, SphericalArm};

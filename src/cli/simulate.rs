@@ -7,23 +7,21 @@ use std::process::ExitCode;
 use clap::Args;
 use nalgebra::Vector3;
 
-use armcheck::control::{PidGains, PidRule};
+use armcheck::control::PidRule;
 use armcheck::output::OutputDir;
-use armcheck::output::runs::write_runs;
-use armcheck::paper::{self, Branch};
-use armcheck::scenario::follow::{FollowError, FollowReport, ReferenceTrajectory, run_follow};
-use armcheck::scenario::{
-    ControllerKind, Gains, PlantKind, SimulateReport, WeightRule, choose_step, csv_stride,
-    run_moves,
+use armcheck::output::simulate::{
+    PidOptions, SimulateError, SimulateOptions, apply_pid, controller_kinds, plant_kinds, simulate,
 };
+use armcheck::paper::Branch;
+use armcheck::scenario::follow::{FollowError, FollowReport, ReferenceTrajectory, run_follow};
+use armcheck::scenario::{PlantKind, csv_stride};
 
 use super::Failure;
 use super::args::{
-    Arm, Design, Joints, Output, joints_or_ik, parse_joints, parse_vec3, positive, recording,
-    sample_stride,
+    Arm, Design, Joints, Output, joints_or_ik, parse_joints, parse_vec3, positive, sample_stride,
 };
 use super::mujoco::MujocoArgs;
-use super::print::{emit, fmt_vec};
+use super::print::emit;
 
 /// Arguments of `simulate`.
 #[derive(Args)]
@@ -103,22 +101,13 @@ pub(crate) struct SimulateArgs {
     pub(crate) out: Output,
 }
 
-/// `word` as a list of kinds: one of `all`'s names, or `both`.
-fn kinds<T: Copy>(word: &str, what: &str, all: [(&str, T); 2]) -> Result<Vec<T>, Failure> {
-    match word {
-        "both" => Ok(all.iter().map(|(_, k)| *k).collect()),
-        w => all
-            .iter()
-            .find(|(n, _)| *n == w)
-            .map(|(_, k)| vec![*k])
-            .ok_or_else(|| {
-                format!("--{what} is {}, {} or both, not '{w}'", all[0].0, all[1].0).into()
-            }),
-    }
-}
+#[cfg(feature = "mujoco")]
+type MujocoSetup = armcheck::engine::mujoco::MujocoOptions;
+#[cfg(not(feature = "mujoco"))]
+type MujocoSetup = ();
 
-/// The plants `--plant` names.
-fn plant_kinds(args: &SimulateArgs) -> Result<(Vec<PlantKind>, Option<MujocoSetup>), Failure> {
+/// The plants `--plant` names, and MuJoCo's reading options when it is one.
+fn plants(args: &SimulateArgs) -> Result<(Vec<PlantKind>, Option<MujocoSetup>), Failure> {
     if args.plant == "mujoco" {
         #[cfg(feature = "mujoco")]
         {
@@ -131,50 +120,8 @@ fn plant_kinds(args: &SimulateArgs) -> Result<(Vec<PlantKind>, Option<MujocoSetu
             Err(e.into())
         }
     } else {
-        Ok((
-            kinds(
-                &args.plant,
-                "plant",
-                [
-                    ("analytic", PlantKind::Analytic),
-                    ("rapier", PlantKind::Rapier),
-                ],
-            )?,
-            None,
-        ))
+        Ok((plant_kinds(&args.plant).map_err(source)?, None))
     }
-}
-
-#[cfg(feature = "mujoco")]
-type MujocoSetup = armcheck::engine::mujoco::MujocoOptions;
-#[cfg(not(feature = "mujoco"))]
-type MujocoSetup = ();
-
-/// `--pid-omega`, `--pid-zeta` into the setup's tuning, each checked.
-fn tuning(args: &SimulateArgs, setup: &mut armcheck::scenario::MoveSetup) -> Result<(), Failure> {
-    for (flag, value) in [
-        ("--pid-omega", args.pid_omega),
-        ("--pid-zeta", args.pid_zeta),
-    ] {
-        if let Some(v) = value {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{flag} {v}: must be a positive finite number").into());
-            }
-            if setup.pid_gains.is_some() {
-                return Err(format!(
-                    "{flag} tunes the PID rule; it cannot go with --kp, --ki, --kd"
-                )
-                .into());
-            }
-        }
-    }
-    if let Some(w) = args.pid_omega {
-        setup.pid_tuning.omega = w;
-    }
-    if let Some(z) = args.pid_zeta {
-        setup.pid_tuning.zeta = z;
-    }
-    Ok(())
 }
 
 /// Runs `simulate --follow`.
@@ -195,7 +142,12 @@ fn follow(args: &SimulateArgs, path: &std::path::Path) -> Result<ExitCode, Failu
         reference.q.row(last).transpose(),
         &args.mujoco.compiler.models()?,
     )?;
-    tuning(args, &mut setup)?;
+    let tuning = PidOptions {
+        omega: args.pid_omega,
+        zeta: args.pid_zeta,
+        ..Default::default()
+    };
+    apply_pid(&model, &tuning, &mut setup).map_err(source)?;
     setup.dt = args.dt;
     setup.duration = match args.duration {
         Some(d) if d > reference.span() * (1.0 + 1e-12) => {
@@ -209,7 +161,7 @@ fn follow(args: &SimulateArgs, path: &std::path::Path) -> Result<ExitCode, Failu
         Some(d) => d,
         None => reference.span(),
     };
-    let (plants, mujoco) = plant_kinds(args)?;
+    let (plants, mujoco) = plants(args)?;
     #[cfg(feature = "mujoco")]
     if let Some(options) = mujoco {
         setup.mujoco = options;
@@ -246,7 +198,7 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         return follow(args, path);
     }
     let model = args.arm.load()?;
-    let mut setup = args.design.setup(
+    let setup = args.design.setup(
         &model,
         joints_or_ik(
             &model,
@@ -264,137 +216,60 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
         )?,
         &args.mujoco.compiler.models()?,
     )?;
-    setup.dt = args.dt;
-    setup.duration = args.duration.unwrap_or(3.0);
-    setup.pid_gains = match (&args.kp, &args.ki, &args.kd) {
-        (Some(p), Some(i), Some(d)) => Some(PidGains::per_joint(
-            &p.vector(&model, "--kp")?,
-            &i.vector(&model, "--ki")?,
-            &d.vector(&model, "--kd")?,
-        )?),
-        (None, None, None) => None,
-        _ => return Err("give all of --kp, --ki and --kd, or none".into()),
+    let mut options = SimulateOptions {
+        plants: Vec::new(),
+        controllers: Vec::new(),
+        dt: args.dt,
+        duration: args.duration.unwrap_or(3.0),
+        pid: PidOptions {
+            kp: args.kp.as_ref().map(|v| v.values().to_vec()),
+            ki: args.ki.as_ref().map(|v| v.values().to_vec()),
+            kd: args.kd.as_ref().map(|v| v.values().to_vec()),
+            omega: args.pid_omega,
+            zeta: args.pid_zeta,
+            rule: args.pid_rule.as_deref().map(|rule| match rule {
+                "per-joint" => PidRule::PerJoint,
+                "decoupled" => PidRule::Decoupled,
+                _ => PidRule::ComputedTorque,
+            }),
+        },
+        #[cfg(feature = "mujoco")]
+        mujoco: Default::default(),
+        out_dir: args.out_dir.clone(),
+        every: args.every,
+        decimate: true,
+        progress: super::progress::bars(false),
     };
-    tuning(args, &mut setup)?;
-    if let Some(rule) = &args.pid_rule {
-        if setup.pid_gains.is_some() {
-            return Err(
-                "--pid-rule shapes the PID rule; it cannot go with --kp, --ki, --kd".into(),
-            );
-        }
-        setup.pid_tuning.rule = match rule.as_str() {
-            "per-joint" => PidRule::PerJoint,
-            "decoupled" => PidRule::Decoupled,
-            _ => PidRule::ComputedTorque,
-        };
-    }
-    let (plants, mujoco) = plant_kinds(args)?;
+    let (plants, mujoco) = plants(args)?;
+    options.plants = plants;
     #[cfg(feature = "mujoco")]
-    if let Some(options) = mujoco {
-        setup.mujoco = options;
+    if let Some(mujoco) = mujoco {
+        options.mujoco = mujoco;
     }
     #[cfg(not(feature = "mujoco"))]
     let _ = mujoco;
-    let controllers = kinds(
-        &args.controller,
-        "controller",
-        [("lqr", ControllerKind::Lqr), ("pid", ControllerKind::Pid)],
-    )?;
-    if setup.weight_rule == WeightRule::Paper {
-        paper::default_weights(&model, &mut setup)?;
+    options.controllers = controller_kinds(&args.controller).map_err(source)?;
+    let done = simulate(&model, setup, &options).map_err(source)?;
+    if let Some(html) = &args.html {
+        let motions: Vec<(String, &armcheck::sim::Trajectory)> = done
+            .runs
+            .iter()
+            .map(|r| {
+                (
+                    format!("{} {}", r.plant.name(), r.controller),
+                    &r.trajectory,
+                )
+            })
+            .collect();
+        let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
+        let page = armcheck::view::motion_page(&urdf, &model, &motions, Vec::new())?;
+        super::view::write_page(&page, html)?;
     }
-    let step = choose_step(&model, &setup, &controllers)?;
-    setup.dt = step.dt;
-    let staged = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
-    setup.recording = recording(staged.as_ref(), 1);
-    let samples = setup.recording.samples(setup.dt, setup.duration)?;
-    let runs_in_all = plants.len() * controllers.len();
-    let every = staged.as_ref().map(|_| {
-        args.every
-            .unwrap_or_else(|| csv_stride(runs_in_all, samples, model.dof()))
-    });
-    setup.recording = recording(staged.as_ref(), every.unwrap_or(1));
-    let runs = run_moves(&model, &setup, &plants, &controllers)?;
-    // The page is built (every number checked finite) before any file is written.
-    let page = match &args.html {
-        Some(_) => {
-            let motions: Vec<(String, &armcheck::sim::Trajectory)> = runs
-                .iter()
-                .map(|r| {
-                    (
-                        format!("{} {}", r.plant.name(), r.controller),
-                        &r.trajectory,
-                    )
-                })
-                .collect();
-            let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
-            Some(armcheck::view::motion_page(
-                &urdf,
-                &model,
-                &motions,
-                Vec::new(),
-            )?)
-        }
-        None => None,
-    };
-    let files = match staged {
-        Some(dir) => write_runs(dir, &model, &setup, &runs)?,
-        None => Vec::new(),
-    };
-    if let (Some(page), Some(html)) = (&page, &args.html) {
-        super::view::write_page(page, html)?;
-    }
-    let gains = Gains::of_controllers(&model, &setup, &controllers)?;
-    let report = SimulateReport::new(&setup, &runs, gains.clone(), step.clone(), every, &files);
-    emit(&args.out, &report, |_| {
-        let mut t = format!(
-            "move [{}] → [{}], dt {} s, {} s\n",
-            fmt_vec(setup.start.as_slice()),
-            fmt_vec(setup.goal.as_slice()),
-            setup.dt,
-            setup.duration
-        );
-        if report.weights.is_some() {
-            t += &format!("LQR weights: {}\n", setup.weight_rule.text());
-        }
-        t += &format!("{}\n", step.text());
-        if let Some(n) = every {
-            t += &format!("CSV: every {n}-th sample of each run (and the last)\n");
-        }
-        t += &format!(
-            "{:<9} {:<5} {:>6} {:>12} {:>12} {:>14}\n",
-            "plant", "ctrl", "joint", "settling s", "overshoot %", "peak τ or f"
-        );
-        for r in &runs {
-            for (j, m) in r.metrics.joints.iter().enumerate() {
-                let unit = if model.joints()[j].kind.is_rotational() {
-                    "N·m"
-                } else {
-                    "N"
-                };
-                t += &format!(
-                    "{:<9} {:<5} {:>6} {:>12} {:>12} {:>10.3} {unit}\n",
-                    r.plant.name(),
-                    r.controller,
-                    j + 1,
-                    match m.settling_time_s {
-                        Some(v) => format!("{v:.3}"),
-                        None if m.step == 0.0 => "no move".into(),
-                        None => "never".into(),
-                    },
-                    m.overshoot_pct.map_or("—".into(), |v| format!("{v:.2}")),
-                    m.peak_torque_nm
-                );
-            }
-        }
-        for v in &report.limit_violations {
-            t += &format!("{}\n", v.text());
-        }
-        t += &gains.text();
-        for f in &files {
-            t += &format!("wrote {}\n", f.display());
-        }
-        t
-    })?;
+    emit(&args.out, &done.report(), |_| done.text(&model))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A library error as its cause, so the printing tells output errors apart.
+fn source(e: SimulateError) -> Failure {
+    e.into_source()
 }

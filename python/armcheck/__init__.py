@@ -380,7 +380,7 @@ def simulate(
     ``controller`` (``lqr``, ``pid`` or ``both``), ``plant`` (``analytic``,
     ``rapier`` or ``both``), ``dt``, ``duration``, the PID's gains ``kp``,
     ``ki``, ``kd`` (all three or none) or its tuning rule ``pid_omega``,
-    ``pid_zeta``, ``pid_rule`` (``decoupled`` or ``per-joint``), the LQR
+    ``pid_zeta``, ``pid_rule`` (``computed-torque``, the default, ``decoupled`` or ``per-joint``), the LQR
     weights ``q_diag`` (2·nq values) and ``r_diag`` (nq), ``saturation``,
     and ``out`` (a folder for the runs' CSVs, every ``every``-th sample,
     and figures). The linearisation and the analytic plant use the model's

@@ -439,11 +439,12 @@ pub(crate) fn simulate(
             let goal = joints_or_ik(arm, goal, to_xyz, branch, ("goal", "to_xyz"))?;
             let rule = match pid_rule {
                 None => None,
+                Some("computed-torque") => Some(PidRule::ComputedTorque),
                 Some("decoupled") => Some(PidRule::Decoupled),
                 Some("per-joint") => Some(PidRule::PerJoint),
                 Some(other) => {
                     return Err(Failure::Check(format!(
-                        "pid_rule is 'decoupled' or 'per-joint', not '{other}'"
+                        "pid_rule is 'computed-torque', 'decoupled' or 'per-joint', not '{other}'"
                     )));
                 }
             };

@@ -76,6 +76,10 @@ def test_simulate_options_are_the_cli_options(tmp_path: Path) -> None:
             ["--controller", "lqr", "--plant", "rapier", "--q-diag", "100,100,1,1", "--r-diag", "1,2"]
             + ["--saturation"],
         ),
+        (
+            dict(controller="pid", plant="analytic", pid_rule="decoupled"),
+            ["--controller", "pid", "--plant", "analytic", "--pid-rule", "decoupled"],
+        ),
         (dict(dt=1e-3, duration=0.5), ["--dt", "1e-3", "--duration", "0.5"]),
     ]
     for kwargs, flags in cases:
@@ -169,7 +173,7 @@ def test_simulate_refuses_bad_options(tmp_path: Path) -> None:
         armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, 1])
     with pytest.raises(armcheck.CheckError, match="^--pid-omega tunes the PID rule"):
         armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, 1], ki=[1, 1], kd=[1, 1], pid_omega=3.0)
-    with pytest.raises(armcheck.CheckError, match="^pid_rule is 'decoupled' or 'per-joint'"):
+    with pytest.raises(armcheck.CheckError, match="^pid_rule is 'computed-torque', 'decoupled' or 'per-joint'"):
         armcheck.simulate(m, [0, 0], [0.4, -0.3], pid_rule="pole-placement")
     with pytest.raises(armcheck.CheckError, match="^--q-diag has 3 values; 2 × 2 are needed$"):
         armcheck.simulate(m, [0, 0], [0.4, -0.3], q_diag=[1, 2, 3])

@@ -18,7 +18,7 @@
 //! variables of the same names (the anchors harness exports them), else
 //! 100000 and 5. `--json` prints
 //! `{"robot", "dof", "ncalls", "nrep", "ops": {"rnea": {"median_ns", "min_ns"}, "crba", "aba", "gravity", "bias", "fk",
-//! "rnea_derivatives", "aba_derivatives", "minverse"}}`.
+//! "rnea_derivatives", "aba_derivatives", "minverse", "regressor"}}`.
 //!
 //! The ops and what they compute (Pinocchio's name in brackets): `rnea`
 //! τ(q, q̇, q̈) [rnea]; `crba` M(q), both triangles [crba, upper triangle];
@@ -27,13 +27,16 @@
 //! of every body [forwardKinematics + updateFramePlacements];
 //! `rnea_derivatives` ∂τ/∂q, ∂τ/∂q̇ [computeRNEADerivatives, which gives ∂τ/∂q̈ = M
 //! too]; `aba_derivatives` ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹ [computeABADerivatives];
-//! `minverse` M⁻¹, both triangles [computeMinverse, upper triangle].
+//! `minverse` M⁻¹, both triangles [computeMinverse, upper triangle];
+//! `regressor` the joint-torque regressor Y(q, q̇, q̈), n × 10n, τ = Y π
+//! ([`armcheck::identify::regressor`]) [computeJointTorqueRegressor].
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use armcheck::dynamics::derivatives::{self, DerivativesWorkspace};
 use armcheck::dynamics::recursive::{self, Chain, Workspace};
+use armcheck::identify::regressor::{PER_BODY, Regressor};
 use armcheck::model::JointKind;
 use armcheck::rng::SplitMix64;
 use armcheck::{ArmModel, LoadOptions, ModelError};
@@ -87,6 +90,7 @@ struct Ops {
     rnea_derivatives: Timing,
     aba_derivatives: Timing,
     minverse: Timing,
+    regressor: Timing,
 }
 
 /// What `--json` prints.
@@ -150,10 +154,13 @@ struct Bench {
     /// The derivatives' two further outputs.
     m2: DMatrix<f64>,
     m3: DMatrix<f64>,
+    /// The regressor's evaluator and its n × 10n output.
+    reg: Regressor,
+    y: DMatrix<f64>,
 }
 
 /// The ops, in report order.
-const OPS: [&str; 9] = [
+const OPS: [&str; 10] = [
     "rnea",
     "crba",
     "aba",
@@ -163,6 +170,7 @@ const OPS: [&str; 9] = [
     "rnea_derivatives",
     "aba_derivatives",
     "minverse",
+    "regressor",
 ];
 
 impl Bench {
@@ -176,6 +184,8 @@ impl Bench {
             m,
             m2,
             m3,
+            reg,
+            y,
         } = self;
         let start = Instant::now();
         for i in 0..calls {
@@ -201,12 +211,14 @@ impl Bench {
                     (&s.q[i], &s.v[i], &s.tau[i]),
                     (m, m2, m3),
                 ),
-                _ => derivatives::minverse(chain, ws, dws, &s.q[i], m),
+                8 => derivatives::minverse(chain, ws, dws, &s.q[i], m),
+                _ => reg.evaluate(s.q[i].as_slice(), s.v[i].as_slice(), s.a[i].as_slice(), y),
             }
             black_box(&*out);
             black_box(&*m);
             black_box(&*m2);
             black_box(&*m3);
+            black_box(&*y);
             black_box(&*ws);
         }
         start.elapsed().as_secs_f64() * 1e9 / calls as f64
@@ -275,6 +287,8 @@ fn run(args: &Args) -> Result<Report, String> {
         m: DMatrix::zeros(n, n),
         m2: DMatrix::zeros(n, n),
         m3: DMatrix::zeros(n, n),
+        reg: Regressor::new(&model),
+        y: DMatrix::zeros(n, PER_BODY * n),
     };
     for op in 0..OPS.len() {
         bench.block(op, &states, ncalls.min(WARM_UP_CALLS));
@@ -300,6 +314,7 @@ fn run(args: &Args) -> Result<Report, String> {
         rnea_derivatives: next()?,
         aba_derivatives: next()?,
         minverse: next()?,
+        regressor: next()?,
     };
     Ok(Report {
         robot: model.name().to_string(),
@@ -334,12 +349,20 @@ fn main() -> std::process::ExitCode {
             report.robot, report.dof, report.ncalls, report.nrep
         );
         let o = &report.ops;
-        for (name, t) in OPS
-            .iter()
-            .zip([&o.rnea, &o.crba, &o.aba, &o.gravity, &o.bias, &o.fk])
-        {
+        for (name, t) in OPS.iter().zip([
+            &o.rnea,
+            &o.crba,
+            &o.aba,
+            &o.gravity,
+            &o.bias,
+            &o.fk,
+            &o.rnea_derivatives,
+            &o.aba_derivatives,
+            &o.minverse,
+            &o.regressor,
+        ]) {
             println!(
-                "  {name:8} median {:9.1}  min {:9.1}",
+                "  {name:16} median {:9.1}  min {:9.1}",
                 t.median_ns, t.min_ns
             );
         }

@@ -33,6 +33,8 @@ fn panda() -> ArmModel {
 fn arms() -> Vec<ArmModel> {
     vec![
         panda(),
+        // A prismatic joint last (the left finger's slide).
+        load(PANDA, Some("panda_leftfinger")),
         load(armcheck::paper::ARM_URDF, None),
         load(include_str!("fixtures/erd/ur3.urdf"), None),
     ]
@@ -46,7 +48,8 @@ fn regressor_times_parameters_is_rnea() {
         let (chain, pi) = (Chain::new(&arm), standard_vector(&arm));
         let mut ws = Workspace::new(&chain);
         let mut reg = Regressor::new(&arm);
-        let mut y = DMatrix::zeros(n, 10 * n);
+        // NaN: every entry must be written.
+        let mut y = DMatrix::from_element(n, 10 * n, f64::NAN);
         let mut tau = DVector::zeros(n);
         for s in RandomState::many(&arm, 4, 50) {
             reg.evaluate(s.q.as_slice(), s.qd.as_slice(), s.qdd.as_slice(), &mut y);

@@ -3,48 +3,37 @@
 //!
 //! π holds the ten standard parameters of every moving body in the order of
 //! [`crate::symbolic::regressor`] (`m, MX, MY, MZ, XX, XY, XZ, YY, YZ, ZZ`:
-//! mass, first moment m·c, inertia about the body-frame origin in body axes).
-//! A body's wrench `f = I a + v ×* I v` is linear in its π, so each of the ten
-//! parameters has a wrench column `A_j` (the wrench of a body whose only
-//! non-zero parameter is the j-th, equal to 1). Joint `l` carries body `k ≥ l`
-//! through `τ_l = S_lᵀ ˡX_kᵀ f_k = (ᵏX_l S_l) · f_k`, so the forward pass
-//! also carries every joint's axis `S_l` out to the current body (one motion
-//! transform per pair), and `Y[l, 10k + j] = (ᵏX_l S_l) · A_j`. Nothing is
-//! differentiated and nothing is allocated per sample.
+//! mass, first moment h = m·c, inertia Ī about the body-frame origin in body
+//! axes). A body's wrench `f = I a + v ×* I v` is linear in its π: with
+//! `v = [ω; u]`, `a = [α; a_u]` (gravity folded into the base's acceleration),
+//! `g = a_u + ω × u` and `K = [α]× + [ω]×²`,
+//!
+//! ```text
+//! f = [ Ī α + ω × Ī ω + h × g ;  m g + K h ]
+//! ```
+//!
+//! Joint `l` carries body `k ≥ l` through `τ_l = S_lᵀ ˡX_kᵀ f_k = s · f_k`
+//! with `s = [s_ω; s_u] = ᵏX_l S_l`, so the forward pass also carries every
+//! joint's axis `S_l` out to the current body (one motion transform per
+//! pair), and the ten entries `Y[l, 10k..10k+10]` are the coefficients of π
+//! in `s · f_k`: `s_u · g` for m; `g × s_ω + Kᵀ s_u` for h; and for Ī the
+//! coefficients of `s_ωᵀ Ī α + pᵀ Ī ω`, `p = s_ω × ω`. About 70 flops a
+//! pair (l, k) and 40 a body, where stacking the ten unit bodies' wrenches
+//! of the body and transporting them up the chain, as Pinocchio's
+//! `computeJointTorqueRegressor` does, costs about 300 a pair.
+//! Nothing is differentiated and nothing is allocated per sample.
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::dynamics::recursive::Chain;
 use crate::model::ArmModel;
-use crate::spatial::{Motion, RigidInertia};
+use crate::spatial::{Motion, RigidInertia, skew};
 
 /// Standard parameters per body.
 pub const PER_BODY: usize = 10;
 
 /// Friction parameters per joint: Coulomb, viscous, offset.
 pub const FRICTION_PER_JOINT: usize = 3;
-
-/// The ten unit bodies: the j-th has parameter j equal to 1 and the others 0.
-fn unit_bodies() -> [RigidInertia; PER_BODY] {
-    let zero = RigidInertia {
-        mass: 0.0,
-        first_moment: Vector3::zeros(),
-        rotational: Matrix3::zeros(),
-    };
-    let mut out = [zero; PER_BODY];
-    out[0].mass = 1.0;
-    for a in 0..3 {
-        out[1 + a].first_moment[a] = 1.0;
-    }
-    for (j, (r, c)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
-        .into_iter()
-        .enumerate()
-    {
-        out[4 + j].rotational[(r, c)] = 1.0;
-        out[4 + j].rotational[(c, r)] = 1.0;
-    }
-    out
-}
 
 /// The ten standard parameters of a rigid inertia, in π's order.
 pub fn parameters_of(inertia: &RigidInertia) -> [f64; PER_BODY] {
@@ -84,7 +73,6 @@ pub fn standard_vector(model: &ArmModel) -> Vec<f64> {
 #[derive(Debug, Clone)]
 pub struct Regressor {
     chain: Chain,
-    units: [RigidInertia; PER_BODY],
     /// Joint axes `S_l` carried out to the current body.
     axes: Vec<Motion>,
 }
@@ -96,7 +84,6 @@ impl Regressor {
         let n = chain.dof();
         Regressor {
             chain,
-            units: unit_bodies(),
             axes: vec![Motion::zero(); n],
         }
     }
@@ -110,28 +97,81 @@ impl Regressor {
     /// The slices have one value per joint.
     pub fn evaluate(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], y: &mut DMatrix<f64>) {
         let n = self.chain.dof();
-        debug_assert!(q.len() == n && qd.len() == n && qdd.len() == n);
-        debug_assert!(y.nrows() == n && y.ncols() == PER_BODY * n);
-        y.fill(0.0);
+        assert!(q.len() == n && qd.len() == n && qdd.len() == n);
+        assert!(y.nrows() == n && y.ncols() == PER_BODY * n);
+        let data = y.as_mut_slice();
         let mut v = Motion::zero();
         let mut a = Motion::new(Vector3::zeros(), -self.chain.gravity());
-        for k in 0..n {
-            let joint = &self.chain.joints()[k];
+        for (k, joint) in self.chain.joints().iter().enumerate() {
             let x = joint.transform(q[k]);
             let vj = joint.velocity(qd[k]);
             v = x.apply_motion(&v) + vj;
             a = x.apply_motion(&a) + v.cross_motion(&vj) + joint.velocity(qdd[k]);
-            for s in &mut self.axes[..k] {
-                *s = x.apply_motion(s);
-            }
+            let body = BodyMotion::new(&v, &a);
+            // Body k's ten columns, each n long (column-major).
+            let block = &mut data[PER_BODY * n * k..PER_BODY * n * (k + 1)];
             self.axes[k] = joint.subspace();
-            for (j, unit) in self.units.iter().enumerate() {
-                let f = unit.apply(&a) + v.cross_force(&unit.apply(&v));
-                for (l, s) in self.axes[..=k].iter().enumerate() {
-                    y[(l, PER_BODY * k + j)] = s.dot(&f);
+            for (l, s) in self.axes[..=k].iter_mut().enumerate() {
+                if l < k {
+                    *s = x.apply_motion(s);
+                }
+                for (j, value) in body.row(s).into_iter().enumerate() {
+                    block[j * n + l] = value;
                 }
             }
+            // Body k moves no joint after it.
+            for column in block.chunks_exact_mut(n) {
+                column[k + 1..].fill(0.0);
+            }
         }
+    }
+}
+
+/// What a body's wrench takes from its motion `v = [ω; u]`, `a = [α; a_u]`
+/// (see the module documentation).
+struct BodyMotion {
+    omega: Vector3<f64>,
+    alpha: Vector3<f64>,
+    /// `g = a_u + ω × u`: the mass's coefficient in the force.
+    g: Vector3<f64>,
+    /// `Kᵀ = ω ωᵀ − |ω|² 1 − [α]×`: the first moment's coefficient in the force, transposed.
+    kt: Matrix3<f64>,
+}
+
+impl BodyMotion {
+    #[inline]
+    fn new(v: &Motion, a: &Motion) -> Self {
+        let omega = v.ang;
+        let kt = omega * omega.transpose()
+            - Matrix3::from_diagonal_element(omega.norm_squared())
+            - skew(&a.ang);
+        BodyMotion {
+            omega,
+            alpha: a.ang,
+            g: a.lin + omega.cross(&v.lin),
+            kt,
+        }
+    }
+
+    /// The coefficients of π in `s · f` for the axis `s` seen in the body.
+    #[inline]
+    fn row(&self, s: &Motion) -> [f64; PER_BODY] {
+        let (w, al) = (&s.ang, &self.alpha);
+        let h = self.g.cross(w) + self.kt * s.lin;
+        let p = w.cross(&self.omega);
+        let o = &self.omega;
+        [
+            s.lin.dot(&self.g),
+            h.x,
+            h.y,
+            h.z,
+            w.x * al.x + p.x * o.x,
+            w.x * al.y + w.y * al.x + p.x * o.y + p.y * o.x,
+            w.x * al.z + w.z * al.x + p.x * o.z + p.z * o.x,
+            w.y * al.y + p.y * o.y,
+            w.y * al.z + w.z * al.y + p.y * o.z + p.z * o.y,
+            w.z * al.z + p.z * o.z,
+        ]
     }
 }
 

@@ -20,6 +20,7 @@ which κ does not enlarge.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Callable, Dict, List, Tuple
 
 import numpy as np
@@ -240,3 +241,31 @@ def test_batched_derivatives_are_the_single_ones(ur5: armcheck.Model, rng: np.ra
     minv = armcheck.minverse(ur5, q)
     assert minv.shape == (5, 6, 6)
     assert np.array_equal(minv[2], armcheck.minverse(ur5, q[2]))
+
+
+def test_the_identified_urdf_loads_in_pinocchio(tmp_path: Path, rng: np.random.Generator) -> None:
+    """``identify --write-urdf`` on the real Panda log (default options):
+    Pinocchio's reading of the written file gives armcheck's torques on it,
+    to RTOL (both read the same inertials; the fingers, kept as their own
+    links, sit at rest in Pinocchio and are locked at 0 in armcheck). The
+    comparison can fail: Pinocchio's reading of the nominal URDF is far from
+    armcheck's identified arm (the fit moved every link)."""
+    from conftest import URDF
+
+    log = URDF.parent / "tests" / "fixtures" / "panda_gaz2019" / "exciting_traj_1.csv"
+    nominal = Arm(URDF / "panda.urdf", "panda_hand")
+    written = Arm(tmp_path / "panda_identified.urdf", "panda_hand")
+    found = armcheck.identify(armcheck.load(nominal.path, tip=nominal.tip), log, write_urdf=written.path)
+    assert all(link["consistent"] for link in found.links)
+    model = armcheck.load(written.path, tip=written.tip)
+    peer, other = Peer(written, model), Peer(nominal, model)
+    worst, apart = 0.0, 0.0
+    for q, v, a in random_states(model, rng):
+        tau = armcheck.rnea(model, q, v, a)
+        pq, pv, pa = peer.q(q), peer.v(v), peer.v(a)
+        worst = max(worst, close(tau, peer.vector(pin.rnea(peer.model, peer.data, pq, pv, pa))))
+        theirs = pin.rnea(other.model, other.data, other.q(q), other.v(v), other.v(a))
+        apart = max(apart, close(tau, other.vector(theirs)))
+    print(f"identified Panda: Pinocchio against armcheck {worst:.1e}, nominal against identified {apart:.1e}")
+    assert worst <= RTOL
+    assert apart > 1e-3

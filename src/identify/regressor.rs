@@ -27,7 +27,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::dynamics::recursive::Chain;
 use crate::model::ArmModel;
-use crate::spatial::{Motion, RigidInertia, skew};
+use crate::spatial::{JointMotion, Motion, RigidInertia, skew};
 
 /// Standard parameters per body.
 pub const PER_BODY: usize = 10;
@@ -110,18 +110,22 @@ impl Regressor {
             let body = BodyMotion::new(&v, &a);
             // Body k's ten columns, each n long (column-major).
             let block = &mut data[PER_BODY * n * k..PER_BODY * n * (k + 1)];
-            self.axes[k] = joint.subspace();
-            for (l, s) in self.axes[..=k].iter_mut().enumerate() {
-                if l < k {
-                    *s = x.apply_motion(s);
-                }
+            for (l, s) in self.axes[..k].iter_mut().enumerate() {
+                *s = x.apply_motion(s);
                 for (j, value) in body.row(s).into_iter().enumerate() {
                     block[j * n + l] = value;
                 }
             }
-            // Body k moves no joint after it.
-            for column in block.chunks_exact_mut(n) {
-                column[k + 1..].fill(0.0);
+            self.axes[k] = joint.subspace();
+            for (j, value) in body.own_row(joint).into_iter().enumerate() {
+                block[j * n + k] = value;
+            }
+            // Body k moves no joint after it (row by row: a fill of each
+            // column's tail is a memset call of a few entries each).
+            for l in k + 1..n {
+                for j in 0..PER_BODY {
+                    block[j * n + l] = 0.0;
+                }
             }
         }
     }
@@ -156,12 +160,35 @@ impl BodyMotion {
     /// The coefficients of π in `s · f` for the axis `s` seen in the body.
     #[inline]
     fn row(&self, s: &Motion) -> [f64; PER_BODY] {
-        let (w, al) = (&s.ang, &self.alpha);
-        let h = self.g.cross(w) + self.kt * s.lin;
-        let p = w.cross(&self.omega);
-        let o = &self.omega;
+        let mut row = self.angular(&s.ang);
+        let (m, h) = self.linear(&s.lin);
+        row[0] = m;
+        row[1] += h.x;
+        row[2] += h.y;
+        row[3] += h.z;
+        row
+    }
+
+    /// [`Self::row`] for the body's own joint, whose axis is half zeros.
+    #[inline]
+    fn own_row(&self, joint: &JointMotion) -> [f64; PER_BODY] {
+        if joint.rotational {
+            self.angular(&joint.axis)
+        } else {
+            let (m, h) = self.linear(&joint.axis);
+            [m, h.x, h.y, h.z, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        }
+    }
+
+    /// [`Self::row`] for `s = [w; 0]`: h's coefficients `g × w`, and Ī's in
+    /// `wᵀ Ī α + pᵀ Ī ω`, `p = w × ω`.
+    #[inline]
+    fn angular(&self, w: &Vector3<f64>) -> [f64; PER_BODY] {
+        let (al, o) = (&self.alpha, &self.omega);
+        let h = self.g.cross(w);
+        let p = w.cross(o);
         [
-            s.lin.dot(&self.g),
+            0.0,
             h.x,
             h.y,
             h.z,
@@ -172,6 +199,12 @@ impl BodyMotion {
             w.y * al.z + w.z * al.y + p.y * o.z + p.z * o.y,
             w.z * al.z + p.z * o.z,
         ]
+    }
+
+    /// m's and h's coefficients for `s = [0; u]`: `u · g` and `Kᵀ u` (Ī has none).
+    #[inline]
+    fn linear(&self, u: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        (u.dot(&self.g), self.kt * u)
     }
 }
 

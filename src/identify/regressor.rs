@@ -95,6 +95,10 @@ impl Regressor {
 
     /// Y(q, q̇, q̈) into `y` (n × 10n; every entry written), gravity from the model.
     /// The slices have one value per joint.
+    ///
+    /// # Panics
+    ///
+    /// If a slice does not have [`Self::dof`] values or `y` is not n × 10n.
     pub fn evaluate(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], y: &mut DMatrix<f64>) {
         let n = self.chain.dof();
         assert!(q.len() == n && qd.len() == n && qdd.len() == n);

@@ -284,7 +284,7 @@ fn derivative_stride(states: usize, dof: usize) -> usize {
     states.div_ceil(wanted).max(1)
 }
 
-/// The number of states (every [`derivative_stride`]-th, the first among
+/// The number of states (every stride-th, the first among
 /// them) at which the derivatives are compared.
 pub fn derivative_states(states: usize, dof: usize) -> usize {
     states.div_ceil(derivative_stride(states, dof))

@@ -102,21 +102,23 @@ struct Round {
     consistent: bool,
 }
 
-/// Follows `csv` on the analytic plant at `dt`, logs every 0.5 ms, and
-/// identifies the log.
-fn round(dir: &Path, urdf: &Path, csv: &Path, dt: f64) -> Round {
+/// The analytic plant, as `round` takes a plant: `--plant` and its options.
+const ANALYTIC: [&str; 1] = ["analytic"];
+
+/// Follows `csv` on `plant` (its name, then its options, after `--plant`)
+/// at `dt`, logs every 0.5 ms, and identifies the log.
+fn round(dir: &Path, urdf: &Path, csv: &Path, plant: &[&str], dt: f64) -> Round {
+    let name = plant[0];
     let every = format!("{}", (5e-4 / dt).round());
-    let out = dir.join(format!("run-{dt}"));
+    let out = dir.join(format!("run-{name}-{dt}"));
     let dt = format!("{dt}");
-    let v = json(&[
+    let mut args = vec![
         "simulate",
         s(urdf),
         "--tip",
         "panda_hand",
         "--follow",
         s(csv),
-        "--plant",
-        "analytic",
         "--dt",
         &dt,
         "--every",
@@ -124,10 +126,13 @@ fn round(dir: &Path, urdf: &Path, csv: &Path, dt: f64) -> Round {
         "--out",
         s(&out),
         "--json",
-    ]);
+        "--plant",
+    ];
+    args.extend(plant);
+    let v = json(&args);
     assert_eq!(v["controller"]["law"], "computed-torque");
-    let tracking_rms = v["tracking"]["analytic"]["worst_rms"].as_f64().unwrap();
-    let log = out.join("run_analytic_follow.csv");
+    let tracking_rms = v["tracking"][name]["worst_rms"].as_f64().unwrap();
+    let log = out.join(format!("run_{name}_follow.csv"));
     assert!(log.is_file());
     let id = json(&[
         "identify",
@@ -185,7 +190,9 @@ fn round(dir: &Path, urdf: &Path, csv: &Path, dt: f64) -> Round {
 }
 
 /// excite → simulate --follow → identify on an arm whose parameters are
-/// known (the Panda's URDF, with damping), at two plant steps.
+/// known (the Panda's URDF, with damping), on `plant` (as [`round`] takes
+/// it) at two plant steps, held to the figures measured on the analytic
+/// plant.
 ///
 /// What limits the recovery is the zero-order hold: each torque is held
 /// over a plant step, so the motion about sample k answers to the torques
@@ -194,20 +201,23 @@ fn round(dir: &Path, urdf: &Path, csv: &Path, dt: f64) -> Round {
 /// of the torque at dt = 1e-5 s), is first order in dt; the filtered
 /// differences identify takes of the 0.5 ms log add O(h²) ≈ 1e-6 and the
 /// 10 Hz filter, at 1.5 Hz, below 1e-12. Measured (this trajectory,
-/// condition number 996): the worst base parameter's relative error 0.35 at
-/// dt = 1e-4 s (undamped), 0.077 at 2e-5 s and 0.041 at 1e-5 s (XZ3, an
-/// inertia product of 5e-3 kg·m² the trajectory moves little; relative to
-/// the largest parameter it is 2e-5), the median 6.6e-3, 1.0e-3, 6.4e-4.
-#[test]
-fn an_excitation_followed_and_logged_identifies_the_arm_back() {
-    let dir = scratch("round");
+/// condition number 996; the analytic and MuJoCo's RK4 plants alike): the
+/// worst base parameter's relative error 0.42 at dt = 1e-4 s (MX2), 0.19 at
+/// 5e-5 s, 0.079 at 2e-5 s and 0.044 at 1e-5 s (XZ3, an inertia product of
+/// 5e-3 kg·m² the trajectory moves little; relative to the largest
+/// parameter it is 2e-5), the median 6.6e-3, 3.8e-3, 1.6e-3, 7.2e-4: first
+/// order over the whole range (error / dt within ±12 %); the bounds below
+/// are at 2e-5 and 1e-5 s.
+fn identifies_the_arm_back_on(plant: &[&str]) -> Round {
+    let dir = scratch(&format!("round-{}", plant[0]));
     let urdf = damped_panda(&dir);
     let csv = excitation(&dir, &urdf);
-    let coarse = round(&dir, &urdf, &csv, 2e-5);
-    let fine = round(&dir, &urdf, &csv, 1e-5);
+    let coarse = round(&dir, &urdf, &csv, plant, 2e-5);
+    let fine = round(&dir, &urdf, &csv, plant, 1e-5);
     for (dt, r) in [(2e-5, &coarse), (1e-5, &fine)] {
         eprintln!(
-            "dt {dt}: tracking rms {:.3e} rad, worst parameter {:.3e} ({}), median {:.3e}, residual/torque {:.2e}, viscous {:?}",
+            "{} dt {dt}: tracking rms {:.3e} rad, worst parameter {:.3e} ({}), median {:.3e}, residual/torque {:.2e}, viscous {:?}",
+            plant[0],
             r.tracking_rms,
             r.worst.0,
             r.worst.1,
@@ -219,26 +229,29 @@ fn an_excitation_followed_and_logged_identifies_the_arm_back() {
     }
     // First order in dt: halving it halves the tracking error (the same
     // hold delay, ∝ q⃛ dt / (2ω²) through the loop) and the parameters' bias,
-    // to within the ±25 % that the bias's spread over parameters leaves.
+    // to within the ±25 % that the bias's spread over parameters leaves
+    // (measured 2.00, 1.79 and 2.26).
     let ratio = coarse.tracking_rms / fine.tracking_rms;
     assert!((1.8..2.2).contains(&ratio), "tracking error ratio {ratio}");
     let ratio = coarse.worst.0 / fine.worst.0;
     assert!((1.5..2.5).contains(&ratio), "worst error ratio {ratio}");
     let ratio = coarse.median / fine.median;
     assert!((1.5..2.5).contains(&ratio), "median error ratio {ratio}");
-    // At dt = 1e-5 s: the measured 0.041 and 6.4e-4 with 1.5× room for the
-    // excitation's search on another machine's rounding.
+    // At dt = 1e-5 s: measured 0.044 and 7.2e-4; the bounds (set at 0.041
+    // and 6.4e-4 measured before, with 1.5× room for the excitation's search
+    // on another machine's rounding) leave 1.4× and 1.25×.
     assert!(fine.worst.0 < 0.063, "worst {:?}", fine.worst);
     assert!(fine.median < 9e-4, "median {}", fine.median);
-    // Tracking: measured 1.18e-5 rad (the worst joint's RMS).
+    // Tracking: measured 1.23e-5 rad (the worst joint's RMS).
     assert!(fine.tracking_rms < 1.8e-5, "{}", fine.tracking_rms);
-    // The consistent fit predicts the unseen 40 % to the bias's size: at most
-    // 5.9e-5 of a joint's torque RMS measured (1.6e-4 at dt = 2e-5 s).
+    // The consistent fit predicts the unseen 40 % to the bias's size (2× the
+    // 4.7e-5 estimate): at most 9.45e-5 of a joint's torque RMS measured
+    // (joint 7; 2.1e-4 at dt = 2e-5 s).
     for (j, r) in fine.residual.iter().enumerate() {
         assert!(*r < 1e-4, "joint {}: residual / torque {r}", j + 1);
     }
-    // The damping, found as viscous friction: measured within 9.1e-4
-    // N·m·s/rad (joint 2) of the URDF's, 0.2 % of it.
+    // The damping, found as viscous friction: measured within 1.12e-3
+    // N·m·s/rad (joint 2) of the URDF's, 0.22 % of it.
     for (j, (v, d)) in fine.viscous.iter().zip(DAMPING).enumerate() {
         assert!(
             (v - d).abs() < 2e-3,
@@ -247,6 +260,12 @@ fn an_excitation_followed_and_logged_identifies_the_arm_back() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+    fine
+}
+
+#[test]
+fn an_excitation_followed_and_logged_identifies_the_arm_back() {
+    identifies_the_arm_back_on(&ANALYTIC);
 }
 
 /// Both default plants follow the reference, to a tracking error of the
@@ -450,5 +469,75 @@ fn mujocos_rk4_plant_follows_as_the_analytic_plant_does() {
         // the two models' rounding over 10,000 steps.
         assert!((a - m).abs() <= 0.01 * a, "analytic {a} vs mujoco {m}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// MuJoCo's RK4 plant, as [`round`] takes it (the options of the test
+/// above).
+#[cfg(feature = "mujoco")]
+const MUJOCO_RK4: [&str; 3] = ["mujoco", "--mujoco-integrator", "rk4"];
+
+/// With the `mujoco` feature: the identification round of
+/// [`an_excitation_followed_and_logged_identifies_the_arm_back`] on MuJoCo's
+/// RK4 plant passes the analytic plant's bounds, and gives the analytic
+/// plant's figures. MuJoCo applies the URDF damping itself (the MJCF made
+/// from the model carries it as joint damping; the plant leaves dampers on)
+/// and no Coulomb friction: the damped Panda has no `<dynamics friction>`,
+/// so every `frictionloss` is 0 and the log holds no friction identify's
+/// Coulomb term would have to find. Measured, MuJoCo's figures equal the
+/// analytic plant's to a few 1e-9 relative at every dt from 1e-4 to 1e-5 s
+/// (at 1e-5 s: worst parameter 0.044, median 7.2e-4, residual 9.45e-5 of
+/// the torque, viscous within 1.12e-3; the largest gap 3.2e-9), as their
+/// dynamics agree to ~1e-13 and both step by RK4 with the torque held.
+#[cfg(feature = "mujoco")]
+#[test]
+fn an_excitation_followed_on_mujoco_and_logged_identifies_the_arm_back() {
+    use armcheck::engine::mujoco::{MujocoArm, MujocoIntegrator, MujocoOptions};
+    use armcheck::{ArmModel, LoadOptions};
+    // What MuJoCo's plant holds of the URDF's joints.
+    let dir = scratch("mujoco-analytic");
+    let urdf = damped_panda(&dir);
+    let options = LoadOptions {
+        tip: Some("panda_hand".into()),
+        ..LoadOptions::default()
+    };
+    let model = ArmModel::from_urdf_file(&urdf, &options).unwrap();
+    let plant = MujocoArm::new(
+        &model,
+        &MujocoOptions {
+            integrator: MujocoIntegrator::Rk4,
+            ..MujocoOptions::default()
+        },
+    )
+    .unwrap();
+    let joints = plant.joints();
+    assert_eq!(joints.len(), DAMPING.len());
+    for (j, d) in joints.iter().zip(DAMPING) {
+        assert_eq!((j.damping, j.frictionloss), (d, 0.0), "{}", j.name);
+    }
+    let mujoco = identifies_the_arm_back_on(&MUJOCO_RK4);
+    // The same log, to rounding, as the analytic plant's: its figures at
+    // dt = 1e-5 s to 1e-6 relative, 300× the measured 3.2e-9 (the two
+    // plants' rounding through 800,000 steps and a least-squares fit of
+    // condition number 996); a plant that dropped the damping or added
+    // friction would be off by its share of the torque, 1e-2 or more.
+    let csv = excitation(&dir, &urdf);
+    let analytic = round(&dir, &urdf, &csv, &ANALYTIC, 1e-5);
+    assert_eq!(mujoco.worst.1, analytic.worst.1);
+    let pairs = [
+        (mujoco.tracking_rms, analytic.tracking_rms),
+        (mujoco.worst.0, analytic.worst.0),
+        (mujoco.median, analytic.median),
+    ]
+    .into_iter()
+    .chain(mujoco.residual.iter().copied().zip(analytic.residual))
+    .chain(mujoco.viscous.iter().copied().zip(analytic.viscous));
+    let mut largest = 0.0f64;
+    for (k, (m, a)) in pairs.enumerate() {
+        let gap = (m - a).abs() / a.abs();
+        largest = largest.max(gap);
+        assert!(gap <= 1e-6, "figure {k}: mujoco {m}, analytic {a}");
+    }
+    eprintln!("mujoco against analytic: largest relative gap {largest:.2e}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -31,9 +31,11 @@ mod pages;
 mod scene;
 
 pub use page::{Camera, DiffBody, Page, PageFinding, PageKind, Plot, Series};
+#[cfg(feature = "runs")]
+pub use pages::crosscheck_page;
 pub use pages::{
-    MOTION_FRAMES, crosscheck_page, diff_page, identify_page, lint_page, log_check_page,
-    motion_page, report_page, view_page,
+    MOTION_FRAMES, diff_page, identify_page, lint_page, log_check_page, motion_page, report_page,
+    view_page,
 };
 pub use scene::{
     ArmScene, InertiaBox, Motion, Pose, SceneBuilder, Solid, UrdfText, ViewJoint, ViewLink, motion,

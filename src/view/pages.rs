@@ -8,6 +8,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use super::ViewError;
 use super::page::{DiffBody, Page, PageFinding, PageKind, Plot, Series};
 use super::scene::{ArmScene, InertiaBox, SceneBuilder, UrdfText, ViewLink, motion, reading_scene};
+#[cfg(feature = "runs")]
 use crate::crosscheck::CrosscheckReport;
 use crate::diff::{DiffReport, Reading};
 use crate::identify::report::IdentifyReport;
@@ -15,6 +16,7 @@ use crate::lint::{LintOptions, LintReport};
 use crate::log::JointLog;
 use crate::log::check::{LogCheckReport, ModelCheck};
 use crate::model::{ArmModel, Inertial, LoadOptions};
+#[cfg(feature = "runs")]
 use crate::scenario::{ControllerKind, PlantKind};
 use crate::sim::Trajectory;
 
@@ -136,7 +138,8 @@ pub fn motion_page(
 
 /// `crosscheck --html`: the convergence study's move at its finest dt, the
 /// analytic plant solid, Rapier (and MuJoCo, with the feature) as ghosts,
-/// as [`motion_page`] draws them.
+/// as [`motion_page`] draws them (feature `runs`).
+#[cfg(feature = "runs")]
 pub fn crosscheck_page(
     urdf: &UrdfText,
     model: &ArmModel,

@@ -175,7 +175,7 @@ fn a_non_finite_q_or_a_folder_that_is_not_there_writes_nothing() {
 }
 
 /// `crosscheck --html` prints the same document as without it, and its page
-/// plays the study's finest runs: analytic solid, Rapier as a ghost.
+/// plays the study's finest runs: analytic solid, Rapier (and MuJoCo) as ghosts.
 #[test]
 fn crosscheck_html_changes_no_printed_number_and_plays_the_finest_runs() {
     let dir = tempfile::tempdir().unwrap();
@@ -192,7 +192,12 @@ fn crosscheck_html_changes_no_printed_number_and_plays_the_finest_runs() {
         .iter()
         .map(|a| (a["label"].as_str().unwrap(), a["ghost"].as_bool().unwrap()))
         .collect();
-    assert_eq!(labels, [("analytic lqr", false), ("rapier lqr", true)]);
+    // MuJoCo's plant (feature `mujoco`) is a second ghost.
+    #[allow(unused_mut)]
+    let mut expected = vec![("analytic lqr", false), ("rapier lqr", true)];
+    #[cfg(feature = "mujoco")]
+    expected.push(("mujoco lqr", true));
+    assert_eq!(labels, expected);
     // Each run's kept samples span the study's whole run (no sample past it).
     let duration = report["trajectory"]["duration"].as_f64().unwrap();
     for arm in arms {

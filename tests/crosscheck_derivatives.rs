@@ -8,7 +8,7 @@ use armcheck::crosscheck::{
     derivative_states,
 };
 use armcheck::dynamics::recursive::Recursive;
-use armcheck::dynamics::{Dynamics, DynamicsError};
+use armcheck::dynamics::{Differenced, Dynamics, DynamicsError};
 use armcheck::registry::ModelBuilder;
 use armcheck::{ArmModel, LoadOptions, models};
 use nalgebra::{DMatrix, DVector};
@@ -30,8 +30,9 @@ const PLANTED: f64 = 1e-6;
 /// `recursive` in every value and in ABA's derivatives; RNEA's ∂τ/∂q carries
 /// the planted error. With `DIFFERENCED` it says its derivatives are central
 /// differences (and its ABA derivatives are the trait's differences), and
-/// the planted error is 100 times larger.
-struct Skewed<const DIFFERENCED: bool>(Recursive);
+/// the planted error is 100 times larger. It holds `recursive` through
+/// [`Differenced`], whose derivatives are the trait's differences.
+struct Skewed<const DIFFERENCED: bool>(Differenced<Recursive>);
 
 impl<const DIFFERENCED: bool> Dynamics for Skewed<DIFFERENCED> {
     fn name(&self) -> &'static str {
@@ -91,6 +92,7 @@ impl<const DIFFERENCED: bool> Dynamics for Skewed<DIFFERENCED> {
         dtau_dqd: &mut DMatrix<f64>,
     ) -> Result<(), DynamicsError> {
         self.0
+            .0
             .rnea_derivatives_unchecked(state, dtau_dq, dtau_dqd)?;
         let n = dtau_dq.ncols();
         let planted = if DIFFERENCED {
@@ -108,12 +110,9 @@ impl<const DIFFERENCED: bool> Dynamics for Skewed<DIFFERENCED> {
     ) -> Result<(), DynamicsError> {
         if DIFFERENCED {
             // The trait's default: central differences of forward dynamics.
-            let (q, qd, tau) = state;
-            let (dq, dqd, minv) = outputs;
-            let mut plain = Differences(&mut self.0);
-            plain.aba_derivatives(q, qd, tau, dq, dqd, minv)
-        } else {
             self.0.aba_derivatives_unchecked(state, outputs)
+        } else {
+            self.0.0.aba_derivatives_unchecked(state, outputs)
         }
     }
     fn derivatives_by_differences(&self) -> bool {
@@ -121,54 +120,11 @@ impl<const DIFFERENCED: bool> Dynamics for Skewed<DIFFERENCED> {
     }
 }
 
-/// `recursive`'s values with the trait's default derivatives.
-struct Differences<'a>(&'a mut Recursive);
-
-impl Dynamics for Differences<'_> {
-    fn name(&self) -> &'static str {
-        "differences"
-    }
-    fn dof(&self) -> usize {
-        self.0.dof()
-    }
-    fn mass_matrix_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        m: &mut DMatrix<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.mass_matrix_unchecked(q, m)
-    }
-    fn bias_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        b: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.bias_unchecked(q, qd, b)
-    }
-    fn gravity_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        g: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.gravity_unchecked(q, g)
-    }
-    fn forward_dynamics_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        tau: &DVector<f64>,
-        qdd: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.forward_dynamics_unchecked(q, qd, tau, qdd)
-    }
-}
-
 const SKEWED: ModelBuilder = ModelBuilder::new("skewed", |arm| {
-    Ok(Box::new(Skewed::<false>(Recursive::new(arm))))
+    Ok(Box::new(Skewed::<false>(Differenced(Recursive::new(arm)))))
 });
 const SKEWED_DIFFERENCED: ModelBuilder = ModelBuilder::new("skewed-differenced", |arm| {
-    Ok(Box::new(Skewed::<true>(Recursive::new(arm))))
+    Ok(Box::new(Skewed::<true>(Differenced(Recursive::new(arm)))))
 });
 
 fn row(arm: &ArmModel, builder: ModelBuilder, states: usize) -> ModelAgreement {

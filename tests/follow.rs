@@ -60,26 +60,30 @@ fn damped_panda(dir: &Path) -> PathBuf {
     path
 }
 
-/// A short exciting trajectory of the Panda: 3 harmonics, a 2 s period,
-/// four periods.
-fn excitation(dir: &Path, urdf: &Path) -> PathBuf {
+/// The identification rounds' trajectory: 3 harmonics, a 2 s period, four
+/// periods.
+const ROUND_SHAPE: &[&str] = &[
+    "--period",
+    "2",
+    "--harmonics",
+    "3",
+    "--iterations",
+    "100",
+    "--periods",
+    "4",
+];
+
+/// The plants' tracking trajectory: 2 harmonics, one 1 s period.
+const SHORT_SHAPE: &[&str] = &["--period", "1", "--harmonics", "2", "--iterations", "20"];
+
+/// An exciting trajectory of `urdf`'s Panda of the given shape, written as
+/// `dir/excite.csv`.
+fn excitation(dir: &Path, urdf: &Path, shape: &[&str]) -> PathBuf {
     let csv = dir.join("excite.csv");
-    let out = armcheck(&[
-        "excite",
-        s(urdf),
-        "--tip",
-        "panda_hand",
-        "--period",
-        "2",
-        "--harmonics",
-        "3",
-        "--iterations",
-        "100",
-        "--periods",
-        "4",
-        "--csv",
-        s(&csv),
-    ]);
+    let mut args = vec!["excite", s(urdf), "--tip", "panda_hand"];
+    args.extend_from_slice(shape);
+    args.extend_from_slice(&["--csv", s(&csv)]);
+    let out = armcheck(&args);
     assert!(
         out.status.success(),
         "{}",
@@ -211,7 +215,7 @@ fn round(dir: &Path, urdf: &Path, csv: &Path, plant: &[&str], dt: f64) -> Round 
 fn identifies_the_arm_back_on(plant: &[&str]) -> Round {
     let dir = scratch(&format!("round-{}", plant[0]));
     let urdf = damped_panda(&dir);
-    let csv = excitation(&dir, &urdf);
+    let csv = excitation(&dir, &urdf, ROUND_SHAPE);
     let coarse = round(&dir, &urdf, &csv, plant, 2e-5);
     let fine = round(&dir, &urdf, &csv, plant, 1e-5);
     for (dt, r) in [(2e-5, &coarse), (1e-5, &fine)] {
@@ -275,26 +279,7 @@ fn an_excitation_followed_and_logged_identifies_the_arm_back() {
 fn both_plants_follow_at_the_default_step() {
     let dir = scratch("plants");
     let urdf = PathBuf::from("urdf/panda.urdf");
-    let csv = dir.join("excite.csv");
-    let out = armcheck(&[
-        "excite",
-        "urdf/panda.urdf",
-        "--tip",
-        "panda_hand",
-        "--period",
-        "1",
-        "--harmonics",
-        "2",
-        "--iterations",
-        "20",
-        "--csv",
-        s(&csv),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let csv = excitation(&dir, &urdf, SHORT_SHAPE);
     let v = json(&[
         "simulate",
         s(&urdf),
@@ -422,22 +407,7 @@ fn a_reference_that_does_not_fit_is_refused_and_nothing_is_written() {
 #[test]
 fn mujocos_rk4_plant_follows_as_the_analytic_plant_does() {
     let dir = scratch("mujoco");
-    let csv = dir.join("excite.csv");
-    let out = armcheck(&[
-        "excite",
-        "urdf/panda.urdf",
-        "--tip",
-        "panda_hand",
-        "--period",
-        "1",
-        "--harmonics",
-        "2",
-        "--iterations",
-        "20",
-        "--csv",
-        s(&csv),
-    ]);
-    assert!(out.status.success());
+    let csv = excitation(&dir, Path::new("urdf/panda.urdf"), SHORT_SHAPE);
     let follow = |plant: &[&str]| {
         let mut args = vec![
             "simulate",
@@ -521,7 +491,7 @@ fn an_excitation_followed_on_mujoco_and_logged_identifies_the_arm_back() {
     // plants' rounding through 800,000 steps and a least-squares fit of
     // condition number 996); a plant that dropped the damping or added
     // friction would be off by its share of the torque, 1e-2 or more.
-    let csv = excitation(&dir, &urdf);
+    let csv = excitation(&dir, &urdf, ROUND_SHAPE);
     let analytic = round(&dir, &urdf, &csv, &ANALYTIC, 1e-5);
     assert_eq!(mujoco.worst.1, analytic.worst.1);
     let pairs = [

@@ -4,72 +4,13 @@
 //! and M⁻¹ against M, on every shipped arm and random chains of 3 to 48
 //! joints with prismatic and skew axes.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use crate::ArmModel;
 use crate::dynamics::kernel_tests::{SIZES, max_abs, random_chain, random_vector, shipped_arms};
 use crate::dynamics::recursive::Recursive;
-use crate::dynamics::{Dynamics, DynamicsError};
+use crate::dynamics::{Differenced, Dynamics};
 use crate::rng::SplitMix64;
-
-/// The recursive model without its analytic derivatives: the trait's
-/// central-difference defaults over its own RNEA and ABA.
-struct Differenced(Recursive);
-
-impl Dynamics for Differenced {
-    fn name(&self) -> &'static str {
-        "differenced"
-    }
-
-    fn dof(&self) -> usize {
-        self.0.dof()
-    }
-
-    fn mass_matrix_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        m: &mut DMatrix<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.mass_matrix_unchecked(q, m)
-    }
-
-    fn bias_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        b: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.bias_unchecked(q, qd, b)
-    }
-
-    fn gravity_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        g: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.gravity_unchecked(q, g)
-    }
-
-    fn inverse_dynamics_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        qdd: &DVector<f64>,
-        tau: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.inverse_dynamics_unchecked(q, qd, qdd, tau)
-    }
-
-    fn forward_dynamics_unchecked(
-        &mut self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        tau: &DVector<f64>,
-        qdd: &mut DVector<f64>,
-    ) -> Result<(), DynamicsError> {
-        self.0.forward_dynamics_unchecked(q, qd, tau, qdd)
-    }
-}
 
 /// Relative difference of two matrices, to the larger's largest entry.
 fn relative(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {

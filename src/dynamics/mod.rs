@@ -573,6 +573,76 @@ impl Dynamics for Box<dyn Dynamics> {
     }
 }
 
+/// A model's values with the trait's central-difference derivatives in place
+/// of its own: ∂τ and ∂q̈ by differences of its RNEA and ABA, M⁻¹ from its M,
+/// ∂G/∂q by differences of its G. Holding a model's analytic derivatives
+/// against `Differenced` of the same model checks them by its own values.
+pub struct Differenced<D>(pub D);
+
+impl<D: Dynamics> Dynamics for Differenced<D> {
+    fn name(&self) -> &'static str {
+        "differenced"
+    }
+
+    fn dof(&self) -> usize {
+        self.0.dof()
+    }
+
+    fn mass_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        m: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.mass_matrix_unchecked(q, m)
+    }
+
+    fn bias_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        b: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.bias_unchecked(q, qd, b)
+    }
+
+    fn gravity_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        g: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.gravity_unchecked(q, g)
+    }
+
+    fn inverse_dynamics_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        qdd: &DVector<f64>,
+        tau: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.inverse_dynamics_unchecked(q, qd, qdd, tau)
+    }
+
+    fn forward_dynamics_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        tau: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.forward_dynamics_unchecked(q, qd, tau, qdd)
+    }
+
+    fn coriolis_matrix_unchecked(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        c: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.0.coriolis_matrix_unchecked(q, qd, c)
+    }
+}
+
 /// The most joints for which the registry builds the `lagrange-euler` model:
 /// its cost grows about as n⁴·⁵, and up to here crosscheck's term comparison
 /// (M, b, G, τ and q̈ at 200 states) stays short (`cargo bench --bench

@@ -62,11 +62,21 @@ fn the_panda_trajectory_keeps_its_limits_and_beats_random_ones() {
             "{qd:?} {qdd:?}"
         );
     }
-    // The optimised condition number against the median of the random draws:
-    // seeded, so deterministic; measured 68.2 against 148.8 (2.18×), asserted ≥ 2×.
+    // The optimised condition number against the random draws: seeded, so
+    // deterministic; measured 56.8 against the median 96.3 (1.70×) and the
+    // best draw 77.8 (0.73×, where the search starts), asserted ≥ 1.5× and
+    // ≤ 0.8×. (The 2.02× measured before counted as +inf a draw whose
+    // stacked R had turned NaN by an underflow in the QR, now fixed.)
+    assert!(e.random_condition_numbers.iter().all(|c| c.is_finite()));
     let factor = e.random_condition_number / e.condition_number;
     eprintln!("random / optimised = {factor:.2}");
-    assert!(factor >= 2.0, "only {factor}");
+    assert!(factor >= 1.5, "only {factor}");
+    let best = e.random_condition_numbers[0];
+    assert!(
+        e.condition_number <= 0.8 * best,
+        "{} against {best}",
+        e.condition_number
+    );
 }
 
 #[test]

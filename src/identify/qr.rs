@@ -10,16 +10,37 @@
 
 use nalgebra::DMatrix;
 
+/// Squared tails of a reflector below this, or above [`SCALED_ABOVE`], are
+/// reflected by the scaled vector (see [`absorb`]). Inside, every quantity
+/// of the plain formulas stays far from overflow and underflow.
+const SCALED_BELOW: f64 = 1e-250;
+/// See [`SCALED_BELOW`].
+const SCALED_ABOVE: f64 = 1e250;
+
 /// Folds the rows of `block` (c × w) into the upper-triangular `r` (w × w).
 /// `block` is left overwritten.
 pub fn absorb(r: &mut DMatrix<f64>, block: &mut DMatrix<f64>) {
     let w = r.ncols();
     debug_assert!(r.nrows() == w && block.ncols() == w);
     for k in 0..w {
-        let x0 = r[(k, k)];
-        let tail = block.column(k).norm_squared();
-        if tail == 0.0 {
-            continue;
+        let mut x0 = r[(k, k)];
+        let mut tail = block.column(k).norm_squared();
+        // The reflection depends only on v's direction. Outside this range
+        // 2/(v0² + tail) can overflow (a rank-deficient block's rounding
+        // residues shrink by about ε per column they are reflected against:
+        // a PUMA 560 excitation reached a tail of 1.7e-319) or tail itself
+        // can (entries above 1e154): then reflect by v/max|v| instead. A
+        // zero tail needs no reflection.
+        let mut unit = 1.0;
+        if !(SCALED_BELOW..=SCALED_ABOVE).contains(&tail) {
+            let largest = block.column(k).amax();
+            if largest == 0.0 {
+                continue;
+            }
+            unit = largest.max(x0.abs());
+            block.column_mut(k).unscale_mut(unit);
+            x0 /= unit;
+            tail = block.column(k).norm_squared();
         }
         let norm = (x0 * x0 + tail).sqrt();
         let alpha = if x0 > 0.0 { -norm } else { norm };
@@ -34,7 +55,7 @@ pub fn absorb(r: &mut DMatrix<f64>, block: &mut DMatrix<f64>) {
                 *c -= s * v;
             }
         }
-        r[(k, k)] = alpha;
+        r[(k, k)] = alpha * unit;
     }
 }
 
@@ -88,6 +109,34 @@ mod tests {
             for j in 0..i {
                 assert_eq!(r[(i, j)], 0.0);
             }
+        }
+    }
+
+    /// Columns [s, s] and [1, 2]: R = [[√2 s, 3/√2], [0, 1/√2]] up to the
+    /// rows' signs, for any scale s of the first column.
+    fn two_columns_at(s: f64) -> DMatrix<f64> {
+        let r = triangular(&DMatrix::from_column_slice(2, 2, &[s, s, 1.0, 2.0]));
+        assert!(r.iter().all(|v| v.is_finite()), "s = {s:e}: {r}");
+        r
+    }
+
+    #[test]
+    fn tiny_and_huge_reflectors_neither_underflow_nor_overflow() {
+        // s² = 1e-320 is subnormal: the plain 2/(v0² + tail) was +inf and
+        // the factor NaN. s² = 1e400 overflows. Each entry below is a few
+        // roundings of a product, quotient and square root: 1e-15 relative.
+        let half = std::f64::consts::FRAC_1_SQRT_2;
+        for s in [1e-160, 1e-300, 1e200, 1e300, 1.0] {
+            let r = two_columns_at(s);
+            let expected = [std::f64::consts::SQRT_2 * s, 3.0 * half, half];
+            let got = [r[(0, 0)].abs(), r[(0, 1)].abs(), r[(1, 1)].abs()];
+            for (g, e) in got.iter().zip(expected) {
+                assert!(
+                    (g - e).abs() <= 1e-15 * e,
+                    "s = {s:e}: {got:?} against {expected:?}"
+                );
+            }
+            assert_eq!(r[(1, 0)], 0.0);
         }
     }
 }

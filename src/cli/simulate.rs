@@ -8,13 +8,13 @@ use clap::Args;
 use nalgebra::Vector3;
 
 use armcheck::control::PidRule;
-use armcheck::output::OutputDir;
 use armcheck::output::simulate::{
-    PidOptions, SimulateError, SimulateOptions, apply_pid, controller_kinds, plant_kinds, simulate,
+    FollowOptions, PidOptions, SimulateError, SimulateOptions, controller_kinds, plant_kinds,
+    simulate,
 };
 use armcheck::paper::Branch;
-use armcheck::scenario::follow::{FollowError, FollowReport, ReferenceTrajectory, run_follow};
-use armcheck::scenario::{PlantKind, csv_stride};
+use armcheck::scenario::PlantKind;
+use armcheck::scenario::follow::ReferenceTrajectory;
 
 use super::Failure;
 use super::args::{
@@ -136,58 +136,32 @@ fn follow(args: &SimulateArgs, path: &std::path::Path) -> Result<ExitCode, Failu
         .into());
     }
     let last = reference.t.len() - 1;
-    let mut setup = args.design.setup(
+    let setup = args.design.setup(
         &model,
         reference.start().q,
         reference.q.row(last).transpose(),
         &args.mujoco.compiler.models()?,
     )?;
-    let tuning = PidOptions {
-        omega: args.pid_omega,
-        zeta: args.pid_zeta,
-        ..Default::default()
-    };
-    apply_pid(&model, &tuning, &mut setup).map_err(source)?;
-    setup.dt = args.dt;
-    setup.duration = match args.duration {
-        Some(d) if d > reference.span() * (1.0 + 1e-12) => {
-            return Err(FollowError::TooLong {
-                file: reference.file.clone(),
-                span: reference.span(),
-                duration: d,
-            }
-            .into());
-        }
-        Some(d) => d,
-        None => reference.span(),
-    };
     let (plants, mujoco) = plants(args)?;
-    #[cfg(feature = "mujoco")]
-    if let Some(options) = mujoco {
-        setup.mujoco = options;
-    }
+    let options = FollowOptions {
+        plants,
+        dt: args.dt,
+        duration: args.duration,
+        pid: PidOptions {
+            omega: args.pid_omega,
+            zeta: args.pid_zeta,
+            ..Default::default()
+        },
+        #[cfg(feature = "mujoco")]
+        mujoco: mujoco.unwrap_or_default(),
+        out_dir: args.out_dir.clone(),
+        every: args.every,
+    };
     #[cfg(not(feature = "mujoco"))]
     let _ = mujoco;
-    let staged = args.out_dir.as_deref().map(OutputDir::new).transpose()?;
-    let samples = armcheck::sim::runner::samples(
-        setup.dt,
-        setup.duration,
-        armcheck::sim::MAX_STEPS,
-        "the run's time",
-    )?;
-    let every = args
-        .every
-        .unwrap_or_else(|| csv_stride(plants.len(), samples, model.dof()));
-    let runs = run_follow(&model, &setup, &reference, &plants, every)?;
-    let mut files = Vec::new();
-    if let Some(dir) = staged {
-        for r in &runs {
-            r.trajectory
-                .write_csv(dir.file(&format!("run_{}_follow.csv", r.plant.name())))?;
-        }
-        files = dir.finish()?;
-    }
-    let report = FollowReport::new(&setup, &reference, &runs, every, &files);
+    let done =
+        armcheck::output::simulate::follow(&model, reference, setup, &options).map_err(source)?;
+    let report = done.report();
     emit(&args.out, &report, |_| report.text())?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,7 +1,8 @@
 //! `armcheck simulate` in one call: the move's setup from the options
 //! (LQR weights, model, PID gains or tuning rule), the time step chosen,
 //! every plant × controller run (streamed into `--out` when given), the
-//! files written, and the report with its text.
+//! files written, and the report with its text; and `simulate --follow`
+//! in one call ([`follow`]).
 
 use std::path::PathBuf;
 
@@ -16,6 +17,9 @@ use crate::model::{ArmModel, WrongLength};
 use crate::number::columns;
 use crate::paper;
 use crate::registry::{self, ModelBuilder, RegistryError};
+use crate::scenario::follow::{
+    FollowError, FollowReport, FollowRun, ReferenceTrajectory, run_follow,
+};
 use crate::scenario::{
     ControllerKind, Gains, MoveSetup, PlantKind, ProgressHook, Recording, Run, ScenarioError,
     SimulateReport, StepChoice, WeightRule, choose_step, csv_stride, run_moves,
@@ -52,6 +56,9 @@ pub enum SimulateError {
     /// The files of the runs.
     #[error(transparent)]
     Write(#[from] WriteError),
+    /// The reference of `--follow`.
+    #[error(transparent)]
+    Follow(#[from] FollowError),
 }
 
 impl SimulateError {
@@ -67,6 +74,7 @@ impl SimulateError {
             SimulateError::Sim(e) => e.into(),
             SimulateError::Output(e) => e.into(),
             SimulateError::Write(e) => e.into(),
+            SimulateError::Follow(e) => e.into(),
         }
     }
 }
@@ -425,6 +433,114 @@ pub fn simulate(
         runs,
         gains,
         step,
+        every,
+        files,
+    })
+}
+
+/// What `armcheck simulate --follow` runs besides the reference and the
+/// setup.
+#[derive(Debug, Clone)]
+pub struct FollowOptions {
+    /// The plants, in order.
+    pub plants: Vec<PlantKind>,
+    /// Time step of the plants (s).
+    pub dt: f64,
+    /// Length of the run (s; default, and at most, the reference's span).
+    pub duration: Option<f64>,
+    /// The computed-torque law's tuning (ω, ζ).
+    pub pid: PidOptions,
+    /// How MuJoCo's plant reads the URDF.
+    #[cfg(feature = "mujoco")]
+    pub mujoco: crate::engine::mujoco::MujocoOptions,
+    /// Write each plant's run as `run_PLANT_follow.csv` into this folder.
+    pub out_dir: Option<PathBuf>,
+    /// Keep every N-th sample of each run (default: the stride that keeps
+    /// the runs' CSVs within about 10 MB).
+    pub every: Option<usize>,
+}
+
+/// A finished `simulate --follow`: the setup and reference as run, each
+/// plant's run, and what was written.
+#[derive(Debug)]
+pub struct Followed {
+    /// The setup, from the reference's first to its last sample.
+    pub setup: MoveSetup,
+    /// The reference followed.
+    pub reference: ReferenceTrajectory,
+    /// Each plant's run, in order.
+    pub runs: Vec<FollowRun>,
+    /// The sample stride of the runs.
+    pub every: usize,
+    /// The files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl Followed {
+    /// `armcheck simulate --follow --json`'s document.
+    pub fn report(&self) -> FollowReport {
+        FollowReport::new(
+            &self.setup,
+            &self.reference,
+            &self.runs,
+            self.every,
+            &self.files,
+        )
+    }
+}
+
+/// `armcheck simulate --follow`: `reference` tracked by the computed-torque
+/// law on each plant, from `setup` (built by [`DesignOptions::setup`] from
+/// the reference's first to its last sample), the runs written into
+/// `options.out_dir` when given.
+pub fn follow(
+    model: &ArmModel,
+    reference: ReferenceTrajectory,
+    mut setup: MoveSetup,
+    options: &FollowOptions,
+) -> Result<Followed, SimulateError> {
+    apply_pid(model, &options.pid, &mut setup)?;
+    setup.dt = options.dt;
+    setup.duration = match options.duration {
+        Some(d) if d > reference.span() * (1.0 + 1e-12) => {
+            return Err(FollowError::TooLong {
+                file: reference.file.clone(),
+                span: reference.span(),
+                duration: d,
+            }
+            .into());
+        }
+        Some(d) => d,
+        None => reference.span(),
+    };
+    #[cfg(feature = "mujoco")]
+    {
+        setup.mujoco = options.mujoco.clone();
+    }
+    let staged = options.out_dir.as_deref().map(OutputDir::new).transpose()?;
+    let samples = crate::sim::runner::samples(
+        setup.dt,
+        setup.duration,
+        crate::sim::MAX_STEPS,
+        "the run's time",
+    )?;
+    let every = options
+        .every
+        .unwrap_or_else(|| csv_stride(options.plants.len(), samples, model.dof()));
+    let runs = run_follow(model, &setup, &reference, &options.plants, every)?;
+    let mut files = Vec::new();
+    if let Some(dir) = staged {
+        for r in &runs {
+            r.trajectory
+                .write_csv(dir.file(&format!("run_{}_follow.csv", r.plant.name())))
+                .map_err(WriteError::from)?;
+        }
+        files = dir.finish()?;
+    }
+    Ok(Followed {
+        setup,
+        reference,
+        runs,
         every,
         files,
     })

@@ -22,6 +22,14 @@
 //!   damping pole (d/I of a light wrist, which the LQR leaves in place:
 //!   cancelling it would cost far more than the velocity weight 2ω²) can
 //!   shorten the step further.
+//! - **Stiff damping** ([`StiffDamping`]): where the poles past
+//!   [`STABILITY`]/([`DT_OMEGA`]/ω) are all real open-loop damping poles the
+//!   LQR leaves in place, the study may instead step at the bandwidth's
+//!   DT_OMEGA/ω with the analytic reference integrated by RODAS4
+//!   ([`Integrator::Rodas4`], L-stable, order 4 like RK4), as long as every
+//!   plant under test treats the joint damping implicitly (Rapier, MuJoCo's
+//!   Euler and implicitfast): TIAGo's wrist pole of 2.5e5 /s took 600,000
+//!   RK4 steps a plant at STABILITY/|λ|, and takes 3,750 so.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -30,6 +38,7 @@ use crate::dynamics::Dynamics;
 use crate::model::{ArmModel, JointKind};
 use crate::registry::RECURSIVE;
 use crate::scenario::{LqrDesign, MoveSetup, ScenarioError};
+use crate::sim::Integrator;
 
 pub use crate::control::weights::{GRAVITY_MARGIN, OMEGA_MIN};
 
@@ -65,6 +74,32 @@ pub const DT_OMEGA: f64 = 0.04;
 /// needs 2.5 times the steps.
 pub const STABILITY: f64 = 2.5;
 
+/// A closed-loop pole counts as one the LQR leaves in place when an
+/// open-loop pole lies within this fraction of its modulus.
+pub const LEFT_IN_PLACE: f64 = 1e-3;
+
+/// The stiff damping poles of a move and the study that steps over them.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct StiffDamping {
+    /// The analytic reference's integrator at [`dt`](Self::dt): `rodas4`.
+    pub integrator: &'static str,
+    /// The closed-loop poles past [`STABILITY`]/([`DT_OMEGA`]/ω) (1/s, all
+    /// real and negative, each within [`LEFT_IN_PLACE`] of an open-loop pole).
+    pub poles: Vec<f64>,
+    /// The largest step an explicit (RK4) reference allows, STABILITY/|λmax| (s).
+    pub explicit_dt: f64,
+    /// The study's steps over the poles: DT_OMEGA/ω and three halvings (s).
+    #[serde(skip)]
+    pub dt: Vec<f64>,
+}
+
+impl StiffDamping {
+    /// The reference's integrator.
+    pub fn reference(&self) -> Integrator {
+        Integrator::Rodas4
+    }
+}
+
 /// The move, its LQR and its time steps.
 pub struct ConvergenceMove {
     /// Start, goal, weights and run length (dt is set per run).
@@ -77,8 +112,11 @@ pub struct ConvergenceMove {
     pub omega: f64,
     /// |λ| of the fastest closed-loop pole (1/s).
     pub fastest_pole: f64,
-    /// The time steps, largest first, each half the one before.
+    /// The time steps of an explicit (RK4) reference, largest first, each
+    /// half the one before.
     pub dt: Vec<f64>,
+    /// Where a stiff damping pole shortens `dt`: the study that steps over it.
+    pub stiff: Option<StiffDamping>,
 }
 
 impl ConvergenceMove {
@@ -141,7 +179,21 @@ impl ConvergenceMove {
             .iter()
             .map(|p| p.norm())
             .fold(0.0, f64::max);
-        let largest = (DT_OMEGA / omega).min(STABILITY / fastest_pole);
+        let bandwidth = DT_OMEGA / omega;
+        let largest = bandwidth.min(STABILITY / fastest_pole);
+        let halvings = |dt: f64| (0..4).map(|k| dt / f64::from(1 << k)).collect::<Vec<_>>();
+        let stiff = if largest < bandwidth {
+            stiff_damping_poles(&linearization, lqr.care().poles.as_slice(), bandwidth)?.map(
+                |poles| StiffDamping {
+                    integrator: "rodas4",
+                    poles,
+                    explicit_dt: largest,
+                    dt: halvings(bandwidth),
+                },
+            )
+        } else {
+            None
+        };
         let mut setup = MoveSetup::new(&goal - offset, goal);
         setup.about_qd = about.map(|(_, qd0)| qd0.clone());
         setup.weights = weights;
@@ -152,7 +204,33 @@ impl ConvergenceMove {
             gravity_rate,
             omega,
             fastest_pole,
-            dt: (0..4).map(|k| largest / f64::from(1 << k)).collect(),
+            dt: halvings(largest),
+            stiff,
         })
     }
+}
+
+/// The closed-loop poles λ with |λ|·`dt` > [`STABILITY`], where each is real
+/// and negative and within [`LEFT_IN_PLACE`]·|λ| of a real open-loop pole
+/// (a joint damping's d/I that the LQR does not move); `None` otherwise.
+fn stiff_damping_poles(
+    linearization: &crate::control::Linearization,
+    closed: &[nalgebra::Complex<f64>],
+    dt: f64,
+) -> Result<Option<Vec<f64>>, ScenarioError> {
+    let open = crate::control::riccati::eigenvalues(&linearization.a, "the open loop's poles")
+        .map_err(crate::control::ControlError::from)?;
+    let mut poles = Vec::new();
+    for p in closed.iter().filter(|p| p.norm() * dt > STABILITY) {
+        let left = p.im == 0.0
+            && p.re < 0.0
+            && open
+                .iter()
+                .any(|o| o.im == 0.0 && (o.re - p.re).abs() <= LEFT_IN_PLACE * p.re.abs());
+        if !left {
+            return Ok(None);
+        }
+        poles.push(p.re);
+    }
+    Ok(Some(poles))
 }

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::convergence::ConvergenceMove;
+use super::convergence::{ConvergenceMove, StiffDamping};
 use super::friction;
 use super::{ModelAgreement, TermOptions, compare_terms};
 use crate::model::ArmModel;
@@ -38,6 +38,12 @@ pub struct TrajectoryAgreement {
     pub duration: f64,
     /// The time steps, largest first.
     pub dt: Vec<f64>,
+    /// Where a stiff damping pole would shorten the steps (see
+    /// [`StiffDamping`]) and every plant treats damping implicitly: the
+    /// steps are the bandwidth's and the analytic reference is RODAS4's
+    /// (absent: RK4 at min(0.04/ω, 2.5/|λmax|)).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiff_damping: Option<StiffDamping>,
     /// Largest |q_rapier − q_analytic| over the run, per dt.
     pub max_joint_error: Vec<f64>,
     /// Least-squares slope of log(error) against log(dt).
@@ -159,7 +165,20 @@ pub fn compare_plants_of(
         .collect();
     let design = &study.design;
     let u_eq = design.linearization.u_eq.clone();
-    let steps = study.dt.clone();
+    // Over a stiff damping pole, when every plant under test steps it
+    // implicitly, the reference does too (RODAS4) at the bandwidth's steps.
+    let stiff = study
+        .stiff
+        .clone()
+        .filter(|_| plants.iter().all(|p| p.damping_implicit()));
+    let (steps, reference) = match &stiff {
+        Some(s) => (s.dt.clone(), s.reference()),
+        None => (study.dt.clone(), crate::sim::Integrator::Rk4),
+    };
+    let reference_setup = MoveSetup {
+        integrator: reference,
+        ..study.setup.clone()
+    };
     let last = steps.len() - 1;
     let label = ControllerKind::Lqr.name();
     // Each dt's runs are independent: in parallel, in order. The smallest
@@ -174,7 +193,7 @@ pub fn compare_plants_of(
             };
             let a = run_move(
                 model,
-                &with_dt(&study.setup),
+                &with_dt(&reference_setup),
                 PlantKind::Analytic,
                 label,
                 &mut design.lqr.clone(),
@@ -285,6 +304,7 @@ pub fn compare_plants_of(
             duration: setup.duration,
             error_constant: errors[last] / steps[last],
             dt: steps.clone(),
+            stiff_damping: stiff.clone(),
             max_joint_error: errors,
             converges,
             observed_order,

@@ -451,11 +451,11 @@ pub trait Dynamics {
 
 /// The Jacobian of `f: ℝⁿ → ℝⁿ` at `q` into `jac` by central differences,
 /// with step h = ∛ε·max(1, |q_j|) per coordinate.
-pub(crate) fn central_jacobian(
-    mut f: impl FnMut(&DVector<f64>, &mut DVector<f64>) -> Result<(), DynamicsError>,
+pub(crate) fn central_jacobian<E>(
+    mut f: impl FnMut(&DVector<f64>, &mut DVector<f64>) -> Result<(), E>,
     q: &DVector<f64>,
     jac: &mut DMatrix<f64>,
-) -> Result<(), DynamicsError> {
+) -> Result<(), E> {
     let n = q.len();
     let (mut plus, mut minus) = (DVector::zeros(n), DVector::zeros(n));
     let mut x = q.clone();

@@ -184,6 +184,23 @@ impl PlantKind {
     }
 }
 
+impl PlantKind {
+    /// Whether the plant's step treats the joint damping implicitly, so that
+    /// a damping pole d/I of any rate leaves it stable at any dt: Rapier
+    /// (its damping enters the step's mass matrix as M + dt·D), MuJoCo's
+    /// Euler and implicitfast; not RK4, the analytic plant's or MuJoCo's.
+    pub fn damping_implicit(self) -> bool {
+        match self {
+            PlantKind::Analytic => false,
+            PlantKind::Rapier => true,
+            #[cfg(feature = "mujoco")]
+            PlantKind::Mujoco(integrator) => {
+                integrator != crate::engine::mujoco::MujocoIntegrator::Rk4
+            }
+        }
+    }
+}
+
 impl ControllerKind {
     /// The name used in reports and on the command line.
     pub fn name(self) -> &'static str {
@@ -219,6 +236,8 @@ pub struct MoveSetup {
     pub pid_tuning: PidTuning,
     /// The PID cancels gravity with the model's G(q).
     pub gravity_compensation: bool,
+    /// The analytic plant's integrator (RK4 by default).
+    pub integrator: Integrator,
     /// Time step of both plants (s).
     pub dt: f64,
     /// Length of each run (s).
@@ -249,6 +268,7 @@ impl MoveSetup {
             pid_gains: None,
             pid_tuning: PidTuning::default(),
             gravity_compensation: true,
+            integrator: Integrator::Rk4,
             dt: 1e-4,
             duration: 3.0,
             #[cfg(feature = "mujoco")]
@@ -351,7 +371,7 @@ pub fn plant(
         PlantKind::Analytic => Box::new(AnalyticPlant::new(
             model,
             setup.model.build(model)?,
-            Integrator::Rk4,
+            setup.integrator,
         )),
         PlantKind::Rapier => Box::new(RapierPlant::new(model, EngineOptions::default())?),
         #[cfg(feature = "mujoco")]

@@ -1,6 +1,6 @@
 //! [`AnalyticPlant`]: any [`Dynamics`] model integrated in time.
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use super::integrator::{Integrator, SecondOrderSystem, StepError, Workspace};
 use super::{Plant, SimError, State, ensure_finite};
@@ -19,6 +19,8 @@ pub struct AnalyticPlant<D: Dynamics> {
     workspace: Workspace,
     /// Applied plus damping torque at the current stage.
     tau_total: DVector<f64>,
+    /// M⁻¹ from the derivatives of forward dynamics (linearly implicit steps).
+    minv: DMatrix<f64>,
 }
 
 impl<D: Dynamics> AnalyticPlant<D> {
@@ -33,6 +35,7 @@ impl<D: Dynamics> AnalyticPlant<D> {
             t: 0.0,
             workspace: Workspace::new(n),
             tau_total: DVector::zeros(n),
+            minv: DMatrix::zeros(n, n),
         }
     }
 
@@ -53,6 +56,7 @@ struct Driven<'a, D: Dynamics> {
     tau: &'a DVector<f64>,
     damping: &'a DVector<f64>,
     tau_total: &'a mut DVector<f64>,
+    minv: &'a mut DMatrix<f64>,
 }
 
 impl<D: Dynamics> SecondOrderSystem for Driven<'_, D> {
@@ -67,6 +71,27 @@ impl<D: Dynamics> SecondOrderSystem for Driven<'_, D> {
         self.tau_total.copy_from(self.tau);
         self.tau_total.cmpy(-1.0, self.damping, qd, 1.0);
         self.dynamics.forward_dynamics(q, qd, self.tau_total, qdd)
+    }
+
+    /// The model's derivatives of forward dynamics at τ − D q̇, plus the
+    /// damping's own through τ: ∂f/∂q̇ = ∂q̈/∂q̇ − M⁻¹ D.
+    fn jacobian(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        dq: &mut DMatrix<f64>,
+        dqd: &mut DMatrix<f64>,
+    ) -> Result<(), DynamicsError> {
+        self.tau_total.copy_from(self.tau);
+        self.tau_total.cmpy(-1.0, self.damping, qd, 1.0);
+        self.dynamics
+            .aba_derivatives(q, qd, self.tau_total, dq, dqd, self.minv)?;
+        for (j, &d) in self.damping.iter().enumerate() {
+            if d != 0.0 {
+                dqd.column_mut(j).axpy(-d, &self.minv.column(j), 1.0);
+            }
+        }
+        Ok(())
     }
 }
 
@@ -100,6 +125,7 @@ impl<D: Dynamics> Plant for AnalyticPlant<D> {
             tau,
             damping: &self.damping,
             tau_total: &mut self.tau_total,
+            minv: &mut self.minv,
         };
         let t = self.t;
         let state = &mut self.state;
@@ -123,6 +149,12 @@ impl<D: Dynamics> Plant for AnalyticPlant<D> {
                     value: h,
                 })
             }
+            Err(StepError::Singular { h }) => Err(SimError::Diverged {
+                t,
+                joint: 0,
+                what: "the linearly implicit step (I - γhJ singular)",
+                value: h,
+            }),
         }
     }
 }

@@ -5,10 +5,15 @@
 //!   symplectic for conservative systems, order 1.
 //! * [`Integrator::DormandPrince`]: adaptive Dormand–Prince 5(4) with local
 //!   error control, a reference for convergence studies.
+//! * [`Integrator::Rodas4`]: Hairer & Wanner's Rosenbrock method RODAS4,
+//!   fixed step, order 4, L-stable and stiffly accurate: linearly implicit
+//!   in the system's Jacobian, so a decaying mode of any rate (a light
+//!   link's joint damping d/I) is damped at any h·|λ|, where RK4 needs
+//!   h·|λ| ≤ 2.79.
 //!
 //! All work in a caller-owned [`Workspace`], so a step does not allocate.
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// A second-order system q̈ = f(q, q̇), autonomous over one step.
 pub trait SecondOrderSystem {
@@ -21,6 +26,23 @@ pub trait SecondOrderSystem {
         qd: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) -> Result<(), Self::Error>;
+
+    /// ∂f/∂q into `dq` and ∂f/∂q̇ into `dqd` at (q, q̇), for the linearly
+    /// implicit [`Integrator::Rodas4`] (the others never ask). The default
+    /// differences [`acceleration`](Self::acceleration) centrally with the
+    /// step h = ∛ε·max(1, |x_j|) of the dynamics models' own differences
+    /// (truncation and rounding both about ε^(2/3) of f's scale), and
+    /// allocates; a system on a hot path gives its analytic derivatives.
+    fn jacobian(
+        &mut self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        dq: &mut DMatrix<f64>,
+        dqd: &mut DMatrix<f64>,
+    ) -> Result<(), Self::Error> {
+        crate::dynamics::central_jacobian(|x, qdd| self.acceleration(x, qd, qdd), q, dq)?;
+        crate::dynamics::central_jacobian(|x, qdd| self.acceleration(q, x, qdd), qd, dqd)
+    }
 }
 
 /// A time-stepping scheme.
@@ -39,6 +61,11 @@ pub enum Integrator {
         /// Absolute tolerance.
         atol: f64,
     },
+    /// RODAS4 (Hairer & Wanner, *Solving ODEs II*, §IV.7): a Rosenbrock
+    /// method, fixed step, order 4, L-stable and stiffly accurate. Each step
+    /// takes the system's [`jacobian`](SecondOrderSystem::jacobian) once,
+    /// one LU of an n×n matrix and six evaluations of f.
+    Rodas4,
 }
 
 /// Explicit Runge–Kutta coefficients: stage matrix `a` (lower triangle),
@@ -104,6 +131,70 @@ const DOPRI5: Tableau = Tableau {
     ],
 };
 
+/// A Rosenbrock method for an autonomous system in the form of Hairer's
+/// `rodas.f` and KPP: with G = I/(hγ) − J,
+/// Yᵢ = Y₀ + Σⱼ aᵢⱼ Kⱼ, G Kᵢ = F(Yᵢ) + Σⱼ (cᵢⱼ/h) Kⱼ, Y₁ = Y₀ + Σⱼ mⱼ Kⱼ
+/// (the Kᵢ are increments, already multiplied by h).
+struct Rosenbrock {
+    gamma: f64,
+    a: &'static [&'static [f64]],
+    c: &'static [&'static [f64]],
+    m: &'static [f64],
+}
+
+/// RODAS4's coefficients as `rodas.f` (METH = 1) gives them, in KPP's
+/// transcription; the last two stages make it stiffly accurate (m is the
+/// sixth row of a plus 1 on the sixth stage, so Y₁ = Y₆ + K₆).
+const RODAS4: Rosenbrock = Rosenbrock {
+    gamma: 0.25,
+    a: &[
+        &[],
+        &[1.544],
+        &[0.946_678_528_081_582_6, 0.255_701_169_898_328_4],
+        &[3.314_825_187_068_521, 2.896_124_015_972_201, 0.998_641_913_997_781_7],
+        &[
+            1.221_224_509_226_641,
+            6.019_134_481_288_629,
+            12.537_083_329_320_87,
+            -0.687_886_036_105_895,
+        ],
+        &[
+            1.221_224_509_226_641,
+            6.019_134_481_288_629,
+            12.537_083_329_320_87,
+            -0.687_886_036_105_895,
+            1.0,
+        ],
+    ],
+    c: &[
+        &[],
+        &[-5.6688],
+        &[-2.430_093_356_833_875, -0.206_359_915_709_191_5],
+        &[-0.107_352_905_815_137_5, -9.594_562_251_023_355, -20.470_286_148_096_16],
+        &[
+            7.496_443_313_967_647,
+            -10.246_804_314_643_52,
+            -33.999_903_528_199_05,
+            11.708_908_932_061_6,
+        ],
+        &[
+            8.083_246_795_921_522,
+            -7.981_132_988_064_893,
+            -31.521_594_328_743_71,
+            16.319_305_431_231_36,
+            -6.058_818_238_834_054,
+        ],
+    ],
+    m: &[
+        1.221_224_509_226_641,
+        6.019_134_481_288_629,
+        12.537_083_329_320_87,
+        -0.687_886_036_105_895,
+        1.0,
+        1.0,
+    ],
+};
+
 /// Most stages of any tableau here.
 const MAX_STAGES: usize = 7;
 /// Substeps the adaptive integrator may take within one step before giving up.
@@ -120,6 +211,16 @@ pub struct Workspace {
     qd_stage: DVector<f64>,
     /// Last accepted adaptive substep, reused as the next first guess (0: none yet).
     h_adaptive: f64,
+    /// The Rosenbrock step's ∂f/∂q and ∂f/∂q̇.
+    dq: DMatrix<f64>,
+    dqd: DMatrix<f64>,
+    /// Its reduced matrix S = g² I − g ∂f/∂q̇ − ∂f/∂q (g = 1/(hγ)), LU-factored in place.
+    lu: DMatrix<f64>,
+    pivots: Vec<usize>,
+    /// A stage's right-hand side (q and q̇ parts) and ∂f/∂q times its q part.
+    rq: DVector<f64>,
+    rv: DVector<f64>,
+    arq: DVector<f64>,
 }
 
 impl Workspace {
@@ -131,6 +232,13 @@ impl Workspace {
             q_stage: DVector::zeros(n),
             qd_stage: DVector::zeros(n),
             h_adaptive: 0.0,
+            dq: DMatrix::zeros(n, n),
+            dqd: DMatrix::zeros(n, n),
+            lu: DMatrix::zeros(n, n),
+            pivots: vec![0; n],
+            rq: DVector::zeros(n),
+            rv: DVector::zeros(n),
+            arq: DVector::zeros(n),
         }
     }
 }
@@ -145,6 +253,12 @@ pub enum StepError<E> {
     /// too many substeps); the state is left where the last accepted substep ended.
     ToleranceNotMet {
         /// Substep length at which it gave up (s).
+        h: f64,
+    },
+    /// The linearly implicit step's matrix I − γhJ is singular (or not
+    /// finite) at this step: the Jacobian has a growing mode of rate 1/(γh).
+    Singular {
+        /// The step length (s).
         h: f64,
     },
 }
@@ -176,6 +290,7 @@ impl Integrator {
             Integrator::DormandPrince { rtol, atol } => {
                 dormand_prince(system, q, qd, dt, rtol, atol, ws)
             }
+            Integrator::Rodas4 => rosenbrock(&RODAS4, system, q, qd, dt, ws),
         }
     }
 }
@@ -284,4 +399,110 @@ fn dormand_prince<S: SecondOrderSystem>(
         h = h_try * factor;
     }
     Err(StepError::ToleranceNotMet { h })
+}
+
+/// One step of the Rosenbrock method `tab` on x = (q, q̇), x' = F(x) =
+/// (q̇, f(q, q̇)), whose Jacobian J = [[0, I], [∂f/∂q, ∂f/∂q̇]] is taken once
+/// at the step's start. G K = R splits into n×n solves: with g = 1/(hγ),
+/// g K_q − K_v = R_q and −∂f/∂q K_q + (g − ∂f/∂q̇) K_v = R_v give
+/// S K_v = g R_v + ∂f/∂q R_q, S = g² I − g ∂f/∂q̇ − ∂f/∂q, and
+/// K_q = (R_q + K_v)/g.
+fn rosenbrock<S: SecondOrderSystem>(
+    tab: &Rosenbrock,
+    system: &mut S,
+    q: &mut DVector<f64>,
+    qd: &mut DVector<f64>,
+    h: f64,
+    ws: &mut Workspace,
+) -> Result<(), StepError<S::Error>> {
+    system
+        .jacobian(q, qd, &mut ws.dq, &mut ws.dqd)
+        .map_err(StepError::System)?;
+    let g = 1.0 / (h * tab.gamma);
+    for ((s, b), a) in ws.lu.iter_mut().zip(ws.dqd.iter()).zip(ws.dq.iter()) {
+        *s = -g * b - a;
+    }
+    for i in 0..q.len() {
+        ws.lu[(i, i)] += g * g;
+    }
+    if !lu_in_place(&mut ws.lu, &mut ws.pivots) {
+        return Err(StepError::Singular { h });
+    }
+    for (i, (row, c_row)) in tab.a.iter().zip(tab.c).enumerate() {
+        ws.q_stage.copy_from(q);
+        ws.qd_stage.copy_from(qd);
+        for (j, &a) in row.iter().enumerate() {
+            if a != 0.0 {
+                ws.q_stage.axpy(a, &ws.kq[j], 1.0);
+                ws.qd_stage.axpy(a, &ws.kv[j], 1.0);
+            }
+        }
+        system
+            .acceleration(&ws.q_stage, &ws.qd_stage, &mut ws.rv)
+            .map_err(StepError::System)?;
+        ws.rq.copy_from(&ws.qd_stage);
+        for (j, &c) in c_row.iter().enumerate() {
+            ws.rq.axpy(c / h, &ws.kq[j], 1.0);
+            ws.rv.axpy(c / h, &ws.kv[j], 1.0);
+        }
+        ws.arq.gemv(1.0, &ws.dq, &ws.rq, 0.0);
+        let kv = &mut ws.kv[i];
+        kv.copy_from(&ws.arq);
+        kv.axpy(g, &ws.rv, 1.0);
+        lu_solve(&ws.lu, &ws.pivots, kv);
+        let kq = &mut ws.kq[i];
+        kq.copy_from(&ws.rq);
+        kq.axpy(1.0 / g, &ws.kv[i], 1.0 / g);
+    }
+    for (j, &m) in tab.m.iter().enumerate() {
+        q.axpy(m, &ws.kq[j], 1.0);
+        qd.axpy(m, &ws.kv[j], 1.0);
+    }
+    Ok(())
+}
+
+/// LU factorisation with partial pivoting of the square `a` in place (L's
+/// unit diagonal implied), the row swaps in `pivots`; false when a pivot is
+/// zero or not finite.
+fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
+    let n = a.nrows();
+    for k in 0..n {
+        let mut p = k;
+        for i in k + 1..n {
+            if a[(i, k)].abs() > a[(p, k)].abs() {
+                p = i;
+            }
+        }
+        let pivot = a[(p, k)];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
+        }
+        pivots[k] = p;
+        a.swap_rows(k, p);
+        for i in k + 1..n {
+            let l = a[(i, k)] / pivot;
+            a[(i, k)] = l;
+            for j in k + 1..n {
+                let u = a[(k, j)];
+                a[(i, j)] -= l * u;
+            }
+        }
+    }
+    true
+}
+
+/// Solves A x = b in place with the factors of [`lu_in_place`].
+fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DVector<f64>) {
+    let n = b.len();
+    for (k, &p) in pivots.iter().enumerate() {
+        b.swap_rows(k, p);
+    }
+    for i in 1..n {
+        let s: f64 = (0..i).map(|j| lu[(i, j)] * b[j]).sum();
+        b[i] -= s;
+    }
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|j| lu[(i, j)] * b[j]).sum();
+        b[i] = (b[i] - s) / lu[(i, i)];
+    }
 }

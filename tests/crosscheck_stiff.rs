@@ -159,10 +159,17 @@ fn rodas4_reference_agrees_with_fine_rk4_far_below_the_plants_gaps() {
             // without its hand), 2.7e-3 (TIAGo), 2.8e-3 (xArm7) at the
             // largest step; 1.5e-6, 2.1e-5, 3.7e-5 at the smallest (RODAS4's
             // order 4 against the gap's 1).
-            assert!(gap < 1e-2 * gaps[k], "{name} dt {dt}: {gap} against {}", gaps[k]);
+            assert!(
+                gap < 1e-2 * gaps[k],
+                "{name} dt {dt}: {gap} against {}",
+                gaps[k]
+            );
             // The RK4 runs are a reference for it: their own difference is
             // smaller still.
-            assert!(rk4_own < gap.max(1e-12), "{name} dt {dt}: RK4's own {rk4_own}");
+            assert!(
+                rk4_own < gap.max(1e-12),
+                "{name} dt {dt}: RK4's own {rk4_own}"
+            );
         }
     }
 }

@@ -265,7 +265,12 @@ impl StiffPair {
             integrator.step(self, &mut q, &mut qd, h, &mut ws).unwrap();
             let x = self.exact(k as f64 * h);
             let w = self.omega;
-            let gap = [q[0] - x[0], q[1] - x[1], (qd[0] - x[2]) / w, (qd[1] - x[3]) / w];
+            let gap = [
+                q[0] - x[0],
+                q[1] - x[1],
+                (qd[0] - x[2]) / w,
+                (qd[1] - x[3]) / w,
+            ];
             last = gap.iter().fold(0.0, |m: f64, g| m.max(g.abs()));
             worst = worst.max(last);
         }
@@ -277,16 +282,17 @@ impl StiffPair {
 fn rodas4_keeps_its_order_over_a_stiff_pole_rk4_cannot_step() {
     // d = 2.5e5 /s, TIAGo's wrist pole; h·d from 5e3 to 625 at the four
     // steps (ωh 0.08 to 0.01), where RK4 is stable only to h·d = 2.79.
-    let mut sys = StiffPair { omega: 2.0, d: 2.5e5 };
+    let mut sys = StiffPair {
+        omega: 2.0,
+        d: 2.5e5,
+    };
     let h: Vec<f64> = STEPS.iter().map(|h| h / 2.0).collect();
     let (last, worst): (Vec<f64>, Vec<f64>) = h
         .iter()
         .map(|&h| sys.errors(Integrator::Rodas4, h, 5.0))
         .unzip();
     let order = slope(&h, &last);
-    println!(
-        "RODAS4 over d = 2.5e5: errors at 5 s {last:?} (order {order:.4}), largest {worst:?}"
-    );
+    println!("RODAS4 over d = 2.5e5: errors at 5 s {last:?} (order {order:.4}), largest {worst:?}");
     // The stiff mode's own start (q̇₂ − q̇₁ = 0 where the slow manifold has
     // about ω/d·ω) is damped by R(−hd) ≈ 1/(hd) a step (L-stable: R(∞) =
     // 0), so after the first steps only the slow oscillator's error is
@@ -304,9 +310,16 @@ fn rodas4_keeps_its_order_over_a_stiff_pole_rk4_cannot_step() {
     let mut qd = DVector::from_column_slice(&[0.0, 1e-6]);
     let mut ws = Workspace::new(2);
     for _ in 0..20 {
-        Integrator::Rk4.step(&mut sys, &mut q, &mut qd, h[3], &mut ws).unwrap();
+        Integrator::Rk4
+            .step(&mut sys, &mut q, &mut qd, h[3], &mut ws)
+            .unwrap();
     }
-    assert!(!(qd[1].abs() < 1e3), "RK4 stayed bounded: {}", qd[1]);
+    // (NaN, where it overflowed, counts as unbounded too.)
+    assert!(
+        qd[1].abs() >= 1e3 || qd[1].is_nan(),
+        "RK4 stayed bounded: {}",
+        qd[1]
+    );
 }
 
 #[test]
@@ -336,7 +349,9 @@ fn rodas4_damps_a_stiff_mode_at_any_step() {
         // The Jacobian here is the default's central differences.
         let mut previous = 1.0f64;
         for _ in 0..5 {
-            Integrator::Rodas4.step(&mut Damper(d), &mut q, &mut qd, h, &mut ws).unwrap();
+            Integrator::Rodas4
+                .step(&mut Damper(d), &mut q, &mut qd, h, &mut ws)
+                .unwrap();
             assert!(qd[0].abs() <= previous, "h·d {hd}: q̇ {}", qd[0]);
             previous = qd[0].abs();
         }

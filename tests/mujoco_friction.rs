@@ -44,11 +44,14 @@ fn the_study_compares_like_with_like_and_sizes_the_friction_apart() {
     let errors = m["max_joint_error"].as_array().unwrap();
     assert_eq!(f["without_friction"], *errors.last().unwrap());
     // Its size: the arm stops short of the goal by centiradians (measured
-    // 2.8e-2 rad), thousands of times the frictionless gap (7.7e-6 rad).
+    // 2.8e-2 rad), hundreds of times the frictionless gap at the study's
+    // smallest step (8.1e-5 rad at 2.3e-4 s, first order in dt: the study
+    // steps over the wrist's damping pole at the bandwidth; 7.7e-6 rad at
+    // 2.1e-5 s when RK4's stability set the step).
     let with = f["max_joint_error"].as_f64().unwrap();
     let without = f["without_friction"].as_f64().unwrap();
     assert!((1e-2..1e-1).contains(&with), "{with}");
-    assert!(with > 1e3 * without, "{with} against {without}");
+    assert!(with > 1e2 * without, "{with} against {without}");
     assert!(f["final_joint_error"].as_f64().unwrap() > 1e-2);
     // An arm without friction has no such entry.
     let plain = crosscheck("urdf/ur5.urdf");

@@ -157,6 +157,19 @@ pub(crate) fn run(args: &CrosscheckArgs) -> Result<ExitCode, Failure> {
         for (dt, e) in trajectory.dt.iter().zip(&trajectory.max_joint_error) {
             t += &format!("  dt {dt:>8.1e} s   max joint error {e:.3e}\n");
         }
+        if let Some(stiff) = &trajectory.stiff_damping {
+            t += &format!(
+                "  reference: {} at the bandwidth's steps over the damping poles [{}] /s, which the plants step implicitly (RK4 would need dt ≤ {:.1e} s)\n",
+                stiff.integrator.to_uppercase(),
+                stiff
+                    .poles
+                    .iter()
+                    .map(|p| format!("{p:.3e}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                stiff.explicit_dt
+            );
+        }
         #[allow(unused_mut)]
         let mut t = t
             + &format!(

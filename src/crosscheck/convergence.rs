@@ -1,6 +1,7 @@
 //! The closed-loop move of the convergence study, chosen from the arm so
 //! that every arm's study takes the same 3,750 steps per plant (250 + 500 +
-//! 1000 + 2000), unless a stiff damping pole asks for more.
+//! 1000 + 2000), unless a stiff damping pole asks for more of a plant that
+//! steps it explicitly.
 //!
 //! - **Weights**: the arm's own ([`ArmWeights`]): R = M(q*)⁻²,
 //!   Q = diag(ω⁴ I, 2ω² I), ω = max(10, 2 ω_g). The diagonal R = diag(1/Mᵢᵢ²)
@@ -67,15 +68,22 @@ pub const DT_OMEGA: f64 = 0.04;
 /// plane that contains the half-disc of radius 2.62 (its narrowest, at 120°
 /// from the positive real axis; 2.79 on the real axis), so 2.5 keeps every
 /// pole inside with a 5 % margin. Only a stiff real damping pole (d/I:
-/// 1.5e4 /s on the xarm7's wrist) comes near it, which Rapier and MuJoCo's
-/// Euler treat implicitly; on the xarm7 the gap still halves with each
-/// halving of dt (6.0e-5 → 7.5e-6 rad, order 1.0001), so the reference's
-/// own error stays far below the plant's. At 1.0, as before, the same arm
-/// needs 2.5 times the steps.
+/// 1.5e4 /s on the xarm7's wrist, 2.5e5 /s on TIAGo's without its hand)
+/// comes near it, which Rapier and MuJoCo's Euler treat implicitly; at
+/// this bound the xarm7's gap still halved with each halving of dt
+/// (6.0e-5 → 7.5e-6 rad, order 1.0001). Over such a pole the study now
+/// steps at the bandwidth instead ([`StiffDamping`]) unless a plant under
+/// test is explicit (MuJoCo's RK4).
 pub const STABILITY: f64 = 2.5;
 
 /// A closed-loop pole counts as one the LQR leaves in place when an
-/// open-loop pole lies within this fraction of its modulus.
+/// open-loop pole lies within this fraction of its modulus. The arm's
+/// weights move a damping pole λ by about (ω/λ)² of itself: 1.0e-8 at
+/// TIAGo's 2.5e5 /s (ω = 25 rad/s), 2.9e-5 at 4.3e3 /s, 1.8e-4 at the
+/// xArm7's 1.6e3 /s (ω = 22). A pole the study steps over has |λ| >
+/// STABILITY/DT_OMEGA·ω = 62.5 ω, so (ω/λ)² < 2.6e-4: 1e-3 is four times
+/// that, and a pole the feedback made (moved by order 1) is never taken
+/// for one.
 pub const LEFT_IN_PLACE: f64 = 1e-3;
 
 /// The stiff damping poles of a move and the study that steps over them.

@@ -79,7 +79,9 @@ pub const ROUNDING_GAP: f64 = 1e-9;
 /// unlimited) to the goal, with weights R = M(goal)⁻², Q = diag(ω⁴I, 2ω²I)
 /// at ω = max(10 rad/s, 2 ω_g) (ω_g the fastest gravity mode), run on both
 /// plants for 10/ω at four halving steps from min(0.04/ω, 2.5/|λmax|); the
-/// analytic plant (RK4, error O(dt⁴)) stands for the exact solution.
+/// analytic plant (RK4, error O(dt⁴)) stands for the exact solution. Over
+/// a stiff damping pole ([`StiffDamping`]) the steps start at 0.04/ω and
+/// the analytic plant is RODAS4's (also O(dt⁴), stable over the pole).
 pub fn compare_trajectories(model: &ArmModel) -> Result<TrajectoryAgreement, ScenarioError> {
     compare_plant_trajectories(model, PlantKind::Rapier, &TermOptions::default())
 }
@@ -126,10 +128,11 @@ type PlantRun = (
 /// the order of `plants` (at least one). The analytic plant's run at each
 /// dt, which every study compares with (and MuJoCo's friction run at the
 /// smallest), is made once and shared: it does not depend on the plant
-/// under test. On TIAGo without its hand, whose damping pole of 2.5e5 /s
-/// asks for 600,000 RK4 steps a study, Rapier's study, MuJoCo's and the
-/// friction run took 1.5 million for these 600,000. The results are those
-/// of one study at a time, bit for bit.
+/// under test. (On TIAGo without its hand, whose damping pole of 2.5e5 /s
+/// asked for 600,000 RK4 steps a study, Rapier's study, MuJoCo's and the
+/// friction run took 1.5 million for these 600,000; over such a pole the
+/// study now steps at the bandwidth, see [`StiffDamping`].) The results
+/// are those of one study at a time, bit for bit.
 pub fn compare_plants_of(
     model: &ArmModel,
     plant_model: &ArmModel,

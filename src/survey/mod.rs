@@ -125,11 +125,13 @@ pub enum SurveyError {
 
 /// The default wall-time budget of one description, seconds: the slowest
 /// description of example-robot-data (`tiago_no_hand.urdf`, whose
-/// crosscheck steps its closed loop at 10 µs and below for a pole of
-/// 2.5e5 /s) took 102 s of wall time, 15 s of CPU, alone on the shared
-/// 2-core machine at load 15 (9.9 s of CPU since its studies share the
-/// analytic reference); three times that leaves room for a busier
-/// machine, and a true hang costs five minutes of one worker.
+/// crosscheck stepped its closed loop at 10 µs and below for a damping
+/// pole of 2.5e5 /s) took 102 s of wall time, 15 s of CPU, alone on the
+/// shared 2-core machine at load 15; since the study steps over such a
+/// pole (`crosscheck::convergence::StiffDamping`) it takes 0.4 s and the
+/// slowest about 2 s. Three times the old worst leaves room for bigger
+/// corpora and a busier machine, and a true hang costs five minutes of
+/// one worker.
 pub const DEFAULT_BUDGET: f64 = 300.0;
 
 /// A test hook: when this environment variable names a description (its

@@ -5,8 +5,9 @@
 //!
 //! Where it looks: `MUJOCO_DIR` when set (a MuJoCo release or a wheel's
 //! package folder: `include/mujoco/mujoco.h`, the library in `lib/` or in the
-//! folder itself); otherwise the `mujoco` Python wheel of the first `python3`
-//! or `python` on PATH that imports it (`pip install mujoco`). It says what it
+//! folder itself); otherwise the `mujoco` Python wheel of the first of
+//! `PYO3_PYTHON` (the interpreter maturin builds the Python package for),
+//! `python3` and `python` on PATH that imports it (`pip install mujoco`). It says what it
 //! found in a cargo warning, and reruns when `MUJOCO_DIR`, the header or the
 //! library changes. The library's own `mj_version()` is checked against the
 //! header's `mjVERSION_HEADER` when armcheck first compiles a model.
@@ -42,8 +43,23 @@ mod mujoco {
             }
             return (dir, "MUJOCO_DIR".into());
         }
-        for python in ["python3", "python"] {
-            if let Ok(out) = Command::new(python).args(["-c", FIND]).output()
+        // The interpreter maturin builds the Python package for (PYO3_PYTHON),
+        // asked outside pip's build isolation: pip hides the target
+        // environment's site-packages from the build through PYTHONPATH (a
+        // sitecustomize), and that environment is where `pip install mujoco`
+        // put the wheel the package will load at run time.
+        println!("cargo:rerun-if-env-changed=PYO3_PYTHON");
+        let target = std::env::var("PYO3_PYTHON").ok();
+        let pythons = target.iter().map(|p| (p.as_str(), true));
+        for (python, isolated) in pythons.chain([("python3", false), ("python", false)]) {
+            let mut command = Command::new(python);
+            command.args(["-c", FIND]);
+            if isolated {
+                command
+                    .env_remove("PYTHONPATH")
+                    .env_remove("PYTHONNOUSERSITE");
+            }
+            if let Ok(out) = command.output()
                 && out.status.success()
             {
                 let dir = String::from_utf8_lossy(&out.stdout).trim().to_string();
@@ -51,7 +67,7 @@ mod mujoco {
             }
         }
         fail(
-            "MUJOCO_DIR is not set and no Python on PATH can import the `mujoco` wheel; \
+            "MUJOCO_DIR is not set and no Python on PATH (nor PYO3_PYTHON) can import the `mujoco` wheel; \
              run `pip install mujoco` (3.x or later) or set MUJOCO_DIR to a folder with \
              include/mujoco/mujoco.h and the library"
                 .into(),

@@ -20,6 +20,21 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDic
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+try:
+    from . import _armcheck  # noqa: F401
+except ImportError as _missing:
+    # A package built with MuJoCo (the cargo feature `mujoco`) loads
+    # libmujoco.so.X.Y.Z from the `mujoco` wheel installed beside it; the
+    # loader's own message names the file it did not find.
+    if "libmujoco" not in str(_missing):
+        raise
+    raise ImportError(
+        f"{_missing}: this armcheck was built with MuJoCo and loads its library from the "
+        "`mujoco` package beside it in site-packages; install the release it was built "
+        "against (pip install 'mujoco==X.Y.Z', the version in the file name above, or "
+        "pip install 'armcheck[mujoco]'), or rebuild armcheck without the feature `mujoco`"
+    ) from _missing
+
 from ._armcheck import (
     Model,
     _audit,
@@ -223,8 +238,10 @@ def diff(
     each cause tested by applying it to A), ``result.terms`` (M, G, b at
     ``states`` random states). ``a`` is a URDF file, ``b`` a second URDF;
     ``map``: names in A and their names in B (``{"shoulder": "joint1"}``,
-    or a rule ``{"panda_*": "fr3_*"}``). The engines' readers (``engine``,
-    MJCF files) are cargo features of the CLI, not in the wheel."""
+    or a rule ``{"panda_*": "fr3_*"}``). Without ``b``, ``engine="mujoco"``
+    compares A with MuJoCo's own reading of it, and ``b`` may be an MJCF
+    file, in a package built with MuJoCo (docs/guide/python.md);
+    ``rapier3d-urdf`` is a cargo feature of the CLI only."""
     document = _diff(a, b, engine, tip, _pairs(map), states, tol, seed)
     return Result("diff", json.loads(document))
 
@@ -378,7 +395,8 @@ def simulate(
     (the time step chosen), ``result.limit_violations``; ``str(result)`` is
     the command's text. The keywords are the command's options:
     ``controller`` (``lqr``, ``pid`` or ``both``), ``plant`` (``analytic``,
-    ``rapier`` or ``both``), ``dt``, ``duration``, the PID's gains ``kp``,
+    ``rapier`` or ``both``, or ``mujoco`` in a package built with MuJoCo:
+    its Euler integrator, as the CLI's default), ``dt``, ``duration``, the PID's gains ``kp``,
     ``ki``, ``kd`` (all three or none) or its tuning rule ``pid_omega``,
     ``pid_zeta``, ``pid_rule`` (``computed-torque``, the default, ``decoupled`` or ``per-joint``), the LQR
     weights ``q_diag`` (2·nq values) and ``r_diag`` (nq), ``saturation``,

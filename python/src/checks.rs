@@ -98,6 +98,8 @@ pub(crate) fn crosscheck(
                 tolerance: tol,
                 reference: models::by_name(reference)?,
                 about: None,
+                #[cfg(feature = "mujoco")]
+                mujoco: Default::default(),
             };
             let report = run_crosscheck(arm, models::ALL, &options)
                 .map_err(|e| Failure::Check(e.to_string()))?;
@@ -179,8 +181,8 @@ pub(crate) fn derive(
 }
 
 /// `a` against the URDF or MJCF file `b`, body by body, as JSON text
-/// (`armcheck diff A B --json`). The engines' own readers (`--engine`) are
-/// not in the wheel: `engine` names one to be told so.
+/// (`armcheck diff A B --json`), or against an engine's own reading of
+/// `a` (`--engine`: MuJoCo's, in a package built with `mujoco`).
 #[pyfunction]
 #[pyo3(name = "_diff", signature = (a, b, engine, tip, map, states, tol, seed))]
 #[allow(clippy::too_many_arguments)]
@@ -199,11 +201,7 @@ pub(crate) fn diff(
         guard(|| {
             let against = match (&b, engine) {
                 (Some(path), None) => Against::File(path),
-                (None, Some(engine)) => {
-                    return Err(Failure::Check(format!(
-                        "engine '{engine}': the wheel reads no engine's importer (mujoco and rapier3d-urdf are cargo features of the CLI); give a second file b"
-                    )));
-                }
+                (None, Some(engine)) => engine_reading(&engine)?,
                 _ => {
                     return Err(Failure::Check(
                         "give either a second file b or engine, not both and not neither".into(),
@@ -217,14 +215,39 @@ pub(crate) fn diff(
                 seed,
                 tol,
             };
-            let report = diff_file(&a, &against, &options).map(|d| d.report).map_err(|e| match e {
-                DiffError::Model(e) => Failure::Model(e),
-                other => Failure::Check(other.to_string()),
-            })?;
+            let report = diff_file(&a, &against, &options)
+                .map(|d| d.report)
+                .map_err(|e| match e {
+                    DiffError::Model(e) => Failure::Model(e),
+                    other => Failure::Check(other.to_string()),
+                })?;
             json(&report)
         })
     })
     .map_err(|f| f.into_pyerr(py))
+}
+
+/// B read by an engine's own importer from A: MuJoCo's (the `mujoco`
+/// feature, default compiler options as the CLI's); rapier3d-urdf's is a
+/// feature of the CLI only.
+fn engine_reading<'a>(engine: &str) -> Result<Against<'a>, Failure> {
+    match engine {
+        #[cfg(feature = "mujoco")]
+        "mujoco" => Ok(Against::Mujoco(
+            armcheck::engine::mujoco::MujocoOptions::default(),
+        )),
+        #[cfg(not(feature = "mujoco"))]
+        "mujoco" => Err(Failure::Check(format!(
+            "engine 'mujoco': {}",
+            crate::errors::HOW_TO_GET_MUJOCO
+        ))),
+        "rapier3d-urdf" => Err(Failure::Check(
+            "engine 'rapier3d-urdf': the package does not read rapier3d-urdf's importer (a cargo feature of the CLI); give a second file b".into(),
+        )),
+        other => Err(Failure::Check(format!(
+            "engine is 'mujoco' or 'rapier3d-urdf', not '{other}'"
+        ))),
+    }
 }
 
 /// How a log is read (the CLI's `LogArgs`).
@@ -458,7 +481,7 @@ pub(crate) fn simulate(
                 .setup(arm, start, goal, std::slice::from_ref(builder))
                 .map_err(simulate_failure)?;
             let options = SimulateOptions {
-                plants: plant_kinds(plant).map_err(simulate_failure)?,
+                plants: plants(plant)?,
                 controllers: controller_kinds(controller).map_err(simulate_failure)?,
                 dt,
                 duration,
@@ -474,6 +497,10 @@ pub(crate) fn simulate(
                 every,
                 decimate: !every_sample,
                 progress: None,
+                // MuJoCo's reading and integrator as the CLI's defaults
+                // (no `--mujoco-compiler`, `--mujoco-integrator euler`).
+                #[cfg(feature = "mujoco")]
+                mujoco: Default::default(),
             };
             let done = run_simulate(arm, setup, &options).map_err(simulate_failure)?;
             let runs = done
@@ -497,6 +524,24 @@ pub(crate) fn simulate(
         })
     })
     .map_err(|f| f.into_pyerr(py))
+}
+
+/// The plants `plant` names: `analytic`, `rapier` or `both`, or `mujoco`
+/// (MuJoCo's plant with the CLI's default integrator, `euler`) in a package
+/// built with it.
+fn plants(plant: &str) -> Result<Vec<armcheck::scenario::PlantKind>, Failure> {
+    if plant == "mujoco" {
+        #[cfg(feature = "mujoco")]
+        return Ok(vec![armcheck::scenario::PlantKind::Mujoco(
+            armcheck::engine::mujoco::MujocoOptions::default().integrator,
+        )]);
+        #[cfg(not(feature = "mujoco"))]
+        return Err(Failure::Check(format!(
+            "plant 'mujoco': {}",
+            crate::errors::HOW_TO_GET_MUJOCO
+        )));
+    }
+    plant_kinds(plant).map_err(simulate_failure)
 }
 
 /// Joint positions given as such (`names.0`), or solved by IK from a tool

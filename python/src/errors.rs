@@ -86,7 +86,7 @@ impl Failure {
                 },
                 e.to_string(),
             ),
-            Failure::Registry(e) => ("UnknownModelError", e.to_string()),
+            Failure::Registry(e) => ("UnknownModelError", registry_message(e)),
             Failure::Size(m) => ("SizeError", m.clone()),
             Failure::NotFinite(m) => ("NotFiniteError", m.clone()),
             Failure::Check(m) => ("CheckError", m.clone()),
@@ -113,6 +113,25 @@ impl Failure {
             Err(e) => e,
         }
     }
+}
+
+/// How the package gets MuJoCo, for the messages of a build without it.
+#[cfg(not(feature = "mujoco"))]
+pub(crate) const HOW_TO_GET_MUJOCO: &str = "this armcheck package was built without MuJoCo; \
+     build it with: pip install mujoco && MUJOCO_DIR=\"$(python -c 'import mujoco, os; \
+     print(os.path.dirname(mujoco.__file__))')\" pip install --config-settings=build-args='--features mujoco' \
+     './python[mujoco]' (docs/guide/python.md)";
+
+/// The library's message, and for `mujoco` in a build without it, how the
+/// Python package gets it (the library's names the CLI's cargo feature).
+fn registry_message(e: &RegistryError) -> String {
+    #[cfg(not(feature = "mujoco"))]
+    if let RegistryError::Unknown { name, .. } = e
+        && name == "mujoco"
+    {
+        return format!("{e} ({HOW_TO_GET_MUJOCO})");
+    }
+    e.to_string()
 }
 
 /// `f()`, with a panic turned into [`Failure::Internal`] carrying its message.

@@ -3,6 +3,8 @@ their Pinocchio models."""
 
 from __future__ import annotations
 
+import json
+import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 from typing import List, Optional
@@ -13,6 +15,33 @@ import pytest
 import armcheck
 
 URDF = Path(__file__).resolve().parents[2] / "urdf"
+CLI = URDF.parent / "target" / "release" / "armcheck"
+
+
+def pytest_sessionstart(session: pytest.Session) -> None:
+    """The tests that compare with the CLI (target/release/armcheck) need it
+    built with the package's engines: with MuJoCo in one and not in the
+    other, crosscheck's and log-check's model lists, and the survey's rows,
+    differ. Stops the run with what to build instead of failing them one by
+    one."""
+    if not CLI.exists():
+        return
+    out = subprocess.run(
+        [str(CLI), "dynamics", str(URDF / "planar_2link.urdf"), "--q", "0,0", "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    cli = list(json.loads(out)["models"])
+    package = armcheck.model_names()
+    if cli != package:
+        feature = "with" if "mujoco" in package else "without"
+        pytest.exit(
+            f"{CLI} has the models {cli} but the package {package}: build the CLI "
+            f"{feature} the feature `mujoco`, as the package was (cargo build --release"
+            f"{' --features mujoco' if feature == 'with' else ''})",
+            returncode=1,
+        )
 
 
 @dataclass(frozen=True)

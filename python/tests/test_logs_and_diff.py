@@ -64,8 +64,11 @@ def test_diff_of_an_arm_with_itself_agrees_and_maps_names(tmp_path: Path) -> Non
 
 
 def test_diff_refuses_what_the_wheel_lacks_and_bad_options() -> None:
-    with pytest.raises(armcheck.CheckError, match="engine 'mujoco'"):
-        armcheck.diff(PLANAR, engine="mujoco")
+    # engine="mujoco": test_mujoco.py, with the package built with or without it.
+    with pytest.raises(armcheck.CheckError, match="^engine 'rapier3d-urdf': the package does not read"):
+        armcheck.diff(PLANAR, engine="rapier3d-urdf")
+    with pytest.raises(armcheck.CheckError, match="^engine is 'mujoco' or 'rapier3d-urdf', not 'drake'$"):
+        armcheck.diff(PLANAR, engine="drake")
     with pytest.raises(armcheck.CheckError, match="not both and not neither"):
         armcheck.diff(PLANAR)
     with pytest.raises(armcheck.CheckError, match="tolerance 0 is not a positive number"):

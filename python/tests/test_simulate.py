@@ -167,8 +167,8 @@ def test_simulate_refuses_bad_options(tmp_path: Path) -> None:
         armcheck.simulate(m, [0, 0], [[0.4, -0.3]])
     with pytest.raises(armcheck.CheckError, match="^--controller is lqr, pid or both, not 'mpc'$"):
         armcheck.simulate(m, [0, 0], [0.4, -0.3], controller="mpc")
-    with pytest.raises(armcheck.CheckError, match="^--plant is analytic, rapier or both, not 'mujoco'$"):
-        armcheck.simulate(m, [0, 0], [0.4, -0.3], plant="mujoco")
+    with pytest.raises(armcheck.CheckError, match="^--plant is analytic, rapier or both, not 'drake'$"):
+        armcheck.simulate(m, [0, 0], [0.4, -0.3], plant="drake")
     with pytest.raises(armcheck.CheckError, match="^give all of --kp, --ki and --kd, or none$"):
         armcheck.simulate(m, [0, 0], [0.4, -0.3], kp=[1, 1])
     with pytest.raises(armcheck.CheckError, match="^--pid-omega tunes the PID rule"):

@@ -10,10 +10,12 @@ exactly, but floats to a relative 1e-14, see :data:`LAST_BITS`). The budget is
 kept here: a task still running at its budget is cancelled (its worker
 process killed) and gets the CLI's timed-out row. The memory cap is not set
 (Ray's workers map more address space than a cap would allow; Ray's own
-memory monitor kills tasks when the node runs short). The Python package is
-built without MuJoCo, so compare with a CLI built without the ``mujoco``
-feature. The local cluster has ``--num-cpus`` workers (2 in CI); on a real
-cluster give ``--address``.
+memory monitor kills tasks when the node runs short). Compare with a CLI
+built with the package's engines: with MuJoCo (``"mujoco" in
+armcheck.model_names()``) the rows have MuJoCo's importer check and its model
+in the crosscheck, so build the CLI with ``--features mujoco`` then, without
+it otherwise (.ci/run builds both with it). The local cluster has
+``--num-cpus`` workers (2 in CI); on a real cluster give ``--address``.
 """
 
 from __future__ import annotations

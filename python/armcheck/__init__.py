@@ -50,6 +50,7 @@ from ._armcheck import (
     _survey_one,
     _survey_options,
     _survey_timed_out,
+    _view,
     get_num_threads,
     load,
     loads,
@@ -158,6 +159,9 @@ def audit(
     return Result("audit", json.loads(document))
 
 
+_Path = Union[str, "os.PathLike[str]"]
+
+
 def crosscheck(
     model: Model,
     *,
@@ -165,14 +169,15 @@ def crosscheck(
     seed: int = 7,
     tol: float = 1e-9,
     reference: str = "recursive",
+    html: Optional[_Path] = None,
 ) -> Result:
     """Every model armcheck has against ``reference`` at ``states`` random
     states, term by term, and the closed-loop trajectories, as ``armcheck
-    crosscheck --json`` reports them (``result.terms``, ``result.trajectory``)."""
-    return Result("crosscheck", json.loads(_crosscheck(model, states, seed, tol, reference)))
+    crosscheck --json`` reports them (``result.terms``, ``result.trajectory``).
+    ``html``: also write ``--html``'s page there (the CLI's page for the
+    same input; the model loaded from a file)."""
+    return Result("crosscheck", json.loads(_crosscheck(model, states, seed, tol, reference, html)))
 
-
-_Path = Union[str, "os.PathLike[str]"]
 
 
 def lint(
@@ -181,12 +186,14 @@ def lint(
     package_path: Union[_Path, Sequence[_Path], None] = None,
     tip: Optional[str] = None,
     density: Tuple[float, float] = (100.0, 25_000.0),
+    html: Optional[_Path] = None,
 ) -> Result:
     """The linter's findings on the URDF file ``path`` (inertias against the
     geometry, units, joint conventions), as ``armcheck lint --json`` reports
     them (``result.findings``, ``result.summary``). ``package_path``: the
-    folders where ``package://`` meshes are found (then ``ROS_PACKAGE_PATH``'s)."""
-    return Result("lint", json.loads(_lint(path, _paths(package_path), tip, density)))
+    folders where ``package://`` meshes are found (then ``ROS_PACKAGE_PATH``'s).
+    ``html``: also write ``--html``'s page there (the CLI's page)."""
+    return Result("lint", json.loads(_lint(path, _paths(package_path), tip, density, html)))
 
 
 def derive(
@@ -231,6 +238,7 @@ def diff(
     states: int = 20,
     tol: float = 1e-6,
     seed: int = 14,
+    html: Optional[_Path] = None,
 ) -> Result:
     """Two readings of one robot, body by body, as ``armcheck diff A B
     --json`` reports them: ``result.agree``, ``result.first_divergence``
@@ -241,8 +249,9 @@ def diff(
     or a rule ``{"panda_*": "fr3_*"}``). Without ``b``, ``engine="mujoco"``
     compares A with MuJoCo's own reading of it, and ``b`` may be an MJCF
     file, in a package built with MuJoCo (docs/guide/python.md);
-    ``rapier3d-urdf`` is a cargo feature of the CLI only."""
-    document = _diff(a, b, engine, tip, _pairs(map), states, tol, seed)
+    ``rapier3d-urdf`` is a cargo feature of the CLI only. ``html``: also
+    write ``--html``'s page there (the CLI's page)."""
+    document = _diff(a, b, engine, tip, _pairs(map), states, tol, seed, html)
     return Result("diff", json.loads(document))
 
 
@@ -266,6 +275,7 @@ def log_check(
     degrees: bool = False,
     cutoff: float = 10.0,
     max_gap: float = 0.02,
+    html: Optional[_Path] = None,
 ) -> Result:
     """How far the dynamics models of the arm are from a measured torque log
     (a CSV with t, q1…, optionally qd1…, tau1…, or the URDF's joint names),
@@ -275,9 +285,10 @@ def log_check(
     "time"}``); ``cutoff`` (Hz) and ``max_gap`` (s) as ``--cutoff`` and
     ``--max-gap``. Besides the document, ``result.t``, ``result.tau``
     (measured, samples × nq) and ``result.predicted[name]`` (each model
-    that ran) are numpy arrays."""
+    that ran) are numpy arrays. ``html``: also write ``--html``'s page
+    there (the CLI's page; the model loaded from a file)."""
     document, t, tau, predicted = _log_check(
-        model, log, **_log_read(columns, degrees, cutoff, max_gap), models=models
+        model, log, **_log_read(columns, degrees, cutoff, max_gap), models=models, html=html
     )
     n = model.nq
     arrays: Dict[str, Any] = {
@@ -301,6 +312,7 @@ def identify(
     degrees: bool = False,
     cutoff: float = 10.0,
     max_gap: float = 0.02,
+    html: Optional[_Path] = None,
 ) -> Result:
     """The inertial parameters and joint friction a measured torque log
     supports, as ``armcheck identify --json`` reports them:
@@ -308,7 +320,8 @@ def identify(
     consistent fit (``result.links``), the validation on the log from
     ``validate_from`` on. ``write_urdf``: write the URDF with the
     consistent fit there (``result.urdf_written``, ``result.urdf_notes``).
-    The log is read as by :func:`log_check`."""
+    The log is read as by :func:`log_check`. ``html``: also write
+    ``--html``'s page there (the CLI's page; the model loaded from a file)."""
     document, text = _identify(
         model,
         log,
@@ -318,6 +331,7 @@ def identify(
         prior=prior,
         validate_from=validate_from,
         fitted=write_urdf is not None,
+        html=html,
     )
     found = json.loads(document)
     if write_urdf is not None and text is not None:
@@ -335,6 +349,7 @@ def reproduce(
     duration: float = 3.0,
     saturation: bool = False,
     every: int = 1,
+    html: Optional[_Path] = None,
 ) -> Result:
     """The paper's whole experiment, as ``armcheck reproduce --json``
     reports it: its printed equations audited on the arm, LQR against the
@@ -342,8 +357,11 @@ def reproduce(
     report (``report.md``), the runs' CSVs (every ``every``-th sample) and
     the figures written into ``out`` (``result.files``). ``model``: an arm
     of the paper's form (three revolute joints with Table II's structure;
-    ``None``: the shipped arm). Runs with the GIL released."""
-    return Result("reproduce", json.loads(_reproduce(model, out, dt, duration, saturation, every)))
+    ``None``: the shipped arm). ``html``: also write ``--html``'s page
+    there (the CLI's page). Runs with the GIL released."""
+    return Result(
+        "reproduce", json.loads(_reproduce(model, out, dt, duration, saturation, every, html))
+    )
 
 
 def _vector(name: str, values: ArrayLike) -> List[float]:
@@ -385,6 +403,7 @@ def simulate(
     out: Optional[_Path] = None,
     every: Optional[int] = None,
     every_sample: bool = False,
+    html: Optional[_Path] = None,
 ) -> Result:
     """A closed-loop point-to-point move from rest at ``start`` to ``goal``
     (joint positions, or tool positions ``from_xyz``, ``to_xyz`` in metres
@@ -407,7 +426,9 @@ def simulate(
     each run's samples as numpy arrays ``t``, ``q``, ``qd``, ``tau``
     (samples × nq): the command's figure decimation (every peak and trough
     of q and τ, the first and the last sample) unless ``every_sample``
-    (then every step, up to 10⁶ of them). Runs with the GIL released."""
+    (then every step, up to 10⁶ of them). ``html``: also write
+    ``--html``'s page there (the CLI's page; the model loaded from a
+    file). Runs with the GIL released."""
     document, text, runs = _simulate(
         model,
         _joints("start", start),
@@ -431,6 +452,7 @@ def simulate(
         out,
         every,
         every_sample,
+        html,
     )
     n = model.nq
     trajectories: Dict[str, Dict[str, Dict[str, NDArray[np.float64]]]] = {}
@@ -442,6 +464,20 @@ def simulate(
             "tau": np.array(tau).reshape(-1, n),
         }
     return Result("simulate", json.loads(document), text, {"trajectories": trajectories})
+
+
+def view(
+    model: Model,
+    out: _Path,
+    *,
+    q: Optional[ArrayLike] = None,
+    package_path: Union[_Path, Sequence[_Path], None] = None,
+) -> None:
+    """``armcheck view``: one self-contained HTML page of the arm (loaded
+    from a file) at ``q`` (default zeros), written to ``out``, the page the
+    CLI writes for the same file and load options. ``package_path`` as
+    :func:`lint`'s."""
+    _view(model, out, None if q is None else _vector("q", q), _paths(package_path))
 
 
 def _paths(package_path: Union[_Path, Sequence[_Path], None]) -> List[_Path]:
@@ -559,4 +595,5 @@ __all__ = [
     "survey_one",
     "survey_options",
     "survey_timed_out",
+    "view",
 ]

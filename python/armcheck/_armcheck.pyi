@@ -23,6 +23,7 @@ __all__ = [
     "_identify",
     "_reproduce",
     "_simulate",
+    "_view",
     "_raise_panic",
     "_survey_options",
     "_survey_corpus",
@@ -91,7 +92,9 @@ def _audit(
     seed: int,
     reference: str,
 ) -> str: ...
-def _crosscheck(model: Model, states: int, seed: int, tol: float, reference: str) -> str: ...
+def _crosscheck(
+    model: Model, states: int, seed: int, tol: float, reference: str, html: Union[str, os.PathLike[str], None]
+) -> str: ...
 def _derive(
     model: Model, terms: str, symbols: str, states: int, seed: int, format: Optional[str]
 ) -> Tuple[str, str]: ...
@@ -100,6 +103,7 @@ def _lint(
     package_paths: Sequence[Union[str, os.PathLike[str]]],
     tip: Optional[str],
     density: Tuple[float, float],
+    html: Union[str, os.PathLike[str], None],
 ) -> str: ...
 def _diff(
     a: Union[str, os.PathLike[str]],
@@ -110,6 +114,7 @@ def _diff(
     states: int,
     tol: float,
     seed: int,
+    html: Union[str, os.PathLike[str], None],
 ) -> str: ...
 def _log_check(
     model: Model,
@@ -119,6 +124,7 @@ def _log_check(
     cutoff: float,
     max_gap: float,
     models: str,
+    html: Union[str, os.PathLike[str], None],
 ) -> Tuple[str, List[float], List[float], List[Tuple[str, List[float]]]]: ...
 def _identify(
     model: Model,
@@ -132,6 +138,7 @@ def _identify(
     prior: float,
     validate_from: float,
     fitted: bool,
+    html: Union[str, os.PathLike[str], None],
 ) -> Tuple[str, Optional[str]]: ...
 def _reproduce(
     model: Optional[Model],
@@ -140,6 +147,7 @@ def _reproduce(
     duration: float,
     saturation: bool,
     every: int,
+    html: Union[str, os.PathLike[str], None],
 ) -> str: ...
 def _simulate(
     model: Model,
@@ -164,7 +172,14 @@ def _simulate(
     out: Union[str, os.PathLike[str], None],
     every: Optional[int],
     every_sample: bool,
+    html: Union[str, os.PathLike[str], None],
 ) -> Tuple[str, str, List[Tuple[str, str, List[float], List[float], List[float], List[float]]]]: ...
+def _view(
+    model: Model,
+    out: Union[str, os.PathLike[str]],
+    q: Optional[List[float]],
+    package_paths: Sequence[Union[str, os.PathLike[str]]],
+) -> None: ...
 def _raise_panic() -> None: ...
 def _survey_options(
     package_paths: Sequence[Union[str, os.PathLike[str]]],

@@ -34,6 +34,7 @@ use serde::Serialize;
 
 use crate::errors::{Failure, guard};
 use crate::model::Model;
+use crate::pages;
 
 /// The audit of `equations` (a TOML file; `None`: the paper's printed
 /// equations, which fit the paper's arm) on `model`'s arm, as JSON text.
@@ -80,7 +81,7 @@ pub(crate) fn audit(
 /// states, and the closed-loop trajectories, as JSON text (`armcheck
 /// crosscheck --json`).
 #[pyfunction]
-#[pyo3(name = "_crosscheck", signature = (model, states, seed, tol, reference))]
+#[pyo3(name = "_crosscheck", signature = (model, states, seed, tol, reference, html))]
 pub(crate) fn crosscheck(
     py: Python<'_>,
     model: &Model,
@@ -88,6 +89,7 @@ pub(crate) fn crosscheck(
     seed: u64,
     tol: f64,
     reference: &str,
+    html: Option<PathBuf>,
 ) -> PyResult<String> {
     let arm = model.arm();
     py.detach(|| {
@@ -103,6 +105,10 @@ pub(crate) fn crosscheck(
             };
             let report = run_crosscheck(arm, models::ALL, &options)
                 .map_err(|e| Failure::Check(e.to_string()))?;
+            let page = pages::build_if(&html, || {
+                armcheck::view::crosscheck_page(&pages::urdf_of(model), arm, &report)
+            })?;
+            pages::write_if(page, &html)?;
             json(&report)
         })
     })
@@ -113,13 +119,14 @@ pub(crate) fn crosscheck(
 /// lint --json`); `package_paths` then `ROS_PACKAGE_PATH`'s folders are
 /// searched for `package://` meshes, as the CLI does.
 #[pyfunction]
-#[pyo3(name = "_lint", signature = (path, package_paths, tip, density))]
+#[pyo3(name = "_lint", signature = (path, package_paths, tip, density, html))]
 pub(crate) fn lint(
     py: Python<'_>,
     path: PathBuf,
     package_paths: Vec<PathBuf>,
     tip: Option<String>,
     density: (f64, f64),
+    html: Option<PathBuf>,
 ) -> PyResult<String> {
     let options = LintOptions {
         tip,
@@ -130,6 +137,10 @@ pub(crate) fn lint(
         guard(|| {
             let (report, _) =
                 lint_file(&path, &options).map_err(|e| Failure::Check(e.to_string()))?;
+            let page = pages::build_if(&html, || {
+                armcheck::view::lint_page(&path, &report, &options)
+            })?;
+            pages::write_if(page, &html)?;
             json(&report)
         })
     })
@@ -184,7 +195,7 @@ pub(crate) fn derive(
 /// (`armcheck diff A B --json`), or against an engine's own reading of
 /// `a` (`--engine`: MuJoCo's, in a package built with `mujoco`).
 #[pyfunction]
-#[pyo3(name = "_diff", signature = (a, b, engine, tip, map, states, tol, seed))]
+#[pyo3(name = "_diff", signature = (a, b, engine, tip, map, states, tol, seed, html))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn diff(
     py: Python<'_>,
@@ -196,6 +207,7 @@ pub(crate) fn diff(
     states: usize,
     tol: f64,
     seed: u64,
+    html: Option<PathBuf>,
 ) -> PyResult<String> {
     py.detach(|| {
         guard(|| {
@@ -215,13 +227,15 @@ pub(crate) fn diff(
                 seed,
                 tol,
             };
-            let report = diff_file(&a, &against, &options)
-                .map(|d| d.report)
-                .map_err(|e| match e {
-                    DiffError::Model(e) => Failure::Model(e),
-                    other => Failure::Check(other.to_string()),
-                })?;
-            json(&report)
+            let done = diff_file(&a, &against, &options).map_err(|e| match e {
+                DiffError::Model(e) => Failure::Model(e),
+                other => Failure::Check(other.to_string()),
+            })?;
+            let page = pages::build_if(&html, || {
+                armcheck::view::diff_page(&a, &done.model, &done.b, &done.report, Vec::new())
+            })?;
+            pages::write_if(page, &html)?;
+            json(&done.report)
         })
     })
     .map_err(|f| f.into_pyerr(py))
@@ -271,7 +285,7 @@ fn log_options(
 /// that ran its predicted torques (samples × nq, row-major) with the log's
 /// times and measured torques.
 #[pyfunction]
-#[pyo3(name = "_log_check", signature = (model, log, columns, degrees, cutoff, max_gap, models))]
+#[pyo3(name = "_log_check", signature = (model, log, columns, degrees, cutoff, max_gap, models, html))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub(crate) fn log_check(
     py: Python<'_>,
@@ -282,6 +296,7 @@ pub(crate) fn log_check(
     cutoff: f64,
     max_gap: f64,
     models: &str,
+    html: Option<PathBuf>,
 ) -> PyResult<(String, Vec<f64>, Vec<f64>, Vec<(String, Vec<f64>)>)> {
     let arm = model.arm();
     let options = log_options(columns, degrees, cutoff, max_gap);
@@ -290,6 +305,16 @@ pub(crate) fn log_check(
             let registry = registry::by_name_or_all(models)?;
             let log = read_log(&log, arm, &options).map_err(|e| Failure::Check(e.to_string()))?;
             let report = check_log(arm, &log, &registry);
+            let page = pages::build_if(&html, || {
+                armcheck::view::log_check_page(
+                    &pages::urdf_of(model),
+                    arm,
+                    &log,
+                    &report,
+                    Vec::new(),
+                )
+            })?;
+            pages::write_if(page, &html)?;
             let predicted = report
                 .models
                 .iter()
@@ -318,7 +343,7 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 /// `model`'s arm, as JSON text (`armcheck identify --json`), and with
 /// `fitted` the URDF with the consistent fit.
 #[pyfunction]
-#[pyo3(name = "_identify", signature = (model, log, columns, degrees, cutoff, max_gap, friction, friction_width, prior, validate_from, fitted))]
+#[pyo3(name = "_identify", signature = (model, log, columns, degrees, cutoff, max_gap, friction, friction_width, prior, validate_from, fitted, html))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn identify(
     py: Python<'_>,
@@ -333,6 +358,7 @@ pub(crate) fn identify(
     prior: f64,
     validate_from: f64,
     fitted: bool,
+    html: Option<PathBuf>,
 ) -> PyResult<(String, Option<String>)> {
     let arm = model.arm();
     let log_options = log_options(columns, degrees, cutoff, max_gap);
@@ -347,6 +373,10 @@ pub(crate) fn identify(
             let doc = UrdfDocument::parse(model.text(), arm.source())?;
             let (report, text) = identify_log(&doc, arm, &log, &log_options, &options, fitted)
                 .map_err(|e| Failure::Check(e.to_string()))?;
+            let page = pages::build_if(&html, || {
+                armcheck::view::identify_page(&pages::urdf_of(model), arm, &report, Vec::new())
+            })?;
+            pages::write_if(page, &html)?;
             Ok((json(&report)?, text))
         })
     })
@@ -357,7 +387,8 @@ pub(crate) fn identify(
 /// shipped arm) with its report, runs and figures written into `out`, as
 /// JSON text (`armcheck reproduce --json`).
 #[pyfunction]
-#[pyo3(name = "_reproduce", signature = (model, out, dt, duration, saturation, every))]
+#[pyo3(name = "_reproduce", signature = (model, out, dt, duration, saturation, every, html))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn reproduce(
     py: Python<'_>,
     model: Option<&Model>,
@@ -366,6 +397,7 @@ pub(crate) fn reproduce(
     duration: f64,
     saturation: bool,
     every: usize,
+    html: Option<PathBuf>,
 ) -> PyResult<String> {
     let arm = model.map(Model::arm);
     py.detach(|| {
@@ -393,6 +425,33 @@ pub(crate) fn reproduce(
             };
             let done = run_reproduce(arm, staged, &options, &|_| {})
                 .map_err(|e| Failure::Check(e.to_string()))?;
+            if let Some(page_out) = &html {
+                let urdf = match model {
+                    Some(model) => pages::urdf_of(model),
+                    None => armcheck::view::UrdfText {
+                        text: paper::ARM_URDF.to_string(),
+                        source: paper::ARM_URDF_NAME.to_string(),
+                        base: PathBuf::new(),
+                    },
+                };
+                let runs: Vec<(String, &armcheck::sim::Trajectory)> = done
+                    .experiment
+                    .runs
+                    .iter()
+                    .map(|r| {
+                        (
+                            format!("{} {}", r.plant.name(), r.controller),
+                            &r.trajectory,
+                        )
+                    })
+                    .collect();
+                let markdown = std::fs::read_to_string(out.join("report.md")).map_err(|e| {
+                    Failure::Check(format!("{}: {e}", out.join("report.md").display()))
+                })?;
+                let page = armcheck::view::report_page(&urdf, arm, &runs, &markdown)
+                    .map_err(pages::failure)?;
+                pages::write(&page, page_out)?;
+            }
             json(&done.document)
         })
     })
@@ -423,7 +482,7 @@ pub(crate) type RunSamples = (String, String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<
 /// A closed-loop move of `model`'s arm under its dynamics model, as JSON
 /// text (`armcheck simulate --json`), its text, and each run's kept samples.
 #[pyfunction]
-#[pyo3(name = "_simulate", signature = (model, start, goal, from_xyz, to_xyz, branch, controller, plant, dt, duration, kp, ki, kd, pid_omega, pid_zeta, pid_rule, q_diag, r_diag, saturation, out, every, every_sample))]
+#[pyo3(name = "_simulate", signature = (model, start, goal, from_xyz, to_xyz, branch, controller, plant, dt, duration, kp, ki, kd, pid_omega, pid_zeta, pid_rule, q_diag, r_diag, saturation, out, every, every_sample, html))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate(
     py: Python<'_>,
@@ -449,6 +508,7 @@ pub(crate) fn simulate(
     out: Option<PathBuf>,
     every: Option<usize>,
     every_sample: bool,
+    html: Option<PathBuf>,
 ) -> PyResult<(String, String, Vec<RunSamples>)> {
     let arm = model.arm();
     let builder = model.builder();
@@ -503,6 +563,22 @@ pub(crate) fn simulate(
                 mujoco: Default::default(),
             };
             let done = run_simulate(arm, setup, &options).map_err(simulate_failure)?;
+            if let Some(out) = &html {
+                let motions: Vec<(String, &armcheck::sim::Trajectory)> = done
+                    .runs
+                    .iter()
+                    .map(|r| {
+                        (
+                            format!("{} {}", r.plant.name(), r.controller),
+                            &r.trajectory,
+                        )
+                    })
+                    .collect();
+                let page =
+                    armcheck::view::motion_page(&pages::urdf_of(model), arm, &motions, Vec::new())
+                        .map_err(pages::failure)?;
+                pages::write(&page, out)?;
+            }
             let runs = done
                 .runs
                 .iter()

@@ -118,9 +118,9 @@ impl Failure {
 /// How the package gets MuJoCo, for the messages of a build without it.
 #[cfg(not(feature = "mujoco"))]
 pub(crate) const HOW_TO_GET_MUJOCO: &str = "this armcheck package was built without MuJoCo; \
-     build it with: pip install mujoco && MUJOCO_DIR=\"$(python -c 'import mujoco, os; \
-     print(os.path.dirname(mujoco.__file__))')\" pip install --config-settings=build-args='--features mujoco' \
-     './python[mujoco]' (docs/guide/python.md)";
+     build it with: pip install mujoco, then \
+     pip install --config-settings=build-args='--features mujoco' './python[mujoco]' \
+     (docs/guide/python.md)";
 
 /// The library's message, and for `mujoco` in a build without it, how the
 /// Python package gets it (the library's names the CLI's cargo feature).

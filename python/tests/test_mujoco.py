@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import multiprocessing
 import pickle
+import shutil
+import subprocess
 import sys
 from pathlib import Path
 from typing import Callable, Dict, List
@@ -257,6 +259,30 @@ def test_the_library_loaded_is_the_mujoco_package_beside_armcheck() -> None:
     beside = (Path(armcheck.__file__).resolve().parent.parent / "mujoco").resolve()
     assert mapped, "no libmujoco mapped"
     assert all(p.resolve().parent == beside for p in mapped), (mapped, beside)
+
+
+@with_mujoco
+def test_without_the_mujoco_package_beside_it_the_import_says_what_to_install(
+    tmp_path: Path,
+) -> None:
+    """A copy of the installed package in a folder with no mujoco/ beside
+    it: the loader cannot find libmujoco, and the ImportError names the file
+    and the pip install that fixes it (the loader's message kept)."""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the run-time path is checked on Linux")
+    shutil.copytree(Path(armcheck.__file__).parent, tmp_path / "armcheck")
+    run = subprocess.run(
+        [sys.executable, "-c", "import armcheck"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode != 0
+    last = run.stderr.strip().splitlines()[-1]
+    assert last.startswith("ImportError: libmujoco.so."), last
+    assert "cannot open shared object file" in last
+    assert "this armcheck was built with MuJoCo" in last and "armcheck[mujoco]" in last
 
 
 @with_mujoco

@@ -285,6 +285,26 @@ def test_without_the_mujoco_package_beside_it_the_import_says_what_to_install(
     assert "this armcheck was built with MuJoCo" in last and "armcheck[mujoco]" in last
 
 
+# Two links in URDF and in MJCF (tests/mujoco_errors.rs's arm with the
+# second link's centre of mass off the axes; B's second mass is M).
+TWO_URDF = """<robot name="two">
+  <link name="base"/>
+  <link name="a"><inertial><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0.5 0 0"/><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03"/></inertial></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="continuous"><parent link="a"/><child link="b"/>
+    <origin xyz="0.2 0 1"/><axis xyz="0 1 0"/></joint>
+</robot>"""
+TWO_MJCF = """<mujoco><worldbody>
+  <body name="a"><joint name="j1" axis="0 0 1"/>
+    <inertial pos="0 0 0" mass="1" diaginertia="0.01 0.01 0.01"/>
+    <body name="b" pos="0.2 0 1"><joint name="j2" axis="0 1 0"/>
+      <inertial pos="0.5 0 0" mass="M" diaginertia="0.01 0.02 0.03"/></body></body>
+</worldbody></mujoco>"""
+
+
 @with_mujoco
 def test_crosscheck_diff_and_simulate_read_mujoco(tmp_path: Path) -> None:
     """The checks see MuJoCo too: crosscheck compares it with the other
@@ -295,6 +315,14 @@ def test_crosscheck_diff_and_simulate_read_mujoco(tmp_path: Path) -> None:
     assert "mujoco" in crossed.to_json()
     diffed = armcheck.diff(URDF / "ur5.urdf", engine="mujoco")
     assert diffed.agree is True
+    # An MJCF file as B (read by MuJoCo): the same two links, and then one
+    # 10 % heavier, which diff finds.
+    two = tmp_path / "two.urdf"
+    two.write_text(TWO_URDF)
+    for mass, agree in (("1", True), ("1.1", False)):
+        b = tmp_path / "two.xml"
+        b.write_text(TWO_MJCF.replace('mass="M"', f'mass="{mass}"'))
+        assert armcheck.diff(two, b, states=5).agree is agree, mass
     planar = armcheck.load(URDF / "planar_2link.urdf")
     moved = armcheck.simulate(planar, [0, 0], [0.4, -0.3], plant="mujoco", duration=1.0)
     assert set(moved.metrics) == {"mujoco"}

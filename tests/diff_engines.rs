@@ -8,19 +8,23 @@ mod engines {
     use armcheck::model::UrdfDocument;
     use armcheck::{ArmModel, LoadOptions};
 
-    fn shipped(name: &str) -> (String, ArmModel) {
+    fn run(name: &str, tol: f64, read: impl Fn(&str, &ArmModel, &States) -> Reading) -> DiffReport {
         let path = format!("{}/urdf/{name}", env!("CARGO_MANIFEST_DIR"));
         let text = std::fs::read_to_string(&path).unwrap();
-        let model = ArmModel::from_urdf_str(&text, &path, &LoadOptions::default()).unwrap();
-        (text, model)
+        run_text(&text, name, tol, read)
     }
 
-    fn run(name: &str, tol: f64, read: impl Fn(&str, &ArmModel, &States) -> Reading) -> DiffReport {
-        let (text, model) = shipped(name);
+    fn run_text(
+        text: &str,
+        name: &str,
+        tol: f64,
+        read: impl Fn(&str, &ArmModel, &States) -> Reading,
+    ) -> DiffReport {
+        let model = ArmModel::from_urdf_str(text, name, &LoadOptions::default()).unwrap();
         let states = States::sample(&model, 6, 14);
-        let b = read(&text, &model, &states);
+        let b = read(text, &model, &states);
         let options = LoadOptions::default();
-        let urdf = UrdfDocument::parse(&text, name).unwrap().robot().unwrap();
+        let urdf = UrdfDocument::parse(text, name).unwrap().robot().unwrap();
         let a = Described {
             urdf: &urdf,
             model: &model,
@@ -65,6 +69,31 @@ mod engines {
                 );
             }
         }
+    }
+
+    /// One joint about gravity's axis: G and b are zero by symmetry, and
+    /// their rounding differs between the readers (b 1e-17 N·m apart).
+    #[cfg(feature = "mujoco")]
+    #[test]
+    fn terms_zero_by_symmetry_agree_with_mujoco() {
+        crate::common::in_scratch_dir();
+        let text = r#"<robot name="one"><link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.3 0.1 0"/><mass value="2"/>
+    <inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="3"/></joint>
+</robot>"#;
+        let options = armcheck::engine::mujoco::MujocoOptions::default();
+        let read = |t: &str, m: &ArmModel, s: &States| {
+            let urdf = UrdfDocument::parse(t, "one.urdf").unwrap().robot().unwrap();
+            diff::mujoco::read_mujoco(&urdf, m, &options, s).unwrap()
+        };
+        let r = run_text(text, "one.urdf", diff::DEFAULT_TOL, read);
+        // Against M's torque at a unit acceleration (1e-6 of 0.24 N·m) the
+        // rounding is about 1e-10; against the absolute floor of 1e-12 it
+        // read 1.4e-5, past the default tolerance of 1e-6.
+        assert!(r.agree, "{:?} {:?}", r.first_divergence, r.terms);
+        assert!(r.terms.b.max_rel < 1e-9, "{:?}", r.terms);
     }
 
     #[cfg(feature = "mujoco")]

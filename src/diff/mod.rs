@@ -25,6 +25,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 use thiserror::Error;
 
+use crate::crosscheck::NEIGHBOUR_FLOOR;
 use crate::dynamics::recursive::Recursive;
 use crate::dynamics::{Dynamics, DynamicsError};
 use crate::kinematics::body_poses;
@@ -386,7 +387,9 @@ pub struct Compared {
 /// Largest relative difference of one term over the states.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TermDifference {
-    /// max over states of max|A − B| / max|A| (|A| floored at 1e-12).
+    /// max over states of max|A − B| / max|A|; |A| floored at 1e-12, and
+    /// for G and b at 1e-6 of the state's largest torque (M's at a unit
+    /// acceleration, G's, b's).
     pub max_rel: f64,
 }
 
@@ -606,9 +609,12 @@ fn compare_joints(a: &Reading, b: &Reading, order: &[usize], tol: f64) -> Vec<Co
         .collect()
 }
 
-fn permuted_rel<F>(a: &Reading, b: &Reading, order: &[usize], pick: F) -> f64
+/// max over states of max|A − B| / max(max|A|, floor), B's entries taken
+/// in A's order; `floor` gives the floor of a state's terms.
+fn permuted_rel<F, L>(a: &Reading, b: &Reading, order: &[usize], pick: F, floor: L) -> f64
 where
     F: Fn(&StateTerms, usize, usize) -> f64,
+    L: Fn(&StateTerms) -> f64,
 {
     let n = order.len();
     a.terms
@@ -628,9 +634,25 @@ where
                     scale = scale.max(va.abs());
                 }
             }
-            diff / scale.max(1e-12)
+            diff / scale.max(floor(ta)).max(ABSOLUTE_FLOOR)
         })
         .fold(0.0, f64::max)
+}
+
+/// The floor of every term's scale (kg·m², N·m), for a term that is
+/// identically zero in both readings and in every unit.
+const ABSOLUTE_FLOOR: f64 = 1e-12;
+
+/// The torque floor of A's G and b at one state: [`NEIGHBOUR_FLOOR`] of
+/// the largest torque the state's terms hold, M's at a unit acceleration
+/// (the states' |q̇| are at most 1, so M's scale also bounds the
+/// centrifugal torques ∂M/∂q q̇² of links about a metre long) and G's and
+/// b's own. A term zero by symmetry (b of a one-joint arm, G of an arm
+/// whose axes are parallel to gravity) is read as rounding of the others:
+/// a one-joint arm's b, 1e-17 N·m apart in armcheck and MuJoCo, read
+/// 1.4e-5 against the absolute floor, a disagreement at the 1e-6 tolerance.
+fn torque_floor(t: &StateTerms) -> f64 {
+    NEIGHBOUR_FLOOR * t.m.amax().max(t.g.amax()).max(t.b.amax())
 }
 
 fn compare_terms(a: &Reading, b: &Reading, order: &[usize]) -> TermDifferences {
@@ -638,13 +660,13 @@ fn compare_terms(a: &Reading, b: &Reading, order: &[usize]) -> TermDifferences {
     let vector = |v: &DVector<f64>, i: usize, j: usize| if j == 0 { v[i] } else { f64::NAN };
     TermDifferences {
         m: TermDifference {
-            max_rel: permuted_rel(a, b, order, |t, i, j| t.m[(i, j)]),
+            max_rel: permuted_rel(a, b, order, |t, i, j| t.m[(i, j)], |_| 0.0),
         },
         g: TermDifference {
-            max_rel: permuted_rel(a, b, order, |t, i, j| vector(&t.g, i, j)),
+            max_rel: permuted_rel(a, b, order, |t, i, j| vector(&t.g, i, j), torque_floor),
         },
         b: TermDifference {
-            max_rel: permuted_rel(a, b, order, |t, i, j| vector(&t.b, i, j)),
+            max_rel: permuted_rel(a, b, order, |t, i, j| vector(&t.b, i, j), torque_floor),
         },
     }
 }
@@ -963,4 +985,40 @@ pub fn diff_file(
     };
     let report = diff(&a, &b, &states, &options.map, options.tol)?;
     Ok(FileDiff { model, b, report })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-joint reading whose only state has M = [m], G = [0], b = [b].
+    fn one_joint(m: f64, b: f64) -> Reading {
+        Reading {
+            source: String::new(),
+            base: String::new(),
+            bodies: Vec::new(),
+            joints: Vec::new(),
+            poses: Vec::new(),
+            terms: vec![StateTerms {
+                m: DMatrix::from_element(1, 1, m),
+                g: DVector::zeros(1),
+                b: DVector::from_element(1, b),
+            }],
+        }
+    }
+
+    #[test]
+    fn a_zero_torque_is_judged_against_the_states_torques() {
+        // b's rounding, 3e-17 N·m apart: 3e-17 / (1e-6 × 0.24) = 1.25e-10
+        // (against the absolute floor alone it read 3e-5).
+        let rel = compare_terms(&one_joint(0.24, 1e-17), &one_joint(0.24, -2e-17), &[0]);
+        assert_eq!(rel.b.max_rel, 3e-17 / (NEIGHBOUR_FLOOR * 0.24));
+        assert_eq!(rel.g.max_rel, 0.0);
+        // A real b of 1e-3 N·m where A has none is 4e3 of the floor.
+        let rel = compare_terms(&one_joint(0.24, 0.0), &one_joint(0.24, 1e-3), &[0]);
+        assert!(rel.b.max_rel > 4e3, "{rel:?}");
+        // M keeps its own scale: 1 % apart is 1e-2.
+        let rel = compare_terms(&one_joint(1.0, 0.0), &one_joint(1.01, 0.0), &[0]);
+        assert!((rel.m.max_rel - 1e-2).abs() < 1e-15, "{rel:?}");
+    }
 }

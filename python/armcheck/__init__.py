@@ -41,6 +41,7 @@ from ._armcheck import (
     _crosscheck,
     _derive,
     _diff,
+    _follow,
     _identify,
     _lint,
     _log_check,
@@ -466,6 +467,50 @@ def simulate(
     return Result("simulate", json.loads(document), text, {"trajectories": trajectories})
 
 
+def follow(
+    model: Model,
+    reference: _Path,
+    *,
+    plant: str = "both",
+    dt: float = 1e-4,
+    duration: Optional[float] = None,
+    pid_omega: Optional[float] = None,
+    pid_zeta: Optional[float] = None,
+    saturation: bool = False,
+    out: Optional[_Path] = None,
+    every: Optional[int] = None,
+) -> Result:
+    """The arm tracking the reference trajectory in the CSV ``reference``
+    (t, q1…, qd1…, qdd1…, as ``armcheck excite`` writes it) by computed
+    torque on each plant, as ``armcheck simulate URDF --follow REFERENCE
+    --json`` reports it: ``result.tracking[plant]`` (per joint the RMS and
+    largest error e = q_r − q and when it peaked, ``worst_rms``,
+    ``worst_max``), ``result.controller`` (the law, ω, ζ), ``result.follow``
+    (the reference). The keywords are the command's options: ``plant``
+    (``analytic``, ``rapier``, ``both``, or ``mujoco`` in a package built
+    with MuJoCo), ``dt``, ``duration`` (at most, and by default, the
+    reference's span), ``pid_omega``, ``pid_zeta``, ``saturation``, ``out``
+    (a folder for ``run_PLANT_follow.csv``: t, q, qd, tau, what
+    ``log_check`` and ``identify`` read) and ``every`` (the sample stride).
+    ``result.trajectories[plant]`` holds each run's kept samples as numpy
+    arrays ``t``, ``q``, ``qd``, ``tau``. The inverse dynamics of the law
+    are the model's (``m.model("lagrange-euler")`` is ``--model
+    lagrange-euler``). Runs with the GIL released."""
+    document, text, runs = _follow(
+        model, reference, plant, dt, duration, pid_omega, pid_zeta, saturation, out, every
+    )
+    n = model.nq
+    trajectories: Dict[str, Dict[str, NDArray[np.float64]]] = {}
+    for plant_name, _law, t, q, qd, tau in runs:
+        trajectories[plant_name] = {
+            "t": np.array(t),
+            "q": np.array(q).reshape(-1, n),
+            "qd": np.array(qd).reshape(-1, n),
+            "tau": np.array(tau).reshape(-1, n),
+        }
+    return Result("simulate", json.loads(document), text, {"trajectories": trajectories})
+
+
 def view(
     model: Model,
     out: _Path,
@@ -574,6 +619,7 @@ __all__ = [
     "crosscheck",
     "derive",
     "diff",
+    "follow",
     "fk",
     "get_num_threads",
     "gravity",

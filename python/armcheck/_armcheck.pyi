@@ -23,6 +23,7 @@ __all__ = [
     "_identify",
     "_reproduce",
     "_simulate",
+    "_follow",
     "_view",
     "_raise_panic",
     "_survey_options",
@@ -173,6 +174,18 @@ def _simulate(
     every: Optional[int],
     every_sample: bool,
     html: Union[str, os.PathLike[str], None],
+) -> Tuple[str, str, List[Tuple[str, str, List[float], List[float], List[float], List[float]]]]: ...
+def _follow(
+    model: Model,
+    reference: Union[str, os.PathLike[str]],
+    plant: str,
+    dt: float,
+    duration: Optional[float],
+    pid_omega: Optional[float],
+    pid_zeta: Optional[float],
+    saturation: bool,
+    out: Union[str, os.PathLike[str], None],
+    every: Optional[int],
 ) -> Tuple[str, str, List[Tuple[str, str, List[float], List[float], List[float], List[float]]]]: ...
 def _view(
     model: Model,

@@ -18,12 +18,13 @@ use armcheck::model::UrdfDocument;
 use armcheck::output::OutputDir;
 use armcheck::output::reproduce::{ReproduceOptions, reproduce as run_reproduce};
 use armcheck::output::simulate::{
-    DesignOptions, PidOptions, SimulateError, SimulateOptions, controller_kinds, plant_kinds,
-    simulate as run_simulate,
+    DesignOptions, FollowOptions, PidOptions, SimulateError, SimulateOptions, controller_kinds,
+    follow as run_follow, plant_kinds, simulate as run_simulate,
 };
 use armcheck::paper::{Branch, UnknownBranch};
 use armcheck::registry;
 use armcheck::scenario::ScenarioError;
+use armcheck::scenario::follow::ReferenceTrajectory;
 use armcheck::symbolic::params::SymbolChoice;
 use armcheck::symbolic::report::{DeriveOptions, derive_arm, parse_terms};
 use armcheck::{ArmModel, LoadOptions};
@@ -582,21 +583,94 @@ pub(crate) fn simulate(
             let runs = done
                 .runs
                 .iter()
-                .map(|r| {
-                    let flat = |rows: &[DVector<f64>]| -> Vec<f64> {
-                        rows.iter().flat_map(|v| v.iter().copied()).collect()
-                    };
-                    (
-                        r.plant.name().to_string(),
-                        r.controller.clone(),
-                        r.trajectory.t.clone(),
-                        flat(&r.trajectory.q),
-                        flat(&r.trajectory.qd),
-                        flat(&r.trajectory.tau),
-                    )
-                })
+                .map(|r| samples(r.plant.name(), &r.controller, &r.trajectory))
                 .collect();
             Ok((json(&done.report())?, done.text(arm), runs))
+        })
+    })
+    .map_err(|f| f.into_pyerr(py))
+}
+
+/// A run's kept samples, flattened row-major.
+fn samples(plant: &str, controller: &str, trajectory: &armcheck::sim::Trajectory) -> RunSamples {
+    let flat = |rows: &[DVector<f64>]| -> Vec<f64> {
+        rows.iter().flat_map(|v| v.iter().copied()).collect()
+    };
+    (
+        plant.to_string(),
+        controller.to_string(),
+        trajectory.t.clone(),
+        flat(&trajectory.q),
+        flat(&trajectory.qd),
+        flat(&trajectory.tau),
+    )
+}
+
+/// `model`'s arm following the reference CSV `reference` (t, q…, q̇…, q̈…)
+/// by computed torque, as JSON text (`armcheck simulate --follow --json`),
+/// its text, and each plant's kept samples (the controller named
+/// `computed-torque`).
+#[pyfunction]
+#[pyo3(name = "_follow", signature = (model, reference, plant, dt, duration, pid_omega, pid_zeta, saturation, out, every))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn follow(
+    py: Python<'_>,
+    model: &Model,
+    reference: PathBuf,
+    plant: &str,
+    dt: f64,
+    duration: Option<f64>,
+    pid_omega: Option<f64>,
+    pid_zeta: Option<f64>,
+    saturation: bool,
+    out: Option<PathBuf>,
+    every: Option<usize>,
+) -> PyResult<(String, String, Vec<RunSamples>)> {
+    let arm = model.arm();
+    let builder = model.builder();
+    py.detach(|| {
+        guard(|| {
+            // No duration: the reference's span, checked by the library.
+            run_length(dt, duration.unwrap_or(dt), every)?;
+            let reference = ReferenceTrajectory::read(&reference, arm)
+                .map_err(|e| Failure::Check(e.to_string()))?;
+            let design = DesignOptions {
+                model: builder.name().to_string(),
+                saturation,
+                ..DesignOptions::default()
+            };
+            let last = reference.t.len() - 1;
+            let setup = design
+                .setup(
+                    arm,
+                    reference.start().q,
+                    reference.q.row(last).transpose(),
+                    std::slice::from_ref(builder),
+                )
+                .map_err(simulate_failure)?;
+            let options = FollowOptions {
+                plants: plants(plant)?,
+                dt,
+                duration,
+                pid: PidOptions {
+                    omega: pid_omega,
+                    zeta: pid_zeta,
+                    ..PidOptions::default()
+                },
+                // MuJoCo's reading as the CLI's default (no `--mujoco-compiler`).
+                #[cfg(feature = "mujoco")]
+                mujoco: Default::default(),
+                out_dir: out,
+                every,
+            };
+            let done = run_follow(arm, reference, setup, &options).map_err(simulate_failure)?;
+            let report = done.report();
+            let runs = done
+                .runs
+                .iter()
+                .map(|r| samples(r.plant.name(), "computed-torque", &r.trajectory))
+                .collect();
+            Ok((json(&report)?, report.text(), runs))
         })
     })
     .map_err(|f| f.into_pyerr(py))

@@ -39,6 +39,7 @@ fn _armcheck(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(checks::identify, m)?)?;
     m.add_function(wrap_pyfunction!(checks::reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(checks::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(checks::follow, m)?)?;
     m.add_function(wrap_pyfunction!(pages::view, m)?)?;
     m.add_function(wrap_pyfunction!(errors::raise_panic, m)?)?;
     m.add_function(wrap_pyfunction!(survey::survey_options, m)?)?;

@@ -197,3 +197,68 @@ def test_simulate_refuses_bad_options(tmp_path: Path) -> None:
     # The CLI's hint about units: a target 100× beyond the reach (here 1 m).
     with pytest.raises(armcheck.CheckError, match=r"^to_xyz: .*were these millimetres\?\)$"):
         armcheck.simulate(m, [0, 0], to_xyz=[500.0, 300.0, 0.0])
+
+
+def excitation(folder: Path) -> Path:
+    """A short exciting trajectory of the planar arm, by ``armcheck excite``."""
+    csv = folder / "excite.csv"
+    subprocess.run(
+        [str(CLI), "excite", str(PLANAR), "--period", "1", "--harmonics", "2", "--iterations", "20", "-o", str(csv)],
+        capture_output=True,
+        check=True,
+    )
+    return csv
+
+
+@needs_cli
+def test_follow_is_simulate_follow(tmp_path: Path) -> None:
+    """``follow`` returns what ``simulate --follow --json`` prints (same
+    keys, same values), its text, the same CSV files; each plant's kept
+    samples start at the reference's first sample and stay near it."""
+    reference = excitation(tmp_path)
+    m = armcheck.load(PLANAR)
+    base = [str(PLANAR), "--follow", str(reference)]
+    cases: List[Any] = [
+        (dict(), []),
+        (dict(plant="analytic", duration=0.5, pid_omega=20.0, pid_zeta=0.8), ["--plant", "analytic", "--duration", "0.5"]
+         + ["--pid-omega", "20", "--pid-zeta", "0.8"]),
+        (dict(dt=2e-4, saturation=True), ["--dt", "2e-4", "--saturation"]),
+    ]
+    for kwargs, flags in cases:
+        result = armcheck.follow(m, reference, **kwargs)
+        assert result.command == "simulate"
+        assert result.to_dict() == json.loads(cli(*base, *flags, "--json")), flags
+        assert str(result) == cli(*base, *flags), flags
+    ours, theirs = tmp_path / "py", tmp_path / "cli"
+    result = armcheck.follow(m, reference, out=ours, every=7)
+    expected = json.loads(cli(*base, "--out", str(theirs), "--every", "7", "--json"))
+    assert files_as(result.to_dict(), ours) == files_as(expected, theirs)
+    for name in ("run_analytic_follow.csv", "run_rapier_follow.csv"):
+        assert (ours / name).read_bytes() == (theirs / name).read_bytes()
+    first = np.loadtxt(reference, delimiter=",", skiprows=1, max_rows=1)
+    for plant in ("analytic", "rapier"):
+        run = result.trajectories[plant]
+        assert run["q"].shape == run["qd"].shape == run["tau"].shape == (len(run["t"]), 2)
+        # Every 7th of the 1 s at dt = 1e-4 (10,001 samples), and the last.
+        assert len(run["t"]) == 10_000 // 7 + 2
+        assert np.array_equal(run["q"][0], first[1:3])
+        # Tracking within the document's worst error, which is small.
+        assert result.tracking[plant]["worst_max"] < 1e-2
+    back = pickle.loads(pickle.dumps(result))
+    assert back == result and str(back) == str(result)
+
+
+def test_follow_refuses_bad_input(tmp_path: Path) -> None:
+    m = armcheck.load(PLANAR)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,q1,q2,qd1,qd2,qdd1,qdd2\n0,0,0,0,0,0,nan\n")
+    with pytest.raises(armcheck.CheckError, match="bad.csv"):
+        armcheck.follow(m, bad)
+    with pytest.raises(armcheck.CheckError, match="missing.csv"):
+        armcheck.follow(m, tmp_path / "missing.csv")
+    with pytest.raises(armcheck.CheckError, match="^dt = 0 must be positive and finite$"):
+        armcheck.follow(m, bad, dt=0.0)
+    with pytest.raises(armcheck.CheckError, match="^--plant is analytic, rapier or both, not 'drake'$"):
+        armcheck.follow(m, excitation(tmp_path), plant="drake")
+    with pytest.raises(armcheck.CheckError, match="is longer$"):
+        armcheck.follow(m, excitation(tmp_path), duration=5.0)

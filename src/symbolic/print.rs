@@ -9,6 +9,7 @@
 //! polynomial.
 
 use std::collections::{BTreeMap, HashMap};
+use std::fmt::Write;
 use std::hash::BuildHasherDefault;
 
 use super::coef::Coef;
@@ -46,37 +47,23 @@ pub struct Printer {
 /// [`Poly::sorted_terms`] sorts them (the order they print in).
 type Part = Vec<(Mono, Coef)>;
 
-/// Sums the alike monomials of `terms` and sorts them as [`Poly::sorted_terms`]
-/// does, with the sums of [`Poly::add_term`] called on each in turn: a stable
-/// sort keeps alike monomials in the order they came, each sum runs in that
-/// order, a zero coefficient adds nothing and a sum that cancels drops its
-/// monomial until the next one alike comes. The result is that polynomial's
-/// sorted terms, bit for bit, without its hash table.
-fn collapse(terms: &mut Part) -> Result<(), PolyError> {
-    terms.sort_by(|a, b| a.0.len().cmp(&b.0.len()).then_with(|| a.0.cmp(&b.0)));
-    let mut out: Part = Vec::with_capacity(terms.len());
-    for (m, c) in terms.drain(..) {
-        if c.is_zero() {
-            continue;
-        }
-        match out.last_mut() {
-            Some((last, sum)) if *last == m => {
-                let total = sum.add(c)?;
-                if total.is_zero() {
-                    out.pop();
-                } else {
-                    *sum = total;
-                }
-            }
-            _ => out.push((m, c)),
-        }
+/// A sort key of a monomial of at most [`PACKED`] variables: its length
+/// in the top 16 bits, then its variables, 16 bits each, so that keys
+/// order as [`Poly::sorted_terms`] orders monomials (degree, then
+/// variables) and are equal exactly when the monomials are.
+fn packed(mono: &[Var]) -> u128 {
+    let mut key = (mono.len() as u128) << (16 * PACKED);
+    for (k, v) in mono.iter().enumerate() {
+        key |= u128::from(*v) << (16 * (PACKED - 1 - k));
     }
-    *terms = out;
-    Ok(())
+    key
 }
 
-/// cos/sin of Σ nⱼ qⱼ, as a sparse map joint → nⱼ plus the kind.
-type Wave = (BTreeMap<usize, i32>, bool);
+/// Most variables [`packed`] holds.
+const PACKED: usize = 7;
+
+/// cos/sin of Σ nⱼ qⱼ: the (joint, nⱼ) sorted by joint, no nⱼ = 0, plus the kind.
+type Wave = (Vec<(usize, i32)>, bool);
 
 /// The harmonic products of one cos/sin part: (index of the product, the factor of each group).
 /// With each product, its factors multiplied out (exact, as the factors
@@ -114,11 +101,13 @@ impl Expansions {
     }
 }
 
+/// The wave with its first nⱼ positive (cos(−x) = cos x, sin(−x) = −sin x,
+/// the sign going to the coefficient); `None` for sin 0 = 0.
 fn normalise(mut wave: Wave, coef: Coef) -> Result<Option<(Wave, Coef)>, Overflow> {
-    wave.0.retain(|_, n| *n != 0);
+    wave.0.retain(|(_, n)| *n != 0);
     let mut coef = coef;
-    if wave.0.values().next().is_some_and(|n| *n < 0) {
-        for n in wave.0.values_mut() {
+    if wave.0.first().is_some_and(|(_, n)| *n < 0) {
+        for (_, n) in &mut wave.0 {
             *n = -*n;
         }
         if wave.1 {
@@ -131,14 +120,19 @@ fn normalise(mut wave: Wave, coef: Coef) -> Result<Option<(Wave, Coef)>, Overflo
     Ok(Some((wave, coef)))
 }
 
-/// Multiplies a sum of waves by cos qⱼ (sin = false) or sin qⱼ.
+/// Multiplies a sum of waves by cos qⱼ (sin = false) or sin qⱼ: the sum
+/// sorted by angle, cos before sin, its zero terms dropped.
 fn times(waves: Vec<(Wave, Coef)>, joint: usize, sin: bool) -> Result<Vec<(Wave, Coef)>, Overflow> {
     let half = Coef::from(Rational::new(1, 2)?);
-    let mut out: BTreeMap<Vec<(usize, i32)>, [Coef; 2]> = BTreeMap::new();
+    // (angle, [cos coefficient, sin coefficient]), sorted by angle.
+    let mut out: Vec<(Vec<(usize, i32)>, [Coef; 2])> = Vec::with_capacity(2 * waves.len());
     for ((angle, is_sin), c) in waves {
         let shifted = |d: i32| {
             let mut a = angle.clone();
-            *a.entry(joint).or_insert(0) += d;
+            match a.binary_search_by_key(&joint, |(j, _)| *j) {
+                Ok(k) => a[k].1 += d,
+                Err(k) => a.insert(k, (joint, d)),
+            }
             a
         };
         let h = c.mul(half)?;
@@ -152,20 +146,28 @@ fn times(waves: Vec<(Wave, Coef)>, joint: usize, sin: bool) -> Result<Vec<(Wave,
         };
         for (d, s, k) in parts {
             if let Some(((a, s), k)) = normalise((shifted(d), s), k)? {
-                let key: Vec<(usize, i32)> = a.into_iter().collect();
-                let slot = &mut out.entry(key).or_insert([Coef::ZERO; 2])[usize::from(s)];
+                let at = match out.binary_search_by(|(b, _)| b.cmp(&a)) {
+                    Ok(at) => at,
+                    Err(at) => {
+                        out.insert(at, (a, [Coef::ZERO; 2]));
+                        at
+                    }
+                };
+                let slot = &mut out[at].1[usize::from(s)];
                 *slot = slot.add(k)?;
             }
         }
     }
-    Ok(out
-        .into_iter()
-        .flat_map(|(a, [c, s])| {
-            let map: BTreeMap<usize, i32> = a.into_iter().collect();
-            [((map.clone(), false), c), ((map, true), s)]
-        })
-        .filter(|(_, k)| !k.is_zero())
-        .collect())
+    let mut waves = Vec::with_capacity(2 * out.len());
+    for (a, [c, s]) in out {
+        if !c.is_zero() {
+            waves.push(((a.clone(), false), c));
+        }
+        if !s.is_zero() {
+            waves.push(((a, true), s));
+        }
+    }
+    Ok(waves)
 }
 
 impl Printer {
@@ -202,9 +204,12 @@ impl Printer {
         p: &Poly,
         expansions: &mut Expansions,
     ) -> Result<Vec<(usize, Part)>, PolyError> {
-        // The contributions to each product met, in the order met (sorted below).
-        let mut sums: Vec<(usize, Part)> = Vec::new();
-        let mut at: Lookup<usize, usize> = Lookup::default();
+        // The products met, in the order met, and the slot of each.
+        let mut products: Vec<usize> = Vec::new();
+        let mut slot_of: Lookup<usize, usize> = Lookup::default();
+        // Every contribution (slot, coefficient, the monomial's other
+        // variables), in the order of Poly::terms.
+        let mut contributions: Vec<(usize, Coef, &[Var])> = Vec::with_capacity(p.len());
         for (mono, coef) in p.terms() {
             let split =
                 mono.partition_point(|v| matches!(kind_of(*v).0, VarKind::Cos | VarKind::Sin));
@@ -228,18 +233,83 @@ impl Printer {
                         k
                     }
                 };
-                let slot = *at.entry(*key).or_insert_with(|| {
-                    sums.push((*key, Part::new()));
-                    sums.len() - 1
+                let slot = *slot_of.entry(*key).or_insert_with(|| {
+                    products.push(*key);
+                    products.len() - 1
                 });
-                sums[slot].1.push((Mono::from_slice(rest), k));
+                contributions.push((slot, k, rest));
             }
         }
-        for (_, part) in &mut sums {
-            collapse(part)?;
+        // The products in the order of their keys.
+        let mut order: Vec<usize> = (0..products.len()).collect();
+        order.sort_unstable_by(|a, b| {
+            expansions.keys[products[*a]].cmp(&expansions.keys[products[*b]])
+        });
+        let mut rank = vec![0; products.len()];
+        for (r, slot) in order.iter().enumerate() {
+            rank[*slot] = r;
         }
-        sums.retain(|(_, part)| !part.is_empty());
-        sums.sort_unstable_by(|a, b| expansions.keys[a.0].cmp(&expansions.keys[b.0]));
+        // The contributions by product (a counting sort, which keeps their
+        // order), then within each product by monomial as
+        // Poly::sorted_terms sorts them (a stable sort).
+        let mut start = vec![0; products.len() + 1];
+        for (slot, _, _) in &contributions {
+            start[rank[*slot] + 1] += 1;
+        }
+        for r in 0..products.len() {
+            start[r + 1] += start[r];
+        }
+        let mut next = start.clone();
+        let mut sorted: Vec<(u128, usize)> = vec![(0, 0); contributions.len()];
+        for (at, (slot, _, rest)) in contributions.iter().enumerate() {
+            let r = rank[*slot];
+            sorted[next[r]] = (packed(rest), at);
+            next[r] += 1;
+        }
+        let short = contributions
+            .iter()
+            .all(|(_, _, rest)| rest.len() <= PACKED);
+        for r in 0..products.len() {
+            let bucket = &mut sorted[start[r]..start[r + 1]];
+            if short {
+                bucket.sort_by_key(|(key, _)| *key);
+            } else {
+                bucket.sort_by(|a, b| {
+                    let (x, y) = (contributions[a.1].2, contributions[b.1].2);
+                    x.len().cmp(&y.len()).then_with(|| x.cmp(y))
+                });
+            }
+        }
+        // Each product's alike monomials summed, with the sums of
+        // [`Poly::add_term`] called on each in turn: each sum runs in the
+        // order the contributions came, a zero coefficient adds nothing and
+        // a sum that cancels drops its monomial until the next one alike
+        // comes. The result is that polynomial's sorted terms, bit for bit,
+        // without its hash table.
+        let mut sums: Vec<(usize, Part)> = Vec::with_capacity(products.len());
+        for r in 0..products.len() {
+            let mut part = Part::new();
+            for (_, at) in &sorted[start[r]..start[r + 1]] {
+                let (_, c, rest) = contributions[*at];
+                if c.is_zero() {
+                    continue;
+                }
+                match part.last_mut() {
+                    Some((last, sum)) if last.as_slice() == rest => {
+                        let total = sum.add(c)?;
+                        if total.is_zero() {
+                            part.pop();
+                        } else {
+                            *sum = total;
+                        }
+                    }
+                    _ => part.push((Mono::from_slice(rest), c)),
+                }
+            }
+            if !part.is_empty() {
+                sums.push((products[order[r]], part));
+            }
+        }
         Ok(sums)
     }
 
@@ -252,25 +322,31 @@ impl Printer {
         keys: &mut Vec<TrigKey>,
         index: &mut Lookup<TrigKey, usize>,
     ) -> Result<Expansion, PolyError> {
-        // Per group: the sum of waves of its factors.
-        let mut per_group: BTreeMap<usize, Vec<(Wave, Coef)>> = BTreeMap::new();
+        // Per group (in the order of the groups): the sum of waves of its factors.
+        let mut per_group: Vec<(usize, Vec<(Wave, Coef)>)> = Vec::new();
         for v in trig {
             let (kind, j) = kind_of(*v);
-            let g = per_group
-                .entry(self.group_of(j))
-                .or_insert_with(|| vec![((BTreeMap::new(), false), Coef::ONE)]);
+            let group = self.group_of(j);
+            let at = match per_group.binary_search_by_key(&group, |(g, _)| *g) {
+                Ok(at) => at,
+                Err(at) => {
+                    per_group.insert(at, (group, vec![((Vec::new(), false), Coef::ONE)]));
+                    at
+                }
+            };
+            let g = &mut per_group[at].1;
             *g = times(std::mem::take(g), j, kind == VarKind::Sin)?;
         }
         // The product over groups: every choice of one wave per group.
         let mut products: Vec<(TrigKey, Vec<Coef>)> = vec![(Vec::new(), Vec::new())];
-        for waves in per_group.into_values() {
+        for (_, waves) in per_group {
             let mut next = Vec::with_capacity(products.len() * waves.len());
             for (key, factors) in &products {
                 for ((angle, sin), c) in &waves {
                     let mut key = key.clone();
                     if !angle.is_empty() {
                         key.push(Harmonic {
-                            angle: angle.iter().map(|(j, n)| (*j, *n)).collect(),
+                            angle: angle.clone(),
                             sin: *sin,
                         });
                     }
@@ -294,48 +370,57 @@ impl Printer {
             .collect())
     }
 
-    fn var_text(&self, v: Var, latex: bool) -> String {
+    /// Appends the name of variable `v`.
+    fn push_var(&self, out: &mut String, v: Var, latex: bool) {
         let (kind, i) = kind_of(v);
-        match (kind, latex) {
-            (VarKind::Param, false) => self
-                .names
-                .get(i)
-                .cloned()
-                .unwrap_or_else(|| format!("p{i}")),
-            (VarKind::Param, true) => self
-                .latex
-                .get(i)
-                .cloned()
-                .unwrap_or_else(|| format!("p_{{{i}}}")),
-            (VarKind::Q, false) => format!("q{}", i + 1),
-            (VarKind::Q, true) => format!("q_{{{}}}", i + 1),
-            (VarKind::Qd, false) => format!("qd{}", i + 1),
-            (VarKind::Qd, true) => format!("\\dot{{q}}_{{{}}}", i + 1),
-            (VarKind::Qdd, false) => format!("qdd{}", i + 1),
-            (VarKind::Qdd, true) => format!("\\ddot{{q}}_{{{}}}", i + 1),
-            (VarKind::Cos, false) => format!("cos(q{})", i + 1),
-            (VarKind::Cos, true) => format!("\\cos q_{{{}}}", i + 1),
-            (VarKind::Sin, false) => format!("sin(q{})", i + 1),
-            (VarKind::Sin, true) => format!("\\sin q_{{{}}}", i + 1),
-        }
+        // Writing into a String cannot fail.
+        let _ = match (kind, latex) {
+            (VarKind::Param, false) => match self.names.get(i) {
+                Some(name) => {
+                    out.push_str(name);
+                    Ok(())
+                }
+                None => write!(out, "p{i}"),
+            },
+            (VarKind::Param, true) => match self.latex.get(i) {
+                Some(name) => {
+                    out.push_str(name);
+                    Ok(())
+                }
+                None => write!(out, "p_{{{i}}}"),
+            },
+            (VarKind::Q, false) => write!(out, "q{}", i + 1),
+            (VarKind::Q, true) => write!(out, "q_{{{}}}", i + 1),
+            (VarKind::Qd, false) => write!(out, "qd{}", i + 1),
+            (VarKind::Qd, true) => write!(out, "\\dot{{q}}_{{{}}}", i + 1),
+            (VarKind::Qdd, false) => write!(out, "qdd{}", i + 1),
+            (VarKind::Qdd, true) => write!(out, "\\ddot{{q}}_{{{}}}", i + 1),
+            (VarKind::Cos, false) => write!(out, "cos(q{})", i + 1),
+            (VarKind::Cos, true) => write!(out, "\\cos q_{{{}}}", i + 1),
+            (VarKind::Sin, false) => write!(out, "sin(q{})", i + 1),
+            (VarKind::Sin, true) => write!(out, "\\sin q_{{{}}}", i + 1),
+        };
     }
 
-    /// The variables of a monomial as factors: `a2^2*m3`.
-    fn factors(&self, mono: &[Var], latex: bool) -> Vec<String> {
-        let mut out = Vec::new();
+    /// Appends the variables of a monomial as factors, `sep` between them: `a2^2*m3`.
+    fn push_factors(&self, out: &mut String, mono: &[Var], latex: bool) {
+        let sep = if latex { " " } else { "*" };
         let mut k = 0;
         while k < mono.len() {
             let v = mono[k];
             let power = mono[k..].iter().take_while(|x| **x == v).count();
-            let name = self.var_text(v, latex);
-            out.push(match (power, latex) {
-                (1, _) => name,
-                (p, false) => format!("{name}^{p}"),
-                (p, true) => format!("{name}^{{{p}}}"),
-            });
+            if k > 0 {
+                out.push_str(sep);
+            }
+            self.push_var(out, v, latex);
+            // Writing into a String cannot fail.
+            let _ = match (power, latex) {
+                (1, _) => Ok(()),
+                (p, false) => write!(out, "^{p}"),
+                (p, true) => write!(out, "^{{{p}}}"),
+            };
             k += power;
         }
-        out
     }
 
     fn harmonic_text(h: &Harmonic, latex: bool) -> String {
@@ -409,90 +494,113 @@ impl Printer {
         ))
     }
 
+    /// The terms written one after the other, straight into one string:
+    /// a harmonic product with one monomial as a signed product of its
+    /// coefficient, variables and harmonics, with several as their sum in
+    /// parentheses times the harmonics.
     fn render(&self, parts: &[(usize, Part)], expansions: &mut Expansions, latex: bool) -> String {
         let mut out = String::new();
+        let sep = if latex { " " } else { "*" };
         for (key, terms) in parts {
-            let trig = expansions.texts(*key, latex).to_vec();
+            let trig = expansions.texts(*key, latex);
             if trig.is_empty() {
                 // The constant harmonic: its monomials stand on their own.
-                self.push_sum(&mut out, terms, latex);
+                self.push_sum(&mut out, 0, terms, latex);
                 continue;
             }
-            let (negative, body) = if terms.len() == 1 {
-                let (m, c) = &terms[0];
-                let (m, c) = (m, *c);
-                let mut fs = self.factors(m, latex);
-                fs.extend(trig);
-                (c.is_negative(), self.product(c, fs, latex))
+            if let [(m, c)] = terms.as_slice() {
+                push_sign(&mut out, 0, c.is_negative());
+                self.push_product(&mut out, *c, m, trig, latex);
             } else {
-                let inner = self.sum(terms, latex);
-                let mut fs = vec![if latex {
-                    format!("\\left({inner}\\right)")
-                } else {
-                    format!("({inner})")
-                }];
-                fs.extend(trig);
-                (false, fs.join(if latex { " " } else { "*" }))
-            };
-            push_signed(&mut out, negative, &body);
+                push_sign(&mut out, 0, false);
+                out.push_str(if latex { "\\left(" } else { "(" });
+                let start = out.len();
+                self.push_sum(&mut out, start, terms, latex);
+                out.push_str(if latex { "\\right)" } else { ")" });
+                for t in trig {
+                    out.push_str(sep);
+                    out.push_str(t);
+                }
+            }
         }
         if out.is_empty() { "0".to_string() } else { out }
     }
 
-    fn sum(&self, terms: &[(Mono, Coef)], latex: bool) -> String {
-        let mut out = String::new();
-        self.push_sum(&mut out, terms, latex);
-        out
-    }
-
-    /// Appends ± each monomial to `out`.
-    fn push_sum(&self, out: &mut String, terms: &[(Mono, Coef)], latex: bool) {
+    /// Appends ± each monomial to `out`, whose sum starts at byte `start`.
+    fn push_sum(&self, out: &mut String, start: usize, terms: &[(Mono, Coef)], latex: bool) {
         for (m, c) in terms {
-            let body = self.product(*c, self.factors(m, latex), latex);
-            push_signed(out, c.is_negative(), &body);
+            push_sign(out, start, c.is_negative());
+            self.push_product(out, *c, m, &[], latex);
         }
     }
 
-    /// |c| times the factors (the caller writes the sign).
-    fn product(&self, c: Coef, factors: Vec<String>, latex: bool) -> String {
-        let text = c.to_string();
-        let magnitude = text.strip_prefix('-').unwrap_or(&text);
-        let coef = match (c, latex) {
-            (Coef::Exact(r), true) if magnitude.contains('/') => {
-                format!("\\frac{{{}}}{{{}}}", r.numer().unsigned_abs(), r.denom())
-            }
-            (Coef::Float { .. }, true) => match magnitude.split_once('e') {
-                Some((mantissa, "0")) => mantissa.to_string(),
-                Some((mantissa, exponent)) => format!("{mantissa} \\cdot 10^{{{exponent}}}"),
-                None => magnitude.to_string(),
-            },
-            _ => magnitude.to_string(),
-        };
+    /// Appends |c| times the variables of `mono` and the harmonics `trig`
+    /// (the caller writes the sign): the factors alone for |c| = 1, the
+    /// coefficient alone without factors.
+    fn push_product(&self, out: &mut String, c: Coef, mono: &[Var], trig: &[String], latex: bool) {
         let sep = if latex { " " } else { "*" };
-        match (factors.is_empty(), c.is_unit()) {
-            (true, _) => coef,
-            (false, true) => factors.join(sep),
-            (false, false) => format!("{coef}{sep}{}", factors.join(sep)),
+        let bare = mono.is_empty() && trig.is_empty();
+        if bare || !c.is_unit() {
+            push_magnitude(out, c, latex);
+            if bare {
+                return;
+            }
+            out.push_str(sep);
+        }
+        self.push_factors(out, mono, latex);
+        for (k, t) in trig.iter().enumerate() {
+            if k > 0 || !mono.is_empty() {
+                out.push_str(sep);
+            }
+            out.push_str(t);
         }
     }
 }
 
-fn push_signed(out: &mut String, negative: bool, body: &str) {
-    match (out.is_empty(), negative) {
-        (true, false) => out.push_str(body),
-        (true, true) => {
-            out.push('-');
-            out.push_str(body);
-        }
-        (false, false) => {
-            out.push_str(" + ");
-            out.push_str(body);
-        }
-        (false, true) => {
-            out.push_str(" - ");
-            out.push_str(body);
-        }
+/// Appends |c| as the coefficient of a product: as [`Coef`] prints it
+/// without its sign, a fraction in LaTeX as `\frac{n}{d}`, a float's
+/// exponent in LaTeX as `\cdot 10^{e}` (none for `e0`).
+fn push_magnitude(out: &mut String, c: Coef, latex: bool) {
+    let at = out.len();
+    // Writing into a String cannot fail.
+    let _ = write!(out, "{c}");
+    if out[at..].starts_with('-') {
+        out.remove(at);
     }
+    if !latex {
+        return;
+    }
+    match c {
+        Coef::Exact(r) if out[at..].contains('/') => {
+            out.truncate(at);
+            let _ = write!(
+                out,
+                "\\frac{{{}}}{{{}}}",
+                r.numer().unsigned_abs(),
+                r.denom()
+            );
+        }
+        Coef::Float { .. } => {
+            if let Some(e) = out[at..].find('e') {
+                let exponent = out[at + e + 1..].to_string();
+                out.truncate(at + e);
+                if exponent != "0" {
+                    let _ = write!(out, " \\cdot 10^{{{exponent}}}");
+                }
+            }
+        }
+        Coef::Exact(_) => {}
+    }
+}
+
+/// Writes the sign before a term of a sum that starts at byte `start` of `out`.
+fn push_sign(out: &mut String, start: usize, negative: bool) {
+    out.push_str(match (out.len() == start, negative) {
+        (true, false) => "",
+        (true, true) => "-",
+        (false, false) => " + ",
+        (false, true) => " - ",
+    });
 }
 
 fn gcd(a: u32, b: u32) -> u32 {

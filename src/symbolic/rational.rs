@@ -35,6 +35,11 @@ fn gcd(a: i128, b: i128) -> i128 {
     if a == 1 || b == 1 {
         return 1;
     }
+    // A power of two (the denominators of the halves that trigonometric
+    // products bring) shares only its factors 2: no loop.
+    if a & (a - 1) == 0 || b & (b - 1) == 0 {
+        return (1u128 << a.trailing_zeros().min(b.trailing_zeros())) as i128;
+    }
     if let (Ok(a), Ok(b)) = (u64::try_from(a), u64::try_from(b)) {
         return i128::from(gcd64(a, b));
     }
@@ -69,12 +74,31 @@ fn gcd64(mut a: u64, mut b: u64) -> u64 {
     }
 }
 
-/// a / g for a divisor g ≥ 1, on 64 bits when a fits (most coefficients
-/// do): a 128-bit division is a call several times slower.
+/// a / g for a divisor g ≥ 1 of a (every caller divides by a gcd): by 1
+/// and by a power of two without a division (a shift is exact on a
+/// multiple), else on 64 bits when a fits (most coefficients do): a
+/// 128-bit division is a call several times slower.
 fn div(a: i128, g: i128) -> i128 {
+    if g & (g - 1) == 0 {
+        return a >> g.trailing_zeros();
+    }
     match (i64::try_from(a), i64::try_from(g)) {
         (Ok(a), Ok(g)) => i128::from(a / g),
         _ => a / g,
+    }
+}
+
+/// True for a power of two (a denominator, so d ≥ 1).
+fn dyadic(d: i128) -> bool {
+    d & (d - 1) == 0
+}
+
+/// a · b, `None` past `i128`: one widening multiply when both fit in 64
+/// bits (their product cannot overflow), else the checked 128-bit one.
+fn mul128(a: i128, b: i128) -> Option<i128> {
+    match (i64::try_from(a), i64::try_from(b)) {
+        (Ok(a), Ok(b)) => Some(i128::from(a) * i128::from(b)),
+        _ => a.checked_mul(b),
     }
 }
 
@@ -132,6 +156,24 @@ impl Rational {
 
     /// self + other.
     pub fn add(self, other: Rational) -> Result<Rational, Overflow> {
+        if dyadic(self.den) && dyadic(other.den) {
+            // Over the larger of the two powers of two, then its common
+            // factors 2 with the numerator cancelled: the products and the
+            // lowest terms of the general way below, without its divisions.
+            let (sa, sb) = (self.den.trailing_zeros(), other.den.trailing_zeros());
+            let s = sa.max(sb);
+            let num = mul128(self.num, 1 << (s - sa))
+                .and_then(|a| mul128(other.num, 1 << (s - sb)).and_then(|b| a.checked_add(b)))
+                .ok_or(Overflow)?;
+            if num == 0 {
+                return Ok(Rational::ZERO);
+            }
+            let t = num.trailing_zeros().min(s);
+            return Ok(Rational {
+                num: num >> t,
+                den: 1 << (s - t),
+            });
+        }
         if self.den == other.den {
             let num = self.num.checked_add(other.num).ok_or(Overflow)?;
             return if self.den == 1 {
@@ -142,12 +184,10 @@ impl Rational {
         }
         let g = gcd(self.den, other.den);
         let (da, db) = (div(self.den, g), div(other.den, g));
-        let num = self
-            .num
-            .checked_mul(db)
-            .and_then(|a| other.num.checked_mul(da).and_then(|b| a.checked_add(b)))
+        let num = mul128(self.num, db)
+            .and_then(|a| mul128(other.num, da).and_then(|b| a.checked_add(b)))
             .ok_or(Overflow)?;
-        let den = self.den.checked_mul(db).ok_or(Overflow)?;
+        let den = mul128(self.den, db).ok_or(Overflow)?;
         Rational::new(num, den)
     }
 
@@ -172,21 +212,21 @@ impl Rational {
         if self == Rational::ONE {
             return Ok(other);
         }
-        if self.den == 1 && other.den == 1 {
+        if dyadic(self.den) && dyadic(other.den) {
+            // Integers and the halves of trigonometric products: the
+            // cross-cancellation below, its gcds the common powers of two.
+            let t1 = self.num.trailing_zeros().min(other.den.trailing_zeros());
+            let t2 = other.num.trailing_zeros().min(self.den.trailing_zeros());
             return Ok(Rational {
-                num: self.num.checked_mul(other.num).ok_or(Overflow)?,
-                den: 1,
+                num: mul128(self.num >> t1, other.num >> t2).ok_or(Overflow)?,
+                den: mul128(self.den >> t2, other.den >> t1).ok_or(Overflow)?,
             });
         }
         // Cross-cancel first so that the products stay small.
         let g1 = gcd(self.num, other.den).max(1);
         let g2 = gcd(other.num, self.den).max(1);
-        let num = div(self.num, g1)
-            .checked_mul(div(other.num, g2))
-            .ok_or(Overflow)?;
-        let den = div(self.den, g2)
-            .checked_mul(div(other.den, g1))
-            .ok_or(Overflow)?;
+        let num = mul128(div(self.num, g1), div(other.num, g2)).ok_or(Overflow)?;
+        let den = mul128(div(self.den, g2), div(other.den, g1)).ok_or(Overflow)?;
         Ok(Rational { num, den })
     }
 
@@ -250,8 +290,9 @@ impl Rational {
         }
     }
 
-    /// The denominator is 2ᵃ5ᵇ, so the value has a finite decimal expansion.
-    fn decimal_digits(self) -> Option<String> {
+    /// When the denominator is 2ᵃ5ᵇ (the value has a finite decimal
+    /// expansion): the value times 10ᵖ, an integer, and p ≥ 1.
+    fn decimal(self) -> Option<(i128, u32)> {
         let mut d = self.den;
         let (mut twos, mut fives) = (0u32, 0u32);
         while d % 2 == 0 {
@@ -269,25 +310,46 @@ impl Rational {
         let scaled = self
             .num
             .checked_mul(10i128.checked_pow(places)? / self.den)?;
-        let digits = scaled.unsigned_abs().to_string();
-        let places = places as usize;
-        let padded = format!("{digits:0>width$}", width = places + 1);
-        let (int, frac) = padded.split_at(padded.len() - places);
-        Some(format!("{}{int}.{frac}", if scaled < 0 { "-" } else { "" }))
+        Some((scaled, places))
     }
 }
 
+/// Decimal digits of `n`.
+fn digits(n: u128) -> usize {
+    n.checked_ilog10().map_or(1, |d| d as usize + 1)
+}
+
+/// Characters of `n` in decimal, its sign included.
+fn printed_len(n: i128) -> usize {
+    digits(n.unsigned_abs()) + usize::from(n < 0)
+}
+
 impl fmt::Display for Rational {
-    /// An integer, a decimal when that is shorter than the fraction, else `n/d`.
+    /// An integer, a decimal when that is shorter than the fraction, else
+    /// `n/d`; the lengths are counted before anything is written.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.den == 1 {
             return write!(f, "{}", self.num);
         }
-        let fraction = format!("{}/{}", self.num, self.den);
-        match self.decimal_digits() {
-            Some(d) if d.len() < fraction.len() => f.write_str(&d),
-            _ => f.write_str(&fraction),
+        let fraction = printed_len(self.num) + 1 + printed_len(self.den);
+        if let Some((scaled, places)) = self.decimal() {
+            // The digits of |scaled|, padded with zeros to places + 1, with
+            // the point before the last `places` of them.
+            let magnitude = scaled.unsigned_abs();
+            let width = digits(magnitude).max(places as usize + 1);
+            if usize::from(scaled < 0) + width + 1 < fraction {
+                let unit = 10u128.pow(places);
+                let sign = if scaled < 0 { "-" } else { "" };
+                return write!(
+                    f,
+                    "{sign}{}.{:0>width$}",
+                    magnitude / unit,
+                    magnitude % unit,
+                    width = places as usize
+                );
+            }
         }
+        write!(f, "{}/{}", self.num, self.den)
     }
 }
 
@@ -319,9 +381,12 @@ mod tests {
             }
             a
         }
-        let values: [i128; 12] = [
+        let values: [i128; 16] = [
             0,
             1,
+            8,
+            -(1 << 70),
+            1 << 62,
             -6,
             12,
             2717 * 64,
@@ -332,6 +397,7 @@ mod tests {
             -(1i128 << 100) * 45,
             i128::MAX,
             i128::MIN + 1,
+            i128::MIN,
         ];
         for a in values {
             for b in values {
@@ -344,10 +410,54 @@ mod tests {
                 if g > 0 {
                     assert_eq!(div(a, g), a / g, "{a} / {g}");
                 }
+                assert_eq!(mul128(a, b), a.checked_mul(b), "{a} * {b}");
             }
         }
         // 2¹²⁷ does not fit: below 1, as the callers expect.
         assert_eq!(gcd(i128::MIN, 0), i128::MIN);
+    }
+
+    /// Sums and products, dyadic (the shortcut) or not, are the reduced
+    /// fractions of the schoolbook formulas.
+    #[test]
+    fn sums_and_products_are_the_schoolbook_fractions() {
+        let values = [
+            r(0, 1),
+            r(1, 1),
+            r(-1, 1),
+            r(6, 1),
+            r(-12, 1),
+            r(1, 2),
+            r(-3, 8),
+            r(5, 64),
+            r(-7, 1 << 40),
+            r(3, 10),
+            r(-2717, 20000),
+            r(1, 3),
+            r(4, 1),
+        ];
+        for a in values {
+            for b in values {
+                let (n, d) = (
+                    a.numer() * b.denom() + b.numer() * a.denom(),
+                    a.denom() * b.denom(),
+                );
+                assert_eq!(a.add(b).unwrap(), r(n, d), "{a} + {b}");
+                assert_eq!(
+                    a.mul(b).unwrap(),
+                    r(a.numer() * b.numer(), a.denom() * b.denom()),
+                    "{a} * {b}"
+                );
+            }
+        }
+        // Past 128 bits on the shortcut too.
+        let big = r(i128::MAX, 1 << 3);
+        assert_eq!(big.mul(Rational::integer(24)), Err(Overflow));
+        assert_eq!(
+            big.mul(Rational::integer(8)),
+            Ok(Rational::integer(i128::MAX))
+        );
+        assert_eq!(Rational::integer(i128::MAX).add(r(1, 2)), Err(Overflow));
     }
 
     #[test]
@@ -389,5 +499,13 @@ mod tests {
         assert_eq!(r(2717, 20000).to_string(), "0.13585");
         assert_eq!(r(-2717, 20000).to_string(), "-0.13585");
         assert_eq!(r(-1, 20000).to_string(), "-1/20000");
+        // Ties keep the fraction; the integer part and the padding of the decimals.
+        assert_eq!(r(1, 2).to_string(), "1/2");
+        assert_eq!(r(-5, 2).to_string(), "-5/2");
+        assert_eq!(r(-1, 20).to_string(), "-1/20");
+        assert_eq!(r(123, 10).to_string(), "12.3");
+        assert_eq!(r(7, 1000).to_string(), "0.007");
+        assert_eq!(r(-100_001, 1000).to_string(), "-100.001");
+        assert_eq!(Rational::integer(-40).to_string(), "-40");
     }
 }

@@ -13,6 +13,8 @@ use std::fmt::Write;
 use std::hash::BuildHasherDefault;
 
 use super::coef::Coef;
+use smallvec::SmallVec;
+
 use super::poly::{Mono, MonoHasher, Poly, PolyError, Var, VarKind, kind_of};
 use super::rational::{Overflow, Rational};
 
@@ -73,32 +75,161 @@ type Expansion = Vec<(usize, Vec<Coef>, Option<Coef>)>;
 /// A map only looked up (never iterated), with the monomials' fast hash.
 type Lookup<K, V> = HashMap<K, V, BuildHasherDefault<MonoHasher>>;
 
-/// What printing the terms of one arm shares: the harmonic products met
-/// (each with its factors' text and LaTeX once asked) and the expansion of
-/// each cos/sin part met.
+/// What printing the terms of one arm shares: the harmonic products met,
+/// each with its factors' text and LaTeX, and the expansion of each cos/sin
+/// part met. Once [`Expansions::prepare`]d for a polynomial it is only read
+/// to print it, so that terms print on several threads from one.
 #[derive(Debug, Default)]
 pub struct Expansions {
     /// The harmonic products met, by index.
     keys: Vec<TrigKey>,
-    /// The index of each.
-    index: Lookup<TrigKey, usize>,
-    /// Each product's harmonics as text and as LaTeX, once asked.
-    texts: Lookup<(usize, bool), Vec<String>>,
-    /// The expansion of each cos/sin part met.
-    parts: Lookup<Mono, Expansion>,
+    /// The index of each, by its harmonics' numbers.
+    index: Lookup<SmallVec<[u32; 8]>, usize>,
+    /// The harmonics met, by number.
+    harmonics: Vec<Harmonic>,
+    /// The number of each.
+    harmonic_numbers: Lookup<Harmonic, u32>,
+    /// The waves of each group's part of a cos/sin part met: (the number of
+    /// its harmonic, [`CONSTANT`] for cos 0 = 1; its coefficient).
+    group_waves: Lookup<Mono, Vec<(u32, Coef)>>,
+    /// Each product's harmonics as text ([0]) and as LaTeX ([1]), by index.
+    texts: Vec<[Vec<String>; 2]>,
+    /// The expansion of each cos/sin part met, by the part.
+    parts: Lookup<Mono, usize>,
+    /// The expansions, by index.
+    expanded: Vec<Expansion>,
+}
+
+/// Scratch of one polynomial's Fourier form, reused from one to the next:
+/// by product index, the polynomial (its number) that last met the product
+/// and the product's slot in it.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    slots: Vec<(usize, usize)>,
+    polys: usize,
 }
 
 impl Expansions {
-    /// The harmonics of product `key` as factors, in LaTeX or text.
-    fn texts(&mut self, key: usize, latex: bool) -> &[String] {
-        let keys = &self.keys;
-        self.texts.entry((key, latex)).or_insert_with(|| {
-            keys[key]
-                .iter()
-                .map(|h| Printer::harmonic_text(h, latex))
-                .collect()
-        })
+    /// Expands every cos/sin part of `p` not met before, with the text and
+    /// LaTeX of the harmonic products that brings; the index of each
+    /// monomial's expansion, in the order of [`Poly::terms`].
+    pub fn prepare(&mut self, printer: &Printer, p: &Poly) -> Result<Vec<usize>, PolyError> {
+        let mut found = Vec::with_capacity(p.len());
+        for (mono, _) in p.terms() {
+            let trig = &mono[..trig_len(mono)];
+            let at = match self.parts.get(trig) {
+                Some(at) => *at,
+                None => {
+                    let expansion = self.expand(printer, trig)?;
+                    self.expanded.push(expansion);
+                    self.parts
+                        .insert(Mono::from_slice(trig), self.expanded.len() - 1);
+                    self.expanded.len() - 1
+                }
+            };
+            found.push(at);
+        }
+        for key in &self.keys[self.texts.len()..] {
+            let text = |latex| {
+                key.iter()
+                    .map(|h| Printer::harmonic_text(h, latex))
+                    .collect()
+            };
+            self.texts.push([text(false), text(true)]);
+        }
+        Ok(found)
     }
+}
+
+/// The wave cos 0 = 1 among a group's waves: no harmonic.
+const CONSTANT: u32 = u32::MAX;
+
+impl Expansions {
+    /// The harmonic products of one monomial's cos/sin part, each with the
+    /// factor its group's wave contributes, in the order of the groups; a
+    /// product not met before gets its index in `keys`. Each group's waves
+    /// are expanded once per arm (many parts share a group's part), their
+    /// harmonics numbered, and a product is found by its harmonics' numbers.
+    fn expand(&mut self, printer: &Printer, trig: &[Var]) -> Result<Expansion, PolyError> {
+        // The groups of the part, in order, each with its variables (in the part's order).
+        let mut groups: Vec<(usize, Mono)> = Vec::new();
+        for v in trig {
+            let group = printer.group_of(kind_of(*v).1);
+            match groups.binary_search_by_key(&group, |(g, _)| *g) {
+                Ok(at) => groups[at].1.push(*v),
+                Err(at) => groups.insert(at, (group, smallvec::smallvec![*v])),
+            }
+        }
+        // The product over groups: every choice of one wave per group.
+        let mut products: Vec<(SmallVec<[u32; 8]>, Vec<Coef>)> =
+            vec![(SmallVec::new(), Vec::new())];
+        for (_, vars) in &groups {
+            if !self.group_waves.contains_key(vars.as_slice()) {
+                // The sum of waves of the group's factors.
+                let mut waves = vec![((Vec::new(), false), Coef::ONE)];
+                for v in vars {
+                    let (kind, j) = kind_of(*v);
+                    waves = times(waves, j, kind == VarKind::Sin)?;
+                }
+                let mut numbered = Vec::with_capacity(waves.len());
+                for ((angle, sin), c) in waves {
+                    let number = if angle.is_empty() {
+                        CONSTANT
+                    } else {
+                        let h = Harmonic { angle, sin };
+                        match self.harmonic_numbers.get(&h) {
+                            Some(k) => *k,
+                            None => {
+                                let k = u32::try_from(self.harmonics.len()).unwrap_or(CONSTANT);
+                                self.harmonics.push(h.clone());
+                                self.harmonic_numbers.insert(h, k);
+                                k
+                            }
+                        }
+                    };
+                    numbered.push((number, c));
+                }
+                self.group_waves.insert(vars.clone(), numbered);
+            }
+            let waves = &self.group_waves[vars.as_slice()];
+            let mut next = Vec::with_capacity(products.len() * waves.len());
+            for (numbers, factors) in &products {
+                for (number, c) in waves {
+                    let mut numbers = numbers.clone();
+                    if *number != CONSTANT {
+                        numbers.push(*number);
+                    }
+                    let mut factors = factors.clone();
+                    factors.push(*c);
+                    next.push((numbers, factors));
+                }
+            }
+            products = next;
+        }
+        let mut out = Vec::with_capacity(products.len());
+        for (numbers, factors) in products {
+            let at = match self.index.get(&numbers) {
+                Some(at) => *at,
+                None => {
+                    let key: TrigKey = numbers
+                        .iter()
+                        .map(|k| self.harmonics[*k as usize].clone())
+                        .collect();
+                    self.keys.push(key);
+                    self.index.insert(numbers, self.keys.len() - 1);
+                    self.keys.len() - 1
+                }
+            };
+            let whole = factors.iter().try_fold(Coef::ONE, |k, c| k.mul(*c)).ok();
+            out.push((at, factors, whole));
+        }
+        Ok(out)
+    }
+}
+
+/// Variables of a monomial's cos/sin part (they come first in its order).
+fn trig_len(mono: &[Var]) -> usize {
+    mono.partition_point(|v| matches!(kind_of(*v).0, VarKind::Cos | VarKind::Sin))
 }
 
 /// The wave with its first nⱼ positive (cos(−x) = cos x, sin(−x) = −sin x,
@@ -179,7 +310,7 @@ impl Printer {
     /// harmonics per group of parallel joints.
     pub fn fourier(&self, p: &Poly) -> Result<Fourier, PolyError> {
         let mut expansions = Expansions::default();
-        let parts = self.fourier_in(p, &mut expansions)?;
+        let parts = self.prepared(p, &mut expansions)?;
         let mut out = Fourier::new();
         for (key, part) in parts {
             let mut p = Poly::zero();
@@ -202,23 +333,23 @@ impl Printer {
     fn fourier_in(
         &self,
         p: &Poly,
-        expansions: &mut Expansions,
+        found: &[usize],
+        expansions: &Expansions,
+        scratch: &mut Scratch,
     ) -> Result<Vec<(usize, Part)>, PolyError> {
+        let keys = &expansions.keys;
         // The products met, in the order met, and the slot of each.
         let mut products: Vec<usize> = Vec::new();
-        let mut slot_of: Lookup<usize, usize> = Lookup::default();
+        scratch.polys += 1;
+        let this = scratch.polys;
+        scratch.slots.resize(keys.len(), (0, 0));
+        let slots = &mut scratch.slots;
         // Every contribution (slot, coefficient, the monomial's other
         // variables), in the order of Poly::terms.
         let mut contributions: Vec<(usize, Coef, &[Var])> = Vec::with_capacity(p.len());
-        for (mono, coef) in p.terms() {
-            let split =
-                mono.partition_point(|v| matches!(kind_of(*v).0, VarKind::Cos | VarKind::Sin));
-            let (trig, rest) = mono.split_at(split);
-            if !expansions.parts.contains_key(trig) {
-                let expansion = self.expand(trig, &mut expansions.keys, &mut expansions.index)?;
-                expansions.parts.insert(Mono::from_slice(trig), expansion);
-            }
-            for (key, factors, whole) in &expansions.parts[trig] {
+        for ((mono, coef), at) in p.terms().zip(found) {
+            let rest = &mono[trig_len(mono)..];
+            for (key, factors, whole) in &expansions.expanded[*at] {
                 // An exact coefficient times the exact factors is one
                 // rational whichever way it is multiplied: once, by their
                 // product; a float is multiplied factor by factor, so that
@@ -233,18 +364,17 @@ impl Printer {
                         k
                     }
                 };
-                let slot = *slot_of.entry(*key).or_insert_with(|| {
+                if slots[*key].0 != this {
+                    slots[*key] = (this, products.len());
                     products.push(*key);
-                    products.len() - 1
-                });
+                }
+                let slot = slots[*key].1;
                 contributions.push((slot, k, rest));
             }
         }
         // The products in the order of their keys.
         let mut order: Vec<usize> = (0..products.len()).collect();
-        order.sort_unstable_by(|a, b| {
-            expansions.keys[products[*a]].cmp(&expansions.keys[products[*b]])
-        });
+        order.sort_unstable_by(|a, b| keys[products[*a]].cmp(&keys[products[*b]]));
         let mut rank = vec![0; products.len()];
         for (r, slot) in order.iter().enumerate() {
             rank[*slot] = r;
@@ -288,7 +418,7 @@ impl Printer {
         // without its hash table.
         let mut sums: Vec<(usize, Part)> = Vec::with_capacity(products.len());
         for r in 0..products.len() {
-            let mut part = Part::new();
+            let mut part = Part::with_capacity(start[r + 1] - start[r]);
             for (_, at) in &sorted[start[r]..start[r + 1]] {
                 let (_, c, rest) = contributions[*at];
                 if c.is_zero() {
@@ -311,63 +441,6 @@ impl Printer {
             }
         }
         Ok(sums)
-    }
-
-    /// The harmonic products of one monomial's cos/sin part, each with the
-    /// factor its group's wave contributes, in the order of the groups; a
-    /// product not met before gets its index in `keys`.
-    fn expand(
-        &self,
-        trig: &[Var],
-        keys: &mut Vec<TrigKey>,
-        index: &mut Lookup<TrigKey, usize>,
-    ) -> Result<Expansion, PolyError> {
-        // Per group (in the order of the groups): the sum of waves of its factors.
-        let mut per_group: Vec<(usize, Vec<(Wave, Coef)>)> = Vec::new();
-        for v in trig {
-            let (kind, j) = kind_of(*v);
-            let group = self.group_of(j);
-            let at = match per_group.binary_search_by_key(&group, |(g, _)| *g) {
-                Ok(at) => at,
-                Err(at) => {
-                    per_group.insert(at, (group, vec![((Vec::new(), false), Coef::ONE)]));
-                    at
-                }
-            };
-            let g = &mut per_group[at].1;
-            *g = times(std::mem::take(g), j, kind == VarKind::Sin)?;
-        }
-        // The product over groups: every choice of one wave per group.
-        let mut products: Vec<(TrigKey, Vec<Coef>)> = vec![(Vec::new(), Vec::new())];
-        for (_, waves) in per_group {
-            let mut next = Vec::with_capacity(products.len() * waves.len());
-            for (key, factors) in &products {
-                for ((angle, sin), c) in &waves {
-                    let mut key = key.clone();
-                    if !angle.is_empty() {
-                        key.push(Harmonic {
-                            angle: angle.clone(),
-                            sin: *sin,
-                        });
-                    }
-                    let mut factors = factors.clone();
-                    factors.push(*c);
-                    next.push((key, factors));
-                }
-            }
-            products = next;
-        }
-        Ok(products
-            .into_iter()
-            .map(|(key, factors)| {
-                let at = *index.entry(key).or_insert_with_key(|key| {
-                    keys.push(key.clone());
-                    keys.len() - 1
-                });
-                let whole = factors.iter().try_fold(Coef::ONE, |k, c| k.mul(*c)).ok();
-                (at, factors, whole)
-            })
-            .collect())
     }
 
     /// Appends the name of variable `v`.
@@ -468,15 +541,25 @@ impl Printer {
     /// `p` in the equations language (`0` for the zero polynomial).
     pub fn text(&self, p: &Poly) -> Result<String, PolyError> {
         let mut expansions = Expansions::default();
-        let parts = self.fourier_in(p, &mut expansions)?;
-        Ok(self.render(&parts, &mut expansions, false))
+        let parts = self.prepared(p, &mut expansions)?;
+        Ok(self.render(&parts, &expansions, false))
     }
 
     /// `p` in LaTeX.
     pub fn latex(&self, p: &Poly) -> Result<String, PolyError> {
         let mut expansions = Expansions::default();
-        let parts = self.fourier_in(p, &mut expansions)?;
-        Ok(self.render(&parts, &mut expansions, true))
+        let parts = self.prepared(p, &mut expansions)?;
+        Ok(self.render(&parts, &expansions, true))
+    }
+
+    /// The Fourier form of `p`, `expansions` prepared for it first.
+    fn prepared(
+        &self,
+        p: &Poly,
+        expansions: &mut Expansions,
+    ) -> Result<Vec<(usize, Part)>, PolyError> {
+        let found = expansions.prepare(self, p)?;
+        self.fourier_in(p, &found, expansions, &mut Scratch::default())
     }
 
     /// `p` in the equations language and in LaTeX, from one Fourier form;
@@ -487,22 +570,44 @@ impl Printer {
         p: &Poly,
         expansions: &mut Expansions,
     ) -> Result<(String, String), PolyError> {
-        let parts = self.fourier_in(p, expansions)?;
+        let parts = self.prepared(p, expansions)?;
         Ok((
             self.render(&parts, expansions, false),
             self.render(&parts, expansions, true),
         ))
     }
 
+    /// [`Printer::text_and_latex`] of every polynomial of `polys`, in
+    /// order: their cos/sin parts expanded once, on this thread, then each
+    /// printed from them, on all cores with the feature `parallel` (a term
+    /// prints the same whichever terms share its expansions).
+    pub fn texts_and_latex(&self, polys: &[&Poly]) -> Result<Vec<(String, String)>, PolyError> {
+        let mut expansions = Expansions::default();
+        let mut found = Vec::with_capacity(polys.len());
+        for p in polys {
+            found.push((*p, expansions.prepare(self, p)?));
+        }
+        let expansions = &expansions;
+        crate::par::map_init(&found, Scratch::default, |scratch, _, (p, found)| {
+            let parts = self.fourier_in(p, found, expansions, scratch)?;
+            Ok((
+                self.render(&parts, expansions, false),
+                self.render(&parts, expansions, true),
+            ))
+        })
+        .into_iter()
+        .collect()
+    }
+
     /// The terms written one after the other, straight into one string:
     /// a harmonic product with one monomial as a signed product of its
     /// coefficient, variables and harmonics, with several as their sum in
     /// parentheses times the harmonics.
-    fn render(&self, parts: &[(usize, Part)], expansions: &mut Expansions, latex: bool) -> String {
+    fn render(&self, parts: &[(usize, Part)], expansions: &Expansions, latex: bool) -> String {
         let mut out = String::new();
         let sep = if latex { " " } else { "*" };
         for (key, terms) in parts {
-            let trig = expansions.texts(*key, latex);
+            let trig = &expansions.texts[*key][usize::from(latex)];
             if trig.is_empty() {
                 // The constant harmonic: its monomials stand on their own.
                 self.push_sum(&mut out, 0, terms, latex);

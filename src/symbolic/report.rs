@@ -14,7 +14,7 @@ use super::chain::{ChainPoly, Parameterisation};
 use super::derive::{DerivedTerms, TermSet, derive};
 use super::params::{Parameter, ParameterTable, SymbolChoice};
 use super::poly::{Poly, VarKind, kind_of};
-use super::print::{Expansions, Printer};
+use super::print::Printer;
 use super::regressor_report::{RegressorReport, regressor_and_base};
 
 /// What `derive` is asked for.
@@ -175,10 +175,57 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
     let (chain, terms) =
         derive_terms(model, &rule, ParameterTable::default(), options.terms).map_err(within)?;
     let p = printer(model, &chain.table);
-    let mut out = Vec::new();
-    let mut expansions = Expansions::default();
-    let mut push = |term: String, lhs: String, poly: &Poly| -> Result<(), SymbolicError> {
-        let (expr, latex) = p.text_and_latex(poly, &mut expansions)?;
+    // Each term named, then all printed at once (on all cores with the
+    // feature `parallel`).
+    let mut named: Vec<(String, String, &Poly)> = Vec::new();
+    let n = model.dof();
+    for i in 0..n {
+        for j in i..n {
+            if let Some(m) = terms.mass.get(i).and_then(|r| r.get(j)) {
+                named.push((
+                    format!("M[{},{}]", i + 1, j + 1),
+                    format!("M_{{{},{}}}", i + 1, j + 1),
+                    m,
+                ));
+            }
+        }
+    }
+    for (i, row) in terms.coriolis.iter().enumerate() {
+        for (j, c) in row.iter().enumerate() {
+            named.push((
+                format!("C[{},{}]", i + 1, j + 1),
+                format!("C_{{{},{}}}", i + 1, j + 1),
+                c,
+            ));
+        }
+    }
+    for (i, b) in terms.bias.iter().enumerate() {
+        named.push((format!("b[{}]", i + 1), format!("b_{{{}}}", i + 1), b));
+    }
+    for (i, g) in terms.gravity.iter().enumerate() {
+        named.push((format!("G[{}]", i + 1), format!("G_{{{}}}", i + 1), g));
+    }
+    for (a, x) in terms.position.iter().enumerate() {
+        let axis = ["x", "y", "z"][a];
+        named.push((
+            format!("fk[{}].{axis}", model.tip()),
+            format!("p_{{{axis}}}"),
+            x,
+        ));
+    }
+    for (r, row) in terms.rotation.iter().enumerate() {
+        for (c, x) in row.iter().enumerate() {
+            named.push((
+                format!("fk[{}].R[{},{}]", model.tip(), r + 1, c + 1),
+                format!("R_{{{},{}}}", r + 1, c + 1),
+                x,
+            ));
+        }
+    }
+    let polys: Vec<&Poly> = named.iter().map(|t| t.2).collect();
+    let printed = p.texts_and_latex(&polys).map_err(|e| within(e.into()))?;
+    let mut out = Vec::with_capacity(named.len());
+    for ((term, lhs, poly), (expr, latex)) in named.into_iter().zip(printed) {
         out.push(DerivedTerm {
             id: term.clone(),
             term,
@@ -187,55 +234,6 @@ pub fn derive_arm(model: &ArmModel, options: &DeriveOptions) -> Result<Derivatio
             lhs,
             monomials: poly.len(),
         });
-        Ok(())
-    };
-    let n = model.dof();
-    for i in 0..n {
-        for j in i..n {
-            if let Some(m) = terms.mass.get(i).and_then(|r| r.get(j)) {
-                push(
-                    format!("M[{},{}]", i + 1, j + 1),
-                    format!("M_{{{},{}}}", i + 1, j + 1),
-                    m,
-                )
-                .map_err(within)?;
-            }
-        }
-    }
-    for (i, row) in terms.coriolis.iter().enumerate() {
-        for (j, c) in row.iter().enumerate() {
-            push(
-                format!("C[{},{}]", i + 1, j + 1),
-                format!("C_{{{},{}}}", i + 1, j + 1),
-                c,
-            )
-            .map_err(within)?;
-        }
-    }
-    for (i, b) in terms.bias.iter().enumerate() {
-        push(format!("b[{}]", i + 1), format!("b_{{{}}}", i + 1), b).map_err(within)?;
-    }
-    for (i, g) in terms.gravity.iter().enumerate() {
-        push(format!("G[{}]", i + 1), format!("G_{{{}}}", i + 1), g).map_err(within)?;
-    }
-    for (a, x) in terms.position.iter().enumerate() {
-        let axis = ["x", "y", "z"][a];
-        push(
-            format!("fk[{}].{axis}", model.tip()),
-            format!("p_{{{axis}}}"),
-            x,
-        )
-        .map_err(within)?;
-    }
-    for (r, row) in terms.rotation.iter().enumerate() {
-        for (c, x) in row.iter().enumerate() {
-            push(
-                format!("fk[{}].R[{},{}]", model.tip(), r + 1, c + 1),
-                format!("R_{{{},{}}}", r + 1, c + 1),
-                x,
-            )
-            .map_err(within)?;
-        }
     }
     let monomials = out.iter().map(|t| t.monomials).sum();
     let mut used = vec![false; chain.table.list.len()];

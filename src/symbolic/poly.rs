@@ -121,19 +121,34 @@ pub type Mono = SmallVec<[Var; INLINE_VARIABLES]>;
 pub struct MonoHasher(u64);
 
 impl Hasher for MonoHasher {
+    /// Each 8 bytes as a little-endian word, the last ones zero-padded.
     fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(word))
-                .wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        let mut words = bytes.chunks_exact(8);
+        for w in &mut words {
+            self.mix(u64::from_le_bytes([
+                w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7],
+            ]));
+        }
+        let rest = words.remainder();
+        if !rest.is_empty() {
+            let word = rest
+                .iter()
+                .enumerate()
+                .fold(0u64, |w, (k, b)| w | u64::from(*b) << (8 * k));
+            self.mix(word);
         }
     }
     fn write_usize(&mut self, n: usize) {
-        self.0 = (self.0.rotate_left(5) ^ n as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        self.mix(n as u64);
     }
     fn finish(&self) -> u64 {
         self.0
+    }
+}
+
+impl MonoHasher {
+    fn mix(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
     }
 }
 
@@ -242,6 +257,21 @@ fn accumulate_reduced(terms: &mut Monomials, mono: Mono, coef: Coef) -> Result<(
 }
 
 fn merge(a: &[Var], b: &[Var]) -> Mono {
+    if a.len() + b.len() <= INLINE_VARIABLES {
+        // In place: merged into the inline buffer itself.
+        let mut buf = [0 as Var; INLINE_VARIABLES];
+        let (mut i, mut j) = (0, 0);
+        for slot in &mut buf[..a.len() + b.len()] {
+            if j == b.len() || (i < a.len() && a[i] <= b[j]) {
+                *slot = a[i];
+                i += 1;
+            } else {
+                *slot = b[j];
+                j += 1;
+            }
+        }
+        return Mono::from_buf_and_len(buf, a.len() + b.len());
+    }
     let mut out = Mono::with_capacity(a.len() + b.len());
     let (mut i, mut j) = (0, 0);
     while i < a.len() && j < b.len() {
@@ -699,6 +729,42 @@ pub(crate) mod tests {
             q.pow(3).unwrap().derivative(2, true).unwrap(),
             q.pow(2).unwrap().scale(Rational::integer(3)).unwrap()
         );
+    }
+
+    /// The hash of a monomial is the FxHash mix of its length, then of its
+    /// bytes 8 at a time, the last word zero-padded: the tables' layout
+    /// (and so the order of Poly::terms) depends on it.
+    #[test]
+    fn monomial_hash_is_the_word_mix() {
+        use std::hash::{BuildHasher, Hash};
+        let mix = |h: u64, w: u64| (h.rotate_left(5) ^ w).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        for len in [0usize, 1, 3, 4, 5, 12, 13] {
+            let vars: Vec<Var> = (0..len as u16).map(|k| 0x1234 * (k + 1)).collect();
+            let mono = Mono::from_slice(&vars);
+            let mut h = mix(0, len as u64);
+            let bytes: Vec<u8> = vars.iter().flat_map(|v| v.to_le_bytes()).collect();
+            for chunk in bytes.chunks(8) {
+                let mut word = [0u8; 8];
+                word[..chunk.len()].copy_from_slice(chunk);
+                h = mix(h, u64::from_le_bytes(word));
+            }
+            let build = BuildHasherDefault::<MonoHasher>::default();
+            assert_eq!(build.hash_one(&mono), h, "{len} variables");
+            let mut state = build.build_hasher();
+            mono.hash(&mut state);
+            assert_eq!(state.finish(), h);
+        }
+    }
+
+    #[test]
+    fn merge_sorts_inline_and_spilled() {
+        let a: Vec<Var> = vec![1, 3, 3, 9];
+        let b: Vec<Var> = vec![0, 3, 4, 10, 11];
+        assert_eq!(merge(&a, &b).as_slice(), &[0, 1, 3, 3, 3, 4, 9, 10, 11]);
+        assert_eq!(merge(&[], &b).as_slice(), b.as_slice());
+        let long: Vec<Var> = (0..10).collect();
+        let m = merge(&long, &a);
+        assert_eq!(m.as_slice(), &[0, 1, 1, 2, 3, 3, 3, 3, 4, 5, 6, 7, 8, 9, 9]);
     }
 
     #[test]

@@ -499,43 +499,45 @@ impl Printer {
     fn harmonic_text(h: &Harmonic, latex: bool) -> String {
         let g = h.angle.iter().fold(0, |g, (_, n)| gcd(g, n.unsigned_abs()));
         let g = g.max(1) as i32;
-        let mut inner = String::new();
+        let mut out = String::from(match (h.sin, latex) {
+            (false, false) => "cos(",
+            (true, false) => "sin(",
+            (false, true) => "\\cos(",
+            (true, true) => "\\sin(",
+        });
+        let sep = if latex { " " } else { "*" };
+        // Writing into a String cannot fail.
+        let grouped = g != 1 && h.angle.len() > 1;
+        if g != 1 {
+            let _ = write!(out, "{g}{sep}");
+            if grouped {
+                out.push('(');
+            }
+        }
         for (k, (j, n)) in h.angle.iter().enumerate() {
             let n = n / g;
-            let q = if latex {
-                format!("q_{{{}}}", j + 1)
-            } else {
-                format!("q{}", j + 1)
-            };
-            let sign = if n < 0 {
+            out.push_str(if n < 0 {
                 " - "
             } else if k > 0 {
                 " + "
             } else {
                 ""
-            };
-            let sep = if latex { " " } else { "*" };
+            });
             let mag = n.unsigned_abs();
-            inner += sign;
-            inner += &if mag == 1 {
-                q
+            if mag != 1 {
+                let _ = write!(out, "{mag}{sep}");
+            }
+            let _ = if latex {
+                write!(out, "q_{{{}}}", j + 1)
             } else {
-                format!("{mag}{sep}{q}")
+                write!(out, "q{}", j + 1)
             };
         }
-        let arg = match (g, h.angle.len(), latex) {
-            (1, _, _) => inner,
-            (g, 1, false) => format!("{g}*{inner}"),
-            (g, 1, true) => format!("{g} {inner}"),
-            (g, _, false) => format!("{g}*({inner})"),
-            (g, _, true) => format!("{g} ({inner})"),
-        };
-        match (h.sin, latex) {
-            (false, false) => format!("cos({arg})"),
-            (true, false) => format!("sin({arg})"),
-            (false, true) => format!("\\cos({arg})"),
-            (true, true) => format!("\\sin({arg})"),
+        if grouped {
+            out.push(')');
         }
+        out.push(')');
+        out
     }
 
     /// `p` in the equations language (`0` for the zero polynomial).

@@ -92,8 +92,10 @@ pub struct Expansions {
     /// The waves of each group's part of a cos/sin part met: (the number of
     /// its harmonic, [`CONSTANT`] for cos 0 = 1; its coefficient).
     group_waves: Lookup<Mono, Vec<(u32, Coef)>>,
-    /// Each product's harmonics as text ([0]) and as LaTeX ([1]), by index.
-    texts: Vec<[Vec<String>; 2]>,
+    /// Each product's harmonics' numbers, by index.
+    numbers: Vec<SmallVec<[u32; 8]>>,
+    /// Each harmonic as text ([0]) and as LaTeX ([1]), by number.
+    texts: Vec<[String; 2]>,
     /// The expansion of each cos/sin part met, by the part.
     parts: Lookup<Mono, usize>,
     /// The expansions, by index.
@@ -128,14 +130,6 @@ impl Expansions {
                 }
             };
             found.push(at);
-        }
-        for key in &self.keys[self.texts.len()..] {
-            let text = |latex| {
-                key.iter()
-                    .map(|h| Printer::harmonic_text(h, latex))
-                    .collect()
-            };
-            self.texts.push([text(false), text(true)]);
         }
         Ok(found)
     }
@@ -181,6 +175,10 @@ impl Expansions {
                             Some(k) => *k,
                             None => {
                                 let k = u32::try_from(self.harmonics.len()).unwrap_or(CONSTANT);
+                                self.texts.push([
+                                    Printer::harmonic_text(&h, false),
+                                    Printer::harmonic_text(&h, true),
+                                ]);
                                 self.harmonics.push(h.clone());
                                 self.harmonic_numbers.insert(h, k);
                                 k
@@ -216,6 +214,7 @@ impl Expansions {
                         .map(|k| self.harmonics[*k as usize].clone())
                         .collect();
                     self.keys.push(key);
+                    self.numbers.push(numbers.clone());
                     self.index.insert(numbers, self.keys.len() - 1);
                     self.keys.len() - 1
                 }
@@ -609,7 +608,11 @@ impl Printer {
         let mut out = String::new();
         let sep = if latex { " " } else { "*" };
         for (key, terms) in parts {
-            let trig = &expansions.texts[*key][usize::from(latex)];
+            let trig = Trig {
+                numbers: &expansions.numbers[*key],
+                texts: &expansions.texts,
+                latex,
+            };
             if trig.is_empty() {
                 // The constant harmonic: its monomials stand on their own.
                 self.push_sum(&mut out, 0, terms, latex);
@@ -617,14 +620,14 @@ impl Printer {
             }
             if let [(m, c)] = terms.as_slice() {
                 push_sign(&mut out, 0, c.is_negative());
-                self.push_product(&mut out, *c, m, trig, latex);
+                self.push_product(&mut out, *c, m, &trig);
             } else {
                 push_sign(&mut out, 0, false);
                 out.push_str(if latex { "\\left(" } else { "(" });
                 let start = out.len();
                 self.push_sum(&mut out, start, terms, latex);
                 out.push_str(if latex { "\\right)" } else { ")" });
-                for t in trig {
+                for t in trig.iter() {
                     out.push_str(sep);
                     out.push_str(t);
                 }
@@ -637,14 +640,20 @@ impl Printer {
     fn push_sum(&self, out: &mut String, start: usize, terms: &[(Mono, Coef)], latex: bool) {
         for (m, c) in terms {
             push_sign(out, start, c.is_negative());
-            self.push_product(out, *c, m, &[], latex);
+            let none = Trig {
+                numbers: &[],
+                texts: &[],
+                latex,
+            };
+            self.push_product(out, *c, m, &none);
         }
     }
 
     /// Appends |c| times the variables of `mono` and the harmonics `trig`
     /// (the caller writes the sign): the factors alone for |c| = 1, the
     /// coefficient alone without factors.
-    fn push_product(&self, out: &mut String, c: Coef, mono: &[Var], trig: &[String], latex: bool) {
+    fn push_product(&self, out: &mut String, c: Coef, mono: &[Var], trig: &Trig) {
+        let latex = trig.latex;
         let sep = if latex { " " } else { "*" };
         let bare = mono.is_empty() && trig.is_empty();
         if bare || !c.is_unit() {
@@ -661,6 +670,25 @@ impl Printer {
             }
             out.push_str(t);
         }
+    }
+}
+
+/// The harmonics of one product as factors, in text or LaTeX.
+struct Trig<'a> {
+    numbers: &'a [u32],
+    texts: &'a [[String; 2]],
+    latex: bool,
+}
+
+impl Trig<'_> {
+    fn is_empty(&self) -> bool {
+        self.numbers.is_empty()
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &str> {
+        self.numbers
+            .iter()
+            .map(|k| self.texts[*k as usize][usize::from(self.latex)].as_str())
     }
 }
 

@@ -316,7 +316,10 @@ impl Rational {
 
 /// Decimal digits of `n`.
 fn digits(n: u128) -> usize {
-    n.checked_ilog10().map_or(1, |d| d as usize + 1)
+    match u64::try_from(n) {
+        Ok(n) => n.checked_ilog10().map_or(1, |d| d as usize + 1),
+        Err(_) => n.checked_ilog10().map_or(1, |d| d as usize + 1),
+    }
 }
 
 /// Characters of `n` in decimal, its sign included.
@@ -328,8 +331,14 @@ impl fmt::Display for Rational {
     /// An integer, a decimal when that is shorter than the fraction, else
     /// `n/d`; the lengths are counted before anything is written.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Formatting on 64 bits where the numbers fit: 128-bit formatting
+        // divides on 128 bits.
+        let int = |f: &mut fmt::Formatter<'_>, n: i128| match i64::try_from(n) {
+            Ok(n) => write!(f, "{n}"),
+            Err(_) => write!(f, "{n}"),
+        };
         if self.den == 1 {
-            return write!(f, "{}", self.num);
+            return int(f, self.num);
         }
         let fraction = printed_len(self.num) + 1 + printed_len(self.den);
         if let Some((scaled, places)) = self.decimal() {
@@ -349,7 +358,9 @@ impl fmt::Display for Rational {
                 );
             }
         }
-        write!(f, "{}/{}", self.num, self.den)
+        int(f, self.num)?;
+        f.write_str("/")?;
+        int(f, self.den)
     }
 }
 

@@ -156,6 +156,9 @@ impl Rational {
 
     /// self + other.
     pub fn add(self, other: Rational) -> Result<Rational, Overflow> {
+        if let Some(r) = self.small_dyadic(other, false) {
+            return Ok(r);
+        }
         if dyadic(self.den) && dyadic(other.den) {
             // Over the larger of the two powers of two, then its common
             // factors 2 with the numerator cancelled: the products and the
@@ -212,6 +215,9 @@ impl Rational {
         if self == Rational::ONE {
             return Ok(other);
         }
+        if let Some(r) = self.small_dyadic(other, true) {
+            return Ok(r);
+        }
         if dyadic(self.den) && dyadic(other.den) {
             // Integers and the halves of trigonometric products: the
             // cross-cancellation below, its gcds the common powers of two.
@@ -228,6 +234,45 @@ impl Rational {
         let num = mul128(div(self.num, g1), div(other.num, g2)).ok_or(Overflow)?;
         let den = mul128(div(self.den, g2), div(other.den, g1)).ok_or(Overflow)?;
         Ok(Rational { num, den })
+    }
+
+    /// self × other (`product`) or self + other when both are over powers
+    /// of two and all four numbers fit in 64 bits (nearly every
+    /// coefficient of a derivation): the shifts of the dyadic ways of
+    /// [`Rational::mul`] and [`Rational::add`] on 64-bit registers, where no
+    /// product or sum can pass 128 bits; `None` otherwise.
+    fn small_dyadic(self, other: Rational, product: bool) -> Option<Rational> {
+        let (Ok(an), Ok(ad), Ok(bn), Ok(bd)) = (
+            i64::try_from(self.num),
+            i64::try_from(self.den),
+            i64::try_from(other.num),
+            i64::try_from(other.den),
+        ) else {
+            return None;
+        };
+        if ad & (ad - 1) != 0 || bd & (bd - 1) != 0 {
+            return None;
+        }
+        if product {
+            let t1 = an.trailing_zeros().min(bd.trailing_zeros());
+            let t2 = bn.trailing_zeros().min(ad.trailing_zeros());
+            return Some(Rational {
+                num: i128::from(an >> t1) * i128::from(bn >> t2),
+                den: i128::from(ad >> t2) * i128::from(bd >> t1),
+            });
+        }
+        let (sa, sb) = (ad.trailing_zeros(), bd.trailing_zeros());
+        let s = sa.max(sb);
+        // |n| < 2⁶³ and s ≤ 62: each part below 2¹²⁵, the sum below 2¹²⁶.
+        let num = (i128::from(an) << (s - sa)) + (i128::from(bn) << (s - sb));
+        if num == 0 {
+            return Some(Rational::ZERO);
+        }
+        let t = num.trailing_zeros().min(s);
+        Some(Rational {
+            num: num >> t,
+            den: 1 << (s - t),
+        })
     }
 
     /// 1 / self; an error for 0.

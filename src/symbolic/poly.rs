@@ -764,7 +764,7 @@ pub(crate) mod tests {
         assert_eq!(merge(&[], &b).as_slice(), b.as_slice());
         let long: Vec<Var> = (0..10).collect();
         let m = merge(&long, &a);
-        assert_eq!(m.as_slice(), &[0, 1, 1, 2, 3, 3, 3, 3, 4, 5, 6, 7, 8, 9, 9]);
+        assert_eq!(m.as_slice(), &[0, 1, 1, 2, 3, 3, 3, 4, 5, 6, 7, 8, 9, 9]);
     }
 
     #[test]

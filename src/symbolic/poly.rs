@@ -453,8 +453,14 @@ impl Poly {
     /// self × v (one variable), reduced.
     pub fn mul_var(&self, v: Var) -> Result<Poly, PolyError> {
         let mut p = Poly::zero();
+        // Only a sin can square (the monomials of self hold each sᵢ once).
+        let sin = kind_of(v).0 == VarKind::Sin;
         for (m, c) in &self.terms {
-            accumulate_reduced(&mut p.terms, merge(m, &[v]), *c)?;
+            if sin {
+                accumulate_reduced(&mut p.terms, merge(m, &[v]), *c)?;
+            } else {
+                accumulate(&mut p.terms, merge(m, &[v]), *c)?;
+            }
         }
         Ok(p)
     }

@@ -742,7 +742,7 @@ pub(crate) mod tests {
     /// (and so the order of Poly::terms) depends on it.
     #[test]
     fn monomial_hash_is_the_word_mix() {
-        use std::hash::{BuildHasher, Hash};
+        use std::hash::BuildHasher;
         let mix = |h: u64, w: u64| (h.rotate_left(5) ^ w).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
         for len in [0usize, 1, 3, 4, 5, 12, 13] {
             let vars: Vec<Var> = (0..len as u16).map(|k| 0x1234 * (k + 1)).collect();
@@ -756,9 +756,6 @@ pub(crate) mod tests {
             }
             let build = BuildHasherDefault::<MonoHasher>::default();
             assert_eq!(build.hash_one(&mono), h, "{len} variables");
-            let mut state = build.build_hasher();
-            mono.hash(&mut state);
-            assert_eq!(state.finish(), h);
         }
     }
 

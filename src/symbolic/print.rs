@@ -64,8 +64,11 @@ fn packed(mono: &[Var]) -> u128 {
 /// Most variables [`packed`] holds.
 const PACKED: usize = 7;
 
-/// cos/sin of Σ nⱼ qⱼ: the (joint, nⱼ) sorted by joint, no nⱼ = 0, plus the kind.
-type Wave = (Vec<(usize, i32)>, bool);
+/// Σ nⱼ qⱼ: the (joint, nⱼ) sorted by joint, no nⱼ = 0.
+type Angle = Vec<(usize, i32)>;
+
+/// cos/sin of an angle: the angle, plus the kind.
+type Wave = (Angle, bool);
 
 /// The harmonic products of one cos/sin part: (index of the product, the factor of each group).
 /// With each product, its factors multiplied out (exact, as the factors
@@ -255,7 +258,7 @@ fn normalise(mut wave: Wave, coef: Coef) -> Result<Option<(Wave, Coef)>, Overflo
 fn times(waves: Vec<(Wave, Coef)>, joint: usize, sin: bool) -> Result<Vec<(Wave, Coef)>, Overflow> {
     let half = Coef::from(Rational::new(1, 2)?);
     // (angle, [cos coefficient, sin coefficient]), sorted by angle.
-    let mut out: Vec<(Vec<(usize, i32)>, [Coef; 2])> = Vec::with_capacity(2 * waves.len());
+    let mut out: Vec<(Angle, [Coef; 2])> = Vec::with_capacity(2 * waves.len());
     for ((angle, is_sin), c) in waves {
         let shifted = |d: i32| {
             let mut a = angle.clone();

@@ -116,6 +116,7 @@ impl Coef {
     }
 
     /// self + other.
+    #[inline]
     pub fn add(self, other: Coef) -> Result<Coef, Overflow> {
         if let (Coef::Exact(a), Coef::Exact(b)) = (self, other) {
             return Ok(Coef::Exact(a.add(b)?));
@@ -126,6 +127,7 @@ impl Coef {
     }
 
     /// self × other.
+    #[inline]
     pub fn mul(self, other: Coef) -> Result<Coef, Overflow> {
         if let (Coef::Exact(a), Coef::Exact(b)) = (self, other) {
             return Ok(Coef::Exact(a.mul(b)?));

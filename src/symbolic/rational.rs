@@ -155,6 +155,7 @@ impl Rational {
     }
 
     /// self + other.
+    #[inline]
     pub fn add(self, other: Rational) -> Result<Rational, Overflow> {
         if let Some(r) = self.small_dyadic(other, false) {
             return Ok(r);
@@ -208,6 +209,7 @@ impl Rational {
     }
 
     /// self × other.
+    #[inline]
     pub fn mul(self, other: Rational) -> Result<Rational, Overflow> {
         if other == Rational::ONE {
             return Ok(self);
@@ -241,6 +243,7 @@ impl Rational {
     /// coefficient of a derivation): the shifts of the dyadic ways of
     /// [`Rational::mul`] and [`Rational::add`] on 64-bit registers, where no
     /// product or sum can pass 128 bits; `None` otherwise.
+    #[inline]
     fn small_dyadic(self, other: Rational, product: bool) -> Option<Rational> {
         let (Ok(an), Ok(ad), Ok(bn), Ok(bd)) = (
             i64::try_from(self.num),

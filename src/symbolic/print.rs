@@ -109,7 +109,7 @@ pub struct Expansions {
 /// by product index, the polynomial (its number) that last met the product
 /// and the product's slot in it.
 #[derive(Debug, Default)]
-pub struct Scratch {
+struct Scratch {
     slots: Vec<(usize, usize)>,
     polys: usize,
 }
@@ -118,7 +118,7 @@ impl Expansions {
     /// Expands every cos/sin part of `p` not met before, with the text and
     /// LaTeX of the harmonic products that brings; the index of each
     /// monomial's expansion, in the order of [`Poly::terms`].
-    pub fn prepare(&mut self, printer: &Printer, p: &Poly) -> Result<Vec<usize>, PolyError> {
+    fn prepare(&mut self, printer: &Printer, p: &Poly) -> Result<Vec<usize>, PolyError> {
         let mut found = Vec::with_capacity(p.len());
         for (mono, _) in p.terms() {
             let trig = &mono[..trig_len(mono)];

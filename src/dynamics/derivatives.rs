@@ -47,8 +47,9 @@
 //! `M⁻¹ᵢ_c −= Uᵢᵀ aᵢ₋₁[c] / Dᵢ`, `aᵢ[c] = aᵢ₋₁[c] + Sᵢ M⁻¹ᵢ_c`. Only the
 //! upper triangle is computed (about 24 n² flops), then mirrored.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector6};
 
+use crate::dynamics::product::{self, Target};
 use crate::dynamics::recursive::{self, Chain, Workspace};
 use crate::spatial::{Force, Motion, RigidInertia, skew};
 
@@ -67,9 +68,13 @@ pub struct DerivativesWorkspace {
     alpha: Vec<Motion>,
     beta: Vec<Motion>,
     gamma: Vec<Motion>,
-    /// Pᵢ = Iᶜᵢ Sᵢ and the angular part of Qᵢ = Bᶜᵢᵀ Sᵢ.
-    p: Vec<Force>,
-    q: Vec<Vector3<f64>>,
+    /// Sᵢ, Pᵢ = Iᶜᵢ Sᵢ and the angular part of Qᵢ = Bᶜᵢᵀ Sᵢ by components:
+    /// 6, 6 and 3 rows of n (row k holds component k for every i, `[ang;
+    /// lin]`), so that the pair terms of a column are contiguous streams
+    /// over i.
+    s_rows: Vec<f64>,
+    p_rows: Vec<f64>,
+    q_rows: Vec<f64>,
     /// The columns above the diagonal: Sⱼ ×* Fⱼ + Iᶜⱼ αⱼ + Bᶜⱼ βⱼ and
     /// Iᶜⱼ γⱼ − Bᶜⱼ Sⱼ.
     w: Vec<Force>,
@@ -77,9 +82,10 @@ pub struct DerivativesWorkspace {
     /// Uᵢ and Dᵢ of the M⁻¹ pass.
     u: Vec<Vector6<f64>>,
     d: Vec<f64>,
-    /// One 6-vector per column of M⁻¹: the bias forces pᵢ[c] from the tip,
+    /// One 6-vector per column c of M⁻¹, as six rows of n (row k holds
+    /// component k of every column): the bias forces pᵢ[c] from the tip,
     /// then the accelerations aᵢ[c] from the base.
-    columns: Vec<Vector6<f64>>,
+    columns: Vec<f64>,
     /// The ABA acceleration, τ − C q̇ − G, and ∂τ/∂(q, q̇) at it (ABA
     /// derivatives).
     qdd: DVector<f64>,
@@ -100,19 +106,26 @@ impl DerivativesWorkspace {
             alpha: vec![Motion::zero(); n],
             beta: vec![Motion::zero(); n],
             gamma: vec![Motion::zero(); n],
-            p: vec![Force::zero(); n],
-            q: vec![Vector3::zeros(); n],
+            s_rows: vec![0.0; 6 * n],
+            p_rows: vec![0.0; 6 * n],
+            q_rows: vec![0.0; 3 * n],
             w: vec![Force::zero(); n],
             z: vec![Force::zero(); n],
             u: vec![Vector6::zeros(); n],
             d: vec![0.0; n],
-            columns: vec![Vector6::zeros(); n],
+            columns: vec![0.0; 6 * n],
             qdd: DVector::zeros(n),
             rhs: DVector::zeros(n),
             dtau_dq: DMatrix::zeros(n, n),
             dtau_dqd: DMatrix::zeros(n, n),
         }
     }
+}
+
+/// `[ang; lin]` of a force.
+#[inline]
+fn force6(f: &Force) -> Vector6<f64> {
+    Vector6::new(f.ang.x, f.ang.y, f.ang.z, f.lin.x, f.lin.y, f.lin.z)
 }
 
 /// `[ang; lin]` of a motion.
@@ -216,34 +229,84 @@ fn rnea_derivatives_in_base(
         let (k, p2) = (momentum.ang, momentum.lin * 2.0);
         let coupling = |x: &Motion| Force::new(sym * x.ang + k.cross(&x.ang), p2.cross(&x.ang));
         let s = ws.s_world[i];
-        dws.p[i] = composite.apply(&s);
-        dws.q[i] = sym * s.ang - k.cross(&s.ang) - p2.cross(&s.lin);
+        let p = composite.apply(&s);
+        let q = sym * s.ang - k.cross(&s.ang) - p2.cross(&s.lin);
+        let (s6, p6) = (motion6(&s), force6(&p));
+        for c in 0..6 {
+            dws.s_rows[c * n + i] = s6[c];
+            dws.p_rows[c * n + i] = p6[c];
+        }
+        for c in 0..3 {
+            dws.q_rows[c * n + i] = q[c];
+        }
         dws.w[i] =
             s.cross_force(&dws.f[i]) + composite.apply(&dws.alpha[i]) + coupling(&dws.beta[i]);
         dws.z[i] = composite.apply(&dws.gamma[i]) - coupling(&s);
     }
     // The pair terms, column by column.
-    for j in 0..n {
-        let (alpha, beta, gamma, sj) = (dws.alpha[j], dws.beta[j], dws.gamma[j], ws.s_world[j]);
-        let (wj, zj) = (dws.w[j], dws.z[j]);
-        let dq = &mut dtau_dq.as_mut_slice()[j * n..(j + 1) * n];
-        let dqd = &mut dtau_dqd.as_mut_slice()[j * n..(j + 1) * n];
-        let (dq_above, dq_below) = dq.split_at_mut(j);
-        let (dqd_above, dqd_below) = dqd.split_at_mut(j);
-        for ((s, out_q), out_qd) in ws.s_world[..j].iter().zip(dq_above).zip(dqd_above) {
-            *out_q = s.dot(&wj);
-            *out_qd = s.dot(&zj);
-        }
-        for (((p, qi), out_q), out_qd) in dws.p[j..]
-            .iter()
-            .zip(&dws.q[j..])
-            .zip(dq_below)
-            .zip(dqd_below)
-        {
-            *out_q = alpha.dot(p) + beta.ang.dot(qi);
-            *out_qd = gamma.dot(p) - sj.ang.dot(qi);
+    product::dispatch(PairTerms {
+        dws,
+        outputs: (dtau_dq, dtau_dqd),
+    });
+}
+
+/// The pair terms of [`rnea_derivatives_in_base`] as a
+/// [`Kernel`](product::Kernel), from the per-joint vectors in `dws`.
+struct PairTerms<'a> {
+    dws: &'a DerivativesWorkspace,
+    outputs: (&'a mut DMatrix<f64>, &'a mut DMatrix<f64>),
+}
+
+impl product::Kernel for PairTerms<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<T: Target>(self) {
+        let dws = self.dws;
+        let (dtau_dq, dtau_dqd) = self.outputs;
+        let n = dtau_dq.nrows();
+        for j in 0..n {
+            let (alpha, beta, gamma) = (
+                motion6(&dws.alpha[j]),
+                dws.beta[j].ang,
+                motion6(&dws.gamma[j]),
+            );
+            let s_j = [dws.s_rows[j], dws.s_rows[n + j], dws.s_rows[2 * n + j]];
+            let (w_j, z_j) = (force6(&dws.w[j]), force6(&dws.z[j]));
+            let dq = &mut dtau_dq.as_mut_slice()[j * n..(j + 1) * n];
+            let dqd = &mut dtau_dqd.as_mut_slice()[j * n..(j + 1) * n];
+            let (dq_above, dq_below) = dq.split_at_mut(j);
+            let (dqd_above, dqd_below) = dqd.split_at_mut(j);
+            // i < j: Sᵢ·wⱼ and Sᵢ·zⱼ.
+            let s: [&[f64]; 6] = component_rows(&dws.s_rows, n, 0, j);
+            for i in 0..j {
+                let s_i = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i]];
+                dq_above[i] = dot6::<T>(&w_j, s_i);
+                dqd_above[i] = dot6::<T>(&z_j, s_i);
+            }
+            // i ≥ j: Pᵢ·αⱼ + Qᵢ·βⱼ and Pᵢ·γⱼ − Qᵢ·Sⱼ.
+            let p: [&[f64]; 6] = component_rows(&dws.p_rows, n, j, n);
+            let q: [&[f64]; 3] = component_rows(&dws.q_rows, n, j, n);
+            for i in 0..n - j {
+                let p_i = [p[0][i], p[1][i], p[2][i], p[3][i], p[4][i], p[5][i]];
+                let mut out_q = dot6::<T>(&alpha, p_i);
+                let mut out_qd = dot6::<T>(&gamma, p_i);
+                for c in 0..3 {
+                    out_q = T::madd(out_q, beta[c], q[c][i]);
+                    out_qd = T::madd(out_qd, -s_j[c], q[c][i]);
+                }
+                dq_below[i] = out_q;
+                dqd_below[i] = out_qd;
+            }
         }
     }
+}
+
+/// Entries `from..to` of each of the R component rows of `data` (R × n,
+/// row-major).
+#[inline(always)]
+fn component_rows<const R: usize>(data: &[f64], n: usize, from: usize, to: usize) -> [&[f64]; R] {
+    let mut rows = data.chunks_exact(n).map(|row| &row[from..to]);
+    std::array::from_fn(|_| rows.next().expect("R rows of n"))
 }
 
 /// M⁻¹(q) into `minv` (both triangles), in O(n²).
@@ -264,45 +327,129 @@ pub fn minverse(
 
 /// [`minverse`] with the axes and inertias in base coordinates already in
 /// `ws` ([`recursive::to_base`]).
+///
+/// Row i of the upper triangle is written as column i of the lower one
+/// (contiguous), and the six components of the per-column vectors pᵢ[c],
+/// aᵢ[c] are kept as six rows of n (`dws.columns`), so that each pass over
+/// c is six contiguous streams the compiler vectorises across c.
 fn minverse_in_base(ws: &Workspace, dws: &mut DerivativesWorkspace, minv: &mut DMatrix<f64>) {
+    product::dispatch(MinverseInBase { ws, dws, minv });
+}
+
+/// [`minverse_in_base`] as a [`Kernel`](product::Kernel).
+struct MinverseInBase<'a> {
+    ws: &'a Workspace,
+    dws: &'a mut DerivativesWorkspace,
+    minv: &'a mut DMatrix<f64>,
+}
+
+impl product::Kernel for MinverseInBase<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<T: Target>(self) {
+        minverse_passes::<T>(self.ws, self.dws, self.minv);
+    }
+}
+
+/// The two passes of [`minverse_in_base`].
+#[inline(always)]
+fn minverse_passes<T: Target>(
+    ws: &Workspace,
+    dws: &mut DerivativesWorkspace,
+    minv: &mut DMatrix<f64>,
+) {
     let n = minv.nrows();
+    if n == 0 {
+        return;
+    }
+    let out = minv.as_mut_slice();
     // Tip to base.
     let mut articulated = Matrix6::zeros();
-    for column in &mut dws.columns {
-        column.fill(0.0);
-    }
+    dws.columns.fill(0.0);
     for i in (0..n).rev() {
         articulated += inertia_matrix(&ws.inertia_world[i]);
         let s = motion6(&ws.s_world[i]);
         let u = articulated * s;
         let d = s.dot(&u);
         let row_scale = 1.0 / d;
-        minv[(i, i)] = row_scale;
-        for c in i + 1..n {
-            minv[(i, c)] = -s.dot(&dws.columns[c]) * row_scale;
+        let row = &mut out[i * n + i..(i + 1) * n];
+        row[0] = row_scale;
+        let mut p = six_rows(&mut dws.columns, n, i);
+        for (k, p_k) in p.iter_mut().enumerate() {
+            p_k[0] += u[k] * row_scale;
         }
-        for c in i..n {
-            let m = minv[(i, c)];
-            dws.columns[c] += u * m;
+        let len = n - i - 1;
+        let row = &mut row[1..];
+        let [p0, p1, p2, p3, p4, p5] = p.map(|p_k| &mut p_k[1..]);
+        let (p0, p1, p2, p3, p4, p5) = (
+            &mut p0[..len],
+            &mut p1[..len],
+            &mut p2[..len],
+            &mut p3[..len],
+            &mut p4[..len],
+            &mut p5[..len],
+        );
+        for c in 0..len {
+            let dot = dot6::<T>(&s, [p0[c], p1[c], p2[c], p3[c], p4[c], p5[c]]);
+            let m = -dot * row_scale;
+            row[c] = m;
+            p0[c] = T::madd(p0[c], u[0], m);
+            p1[c] = T::madd(p1[c], u[1], m);
+            p2[c] = T::madd(p2[c], u[2], m);
+            p3[c] = T::madd(p3[c], u[3], m);
+            p4[c] = T::madd(p4[c], u[4], m);
+            p5[c] = T::madd(p5[c], u[5], m);
         }
         articulated -= u * u.transpose() * row_scale;
         dws.u[i] = u;
         dws.d[i] = d;
     }
     // Base to tip.
-    for column in &mut dws.columns {
-        column.fill(0.0);
-    }
+    dws.columns.fill(0.0);
     for i in 0..n {
         let s = motion6(&ws.s_world[i]);
         let (u, row_scale) = (dws.u[i], 1.0 / dws.d[i]);
-        for c in i..n {
-            let m = minv[(i, c)] - u.dot(&dws.columns[c]) * row_scale;
-            minv[(i, c)] = m;
-            dws.columns[c] += s * m;
+        let len = n - i;
+        let row = &mut out[i * n + i..(i + 1) * n];
+        let [a0, a1, a2, a3, a4, a5] = six_rows(&mut dws.columns, n, i);
+        let (a0, a1, a2, a3, a4, a5) = (
+            &mut a0[..len],
+            &mut a1[..len],
+            &mut a2[..len],
+            &mut a3[..len],
+            &mut a4[..len],
+            &mut a5[..len],
+        );
+        for c in 0..len {
+            let dot = dot6::<T>(&u, [a0[c], a1[c], a2[c], a3[c], a4[c], a5[c]]);
+            let m = row[c] - dot * row_scale;
+            row[c] = m;
+            a0[c] = T::madd(a0[c], s[0], m);
+            a1[c] = T::madd(a1[c], s[1], m);
+            a2[c] = T::madd(a2[c], s[2], m);
+            a3[c] = T::madd(a3[c], s[3], m);
+            a4[c] = T::madd(a4[c], s[4], m);
+            a5[c] = T::madd(a5[c], s[5], m);
         }
     }
-    minv.fill_lower_triangle_with_upper_triangle();
+    minv.fill_upper_triangle_with_lower_triangle();
+}
+
+/// `x · y` of 6-vectors, in order.
+#[inline(always)]
+fn dot6<T: Target>(x: &Vector6<f64>, y: [f64; 6]) -> f64 {
+    let mut sum = x[0] * y[0];
+    for k in 1..6 {
+        sum = T::madd(sum, x[k], y[k]);
+    }
+    sum
+}
+
+/// The six component rows of `columns` (6 × n, row-major) from column
+/// `from` on.
+fn six_rows(columns: &mut [f64], n: usize, from: usize) -> [&mut [f64]; 6] {
+    let mut rows = columns.chunks_exact_mut(n).map(|row| &mut row[from..]);
+    std::array::from_fn(|_| rows.next().expect("six rows of n"))
 }
 
 /// ∂q̈/∂q into `dqdd_dq`, ∂q̈/∂q̇ into `dqdd_dqd` and ∂q̈/∂τ = M⁻¹ into
@@ -375,32 +522,15 @@ fn nonlinear_effects_in_base(
     }
 }
 
-/// `out.0 = −A B.0` and `out.1 = −A B.1` for n × n matrices, column by
-/// column as sums of A's columns (contiguous, so the inner loop vectorises),
-/// both products in one sweep over A. Written out because nalgebra's `gemm`
-/// hands matrices above 4 columns to `matrixmultiply`, which allocates its
-/// packing buffers on every call.
+/// `out.0 = −A B.0` and `out.1 = −A B.1` for n × n matrices, by the
+/// register-blocked product of [`product`](super::product) (which does not
+/// allocate, unlike nalgebra's `gemm` through `matrixmultiply`).
 fn minus_products(
     a: &DMatrix<f64>,
     b: (&DMatrix<f64>, &DMatrix<f64>),
     out: (&mut DMatrix<f64>, &mut DMatrix<f64>),
 ) {
     let n = a.nrows();
-    if n == 0 {
-        return;
-    }
-    let (a, b0, b1) = (a.as_slice(), b.0.as_slice(), b.1.as_slice());
-    let (out0, out1) = (out.0.as_mut_slice(), out.1.as_mut_slice());
-    for j in 0..n {
-        let (o0, o1) = (&mut out0[j * n..(j + 1) * n], &mut out1[j * n..(j + 1) * n]);
-        o0.fill(0.0);
-        o1.fill(0.0);
-        for (k, column) in a.chunks_exact(n).enumerate() {
-            let (c0, c1) = (b0[j * n + k], b1[j * n + k]);
-            for ((x0, x1), m) in o0.iter_mut().zip(o1.iter_mut()).zip(column) {
-                *x0 -= c0 * m;
-                *x1 -= c1 * m;
-            }
-        }
-    }
+    product::minus_product(n, a.as_slice(), b.0.as_slice(), out.0.as_mut_slice());
+    product::minus_product(n, a.as_slice(), b.1.as_slice(), out.1.as_mut_slice());
 }

@@ -29,6 +29,7 @@ pub mod derivatives;
 pub mod gravity;
 pub mod lagrange_euler;
 pub(crate) mod mdh;
+mod product;
 mod random_state;
 pub mod recursive;
 

@@ -49,7 +49,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector6};
 
-use crate::dynamics::product::{self, Target};
+use crate::dynamics::product::{self, Kernel, Target};
 use crate::dynamics::recursive::{self, Chain, Workspace};
 use crate::spatial::{Force, Motion, RigidInertia, skew};
 
@@ -244,10 +244,15 @@ fn rnea_derivatives_in_base(
         dws.z[i] = composite.apply(&dws.gamma[i]) - coupling(&s);
     }
     // The pair terms, column by column.
-    product::dispatch(PairTerms {
+    let kernel = PairTerms {
         dws,
         outputs: (dtau_dq, dtau_dqd),
-    });
+    };
+    if n < VECTOR_PASSES_FROM {
+        kernel.run::<product::Baseline>();
+    } else {
+        product::dispatch(kernel);
+    }
 }
 
 /// The pair terms of [`rnea_derivatives_in_base`] as a
@@ -257,35 +262,38 @@ struct PairTerms<'a> {
     outputs: (&'a mut DMatrix<f64>, &'a mut DMatrix<f64>),
 }
 
-impl product::Kernel for PairTerms<'_> {
+impl Kernel for PairTerms<'_> {
     type Output = ();
     #[inline(always)]
     fn run<T: Target>(self) {
         let dws = self.dws;
         let (dtau_dq, dtau_dqd) = self.outputs;
         let n = dtau_dq.nrows();
+        let s_rows: [&[f64]; 6] = component_rows(&dws.s_rows, n);
+        let p_rows: [&[f64]; 6] = component_rows(&dws.p_rows, n);
+        let q_rows: [&[f64]; 3] = component_rows(&dws.q_rows, n);
         for j in 0..n {
             let (alpha, beta, gamma) = (
                 motion6(&dws.alpha[j]),
                 dws.beta[j].ang,
                 motion6(&dws.gamma[j]),
             );
-            let s_j = [dws.s_rows[j], dws.s_rows[n + j], dws.s_rows[2 * n + j]];
+            let s_j = [s_rows[0][j], s_rows[1][j], s_rows[2][j]];
             let (w_j, z_j) = (force6(&dws.w[j]), force6(&dws.z[j]));
             let dq = &mut dtau_dq.as_mut_slice()[j * n..(j + 1) * n];
             let dqd = &mut dtau_dqd.as_mut_slice()[j * n..(j + 1) * n];
             let (dq_above, dq_below) = dq.split_at_mut(j);
             let (dqd_above, dqd_below) = dqd.split_at_mut(j);
             // i < j: Sᵢ·wⱼ and Sᵢ·zⱼ.
-            let s: [&[f64]; 6] = component_rows(&dws.s_rows, n, 0, j);
+            let s = s_rows.map(|row| &row[..j]);
             for i in 0..j {
                 let s_i = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i]];
                 dq_above[i] = dot6::<T>(&w_j, s_i);
                 dqd_above[i] = dot6::<T>(&z_j, s_i);
             }
             // i ≥ j: Pᵢ·αⱼ + Qᵢ·βⱼ and Pᵢ·γⱼ − Qᵢ·Sⱼ.
-            let p: [&[f64]; 6] = component_rows(&dws.p_rows, n, j, n);
-            let q: [&[f64]; 3] = component_rows(&dws.q_rows, n, j, n);
+            let p = p_rows.map(|row| &row[j..]);
+            let q = q_rows.map(|row| &row[j..]);
             for i in 0..n - j {
                 let p_i = [p[0][i], p[1][i], p[2][i], p[3][i], p[4][i], p[5][i]];
                 let mut out_q = dot6::<T>(&alpha, p_i);
@@ -301,12 +309,10 @@ impl product::Kernel for PairTerms<'_> {
     }
 }
 
-/// Entries `from..to` of each of the R component rows of `data` (R × n,
-/// row-major).
+/// The R component rows of `data` (R × n, row-major).
 #[inline(always)]
-fn component_rows<const R: usize>(data: &[f64], n: usize, from: usize, to: usize) -> [&[f64]; R] {
-    let mut rows = data.chunks_exact(n).map(|row| &row[from..to]);
-    std::array::from_fn(|_| rows.next().expect("R rows of n"))
+fn component_rows<const R: usize>(data: &[f64], n: usize) -> [&[f64]; R] {
+    std::array::from_fn(|k| &data[k * n..(k + 1) * n])
 }
 
 /// M⁻¹(q) into `minv` (both triangles), in O(n²).
@@ -333,8 +339,18 @@ pub fn minverse(
 /// aᵢ[c] are kept as six rows of n (`dws.columns`), so that each pass over
 /// c is six contiguous streams the compiler vectorises across c.
 fn minverse_in_base(ws: &Workspace, dws: &mut DerivativesWorkspace, minv: &mut DMatrix<f64>) {
-    product::dispatch(MinverseInBase { ws, dws, minv });
+    let kernel = MinverseInBase { ws, dws, minv };
+    if kernel.minv.nrows() < VECTOR_PASSES_FROM {
+        kernel.run::<product::Baseline>();
+    } else {
+        product::dispatch(kernel);
+    }
 }
+
+/// Below this many joints the O(n²) passes run as baseline code: their
+/// loops are a few iterations long, and wide vectors buy nothing there
+/// (measured: M⁻¹ of 3 joints ~10 % slower under AVX-512).
+const VECTOR_PASSES_FROM: usize = 12;
 
 /// [`minverse_in_base`] as a [`Kernel`](product::Kernel).
 struct MinverseInBase<'a> {
@@ -343,7 +359,7 @@ struct MinverseInBase<'a> {
     minv: &'a mut DMatrix<f64>,
 }
 
-impl product::Kernel for MinverseInBase<'_> {
+impl Kernel for MinverseInBase<'_> {
     type Output = ();
     #[inline(always)]
     fn run<T: Target>(self) {
@@ -366,6 +382,7 @@ fn minverse_passes<T: Target>(
     // Tip to base.
     let mut articulated = Matrix6::zeros();
     dws.columns.fill(0.0);
+    let mut p = six_rows(&mut dws.columns, n);
     for i in (0..n).rev() {
         articulated += inertia_matrix(&ws.inertia_world[i]);
         let s = motion6(&ws.s_world[i]);
@@ -374,22 +391,24 @@ fn minverse_passes<T: Target>(
         let row_scale = 1.0 / d;
         let row = &mut out[i * n + i..(i + 1) * n];
         row[0] = row_scale;
-        let mut p = six_rows(&mut dws.columns, n, i);
-        for (k, p_k) in p.iter_mut().enumerate() {
-            p_k[0] += u[k] * row_scale;
-        }
-        let len = n - i - 1;
-        let row = &mut row[1..];
-        let [p0, p1, p2, p3, p4, p5] = p.map(|p_k| &mut p_k[1..]);
+        let [p0, p1, p2, p3, p4, p5] = &mut p;
         let (p0, p1, p2, p3, p4, p5) = (
-            &mut p0[..len],
-            &mut p1[..len],
-            &mut p2[..len],
-            &mut p3[..len],
-            &mut p4[..len],
-            &mut p5[..len],
+            &mut p0[i..],
+            &mut p1[i..],
+            &mut p2[i..],
+            &mut p3[i..],
+            &mut p4[i..],
+            &mut p5[i..],
         );
-        for c in 0..len {
+        // Column i: p[i] is zero here (rows below i touch columns ≥ their own).
+        p0[0] += u[0] * row_scale;
+        p1[0] += u[1] * row_scale;
+        p2[0] += u[2] * row_scale;
+        p3[0] += u[3] * row_scale;
+        p4[0] += u[4] * row_scale;
+        p5[0] += u[5] * row_scale;
+        let len = n - i;
+        for c in 1..len {
             let dot = dot6::<T>(&s, [p0[c], p1[c], p2[c], p3[c], p4[c], p5[c]]);
             let m = -dot * row_scale;
             row[c] = m;
@@ -400,25 +419,26 @@ fn minverse_passes<T: Target>(
             p4[c] = T::madd(p4[c], u[4], m);
             p5[c] = T::madd(p5[c], u[5], m);
         }
-        articulated -= u * u.transpose() * row_scale;
+        articulated.ger(-row_scale, &u, &u, 1.0);
         dws.u[i] = u;
         dws.d[i] = d;
     }
     // Base to tip.
     dws.columns.fill(0.0);
+    let mut a = six_rows(&mut dws.columns, n);
     for i in 0..n {
         let s = motion6(&ws.s_world[i]);
         let (u, row_scale) = (dws.u[i], 1.0 / dws.d[i]);
         let len = n - i;
         let row = &mut out[i * n + i..(i + 1) * n];
-        let [a0, a1, a2, a3, a4, a5] = six_rows(&mut dws.columns, n, i);
+        let [a0, a1, a2, a3, a4, a5] = &mut a;
         let (a0, a1, a2, a3, a4, a5) = (
-            &mut a0[..len],
-            &mut a1[..len],
-            &mut a2[..len],
-            &mut a3[..len],
-            &mut a4[..len],
-            &mut a5[..len],
+            &mut a0[i..],
+            &mut a1[i..],
+            &mut a2[i..],
+            &mut a3[i..],
+            &mut a4[i..],
+            &mut a5[i..],
         );
         for c in 0..len {
             let dot = dot6::<T>(&u, [a0[c], a1[c], a2[c], a3[c], a4[c], a5[c]]);
@@ -445,11 +465,15 @@ fn dot6<T: Target>(x: &Vector6<f64>, y: [f64; 6]) -> f64 {
     sum
 }
 
-/// The six component rows of `columns` (6 × n, row-major) from column
-/// `from` on.
-fn six_rows(columns: &mut [f64], n: usize, from: usize) -> [&mut [f64]; 6] {
-    let mut rows = columns.chunks_exact_mut(n).map(|row| &mut row[from..]);
-    std::array::from_fn(|_| rows.next().expect("six rows of n"))
+/// The six component rows of `columns` (6 × n, row-major).
+#[inline(always)]
+fn six_rows(columns: &mut [f64], n: usize) -> [&mut [f64]; 6] {
+    let (r0, rest) = columns.split_at_mut(n);
+    let (r1, rest) = rest.split_at_mut(n);
+    let (r2, rest) = rest.split_at_mut(n);
+    let (r3, rest) = rest.split_at_mut(n);
+    let (r4, r5) = rest.split_at_mut(n);
+    [r0, r1, r2, r3, r4, &mut r5[..n]]
 }
 
 /// ∂q̈/∂q into `dqdd_dq`, ∂q̈/∂q̇ into `dqdd_dqd` and ∂q̈/∂τ = M⁻¹ into

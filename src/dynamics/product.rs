@@ -180,14 +180,18 @@ macro_rules! register_blocked {
                     }
                     i += vectors.min(2) * $lanes;
                 }
-                for row in i..n {
-                    for j in 0..n {
-                        let mut $sacc = 0.0f64;
-                        for k in 0..n {
-                            let ($sx, $sy) = (a[k * n + row], b[j * n + k]);
-                            $sacc = $snmadd;
+                // The rows left over, column by column as sums of A's
+                // columns (each entry still summed over k in order).
+                if i < n {
+                    for (c_column, b_column) in c.chunks_exact_mut(n).zip(b.chunks_exact(n)) {
+                        let out = &mut c_column[i..];
+                        out.fill(0.0);
+                        for (a_column, &$sy) in a.chunks_exact(n).zip(b_column) {
+                            for (slot, &$sx) in out.iter_mut().zip(&a_column[i..]) {
+                                let $sacc = *slot;
+                                *slot = $snmadd;
+                            }
                         }
-                        c[j * n + row] = $sacc;
                     }
                 }
             }

@@ -348,8 +348,9 @@ fn minverse_in_base(ws: &Workspace, dws: &mut DerivativesWorkspace, minv: &mut D
 }
 
 /// Below this many joints the O(n²) passes run as baseline code: their
-/// loops are a few iterations long, and wide vectors buy nothing there
-/// (measured: M⁻¹ of 3 joints ~10 % slower under AVX-512).
+/// loops are a few iterations long, and wide vectors buy nothing there (in
+/// one harness sitting, M⁻¹ of 3 joints under AVX-512 read 0.71–0.74×
+/// Pinocchio's time, against 0.57 before; `docs/guide/speed.md`).
 const VECTOR_PASSES_FROM: usize = 12;
 
 /// [`minverse_in_base`] as a [`Kernel`](product::Kernel).

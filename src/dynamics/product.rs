@@ -22,13 +22,15 @@
 //! a broadcast fill the vector registers: 24 × 8 (24 zmm) under AVX-512, 8
 //! × 6 (12 ymm) under AVX2 + FMA, 4 × 4 (8 xmm) on baseline x86-64. The
 //! columns left over form one narrower block, the rows left over bands of
-//! fewer vectors and then single rows in scalars. The block is written with
+//! fewer vectors, then of the next narrower instruction set's vectors
+//! (AVX-512 → AVX2 → SSE2 → scalars). The block is written with
 //! each instruction set's intrinsics, one source instantiated three times by
 //! a macro: left to the vectoriser, its accumulators were spilled to the
 //! stack in one build and not in another.
 //!
 //! Every entry of C is `s −= aᵢₖ bₖⱼ` over k in order 0..n from s = 0, as a
-//! plain triple loop does; with FMA each step rounds once instead of twice,
+//! plain triple loop does; with FMA each step rounds once instead of twice
+//! (the rows left to SSE2 or scalars twice),
 //! so the results differ from the plain loop by at most 2 γₙ Σₖ |aᵢₖ bₖⱼ|
 //! (both are within γₙ of the exact sum) and are bit-identical to it
 //! without FMA.
@@ -96,7 +98,7 @@ macro_rules! register_blocked {
         $module:ident, $features:literal, $vector:ty, $lanes:literal, $mv:literal, $nr:literal,
         load $load:ident, store $store:ident, splat $splat:ident, zero $zero:ident,
         nmadd |$x:ident, $y:ident, $acc:ident| $nmadd:expr,
-        scalar |$sx:ident, $sy:ident, $sacc:ident| $snmadd:expr $(,)?
+        rest $rest:path $(,)?
     ) => {
         mod $module {
             #[allow(unused_imports)]
@@ -163,10 +165,18 @@ macro_rules! register_blocked {
                 }
             }
 
-            /// `c = −a b`, n × n column-major.
+            /// Rows `from..n` of `c = −a b`, n × n column-major; the rows
+            /// too few for one vector by `$rest` (narrower vectors, or
+            /// scalars).
             #[target_feature(enable = $features)]
-            pub(super) fn minus_product(n: usize, a: &[f64], b: &[f64], c: &mut [f64]) {
-                let mut i = 0;
+            pub(super) fn minus_product_rows(
+                n: usize,
+                a: &[f64],
+                b: &[f64],
+                c: &mut [f64],
+                from: usize,
+            ) {
+                let mut i = from;
                 while i + $mv * $lanes <= n {
                     row_band::<$mv>(n, a, b, c, i);
                     i += $mv * $lanes;
@@ -180,19 +190,8 @@ macro_rules! register_blocked {
                     }
                     i += vectors.min(2) * $lanes;
                 }
-                // The rows left over, column by column as sums of A's
-                // columns (each entry still summed over k in order).
                 if i < n {
-                    for (c_column, b_column) in c.chunks_exact_mut(n).zip(b.chunks_exact(n)) {
-                        let out = &mut c_column[i..];
-                        out.fill(0.0);
-                        for (a_column, &$sy) in a.chunks_exact(n).zip(b_column) {
-                            for (slot, &$sx) in out.iter_mut().zip(&a_column[i..]) {
-                                let $sacc = *slot;
-                                *slot = $snmadd;
-                            }
-                        }
-                    }
+                    $rest(n, a, b, c, i);
                 }
             }
         }
@@ -204,7 +203,7 @@ register_blocked!(
     avx512, "avx512f,avx2,fma", __m512d, 8, 3, 8,
     load _mm512_loadu_pd, store _mm512_storeu_pd, splat _mm512_set1_pd, zero _mm512_setzero_pd,
     nmadd |a, b, acc| _mm512_fnmadd_pd(a, b, acc),
-    scalar |a, b, acc| (-a).mul_add(b, acc),
+    rest super::avx2::minus_product_rows,
 );
 
 #[cfg(target_arch = "x86_64")]
@@ -212,7 +211,7 @@ register_blocked!(
     avx2, "avx2,fma", __m256d, 4, 2, 6,
     load _mm256_loadu_pd, store _mm256_storeu_pd, splat _mm256_set1_pd, zero _mm256_setzero_pd,
     nmadd |a, b, acc| _mm256_fnmadd_pd(a, b, acc),
-    scalar |a, b, acc| (-a).mul_add(b, acc),
+    rest super::sse2::minus_product_rows,
 );
 
 #[cfg(target_arch = "x86_64")]
@@ -220,19 +219,21 @@ register_blocked!(
     sse2, "sse2", __m128d, 2, 2, 4,
     load _mm_loadu_pd, store _mm_storeu_pd, splat _mm_set1_pd, zero _mm_setzero_pd,
     nmadd |a, b, acc| _mm_sub_pd(acc, _mm_mul_pd(a, b)),
-    scalar |a, b, acc| acc - a * b,
+    rest super::scalar_rows,
 );
 
-/// The portable product (other architectures): the plain loop.
-#[cfg(not(target_arch = "x86_64"))]
-fn minus_product_portable(n: usize, a: &[f64], b: &[f64], c: &mut [f64]) {
-    for j in 0..n {
-        for i in 0..n {
-            let mut acc = 0.0;
-            for k in 0..n {
-                acc -= a[k * n + i] * b[j * n + k];
+/// Rows `from..n` of `c = −a b` (n × n, column-major), column by column as
+/// sums of A's columns, each step rounded twice: the rows left over by the
+/// SSE2 product, and the whole product on other architectures.
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+fn scalar_rows(n: usize, a: &[f64], b: &[f64], c: &mut [f64], from: usize) {
+    for (c_column, b_column) in c.chunks_exact_mut(n).zip(b.chunks_exact(n)) {
+        let out = &mut c_column[from..];
+        out.fill(0.0);
+        for (a_column, &b_kj) in a.chunks_exact(n).zip(b_column) {
+            for (slot, &a_ik) in out.iter_mut().zip(&a_column[from..]) {
+                *slot -= a_ik * b_kj;
             }
-            c[j * n + i] = acc;
         }
     }
 }
@@ -311,19 +312,21 @@ pub(crate) fn minus_product_with(isa: Isa, n: usize, a: &[f64], b: &[f64], c: &m
         let best = Isa::detect();
         match isa {
             // SAFETY: `detect` has seen avx512f, avx2 and fma on this CPU.
-            Isa::Avx512 if best == Isa::Avx512 => unsafe { avx512::minus_product(n, a, b, c) },
+            Isa::Avx512 if best == Isa::Avx512 => unsafe {
+                avx512::minus_product_rows(n, a, b, c, 0)
+            },
             // SAFETY: `detect` has seen avx2 and fma on this CPU.
             Isa::Avx2Fma | Isa::Avx512 if best != Isa::Baseline => unsafe {
-                avx2::minus_product(n, a, b, c)
+                avx2::minus_product_rows(n, a, b, c, 0)
             },
             // SAFETY: SSE2 is part of baseline x86-64.
-            _ => unsafe { sse2::minus_product(n, a, b, c) },
+            _ => unsafe { sse2::minus_product_rows(n, a, b, c, 0) },
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
         let _ = isa;
-        minus_product_portable(n, a, b, c);
+        scalar_rows(n, a, b, c, 0);
     }
 }
 

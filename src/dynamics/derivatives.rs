@@ -285,15 +285,30 @@ impl Kernel for PairTerms<'_> {
             let (dq_above, dq_below) = dq.split_at_mut(j);
             let (dqd_above, dqd_below) = dqd.split_at_mut(j);
             // i < j: Sᵢ·wⱼ and Sᵢ·zⱼ.
-            let s = s_rows.map(|row| &row[..j]);
+            // (Arrays written out: `map` here was an out-of-line call per column.)
+            let s = [
+                &s_rows[0][..j],
+                &s_rows[1][..j],
+                &s_rows[2][..j],
+                &s_rows[3][..j],
+                &s_rows[4][..j],
+                &s_rows[5][..j],
+            ];
             for i in 0..j {
                 let s_i = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i]];
                 dq_above[i] = dot6::<T>(&w_j, s_i);
                 dqd_above[i] = dot6::<T>(&z_j, s_i);
             }
             // i ≥ j: Pᵢ·αⱼ + Qᵢ·βⱼ and Pᵢ·γⱼ − Qᵢ·Sⱼ.
-            let p = p_rows.map(|row| &row[j..]);
-            let q = q_rows.map(|row| &row[j..]);
+            let p = [
+                &p_rows[0][j..],
+                &p_rows[1][j..],
+                &p_rows[2][j..],
+                &p_rows[3][j..],
+                &p_rows[4][j..],
+                &p_rows[5][j..],
+            ];
+            let q = [&q_rows[0][j..], &q_rows[1][j..], &q_rows[2][j..]];
             for i in 0..n - j {
                 let p_i = [p[0][i], p[1][i], p[2][i], p[3][i], p[4][i], p[5][i]];
                 let mut out_q = dot6::<T>(&alpha, p_i);

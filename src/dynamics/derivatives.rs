@@ -562,6 +562,11 @@ fn nonlinear_effects_in_base(
     }
 }
 
+/// Below this many joints [`minus_products`] is one sweep over A for both
+/// products (the arm's ABA derivatives: ~770 ns with it, ~830 ns through the
+/// kernel's calls down the instruction sets; testspeed, same sitting).
+const SMALL_PRODUCTS_BELOW: usize = 8;
+
 /// `out.0 = −A B.0` and `out.1 = −A B.1` for n × n matrices, by the
 /// register-blocked product of [`product`](super::product) (which does not
 /// allocate, unlike nalgebra's `gemm` through `matrixmultiply`).
@@ -571,6 +576,27 @@ fn minus_products(
     out: (&mut DMatrix<f64>, &mut DMatrix<f64>),
 ) {
     let n = a.nrows();
-    product::minus_product(n, a.as_slice(), b.0.as_slice(), out.0.as_mut_slice());
-    product::minus_product(n, a.as_slice(), b.1.as_slice(), out.1.as_mut_slice());
+    if n >= SMALL_PRODUCTS_BELOW {
+        product::minus_product(n, a.as_slice(), b.0.as_slice(), out.0.as_mut_slice());
+        product::minus_product(n, a.as_slice(), b.1.as_slice(), out.1.as_mut_slice());
+        return;
+    }
+    // Small: both products in one sweep over A, column by column as sums of
+    // A's columns (each entry summed over k in order, as the kernel does).
+    let (a, b0, b1) = (a.as_slice(), b.0.as_slice(), b.1.as_slice());
+    let (out0, out1) = (out.0.as_mut_slice(), out.1.as_mut_slice());
+    for ((o0, o1), (c0, c1)) in out0
+        .chunks_exact_mut(n)
+        .zip(out1.chunks_exact_mut(n))
+        .zip(b0.chunks_exact(n).zip(b1.chunks_exact(n)))
+    {
+        o0.fill(0.0);
+        o1.fill(0.0);
+        for ((column, &x0), &x1) in a.chunks_exact(n).zip(c0).zip(c1) {
+            for ((y0, y1), m) in o0.iter_mut().zip(o1.iter_mut()).zip(column) {
+                *y0 -= x0 * m;
+                *y1 -= x1 * m;
+            }
+        }
+    }
 }

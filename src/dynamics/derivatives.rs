@@ -600,3 +600,86 @@ fn minus_products(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::kernel_tests::{max_abs, random_chain, random_vector};
+    use crate::dynamics::product::{FORCED, Isa};
+    use crate::rng::SplitMix64;
+
+    /// The RNEA derivatives, M⁻¹ and the ABA derivatives of `chain` at one
+    /// state, with [`product::dispatch`] compiled for `isa`.
+    fn all_with(isa: Isa, chain: &Chain, state: &[DVector<f64>; 3]) -> [DMatrix<f64>; 6] {
+        FORCED.set(Some(isa));
+        let n = chain.dof();
+        let (mut ws, mut dws) = (Workspace::new(chain), DerivativesWorkspace::new(chain));
+        let mut out: [DMatrix<f64>; 6] = std::array::from_fn(|_| DMatrix::zeros(n, n));
+        let [q, qd, x] = state;
+        let [a, b, c, d, e, f] = &mut out;
+        rnea_derivatives(chain, &mut ws, &mut dws, (q, qd, x), a, b);
+        minverse(chain, &mut ws, &mut dws, q, c);
+        aba_derivatives(chain, &mut ws, &mut dws, (q, qd, x), (d, e, f));
+        FORCED.set(None);
+        out
+    }
+
+    /// max over entries of (|a| |b|)ᵢⱼ: the size of the terms summed in a b.
+    fn product_scale(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+        max_abs(&(a.abs() * b.abs()))
+    }
+
+    #[test]
+    fn every_instruction_set_computes_the_same_derivatives() {
+        // From VECTOR_PASSES_FROM joints the O(n²) passes and the products
+        // run as AVX-512, AVX2 + FMA or baseline code; this CPU takes one of
+        // them, the test all it can run. Fused and unfused steps round
+        // differently. The O(n²) outputs (∂τ/∂q, ∂τ/∂q̇, M⁻¹) are sums of
+        // O(n) terms of their own scale: measured ≤ 1.3e-15 of their
+        // largest entry at 48 joints, asserted 1e-13. ∂q̈/∂(q, q̇) = −M⁻¹ ∂τ
+        // sum terms up to (|M⁻¹| |∂τ|)ᵢⱼ, which on these chains exceed the
+        // result's largest entry by about 1e3: each differs by at most
+        // 2γₙ of that scale (the product's bound) plus the inputs' own
+        // 1e-15, so 16 n ε of it is asserted (measured at most 2.0 n ε, at
+        // 48 joints).
+        // A wrong lane, block edge or left-over row is off by O(1).
+        let mut rng = SplitMix64::new(2800);
+        for (k, n) in [12, 13, 24, 31, 48].into_iter().enumerate() {
+            let arm = random_chain(n, 2810 + k as u64);
+            let chain = Chain::new(&arm);
+            let state = [
+                random_vector(&mut rng, n, -2.0, 2.0),
+                random_vector(&mut rng, n, -1.0, 1.0),
+                random_vector(&mut rng, n, -1.0, 1.0),
+            ];
+            let baseline = all_with(Isa::Baseline, &chain, &state);
+            // ∂τ at ABA's q̈, for the scale of the products' terms.
+            FORCED.set(Some(Isa::Baseline));
+            let (mut ws, mut dws) = (Workspace::new(&chain), DerivativesWorkspace::new(&chain));
+            let mut qdd = DVector::zeros(n);
+            recursive::aba(&chain, &mut ws, &state[0], &state[1], &state[2], &mut qdd);
+            let (mut dq, mut dqd) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+            let at = (&state[0], &state[1], &qdd);
+            rnea_derivatives(&chain, &mut ws, &mut dws, at, &mut dq, &mut dqd);
+            FORCED.set(None);
+            let minv = &baseline[2];
+            let scales = [product_scale(minv, &dq), product_scale(minv, &dqd)];
+            for isa in [Isa::Avx2Fma, Isa::Avx512] {
+                if !isa.available() {
+                    continue;
+                }
+                let other = all_with(isa, &chain, &state);
+                for (j, (x, y)) in baseline.iter().zip(&other).enumerate() {
+                    let gap = max_abs(&(x - y));
+                    let (scale, bound) = match j {
+                        3 | 4 => (scales[j - 3], 16.0 * n as f64 * f64::EPSILON),
+                        _ => (max_abs(x), 1e-13),
+                    };
+                    let rel = gap / scale.max(f64::MIN_POSITIVE);
+                    eprintln!("{n} joints, {isa:?}, output {j}: {rel:.2e} of its scale");
+                    assert!(rel <= bound, "{n} joints, {isa:?}, output {j}: {rel:e}");
+                }
+            }
+        }
+    }
+}

@@ -275,9 +275,21 @@ impl Isa {
     }
 }
 
-/// `kernel` compiled for the best instruction set of this CPU.
+/// `kernel` compiled for the best instruction set of this CPU (in tests,
+/// the one [`FORCED`] names, if it does).
 pub(crate) fn dispatch<K: Kernel>(kernel: K) -> K::Output {
-    dispatch_to(Isa::detect(), kernel)
+    #[cfg(test)]
+    let isa = FORCED.get().unwrap_or_else(Isa::detect);
+    #[cfg(not(test))]
+    let isa = Isa::detect();
+    dispatch_to(isa, kernel)
+}
+
+#[cfg(test)]
+thread_local! {
+    /// The instruction set [`dispatch`] compiles for on this thread, so that
+    /// the tests reach the paths this CPU would not take.
+    pub(crate) static FORCED: std::cell::Cell<Option<Isa>> = const { std::cell::Cell::new(None) };
 }
 
 /// `kernel` compiled for `isa`, or for the best one this CPU has below it.

@@ -80,7 +80,7 @@ type Lookup<K, V> = HashMap<K, V, BuildHasherDefault<MonoHasher>>;
 
 /// What printing the terms of one arm shares: the harmonic products met,
 /// each with its factors' text and LaTeX, and the expansion of each cos/sin
-/// part met. Once [`Expansions::prepare`]d for a polynomial it is only read
+/// part met. Once prepared for a polynomial it is only read
 /// to print it, so that terms print on several threads from one.
 #[derive(Debug, Default)]
 pub struct Expansions {

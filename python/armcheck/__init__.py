@@ -455,16 +455,23 @@ def simulate(
         every_sample,
         html,
     )
-    n = model.nq
     trajectories: Dict[str, Dict[str, Dict[str, NDArray[np.float64]]]] = {}
     for plant_name, controller_name, t, q, qd, tau in runs:
-        trajectories.setdefault(plant_name, {})[controller_name] = {
-            "t": np.array(t),
-            "q": np.array(q).reshape(-1, n),
-            "qd": np.array(qd).reshape(-1, n),
-            "tau": np.array(tau).reshape(-1, n),
-        }
+        trajectories.setdefault(plant_name, {})[controller_name] = _samples(model.nq, t, q, qd, tau)
     return Result("simulate", json.loads(document), text, {"trajectories": trajectories})
+
+
+def _samples(
+    n: int, t: List[float], q: List[float], qd: List[float], tau: List[float]
+) -> Dict[str, NDArray[np.float64]]:
+    """A run's kept samples as arrays: ``t`` (samples), ``q``, ``qd``,
+    ``tau`` (samples × n) from the row-major lists the module returns."""
+    return {
+        "t": np.array(t),
+        "q": np.array(q).reshape(-1, n),
+        "qd": np.array(qd).reshape(-1, n),
+        "tau": np.array(tau).reshape(-1, n),
+    }
 
 
 def follow(
@@ -499,15 +506,7 @@ def follow(
     document, text, runs = _follow(
         model, reference, plant, dt, duration, pid_omega, pid_zeta, saturation, out, every
     )
-    n = model.nq
-    trajectories: Dict[str, Dict[str, NDArray[np.float64]]] = {}
-    for plant_name, _law, t, q, qd, tau in runs:
-        trajectories[plant_name] = {
-            "t": np.array(t),
-            "q": np.array(q).reshape(-1, n),
-            "qd": np.array(qd).reshape(-1, n),
-            "tau": np.array(tau).reshape(-1, n),
-        }
+    trajectories = {plant_name: _samples(model.nq, t, q, qd, tau) for plant_name, _law, t, q, qd, tau in runs}
     return Result("simulate", json.loads(document), text, {"trajectories": trajectories})
 
 

@@ -429,23 +429,9 @@ pub(crate) fn reproduce(
             if let Some(page_out) = &html {
                 let urdf = match model {
                     Some(model) => pages::urdf_of(model),
-                    None => armcheck::view::UrdfText {
-                        text: paper::ARM_URDF.to_string(),
-                        source: paper::ARM_URDF_NAME.to_string(),
-                        base: PathBuf::new(),
-                    },
+                    None => armcheck::view::UrdfText::paper_arm(),
                 };
-                let runs: Vec<(String, &armcheck::sim::Trajectory)> = done
-                    .experiment
-                    .runs
-                    .iter()
-                    .map(|r| {
-                        (
-                            format!("{} {}", r.plant.name(), r.controller),
-                            &r.trajectory,
-                        )
-                    })
-                    .collect();
+                let runs = armcheck::view::run_motions(&done.experiment.runs);
                 let markdown = std::fs::read_to_string(out.join("report.md")).map_err(|e| {
                     Failure::Check(format!("{}: {e}", out.join("report.md").display()))
                 })?;
@@ -565,16 +551,7 @@ pub(crate) fn simulate(
             };
             let done = run_simulate(arm, setup, &options).map_err(simulate_failure)?;
             if let Some(out) = &html {
-                let motions: Vec<(String, &armcheck::sim::Trajectory)> = done
-                    .runs
-                    .iter()
-                    .map(|r| {
-                        (
-                            format!("{} {}", r.plant.name(), r.controller),
-                            &r.trajectory,
-                        )
-                    })
-                    .collect();
+                let motions = armcheck::view::run_motions(&done.runs);
                 let page =
                     armcheck::view::motion_page(&pages::urdf_of(model), arm, &motions, Vec::new())
                         .map_err(pages::failure)?;

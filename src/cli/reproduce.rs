@@ -11,7 +11,6 @@ use armcheck::audit::Verdict;
 use armcheck::output::OutputDir;
 use armcheck::output::report;
 use armcheck::output::reproduce::{ReproduceOptions, Reproduction, reproduce};
-use armcheck::paper;
 use armcheck::scenario::limit_violations;
 
 use super::Failure;
@@ -72,22 +71,9 @@ pub(crate) fn run(args: &ReproduceArgs) -> Result<ExitCode, Failure> {
     if let Some(html) = &args.html {
         let urdf = match &args.urdf {
             Some(path) => armcheck::view::UrdfText::read(path)?,
-            None => armcheck::view::UrdfText {
-                text: paper::ARM_URDF.to_string(),
-                source: paper::ARM_URDF_NAME.to_string(),
-                base: PathBuf::new(),
-            },
+            None => armcheck::view::UrdfText::paper_arm(),
         };
-        let runs: Vec<(String, &armcheck::sim::Trajectory)> = e
-            .runs
-            .iter()
-            .map(|r| {
-                (
-                    format!("{} {}", r.plant.name(), r.controller),
-                    &r.trajectory,
-                )
-            })
-            .collect();
+        let runs = armcheck::view::run_motions(&e.runs);
         let markdown = std::fs::read_to_string(args.out_dir.join("report.md"))?;
         let page = armcheck::view::report_page(&urdf, &model, &runs, &markdown)?;
         super::view::write_page(&page, html)?;

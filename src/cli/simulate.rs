@@ -225,16 +225,7 @@ pub(crate) fn run(args: &SimulateArgs) -> Result<ExitCode, Failure> {
     options.controllers = controller_kinds(&args.controller).map_err(source)?;
     let done = simulate(&model, setup, &options).map_err(source)?;
     if let Some(html) = &args.html {
-        let motions: Vec<(String, &armcheck::sim::Trajectory)> = done
-            .runs
-            .iter()
-            .map(|r| {
-                (
-                    format!("{} {}", r.plant.name(), r.controller),
-                    &r.trajectory,
-                )
-            })
-            .collect();
+        let motions = armcheck::view::run_motions(&done.runs);
         let urdf = armcheck::view::UrdfText::read(args.arm.path())?;
         let page = armcheck::view::motion_page(&urdf, &model, &motions, Vec::new())?;
         super::view::write_page(&page, html)?;

@@ -31,12 +31,12 @@ mod pages;
 mod scene;
 
 pub use page::{Camera, DiffBody, Page, PageFinding, PageKind, Plot, Series};
-#[cfg(feature = "runs")]
-pub use pages::crosscheck_page;
 pub use pages::{
     MOTION_FRAMES, diff_page, identify_page, lint_page, log_check_page, motion_page, report_page,
     view_page,
 };
+#[cfg(feature = "runs")]
+pub use pages::{crosscheck_page, run_motions};
 pub use scene::{
     ArmScene, InertiaBox, Motion, Pose, SceneBuilder, Solid, UrdfText, ViewJoint, ViewLink, motion,
     poses_at, reading_scene,

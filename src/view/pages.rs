@@ -88,6 +88,20 @@ pub fn lint_page(
     Ok(page)
 }
 
+/// Each run's motion labelled `PLANT CONTROLLER`, as [`motion_page`] and
+/// [`report_page`] take them.
+#[cfg(feature = "runs")]
+pub fn run_motions(runs: &[crate::scenario::Run]) -> Vec<(String, &Trajectory)> {
+    runs.iter()
+        .map(|r| {
+            (
+                format!("{} {}", r.plant.name(), r.controller),
+                &r.trajectory,
+            )
+        })
+        .collect()
+}
+
 /// `simulate --html`: `runs` (label, trajectory) on the arm of `urdf`; the
 /// first drawn solid, the others as ghosts; plots of the first run's joint
 /// positions and torques.

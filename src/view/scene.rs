@@ -163,6 +163,16 @@ pub struct UrdfText {
 }
 
 impl UrdfText {
+    /// The paper's arm as armcheck ships it (`urdf/spherical_arm.urdf`, no
+    /// meshes): the pages of the reproduction when no URDF is given.
+    pub fn paper_arm() -> UrdfText {
+        UrdfText {
+            text: crate::paper_arm::ARM_URDF.to_string(),
+            source: crate::paper_arm::ARM_URDF_NAME.to_string(),
+            base: PathBuf::new(),
+        }
+    }
+
     /// Reads the URDF file `path` (bounded, as every input).
     pub fn read(path: &Path) -> Result<UrdfText, ViewError> {
         let source = path.display().to_string();

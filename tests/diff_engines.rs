@@ -90,8 +90,9 @@ mod engines {
         };
         let r = run_text(text, "one.urdf", diff::DEFAULT_TOL, read);
         // Against M's torque at a unit acceleration (1e-6 of 0.24 N·m) the
-        // rounding is about 1e-10; against the absolute floor of 1e-12 it
-        // read 1.4e-5, past the default tolerance of 1e-6.
+        // rounding reads 1.4e-11 on these 6 states (5.8e-11 on the CLI's
+        // 20), asserted 1e-9; against the absolute floor of 1e-12 it read
+        // 1.4e-5, past the default tolerance of 1e-6.
         assert!(r.agree, "{:?} {:?}", r.first_divergence, r.terms);
         assert!(r.terms.b.max_rel < 1e-9, "{:?}", r.terms);
     }

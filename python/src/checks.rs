@@ -629,11 +629,8 @@ pub(crate) fn follow(
                 plants: plants(plant)?,
                 dt,
                 duration,
-                pid: PidOptions {
-                    omega: pid_omega,
-                    zeta: pid_zeta,
-                    ..PidOptions::default()
-                },
+                omega: pid_omega,
+                zeta: pid_zeta,
                 // MuJoCo's reading as the CLI's default (no `--mujoco-compiler`).
                 #[cfg(feature = "mujoco")]
                 mujoco: Default::default(),

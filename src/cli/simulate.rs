@@ -147,11 +147,8 @@ fn follow(args: &SimulateArgs, path: &std::path::Path) -> Result<ExitCode, Failu
         plants,
         dt: args.dt,
         duration: args.duration,
-        pid: PidOptions {
-            omega: args.pid_omega,
-            zeta: args.pid_zeta,
-            ..Default::default()
-        },
+        omega: args.pid_omega,
+        zeta: args.pid_zeta,
         #[cfg(feature = "mujoco")]
         mujoco: mujoco.unwrap_or_default(),
         out_dir: args.out_dir.clone(),

@@ -448,8 +448,11 @@ pub struct FollowOptions {
     pub dt: f64,
     /// Length of the run (s; default, and at most, the reference's span).
     pub duration: Option<f64>,
-    /// The computed-torque law's tuning (ω, ζ).
-    pub pid: PidOptions,
+    /// The computed-torque law's natural frequency ω (rad/s; default the
+    /// PID tuning's).
+    pub omega: Option<f64>,
+    /// Its damping ratio ζ (default the PID tuning's).
+    pub zeta: Option<f64>,
     /// How MuJoCo's plant reads the URDF.
     #[cfg(feature = "mujoco")]
     pub mujoco: crate::engine::mujoco::MujocoOptions,
@@ -499,7 +502,12 @@ pub fn follow(
     mut setup: MoveSetup,
     options: &FollowOptions,
 ) -> Result<Followed, SimulateError> {
-    apply_pid(model, &options.pid, &mut setup)?;
+    let tuning = PidOptions {
+        omega: options.omega,
+        zeta: options.zeta,
+        ..PidOptions::default()
+    };
+    apply_pid(model, &tuning, &mut setup)?;
     setup.dt = options.dt;
     setup.duration = match options.duration {
         Some(d) if d > reference.span() * (1.0 + 1e-12) => {

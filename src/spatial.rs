@@ -321,7 +321,7 @@ impl RigidInertia {
     }
 
     /// `Xᵀ I X`: the same body seen from frame A, where `X = ᴮX_A` and self is in B.
-    #[inline]
+    #[inline(always)]
     pub fn transpose_transform(&self, x: &Transform) -> RigidInertia {
         // Ī_A = Eᵀ Ī E − [r]×[h']× − [h']×[r]× − m [r]×[r]×, h' = Eᵀ h, which
         // with w = h' + m r / 2 is Eᵀ Ī E − r wᵀ − w rᵀ + 2 (r·w) 1. All of it
@@ -513,7 +513,7 @@ impl JointMotion {
     /// `ᶜX_P(q)`: parent-to-child transform at joint position `q`
     /// (child pose = origin · motion(q): the rotation about, or the
     /// translation along, the axis after the joint frame).
-    #[inline]
+    #[inline(always)]
     pub fn transform(&self, q: f64) -> Transform {
         if self.rotational {
             let (s, c) = sin_cos(q);

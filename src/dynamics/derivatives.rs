@@ -45,7 +45,19 @@
 //! `= (δᵢ_c − Sᵢᵀ pᵢ[c]) / Dᵢ`, `pᵢ₋₁[c] = pᵢ[c] + Uᵢ M⁻¹ᵢ_c`,
 //! `Iᴬᵢ₋₁ = Iᵢ₋₁ + Iᴬᵢ − Uᵢ Uᵢᵀ / Dᵢ`; then from the base,
 //! `M⁻¹ᵢ_c −= Uᵢᵀ aᵢ₋₁[c] / Dᵢ`, `aᵢ[c] = aᵢ₋₁[c] + Sᵢ M⁻¹ᵢ_c`. Only the
-//! upper triangle is computed (about 24 n² flops), then mirrored.
+//! upper triangle is computed (about 24 n² flops), then mirrored. Below 12
+//! joints, where the n³ flops of a dense inverse are fewer than the passes'
+//! per-body ones, M is built from the composite inertias and inverted
+//! instead.
+//!
+//! # Instruction sets
+//!
+//! The crate is built for baseline x86-64; each of the three runs whole
+//! (the poses to base coordinates included) as one
+//! [`Kernel`](product::Kernel) compiled for the best instruction set of
+//! the CPU (`product::dispatch`): at 3 joints AVX-512 shortens the ABA
+//! derivatives by a sixth against AVX2 + FMA and baseline code
+//! (`docs/guide/speed.md`).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector6};
 
@@ -150,7 +162,7 @@ fn inertia_matrix(inertia: &RigidInertia) -> Matrix6<f64> {
 
 /// The symmetric part of the angular block A of `B x = I (v × x) − v ×* I x
 /// − x ×* I v`: `X + Xᵀ + u cᵀ + c uᵀ − 2 (c·u) 1`, `X = Ī [ω]×`.
-#[inline]
+#[inline(always)]
 fn coupling_symmetric(inertia: &RigidInertia, v: &Motion) -> Matrix3<f64> {
     let x = inertia.rotational * skew(&v.ang);
     let (c, u) = (&inertia.first_moment, &v.lin);
@@ -171,15 +183,47 @@ pub fn rnea_derivatives(
     let n = chain.dof();
     debug_assert!(q.len() == n && qd.len() == n && qdd.len() == n);
     debug_assert!(dtau_dq.shape() == (n, n) && dtau_dqd.shape() == (n, n));
-    for i in 0..n {
+    let kernel = RneaDerivatives {
+        chain,
+        ws,
+        dws,
+        state,
+        outputs: (dtau_dq, dtau_dqd),
+    };
+    product::dispatch(kernel);
+}
+
+/// [`rnea_derivatives`] as a [`Kernel`](product::Kernel).
+struct RneaDerivatives<'a> {
+    chain: &'a Chain,
+    ws: &'a mut Workspace,
+    dws: &'a mut DerivativesWorkspace,
+    state: (&'a DVector<f64>, &'a DVector<f64>, &'a DVector<f64>),
+    outputs: (&'a mut DMatrix<f64>, &'a mut DMatrix<f64>),
+}
+
+impl Kernel for RneaDerivatives<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<T: Target>(self) {
+        let (q, qd, qdd) = self.state;
+        all_to_base(self.chain, self.ws, q);
+        rnea_derivatives_in_base::<T>(self.chain, self.ws, self.dws, (qd, qdd), self.outputs);
+    }
+}
+
+/// Every body's pose, axis and inertia in base coordinates into `ws`.
+#[inline(always)]
+fn all_to_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>) {
+    for i in 0..chain.dof() {
         recursive::to_base(chain, ws, q, i);
     }
-    rnea_derivatives_in_base(chain, ws, dws, (qd, qdd), (dtau_dq, dtau_dqd));
 }
 
 /// [`rnea_derivatives`] with the poses, axes and inertias in base
 /// coordinates already in `ws` ([`recursive::to_base`]).
-fn rnea_derivatives_in_base(
+#[inline(always)]
+fn rnea_derivatives_in_base<T: Target>(
     chain: &Chain,
     ws: &Workspace,
     dws: &mut DerivativesWorkspace,
@@ -243,83 +287,68 @@ fn rnea_derivatives_in_base(
             s.cross_force(&dws.f[i]) + composite.apply(&dws.alpha[i]) + coupling(&dws.beta[i]);
         dws.z[i] = composite.apply(&dws.gamma[i]) - coupling(&s);
     }
-    // The pair terms, column by column.
-    let kernel = PairTerms {
-        dws,
-        outputs: (dtau_dq, dtau_dqd),
-    };
-    if n < VECTOR_PASSES_FROM {
-        kernel.run::<product::Baseline>();
-    } else {
-        product::dispatch(kernel);
-    }
+    pair_terms::<T>(dws, (dtau_dq, dtau_dqd));
 }
 
-/// The pair terms of [`rnea_derivatives_in_base`] as a
-/// [`Kernel`](product::Kernel), from the per-joint vectors in `dws`.
-struct PairTerms<'a> {
-    dws: &'a DerivativesWorkspace,
-    outputs: (&'a mut DMatrix<f64>, &'a mut DMatrix<f64>),
-}
-
-impl Kernel for PairTerms<'_> {
-    type Output = ();
-    #[inline(always)]
-    fn run<T: Target>(self) {
-        let dws = self.dws;
-        let (dtau_dq, dtau_dqd) = self.outputs;
-        let n = dtau_dq.nrows();
-        let s_rows: [&[f64]; 6] = component_rows(&dws.s_rows, n);
-        let p_rows: [&[f64]; 6] = component_rows(&dws.p_rows, n);
-        let q_rows: [&[f64]; 3] = component_rows(&dws.q_rows, n);
-        for j in 0..n {
-            let (alpha, beta, gamma) = (
-                motion6(&dws.alpha[j]),
-                dws.beta[j].ang,
-                motion6(&dws.gamma[j]),
-            );
-            let s_j = [s_rows[0][j], s_rows[1][j], s_rows[2][j]];
-            let (w_j, z_j) = (force6(&dws.w[j]), force6(&dws.z[j]));
-            let dq = &mut dtau_dq.as_mut_slice()[j * n..(j + 1) * n];
-            let dqd = &mut dtau_dqd.as_mut_slice()[j * n..(j + 1) * n];
-            let (dq_above, dq_below) = dq.split_at_mut(j);
-            let (dqd_above, dqd_below) = dqd.split_at_mut(j);
-            // i < j: Sᵢ·wⱼ and Sᵢ·zⱼ.
-            // (Arrays written out: `map` here was an out-of-line call per column.)
-            let s = [
-                &s_rows[0][..j],
-                &s_rows[1][..j],
-                &s_rows[2][..j],
-                &s_rows[3][..j],
-                &s_rows[4][..j],
-                &s_rows[5][..j],
-            ];
-            for i in 0..j {
-                let s_i = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i]];
-                dq_above[i] = dot6::<T>(&w_j, s_i);
-                dqd_above[i] = dot6::<T>(&z_j, s_i);
+/// The pair terms of [`rnea_derivatives_in_base`], column by column, from
+/// the per-joint vectors in `dws`.
+#[inline(always)]
+fn pair_terms<T: Target>(
+    dws: &DerivativesWorkspace,
+    outputs: (&mut DMatrix<f64>, &mut DMatrix<f64>),
+) {
+    let (dtau_dq, dtau_dqd) = outputs;
+    let n = dtau_dq.nrows();
+    let s_rows: [&[f64]; 6] = component_rows(&dws.s_rows, n);
+    let p_rows: [&[f64]; 6] = component_rows(&dws.p_rows, n);
+    let q_rows: [&[f64]; 3] = component_rows(&dws.q_rows, n);
+    for j in 0..n {
+        let (alpha, beta, gamma) = (
+            motion6(&dws.alpha[j]),
+            dws.beta[j].ang,
+            motion6(&dws.gamma[j]),
+        );
+        let s_j = [s_rows[0][j], s_rows[1][j], s_rows[2][j]];
+        let (w_j, z_j) = (force6(&dws.w[j]), force6(&dws.z[j]));
+        let dq = &mut dtau_dq.as_mut_slice()[j * n..(j + 1) * n];
+        let dqd = &mut dtau_dqd.as_mut_slice()[j * n..(j + 1) * n];
+        let (dq_above, dq_below) = dq.split_at_mut(j);
+        let (dqd_above, dqd_below) = dqd.split_at_mut(j);
+        // i < j: Sᵢ·wⱼ and Sᵢ·zⱼ.
+        // (Arrays written out: `map` here was an out-of-line call per column.)
+        let s = [
+            &s_rows[0][..j],
+            &s_rows[1][..j],
+            &s_rows[2][..j],
+            &s_rows[3][..j],
+            &s_rows[4][..j],
+            &s_rows[5][..j],
+        ];
+        for i in 0..j {
+            let s_i = [s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i]];
+            dq_above[i] = dot6::<T>(&w_j, s_i);
+            dqd_above[i] = dot6::<T>(&z_j, s_i);
+        }
+        // i ≥ j: Pᵢ·αⱼ + Qᵢ·βⱼ and Pᵢ·γⱼ − Qᵢ·Sⱼ.
+        let p = [
+            &p_rows[0][j..],
+            &p_rows[1][j..],
+            &p_rows[2][j..],
+            &p_rows[3][j..],
+            &p_rows[4][j..],
+            &p_rows[5][j..],
+        ];
+        let q = [&q_rows[0][j..], &q_rows[1][j..], &q_rows[2][j..]];
+        for i in 0..n - j {
+            let p_i = [p[0][i], p[1][i], p[2][i], p[3][i], p[4][i], p[5][i]];
+            let mut out_q = dot6::<T>(&alpha, p_i);
+            let mut out_qd = dot6::<T>(&gamma, p_i);
+            for c in 0..3 {
+                out_q = T::madd(out_q, beta[c], q[c][i]);
+                out_qd = T::madd(out_qd, -s_j[c], q[c][i]);
             }
-            // i ≥ j: Pᵢ·αⱼ + Qᵢ·βⱼ and Pᵢ·γⱼ − Qᵢ·Sⱼ.
-            let p = [
-                &p_rows[0][j..],
-                &p_rows[1][j..],
-                &p_rows[2][j..],
-                &p_rows[3][j..],
-                &p_rows[4][j..],
-                &p_rows[5][j..],
-            ];
-            let q = [&q_rows[0][j..], &q_rows[1][j..], &q_rows[2][j..]];
-            for i in 0..n - j {
-                let p_i = [p[0][i], p[1][i], p[2][i], p[3][i], p[4][i], p[5][i]];
-                let mut out_q = dot6::<T>(&alpha, p_i);
-                let mut out_qd = dot6::<T>(&gamma, p_i);
-                for c in 0..3 {
-                    out_q = T::madd(out_q, beta[c], q[c][i]);
-                    out_qd = T::madd(out_qd, -s_j[c], q[c][i]);
-                }
-                dq_below[i] = out_q;
-                dqd_below[i] = out_qd;
-            }
+            dq_below[i] = out_q;
+            dqd_below[i] = out_qd;
         }
     }
 }
@@ -340,52 +369,138 @@ pub fn minverse(
 ) {
     let n = chain.dof();
     debug_assert!(q.len() == n && minv.shape() == (n, n));
-    for i in 0..n {
-        recursive::to_base(chain, ws, q, i);
+    let kernel = Minverse {
+        chain,
+        ws,
+        dws,
+        q,
+        minv,
+    };
+    product::dispatch(kernel);
+}
+
+/// [`minverse`] as a [`Kernel`](product::Kernel).
+struct Minverse<'a> {
+    chain: &'a Chain,
+    ws: &'a mut Workspace,
+    dws: &'a mut DerivativesWorkspace,
+    q: &'a DVector<f64>,
+    minv: &'a mut DMatrix<f64>,
+}
+
+impl Kernel for Minverse<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<T: Target>(self) {
+        all_to_base(self.chain, self.ws, self.q);
+        minverse_in_base::<T>(self.ws, self.dws, self.minv);
     }
-    minverse_in_base(ws, dws, minv);
 }
 
 /// [`minverse`] with the axes and inertias in base coordinates already in
-/// `ws` ([`recursive::to_base`]).
+/// `ws` ([`recursive::to_base`]): below [`ARTICULATED_FROM`] joints by
+/// inverting M, from there by the articulated-body passes.
+#[inline(always)]
+fn minverse_in_base<T: Target>(
+    ws: &Workspace,
+    dws: &mut DerivativesWorkspace,
+    minv: &mut DMatrix<f64>,
+) {
+    if minv.nrows() < ARTICULATED_FROM {
+        minverse_dense::<T>(ws, dws, minv);
+    } else {
+        minverse_articulated::<T>(ws, dws, minv);
+    }
+}
+
+/// From this many joints M⁻¹ is computed by the articulated-body passes
+/// (about 24 n² flops besides some 250 per body); below, M is built from
+/// the composite inertias and inverted (about 3 n² + n³ flops besides some
+/// 40 per body), which is cheaper at these sizes.
+const ARTICULATED_FROM: usize = 12;
+
+/// M⁻¹ as the inverse of M, with M from the composite inertias in base
+/// coordinates (`Mⱼᵢ = Sⱼ·Iᶜᵢ Sᵢ` for j ≤ i, as CRBA in base coordinates
+/// computes it) and inverted through `M = Uᵀ D U` (U unit upper
+/// triangular): `M⁻¹ = W D⁻¹ Wᵀ`, `W = U⁻¹`. `dws.d` holds 1/Dᵢ.
+#[inline(always)]
+fn minverse_dense<T: Target>(
+    ws: &Workspace,
+    dws: &mut DerivativesWorkspace,
+    minv: &mut DMatrix<f64>,
+) {
+    let n = minv.nrows();
+    let Some(&tip) = ws.inertia_world.last() else {
+        return;
+    };
+    let a = minv.as_mut_slice();
+    // The upper triangle of M, column by column (column-major: (i, j) at
+    // i + j n).
+    let mut composite = tip;
+    for j in (0..n).rev() {
+        if j + 1 < n {
+            composite += ws.inertia_world[j];
+        }
+        let p = composite.apply(&ws.s_world[j]);
+        for (s, slot) in ws.s_world[..=j].iter().zip(&mut a[j * n..j * n + j + 1]) {
+            *slot = s.dot(&p);
+        }
+    }
+    // M = Uᵀ D U, column by column: (D U)ᵢⱼ = Mᵢⱼ − Σ_{k<i} Uₖᵢ (D U)ₖⱼ,
+    // then Dⱼ = Mⱼⱼ − Σ_{k<j} Uₖⱼ (D U)ₖⱼ and Uₖⱼ = (D U)ₖⱼ / Dₖ.
+    let inverse_d = &mut dws.d;
+    for j in 0..n {
+        for i in 0..j {
+            let mut t = a[i + j * n];
+            for k in 0..i {
+                t = T::madd(t, -a[k + i * n], a[k + j * n]);
+            }
+            a[i + j * n] = t;
+        }
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            let scaled = a[k + j * n];
+            let u = scaled * inverse_d[k];
+            d = T::madd(d, -u, scaled);
+            a[k + j * n] = u;
+        }
+        inverse_d[j] = 1.0 / d;
+    }
+    // W = U⁻¹ in place, row by row from the last: Wᵢⱼ = −Σ_{i<k≤j} Uᵢₖ Wₖⱼ
+    // (Wⱼⱼ = 1), j from the last column down, so that row i of U is read
+    // before it is overwritten.
+    for i in (0..n).rev() {
+        for j in (i + 1..n).rev() {
+            let mut t = -a[i + j * n];
+            for k in i + 1..j {
+                t = T::madd(t, -a[i + k * n], a[k + j * n]);
+            }
+            a[i + j * n] = t;
+        }
+    }
+    // M⁻¹ᵢⱼ = Σ_{k≥j} Wᵢₖ Wⱼₖ / Dₖ for i ≤ j, into the lower triangle (W
+    // fills the strict upper one), then mirrored.
+    for j in 0..n {
+        for i in 0..=j {
+            let w = |r: usize, k: usize| if r == k { 1.0 } else { a[r + k * n] };
+            let mut t = w(i, j) * inverse_d[j];
+            for k in j + 1..n {
+                t = T::madd(t, a[i + k * n] * inverse_d[k], a[j + k * n]);
+            }
+            a[j + i * n] = t;
+        }
+    }
+    minv.fill_upper_triangle_with_lower_triangle();
+}
+
+/// [`minverse_in_base`] by the articulated-body passes.
 ///
 /// Row i of the upper triangle is written as column i of the lower one
 /// (contiguous), and the six components of the per-column vectors pᵢ[c],
 /// aᵢ[c] are kept as six rows of n (`dws.columns`), so that each pass over
 /// c is six contiguous streams the compiler vectorises across c.
-fn minverse_in_base(ws: &Workspace, dws: &mut DerivativesWorkspace, minv: &mut DMatrix<f64>) {
-    let kernel = MinverseInBase { ws, dws, minv };
-    if kernel.minv.nrows() < VECTOR_PASSES_FROM {
-        kernel.run::<product::Baseline>();
-    } else {
-        product::dispatch(kernel);
-    }
-}
-
-/// Below this many joints the O(n²) passes run as baseline code: their
-/// loops are a few iterations long, and wide vectors buy nothing there (in
-/// one harness sitting, M⁻¹ of 3 joints under AVX-512 read 0.71–0.74×
-/// Pinocchio's time, against 0.57 before; `docs/guide/speed.md`).
-const VECTOR_PASSES_FROM: usize = 12;
-
-/// [`minverse_in_base`] as a [`Kernel`](product::Kernel).
-struct MinverseInBase<'a> {
-    ws: &'a Workspace,
-    dws: &'a mut DerivativesWorkspace,
-    minv: &'a mut DMatrix<f64>,
-}
-
-impl Kernel for MinverseInBase<'_> {
-    type Output = ();
-    #[inline(always)]
-    fn run<T: Target>(self) {
-        minverse_passes::<T>(self.ws, self.dws, self.minv);
-    }
-}
-
-/// The two passes of [`minverse_in_base`].
 #[inline(always)]
-fn minverse_passes<T: Target>(
+fn minverse_articulated<T: Target>(
     ws: &Workspace,
     dws: &mut DerivativesWorkspace,
     minv: &mut DMatrix<f64>,
@@ -508,36 +623,73 @@ pub fn aba_derivatives(
     let (dqdd_dq, dqdd_dqd, minv) = outputs;
     let n = chain.dof();
     debug_assert!(q.len() == n && qd.len() == n && tau.len() == n);
-    for i in 0..n {
-        recursive::to_base(chain, ws, q, i);
-    }
-    minverse_in_base(ws, dws, minv);
-    let mut qdd = std::mem::take(&mut dws.qdd);
-    let mut dtau_dq = std::mem::take(&mut dws.dtau_dq);
-    let mut dtau_dqd = std::mem::take(&mut dws.dtau_dqd);
-    // τ − C q̇ − G into qdd, then q̈ = M⁻¹ of it, column by column.
-    nonlinear_effects_in_base(chain, ws, dws, qd, &mut qdd);
-    for (x, t) in qdd.iter_mut().zip(tau.iter()) {
-        *x = t - *x;
-    }
-    let rhs = &mut dws.rhs;
-    rhs.copy_from(&qdd);
-    qdd.fill(0.0);
-    for (column, r) in minv.as_slice().chunks_exact(n.max(1)).zip(rhs.iter()) {
-        for (x, m) in qdd.iter_mut().zip(column) {
-            *x += m * r;
+    let kernel = AbaDerivatives {
+        chain,
+        ws,
+        dws,
+        state,
+        outputs: (dqdd_dq, dqdd_dqd, minv),
+    };
+    product::dispatch(kernel);
+}
+
+/// [`aba_derivatives`] as a [`Kernel`](product::Kernel).
+struct AbaDerivatives<'a> {
+    chain: &'a Chain,
+    ws: &'a mut Workspace,
+    dws: &'a mut DerivativesWorkspace,
+    state: (&'a DVector<f64>, &'a DVector<f64>, &'a DVector<f64>),
+    outputs: (
+        &'a mut DMatrix<f64>,
+        &'a mut DMatrix<f64>,
+        &'a mut DMatrix<f64>,
+    ),
+}
+
+impl Kernel for AbaDerivatives<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<T: Target>(self) {
+        let AbaDerivatives {
+            chain,
+            ws,
+            dws,
+            state,
+            outputs,
+        } = self;
+        let (q, qd, tau) = state;
+        let (dqdd_dq, dqdd_dqd, minv) = outputs;
+        let n = chain.dof();
+        all_to_base(chain, ws, q);
+        minverse_in_base::<T>(ws, dws, minv);
+        let mut qdd = std::mem::take(&mut dws.qdd);
+        let mut dtau_dq = std::mem::take(&mut dws.dtau_dq);
+        let mut dtau_dqd = std::mem::take(&mut dws.dtau_dqd);
+        // τ − C q̇ − G into qdd, then q̈ = M⁻¹ of it, column by column.
+        nonlinear_effects_in_base(chain, ws, dws, qd, &mut qdd);
+        for (x, t) in qdd.iter_mut().zip(tau.iter()) {
+            *x = t - *x;
         }
+        let rhs = &mut dws.rhs;
+        rhs.copy_from(&qdd);
+        qdd.fill(0.0);
+        for (column, r) in minv.as_slice().chunks_exact(n.max(1)).zip(rhs.iter()) {
+            for (x, m) in qdd.iter_mut().zip(column) {
+                *x += m * r;
+            }
+        }
+        rnea_derivatives_in_base::<T>(chain, ws, dws, (qd, &qdd), (&mut dtau_dq, &mut dtau_dqd));
+        minus_products(minv, (&dtau_dq, &dtau_dqd), (dqdd_dq, dqdd_dqd));
+        dws.qdd = qdd;
+        dws.dtau_dq = dtau_dq;
+        dws.dtau_dqd = dtau_dqd;
     }
-    rnea_derivatives_in_base(chain, ws, dws, (qd, &qdd), (&mut dtau_dq, &mut dtau_dqd));
-    minus_products(minv, (&dtau_dq, &dtau_dqd), (dqdd_dq, dqdd_dqd));
-    dws.qdd = qdd;
-    dws.dtau_dq = dtau_dq;
-    dws.dtau_dqd = dtau_dqd;
 }
 
 /// C(q, q̇) q̇ + G(q) into `out` by RNEA in base coordinates (poses, axes
 /// and inertias already in `ws`), q̈ = 0; `dws.v`, `dws.a`, `dws.f` are
 /// scratch.
+#[inline(always)]
 fn nonlinear_effects_in_base(
     chain: &Chain,
     ws: &Workspace,
@@ -570,6 +722,7 @@ const SMALL_PRODUCTS_BELOW: usize = 8;
 /// `out.0 = −A B.0` and `out.1 = −A B.1` for n × n matrices, by the
 /// register-blocked product of [`product`](super::product) (which does not
 /// allocate, unlike nalgebra's `gemm` through `matrixmultiply`).
+#[inline(always)]
 fn minus_products(
     a: &DMatrix<f64>,
     b: (&DMatrix<f64>, &DMatrix<f64>),
@@ -631,20 +784,22 @@ mod tests {
 
     #[test]
     fn every_instruction_set_computes_the_same_derivatives() {
-        // From VECTOR_PASSES_FROM joints the O(n²) passes and the products
-        // run as AVX-512, AVX2 + FMA or baseline code; this CPU takes one of
-        // them, the test all it can run. Fused and unfused steps round
-        // differently. The O(n²) outputs (∂τ/∂q, ∂τ/∂q̇, M⁻¹) are sums of
-        // O(n) terms of their own scale: measured ≤ 1.3e-15 of their
-        // largest entry at 48 joints, asserted 1e-13. ∂q̈/∂(q, q̇) = −M⁻¹ ∂τ
-        // sum terms up to (|M⁻¹| |∂τ|)ᵢⱼ, which on these chains exceed the
-        // result's largest entry by about 1e3: each differs by at most
-        // 2γₙ of that scale (the product's bound) plus the inputs' own
-        // 1e-15, so 16 n ε of it is asserted (measured at most 2.0 n ε, at
-        // 48 joints).
+        // The derivatives run as AVX-512, AVX2 + FMA or baseline code; this
+        // CPU takes one of them, the test all it can run. Fused and unfused
+        // steps round differently. The O(n²) outputs (∂τ/∂q, ∂τ/∂q̇, M⁻¹)
+        // are sums of O(n) terms of their own scale: measured ≤ 2.5e-15 of
+        // their largest entry, asserted 1e-13. ∂q̈/∂(q, q̇) = −M⁻¹ ∂τ sum
+        // terms up to (|M⁻¹| |∂τ|)ᵢⱼ, which on these chains exceed the
+        // result's largest entry by about 1e3: each differs by at most 2γₙ
+        // of that scale (the product's bound) plus what its inputs differ
+        // by, so 16 n ε of it is asserted (∂q̈/∂q̇: measured ≤ 6.4e-16).
+        // ∂τ/∂q also depends on q̈, which is solved, M⁻¹ (τ − b): the two
+        // q̈ differ by up to the forward error of a solve, κ(M) n ε
+        // relative, and so may ∂q̈/∂q, for which 16 n ε + κ(M) n ε is
+        // asserted (measured 0.005–0.01 κ(M) ε from 12 joints, κ 3e3–9e4).
         // A wrong lane, block edge or left-over row is off by O(1).
         let mut rng = SplitMix64::new(2800);
-        for (k, n) in [12, 13, 24, 31, 48].into_iter().enumerate() {
+        for (k, n) in [3, 6, 12, 13, 24, 31, 48].into_iter().enumerate() {
             let arm = random_chain(n, 2810 + k as u64);
             let chain = Chain::new(&arm);
             let state = [
@@ -663,6 +818,10 @@ mod tests {
             rnea_derivatives(&chain, &mut ws, &mut dws, at, &mut dq, &mut dqd);
             FORCED.set(None);
             let minv = &baseline[2];
+            let mut m = DMatrix::zeros(n, n);
+            recursive::crba(&chain, &mut ws, &state[0], &mut m);
+            let eigenvalues = m.symmetric_eigenvalues();
+            let condition = eigenvalues.max() / eigenvalues.min();
             let scales = [product_scale(minv, &dq), product_scale(minv, &dqd)];
             for isa in [Isa::Avx2Fma, Isa::Avx512] {
                 if !isa.available() {
@@ -671,12 +830,16 @@ mod tests {
                 let other = all_with(isa, &chain, &state);
                 for (j, (x, y)) in baseline.iter().zip(&other).enumerate() {
                     let gap = max_abs(&(x - y));
+                    let n_eps = n as f64 * f64::EPSILON;
                     let (scale, bound) = match j {
-                        3 | 4 => (scales[j - 3], 16.0 * n as f64 * f64::EPSILON),
+                        3 => (scales[0], (16.0 + condition) * n_eps),
+                        4 => (scales[1], 16.0 * n_eps),
                         _ => (max_abs(x), 1e-13),
                     };
                     let rel = gap / scale.max(f64::MIN_POSITIVE);
-                    eprintln!("{n} joints, {isa:?}, output {j}: {rel:.2e} of its scale");
+                    eprintln!(
+                        "{n} joints (κ {condition:.1e}), {isa:?}, output {j}: {rel:.2e} of its scale"
+                    );
                     assert!(rel <= bound, "{n} joints, {isa:?}, output {j}: {rel:e}");
                 }
             }

@@ -533,6 +533,7 @@ pub(crate) fn crba_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: 
 /// Body `i` in base coordinates: its pose `ws.world[i] = ⁱX_0` (from
 /// `ws.world[i − 1]`), its joint axis `ws.s_world[i]` and its inertia
 /// `ws.inertia_world[i]`.
+#[inline(always)]
 pub(crate) fn to_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, i: usize) {
     let joint = &chain.joints[i];
     let x = joint.transform(q[i]);

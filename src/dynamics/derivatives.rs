@@ -2,8 +2,8 @@
 //! Mansard, "Analytical Derivatives of Rigid Body Dynamics Algorithms", RSS
 //! 2018), for serial chains, in base coordinates: ∂τ/∂q and ∂τ/∂q̇ of RNEA,
 //! M⁻¹ by an articulated-body pass over the unit torques (Carpentier's
-//! `computeMinverse`), and ∂q̈/∂q, ∂q̈/∂q̇ of ABA as −M⁻¹ ∂τ/∂(q, q̇) at the
-//! ABA acceleration.
+//! `computeMinverse`; below 12 joints as the inverse of M), and ∂q̈/∂q,
+//! ∂q̈/∂q̇ of ABA as −M⁻¹ ∂τ/∂(q, q̇) at the ABA acceleration.
 //!
 //! # RNEA
 //!
@@ -54,9 +54,9 @@
 //!
 //! The crate is built for baseline x86-64; each of the three runs whole
 //! (the poses to base coordinates included) as one
-//! [`Kernel`](product::Kernel) compiled for the best instruction set of
+//! `product::Kernel` compiled for the best instruction set of
 //! the CPU (`product::dispatch`): at 3 joints AVX-512 shortens the ABA
-//! derivatives by a sixth against AVX2 + FMA and baseline code
+//! derivatives by about a sixth against AVX2 + FMA and baseline code
 //! (`docs/guide/speed.md`).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector6};
@@ -414,9 +414,12 @@ fn minverse_in_base<T: Target>(
 }
 
 /// From this many joints M⁻¹ is computed by the articulated-body passes
-/// (about 24 n² flops besides some 250 per body); below, M is built from
-/// the composite inertias and inverted (about 3 n² + n³ flops besides some
-/// 40 per body), which is cheaper at these sizes.
+/// (about 24 n² + 380 n flops, the poses to base coordinates included);
+/// below, M is built from the composite inertias and inverted (about n³ +
+/// 5.5 n² + 240 n). At 24 joints the flop counts are equal, but the dense
+/// inverse's sums are chains of dependent steps and took 1.75× as long; at
+/// 12 about as long (0.92×, within a sitting's noise), at 6 and 9 joints
+/// 0.72–0.77× (`docs/guide/speed.md`).
 const ARTICULATED_FROM: usize = 12;
 
 /// M⁻¹ as the inverse of M, with M from the composite inertias in base

@@ -183,7 +183,7 @@ pub fn rnea_derivatives(
     let n = chain.dof();
     debug_assert!(q.len() == n && qd.len() == n && qdd.len() == n);
     debug_assert!(dtau_dq.shape() == (n, n) && dtau_dqd.shape() == (n, n));
-    let kernel = RneaDerivatives {
+    let kernel = Call {
         chain,
         ws,
         dws,
@@ -193,16 +193,28 @@ pub fn rnea_derivatives(
     product::dispatch(kernel);
 }
 
-/// [`rnea_derivatives`] as a [`Kernel`](product::Kernel).
-struct RneaDerivatives<'a> {
+/// [`rnea_derivatives`] (with RNEA's two outputs) or [`aba_derivatives`]
+/// (with ABA's three) as a [`Kernel`](product::Kernel): the chain, its
+/// scratch, the state (q, q̇ and q̈ or τ) and the outputs.
+struct Call<'a, Outputs> {
     chain: &'a Chain,
     ws: &'a mut Workspace,
     dws: &'a mut DerivativesWorkspace,
     state: (&'a DVector<f64>, &'a DVector<f64>, &'a DVector<f64>),
-    outputs: (&'a mut DMatrix<f64>, &'a mut DMatrix<f64>),
+    outputs: Outputs,
 }
 
-impl Kernel for RneaDerivatives<'_> {
+/// ∂τ/∂q and ∂τ/∂q̇.
+type RneaOutputs<'a> = (&'a mut DMatrix<f64>, &'a mut DMatrix<f64>);
+
+/// ∂q̈/∂q, ∂q̈/∂q̇ and M⁻¹.
+type AbaOutputs<'a> = (
+    &'a mut DMatrix<f64>,
+    &'a mut DMatrix<f64>,
+    &'a mut DMatrix<f64>,
+);
+
+impl Kernel for Call<'_, RneaOutputs<'_>> {
     type Output = ();
     #[inline(always)]
     fn run<T: Target>(self) {
@@ -626,7 +638,7 @@ pub fn aba_derivatives(
     let (dqdd_dq, dqdd_dqd, minv) = outputs;
     let n = chain.dof();
     debug_assert!(q.len() == n && qd.len() == n && tau.len() == n);
-    let kernel = AbaDerivatives {
+    let kernel = Call {
         chain,
         ws,
         dws,
@@ -636,24 +648,11 @@ pub fn aba_derivatives(
     product::dispatch(kernel);
 }
 
-/// [`aba_derivatives`] as a [`Kernel`](product::Kernel).
-struct AbaDerivatives<'a> {
-    chain: &'a Chain,
-    ws: &'a mut Workspace,
-    dws: &'a mut DerivativesWorkspace,
-    state: (&'a DVector<f64>, &'a DVector<f64>, &'a DVector<f64>),
-    outputs: (
-        &'a mut DMatrix<f64>,
-        &'a mut DMatrix<f64>,
-        &'a mut DMatrix<f64>,
-    ),
-}
-
-impl Kernel for AbaDerivatives<'_> {
+impl Kernel for Call<'_, AbaOutputs<'_>> {
     type Output = ();
     #[inline(always)]
     fn run<T: Target>(self) {
-        let AbaDerivatives {
+        let Call {
             chain,
             ws,
             dws,

@@ -2,7 +2,7 @@
 //! Mansard, "Analytical Derivatives of Rigid Body Dynamics Algorithms", RSS
 //! 2018), for serial chains, in base coordinates: ∂τ/∂q and ∂τ/∂q̇ of RNEA,
 //! M⁻¹ by an articulated-body pass over the unit torques (Carpentier's
-//! `computeMinverse`; below 12 joints as the inverse of M), and ∂q̈/∂q,
+//! `computeMinverse`; below 17 joints as the inverse of M), and ∂q̈/∂q,
 //! ∂q̈/∂q̇ of ABA as −M⁻¹ ∂τ/∂(q, q̇) at the ABA acceleration.
 //!
 //! # RNEA
@@ -45,10 +45,10 @@
 //! `= (δᵢ_c − Sᵢᵀ pᵢ[c]) / Dᵢ`, `pᵢ₋₁[c] = pᵢ[c] + Uᵢ M⁻¹ᵢ_c`,
 //! `Iᴬᵢ₋₁ = Iᵢ₋₁ + Iᴬᵢ − Uᵢ Uᵢᵀ / Dᵢ`; then from the base,
 //! `M⁻¹ᵢ_c −= Uᵢᵀ aᵢ₋₁[c] / Dᵢ`, `aᵢ[c] = aᵢ₋₁[c] + Sᵢ M⁻¹ᵢ_c`. Only the
-//! upper triangle is computed (about 24 n² flops), then mirrored. Below 12
-//! joints, where the n³ flops of a dense inverse are fewer than the passes'
-//! per-body ones, M is built from the composite inertias and inverted
-//! instead.
+//! upper triangle is computed (about 24 n² flops), then mirrored. Below 17
+//! joints M is built from the composite inertias and inverted instead: a
+//! dense inverse's 2 n³ flops are contiguous column updates that vectorise
+//! well, and the passes' per-body 6 × 6 algebra does not.
 //!
 //! # Instruction sets
 //!
@@ -419,7 +419,7 @@ fn minverse_in_base<T: Target>(
     minv: &mut DMatrix<f64>,
 ) {
     if minv.nrows() < ARTICULATED_FROM {
-        minverse_dense::<T>(ws, dws, minv);
+        minverse_dense::<T>(ws, minv);
     } else {
         minverse_articulated::<T>(ws, dws, minv);
     }
@@ -427,23 +427,19 @@ fn minverse_in_base<T: Target>(
 
 /// From this many joints M⁻¹ is computed by the articulated-body passes
 /// (about 24 n² + 380 n flops, the poses to base coordinates included);
-/// below, M is built from the composite inertias and inverted (about n³ +
-/// 5.5 n² + 240 n). At 24 joints the flop counts are equal, but the dense
-/// inverse's sums are chains of dependent steps and took 1.75× as long; at
-/// 12 about as long (0.92×, within a sitting's noise), at 6 and 9 joints
-/// 0.72–0.77× (`docs/guide/speed.md`).
-const ARTICULATED_FROM: usize = 12;
+/// below, M is built from the composite inertias and inverted by sweeps
+/// (about 2 n³ + 6.5 n² + 240 n). The sweeps' time against the passes'
+/// (`testspeed`, random chains, AVX-512): 0.72× at 12 joints, 0.77× at 16,
+/// 1.04× at 18, 0.98× at 20, 1.07× at 24, 1.9× at 48
+/// (`docs/guide/speed.md`).
+const ARTICULATED_FROM: usize = 17;
 
 /// M⁻¹ as the inverse of M, with M from the composite inertias in base
 /// coordinates (`Mⱼᵢ = Sⱼ·Iᶜᵢ Sᵢ` for j ≤ i, as CRBA in base coordinates
-/// computes it) and inverted through `M = Uᵀ D U` (U unit upper
-/// triangular): `M⁻¹ = W D⁻¹ Wᵀ`, `W = U⁻¹`. `dws.d` holds 1/Dᵢ.
+/// computes it), inverted in place by Gauss–Jordan sweeps (no pivoting:
+/// M is positive definite, so every pivot, a Schur complement, is).
 #[inline(always)]
-fn minverse_dense<T: Target>(
-    ws: &Workspace,
-    dws: &mut DerivativesWorkspace,
-    minv: &mut DMatrix<f64>,
-) {
+fn minverse_dense<T: Target>(ws: &Workspace, minv: &mut DMatrix<f64>) {
     let n = minv.nrows();
     let Some(&tip) = ws.inertia_world.last() else {
         return;
@@ -461,50 +457,32 @@ fn minverse_dense<T: Target>(
             *slot = s.dot(&p);
         }
     }
-    // M = Uᵀ D U, column by column: (D U)ᵢⱼ = Mᵢⱼ − Σ_{k<i} Uₖᵢ (D U)ₖⱼ,
-    // then Dⱼ = Mⱼⱼ − Σ_{k<j} Uₖⱼ (D U)ₖⱼ and Uₖⱼ = (D U)ₖⱼ / Dₖ.
-    let inverse_d = &mut dws.d;
-    for j in 0..n {
-        for i in 0..j {
-            let mut t = a[i + j * n];
-            for k in 0..i {
-                t = T::madd(t, -a[k + i * n], a[k + j * n]);
+    minv.fill_lower_triangle_with_upper_triangle();
+    // Sweeping every pivot of M leaves −M⁻¹. Sweeping pivot k: column j ≠
+    // k becomes aⱼ − (aₖⱼ / aₖₖ) aₖ (then entry k of it aₖⱼ / aₖₖ), column
+    // k becomes aₖ / aₖₖ (then entry k −1 / aₖₖ): n² steps of contiguous
+    // column updates per pivot, which the compiler vectorises.
+    let a = minv.as_mut_slice();
+    for k in 0..n {
+        let (before, rest) = a.split_at_mut(k * n);
+        let (pivot_column, after) = rest.split_at_mut(n);
+        let inverse = 1.0 / pivot_column[k];
+        for column in before.chunks_exact_mut(n).chain(after.chunks_exact_mut(n)) {
+            let factor = column[k] * inverse;
+            for (x, &p) in column.iter_mut().zip(pivot_column.iter()) {
+                *x = T::madd(*x, -factor, p);
             }
-            a[i + j * n] = t;
+            column[k] = factor;
         }
-        let mut d = a[j + j * n];
-        for k in 0..j {
-            let scaled = a[k + j * n];
-            let u = scaled * inverse_d[k];
-            d = T::madd(d, -u, scaled);
-            a[k + j * n] = u;
+        for x in pivot_column.iter_mut() {
+            *x *= inverse;
         }
-        inverse_d[j] = 1.0 / d;
+        pivot_column[k] = -inverse;
     }
-    // W = U⁻¹ in place, row by row from the last: Wᵢⱼ = −Σ_{i<k≤j} Uᵢₖ Wₖⱼ
-    // (Wⱼⱼ = 1), j from the last column down, so that row i of U is read
-    // before it is overwritten.
-    for i in (0..n).rev() {
-        for j in (i + 1..n).rev() {
-            let mut t = -a[i + j * n];
-            for k in i + 1..j {
-                t = T::madd(t, -a[i + k * n], a[k + j * n]);
-            }
-            a[i + j * n] = t;
-        }
+    for x in a.iter_mut() {
+        *x = -*x;
     }
-    // M⁻¹ᵢⱼ = Σ_{k≥j} Wᵢₖ Wⱼₖ / Dₖ for i ≤ j, into the lower triangle (W
-    // fills the strict upper one), then mirrored.
-    for j in 0..n {
-        for i in 0..=j {
-            let w = |r: usize, k: usize| if r == k { 1.0 } else { a[r + k * n] };
-            let mut t = w(i, j) * inverse_d[j];
-            for k in j + 1..n {
-                t = T::madd(t, a[i + k * n] * inverse_d[k], a[j + k * n]);
-            }
-            a[j + i * n] = t;
-        }
-    }
+    // Each sweep keeps the matrix symmetric but for rounding.
     minv.fill_upper_triangle_with_lower_triangle();
 }
 
@@ -788,9 +766,11 @@ mod tests {
     fn every_instruction_set_computes_the_same_derivatives() {
         // The derivatives run as AVX-512, AVX2 + FMA or baseline code; this
         // CPU takes one of them, the test all it can run. Fused and unfused
-        // steps round differently. The O(n²) outputs (∂τ/∂q, ∂τ/∂q̇, M⁻¹)
-        // are sums of O(n) terms of their own scale: measured ≤ 2.5e-15 of
-        // their largest entry, asserted 1e-13. ∂q̈/∂(q, q̇) = −M⁻¹ ∂τ sum
+        // steps round differently. ∂τ/∂q and ∂τ/∂q̇ are sums of O(n) terms
+        // of their own scale: measured ≤ 2.5e-15 of their largest entry,
+        // asserted 1e-13. M⁻¹ is an inverse, each within about κ(M) n ε of
+        // the exact one: 1e-13 + κ(M) n ε asserted (measured ≤ 1.2e-14, at
+        // 12 joints, κ 4.6e3). ∂q̈/∂(q, q̇) = −M⁻¹ ∂τ sum
         // terms up to (|M⁻¹| |∂τ|)ᵢⱼ, which on these chains exceed the
         // result's largest entry by about 1e3: each differs by at most 2γₙ
         // of that scale (the product's bound) plus what its inputs differ
@@ -798,7 +778,7 @@ mod tests {
         // ∂τ/∂q also depends on q̈, which is solved, M⁻¹ (τ − b): the two
         // q̈ differ by up to the forward error of a solve, κ(M) n ε
         // relative, and so may ∂q̈/∂q, for which 16 n ε + κ(M) n ε is
-        // asserted (measured 0.005–0.01 κ(M) ε from 12 joints, κ 3e3–9e4).
+        // asserted (measured 0.003–0.015 κ(M) ε from 12 joints, κ 3e3–9e4).
         // A wrong lane, block edge or left-over row is off by O(1).
         let mut rng = SplitMix64::new(2800);
         for (k, n) in [3, 6, 12, 13, 24, 31, 48].into_iter().enumerate() {
@@ -836,6 +816,7 @@ mod tests {
                     let (scale, bound) = match j {
                         3 => (scales[0], (16.0 + condition) * n_eps),
                         4 => (scales[1], 16.0 * n_eps),
+                        2 | 5 => (max_abs(x), 1e-13 + condition * n_eps),
                         _ => (max_abs(x), 1e-13),
                     };
                     let rel = gap / scale.max(f64::MIN_POSITIVE);

@@ -435,29 +435,13 @@ fn minverse_in_base<T: Target>(
 const ARTICULATED_FROM: usize = 17;
 
 /// M⁻¹ as the inverse of M, with M from the composite inertias in base
-/// coordinates (`Mⱼᵢ = Sⱼ·Iᶜᵢ Sᵢ` for j ≤ i, as CRBA in base coordinates
-/// computes it), inverted in place by Gauss–Jordan sweeps (no pivoting:
-/// M is positive definite, so every pivot, a Schur complement, is).
+/// coordinates (`recursive::mass_matrix_in_base`), inverted in place by
+/// Gauss–Jordan sweeps (no pivoting: M is positive definite, so every
+/// pivot, a Schur complement, is).
 #[inline(always)]
 fn minverse_dense<T: Target>(ws: &Workspace, minv: &mut DMatrix<f64>) {
     let n = minv.nrows();
-    let Some(&tip) = ws.inertia_world.last() else {
-        return;
-    };
-    let a = minv.as_mut_slice();
-    // The upper triangle of M, column by column (column-major: (i, j) at
-    // i + j n).
-    let mut composite = tip;
-    for j in (0..n).rev() {
-        if j + 1 < n {
-            composite += ws.inertia_world[j];
-        }
-        let p = composite.apply(&ws.s_world[j]);
-        for (s, slot) in ws.s_world[..=j].iter().zip(&mut a[j * n..j * n + j + 1]) {
-            *slot = s.dot(&p);
-        }
-    }
-    minv.fill_lower_triangle_with_upper_triangle();
+    recursive::mass_matrix_in_base(ws, minv);
     // Sweeping every pivot of M leaves −M⁻¹. Sweeping pivot k: column j ≠
     // k becomes aⱼ − (aₖⱼ / aₖₖ) aₖ (then entry k of it aₖⱼ / aₖₖ), column
     // k becomes aₖ / aₖₖ (then entry k −1 / aₖₖ): n² steps of contiguous

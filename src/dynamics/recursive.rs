@@ -123,8 +123,7 @@ pub struct Workspace {
     pub(crate) s_world: Vec<Motion>,
     /// Body velocities in base coordinates (Coriolis matrix).
     pub(crate) v_world: Vec<Motion>,
-    /// Body inertias in base coordinates (Coriolis matrix), or composite
-    /// inertias (CRBA, in body or base coordinates).
+    /// Body inertias in base coordinates ([`to_base`]).
     pub(crate) inertia_world: Vec<RigidInertia>,
     /// Poses of MDH frame i in frame i − 1 (CRBA).
     pub(crate) mdh_steps: Vec<MdhStep>,
@@ -516,12 +515,24 @@ pub(crate) fn crba_base(chain: &Chain, ws: &mut Workspace, q: &DVector<f64>, m: 
     for i in 0..n {
         to_base(chain, ws, q, i);
     }
+    mass_matrix_in_base(ws, m);
+}
+
+/// M from the axes and inertias in base coordinates already in `ws`
+/// ([`to_base`]), both triangles: [`crba_base`]'s sums, the composite
+/// inertia carried from the tip without changing `ws`.
+#[inline(always)]
+pub(crate) fn mass_matrix_in_base(ws: &Workspace, m: &mut DMatrix<f64>) {
+    let n = m.nrows();
+    let Some(&tip) = ws.inertia_world.last() else {
+        return;
+    };
+    let mut composite = tip;
     for i in (0..n).rev() {
         if i + 1 < n {
-            let child = ws.inertia_world[i + 1];
-            ws.inertia_world[i] += child;
+            composite += ws.inertia_world[i];
         }
-        let f = ws.inertia_world[i].apply(&ws.s_world[i]);
+        let f = composite.apply(&ws.s_world[i]);
         let mut column = m.column_mut(i);
         for (j, s) in ws.s_world[..=i].iter().enumerate() {
             column[j] = s.dot(&f);

@@ -59,6 +59,14 @@ struct Driven<'a, D: Dynamics> {
     minv: &'a mut DMatrix<f64>,
 }
 
+impl<D: Dynamics> Driven<'_, D> {
+    /// τ − damping·q̇ into `tau_total`.
+    fn damped_torque(&mut self, qd: &DVector<f64>) {
+        self.tau_total.copy_from(self.tau);
+        self.tau_total.cmpy(-1.0, self.damping, qd, 1.0);
+    }
+}
+
 impl<D: Dynamics> SecondOrderSystem for Driven<'_, D> {
     type Error = DynamicsError;
 
@@ -68,8 +76,7 @@ impl<D: Dynamics> SecondOrderSystem for Driven<'_, D> {
         qd: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) -> Result<(), DynamicsError> {
-        self.tau_total.copy_from(self.tau);
-        self.tau_total.cmpy(-1.0, self.damping, qd, 1.0);
+        self.damped_torque(qd);
         self.dynamics.forward_dynamics(q, qd, self.tau_total, qdd)
     }
 
@@ -82,8 +89,7 @@ impl<D: Dynamics> SecondOrderSystem for Driven<'_, D> {
         dq: &mut DMatrix<f64>,
         dqd: &mut DMatrix<f64>,
     ) -> Result<(), DynamicsError> {
-        self.tau_total.copy_from(self.tau);
-        self.tau_total.cmpy(-1.0, self.damping, qd, 1.0);
+        self.damped_torque(qd);
         self.dynamics
             .aba_derivatives(q, qd, self.tau_total, dq, dqd, self.minv)?;
         for (j, &d) in self.damping.iter().enumerate() {
